@@ -1,0 +1,179 @@
+"""Command line: a thin layer that parses, calls the public API, formats, and maps errors.
+
+Every :class:`~reut.errors.ReutError` and every bad option becomes one line on stderr and exit
+status 2, never a traceback. Subcommands live in ``reut.cli_*`` modules, each exposing
+``register(subparsers)``; heavy libraries are imported inside the commands, so that
+``reut critical`` starts fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from .errors import ParameterError, ReutError
+
+__all__ = ["main", "add_column_options", "column_from_args", "write_atomic", "dump_json"]
+
+#: Modules that add subcommands, in the order they appear in ``reut --help``.
+COMMAND_MODULES = ("reut.cli_linear",)
+
+
+class CLIError(ReutError):
+    """A usage error found by the parser (unknown option, missing value...)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser that raises instead of printing usage and exiting."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        raise CLIError(f"{self.prog}: {message}")
+
+
+def add_column_options(parser: argparse.ArgumentParser) -> None:
+    """Add ``--preset``, ``--config`` and ``--set`` to a subcommand's parser."""
+    from .column import PARAMETERS, preset_names
+
+    units = ", ".join(f"{n} [{s.unit}]" for n, s in PARAMETERS.items())
+    g = parser.add_argument_group("column parameters (SI units)")
+    g.add_argument(
+        "--preset",
+        default="bigoni2020",
+        metavar="NAME",
+        help=f"starting parameter set: {', '.join(preset_names())} (default: bigoni2020)",
+    )
+    g.add_argument(
+        "--config",
+        metavar="FILE",
+        help="TOML file with any subset of the parameters (overrides the preset)",
+    )
+    g.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help=f"override one parameter, repeatable; names and units: {units}",
+    )
+
+
+def _parse_number(text: str, what: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(f"{what} = {text!r} is not a number") from None
+    return value
+
+
+def column_from_args(args: argparse.Namespace):
+    """Build the :class:`~reut.column.Column` from ``--preset``, ``--config`` and ``--set``."""
+    from .column import Column
+
+    column = Column.preset(args.preset)
+    if args.config:
+        column = Column.from_toml(args.config, base=column)
+    changes: dict[str, Any] = {}
+    for item in args.set:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ParameterError(f"--set {item!r} is not NAME=VALUE (e.g. --set k1=0.6)")
+        changes[name] = _parse_number(text.strip(), f"parameter {name}")
+    if changes:
+        column = column.replace(**changes)
+    return column
+
+
+def finite(what: str, unit: str):
+    """An argparse ``type`` accepting a finite float, with a message naming ``what``."""
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} {text!r} is not a number [{unit}]") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"{what} {text!r} is not finite [{unit}]")
+        return value
+
+    return convert
+
+
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write a file through a temporary file in the same folder and a rename.
+
+    Raises
+    ------
+    ParameterError
+        If the folder does not exist or is not writable.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise ParameterError(f"output {str(path)!r}: folder {str(folder)!r} does not exist")
+    mode = "wb" if isinstance(text, bytes) else "w"
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise ParameterError(f"output {str(path)!r} cannot be written: {exc.strerror}") from None
+    try:
+        with os.fdopen(fd, mode) as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise ParameterError(f"output {str(path)!r} cannot be written: {exc.strerror}") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def dump_json(obj: Any) -> str:
+    """Serialise to JSON, rejecting NaN and infinities (never a silent NaN in output)."""
+    return json.dumps(obj, indent=2, allow_nan=False) + "\n"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``reut`` parser with every registered subcommand."""
+    from . import __version__
+
+    parser = _Parser(
+        prog="reut",
+        description=(
+            "Elastic double pendulum under dead, Ziegler, frictionless-contact and Reut loads "
+            "(Bigoni & Misseroni 2020). All quantities SI; loads in newtons [N], P > 0 "
+            "compressive."
+        ),
+    )
+    parser.add_argument("--version", action="version", version=f"reut {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``reut`` console script; returns the exit status."""
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        return int(args.func(args) or 0)
+    except ReutError as exc:
+        print(f"reut: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # e.g. `reut critical | head`
+        return 0
+    except KeyboardInterrupt:
+        print("reut: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

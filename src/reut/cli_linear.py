@@ -1,0 +1,143 @@
+"""Subcommands of the linear analysis: ``reut critical`` and ``reut eig``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .cli import add_column_options, column_from_args, dump_json, finite
+
+LOAD_NAMES = ("dead", "ziegler", "contact", "reut")
+
+
+def register(sub) -> None:
+    """Add ``critical`` and ``eig`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "critical",
+        help="critical loads of the four loads: regime changes and quasi-static bifurcations [N]",
+        description=(
+            "Every change of regime (stable / flutter / divergence) of the linearised column "
+            "within a load range, compressive (P > 0) and tensile (P < 0), and the quasi-static "
+            "bifurcation loads det(K + P L) = 0. Loads in newtons [N]."
+        ),
+    )
+    add_column_options(p)
+    p.add_argument(
+        "--load",
+        action="append",
+        choices=LOAD_NAMES,
+        help="load to analyse, repeatable (default: all four)",
+    )
+    p.add_argument(
+        "--range",
+        nargs=2,
+        type=finite("load range bound", "N"),
+        metavar=("PMIN", "PMAX"),
+        help="load range [N] (default: -25 k1/l1 to +25 k1/l1)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    p.set_defaults(func=run_critical)
+
+    e = sub.add_parser(
+        "eig",
+        help="eigenvalues [1/s], frequencies [rad/s, Hz] and regime at one load",
+        description="Eigen-analysis of the linearised column at one load P [N].",
+    )
+    add_column_options(e)
+    e.add_argument("--P", required=True, type=finite("load P", "N"), metavar="NEWTONS",
+                   help="load [N], compressive for P > 0")
+    e.add_argument("--load", action="append", choices=LOAD_NAMES,
+                   help="load type, repeatable (default: all four)")
+    e.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    e.set_defaults(func=run_eig)
+
+
+def _loads(args) -> list[str]:
+    seen = []
+    for name in args.load or LOAD_NAMES:
+        if name not in seen:
+            seen.append(name)
+    return seen
+
+
+def _parameter_lines(column) -> list[str]:
+    from .column import PARAMETERS
+
+    out = []
+    for name, spec in PARAMETERS.items():
+        value = getattr(column, name)
+        shown = "-" if value is None else f"{value:.6g}"
+        out.append(f"  {name:8s} = {shown:>10s} {spec.unit:10s} {spec.doc}")
+    return out
+
+
+def run_critical(args: argparse.Namespace) -> int:
+    """``reut critical``: print the transitions and quasi-static loads of each load."""
+    from .linear import critical_loads
+
+    column = column_from_args(args)
+    P_range = tuple(args.range) if args.range else None
+    results = {name: critical_loads(column, name, P_range) for name in _loads(args)}
+    if args.json:
+        doc = {"parameters": column.to_dict(), "units": {"P": "N"}}
+        doc.update({name: r.to_dict() for name, r in results.items()})
+        sys.stdout.write(dump_json(doc))
+        return 0
+    unit = column.load_unit if column.symmetric else None
+    lines = [f"reut critical -- column {column.preset_name or 'custom'}"]
+    lines += _parameter_lines(column)
+    r0 = next(iter(results.values()))
+    lines.append(f"load range: {r0.P_range[0]:.6g} N to {r0.P_range[1]:.6g} N (P > 0 compressive)")
+    if unit is not None:
+        lines.append(f"k/l = k1/l1 = {unit:.6g} N")
+    for name, r in results.items():
+        lines.append("")
+        lines.append(f"{name} load (regime at P = 0: {r.regime_at_zero})")
+        head = f"  {'P [N]':>14s}"
+        if unit is not None:
+            head += f" {'P [k/l]':>10s}"
+        lines.append(head + "  change of regime")
+        if not r.transitions:
+            lines.append("  (no change of regime in range)")
+        for t in r.transitions:
+            row = f"  {t.P:14.6f}"
+            if unit is not None:
+                row += f" {t.P / unit:10.5f}"
+            lines.append(row + f"  {t.from_} -> {t.to}")
+        if r.quasistatic:
+            qs = ", ".join(
+                f"{P:.6f} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else "")
+                for P in r.quasistatic
+            )
+            lines.append(f"  quasi-static bifurcations det(K + P L) = 0: {qs}")
+        else:
+            lines.append("  quasi-static bifurcations: none (det(K + P L) never vanishes)")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+def run_eig(args: argparse.Namespace) -> int:
+    """``reut eig``: eigenvalues, frequencies and regime at one load."""
+    from .linear import eig
+    from .loads import LOADS
+
+    column = column_from_args(args)
+    results = {name: eig(column, LOADS[name](args.P)) for name in _loads(args)}
+    if args.json:
+        doc = {
+            "parameters": column.to_dict(),
+            "units": {"P": "N", "eigenvalues": "1/s", "frequencies": "rad/s",
+                      "frequencies_hz": "Hz", "growth_rates": "1/s"},
+        }
+        doc.update({name: r.to_dict() for name, r in results.items()})
+        sys.stdout.write(dump_json(doc))
+        return 0
+    lines = [f"reut eig -- column {column.preset_name or 'custom'}, P = {args.P:.6g} N"]
+    for name, r in results.items():
+        lines.append("")
+        lines.append(f"{name} load: {r.regime}")
+        lines.append(f"  {'Re s [1/s]':>14s} {'Im s [1/s]':>14s} {'f [Hz]':>10s}")
+        for v in r.values:
+            lines.append(f"  {v.real:14.6g} {v.imag:14.6g} {abs(v.imag) / 6.283185307179586:10.4g}")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0

@@ -1,0 +1,32 @@
+"""Exceptions raised by :mod:`reut`.
+
+Every error a user can cause derives from :class:`ReutError`; the subclasses also derive from
+the matching builtin (python-control style), so ``except ValueError`` keeps working. Messages
+name the input, its value and what is allowed; the command line turns any :class:`ReutError`
+into one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ReutError",
+    "ParameterError",
+    "IntegrationError",
+    "ConvergenceError",
+]
+
+
+class ReutError(Exception):
+    """Base class of every error raised on purpose by :mod:`reut`."""
+
+
+class ParameterError(ReutError, ValueError):
+    """An input (a parameter, a load, an option) is outside its allowed range."""
+
+
+class IntegrationError(ReutError, RuntimeError):
+    """A time integration failed: step-size collapse, non-finite state, too many steps."""
+
+
+class ConvergenceError(ReutError, RuntimeError):
+    """A root finder found no bracket or did not converge."""

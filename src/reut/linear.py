@@ -1,0 +1,675 @@
+"""Linear stability of the straight column: matrices, eigenvalues, regimes, critical loads.
+
+The linearised equations (linearizzatissime) read, in matrix form (gengei),
+
+    M a'' + C a' + (K + P L) a = 0,        a = (alpha1, alpha2),
+
+with ``P > 0`` compressive. Seeking ``a = A exp(s t)`` (the paper's ``s = omega = -i Omega``,
+Eq. armonichetto) gives the characteristic polynomial
+
+    det(M s^2 + C s + K + P L) = p0 s^4 + p1 s^3 + p2 s^2 + p3 s + p4,
+
+whose coefficients are polynomials in ``P`` (degree <= 1 for p2, p3 and <= 2 for p4).
+
+Regimes (a documented tolerance): with ``lambda`` the four roots and ``r = max |lambda|``, a root
+is *unstable* when ``Re lambda > 1e-9 r`` and *real* when ``|Im lambda| <= 1e-7 r``. The regime
+is ``stable`` with no unstable root, ``flutter`` when the unstable roots are complex,
+``divergence`` when they are real, ``flutter-divergence`` when both occur. Undamped systems
+(``c1 = c2 = 0``) are classified exactly from the biquadratic ``p0 x^2 + p2 x + p4`` in
+``x = s^2``, so that marginal (purely imaginary) stability counts as stable.
+
+Critical loads are found without a grid. A regime can change only where a root crosses the
+imaginary axis or two roots collide; along ``P`` these are the real zeros of three polynomials in
+``P``, formed exactly from the coefficients:
+
+* ``p4(P) = det(K + P L)`` -- a root crosses at ``s = 0`` (the quasi-static bifurcations);
+* the Hurwitz determinant ``H3 = p1 p2 p3 - p0 p3^2 - p1^2 p4`` (damped) or the discriminant
+  ``p2^2 - 4 p0 p4`` (undamped) -- a pair crosses at ``s = +-i w`` (flutter boundary), Eq. (hur);
+* the discriminant of the quartic (damped) -- two roots collide on the real axis.
+
+Their real zeros in the load range are the candidates; the regime is evaluated between
+consecutive candidates, and each candidate across which it changes is refined by Brent's method
+on its polynomial (bracket of +-1e-6 relative, tolerance 1e-14 relative).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.polynomial import Polynomial
+
+from .errors import ParameterError
+from .loads import Load, load_class
+
+__all__ = [
+    "REGIMES",
+    "mass_matrix",
+    "damping_matrix",
+    "stiffness_matrix",
+    "load_matrix",
+    "state_matrix",
+    "CharacteristicPolynomial",
+    "characteristic_polynomial",
+    "Eigen",
+    "eig",
+    "classify",
+    "RouthHurwitz",
+    "routh_hurwitz",
+    "Transition",
+    "CriticalLoads",
+    "critical_loads",
+    "quasistatic_loads",
+    "default_range",
+]
+
+#: Regime names, indexed by the integer codes of :func:`classify`.
+REGIMES: tuple[str, ...] = ("stable", "flutter", "divergence", "flutter-divergence")
+_TOL_RE = 1e-9
+_TOL_IM = 1e-7
+
+
+# -- matrices ------------------------------------------------------------------------------------
+def mass_matrix(column) -> np.ndarray:
+    """Mass matrix ``M`` of (gengei) at the straight configuration [kg m^2].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        ``[[M11, M12], [M12, M22]]`` with the coefficients of (nonlinearazzo), point masses
+        included (see :meth:`Column.mass_coefficients`).
+    """
+    m11, m12, m22 = column.mass_coefficients()
+    return np.array([[m11, m12], [m12, m22]])
+
+
+def damping_matrix(column) -> np.ndarray:
+    """Viscosity matrix ``C`` of (gengei) [N m s/rad]: ``[[c1 + c2, -c2], [-c2, c2]]``."""
+    return np.array([[column.c1 + column.c2, -column.c2], [-column.c2, column.c2]])
+
+
+def stiffness_matrix(column) -> np.ndarray:
+    """Stiffness matrix ``K`` of (gengei) [N m/rad]: ``[[k1 + k2, -k2], [-k2, k2]]``."""
+    return np.array([[column.k1 + column.k2, -column.k2], [-column.k2, column.k2]])
+
+
+def load_matrix(column, load) -> np.ndarray:
+    """Load matrix ``L`` of (gengei) [m], such that the linearised stiffness is ``K + P L``.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load, by name, class or instance.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        ``L`` as printed under (gengei), for general ``l1``, ``l2``.
+    """
+    return load_class(load).matrix(column)
+
+
+def state_matrix(column, load, P: float) -> np.ndarray:
+    """First-order system matrix ``A`` with ``x' = A x``, ``x = (a1, a2, a1', a2')`` [1/s, 1/s^2].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load.
+    P : float
+        Load [N], compressive for ``P > 0``.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        ``[[0, I], [-M^-1 (K + P L), -M^-1 C]]``.
+    """
+    M = mass_matrix(column)
+    Minv = np.linalg.inv(M)
+    E = stiffness_matrix(column) + P * load_matrix(column, load)
+    A = np.zeros((4, 4))
+    A[:2, 2:] = np.eye(2)
+    A[2:, :2] = -Minv @ E
+    A[2:, 2:] = -Minv @ damping_matrix(column)
+    return A
+
+
+# -- characteristic polynomial -------------------------------------------------------------------
+def _det2_poly(A, B, E):
+    """Coefficients of det(A s^2 + B s + E) for 2x2 A, B, E with entries of any ring type."""
+    p0 = A[0][0] * A[1][1] - A[0][1] * A[1][0]
+    p1 = A[0][0] * B[1][1] + B[0][0] * A[1][1] - A[0][1] * B[1][0] - B[0][1] * A[1][0]
+    p2 = (
+        A[0][0] * E[1][1]
+        + B[0][0] * B[1][1]
+        + E[0][0] * A[1][1]
+        - A[0][1] * E[1][0]
+        - B[0][1] * B[1][0]
+        - E[0][1] * A[1][0]
+    )
+    p3 = B[0][0] * E[1][1] + E[0][0] * B[1][1] - B[0][1] * E[1][0] - E[0][1] * B[1][0]
+    p4 = E[0][0] * E[1][1] - E[0][1] * E[1][0]
+    return [p0, p1, p2, p3, p4]
+
+
+@dataclass(frozen=True)
+class CharacteristicPolynomial:
+    """``det(M s^2 + C s + K + P L) = sum_j p_j(P) s^(4-j)``, coefficients polynomial in ``P``.
+
+    Attributes
+    ----------
+    load : str
+        The load's name.
+    p : tuple of numpy.polynomial.Polynomial
+        ``p0 .. p4`` as polynomials in ``P`` [N]. Units: p0 [kg^2 m^4], p1 [kg m^2 N m s],
+        p2 [(N m)^2 s^2], p3 [(N m)^2 s], p4 [(N m)^2].
+    """
+
+    load: str
+    p: tuple[Polynomial, ...]
+
+    def coefficients(self, P) -> np.ndarray:
+        """``(p0, .., p4)`` evaluated at load(s) ``P`` [N]; shape ``P.shape + (5,)``."""
+        P = np.asarray(P, dtype=float)
+        return np.stack([np.broadcast_to(pj(P), P.shape) for pj in self.p], axis=-1)
+
+    def roots(self, P: float) -> np.ndarray:
+        """The four roots ``s`` [1/s] at load ``P`` [N]."""
+        return np.roots(self.coefficients(P))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Coefficients of each ``p_j`` in ascending powers of ``P``."""
+        return {"load": self.load, **{f"p{j}": list(map(float, pj.coef)) for j, pj in enumerate(self.p)}}
+
+
+def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
+    """The characteristic polynomial of the linearised column under ``load``.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load.
+
+    Returns
+    -------
+    CharacteristicPolynomial
+        Coefficients ``p0 .. p4`` as exact polynomials in ``P``.
+
+    Notes
+    -----
+    For the Reut and Ziegler loads the polynomials coincide for any parameters (Sect. 2,
+    "identical for the cases of Ziegler and Reut"), because ``M`` and ``C`` are symmetric and
+    the two load matrices are transposes of each other up to terms that cancel in the
+    determinant.
+    """
+    cls = load_class(load)
+    M = mass_matrix(column)
+    C = damping_matrix(column)
+    K = stiffness_matrix(column)
+    L = cls.matrix(column)
+    E = [[Polynomial([K[i, j], L[i, j]]) for j in range(2)] for i in range(2)]
+    Mp = [[Polynomial([M[i, j]]) for j in range(2)] for i in range(2)]
+    Cp = [[Polynomial([C[i, j]]) for j in range(2)] for i in range(2)]
+    p = tuple(Polynomial(np.trim_zeros(q.coef, "b") if np.any(q.coef) else [0.0])
+              for q in _det2_poly(Mp, Cp, E))
+    return CharacteristicPolynomial(cls.name, p)
+
+
+# -- eigen-analysis ------------------------------------------------------------------------------
+def classify(values, undamped: bool = False) -> np.ndarray:
+    """Regime codes (indices into :data:`REGIMES`) of eigenvalue sets.
+
+    Parameters
+    ----------
+    values : array_like, shape (..., 4)
+        Eigenvalues ``s`` [1/s] of each point.
+    undamped : bool
+        Kept for the signature's symmetry; exactness for undamped systems comes from computing
+        their eigenvalues from the biquadratic (:func:`eig` does).
+
+    Returns
+    -------
+    ndarray of int
+        0 stable, 1 flutter, 2 divergence, 3 flutter-divergence; tolerances in the module
+        docstring.
+    """
+    lam = np.asarray(values)
+    scale = np.max(np.abs(lam), axis=-1, keepdims=True)
+    scale = np.where(scale > 0, scale, 1.0)
+    unstable = lam.real > _TOL_RE * scale
+    real = np.abs(lam.imag) <= _TOL_IM * scale
+    has_c = np.any(unstable & ~real, axis=-1)
+    has_r = np.any(unstable & real, axis=-1)
+    return has_c.astype(int) + 2 * has_r.astype(int)
+
+
+def _biquadratic_roots(coef: np.ndarray) -> np.ndarray:
+    """Exact roots of p0 s^4 + p2 s^2 + p4 (undamped case), shape (..., 4)."""
+    p0, p2, p4 = coef[..., 0], coef[..., 2], coef[..., 4]
+    disc = (p2 * p2 - 4 * p0 * p4).astype(complex)
+    sq = np.sqrt(disc)
+    # numerically stable quadratic formula
+    q = -0.5 * (p2 + np.where(p2 >= 0, 1, -1) * sq)
+    x1 = np.where(q != 0, q / p0, 0.0)
+    x2 = np.where(q != 0, p4 / np.where(q != 0, q, 1), 0.0)
+    r1, r2 = np.sqrt(x1 + 0j), np.sqrt(x2 + 0j)
+    return np.stack([r1, -r1, r2, -r2], axis=-1)
+
+
+@dataclass(frozen=True)
+class Eigen:
+    """Eigen-analysis of the linearised column at one load.
+
+    Attributes
+    ----------
+    load : str
+        The load's name.
+    P : float
+        Load [N].
+    values : ndarray, shape (4,)
+        Eigenvalues ``s`` [1/s], sorted by decreasing real part, then decreasing imaginary part.
+    vectors : ndarray, shape (4, 4)
+        Columns are the eigenvectors in the state ``(a1 [rad], a2 [rad], a1' [rad/s],
+        a2' [rad/s])``, normalised to unit norm.
+    regime : str
+        One of :data:`REGIMES`.
+    """
+
+    load: str
+    P: float
+    values: np.ndarray
+    vectors: np.ndarray
+    regime: str
+
+    @property
+    def growth_rates(self) -> np.ndarray:
+        """Real parts of the eigenvalues [1/s]."""
+        return self.values.real
+
+    @property
+    def frequencies(self) -> np.ndarray:
+        """Circular frequencies ``|Im s|`` [rad/s]."""
+        return np.abs(self.values.imag)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Frequencies ``|Im s| / 2 pi`` [Hz]."""
+        return self.frequencies / (2 * np.pi)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields: eigenvalues as ``[re, im]`` pairs [1/s]."""
+        return {
+            "load": self.load,
+            "P": self.P,
+            "regime": self.regime,
+            "eigenvalues": [[float(v.real), float(v.imag)] for v in self.values],
+            "growth_rates": [float(x) for x in self.growth_rates],
+            "frequencies": [float(x) for x in self.frequencies],
+            "frequencies_hz": [float(x) for x in self.frequencies_hz],
+        }
+
+
+def _check_P(P, name="P") -> float:
+    if isinstance(P, bool) or not isinstance(P, int | float | np.floating | np.integer):
+        raise ParameterError(f"load {name} = {P!r} is not a number; allowed: a finite number [N]")
+    if not np.isfinite(P):
+        raise ParameterError(f"load {name} = {P!r} is not finite; allowed: a finite number [N]")
+    return float(P)
+
+
+def eig(column, load: Load) -> Eigen:
+    """Eigenvalues, eigenvectors and regime of the linearised column at one load.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : Load
+        The load with its magnitude, e.g. ``Reut(5.0)`` [N].
+
+    Returns
+    -------
+    Eigen
+        The eigen-analysis; undamped columns get exact (biquadratic) eigenvalues.
+
+    Raises
+    ------
+    ParameterError
+        If ``load`` is not a load instance.
+    """
+    if not isinstance(load, Load):
+        raise ParameterError(
+            f"load = {load!r} must be a load with its magnitude, e.g. Reut(5.0) [N]"
+        )
+    P = load.P
+    A = state_matrix(column, load, P)
+    if column.damped:
+        values, vectors = np.linalg.eig(A)
+    else:
+        coef = characteristic_polynomial(column, load).coefficients(P)
+        values = _biquadratic_roots(coef)
+        E = stiffness_matrix(column) + P * load_matrix(column, load)
+        M = mass_matrix(column)
+        vectors = np.empty((4, 4), complex)
+        for i, s in enumerate(values):
+            D = M * s * s + E
+            a = np.array([D[0, 1], -D[0, 0]])
+            b = np.array([D[1, 1], -D[1, 0]])
+            v = a if np.linalg.norm(a) >= np.linalg.norm(b) else b
+            x = np.concatenate([v, s * v])
+            vectors[:, i] = x / np.linalg.norm(x)
+    order = np.lexsort((-values.imag, -values.real))
+    values, vectors = values[order], vectors[:, order]
+    regime = REGIMES[int(classify(values))]
+    return Eigen(load_class(load).name, P, values, vectors, regime)
+
+
+def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
+    """Regime codes at several loads (vectorised eigenvalues)."""
+    P = np.asarray(P, dtype=float)
+    coef = characteristic_polynomial(column, load).coefficients(P)
+    if not column.damped:
+        return classify(_biquadratic_roots(coef))
+    M = mass_matrix(column)
+    Minv = np.linalg.inv(M)
+    E = stiffness_matrix(column)[None] + P[:, None, None] * load_matrix(column, load)[None]
+    A = np.zeros((P.size, 4, 4))
+    A[:, :2, 2:] = np.eye(2)
+    A[:, 2:, :2] = -Minv @ E
+    A[:, 2:, 2:] = -Minv @ damping_matrix(column)
+    return classify(np.linalg.eigvals(A))
+
+
+# -- Routh-Hurwitz -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RouthHurwitz:
+    """Routh-Hurwitz test of the characteristic polynomial, conditions (hur).
+
+    Attributes
+    ----------
+    P : float or ndarray
+        Load(s) [N].
+    p : ndarray, shape (..., 5)
+        Coefficients ``p0 .. p4``.
+    h1, h2, h3, h4 : float or ndarray
+        ``p1``, ``p1 p2 - p0 p3``, ``(p1 p2 - p0 p3) p3 - p1^2 p4`` and ``p4``.
+    stable : bool or ndarray
+        All four strictly positive (asymptotic stability). An undamped column is never
+        asymptotically stable (``p1 = p3 = 0``); use :func:`eig` for its marginal stability.
+    """
+
+    P: Any
+    p: np.ndarray
+    h1: Any
+    h2: Any
+    h3: Any
+    h4: Any
+    stable: Any
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields."""
+        return {
+            "P": np.asarray(self.P).tolist(),
+            "p": np.asarray(self.p).tolist(),
+            "conditions": {
+                "p1": np.asarray(self.h1).tolist(),
+                "p1 p2 - p0 p3": np.asarray(self.h2).tolist(),
+                "(p1 p2 - p0 p3) p3 - p1^2 p4": np.asarray(self.h3).tolist(),
+                "p4": np.asarray(self.h4).tolist(),
+            },
+            "stable": np.asarray(self.stable).tolist(),
+        }
+
+
+def routh_hurwitz(column, load, P) -> RouthHurwitz:
+    """Evaluate the Routh-Hurwitz conditions (hur) at load(s) ``P``.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load.
+    P : float or array_like
+        Load(s) [N].
+
+    Returns
+    -------
+    RouthHurwitz
+        Coefficients and the four Hurwitz quantities.
+    """
+    p = characteristic_polynomial(column, load).coefficients(P)
+    p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
+    h2 = p1 * p2 - p0 * p3
+    h3 = h2 * p3 - p1 * p1 * p4
+    stable = (p1 > 0) & (h2 > 0) & (h3 > 0) & (p4 > 0)
+    return RouthHurwitz(P, p, p1, h2, h3, p4, stable)
+
+
+# -- critical loads ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Transition:
+    """A change of regime at load ``P`` [N], from ``from_`` (below) to ``to`` (above)."""
+
+    P: float
+    from_: str
+    to: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"P": newtons, "from": regime, "to": regime}``."""
+        return {"P": self.P, "from": self.from_, "to": self.to}
+
+
+@dataclass(frozen=True)
+class CriticalLoads:
+    """Every change of regime and every quasi-static bifurcation within a load range.
+
+    Attributes
+    ----------
+    load : str
+        The load's name.
+    P_range : tuple of float
+        The searched range ``(Pmin, Pmax)`` [N].
+    transitions : tuple of Transition
+        Ascending in ``P`` [N].
+    quasistatic : tuple of float
+        Loads where ``det(K + P L) = 0`` [N], ascending (none for Ziegler and Reut).
+    regime_at_zero : str
+        Regime of the unloaded column (``P = 0``) if within range, else of ``Pmin``.
+    load_unit : float or None
+        ``k/l`` [N] when ``l1 == l2`` and ``k1 == k2``, else None.
+    """
+
+    load: str
+    P_range: tuple[float, float]
+    transitions: tuple[Transition, ...]
+    quasistatic: tuple[float, ...]
+    regime_at_zero: str
+    load_unit: float | None = field(default=None)
+
+    def first(self, to: str, compressive: bool = True) -> float | None:
+        """The smallest |P| [N] on the chosen side where the regime becomes ``to``; None if none."""
+        side = [t for t in self.transitions if (t.P > 0) == compressive and t.to == to]
+        if not side:
+            return None
+        return min(side, key=lambda t: abs(t.P)).P
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``transitions`` as ``{"P", "from", "to"}`` and ``quasistatic`` [N]."""
+        return {
+            "P_range": list(self.P_range),
+            "transitions": [t.to_dict() for t in self.transitions],
+            "quasistatic": list(self.quasistatic),
+        }
+
+
+def default_range(column) -> tuple[float, float]:
+    """The default load range ``(-25 k1/l1, +25 k1/l1)`` [N]."""
+    u = column.k1 / column.l1
+    return (-25.0 * u, 25.0 * u)
+
+
+def _check_range(P_range) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in P_range)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"load range = {P_range!r} is not a pair of numbers; allowed: (Pmin, Pmax) [N]"
+        ) from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ParameterError(
+            f"load range = ({lo!r}, {hi!r}) is invalid; allowed: finite Pmin < Pmax [N]"
+        )
+    return lo, hi
+
+
+def _quartic_discriminant(a, b, c, d, e):
+    return (
+        256 * a**3 * e**3 - 192 * a**2 * b * d * e**2 - 128 * a**2 * c**2 * e**2
+        + 144 * a**2 * c * d**2 * e - 27 * a**2 * d**4 + 144 * a * b**2 * c * e**2
+        - 6 * a * b**2 * d**2 * e - 80 * a * b * c**2 * d * e + 18 * a * b * c * d**3
+        + 16 * a * c**4 * e - 4 * a * c**3 * d**2 - 27 * b**4 * e**2 + 18 * b**3 * c * d * e
+        - 4 * b**3 * d**3 - 4 * b**2 * c**3 * e + b**2 * c**2 * d**2
+    )
+
+
+def _scaled_coefficients(column, load):
+    """Dimensionless a_j(q), q = P / (k1/l1), s = sigma w0, w0 = (k1 k2 / det M)^(1/4)."""
+    cp = characteristic_polynomial(column, load)
+    P0 = column.k1 / column.l1
+    p0 = cp.p[0].coef[0]
+    w0 = (column.k1 * column.k2 / p0) ** 0.25
+    a = []
+    for j, pj in enumerate(cp.p):
+        coef = pj.coef * P0 ** np.arange(len(pj.coef)) / (p0 * w0**j)
+        a.append(Polynomial(coef))
+    return a, P0
+
+
+def _real_roots(poly: Polynomial) -> np.ndarray:
+    coef = np.trim_zeros(poly.coef, "b")
+    if coef.size <= 1:
+        return np.empty(0)
+    r = Polynomial(coef).roots()
+    keep = np.abs(r.imag) <= 1e-6 * np.maximum(1.0, np.abs(r.real))
+    return np.sort(r.real[keep])
+
+
+def _refine(poly: Polynomial, q: float) -> float:
+    """Polish a root of ``poly`` near ``q`` by Brent's method (or of its derivative)."""
+    from scipy.optimize import brentq
+
+    h = 1e-6 * max(1.0, abs(q))
+    for f in (poly, poly.deriv()):
+        lo, hi = q - h, q + h
+        flo, fhi = f(lo), f(hi)
+        if flo == 0:
+            return lo
+        if fhi == 0:
+            return hi
+        if np.sign(flo) != np.sign(fhi):
+            return brentq(f, lo, hi, xtol=1e-14 * max(1.0, abs(q)), rtol=1e-15, maxiter=200)
+    return q
+
+
+def quasistatic_loads(column, load, P_range=None) -> tuple[float, ...]:
+    """Quasi-static bifurcation loads, the real roots of ``det(K + P L) = 0`` [N].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load.
+    P_range : tuple of float, optional
+        ``(Pmin, Pmax)`` [N]; default :func:`default_range`.
+
+    Returns
+    -------
+    tuple of float
+        Ascending; empty for the Ziegler and Reut loads, whose ``det(K + P L) = k1 k2``.
+    """
+    lo, hi = _check_range(P_range if P_range is not None else default_range(column))
+    a, P0 = _scaled_coefficients(column, load)
+    out = [P0 * _refine(a[4], q) for q in _real_roots(a[4])]
+    return tuple(float(P) for P in out if lo <= P <= hi)
+
+
+def critical_loads(column, load, P_range=None) -> CriticalLoads:
+    """Every change of regime of the linearised column within a load range.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load.
+    P_range : tuple of float, optional
+        ``(Pmin, Pmax)`` [N], compressive and tensile; default ``(-25 k1/l1, 25 k1/l1)``.
+
+    Returns
+    -------
+    CriticalLoads
+        Transitions ascending in ``P`` with the regimes on each side, refined to 1e-14
+        relative, and the quasi-static bifurcation loads.
+
+    Raises
+    ------
+    ParameterError
+        If the range is not a pair of finite numbers ``Pmin < Pmax``.
+
+    Examples
+    --------
+    >>> from reut import Column
+    >>> cl = critical_loads(Column.preset("bigoni2020"), "reut")
+    >>> [round(t.P, 2) for t in cl.transitions]
+    [5.55, 20.44]
+    """
+    cls = load_class(load)
+    lo, hi = _check_range(P_range if P_range is not None else default_range(column))
+    a, P0 = _scaled_coefficients(column, cls)
+    polys = [a[4]]
+    if column.damped:
+        polys.append(a[1] * a[2] * a[3] - a[0] * a[3] * a[3] - a[1] * a[1] * a[4])
+        polys.append(_quartic_discriminant(*a))
+    else:
+        polys.append(a[2] * a[2] - 4 * a[0] * a[4])
+    qlo, qhi = lo / P0, hi / P0
+    cands = []
+    for k, poly in enumerate(polys):
+        for q in _real_roots(poly):
+            if qlo < q < qhi:
+                cands.append((q, k))
+    cands.sort()
+    # merge candidates closer than 1e-9 relative
+    merged: list[tuple[float, list[int]]] = []
+    for q, k in cands:
+        if merged and abs(q - merged[-1][0]) <= 1e-9 * max(1.0, abs(q)):
+            merged[-1][1].append(k)
+        else:
+            merged.append((q, [k]))
+    edges = np.array([qlo] + [m[0] for m in merged] + [qhi])
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    probe = np.append(mids, 0.0 if qlo <= 0 <= qhi else qlo)
+    codes = _regimes_at(column, cls, probe * P0)
+    regimes, at_zero = codes[:-1], codes[-1]
+    transitions = []
+    for i, (q, ks) in enumerate(merged):
+        if regimes[i] != regimes[i + 1]:
+            qr = _refine(polys[ks[0]], q)
+            transitions.append(Transition(float(qr * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]]))
+    quasi = tuple(float(P0 * _refine(a[4], q)) for q in _real_roots(a[4]) if qlo <= q <= qhi)
+    unit = column.load_unit if column.symmetric else None
+    return CriticalLoads(cls.name, (lo, hi), tuple(transitions), quasi, REGIMES[at_zero], unit)
