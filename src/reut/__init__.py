@@ -4,6 +4,7 @@ Implements Bigoni & Misseroni (2020), J. Mech. Phys. Solids 134, 103741. Everyth
 ``P > 0`` is a compressive load.
 """
 
+from . import formulas  # noqa: E402  (the paper's closed forms, as a namespace)
 from .column import PARAMETERS, Column, preset_citation, preset_names
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 from .linear import (
@@ -25,5 +26,7 @@ from .linear import (
     stiffness_matrix,
 )
 from .loads import LOADS, Contact, Dead, Load, Reut, Ziegler, load_class
+from .paradox import ParadoxCurve, flutter_load, limit_flutter_load, ziegler_paradox
+from .stability import StabilityMap, stability_map
 
 __version__ = "0.1.0"

@@ -44,10 +44,19 @@ def register(sub) -> None:
         description="Eigen-analysis of the linearised column at one load P [N].",
     )
     add_column_options(e)
-    e.add_argument("--P", required=True, type=finite("load P", "N"), metavar="NEWTONS",
-                   help="load [N], compressive for P > 0")
-    e.add_argument("--load", action="append", choices=LOAD_NAMES,
-                   help="load type, repeatable (default: all four)")
+    e.add_argument(
+        "--P",
+        required=True,
+        type=finite("load P", "N"),
+        metavar="NEWTONS",
+        help="load [N], compressive for P > 0",
+    )
+    e.add_argument(
+        "--load",
+        action="append",
+        choices=LOAD_NAMES,
+        help="load type, repeatable (default: all four)",
+    )
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     e.set_defaults(func=run_eig)
 
@@ -126,8 +135,13 @@ def run_eig(args: argparse.Namespace) -> int:
     if args.json:
         doc = {
             "parameters": column.to_dict(),
-            "units": {"P": "N", "eigenvalues": "1/s", "frequencies": "rad/s",
-                      "frequencies_hz": "Hz", "growth_rates": "1/s"},
+            "units": {
+                "P": "N",
+                "eigenvalues": "1/s",
+                "frequencies": "rad/s",
+                "frequencies_hz": "Hz",
+                "growth_rates": "1/s",
+            },
         }
         doc.update({name: r.to_dict() for name, r in results.items()})
         sys.stdout.write(dump_json(doc))

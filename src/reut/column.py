@@ -26,7 +26,7 @@ from typing import Any
 
 from .errors import ParameterError
 
-__all__ = ["Column", "PARAMETERS", "preset_names", "preset_citation"]
+__all__ = ["Column", "PARAMETERS", "mass_coefficients", "preset_names", "preset_citation"]
 
 
 @dataclass(frozen=True)
@@ -81,12 +81,15 @@ def _check_value(name: str, value: Any) -> float:
                 f"parameter {name} = {value!r} is not a number; allowed: {allowed} [{spec.unit}]"
             ) from None
     x = float(value)
-    ok = math.isfinite(x) and {
-        "positive": x > 0,
-        "nonnegative": x >= 0,
-        "nonzero": x != 0,
-        "unit_interval": 0 < x <= 1,
-    }[spec.rule]
+    ok = (
+        math.isfinite(x)
+        and {
+            "positive": x > 0,
+            "nonnegative": x >= 0,
+            "nonzero": x != 0,
+            "unit_interval": 0 < x <= 1,
+        }[spec.rule]
+    )
     if not ok:
         raise ParameterError(
             f"parameter {name} = {value!r} is out of range; allowed: {allowed} [{spec.unit}]"
@@ -283,7 +286,9 @@ class Column:
         values.update(data)
         if preset is not None:
             if not isinstance(preset, str):
-                raise ParameterError(f"config file {str(path)!r}: preset = {preset!r} is not a name")
+                raise ParameterError(
+                    f"config file {str(path)!r}: preset = {preset!r} is not a name"
+                )
             base = cls.preset(preset)
         return cls.from_dict(values, base=base)
 
@@ -324,11 +329,9 @@ class Column:
         ``M11 a1'' + M12 cos(a1 - a2) a2''`` and ``M12 cos(a1 - a2) a1'' + M22 a2''``. The blade
         contributes a mass ``rho3 l3`` at v and a rotary inertia ``rho3 l3^3 / 12``.
         """
-        m_v = self.rho3 * self.l3 + self.m_tip  # everything concentrated at v [kg]
-        m11 = self.rho1 * self.l1**3 / 3 + (self.rho2 * self.l2 + m_v + self.m_hinge) * self.l1**2
-        m12 = (self.rho2 * self.l2**2 / 2 + m_v * self.l2) * self.l1
-        m22 = self.rho2 * self.l2**3 / 3 + m_v * self.l2**2 + self.rho3 * self.l3**3 / 12
-        return m11, m12, m22
+        return mass_coefficients(
+            self.l1, self.l2, self.l3, self.rho1, self.rho2, self.rho3, self.m_hinge, self.m_tip
+        )
 
     @property
     def load_unit(self) -> float:
@@ -344,6 +347,20 @@ class Column:
     def damped(self) -> bool:
         """True when either hinge has viscosity (``c1 > 0`` or ``c2 > 0``)."""
         return self.c1 > 0 or self.c2 > 0
+
+
+def mass_coefficients(l1, l2, l3, rho1, rho2, rho3, m_hinge, m_tip):
+    """Coefficients ``(M11, M12, M22)`` of (nonlinearazzo) [kg m^2], scalars or arrays.
+
+    From the inertia integrals of Appendix A: bar 1 gives ``rho1 l1^3 / 3``; bar 2, the blade
+    (mass ``rho3 l3`` at v, rotary inertia ``rho3 l3^3 / 12``) and the point masses
+    (``m_hinge`` at u, ``m_tip`` at v) give the rest.
+    """
+    m_v = rho3 * l3 + m_tip  # everything concentrated at v [kg]
+    m11 = rho1 * l1**3 / 3 + (rho2 * l2 + m_v + m_hinge) * l1**2
+    m12 = (rho2 * l2**2 / 2 + m_v * l2) * l1
+    m22 = rho2 * l2**3 / 3 + m_v * l2**2 + rho3 * l3**3 / 12
+    return m11, m12, m22
 
 
 def preset_names() -> list[str]:

@@ -70,6 +70,80 @@ _TOL_RE = 1e-9
 _TOL_IM = 1e-7
 
 
+class _Poly:
+    """Minimal real polynomial (ascending coefficients in plain floats).
+
+    numpy's ``Polynomial`` costs microseconds per operation in argument checking; the critical
+    loads need about a hundred operations on polynomials of degree <= 6, so this keeps
+    :func:`critical_loads` well under a millisecond of arithmetic.
+    """
+
+    __slots__ = ("c",)
+
+    def __init__(self, c):
+        self.c = [float(x) for x in c] or [0.0]
+
+    @staticmethod
+    def _wrap(x):
+        return x if isinstance(x, _Poly) else _Poly([x])
+
+    def __add__(self, other):
+        a, b = self.c, self._wrap(other).c
+        n = max(len(a), len(b))
+        return _Poly(
+            [(a[i] if i < len(a) else 0.0) + (b[i] if i < len(b) else 0.0) for i in range(n)]
+        )
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return _Poly([-x for x in self.c])
+
+    def __sub__(self, other):
+        return self + (-self._wrap(other))
+
+    def __rsub__(self, other):
+        return self._wrap(other) - self
+
+    def __mul__(self, other):
+        a, b = self.c, self._wrap(other).c
+        out = [0.0] * (len(a) + len(b) - 1)
+        for i, x in enumerate(a):
+            if x:
+                for j, y in enumerate(b):
+                    out[i + j] += x * y
+        return _Poly(out)
+
+    __rmul__ = __mul__
+
+    def __pow__(self, n: int):
+        out = _Poly([1.0])
+        for _ in range(n):
+            out = out * self
+        return out
+
+    def __call__(self, x):
+        acc = 0.0 * x
+        for a in reversed(self.c):
+            acc = acc * x + a
+        return acc
+
+    def deriv(self):
+        return _Poly([i * a for i, a in enumerate(self.c)][1:])
+
+    @property
+    def coef(self) -> np.ndarray:
+        return np.array(self.c)
+
+    def roots(self) -> np.ndarray:
+        c = self.c[:]
+        while len(c) > 1 and c[-1] == 0.0:
+            c.pop()
+        if len(c) <= 1:
+            return np.empty(0, complex)
+        return np.roots(c[::-1]).astype(complex)
+
+
 # -- matrices ------------------------------------------------------------------------------------
 def mass_matrix(column) -> np.ndarray:
     """Mass matrix ``M`` of (gengei) at the straight configuration [kg m^2].
@@ -162,6 +236,32 @@ def _det2_poly(A, B, E):
     return [p0, p1, p2, p3, p4]
 
 
+def _poly_coefficients(column, cls) -> list[_Poly]:
+    """p0 .. p4 of det(M s^2 + C s + K + P L) as polynomials in P (plain floats)."""
+    m11, m12, m22 = column.mass_coefficients()
+    c1, c2, k1, k2 = column.c1, column.c2, column.k1, column.k2
+    (L11, L12), (L21, L22) = cls.matrix_entries(column.l1, column.l2)
+    Mm = ((m11, m12), (m12, m22))
+    Cm = ((c1 + c2, -c2), (-c2, c2))
+    E = (
+        (_Poly([k1 + k2, L11]), _Poly([-k2, L12])),
+        (_Poly([-k2, L21]), _Poly([k2, L22])),
+    )
+    return [_Poly([x]) if not isinstance(x, _Poly) else x for x in _det2_poly(Mm, Cm, E)]
+
+
+def _coefficients_at(column, cls, P) -> np.ndarray:
+    """(p0 .. p4) at load(s) P, shape P.shape + (5,)."""
+    P = np.asarray(P, dtype=float)
+    return np.stack(
+        [
+            np.broadcast_to(np.asarray(q(P), float), P.shape)
+            for q in _poly_coefficients(column, cls)
+        ],
+        axis=-1,
+    )
+
+
 @dataclass(frozen=True)
 class CharacteristicPolynomial:
     """``det(M s^2 + C s + K + P L) = sum_j p_j(P) s^(4-j)``, coefficients polynomial in ``P``.
@@ -189,7 +289,10 @@ class CharacteristicPolynomial:
 
     def to_dict(self) -> dict[str, Any]:
         """Coefficients of each ``p_j`` in ascending powers of ``P``."""
-        return {"load": self.load, **{f"p{j}": list(map(float, pj.coef)) for j, pj in enumerate(self.p)}}
+        return {
+            "load": self.load,
+            **{f"p{j}": list(map(float, pj.coef)) for j, pj in enumerate(self.p)},
+        }
 
 
 def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
@@ -215,15 +318,10 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
     determinant.
     """
     cls = load_class(load)
-    M = mass_matrix(column)
-    C = damping_matrix(column)
-    K = stiffness_matrix(column)
-    L = cls.matrix(column)
-    E = [[Polynomial([K[i, j], L[i, j]]) for j in range(2)] for i in range(2)]
-    Mp = [[Polynomial([M[i, j]]) for j in range(2)] for i in range(2)]
-    Cp = [[Polynomial([C[i, j]]) for j in range(2)] for i in range(2)]
-    p = tuple(Polynomial(np.trim_zeros(q.coef, "b") if np.any(q.coef) else [0.0])
-              for q in _det2_poly(Mp, Cp, E))
+    p = tuple(
+        Polynomial(np.trim_zeros(q.coef, "b") if any(q.c) else [0.0])
+        for q in _poly_coefficients(column, cls)
+    )
     return CharacteristicPolynomial(cls.name, p)
 
 
@@ -358,7 +456,7 @@ def eig(column, load: Load) -> Eigen:
     if column.damped:
         values, vectors = np.linalg.eig(A)
     else:
-        coef = characteristic_polynomial(column, load).coefficients(P)
+        coef = _coefficients_at(column, load_class(load), P)
         values = _biquadratic_roots(coef)
         E = stiffness_matrix(column) + P * load_matrix(column, load)
         M = mass_matrix(column)
@@ -379,7 +477,7 @@ def eig(column, load: Load) -> Eigen:
 def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     """Regime codes at several loads (vectorised eigenvalues)."""
     P = np.asarray(P, dtype=float)
-    coef = characteristic_polynomial(column, load).coefficients(P)
+    coef = _coefficients_at(column, load_class(load), P)
     if not column.damped:
         return classify(_biquadratic_roots(coef))
     M = mass_matrix(column)
@@ -450,7 +548,7 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
     RouthHurwitz
         Coefficients and the four Hurwitz quantities.
     """
-    p = characteristic_polynomial(column, load).coefficients(P)
+    p = _coefficients_at(column, load_class(load), P)
     p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
     h2 = p1 * p2 - p0 * p3
     h3 = h2 * p3 - p1 * p1 * p4
@@ -536,38 +634,32 @@ def _check_range(P_range) -> tuple[float, float]:
 
 
 def _quartic_discriminant(a, b, c, d, e):
-    return (
-        256 * a**3 * e**3 - 192 * a**2 * b * d * e**2 - 128 * a**2 * c**2 * e**2
-        + 144 * a**2 * c * d**2 * e - 27 * a**2 * d**4 + 144 * a * b**2 * c * e**2
-        - 6 * a * b**2 * d**2 * e - 80 * a * b * c**2 * d * e + 18 * a * b * c * d**3
-        + 16 * a * c**4 * e - 4 * a * c**3 * d**2 - 27 * b**4 * e**2 + 18 * b**3 * c * d * e
-        - 4 * b**3 * d**3 - 4 * b**2 * c**3 * e + b**2 * c**2 * d**2
-    )
+    """Discriminant of a x^4 + b x^3 + c x^2 + d x + e, as (4 I^3 - J^2) / 27."""
+    i_ = 12 * a * e - 3 * b * d + c * c
+    j_ = 72 * a * c * e + 9 * b * c * d - 27 * a * d * d - 27 * e * b * b - 2 * c * c * c
+    return (4 * i_ * i_ * i_ - j_ * j_) * (1 / 27)
 
 
 def _scaled_coefficients(column, load):
     """Dimensionless a_j(q), q = P / (k1/l1), s = sigma w0, w0 = (k1 k2 / det M)^(1/4)."""
-    cp = characteristic_polynomial(column, load)
+    p = _poly_coefficients(column, load_class(load))
     P0 = column.k1 / column.l1
-    p0 = cp.p[0].coef[0]
+    p0 = p[0].c[0]
     w0 = (column.k1 * column.k2 / p0) ** 0.25
     a = []
-    for j, pj in enumerate(cp.p):
-        coef = pj.coef * P0 ** np.arange(len(pj.coef)) / (p0 * w0**j)
-        a.append(Polynomial(coef))
+    for j, pj in enumerate(p):
+        f = 1.0 / (p0 * w0**j)
+        a.append(_Poly([x * P0**i * f for i, x in enumerate(pj.c)]))
     return a, P0
 
 
-def _real_roots(poly: Polynomial) -> np.ndarray:
-    coef = np.trim_zeros(poly.coef, "b")
-    if coef.size <= 1:
-        return np.empty(0)
-    r = Polynomial(coef).roots()
+def _real_roots(poly) -> np.ndarray:
+    r = poly.roots()
     keep = np.abs(r.imag) <= 1e-6 * np.maximum(1.0, np.abs(r.real))
     return np.sort(r.real[keep])
 
 
-def _refine(poly: Polynomial, q: float) -> float:
+def _refine(poly, q: float) -> float:
     """Polish a root of ``poly`` near ``q`` by Brent's method (or of its derivative)."""
     from scipy.optimize import brentq
 
@@ -669,7 +761,9 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     for i, (q, ks) in enumerate(merged):
         if regimes[i] != regimes[i + 1]:
             qr = _refine(polys[ks[0]], q)
-            transitions.append(Transition(float(qr * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]]))
+            transitions.append(
+                Transition(float(qr * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]])
+            )
     quasi = tuple(float(P0 * _refine(a[4], q)) for q in _real_roots(a[4]) if qlo <= q <= qhi)
     unit = column.load_unit if column.symmetric else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), quasi, REGIMES[at_zero], unit)

@@ -80,15 +80,25 @@ class Load:
     def __post_init__(self) -> None:
         value = self.P
         if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-            raise ParameterError(f"load P = {value!r} is not a number; allowed: a finite number [N]")
+            raise ParameterError(
+                f"load P = {value!r} is not a number; allowed: a finite number [N]"
+            )
         if not math.isfinite(float(value)):
             raise ParameterError(f"load P = {value!r} is not finite; allowed: a finite number [N]")
         object.__setattr__(self, "P", float(value))
 
     @classmethod
+    def matrix_entries(cls, l1, l2):
+        """Entries ``((L11, L12), (L21, L22))`` of the load matrix [m] for lengths ``l1, l2``.
+
+        Scalars or broadcastable arrays [m]; used for batched analyses.
+        """
+        raise NotImplementedError
+
+    @classmethod
     def matrix(cls, column) -> np.ndarray:
         """The load matrix ``L`` of (gengei) [m]; the linearised stiffness is ``K + P L``."""
-        raise NotImplementedError
+        return np.array(cls.matrix_entries(column.l1, column.l2), dtype=float)
 
     def forces(self, column, alpha1, alpha2) -> tuple[Any, Any]:
         """Generalised forces ``(Q1, Q2)`` at the configuration ``(alpha1, alpha2)`` [N m].
@@ -139,8 +149,8 @@ class Dead(Load):
     description: ClassVar[str] = "force -P e1 fixed at the tip v"
 
     @classmethod
-    def matrix(cls, column) -> np.ndarray:
-        return np.array([[-column.l1, 0.0], [0.0, -column.l2]])
+    def matrix_entries(cls, l1, l2):
+        return ((-l1, 0.0 * l1), (0.0 * l1, -l2))
 
     def forces(self, column, alpha1, alpha2):
         P = self.P
@@ -163,8 +173,8 @@ class Ziegler(Load):
     description: ClassVar[str] = "follower force at v, parallel to bar u-v"
 
     @classmethod
-    def matrix(cls, column) -> np.ndarray:
-        return column.l1 * np.array([[-1.0, 1.0], [0.0, 0.0]])
+    def matrix_entries(cls, l1, l2):
+        return ((-l1, l1), (0.0 * l1, 0.0 * l1))
 
     def forces(self, column, alpha1, alpha2):
         return column.l1 * self.P * np.sin(alpha1 - alpha2), 0.0 * np.asarray(alpha1)
@@ -187,8 +197,8 @@ class Contact(Load):
     description: ClassVar[str] = "frictionless contact on the blade, e1 component -P"
 
     @classmethod
-    def matrix(cls, column) -> np.ndarray:
-        return np.array([[-column.l1, column.l1], [column.l1, column.l2]])
+    def matrix_entries(cls, l1, l2):
+        return ((-l1, l1), (l1, l2))
 
     def forces(self, column, alpha1, alpha2):
         P, l1, l2 = self.P, column.l1, column.l2
@@ -227,8 +237,8 @@ class Reut(Load):
     description: ClassVar[str] = "force -P e1 on the fixed e1 axis, sliding along the blade"
 
     @classmethod
-    def matrix(cls, column) -> np.ndarray:
-        return column.l1 * np.array([[-1.0, 0.0], [1.0, 0.0]])
+    def matrix_entries(cls, l1, l2):
+        return ((-l1, 0.0 * l1), (l1, 0.0 * l1))
 
     def forces(self, column, alpha1, alpha2):
         q = column.l1 * self.P * np.sin(alpha1)

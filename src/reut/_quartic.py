@@ -1,0 +1,160 @@
+"""Compiled roots of many real quartics at once (numba), for batched stability maps.
+
+Why hand-written: numpy and scipy offer no batched polynomial root finder, and calling LAPACK's
+eigenvalue routine once per 4x4 companion matrix costs microseconds per point, too slow for
+maps of 10^6 points. Here each quartic is solved in closed form (Ferrari's method through the
+resolvent cubic, in real arithmetic, after scaling the roots to unit size), then each root is
+polished by Newton's method on the original polynomial. Biquadratics (undamped columns,
+``p1 = p3 = 0``) are solved exactly as quadratics in ``s^2``, so their imaginary roots have a
+zero real part. Compiled with ``cache=True``: a second process does not compile again.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True)
+def _real_quadratic(b, c):
+    """Roots of y^2 + b y + c for real b, c, numerically stable."""
+    disc = b * b - 4.0 * c
+    if disc >= 0.0:
+        q = -0.5 * (b + math.copysign(math.sqrt(disc), b))
+        if q == 0.0:
+            return 0j, 0j
+        return complex(q), complex(c / q)
+    im = 0.5 * math.sqrt(-disc)
+    return complex(-0.5 * b, im), complex(-0.5 * b, -im)
+
+
+@nb.njit(cache=True)
+def _largest_cubic_root(A, B, C):
+    """Largest real root of m^3 + A m^2 + B m + C (real coefficients)."""
+    P3 = B - A * A / 3.0
+    Q3 = 2.0 * A**3 / 27.0 - A * B / 3.0 + C
+    D = (Q3 / 2.0) ** 2 + (P3 / 3.0) ** 3
+    if D > 0.0:
+        sd = math.sqrt(D)
+        u, v = -Q3 / 2.0 + sd, -Q3 / 2.0 - sd
+        t = math.copysign(abs(u) ** (1.0 / 3.0), u) + math.copysign(abs(v) ** (1.0 / 3.0), v)
+    elif P3 < 0.0:
+        rr = math.sqrt(-P3 / 3.0)
+        arg = min(1.0, max(-1.0, (3.0 * Q3) / (2.0 * P3) / rr))
+        t = 2.0 * rr * math.cos(math.acos(arg) / 3.0)
+    else:
+        t = 0.0
+    m = t - A / 3.0
+    for _it in range(2):  # Newton polish on the cubic
+        f = ((m + A) * m + B) * m + C
+        df = (3.0 * m + 2.0 * A) * m + B
+        if df == 0.0:
+            break
+        m -= f / df
+    return m
+
+
+@nb.njit(cache=True)
+def _monic_roots(b, c, d, e, out):
+    """Roots of x^4 + b x^3 + c x^2 + d x + e with O(1) coefficients, into out[0:4]."""
+    p = c - 3.0 * b * b / 8.0
+    q = d - b * c / 2.0 + b * b * b / 8.0
+    r = e - b * d / 4.0 + b * b * c / 16.0 - 3.0 * b**4 / 256.0
+    shift = -b / 4.0
+    m = 0.0
+    if abs(q) > 1e-13:
+        # resolvent cubic m^3 + p m^2 + (p^2/4 - r) m - q^2/8 = 0 has a root m > 0
+        m = _largest_cubic_root(p, p * p / 4.0 - r, -q * q / 8.0)
+    if m <= 1e-300:
+        # (near) biquadratic in y
+        y1, y2 = _real_quadratic(p, r)
+        s1, s2 = cmath.sqrt(y1), cmath.sqrt(y2)
+        out[0], out[1], out[2], out[3] = s1 + shift, -s1 + shift, s2 + shift, -s2 + shift
+        return
+    s = math.sqrt(2.0 * m)
+    h = p / 2.0 + m
+    g = q / (2.0 * s)
+    y1, y2 = _real_quadratic(s, h - g)
+    y3, y4 = _real_quadratic(-s, h + g)
+    out[0], out[1], out[2], out[3] = y1 + shift, y2 + shift, y3 + shift, y4 + shift
+
+
+@nb.njit(cache=True)
+def _polish(b, c, d, e, out):
+    """One Newton step per root on the monic polynomial, kept only if it lowers |f|."""
+    for i in range(4):
+        x = out[i]
+        f = (((x + b) * x + c) * x + d) * x + e
+        df = ((4.0 * x + 3.0 * b) * x + 2.0 * c) * x + d
+        if df != 0:
+            xn = x - f / df
+            fn = (((xn + b) * xn + c) * xn + d) * xn + e
+            if fn.real * fn.real + fn.imag * fn.imag < f.real * f.real + f.imag * f.imag:
+                out[i] = xn
+
+
+@nb.njit(cache=True)
+def _roots_one(a0, a1, a2, a3, a4, out):
+    if a1 == 0.0 and a3 == 0.0:
+        # biquadratic: exact as a quadratic in x = s^2
+        x1, x2 = _real_quadratic(a2 / a0, a4 / a0)
+        r1, r2 = cmath.sqrt(x1), cmath.sqrt(x2)
+        out[0], out[1], out[2], out[3] = r1, -r1, r2, -r2
+        return
+    b, c, d, e = a1 / a0, a2 / a0, a3 / a0, a4 / a0
+    rho = abs(e) ** 0.25
+    if rho == 0.0:
+        rho = max(abs(b), abs(c) ** 0.5, abs(d) ** (1.0 / 3.0))
+    if rho == 0.0:
+        rho = 1.0
+    bs, cs, ds, es = b / rho, c / rho**2, d / rho**3, e / rho**4
+    _monic_roots(bs, cs, ds, es, out)
+    _polish(bs, cs, ds, es, out)
+    for i in range(4):
+        out[i] = out[i] * rho
+
+
+@nb.njit(cache=True, parallel=True)
+def quartic_roots(coef):
+    """Roots of ``coef[i, 0] s^4 + ... + coef[i, 4]`` for every row ``i``; shape (N, 4)."""
+    n = coef.shape[0]
+    out = np.empty((n, 4), np.complex128)
+    for i in nb.prange(n):
+        _roots_one(coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4], out[i])
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def classify_roots(roots, tol_re, tol_im):
+    """Regime codes (0 stable, 1 flutter, 2 divergence, 3 both) and spectral abscissa [1/s].
+
+    Same rule as :func:`reut.linear.classify`: with ``r = max |s|``, a root is unstable when
+    ``Re s > tol_re r`` and real when ``|Im s| <= tol_im r``.
+    """
+    n = roots.shape[0]
+    codes = np.empty(n, np.int8)
+    absc = np.empty(n, np.float64)
+    for i in nb.prange(n):
+        r = 0.0
+        a = -np.inf
+        for j in range(4):
+            z = roots[i, j]
+            r = max(r, abs(z))
+            a = max(a, z.real)
+        if r == 0.0:
+            r = 1.0
+        fl = 0
+        dv = 0
+        for j in range(4):
+            z = roots[i, j]
+            if z.real > tol_re * r:
+                if abs(z.imag) <= tol_im * r:
+                    dv = 2
+                else:
+                    fl = 1
+        codes[i] = fl + dv
+        absc[i] = a
+    return codes, absc

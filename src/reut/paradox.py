@@ -1,0 +1,192 @@
+"""The Ziegler destabilisation paradox: the flutter load against the hinges' viscosity.
+
+With viscosity ``c1 = c``, ``c2 = beta c`` the flutter load of the Reut (and Ziegler) column
+tends, as ``c -> 0``, to a limit that is *below* the flutter load of the undamped column
+(Sect. 2.2, Eq. paradosso): vanishing damping does not give back the undamped threshold.
+
+The limit is found exactly. With ``C = c C1`` the coefficients of the characteristic polynomial
+scale as ``p1 = c p1'``, ``p3 = c p3'``, ``p2 = p2_0 + c^2 p2''``, so the Hurwitz determinant
+``H3 = p1 p2 p3 - p0 p3^2 - p1^2 p4`` (hur) is ``c^2 G(P) + O(c^4)`` with
+``G = p1' p3' p2_0 - p0 p3'^2 - p1'^2 p4``; the limit flutter load is the smallest positive
+root of ``G``, refined by Brent's method.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import ConvergenceError, ParameterError
+from .linear import _real_roots, _refine, _scaled_coefficients, critical_loads
+from .loads import load_class
+
+__all__ = ["ParadoxCurve", "ziegler_paradox", "limit_flutter_load", "flutter_load"]
+
+
+@dataclass(frozen=True)
+class ParadoxCurve:
+    """Flutter load against viscosity, with the undamped value and the vanishing-damping limit.
+
+    Attributes
+    ----------
+    load : str
+        The load's name.
+    ratio : float
+        ``c2 / c1`` [-].
+    c : ndarray
+        Viscosities ``c1`` [N m s/rad] (``c2 = ratio c1``).
+    flutter_load : ndarray
+        Flutter load at each ``c`` [N].
+    undamped_flutter_load : float
+        Flutter load with ``c1 = c2 = 0`` [N].
+    limit_flutter_load : float
+        Limit of the flutter load as ``c -> 0`` at this ratio [N].
+    """
+
+    load: str
+    ratio: float
+    c: np.ndarray
+    flutter_load: np.ndarray
+    undamped_flutter_load: float
+    limit_flutter_load: float
+
+    @property
+    def jump(self) -> float:
+        """Undamped minus vanishing-damping flutter load [N] (> 0: the paradox)."""
+        return self.undamped_flutter_load - self.limit_flutter_load
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready fields [SI]."""
+        return {
+            "load": self.load,
+            "ratio": self.ratio,
+            "c": self.c.tolist(),
+            "flutter_load": self.flutter_load.tolist(),
+            "undamped_flutter_load": self.undamped_flutter_load,
+            "limit_flutter_load": self.limit_flutter_load,
+            "jump": self.jump,
+        }
+
+
+def _check_ratio(ratio) -> float:
+    try:
+        r = float(ratio)
+    except (TypeError, ValueError):
+        raise ParameterError(f"ratio c2/c1 = {ratio!r} is not a number; allowed: >= 0") from None
+    if not (np.isfinite(r) and r >= 0):
+        raise ParameterError(f"ratio c2/c1 = {ratio!r} is out of range; allowed: finite >= 0")
+    return r
+
+
+def flutter_load(column, load="reut", P_range=None) -> float:
+    """The smallest compressive load at which the column loses stability by flutter [N].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : str, Load subclass or Load
+        The load (flutter needs a nonconservative one: ``"reut"`` or ``"ziegler"``).
+    P_range : tuple of float, optional
+        Search range [N]; default ``(-25 k1/l1, 25 k1/l1)``.
+
+    Returns
+    -------
+    float
+        The flutter load [N].
+
+    Raises
+    ------
+    ConvergenceError
+        If no stable-to-flutter transition exists in the range.
+    """
+    cl = critical_loads(column, load, P_range)
+    for t in cl.transitions:
+        if t.P > 0 and t.from_ == "stable" and t.to == "flutter":
+            return t.P
+    raise ConvergenceError(
+        f"no flutter of the {cl.load} load below P = {cl.P_range[1]:.6g} N at c1 = "
+        f"{column.c1:.6g} N m s/rad, c2 = {column.c2:.6g} N m s/rad; widen the load range"
+    )
+
+
+def limit_flutter_load(column, load="reut", ratio: float = 1.0) -> float:
+    """Flutter load in the limit of vanishing viscosity ``c1 = c -> 0``, ``c2 = ratio c`` [N].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters (its ``c1``, ``c2`` are ignored).
+    load : str, Load subclass or Load
+        ``"reut"`` or ``"ziegler"``.
+    ratio : float
+        ``c2 / c1`` [-], >= 0.
+
+    Returns
+    -------
+    float
+        The limit [N] (for Ziegler's pendulum with ``ratio = 1``: 41/28 k/l).
+
+    Raises
+    ------
+    ConvergenceError
+        If the limit polynomial has no positive root (no flutter at vanishing damping).
+    """
+    r = _check_ratio(ratio)
+    unit = column.replace(c1=1.0, c2=r)
+    a1, P0 = _scaled_coefficients(unit, load)
+    a0, _ = _scaled_coefficients(column.replace(c1=0.0, c2=0.0), load)
+    # with C = c C1: p1 = c a1[1], p3 = c a1[3], p2 -> a0[2] as c -> 0
+    G = a1[1] * a1[3] * a0[2] - a0[0] * a1[3] ** 2 - a1[1] ** 2 * a0[4]
+    roots = [q for q in _real_roots(G) if q > 0]
+    for q in roots:
+        qr = _refine(G, q)
+        h = 1e-6 * max(1.0, abs(qr))
+        if G(qr - h) > 0 > G(qr + h):
+            return float(qr * P0)
+    raise ConvergenceError(
+        f"no flutter of the {load_class(load).name} load at vanishing damping with c2/c1 = {r:g}"
+    )
+
+
+def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=None) -> ParadoxCurve:
+    """The flutter load as a function of viscosity ``c1 = c``, ``c2 = ratio c``.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters (its ``c1``, ``c2`` are replaced).
+    load : str, Load subclass or Load
+        ``"reut"`` or ``"ziegler"``.
+    c : array_like
+        Viscosities ``c1`` [N m s/rad], each >= 0.
+    ratio : float
+        ``c2 / c1`` [-], >= 0.
+    P_range : tuple of float, optional
+        Search range for the flutter load [N].
+
+    Returns
+    -------
+    ParadoxCurve
+        Flutter loads, the undamped value and the vanishing-damping limit.
+
+    Raises
+    ------
+    ParameterError
+        If ``c`` is missing or has negative or non-finite values.
+    ConvergenceError
+        If at some ``c`` no flutter is found in the range.
+    """
+    if c is None:
+        raise ParameterError("c (the viscosities c1 to sweep [N m s/rad]) is required")
+    cs = np.atleast_1d(np.asarray(c, dtype=float))
+    if cs.ndim != 1 or not np.all(np.isfinite(cs)) or np.any(cs < 0):
+        raise ParameterError(f"c = {c!r} is invalid; allowed: finite viscosities >= 0 [N m s/rad]")
+    r = _check_ratio(ratio)
+    name = load_class(load).name
+    fl = np.array([flutter_load(column.replace(c1=x, c2=r * x), name, P_range) for x in cs])
+    undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
+    limit = limit_flutter_load(column, name, r)
+    return ParadoxCurve(name, r, cs, fl, undamped, limit)
