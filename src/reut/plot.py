@@ -1,0 +1,1004 @@
+"""Figures of the paper, recomputed: compute first, then plot (python-control style).
+
+Every ``*_data`` function computes and returns a small result object with named fields and no
+matplotlib; every ``plot_*`` function draws such a result (or computes it from the column) and
+returns the :class:`matplotlib.figure.Figure`, whose axes are ``fig.axes``. Matplotlib is
+imported inside the plotting functions only, through :class:`~matplotlib.figure.Figure` and the
+Agg canvas (no pyplot, no display), so ``import reut`` never loads it.
+
+Figures (Bigoni & Misseroni 2020):
+
+* :func:`plot_loci` -- eigenvalue loci, Re s [1/s] and Im s [rad/s] against P [N], one column
+  per load (dead, Ziegler, contact, Reut), Sect. 2 and Appendix A.
+* :func:`plot_chart` -- regimes of the Reut column in the (c, P) plane, the rig's c marked.
+* :func:`plot_paradox` -- the Ziegler paradox, flutter load against c, Eqs. (pernac),
+  (paradosso), (fluttazz).
+* :func:`plot_thresholds` -- Fig. risultati1: predicted intervals (intervallaz) and the rig's
+  measured thresholds.
+* :func:`plot_history` -- Fig. risultati2: the head's transverse displacement against time.
+* :func:`plot_snapshots` -- Figs. risultati_sim_flu / risultati_sim_div: drawings of the
+  deformed column, the head's track in yellow.
+* :func:`plot_phase` -- phase portrait of the limit cycle.
+* :func:`plot_friction` -- friction force and stick/slip against time.
+* :func:`plot_loop_work` -- Fig. lo_chiamavano_reut made quantitative: work of the Reut force
+  over a closed loop of configurations, against zero for the dead load.
+
+:func:`save` writes a figure as PNG and SVG atomically and deterministically (no dates, fixed
+SVG ids).
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = [
+    "REGIME_COLORS",
+    "LOAD_NAMES",
+    "LociData",
+    "loci_data",
+    "plot_loci",
+    "ChartData",
+    "chart_data",
+    "plot_chart",
+    "plot_paradox",
+    "plot_thresholds",
+    "plot_history",
+    "plot_snapshots",
+    "snapshot_times",
+    "plot_phase",
+    "plot_friction",
+    "LoopWork",
+    "blade_loop_work",
+    "column_loop_work",
+    "plot_loop_work",
+    "column_points",
+    "save",
+]
+
+LOAD_NAMES = ("dead", "ziegler", "contact", "reut")
+_LOAD_TITLES = {"dead": "dead", "ziegler": "Ziegler", "contact": "contact", "reut": "Reut"}
+#: Fill colours of the regimes, in the order of :data:`reut.REGIMES`.
+REGIME_COLORS = ("#d5ecd4", "#f9cf9f", "#b9d3ee", "#e7b3cf")
+_HEAD_TRACK = "#f2c500"  # the paper's yellow
+
+_RC = {
+    "font.size": 9.0,
+    "axes.titlesize": 9.5,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 8.0,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "svg.hashsalt": "reut",
+    "svg.fonttype": "path",
+    "figure.dpi": 100,
+}
+
+
+def _new_figure(nrows=1, ncols=1, figsize=(6.4, 4.0), **kw):
+    """A pyplot-free figure on the Agg canvas and its axes array."""
+    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    with matplotlib.rc_context(_RC):
+        fig = Figure(figsize=figsize, layout="constrained")
+        FigureCanvasAgg(fig)
+        axes = fig.subplots(nrows, ncols, squeeze=False, **kw)
+    return fig, axes
+
+
+def _rc():
+    import matplotlib
+
+    return matplotlib.rc_context(_RC)
+
+
+def _regime_spans(ax, x, codes, alpha=0.8):
+    """Shade the runs of equal regime code along ``x``."""
+    codes = np.asarray(codes)
+    if codes.size == 0:
+        return
+    edges = np.concatenate([[x[0]], 0.5 * (x[1:] + x[:-1]), [x[-1]]])
+    start = 0
+    for i in range(1, codes.size + 1):
+        if i == codes.size or codes[i] != codes[start]:
+            ax.axvspan(edges[start], edges[i], color=REGIME_COLORS[int(codes[start])],
+                       alpha=alpha, lw=0, zorder=0)
+            start = i
+
+
+def _regime_legend(ax, codes_present, loc="upper left"):
+    from matplotlib.patches import Patch
+
+    from .linear import REGIMES
+
+    handles = [Patch(color=REGIME_COLORS[i], label=REGIMES[i]) for i in sorted(codes_present)]
+    if handles:
+        ax.legend(handles=handles, loc=loc, framealpha=0.9)
+
+
+def _damping_text(column) -> str:
+    if not column.damped:
+        return "undamped, c1 = c2 = 0"
+    if column.c1 == column.c2:
+        return f"damped, c1 = c2 = {column.c1:.3g} N m s"
+    return f"damped, c1 = {column.c1:.3g}, c2 = {column.c2:.3g} N m s"
+
+
+# -- eigenvalue loci ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class LociData:
+    """Eigenvalues of the linearised column along a load range, for several loads.
+
+    Attributes
+    ----------
+    P : ndarray, shape (n,)
+        Loads [N].
+    eigenvalues : dict of str to ndarray, shape (n, 4)
+        Roots ``s`` [1/s] for each load by name.
+    regime : dict of str to ndarray, shape (n,)
+        Regime codes into :data:`reut.REGIMES`.
+    critical : dict of str to list of float
+        Changes of regime inside the range [N] (:func:`reut.critical_loads`).
+    column : Column
+        The column analysed.
+    """
+
+    P: np.ndarray
+    eigenvalues: dict[str, np.ndarray]
+    regime: dict[str, np.ndarray]
+    critical: dict[str, list[float]]
+    column: Any
+
+
+def default_load_range(column) -> tuple[float, float]:
+    """The default load range of the loci: ``-1.5 k1/l1`` to ``6 k1/l1`` [N]."""
+    u = column.k1 / column.l1
+    return (-1.5 * u, 6.0 * u)
+
+
+def loci_data(column, loads=LOAD_NAMES, P=None, n=801) -> LociData:
+    """Compute the eigenvalue loci of ``column`` for each load.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    loads : sequence of str, optional
+        Load names; default all four.
+    P : array_like, optional
+        Loads [N]; default ``n`` points over :func:`default_load_range`.
+    n : int, optional
+        Number of loads when ``P`` is not given.
+
+    Returns
+    -------
+    LociData
+        Eigenvalues, regimes and critical loads.
+    """
+    from . import stability_map
+    from .linear import critical_loads
+    from .loads import load_class
+
+    if P is None:
+        lo, hi = default_load_range(column)
+        P = np.linspace(lo, hi, int(n))
+    P = np.asarray(P, dtype=float)
+    if P.ndim != 1 or P.size < 2:
+        raise ParameterError("loads P must be a 1-D array of at least 2 values [N]")
+    eigs, regs, crit = {}, {}, {}
+    for load in loads:
+        name = load_class(load).name
+        m = stability_map(column, name, P=P)
+        eigs[name] = m.eigenvalues
+        regs[name] = m.regime
+        cl = critical_loads(column, name, (float(P.min()), float(P.max())))
+        crit[name] = [t.P for t in cl.transitions]
+    return LociData(P, eigs, regs, crit, column)
+
+
+def plot_loci(column=None, loads=LOAD_NAMES, P=None, data: LociData | None = None, title=None):
+    """Eigenvalue loci: Re s [1/s] (top row) and Im s [rad/s] (bottom row) against P [N].
+
+    Parameters
+    ----------
+    column : Column, optional
+        The column; needed unless ``data`` is given.
+    loads : sequence of str, optional
+        Loads, one column of panels each.
+    P : array_like, optional
+        Loads [N] (see :func:`loci_data`).
+    data : LociData, optional
+        Precomputed loci.
+    title : str, optional
+        Figure title; default names the column's damping.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Axes ``fig.axes``: Re panels first, then Im panels, in load order.
+    """
+    if data is None:
+        if column is None:
+            raise ParameterError("plot_loci needs a column or precomputed data")
+        data = loci_data(column, loads, P)
+    names = list(data.eigenvalues)
+    fig, axes = _new_figure(2, len(names), figsize=(2.6 * len(names) + 0.6, 5.0), sharex="col")
+    present = set()
+    with _rc():
+        for j, name in enumerate(names):
+            lam = data.eigenvalues[name]
+            codes = data.regime[name]
+            present.update(np.unique(codes).tolist())
+            for i, part in enumerate((lam.real, lam.imag)):
+                ax = axes[i, j]
+                _regime_spans(ax, data.P, codes)
+                Px = np.broadcast_to(data.P[:, None], part.shape)
+                ax.plot(Px.ravel(), part.ravel(), ".", ms=1.2, color="#1f3b73")
+                for Pc in data.critical[name]:
+                    ax.axvline(Pc, color="#7a1f1f", lw=0.8, ls="--")
+                ax.axhline(0.0, color="k", lw=0.5)
+                ax.set_xlim(data.P[0], data.P[-1])
+            axes[0, j].set_title(f"{_LOAD_TITLES.get(name, name)} load")
+            axes[1, j].set_xlabel("load P [N]")
+        axes[0, 0].set_ylabel("growth rate Re s [1/s]")
+        axes[1, 0].set_ylabel("circular frequency Im s [rad/s]")
+        _regime_legend(axes[0, 0], present)
+        fig.suptitle(title or f"Eigenvalue loci, {_damping_text(data.column)} "
+                     "(dashed: changes of regime)")
+    return fig
+
+
+# -- stability chart ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ChartData:
+    """Regimes of a load on a (c, P) grid, with ``c1 = c2 = c`` (or ``c2 = ratio c1``).
+
+    Attributes
+    ----------
+    c : ndarray, shape (nc,)
+        Hinge viscosity c1 [N m s].
+    P : ndarray, shape (nP,)
+        Loads [N].
+    regime : ndarray, shape (nP, nc)
+        Regime codes into :data:`reut.REGIMES`.
+    load : str
+        The load.
+    ratio : float
+        ``c2 / c1``.
+    column : Column
+        The column (its own c1 is the one marked).
+    """
+
+    c: np.ndarray
+    P: np.ndarray
+    regime: np.ndarray
+    load: str
+    ratio: float
+    column: Any
+
+
+def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> ChartData:
+    """Regimes in the (c, P) plane via :func:`reut.stability_map`.
+
+    Parameters
+    ----------
+    column : Column
+        The column; ``c1`` and ``c2`` are replaced by the grid.
+    load : str, optional
+        Load name (default ``"reut"``).
+    c : array_like, optional
+        Viscosities c1 [N m s]; default ``n[1]`` points from 0 to ``max(4 c1, 0.05)``.
+    P : array_like, optional
+        Loads [N]; default ``n[0]`` points from 0 to ``6 k1/l1``.
+    ratio : float, optional
+        ``c2 / c1`` (default 1).
+    n : tuple of int, optional
+        Grid sizes ``(nP, nc)`` for the defaults.
+
+    Returns
+    -------
+    ChartData
+    """
+    from . import stability_map
+    from .loads import load_class
+
+    if c is None:
+        c = np.linspace(0.0, max(4.0 * column.c1, 0.05), int(n[1]))
+    if P is None:
+        P = np.linspace(0.0, 6.0 * column.k1 / column.l1, int(n[0]))
+    c = np.asarray(c, dtype=float)
+    P = np.asarray(P, dtype=float)
+    m = stability_map(column, load, P=P[:, None], c1=c[None, :], c2=ratio * c[None, :])
+    return ChartData(c, P, np.asarray(m.regime), load_class(load).name, float(ratio), column)
+
+
+def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None = None,
+               paradox=None):
+    """Stability chart in the (c, P) plane: stable, flutter and divergence regions.
+
+    Parameters
+    ----------
+    column : Column, optional
+        The column; needed unless ``data`` is given. Its ``c1`` is marked.
+    load, c, P
+        See :func:`chart_data`.
+    data : ChartData, optional
+        Precomputed chart.
+    paradox : ParadoxCurve, optional
+        A flutter-load curve (:func:`reut.ziegler_paradox`) to overlay.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    if data is None:
+        if column is None:
+            raise ParameterError("plot_chart needs a column or precomputed data")
+        data = chart_data(column, load, c, P)
+    fig, axes = _new_figure(1, 1, figsize=(6.0, 4.4))
+    ax = axes[0, 0]
+    with _rc():
+        cmap = ListedColormap(REGIME_COLORS)
+        norm = BoundaryNorm([-0.5, 0.5, 1.5, 2.5, 3.5], cmap.N)
+        ax.pcolormesh(data.c * 1e3, data.P, data.regime, cmap=cmap, norm=norm,
+                      shading="nearest", rasterized=True)
+        ax.grid(False)
+        c_rig = data.column.c1
+        ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
+        ax.annotate(f"rig: c = {c_rig * 1e3:.0f} x 1e-3 N m s", (c_rig * 1e3, data.P[-1]),
+                    xytext=(4, -12), textcoords="offset points", fontsize=8)
+        from .linear import critical_loads
+
+        undamped = critical_loads(data.column.replace(c1=0.0, c2=0.0), data.load,
+                                  (float(data.P[0]), float(data.P[-1])))
+        for t in undamped.transitions:
+            ax.plot([0.0], [t.P], "o", color="k", ms=5, mfc="white", clip_on=False, zorder=5)
+            ax.annotate(f"c = 0: {t.to} at {t.P:.2f} N", (0.0, t.P), xytext=(6, 2),
+                        textcoords="offset points", fontsize=7.5)
+        if paradox is not None:
+            ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load, color="#7a1f1f", lw=1.2,
+                    label="flutter load (Routh-Hurwitz)")
+            ax.legend(loc="lower right")
+        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s]" if data.ratio == 1.0
+                      else f"hinge viscosity c1 [1e-3 N m s], c2 = {data.ratio:g} c1")
+        ax.set_ylabel("load P [N]")
+        ax.set_title(f"Regimes of the {_LOAD_TITLES.get(data.load, data.load)} column "
+                     "in the (c, P) plane")
+        _regime_legend(ax, set(np.unique(data.regime).tolist()), loc="upper right")
+    return fig
+
+
+# -- Ziegler paradox ------------------------------------------------------------------------------
+def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
+    """Flutter load against hinge viscosity, with the undamped value and the c -> 0 limit.
+
+    Parameters
+    ----------
+    curve : ParadoxCurve or sequence of (ParadoxCurve, str), optional
+        Result(s) of :func:`reut.ziegler_paradox`; computed from ``column`` when omitted.
+    column : Column, optional
+        Used when ``curve`` is omitted; its ``c1`` is marked.
+    c : array_like, optional
+        Viscosities [N m s] for the computation (default 0 to ``max(4 c1, 0.05)``).
+    ratio : float, optional
+        ``c2 / c1``.
+    label : str, optional
+        Legend label of a single curve.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from . import ziegler_paradox
+
+    if curve is None:
+        if column is None:
+            raise ParameterError("plot_paradox needs a column or a computed curve")
+        if c is None:
+            c = np.linspace(0.0, max(4.0 * column.c1, 0.05), 201)[1:]
+        curve = ziegler_paradox(column, load="reut", c=np.asarray(c, float), ratio=ratio)
+    curves = curve if isinstance(curve, list | tuple) else [(curve, label or "flutter load")]
+    fig, axes = _new_figure(1, 1, figsize=(6.0, 4.2))
+    ax = axes[0, 0]
+    colors = ("#1f3b73", "#7a1f1f", "#2f6f3f")
+    with _rc():
+        for k, (cv, lab) in enumerate(curves):
+            col = colors[k % len(colors)]
+            cc = np.asarray(cv.c) * 1e3
+            ax.plot(cc, cv.flutter_load, color=col, lw=1.5, label=f"{lab}: damped")
+            ax.axhline(cv.undamped_flutter_load, color=col, ls="--", lw=1.0,
+                       label=f"{lab}: undamped, {cv.undamped_flutter_load:.2f} N")
+            ax.plot([0.0], [cv.limit_flutter_load], "o", color=col, ms=5, mfc="white",
+                    label=f"{lab}: limit c -> 0, {cv.limit_flutter_load:.2f} N")
+        if column is not None and column.c1 > 0:
+            ax.axvline(column.c1 * 1e3, color="k", ls=":", lw=1.0)
+            ax.annotate("rig's c", (column.c1 * 1e3, ax.get_ylim()[0]), xytext=(3, 4),
+                        textcoords="offset points", fontsize=8)
+        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s]")
+        ax.set_ylabel("flutter load [N]")
+        ax.set_title("The Ziegler paradox of the Reut column")
+        ax.set_xlim(left=0.0)
+        ax.legend(loc="best")
+    return fig
+
+
+# -- Fig. risultati1 ------------------------------------------------------------------------------
+def plot_thresholds(checks=None, column=None):
+    """Fig. risultati1 recomputed: predicted intervals (intervallaz) and measured thresholds.
+
+    Parameters
+    ----------
+    checks : sequence of IntervalCheck, optional
+        From :func:`reut.experiment.check_measurements`; computed from ``column`` if omitted.
+    column : Column, optional
+        Default the rig (``bigoni2020``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from .experiment import check_measurements
+
+    if checks is None:
+        checks = check_measurements(column)
+    fig, axes = _new_figure(1, 1, figsize=(6.6, 2.8))
+    ax = axes[0, 0]
+    colors = {"flutter": "#e07b00", "divergence": "#2a6fbb"}
+    with _rc():
+        for k, ch in enumerate(checks):
+            y = len(checks) - k
+            col = colors.get(ch.kind, "#555555")
+            ax.plot([ch.lower, ch.upper], [y, y], color=col, lw=6, alpha=0.35,
+                    solid_capstyle="butt")
+            ax.plot([ch.viscoelastic], [y], "s", color=col, ms=7)
+            ax.plot([ch.elastic], [y], "D", color=col, ms=6, mfc="white")
+            ax.plot([ch.measured], [y], "o", color="#c0143c", ms=9, zorder=5)
+            ax.annotate(f"{ch.viscoelastic:.2f} N\nviscoelastic", (ch.viscoelastic, y),
+                        xytext=(0, -26), textcoords="offset points", ha="center", fontsize=7.5)
+            ax.annotate(f"{ch.elastic:.2f} N\nelastic", (ch.elastic, y), xytext=(0, -26),
+                        textcoords="offset points", ha="center", fontsize=7.5)
+            ax.annotate(f"measured {ch.measured:.2f} N" + (" (inside)" if ch.inside
+                                                            else " (OUTSIDE)"),
+                        (ch.measured, y), xytext=(0, 9), textcoords="offset points",
+                        ha="center", fontsize=8, color="#c0143c")
+        ax.set_yticks([len(checks) - k for k in range(len(checks))],
+                      [f"{ch.kind}" for ch in checks])
+        ax.set_ylim(0.3, len(checks) + 0.7)
+        lo = min(min(ch.lower, ch.measured) for ch in checks)
+        hi = max(max(ch.upper, ch.measured) for ch in checks)
+        ax.set_xlim(lo - 0.08 * (hi - lo) - 0.5, hi + 0.08 * (hi - lo) + 0.5)
+        ax.set_xlabel("threshold load P [N]")
+        ax.set_title("Fig. risultati1 recomputed: predicted intervals (intervallaz) and the "
+                     "rig's measurements")
+        ax.grid(axis="y", visible=False)
+    return fig
+
+
+# -- geometry of the drawings ---------------------------------------------------------------------
+def column_points(column, alpha1, alpha2) -> dict[str, np.ndarray]:
+    """Points of the column for drawings [m], from :func:`reut.dynamics.geometry`.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    alpha1, alpha2 : float or ndarray
+        Rotations of bar 1 and bar 2 [rad].
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``o``, ``u``, ``v`` (the head), ``blade_a``, ``blade_b`` (the blade's ends) and ``w``
+        (the point of the blade on the e1 axis, Eq. (oca)), each of shape ``(..., 2)``, and
+        the contact coordinate ``c`` [m].
+    """
+    from .dynamics import geometry
+
+    g = geometry(column, alpha1, alpha2)
+    out = {name: np.moveaxis(np.asarray(getattr(g, attr)), 0, -1) for name, attr in (
+        ("o", "o"), ("u", "u"), ("v", "v"), ("blade_a", "blade_end_a"),
+        ("blade_b", "blade_end_b"), ("w", "w"))}
+    out["c"] = np.asarray(g.c)
+    return out
+
+
+def _draw_column(ax, column, a1, a2, track=None, cylinder=True, on_blade=True):
+    pts = column_points(column, a1, a2)
+    mm = 1e3
+    if cylinder:
+        x0 = min(pts["w"][0], pts["v"][0]) * mm - 40
+        ax.add_patch(_rect((x0, -15.0), 260.0, 30.0))
+    if track is not None and len(track[0]) > 1:
+        ax.plot(np.asarray(track[0]) * mm, np.asarray(track[1]) * mm, color=_HEAD_TRACK, lw=1.8,
+                zorder=2)
+    bars = np.array([pts["o"], pts["u"], pts["v"]]) * mm
+    ax.plot(bars[:, 0], bars[:, 1], "-", color="#222222", lw=2.4, zorder=3,
+            solid_capstyle="round")
+    blade = np.array([pts["blade_a"], pts["blade_b"]]) * mm
+    ax.plot(blade[:, 0], blade[:, 1], "-", color="#7f7f7f", lw=2.0, zorder=3)
+    ax.plot(*(bars[:2].T), "o", color="#222222", ms=3.5, zorder=4)
+    ax.plot([0.0], [0.0], marker=(3, 0, 90), color="#222222", ms=9, zorder=4)
+    if on_blade and abs(pts["c"]) <= 0.5 * column.l3:
+        ax.plot([pts["w"][0] * mm], [pts["w"][1] * mm], "o", color="#c0143c", ms=4.5, zorder=5)
+    ax.plot([pts["v"][0] * mm], [pts["v"][1] * mm], "o", color=_HEAD_TRACK, mec="k", ms=4,
+            zorder=5)
+
+
+def _rect(xy, w, h):
+    from matplotlib.patches import Rectangle
+
+    return Rectangle(xy, w, h, color="#c9ced6", alpha=0.55, lw=0, zorder=1)
+
+
+def _frame_limits(column):
+    L = (column.l1 + column.l2) * 1e3
+    half = 0.5 * column.l3 * 1e3
+    R = L + half
+    return (-0.12 * R, 1.08 * R + 10), (-R * 0.78, R * 0.78)
+
+
+# -- simulation figures ---------------------------------------------------------------------------
+def _traj_title(traj, what):
+    P0 = getattr(traj, "P0", None)
+    if P0 is None and len(getattr(traj, "P", [])):
+        P0 = None
+    return what if P0 is None else f"{what}, P0 = {P0:g} N"
+
+
+def plot_history(traj, title=None, t_max=None):
+    """Fig. risultati2 recomputed: transverse displacement of the head against time.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        A simulation (:func:`reut.simulate`); uses ``t`` [s] and ``head_y`` [m].
+    title : str, optional
+        Axes title.
+    t_max : float, optional
+        Last time shown [s].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(traj.t)
+    y = np.asarray(traj.head_y) * 1e3
+    keep = t <= t_max if t_max is not None else slice(None)
+    fig, axes = _new_figure(1, 1, figsize=(6.6, 3.0))
+    ax = axes[0, 0]
+    with _rc():
+        ax.plot(t[keep], y[keep], color="#1f3b73", lw=1.0)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_xlabel("time t [s]")
+        ax.set_ylabel("head transverse displacement [mm]")
+        ax.set_title(title or "Transverse displacement of the head")
+    return fig
+
+
+def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
+    """``n`` times evenly spaced over ``[start, stop]`` within the trajectory [s]."""
+    t = np.asarray(traj.t)
+    lo = t[0] if start is None else max(t[0], start)
+    hi = t[-1] if stop is None else min(t[-1], stop)
+    return np.linspace(lo, hi, int(n))
+
+
+def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, title=None):
+    """Sequence of drawings of the deformed column, the head's track in yellow.
+
+    Figs. risultati_sim_flu and risultati_sim_div: bars (black), blade (grey), its contact
+    point with the cylinder (red), the cylinder (shaded band along the e1 axis) and the track
+    of the head v (yellow) up to each instant.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    traj : Trajectory
+        A simulation with ``t`` [s], ``alpha1``, ``alpha2`` [rad].
+    times : array_like, optional
+        Instants drawn [s]; default :func:`snapshot_times` with ``n``.
+    n : int, optional
+        Number of drawings when ``times`` is omitted.
+    track_from : float, optional
+        Start of the drawn head track [s] (default the trajectory's start).
+    ncols : int, optional
+        Drawings per row.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(traj.t)
+    a1, a2 = np.asarray(traj.alpha1), np.asarray(traj.alpha2)
+    times = snapshot_times(traj, n) if times is None else np.asarray(times, dtype=float)
+    pts = column_points(column, a1, a2)
+    hx, hy = pts["v"][:, 0], pts["v"][:, 1]
+    t0 = t[0] if track_from is None else track_from
+    nrows = int(np.ceil(len(times) / ncols))
+    fig, axes = _new_figure(nrows, ncols, figsize=(2.1 * ncols, 2.1 * nrows + 0.5))
+    xl, yl = _frame_limits(column)
+    with _rc():
+        for k, ax in enumerate(axes.ravel()):
+            if k >= len(times):
+                ax.set_visible(False)
+                continue
+            i = int(np.clip(np.searchsorted(t, times[k]), 0, t.size - 1))
+            sel = (t >= t0) & (t <= t[i])
+            _draw_column(ax, column, a1[i], a2[i], track=(hx[sel], hy[sel]))
+            ax.set_xlim(*xl)
+            ax.set_ylim(*yl)
+            ax.set_aspect("equal")
+            ax.grid(False)
+            ax.set_title(f"t = {t[i]:.3f} s", fontsize=8.5)
+            ax.tick_params(labelsize=6.5)
+            if k % ncols == 0:
+                ax.set_ylabel("y [mm]", fontsize=7.5)
+            if k // ncols == nrows - 1:
+                ax.set_xlabel("x [mm]", fontsize=7.5)
+        if title:
+            fig.suptitle(title)
+    return fig
+
+
+def plot_phase(traj, steady_from=None, title=None):
+    """Phase portrait: (alpha1, alpha1') and (alpha2, alpha2'), steady part highlighted.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        A simulation with ``alpha1``, ``alpha2`` [rad], ``omega1``, ``omega2`` [rad/s].
+    steady_from : float, optional
+        Time from which the motion is drawn as the limit cycle [s]; default the second half.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(traj.t)
+    ts = 0.5 * (t[0] + t[-1]) if steady_from is None else steady_from
+    late = t >= ts
+    fig, axes = _new_figure(1, 2, figsize=(7.0, 3.4))
+    with _rc():
+        for j, (a, w) in enumerate(((traj.alpha1, traj.omega1), (traj.alpha2, traj.omega2))):
+            ax = axes[0, j]
+            a, w = np.asarray(a), np.asarray(w)
+            ax.plot(a, w, color="#9aa7c7", lw=0.6, label="transient")
+            ax.plot(a[late], w[late], color="#7a1f1f", lw=1.2, label=f"t >= {ts:.1f} s")
+            ax.plot([a[0]], [w[0]], "o", color="k", ms=4, label="start")
+            ax.set_xlabel(f"rotation alpha{j + 1} [rad]")
+            ax.set_ylabel(f"angular velocity alpha{j + 1}' [rad/s]")
+            ax.set_title(f"bar {j + 1}")
+        axes[0, 0].legend(loc="best")
+        fig.suptitle(title or "Phase portrait")
+    return fig
+
+
+def plot_friction(traj, column=None, t_max=None, title=None):
+    """Friction force P(t) and the relative velocity with stick/slip against time.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        A frictional simulation with ``t`` [s], ``P`` [N], ``v_rel`` [m/s] and ``slip``.
+    column : Column, optional
+        For the band ``|v_rel| < eps v_p`` (regularised stick) drawn on the velocity panel.
+    t_max : float, optional
+        Last time shown [s].
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    t = np.asarray(traj.t)
+    keep = t <= t_max if t_max is not None else np.ones(t.shape, bool)
+    fig, axes = _new_figure(2, 1, figsize=(6.6, 4.4), sharex="col")
+    slip = np.asarray(traj.slip).astype(bool)
+    with _rc():
+        ax = axes[0, 0]
+        _shade_stick(ax, t[keep], ~slip[keep])
+        ax.plot(t[keep], np.asarray(traj.P)[keep], color="#1f3b73", lw=1.0)
+        ax.set_ylabel("friction force P [N]")
+        ax.set_title(title or "Friction force and stick/slip (shaded: stick)")
+        ax = axes[1, 0]
+        _shade_stick(ax, t[keep], ~slip[keep])
+        ax.plot(t[keep], np.asarray(traj.v_rel)[keep] * 1e3, color="#7a1f1f", lw=1.0)
+        if column is not None and column.v_p is not None and column.eps is not None:
+            band = abs(column.eps * column.v_p) * 1e3
+            ax.axhspan(-band, band, color="#888888", alpha=0.25, lw=0,
+                       label="|v_rel| < eps v_p")
+            ax.legend(loc="upper right")
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_ylabel("relative velocity v_rel [mm/s]")
+        ax.set_xlabel("time t [s]")
+    return fig
+
+
+def _shade_stick(ax, t, stick):
+    if t.size < 2:
+        return
+    edges = np.concatenate([[t[0]], 0.5 * (t[1:] + t[:-1]), [t[-1]]])
+    d = np.diff(np.concatenate([[0], stick.astype(int), [0]]))
+    for s, e in zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1), strict=True):
+        ax.axvspan(edges[s], edges[e], color="#f3d9a4", alpha=0.7, lw=0, zorder=0)
+
+
+# -- Fig. lo_chiamavano_reut: work over a closed loop ---------------------------------------------
+@dataclass(frozen=True)
+class LoopWork:
+    """Work of a load along a closed loop of configurations.
+
+    Attributes
+    ----------
+    load : str
+        ``"reut"`` or ``"dead"`` (or another load name for :func:`column_loop_work`).
+    s : ndarray
+        Path parameter, 0 to 4 (one unit per movement) [-].
+    work : ndarray
+        Cumulative work done by the load on the structure [J].
+    total : float
+        Work over the whole loop [J].
+    per_movement : tuple of float
+        Work in each of the four movements [J].
+    path : dict of str to ndarray
+        The configurations along the loop (coordinates by name, SI).
+    exact : float or None
+        The closed-form total where known [J].
+    """
+
+    load: str
+    s: np.ndarray
+    work: np.ndarray
+    total: float
+    per_movement: tuple[float, ...]
+    path: dict[str, np.ndarray] = field(default_factory=dict)
+    exact: float | None = None
+
+
+def _cumulative(power_ds: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Trapezoidal cumulative integral of a power density along ``s``."""
+    out = np.zeros_like(s)
+    out[1:] = np.cumsum(0.5 * (power_ds[1:] + power_ds[:-1]) * np.diff(s))
+    return out
+
+
+def _per_movement(s, work):
+    idx = [int(np.argmin(np.abs(s - k))) for k in range(5)]
+    return tuple(float(work[idx[k + 1]] - work[idx[k]]) for k in range(4))
+
+
+def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
+    """Work of the force on a free rigid blade over the four movements of Fig. lo_chiamavano_reut.
+
+    The blade (centre ``(x, y)``, orientation ``theta``: the blade runs along
+    ``(-sin theta, cos theta)``) meets the e1 axis, the cylinder's axis, at the point at
+    distance ``s = -y / cos(theta)`` from its centre. The Reut force ``-P e1`` acts at that
+    point of the blade, whichever material point it is; the dead force ``-P e1`` acts on one
+    material point, the centre. The loop: (1) translate along e2 (orthogonal to the cylinder)
+    from ``y = 0`` to ``y = -d``; (2) rotate anticlockwise about the centre by ``dtheta``;
+    (3) translate along e2 back to ``y = 0``; (4) rotate back about the contact point (now the
+    centre). The power is ``F . v`` with ``v`` the velocity of the material point under the
+    force, integrated numerically along the path.
+
+    Parameters
+    ----------
+    P : float, optional
+        Load [N], compressive for ``P > 0``.
+    d : float, optional
+        Offset of movement 1 [m].
+    dtheta : float, optional
+        Rotation of movement 2 [rad], anticlockwise for ``> 0``.
+    load : {"reut", "dead"}
+        Which force.
+    n : int, optional
+        Points per movement.
+
+    Returns
+    -------
+    LoopWork
+        Cumulative work [J]; for the Reut force the exact total is ``P d dtheta`` (positive),
+        for the dead force 0.
+    """
+    if load not in ("reut", "dead"):
+        raise ParameterError(f"blade loop load {load!r}; allowed: reut, dead")
+    u = np.linspace(0.0, 1.0, int(n))
+    y = np.concatenate([-d * u, -d * np.ones_like(u), -d * (1 - u), np.zeros_like(u)])
+    th = np.concatenate([np.zeros_like(u), dtheta * u, dtheta * np.ones_like(u),
+                         dtheta * (1 - u)])
+    x = np.zeros_like(y)
+    s = np.concatenate([u + k for k in range(4)])
+    # derivatives along s, movement by movement (exact for these piecewise-linear paths)
+    dy = np.concatenate([-d * np.ones_like(u), 0 * u, d * np.ones_like(u), 0 * u])
+    dth = np.concatenate([0 * u, dtheta * np.ones_like(u), 0 * u, -dtheta * np.ones_like(u)])
+    dx = np.zeros_like(y)
+    if load == "reut":
+        arm = -y / np.cos(th)  # distance of the contact point from the centre along the blade
+        # velocity e1-component of the material point at the contact: x' - arm theta' cos(theta)
+        vx = dx - arm * dth * np.cos(th)
+    else:
+        vx = dx
+    power = -P * vx
+    work = _cumulative(power, s)
+    exact = P * d * dtheta if load == "reut" else 0.0
+    return LoopWork(load, s, work, float(work[-1]), _per_movement(s, work),
+                    {"x": x, "y": y, "theta": th, "dy": dy}, exact)
+
+
+def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> LoopWork:
+    """Work of a load on the column over a rectangular loop in the (alpha1, alpha2) plane.
+
+    The loop (0, 0) -> (0, a2) -> (a1, a2) -> (a1, 0) -> (0, 0) (clockwise for positive
+    ``a1``, ``a2``) is traversed quasi-statically; the work is the line integral of the
+    generalised forces ``Q1 d alpha1 + Q2 d alpha2`` of :meth:`reut.loads.Load.forces`
+    (Table externalpower, nonlinear columns). By Green's theorem the Reut load does
+    ``P l1 a2 sin(a1)`` on this loop; a conservative load does none.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    P : float, optional
+        Load [N].
+    a1, a2 : float, optional
+        Sides of the loop [rad].
+    load : str, optional
+        Load name.
+    n : int, optional
+        Points per side.
+
+    Returns
+    -------
+    LoopWork
+    """
+    from .loads import LOADS, load_class
+
+    cls = load_class(load)
+    u = np.linspace(0.0, 1.0, int(n))
+    A1 = np.concatenate([0 * u, a1 * u, a1 * np.ones_like(u), a1 * (1 - u)])
+    A2 = np.concatenate([a2 * u, a2 * np.ones_like(u), a2 * (1 - u), 0 * u])
+    dA1 = np.concatenate([0 * u, a1 + 0 * u, 0 * u, -a1 + 0 * u])
+    dA2 = np.concatenate([a2 + 0 * u, 0 * u, -a2 + 0 * u, 0 * u])
+    s = np.concatenate([u + k for k in range(4)])
+    q1, q2 = LOADS[cls.name](P).forces(column, A1, A2)
+    power = np.asarray(q1) * dA1 + np.asarray(q2) * dA2
+    work = _cumulative(power, s)
+    exact = P * column.l1 * a2 * np.sin(a1) if cls.name == "reut" else (
+        0.0 if cls.conservative else None)
+    return LoopWork(cls.name, s, work, float(work[-1]), _per_movement(s, work),
+                    {"alpha1": A1, "alpha2": A2}, exact)
+
+
+def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
+    """Fig. lo_chiamavano_reut made quantitative: positive work of the Reut force in a loop.
+
+    Parameters
+    ----------
+    blade : sequence of LoopWork, optional
+        :func:`blade_loop_work` results for ``"reut"`` and ``"dead"`` (computed if omitted).
+    column_loops : sequence of LoopWork, optional
+        :func:`column_loop_work` results to add (dotted).
+    P, d, dtheta : float, optional
+        Parameters of the blade loop when computed here [N, m, rad].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: the four movements of the blade; right: cumulative work [mJ].
+    """
+    if blade is None:
+        blade = [blade_loop_work(P, d, dtheta, "reut"), blade_loop_work(P, d, dtheta, "dead")]
+    fig, axes = _new_figure(1, 2, figsize=(9.0, 3.8), width_ratios=(1.25, 1.0))
+    ax0, ax1 = axes[0, 0], axes[0, 1]
+    ref = blade[0]
+    y, th = ref.path["y"], ref.path["theta"]
+    n = y.size // 4
+    half = 0.08  # drawn half-length of the blade [m]
+    with _rc():
+        ax0.axhline(0.0, color="#c9ced6", lw=9, zorder=0)
+        ax0.annotate("cylinder axis (e1)", (0.0, 0.0), xytext=(2, 7),
+                     textcoords="offset points", fontsize=7.5, color="#555555")
+        for k in range(4):
+            x0 = 0.09 * k
+            for j, frac in enumerate((0.0, 1.0)):
+                i = min(k * n + int(frac * (n - 1)), y.size - 1)
+                cx, cy, t_ = x0, y[i], th[i]
+                e = np.array([-np.sin(t_), np.cos(t_)])
+                ax0.plot([cx - half * e[0], cx + half * e[0]], [cy - half * e[1],
+                                                                 cy + half * e[1]],
+                         color="#555555" if j else "#bbbbbb", lw=2.2)
+                if j:
+                    arm = -cy / np.cos(t_)
+                    w = np.array([cx, cy]) + arm * e
+                    ax0.annotate("", xy=(w[0] - 0.025, w[1]), xytext=(w[0], w[1]),
+                                 arrowprops={"arrowstyle": "->", "color": "#c0143c"})
+                    ax0.plot([w[0]], [w[1]], "o", color="#c0143c", ms=3.5)
+            wk = round(ref.per_movement[k] * 1e3, 1) + 0.0  # no "-0.0"
+            ax0.text(x0, 0.105, f"movement {k + 1}\nW = {wk:.1f} mJ",
+                     ha="center", fontsize=7.5)
+        ax0.set_aspect("equal")
+        ax0.set_xlim(-0.05, 0.32)
+        ax0.set_ylim(-0.14, 0.14)
+        ax0.set_xlabel("x [m]")
+        ax0.set_ylabel("y [m]")
+        ax0.set_title("Blade against the cylinder: the four movements\n"
+                      "(grey: start, dark: end; red: force P at the contact)")
+        ax0.grid(False)
+        styles = {"reut": ("#c0143c", "Reut force"), "dead": ("#1f3b73", "dead force")}
+        for lw in blade:
+            col, lab = styles.get(lw.load, ("#555555", lw.load))
+            ax1.plot(lw.s, lw.work * 1e3, color=col, lw=1.6,
+                     label=f"{lab}, blade: {round(lw.total * 1e3, 1) + 0.0:.1f} mJ")
+        for lw in column_loops or ():
+            col, lab = styles.get(lw.load, ("#555555", lw.load))
+            ax1.plot(lw.s, lw.work * 1e3, color=col, lw=1.2, ls=":",
+                     label=f"{lab}, column loop: {round(lw.total * 1e3, 1) + 0.0:.1f} mJ")
+        for k in range(1, 4):
+            ax1.axvline(k, color="k", lw=0.4)
+        ax1.axhline(0.0, color="k", lw=0.6)
+        ax1.set_xlabel("movement along the closed loop [-]")
+        ax1.set_ylabel("work done on the structure [mJ]")
+        ax1.set_title(f"Cumulative work, P = {P:g} N")
+        ax1.legend(loc="upper left")
+    return fig
+
+
+# -- output ---------------------------------------------------------------------------------------
+def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
+    """Write ``fig`` atomically, once per format, deterministically (no dates, fixed ids).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or Path
+        Output path; its suffix, if one of ``formats``, is replaced by each format.
+    formats : sequence of str, optional
+        ``"png"``, ``"svg"`` and/or ``"pdf"``.
+    dpi : int, optional
+        Resolution of raster output [dots per inch].
+
+    Returns
+    -------
+    list of Path
+        The files written.
+
+    Raises
+    ------
+    ParameterError
+        If the folder does not exist or cannot be written, or a format is unknown.
+    """
+    from .cli import write_atomic
+
+    path = Path(path)
+    stem = path.with_suffix("") if path.suffix.lstrip(".") in formats else path
+    written = []
+    meta = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
+            "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
+    for fmt in formats:
+        if fmt not in meta:
+            raise ParameterError(f"figure format {fmt!r}; allowed: png, svg, pdf")
+        buf = io.BytesIO()
+        with _rc():
+            fig.savefig(buf, format=fmt, dpi=dpi, metadata=meta[fmt])
+        out = stem.with_name(stem.name + "." + fmt)
+        write_atomic(out, buf.getvalue())
+        written.append(out)
+    return written
