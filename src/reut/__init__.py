@@ -6,7 +6,9 @@ Implements Bigoni & Misseroni (2020), J. Mech. Phys. Solids 134, 103741. Everyth
 
 from . import formulas  # noqa: E402  (the paper's closed forms, as a namespace)
 from .column import PARAMETERS, Column, preset_citation, preset_names
+from .dynamics import Geometry, geometry
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
+from .friction import FrictionReut
 from .linear import (
     REGIMES,
     CharacteristicPolynomial,
@@ -27,6 +29,8 @@ from .linear import (
 )
 from .loads import LOADS, Contact, Dead, Load, Reut, Ziegler, load_class
 from .paradox import ParadoxCurve, flutter_load, limit_flutter_load, ziegler_paradox
+from .results import Trajectory, classify_outcome
+from .simulate import simulate
 from .stability import StabilityMap, stability_map
 
 __version__ = "0.1.0"

@@ -1,0 +1,193 @@
+"""Time integrators behind one small interface.
+
+An integrator turns a :class:`Problem` (flat parameter vector, load code, initial state, final
+time, which events stop the run) and an output grid into a :class:`RawSolution` (states on the
+grid, final state, why it stopped, counters). :func:`reut.simulate.simulate` only talks to this
+interface, so that another method -- an implicit or Rosenbrock scheme with the analytic
+Jacobian for the stiff friction band, or an event-driven stick-slip integrator -- is one new
+:class:`Integrator` subclass registered in :data:`INTEGRATORS`, with no change to the callers.
+
+Available:
+
+``"dopri5"`` (:class:`DormandPrince45`)
+    Explicit adaptive Dormand-Prince 5(4), compiled with numba; a clone of scipy's ``RK45``
+    (see :mod:`reut._kernels` for why it is hand-written). Events are located by bisection on
+    the 4th-order dense output to machine precision in time (far below the 1e-6 s asked for).
+
+Compiled code is imported lazily: importing this module does not import numba.
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = [
+    "Problem",
+    "RawSolution",
+    "Integrator",
+    "DormandPrince45",
+    "INTEGRATORS",
+    "get_integrator",
+    "STATUSES",
+]
+
+#: Why an integration stopped, by the kernels' status codes.
+STATUSES: dict[int, str] = {
+    0: "completed",
+    1: "off_blade",
+    2: "angle_limit",
+    -1: "step_too_small",
+    -2: "max_steps",
+    -3: "non_finite",
+}
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One initial-value problem of the column, in the kernels' flat form.
+
+    Attributes
+    ----------
+    params : ndarray, shape (17,)
+        Parameter vector, :data:`reut.dynamics.PARAM_NAMES` (SI units).
+    code : int
+        Load code: 0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction.
+    y0 : ndarray, shape (4,)
+        Initial state ``(alpha1, alpha2, omega1, omega2)`` [rad, rad/s] at ``t = 0``.
+    t_end : float
+        Final time [s].
+    off_blade : bool
+        Whether the run stops when the contact point leaves the blade, ``|c| = l3/2``.
+    alpha_max : float
+        The run stops when ``max(|alpha1|, |alpha2|)`` reaches it [rad].
+    """
+
+    params: np.ndarray
+    code: int
+    y0: np.ndarray
+    t_end: float
+    off_blade: bool
+    alpha_max: float
+
+
+@dataclass(frozen=True)
+class RawSolution:
+    """What an integrator returns.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        The output times reached [s] (a prefix of the requested grid).
+    y : ndarray, shape (n, 4)
+        States at ``t`` [rad, rad/s].
+    status : str
+        One of :data:`STATUSES` values.
+    t_final : float
+        Time where the integration stopped [s] (an event time, ``t_end``, or the failure time).
+    y_final : ndarray, shape (4,)
+        State at ``t_final``.
+    n_steps, n_rejected, n_rhs : int
+        Accepted steps, rejected steps, right-hand-side evaluations.
+    n_band : int
+        Accepted steps ending inside the friction band ``|v_rel| < eps |v_p|``.
+    seconds : float
+        Wall time of the integration [s].
+    """
+
+    t: np.ndarray
+    y: np.ndarray
+    status: str
+    t_final: float
+    y_final: np.ndarray
+    n_steps: int
+    n_rejected: int
+    n_rhs: int
+    n_band: int
+    seconds: float
+
+
+class Integrator(ABC):
+    """Interface of a time integrator: ``integrate(problem, t_eval, ...) -> RawSolution``."""
+
+    #: name under which :func:`get_integrator` finds the method
+    name: ClassVar[str] = ""
+
+    @abstractmethod
+    def integrate(self, problem: Problem, t_eval: np.ndarray, *, rtol: float, atol: float,
+                  first_step: float | None = None, max_step: float = np.inf,
+                  max_steps: int = 100_000_000) -> RawSolution:
+        """Integrate ``problem`` and return the states at ``t_eval`` (sorted, in [0, t_end])."""
+
+    def compile(self) -> float:
+        """Compile (or load from the cache) the method's code; return the seconds it took."""
+        return 0.0
+
+
+class DormandPrince45(Integrator):
+    """Explicit Dormand-Prince 5(4) compiled with numba (scipy ``RK45`` clone)."""
+
+    name: ClassVar[str] = "dopri5"
+    _loaded: ClassVar[bool] = False
+    #: seconds the first call of this process spent loading or compiling the kernel
+    compile_seconds: ClassVar[float | None] = None
+
+    def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
+                  max_steps=100_000_000):
+        from . import _kernels
+
+        if not DormandPrince45._loaded:  # load (or compile) outside the timed region
+            self.compile()
+        t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+        t0 = time.perf_counter()
+        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _kernels.dopri45(
+            np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end),
+            np.ascontiguousarray(problem.params, dtype=np.float64), int(problem.code),
+            float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
+            int(max_steps), bool(problem.off_blade), float(problem.alpha_max),
+        )
+        seconds = time.perf_counter() - t0
+        return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
+                           status=STATUSES[int(status)], t_final=float(t), y_final=y.copy(),
+                           n_steps=int(n_acc), n_rejected=int(n_rej), n_rhs=int(n_rhs),
+                           n_band=int(n_band), seconds=seconds)
+
+    def compile(self) -> float:
+        t0 = time.perf_counter()
+        from . import _kernels
+
+        p = np.zeros(17)
+        p[[0, 2, 3, 4, 7, 8, 9]] = 1.0
+        p[[11, 13, 14, 15]] = (1.0, 0.5, 1.0, 0.5)
+        _kernels.dopri45(np.zeros(4), 1e-3, p, 4, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10,
+                         True, np.pi)
+        seconds = time.perf_counter() - t0
+        if not DormandPrince45._loaded:
+            DormandPrince45._loaded = True
+            DormandPrince45.compile_seconds = seconds
+        return seconds
+
+
+#: Integrators by name.
+INTEGRATORS: dict[str, type[Integrator]] = {DormandPrince45.name: DormandPrince45}
+
+
+def get_integrator(method: str | Integrator) -> Integrator:
+    """Resolve an integrator by name (or pass an instance through).
+
+    Raises
+    ------
+    ParameterError
+        If no integrator has that name.
+    """
+    if isinstance(method, Integrator):
+        return method
+    if isinstance(method, str) and method in INTEGRATORS:
+        return INTEGRATORS[method]()
+    raise ParameterError(f"method = {method!r} is unknown; allowed: {', '.join(INTEGRATORS)}")
