@@ -216,8 +216,8 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
     if isinstance(load, FrictionReut):
         v_rel = relative_velocity(column, a1, a2, w1, w2)
         slip = np.abs(v_rel) >= column.eps * abs(column.v_p)
-        load_info = load.to_dict() | {"R_N": load.normal_force(column),
-                                      "P0_N": load.straight_load(column)}
+        load_info = {"load": load.name, "law": load.law, "P0": load.straight_load(column),
+                     "R": load.normal_force(column)}
     else:
         v_rel = column.l1 * np.sin(a1) * (w2 - w1)
         slip = np.ones(t.size, dtype=bool)

@@ -1,0 +1,132 @@
+"""Subcommand of the nonlinear dynamics: ``reut simulate``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .cli import add_column_options, column_from_args, dump_json, finite
+from .errors import ParameterError
+
+LOAD_NAMES = ("friction", "reut", "ziegler", "dead", "contact")
+
+_EPILOG = """\
+examples:
+  reut simulate --load friction --P0 15 --alpha0 -0.2 -0.2 --t-end 10 --json
+  reut simulate --load friction --R 21.1 --alpha0 0.2 0.2 --t-end 5 --out run.csv
+  reut simulate --load reut --P0 10 --alpha0 1e-4 0 --t-end 2
+
+The CSV has one row per millisecond (for runs up to 200 s) with the header
+  t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,c [m],
+  head_x [m],head_y [m],power [W]
+and is written atomically. Exit status: 0 for every physical outcome (decay, limit_cycle,
+off_blade, diverged), 1 when the integration failed, 2 on bad input.
+"""
+
+
+def register(sub) -> None:
+    """Add ``simulate`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "simulate",
+        help="nonlinear motion under a load, with the friction-driven Reut load [SI units]",
+        description=(
+            "Integrate the nonlinear equations of motion (nonlinearazzo) of the column from an "
+            "initial state, under the frictional Reut load (Sect. 3) or one of the ideal loads "
+            "at constant P, and classify the outcome: decay, limit_cycle, off_blade, diverged "
+            "or integration_failed. All quantities SI."
+        ),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_column_options(p)
+    g = p.add_argument_group("load")
+    g.add_argument("--load", required=True, choices=LOAD_NAMES,
+                   help="friction: the Reut load realised by friction on the moving cylinder; "
+                        "reut, ziegler, dead, contact: the ideal loads at constant P")
+    which = g.add_mutually_exclusive_group(required=True)
+    which.add_argument("--P0", type=finite("--P0", "N"), metavar="NEWTONS",
+                       help="friction: load in the straight configuration, P0 = mu_d R [N]; "
+                            "ideal loads: the constant load P [N] (compressive for > 0)")
+    which.add_argument("--R", type=finite("--R", "N"), metavar="NEWTONS",
+                       help="friction only: normal force of the blade on the cylinder [N], >= 0")
+    g.add_argument("--law", default="martins", choices=("martins", "tanh", "stribeck"),
+                   help="friction only: regularised friction law (default: martins, the "
+                        "paper's)")
+    s = p.add_argument_group("initial state and integration")
+    s.add_argument("--alpha0", nargs=2, required=True, type=finite("--alpha0", "rad"),
+                   metavar=("A1", "A2"), help="initial rotations alpha1, alpha2 [rad]")
+    s.add_argument("--omega0", nargs=2, default=(0.0, 0.0), type=finite("--omega0", "rad/s"),
+                   metavar=("W1", "W2"), help="initial angular velocities [rad/s] (default 0 0)")
+    s.add_argument("--t-end", required=True, type=finite("--t-end", "s"), metavar="SECONDS",
+                   help="duration of the run [s], > 0")
+    s.add_argument("--rtol", type=finite("--rtol", "-"), default=1e-8, metavar="R",
+                   help="relative tolerance (default 1e-8)")
+    s.add_argument("--atol", type=finite("--atol", "rad, rad/s"), default=1e-10, metavar="A",
+                   help="absolute tolerance (default 1e-10)")
+    o = p.add_argument_group("output")
+    o.add_argument("--out", metavar="FILE.csv", help="write the sampled motion as CSV")
+    o.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=run_simulate)
+
+
+def _make_load(args):
+    from .friction import FrictionReut
+    from .loads import LOADS
+
+    if args.load == "friction":
+        if args.R is not None:
+            return FrictionReut(R=args.R, law=args.law)
+        return FrictionReut(P0=args.P0, law=args.law)
+    if args.R is not None:
+        raise ParameterError(f"--R = {args.R!r} N is the normal force of the friction load; "
+                             f"for --load {args.load} give the constant load with --P0 [N]")
+    if args.law != "martins":
+        raise ParameterError(f"--law {args.law} applies to --load friction only")
+    return LOADS[args.load](args.P0)
+
+
+def _fmt(x, unit: str) -> str:
+    return "-" if x is None else f"{x:.6g} {unit}"
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    """``reut simulate``: integrate, print the summary, optionally write the CSV."""
+    from .simulate import simulate
+
+    column = column_from_args(args)
+    load = _make_load(args)
+    if args.out is not None:
+        folder = Path(args.out).parent
+        if str(folder) and not folder.is_dir():
+            raise ParameterError(f"--out {args.out!r}: folder {str(folder)!r} does not exist")
+    traj = simulate(column, load, tuple(args.alpha0), tuple(args.omega0), t_end=args.t_end,
+                    rtol=args.rtol, atol=args.atol)
+    if args.out is not None:
+        traj.write_csv(args.out)
+    if args.json:
+        doc = traj.to_dict()
+        doc["parameters"] = column.to_dict()
+        sys.stdout.write(dump_json(doc))
+    else:
+        a1, a2, w1, w2 = traj.final_state
+        lines = [
+            f"reut simulate -- column {column.preset_name or 'custom'}, {load!r}",
+            f"outcome: {traj.outcome}",
+            f"  {traj.message}",
+            f"  amplitude alpha1 {_fmt(traj.amplitude_alpha1, 'rad')}, alpha2 "
+            f"{_fmt(traj.amplitude_alpha2, 'rad')}, head y {_fmt(traj.amplitude_head_y, 'm')}",
+            f"  period {_fmt(traj.period, 's')}, off blade at {_fmt(traj.off_blade_time, 's')}",
+            f"final state at t = {traj.final_time:.6g} s: alpha = ({a1:.6g}, {a2:.6g}) rad, "
+            f"omega = ({w1:.6g}, {w2:.6g}) rad/s",
+            f"{traj.method}: {traj.n_steps} steps ({traj.n_rejected} rejected), {traj.n_rhs} "
+            f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
+            f"band, {traj.solve_seconds:.3g} s",
+        ]
+        if args.out is not None:
+            lines.append(f"wrote {traj.t.size} rows to {args.out}")
+        sys.stdout.write("\n".join(lines) + "\n")
+    if traj.outcome == "integration_failed":
+        print(f"reut: integration failed: {traj.message}", file=sys.stderr)
+        return 1
+    return 0
