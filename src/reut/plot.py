@@ -243,7 +243,7 @@ def plot_loci(column=None, loads=LOAD_NAMES, P=None, data: LociData | None = Non
                 ax = axes[i, j]
                 _regime_spans(ax, data.P, codes)
                 Px = np.broadcast_to(data.P[:, None], part.shape)
-                ax.plot(Px.ravel(), part.ravel(), ".", ms=1.2, color="#1f3b73")
+                ax.plot(Px.ravel(), part.ravel(), ".", ms=1.2, color="#1f3b73", rasterized=True)
                 for Pc in data.critical[name]:
                     ax.axvline(Pc, color="#7a1f1f", lw=0.8, ls="--")
                 ax.axhline(0.0, color="k", lw=0.5)
@@ -514,39 +514,56 @@ def column_points(column, alpha1, alpha2) -> dict[str, np.ndarray]:
     return out
 
 
-def _draw_column(ax, column, a1, a2, track=None, cylinder=True, on_blade=True):
-    pts = column_points(column, a1, a2)
-    mm = 1e3
-    if cylinder:
-        x0 = min(pts["w"][0], pts["v"][0]) * mm - 40
-        ax.add_patch(_rect((x0, -15.0), 260.0, 30.0))
-    if track is not None and len(track[0]) > 1:
-        ax.plot(np.asarray(track[0]) * mm, np.asarray(track[1]) * mm, color=_HEAD_TRACK, lw=1.8,
-                zorder=2)
-    bars = np.array([pts["o"], pts["u"], pts["v"]]) * mm
-    ax.plot(bars[:, 0], bars[:, 1], "-", color="#222222", lw=2.4, zorder=3,
-            solid_capstyle="round")
-    blade = np.array([pts["blade_a"], pts["blade_b"]]) * mm
-    ax.plot(blade[:, 0], blade[:, 1], "-", color="#7f7f7f", lw=2.0, zorder=3)
-    ax.plot(*(bars[:2].T), "o", color="#222222", ms=3.5, zorder=4)
-    ax.plot([0.0], [0.0], marker=(3, 0, 90), color="#222222", ms=9, zorder=4)
-    if on_blade and abs(pts["c"]) <= 0.5 * column.l3:
-        ax.plot([pts["w"][0] * mm], [pts["w"][1] * mm], "o", color="#c0143c", ms=4.5, zorder=5)
-    ax.plot([pts["v"][0] * mm], [pts["v"][1] * mm], "o", color=_HEAD_TRACK, mec="k", ms=4,
-            zorder=5)
+class _ColumnArtist:
+    """The drawing of the column on one axes, updatable frame by frame (fast animations)."""
+
+    def __init__(self, ax, column):
+        from matplotlib.patches import Rectangle
+
+        self.column = column
+        self.cyl = Rectangle((0.0, -15.0), 260.0, 30.0, color="#c9ced6", alpha=0.55, lw=0,
+                             zorder=1)
+        ax.add_patch(self.cyl)
+        (self.track,) = ax.plot([], [], color=_HEAD_TRACK, lw=1.8, zorder=2)
+        (self.bars,) = ax.plot([], [], "-", color="#222222", lw=2.4, zorder=3,
+                               solid_capstyle="round")
+        (self.blade,) = ax.plot([], [], "-", color="#7f7f7f", lw=2.0, zorder=3)
+        (self.hinges,) = ax.plot([], [], "o", color="#222222", ms=3.5, zorder=4)
+        ax.plot([-6.0, -6.0], [-18.0, 18.0], color="#222222", lw=3.0, zorder=4)  # the clamp o
+        (self.contact,) = ax.plot([], [], "o", color="#c0143c", ms=4.5, zorder=5)
+        (self.head,) = ax.plot([], [], "o", color=_HEAD_TRACK, mec="k", ms=4, zorder=5)
+
+    def update(self, a1, a2, track=None):
+        pts = column_points(self.column, a1, a2)
+        mm = 1e3
+        self.cyl.set_x(min(pts["w"][0], pts["v"][0]) * mm - 40)
+        if track is not None and len(track[0]) > 1:
+            self.track.set_data(np.asarray(track[0]) * mm, np.asarray(track[1]) * mm)
+        else:
+            self.track.set_data([], [])
+        bars = np.array([pts["o"], pts["u"], pts["v"]]) * mm
+        self.bars.set_data(bars[:, 0], bars[:, 1])
+        blade = np.array([pts["blade_a"], pts["blade_b"]]) * mm
+        self.blade.set_data(blade[:, 0], blade[:, 1])
+        self.hinges.set_data(bars[:2, 0], bars[:2, 1])
+        if abs(pts["c"]) <= 0.5 * self.column.l3:
+            self.contact.set_data([pts["w"][0] * mm], [pts["w"][1] * mm])
+        else:
+            self.contact.set_data([], [])
+        self.head.set_data([pts["v"][0] * mm], [pts["v"][1] * mm])
 
 
-def _rect(xy, w, h):
-    from matplotlib.patches import Rectangle
-
-    return Rectangle(xy, w, h, color="#c9ced6", alpha=0.55, lw=0, zorder=1)
+def _draw_column(ax, column, a1, a2, track=None):
+    art = _ColumnArtist(ax, column)
+    art.update(a1, a2, track)
+    return art
 
 
 def _frame_limits(column):
     L = (column.l1 + column.l2) * 1e3
     half = 0.5 * column.l3 * 1e3
-    R = L + half
-    return (-0.12 * R, 1.08 * R + 10), (-R * 0.78, R * 0.78)
+    Y = half + 0.3 * L
+    return (-0.1 * L, 1.25 * L), (-Y, Y)
 
 
 # -- simulation figures ---------------------------------------------------------------------------

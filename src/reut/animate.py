@@ -1,0 +1,258 @@
+"""Animations of simulated motions: GIF through pillow, MP4 through imageio-ffmpeg if present.
+
+Each frame draws the column as in :func:`reut.plot.plot_snapshots` (bars, blade, contact point,
+cylinder, the head's track in yellow) with a running time stamp. Frames are rendered on the
+Agg canvas (no display) and written by pillow; MP4 needs the optional ``imageio-ffmpeg``
+package and is skipped, with the reason returned, where it is missing.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["Animation", "frame_times", "render_frames", "animate", "mp4_available"]
+
+
+@dataclass(frozen=True)
+class Animation:
+    """What :func:`animate` wrote.
+
+    Attributes
+    ----------
+    gif : Path or None
+        The GIF file.
+    mp4 : Path or None
+        The MP4 file, when written.
+    mp4_skipped : str or None
+        Why no MP4 was written, when asked for and not possible.
+    n_frames : int
+        Number of frames.
+    fps : float
+        Frames per second of the output [1/s].
+    speed : float
+        Simulated seconds per second of animation [-].
+    """
+
+    gif: Path | None
+    mp4: Path | None
+    mp4_skipped: str | None
+    n_frames: int
+    fps: float
+    speed: float
+
+
+def mp4_available() -> tuple[bool, str | None]:
+    """Whether MP4 output is possible, and the reason when it is not."""
+    try:
+        import imageio_ffmpeg
+
+        imageio_ffmpeg.get_ffmpeg_exe()
+    except ImportError:
+        return False, "imageio-ffmpeg is not installed (pip install imageio-ffmpeg)"
+    except Exception as exc:  # noqa: BLE001 - any failure to find ffmpeg means "skip"
+        return False, f"imageio-ffmpeg finds no ffmpeg executable ({exc})"
+    return True, None
+
+
+def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames=400):
+    """Simulated instants of the frames [s].
+
+    Parameters
+    ----------
+    traj : Trajectory
+        The simulation.
+    fps : float, optional
+        Frames per second of the animation [1/s].
+    speed : float, optional
+        Simulated seconds per animation second (``0.25``: four times slower than real time).
+    t_start, t_stop : float, optional
+        Simulated interval shown [s] (default the whole trajectory).
+    max_frames : int, optional
+        Upper bound on the number of frames; ``speed`` is raised to respect it.
+
+    Returns
+    -------
+    ndarray
+        The frame times [s].
+    """
+    if not (fps > 0 and speed > 0):
+        raise ParameterError(f"fps = {fps!r} and speed = {speed!r} must be > 0")
+    t = np.asarray(traj.t)
+    lo = t[0] if t_start is None else max(float(t_start), t[0])
+    hi = t[-1] if t_stop is None else min(float(t_stop), t[-1])
+    if not hi > lo:
+        raise ParameterError(f"animation interval [{lo!r}, {hi!r}] s is empty")
+    n = int(np.floor((hi - lo) * fps / speed)) + 1
+    if n > max_frames:
+        n = int(max_frames)
+    return np.linspace(lo, hi, max(n, 2))
+
+
+def render_frames(column, traj, times, size=(4.8, 3.6), dpi=80, title=None, track=2.0):
+    """Render the frames as RGB images.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    traj : Trajectory
+        The simulation (``t`` [s], ``alpha1``, ``alpha2`` [rad]).
+    times : array_like
+        Simulated instants [s].
+    size : tuple of float, optional
+        Frame size [inch].
+    dpi : int, optional
+        Dots per inch.
+    title : str, optional
+        Fixed title above the drawing.
+    track : float or None, optional
+        Length of the head's track drawn behind it [s]; None for the whole past.
+
+    Returns
+    -------
+    list of PIL.Image.Image
+        RGB frames.
+    """
+    from PIL import Image
+
+    from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, column_points
+
+    t = np.asarray(traj.t)
+    a1, a2 = np.asarray(traj.alpha1), np.asarray(traj.alpha2)
+    head = column_points(column, a1, a2)["v"]
+    xl, yl = _frame_limits(column)
+    frames = []
+    fig, axes = _new_figure(1, 1, figsize=size)
+    fig.set_dpi(dpi)
+    ax = axes[0, 0]
+    with _rc():
+        art = _ColumnArtist(ax, column)
+        ax.set_xlim(*xl)
+        ax.set_ylim(*yl)
+        ax.set_aspect("equal")
+        ax.grid(False)
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        if title:
+            ax.set_title(title, fontsize=8.5)
+        stamp = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", family="monospace",
+                        fontsize=9, bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
+        fig.canvas.draw()
+        fig.set_layout_engine("none")  # keep the layout fixed from frame to frame
+        for tk in np.asarray(times, dtype=float):
+            i = int(np.clip(np.searchsorted(t, tk), 0, t.size - 1))
+            lo = t[0] if track is None else t[i] - track
+            sel = (t >= lo) & (t <= t[i])
+            art.update(a1[i], a2[i], track=(head[sel, 0], head[sel, 1]))
+            stamp.set_text(f"t = {t[i]:6.3f} s")
+            fig.canvas.draw()
+            buf = np.asarray(fig.canvas.buffer_rgba())
+            frames.append(Image.fromarray(buf[..., :3].copy()))
+    return frames
+
+
+def _gif_bytes(frames, fps) -> bytes:
+    from PIL import Image
+
+    # one shared palette from a sample of frames keeps colours steady and the file small
+    sample = frames[:: max(1, len(frames) // 8)]
+    w, h = frames[0].size
+    strip = Image.new("RGB", (w, h * len(sample)))
+    for k, f in enumerate(sample):
+        strip.paste(f, (0, k * h))
+    pal = strip.quantize(colors=64, method=Image.Quantize.MEDIANCUT)
+    quant = [f.quantize(palette=pal, dither=Image.Dither.NONE) for f in frames]
+    buf = io.BytesIO()
+    quant[0].save(buf, format="GIF", save_all=True, append_images=quant[1:],
+                  duration=int(round(1000.0 / fps)), loop=0, optimize=False, disposal=1)
+    return buf.getvalue()
+
+
+def _write_mp4(frames, path: Path, fps: float) -> None:
+    import os
+    import tempfile
+
+    import imageio_ffmpeg
+
+    w, h = frames[0].size
+    w2, h2 = w - w % 2, h - h % 2  # yuv420p needs even sizes
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=path.parent)
+    os.close(fd)
+    try:
+        writer = imageio_ffmpeg.write_frames(tmp, (w2, h2), fps=fps, macro_block_size=1,
+                                             quality=7)
+        writer.send(None)
+        for f in frames:
+            writer.send(np.ascontiguousarray(np.asarray(f)[:h2, :w2]))
+        writer.close()
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+
+
+def animate(column, traj, path, fps=20.0, speed=1.0, t_start=None, t_stop=None,
+            mp4=False, title=None, size=(4.8, 3.6), dpi=80, max_frames=400,
+            track=2.0) -> Animation:
+    """Write a GIF (and optionally an MP4) of a simulated motion with a running time stamp.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    traj : Trajectory
+        The simulation (:func:`reut.simulate`).
+    path : str or Path
+        Output GIF path (``.gif``); the MP4, if asked, goes beside it with suffix ``.mp4``.
+    fps : float, optional
+        Frames per second [1/s].
+    speed : float, optional
+        Simulated seconds per animation second.
+    t_start, t_stop : float, optional
+        Simulated interval shown [s].
+    mp4 : bool, optional
+        Also write an MP4 through imageio-ffmpeg where available (else skipped, reason given).
+    title : str, optional
+        Title drawn on every frame.
+    size : tuple of float, optional
+        Frame size [inch].
+    dpi : int, optional
+        Dots per inch.
+    max_frames : int, optional
+        Upper bound on the number of frames.
+    track : float or None, optional
+        Length of the head's yellow track [s]; None for the whole past.
+
+    Returns
+    -------
+    Animation
+        The files written, and why an MP4 was skipped.
+
+    Raises
+    ------
+    ParameterError
+        On a bad interval, rate or output path.
+    """
+    from .cli import write_atomic
+
+    path = Path(path)
+    if path.suffix.lower() != ".gif":
+        raise ParameterError(f"animation output {str(path)!r} must end in .gif")
+    times = frame_times(traj, fps, speed, t_start, t_stop, max_frames)
+    speed_eff = (times[-1] - times[0]) * fps / max(len(times) - 1, 1)
+    frames = render_frames(column, traj, times, size=size, dpi=dpi, title=title, track=track)
+    write_atomic(path, _gif_bytes(frames, fps))
+    mp4_path, skipped = None, None
+    if mp4:
+        ok, why = mp4_available()
+        if ok:
+            mp4_path = path.with_suffix(".mp4")
+            _write_mp4(frames, mp4_path, fps)
+        else:
+            skipped = why
+    return Animation(path, mp4_path, skipped, len(frames), float(fps), float(speed_eff))
