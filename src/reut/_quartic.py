@@ -128,16 +128,17 @@ def quartic_roots(coef):
 
 
 @nb.njit(cache=True, parallel=True)
-def classify_roots(roots, tol_re, tol_im):
+def classify_roots(roots, coef, tol_re, tol_im):
     """Regime codes (0 stable, 1 flutter, 2 divergence, 3 both) and spectral abscissa [1/s].
 
-    Same rule as :func:`reut.linear.classify`: with ``r = max |s|``, a root is unstable when
-    ``Re s > tol_re r`` and real when ``|Im s| <= tol_im r``.
+    The rule of :func:`reut.linear.classify`: Routh-Hurwitz decides stability of damped points,
+    the exact roots that of undamped ones; a root is real when ``|Im s| <= tol_im max |s|``.
     """
     n = roots.shape[0]
     codes = np.empty(n, np.int8)
     absc = np.empty(n, np.float64)
     for i in nb.prange(n):
+        p0, p1, p2, p3, p4 = coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4]
         r = 0.0
         a = -np.inf
         for j in range(4):
@@ -146,15 +147,23 @@ def classify_roots(roots, tol_re, tol_im):
             a = max(a, z.real)
         if r == 0.0:
             r = 1.0
+        absc[i] = a
+        damped = p1 != 0.0 or p3 != 0.0
+        h2 = p1 * p2 - p0 * p3
+        if damped and p1 > 0 and h2 > 0 and h2 * p3 - p1 * p1 * p4 > 0 and p4 > 0:
+            codes[i] = 0
+            continue
+        cut = 0.0
+        if damped and a <= 0.0:
+            cut = a - tol_re * r  # rounding hid the unstable roots: take the rightmost
         fl = 0
         dv = 0
         for j in range(4):
             z = roots[i, j]
-            if z.real > tol_re * r:
+            if z.real > cut or (cut != 0.0 and z.real >= cut):
                 if abs(z.imag) <= tol_im * r:
                     dv = 2
                 else:
                     fl = 1
         codes[i] = fl + dv
-        absc[i] = a
     return codes, absc

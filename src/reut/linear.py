@@ -11,12 +11,13 @@ Eq. armonichetto) gives the characteristic polynomial
 
 whose coefficients are polynomials in ``P`` (degree <= 1 for p2, p3 and <= 2 for p4).
 
-Regimes (a documented tolerance): with ``lambda`` the four roots and ``r = max |lambda|``, a root
-is *unstable* when ``Re lambda > 1e-9 r`` and *real* when ``|Im lambda| <= 1e-7 r``. The regime
-is ``stable`` with no unstable root, ``flutter`` when the unstable roots are complex,
-``divergence`` when they are real, ``flutter-divergence`` when both occur. Undamped systems
-(``c1 = c2 = 0``) are classified exactly from the biquadratic ``p0 x^2 + p2 x + p4`` in
-``x = s^2``, so that marginal (purely imaginary) stability counts as stable.
+Regimes: the regime is ``stable`` with no unstable root, ``flutter`` when the unstable roots are
+complex, ``divergence`` when they are real, ``flutter-divergence`` when both occur. A damped
+column is stable exactly when the Routh-Hurwitz conditions (hur) hold, so no tolerance decides
+stability; an undamped one (``c1 = c2 = 0``) is classified from the exact roots of the
+biquadratic ``p0 x^2 + p2 x + p4`` in ``x = s^2``, so that marginal (purely imaginary)
+stability counts as stable. The only tolerance: a root is *real* when
+``|Im lambda| <= 1e-7 max |lambda|`` (see :func:`classify`).
 
 Critical loads are found without a grid. A regime can change only where a root crosses the
 imaginary axis or two roots collide; along ``P`` these are the real zeros of three polynomials in
@@ -326,28 +327,42 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
 
 
 # -- eigen-analysis ------------------------------------------------------------------------------
-def classify(values, undamped: bool = False) -> np.ndarray:
+def classify(values, coefficients) -> np.ndarray:
     """Regime codes (indices into :data:`REGIMES`) of eigenvalue sets.
 
     Parameters
     ----------
     values : array_like, shape (..., 4)
-        Eigenvalues ``s`` [1/s] of each point.
-    undamped : bool
-        Kept for the signature's symmetry; exactness for undamped systems comes from computing
-        their eigenvalues from the biquadratic (:func:`eig` does).
+        Roots ``s`` [1/s] of the characteristic polynomial at each point.
+    coefficients : array_like, shape (..., 5)
+        Its coefficients ``p0 .. p4`` at each point.
 
     Returns
     -------
     ndarray of int
-        0 stable, 1 flutter, 2 divergence, 3 flutter-divergence; tolerances in the module
-        docstring.
+        0 stable, 1 flutter, 2 divergence, 3 flutter-divergence.
+
+    Notes
+    -----
+    Damped points (``p1`` or ``p3`` nonzero) are stable exactly when the Routh-Hurwitz
+    conditions (hur) hold; otherwise their unstable roots are those with ``Re s > 0`` (or, if
+    rounding hides them, those of largest real part). Undamped points must come with exact
+    roots (from the biquadratic), unstable when ``Re s > 0``. A root is real when
+    ``|Im s| <= 1e-7 max |s|``.
     """
     lam = np.asarray(values)
+    p = np.asarray(coefficients, dtype=float)
+    p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
     scale = np.max(np.abs(lam), axis=-1, keepdims=True)
     scale = np.where(scale > 0, scale, 1.0)
-    unstable = lam.real > _TOL_RE * scale
     real = np.abs(lam.imag) <= _TOL_IM * scale
+    damped = (p1 != 0) | (p3 != 0)
+    h2 = p1 * p2 - p0 * p3
+    rh_stable = damped & (p1 > 0) & (h2 > 0) & (h2 * p3 - p1 * p1 * p4 > 0) & (p4 > 0)
+    unstable = lam.real > 0
+    hidden = damped & ~rh_stable & ~np.any(unstable, axis=-1)
+    top = lam.real >= np.max(lam.real, axis=-1, keepdims=True) - _TOL_RE * scale
+    unstable = np.where(hidden[..., None], top, unstable) & ~rh_stable[..., None]
     has_c = np.any(unstable & ~real, axis=-1)
     has_r = np.any(unstable & real, axis=-1)
     return has_c.astype(int) + 2 * has_r.astype(int)
@@ -470,7 +485,8 @@ def eig(column, load: Load) -> Eigen:
             vectors[:, i] = x / np.linalg.norm(x)
     order = np.lexsort((-values.imag, -values.real))
     values, vectors = values[order], vectors[:, order]
-    regime = REGIMES[int(classify(values))]
+    coef = _coefficients_at(column, load_class(load), P)
+    regime = REGIMES[int(classify(values, coef))]
     return Eigen(load_class(load).name, P, values, vectors, regime)
 
 
@@ -479,7 +495,7 @@ def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     P = np.asarray(P, dtype=float)
     coef = _coefficients_at(column, load_class(load), P)
     if not column.damped:
-        return classify(_biquadratic_roots(coef))
+        return classify(_biquadratic_roots(coef), coef)
     M = mass_matrix(column)
     Minv = np.linalg.inv(M)
     E = stiffness_matrix(column)[None] + P[:, None, None] * load_matrix(column, load)[None]
@@ -487,7 +503,7 @@ def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     A[:, :2, 2:] = np.eye(2)
     A[:, 2:, :2] = -Minv @ E
     A[:, 2:, 2:] = -Minv @ damping_matrix(column)
-    return classify(np.linalg.eigvals(A))
+    return classify(np.linalg.eigvals(A), coef)
 
 
 # -- Routh-Hurwitz -------------------------------------------------------------------------------
@@ -559,11 +575,18 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
 # -- critical loads ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Transition:
-    """A change of regime at load ``P`` [N], from ``from_`` (below) to ``to`` (above)."""
+    """A change of regime at load ``P`` [N], from ``from_`` (below) to ``to`` (above).
+
+    ``mechanism`` says how the roots move there: ``"static"`` (a real root through
+    ``s = 0``, ``det(K + P L) = 0``), ``"hopf"`` (a pair through ``s = +-i w``, Eq. hur) or
+    ``"collision"`` (two roots meet on the real axis, or a pair of imaginary roots meets in the
+    undamped case).
+    """
 
     P: float
     from_: str
     to: str
+    mechanism: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         """``{"P": newtons, "from": regime, "to": regime}``."""
@@ -732,38 +755,143 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     cls = load_class(load)
     lo, hi = _check_range(P_range if P_range is not None else default_range(column))
     a, P0 = _scaled_coefficients(column, cls)
-    polys = [a[4]]
-    if column.damped:
-        polys.append(a[1] * a[2] * a[3] - a[0] * a[3] * a[3] - a[1] * a[1] * a[4])
-        polys.append(_quartic_discriminant(*a))
+    damped = column.damped
+    if damped:
+        hopf = a[1] * a[2] * a[3] - a[0] * a[3] * a[3] - a[1] * a[1] * a[4]
+        polys = {"static": a[4], "hopf": hopf, "collision": _quartic_discriminant(*a)}
     else:
-        polys.append(a[2] * a[2] - 4 * a[0] * a[4])
+        polys = {"static": a[4], "collision": a[2] * a[2] - 4 * a[0] * a[4]}
     qlo, qhi = lo / P0, hi / P0
-    cands = []
-    for k, poly in enumerate(polys):
-        for q in _real_roots(poly):
-            if qlo < q < qhi:
-                cands.append((q, k))
-    cands.sort()
-    # merge candidates closer than 1e-9 relative
-    merged: list[tuple[float, list[int]]] = []
-    for q, k in cands:
-        if merged and abs(q - merged[-1][0]) <= 1e-9 * max(1.0, abs(q)):
-            merged[-1][1].append(k)
-        else:
-            merged.append((q, [k]))
-    edges = np.array([qlo] + [m[0] for m in merged] + [qhi])
-    mids = 0.5 * (edges[:-1] + edges[1:])
-    probe = np.append(mids, 0.0 if qlo <= 0 <= qhi else qlo)
-    codes = _regimes_at(column, cls, probe * P0)
+    funcs = _indicators(a, damped)
+    cands = sorted(
+        q
+        for name, poly in polys.items()
+        for q in _polished_roots(poly, funcs[name], qlo, qhi)
+        if qlo < q < qhi
+    )
+    merged: list[float] = []
+    for q in cands:  # merge candidates closer than 1e-9 relative
+        if not merged or abs(q - merged[-1]) > 1e-9 * max(1.0, abs(q)):
+            merged.append(q)
+    edges = np.array([qlo] + merged + [qhi])
+    probes = 0.5 * (edges[:-1] + edges[1:])
+    codes = _regimes_at(column, cls, np.append(probes, 0.0 if qlo <= 0 <= qhi else qlo) * P0)
     regimes, at_zero = codes[:-1], codes[-1]
     transitions = []
-    for i, (q, ks) in enumerate(merged):
+    for i in range(len(probes) - 1):
         if regimes[i] != regimes[i + 1]:
-            qr = _refine(polys[ks[0]], q)
+            q, mech = _locate(
+                column,
+                cls,
+                P0,
+                funcs,
+                probes[i],
+                probes[i + 1],
+                regimes[i],
+                regimes[i + 1],
+                merged[i],
+            )
             transitions.append(
-                Transition(float(qr * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]])
+                Transition(float(q * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]], mech)
             )
     quasi = tuple(float(P0 * _refine(a[4], q)) for q in _real_roots(a[4]) if qlo <= q <= qhi)
     unit = column.load_unit if column.symmetric else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), quasi, REGIMES[at_zero], unit)
+
+
+def _polished_roots(poly, f, qlo: float, qhi: float) -> list[float]:
+    """Real roots of the expanded polynomial ``poly``, polished on the direct indicator ``f``.
+
+    The expanded polynomial's roots can be off by far more than rounding when two roots are
+    close (they may even come out as a complex pair); each near-real root is therefore only a
+    hint, around which ``f`` is searched for sign changes in widening windows and refined by
+    Brent's method.
+    """
+    from scipy.optimize import brentq
+
+    out = []
+    for z in poly.roots():
+        x, y = z.real, abs(z.imag)
+        scale = max(1.0, abs(x))
+        if y > 1e-2 * scale or x + 3 * y + 1e-2 * scale < qlo or x - 3 * y - 1e-2 * scale > qhi:
+            continue
+        found = False
+        for rel, n in ((1e-7, 2), (1e-5, 9), (1e-3, 17), (1e-2, 33)):
+            w = 3 * y + rel * scale
+            xs = np.linspace(x - w, x + w, n)
+            fs = [f(v) for v in xs]
+            for k in range(n - 1):
+                if fs[k] == 0:
+                    out.append(float(xs[k]))
+                    found = True
+                elif fs[k] * fs[k + 1] < 0:
+                    out.append(brentq(f, xs[k], xs[k + 1], xtol=1e-14 * scale, rtol=1e-15))
+                    found = True
+            if found:
+                break
+        if not found and y <= 1e-9 * scale:
+            out.append(float(x))  # a root of even multiplicity: keep it as a probe boundary
+    return out
+
+
+def _indicators(a, damped):
+    """Indicator functions of q = P/P0, evaluated from the values of the a_j(q).
+
+    Evaluating the low-degree a_j first and combining their values avoids the cancellation of
+    the expanded indicator polynomials near close roots.
+    """
+
+    def static(q):
+        return a[4](q)
+
+    def hopf(q):
+        c0, c1, c2, c3, c4 = (aj(q) for aj in a)
+        return c1 * c2 * c3 - c0 * c3 * c3 - c1 * c1 * c4
+
+    def collision(q):
+        c = [aj(q) for aj in a]
+        if damped:
+            return _quartic_discriminant(*c)
+        return c[2] * c[2] - 4 * c[0] * c[4]
+
+    out = {"static": static, "collision": collision}
+    if damped:
+        out["hopf"] = hopf
+    return out
+
+
+def _locate(column, cls, P0, funcs, qa, qb, ra, rb, hint):
+    """The load in (qa, qb) where the regime changes from ra to rb; (q, mechanism).
+
+    Brent's method on the indicator whose sign changes across the bracket (tolerance 1e-14
+    relative); if none or several do, bisection on the regime itself (to 1e-13 relative).
+    """
+    from scipy.optimize import brentq
+
+    stable_side = ra == 0 or rb == 0
+    names = ["static", "hopf"] if stable_side else ["static", "collision"]
+    if not column.damped:
+        names = ["static", "collision"]
+    changing = []
+    for name in names:
+        f = funcs.get(name)
+        if f is not None and np.sign(f(qa)) != np.sign(f(qb)):
+            changing.append((name, f))
+    if len(changing) == 1:
+        name, f = changing[0]
+        # narrow the bracket around the polynomial's root when it is consistent
+        lo, hi = qa, qb
+        h = 1e-6 * max(1.0, abs(hint))
+        if qa < hint - h and hint + h < qb and np.sign(f(hint - h)) != np.sign(f(hint + h)):
+            lo, hi = hint - h, hint + h
+        tol = 1e-14 * max(1.0, abs(hint))
+        return brentq(f, lo, hi, xtol=tol, rtol=1e-15, maxiter=200), name
+    # fallback: bisection on the regime
+    lo, hi = qa, qb
+    while hi - lo > 1e-13 * max(1.0, abs(lo), abs(hi)):
+        mid = 0.5 * (lo + hi)
+        if _regimes_at(column, cls, np.array([mid * P0]))[0] == ra:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi), "collision" if not stable_side else "hopf"

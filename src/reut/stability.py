@@ -213,7 +213,7 @@ def stability_map(column, load, P, **params) -> StabilityMap:
     shape = coef.shape[:-1]
     flat = np.ascontiguousarray(coef.reshape(-1, 5))
     roots = quartic_roots(flat)
-    codes, absc = classify_roots(roots, _TOL_RE, _TOL_IM)
+    codes, absc = classify_roots(roots, flat, _TOL_RE, _TOL_IM)
     return StabilityMap(
         load=cls.name,
         P=arrays["P"],

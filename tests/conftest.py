@@ -1,0 +1,22 @@
+"""Shared fixtures and hypothesis strategies for the tests."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+from reut import Column
+
+settings.register_profile(
+    "reut", deadline=None, max_examples=60, suppress_health_check=[HealthCheck.too_slow]
+)
+settings.register_profile("thorough", deadline=None, max_examples=1500)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "reut"))
+
+
+@pytest.fixture(scope="session")
+def rig() -> Column:
+    """The paper's rig, Appendix B."""
+    return Column.preset("bigoni2020")
