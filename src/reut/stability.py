@@ -103,7 +103,7 @@ def _check_array(name: str, values) -> np.ndarray:
         bad = ~ok
         allowed = f"finite numbers {'> 0' if spec.rule == 'positive' else '>= 0'} [{spec.unit}]"
     if np.any(bad):
-        first = arr[bad].flat[0]
+        first = float(arr[bad].flat[0])
         raise ParameterError(f"parameter {name} has value {first!r}; allowed: {allowed}")
     return arr
 

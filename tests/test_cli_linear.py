@@ -1,0 +1,137 @@
+"""The command line of the linear analysis: `reut critical` and `reut eig`."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from reut import PARAMETERS
+from reut.cli import main
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_critical_json_contract(capsys):
+    code, out, err = run(capsys, "critical", "--json")
+    assert code == 0 and err == ""
+    doc = json.loads(out)
+    assert set(doc["parameters"]) == set(PARAMETERS)
+    assert doc["parameters"]["k1"] == 0.531
+    for name in ("dead", "ziegler", "contact", "reut"):
+        r = doc[name]
+        Ps = [t["P"] for t in r["transitions"]]
+        assert Ps == sorted(Ps)
+        assert all(set(t) == {"P", "from", "to"} for t in r["transitions"])
+        assert r["quasistatic"] == sorted(r["quasistatic"])
+        assert r["P_range"] == pytest.approx([-25 * 0.531 / 0.12, 25 * 0.531 / 0.12])
+    # (intervallaz): 5.55 N and 20.44 N
+    reut = doc["reut"]["transitions"]
+    assert [(t["from"], t["to"]) for t in reut] == [
+        ("stable", "flutter"),
+        ("flutter", "divergence"),
+    ]
+    assert [t["P"] for t in reut] == pytest.approx([5.55, 20.44], abs=0.005)
+
+
+def test_critical_options(capsys, tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text("c1 = 0.0\n")
+    code, out, _ = run(capsys, "critical", "--json", "--config", str(f), "--set", "c2=0",
+                       "--load", "reut", "--range", "0", "30")  # fmt: skip
+    doc = json.loads(out)
+    assert code == 0 and set(doc) == {"parameters", "units", "reut"}
+    # (intervallaz), elastic: 8.34 N and 14.26 N
+    assert [t["P"] for t in doc["reut"]["transitions"]] == pytest.approx([8.34, 14.26], abs=0.005)
+    assert doc["reut"]["P_range"] == [0.0, 30.0]
+
+
+def test_critical_table_has_units(capsys):
+    code, out, _ = run(capsys, "critical", "--preset", "bigoni2020-massless-blade", "--set",
+                       "c1=0", "--set", "c2=0")  # fmt: skip
+    assert code == 0
+    assert "P [N]" in out and "P [k/l]" in out and "k/l = k1/l1 = 4.425 N" in out
+    assert "2.54170" in out and "4.65830" in out  # (flot)
+    assert "N m/rad" in out
+
+
+def test_table_without_k_over_l_for_asymmetric_columns(capsys):
+    code, out, _ = run(capsys, "critical", "--set", "l2=0.2", "--load", "reut")
+    assert code == 0 and "P [k/l]" not in out and "P [N]" in out
+
+
+def test_eig(capsys):
+    code, out, _ = run(capsys, "eig", "--P", "10", "--json", "--load", "reut")
+    doc = json.loads(out)
+    assert code == 0 and doc["reut"]["regime"] == "flutter"
+    assert doc["units"]["eigenvalues"] == "1/s"
+    assert len(doc["reut"]["eigenvalues"]) == 4
+    code, out, _ = run(capsys, "eig", "--P", "3")
+    assert code == 0 and "Re s [1/s]" in out and "f [Hz]" in out and "reut load: stable" in out
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["critical", "--set", "k1=-1"], "k1 = -1.0 is out of range"),
+        (["critical", "--set", "k1=abc"], "parameter k1 = 'abc' is not a number"),
+        (["critical", "--set", "k3=1"], "unknown parameter 'k3'"),
+        (["critical", "--set", "k1"], "is not NAME=VALUE"),
+        (["critical", "--set", "l1=nan"], "l1 = nan is out of range"),
+        (["critical", "--preset", "euler"], "unknown preset 'euler'"),
+        (["critical", "--config", "/nonexistent/x.toml"], "does not exist"),
+        (["critical", "--load", "follower"], "invalid choice: 'follower'"),
+        (["critical", "--range", "5", "1"], "load range"),
+        (["critical", "--range", "0", "inf"], "is not finite"),
+        (["critical", "--bogus"], "unrecognized arguments: --bogus"),
+        (["eig"], "the following arguments are required: --P"),
+        (["eig", "--P", "x"], "load P 'x' is not a number"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+        ([], "the following arguments are required: COMMAND"),
+    ],
+)
+def test_bad_input_one_line_exit_2(capsys, args, fragment):
+    code, out, err = run(capsys, *args)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("reut") and fragment in err
+    assert "Traceback" not in err
+
+
+def test_help_lists_units(capsys):
+    for args in (["--help"], ["critical", "--help"], ["eig", "--help"]):
+        with pytest.raises(SystemExit) as info:
+            main(args)
+        assert info.value.code == 0
+        out = capsys.readouterr().out
+        assert "[N]" in out
+    main_help = subprocess.run([sys.executable, "-m", "reut.cli", "critical", "--help"],
+                               capture_output=True, text=True, check=True).stdout  # fmt: skip
+    main_help = " ".join(main_help.split())
+    for name, spec in PARAMETERS.items():
+        assert f"{name} [{spec.unit}]" in main_help
+
+
+def test_console_script_end_to_end():
+    # the installed console script, a fresh process: JSON on stdout, exit 0
+    proc = subprocess.run([sys.executable, "-m", "reut.cli", "critical", "--json", "--load",
+                           "dead"], capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["dead"]["quasistatic"][0] == pytest.approx(1.6902, abs=1e-4)
+    bad = subprocess.run([sys.executable, "-m", "reut.cli", "critical", "--set", "c1=-1"],
+                         capture_output=True, text=True)  # fmt: skip
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+
+
+def test_core_import_stays_light():
+    # `reut critical` must not pull in matplotlib or numba (cold start under 1 s)
+    code = ("import sys, reut.cli; reut.cli.main(['critical', '--json']); "
+            "print(sorted(m for m in ('matplotlib', 'numba') if m in sys.modules))")  # fmt: skip
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip().splitlines()[-1] == "[]"

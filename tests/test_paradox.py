@@ -1,0 +1,63 @@
+"""The Ziegler paradox: flutter load against viscosity, down to c -> 0."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from reut import (
+    Column,
+    ConvergenceError,
+    ParameterError,
+    flutter_load,
+    formulas,
+    limit_flutter_load,
+    ziegler_paradox,
+)
+
+
+def test_paradox_curve_on_the_rig(rig):
+    c = np.geomspace(1e-6, 0.05, 25)
+    pc = ziegler_paradox(rig, "reut", c=c)
+    # (pernac): the flutter load grows with c^2 from the c -> 0 limit
+    expect = [formulas.pernac(rig.k1, rig.l1, x, rig.rho1, rig.rho3 / rig.rho1,
+                              rig.l3 / rig.l1) for x in c]  # fmt: skip
+    np.testing.assert_allclose(pc.flutter_load, expect, rtol=1e-9)
+    assert np.all(np.diff(pc.flutter_load) > 0)
+    # the jump: the undamped flutter load (8.34 N, intervallaz) exceeds the c -> 0 limit
+    assert pc.undamped_flutter_load == pytest.approx(8.34, abs=0.005)
+    assert pc.limit_flutter_load == pytest.approx(pc.flutter_load[0], rel=1e-6)
+    assert pc.jump > 3.0
+    d = pc.to_dict()
+    assert d["jump"] == pc.jump and len(d["c"]) == 25
+
+
+@pytest.mark.parametrize("ratio", [0.05, 0.3, 1.0, 2.0, 7.0])
+def test_limit_matches_small_damping(ratio):
+    # the exact c -> 0 limit against the solver at c = 1e-7 (Ziegler pendulum, any c2/c1)
+    col = Column.preset("ziegler1952")
+    limit = limit_flutter_load(col, "ziegler", ratio)
+    small = flutter_load(col.replace(c1=1e-7, c2=ratio * 1e-7), "ziegler")
+    assert small == pytest.approx(limit, rel=1e-8)
+    assert limit < formulas.ziegler_pendulum()["flutter"]
+
+
+def test_ziegler1952_limit_41_28():
+    # Ziegler (1952): c1 = c2 -> 0 gives 41/28 k/l
+    col = Column.preset("ziegler1952")
+    pc = ziegler_paradox(col, "ziegler", c=[1e-3, 1e-5])
+    assert pc.limit_flutter_load == pytest.approx(41 / 28, rel=1e-12)
+    assert pc.undamped_flutter_load == pytest.approx(3.5 - 2**0.5, rel=1e-12)
+
+
+def test_bad_inputs(rig):
+    with pytest.raises(ParameterError, match="required"):
+        ziegler_paradox(rig, "reut")
+    with pytest.raises(ParameterError, match="c = "):
+        ziegler_paradox(rig, "reut", c=[-1.0])
+    with pytest.raises(ParameterError, match="ratio"):
+        ziegler_paradox(rig, "reut", c=[0.01], ratio=-2)
+    with pytest.raises(ConvergenceError, match="no flutter"):
+        flutter_load(rig, "dead")
+    with pytest.raises(ConvergenceError, match="widen"):
+        flutter_load(rig, "reut", P_range=(0.0, 3.0))
