@@ -364,13 +364,35 @@ def mass_coefficients(l1, l2, l3, rho1, rho2, rho3, m_hinge, m_tip):
 
 
 def preset_names() -> list[str]:
-    """Names of the parameter sets shipped with :mod:`reut`, sorted."""
+    """Names of the parameter sets shipped with :mod:`reut`.
+
+    Returns
+    -------
+    list of str
+        Sorted preset names, each usable with :meth:`Column.preset`.
+    """
     files = resources.files("reut").joinpath("presets")
     return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
 
 
 def preset_citation(name: str) -> str:
-    """The literature source of preset ``name``."""
+    """The literature source of a preset.
+
+    Parameters
+    ----------
+    name : str
+        The preset's name, one of :func:`preset_names`.
+
+    Returns
+    -------
+    str
+        The citation.
+
+    Raises
+    ------
+    ParameterError
+        If no preset has that name.
+    """
     return _load_preset(name)["citation"]
 
 

@@ -165,12 +165,34 @@ def mass_matrix(column) -> np.ndarray:
 
 
 def damping_matrix(column) -> np.ndarray:
-    """Viscosity matrix ``C`` of (gengei) [N m s/rad]: ``[[c1 + c2, -c2], [-c2, c2]]``."""
+    """Viscosity matrix ``C`` of (gengei) [N m s/rad].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        ``[[c1 + c2, -c2], [-c2, c2]]`` [N m s/rad].
+    """
     return np.array([[column.c1 + column.c2, -column.c2], [-column.c2, column.c2]])
 
 
 def stiffness_matrix(column) -> np.ndarray:
-    """Stiffness matrix ``K`` of (gengei) [N m/rad]: ``[[k1 + k2, -k2], [-k2, k2]]``."""
+    """Stiffness matrix ``K`` of (gengei) [N m/rad].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        ``[[k1 + k2, -k2], [-k2, k2]]`` [N m/rad].
+    """
     return np.array([[column.k1 + column.k2, -column.k2], [-column.k2, column.k2]])
 
 
