@@ -149,7 +149,8 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
     checked = {"P": _check_array("P", P)}
     checked.update({n: _check_array(n, v) for n, v in params.items()})
     arrays = dict(zip(checked, np.broadcast_arrays(*checked.values()), strict=True))
-    v = {n: arrays.get(n, getattr(column, n)) for n in LINEAR_PARAMETERS}
+    # compute on the un-broadcast inputs: only the final combinations reach the full shape
+    v = {n: checked.get(n, getattr(column, n)) for n in LINEAR_PARAMETERS}
     m11, m12, m22 = mass_coefficients(
         v["l1"], v["l2"], v["l3"], v["rho1"], v["rho2"], v["rho3"], v["m_hinge"], v["m_tip"]
     )
@@ -159,14 +160,14 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
             "some points have a singular mass matrix (no mass to move one degree of freedom); "
             "allowed: rho2, rho3 or m_tip > 0 together with mass on bar 1 or at the hinge"
         )
-    Pa = arrays["P"]
+    Pa = checked["P"]
     (L11, L12), (L21, L22) = cls.matrix_entries(v["l1"], v["l2"])
     k1, k2, c1, c2 = v["k1"], v["k2"], v["c1"], v["c2"]
     Mm = ((m11, m12), (m12, m22))
     Cm = ((c1 + c2, -c2), (-c2, c2))
     Em = ((k1 + k2 + Pa * L11, -k2 + Pa * L12), (-k2 + Pa * L21, k2 + Pa * L22))
     p = _det2_poly(Mm, Cm, Em)
-    shape = Pa.shape
+    shape = arrays["P"].shape
     coef = np.stack([np.broadcast_to(pj, shape) for pj in p], axis=-1)
     return coef, arrays
 
