@@ -84,7 +84,7 @@ def register(sub) -> None:
                    help="output folder (default: out); created if missing, its parent must "
                         "exist")
     r.add_argument("--quick", action="store_true",
-                   help="reduced resolution and shorter simulations (tests); the linear "
+                   help="reduced figure resolution and fewer animation frames (tests); the "
                         "numbers are unaffected")
     r.add_argument("--no-mp4", action="store_true",
                    help="do not try MP4 animations even where imageio-ffmpeg is installed")

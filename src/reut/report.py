@@ -275,7 +275,8 @@ class SimulationCase:
     alpha0 : tuple of float
         Initial rotations [rad] (initial angular velocities zero).
     t_end : float
-        Final time [s] (``t_end_quick`` in quick mode).
+        Final time [s] (long enough for the outcome classification to see the steady state;
+        the quick mode keeps it).
     label : str
         The paper's figure.
     paper_outcome : str or None
@@ -288,7 +289,6 @@ class SimulationCase:
     P0: float
     alpha0: tuple[float, float]
     t_end: float
-    t_end_quick: float
     label: str
     paper_outcome: str | None
     description: str
@@ -297,28 +297,26 @@ class SimulationCase:
 
 #: The paper's simulations (Sect. 3) and the record of Fig. risultati2.
 SIMULATIONS: tuple[SimulationCase, ...] = (
-    SimulationCase("flutter_15N", 15.0, (-0.2, -0.2), 10.0, 5.0, "Fig. risultati_sim_flu",
+    SimulationCase("flutter_15N", 15.0, (-0.2, -0.2), 10.0, "Fig. risultati_sim_flu",
                    "limit_cycle", "flutter: friction load 15 N, alpha1 = alpha2 = -0.2 rad"),
-    SimulationCase("divergence_60N", 60.0, (0.01, 0.01), 3.0, 3.0, "Fig. risultati_sim_div",
+    SimulationCase("divergence_60N", 60.0, (0.01, 0.01), 3.0, "Fig. risultati_sim_div",
                    "off_blade", "divergence: friction load 60 N, alpha1 = alpha2 = 0.01 rad"),
-    SimulationCase("divergence_60N_paper_ic", 60.0, (0.2, 0.2), 10.0, 5.0,
+    SimulationCase("divergence_60N_paper_ic", 60.0, (0.2, 0.2), 10.0,
                    "Fig. risultati_sim_div", "off_blade",
                    "divergence: friction load 60 N, alpha1 = alpha2 = +0.2 rad (the paper's "
                    "initial condition)"),
-    SimulationCase("record_14N", 14.0, (0.01, 0.01), 10.0, 5.0, "Fig. risultati2", None,
+    SimulationCase("record_14N", 14.0, (0.01, 0.01), 10.0, "Fig. risultati2", None,
                    "flutter record: friction load 14 N, from alpha1 = alpha2 = 0.01 rad"),
 )
 
 
-def run_simulations(column=None, quick=False, cases=SIMULATIONS) -> dict[str, Any]:
+def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
     """Run the report's frictional simulations.
 
     Parameters
     ----------
     column : Column, optional
         Default the rig (``bigoni2020``, v_p = 20 mm/s, mu = 0.71, eps = 0.04).
-    quick : bool, optional
-        Shorter runs (``t_end_quick``).
     cases : sequence of SimulationCase, optional
         Default :data:`SIMULATIONS`.
 
@@ -333,7 +331,7 @@ def run_simulations(column=None, quick=False, cases=SIMULATIONS) -> dict[str, An
     col = column if column is not None else Column.preset("bigoni2020")
     out = {}
     for case in cases:
-        t_end = case.t_end_quick if quick else case.t_end
+        t_end = case.t_end
         t_eval = np.arange(0.0, t_end + 0.5 * case.dt, case.dt)
         out[case.key] = simulate(col, FrictionReut(P0=case.P0), alpha0=case.alpha0,
                                  t_end=t_end, t_eval=t_eval)
@@ -454,8 +452,9 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     out : str or Path, optional
         Output folder (created if missing; its parent must exist).
     quick : bool, optional
-        Reduced resolution and shorter simulations (for tests); the numbers of the linear
-        analysis are unaffected (they never come from a grid).
+        Reduced resolution of the figures and fewer animation frames (for tests); the numbers
+        are unaffected (the linear ones never come from a grid, the simulations keep their
+        length).
     progress : callable, optional
         Called with one line per stage event.
     column : Column, optional
@@ -592,7 +591,7 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     t0 = stage(3, "nonlinear simulations with friction (15 N, 60 N, 14 N)")
     trajectories: dict[str, Any] = {}
     try:
-        trajectories = run_simulations(rig, quick=quick)
+        trajectories = run_simulations(rig)
     except ImportError as exc:
         res.skipped.append(f"simulations: reut.simulate is not available ({exc})")
     summary: dict[str, Any] = {}
@@ -777,12 +776,16 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
         rows.append(
             f'<tr class="{cls}" id="n-{e(d["id"])}"><td>{e(d["label"])}</td>'
             f"<td>{e(d['quantity'])}</td><td>{e(d['unit'])}</td>"
-            f'<td class="num">{e(d["paper_text"])}</td><td class="num">{_fmt(d["computed"])}</td>'
+            f'<td class="num">{e(d["paper_text"])}</td>'
+            f'<td class="num" title="{e(d["method"])}">{_fmt(d["computed"])}</td>'
             f'<td class="num">{_fmt(d["closed_form"])}</td><td class="num">{rd}</td>'
             f'<td class="within">{"yes" if d["within"] else "NO"}</td></tr>')
     n_bad = sum(1 for en in entries if not en.within)
     params = doc["column"]["parameters"]
-    ptxt = ", ".join(f"{k} = {v:g}" for k, v in params.items() if v is not None)
+    from .column import PARAMETERS
+
+    ptxt = ", ".join(f"{k} = {v:g} {PARAMETERS[k].unit}" for k, v in params.items()
+                     if v is not None)
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
@@ -803,10 +806,14 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
         "unit of its last digit.</p>",
         "<h2>1. Numbers</h2>",
         "<table><thead><tr><th>label</th><th>quantity</th><th>unit</th><th>paper</th>"
-        "<th>computed (general solver)</th><th>closed form</th><th>relative difference</th>"
+        "<th>computed by reut</th><th>closed form (reut.formulas)</th>"
+        "<th>relative difference</th>"
         "<th>within precision</th></tr></thead><tbody>",
         *rows,
         "</tbody></table>",
+        "<p>Computed values come from the general solvers (critical_loads, ziegler_paradox, "
+        "quasistatic_loads, simulate) except the rows labelled (fluttazz) and (pernac), which "
+        "evaluate those closed forms; hover a computed value for its method.</p>",
     ]
     sims = doc.get("simulations") or {}
     if sims:

@@ -1,0 +1,332 @@
+"""`reut reproduce`: numbers against the paper, figure files, and the report in a real browser.
+
+The report is generated once for this module (``reut reproduce --quick``, reduced figure
+resolution and fewer animation frames; the numbers are those of the full run), through the
+real command line in a subprocess.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from PIL import Image
+
+# -- the paper's printed values (reference), each with its source --------------------------------
+# (id in numbers.json, source in the paper, printed value, unit)
+PAPER_NUMBERS = [
+    ("flot_lower", "(flot)", "2.542", "k/l"),
+    ("flot_upper", "(flot)", "4.658", "k/l"),
+    ("paradosso_limit", "(paradosso)", "1.644", "k/l"),
+    ("paradosso_c2", "(paradosso)", "1.2", "-"),
+    ("fluttazz_rig_flutter", "(fluttazz) at the rig = (intervallaz) elastic flutter", "8.34", "N"),
+    ("fluttazz_rig_divergence", "(fluttazz) at the rig = (intervallaz) elastic div.", "14.26",
+     "N"),
+    ("pernac_rig_flutter", "(pernac) at the rig = (intervallaz) viscoelastic flutter", "5.55",
+     "N"),
+    ("intervallaz_flutter_viscoelastic", "(intervallaz)", "5.55", "N"),
+    ("intervallaz_flutter_elastic", "(intervallaz)", "8.34", "N"),
+    ("intervallaz_divergence_elastic", "(intervallaz)", "14.26", "N"),
+    ("intervallaz_divergence_viscoelastic", "(intervallaz)", "20.44", "N"),
+    ("quasistatic_dead_1", "Appendix A, P_dead", "0.3820", "k/l"),
+    ("quasistatic_dead_2", "Appendix A, P_dead", "2.618", "k/l"),
+    ("quasistatic_contact_tensile", "Appendix A, P_contact", "-0.281", "k/l"),
+    ("quasistatic_contact_compressive", "Appendix A, P_contact", "1.781", "k/l"),
+]
+# (id, source, the paper's statement)
+PAPER_WORDS = [
+    ("experiment_flutter_inside", "Fig. risultati1: 6.27 N lies between 5.55 and 8.34 N",
+     "inside"),
+    ("experiment_divergence_inside", "Fig. risultati1: 18.72 N lies between 14.26 and 20.44 N",
+     "inside"),
+    ("loop_work_reut", "Fig. lo_chiamavano_reut: positive work in a closed cycle", "positive"),
+    ("loop_work_dead", "Sect. 2: the dead load is conservative", "zero"),
+    ("sim_flutter_15N_outcome", "Sect. 3 / Fig. risultati_sim_flu: limit cycle", "limit_cycle"),
+    ("sim_divergence_60N_outcome", "Sect. 3 / Fig. risultati_sim_div: off the blade",
+     "off_blade"),
+]
+# The one statement reut does not reproduce, and why (see the report's notes): from the paper's
+# initial condition alpha1 = alpha2 = +0.2 rad at 60 N the friction force reverses during the
+# first swing back and the column settles on a large stick-slip oscillation instead of leaving
+# the blade; from a small perturbation it leaves the blade (sim_divergence_60N_outcome).
+KNOWN_DEVIATIONS = {"sim_divergence_60N_paper_ic_outcome": ("off_blade", "limit_cycle")}
+
+FIGURES = [
+    "loci_undamped", "loci_damped", "stability_chart", "ziegler_paradox", "risultati1",
+    "loop_work", "risultati2", "risultati_sim_flu", "phase_portrait", "friction",
+    "risultati_sim_div", "divergence_60N_paper_ic",
+]
+ANIMATIONS = ["flutter_15N", "divergence_60N"]
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    """Run ``reut reproduce --quick`` twice into two folders; return both and the stderr."""
+    base = tmp_path_factory.mktemp("reproduce")
+    runs = []
+    for name in ("a", "b"):
+        out = base / name
+        proc = subprocess.run(
+            [sys.executable, "-m", "reut.cli", "reproduce", "--quick", "--out", str(out)],
+            capture_output=True, text=True, timeout=300,
+        )
+        assert proc.returncode == 0, proc.stderr
+        runs.append((out, proc))
+    return runs
+
+
+@pytest.fixture(scope="module")
+def out(report) -> Path:
+    return report[0][0]
+
+
+@pytest.fixture(scope="module")
+def numbers(out) -> dict:
+    return json.loads((out / "numbers.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def entries(numbers) -> dict:
+    return {e["id"]: e for e in numbers["numbers"]}
+
+
+# -- command behaviour ---------------------------------------------------------------------------
+def test_progress_is_reported_stage_by_stage_and_the_path_printed(report):
+    out, proc = report[0]
+    stages = re.findall(r"^\[(\d)/6\]", proc.stderr, flags=re.M)
+    assert stages == ["1", "2", "3", "4", "5", "6"]
+    assert proc.stdout.strip() == str(out / "report.html")
+
+
+def test_numbers_json_is_byte_identical_on_rerun(report):
+    (a, _), (b, _) = report
+    assert (a / "numbers.json").read_bytes() == (b / "numbers.json").read_bytes()
+
+
+def test_numbers_json_has_no_timestamp_and_sorted_keys(out):
+    text = (out / "numbers.json").read_text()
+    assert not re.search(r"20\d\d-\d\d-\d\d", text)
+    doc = json.loads(text)
+    assert text == json.dumps(doc, indent=2, sort_keys=True) + "\n"
+
+
+def test_bad_output_folder_exits_2_with_one_line(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "reut.cli", "reproduce", "--out", str(tmp_path / "no" / "dir")],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert proc.returncode == 2
+    assert len(proc.stderr.strip().splitlines()) == 1 and "does not exist" in proc.stderr
+
+
+# -- every number against the paper ---------------------------------------------------------------
+def test_every_entry_is_checked_here(entries):
+    known = {i for i, *_ in PAPER_NUMBERS} | {i for i, *_ in PAPER_WORDS} | set(KNOWN_DEVIATIONS)
+    assert set(entries) == known
+
+
+@pytest.mark.parametrize(("key", "source", "printed", "unit"), PAPER_NUMBERS,
+                         ids=[p[0] for p in PAPER_NUMBERS])
+def test_number_within_printed_precision(entries, key, source, printed, unit):
+    e = entries[key]
+    decimals = len(printed.split(".")[1])
+    assert e["paper"] == float(printed) and e["paper_text"] == printed and e["unit"] == unit
+    assert abs(e["computed"] - float(printed)) <= 0.5 * 10.0**-decimals, (source, e)
+    assert e["within"] is True
+    assert e["rel_diff"] == pytest.approx((e["computed"] - float(printed)) / abs(float(printed)),
+                                          rel=1e-3, abs=1e-12)
+    if e["closed_form"] is not None:  # the paper's closed form agrees with the solver
+        assert e["closed_form"] == pytest.approx(e["computed"], rel=1e-8)
+
+
+@pytest.mark.parametrize(("key", "source", "statement"), PAPER_WORDS,
+                         ids=[p[0] for p in PAPER_WORDS])
+def test_statement_reproduced(entries, key, source, statement):
+    e = entries[key]
+    assert e["paper"] == statement, source
+    assert e["computed"] == statement, (source, e)
+    assert e["within"] is True
+
+
+def test_known_deviation_is_reported_not_hidden(out, entries, report):
+    for key, (paper, computed) in KNOWN_DEVIATIONS.items():
+        e = entries[key]
+        assert (e["paper"], e["computed"], e["within"]) == (paper, computed, False)
+        assert "paper's initial condition" in e["quantity"]
+    page = (out / "report.html").read_text()
+    assert "Outside precision" in page and "1 outside the printed precision" in page
+    assert "outside the printed precision" in report[0][1].stderr
+
+
+def test_experiment_intervals_recomputed(numbers):
+    # Fig. risultati1 / (intervallaz)
+    ex = {c["kind"]: c for c in numbers["experiment"]}
+    assert ex["flutter"]["measured"] == 6.27 and ex["divergence"]["measured"] == 18.72
+    assert ex["flutter"]["lower"] == pytest.approx(5.55, abs=0.005)
+    assert ex["flutter"]["upper"] == pytest.approx(8.34, abs=0.005)
+    assert ex["divergence"]["lower"] == pytest.approx(14.26, abs=0.005)
+    assert ex["divergence"]["upper"] == pytest.approx(20.44, abs=0.005)
+
+
+def test_simulation_summary(numbers):
+    sims = numbers["simulations"]
+    assert sims["flutter_15N"]["outcome"] == "limit_cycle"
+    assert sims["flutter_15N"]["period"] > 0 and sims["flutter_15N"]["amplitude_head_y"] > 0
+    assert sims["divergence_60N"]["outcome"] == "off_blade"
+    assert 0 < sims["divergence_60N"]["off_blade_time"] < 1.0  # leaves the blade in < 1 s
+    assert sims["record_14N"]["outcome"] == "limit_cycle"  # Fig. risultati2: self-oscillation
+
+
+def test_loop_work_values(numbers):
+    lw = numbers["loop_work"]
+    # blade loop: W = P d dtheta = 15 N * 0.05 m * 0.3 rad for the Reut force, 0 for the dead one
+    assert lw["blade_reut"]["total_J"] == pytest.approx(lw["blade_reut"]["exact_J"], rel=1e-6)
+    assert lw["blade_reut"]["exact_J"] == pytest.approx(15 * 0.05 * 0.3)
+    assert abs(lw["blade_dead"]["total_J"]) < 1e-9
+    assert lw["column_reut"]["total_J"] == pytest.approx(lw["column_reut"]["exact_J"], rel=1e-4)
+    assert abs(lw["column_dead"]["total_J"]) < 1e-6
+
+
+# -- figure files ---------------------------------------------------------------------------------
+@pytest.mark.parametrize("stem", FIGURES)
+def test_figure_files_valid_and_sensible(out, stem):
+    png = out / "figures" / f"{stem}.png"
+    with Image.open(png) as im:
+        im.verify()
+    with Image.open(png) as im:
+        w, h = im.size
+        assert im.format == "PNG"
+        assert 600 <= w <= 4000 and 300 <= h <= 4000
+        colours = im.convert("RGB").resize((200, 200)).getcolors(maxcolors=200 * 200)
+        assert colours is not None and len(colours) > 20  # not blank
+    svg = out / "figures" / f"{stem}.svg"
+    root = ET.parse(svg).getroot()
+    assert root.tag.endswith("svg")
+    assert float(root.get("width").rstrip("pt")) > 200
+    assert 5_000 < svg.stat().st_size < 5_000_000
+
+
+def test_no_unexpected_files(out):
+    figs = {p.name for p in (out / "figures").iterdir()}
+    assert figs == {f"{s}.{x}" for s in FIGURES for x in ("png", "svg")}
+    anims = {p.stem for p in (out / "animations").iterdir() if p.suffix == ".gif"}
+    assert anims == set(ANIMATIONS)
+
+
+@pytest.mark.parametrize("stem", ANIMATIONS)
+def test_animations_are_gifs_with_a_running_time_stamp(out, stem):
+    gif = out / "animations" / f"{stem}.gif"
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames >= 10
+        w, h = im.size
+        assert w >= 300 and h >= 200
+        im.seek(0)
+        first = im.convert("RGB")
+        im.seek(im.n_frames - 1)
+        last = im.convert("RGB")
+    # the time stamp sits top left inside the axes: that region changes between frames
+    box = (int(0.1 * w), int(0.05 * h), int(0.5 * w), int(0.2 * h))
+    assert first.crop(box).tobytes() != last.crop(box).tobytes()
+
+
+def test_report_embeds_and_names_every_file(out):
+    page = (out / "report.html").read_text()
+    files = sorted((out / "figures").iterdir()) + sorted((out / "animations").iterdir())
+    for f in files:
+        rel = f"{f.parent.name}/{f.name}"
+        assert rel in page, rel
+    for stem in FIGURES:
+        data = (out / "figures" / f"{stem}.png").read_bytes()
+        assert base64.b64encode(data).decode() in page, stem
+    for stem in ANIMATIONS:
+        data = (out / "animations" / f"{stem}.gif").read_bytes()
+        assert base64.b64encode(data).decode() in page, stem
+
+
+def test_report_is_self_contained(out):
+    page = (out / "report.html").read_text()
+    refs = re.findall(r"""(?:src|href)\s*=\s*["']([^"']*)["']""", page)
+    assert refs and all(r.startswith("data:") for r in refs)
+    assert "<script" not in page.lower() and "@import" not in page and "url(" not in page
+    assert "Content-Security-Policy" in page
+
+
+def test_report_table_has_every_number(out, entries):
+    page = (out / "report.html").read_text()
+    for key in entries:
+        assert f'id="n-{key}"' in page
+
+
+# -- the report in a real browser -----------------------------------------------------------------
+@pytest.fixture(scope="module")
+def browser_page(out):
+    sys.path.insert(0, str(Path(__file__).parent))
+    from _chromium import Browser, find_or_install_chromium
+
+    exe, why = find_or_install_chromium()
+    if exe is None:
+        pytest.skip(f"no headless browser: {why}")
+    b = Browser(exe, width=1200, height=900)
+    try:
+        for m in ("Runtime.enable", "Log.enable", "Network.enable", "Page.enable"):
+            b.call(m)
+        b.call("Emulation.setDeviceMetricsOverride", width=1200, height=900,
+               deviceScaleFactor=1, mobile=False)
+        b.call("Page.navigate", url=(out / "report.html").resolve().as_uri())
+        b.wait_event("Page.loadEventFired", timeout=120)
+        b.drain(1.0)
+        yield b
+    finally:
+        b.close()
+
+
+def test_browser_no_console_errors_and_no_requests(browser_page, out):
+    ev = browser_page.events
+    problems = [e for e in ev if e["method"] in ("Runtime.exceptionThrown",)]
+    problems += [e for e in ev if e["method"] == "Runtime.consoleAPICalled"
+                 and e["params"]["type"] in ("error", "warning", "assert")]
+    problems += [e for e in ev if e["method"] == "Log.entryAdded"
+                 and e["params"]["entry"]["level"] in ("error", "warning")]
+    problems += [e for e in ev if e["method"] == "Network.loadingFailed"]
+    assert problems == []
+    urls = [e["params"]["request"]["url"] for e in ev if e["method"] == "Network.requestWillBeSent"]
+    page_url = (out / "report.html").resolve().as_uri()
+    assert urls[0] == page_url
+    assert all(u == page_url or u.startswith("data:") for u in urls)
+
+
+def test_browser_shows_every_figure(browser_page, out, tmp_path_factory):
+    imgs = json.loads(browser_page.evaluate(
+        "JSON.stringify([...document.images].map(i => ({file: i.dataset.file,"
+        " complete: i.complete, w: i.naturalWidth, h: i.naturalHeight,"
+        " rw: i.getBoundingClientRect().width, rh: i.getBoundingClientRect().height})))"))
+    shown = {i["file"] for i in imgs}
+    assert shown == {f"figures/{s}.png" for s in FIGURES} | {
+        f"animations/{s}.gif" for s in ANIMATIONS}
+    for i in imgs:
+        assert i["complete"] and i["w"] > 0 and i["h"] > 0, i
+        assert i["rw"] > 300 and i["rh"] > 150, i  # laid out at a readable size
+    shots = tmp_path_factory.mktemp("screenshots")
+    for k, i in enumerate(imgs):
+        rect = browser_page.evaluate(
+            f"(() => {{const el = document.images[{k}]; el.scrollIntoView();"
+            " const r = el.getBoundingClientRect();"
+            " return {x: r.x + window.scrollX, y: r.y + window.scrollY,"
+            " width: r.width, height: r.height};})()")
+        png = browser_page.screenshot(rect)
+        (shots / f"{k:02d}.png").write_bytes(png)
+        with Image.open(io.BytesIO(png)) as im:
+            small = im.convert("RGB").resize((160, 120))
+            colours = small.getcolors(maxcolors=160 * 120)
+            assert im.size[0] >= 300
+            assert colours is not None and len(colours) > 20, i["file"]  # painted, not blank
+    top = browser_page.screenshot()
+    with Image.open(io.BytesIO(top)) as im:
+        assert im.size == (1200, 900)
