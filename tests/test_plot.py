@@ -1,0 +1,220 @@
+"""Figures and animations: computed data, labelled axes with units, files, and the CLI."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from reut import Column, ParameterError, plot
+from reut.cli import main
+
+
+@pytest.fixture(scope="module")
+def rig():
+    return Column.preset("bigoni2020")
+
+
+@pytest.fixture(scope="module")
+def flutter_run(rig):
+    from reut.friction import FrictionReut
+    from reut.simulate import simulate
+
+    return simulate(rig, FrictionReut(P0=15.0), alpha0=(-0.2, -0.2), t_end=3.0,
+                    t_eval=np.arange(0.0, 3.0005, 0.005))
+
+
+def _labels_have_units(fig, need_y=True):
+    for ax in fig.axes:
+        if not ax.get_visible() or not ax.get_xlabel():
+            continue
+        assert "[" in ax.get_xlabel() and "]" in ax.get_xlabel(), ax.get_xlabel()
+        if need_y and ax.get_ylabel():
+            assert "[" in ax.get_ylabel() and "]" in ax.get_ylabel(), ax.get_ylabel()
+    assert any(ax.get_xlabel() for ax in fig.axes)
+
+
+def test_import_reut_and_the_parser_do_not_load_matplotlib():
+    code = ("import sys, reut; from reut.cli import build_parser; build_parser(); "
+            "print(any(m.split('.')[0] in ('matplotlib', 'PIL') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_loci_data_and_figure(rig):
+    data = plot.loci_data(rig, P=np.linspace(0.0, 25.0, 101))
+    assert set(data.eigenvalues) == {"dead", "ziegler", "contact", "reut"}
+    assert data.eigenvalues["reut"].shape == (101, 4)
+    # (intervallaz): the Reut column's damped changes of regime at 5.55 N and 20.44 N
+    assert data.critical["reut"] == pytest.approx([5.55, 20.44], abs=0.005)
+    # Sect. 2: Reut and Ziegler share the characteristic polynomial, hence the loci
+    np.testing.assert_allclose(np.sort_complex(data.eigenvalues["reut"]),
+                               np.sort_complex(data.eigenvalues["ziegler"]), atol=1e-6)
+    fig = plot.plot_loci(data=data)
+    assert len(fig.axes) == 8
+    _labels_have_units(fig)
+
+
+def test_chart_regions_and_rig_marker(rig):
+    data = plot.chart_data(rig, c=np.linspace(0, 0.048, 9), P=np.linspace(0, 26, 53))
+    assert data.regime.shape == (53, 9)
+    j = int(np.argmin(np.abs(data.c - rig.c1)))
+    col = data.regime[:, j]
+    # at the rig's c: stable below 5.55 N, flutter up to 20.44 N, divergence above (intervallaz)
+    assert col[data.P < 5.5].max() == 0
+    assert set(col[(data.P > 5.6) & (data.P < 20.4)]) == {1}
+    assert set(col[data.P > 20.5]) == {2}
+    fig = plot.plot_chart(data=data)
+    _labels_have_units(fig)
+    xs = [ln.get_xdata()[0] for ln in fig.axes[0].lines if len(ln.get_xdata()) == 2]
+    assert rig.c1 * 1e3 in xs  # the rig's c marked
+
+
+def test_paradox_figure_shows_the_jump(rig):
+    from reut import ziegler_paradox
+
+    cv = ziegler_paradox(rig.replace(rho3=0.0), c=np.linspace(0.001, 0.05, 20))
+    k_l = rig.k1 / rig.l1
+    assert cv.limit_flutter_load / k_l == pytest.approx(74 / 45, rel=1e-6)  # (paradosso)
+    assert cv.undamped_flutter_load / k_l == pytest.approx(2.542, abs=5e-4)  # (flot)
+    fig = plot.plot_paradox(cv, column=rig)
+    _labels_have_units(fig)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any("undamped" in t for t in labels) and any("c -> 0" in t for t in labels)
+
+
+def test_thresholds_figure(rig):
+    fig = plot.plot_thresholds(column=rig)
+    assert "[N]" in fig.axes[0].get_xlabel()
+    texts = " ".join(t.get_text() for t in fig.axes[0].texts)
+    assert "6.27" in texts and "18.72" in texts and "OUTSIDE" not in texts
+
+
+def test_blade_loop_work_positive_for_reut_zero_for_dead():
+    # Fig. lo_chiamavano_reut: all the work is done in movement 2, P d dtheta
+    reut_ = plot.blade_loop_work(P=10.0, d=0.04, dtheta=0.5, load="reut")
+    dead = plot.blade_loop_work(P=10.0, d=0.04, dtheta=0.5, load="dead")
+    assert reut_.total == pytest.approx(10.0 * 0.04 * 0.5, rel=1e-9)
+    assert reut_.per_movement[1] == pytest.approx(reut_.total)
+    assert abs(reut_.per_movement[0]) + abs(reut_.per_movement[2]) + abs(
+        reut_.per_movement[3]) < 1e-12
+    assert abs(dead.total) < 1e-12
+    with pytest.raises(ParameterError):
+        plot.blade_loop_work(load="ziegler")
+
+
+@pytest.mark.parametrize(("a1", "a2"), [(0.2, 0.3), (0.5, -0.2), (-0.3, 0.4)])
+def test_column_loop_work_greens_theorem(rig, a1, a2):
+    # Eq. (straza): curl of (P l1 sin a1, -P l1 sin a1) is -P l1 cos a1, so the loop gives
+    # P l1 a2 sin(a1); the conservative loads (dead, contact) give zero
+    w = plot.column_loop_work(rig, 12.0, a1, a2, "reut", n=2001)
+    assert w.total == pytest.approx(12.0 * rig.l1 * a2 * np.sin(a1), rel=1e-6)
+    for name in ("dead", "contact"):
+        assert abs(plot.column_loop_work(rig, 12.0, a1, a2, name, n=2001).total) < 1e-6
+    assert plot.column_loop_work(rig, 12.0, a1, a2, "ziegler").exact is None
+
+
+def test_loop_figure():
+    fig = plot.plot_loop_work()
+    _labels_have_units(fig)
+
+
+def test_simulation_figures(rig, flutter_run):
+    for fig in (plot.plot_history(flutter_run), plot.plot_phase(flutter_run),
+                plot.plot_friction(flutter_run, rig)):
+        _labels_have_units(fig)
+    fig = plot.plot_snapshots(rig, flutter_run, n=6, ncols=3)
+    assert sum(ax.get_visible() for ax in fig.axes) == 6
+    ax = fig.axes[-1]
+    track = [ln for ln in ax.lines if ln.get_color() == "#f2c500"]
+    assert track and len(track[0].get_xdata()) > 10  # the head's track, yellow
+
+
+def test_column_points_geometry(rig):
+    pts = plot.column_points(rig, 0.0, 0.0)
+    np.testing.assert_allclose(pts["v"], [rig.l1 + rig.l2, 0.0])
+    np.testing.assert_allclose(pts["blade_a"][1] - pts["blade_b"][1], -rig.l3, atol=1e-15)
+    pts = plot.column_points(rig, 0.1, -0.05)
+    assert abs(pts["w"][1]) < 1e-15  # the contact point lies on the e1 axis, Eq. (oca)
+
+
+def test_save_is_atomic_deterministic_and_checked(tmp_path, rig):
+    fig = plot.plot_thresholds(column=rig)
+    a = plot.save(fig, tmp_path / "t1.png")
+    b = plot.save(fig, tmp_path / "t2")
+    assert [p.suffix for p in a] == [".png", ".svg"]
+    assert (tmp_path / "t1.svg").read_bytes() == (tmp_path / "t2.svg").read_bytes()
+    assert (tmp_path / "t1.png").read_bytes() == (tmp_path / "t2.png").read_bytes()
+    assert ET.parse(b[1]).getroot().tag.endswith("svg")
+    assert not list(tmp_path.glob(".*tmp"))
+    with pytest.raises(ParameterError, match="does not exist"):
+        plot.save(fig, tmp_path / "missing" / "x.png")
+    with pytest.raises(ParameterError, match="format"):
+        plot.save(fig, tmp_path / "x", formats=("bmp",))
+
+
+# -- command line ---------------------------------------------------------------------------
+@pytest.mark.parametrize("args", [
+    ["loci", "--load", "reut", "--n", "51", "--set", "c1=0.02"],
+    ["chart", "--grid", "21", "11", "--c-max", "0.03"],
+    ["paradox", "--load", "ziegler", "--preset", "ziegler1952", "--c-max", "0.01"],
+    ["thresholds"],
+    ["loop", "--P", "20"],
+    ["history", "--load", "friction", "--P0", "15", "--alpha0", "-0.2", "-0.2", "--t-end", "1"],
+    ["snapshots", "--load", "reut", "--P0", "10", "--alpha0", "0.01", "0", "--t-end", "0.5",
+     "--frames", "4"],
+    ["phase", "--load", "dead", "--P0", "1", "--alpha0", "0.1", "0", "--t-end", "1"],
+    ["friction", "--load", "friction", "--R", "21", "--alpha0", "0.1", "0.1", "--t-end", "1"],
+], ids=lambda a: a[0])
+def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
+    for suffix in ("svg",):
+        out = tmp_path / f"{args[0]}.{suffix}"
+        assert main(["plot", *args, "--out", str(out)]) == 0
+        assert ET.parse(out).getroot().tag.endswith("svg")
+    out = tmp_path / f"{args[0]}.png"
+    assert main(["plot", *args, "--out", str(out)]) == 0
+    with Image.open(out) as im:
+        assert im.format == "PNG" and im.size[0] > 300
+    assert f"wrote {out}" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["plot", "nosuch"], "invalid choice"),
+    (["plot", "loci", "--out", "x.jpg"], "suffix"),
+    (["plot", "loci", "--out", "/nonexistent/dir/x.png"], "does not exist"),
+    (["plot", "loci", "--set", "k1=-1"], "k1"),
+    (["plot", "loci", "--range", "5", "1"], "PMIN < PMAX"),
+    (["plot", "chart", "--c-max", "-1"], "c-max"),
+    (["plot", "friction", "--load", "reut", "--P0", "5", "--alpha0", "0", "0", "--t-end", "1"],
+     "friction"),
+    (["plot", "history", "--load", "friction", "--P0", "15", "--alpha0", "0", "0"], "t-end"),
+    (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0", "0", "--t-end", "1",
+      "--out", "x.png"], ".gif"),
+])
+def test_cli_bad_input_exit_2_one_line(tmp_path, capsys, args, message, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and message in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_cli_animate_writes_a_gif_with_time_stamp(tmp_path, capsys):
+    out = tmp_path / "run.gif"
+    code = main(["animate", "--load", "reut", "--P0", "10", "--alpha0", "0.01", "0",
+                 "--t-end", "1", "--fps", "8", "--mp4", "--out", str(out)])
+    assert code == 0
+    cap = capsys.readouterr()
+    with Image.open(out) as im:
+        assert im.n_frames == 9
+    from reut.animate import mp4_available
+
+    ok, why = mp4_available()
+    if ok:
+        assert out.with_suffix(".mp4").stat().st_size > 1000
+    else:
+        assert "mp4 skipped" in cap.err and why in cap.err
