@@ -23,7 +23,7 @@ from .errors import ParameterError, ReutError
 __all__ = ["main", "add_column_options", "column_from_args", "write_atomic", "dump_json"]
 
 #: Modules that add subcommands, in the order they appear in ``reut --help``.
-COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_report")
+COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_report", "reut.cli_identify")
 
 
 class CLIError(ReutError):

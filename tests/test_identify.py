@@ -1,0 +1,89 @@
+"""Identification of hinge stiffness and viscosity (Appendix B, Fig. fig_schema)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from reut import Column, ConvergenceError, ParameterError, critical_loads
+from reut.identify import fit_free_decay, second_bar_inertia, stiffness_from_buckling
+
+
+def test_stiffness_from_buckling_round_trip(rig):
+    # the dead-load buckling of the rig (0.382 k/l, Appendix A) gives back k = 0.531 N m
+    P_cr = critical_loads(rig, "dead").quasistatic[0]
+    assert stiffness_from_buckling(rig, P_cr) == pytest.approx(0.531, rel=1e-12)
+    Pc = [q for q in critical_loads(rig, "contact").quasistatic if q > 0][0]
+    assert stiffness_from_buckling(rig, Pc, "contact") == pytest.approx(0.531, rel=1e-12)
+
+
+def test_stiffness_from_buckling_bad_input(rig):
+    with pytest.raises(ParameterError, match="no quasi-static bifurcation"):
+        stiffness_from_buckling(rig, 3.0, "reut")
+    with pytest.raises(ParameterError, match="P_measured"):
+        stiffness_from_buckling(rig, -1.0)
+
+
+def _decay(J, k, c, t, theta0=0.05):
+    """Exact free decay of J x'' + c x' + k x = 0 from rest at theta0."""
+    wn = np.sqrt(k / J)
+    zeta = c / (2 * np.sqrt(k * J))
+    wd = wn * np.sqrt(1 - zeta**2)
+    return theta0 * np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t))
+
+
+def test_free_decay_recovers_the_rig_hinge(rig):
+    # Appendix B: c = 0.012 N m s, k = 0.531 N m, bar 1 fixed (J = M22)
+    J = second_bar_inertia(rig)
+    t = np.linspace(0.0, 1.5, 3000)
+    rng = np.random.default_rng(3)
+    theta = _decay(J, 0.531, 0.012, t) + 2e-4 * rng.normal(size=t.size)
+    fit = fit_free_decay(t, theta, J)
+    assert fit.stiffness == pytest.approx(0.531, rel=5e-3)
+    assert fit.viscosity == pytest.approx(0.012, rel=3e-2)
+    assert fit.residual_rms == pytest.approx(2e-4, rel=0.2)
+    assert fit.log_decrement > 0 and fit.damped_frequency < fit.natural_frequency
+    # a record starting later gives the same hinge
+    late = fit_free_decay(t[500:], theta[500:], J)
+    assert late.stiffness == pytest.approx(fit.stiffness, rel=1e-2)
+
+
+def test_free_decay_bad_records():
+    J = 1e-3
+    t = np.linspace(0, 1, 100)
+    with pytest.raises(ParameterError, match="equal length"):
+        fit_free_decay(t, t[:-1], J)
+    with pytest.raises(ParameterError, match="increasing"):
+        fit_free_decay(t[::-1], t, J)
+    with pytest.raises(ParameterError, match="inertia"):
+        fit_free_decay(t, np.cos(30 * t), 0.0)
+    with pytest.raises(ConvergenceError, match="fewer than two oscillations"):
+        fit_free_decay(t, np.exp(-t), J)
+
+
+def test_second_bar_inertia():
+    col = Column.preset("ziegler1952")
+    assert second_bar_inertia(col) == pytest.approx(col.m_tip * col.l2**2)
+
+
+def test_cli_identify(tmp_path, capsys, rig):
+    import json
+
+    from reut.cli import main
+
+    P_cr = critical_loads(rig, "dead").quasistatic[0]
+    assert main(["identify", "buckling", "--P", str(P_cr), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["k"] == pytest.approx(0.531, rel=1e-9)
+    J = second_bar_inertia(rig)
+    t = np.linspace(0.0, 1.5, 1500)
+    f = tmp_path / "decay.csv"
+    np.savetxt(f, np.column_stack([t, _decay(J, 0.531, 0.012, t)]), delimiter=",",
+               header="t [s], alpha2 [rad]")  # fmt: skip
+    assert main(["identify", "decay", str(f), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["viscosity"] == pytest.approx(0.012, rel=1e-4)
+    assert doc["stiffness"] == pytest.approx(0.531, rel=1e-6)
+    assert main(["identify", "decay", str(tmp_path / "none.csv")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["identify", "decay", str(f), "--angle-col", "5"]) == 2
+    assert "--angle-col = 5 is out of range" in capsys.readouterr().err
