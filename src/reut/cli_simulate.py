@@ -17,7 +17,8 @@ examples:
   reut simulate --load friction --R 21.1 --alpha0 0.2 0.2 --t-end 5 --out run.csv
   reut simulate --load reut --P0 10 --alpha0 1e-4 0 --t-end 2
 
-The CSV has one row per millisecond (for runs up to 200 s) with the header
+The CSV has one row per output time (uniform, step min(1 ms, t-end/2000), at most
+200001 rows; the last row is the stopping time of a run that ends early), header
   t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,c [m],
   head_x [m],head_y [m],power [W]
 and is written atomically. Exit status: 0 for every physical outcome (decay, limit_cycle,

@@ -1,0 +1,91 @@
+"""``reut simulate``: outputs, JSON keys, CSV, and one-line errors with exit status 2."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from reut.cli import main
+from reut.simulate import default_grid
+
+BASE = ["simulate", "--load", "friction", "--alpha0", "-0.2", "-0.2", "--t-end", "1"]
+
+
+def test_json_summary_has_the_issue_keys(capsys):
+    assert main(BASE + ["--P0", "15", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    for key in ("outcome", "amplitude_alpha1", "amplitude_alpha2", "amplitude_head_y",
+                "period", "off_blade_time", "final_state", "n_steps", "n_rhs",
+                "solve_seconds"):
+        assert key in doc
+    assert doc["load"]["P0"] == 15.0 and doc["parameters"]["v_p"] == 0.02
+
+
+def test_R_and_P0_give_the_same_run(capsys):
+    main(BASE + ["--P0", "14.2", "--json"])
+    a = json.loads(capsys.readouterr().out)
+    main(BASE + ["--R", "20", "--json"])  # mu_d = 0.71: P0 = 14.2 N
+    b = json.loads(capsys.readouterr().out)
+    assert a["final_state"] == pytest.approx(b["final_state"], rel=1e-9)
+
+
+def test_csv_output_with_units(tmp_path, capsys):
+    out = tmp_path / "run.csv"
+    assert main(BASE + ["--P0", "15", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "outcome:" in text and str(out) in text
+    rows = list(csv.reader(out.open()))
+    assert rows[0] == ["t [s]", "alpha1 [rad]", "alpha2 [rad]", "omega1 [rad/s]",
+                       "omega2 [rad/s]", "P [N]", "v_rel [m/s]", "slip", "c [m]",
+                       "head_x [m]", "head_y [m]", "power [W]"]
+    t = [float(r[0]) for r in rows[1:]]
+    assert t == pytest.approx(list(default_grid(1.0)), abs=1e-12)  # spacing min(1 ms, T/2000)
+    assert [p.name for p in tmp_path.iterdir()] == ["run.csv"]
+
+
+@pytest.mark.parametrize("load", ["reut", "ziegler", "dead", "contact"])
+def test_ideal_loads_take_P0_as_the_constant_load(load, capsys):
+    argv = ["simulate", "--load", load, "--P0", "2", "--alpha0", "0.1", "0", "--t-end", "0.5",
+            "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["load"] == {"load": load, "P": 2.0}
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--P0", "15", "--R", "3"], "not allowed with"),
+    ([], "one of the arguments --P0 --R is required"),
+    (["--P0", "abc"], "--P0 'abc' is not a number"),
+    (["--P0", "15", "--t-end", "-1"], "t_end = -1.0"),
+    (["--P0", "15", "--rtol", "0"], "rtol"),
+    (["--P0", "15", "--set", "v_p=none"], "v_p"),
+    (["--P0", "15", "--set", "eps=2"], "eps"),
+    (["--P0", "-15"], "opposite sign"),
+    (["--R", "-3"], "R = -3.0"),
+    (["--P0", "15", "--out", "/no/such/folder/x.csv"], "does not exist"),
+])
+def test_bad_input_is_one_line_and_exit_2(extra, match, capsys):
+    assert main(BASE + extra) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert match in err
+
+
+def test_R_with_an_ideal_load_is_refused(capsys):
+    argv = ["simulate", "--load", "reut", "--R", "3", "--alpha0", "0", "0", "--t-end", "1"]
+    assert main(argv) == 2
+    assert "--P0" in capsys.readouterr().err
+
+
+def test_alpha0_off_the_blade_is_refused(capsys):
+    argv = ["simulate", "--load", "friction", "--P0", "15", "--alpha0", "1", "1", "--t-end", "1"]
+    assert main(argv) == 2
+    assert "off the blade" in capsys.readouterr().err
+
+
+def test_help_mentions_units_and_P0_for_ideal_loads(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = capsys.readouterr().out
+    assert "ideal loads: the constant load P [N]" in text and "[rad]" in text

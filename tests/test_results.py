@@ -1,0 +1,112 @@
+"""Outcome classification as a pure function, on synthetic signals; Trajectory output."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from reut import FrictionReut, Trajectory, classify_outcome, simulate
+from reut.results import CSV_COLUMNS, OUTCOMES
+
+T = np.linspace(0.0, 10.0, 10001)
+
+
+def _classify(a1, a2=None, status="completed", t_final=10.0, **kw):
+    a2 = a1 if a2 is None else a2
+    return classify_outcome(T, a1, a2, 0.1 * a1, status, t_final, **kw)
+
+
+def test_steady_oscillation_is_a_limit_cycle_with_its_amplitude_and_period():
+    period, amp = 0.8, 0.3
+    a1 = 0.05 + amp * np.sin(2 * math.pi * T / period)
+    a2 = 0.5 * amp * np.cos(2 * math.pi * T / period)
+    out = _classify(a1, a2)
+    assert out.outcome == "limit_cycle"
+    assert out.period == pytest.approx(period, rel=1e-6)
+    assert out.amplitude_alpha1 == pytest.approx(amp, rel=1e-4)
+    assert out.amplitude_alpha2 == pytest.approx(0.5 * amp, rel=1e-4)
+    assert out.amplitude_head_y == pytest.approx(0.1 * amp, rel=1e-4)
+    assert out.off_blade_time is None
+
+
+def test_transient_then_steady_is_a_limit_cycle():
+    a1 = (0.3 + 0.2 * np.exp(-T)) * np.sin(2 * math.pi * T / 0.7)
+    assert _classify(a1).outcome == "limit_cycle"
+
+
+def test_decaying_oscillation_decays():
+    out = _classify(0.2 * np.exp(-0.5 * T) * np.cos(8 * T))
+    assert out.outcome == "decay" and out.period is None and out.amplitude_alpha1 is None
+
+
+def test_rest_at_a_buckled_equilibrium_decays():
+    out = _classify(0.4 + 1e-9 * np.cos(8 * T))
+    assert out.outcome == "decay" and "at rest" in out.message
+
+
+def test_growing_oscillation_diverged():
+    out = _classify(1e-4 * np.exp(0.5 * T) * np.cos(8 * T))
+    assert out.outcome == "diverged" and "growing" in out.message
+
+
+def test_statuses_map_to_outcomes():
+    a = np.sin(T)
+    off = _classify(a, status="off_blade", t_final=0.43)
+    assert off.outcome == "off_blade" and off.off_blade_time == 0.43
+    assert _classify(a, status="angle_limit").outcome == "diverged"
+    for status in ("step_too_small", "non_finite", "max_steps"):
+        out = _classify(a, status=status, t_final=1.5)
+        assert out.outcome == "integration_failed" and "1.5" in out.message
+
+
+def test_non_finite_samples_are_a_failure_not_a_result():
+    a = np.sin(T)
+    a[500] = np.nan
+    assert _classify(a).outcome == "integration_failed"
+
+
+def test_outcomes_are_the_documented_five():
+    assert OUTCOMES == ("decay", "limit_cycle", "off_blade", "diverged", "integration_failed")
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    from reut import Column
+
+    return simulate(Column.preset("bigoni2020"), FrictionReut(P0=60.0), (1e-3, -1e-3),
+                    t_end=2.0)
+
+
+def test_csv_has_units_one_row_per_sample_and_ends_at_the_event(short_run, tmp_path):
+    text = short_run.to_csv()
+    rows = list(csv.reader(io.StringIO(text)))
+    assert rows[0] == [h for _, h in CSV_COLUMNS]
+    assert rows[0][0] == "t [s]" and rows[0][-1] == "power [W]"
+    assert len(rows) - 1 == short_run.t.size
+    assert short_run.outcome == "off_blade"
+    assert float(rows[-1][0]) == pytest.approx(short_run.off_blade_time, rel=1e-11)
+    assert {r[7] for r in rows[1:]} <= {"0", "1"}
+    path = tmp_path / "run.csv"
+    short_run.write_csv(path)
+    assert path.read_text() == text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]  # no temporary left
+
+
+def test_to_dict_is_strict_json(short_run):
+    doc = short_run.to_dict()
+    back = json.loads(json.dumps(doc, allow_nan=False))
+    assert back["outcome"] == "off_blade" and back["period"] is None
+    assert len(back["final_state"]) == 4
+
+
+def test_trajectory_is_frozen(short_run):
+    with pytest.raises(AttributeError):
+        short_run.outcome = "decay"
+    with pytest.raises(ValueError):
+        short_run.alpha1[0] = 1.0
+    assert isinstance(short_run, Trajectory)

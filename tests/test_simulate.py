@@ -1,0 +1,269 @@
+"""simulate(): the integrator against scipy, energy, linear growth, and the rig's outcomes."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from reut import (
+    Contact,
+    Dead,
+    FrictionReut,
+    IntegrationError,
+    ParameterError,
+    Reut,
+    Ziegler,
+    eig,
+    simulate,
+)
+from reut.dynamics import make_rhs
+
+IDEAL = [(Ziegler(3.0), (0.3, -0.2)), (Contact(3.0), (0.4, 0.0)), (Dead(1.0), (0.6, -0.4)),
+         (Reut(3.0), (0.2, 0.1))]
+
+
+@pytest.mark.parametrize("load, a0", IDEAL + [(FrictionReut(P0=15.0), (-0.2, -0.2))])
+def test_matches_scipy_dop853_at_tight_tolerances(rig, load, a0):
+    T = 0.2 if isinstance(load, FrictionReut) else 2.0
+    te = np.linspace(0.0, T, 9)
+    ref = solve_ivp(make_rhs(rig, load), (0.0, T), [*a0, 0.0, 0.0], method="DOP853",
+                    rtol=1e-13, atol=1e-14, t_eval=te)
+    tr = simulate(rig, load, a0, t_end=T, t_eval=te, rtol=1e-11, atol=1e-13)
+    np.testing.assert_array_equal(tr.t, te)
+    y = np.array([tr.alpha1, tr.alpha2, tr.omega1, tr.omega2])
+    assert np.max(np.abs(y - ref.y)) < 1e-8 * max(1.0, np.max(np.abs(ref.y)))
+
+
+@pytest.mark.parametrize("load, a0", IDEAL[:2])
+def test_is_a_step_by_step_clone_of_scipy_rk45(rig, load, a0):
+    """Same tableau, error norm, step control and first step: same steps and evaluations."""
+    ref = solve_ivp(make_rhs(rig, load), (0.0, 2.0), [*a0, 0.0, 0.0], method="RK45",
+                    rtol=1e-8, atol=1e-10)
+    tr = simulate(rig, load, a0, t_end=2.0)
+    assert tr.n_steps == ref.t.size - 1
+    assert tr.n_rhs == ref.nfev
+    np.testing.assert_allclose(tr.final_state, ref.y[:, -1], rtol=1e-12, atol=1e-14)
+
+
+def test_off_blade_event_time_matches_scipy(rig):
+    load = Reut(30.0)
+    a0 = (0.01, 0.0)
+
+    def margin(t, y):
+        return rig.l3 / 2 - abs((rig.l1 * math.sin(y[0]) + rig.l2 * math.sin(y[1]))
+                                / math.cos(y[1]))
+
+    margin.terminal = True
+    ref = solve_ivp(make_rhs(rig, load), (0.0, 2.0), [*a0, 0.0, 0.0], method="DOP853",
+                    rtol=1e-13, atol=1e-14, events=margin)
+    tr = simulate(rig, load, a0, t_end=2.0, rtol=1e-11, atol=1e-13)
+    assert tr.outcome == "off_blade"
+    assert abs(tr.off_blade_time - ref.t_events[0][0]) < 1e-6
+    assert abs(abs(tr.c[-1]) - rig.l3 / 2) < 1e-12
+    assert tr.t[-1] == tr.off_blade_time and tr.t[-2] < tr.t[-1]
+
+
+@pytest.mark.parametrize("load, a0", [(Dead(1.0), (0.6, -0.4)), (Contact(3.0), (0.4, 0.0))])
+def test_energy_is_conserved_undamped(rig, load, a0):
+    """Kinetic + elastic + the load's potential W (Appendix A), over 10 s of large motion."""
+    col = rig.replace(c1=0.0, c2=0.0)
+    tr = simulate(col, load, a0, t_end=10.0, rtol=1e-11, atol=1e-13)
+    assert tr.outcome != "off_blade" and tr.final_time == 10.0
+    assert np.ptp(tr.alpha1) > 0.5  # large amplitude
+    E = tr.energy + load.potential(col, tr.alpha1, tr.alpha2)
+    assert np.max(np.abs(E - E[0])) <= 1e-8 * abs(E[0])
+
+
+@pytest.mark.parametrize("load, a0", [(Dead(1.0), (0.6, -0.4)), (Contact(3.0), (0.4, 0.0))])
+def test_energy_never_increases_with_damping(rig, load, a0):
+    tr = simulate(rig, load, a0, t_end=10.0, rtol=1e-11, atol=1e-13)
+    E = tr.energy + load.potential(rig, tr.alpha1, tr.alpha2)
+    assert E[-1] < 0.01 * E[0]
+    assert np.all(np.diff(E) <= 1e-10 * E[0])
+
+
+def _peaks(t, x):
+    """Local maxima of a sampled signal, refined by a parabola through three samples."""
+    i = np.nonzero((x[1:-1] > x[:-2]) & (x[1:-1] >= x[2:]))[0] + 1
+    y1, y2, y3 = x[i - 1], x[i], x[i + 1]
+    d = (y1 - y3) / (2 * (y1 - 2 * y2 + y3))
+    return t[i] + d * (t[1] - t[0]), y2 - 0.25 * (y1 - y3) * d
+
+
+@pytest.mark.parametrize("P", [8.0, 10.0])
+def test_ideal_reut_flutter_grows_as_the_leading_eigenvalue(rig, P):
+    """From 1e-4 rad along the unstable mode: growth rate and frequency of linear.eig to 1%."""
+    e = eig(rig, Reut(P))
+    assert e.regime == "flutter"
+    s = e.values[0]
+    v = e.vectors[:, 0] / e.vectors[0, 0] * 1e-4  # alpha1(0) = 1e-4 rad
+    T = math.log(100.0) / s.real  # grows to about 1e-2 rad: still linear
+    tr = simulate(rig, Reut(P), v.real[:2], v.real[2:], t_end=T,
+                  t_eval=np.linspace(0, T, 20001), rtol=1e-10, atol=1e-14)
+    tp, ap = _peaks(tr.t, tr.alpha1)
+    assert tp.size >= 3
+    growth = np.polyfit(tp, np.log(ap), 1)[0]
+    omega = 2 * math.pi / np.mean(np.diff(tp))
+    assert growth == pytest.approx(s.real, rel=0.01)
+    assert omega == pytest.approx(abs(s.imag), rel=0.01)
+    assert tr.outcome == "diverged"  # still growing at t_end
+
+
+def test_rig_friction_15N_ends_on_a_limit_cycle(rig):
+    """Fig. risultati_sim_flu: P0 = 15 N from alpha1 = alpha2 = -0.2 rad (Sect. 3)."""
+    tr = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0)
+    assert tr.outcome == "limit_cycle", tr.message
+    assert 0.1 < tr.amplitude_alpha1 < 1.0 and 0.1 < tr.amplitude_alpha2 < 1.0
+    assert np.max(np.abs(tr.c)) < rig.l3 / 2
+    # the load switches between pushing and being relieved as the contact creeps
+    assert np.min(tr.P) < 0.5 * 15.0 and np.max(tr.P) == pytest.approx(15.0)
+    assert 0.5 < tr.band_fraction < 1.0 and not np.all(tr.slip)
+    # the limit cycle's period is close to the linear flutter period at 15 N (same order)
+    s = eig(rig, Reut(15.0)).values[0]
+    assert 0.3 < tr.period * abs(s.imag) / (2 * math.pi) < 3.0
+
+
+def test_rig_friction_60N_small_perturbation_leaves_the_blade(rig):
+    """Divergence, Fig. risultati_sim_div: along the unstable (real) mode of the Reut load."""
+    e = eig(rig, Reut(60.0))
+    assert e.regime == "divergence"
+    v = e.vectors[:, 0].real
+    y0 = 1e-3 * v / np.max(np.abs(v[:2]))
+    tr = simulate(rig, FrictionReut(P0=60.0), y0[:2], y0[2:], t_end=2.0)
+    assert tr.outcome == "off_blade"
+    assert tr.off_blade_time < 1.0
+
+
+def test_rig_friction_4N_decays(rig):
+    assert eig(rig, Reut(4.0)).regime == "stable"
+    tr = simulate(rig, FrictionReut(P0=4.0), (-0.2, -0.2), t_end=10.0)
+    assert tr.outcome == "decay", tr.message
+
+
+def test_rig_friction_60N_from_the_papers_initial_condition(rig):
+    """What happens at 60 N from alpha1 = alpha2 = +0.2 rad (see docs/dynamics.md).
+
+    The released column immediately drives the contact into the friction band: the load
+    collapses to a few newtons, and the motion settles on a stick-slip limit cycle whose contact
+    point stays on the blade (max |c| about 0.119 m < l3/2 = 0.125 m) instead of leaving it.
+    The system is symmetric, so -0.2 gives the mirror image.
+    """
+    tr = simulate(rig, FrictionReut(P0=60.0), (0.2, 0.2), t_end=10.0)
+    mirror = simulate(rig, FrictionReut(P0=60.0), (-0.2, -0.2), t_end=10.0)
+    np.testing.assert_allclose(mirror.alpha1, -tr.alpha1, atol=1e-6)
+    assert tr.outcome == "limit_cycle", tr.message
+    assert np.max(np.abs(tr.c)) < rig.l3 / 2
+    early = tr.t < 0.05
+    assert np.min(tr.P[early]) < 0.2 * 60.0  # the load collapses at once
+
+
+def test_regularisation_converges(rig):
+    """Limit cycle at 15 N for eps = 0.08, 0.04, 0.02, 0.01: first-order convergence."""
+    rows = []
+    for eps in (0.08, 0.04, 0.02, 0.01):
+        tr = simulate(rig.replace(eps=eps), FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0)
+        assert tr.outcome == "limit_cycle"
+        rows.append((tr.amplitude_alpha1, tr.amplitude_alpha2, tr.period))
+    d = np.abs(np.diff(np.array(rows), axis=0))
+    assert np.all(d[1:] < 0.7 * d[:-1])  # differences shrink as eps halves
+    assert np.all(d[-1] < 0.005 * np.abs(np.array(rows[-1])))
+
+
+def test_output_grid_and_trajectory_fields(rig):
+    te = np.linspace(0.0, 1.0, 11)
+    load = FrictionReut(P0=15.0)
+    tr = simulate(rig, load, (-0.2, -0.2), t_end=1.0, t_eval=te)
+    np.testing.assert_array_equal(tr.t, te)
+    assert tr.alpha1[0] == -0.2 and tr.omega1[0] == 0.0
+    for name in ("alpha1", "alpha2", "omega1", "omega2", "P", "v_rel", "slip", "c", "head_x",
+                 "head_y", "power", "energy"):
+        arr = getattr(tr, name)
+        assert arr.shape == te.shape and not arr.flags.writeable
+        assert np.all(np.isfinite(arr))
+    np.testing.assert_allclose(tr.P, load.load(rig, tr.alpha1, tr.alpha2, tr.omega1,
+                                               tr.omega2))
+    assert tr.final_state[0] == pytest.approx(tr.alpha1[-1], abs=1e-14)
+    doc = tr.to_dict()
+    json.dumps(doc, allow_nan=False)
+    for key in ("outcome", "amplitude_alpha1", "amplitude_alpha2", "amplitude_head_y",
+                "period", "off_blade_time", "final_state", "n_steps", "n_rhs",
+                "solve_seconds"):
+        assert key in doc
+    assert doc["load"]["R"] == pytest.approx(15.0 / rig.mu_d)
+
+
+def test_ideal_loads_report_constant_P_and_slip(rig):
+    tr = simulate(rig, Ziegler(2.0), (0.1, 0.0), t_end=0.5)
+    assert np.all(tr.P == 2.0) and np.all(tr.slip)
+    assert tr.n_band == 0
+
+
+def test_failure_is_reported_never_silent(rig):
+    tr = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0, max_steps=50)
+    assert tr.outcome == "integration_failed"
+    assert "max_steps" in tr.message
+    assert tr.n_steps == 50 and tr.final_time < 10.0
+    assert np.all(np.isfinite(tr.alpha1)) and tr.t[-1] == tr.final_time
+    with pytest.raises(IntegrationError, match="max_steps"):
+        simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0, max_steps=50,
+                 strict=True)
+
+
+def test_angle_limit_stops_a_divergent_run(rig):
+    """Ziegler load far beyond flutter, no blade to leave: the rotation grows to alpha_max."""
+    tr = simulate(rig.replace(c1=0.0, c2=0.0), Ziegler(100.0), (0.05, 0.0), t_end=5.0,
+                  alpha_max=1.0)
+    assert tr.outcome == "diverged"
+    assert max(abs(tr.final_state[0]), abs(tr.final_state[1])) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"alpha0": (0.1,)}, "alpha0"),
+    ({"alpha0": (0.1, math.nan)}, "alpha0"),
+    ({"omega0": "fast"}, "omega0"),
+    ({"t_end": 0.0}, "t_end = 0.0"),
+    ({"t_end": math.inf}, "t_end"),
+    ({"rtol": 0.0}, "rtol"),
+    ({"rtol": 1e-16}, "rtol"),
+    ({"rtol": 2.0}, "rtol"),
+    ({"atol": -1.0}, "atol"),
+    ({"t_eval": [0.5, 0.2]}, "t_eval"),
+    ({"t_eval": [0.0, 20.0]}, "t_eval"),
+    ({"method": "euler"}, "method = 'euler'"),
+    ({"max_steps": 0}, "max_steps"),
+    ({"alpha0": (1.0, 1.0)}, "off the blade"),
+    ({"alpha0": (3.5, 0.0), "load": Dead(1.0)}, "alpha_max"),
+    ({"load": 15.0}, "not a load"),
+    ({"load": Reut}, "not a load"),
+    ({"column": "bigoni2020"}, "not a Column"),
+])
+def test_bad_inputs_raise_parameter_error_naming_them(rig, kwargs, match):
+    args = {"column": rig, "load": FrictionReut(P0=15.0), "alpha0": (0.1, 0.1),
+            "t_end": 1.0} | kwargs
+    with pytest.raises(ParameterError, match=match):
+        simulate(**args)
+
+
+def test_unknown_keywords_are_rejected(rig):
+    with pytest.raises(TypeError, match="rtl"):
+        simulate(rig, Reut(1.0), (0.1, 0.0), rtl=1e-6)
+
+
+def test_friction_needs_the_rig_parameters(rig):
+    with pytest.raises(ParameterError, match="v_p"):
+        simulate(rig.replace(v_p=None), FrictionReut(P0=15.0), (0.1, 0.1), t_end=1.0)
+    with pytest.raises(ParameterError, match="eps"):
+        simulate(rig.replace(eps=None), FrictionReut(P0=15.0), (0.1, 0.1), t_end=1.0)
+
+
+def test_import_reut_does_not_import_numba():
+    code = "import sys, reut; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
