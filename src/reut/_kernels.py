@@ -38,7 +38,7 @@ COMPLETED, OFF_BLADE, ANGLE_LIMIT = 0, 1, 2
 STEP_TOO_SMALL, MAX_STEPS, NON_FINITE = -1, -2, -3
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def friction_mu(x, p):
     """Regularised friction coefficient at ``x = v_rel / |v_p|`` (reut.friction laws)."""
     mu_s, mu_d, eps, law = p[12], p[13], p[15], p[16]
@@ -56,7 +56,7 @@ def friction_mu(x, p):
     return g * mu_d
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def rhs(a1, a2, w1, w2, p, code):
     """Right-hand side of (nonlinearazzo): ``(w1, w2, a1'', a2'')``."""
     l1 = p[7]
@@ -90,14 +90,14 @@ def rhs(a1, a2, w1, w2, p, code):
     return w1, w2, (M22 * r1 - m12 * r2) / det, (M11 * r2 - m12 * r1) / det
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs_array(y, p, code):
     """The right-hand side on a state array, for tests and callers outside the kernels."""
     f0, f1, f2, f3 = rhs(y[0], y[1], y[2], y[3], p, code)
     return np.array([f0, f1, f2, f3])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _margin(y, p, which, alpha_max):
     """Event functions, positive inside: 0 blade ``l3/2 - |c|``, 1 ``alpha_max - max|alpha|``."""
     if which == 0:
@@ -139,7 +139,7 @@ _MAX_FACTOR = 10.0
 _EXPONENT = -1.0 / 5.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _dense_coefficients(K, Q):
     for i in range(4):
         for k in range(4):
@@ -149,7 +149,7 @@ def _dense_coefficients(K, Q):
             Q[i, k] = q
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def _dense(tq, t_old, h, y_old, Q, out):
     x = (tq - t_old) / h
     p1 = x
@@ -160,7 +160,7 @@ def _dense(tq, t_old, h, y_old, Q, out):
         out[i] = y_old[i] + h * (Q[i, 0] * p1 + Q[i, 1] * p2 + Q[i, 2] * p3 + Q[i, 3] * p4)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dopri45(y0, t_end, p, code, rtol, atol, t_eval, first_step, max_step, max_steps,
             off_blade, alpha_max):
     """Integrate from ``t = 0`` to ``t_end`` with Dormand-Prince 5(4) (scipy's RK45).

@@ -1,0 +1,180 @@
+"""Speed of one frictional simulation against the C reference and scipy, in one run.
+
+The problem is the issue's yardstick: the bigoni2020 column under the regularised friction
+load, P0 = 15 N, from alpha1 = alpha2 = -0.2 rad at rest, 10 s, rtol 1e-8, atol 1e-10.
+
+Measured side by side in this one process (ratios, so that the machine cancels out):
+
+1. the C reference ``shared/bench/dopri_ref.c`` (a clone of scipy's RK45 hard-coded for this
+   problem), built here with ``gcc -O2`` into a temporary folder (never into the repository);
+2. :func:`reut.simulate` (wall time of the whole call, and the integration alone);
+3. ``scipy.integrate.solve_ivp(method="RK45")`` with the plain Python right-hand side
+   :func:`reut.dynamics.make_rhs`, timed on the first ``--scipy-span`` seconds (default 1 s)
+   and scaled to 10 s by the ratio of right-hand-side evaluations (the cost of a Python RK45
+   is proportional to them); ``--scipy-span 10`` times the full run.
+
+Compilation is timed apart, in a fresh process with an empty numba cache, and a second fresh
+process checks that it loads the kernel from that cache instead of compiling it again.
+
+Usage: ``python benchmarks/bench_simulate.py [--repeat N] [--scipy-span S] [--json]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+C_SOURCE_CANDIDATES = [ROOT / "shared" / "bench" / "dopri_ref.c",
+                       ROOT.parent / "shared" / "bench" / "dopri_ref.c"]
+P0, A0, T_END, RTOL, ATOL = 15.0, (-0.2, -0.2), 10.0, 1e-8, 1e-10
+
+_PROBE = r"""
+import json, time
+t0 = time.perf_counter()
+from reut import _kernels
+from reut.integrate import DormandPrince45
+DormandPrince45().compile()
+stats = _kernels.dopri45.stats
+print(json.dumps({"seconds": time.perf_counter() - t0,
+                  "hits": sum(stats.cache_hits.values()),
+                  "misses": sum(stats.cache_misses.values())}))
+"""
+
+
+def _c_source() -> Path:
+    for path in C_SOURCE_CANDIDATES:
+        if path.is_file():
+            return path
+    sys.exit(f"bench_simulate: dopri_ref.c not found in {[str(p) for p in C_SOURCE_CANDIDATES]}")
+
+
+def run_c(build: Path, repeat: int) -> dict:
+    gcc = shutil.which("gcc")
+    if gcc is None:
+        sys.exit("bench_simulate: gcc not found; it is needed for the C reference")
+    exe = build / "dopri_ref"
+    subprocess.run([gcc, "-O2", "-o", str(exe), str(_c_source()), "-lm"], check=True)
+    out = subprocess.run([str(exe), str(repeat), str(P0), str(RTOL), str(ATOL)], check=True,
+                         capture_output=True, text=True).stdout
+    res: dict = {}
+    for line in out.splitlines():
+        words = line.split()
+        if words[:1] == ["time_per_solve_s"]:
+            res["seconds"] = float(words[1])
+        elif words[:1] == ["nfev"]:
+            res["n_rhs"], res["n_steps"] = int(words[1]), int(words[3])
+        elif words[:1] == ["final_state"]:
+            res["final_state"] = [float(x) for x in words[2:]]
+    return res
+
+
+def run_reut(repeat: int) -> dict:
+    from reut import Column, FrictionReut, simulate
+
+    column = Column.preset("bigoni2020")
+    load = FrictionReut(P0=P0)
+    simulate(column, load, A0, t_end=0.01)  # load the kernel outside the timings
+    walls, solves = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        tr = simulate(column, load, A0, t_end=T_END, rtol=RTOL, atol=ATOL)
+        walls.append(time.perf_counter() - t0)
+        solves.append(tr.solve_seconds)
+    return {"seconds": statistics.median(walls), "solve_seconds": statistics.median(solves),
+            "n_steps": tr.n_steps, "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs,
+            "band_fraction": tr.band_fraction, "outcome": tr.outcome,
+            "final_state": list(tr.final_state)}
+
+
+def run_scipy(span: float) -> dict:
+    from scipy.integrate import solve_ivp
+
+    from reut import Column, FrictionReut
+    from reut.dynamics import make_rhs
+
+    f = make_rhs(Column.preset("bigoni2020"), FrictionReut(P0=P0))
+    t0 = time.perf_counter()
+    sol = solve_ivp(f, (0.0, span), [*A0, 0.0, 0.0], method="RK45", rtol=RTOL, atol=ATOL)
+    return {"seconds": time.perf_counter() - t0, "span": span, "n_rhs": int(sol.nfev),
+            "n_steps": int(sol.t.size - 1), "final_state": sol.y[:, -1].tolist()}
+
+
+def probe_cache() -> dict:
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory() as cache:
+        env["NUMBA_CACHE_DIR"] = cache
+        runs = [json.loads(subprocess.run([sys.executable, "-c", _PROBE], env=env, check=True,
+                                          capture_output=True, text=True).stdout)
+                for _ in range(2)]
+    return {"compile_seconds": runs[0]["seconds"], "first_misses": runs[0]["misses"],
+            "cached_load_seconds": runs[1]["seconds"], "second_hits": runs[1]["hits"],
+            "second_misses": runs[1]["misses"]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=10, help="timed runs of each (median)")
+    ap.add_argument("--scipy-span", type=float, default=1.0,
+                    help="seconds of motion timed with scipy (scaled to 10 s); 10 = full run")
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    args = ap.parse_args(argv)
+
+    cache = probe_cache()
+    with tempfile.TemporaryDirectory() as build:
+        c = run_c(Path(build), args.repeat)
+    reut = run_reut(args.repeat)
+    sp = run_scipy(min(args.scipy_span, T_END))
+    scale = reut["n_rhs"] / sp["n_rhs"] if sp["span"] < T_END else 1.0
+    sp["seconds_10s_estimate"] = sp["seconds"] * scale
+    agree = float(np.max(np.abs(np.subtract(reut["final_state"], c["final_state"]))))
+    fig = {
+        "problem": {"P0_N": P0, "alpha0_rad": A0, "t_end_s": T_END, "rtol": RTOL,
+                    "atol": ATOL},
+        "c_reference": c, "reut": reut, "scipy_rk45": sp, "numba_cache": cache,
+        "ratio_reut_over_c": reut["seconds"] / c["seconds"],
+        "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"],
+        "ratio_scipy_over_reut": sp["seconds_10s_estimate"] / reut["seconds"],
+        "final_state_difference_reut_c": agree,
+    }
+    if args.json:
+        print(json.dumps(fig, indent=2))
+        return 0
+    print(f"bench_simulate: bigoni2020, friction P0 = {P0} N, alpha0 = {A0} rad, "
+          f"{T_END} s, rtol {RTOL:g}, atol {ATOL:g}; median of {args.repeat} runs")
+    print(f"  C reference (gcc -O2)     {c['seconds'] * 1e3:9.1f} ms  {c['n_steps']} steps, "
+          f"{c['n_rhs']} rhs")
+    print(f"  reut.simulate (wall)      {reut['seconds'] * 1e3:9.1f} ms  {reut['n_steps']} "
+          f"steps ({reut['n_rejected']} rejected), {reut['n_rhs']} rhs, outcome "
+          f"{reut['outcome']}")
+    print(f"  reut integration only     {reut['solve_seconds'] * 1e3:9.1f} ms")
+    how = ("full run" if scale == 1.0 else
+           f"timed on {sp['span']:g} s ({sp['n_rhs']} rhs, {sp['seconds']:.2f} s), scaled by "
+           f"the rhs count x{scale:.1f}")
+    print(f"  scipy RK45, Python rhs    {sp['seconds_10s_estimate']:9.2f} s   {how}")
+    print(f"  steps in the friction band |v_rel| < eps v_p: {100 * reut['band_fraction']:.2f} %")
+    print(f"  final state, reut - C: {agree:.2g} (max abs)")
+    print(f"ratio reut / C             {fig['ratio_reut_over_c']:6.2f}x   (target <= 1.5x)")
+    print(f"ratio reut solve / C       {fig['ratio_reut_solve_over_c']:6.2f}x")
+    print(f"ratio scipy / reut         {fig['ratio_scipy_over_reut']:6.0f}x   (target >= 100x)")
+    print(f"compile (fresh cache)      {cache['compile_seconds']:6.2f} s, "
+          f"{cache['first_misses']} cache miss(es)")
+    hit = cache["second_hits"] >= 1 and cache["second_misses"] == 0
+    print(f"second process             {cache['cached_load_seconds']:6.2f} s, "
+          f"{cache['second_hits']} cache hit(s), {cache['second_misses']} miss(es): "
+          f"{'cache hit' if hit else 'RECOMPILED'}")
+    return 0 if hit else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
