@@ -13,7 +13,8 @@ RMS error norm with ``scale = atol + max(|y|, |y_new|) rtol``, safety 0.9, step 
 [0.2, 10] with exponent -1/5 and no growth right after a rejection, the same first-step
 heuristic, and the 4th-order dense output of Shampine (scipy's ``P`` matrix). A non-finite
 error estimate counts as a rejection (factor 0.2), so that a blow-up ends in a reported failure
-and never in NaN output.
+and never in NaN output; the kernels use numba's ``error_model="numpy"``, so that a division by
+zero gives inf or NaN (caught by that rule) instead of raising inside the loop.
 
 Parameters come as one flat float64 vector (layout :data:`reut.dynamics.PARAM_NAMES`) plus an
 integer load code (0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction), never as closures, so that
