@@ -39,6 +39,20 @@ def test_transient_then_steady_is_a_limit_cycle():
     assert _classify(a1).outcome == "limit_cycle"
 
 
+def test_beating_bounded_oscillation_is_a_limit_cycle_not_a_decay():
+    """Two frequencies beating every 2.4 s: cycle amplitudes swing, the motion is bounded."""
+    for phase in (0.0, 1.0, 2.0, 3.0):
+        a1 = 0.2 * np.sin(2 * math.pi * T / 0.8) + 0.1 * np.sin(2 * math.pi * T / 0.6 + phase)
+        assert _classify(a1).outcome == "limit_cycle"
+
+
+def test_few_cycles_are_flagged_in_the_message():
+    a1 = 0.3 * np.sin(2 * math.pi * T / 2.2)  # two crossings in the last 5 s, one in 2.5 s
+    out = _classify(a1)
+    assert out.outcome == "limit_cycle" and "longer run" in out.message
+    assert out.period == pytest.approx(2.2, rel=1e-3)
+
+
 def test_decaying_oscillation_decays():
     out = _classify(0.2 * np.exp(-0.5 * T) * np.cos(8 * T))
     assert out.outcome == "decay" and out.period is None and out.amplitude_alpha1 is None

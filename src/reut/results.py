@@ -8,25 +8,36 @@ why the integration stopped):
     ``off_blade_time`` is the event time.
 ``diverged``
     unbounded growth: the run was stopped by ``max(|alpha1|, |alpha2|) = alpha_max``, or it
-    reached ``t_end`` with the oscillation still growing (amplitude ratio of the last two
-    windows above ``1 + tolerance``).
+    reached ``t_end`` with the oscillation still growing (ratio above ``1 + tolerance``).
 ``integration_failed``
     the integrator gave up (step size collapse, non-finite right-hand side, too many steps);
     the message says which, and the arrays stop at the last good state.
 ``decay``
-    back to rest: the amplitude over the last window is below ``rest_amplitude`` or shrinks by
-    more than ``tolerance`` between the last two windows. The rest state may be a buckled
-    equilibrium (dead or contact load above the bifurcation load); ``final_state`` gives it.
+    back to rest: the amplitude over the steady part is below ``rest_amplitude``, or it shrinks
+    by more than ``tolerance`` over one steady-part length (see the method below). The rest
+    state may be a buckled equilibrium (dead or contact load above the bifurcation load);
+    ``final_state`` gives it.
 ``limit_cycle``
-    bounded periodic steady state: the amplitude is steady to within ``tolerance`` between the
-    last two windows and ``alpha1`` crosses its mean upwards at least three times in the last
-    window.
+    bounded periodic steady state: the amplitude is steady to within ``tolerance`` and
+    ``alpha1`` oscillates about its mean (see the method below).
 
-Method: the last ``steady_fraction`` of the run is the *steady part* (the last window) and the
-same length before it the previous window. Amplitudes are half the peak-to-peak range of
-``alpha1``, ``alpha2`` and of the head's transverse position ``head_y`` over the last window; the
-period is the mean spacing of the upward mean-crossings of ``alpha1`` (linearly interpolated)
-in that window. Amplitudes and period are reported for ``limit_cycle`` only (None otherwise).
+Method: the last ``steady_fraction`` of the run (default a quarter) is the *steady part*, and
+the last ``2 steady_fraction`` the *examined part*. The trend of the motion is measured on the
+examined part in two ways: the *window ratio*, the amplitude (half the peak-to-peak range of
+``alpha1`` or ``alpha2``, whichever is larger) over the steady part divided by that over the
+window before it; and, when ``alpha1`` crosses its mean upwards at least four times in the
+examined part, the *envelope ratio*, the growth over one steady-part length of a log-linear fit
+to the amplitudes of the cycles between crossings. Both above ``1 + tolerance`` is growth,
+both below ``1 - tolerance`` is decay; anything else with at least two mean-crossings in the
+examined part is a limit cycle (bounded and sustained; a disagreement of the two ratios means
+a modulated or quasi-periodic motion, and the message warns when the steady part holds fewer
+than three crossings). Amplitudes are half the peak-to-peak range of ``alpha1``, ``alpha2``
+and of the head's transverse position ``head_y`` over the steady part; the period is the mean
+spacing of the upward mean-crossings of ``alpha1`` (linearly interpolated) in the steady part
+(in the examined part when the message warns). Amplitudes and period are reported for
+``limit_cycle`` only (None otherwise). A conservative system's quasi-periodic motion counts as
+a limit cycle (bounded, sustained); classify with a run long enough to hold several periods,
+and several beats of a modulated motion, in its steady part.
 """
 
 from __future__ import annotations
@@ -140,33 +151,51 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     if t.size < 8:
         return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion")
     span = t[-1] - t[0]
-    last = t >= t[-1] - steady_fraction * span
-    prev = (t >= t[-1] - 2 * steady_fraction * span) & ~last
+    length = steady_fraction * span
+    last = t >= t[-1] - length
+    examined = t >= t[-1] - 2 * length
     amp_last = max(_half_range(a1[last]), _half_range(a2[last]))
-    amp_prev = max(_half_range(a1[prev]), _half_range(a2[prev]))
     if amp_last <= rest_amplitude:
         return Outcome("decay", f"at rest: amplitude {amp_last:.3g} rad over the last "
-                       f"{steady_fraction * span:.4g} s, final alpha = ({a1[-1]:.6g}, "
-                       f"{a2[-1]:.6g}) rad")
-    ratio = amp_last / amp_prev if amp_prev > 0 else math.inf
-    if ratio > 1 + tolerance:
-        return Outcome("diverged", f"the oscillation is still growing at t_end (amplitude "
-                       f"{amp_prev:.3g} -> {amp_last:.3g} rad over the last two windows); a "
-                       "longer run may end off the blade or on a limit cycle")
-    if ratio < 1 - tolerance:
-        return Outcome("decay", f"decaying towards rest (amplitude {amp_prev:.3g} -> "
-                       f"{amp_last:.3g} rad over the last two windows)")
-    crossings = _upward_crossings(t[last], a1[last])
-    if crossings.size < 3:
-        return Outcome("decay", f"no sustained oscillation in the last window (amplitude "
-                       f"{amp_last:.3g} rad, {crossings.size} mean-crossings); a longer run "
-                       "would tell more")
-    period = float((crossings[-1] - crossings[0]) / (crossings.size - 1))
+                       f"{length:.4g} s, final alpha = ({a1[-1]:.6g}, {a2[-1]:.6g}) rad")
+    crossings = _upward_crossings(t[examined], a1[examined])
+    prev = examined & ~last
+    amp_prev = max(_half_range(a1[prev]), _half_range(a2[prev]))
+    r_window = amp_last / amp_prev if amp_prev > 0 else math.inf
+    ratios = [r_window]
+    how = f"amplitude x{r_window:.4g} from the window before"
+    if crossings.size >= 4:
+        # envelope trend: amplitude of each cycle, log-linear fit over the examined part
+        amps, mids = [], []
+        for ta, tb in zip(crossings[:-1], crossings[1:], strict=True):
+            cyc = (t >= ta) & (t <= tb)
+            amps.append(max(_half_range(a1[cyc]), _half_range(a2[cyc])))
+            mids.append(0.5 * (ta + tb))
+        slope = np.polyfit(np.array(mids), np.log(np.maximum(amps, 1e-300)), 1)[0]
+        r_fit = float(np.exp(slope * length))
+        ratios.append(r_fit)
+        how += f", envelope fit over {len(amps)} cycles x{r_fit:.4g} per {length:.4g} s"
+    if min(ratios) > 1 + tolerance:
+        return Outcome("diverged", f"the motion is still growing at t_end ({how}); a longer "
+                       "run may end off the blade or on a limit cycle")
+    if max(ratios) < 1 - tolerance:
+        return Outcome("decay", f"decaying towards rest ({how}); amplitude {amp_last:.3g} rad "
+                       "over the last window")
+    cross = _upward_crossings(t[last], a1[last])
+    note = ""
+    if cross.size < 3:
+        cross = crossings
+        note = (f"; only {cross.size} mean-crossings in the last {2 * length:.4g} s, a longer "
+                "run would confirm it")
+    if cross.size < 2:
+        return Outcome("decay", f"no oscillation in the last {2 * length:.4g} s (amplitude "
+                       f"{amp_last:.3g} rad, {cross.size} mean-crossings, {how}); a longer "
+                       "run would tell more")
+    period = float((cross[-1] - cross[0]) / (cross.size - 1))
     return Outcome(
         "limit_cycle",
         f"limit cycle: period {period:.6g} s, amplitudes {_half_range(a1[last]):.4g} rad, "
-        f"{_half_range(a2[last]):.4g} rad (amplitude ratio {ratio:.4f} between the last two "
-        "windows)",
+        f"{_half_range(a2[last]):.4g} rad ({how}){note}",
         amplitude_alpha1=_half_range(a1[last]),
         amplitude_alpha2=_half_range(a2[last]),
         amplitude_head_y=_half_range(hy[last]),
