@@ -89,3 +89,14 @@ def test_help_mentions_units_and_P0_for_ideal_loads(capsys):
         main(["simulate", "--help"])
     text = capsys.readouterr().out
     assert "ideal loads: the constant load P [N]" in text and "[rad]" in text
+
+
+def test_the_cli_does_not_import_numba_until_a_simulation_runs():
+    import subprocess
+    import sys
+
+    code = ("import sys; from reut.cli import build_parser; build_parser(); "
+            "print('numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"

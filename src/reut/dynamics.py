@@ -102,7 +102,23 @@ def pack(column, load) -> tuple[np.ndarray, int]:
 
 
 def load_value(column, load, alpha1, alpha2, omega1, omega2):
-    """Magnitude ``P`` of the load along the trajectory [N] (constant for the ideal loads)."""
+    """Magnitude ``P`` of the load along a motion [N] (constant for the ideal loads).
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : Load or FrictionReut
+        The load.
+    alpha1, alpha2, omega1, omega2 : ndarray
+        Rotations [rad] and angular velocities [rad/s].
+
+    Returns
+    -------
+    ndarray
+        ``P`` [N], compressive for > 0: ``load.P`` for the ideal loads, ``R mu(v_rel)`` for
+        the friction load.
+    """
     if isinstance(load, FrictionReut):
         return load.load(column, alpha1, alpha2, omega1, omega2)
     return np.full(np.shape(alpha1), load.P, dtype=float)
@@ -198,7 +214,22 @@ def make_rhs(column, load):
 
 
 def kinetic_energy(column, alpha1, alpha2, omega1, omega2):
-    """Kinetic energy ``T = (M11 w1^2 + 2 M12 cos(a1 - a2) w1 w2 + M22 w2^2) / 2`` [J]."""
+    """Kinetic energy of bars, blade and point masses [J].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    alpha1, alpha2 : float or ndarray
+        Rotations [rad].
+    omega1, omega2 : float or ndarray
+        Angular velocities [rad/s].
+
+    Returns
+    -------
+    float or ndarray
+        ``T = (M11 w1^2 + 2 M12 cos(a1 - a2) w1 w2 + M22 w2^2) / 2`` [J].
+    """
     m11, m12, m22 = column.mass_coefficients()
     w1, w2 = np.asarray(omega1, float), np.asarray(omega2, float)
     return 0.5 * (m11 * w1 * w1 + 2 * m12 * np.cos(np.subtract(alpha1, alpha2)) * w1 * w2
@@ -206,22 +237,63 @@ def kinetic_energy(column, alpha1, alpha2, omega1, omega2):
 
 
 def elastic_energy(column, alpha1, alpha2):
-    """Energy stored in the hinges ``U = k1 a1^2 / 2 + k2 (a2 - a1)^2 / 2`` [J]."""
+    """Elastic energy stored in the hinges [J].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    alpha1, alpha2 : float or ndarray
+        Rotations [rad].
+
+    Returns
+    -------
+    float or ndarray
+        ``U = k1 a1^2 / 2 + k2 (a2 - a1)^2 / 2`` [J].
+    """
     a1, a2 = np.asarray(alpha1, float), np.asarray(alpha2, float)
     return 0.5 * column.k1 * a1 * a1 + 0.5 * column.k2 * (a2 - a1) ** 2
 
 
 def load_power(column, load, alpha1, alpha2, omega1, omega2):
-    """Power delivered by the load to the column, ``Q1 w1 + Q2 w2`` [W].
+    """Power delivered by the load to the column [W].
 
-    With it, ``d(T + U)/dt = power - c1 w1^2 - c2 (w2 - w1)^2`` for every load.
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    load : Load or FrictionReut
+        The load.
+    alpha1, alpha2 : float or ndarray
+        Rotations [rad].
+    omega1, omega2 : float or ndarray
+        Angular velocities [rad/s].
+
+    Returns
+    -------
+    float or ndarray
+        ``Q1 w1 + Q2 w2`` [W]. With it, ``d(T + U)/dt = power - c1 w1^2 - c2 (w2 - w1)^2``
+        for every load.
     """
     q1, q2 = generalised_forces(column, load, alpha1, alpha2, omega1, omega2)
     return q1 * np.asarray(omega1, float) + q2 * np.asarray(omega2, float)
 
 
 def head_position(column, alpha1, alpha2):
-    """Position ``(x, y)`` of the head v [m]: ``l1 e_r1 + l2 e_r2``."""
+    """Position of the head v [m].
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    alpha1, alpha2 : float or ndarray
+        Rotations [rad].
+
+    Returns
+    -------
+    tuple
+        ``(x, y) = l1 e_r1 + l2 e_r2`` [m].
+    """
     return (column.l1 * np.cos(alpha1) + column.l2 * np.cos(alpha2),
             column.l1 * np.sin(alpha1) + column.l2 * np.sin(alpha2))
 
