@@ -198,6 +198,13 @@ def test_output_grid_and_trajectory_fields(rig):
     assert doc["load"]["R"] == pytest.approx(15.0 / rig.mu_d)
 
 
+def test_t_eval_from_arange_may_overshoot_t_end_by_rounding(rig):
+    te = np.arange(0.0, 0.3 + 0.5 * 0.1, 0.1)  # ends at 0.30000000000000004
+    assert te[-1] > 0.3
+    tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.3, t_eval=te)
+    assert tr.t.size == 4 and tr.t[-1] == 0.3
+
+
 def test_ideal_loads_report_constant_P_and_slip(rig):
     tr = simulate(rig, Ziegler(2.0), (0.1, 0.0), t_end=0.5)
     assert np.all(tr.P == 2.0) and np.all(tr.slip)

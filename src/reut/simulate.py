@@ -94,8 +94,9 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
     t_end : float, optional
         Final time [s], > 0. Default 10 s.
     t_eval : array_like, optional
-        Output times, increasing, in ``[0, t_end]`` [s]. Default: the internal uniform grid
-        (:func:`default_grid`, 1 ms for runs up to 200 s).
+        Output times, increasing, in ``[0, t_end]`` [s] (a last time beyond ``t_end`` by
+        rounding only, 1e-12 relative, is taken as ``t_end``). Default: the internal uniform
+        grid (:func:`default_grid`, 1 ms for runs up to 200 s).
     rtol, atol : float, optional
         Relative (in ``[2.2e-14, 1)``) and absolute (> 0, in the state's units) tolerances of
         the error control, as in scipy. Defaults 1e-8 and 1e-10.
@@ -164,9 +165,11 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
         user = grid
     else:
         try:
-            user = np.asarray(t_eval, dtype=float).ravel()
+            user = np.array(t_eval, dtype=float).ravel()
         except (TypeError, ValueError):
             user = None
+        if user is not None and user.size and t_end < user[-1] <= t_end * (1 + 1e-12):
+            user[-1] = t_end  # e.g. numpy.arange overshooting t_end by rounding
         if (user is None or user.size == 0 or not np.all(np.isfinite(user))
                 or np.any(np.diff(user) <= 0) or user[0] < 0 or user[-1] > t_end):
             raise ParameterError(
