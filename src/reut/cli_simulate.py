@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 from pathlib import Path
 
 from .cli import add_column_options, column_from_args, dump_json, finite
@@ -31,12 +32,11 @@ def register(sub) -> None:
     p = sub.add_parser(
         "simulate",
         help="nonlinear motion under a load, with the friction-driven Reut load [SI units]",
-        description=(
+        description=textwrap.fill(
             "Integrate the nonlinear equations of motion (nonlinearazzo) of the column from an "
             "initial state, under the frictional Reut load (Sect. 3) or one of the ideal loads "
             "at constant P, and classify the outcome: decay, limit_cycle, off_blade, diverged "
-            "or integration_failed. All quantities SI."
-        ),
+            "or integration_failed. All quantities SI.", 79),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
