@@ -51,6 +51,21 @@ def test_is_a_step_by_step_clone_of_scipy_rk45(rig, load, a0):
     np.testing.assert_allclose(tr.final_state, ref.y[:, -1], rtol=1e-12, atol=1e-14)
 
 
+@pytest.mark.parametrize("method", ["scipy-DOP853", "scipy-Radau"])
+def test_a_second_integrator_slots_in_behind_the_interface(rig, method):
+    """The scipy adapter (explicit and implicit) gives the same motion and the same event."""
+    kw = {"rtol": 1e-10, "atol": 1e-12}
+    ref = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.3, **kw)
+    tr = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.3, method=method, **kw)
+    assert tr.method == "scipy" and tr.t.size == ref.t.size
+    np.testing.assert_allclose(tr.alpha1, ref.alpha1, atol=1e-6)
+    np.testing.assert_allclose(tr.final_state, ref.final_state, atol=1e-5)
+    off = simulate(rig, Reut(30.0), (0.01, 0.0), t_end=2.0, method=method, **kw)
+    off_ref = simulate(rig, Reut(30.0), (0.01, 0.0), t_end=2.0, **kw)
+    assert off.outcome == "off_blade"
+    assert abs(off.off_blade_time - off_ref.off_blade_time) < 1e-6
+
+
 def test_off_blade_event_time_matches_scipy(rig):
     load = Reut(30.0)
     a0 = (0.01, 0.0)
@@ -243,6 +258,7 @@ def test_angle_limit_stops_a_divergent_run(rig):
     ({"t_eval": [0.5, 0.2]}, "t_eval"),
     ({"t_eval": [0.0, 20.0]}, "t_eval"),
     ({"method": "euler"}, "method = 'euler'"),
+    ({"method": "scipy-Euler"}, "scipy-Radau"),
     ({"max_steps": 0}, "max_steps"),
     ({"alpha0": (1.0, 1.0)}, "off the blade"),
     ({"alpha0": (3.5, 0.0), "load": Dead(1.0)}, "alpha_max"),

@@ -36,6 +36,7 @@ __all__ = [
     "PARAM_NAMES",
     "pack",
     "make_rhs",
+    "rhs_from_params",
     "generalised_forces",
     "load_value",
     "kinetic_energy",
@@ -168,10 +169,28 @@ def make_rhs(column, load):
         ``f(t, y) -> list`` with ``y = (alpha1, alpha2, omega1, omega2)`` [rad, rad/s] and
         ``f = (omega1, omega2, alpha1'', alpha2'')`` [rad/s, rad/s^2].
     """
-    params, code = pack(column, load)
+    return rhs_from_params(*pack(column, load))
+
+
+def rhs_from_params(params, code: int):
+    """The plain-Python right-hand side of :func:`make_rhs`, from the kernels' flat form.
+
+    Parameters
+    ----------
+    params : array_like, shape (17,)
+        Parameter vector in the order of :data:`PARAM_NAMES` (SI units).
+    code : int
+        Load code: 0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction.
+
+    Returns
+    -------
+    callable
+        ``f(t, y) -> list`` [rad/s, rad/s^2].
+    """
     M11, M12, M22, k1, k2, c1, c2, l1, l2, l3, P, R, mu_s, mu_d, v_p, eps, law = (
         float(x) for x in params
     )
+    code = int(code)
     sin, cos, tan = math.sin, math.cos, math.tan
     avp = abs(v_p)
     law = int(law)

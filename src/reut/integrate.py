@@ -14,7 +14,11 @@ Available:
     (see :mod:`reut._kernels` for why it is hand-written). Events are located by bisection on
     the 4th-order dense output to machine precision in time (far below the 1e-6 s asked for).
 
-Compiled code is imported lazily: importing this module does not import numba.
+``"scipy"``, ``"scipy-<method>"`` (:class:`ScipyIVP`)
+    ``scipy.integrate.solve_ivp`` on the plain-Python right-hand side: a slow reference, and a
+    way to try scipy's implicit methods (``"scipy-Radau"``, ``"scipy-BDF"``) today.
+
+Compiled code is imported lazily: importing this module does not import numba (nor scipy).
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ __all__ = [
     "RawSolution",
     "Integrator",
     "DormandPrince45",
+    "ScipyIVP",
     "INTEGRATORS",
     "get_integrator",
     "STATUSES",
@@ -174,12 +179,94 @@ class DormandPrince45(Integrator):
         return seconds
 
 
-#: Integrators by name.
-INTEGRATORS: dict[str, type[Integrator]] = {DormandPrince45.name: DormandPrince45}
+class ScipyIVP(Integrator):
+    """``scipy.integrate.solve_ivp`` on the plain-Python right-hand side (reference, slow).
+
+    A second implementation of the interface, for cross-checks and for scipy's implicit
+    methods (``"Radau"``, ``"BDF"``, ``"LSODA"``) on the stiff friction band, with numerical
+    Jacobians. Events as in the kernels (terminal, located by scipy's root finder); ``max_steps``
+    is not supported by scipy and is ignored. About 100 times slower than ``"dopri5"``.
+
+    Parameters
+    ----------
+    scipy_method : str
+        A ``solve_ivp`` method: ``"RK45"``, ``"RK23"``, ``"DOP853"``, ``"Radau"``, ``"BDF"``,
+        ``"LSODA"``.
+    """
+
+    name: ClassVar[str] = "scipy"
+    METHODS: ClassVar[tuple[str, ...]] = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+    def __init__(self, scipy_method: str = "DOP853") -> None:
+        if scipy_method not in self.METHODS:
+            raise ParameterError(f"scipy method = {scipy_method!r} is unknown; allowed: "
+                                 f"{', '.join(self.METHODS)}")
+        self.scipy_method = scipy_method
+
+    def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
+                  max_steps=100_000_000):
+        import math
+
+        from scipy.integrate import solve_ivp
+
+        from .dynamics import rhs_from_params
+
+        p = np.asarray(problem.params, dtype=float)
+        l1, l2, l3, v_p, eps = p[7], p[8], p[9], p[14], p[15]
+        f = rhs_from_params(p, problem.code)
+        events = []
+        if problem.off_blade:
+            def blade(t, y):
+                return 0.5 * l3 - abs((l1 * math.sin(y[0]) + l2 * math.sin(y[1]))
+                                      / math.cos(y[1]))
+            blade.terminal, blade.direction = True, -1
+            events.append(("off_blade", blade))
+
+        def angle(t, y):
+            return problem.alpha_max - max(abs(y[0]), abs(y[1]))
+        angle.terminal, angle.direction = True, -1
+        events.append(("angle_limit", angle))
+        t_eval = np.asarray(t_eval, dtype=float)
+        kw = {} if first_step is None else {"first_step": first_step}
+        t0 = time.perf_counter()
+        sol = solve_ivp(f, (0.0, problem.t_end), np.asarray(problem.y0, float),
+                        method=self.scipy_method, t_eval=t_eval, rtol=rtol, atol=atol,
+                        events=[e for _, e in events], dense_output=True, max_step=max_step,
+                        **kw)
+        seconds = time.perf_counter() - t0
+        status, t_final = "completed", float(problem.t_end)
+        if sol.status == 1:
+            hits = [(float(te[0]), name) for (name, _), te in zip(events, sol.t_events,
+                                                                  strict=True) if te.size]
+            t_final, status = min(hits)
+        elif sol.status != 0:
+            status = "step_too_small"
+            t_final = float(sol.t[-1]) if sol.t.size else 0.0
+        steps = sol.sol.ts if sol.sol is not None else np.array([0.0])
+        y_final = (sol.sol(t_final) if sol.sol is not None else np.asarray(problem.y0, float))
+        n_band = 0
+        if problem.code == 4 and sol.sol is not None and steps.size > 1:
+            ys = sol.sol(steps[1:])
+            vr = v_p + l1 * np.sin(ys[0]) * (ys[3] - ys[2])
+            n_band = int(np.count_nonzero(np.abs(vr) < eps * abs(v_p)))
+        keep = sol.t <= t_final
+        return RawSolution(t=sol.t[keep], y=sol.y.T[keep], status=status, t_final=t_final,
+                           y_final=np.asarray(y_final, float), n_steps=int(steps.size - 1),
+                           n_rejected=0, n_rhs=int(sol.nfev), n_band=n_band, seconds=seconds)
+
+
+#: Integrators by name (``"scipy-<method>"`` selects :class:`ScipyIVP` with that method).
+INTEGRATORS: dict[str, type[Integrator]] = {DormandPrince45.name: DormandPrince45,
+                                            ScipyIVP.name: ScipyIVP}
 
 
 def get_integrator(method: str | Integrator) -> Integrator:
     """Resolve an integrator by name (or pass an instance through).
+
+    Parameters
+    ----------
+    method : str or Integrator
+        ``"dopri5"``, ``"scipy"`` (DOP853) or ``"scipy-<method>"``, e.g. ``"scipy-Radau"``.
 
     Raises
     ------
@@ -188,6 +275,11 @@ def get_integrator(method: str | Integrator) -> Integrator:
     """
     if isinstance(method, Integrator):
         return method
-    if isinstance(method, str) and method in INTEGRATORS:
-        return INTEGRATORS[method]()
-    raise ParameterError(f"method = {method!r} is unknown; allowed: {', '.join(INTEGRATORS)}")
+    if isinstance(method, str):
+        if method in INTEGRATORS:
+            return INTEGRATORS[method]()
+        head, _, tail = method.partition("-")
+        if head == ScipyIVP.name and tail in ScipyIVP.METHODS:
+            return ScipyIVP(tail)
+    allowed = ", ".join([*INTEGRATORS, *(f"scipy-{m}" for m in ScipyIVP.METHODS)])
+    raise ParameterError(f"method = {method!r} is unknown; allowed: {allowed}")

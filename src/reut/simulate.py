@@ -101,7 +101,9 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
         Relative (in ``[2.2e-14, 1)``) and absolute (> 0, in the state's units) tolerances of
         the error control, as in scipy. Defaults 1e-8 and 1e-10.
     method : str or Integrator, optional
-        The integrator, ``"dopri5"`` (default; :mod:`reut.integrate`).
+        The integrator (:mod:`reut.integrate`): ``"dopri5"`` (default, compiled), or
+        ``"scipy-<method>"`` for ``scipy.integrate.solve_ivp`` on a Python right-hand side
+        (``"scipy-DOP853"``, ``"scipy-Radau"``, ...; slow, for cross-checks).
     first_step : float, optional
         Initial step [s]; default scipy's heuristic.
     max_step : float, optional
