@@ -162,7 +162,8 @@ def main(argv=None) -> int:
            f"timed on {sp['span']:g} s ({sp['n_rhs']} rhs, {sp['seconds']:.2f} s), scaled by "
            f"the rhs count x{scale:.1f}")
     print(f"  scipy RK45, Python rhs    {sp['seconds_10s_estimate']:9.2f} s   {how}")
-    print(f"  steps in the friction band |v_rel| < eps v_p: {100 * reut['band_fraction']:.2f} %")
+    print(f"  steps in the friction band |v_rel| < eps v_p: {100 * reut['band_fraction']:.2f} %"
+          f"; mean step {T_END / reut['n_steps']:.3g} s")
     print(f"  final state, reut - C: {agree:.2g} (max abs)")
     print(f"ratio reut / C             {fig['ratio_reut_over_c']:6.2f}x   (target <= 1.5x)")
     print(f"ratio reut solve / C       {fig['ratio_reut_solve_over_c']:6.2f}x")
