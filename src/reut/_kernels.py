@@ -40,18 +40,23 @@ STEP_TOO_SMALL, MAX_STEPS, NON_FINITE = -1, -2, -3
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def friction_mu(x, p):
-    """Regularised friction coefficient at ``x = v_rel / |v_p|`` (reut.friction laws)."""
-    mu_s, mu_d, eps, law = p[12], p[13], p[15], p[16]
+def friction_mu(vr, p):
+    """Regularised friction coefficient at the sliding speed ``vr`` [m/s] (reut.friction laws).
+
+    Written on ``vr`` and the band half-width ``eps |v_p|`` [m/s] (the same law as on
+    ``x = vr / |v_p|`` with ``e = eps``), with the C reference's rounding.
+    """
+    mu_s, mu_d, law = p[12], p[13], p[16]
+    band = p[15] * abs(p[14])
     if law == 1.0:
-        return mu_d * math.tanh(2.0 * x / eps)
-    ax = abs(x)
-    if ax >= eps:
-        s = 1.0 if x > 0.0 else -1.0
+        return mu_d * math.tanh(2.0 * vr / band)
+    avr = abs(vr)
+    if avr >= band:
+        s = 1.0 if vr > 0.0 else -1.0
         if law == 2.0:
-            return s * (mu_d + (mu_s - mu_d) * math.exp(-(ax - eps) / eps))
+            return s * (mu_d + (mu_s - mu_d) * math.exp(-(avr - band) / band))
         return s * mu_d
-    g = (x / eps) * (2.0 - ax / eps)
+    g = (vr / band) * (2.0 - avr / band)
     if law == 2.0:
         return g * mu_s
     return g * mu_d
@@ -69,7 +74,7 @@ def rhs(a1, a2, w1, w2, p, code):
         if code == 3:
             P = p[10]
         else:
-            P = p[11] * friction_mu((p[14] + l1 * sa1 * (w2 - w1)) / abs(p[14]), p)
+            P = p[11] * friction_mu(p[14] + l1 * sa1 * (w2 - w1), p)
         q1 = l1 * P * sa1
         q2 = -q1
     elif code == 0:
