@@ -1,7 +1,7 @@
 # Two commands take a fresh machine (Python 3.11 + pip) to a result:
 #   make demo   -- the main job on the paper's parameters
 #   make test   -- lint and the whole test suite
-PYTHON ?= python3
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
@@ -10,7 +10,6 @@ STAMP := $(VENV)/.installed
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]'
@@ -18,6 +17,8 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 demo: $(STAMP)
 	$(BIN)/reut critical --preset bigoni2020
+	$(BIN)/reut reproduce --out out
+	@echo "open out/report.html (the paper reproduced: numbers, figures, animations)"
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
@@ -27,6 +28,7 @@ test: $(STAMP) lint
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_linear.py
+	$(BIN)/python benchmarks/bench_simulate.py
 
 clean:
 	rm -rf $(VENV) out build src/*.egg-info
