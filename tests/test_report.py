@@ -52,10 +52,11 @@ PAPER_WORDS = [
     ("sim_divergence_60N_outcome", "Sect. 3 / Fig. risultati_sim_div: off the blade",
      "off_blade"),
 ]
-# The one statement reut does not reproduce, and why (see the report's notes): from the paper's
-# initial condition alpha1 = alpha2 = +0.2 rad at 60 N the friction force reverses during the
-# first swing back and the column settles on a large stick-slip oscillation instead of leaving
-# the blade; from a small perturbation it leaves the blade (sim_divergence_60N_outcome).
+# The one statement reut does not reproduce, and why (report notes, docs/dynamics.md): from the
+# paper's initial condition alpha1 = alpha2 = +0.2 rad at 60 N the contact sticks to the
+# cylinder within a millisecond, the friction force drops to a few newtons and the column settles
+# on a stick-slip oscillation on the blade; from a small perturbation it leaves the blade
+# (sim_divergence_60N_outcome).
 KNOWN_DEVIATIONS = {"sim_divergence_60N_paper_ic_outcome": ("off_blade", "limit_cycle")}
 
 FIGURES = [

@@ -717,12 +717,14 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
                 "Transverse displacement of the head at a friction load of 60 N from the "
                 "initial condition stated in the caption of Fig. risultati_sim_div, "
                 f"alpha1 = alpha2 = +0.2 rad at rest. Outcome: {pic.outcome}; "
-                + _cycle_text(rec) + " Released from this large tilt, the blade first swings "
-                "back faster than the cylinder moves, the relative velocity v_rel changes sign "
-                "and the friction force reverses (tension), so the column never runs away "
-                "along the unstable mode: it settles on a large stick-slip oscillation instead "
-                "of leaving the blade. From a small perturbation it leaves the blade (previous "
-                "figure).", "Fig. risultati_sim_div")
+                + _cycle_text(rec) + " Released at rest from this large tilt the column "
+                "accelerates so fast that within a millisecond the contact matches the "
+                "cylinder's speed and sticks; while it sticks the friction force is only what "
+                "keeps the sliding speed near zero (a few newtons, not 60 N), the divergence is "
+                "starved, and a stick-slip oscillation follows whose contact stays on the blade "
+                "(a few millimetres from its end). From a small perturbation the contact slips "
+                "at the full 60 N while the divergent mode grows, and it leaves the blade "
+                "(previous figure).", "Fig. risultati_sim_div")
 
 
 def _cycle_text(rec) -> str:
@@ -861,6 +863,10 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
     parts.append(
         "<li>(fluttazz) and (pernac) print no number of their own; they are compared with the "
         "values of (intervallaz) they produce at the rig.</li>"
+        "<li>60 N from the paper's initial condition (alpha1 = alpha2 = +0.2 rad) does not "
+        "leave the blade with the stated rig parameters: see the figure above and "
+        "docs/dynamics.md, where the margin is studied (it leaves the blade with halved hinge "
+        "viscosity, without viscosity, or above about 70 N).</li>"
         "<li>The simulated record of Fig. risultati2 starts from alpha1 = alpha2 = 0.01 rad "
         "(the paper does not state the experiment's initial disturbance).</li>"
         "</ul></body></html>")
