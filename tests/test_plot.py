@@ -218,3 +218,29 @@ def test_cli_animate_writes_a_gif_with_time_stamp(tmp_path, capsys):
         assert out.with_suffix(".mp4").stat().st_size > 1000
     else:
         assert "mp4 skipped" in cap.err and why in cap.err
+
+
+@pytest.mark.parametrize("module", ["reut.plot", "reut.animate", "reut.report",
+                                    "reut.experiment", "reut.cli_report"])
+def test_public_api_has_numpydoc_docstrings(module):
+    import dataclasses
+    import importlib
+    import inspect
+
+    from numpydoc.validate import validate
+
+    mod = importlib.import_module(module)
+    names = getattr(mod, "__all__", None) or [n for n in dir(mod) if not n.startswith("_")]
+    bad = []
+    for name in names:
+        obj = getattr(mod, name)
+        if getattr(obj, "__module__", None) != module:
+            continue
+        if inspect.isclass(obj) and dataclasses.is_dataclass(obj):
+            text = " ".join(inspect.getdoc(k) or "" for k in obj.__mro__)
+            bad += [(name, f.name) for f in dataclasses.fields(obj)
+                    if f.repr and f.name not in text]
+        elif inspect.isfunction(obj):
+            errors = validate(f"{module}.{obj.__qualname__}")["errors"]
+            bad += [(name, c) for c, _ in errors if c in {"GL08", "PR01", "PR02", "SS01", "RT01"}]
+    assert bad == []

@@ -48,7 +48,13 @@ class Animation:
 
 
 def mp4_available() -> tuple[bool, str | None]:
-    """Whether MP4 output is possible, and the reason when it is not."""
+    """Whether MP4 output is possible, and the reason when it is not.
+
+    Returns
+    -------
+    tuple of (bool, str or None)
+        ``(True, None)`` when imageio-ffmpeg and its ffmpeg are found, else ``(False, why)``.
+    """
     try:
         import imageio_ffmpeg
 

@@ -69,7 +69,13 @@ def _out_option(p, default: str, what: str) -> None:
 
 
 def register(sub) -> None:
-    """Add ``reproduce``, ``plot`` and ``animate`` to the subparsers ``sub``."""
+    """Add ``reproduce``, ``plot`` and ``animate`` to the subparsers.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The ``reut`` parser's subcommands.
+    """
     r = sub.add_parser(
         "reproduce",
         help="regenerate the whole paper: numbers.json, figures, animations, report.html",
@@ -226,7 +232,18 @@ def _cmax(args, column) -> float:
 
 
 def run_plot(args: argparse.Namespace) -> int:
-    """``reut plot KIND``: compute and write one figure."""
+    """``reut plot KIND``: compute and write one figure.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors raise :class:`reut.errors.ReutError`, exit status 2).
+    """
     import numpy as np
 
     from . import plot
@@ -297,7 +314,18 @@ def run_plot(args: argparse.Namespace) -> int:
 
 
 def run_animate(args: argparse.Namespace) -> int:
-    """``reut animate``: simulate and write the animation."""
+    """``reut animate``: simulate and write the animation.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors raise :class:`reut.errors.ReutError`, exit status 2).
+    """
     from .animate import animate
 
     out = _check_out(args.out, ("gif",))
@@ -319,7 +347,18 @@ def run_animate(args: argparse.Namespace) -> int:
 
 
 def run_reproduce(args: argparse.Namespace) -> int:
-    """``reut reproduce``: the whole paper into one folder, progress on stderr."""
+    """``reut reproduce``: the whole paper into one folder, progress on stderr.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options.
+
+    Returns
+    -------
+    int
+        Exit status 0 (errors raise :class:`reut.errors.ReutError`, exit status 2).
+    """
     from .report import reproduce
 
     out = Path(args.out)

@@ -42,6 +42,7 @@ __all__ = [
     "REGIME_COLORS",
     "LOAD_NAMES",
     "LociData",
+    "default_load_range",
     "loci_data",
     "plot_loci",
     "ChartData",
@@ -161,7 +162,18 @@ class LociData:
 
 
 def default_load_range(column) -> tuple[float, float]:
-    """The default load range of the loci: ``-1.5 k1/l1`` to ``6 k1/l1`` [N]."""
+    """The default load range of the loci, ``-1.5 k1/l1`` to ``6 k1/l1``.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+
+    Returns
+    -------
+    tuple of float
+        ``(Pmin, Pmax)`` [N].
+    """
     u = column.k1 / column.l1
     return (-1.5 * u, 6.0 * u)
 
@@ -605,7 +617,22 @@ def plot_history(traj, title=None, t_max=None):
 
 
 def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
-    """``n`` times evenly spaced over ``[start, stop]`` within the trajectory [s]."""
+    """Instants evenly spaced over a part of a trajectory, for :func:`plot_snapshots`.
+
+    Parameters
+    ----------
+    traj : Trajectory
+        The simulation (uses ``t`` [s]).
+    n : int, optional
+        Number of instants.
+    start, stop : float, optional
+        Interval [s], clipped to the trajectory's (default its whole span).
+
+    Returns
+    -------
+    ndarray
+        ``n`` times [s].
+    """
     t = np.asarray(traj.t)
     lo = t[0] if start is None else max(t[0], start)
     hi = t[-1] if stop is None else min(t[-1], stop)

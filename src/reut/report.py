@@ -281,6 +281,8 @@ class SimulationCase:
         The paper's figure.
     paper_outcome : str or None
         The outcome the paper reports, as a :class:`Trajectory` outcome name.
+    description : str
+        One line for the numbers table.
     dt : float
         Output step [s].
     """
@@ -340,6 +342,13 @@ def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
 
 def simulation_numbers(trajectories, cases=SIMULATIONS) -> tuple[list[Entry], dict[str, Any]]:
     """Entries for the outcomes the paper states, and a summary of every simulation.
+
+    Parameters
+    ----------
+    trajectories : dict of str to Trajectory
+        From :func:`run_simulations`.
+    cases : sequence of SimulationCase, optional
+        The cases run.
 
     Returns
     -------
@@ -421,7 +430,28 @@ class _Figure:
 
 
 def numbers_document(entries, summary, checks, loops, column, skipped) -> dict[str, Any]:
-    """The content of ``numbers.json`` (deterministic: no times, rounded floats)."""
+    """The content of ``numbers.json`` (deterministic: no times, rounded floats).
+
+    Parameters
+    ----------
+    entries : list of Entry
+        The numbers.
+    summary : dict
+        Simulation summaries (:func:`simulation_numbers`).
+    checks : sequence of IntervalCheck
+        The experiment against the intervals (:func:`reut.experiment.check_measurements`).
+    loops : dict
+        Closed-loop work results [J].
+    column : Column
+        The rig.
+    skipped : list of str
+        What could not be produced, and why.
+
+    Returns
+    -------
+    dict
+        JSON-ready document.
+    """
     return {
         "paper": PAPER,
         "column": {"preset": column.preset_name,
@@ -768,7 +798,29 @@ def _fmt(v) -> str:
 
 
 def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
-    """The self-contained report page (deterministic for deterministic inputs)."""
+    """The self-contained report page (deterministic for deterministic inputs).
+
+    Parameters
+    ----------
+    doc : dict
+        The ``numbers.json`` document (:func:`numbers_document`).
+    entries : list of Entry
+        The numbers, in table order.
+    figures : list
+        Figures written, each with ``stem``, ``title``, ``caption`` and ``label``.
+    anims : list of tuple
+        ``(stem, title, info)`` of each animation.
+    out : Path
+        The output folder holding ``figures/`` and ``animations/``.
+    skipped : list of str
+        What could not be produced, and why.
+
+    Returns
+    -------
+    str
+        The HTML page: images as ``data:`` URIs, inline CSS, no script, a
+        Content-Security-Policy forbidding every other resource.
+    """
     e = html.escape
     rows = []
     for en in entries:
