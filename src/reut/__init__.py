@@ -8,6 +8,7 @@ from . import formulas  # noqa: E402  (the paper's closed forms, as a namespace)
 from .column import PARAMETERS, Column, preset_citation, preset_names
 from .dynamics import Geometry, geometry
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
+from .experiment import MEASUREMENTS, IntervalCheck, Measurement, check_measurements
 from .friction import FrictionReut
 from .linear import (
     REGIMES,
@@ -29,6 +30,7 @@ from .linear import (
 )
 from .loads import LOADS, Contact, Dead, Load, Reut, Ziegler, load_class
 from .paradox import ParadoxCurve, flutter_load, limit_flutter_load, ziegler_paradox
+from .report import reproduce
 from .results import Trajectory, classify_outcome
 from .simulate import simulate
 from .stability import StabilityMap, stability_map
