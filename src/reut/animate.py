@@ -100,7 +100,7 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
     return np.linspace(lo, hi, max(n, 2))
 
 
-def render_frames(column, traj, times, size=(4.8, 3.6), dpi=80, title=None, track=2.0):
+def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, track=2.0):
     """Render the frames as RGB images.
 
     Parameters
@@ -203,7 +203,7 @@ def _write_mp4(frames, path: Path, fps: float) -> None:
 
 
 def animate(column, traj, path, fps=20.0, speed=1.0, t_start=None, t_stop=None,
-            mp4=False, title=None, size=(4.8, 3.6), dpi=80, max_frames=400,
+            mp4=False, title=None, size=(4.4, 4.6), dpi=100, max_frames=400,
             track=2.0) -> Animation:
     """Write a GIF (and optionally an MP4) of a simulated motion with a running time stamp.
 

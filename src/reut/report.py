@@ -663,7 +663,7 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
             elif a.mp4_skipped and not any("mp4" in s for s in res.skipped):
                 res.skipped.append(f"mp4 animations: {a.mp4_skipped}")
             anims.append((stem, title, f"{a.n_frames} frames at {a.fps:g} frames/s, "
-                                       f"{a.speed:g} simulated s per s"))
+                                       f"{a.speed:.3g} simulated s per s"))
         done("animations", t0, f" ({len(res.animations)} files)")
     else:
         done("animations", t0, " (skipped: no simulations)")
