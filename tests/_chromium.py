@@ -46,10 +46,11 @@ def find_or_install_chromium() -> tuple[str | None, str]:
         return None, "chromium is not installed and installing it needs root (apt-get)"
     env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
     try:
+        # both within pytest's 600 s per-test limit
         subprocess.run(["apt-get", "update", "-q"], check=True, capture_output=True, env=env,
-                       timeout=300)
+                       timeout=120)
         subprocess.run(["apt-get", "install", "-y", "-q", "--no-install-recommends", "chromium"],
-                       check=True, capture_output=True, env=env, timeout=900)
+                       check=True, capture_output=True, env=env, timeout=420)
     except (subprocess.SubprocessError, OSError) as exc:
         tail = getattr(exc, "stderr", b"") or b""
         return None, f"chromium could not be installed with apt-get: {exc} {tail[-300:]!r}"
