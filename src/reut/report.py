@@ -445,7 +445,8 @@ def numbers_document(entries, summary, checks, loops, column, skipped) -> dict[s
     column : Column
         The rig.
     skipped : list of str
-        What could not be produced, and why.
+        What could not be produced (kept out of the file, which holds numbers only, so that
+        it does not depend on optional packages such as imageio-ffmpeg).
 
     Returns
     -------
@@ -464,7 +465,6 @@ def numbers_document(entries, summary, checks, loops, column, skipped) -> dict[s
                         for k, v in ch.to_dict().items()} for ch in checks],
         "simulations": summary,
         "loop_work": loops,
-        "skipped": list(skipped),
     }
 
 
