@@ -135,3 +135,28 @@ def test_core_import_stays_light():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip().splitlines()[-1] == "[]"
+
+
+def test_write_atomic(tmp_path):
+    import os
+
+    from reut import ParameterError
+    from reut.cli import write_atomic
+
+    target = tmp_path / "a.txt"
+    target.write_text("old")
+    write_atomic(target, "new")
+    assert target.read_text() == "new"
+    assert oct(target.stat().st_mode & 0o777) == oct(0o666 & ~_umask())
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]  # no temporary left behind
+    with pytest.raises(ParameterError, match="does not exist"):
+        write_atomic(tmp_path / "no" / "b.txt", "x")
+    assert os.path.exists(target)
+
+
+def _umask() -> int:
+    import os
+
+    m = os.umask(0)
+    os.umask(m)
+    return m
