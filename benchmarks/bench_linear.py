@@ -69,9 +69,12 @@ def main() -> None:
     t = time.perf_counter()
     reut.stability_map(col, "reut", P=P[:3, None], c1=c[None, :3], c2=c[None, :3])
     t_compile = time.perf_counter() - t
-    t = time.perf_counter()
-    m = reut.stability_map(col, "reut", P=P[:, None], c1=c[None, :], c2=c[None, :])
-    t_map = time.perf_counter() - t
+    runs = []
+    for _ in range(3):
+        t = time.perf_counter()
+        m = reut.stability_map(col, "reut", P=P[:, None], c1=c[None, :], c2=c[None, :])
+        runs.append(time.perf_counter() - t)
+    t_map = statistics.median(runs)
     rng = np.random.default_rng(0)
     idx = rng.integers(0, n_side, size=(sample, 2))
     t = time.perf_counter()
@@ -83,8 +86,8 @@ def main() -> None:
         / np.abs(ref[k]).max()
         for k, (i, j) in enumerate(idx[:500])
     )
-    print(f"stability map {n_side}x{n_side}: {t_map:.3f} s (target < 10 s; first call incl. "
-          f"compile/cache load {t_compile:.2f} s)")  # fmt: skip
+    print(f"stability map {n_side}x{n_side}: median of 3 {t_map:.3f} s (target < 10 s; "
+          f"first call incl. compile/cache load {t_compile:.2f} s)")  # fmt: skip
     print(f"plain Python loop of numpy.linalg.eigvals: {t_loop:.1f} s for the same map "
           f"(timed on {sample} points)")  # fmt: skip
     ratio = t_loop / t_map

@@ -35,12 +35,12 @@ def _real_quadratic(b, c):
 def _largest_cubic_root(A, B, C):
     """Largest real root of m^3 + A m^2 + B m + C (real coefficients)."""
     P3 = B - A * A / 3.0
-    Q3 = 2.0 * A**3 / 27.0 - A * B / 3.0 + C
+    Q3 = 2.0 * A * A * A / 27.0 - A * B / 3.0 + C
     D = (Q3 / 2.0) ** 2 + (P3 / 3.0) ** 3
     if D > 0.0:
         sd = math.sqrt(D)
         u, v = -Q3 / 2.0 + sd, -Q3 / 2.0 - sd
-        t = math.copysign(abs(u) ** (1.0 / 3.0), u) + math.copysign(abs(v) ** (1.0 / 3.0), v)
+        t = np.cbrt(u) + np.cbrt(v)
     elif P3 < 0.0:
         rr = math.sqrt(-P3 / 3.0)
         arg = min(1.0, max(-1.0, (3.0 * Q3) / (2.0 * P3) / rr))
@@ -62,7 +62,8 @@ def _monic_roots(b, c, d, e, out):
     """Roots of x^4 + b x^3 + c x^2 + d x + e with O(1) coefficients, into out[0:4]."""
     p = c - 3.0 * b * b / 8.0
     q = d - b * c / 2.0 + b * b * b / 8.0
-    r = e - b * d / 4.0 + b * b * c / 16.0 - 3.0 * b**4 / 256.0
+    b2 = b * b
+    r = e - b * d / 4.0 + b2 * c / 16.0 - 3.0 * b2 * b2 / 256.0
     shift = -b / 4.0
     m = 0.0
     if abs(q) > 1e-13:
@@ -84,16 +85,27 @@ def _monic_roots(b, c, d, e, out):
 
 @nb.njit(cache=True)
 def _polish(b, c, d, e, out):
-    """One Newton step per root on the monic polynomial, kept only if it lowers |f|."""
+    """One Newton step per root on the monic polynomial.
+
+    A step longer than 1e-6 of the root's size is not taken: the closed form is already that
+    accurate, so such a step means a (near-)multiple root, where Newton's step is unreliable.
+    """
     for i in range(4):
         x = out[i]
-        f = (((x + b) * x + c) * x + d) * x + e
-        df = ((4.0 * x + 3.0 * b) * x + 2.0 * c) * x + d
-        if df != 0:
-            xn = x - f / df
-            fn = (((xn + b) * xn + c) * xn + d) * xn + e
-            if fn.real * fn.real + fn.imag * fn.imag < f.real * f.real + f.imag * f.imag:
-                out[i] = xn
+        xr, xi = x.real, x.imag
+        # Horner for f and f' together, in real arithmetic
+        fr, fi = 1.0, 0.0
+        dr, di = 0.0, 0.0
+        for a in (b, c, d, e):
+            dr, di = dr * xr - di * xi + fr, dr * xi + di * xr + fi
+            fr, fi = fr * xr - fi * xi + a, fr * xi + fi * xr
+        den = dr * dr + di * di
+        if den == 0.0:
+            continue
+        sr = (fr * dr + fi * di) / den
+        si = (fi * dr - fr * di) / den
+        if sr * sr + si * si <= 1e-12 * max(1.0, xr * xr + xi * xi):
+            out[i] = complex(xr - sr, xi - si)
 
 
 @nb.njit(cache=True)
@@ -105,12 +117,13 @@ def _roots_one(a0, a1, a2, a3, a4, out):
         out[0], out[1], out[2], out[3] = r1, -r1, r2, -r2
         return
     b, c, d, e = a1 / a0, a2 / a0, a3 / a0, a4 / a0
-    rho = abs(e) ** 0.25
+    rho = math.sqrt(math.sqrt(abs(e)))
     if rho == 0.0:
         rho = max(abs(b), abs(c) ** 0.5, abs(d) ** (1.0 / 3.0))
     if rho == 0.0:
         rho = 1.0
-    bs, cs, ds, es = b / rho, c / rho**2, d / rho**3, e / rho**4
+    r2 = rho * rho
+    bs, cs, ds, es = b / rho, c / r2, d / (r2 * rho), e / (r2 * r2)
     _monic_roots(bs, cs, ds, es, out)
     _polish(bs, cs, ds, es, out)
     for i in range(4):
@@ -127,43 +140,53 @@ def quartic_roots(coef):
     return out
 
 
-@nb.njit(cache=True, parallel=True)
-def classify_roots(roots, coef, tol_re, tol_im):
-    """Regime codes (0 stable, 1 flutter, 2 divergence, 3 both) and spectral abscissa [1/s].
+@nb.njit(cache=True)
+def _classify_one(roots, p0, p1, p2, p3, p4, tol_re, tol_im):
+    """Regime code and spectral abscissa of one point (rule of reut.linear.classify)."""
+    r = 0.0
+    a = -np.inf
+    for j in range(4):
+        z = roots[j]
+        r = max(r, abs(z))
+        a = max(a, z.real)
+    if r == 0.0:
+        r = 1.0
+    damped = p1 != 0.0 or p3 != 0.0
+    h2 = p1 * p2 - p0 * p3
+    if damped and p1 > 0 and h2 > 0 and h2 * p3 - p1 * p1 * p4 > 0 and p4 > 0:
+        return 0, a
+    cut = 0.0
+    hidden = damped and a <= 0.0
+    if hidden:
+        cut = a - tol_re * r  # rounding hid the unstable roots: take the rightmost
+    fl = 0
+    dv = 0
+    for j in range(4):
+        z = roots[j]
+        if z.real > cut or (hidden and z.real >= cut):
+            if abs(z.imag) <= tol_im * r:
+                dv = 2
+            else:
+                fl = 1
+    return fl + dv, a
 
-    The rule of :func:`reut.linear.classify`: Routh-Hurwitz decides stability of damped points,
-    the exact roots that of undamped ones; a root is real when ``|Im s| <= tol_im max |s|``.
+
+@nb.njit(cache=True, parallel=True)
+def roots_and_regimes(coef, tol_re, tol_im):
+    """Roots, regime codes and spectral abscissa for every row of ``coef`` (p0 .. p4).
+
+    Regimes follow :func:`reut.linear.classify`: Routh-Hurwitz decides stability of damped
+    points, the exact roots that of undamped ones; a root is real when
+    ``|Im s| <= tol_im max |s|``. Returns arrays of shape (N, 4), (N,), (N,).
     """
-    n = roots.shape[0]
+    n = coef.shape[0]
+    out = np.empty((n, 4), np.complex128)
     codes = np.empty(n, np.int8)
     absc = np.empty(n, np.float64)
     for i in nb.prange(n):
         p0, p1, p2, p3, p4 = coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4]
-        r = 0.0
-        a = -np.inf
-        for j in range(4):
-            z = roots[i, j]
-            r = max(r, abs(z))
-            a = max(a, z.real)
-        if r == 0.0:
-            r = 1.0
+        _roots_one(p0, p1, p2, p3, p4, out[i])
+        code, a = _classify_one(out[i], p0, p1, p2, p3, p4, tol_re, tol_im)
+        codes[i] = code
         absc[i] = a
-        damped = p1 != 0.0 or p3 != 0.0
-        h2 = p1 * p2 - p0 * p3
-        if damped and p1 > 0 and h2 > 0 and h2 * p3 - p1 * p1 * p4 > 0 and p4 > 0:
-            codes[i] = 0
-            continue
-        cut = 0.0
-        if damped and a <= 0.0:
-            cut = a - tol_re * r  # rounding hid the unstable roots: take the rightmost
-        fl = 0
-        dv = 0
-        for j in range(4):
-            z = roots[i, j]
-            if z.real > cut or (cut != 0.0 and z.real >= cut):
-                if abs(z.imag) <= tol_im * r:
-                    dv = 2
-                else:
-                    fl = 1
-        codes[i] = fl + dv
-    return codes, absc
+    return out, codes, absc

@@ -207,14 +207,13 @@ def stability_map(column, load, P, **params) -> StabilityMap:
     >>> m.regime.shape
     (2, 4)
     """
-    from ._quartic import classify_roots, quartic_roots
+    from ._quartic import roots_and_regimes
 
     cls = load_class(load)
     coef, arrays = batch_coefficients(column, cls, P, **params)
     shape = coef.shape[:-1]
     flat = np.ascontiguousarray(coef.reshape(-1, 5))
-    roots = quartic_roots(flat)
-    codes, absc = classify_roots(roots, flat, _TOL_RE, _TOL_IM)
+    roots, codes, absc = roots_and_regimes(flat, _TOL_RE, _TOL_IM)
     return StabilityMap(
         load=cls.name,
         P=arrays["P"],
