@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from .cli import add_column_options, column_from_args, finite
+from .cli_simulate import add_simulation_options, make_load
 from .errors import ParameterError
 
 LINEAR_KINDS = ("loci", "chart", "paradox", "thresholds", "loop")
@@ -34,38 +35,13 @@ def _positive_int(what: str):
     return convert
 
 
-def _add_sim_options(p) -> None:
-    """The load, initial-state and integration options of ``reut simulate``."""
-    from .cli_simulate import LOAD_NAMES as SIM_LOADS
-
-    g = p.add_argument_group("load (as in reut simulate)")
-    g.add_argument("--load", required=True, choices=SIM_LOADS,
-                   help="friction: the Reut load realised by friction on the moving cylinder; "
-                        "reut, ziegler, dead, contact: the ideal loads at constant P")
-    which = g.add_mutually_exclusive_group(required=True)
-    which.add_argument("--P0", type=finite("--P0", "N"), metavar="NEWTONS",
-                       help="friction: load in the straight configuration, P0 = mu_d R [N]; "
-                            "ideal loads: the constant load P [N] (compressive for > 0)")
-    which.add_argument("--R", type=finite("--R", "N"), metavar="NEWTONS",
-                       help="friction only: normal force of the blade on the cylinder [N], >= 0")
-    g.add_argument("--law", default="martins", choices=("martins", "tanh", "stribeck"),
-                   help="friction only: regularised friction law (default: martins)")
-    s = p.add_argument_group("initial state and integration (as in reut simulate)")
-    s.add_argument("--alpha0", nargs=2, required=True, type=finite("--alpha0", "rad"),
-                   metavar=("A1", "A2"), help="initial rotations alpha1, alpha2 [rad]")
-    s.add_argument("--omega0", nargs=2, default=(0.0, 0.0), type=finite("--omega0", "rad/s"),
-                   metavar=("W1", "W2"), help="initial angular velocities [rad/s] (default 0 0)")
-    s.add_argument("--t-end", required=True, type=finite("--t-end", "s"), metavar="SECONDS",
-                   help="duration of the run [s], > 0")
-    s.add_argument("--rtol", type=finite("--rtol", "-"), default=1e-8, metavar="R",
-                   help="relative tolerance (default 1e-8)")
-    s.add_argument("--atol", type=finite("--atol", "rad, rad/s"), default=1e-10, metavar="A",
-                   help="absolute tolerance (default 1e-10)")
-
-
 def _out_option(p, default: str, what: str) -> None:
-    p.add_argument("--out", default=default, metavar="FILE",
-                   help=f"output {what} (default: {default}); its folder must exist")
+    p.add_argument(
+        "--out",
+        default=default,
+        metavar="FILE",
+        help=f"output {what} (default: {default}); its folder must exist",
+    )
 
 
 def register(sub) -> None:
@@ -86,72 +62,119 @@ def register(sub) -> None:
             "Progress on stderr, stage by stage."
         ),
     )
-    r.add_argument("--out", default="out", metavar="DIR",
-                   help="output folder (default: out); created if missing, its parent must "
-                        "exist")
-    r.add_argument("--quick", action="store_true",
-                   help="reduced figure resolution and fewer animation frames (tests); the "
-                        "numbers are unaffected")
-    r.add_argument("--no-mp4", action="store_true",
-                   help="do not try MP4 animations even where imageio-ffmpeg is installed")
+    r.add_argument(
+        "--out",
+        default="out",
+        metavar="DIR",
+        help="output folder (default: out); created if missing, its parent must exist",
+    )
+    r.add_argument(
+        "--quick",
+        action="store_true",
+        help="reduced figure resolution and fewer animation frames (tests); the "
+        "numbers are unaffected",
+    )
+    r.add_argument(
+        "--no-mp4",
+        action="store_true",
+        help="do not try MP4 animations even where imageio-ffmpeg is installed",
+    )
     r.set_defaults(func=run_reproduce)
 
     p = sub.add_parser(
         "plot",
         help="write one figure of the report for any parameters (PNG, SVG or PDF)",
         description="Write one of the report's figures for the given column and load. "
-                    "The format follows the suffix of --out (.png, .svg, .pdf).",
+        "The format follows the suffix of --out (.png, .svg, .pdf).",
     )
     kinds = p.add_subparsers(dest="kind", metavar="KIND", parser_class=type(p))
     kinds.required = True
 
     k = kinds.add_parser("loci", help="eigenvalue loci Re s [1/s], Im s [rad/s] against P [N]")
     add_column_options(k)
-    k.add_argument("--load", action="append", choices=("dead", "ziegler", "contact", "reut"),
-                   help="load, repeatable (default: all four)")
-    k.add_argument("--range", nargs=2, type=finite("load range bound", "N"),
-                   metavar=("PMIN", "PMAX"), help="load range [N] (default -1.5 to 6 k1/l1)")
-    k.add_argument("--n", type=_positive_int("--n"), default=801,
-                   help="number of loads (default 801)")
+    k.add_argument(
+        "--load",
+        action="append",
+        choices=("dead", "ziegler", "contact", "reut"),
+        help="load, repeatable (default: all four)",
+    )
+    k.add_argument(
+        "--range",
+        nargs=2,
+        type=finite("load range bound", "N"),
+        metavar=("PMIN", "PMAX"),
+        help="load range [N] (default -1.5 to 6 k1/l1)",
+    )
+    k.add_argument(
+        "--n", type=_positive_int("--n"), default=801, help="number of loads (default 801)"
+    )
     _out_option(k, "loci.png", "figure")
     k.set_defaults(func=run_plot)
 
     k = kinds.add_parser("chart", help="regimes in the (c, P) plane, c1 = c2 = c [N m s], P [N]")
     add_column_options(k)
-    k.add_argument("--load", default="reut", choices=("dead", "ziegler", "contact", "reut"),
-                   help="load (default: reut)")
-    k.add_argument("--c-max", type=finite("--c-max", "N m s"), metavar="NMS",
-                   help="largest viscosity [N m s] (default max(4 c1, 0.05))")
-    k.add_argument("--ratio", type=finite("--ratio", "-"), default=1.0,
-                   help="c2 / c1 (default 1)")
-    k.add_argument("--range", nargs=2, type=finite("load range bound", "N"),
-                   metavar=("PMIN", "PMAX"), help="load range [N] (default 0 to 6 k1/l1)")
-    k.add_argument("--grid", nargs=2, type=_positive_int("--grid"), default=(401, 301),
-                   metavar=("NP", "NC"), help="grid size in P and c (default 401 301)")
+    k.add_argument(
+        "--load",
+        default="reut",
+        choices=("dead", "ziegler", "contact", "reut"),
+        help="load (default: reut)",
+    )
+    k.add_argument(
+        "--c-max",
+        type=finite("--c-max", "N m s"),
+        metavar="NMS",
+        help="largest viscosity [N m s] (default max(4 c1, 0.05))",
+    )
+    k.add_argument("--ratio", type=finite("--ratio", "-"), default=1.0, help="c2 / c1 (default 1)")
+    k.add_argument(
+        "--range",
+        nargs=2,
+        type=finite("load range bound", "N"),
+        metavar=("PMIN", "PMAX"),
+        help="load range [N] (default 0 to 6 k1/l1)",
+    )
+    k.add_argument(
+        "--grid",
+        nargs=2,
+        type=_positive_int("--grid"),
+        default=(401, 301),
+        metavar=("NP", "NC"),
+        help="grid size in P and c (default 401 301)",
+    )
     _out_option(k, "chart.png", "figure")
     k.set_defaults(func=run_plot)
 
     k = kinds.add_parser("paradox", help="Ziegler paradox: flutter load [N] against c [N m s]")
     add_column_options(k)
-    k.add_argument("--load", default="reut", choices=("ziegler", "reut"),
-                   help="load (default: reut)")
-    k.add_argument("--c-max", type=finite("--c-max", "N m s"), metavar="NMS",
-                   help="largest viscosity [N m s] (default max(4 c1, 0.05))")
-    k.add_argument("--ratio", type=finite("--ratio", "-"), default=1.0,
-                   help="c2 / c1 (default 1)")
+    k.add_argument(
+        "--load", default="reut", choices=("ziegler", "reut"), help="load (default: reut)"
+    )
+    k.add_argument(
+        "--c-max",
+        type=finite("--c-max", "N m s"),
+        metavar="NMS",
+        help="largest viscosity [N m s] (default max(4 c1, 0.05))",
+    )
+    k.add_argument("--ratio", type=finite("--ratio", "-"), default=1.0, help="c2 / c1 (default 1)")
     _out_option(k, "paradox.png", "figure")
     k.set_defaults(func=run_plot)
 
-    k = kinds.add_parser("thresholds",
-                         help="Fig. risultati1: predicted intervals [N] and the measured loads")
+    k = kinds.add_parser(
+        "thresholds", help="Fig. risultati1: predicted intervals [N] and the measured loads"
+    )
     add_column_options(k)
     _out_option(k, "thresholds.png", "figure")
     k.set_defaults(func=run_plot)
 
     k = kinds.add_parser("loop", help="work [J] of the Reut and dead forces over a closed loop")
     add_column_options(k)
-    k.add_argument("--P", type=finite("--P", "N"), default=15.0, metavar="NEWTONS",
-                   help="load [N] (default 15)")
+    k.add_argument(
+        "--P",
+        type=finite("--P", "N"),
+        default=15.0,
+        metavar="NEWTONS",
+        help="load [N] (default 15)",
+    )
     _out_option(k, "loop.png", "figure")
     k.set_defaults(func=run_plot)
 
@@ -163,12 +186,21 @@ def register(sub) -> None:
     ):
         k = kinds.add_parser(kind, help=help_)
         add_column_options(k)
-        _add_sim_options(k)
+        add_simulation_options(k)
         if kind == "snapshots":
-            k.add_argument("--frames", type=_positive_int("--frames"), default=8,
-                           help="number of drawings (default 8)")
-            k.add_argument("--from", dest="t_from", type=finite("--from", "s"), metavar="SECONDS",
-                           help="first drawing at this time [s] (default 0)")
+            k.add_argument(
+                "--frames",
+                type=_positive_int("--frames"),
+                default=8,
+                help="number of drawings (default 8)",
+            )
+            k.add_argument(
+                "--from",
+                dest="t_from",
+                type=finite("--from", "s"),
+                metavar="SECONDS",
+                help="first drawing at this time [s] (default 0)",
+            )
         _out_option(k, f"{kind}.png", "figure")
         k.set_defaults(func=run_plot)
 
@@ -176,23 +208,46 @@ def register(sub) -> None:
         "animate",
         help="GIF (and MP4 where imageio-ffmpeg is installed) of a simulated motion",
         description="Simulate as reut simulate does and write an animation with a running "
-                    "time stamp.",
+        "time stamp.",
     )
     add_column_options(a)
-    _add_sim_options(a)
+    add_simulation_options(a)
     g = a.add_argument_group("animation")
-    g.add_argument("--fps", type=finite("--fps", "1/s"), default=20.0,
-                   help="frames per second [1/s] (default 20)")
-    g.add_argument("--speed", type=finite("--speed", "-"), default=1.0,
-                   help="simulated seconds per second of animation (default 1: real time)")
-    g.add_argument("--t-start", type=finite("--t-start", "s"), metavar="SECONDS",
-                   help="first simulated instant shown [s] (default 0)")
-    g.add_argument("--t-stop", type=finite("--t-stop", "s"), metavar="SECONDS",
-                   help="last simulated instant shown [s] (default the end of the run)")
-    g.add_argument("--max-frames", type=_positive_int("--max-frames"), default=400,
-                   help="upper bound on the number of frames (default 400)")
-    g.add_argument("--mp4", action="store_true",
-                   help="also write FILE.mp4 (needs imageio-ffmpeg; else skipped with a note)")
+    g.add_argument(
+        "--fps",
+        type=finite("--fps", "1/s"),
+        default=20.0,
+        help="frames per second [1/s] (default 20)",
+    )
+    g.add_argument(
+        "--speed",
+        type=finite("--speed", "-"),
+        default=1.0,
+        help="simulated seconds per second of animation (default 1: real time)",
+    )
+    g.add_argument(
+        "--t-start",
+        type=finite("--t-start", "s"),
+        metavar="SECONDS",
+        help="first simulated instant shown [s] (default 0)",
+    )
+    g.add_argument(
+        "--t-stop",
+        type=finite("--t-stop", "s"),
+        metavar="SECONDS",
+        help="last simulated instant shown [s] (default the end of the run)",
+    )
+    g.add_argument(
+        "--max-frames",
+        type=_positive_int("--max-frames"),
+        default=400,
+        help="upper bound on the number of frames (default 400)",
+    )
+    g.add_argument(
+        "--mp4",
+        action="store_true",
+        help="also write FILE.mp4 (needs imageio-ffmpeg; else skipped with a note)",
+    )
     _out_option(a, "animation.gif", "GIF")
     a.set_defaults(func=run_animate)
 
@@ -201,8 +256,9 @@ def _check_out(path: str, allowed) -> Path:
     out = Path(path)
     suffix = out.suffix.lower().lstrip(".")
     if suffix not in allowed:
-        raise ParameterError(f"--out {path!r}: the suffix must be one of "
-                             f"{', '.join('.' + s for s in allowed)}")
+        raise ParameterError(
+            f"--out {path!r}: the suffix must be one of {', '.join('.' + s for s in allowed)}"
+        )
     folder = out.parent
     if str(folder) and not folder.is_dir():
         raise ParameterError(f"--out {path!r}: folder {str(folder)!r} does not exist")
@@ -210,14 +266,18 @@ def _check_out(path: str, allowed) -> Path:
 
 
 def _simulate(args, column):
-    from .cli_simulate import _make_load
     from .simulate import simulate
 
-    load = _make_load(args)
-    if not args.t_end > 0:
-        raise ParameterError(f"--t-end = {args.t_end!r} s; allowed: > 0")
-    return simulate(column, load, tuple(args.alpha0), tuple(args.omega0), t_end=args.t_end,
-                    rtol=args.rtol, atol=args.atol)
+    load = make_load(args)
+    return simulate(
+        column,
+        load,
+        tuple(args.alpha0),
+        tuple(args.omega0),
+        t_end=args.t_end,
+        rtol=args.rtol,
+        atol=args.atol,
+    )
 
 
 def _cmax(args, column) -> float:
@@ -266,48 +326,57 @@ def run_plot(args: argparse.Namespace) -> int:
             raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
         nP, nc = args.grid
         c = np.linspace(0.0, c_max, nc)
-        data = plot.chart_data(column, args.load, c=c, P=np.linspace(lo, hi, nP),
-                               ratio=args.ratio)
+        data = plot.chart_data(column, args.load, c=c, P=np.linspace(lo, hi, nP), ratio=args.ratio)
         curve = None
         if args.load in ("reut", "ziegler"):
-            curve = ziegler_paradox(column, args.load, c=np.linspace(0.0, c_max, 101)[1:],
-                                    ratio=args.ratio)
+            curve = ziegler_paradox(
+                column, args.load, c=np.linspace(0.0, c_max, 101)[1:], ratio=args.ratio
+            )
         fig = plot.plot_chart(data=data, paradox=curve)
     elif kind == "paradox":
         from . import ziegler_paradox
 
         c_max = _cmax(args, column)
-        curve = ziegler_paradox(column, args.load, c=np.linspace(0.0, c_max, 201)[1:],
-                                ratio=args.ratio)
+        curve = ziegler_paradox(
+            column, args.load, c=np.linspace(0.0, c_max, 201)[1:], ratio=args.ratio
+        )
         fig = plot.plot_paradox([(curve, column.preset_name or "column")], column=column)
     elif kind == "thresholds":
         fig = plot.plot_thresholds(column=column)
     elif kind == "loop":
-        blade = [plot.blade_loop_work(args.P, load="reut"), plot.blade_loop_work(args.P,
-                                                                                 load="dead")]
-        loops = [plot.column_loop_work(column, args.P, load="reut"),
-                 plot.column_loop_work(column, args.P, load="dead")]
+        blade = [
+            plot.blade_loop_work(args.P, load="reut"),
+            plot.blade_loop_work(args.P, load="dead"),
+        ]
+        loops = [
+            plot.column_loop_work(column, args.P, load="reut"),
+            plot.column_loop_work(column, args.P, load="dead"),
+        ]
         fig = plot.plot_loop_work(blade, loops, P=args.P)
     else:
         traj = _simulate(args, column)
         if traj.outcome == "integration_failed":
             raise ParameterError(f"the simulation failed: {traj.message}")
-        what = f"{args.load} load, {'R' if args.R is not None else 'P0'} = " \
-               f"{args.R if args.R is not None else args.P0:g} N"
+        what = (
+            f"{args.load} load, {'R' if args.R is not None else 'P0'} = "
+            f"{args.R if args.R is not None else args.P0:g} N"
+        )
         if kind == "history":
             fig = plot.plot_history(traj, title=f"Transverse displacement of the head, {what}")
         elif kind == "snapshots":
             times = plot.snapshot_times(traj, args.frames, start=args.t_from)
-            fig = plot.plot_snapshots(column, traj, times=times, title=f"{what}: "
-                                      f"{traj.outcome}")
+            fig = plot.plot_snapshots(column, traj, times=times, title=f"{what}: {traj.outcome}")
         elif kind == "phase":
             fig = plot.plot_phase(traj, title=f"Phase portrait, {what}")
         else:
             if args.load != "friction":
-                raise ParameterError("reut plot friction needs --load friction (the ideal "
-                                     "loads have no friction force)")
-            fig = plot.plot_friction(traj, column, title=f"Friction force and stick/slip, "
-                                                          f"{what} (shaded: stick)")
+                raise ParameterError(
+                    "reut plot friction needs --load friction (the ideal "
+                    "loads have no friction force)"
+                )
+            fig = plot.plot_friction(
+                traj, column, title=f"Friction force and stick/slip, {what} (shaded: stick)"
+            )
     written = plot.save(fig, out, formats=(out.suffix.lower().lstrip("."),))
     print(f"wrote {written[0]}")
     return 0
@@ -333,11 +402,22 @@ def run_animate(args: argparse.Namespace) -> int:
     traj = _simulate(args, column)
     if traj.outcome == "integration_failed":
         raise ParameterError(f"the simulation failed: {traj.message}")
-    what = f"{args.load}, {'R' if args.R is not None else 'P0'} = " \
-           f"{args.R if args.R is not None else args.P0:g} N"
-    a = animate(column, traj, out, fps=args.fps, speed=args.speed, t_start=args.t_start,
-                t_stop=args.t_stop, mp4=args.mp4, title=f"{what} ({traj.outcome})",
-                max_frames=args.max_frames)
+    what = (
+        f"{args.load}, {'R' if args.R is not None else 'P0'} = "
+        f"{args.R if args.R is not None else args.P0:g} N"
+    )
+    a = animate(
+        column,
+        traj,
+        out,
+        fps=args.fps,
+        speed=args.speed,
+        t_start=args.t_start,
+        t_stop=args.t_stop,
+        mp4=args.mp4,
+        title=f"{what} ({traj.outcome})",
+        max_frames=args.max_frames,
+    )
     print(f"wrote {a.gif} ({a.n_frames} frames, {a.fps:g} frames/s)")
     if a.mp4 is not None:
         print(f"wrote {a.mp4}")
@@ -376,7 +456,10 @@ def run_reproduce(args: argparse.Namespace) -> int:
         print(f"reut: note: not produced: {s}", file=sys.stderr)
     for e in res.mismatches:
         d = e.to_dict()
-        print(f"reut: note: outside the printed precision: {d['label']} {d['quantity']}: "
-              f"paper {d['paper_text']}, computed {d['computed']}", file=sys.stderr)
+        print(
+            f"reut: note: outside the printed precision: {d['label']} {d['quantity']}: "
+            f"paper {d['paper_text']}, computed {d['computed']}",
+            file=sys.stderr,
+        )
     print(res.report)
     return 0

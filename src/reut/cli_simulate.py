@@ -27,6 +27,80 @@ off_blade, diverged), 1 when the integration failed, 2 on bad input.
 """
 
 
+def add_simulation_options(p: argparse.ArgumentParser) -> None:
+    """Add the load, initial-state and integration options of ``reut simulate`` to ``p``.
+
+    Shared by ``reut simulate``, ``reut plot history|snapshots|phase|friction`` and
+    ``reut animate``, so that the options have one name, unit and meaning everywhere.
+    """
+    g = p.add_argument_group("load")
+    g.add_argument(
+        "--load",
+        required=True,
+        choices=LOAD_NAMES,
+        help="friction: the Reut load realised by friction on the moving cylinder; "
+        "reut, ziegler, dead, contact: the ideal loads at constant P",
+    )
+    which = g.add_mutually_exclusive_group(required=True)
+    which.add_argument(
+        "--P0",
+        type=finite("--P0", "N"),
+        metavar="NEWTONS",
+        help="friction: load in the straight configuration, P0 = mu_d R [N]; "
+        "ideal loads: the constant load P [N] (compressive for > 0)",
+    )
+    which.add_argument(
+        "--R",
+        type=finite("--R", "N"),
+        metavar="NEWTONS",
+        help="friction only: normal force of the blade on the cylinder [N], >= 0",
+    )
+    g.add_argument(
+        "--law",
+        default="martins",
+        choices=("martins", "tanh", "stribeck"),
+        help="friction only: regularised friction law (default: martins, the paper's)",
+    )
+    s = p.add_argument_group("initial state and integration")
+    s.add_argument(
+        "--alpha0",
+        nargs=2,
+        required=True,
+        type=finite("--alpha0", "rad"),
+        metavar=("A1", "A2"),
+        help="initial rotations alpha1, alpha2 [rad]",
+    )
+    s.add_argument(
+        "--omega0",
+        nargs=2,
+        default=(0.0, 0.0),
+        type=finite("--omega0", "rad/s"),
+        metavar=("W1", "W2"),
+        help="initial angular velocities [rad/s] (default 0 0)",
+    )
+    s.add_argument(
+        "--t-end",
+        required=True,
+        type=finite("--t-end", "s"),
+        metavar="SECONDS",
+        help="duration of the run [s], > 0",
+    )
+    s.add_argument(
+        "--rtol",
+        type=finite("--rtol", "-"),
+        default=1e-8,
+        metavar="R",
+        help="relative tolerance (default 1e-8)",
+    )
+    s.add_argument(
+        "--atol",
+        type=finite("--atol", "rad, rad/s"),
+        default=1e-10,
+        metavar="A",
+        help="absolute tolerance (default 1e-10)",
+    )
+
+
 def register(sub) -> None:
     """Add ``simulate`` to the subparsers ``sub``."""
     p = sub.add_parser(
@@ -36,42 +110,22 @@ def register(sub) -> None:
             "Integrate the nonlinear equations of motion (nonlinearazzo) of the column from an "
             "initial state, under the frictional Reut load (Sect. 3) or one of the ideal loads "
             "at constant P, and classify the outcome: decay, limit_cycle, off_blade, diverged "
-            "or integration_failed. All quantities SI.", 79),
+            "or integration_failed. All quantities SI.",
+            79,
+        ),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_column_options(p)
-    g = p.add_argument_group("load")
-    g.add_argument("--load", required=True, choices=LOAD_NAMES,
-                   help="friction: the Reut load realised by friction on the moving cylinder; "
-                        "reut, ziegler, dead, contact: the ideal loads at constant P")
-    which = g.add_mutually_exclusive_group(required=True)
-    which.add_argument("--P0", type=finite("--P0", "N"), metavar="NEWTONS",
-                       help="friction: load in the straight configuration, P0 = mu_d R [N]; "
-                            "ideal loads: the constant load P [N] (compressive for > 0)")
-    which.add_argument("--R", type=finite("--R", "N"), metavar="NEWTONS",
-                       help="friction only: normal force of the blade on the cylinder [N], >= 0")
-    g.add_argument("--law", default="martins", choices=("martins", "tanh", "stribeck"),
-                   help="friction only: regularised friction law (default: martins, the "
-                        "paper's)")
-    s = p.add_argument_group("initial state and integration")
-    s.add_argument("--alpha0", nargs=2, required=True, type=finite("--alpha0", "rad"),
-                   metavar=("A1", "A2"), help="initial rotations alpha1, alpha2 [rad]")
-    s.add_argument("--omega0", nargs=2, default=(0.0, 0.0), type=finite("--omega0", "rad/s"),
-                   metavar=("W1", "W2"), help="initial angular velocities [rad/s] (default 0 0)")
-    s.add_argument("--t-end", required=True, type=finite("--t-end", "s"), metavar="SECONDS",
-                   help="duration of the run [s], > 0")
-    s.add_argument("--rtol", type=finite("--rtol", "-"), default=1e-8, metavar="R",
-                   help="relative tolerance (default 1e-8)")
-    s.add_argument("--atol", type=finite("--atol", "rad, rad/s"), default=1e-10, metavar="A",
-                   help="absolute tolerance (default 1e-10)")
+    add_simulation_options(p)
     o = p.add_argument_group("output")
     o.add_argument("--out", metavar="FILE.csv", help="write the sampled motion as CSV")
     o.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.set_defaults(func=run_simulate)
 
 
-def _make_load(args):
+def make_load(args):
+    """The load object of the parsed ``--load/--P0/--R/--law`` options."""
     from .friction import FrictionReut
     from .loads import LOADS
 
@@ -80,8 +134,10 @@ def _make_load(args):
             return FrictionReut(R=args.R, law=args.law)
         return FrictionReut(P0=args.P0, law=args.law)
     if args.R is not None:
-        raise ParameterError(f"--R = {args.R!r} N is the normal force of the friction load; "
-                             f"for --load {args.load} give the constant load with --P0 [N]")
+        raise ParameterError(
+            f"--R = {args.R!r} N is the normal force of the friction load; "
+            f"for --load {args.load} give the constant load with --P0 [N]"
+        )
     if args.law != "martins":
         raise ParameterError(f"--law {args.law} applies to --load friction only")
     return LOADS[args.load](args.P0)
@@ -96,13 +152,20 @@ def run_simulate(args: argparse.Namespace) -> int:
     from .simulate import simulate
 
     column = column_from_args(args)
-    load = _make_load(args)
+    load = make_load(args)
     if args.out is not None:
         folder = Path(args.out).parent
         if str(folder) and not folder.is_dir():
             raise ParameterError(f"--out {args.out!r}: folder {str(folder)!r} does not exist")
-    traj = simulate(column, load, tuple(args.alpha0), tuple(args.omega0), t_end=args.t_end,
-                    rtol=args.rtol, atol=args.atol)
+    traj = simulate(
+        column,
+        load,
+        tuple(args.alpha0),
+        tuple(args.omega0),
+        t_end=args.t_end,
+        rtol=args.rtol,
+        atol=args.atol,
+    )
     if args.out is not None:
         traj.write_csv(args.out)
     if args.json:
