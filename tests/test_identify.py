@@ -87,3 +87,15 @@ def test_cli_identify(tmp_path, capsys, rig):
     assert "does not exist" in capsys.readouterr().err
     assert main(["identify", "decay", str(f), "--angle-col", "5"]) == 2
     assert "--angle-col = 5 is out of range" in capsys.readouterr().err
+
+
+def test_cli_numerical_failure_exits_1(tmp_path, capsys):
+    from reut.cli import main
+
+    t = np.linspace(0.0, 1.0, 200)
+    f = tmp_path / "creep.csv"
+    np.savetxt(f, np.column_stack([t, np.exp(-t)]), delimiter=",", header="t,alpha")
+    assert main(["identify", "decay", str(f)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("reut: numerical failure:") and err.count("\n") == 1
+    assert "fewer than two oscillations" in err

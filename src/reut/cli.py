@@ -1,7 +1,9 @@
 """Command line: a thin layer that parses, calls the public API, formats, and maps errors.
 
-Every :class:`~reut.errors.ReutError` and every bad option becomes one line on stderr and exit
-status 2, never a traceback. Subcommands live in ``reut.cli_*`` modules, each exposing
+Every bad input (:class:`~reut.errors.ParameterError`, a bad option) becomes one line on stderr
+and exit status 2; a numerical failure (:class:`~reut.errors.IntegrationError`,
+:class:`~reut.errors.ConvergenceError`) one line and exit status 1; never a traceback.
+Subcommands live in ``reut.cli_*`` modules, each exposing
 ``register(subparsers)``; heavy libraries are imported inside the commands, so that
 ``reut critical`` starts fast.
 """
@@ -18,7 +20,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from .errors import ParameterError, ReutError
+from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 
 __all__ = ["main", "add_column_options", "column_from_args", "write_atomic", "dump_json"]
 
@@ -168,6 +170,9 @@ def main(argv: list[str] | None = None) -> int:
         parser = build_parser()
         args = parser.parse_args(argv)
         return int(args.func(args) or 0)
+    except (IntegrationError, ConvergenceError) as exc:
+        print(f"reut: numerical failure: {exc}", file=sys.stderr)
+        return 1
     except ReutError as exc:
         print(f"reut: error: {exc}", file=sys.stderr)
         return 2

@@ -266,18 +266,17 @@ def _check_out(path: str, allowed) -> Path:
 
 
 def _simulate(args, column):
+    """Run the simulation the options ask for; (trajectory, a short description of the load)."""
+    from .errors import IntegrationError
     from .simulate import simulate
 
     load = make_load(args)
-    return simulate(
-        column,
-        load,
-        tuple(args.alpha0),
-        tuple(args.omega0),
-        t_end=args.t_end,
-        rtol=args.rtol,
-        atol=args.atol,
-    )
+    traj = simulate(column, load, tuple(args.alpha0), tuple(args.omega0), t_end=args.t_end,
+                    rtol=args.rtol, atol=args.atol)  # fmt: skip
+    if traj.outcome == "integration_failed":
+        raise IntegrationError(f"the simulation failed: {traj.message}")
+    value = args.R if args.R is not None else args.P0
+    return traj, f"{args.load} load, {'R' if args.R is not None else 'P0'} = {value:g} N"
 
 
 def _cmax(args, column) -> float:
@@ -302,7 +301,7 @@ def run_plot(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        Exit status 0 (errors raise :class:`reut.errors.ReutError`, exit status 2).
+        Exit status 0 (bad input raises ParameterError, exit 2; numerical failure 1).
     """
     import numpy as np
 
@@ -354,13 +353,7 @@ def run_plot(args: argparse.Namespace) -> int:
         ]
         fig = plot.plot_loop_work(blade, loops, P=args.P)
     else:
-        traj = _simulate(args, column)
-        if traj.outcome == "integration_failed":
-            raise ParameterError(f"the simulation failed: {traj.message}")
-        what = (
-            f"{args.load} load, {'R' if args.R is not None else 'P0'} = "
-            f"{args.R if args.R is not None else args.P0:g} N"
-        )
+        traj, what = _simulate(args, column)
         if kind == "history":
             fig = plot.plot_history(traj, title=f"Transverse displacement of the head, {what}")
         elif kind == "snapshots":
@@ -393,19 +386,13 @@ def run_animate(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        Exit status 0 (errors raise :class:`reut.errors.ReutError`, exit status 2).
+        Exit status 0 (bad input raises ParameterError, exit 2; numerical failure 1).
     """
     from .animate import animate
 
     out = _check_out(args.out, ("gif",))
     column = column_from_args(args)
-    traj = _simulate(args, column)
-    if traj.outcome == "integration_failed":
-        raise ParameterError(f"the simulation failed: {traj.message}")
-    what = (
-        f"{args.load}, {'R' if args.R is not None else 'P0'} = "
-        f"{args.R if args.R is not None else args.P0:g} N"
-    )
+    traj, what = _simulate(args, column)
     a = animate(
         column,
         traj,
@@ -437,7 +424,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
     Returns
     -------
     int
-        Exit status 0 (errors raise :class:`reut.errors.ReutError`, exit status 2).
+        Exit status 0 (bad input raises ParameterError, exit 2; numerical failure 1).
     """
     from .report import reproduce
 
