@@ -244,7 +244,7 @@ def animate(column, traj, path, fps=20.0, speed=1.0, t_start=None, t_stop=None,
     ParameterError
         On a bad interval, rate or output path.
     """
-    from .cli import write_atomic
+    from ._io import write_atomic
 
     path = Path(path)
     if path.suffix.lower() != ".gif":

@@ -14,12 +14,10 @@ import argparse
 import importlib
 import json
 import math
-import os
 import sys
-import tempfile
-from pathlib import Path
 from typing import Any
 
+from ._io import check_output, write_atomic  # noqa: F401  (re-exported for the commands)
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 
 __all__ = ["main", "add_column_options", "column_from_args", "write_atomic", "dump_json"]
@@ -105,38 +103,6 @@ def finite(what: str, unit: str):
         return value
 
     return convert
-
-
-def write_atomic(path: str | Path, text: str | bytes) -> None:
-    """Write a file through a temporary file in the same folder and a rename.
-
-    Raises
-    ------
-    ParameterError
-        If the folder does not exist or is not writable.
-    """
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise ParameterError(f"output {str(path)!r}: folder {str(folder)!r} does not exist")
-    mode = "wb" if isinstance(text, bytes) else "w"
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        raise ParameterError(f"output {str(path)!r} cannot be written: {exc.strerror}") from None
-    try:
-        with os.fdopen(fd, mode) as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode of a new file
-        os.replace(tmp, path)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise ParameterError(f"output {str(path)!r} cannot be written: {exc.strerror}") from None
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def dump_json(obj: Any) -> str:

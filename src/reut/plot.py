@@ -1029,7 +1029,7 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     ParameterError
         If the folder does not exist or cannot be written, or a format is unknown.
     """
-    from .cli import write_atomic
+    from ._io import write_atomic
 
     path = Path(path)
     stem = path.with_suffix("") if path.suffix.lstrip(".") in formats else path

@@ -670,7 +670,7 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
 
     # 6. numbers.json and report.html -------------------------------------------------------
     t0 = stage(6, "numbers.json and report.html")
-    from .cli import write_atomic
+    from ._io import write_atomic
 
     res.entries = entries
     doc = numbers_document(entries, summary, checks, loops, rig, res.skipped)

@@ -375,6 +375,6 @@ class Trajectory:
         ParameterError
             If the folder does not exist or is not writable.
         """
-        from .cli import write_atomic
+        from ._io import write_atomic
 
         write_atomic(path, self.to_csv())

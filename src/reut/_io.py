@@ -1,0 +1,91 @@
+"""Writing output files: atomically (temporary file and rename), checked folders.
+
+Nothing already written is lost or half-written: a file is replaced only once its new content
+is complete, and a failed write leaves no temporary file behind.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from .errors import ParameterError
+
+__all__ = ["write_atomic", "check_output"]
+
+
+def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
+    """Check, before any work, that ``path`` can be written: its folder exists, it is no folder.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    what : str
+        How the message names it, e.g. ``"--out"``.
+    suffixes : sequence of str, optional
+        Allowed suffixes without the dot, e.g. ``("png", "svg")``.
+
+    Returns
+    -------
+    Path
+        The path.
+
+    Raises
+    ------
+    ParameterError
+        If the name is empty, the folder is missing, the path is a folder, or the suffix is not
+        allowed.
+    """
+    text = str(path)
+    if not text.strip():
+        raise ParameterError(f"{what} = {text!r} is empty; allowed: a file name")
+    p = Path(text)
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise ParameterError(f"{what} {text!r}: folder {str(folder)!r} does not exist")
+    if p.is_dir():
+        raise ParameterError(f"{what} {text!r} is a folder; allowed: a file name")
+    if suffixes is not None and p.suffix.lower().lstrip(".") not in suffixes:
+        raise ParameterError(
+            f"{what} {text!r}: the suffix must be one of {', '.join('.' + s for s in suffixes)}"
+        )
+    return p
+
+
+def write_atomic(path: str | Path, text: str | bytes) -> None:
+    """Write a file through a temporary file in the same folder and a rename.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to (re)place.
+    text : str or bytes
+        Its whole content.
+
+    Raises
+    ------
+    ParameterError
+        If the folder does not exist or is not writable.
+    """
+    path = check_output(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    mode = "wb" if isinstance(text, bytes) else "w"
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise ParameterError(f"output {str(path)!r} cannot be written: {exc.strerror}") from None
+    try:
+        with os.fdopen(fd, mode) as fh:
+            fh.write(text)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode of a new file
+        os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise ParameterError(f"output {str(path)!r} cannot be written: {exc.strerror}") from None
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
