@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -35,6 +36,17 @@ def test_sgn_martins_is_continuous_with_continuous_slope_at_the_band_edge(e):
     assert abs(slope_in) < 1e-5 / e
     # slope 2/e at the origin (derivative of (x/e)(2 - |x|/e))
     assert sgn_martins(h, e) / h == pytest.approx(2.0 / e, rel=1e-6)
+
+
+def test_sgn_martins_is_branch_free_and_silent_for_tiny_bands():
+    """No 0/0 or overflow warnings (np.where evaluated both branches), same values."""
+    x = np.array([-1e300, -2.0, -1e-310, 0.0, 1e-310, 0.5e-300, 1e-300, 3.0, np.inf])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        g = sgn_martins(x, 1e-300)
+        assert sgn_martins(0.0, 1e-300) == 0.0
+    np.testing.assert_array_equal(g[[0, 1, 7, 8]], [-1.0, -1.0, 1.0, 1.0])
+    assert g[3] == 0.0 and g[5] == pytest.approx(0.75) and g[6] == 1.0
 
 
 def test_laws_in_the_straight_configuration(rig):
@@ -104,6 +116,11 @@ def test_in_band_is_the_regularisation_band(rig):
     ({"P0": "15"}, "not a number"),
     ({"R": True}, "not a number"),
     ({"P0": 15.0, "law": "coulomb"}, "law = 'coulomb'"),
+    ({"P0": 15.0, "law": ["martins"]}, r"law = \['martins'\] is unknown"),
+    ({"P0": 15.0, "law": None}, "law = None is unknown"),
+    ({"R": -1.0}, r"friction load R = -1.0 is out of range; allowed: a finite number >= 0 \[N\]"),
+    ({"P0": 1e300}, r"P0 = 1e\+300 is out of range; allowed: .*magnitude <= 1e\+15 \[N\]"),
+    ({"R": 1e16}, r"R = 1e\+16 is out of range"),
 ])
 def test_friction_load_validation(kwargs, match):
     with pytest.raises(ParameterError, match=match):

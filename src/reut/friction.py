@@ -64,10 +64,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ._checks import real
 from .errors import ParameterError
 
 __all__ = [
     "FRICTION_LAWS",
+    "MAX_FORCE",
     "FrictionReut",
     "sgn_martins",
     "friction_coefficient",
@@ -94,9 +96,10 @@ def sgn_martins(x, e):
     float or ndarray
         ``sign(x)`` for ``|x| >= e``, ``(x / e) (2 - |x| / e)`` otherwise.
     """
-    x = np.asarray(x, dtype=float)
-    ax = np.abs(x)
-    out = np.where(ax >= e, np.sign(x), (x / e) * (2.0 - ax / e))
+    # branch-free (np.where would evaluate, and warn in, both branches); clipping before the
+    # division keeps |x / e| <= 1, so that nothing overflows for a tiny band
+    s = np.clip(np.asarray(x, dtype=float), -e, e) / e
+    out = s * (2.0 - np.abs(s))
     return out[()] if out.ndim == 0 else out
 
 
@@ -133,24 +136,28 @@ def friction_coefficient(x, law: str, mu_s: float, mu_d: float, eps: float):
     return out[()] if out.ndim == 0 else out
 
 
-def relative_velocity(column, alpha1, alpha2, omega1, omega2):
+def relative_velocity(column, alpha1, alpha2, omega1, omega2, v_p=None):
     """Sliding speed of the blade on the cylinder along ``e1``, Eq. (catzone) [m/s].
 
     Parameters
     ----------
     column : Column
-        The column; ``v_p`` must be set.
+        The column.
     alpha1, alpha2 : float or ndarray
         Rotations [rad].
     omega1, omega2 : float or ndarray
         Angular velocities [rad/s].
+    v_p : float, optional
+        Speed of the surface the speed is relative to [m/s]: default the column's cylinder
+        speed ``column.v_p`` (0 when unset); 0 gives the speed in the fixed frame.
 
     Returns
     -------
     float or ndarray
         ``v_p + l1 sin(alpha1) (omega2 - omega1)`` [m/s].
     """
-    v_p = column.v_p if column.v_p is not None else 0.0
+    if v_p is None:
+        v_p = column.v_p if column.v_p is not None else 0.0
     return v_p + column.l1 * np.sin(alpha1) * (np.asarray(omega2) - np.asarray(omega1))
 
 
@@ -173,20 +180,23 @@ def require_rig(column, law: str = "martins") -> None:
 
 
 def _check_law(law) -> None:
-    if law not in FRICTION_LAWS:
+    if not isinstance(law, str) or law not in FRICTION_LAWS:
         raise ParameterError(
             f"friction law = {law!r} is unknown; allowed: {', '.join(FRICTION_LAWS)}"
         )
 
 
-def _check_number(name: str, value, nonnegative: bool) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise ParameterError(f"friction load {name} = {value!r} is not a number [N]")
-    x = float(value)
-    if not math.isfinite(x) or (nonnegative and x < 0):
-        allowed = "a finite number >= 0" if nonnegative else "a finite number"
-        raise ParameterError(f"friction load {name} = {value!r} is out of range; allowed: "
-                             f"{allowed} [N]")
+#: Largest magnitude of ``P0`` and ``R`` [N], as for the ideal loads' ``P``: beyond it the
+#: products of SI quantities in the equations of motion leave double precision.
+MAX_FORCE = 1e15
+
+
+def _force(name: str, value, rule: str) -> float:
+    x = real(f"friction load {name}", value, "N", rule)
+    if abs(x) > MAX_FORCE:
+        allowed = "a finite number" + (" >= 0" if rule == "nonnegative" else "")
+        raise ParameterError(f"friction load {name} = {x!r} is out of range; allowed: "
+                             f"{allowed}, of magnitude <= {MAX_FORCE:g} [N]")
     return x
 
 
@@ -211,8 +221,8 @@ class FrictionReut:
     Raises
     ------
     ParameterError
-        If both or neither of ``P0`` and ``R`` are given, if one is not a finite number (``R``
-        negative), or if the law is unknown.
+        If both or neither of ``P0`` and ``R`` are given, if one is not a finite number of
+        magnitude <= :data:`MAX_FORCE` (``R`` negative), or if the law is unknown.
 
     Examples
     --------
@@ -238,9 +248,9 @@ class FrictionReut:
                 "in the straight configuration [N]) and R (normal force [N])"
             )
         if self.P0 is not None:
-            object.__setattr__(self, "P0", _check_number("P0", self.P0, False))
+            object.__setattr__(self, "P0", _force("P0", self.P0, "any"))
         else:
-            object.__setattr__(self, "R", _check_number("R", self.R, True))
+            object.__setattr__(self, "R", _force("R", self.R, "nonnegative"))
         _check_law(self.law)
 
     # -- conversions that need the column's rig parameters ---------------------------------------
