@@ -231,6 +231,18 @@ def test_geometry_points(rig):
     np.testing.assert_allclose(g0.blade_end_a, [rig.l1 + rig.l2, -rig.l3 / 2])
 
 
+@pytest.mark.parametrize("a1, a2, match", [
+    ("a", 0.0, "alpha1 = 'a' is not a finite real number"),
+    (0.0, [0.1, "x"], "alpha2 = .* is not a finite real number"),
+    (math.nan, 0.0, "alpha1 = nan"),
+    (True, 0.0, "alpha1 = True"),
+    ([0.0, 0.1], [0.0, 0.1, 0.2], "do not broadcast"),
+])
+def test_geometry_rejects_what_is_not_a_rotation(rig, a1, a2, match):
+    with pytest.raises(ParameterError, match=match):
+        geometry(rig, a1, a2)
+
+
 def test_pack_rejects_what_is_not_a_load(rig):
     with pytest.raises(ParameterError, match="not a load"):
         dynamics.pack(rig, 3.0)

@@ -359,6 +359,18 @@ class Geometry:
         return np.abs(self.c) < 0.5 * self.l3
 
 
+def _angle(value, name: str) -> np.ndarray:
+    """A rotation or an array of rotations as float, or a ParameterError naming it."""
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):  # pragma: no cover - ragged nested sequences
+        arr = None
+    if arr is None or arr.dtype.kind not in "iuf" or not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} = {value!r} is not a finite real number or an array of "
+                             "them; allowed: finite rotations [rad]")
+    return arr.astype(float)
+
+
 def geometry(column, alpha1, alpha2) -> Geometry:
     """Positions of the clamp, hinge, head, blade ends and contact point (vectorised) [m].
 
@@ -373,8 +385,19 @@ def geometry(column, alpha1, alpha2) -> Geometry:
     -------
     Geometry
         The points, each of shape ``(2,) + shape``.
+
+    Raises
+    ------
+    ParameterError
+        If a rotation is not a finite real number (or array of them), or the two do not
+        broadcast together.
     """
-    a1, a2 = np.broadcast_arrays(np.asarray(alpha1, float), np.asarray(alpha2, float))
+    a1, a2 = _angle(alpha1, "alpha1"), _angle(alpha2, "alpha2")
+    try:
+        a1, a2 = np.broadcast_arrays(a1, a2)
+    except ValueError:
+        raise ParameterError(f"alpha1 (shape {a1.shape}) and alpha2 (shape {a2.shape}) do not "
+                             "broadcast together; allowed: arrays of one shape [rad]") from None
     er1 = np.stack([np.cos(a1), np.sin(a1)])
     er2 = np.stack([np.cos(a2), np.sin(a2)])
     et2 = np.stack([-np.sin(a2), np.cos(a2)])
