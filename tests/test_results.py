@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from reut import FrictionReut, Trajectory, classify_outcome, simulate
+from reut import FrictionReut, ParameterError, Trajectory, classify_outcome, simulate
 from reut.results import CSV_COLUMNS, OUTCOMES
 
 T = np.linspace(0.0, 10.0, 10001)
@@ -63,9 +63,72 @@ def test_rest_at_a_buckled_equilibrium_decays():
     assert out.outcome == "decay" and "at rest" in out.message
 
 
-def test_growing_oscillation_diverged():
+def test_growing_oscillation_below_alpha_max_is_transient_not_diverged():
+    """Growth below alpha_max does not establish unbounded growth: run longer to classify."""
     out = _classify(1e-4 * np.exp(0.5 * T) * np.cos(8 * T))
-    assert out.outcome == "diverged" and "growing" in out.message
+    assert out.outcome == "transient" and out.period is None
+    assert "still growing at t_end = 10 s" in out.message and "run longer" in out.message
+
+
+def test_beats_longer_than_a_window_are_a_limit_cycle_not_growth_or_decay():
+    """Amplitude modulated with a 5-s beat: the 2.5-s windows alternate high and low."""
+    for phase in (0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi):
+        env = 1.0 + 0.3 * np.sin(2 * math.pi * T / 5.0 + phase)
+        out = _classify(0.2 * env * np.sin(2 * math.pi * T / 0.3))
+        assert out.outcome == "limit_cycle", (phase, out.message)
+
+
+def test_growth_must_exceed_every_earlier_window():
+    """A steady amplitude that only recovers from a dip is no growth."""
+    env = np.where((T > 5.0) & (T < 7.5), 0.8, 1.0)
+    out = _classify(0.2 * env * np.sin(2 * math.pi * T / 0.3))
+    assert out.outcome == "limit_cycle" and "beating" in out.message
+    env = np.where(T > 7.5, 1.2, 1.0)
+    assert _classify(0.2 * env * np.sin(2 * math.pi * T / 0.3)).outcome == "transient"
+
+
+def test_quasi_periodic_ziegler_column_at_marginal_stability_is_bounded():
+    """Review case: ziegler1952 under Reut(1.0) beats with a flat envelope; not diverged."""
+    from reut import Column, Reut
+
+    tr = simulate(Column.preset("ziegler1952"), Reut(1.0), (0.01, 0.01), t_end=100.0)
+    quarters = [np.max(np.abs(q)) for q in np.array_split(tr.alpha1, 4)]
+    assert max(quarters) < 1.1 * min(quarters)  # bounded: the peaks per quarter are flat
+    assert tr.outcome == "limit_cycle", tr.message
+    assert "beating" in tr.message
+
+
+def test_short_frictional_run_still_growing_is_transient():
+    """1 s at 15 N from +0.1 rad: a flutter not yet saturated is no divergence."""
+    from reut import Column
+
+    tr = simulate(Column.preset("bigoni2020"), FrictionReut(P0=15.0), (0.1, 0.1), t_end=1.0)
+    assert tr.outcome == "transient", tr.message
+    assert "still growing at t_end = 1 s" in tr.message and "run longer" in tr.message
+
+
+def test_few_crossings_look_at_the_amplitude_not_decay_by_default():
+    """Without two mean-crossings the trend still decides: decay, or transient otherwise."""
+    assert _classify(0.4 + 0.1 * np.exp(-T)).outcome == "decay"
+    drift = _classify(0.4 - 0.02 * T)  # steady slope: neither rest nor oscillation
+    assert drift.outcome == "transient" and "mean-crossings" in drift.message
+    assert _classify(1e-4 * np.exp(T)).outcome == "transient"
+    slow = _classify(0.3 * np.sin(2 * math.pi * T / 30.0))  # period longer than the run
+    assert slow.outcome == "transient"
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"steady_fraction": 0.0}, "steady_fraction = 0.0 is out of range; allowed: "),
+    ({"steady_fraction": 0.6}, r"steady_fraction = 0.6 is out of range; allowed: .*\(0, 0.5\]"),
+    ({"steady_fraction": math.nan}, "steady_fraction = nan is out of range"),
+    ({"steady_fraction": True}, "steady_fraction = True is not a number"),
+    ({"tolerance": 0.0}, "tolerance = 0.0 is out of range"),
+    ({"tolerance": 1.0}, r"tolerance = 1.0 is out of range; allowed: .*\(0, 1\) \[-\]"),
+    ({"rest_amplitude": -1e-6}, "rest_amplitude = -1e-06 is out of range"),
+])
+def test_classification_settings_are_validated(kw, match):
+    with pytest.raises(ParameterError, match=match):
+        _classify(np.sin(T), **kw)
 
 
 def test_statuses_map_to_outcomes():
@@ -84,8 +147,9 @@ def test_non_finite_samples_are_a_failure_not_a_result():
     assert _classify(a).outcome == "integration_failed"
 
 
-def test_outcomes_are_the_documented_five():
-    assert OUTCOMES == ("decay", "limit_cycle", "off_blade", "diverged", "integration_failed")
+def test_outcomes_are_the_documented_six():
+    assert OUTCOMES == ("decay", "limit_cycle", "off_blade", "diverged", "transient",
+                        "integration_failed")
 
 
 @pytest.fixture(scope="module")

@@ -127,7 +127,7 @@ def test_ideal_reut_flutter_grows_as_the_leading_eigenvalue(rig, P):
     omega = 2 * math.pi / np.mean(np.diff(tp))
     assert growth == pytest.approx(s.real, rel=0.01)
     assert omega == pytest.approx(abs(s.imag), rel=0.01)
-    assert tr.outcome == "diverged"  # still growing at t_end
+    assert tr.outcome == "transient"  # still growing at t_end, far below alpha_max
 
 
 def test_rig_friction_15N_ends_on_a_limit_cycle(rig):
@@ -271,6 +271,60 @@ def test_bad_inputs_raise_parameter_error_naming_them(rig, kwargs, match):
             "t_end": 1.0} | kwargs
     with pytest.raises(ParameterError, match=match):
         simulate(**args)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"max_step": True}, r"max_step = True is not a number; allowed: a finite number > 0 \[s\]"),
+    ({"max_step": 0.0}, r"max_step = 0.0 is out of range; allowed: a finite number > 0 \[s\]"),
+    ({"max_step": math.nan}, "max_step = nan is out of range"),
+    ({"t_end": -1.0}, r"t_end = -1.0 is out of range; allowed: a finite number > 0 \[s\]"),
+    ({"atol": 0.0}, r"atol = 0.0 is out of range; allowed: a finite number > 0 \[rad, rad/s\]"),
+    ({"rtol": 1.0}, r"rtol = 1.0 is out of range; allowed: a finite number in \[2.22e-14, 1\)"),
+    ({"first_step": -1e-3}, "first_step = -0.001 is out of range"),
+    ({"alpha_max": 0.0}, r"alpha_max = 0.0 is out of range; allowed: a finite number > 0 \[rad\]"),
+    ({"steady_fraction": 0.0}, r"steady_fraction = 0.0 is out of range; allowed: .*\(0, 0.5\]"),
+    ({"tolerance": 1.0}, r"tolerance = 1.0 is out of range; allowed: .*\(0, 1\)"),
+])
+def test_scalar_inputs_share_one_message_format(rig, kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        simulate(rig, Reut(2.0), (0.1, 0.0), **({"t_end": 0.1} | kwargs))
+
+
+def test_numpy_scalars_are_numbers(rig):
+    ref = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.1, max_step=0.01)
+    tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=np.float32(0.1), max_step=np.float32(0.01),
+                  rtol=np.float64(1e-8), atol=np.float32(1e-10))
+    assert tr.n_steps == ref.n_steps and tr.outcome == ref.outcome
+    assert simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.1, max_step=np.inf).n_steps > 0
+
+
+def test_ideal_load_v_rel_is_catzone_in_the_fixed_frame(rig):
+    from reut.friction import relative_velocity
+
+    tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2)
+    np.testing.assert_array_equal(
+        tr.v_rel, relative_velocity(rig, tr.alpha1, tr.alpha2, tr.omega1, tr.omega2, v_p=0.0))
+    fr = simulate(rig, FrictionReut(P0=15.0), (0.1, 0.1), t_end=0.2)
+    np.testing.assert_array_equal(
+        fr.v_rel, relative_velocity(rig, fr.alpha1, fr.alpha2, fr.omega1, fr.omega2))
+
+
+def test_a_non_finite_derived_quantity_is_a_failure_never_a_file(rig, monkeypatch):
+    sim = sys.modules["reut.simulate"]  # the module (reut.simulate is the function)
+
+    def overflowing(*args):
+        out = np.array(args[2], dtype=float) * 0.0
+        out[-1] = -np.inf
+        return out
+
+    monkeypatch.setattr(sim, "load_power", overflowing)
+    tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2)
+    assert tr.outcome == "integration_failed"
+    assert "power is not finite at t = 0.2 s" in tr.message
+    with pytest.raises(IntegrationError, match="non-finite"):
+        tr.to_csv()
+    with pytest.raises(IntegrationError, match="power is not finite"):
+        simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2, strict=True)
 
 
 def test_unknown_keywords_are_rejected(rig):

@@ -1,43 +1,51 @@
 """Result of a simulation (:class:`Trajectory`) and the classification of its outcome.
 
 Outcome classification (:func:`classify_outcome`, a pure function of the sampled motion and of
-why the integration stopped):
+why the integration stopped; it knows nothing of the load):
 
 ``off_blade``
     the run was stopped by the event ``|c| = l3/2`` (the load's contact point left the blade);
     ``off_blade_time`` is the event time.
 ``diverged``
-    unbounded growth: the run was stopped by ``max(|alpha1|, |alpha2|) = alpha_max``, or it
-    reached ``t_end`` with the oscillation still growing (ratio above ``1 + tolerance``).
+    the run was stopped by the event ``max(|alpha1|, |alpha2|) = alpha_max`` (default pi: the
+    bars would fold back through the clamp). Only this event establishes unbounded growth, for
+    every load, the ideal ones included: a motion still growing below ``alpha_max`` may yet
+    saturate (the nonlinear terms, the friction band, the blade's end), and is ``transient``.
+``transient``
+    not classifiable from this run: the amplitude over the steady part exceeds the largest of
+    every earlier window by more than ``tolerance`` (still growing at ``t_end``), or the motion
+    is neither at rest, nor decaying, nor oscillating (fewer than two upward mean-crossings of
+    ``alpha1`` in the examined part: a drift, or a period longer than the run). Run longer:
+    the run then ends ``diverged`` or ``off_blade`` at an event, or settles.
 ``integration_failed``
     the integrator gave up (step size collapse, non-finite right-hand side, too many steps);
     the message says which, and the arrays stop at the last good state.
 ``decay``
-    back to rest: the amplitude over the steady part is below ``rest_amplitude``, or it shrinks
-    by more than ``tolerance`` over one steady-part length (see the method below). The rest
-    state may be a buckled equilibrium (dead or contact load above the bifurcation load);
+    back to rest: the amplitude over the steady part is at most ``rest_amplitude``, or it is
+    below the smallest of every earlier window by more than ``tolerance``. The rest state may
+    be a buckled equilibrium (dead or contact load above the bifurcation load);
     ``final_state`` gives it.
 ``limit_cycle``
-    bounded periodic steady state: the amplitude is steady to within ``tolerance`` and
-    ``alpha1`` oscillates about its mean (see the method below).
+    bounded and sustained: the amplitude over the steady part lies within ``tolerance`` of the
+    range of the earlier windows' amplitudes, and ``alpha1`` crosses its mean upwards at least
+    twice in the examined part.
 
-Method: the last ``steady_fraction`` of the run (default a quarter) is the *steady part*, and
-the last ``2 steady_fraction`` the *examined part*. The trend of the motion is measured on the
-examined part in two ways: the *window ratio*, the amplitude (half the peak-to-peak range of
-``alpha1`` or ``alpha2``, whichever is larger) over the steady part divided by that over the
-window before it; and, when ``alpha1`` crosses its mean upwards at least four times in the
-examined part, the *envelope ratio*, the growth over one steady-part length of a log-linear fit
-to the amplitudes of the cycles between crossings. Both above ``1 + tolerance`` is growth,
-both below ``1 - tolerance`` is decay; anything else with at least two mean-crossings in the
-examined part is a limit cycle (bounded and sustained; a disagreement of the two ratios means
-a modulated or quasi-periodic motion, and the message warns when the steady part holds fewer
-than three crossings). Amplitudes are half the peak-to-peak range of ``alpha1``, ``alpha2``
-and of the head's transverse position ``head_y`` over the steady part; the period is the mean
-spacing of the upward mean-crossings of ``alpha1`` (linearly interpolated) in the steady part
-(in the examined part when the message warns). Amplitudes and period are reported for
-``limit_cycle`` only (None otherwise). A conservative system's quasi-periodic motion counts as
-a limit cycle (bounded, sustained); classify with a run long enough to hold several periods,
-and several beats of a modulated motion, in its steady part.
+Method: the run is cut, backwards from its end, into windows of length ``steady_fraction``
+times the run (default a quarter; the earliest window may be shorter). The last window is the
+*steady part*, the last two the *examined part*. The *amplitude* of a window is half the
+peak-to-peak range of ``alpha1`` or ``alpha2``, whichever is larger. Growth must be a new
+maximum (steady amplitude above ``(1 + tolerance)`` times the largest earlier window), decay a
+new minimum (below ``(1 - tolerance)`` times the smallest), so that the beats of a
+quasi-periodic or modulated motion, whose window amplitudes rise and fall, are neither growth
+nor decay: they count as a limit cycle (bounded, sustained), and the message says so when the
+amplitude changed by more than ``tolerance`` from the window before. Amplitudes are half the
+peak-to-peak range of ``alpha1``, ``alpha2`` and of the head's transverse position ``head_y``
+over the steady part; the period is the mean spacing of the upward mean-crossings of
+``alpha1`` (linearly interpolated) in the steady part (in the examined part, with a note in
+the message, when the steady part holds fewer than three). Amplitudes and period are reported
+for ``limit_cycle`` only (None otherwise). A beat longer than a window needs a run holding
+several beats; a run too short for its windows to hold several periods gives a weak
+classification, and the message says so.
 """
 
 from __future__ import annotations
@@ -49,10 +57,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["OUTCOMES", "Outcome", "classify_outcome", "Trajectory", "CSV_COLUMNS"]
+from ._checks import real
+from .errors import IntegrationError, ParameterError
+
+__all__ = ["OUTCOMES", "Outcome", "classify_outcome", "classification_settings", "Trajectory",
+           "CSV_COLUMNS"]
 
 #: The possible outcomes.
-OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged",
+OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "transient",
                              "integration_failed")
 
 _FAILURES = {
@@ -101,10 +113,58 @@ def _upward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     return t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
 
 
+def _windows(t: np.ndarray, length: float) -> list[np.ndarray]:
+    """Masks of the windows of ``length`` tiling the run backwards from its end, earliest first.
+
+    The earliest window may be shorter (when ``1 / steady_fraction`` is no integer); a window
+    of fewer than two samples is left out.
+    """
+    masks = []
+    k = 0
+    while True:
+        hi = t[-1] - k * length
+        lo = hi - length
+        mask = (t >= lo) & (t < hi) if k else t >= lo
+        if np.count_nonzero(mask) >= 2:
+            masks.append(mask)
+        if lo <= t[0]:
+            break
+        k += 1
+    return masks[::-1]
+
+
+def _bounded(what: str, value, unit: str, interval: str, ok) -> float:
+    """A finite number satisfying ``ok``, checked by :func:`reut._checks.real` for its type.
+
+    The message reads ``NAME = VALUE is out of range; allowed: a finite number in INTERVAL
+    [UNIT]``.
+    """
+    x = real(what, value, unit, "any")
+    if not ok(x):
+        raise ParameterError(f"{what} = {x!r} is out of range; allowed: a finite number in "
+                             f"{interval} [{unit}]")
+    return x
+
+
+def classification_settings(steady_fraction, tolerance, rest_amplitude=1e-6):
+    """Validate the settings of :func:`classify_outcome` and return them as floats.
+
+    Raises
+    ------
+    ParameterError
+        If ``steady_fraction`` is not in (0, 0.5], ``tolerance`` not in (0, 1) or
+        ``rest_amplitude`` negative.
+    """
+    f = _bounded("steady_fraction", steady_fraction, "-", "(0, 0.5]", lambda x: 0 < x <= 0.5)
+    tol = _bounded("tolerance", tolerance, "-", "(0, 1)", lambda x: 0 < x < 1)
+    rest = real("rest_amplitude", rest_amplitude, "rad", "nonnegative")
+    return f, tol, rest
+
+
 def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                      alpha_max: float = math.pi, steady_fraction: float = 0.25,
                      tolerance: float = 0.05, rest_amplitude: float = 1e-6) -> Outcome:
-    """Classify a trajectory as decay, limit cycle, off blade, diverged or failed.
+    """Classify a trajectory as decay, limit cycle, transient, off blade, diverged or failed.
 
     Parameters
     ----------
@@ -120,20 +180,27 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     t_final : float
         Time where it stopped [s].
     alpha_max : float, optional
-        The angle limit of ``"angle_limit"`` [rad], for the message.
+        The angle limit of ``"angle_limit"`` [rad], for the messages.
     steady_fraction : float, optional
-        Length of the steady part as a fraction of the run, in (0, 0.5]. Default 0.25.
+        Length of the steady part (and of every window) as a fraction of the run, in
+        (0, 0.5]. Default 0.25.
     tolerance : float, optional
-        Relative change of amplitude between the last two windows separating decay, steady and
-        growth. Default 0.05.
+        Relative change of amplitude, in (0, 1), separating decay, steady and growth.
+        Default 0.05.
     rest_amplitude : float, optional
-        Amplitude [rad] below which the column is at rest. Default 1e-6.
+        Amplitude [rad], >= 0, at or below which the column is at rest. Default 1e-6.
 
     Returns
     -------
     Outcome
         The outcome, its message, and the limit cycle's amplitudes and period.
+
+    Raises
+    ------
+    ParameterError
+        If a setting is out of range (see :func:`classification_settings`).
     """
+    fraction, tol, rest = classification_settings(steady_fraction, tolerance, rest_amplitude)
     if status == "off_blade":
         return Outcome("off_blade", f"the contact point left the blade (|c| = l3/2) at "
                        f"t = {t_final:.6g} s", off_blade_time=float(t_final))
@@ -150,52 +217,47 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         return Outcome("integration_failed", "the solution holds non-finite values")
     if t.size < 8:
         return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion")
-    span = t[-1] - t[0]
-    length = steady_fraction * span
-    last = t >= t[-1] - length
-    examined = t >= t[-1] - 2 * length
-    amp_last = max(_half_range(a1[last]), _half_range(a2[last]))
-    if amp_last <= rest_amplitude:
-        return Outcome("decay", f"at rest: amplitude {amp_last:.3g} rad over the last "
+    length = fraction * (t[-1] - t[0])
+    windows = _windows(t, length)
+    amps = [max(_half_range(a1[w]), _half_range(a2[w])) for w in windows]
+    last, amp = windows[-1], amps[-1]
+    if amp <= rest:
+        return Outcome("decay", f"at rest: amplitude {amp:.3g} rad over the last "
                        f"{length:.4g} s, final alpha = ({a1[-1]:.6g}, {a2[-1]:.6g}) rad")
+    earlier = amps[:-1]
+    if not earlier:  # pragma: no cover - a steady part of at most half the run leaves one
+        return Outcome("transient", "too short a run to classify; run longer")
+    highest, lowest, before = max(earlier), min(earlier), earlier[-1]
+    trend = (f"amplitude {amp:.4g} rad over the last {length:.4g} s, against {lowest:.4g} to "
+             f"{highest:.4g} rad in the {len(earlier)} earlier windows of that length")
+    pct = f"{100 * tol:g} %"
+    if amp > (1 + tol) * highest:
+        return Outcome("transient", f"still growing at t_end = {t_final:.6g} s: {trend}, more "
+                       f"than {pct} above the largest; unbounded growth is not established "
+                       f"below alpha_max = {alpha_max:.4g} rad; run longer to classify")
+    if amp < (1 - tol) * lowest:
+        return Outcome("decay", f"decaying towards rest: {trend}, more than {pct} below the "
+                       "smallest")
+    examined = windows[-1] | (windows[-2] if len(windows) > 1 else windows[-1])
     crossings = _upward_crossings(t[examined], a1[examined])
-    prev = examined & ~last
-    amp_prev = max(_half_range(a1[prev]), _half_range(a2[prev]))
-    r_window = amp_last / amp_prev if amp_prev > 0 else math.inf
-    ratios = [r_window]
-    how = f"amplitude x{r_window:.4g} from the window before"
-    if crossings.size >= 4:
-        # envelope trend: amplitude of each cycle, log-linear fit over the examined part
-        amps, mids = [], []
-        for ta, tb in zip(crossings[:-1], crossings[1:], strict=True):
-            cyc = (t >= ta) & (t <= tb)
-            amps.append(max(_half_range(a1[cyc]), _half_range(a2[cyc])))
-            mids.append(0.5 * (ta + tb))
-        slope = np.polyfit(np.array(mids), np.log(np.maximum(amps, 1e-300)), 1)[0]
-        r_fit = float(np.exp(slope * length))
-        ratios.append(r_fit)
-        how += f", envelope fit over {len(amps)} cycles x{r_fit:.4g} per {length:.4g} s"
-    if min(ratios) > 1 + tolerance:
-        return Outcome("diverged", f"the motion is still growing at t_end ({how}); a longer "
-                       "run may end off the blade or on a limit cycle")
-    if max(ratios) < 1 - tolerance:
-        return Outcome("decay", f"decaying towards rest ({how}); amplitude {amp_last:.3g} rad "
-                       "over the last window")
+    if crossings.size < 2:
+        return Outcome("transient", f"neither at rest nor oscillating: {trend}, but "
+                       f"{crossings.size} upward mean-crossings of alpha1 in the last "
+                       f"{2 * length:.4g} s; run longer to classify")
     cross = _upward_crossings(t[last], a1[last])
-    note = ""
+    notes = []
     if cross.size < 3:
         cross = crossings
-        note = (f"; only {cross.size} mean-crossings in the last {2 * length:.4g} s, a longer "
-                "run would confirm it")
-    if cross.size < 2:
-        return Outcome("decay", f"no oscillation in the last {2 * length:.4g} s (amplitude "
-                       f"{amp_last:.3g} rad, {cross.size} mean-crossings, {how}); a longer "
-                       "run would tell more")
+        notes.append(f"only {cross.size} mean-crossings in the last {2 * length:.4g} s, a "
+                     "longer run would confirm it")
+    if abs(amp / before - 1) > tol:
+        notes.append(f"the amplitude changed x{amp / before:.3g} from the window before but "
+                     "stays within the earlier range: a modulated (beating) motion")
     period = float((cross[-1] - cross[0]) / (cross.size - 1))
+    note = "".join("; " + n for n in notes)
     return Outcome(
         "limit_cycle",
-        f"limit cycle: period {period:.6g} s, amplitudes {_half_range(a1[last]):.4g} rad, "
-        f"{_half_range(a2[last]):.4g} rad ({how}){note}",
+        f"bounded sustained oscillation: {trend}, within {pct}{note}",
         amplitude_alpha1=_half_range(a1[last]),
         amplitude_alpha2=_half_range(a2[last]),
         amplitude_head_y=_half_range(hy[last]),
@@ -357,10 +419,20 @@ class Trajectory:
         }
 
     def to_csv(self) -> str:
-        """The arrays as CSV text, one row per output time, header with units."""
+        """The arrays as CSV text, one row per output time, header with units.
+
+        Raises
+        ------
+        IntegrationError
+            If an array holds a NaN or an infinity: never a silent non-finite file.
+        """
         buf = io.StringIO()
         buf.write(",".join(h for _, h in CSV_COLUMNS) + "\n")
         cols = [np.asarray(getattr(self, n), dtype=float) for n, _ in CSV_COLUMNS]
+        for (name, _), col in zip(CSV_COLUMNS, cols, strict=True):
+            if not np.all(np.isfinite(col)):
+                raise IntegrationError(f"the column {name} holds non-finite values; no CSV "
+                                       f"is written (outcome {self.outcome}: {self.message})")
         data = np.column_stack(cols) if self.t.size else np.empty((0, len(cols)))
         fmt = ["%.12g"] * len(cols)
         fmt[7] = "%d"
@@ -374,6 +446,8 @@ class Trajectory:
         ------
         ParameterError
             If the folder does not exist or is not writable.
+        IntegrationError
+            If an array holds a non-finite value (nothing is written).
         """
         from ._io import write_atomic
 

@@ -19,9 +19,11 @@ so that the classification does not depend on the grid asked for.
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
+from ._checks import real
 from .dynamics import (
     elastic_energy,
     head_position,
@@ -34,7 +36,7 @@ from .errors import IntegrationError, ParameterError
 from .friction import FrictionReut, relative_velocity
 from .integrate import Integrator, Problem, get_integrator
 from .loads import Load, contact_distance
-from .results import Trajectory, classify_outcome
+from .results import Outcome, Trajectory, _bounded, classification_settings, classify_outcome
 
 __all__ = ["simulate", "default_grid"]
 
@@ -52,18 +54,11 @@ def _pair(name: str, value, unit: str) -> tuple[float, float]:
     return float(arr[0]), float(arr[1])
 
 
-def _positive(name: str, value, unit: str, upper: float | None = None,
-              lower: float = 0.0) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise ParameterError(f"{name} = {value!r} is not a number; allowed: a finite number "
-                             f"> {lower:g} [{unit}]")
-    x = float(value)
-    ok = math.isfinite(x) and x > lower and (upper is None or x < upper)
-    if not ok:
-        rng = f"> {lower:g}" + ("" if upper is None else f" and < {upper:g}")
-        raise ParameterError(f"{name} = {value!r} is out of range; allowed: a finite number "
-                             f"{rng} [{unit}]")
-    return x
+def _max_step(value) -> float:
+    """``max_step``: a finite number > 0 [s], or ``inf`` (no limit, the default)."""
+    if isinstance(value, numbers.Real) and not isinstance(value, bool) and value == math.inf:
+        return math.inf
+    return real("max_step", value, "s", "positive")
 
 
 def default_grid(t_end: float) -> np.ndarray:
@@ -107,7 +102,7 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
     first_step : float, optional
         Initial step [s]; default scipy's heuristic.
     max_step : float, optional
-        Largest step [s]; default none.
+        Largest step [s], > 0; default ``inf`` (none).
     max_steps : int, optional
         Largest number of accepted steps before the run is reported as failed. Default 1e8.
     alpha_max : float, optional
@@ -144,22 +139,18 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
         )
     a10, a20 = _pair("alpha0", alpha0, "rad")
     w10, w20 = _pair("omega0", omega0, "rad/s")
-    t_end = _positive("t_end", t_end, "s")
-    rtol = _positive("rtol", rtol, "-", upper=1.0, lower=0.0)
-    if rtol < _MIN_RTOL:
-        raise ParameterError(f"rtol = {rtol!r} is below 100 machine epsilons; allowed: "
-                             f">= {_MIN_RTOL:.3g} and < 1")
-    atol = _positive("atol", atol, "rad, rad/s")
+    t_end = real("t_end", t_end, "s", "positive")
+    rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
+                    lambda x: _MIN_RTOL <= x < 1.0)
+    atol = real("atol", atol, "rad, rad/s", "positive")
     if first_step is not None:
-        first_step = _positive("first_step", first_step, "s")
-    if not (isinstance(max_step, int | float) and max_step > 0 and not math.isnan(max_step)):
-        raise ParameterError(f"max_step = {max_step!r} is out of range; allowed: > 0 [s]")
+        first_step = real("first_step", first_step, "s", "positive")
+    max_step = _max_step(max_step)
     if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
         raise ParameterError(f"max_steps = {max_steps!r} is out of range; allowed: an integer "
-                             ">= 1")
-    alpha_max = _positive("alpha_max", alpha_max, "rad")
-    _positive("steady_fraction", steady_fraction, "-", upper=0.5000001)
-    _positive("tolerance", tolerance, "-", upper=1.0)
+                             ">= 1 [-]")
+    alpha_max = real("alpha_max", alpha_max, "rad", "positive")
+    steady_fraction, tolerance, _ = classification_settings(steady_fraction, tolerance)
     integrator = get_integrator(method)
 
     grid = default_grid(t_end)
@@ -217,22 +208,37 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
 
     t, y = with_final(user)
     a1, a2, w1, w2 = y.T
-    P = load_value(column, load, a1, a2, w1, w2)
-    if isinstance(load, FrictionReut):
-        v_rel = relative_velocity(column, a1, a2, w1, w2)
-        slip = np.abs(v_rel) >= column.eps * abs(column.v_p)
-        load_info = {"load": load.name, "law": load.law, "P0": load.straight_load(column),
-                     "R": load.normal_force(column)}
-    else:
-        v_rel = column.l1 * np.sin(a1) * (w2 - w1)
-        slip = np.ones(t.size, dtype=bool)
-        load_info = {"load": load.name, "P": load.P}
-    hx, hy = head_position(column, a1, a2)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
+        P = load_value(column, load, a1, a2, w1, w2)
+        if isinstance(load, FrictionReut):
+            v_rel = relative_velocity(column, a1, a2, w1, w2)
+            slip = np.abs(v_rel) >= column.eps * abs(column.v_p)
+            load_info = {"load": load.name, "law": load.law, "P0": load.straight_load(column),
+                         "R": load.normal_force(column)}
+        else:  # no cylinder: the speed in the fixed frame
+            v_rel = relative_velocity(column, a1, a2, w1, w2, v_p=0.0)
+            slip = np.ones(t.size, dtype=bool)
+            load_info = {"load": load.name, "P": load.P}
+        hx, hy = head_position(column, a1, a2)
+        derived = {
+            "P": P, "v_rel": v_rel, "c": contact_distance(column, a1, a2), "head_x": hx,
+            "head_y": hy, "power": load_power(column, load, a1, a2, w1, w2),
+            "energy": kinetic_energy(column, a1, a2, w1, w2) + elastic_energy(column, a1, a2),
+        }
+    for name, arr in derived.items():
+        bad = ~np.isfinite(np.asarray(arr, dtype=float))
+        if np.any(bad):  # never a silent NaN or inf: the run counts as failed
+            outcome = Outcome(
+                "integration_failed",
+                f"integration failed: the derived quantity {name} is not finite at t = "
+                f"{t[np.argmax(bad)]:.6g} s (overflow: the load or the state is beyond what "
+                "double precision represents)",
+            )
+            if strict:
+                raise IntegrationError(outcome.message)
+            break
     return Trajectory(
-        t=t, alpha1=a1, alpha2=a2, omega1=w1, omega2=w2, P=P, v_rel=v_rel, slip=slip,
-        c=contact_distance(column, a1, a2), head_x=hx, head_y=hy,
-        power=load_power(column, load, a1, a2, w1, w2),
-        energy=kinetic_energy(column, a1, a2, w1, w2) + elastic_energy(column, a1, a2),
+        t=t, alpha1=a1, alpha2=a2, omega1=w1, omega2=w2, slip=slip, **derived,
         outcome=outcome.outcome, message=outcome.message,
         amplitude_alpha1=outcome.amplitude_alpha1, amplitude_alpha2=outcome.amplitude_alpha2,
         amplitude_head_y=outcome.amplitude_head_y, period=outcome.period,
