@@ -123,6 +123,43 @@ def test_loop_figure():
     _labels_have_units(fig)
 
 
+def test_loop_figure_layout_hides_nothing():
+    # the legend once covered the Reut force's line, and the blade the cylinder's label
+    fig = plot.plot_loop_work()
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    ax0, ax1 = fig.axes
+    legend = ax1.get_legend().get_window_extent(r)
+    assert not legend.overlaps(ax1.get_window_extent(r))  # outside the work axes
+    (label,) = [t for t in ax0.texts if "cylinder" in t.get_text()]
+    box = label.get_window_extent(r)
+    for line in ax0.lines:
+        xy = ax0.transData.transform(np.column_stack([line.get_xdata(), line.get_ydata()]))
+        inside = ((xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & (xy[:, 1] >= box.y0)
+                  & (xy[:, 1] <= box.y1))
+        assert not inside.any()
+        if len(xy) == 2:  # a blade: no point of the segment in the label's box
+            u = np.linspace(0, 1, 200)[:, None]
+            seg = xy[0] + u * (xy[1] - xy[0])
+            assert not ((seg[:, 0] >= box.x0) & (seg[:, 0] <= box.x1) & (seg[:, 1] >= box.y0)
+                        & (seg[:, 1] <= box.y1)).any()
+    assert box.x0 >= ax0.get_window_extent(r).x0  # inside the drawing
+
+
+def test_viscosity_unit_is_n_m_s_per_rad(rig, capsys):
+    data = plot.chart_data(rig, c=np.linspace(0, 0.048, 5), P=np.linspace(0, 26, 5))
+    labels = [plot.plot_chart(data=data).axes[0].get_xlabel(),
+              plot.plot_paradox(column=rig, c=np.linspace(0.001, 0.05, 5)).axes[0].get_xlabel()]
+    assert all("N m s/rad]" in t for t in labels), labels
+    for kind in ("chart", "paradox"):
+        with pytest.raises(SystemExit):
+            main(["plot", kind, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert "N m s/rad" in text and "N m s]" not in text
+    assert main(["plot", "chart", "--c-max", "-1"]) == 2
+    assert "[N m s/rad]; allowed: a number > 0" in capsys.readouterr().err
+
+
 def test_simulation_figures(rig, flutter_run):
     for fig in (plot.plot_history(flutter_run), plot.plot_phase(flutter_run),
                 plot.plot_friction(flutter_run, rig)):
@@ -194,13 +231,67 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
     (["plot", "history", "--load", "friction", "--P0", "15", "--alpha0", "0", "0"], "t-end"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0", "0", "--t-end", "1",
       "--out", "x.png"], ".gif"),
+    (["plot", "loci", "--out", ""], "empty"),
+    (["plot", "loci", "--out", "."], "is a folder"),
+    (["plot", "chart", "--grid", "100000", "100000"], "--grid = 100000; allowed: 2 to 4000"),
+    (["plot", "loci", "--n", "1000000000"], "allowed: 2 to"),
+    (["plot", "chart", "--c-max", "abc"], "--c-max = abc [N m s/rad]; allowed: a number > 0"),
+    (["plot", "paradox", "--ratio", "-1"], "--ratio = -1 [-]; allowed: a number >= 0"),
+    (["plot", "snapshots", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end",
+      "1", "--from", "5"], "--from = 5 s; allowed: 0 <= --from < --t-end = 1 s"),
+    (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
+      "--t-start", "2", "--out", "x.gif"], "--t-start = 2 s; allowed: 0 <= --t-start < --t-end"),
+    (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
+      "--t-start", "0.5", "--t-stop", "0.2", "--out", "x.gif"],
+     "--t-stop = 0.2 s; allowed: > --t-start = 0.5 s"),
+    (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
+      "--fps", "0", "--out", "x.gif"], "--fps = 0 [1/s]; allowed: a number > 0"),
+    (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
+      "--max-frames", "1000000", "--out", "x.gif"], "allowed: 2 to"),
 ])
 def test_cli_bad_input_exit_2_one_line(tmp_path, capsys, args, message, monkeypatch):
+    import importlib
+
+    def no_simulation(*a, **k):
+        raise AssertionError("bad input must be rejected before the simulation runs")
+
+    # the module (reut.simulate, the attribute of reut, is the function)
+    monkeypatch.setattr(importlib.import_module("reut.simulate"), "simulate", no_simulation)
     monkeypatch.chdir(tmp_path)
     assert main(args) == 2
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and message in err
     assert not list(tmp_path.iterdir())
+
+
+def test_cli_times_after_a_run_that_ends_early(tmp_path, capsys):
+    # 30 N from 0.1 rad leaves the blade well before t_end = 1 s: --from / --t-start beyond the
+    # end of the run are bad input too, named with the run's actual end
+    common = ["--load", "reut", "--P0", "30", "--alpha0", "0.1", "0", "--t-end", "1"]
+    assert main(["plot", "snapshots", *common, "--from", "0.9",
+                 "--out", str(tmp_path / "s.png")]) == 2
+    err = capsys.readouterr().err
+    assert "--from = 0.9 s is not before the end of the run" in err and "allowed" in err
+    assert main(["animate", *common, "--t-start", "0.9", "--out", str(tmp_path / "a.gif")]) == 2
+    assert "--t-start = 0.9 s" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
+def test_frame_times_messages_name_the_bad_value_only(flutter_run):
+    from reut.animate import frame_times
+
+    with pytest.raises(ParameterError) as exc:
+        frame_times(flutter_run, fps=0.0)
+    assert "fps = 0" in str(exc.value) and "speed" not in str(exc.value)
+    with pytest.raises(ParameterError) as exc:
+        frame_times(flutter_run, speed=-1.0)
+    assert "speed = -1" in str(exc.value) and "fps" not in str(exc.value)
+    with pytest.raises(ParameterError) as exc:
+        frame_times(flutter_run, t_start=np.float64(2.5), t_stop=np.float64(1.0))
+    msg = str(exc.value)
+    assert "np.float64" not in msg and "[2.5, 1] s is empty; allowed:" in msg
+    with pytest.raises(ParameterError, match="allowed"):
+        plot.snapshot_times(flutter_run, 4, start=5.0)
 
 
 def test_cli_animate_writes_a_gif_with_time_stamp(tmp_path, capsys):

@@ -86,14 +86,26 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
     -------
     ndarray
         The frame times [s].
+
+    Raises
+    ------
+    ParameterError
+        If ``fps`` or ``speed`` is not a number > 0, or the interval holds no time of the run.
     """
-    if not (fps > 0 and speed > 0):
-        raise ParameterError(f"fps = {fps!r} and speed = {speed!r} must be > 0")
+    import math
+
+    for name, value, unit in (("fps", fps, " [1/s]"), ("speed", speed, "")):
+        if not (math.isfinite(float(value)) and float(value) > 0):
+            raise ParameterError(f"{name} = {float(value):g}{unit}; allowed: a number > 0")
     t = np.asarray(traj.t)
-    lo = t[0] if t_start is None else max(float(t_start), t[0])
-    hi = t[-1] if t_stop is None else min(float(t_stop), t[-1])
+    t0, t1 = float(t[0]), float(t[-1])
+    lo = t0 if t_start is None else max(float(t_start), t0)
+    hi = t1 if t_stop is None else min(float(t_stop), t1)
     if not hi > lo:
-        raise ParameterError(f"animation interval [{lo!r}, {hi!r}] s is empty")
+        raise ParameterError(
+            f"animation interval [t_start, t_stop] = [{lo:g}, {hi:g}] s is empty; allowed: "
+            f"t_start < t_stop, within the run [{t0:g}, {t1:g}] s"
+        )
     n = int(np.floor((hi - lo) * fps / speed)) + 1
     if n > max_frames:
         n = int(max_frames)

@@ -13,6 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ._io import check_output
 from .cli import add_column_options, column_from_args, finite
 from .cli_simulate import add_simulation_options, make_load
 from .errors import ParameterError
@@ -20,19 +21,62 @@ from .errors import ParameterError
 LINEAR_KINDS = ("loci", "chart", "paradox", "thresholds", "loop")
 SIM_KINDS = ("history", "snapshots", "phase", "friction")
 _FORMATS = ("png", "svg", "pdf")
+#: Unit of the hinge viscosities c1, c2 (torque per angular velocity), as in reut.column.
+_VISC = "N m s/rad"
+#: Upper bounds of the grid sizes: beyond them the arrays no longer fit a usual memory
+#: (``--grid 4000 4000`` takes about 2 GB and 16 s; ``100000 100000`` would take terabytes).
+MAX_GRID = 4000
+MAX_LOADS = 100_000
+MAX_DRAWINGS = 64
+MAX_ANIMATION_FRAMES = 2000
 
 
-def _positive_int(what: str):
+def _count(what: str, hi: int, lo: int = 2):
+    """An argparse ``type``: an integer in ``[lo, hi]``, the message naming ``what``."""
+
     def convert(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} {text!r} is not an integer") from None
-        if value < 2:
-            raise argparse.ArgumentTypeError(f"{what} {text!r} must be >= 2")
+            raise argparse.ArgumentTypeError(
+                f"{what} {text!r} is not an integer; allowed: {lo} to {hi}"
+            ) from None
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(f"{what} = {value}; allowed: {lo} to {hi}")
         return value
 
     return convert
+
+
+def _number(what: str, unit: str, allowed: str, ok):
+    """An argparse ``type``: a finite float with ``ok(value)``, else ``allowed`` in the message."""
+    import math
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not (math.isfinite(value) and ok(value)):
+            raise argparse.ArgumentTypeError(f"{what} = {text} [{unit}]; allowed: {allowed}")
+        return value
+
+    return convert
+
+
+def _viscosity_options(k) -> None:
+    k.add_argument(
+        "--c-max",
+        type=_number("--c-max", _VISC, f"a number > 0 [{_VISC}]", lambda v: v > 0),
+        metavar="C",
+        help=f"largest viscosity [{_VISC}] (default max(4 c1, 0.05))",
+    )
+    k.add_argument(
+        "--ratio",
+        type=_number("--ratio", "-", "a number >= 0", lambda v: v >= 0),
+        default=1.0,
+        help="c2 / c1 (default 1)",
+    )
 
 
 def _out_option(p, default: str, what: str) -> None:
@@ -66,7 +110,10 @@ def register(sub) -> None:
         "--out",
         default="out",
         metavar="DIR",
-        help="output folder (default: out); created if missing, its parent must exist",
+        help="output folder (default: out); created if missing, its parent must exist. "
+        "Written in a temporary folder inside it and moved into place at the end, so that an "
+        "interrupted run leaves the previous report intact; DIR/figures and DIR/animations "
+        "are replaced as a whole",
     )
     r.add_argument(
         "--quick",
@@ -106,12 +153,17 @@ def register(sub) -> None:
         help="load range [N] (default -1.5 to 6 k1/l1)",
     )
     k.add_argument(
-        "--n", type=_positive_int("--n"), default=801, help="number of loads (default 801)"
+        "--n",
+        type=_count("--n", MAX_LOADS),
+        default=801,
+        help=f"number of loads, 2 to {MAX_LOADS} (default 801)",
     )
     _out_option(k, "loci.png", "figure")
     k.set_defaults(func=run_plot)
 
-    k = kinds.add_parser("chart", help="regimes in the (c, P) plane, c1 = c2 = c [N m s], P [N]")
+    k = kinds.add_parser(
+        "chart", help=f"regimes in the (c, P) plane, c1 = c2 = c [{_VISC}], P [N]"
+    )
     add_column_options(k)
     k.add_argument(
         "--load",
@@ -119,13 +171,7 @@ def register(sub) -> None:
         choices=("dead", "ziegler", "contact", "reut"),
         help="load (default: reut)",
     )
-    k.add_argument(
-        "--c-max",
-        type=finite("--c-max", "N m s"),
-        metavar="NMS",
-        help="largest viscosity [N m s] (default max(4 c1, 0.05))",
-    )
-    k.add_argument("--ratio", type=finite("--ratio", "-"), default=1.0, help="c2 / c1 (default 1)")
+    _viscosity_options(k)
     k.add_argument(
         "--range",
         nargs=2,
@@ -136,26 +182,22 @@ def register(sub) -> None:
     k.add_argument(
         "--grid",
         nargs=2,
-        type=_positive_int("--grid"),
+        type=_count("--grid", MAX_GRID),
         default=(401, 301),
         metavar=("NP", "NC"),
-        help="grid size in P and c (default 401 301)",
+        help=f"grid size in P and c, each 2 to {MAX_GRID} (default 401 301)",
     )
     _out_option(k, "chart.png", "figure")
     k.set_defaults(func=run_plot)
 
-    k = kinds.add_parser("paradox", help="Ziegler paradox: flutter load [N] against c [N m s]")
+    k = kinds.add_parser(
+        "paradox", help=f"Ziegler paradox: flutter load [N] against c [{_VISC}]"
+    )
     add_column_options(k)
     k.add_argument(
         "--load", default="reut", choices=("ziegler", "reut"), help="load (default: reut)"
     )
-    k.add_argument(
-        "--c-max",
-        type=finite("--c-max", "N m s"),
-        metavar="NMS",
-        help="largest viscosity [N m s] (default max(4 c1, 0.05))",
-    )
-    k.add_argument("--ratio", type=finite("--ratio", "-"), default=1.0, help="c2 / c1 (default 1)")
+    _viscosity_options(k)
     _out_option(k, "paradox.png", "figure")
     k.set_defaults(func=run_plot)
 
@@ -190,16 +232,16 @@ def register(sub) -> None:
         if kind == "snapshots":
             k.add_argument(
                 "--frames",
-                type=_positive_int("--frames"),
+                type=_count("--frames", MAX_DRAWINGS, lo=1),
                 default=8,
-                help="number of drawings (default 8)",
+                help=f"number of drawings, 1 to {MAX_DRAWINGS} (default 8)",
             )
             k.add_argument(
                 "--from",
                 dest="t_from",
                 type=finite("--from", "s"),
                 metavar="SECONDS",
-                help="first drawing at this time [s] (default 0)",
+                help="first drawing at this time [s], 0 <= SECONDS < --t-end (default 0)",
             )
         _out_option(k, f"{kind}.png", "figure")
         k.set_defaults(func=run_plot)
@@ -215,13 +257,13 @@ def register(sub) -> None:
     g = a.add_argument_group("animation")
     g.add_argument(
         "--fps",
-        type=finite("--fps", "1/s"),
+        type=_number("--fps", "1/s", "a number > 0 [1/s]", lambda v: v > 0),
         default=20.0,
         help="frames per second [1/s] (default 20)",
     )
     g.add_argument(
         "--speed",
-        type=finite("--speed", "-"),
+        type=_number("--speed", "-", "a number > 0", lambda v: v > 0),
         default=1.0,
         help="simulated seconds per second of animation (default 1: real time)",
     )
@@ -229,19 +271,19 @@ def register(sub) -> None:
         "--t-start",
         type=finite("--t-start", "s"),
         metavar="SECONDS",
-        help="first simulated instant shown [s] (default 0)",
+        help="first simulated instant shown [s], 0 <= SECONDS < --t-end (default 0)",
     )
     g.add_argument(
         "--t-stop",
         type=finite("--t-stop", "s"),
         metavar="SECONDS",
-        help="last simulated instant shown [s] (default the end of the run)",
+        help="last simulated instant shown [s], > --t-start (default the end of the run)",
     )
     g.add_argument(
         "--max-frames",
-        type=_positive_int("--max-frames"),
+        type=_count("--max-frames", MAX_ANIMATION_FRAMES),
         default=400,
-        help="upper bound on the number of frames (default 400)",
+        help=f"upper bound on the number of frames, 2 to {MAX_ANIMATION_FRAMES} (default 400)",
     )
     g.add_argument(
         "--mp4",
@@ -250,19 +292,6 @@ def register(sub) -> None:
     )
     _out_option(a, "animation.gif", "GIF")
     a.set_defaults(func=run_animate)
-
-
-def _check_out(path: str, allowed) -> Path:
-    out = Path(path)
-    suffix = out.suffix.lower().lstrip(".")
-    if suffix not in allowed:
-        raise ParameterError(
-            f"--out {path!r}: the suffix must be one of {', '.join('.' + s for s in allowed)}"
-        )
-    folder = out.parent
-    if str(folder) and not folder.is_dir():
-        raise ParameterError(f"--out {path!r}: folder {str(folder)!r} does not exist")
-    return out
 
 
 def _simulate(args, column):
@@ -280,14 +309,34 @@ def _simulate(args, column):
 
 
 def _cmax(args, column) -> float:
-    import math
+    # --c-max and --ratio are checked by the parser (allowed: > 0, >= 0)
+    return args.c_max if args.c_max is not None else max(4.0 * column.c1, 0.05)
 
-    c_max = args.c_max if args.c_max is not None else max(4.0 * column.c1, 0.05)
-    if not (math.isfinite(c_max) and c_max > 0):
-        raise ParameterError(f"--c-max = {c_max!r} N m s; allowed: > 0")
-    if args.ratio < 0:
-        raise ParameterError(f"--ratio = {args.ratio!r}; allowed: >= 0")
-    return c_max
+
+def _check_times(args, start_name: str, start, stop=None) -> None:
+    """Before simulating: ``0 <= start < --t-end`` and ``--t-stop > start`` [s]."""
+    if not args.t_end > 0:  # a bad --t-end is reported by simulate
+        return
+    if start is not None and not 0.0 <= start < args.t_end:
+        raise ParameterError(
+            f"{start_name} = {start:g} s; allowed: 0 <= {start_name} < --t-end = {args.t_end:g} s"
+        )
+    if stop is not None:
+        lo, lo_text = (start, f"{start_name} = {start:g} s") if start is not None else (0.0, "0 s")
+        if not stop > lo:
+            raise ParameterError(f"--t-stop = {stop:g} s; allowed: > {lo_text}")
+
+
+def _check_after_run(name: str, value, traj) -> None:
+    """After simulating: ``value`` lies before the end of the run (which may stop early)."""
+    import numpy as np
+
+    t_last = float(np.asarray(traj.t)[-1])
+    if value is not None and not value < t_last:
+        raise ParameterError(
+            f"{name} = {value:g} s is not before the end of the run, t = {t_last:g} s "
+            f"({traj.outcome}); allowed: 0 <= {name} < {t_last:g} s"
+        )
 
 
 def run_plot(args: argparse.Namespace) -> int:
@@ -307,9 +356,17 @@ def run_plot(args: argparse.Namespace) -> int:
 
     from . import plot
 
-    out = _check_out(args.out, _FORMATS)
+    out = check_output(args.out, "--out", _FORMATS)
     column = column_from_args(args)
     kind = args.kind
+    # options checked before any work, so that a bad one costs nothing
+    if kind == "friction" and args.load != "friction":
+        raise ParameterError(
+            f"reut plot friction: --load {args.load} has no friction force; allowed: "
+            "--load friction"
+        )
+    if kind == "snapshots":
+        _check_times(args, "--from", args.t_from)
     if kind == "loci":
         loads = list(dict.fromkeys(args.load or plot.LOAD_NAMES))
         lo, hi = args.range if args.range else plot.default_load_range(column)
@@ -357,16 +414,12 @@ def run_plot(args: argparse.Namespace) -> int:
         if kind == "history":
             fig = plot.plot_history(traj, title=f"Transverse displacement of the head, {what}")
         elif kind == "snapshots":
+            _check_after_run("--from", args.t_from, traj)
             times = plot.snapshot_times(traj, args.frames, start=args.t_from)
             fig = plot.plot_snapshots(column, traj, times=times, title=f"{what}: {traj.outcome}")
         elif kind == "phase":
             fig = plot.plot_phase(traj, title=f"Phase portrait, {what}")
         else:
-            if args.load != "friction":
-                raise ParameterError(
-                    "reut plot friction needs --load friction (the ideal "
-                    "loads have no friction force)"
-                )
             fig = plot.plot_friction(
                 traj, column, title=f"Friction force and stick/slip, {what} (shaded: stick)"
             )
@@ -390,9 +443,11 @@ def run_animate(args: argparse.Namespace) -> int:
     """
     from .animate import animate
 
-    out = _check_out(args.out, ("gif",))
+    out = check_output(args.out, "--out", ("gif",))
     column = column_from_args(args)
+    _check_times(args, "--t-start", args.t_start, args.t_stop)
     traj, what = _simulate(args, column)
+    _check_after_run("--t-start", args.t_start, traj)
     a = animate(
         column,
         traj,
@@ -428,12 +483,16 @@ def run_reproduce(args: argparse.Namespace) -> int:
     """
     from .report import reproduce
 
+    if not args.out.strip():
+        check_output(args.out, "--out")  # the empty name (Path("") would be ".")
     out = Path(args.out)
-    parent = out.parent if str(out.parent) else Path(".")
-    if not parent.is_dir():
-        raise ParameterError(f"--out {args.out!r}: folder {str(parent)!r} does not exist")
-    if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {args.out!r} exists and is not a folder")
+    if out.is_dir():  # re-run: the files it replaces must be files (or missing)
+        for name in ("report.html", "numbers.json"):
+            check_output(out / name, "--out")
+    else:  # checks the name is not empty and the parent exists
+        check_output(args.out, "--out")
+        if out.exists():
+            raise ParameterError(f"--out {args.out!r} exists and is not a folder")
 
     def progress(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)

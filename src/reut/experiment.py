@@ -4,7 +4,7 @@ Bigoni & Misseroni (2020), Sect. 4 and Fig. risultati1: on the rig of Appendix B
 ``bigoni2020``) flutter was first observed at ``P_cr,fl = 6.27 N`` and divergence at
 ``P_cr,div = 18.72 N`` (loads measured on the axis of the cylinder). The paper's claim is that
 each lies between the thresholds of the viscoelastic model (hinge viscosities ``c1 = c2 =
-0.012 N m s``) and of the purely elastic one (``c1 = c2 = 0``), Eq. (intervallaz)::
+0.012 N m s/rad``) and of the purely elastic one (``c1 = c2 = 0``), Eq. (intervallaz)::
 
     flutter:    5.55 N (viscoelastic)  <  6.27 N  <   8.34 N (elastic)
     divergence: 14.26 N (elastic)      < 18.72 N  <  20.44 N (viscoelastic)
@@ -65,6 +65,7 @@ class Measurement:
 
 
 def _half_unit(text: str) -> float:
+    """Half a unit of the last printed digit of ``text`` ("5.55": 0.005); shared by report."""
     decimals = len(text.split(".")[1]) if "." in text else 0
     return 0.5 * 10.0 ** (-decimals)
 

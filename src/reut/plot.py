@@ -131,8 +131,8 @@ def _damping_text(column) -> str:
     if not column.damped:
         return "undamped, c1 = c2 = 0"
     if column.c1 == column.c2:
-        return f"damped, c1 = c2 = {column.c1:.3g} N m s"
-    return f"damped, c1 = {column.c1:.3g}, c2 = {column.c2:.3g} N m s"
+        return f"damped, c1 = c2 = {column.c1:.3g} N m s/rad"
+    return f"damped, c1 = {column.c1:.3g}, c2 = {column.c2:.3g} N m s/rad"
 
 
 # -- eigenvalue loci ------------------------------------------------------------------------------
@@ -278,7 +278,7 @@ class ChartData:
     Attributes
     ----------
     c : ndarray, shape (nc,)
-        Hinge viscosity c1 [N m s].
+        Hinge viscosity c1 [N m s/rad].
     P : ndarray, shape (nP,)
         Loads [N].
     regime : ndarray, shape (nP, nc)
@@ -309,7 +309,7 @@ def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> 
     load : str, optional
         Load name (default ``"reut"``).
     c : array_like, optional
-        Viscosities c1 [N m s]; default ``n[1]`` points from 0 to ``max(4 c1, 0.05)``.
+        Viscosities c1 [N m s/rad]; default ``n[1]`` points from 0 to ``max(4 c1, 0.05)``.
     P : array_like, optional
         Loads [N]; default ``n[0]`` points from 0 to ``6 k1/l1``.
     ratio : float, optional
@@ -369,8 +369,9 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
         ax.grid(False)
         c_rig = data.column.c1
         ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
-        ax.annotate(f"rig: c = {c_rig * 1e3:.0f} x 1e-3 N m s", (c_rig * 1e3, data.P[-1]),
-                    xytext=(4, -12), textcoords="offset points", fontsize=8)
+        ax.annotate(f"rig: c = {c_rig * 1e3:.0f} x 1e-3 N m s/rad",
+                    (c_rig * 1e3, data.P[-1]), xytext=(4, -12), textcoords="offset points",
+                    fontsize=8)
         from .linear import critical_loads
 
         undamped = critical_loads(data.column.replace(c1=0.0, c2=0.0), data.load,
@@ -383,8 +384,8 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
             ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load, color="#7a1f1f", lw=1.2,
                     label="flutter load (Routh-Hurwitz)")
             ax.legend(loc="lower right")
-        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s]" if data.ratio == 1.0
-                      else f"hinge viscosity c1 [1e-3 N m s], c2 = {data.ratio:g} c1")
+        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]" if data.ratio == 1.0
+                      else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {data.ratio:g} c1")
         ax.set_ylabel("load P [N]")
         ax.set_title(f"Regimes of the {_LOAD_TITLES.get(data.load, data.load)} column "
                      "in the (c, P) plane")
@@ -403,7 +404,7 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
     column : Column, optional
         Used when ``curve`` is omitted; its ``c1`` is marked.
     c : array_like, optional
-        Viscosities [N m s] for the computation (default 0 to ``max(4 c1, 0.05)``).
+        Viscosities [N m s/rad] for the computation (default 0 to ``max(4 c1, 0.05)``).
     ratio : float, optional
         ``c2 / c1``.
     label : str, optional
@@ -438,7 +439,7 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
             ax.axvline(column.c1 * 1e3, color="k", ls=":", lw=1.0)
             ax.annotate("rig's c", (column.c1 * 1e3, ax.get_ylim()[0]), xytext=(3, 4),
                         textcoords="offset points", fontsize=8)
-        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s]")
+        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]")
         ax.set_ylabel("flutter load [N]")
         ax.set_title("The Ziegler paradox of the Reut column")
         ax.set_xlim(left=0.0)
@@ -632,10 +633,21 @@ def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
     -------
     ndarray
         ``n`` times [s].
+
+    Raises
+    ------
+    ParameterError
+        If the interval holds no time of the run.
     """
     t = np.asarray(traj.t)
-    lo = t[0] if start is None else max(t[0], start)
-    hi = t[-1] if stop is None else min(t[-1], stop)
+    t0, t1 = float(t[0]), float(t[-1])
+    lo = t0 if start is None else max(t0, float(start))
+    hi = t1 if stop is None else min(t1, float(stop))
+    if not lo <= hi:
+        raise ParameterError(
+            f"snapshot interval [start, stop] = [{lo:g}, {hi:g}] s is empty; allowed: "
+            f"start <= stop, within the run [{t0:g}, {t1:g}] s"
+        )
     return np.linspace(lo, hi, int(n))
 
 
@@ -912,7 +924,7 @@ def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> Loop
     -------
     LoopWork
     """
-    from .loads import LOADS, load_class
+    from .loads import load_class
 
     cls = load_class(load)
     u = np.linspace(0.0, 1.0, int(n))
@@ -921,7 +933,7 @@ def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> Loop
     dA1 = np.concatenate([0 * u, a1 + 0 * u, 0 * u, -a1 + 0 * u])
     dA2 = np.concatenate([a2 + 0 * u, 0 * u, -a2 + 0 * u, 0 * u])
     s = np.concatenate([u + k for k in range(4)])
-    q1, q2 = LOADS[cls.name](P).forces(column, A1, A2)
+    q1, q2 = cls(P).forces(column, A1, A2)
     power = np.asarray(q1) * dA1 + np.asarray(q2) * dA2
     work = _cumulative(power, s)
     exact = P * column.l1 * a2 * np.sin(a1) if cls.name == "reut" else (
@@ -957,8 +969,9 @@ def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
     half = 0.08  # drawn half-length of the blade [m]
     with _rc():
         ax0.axhline(0.0, color="#c9ced6", lw=9, zorder=0)
-        ax0.annotate("cylinder axis (e1)", (0.0, 0.0), xytext=(2, 7),
-                     textcoords="offset points", fontsize=7.5, color="#555555")
+        # the label sits left of the first blade and its force arrow, clear of every drawing
+        ax0.text(-0.125, 0.0, "cylinder\naxis (e1)", ha="left", va="center", fontsize=7.5,
+                 color="#555555")
         for k in range(4):
             x0 = 0.09 * k
             for j, frac in enumerate((0.0, 1.0)):
@@ -976,9 +989,9 @@ def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
                     ax0.plot([w[0]], [w[1]], "o", color="#c0143c", ms=3.5)
             wk = round(ref.per_movement[k] * 1e3, 1) + 0.0  # no "-0.0"
             ax0.text(x0, 0.105, f"movement {k + 1}\nW = {wk:.1f} mJ",
-                     ha="center", fontsize=7.5)
+                     ha="center", fontsize=7.0)
         ax0.set_aspect("equal")
-        ax0.set_xlim(-0.05, 0.32)
+        ax0.set_xlim(-0.13, 0.33)
         ax0.set_ylim(-0.14, 0.14)
         ax0.set_xlabel("x [m]")
         ax0.set_ylabel("y [m]")
@@ -1000,7 +1013,9 @@ def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
         ax1.set_xlabel("movement along the closed loop [-]")
         ax1.set_ylabel("work done on the structure [mJ]")
         ax1.set_title(f"Cumulative work, P = {P:g} N")
-        ax1.legend(loc="upper left")
+        # below the axes: inside, it would cover the Reut force's line, which spans the top
+        ax1.legend(loc="upper center", bbox_to_anchor=(0.5, -0.17), ncols=2, fontsize=7.5,
+                   frameon=False)
     return fig
 
 
