@@ -67,13 +67,27 @@ FIGURES = [
 ANIMATIONS = ["flutter_15N", "divergence_60N"]
 
 
+#: Left in the second run's folder before it runs: stale pieces of an earlier run, which the
+#: run replaces as a whole, and a file of the user's, which it keeps.
+STALE = ("figures/stale.png", "animations/stale.gif")
+USER_FILE = "notes.txt"
+
+
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
-    """Run ``reut reproduce --quick`` twice into two folders; return both and the stderr."""
+    """Run ``reut reproduce --quick`` twice into two folders; return both and the stderr.
+
+    The second folder holds, before its run, stale figures and a file of the user's.
+    """
     base = tmp_path_factory.mktemp("reproduce")
     runs = []
     for name in ("a", "b"):
         out = base / name
+        if name == "b":
+            for rel in STALE:
+                (out / rel).parent.mkdir(parents=True, exist_ok=True)
+                (out / rel).write_bytes(b"stale")
+            (out / USER_FILE).write_text("mine")
         proc = subprocess.run(
             [sys.executable, "-m", "reut.cli", "reproduce", "--quick", "--out", str(out)],
             capture_output=True, text=True, timeout=300,
@@ -104,6 +118,56 @@ def test_progress_is_reported_stage_by_stage_and_the_path_printed(report):
     stages = re.findall(r"^\[(\d)/6\]", proc.stderr, flags=re.M)
     assert stages == ["1", "2", "3", "4", "5", "6"]
     assert proc.stdout.strip() == str(out / "report.html")
+
+
+def test_progress_counts_of_numbers_agree(report):
+    err = report[0][1].stderr
+    first = int(re.search(r"numbers: done in [\d.]+ s \((\d+) numbers", err).group(1))
+    more, so_far = map(int, re.search(r"\((\d+) more numbers, (\d+) in all", err).groups())
+    total = int(re.search(r"done in [\d.]+ s: (\d+) numbers in all", err).group(1))
+    assert first + more == so_far == total == 22
+
+
+def test_rerun_replaces_the_pieces_and_keeps_other_files(report):
+    out = report[1][0]
+    for rel in STALE:
+        assert not (out / rel).exists(), rel
+    assert (out / USER_FILE).read_text() == "mine"
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["animations", "figures", "numbers.json", "report.html", USER_FILE])  # no temp folder
+
+
+@pytest.mark.parametrize("interruption", [KeyboardInterrupt, RuntimeError])
+def test_interrupted_run_leaves_the_previous_set_intact(tmp_path, monkeypatch, interruption):
+    import reut.experiment
+    import reut.plot
+    from reut.report import reproduce
+
+    out = tmp_path / "out"
+    old = {"report.html": b"old report", "numbers.json": b"{}\n",
+           "figures/loci_undamped.png": b"old png", "animations/flutter_15N.gif": b"old gif"}
+    for rel, data in old.items():
+        (out / rel).parent.mkdir(parents=True, exist_ok=True)
+        (out / rel).write_bytes(data)
+    calls = []
+    real_check = reut.experiment.check_measurements
+
+    def counting_check(*a, **k):
+        calls.append(1)
+        return real_check(*a, **k)
+
+    def fail(*a, **k):  # stage 2, after the two loci figures are written
+        raise interruption("interrupted")
+
+    monkeypatch.setattr(reut.experiment, "check_measurements", counting_check)
+    monkeypatch.setattr(reut.plot, "plot_chart", fail)
+    with pytest.raises(interruption):
+        reproduce(out, quick=True)
+    now = {str(p.relative_to(out)): p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert now == old  # nothing regenerated beside the old report, no temporary files
+    assert sorted(p.name for p in out.iterdir()) == ["animations", "figures", "numbers.json",
+                                                     "report.html"]
+    assert len(calls) == 1  # the measurements are checked once per run
 
 
 def test_numbers_json_is_byte_identical_on_rerun(report):
@@ -183,6 +247,32 @@ def test_simulation_summary(numbers):
     assert sims["divergence_60N"]["outcome"] == "off_blade"
     assert 0 < sims["divergence_60N"]["off_blade_time"] < 1.0  # leaves the blade in < 1 s
     assert sims["record_14N"]["outcome"] == "limit_cycle"  # Fig. risultati2: self-oscillation
+
+
+def test_divergence_starts_along_the_unstable_mode(numbers):
+    # issue 3: "a small perturbation along the unstable mode" of the linearised column at 60 N
+    import numpy as np
+
+    import reut
+
+    rig = reut.Column.preset("bigoni2020")
+    e = reut.eig(rig, reut.Reut(60.0))
+    i = int(np.argmax(e.values.real))
+    s, v = e.values[i], e.vectors[:, i]
+    assert abs(s.imag) < 1e-9 and s.real > 0  # divergence: a real positive eigenvalue
+    rec = numbers["simulations"]["divergence_60N"]
+    state = np.array(rec["alpha0"] + rec["omega0"])
+    assert max(abs(x) for x in rec["alpha0"]) == pytest.approx(0.01, rel=1e-9)
+    np.testing.assert_allclose(state, np.real(v) * (state[0] / np.real(v[0])), rtol=1e-6)
+    np.testing.assert_allclose(rec["omega0"], s.real * np.array(rec["alpha0"]), rtol=1e-6)
+    assert rec["mode_growth_rate"] == pytest.approx(s.real, rel=1e-5)
+    assert "unstable mode" in rec["start"]
+
+
+def test_report_states_the_initial_states_used(out, numbers):
+    page = (out / "report.html").read_text()
+    for key, rec in numbers["simulations"].items():
+        assert rec["start"] in page, key  # the caption or note names the start actually run
 
 
 def test_loop_work_values(numbers):
@@ -331,3 +421,83 @@ def test_browser_shows_every_figure(browser_page, out, tmp_path_factory):
     top = browser_page.screenshot()
     with Image.open(io.BytesIO(top)) as im:
         assert im.size == (1200, 900)
+
+
+# -- the text follows the computed values ---------------------------------------------------------
+def _summary(outcome, **kw):
+    rec = {"P0": 60.0, "alpha0": [0.2, 0.2], "omega0": [0.0, 0.0],
+           "start": "alpha1 = alpha2 = 0.2 rad at rest", "label": "Fig. risultati_sim_div",
+           "outcome": outcome, "paper_outcome": "off_blade", "off_blade_time": None,
+           "amplitude_head_y": None, "period": None, "stick_fraction": 0.9,
+           "first_stick_time": 0.0025, "median_friction_force": 0.6, "contact_margin": 0.006}
+    rec.update(kw)
+    return rec
+
+
+def _doc(summary):
+    from reut import Column
+    from reut.report import _round
+
+    rig = Column.preset("bigoni2020")
+    return {"column": {"preset": rig.preset_name,
+                       "parameters": {k: None if v is None else _round(v)
+                                      for k, v in rig.to_dict().items()}},
+            "simulations": summary}
+
+
+def test_paper_ic_text_follows_its_outcome():
+    from reut import Column
+    from reut.report import _simulation_captions, _simulation_notes
+
+    rig = Column.preset("bigoni2020")
+    off = {"divergence_60N_paper_ic": _summary("off_blade", off_blade_time=0.31),
+           "divergence_60N": _summary("off_blade", off_blade_time=0.4)}
+    cap = _simulation_captions(rig, off)["divergence_60N_paper_ic"]
+    assert "off_blade at t = 0.310 s" in cap and "as in the paper" in cap
+    assert "sticks" not in cap and "where the paper reports" not in cap
+    notes = " ".join(_simulation_notes(_doc(off)))
+    assert "leaves the blade, as in the paper" in notes and "does not leave" not in notes
+
+    stays = {"divergence_60N_paper_ic": _summary("limit_cycle"),
+             "divergence_60N": _summary("off_blade", off_blade_time=0.4)}
+    cap = _simulation_captions(rig, stays)["divergence_60N_paper_ic"]
+    assert "where the paper reports off_blade" in cap and "as in the paper" not in cap
+    assert "90% of the run" in cap and "0.6 N" in cap and "6.0 mm" in cap
+    assert "does not leave the blade" in " ".join(_simulation_notes(_doc(stays)))
+
+
+@pytest.mark.parametrize("outcome", ["limit_cycle", "transient", "diverged"])
+def test_divergence_caption_claims_the_paper_only_when_it_agrees(outcome):
+    from reut import Column
+    from reut.report import _simulation_captions
+
+    rig = Column.preset("bigoni2020")
+    cap = _simulation_captions(rig, {"divergence_60N": _summary(outcome)})["risultati_sim_div"]
+    assert f"Outcome: {outcome}, where the paper reports off_blade" in cap
+    assert "as in the paper" not in cap and "escapes" not in cap
+
+
+def test_linear_captions_quote_the_column_computed():
+    import numpy as np
+
+    from reut import Column, ziegler_paradox
+    from reut.experiment import check_measurements
+    from reut.plot import blade_loop_work, column_loop_work
+    from reut.report import _linear_captions, linear_numbers
+
+    col = Column.preset("bigoni2020").replace(c1=0.03, c2=0.03)
+    checks = check_measurements(col)
+    by_id = {e.id: e for e in linear_numbers(col, checks)}
+    blade = [blade_loop_work(10.0, 0.04, 0.2, "reut"), blade_loop_work(10.0, 0.04, 0.2, "dead")]
+    loops = [column_loop_work(col, 10.0, 0.2, 0.3, "reut"),
+             column_loop_work(col, 10.0, 0.2, 0.3, "dead")]
+    pc = ziegler_paradox(col.replace(rho3=0.0), "reut", c=np.linspace(0.001, 0.05, 20))
+    cap = _linear_captions(col, by_id, checks, blade, loops, pc, 10.0, 0.04, 0.2, (0.2, 0.3))
+    fl = by_id["intervallaz_flutter_viscoelastic"].computed
+    div = by_id["intervallaz_divergence_viscoelastic"].computed
+    assert abs(fl - 5.55) > 0.1 and abs(div - 20.44) > 0.1
+    assert f"flutter starts at {fl:.2f} N and divergence at {div:.2f} N" in cap["loci_damped"]
+    assert "c1 = c2 = 0.03 N m s/rad" in cap["loci_damped"]
+    assert "c = 0.03 N m s/rad" in cap["stability_chart"]
+    assert "80 mJ (P d dtheta = 80 mJ)" in cap["loop_work"]
+    assert all("N m s]" not in c and "N m s " not in c for c in cap.values())

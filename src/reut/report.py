@@ -11,6 +11,12 @@ animations, report), reporting each on a progress callback, and writes into one 
 * ``report.html`` -- self-contained: every image embedded as a ``data:`` URI, inline CSS, no
   script, and a Content-Security-Policy that forbids loading anything else.
 
+The pieces are written into a temporary folder inside the output folder and moved into place
+only when all are complete: an interrupted or failed run leaves the previous report intact.
+Every sentence of the report that states a result (outcomes, thresholds, the work over the
+loop, the initial states) is built from the values computed in the run; the paper's printed
+values appear only as such.
+
 A printed value is *within precision* when the computed one differs from it by at most half a
 unit of its last printed digit (5.55 N: 0.005 N).
 
@@ -34,12 +40,15 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
+from .experiment import _half_unit
 
 __all__ = [
     "PAPER",
     "Entry",
     "linear_numbers",
+    "unstable_mode",
     "SimulationCase",
+    "start_text",
     "SIMULATIONS",
     "run_simulations",
     "simulation_numbers",
@@ -62,11 +71,6 @@ def _round(x: float, sig: int = 9) -> float:
     if x == 0 or not math.isfinite(x):
         return 0.0 if x == 0 else x
     return float(f"{x:.{sig}g}") + 0.0
-
-
-def _half_unit(text: str) -> float:
-    decimals = len(text.split(".")[1]) if "." in text else 0
-    return 0.5 * 10.0 ** (-decimals)
 
 
 @dataclass(frozen=True)
@@ -149,7 +153,7 @@ class Entry:
 
 
 # -- numbers of the linear analysis and the experiment --------------------------------------------
-def linear_numbers(column=None) -> list[Entry]:
+def linear_numbers(column=None, checks=None) -> list[Entry]:
     """Every number of the paper's linear analysis and experiment, recomputed.
 
     Parameters
@@ -157,6 +161,9 @@ def linear_numbers(column=None) -> list[Entry]:
     column : Column, optional
         The rig (default preset ``bigoni2020``); the massless-blade column is the same with
         ``rho3 = 0``.
+    checks : sequence of IntervalCheck, optional
+        The measurements against the intervals (:func:`reut.experiment.check_measurements`
+        of ``column``), when already computed; computed here otherwise.
 
     Returns
     -------
@@ -251,7 +258,7 @@ def linear_numbers(column=None) -> list[Entry]:
                          val / unit, "quasistatic_loads(rig) / (k/l): det(K + P L) = 0", cf))
 
     # Fig. risultati1: the measurements and whether each lies in the predicted interval
-    for ch in check_measurements(rig):
+    for ch in (check_measurements(rig) if checks is None else checks):
         out.append(Entry(
             f"experiment_{ch.kind}_inside", "Fig. risultati1",
             f"measured {ch.kind} threshold {ch.measured:g} N lies between the viscoelastic "
@@ -262,6 +269,44 @@ def linear_numbers(column=None) -> list[Entry]:
 
 
 # -- simulations ----------------------------------------------------------------------------------
+def unstable_mode(column, P, amplitude=0.01) -> tuple[tuple[float, float], tuple[float, float],
+                                                      float]:
+    """A small initial state along the most unstable mode of the linearised Reut column.
+
+    The eigenvalue ``s`` of largest real part of :func:`reut.eig` ``(column, Reut(P))`` and its
+    eigenvector ``(alpha1, alpha2, omega1, omega2)``, scaled so that the larger rotation is
+    ``+amplitude``; on it the linearised motion is ``exp(s t)`` times the initial state. For a
+    complex ``s`` (flutter) the real part of the eigenvector is taken.
+
+    Parameters
+    ----------
+    column : Column
+        The column's parameters.
+    P : float
+        Load [N].
+    amplitude : float, optional
+        Largest initial rotation [rad] (default 0.01).
+
+    Returns
+    -------
+    alpha0 : tuple of float
+        Initial rotations [rad].
+    omega0 : tuple of float
+        Initial angular velocities [rad/s] (``s alpha0`` for a real ``s``).
+    s : float
+        Real part of the eigenvalue [1/s] (the growth rate when positive).
+    """
+    from .linear import eig
+    from .loads import Reut
+
+    e = eig(column, Reut(float(P)))
+    i = int(np.argmax(e.values.real))
+    v = np.real(np.asarray(e.vectors)[:, i])
+    k = int(np.argmax(np.abs(v[:2])))
+    v = v * (float(amplitude) / v[k])  # the larger rotation is +amplitude
+    return ((float(v[0]), float(v[1])), (float(v[2]), float(v[3])), float(e.values[i].real))
+
+
 @dataclass(frozen=True)
 class SimulationCase:
     """One simulation of the report.
@@ -272,8 +317,9 @@ class SimulationCase:
         Name.
     P0 : float
         Load in the straight configuration, transmitted by friction [N].
-    alpha0 : tuple of float
-        Initial rotations [rad] (initial angular velocities zero).
+    alpha0 : tuple of float or None
+        Initial rotations [rad]; None for a start along the unstable mode
+        (``mode_amplitude``).
     t_end : float
         Final time [s] (long enough for the outcome classification to see the steady state;
         the quick mode keeps it).
@@ -282,33 +328,101 @@ class SimulationCase:
     paper_outcome : str or None
         The outcome the paper reports, as a :class:`Trajectory` outcome name.
     description : str
-        One line for the numbers table.
+        What the run shows, e.g. ``"flutter"``; the numbers table adds the load and the
+        initial state (:meth:`describe`).
     dt : float
         Output step [s].
+    omega0 : tuple of float
+        Initial angular velocities [rad/s] (default at rest).
+    mode_amplitude : float or None
+        When set, the run starts along the most unstable mode of the linearised column under
+        the Reut load ``P0`` (:func:`unstable_mode`), its larger rotation this amplitude [rad].
     """
 
     key: str
     P0: float
-    alpha0: tuple[float, float]
+    alpha0: tuple[float, float] | None
     t_end: float
     label: str
     paper_outcome: str | None
     description: str
     dt: float = 0.0025
+    omega0: tuple[float, float] = (0.0, 0.0)
+    mode_amplitude: float | None = None
+
+    def initial_state(self, column) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The initial rotations [rad] and angular velocities [rad/s] for ``column``.
+
+        Parameters
+        ----------
+        column : Column
+            The column (the unstable mode depends on it).
+
+        Returns
+        -------
+        tuple of (tuple of float, tuple of float)
+            ``(alpha0, omega0)``.
+        """
+        if self.mode_amplitude is not None:
+            a0, w0, _ = unstable_mode(column, self.P0, self.mode_amplitude)
+            return a0, w0
+        return tuple(self.alpha0), tuple(self.omega0)
+
+    def describe(self, start: str) -> str:
+        """One line for the numbers table: what, load, and ``start`` (the initial state).
+
+        Parameters
+        ----------
+        start : str
+            The initial state in words (:func:`start_text`).
+
+        Returns
+        -------
+        str
+        """
+        return f"{self.description}: friction load {self.P0:g} N, from {start}"
 
 
-#: The paper's simulations (Sect. 3) and the record of Fig. risultati2.
+def start_text(alpha0, omega0=(0.0, 0.0), growth_rate=None) -> str:
+    """The initial state in words, e.g. ``"alpha1 = alpha2 = 0.01 rad at rest"``.
+
+    Parameters
+    ----------
+    alpha0 : pair of float
+        Initial rotations [rad].
+    omega0 : pair of float, optional
+        Initial angular velocities [rad/s].
+    growth_rate : float, optional
+        For a start along the unstable mode: its growth rate [1/s], named in the text.
+
+    Returns
+    -------
+    str
+    """
+    a1, a2 = (float(x) for x in alpha0)
+    w1, w2 = (float(x) for x in omega0)
+    rot = (f"alpha1 = alpha2 = {a1:.3g} rad" if a1 == a2
+           else f"alpha1 = {a1:.3g} rad, alpha2 = {a2:.3g} rad")
+    vel = " at rest" if w1 == w2 == 0.0 else f", omega1 = {w1:.3g}, omega2 = {w2:.3g} rad/s"
+    if growth_rate is None:
+        return rot + vel
+    return (f"a small perturbation along the unstable mode of the linearised column (growth "
+            f"rate {growth_rate:.3g} 1/s): {rot}{vel}")
+
+
+#: The paper's simulations (Sect. 3) and the record of Fig. risultati2. The divergence run
+#: starts along the unstable mode (issue 3: "a small perturbation along the unstable mode"),
+#: its larger rotation 0.01 rad.
 SIMULATIONS: tuple[SimulationCase, ...] = (
     SimulationCase("flutter_15N", 15.0, (-0.2, -0.2), 10.0, "Fig. risultati_sim_flu",
-                   "limit_cycle", "flutter: friction load 15 N, alpha1 = alpha2 = -0.2 rad"),
-    SimulationCase("divergence_60N", 60.0, (0.01, 0.01), 3.0, "Fig. risultati_sim_div",
-                   "off_blade", "divergence: friction load 60 N, alpha1 = alpha2 = 0.01 rad"),
+                   "limit_cycle", "flutter"),
+    SimulationCase("divergence_60N", 60.0, None, 3.0, "Fig. risultati_sim_div",
+                   "off_blade", "divergence", mode_amplitude=0.01),
     SimulationCase("divergence_60N_paper_ic", 60.0, (0.2, 0.2), 10.0,
                    "Fig. risultati_sim_div", "off_blade",
-                   "divergence: friction load 60 N, alpha1 = alpha2 = +0.2 rad (the paper's "
-                   "initial condition)"),
+                   "divergence from the paper's initial condition"),
     SimulationCase("record_14N", 14.0, (0.01, 0.01), 10.0, "Fig. risultati2", None,
-                   "flutter record: friction load 14 N, from alpha1 = alpha2 = 0.01 rad"),
+                   "flutter record"),
 )
 
 
@@ -335,12 +449,18 @@ def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
     for case in cases:
         t_end = case.t_end
         t_eval = np.arange(0.0, t_end + 0.5 * case.dt, case.dt)
-        out[case.key] = simulate(col, FrictionReut(P0=case.P0), alpha0=case.alpha0,
+        alpha0, omega0 = case.initial_state(col)
+        out[case.key] = simulate(col, FrictionReut(P0=case.P0), alpha0=alpha0, omega0=omega0,
                                  t_end=t_end, t_eval=t_eval)
     return out
 
 
-def simulation_numbers(trajectories, cases=SIMULATIONS) -> tuple[list[Entry], dict[str, Any]]:
+def _opt(x, digits=6):
+    return None if x is None or not math.isfinite(float(x)) else _round(float(x), digits)
+
+
+def simulation_numbers(trajectories, cases=SIMULATIONS,
+                       column=None) -> tuple[list[Entry], dict[str, Any]]:
     """Entries for the outcomes the paper states, and a summary of every simulation.
 
     Parameters
@@ -349,6 +469,8 @@ def simulation_numbers(trajectories, cases=SIMULATIONS) -> tuple[list[Entry], di
         From :func:`run_simulations`.
     cases : sequence of SimulationCase, optional
         The cases run.
+    column : Column, optional
+        The column simulated (default the rig), for the unstable mode and the blade's length.
 
     Returns
     -------
@@ -357,26 +479,48 @@ def simulation_numbers(trajectories, cases=SIMULATIONS) -> tuple[list[Entry], di
         cycle motion, while divergence ... is terminated when the force falls out of the
         blade").
     summary : dict
-        Per simulation: outcome, amplitudes [rad, m], period [s], time off the blade [s].
+        Per simulation: load, initial state (read from the trajectory) and its description,
+        outcome, amplitudes [rad, m], period [s], time off the blade [s], and of the friction
+        force: the fraction of time in stick, the first stick [s], the median |P| [N], and
+        the least distance of the contact from the blade's ends [m].
     """
+    from .column import Column
+
+    col = column if column is not None else Column.preset("bigoni2020")
     entries, summary = [], {}
     for case in cases:
         tr = trajectories.get(case.key)
         if tr is None:
             continue
+        alpha0 = [_round(float(np.asarray(tr.alpha1)[0])), _round(float(np.asarray(tr.alpha2)[0]))]
+        omega0 = [_round(float(np.asarray(tr.omega1)[0])), _round(float(np.asarray(tr.omega2)[0]))]
+        rate = (unstable_mode(col, case.P0, case.mode_amplitude)[2]
+                if case.mode_amplitude is not None else None)
+        start = start_text(alpha0, omega0, rate)
         if case.paper_outcome is not None:
             entries.append(Entry(
-                f"sim_{case.key}_outcome", case.label, f"simulated outcome, {case.description}",
-                "", case.paper_outcome, case.paper_outcome, str(tr.outcome),
-                "simulate(rig, FrictionReut(P0), alpha0).outcome"))
-        rec = {"P0": case.P0, "alpha0": list(case.alpha0), "label": case.label,
-               "outcome": str(tr.outcome)}
+                f"sim_{case.key}_outcome", case.label,
+                f"simulated outcome, {case.describe(start)}", "", case.paper_outcome,
+                case.paper_outcome, str(tr.outcome),
+                "simulate(rig, FrictionReut(P0), alpha0, omega0).outcome"))
+        rec = {"P0": case.P0, "alpha0": alpha0, "omega0": omega0, "start": start,
+               "label": case.label, "outcome": str(tr.outcome),
+               "paper_outcome": case.paper_outcome,
+               "mode_growth_rate": _opt(rate)}
         for name in ("amplitude_alpha1", "amplitude_alpha2", "amplitude_head_y", "period",
                      "off_blade_time"):
-            val = getattr(tr, name, None)
-            rec[name] = None if val is None or not math.isfinite(float(val)) else _round(
-                float(val), 6)
-        rec["t_end"] = _round(float(np.asarray(tr.t)[-1]), 6)
+            rec[name] = _opt(getattr(tr, name, None))
+        t = np.asarray(tr.t)
+        slip = np.asarray(getattr(tr, "slip", np.ones(t.shape, bool))).astype(bool)
+        stick = ~slip
+        rec["stick_fraction"] = _round(float(stick.mean()), 6) if t.size else None
+        rec["first_stick_time"] = _round(float(t[np.argmax(stick)]), 6) if stick.any() else None
+        P = np.asarray(getattr(tr, "P", []), dtype=float)
+        rec["median_friction_force"] = _opt(np.median(np.abs(P))) if P.size else None
+        c = np.asarray(getattr(tr, "c", []), dtype=float)
+        margin = 0.5 * col.l3 - np.max(np.abs(c)) if c.size else math.nan
+        rec["contact_margin"] = round(float(margin), 9) + 0.0 if math.isfinite(margin) else None
+        rec["t_end"] = _round(float(t[-1]), 6)
         summary[case.key] = rec
     return entries, summary
 
@@ -477,6 +621,11 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
               column=None, mp4=True) -> ReproduceResult:
     """Regenerate the paper: numbers, figures, animations and the self-contained report.
 
+    Everything is written into a temporary folder inside ``out`` and moved into place only
+    at the end (``figures/`` and ``animations/`` as a whole, then ``numbers.json`` and
+    ``report.html``), so that a run that fails or is interrupted leaves the previous complete
+    set untouched and no stray files. Other files in ``out`` are left alone.
+
     Parameters
     ----------
     out : str or Path, optional
@@ -501,6 +650,55 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     ParameterError
         If the output folder cannot be created or written.
     """
+    import shutil
+    import tempfile
+
+    out = Path(out)
+    if not str(out).strip():
+        raise ParameterError("output folder '' is empty; allowed: a folder name")
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"output folder {str(out)!r} exists and is not a folder")
+    try:
+        out.mkdir(exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out))
+    except OSError as exc:
+        raise ParameterError(f"output folder {str(out)!r} cannot be written: {exc}") from None
+    try:
+        res = _reproduce_into(work, out, quick, progress, column, mp4)
+        _move_into_place(work, out)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    _emit(progress, f"done in {res.timings['total']:.1f} s: {len(res.entries)} numbers in all, "
+                    f"{len(res.mismatches)} outside the printed precision; report: {res.report}")
+    return res
+
+
+#: What :func:`reproduce` writes into its folder, moved into place in this order.
+_PIECES = ("figures", "animations", "numbers.json", "report.html")
+
+
+def _move_into_place(work: Path, out: Path) -> None:
+    """Replace the pieces in ``out`` by those in ``work`` (renames in one file system)."""
+    import os
+
+    old = work / ".previous"
+    old.mkdir()
+    try:
+        for name in _PIECES:
+            src, dst = work / name, out / name
+            if name in ("figures", "animations"):
+                if dst.exists() or dst.is_symlink():
+                    os.rename(dst, old / name)
+                os.rename(src, dst)
+            else:
+                os.replace(src, dst)
+    except OSError as exc:
+        raise ParameterError(f"output folder {str(out)!r}: {name} cannot be replaced: "
+                             f"{exc.strerror}") from None
+
+
+def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> ReproduceResult:
+    """The stages of :func:`reproduce`, writing into ``work``; the result names ``out``."""
     from . import ziegler_paradox
     from .column import Column
     from .experiment import check_measurements
@@ -515,19 +713,18 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
         save,
     )
 
-    out = Path(out)
-    figdir, anidir = out / "figures", out / "animations"
-    try:
-        for d in (out, figdir, anidir):
-            d.mkdir(exist_ok=True)
-    except OSError as exc:
-        raise ParameterError(f"output folder {str(out)!r} cannot be created: {exc}") from None
+    figdir, anidir = work / "figures", work / "animations"
+    for d in (figdir, anidir):
+        d.mkdir()
     rig = column if column is not None else Column.preset("bigoni2020")
     res = ReproduceResult(out, out / "report.html", out / "numbers.json")
     figures: list[_Figure] = []
     anims: list[tuple[str, str, str]] = []
     n_stages = 6
     t_all = time.perf_counter()
+
+    def final(paths):
+        return [out / p.relative_to(work) for p in paths]
 
     def stage(k, name):
         _emit(progress, f"[{k}/{n_stages}] {name} ...")
@@ -539,18 +736,19 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
         _emit(progress, f"      {name}: done in {dt:.1f} s{extra}")
 
     def fig_out(fig, stem, title, caption, label):
-        res.figures.extend(save(fig, figdir / stem))
+        res.figures.extend(final(save(fig, figdir / stem)))
         figures.append(_Figure(stem, title, caption, label))
 
     # 1. numbers --------------------------------------------------------------------------------
     t0 = stage(1, "numbers of the linear analysis and the experiment")
-    entries = linear_numbers(rig)
     checks = check_measurements(rig)
+    entries = linear_numbers(rig, checks)
     loops = {}
-    P_loop = 15.0
-    blade = [blade_loop_work(P_loop, 0.05, 0.3, "reut"), blade_loop_work(P_loop, 0.05, 0.3, "dead")]
-    col_loops = [column_loop_work(rig, P_loop, 0.2, 0.3, "reut"),
-                 column_loop_work(rig, P_loop, 0.2, 0.3, "dead")]
+    P_loop, d_loop, th_loop, a_loop = 15.0, 0.05, 0.3, (0.2, 0.3)
+    blade = [blade_loop_work(P_loop, d_loop, th_loop, "reut"),
+             blade_loop_work(P_loop, d_loop, th_loop, "dead")]
+    col_loops = [column_loop_work(rig, P_loop, *a_loop, "reut"),
+                 column_loop_work(rig, P_loop, *a_loop, "dead")]
     for lw, where in [(b, "blade") for b in blade] + [(c_, "column") for c_ in col_loops]:
         loops[f"{where}_{lw.load}"] = {
             "P": P_loop, "total_J": _round(lw.total, 6),
@@ -563,62 +761,45 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     entries.append(Entry("loop_work_dead", "Fig. lo_chiamavano_reut",
                          "work of the dead force over the same loop", "", "zero", "zero",
                          _sign_word(blade[1].total), "plot.blade_loop_work('dead')"))
-    done("numbers", t0, f" ({len(entries)} numbers)")
+    done("numbers", t0, f" ({len(entries)} numbers: linear analysis, experiment, closed-loop "
+                        "work)")
 
     # 2. linear figures ---------------------------------------------------------------------------
     t0 = stage(2, "figures of the linear analysis")
+    by_id = {e.id: e for e in entries}
     nP = 301 if quick else 801
-    fig_out(plot_loci(rig.replace(c1=0.0, c2=0.0), P=np.linspace(-6.6, 26.6, nP)),
-            "loci_undamped", "Eigenvalue loci, undamped hinges",
-            "Real parts (growth rates) and imaginary parts (circular frequencies) of the four "
-            "eigenvalues against the load, for the dead, Ziegler, frictionless-contact and Reut "
-            "loads, c1 = c2 = 0. Ziegler and Reut coincide (Sect. 2: identical characteristic "
-            "polynomial): flutter between 8.34 N and 14.26 N, then divergence.",
-            "Sect. 2.1, Eqs. (chi), (kaz), (fluttazz)")
-    fig_out(plot_loci(rig, P=np.linspace(-6.6, 26.6, nP)), "loci_damped",
-            "Eigenvalue loci, viscoelastic hinges",
-            "As above with the rig's viscosity c1 = c2 = 0.012 N m s: flutter starts at 5.55 N "
-            "and divergence at 20.44 N (Eq. intervallaz); the dead and contact thresholds do "
-            "not move (quasi-static, Appendix A).", "Sect. 2.2, Eqs. (hur), (pernac)")
     cmax = max(4 * rig.c1, 0.05)
     nc = 41 if quick else 121
     c_grid = np.linspace(0.0, cmax, nc)[1:]
     pc_rig = ziegler_paradox(rig, "reut", c=c_grid)
     pc_blade = ziegler_paradox(rig.replace(rho3=0.0), "reut", c=c_grid)
+    cap = _linear_captions(rig, by_id, checks, blade, col_loops, pc_blade,
+                           P_loop, d_loop, th_loop, a_loop)
+    fig_out(plot_loci(rig.replace(c1=0.0, c2=0.0), P=np.linspace(-6.6, 26.6, nP)),
+            "loci_undamped", "Eigenvalue loci, undamped hinges", cap["loci_undamped"],
+            "Sect. 2.1, Eqs. (chi), (kaz), (fluttazz)")
+    fig_out(plot_loci(rig, P=np.linspace(-6.6, 26.6, nP)), "loci_damped",
+            "Eigenvalue loci, viscoelastic hinges", cap["loci_damped"],
+            "Sect. 2.2, Eqs. (hur), (pernac)")
     shape = (151, 101) if quick else (401, 301)
     fig_out(plot_chart(rig, "reut", c=np.linspace(0.0, cmax, shape[1]),
                        P=np.linspace(0.0, 6 * rig.k1 / rig.l1, shape[0]), paradox=pc_rig),
             "stability_chart", "Stability chart of the Reut column in the (c, P) plane",
-            "Regimes of the linearised rig with c1 = c2 = c; the dashed line is the rig's "
-            "c = 0.012 N m s, the dots at c = 0 the undamped thresholds, the curve the flutter "
-            "load from the Routh-Hurwitz conditions.", "Sect. 2.2")
+            cap["stability_chart"], "Sect. 2.2")
     fig_out(plot_paradox([(pc_rig, "rig (heavy blade)"),
                           (pc_blade, "massless blade")], column=rig),
-            "ziegler_paradox", "The Ziegler paradox",
-            "Flutter load against the hinge viscosity c1 = c2 = c. As c -> 0 it tends to a limit "
-            "(open dot) below the undamped flutter load (dashed): for the massless blade "
-            "74/45 k/l = 1.644 k/l against 2.542 k/l (Eqs. paradosso, flot).",
+            "ziegler_paradox", "The Ziegler paradox", cap["ziegler_paradox"],
             "Eqs. (pernac), (paradosso), (flot)")
     fig_out(plot_thresholds(checks), "risultati1", "Fig. risultati1 recomputed",
-            "Predicted flutter and divergence thresholds of the viscoelastic (squares) and "
-            "elastic (diamonds) models, and the rig's measurements 6.27 N and 18.72 N (dots).",
-            "Fig. risultati1, Eq. (intervallaz)")
-    fig_out(plot_loop_work(blade, col_loops, P=P_loop, d=0.05, dtheta=0.3), "loop_work",
-            "The work of the Reut force over a closed loop",
-            "Fig. lo_chiamavano_reut made quantitative. Left: a rigid blade against the "
-            "cylinder, moved through the four movements of the figure (translate orthogonally "
-            "to the cylinder by 50 mm, rotate anticlockwise by 0.3 rad about the centre, "
-            "translate back, rotate back about the contact point). Right: cumulative work of "
-            "the Reut force (P = 15 N, acting wherever the blade meets the cylinder's axis), "
-            "positive, P d dtheta = 225 mJ, gained entirely in movement 2; the dead force (on "
-            "a fixed material point) does none. Dotted: the column itself over a rectangular "
-            "loop in (alpha1, alpha2) = (0.2, 0.3) rad, P l1 a2 sin(a1) for the Reut load "
-            "(Green's theorem on Eq. straza), zero for the dead load.",
+            cap["risultati1"], "Fig. risultati1, Eq. (intervallaz)")
+    fig_out(plot_loop_work(blade, col_loops, P=P_loop, d=d_loop, dtheta=th_loop), "loop_work",
+            "The work of the Reut force over a closed loop", cap["loop_work"],
             "Fig. lo_chiamavano_reut, Eq. (straza)")
     done("linear figures", t0)
 
     # 3. simulations ---------------------------------------------------------------------------
-    t0 = stage(3, "nonlinear simulations with friction (15 N, 60 N, 14 N)")
+    loads = ", ".join(dict.fromkeys(f"{c.P0:g} N" for c in SIMULATIONS))
+    t0 = stage(3, f"nonlinear simulations with friction ({loads})")
     trajectories: dict[str, Any] = {}
     try:
         trajectories = run_simulations(rig)
@@ -626,10 +807,11 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
         res.skipped.append(f"simulations: reut.simulate is not available ({exc})")
     summary: dict[str, Any] = {}
     if trajectories:
-        sim_entries, summary = simulation_numbers(trajectories)
+        sim_entries, summary = simulation_numbers(trajectories, column=rig)
         entries.extend(sim_entries)
         extra = ", ".join(f"{k}: {v['outcome']}" for k, v in summary.items())
-        done("simulations", t0, f" ({extra})")
+        done("simulations", t0, f" ({len(sim_entries)} more numbers, {len(entries)} in all; "
+                                f"{extra})")
     else:
         done("simulations", t0, " (skipped)")
 
@@ -646,20 +828,22 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     if trajectories:
         from .animate import animate
 
-        for key, stem, title, kw in (
-            ("flutter_15N", "flutter_15N", "Flutter, friction load 15 N (real time)",
-             {"speed": 1.0, "t_stop": 4.0 if quick else 8.0}),
-            ("divergence_60N", "divergence_60N",
-             "Divergence, friction load 60 N (slowed down)", {"speed": 0.2}),
+        for key, stem, kw in (
+            ("flutter_15N", "flutter_15N", {"speed": 1.0, "t_stop": 4.0 if quick else 8.0}),
+            ("divergence_60N", "divergence_60N", {"speed": 0.2}),
         ):
             tr = trajectories.get(key)
             if tr is None:
                 continue
+            rec = summary[key]
+            what = "flutter" if key.startswith("flutter") else "divergence"
+            pace = "real time" if kw["speed"] == 1.0 else "slowed down"
+            title = f"{what.capitalize()}, friction load {rec['P0']:g} N ({pace})"
             a = animate(rig, tr, anidir / f"{stem}.gif", fps=12 if quick else 20,
                         title=title, mp4=mp4, max_frames=60 if quick else 240, **kw)
-            res.animations.append(a.gif)
+            res.animations.extend(final([a.gif]))
             if a.mp4 is not None:
-                res.animations.append(a.mp4)
+                res.animations.extend(final([a.mp4]))
             elif a.mp4_skipped and not any("mp4" in s for s in res.skipped):
                 res.skipped.append(f"mp4 animations: {a.mp4_skipped}")
             anims.append((stem, title, f"{a.n_frames} frames at {a.fps:g} frames/s, "
@@ -674,14 +858,12 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
 
     res.entries = entries
     doc = numbers_document(entries, summary, checks, loops, rig, res.skipped)
-    write_atomic(res.numbers, json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
-    page = render_html(doc, entries, figures, anims, out, res.skipped)
-    write_atomic(res.report, page)
+    write_atomic(work / "numbers.json",
+                 json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    page = render_html(doc, entries, figures, anims, work, res.skipped)
+    write_atomic(work / "report.html", page)
     done("report", t0)
     res.timings["total"] = time.perf_counter() - t_all
-    mism = res.mismatches
-    _emit(progress, f"done in {res.timings['total']:.1f} s: {len(entries)} numbers, "
-                    f"{len(mism)} outside the printed precision; report: {res.report}")
     return res
 
 
@@ -689,40 +871,183 @@ def _sign_word(x: float, tol: float = 1e-9) -> str:
     return "positive" if x > tol else ("negative" if x < -tol else "zero")
 
 
+def _visc_text(column) -> str:
+    if column.c1 == column.c2:
+        return f"c1 = c2 = {column.c1:.3g} N m s/rad"
+    return f"c1 = {column.c1:.3g} N m s/rad, c2 = {column.c2:.3g} N m s/rad"
+
+
+def _mj(work: float) -> str:
+    """A work [J] in mJ to 0.1 mJ, rounding noise shown as 0.0 (never "-0.0")."""
+    return f"{round(work * 1e3, 1) + 0.0:.1f}"
+
+
+def _linear_captions(rig, by_id, checks, blade, col_loops, pc_blade, P_loop, d_loop, th_loop,
+                     a_loop) -> dict[str, str]:
+    """Captions of the linear figures, every number in them computed (the paper's in words)."""
+    def val(key):
+        return float(by_id[f"intervallaz_{key}"].computed)
+
+    unit = rig.k1 / rig.l1
+    el_fl, el_div = val("flutter_elastic"), val("divergence_elastic")
+    ve_fl, ve_div = val("flutter_viscoelastic"), val("divergence_viscoelastic")
+    meas = " and ".join(f"{ch.measured:g} N ({ch.kind}, "
+                        f"{'inside' if ch.inside else 'OUTSIDE'} the predicted interval)"
+                        for ch in checks)
+    reut_b, reut_c = blade[0], col_loops[0]
+    a1, a2 = a_loop
+    return {
+        "loci_undamped": (
+            "Real parts (growth rates) and imaginary parts (circular frequencies) of the four "
+            "eigenvalues against the load, for the dead, Ziegler, frictionless-contact and Reut "
+            "loads, c1 = c2 = 0. Ziegler and Reut coincide (Sect. 2: identical characteristic "
+            f"polynomial): flutter between {el_fl:.2f} N and {el_div:.2f} N, then divergence "
+            "(Eq. intervallaz prints 8.34 N and 14.26 N for the rig)."),
+        "loci_damped": (
+            f"As above with the rig's viscosity {_visc_text(rig)}: flutter starts at "
+            f"{ve_fl:.2f} N and divergence at {ve_div:.2f} N (Eq. intervallaz prints 5.55 N "
+            "and 20.44 N for the rig); the dead and contact thresholds do not move "
+            "(quasi-static, Appendix A)."),
+        "stability_chart": (
+            "Regimes of the linearised rig with c1 = c2 = c; the dashed line is the rig's "
+            f"c = {rig.c1:.3g} N m s/rad, the dots at c = 0 the undamped thresholds, the curve "
+            "the flutter load from the Routh-Hurwitz conditions."),
+        "ziegler_paradox": (
+            "Flutter load against the hinge viscosity c1 = c2 = c. As c -> 0 it tends to a limit "
+            "(open dot) below the undamped flutter load (dashed): for the massless blade "
+            f"{pc_blade.limit_flutter_load / unit:.4g} k/l against "
+            f"{pc_blade.undamped_flutter_load / unit:.4g} k/l (Eqs. paradosso, flot print "
+            "74/45 = 1.644 and 2.542)."),
+        "risultati1": (
+            "Predicted flutter and divergence thresholds of the viscoelastic (squares) and "
+            f"elastic (diamonds) models, and the rig's measurements {meas} (dots)."),
+        "loop_work": (
+            "Fig. lo_chiamavano_reut made quantitative. Left: a rigid blade against the "
+            "cylinder, moved through the four movements of the figure (translate orthogonally "
+            f"to the cylinder by {d_loop * 1e3:g} mm, rotate anticlockwise by {th_loop:g} rad "
+            "about the centre, translate back, rotate back about the contact point). Right: "
+            f"cumulative work of the Reut force (P = {P_loop:g} N, acting wherever the blade "
+            f"meets the cylinder's axis), {_sign_word(reut_b.total)}, "
+            f"{reut_b.total * 1e3:.4g} mJ (P d dtheta = {P_loop * d_loop * th_loop * 1e3:.4g} "
+            f"mJ), of which {reut_b.per_movement[1] * 1e3:.4g} mJ in movement 2; the dead force "
+            f"(on a fixed material point) does {_mj(blade[1].total)} mJ. Dotted: the "
+            f"column itself over a rectangular loop in (alpha1, alpha2) = ({a1:g}, {a2:g}) rad: "
+            f"{reut_c.total * 1e3:.4g} mJ for the Reut load (P l1 a2 sin(a1) by Green's theorem "
+            f"on Eq. straza), {_mj(col_loops[1].total)} mJ for the dead load."),
+    }
+
+
+def _outcome_text(rec) -> str:
+    """The outcome, its time off the blade, and whether it agrees with the paper."""
+    outcome, paper = rec["outcome"], rec.get("paper_outcome")
+    when = (f" at t = {rec['off_blade_time']:.3f} s" if outcome == "off_blade"
+            and rec.get("off_blade_time") is not None else "")
+    text = f"Outcome: {outcome}{when}"
+    words = {"off_blade": "the contact leaves the blade",
+             "limit_cycle": "the motion settles on a limit cycle"}
+    if paper is None:
+        return text + "."
+    if outcome == paper:
+        return text + f": {words.get(paper, paper)}, as in the paper."
+    return text + f", where the paper reports {paper} ({words.get(paper, paper)})."
+
+
+def _simulation_captions(rig, summary) -> dict[str, str]:
+    """Captions of the simulation figures, built from the runs' summaries."""
+    vp = f"v_p = {rig.v_p * 1e3:g} mm/s" if rig.v_p is not None else "v_p unset"
+    caps = {}
+    rec = summary.get("record_14N")
+    if rec is not None:
+        caps["risultati2"] = (
+            f"Transverse displacement of the head against time at a friction load of "
+            f"{rec['P0']:g} N, cylinder speed {vp}, from {rec['start']} (the paper does not "
+            f"state the experiment's initial disturbance). {_outcome_text(rec)} "
+            + _cycle_text(rec))
+    rec = summary.get("flutter_15N")
+    if rec is not None:
+        caps["risultati_sim_flu"] = (
+            f"Deformed column over one period of the final motion (friction load {rec['P0']:g} "
+            f"N, {vp}, from {rec['start']}): bars black, blade grey, contact with the cylinder "
+            f"red, the head's track yellow. {_outcome_text(rec)} " + _cycle_text(rec))
+    div = summary.get("divergence_60N")
+    if div is not None:
+        caps["risultati_sim_div"] = (
+            f"Deformed column under a friction load of {div['P0']:g} N, {vp}, from "
+            f"{div['start']}, until the end of the run. {_outcome_text(div)}")
+    pic = summary.get("divergence_60N_paper_ic")
+    if pic is not None:
+        text = (f"Transverse displacement of the head at a friction load of {pic['P0']:g} N "
+                "from the initial condition stated in the caption of Fig. risultati_sim_div, "
+                f"{pic['start']}. {_outcome_text(pic)} " + _cycle_text(pic))
+        if pic["outcome"] != "off_blade":
+            text += " " + _stick_text(pic)
+            if div is not None and div["outcome"] == "off_blade":
+                text += (" From the small perturbation of the previous figure the contact "
+                         "leaves the blade")
+                if div.get("off_blade_time") is not None:
+                    text += f" at t = {div['off_blade_time']:.3f} s"
+                if div.get("median_friction_force") is not None:
+                    text += (f", the friction force growing with the divergent mode (median "
+                             f"|P| {div['median_friction_force']:.3g} N)")
+                text += "."
+        caps["divergence_60N_paper_ic"] = text
+    return caps
+
+
+def _stick_text(rec) -> str:
+    """Why a run stays on the blade, in the numbers of its friction force (docs/dynamics.md)."""
+    parts = []
+    if rec.get("first_stick_time") is not None and rec.get("stick_fraction"):
+        parts.append(
+            f"Released from this large tilt the contact sticks to the cylinder by "
+            f"t = {rec['first_stick_time'] * 1e3:.1f} ms and is in stick "
+            f"{rec['stick_fraction']:.0%} of the run")
+        if rec.get("median_friction_force") is not None:
+            parts.append(
+                "while it sticks the friction force is only what keeps the sliding speed near "
+                f"zero (median |P| {rec['median_friction_force']:.2g} N, not "
+                f"{rec['P0']:g} N), so the divergence is starved")
+    if rec.get("contact_margin") is not None and rec["contact_margin"] > 0:
+        parts.append(
+            f"the contact stays on the blade, at least {rec['contact_margin'] * 1e3:.1f} mm "
+            "from its ends")
+    return ("; ".join(parts) + " (docs/dynamics.md).") if parts else ""
+
+
 def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
     from .plot import plot_friction, plot_history, plot_phase, plot_snapshots
 
+    caps = _simulation_captions(rig, summary)
+    vp = f", v_p = {rig.v_p * 1e3:g} mm/s" if rig.v_p is not None else ""
     rec = trajectories.get("record_14N")
     if rec is not None:
-        fig_out(plot_history(rec, title="Transverse displacement of the head, friction load "
-                                        "14 N, v_p = 20 mm/s"),
-                "risultati2", "Fig. risultati2 recomputed",
-                "Transverse displacement of the head against time at a friction load of 14 N, "
-                "cylinder speed v_p = 20 mm/s, from a small perturbation of the straight "
-                f"configuration (alpha1 = alpha2 = 0.01 rad). Outcome: {rec.outcome}; "
-                + _cycle_text(summary.get("record_14N", {})), "Fig. risultati2")
+        P0 = summary["record_14N"]["P0"]
+        fig_out(plot_history(rec, title=f"Transverse displacement of the head, friction load "
+                                        f"{P0:g} N{vp}"),
+                "risultati2", "Fig. risultati2 recomputed", caps["risultati2"],
+                "Fig. risultati2")
     flu = trajectories.get("flutter_15N")
     if flu is not None:
+        P0 = summary["flutter_15N"]["P0"]
         t = np.asarray(flu.t)
         per = summary["flutter_15N"].get("period") or 0.6
         t1 = t[-1]
         times = np.linspace(max(t[0], t1 - per), t1, 8)
         fig_out(plot_snapshots(rig, flu, times=times, track_from=max(t[0], t1 - 2 * per),
-                               title="Flutter, friction load 15 N: one period of the limit "
-                                     "cycle"),
+                               title=f"Flutter, friction load {P0:g} N: one period of the "
+                                     "final motion"),
                 "risultati_sim_flu", "Fig. risultati_sim_flu recomputed",
-                "Deformed column over one period of the final motion (friction load 15 N, "
-                "v_p = 20 mm/s, from alpha1 = alpha2 = -0.2 rad at rest): bars black, blade "
-                "grey, contact with the cylinder red, the head's track yellow. Outcome: "
-                f"{flu.outcome}; " + _cycle_text(summary["flutter_15N"]),
-                "Fig. risultati_sim_flu")
-        fig_out(plot_phase(flu, steady_from=0.5 * t1, title="Phase portrait, friction load "
-                                                             "15 N"),
-                "phase_portrait", "Phase portrait of the limit cycle",
+                caps["risultati_sim_flu"], "Fig. risultati_sim_flu")
+        fig_out(plot_phase(flu, steady_from=0.5 * t1, title=f"Phase portrait, friction load "
+                                                             f"{P0:g} N"),
+                "phase_portrait",
+                "Phase portrait of the limit cycle" if flu.outcome == "limit_cycle"
+                else f"Phase portrait ({flu.outcome})",
                 "Rotation against angular velocity of both bars; the second half of the run "
-                "(dark) lies on the limit cycle.", "Sect. 3")
+                f"(dark) lies on the final motion ({summary['flutter_15N']['outcome']}).",
+                "Sect. 3")
         fig_out(plot_friction(flu, rig, t_max=min(t1, 3.0),
-                              title="Friction force and stick/slip, friction load 15 N "
+                              title=f"Friction force and stick/slip, friction load {P0:g} N "
                                     "(shaded: stick)"),
                 "friction", "Friction force and stick/slip",
                 "The load transmitted by friction, P = R mu(v_rel), and the relative velocity "
@@ -730,31 +1055,18 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
                 "regularised law is inside |v_rel| < eps v_p.", "Eqs. (tzioo), (catzone)")
     div = trajectories.get("divergence_60N")
     if div is not None:
-        rec = summary["divergence_60N"]
-        when = f" at t = {rec['off_blade_time']:.3f} s" if rec.get("off_blade_time") else ""
-        fig_out(plot_snapshots(rig, div, n=8, title="Divergence, friction load 60 N"),
+        P0 = summary["divergence_60N"]["P0"]
+        fig_out(plot_snapshots(rig, div, n=8, title=f"Divergence, friction load {P0:g} N"),
                 "risultati_sim_div", "Fig. risultati_sim_div recomputed",
-                "Deformed column under a friction load of 60 N, v_p = 20 mm/s, from a small "
-                "perturbation of the straight configuration (alpha1 = alpha2 = 0.01 rad at "
-                f"rest) until the end of the run. Outcome: {div.outcome}{when}: the blade "
-                "escapes from the cylinder, as in the paper.", "Fig. risultati_sim_div")
+                caps["risultati_sim_div"], "Fig. risultati_sim_div")
     pic = trajectories.get("divergence_60N_paper_ic")
     if pic is not None:
         rec = summary["divergence_60N_paper_ic"]
-        fig_out(plot_history(pic, title="Friction load 60 N from alpha1 = alpha2 = +0.2 rad "
+        fig_out(plot_history(pic, title=f"Friction load {rec['P0']:g} N from "
+                                        f"{start_text(rec['alpha0'], rec['omega0'])} "
                                         "(the paper's initial condition)"),
-                "divergence_60N_paper_ic", "60 N from the paper's initial condition",
-                "Transverse displacement of the head at a friction load of 60 N from the "
-                "initial condition stated in the caption of Fig. risultati_sim_div, "
-                f"alpha1 = alpha2 = +0.2 rad at rest. Outcome: {pic.outcome}; "
-                + _cycle_text(rec) + " Released at rest from this large tilt the column "
-                "accelerates so fast that within a millisecond the contact matches the "
-                "cylinder's speed and sticks; while it sticks the friction force is only what "
-                "keeps the sliding speed near zero (a few newtons, not 60 N), the divergence is "
-                "starved, and a stick-slip oscillation follows whose contact stays on the blade "
-                "(a few millimetres from its end). From a small perturbation the contact slips "
-                "at the full 60 N while the divergent mode grows, and it leaves the blade "
-                "(previous figure).", "Fig. risultati_sim_div")
+                "divergence_60N_paper_ic", f"{rec['P0']:g} N from the paper's initial condition",
+                caps["divergence_60N_paper_ic"], "Fig. risultati_sim_div")
 
 
 def _cycle_text(rec) -> str:
@@ -795,6 +1107,45 @@ def _fmt(v) -> str:
     if isinstance(v, float):
         return f"{v:.6g}"
     return html.escape(str(v))
+
+
+def _is_the_rig(doc) -> bool:
+    """Whether the column of ``doc`` is the preset ``bigoni2020`` unchanged."""
+    from .column import Column
+
+    ref = Column.preset("bigoni2020").to_dict()
+    return doc["column"]["parameters"] == {k: (None if v is None else _round(v))
+                                           for k, v in ref.items()}
+
+
+def _simulation_notes(doc) -> list[str]:
+    """Notes on the simulations, built from their summaries in ``doc``."""
+    sims = doc.get("simulations") or {}
+    notes = []
+    pic = sims.get("divergence_60N_paper_ic")
+    if pic is not None:
+        start = start_text(pic["alpha0"], pic["omega0"])
+        if pic["outcome"] == "off_blade":
+            notes.append(f"{pic['P0']:g} N from the paper's initial condition ({start}) leaves "
+                         "the blade, as in the paper.")
+        else:
+            text = (f"{pic['P0']:g} N from the paper's initial condition ({start}) does not "
+                    f"leave the blade with these column parameters (outcome {pic['outcome']}): "
+                    "see the figure above")
+            if _is_the_rig(doc):
+                text += (" and docs/dynamics.md, where the margin is studied for the rig (it "
+                         "leaves the blade with halved hinge viscosity, without viscosity, or "
+                         "above about 70 N)")
+            notes.append(text + ".")
+    rec = sims.get("record_14N")
+    if rec is not None:
+        notes.append(f"The simulated record of Fig. risultati2 starts from {rec['start']} (the "
+                     "paper does not state the experiment's initial disturbance).")
+    div = sims.get("divergence_60N")
+    if div is not None:
+        notes.append(f"The divergence run of Fig. risultati_sim_div starts from {div['start']}; "
+                     "the paper's initial condition is the separate run above.")
+    return notes
 
 
 def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
@@ -853,7 +1204,8 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
         "recomputed by <code>reut reproduce</code>. All quantities SI; loads in newtons, "
         "P &gt; 0 compressive; k/l = k1/l1 = "
         f"{params['k1'] / params['l1']:.4g} N.</p>",
-        f"<p>Column: preset <code>{e(str(doc['column']['preset']))}</code> (Appendix B): "
+        f"<p>Column: preset <code>{e(str(doc['column']['preset']))}</code>"
+        f"{' (Appendix B)' if _is_the_rig(doc) else ', modified'}: "
         f"{e(ptxt)}.</p>",
         f'<p class="note">{len(entries)} numbers; {n_bad} outside the printed precision. '
         "A number is within precision when it differs from the printed one by at most half a "
@@ -914,12 +1266,8 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
                          f"{e(en.paper_text)}, computed {_fmt(en.to_dict()['computed'])}.</li>")
     parts.append(
         "<li>(fluttazz) and (pernac) print no number of their own; they are compared with the "
-        "values of (intervallaz) they produce at the rig.</li>"
-        "<li>60 N from the paper's initial condition (alpha1 = alpha2 = +0.2 rad) does not "
-        "leave the blade with the stated rig parameters: see the figure above and "
-        "docs/dynamics.md, where the margin is studied (it leaves the blade with halved hinge "
-        "viscosity, without viscosity, or above about 70 N).</li>"
-        "<li>The simulated record of Fig. risultati2 starts from alpha1 = alpha2 = 0.01 rad "
-        "(the paper does not state the experiment's initial disturbance).</li>"
+        "values of (intervallaz) they produce at the rig.</li>")
+    parts.extend(f"<li>{e(n)}</li>" for n in _simulation_notes(doc))
+    parts.append(
         "</ul></body></html>")
     return "\n".join(parts) + "\n"
