@@ -100,3 +100,89 @@ def test_the_cli_does_not_import_numba_until_a_simulation_runs():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_text_summary_says_each_figure_once(capsys):
+    assert main(BASE[:-1] + ["10", "--P0", "15"]) == 0
+    text = capsys.readouterr().out
+    assert "outcome: limit_cycle -- bounded, sustained oscillation" in text
+    assert text.count("period") == 1 and text.count("alpha1 0.3") == 1
+    assert "envelope fit" not in text and "off blade at -" not in text
+
+
+@pytest.mark.parametrize("out, match", [
+    ("", "--out = '' is empty; allowed: a file name"),
+    ("run.txt", "the suffix must be one of .csv"),
+    (".", "is a folder"),
+])
+def test_out_is_checked_before_integrating(out, match, capsys, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    assert main(BASE + ["--P0", "15", "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and match in err and "busy" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_integration_keeps_the_existing_csv(tmp_path, capsys, monkeypatch):
+    """Exit 1, one line on stderr, the message said once, and no partial CSV over a good one."""
+    import functools
+    import sys
+
+    out = tmp_path / "run.csv"
+    assert main(BASE + ["--P0", "15", "--out", str(out)]) == 0
+    good = out.read_text()
+    capsys.readouterr()
+    module = sys.modules["reut.simulate"]
+    monkeypatch.setattr(module, "simulate", functools.partial(module.simulate, max_steps=50))
+    assert main(BASE + ["--P0", "15", "--out", str(out)]) == 1
+    cap = capsys.readouterr()
+    assert cap.err.count("\n") == 1
+    assert cap.err.startswith("reut: numerical failure: integration failed at t = ")
+    assert "max_steps" in cap.err and f"{out} not written" in cap.err
+    assert cap.err.count("integration failed") == 1
+    assert "wrote" not in cap.out and "outcome: integration_failed" in cap.out
+    assert out.read_text() == good
+    assert [p.name for p in tmp_path.iterdir()] == ["run.csv"]
+
+
+@pytest.mark.parametrize("load", ["friction", "reut"])
+def test_a_ridiculous_load_never_writes_a_non_finite_csv(load, tmp_path, capsys):
+    out = tmp_path / "run.csv"
+    argv = ["simulate", "--load", load, "--P0", "1e300", "--alpha0", "0.1", "0.1", "--t-end",
+            "0.01", "--out", str(out)]
+    assert main(argv) in (1, 2)
+    assert capsys.readouterr().err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_tolerances_show_their_units_in_the_help(capsys):
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "relative tolerance of the error control [-]" in text
+    assert "absolute tolerance of the error control [rad, rad/s]" in text
+
+
+def test_ctrl_c_inside_the_compiled_integrator_is_interrupted_not_a_traceback(capsys,
+                                                                             monkeypatch):
+    """numba turns a KeyboardInterrupt into SystemError('... returned a result with an
+    exception set') whose cause is the KeyboardInterrupt; reut reports it as Ctrl-C."""
+    import sys
+
+    def interrupted(*args, **kwargs):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("CPUDispatcher(<function dopri45>) returned a result with an "
+                              "exception set") from exc
+
+    monkeypatch.setattr(sys.modules["reut.simulate"], "simulate", interrupted)
+    assert main(BASE + ["--P0", "15"]) == 130
+    assert capsys.readouterr().err == "reut: interrupted\n"
+
+    def broken(*args, **kwargs):
+        raise SystemError("a genuine bug")
+
+    monkeypatch.setattr(sys.modules["reut.simulate"], "simulate", broken)
+    with pytest.raises(SystemError, match="genuine bug"):
+        main(BASE + ["--P0", "15"])

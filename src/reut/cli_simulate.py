@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 import textwrap
-from pathlib import Path
 
 from .cli import add_column_options, column_from_args, dump_json, finite
 from .errors import ParameterError
@@ -22,8 +21,10 @@ The CSV has one row per output time (uniform, step min(1 ms, t-end/2000), at mos
 200001 rows; the last row is the stopping time of a run that ends early), header
   t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,c [m],
   head_x [m],head_y [m],power [W]
-and is written atomically. Exit status: 0 for every physical outcome (decay, limit_cycle,
-off_blade, diverged), 1 when the integration failed, 2 on bad input.
+and is written atomically, never when the integration failed (an existing file is then
+kept). Exit status: 0 for every physical outcome (decay, limit_cycle, off_blade, diverged,
+transient: run longer to classify), 1 when the integration failed, 2 on bad input. Ctrl-C
+acts when the compiled integrator returns (exit 130).
 """
 
 
@@ -90,14 +91,14 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
         type=finite("--rtol", "-"),
         default=1e-8,
         metavar="R",
-        help="relative tolerance (default 1e-8)",
+        help="relative tolerance of the error control [-] (default 1e-8)",
     )
     s.add_argument(
         "--atol",
         type=finite("--atol", "rad, rad/s"),
         default=1e-10,
         metavar="A",
-        help="absolute tolerance (default 1e-10)",
+        help="absolute tolerance of the error control [rad, rad/s] (default 1e-10)",
     )
 
 
@@ -109,8 +110,8 @@ def register(sub) -> None:
         description=textwrap.fill(
             "Integrate the nonlinear equations of motion (nonlinearazzo) of the column from an "
             "initial state, under the frictional Reut load (Sect. 3) or one of the ideal loads "
-            "at constant P, and classify the outcome: decay, limit_cycle, off_blade, diverged "
-            "or integration_failed. All quantities SI.",
+            "at constant P, and classify the outcome: decay, limit_cycle, off_blade, diverged, "
+            "transient (run longer to classify) or integration_failed. All quantities SI.",
             79,
         ),
         epilog=_EPILOG,
@@ -143,20 +144,40 @@ def make_load(args):
     return LOADS[args.load](args.P0)
 
 
-def _fmt(x, unit: str) -> str:
-    return "-" if x is None else f"{x:.6g} {unit}"
+def _summary(column, load, traj, out) -> list[str]:
+    """The text summary: outcome and its reason, the limit cycle's figures, final state."""
+    a1, a2, w1, w2 = traj.final_state
+    lines = [
+        f"reut simulate -- column {column.preset_name or 'custom'}, {load!r}",
+        f"outcome: {traj.outcome} -- {traj.message}",
+    ]
+    if traj.outcome == "limit_cycle":
+        lines.append(
+            f"limit cycle: period {traj.period:.6g} s; amplitudes (half peak-to-peak over the "
+            f"last quarter) alpha1 {traj.amplitude_alpha1:.6g} rad, alpha2 "
+            f"{traj.amplitude_alpha2:.6g} rad, head y {traj.amplitude_head_y:.6g} m"
+        )
+    lines += [
+        f"final state at t = {traj.final_time:.6g} s: alpha = ({a1:.6g}, {a2:.6g}) rad, "
+        f"omega = ({w1:.6g}, {w2:.6g}) rad/s",
+        f"{traj.method}: {traj.n_steps} steps ({traj.n_rejected} rejected), {traj.n_rhs} "
+        f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
+        f"band, {traj.solve_seconds:.3g} s",
+    ]
+    if out is not None:
+        lines.append(f"wrote {traj.t.size} rows to {out}")
+    return lines
 
 
 def run_simulate(args: argparse.Namespace) -> int:
-    """``reut simulate``: integrate, print the summary, optionally write the CSV."""
+    """``reut simulate``: integrate, print the summary, write the CSV unless the run failed."""
+    from ._io import check_output
     from .simulate import simulate
 
     column = column_from_args(args)
     load = make_load(args)
     if args.out is not None:
-        folder = Path(args.out).parent
-        if str(folder) and not folder.is_dir():
-            raise ParameterError(f"--out {args.out!r}: folder {str(folder)!r} does not exist")
+        check_output(args.out, "--out", ("csv",))
     traj = simulate(
         column,
         load,
@@ -166,31 +187,18 @@ def run_simulate(args: argparse.Namespace) -> int:
         rtol=args.rtol,
         atol=args.atol,
     )
-    if args.out is not None:
-        traj.write_csv(args.out)
+    failed = traj.outcome == "integration_failed"
+    out = None if failed else args.out
+    if out is not None:
+        traj.write_csv(out)
     if args.json:
         doc = traj.to_dict()
         doc["parameters"] = column.to_dict()
         sys.stdout.write(dump_json(doc))
     else:
-        a1, a2, w1, w2 = traj.final_state
-        lines = [
-            f"reut simulate -- column {column.preset_name or 'custom'}, {load!r}",
-            f"outcome: {traj.outcome}",
-            f"  {traj.message}",
-            f"  amplitude alpha1 {_fmt(traj.amplitude_alpha1, 'rad')}, alpha2 "
-            f"{_fmt(traj.amplitude_alpha2, 'rad')}, head y {_fmt(traj.amplitude_head_y, 'm')}",
-            f"  period {_fmt(traj.period, 's')}, off blade at {_fmt(traj.off_blade_time, 's')}",
-            f"final state at t = {traj.final_time:.6g} s: alpha = ({a1:.6g}, {a2:.6g}) rad, "
-            f"omega = ({w1:.6g}, {w2:.6g}) rad/s",
-            f"{traj.method}: {traj.n_steps} steps ({traj.n_rejected} rejected), {traj.n_rhs} "
-            f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
-            f"band, {traj.solve_seconds:.3g} s",
-        ]
-        if args.out is not None:
-            lines.append(f"wrote {traj.t.size} rows to {args.out}")
-        sys.stdout.write("\n".join(lines) + "\n")
-    if traj.outcome == "integration_failed":
-        print(f"reut: integration failed: {traj.message}", file=sys.stderr)
+        sys.stdout.write("\n".join(_summary(column, load, traj, out)) + "\n")
+    if failed:
+        kept = "" if args.out is None else f"; {args.out} not written"
+        print(f"reut: numerical failure: {traj.message}{kept}", file=sys.stderr)
         return 1
     return 0

@@ -228,36 +228,39 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     if not earlier:  # pragma: no cover - a steady part of at most half the run leaves one
         return Outcome("transient", "too short a run to classify; run longer")
     highest, lowest, before = max(earlier), min(earlier), earlier[-1]
-    trend = (f"amplitude {amp:.4g} rad over the last {length:.4g} s, against {lowest:.4g} to "
-             f"{highest:.4g} rad in the {len(earlier)} earlier windows of that length")
     pct = f"{100 * tol:g} %"
+    now = f"the larger rotation's amplitude over the last {length:.4g} s, {amp:.4g} rad,"
+    over = f"over the {len(earlier)} earlier {length:.4g}-s windows"
     if amp > (1 + tol) * highest:
-        return Outcome("transient", f"still growing at t_end = {t_final:.6g} s: {trend}, more "
-                       f"than {pct} above the largest; unbounded growth is not established "
-                       f"below alpha_max = {alpha_max:.4g} rad; run longer to classify")
+        return Outcome("transient", f"still growing at t_end = {t_final:.6g} s; run longer to "
+                       f"classify: {now} exceeds by more than {pct} its largest {over} "
+                       f"({highest:.4g} rad), but stays below alpha_max = {alpha_max:.4g} rad, "
+                       "so unbounded growth is not established")
     if amp < (1 - tol) * lowest:
-        return Outcome("decay", f"decaying towards rest: {trend}, more than {pct} below the "
-                       "smallest")
+        return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
+                       f"smallest {over} ({lowest:.4g} rad)")
     examined = windows[-1] | (windows[-2] if len(windows) > 1 else windows[-1])
     crossings = _upward_crossings(t[examined], a1[examined])
     if crossings.size < 2:
-        return Outcome("transient", f"neither at rest nor oscillating: {trend}, but "
-                       f"{crossings.size} upward mean-crossings of alpha1 in the last "
-                       f"{2 * length:.4g} s; run longer to classify")
+        return Outcome("transient", f"neither at rest nor oscillating ({crossings.size} "
+                       f"upward mean-crossings of alpha1 in the last {2 * length:.4g} s); run "
+                       f"longer to classify: {now} is within {pct} of its range {over} "
+                       f"({lowest:.4g} to {highest:.4g} rad)")
     cross = _upward_crossings(t[last], a1[last])
     notes = []
     if cross.size < 3:
         cross = crossings
-        notes.append(f"only {cross.size} mean-crossings in the last {2 * length:.4g} s, a "
+        notes.append(f"only {cross.size} mean-crossings in the last {2 * length:.4g} s: a "
                      "longer run would confirm it")
     if abs(amp / before - 1) > tol:
-        notes.append(f"the amplitude changed x{amp / before:.3g} from the window before but "
-                     "stays within the earlier range: a modulated (beating) motion")
+        notes.append(f"it changed x{amp / before:.3g} from the window before, within that "
+                     "range: a modulated (beating) motion")
     period = float((cross[-1] - cross[0]) / (cross.size - 1))
     note = "".join("; " + n for n in notes)
     return Outcome(
         "limit_cycle",
-        f"bounded sustained oscillation: {trend}, within {pct}{note}",
+        f"bounded, sustained oscillation: {now} lies within {pct} of its range {over} "
+        f"({lowest:.4g} to {highest:.4g} rad){note}",
         amplitude_alpha1=_half_range(a1[last]),
         amplitude_alpha2=_half_range(a2[last]),
         amplitude_head_y=_half_range(hy[last]),
