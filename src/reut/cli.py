@@ -147,6 +147,14 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("reut: interrupted", file=sys.stderr)
         return 130
+    except SystemError as exc:  # Ctrl-C in compiled (numba) code: its cause is the interrupt
+        cause = exc
+        while cause is not None and not isinstance(cause, KeyboardInterrupt):
+            cause = cause.__cause__ or cause.__context__
+        if cause is None:
+            raise
+        print("reut: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover
