@@ -501,3 +501,26 @@ def test_linear_captions_quote_the_column_computed():
     assert "c = 0.03 N m s/rad" in cap["stability_chart"]
     assert "80 mJ (P d dtheta = 80 mJ)" in cap["loop_work"]
     assert all("N m s]" not in c and "N m s " not in c for c in cap.values())
+
+
+def test_sigterm_ends_reproduce_through_its_clean_up():
+    import os
+    import signal
+    import time
+
+    from reut.cli_report import _unless_terminated
+
+    before = signal.getsignal(signal.SIGTERM)
+    cleaned = []
+
+    def work():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)
+        finally:
+            cleaned.append(True)  # where reproduce removes its temporary folder
+
+    with pytest.raises(SystemExit) as exc:
+        _unless_terminated(work)
+    assert exc.value.code == 128 + signal.SIGTERM and cleaned == [True]
+    assert signal.getsignal(signal.SIGTERM) == before

@@ -468,6 +468,27 @@ def run_animate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _unless_terminated(work):
+    """Run ``work()`` with SIGTERM turned into SystemExit, so that its clean-up runs.
+
+    ``reproduce`` removes its temporary folder on any exception; a plain SIGTERM would end the
+    process without it (the previous report stays intact either way).
+    """
+    import signal
+
+    def terminate(signum, frame):
+        raise SystemExit(128 + signum)
+
+    try:
+        previous = signal.signal(signal.SIGTERM, terminate)
+    except ValueError:  # not the main thread: leave the signals alone
+        return work()
+    try:
+        return work()
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run_reproduce(args: argparse.Namespace) -> int:
     """``reut reproduce``: the whole paper into one folder, progress on stderr.
 
@@ -497,7 +518,9 @@ def run_reproduce(args: argparse.Namespace) -> int:
     def progress(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
 
-    res = reproduce(out, quick=args.quick, progress=progress, mp4=not args.no_mp4)
+    res = _unless_terminated(
+        lambda: reproduce(out, quick=args.quick, progress=progress, mp4=not args.no_mp4)
+    )
     for s in res.skipped:
         print(f"reut: note: not produced: {s}", file=sys.stderr)
     for e in res.mismatches:
