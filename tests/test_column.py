@@ -42,26 +42,34 @@ def test_unknown_preset():
 @pytest.mark.parametrize(
     "name, value, fragment",
     [
-        ("l1", 0.0, "l1 = 0.0 is out of range; allowed: a finite number > 0 [m]"),
+        ("l1", 0.0, "l1 = 0.0 is out of range; allowed: a finite number > 0, of magnitude"),
         ("l3", -0.1, "l3 = -0.1 is out of range"),
-        ("rho1", -1.0, "rho1 = -1.0 is out of range; allowed: a finite number >= 0 [kg/m]"),
+        ("rho1", -1.0, "rho1 = -1.0 is out of range; allowed: a finite number >= 0, of"),
         ("m_tip", -0.5, "m_tip = -0.5 is out of range"),
-        ("k1", 0.0, "k1 = 0.0 is out of range; allowed: a finite number > 0 [N m/rad]"),
+        ("k1", 0.0, "k1 = 0.0 is out of range; allowed: a finite number > 0"),
         ("k2", -3.0, "k2 = -3.0 is out of range"),
-        ("c1", -0.01, "c1 = -0.01 is out of range; allowed: a finite number >= 0 [N m s/rad]"),
+        ("c1", -0.01, "c1 = -0.01 is out of range; allowed: a finite number >= 0"),
         ("l2", math.nan, "l2 = nan is out of range"),
         ("k1", math.inf, "k1 = inf is out of range"),
         ("c2", -math.inf, "c2 = -inf is out of range"),
         ("l1", "0.12", "l1 = '0.12' is not a number"),
         ("k1", True, "k1 = True is not a number"),
         ("eps", 0.0, "eps = 0.0 is out of range; allowed: a finite number in (0, 1]"),
-        ("v_p", 0.0, "v_p = 0.0 is out of range; allowed: a finite number != 0 [m/s]"),
+        (
+            "k1",
+            1e300,
+            "k1 = 1e+300 is out of range; allowed: a finite number > 0, of magnitude 1e-15 to",
+        ),
+        ("c1", 1e-300, "c1 = 1e-300 is out of range"),
+        ("l3", 1e-30, "l3 = 1e-30 is out of range"),
+        ("v_p", 0.0, "v_p = 0.0 is out of range; allowed: a finite number != 0"),
     ],
 )
 def test_bad_values_name_parameter_value_and_range(rig, name, value, fragment):
     with pytest.raises(ParameterError) as info:
         rig.replace(**{name: value})
     assert fragment in str(info.value)
+    assert str(info.value).endswith(f"[{PARAMETERS[name].unit}]")
     assert isinstance(info.value, ValueError)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -13,6 +14,7 @@ from reut import (
     LOADS,
     REGIMES,
     Column,
+    Contact,
     ParameterError,
     Reut,
     characteristic_polynomial,
@@ -23,6 +25,7 @@ from reut import (
     mass_matrix,
     quasistatic_loads,
     routh_hurwitz,
+    stability_map,
     state_matrix,
     stiffness_matrix,
 )
@@ -219,29 +222,38 @@ def test_critical_loads_explain_every_regime_change_on_a_dense_grid(col):
         del codes
 
 
-def _mechanism_sign(col, name, mechanism, P):
-    """Sign of the quantity that vanishes at a transition of this mechanism (independent)."""
+def _mechanism_value(col, name, mechanism, P):
+    """The quantity that vanishes at a transition of this mechanism, relative to the size of
+    its terms (independent of the solver)."""
     p = characteristic_polynomial(col, name).coefficients(P)
     if mechanism == "static":
-        return np.sign(p[4])
+        return p[4] / (abs(p[4]) + abs(p[2]) ** 2 / abs(p[0]))
     if mechanism == "hopf":
-        return np.sign(routh_hurwitz(col, name, P).h3)
+        p0, p1, p2, p3, p4 = p
+        size = abs(p1 * p2 * p3) + abs(p0 * p3 * p3) + abs(p1 * p1 * p4)
+        return routh_hurwitz(col, name, P).h3 / size
     if not col.damped:
-        return np.sign(p[2] ** 2 - 4 * p[0] * p[4])
+        return (p[2] ** 2 - 4 * p[0] * p[4]) / (p[2] ** 2 + abs(4 * p[0] * p[4]))
+    # the discriminant's sign is that of (ri - rj)^2 for the two closest roots (the others'
+    # factors pair into positive ones); relative to max |r|^2
     r = np.roots(p)
-    n_real = np.sum(np.abs(r.imag) <= 1e-12 * np.abs(r).max())
-    return 1 if n_real in (0, 4) else -1  # sign of the discriminant
+    pairs = [(abs(r[i] - r[j]), i, j) for i in range(4) for j in range(i + 1, 4)]
+    _, i, j = min(pairs)
+    return float(((r[i] - r[j]) ** 2).real) / np.abs(r).max() ** 2
 
 
 @given(col=columns())
 def test_transitions_are_refined_to_1e9(col):
-    # the quantity that vanishes at each transition changes sign within +-1e-9 relative
+    # the quantity that vanishes at each transition changes sign within +-1e-9 relative; only a
+    # crossing so weak that the quantity's relative change over 1e-9 is below rounding
+    # (1e-15) may need a wider bracket, up to the limit double precision allows
     for name in LOADS:
         for t in critical_loads(col, name).transitions:
-            d = 1e-9 * abs(t.P)
-            below = _mechanism_sign(col, name, t.mechanism, t.P - d)
-            above = _mechanism_sign(col, name, t.mechanism, t.P + d)
-            assert below * above < 0, (name, t)
+            f = functools.partial(_mechanism_value, col, name, t.mechanism)
+            slope = abs(f(t.P * (1 + 1e-4)) - f(t.P * (1 - 1e-4))) / 2e-4
+            d = 1e-9 if slope * 1e-9 > 1e-15 else 10 * 1e-15 / max(slope, 1e-300)
+            assert d <= 1e-6, (name, t, slope)
+            assert f(t.P - d * abs(t.P)) * f(t.P + d * abs(t.P)) < 0, (name, t, d)
             # and the regimes on either side are those reported
             e = 1e-4 * abs(t.P)
             rb, ra = _regimes_at(col, name, np.array([t.P - e, t.P + e]))
@@ -275,3 +287,25 @@ def test_custom_range_and_bad_range(rig):
     for bad in [(10.0, 0.0), (0.0, float("inf")), ("a", 1), (1.0,)]:
         with pytest.raises(ParameterError, match="load range"):
             critical_loads(rig, "reut", bad)
+
+
+@given(col=columns(damped=True))
+def test_conservative_loads_never_flutter(col):
+    # Sect. 2.1: M and K + P L symmetric -> no flutter under the dead and contact loads, also
+    # with a single damped hinge, where a mode can stay undamped (a root on the imaginary axis)
+    u = col.load_unit
+    P = np.linspace(-25 * u, 25 * u, 2001)
+    for name in ("dead", "contact"):
+        assert all("flutter" not in (t.from_, t.to) for t in critical_loads(col, name).transitions)
+        assert not np.any(stability_map(col, name, P=P).regime & 1)
+
+
+def test_single_damped_hinge_contact_regression(rig):
+    # found by review: c1 = 0 made an undamped mode look like flutter at 2.2205 N (contact)
+    col = rig.replace(c1=0.0)
+    cl = critical_loads(col, "contact")
+    assert [(t.from_, t.to) for t in cl.transitions] == [
+        ("divergence", "stable"),
+        ("stable", "divergence"),
+    ]
+    assert eig(col, Contact(2.220543)).regime == "stable"

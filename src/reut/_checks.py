@@ -37,7 +37,9 @@ def _ok(rule: str, x: float) -> bool:
     raise ValueError(f"unknown rule {rule!r}")  # pragma: no cover - programming error
 
 
-def real(what: str, value, unit: str, rule: str = "any", limit: float | None = None) -> float:
+def real(
+    what: str, value, unit: str, rule: str = "any", magnitude: tuple[float, float] | None = None
+) -> float:
     """Validate one real number and return it as a float.
 
     Parameters
@@ -50,8 +52,9 @@ def real(what: str, value, unit: str, rule: str = "any", limit: float | None = N
         Its unit, for the message, e.g. ``"N m/rad"``.
     rule : str
         One of :data:`RULES`.
-    limit : float, optional
-        Largest magnitude allowed (to keep products of SI quantities finite).
+    magnitude : tuple of float, optional
+        ``(smallest, largest)`` magnitude allowed for a nonzero value, so that products of
+        SI quantities stay finite in double precision.
 
     Returns
     -------
@@ -63,11 +66,19 @@ def real(what: str, value, unit: str, rule: str = "any", limit: float | None = N
     ParameterError
         If the value is not a real number, not finite, or out of range.
     """
-    allowed = RULES[rule] + (f" of magnitude <= {limit:g}" if limit is not None else "")
+    allowed = RULES[rule]
+    if magnitude is not None:
+        if magnitude[0] > 0:
+            allowed += f", of magnitude {magnitude[0]:g} to {magnitude[1]:g}"
+            if rule in ("nonnegative", "any"):
+                allowed += " or 0"
+        else:
+            allowed += f", of magnitude <= {magnitude[1]:g}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or _is_numpy_bool(value):
         raise ParameterError(f"{what} = {value!r} is not a number; allowed: {allowed} [{unit}]")
     x = float(value)
-    if not (math.isfinite(x) and _ok(rule, x) and (limit is None or abs(x) <= limit)):
+    sized = magnitude is None or x == 0 or magnitude[0] <= abs(x) <= magnitude[1]
+    if not (math.isfinite(x) and _ok(rule, x) and sized):
         raise ParameterError(
             f"{what} = {_show(value)} is out of range; allowed: {allowed} [{unit}]"
         )

@@ -141,7 +141,7 @@ def quartic_roots(coef):
 
 
 @nb.njit(cache=True)
-def _classify_one(roots, p0, p1, p2, p3, p4, tol_re, tol_im):
+def _classify_one(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
     """Regime code and spectral abscissa of one point (rule of reut.linear.classify)."""
     r = 0.0
     a = -np.inf
@@ -152,13 +152,23 @@ def _classify_one(roots, p0, p1, p2, p3, p4, tol_re, tol_im):
     if r == 0.0:
         r = 1.0
     damped = p1 != 0.0 or p3 != 0.0
-    h2 = p1 * p2 - p0 * p3
-    if damped and p1 > 0 and h2 > 0 and h2 * p3 - p1 * p1 * p4 > 0 and p4 > 0:
-        return 0, a
     cut = 0.0
-    hidden = damped and a <= 0.0
-    if hidden:
-        cut = a - tol_re * r  # rounding hid the unstable roots: take the rightmost
+    hidden = False
+    if damped:
+        h2 = p1 * p2 - p0 * p3
+        h3 = h2 * p3 - p1 * p1 * p4
+        s1 = abs(p1)
+        s2 = abs(p1 * p2) + abs(p0 * p3)
+        s3 = abs(p1 * p2 * p3) + abs(p0 * p3 * p3) + abs(p1 * p1 * p4)
+        s4 = abs(p0) * r * r * r * r
+        pos = p1 > tol_rh * s1 and h2 > tol_rh * s2 and h3 > tol_rh * s3 and p4 > tol_rh * s4
+        if pos:
+            return 0, a
+        neg = p1 < -tol_rh * s1 or h2 < -tol_rh * s2 or h3 < -tol_rh * s3 or p4 < -tol_rh * s4
+        cut = tol_re * r  # a root on the imaginary axis is not unstable
+        if neg and a <= cut:
+            hidden = True  # Hurwitz clearly unstable, no root past the tolerance: the rightmost
+            cut = a - tol_re * r
     fl = 0
     dv = 0
     for j in range(4):
@@ -172,7 +182,7 @@ def _classify_one(roots, p0, p1, p2, p3, p4, tol_re, tol_im):
 
 
 @nb.njit(cache=True, parallel=True)
-def roots_and_regimes(coef, tol_re, tol_im):
+def roots_and_regimes(coef, tol_re, tol_im, tol_rh):
     """Roots, regime codes and spectral abscissa for every row of ``coef`` (p0 .. p4).
 
     Regimes follow :func:`reut.linear.classify`: Routh-Hurwitz decides stability of damped
@@ -186,7 +196,7 @@ def roots_and_regimes(coef, tol_re, tol_im):
     for i in nb.prange(n):
         p0, p1, p2, p3, p4 = coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4]
         _roots_one(p0, p1, p2, p3, p4, out[i])
-        code, a = _classify_one(out[i], p0, p1, p2, p3, p4, tol_re, tol_im)
+        code, a = _classify_one(out[i], p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh)
         codes[i] = code
         absc[i] = a
     return out, codes, absc

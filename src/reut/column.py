@@ -17,13 +17,13 @@ All quantities are SI. Presets are kept as data (``presets/*.toml``) with their 
 from __future__ import annotations
 
 import dataclasses
-import math
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ._checks import real
 from .errors import ParameterError
 
 __all__ = ["Column", "PARAMETERS", "mass_coefficients", "preset_names", "preset_citation"]
@@ -57,44 +57,14 @@ PARAMETERS: dict[str, _Spec] = {
     "eps": _Spec("-", "regularisation width of sign(), relative to v_p", "unit_interval", True),
 }
 
-_RULE_TEXT = {
-    "positive": "a finite number > 0",
-    "nonnegative": "a finite number >= 0",
-    "nonzero": "a finite number != 0",
-    "unit_interval": "a finite number in (0, 1]",
-}
+#: Magnitudes allowed for nonzero parameters: wide for any real column, narrow enough that
+#: the products formed by the analyses stay finite in double precision.
+MAGNITUDE = (1e-15, 1e15)
 
 
 def _check_value(name: str, value: Any) -> float:
     spec = PARAMETERS[name]
-    allowed = _RULE_TEXT[spec.rule]
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        try:
-            import numpy as np
-
-            if isinstance(value, np.generic) and np.isrealobj(value) and value.ndim == 0:
-                value = float(value)
-            else:
-                raise TypeError
-        except TypeError:
-            raise ParameterError(
-                f"parameter {name} = {value!r} is not a number; allowed: {allowed} [{spec.unit}]"
-            ) from None
-    x = float(value)
-    ok = (
-        math.isfinite(x)
-        and {
-            "positive": x > 0,
-            "nonnegative": x >= 0,
-            "nonzero": x != 0,
-            "unit_interval": 0 < x <= 1,
-        }[spec.rule]
-    )
-    if not ok:
-        raise ParameterError(
-            f"parameter {name} = {value!r} is out of range; allowed: {allowed} [{spec.unit}]"
-        )
-    return x
+    return real(f"parameter {name}", value, spec.unit, spec.rule, MAGNITUDE)
 
 
 @dataclass(frozen=True)

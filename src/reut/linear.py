@@ -69,6 +69,7 @@ __all__ = [
 REGIMES: tuple[str, ...] = ("stable", "flutter", "divergence", "flutter-divergence")
 _TOL_RE = 1e-9
 _TOL_IM = 1e-7
+_TOL_RH = 1e-13  # a Hurwitz quantity within 1e-13 of its terms' size is rounding-level
 
 
 class _Poly:
@@ -366,11 +367,14 @@ def classify(values, coefficients) -> np.ndarray:
 
     Notes
     -----
-    Damped points (``p1`` or ``p3`` nonzero) are stable exactly when the Routh-Hurwitz
-    conditions (hur) hold; otherwise their unstable roots are those with ``Re s > 0`` (or, if
-    rounding hides them, those of largest real part). Undamped points must come with exact
-    roots (from the biquadratic), unstable when ``Re s > 0``. A root is real when
-    ``|Im s| <= 1e-7 max |s|``.
+    Damped points (``p1`` or ``p3`` nonzero) are decided by the Routh-Hurwitz conditions
+    (hur): stable when all four Hurwitz quantities exceed 1e-13 of the size of the terms they
+    are formed from. Otherwise a root is unstable when ``Re s > 1e-9 max |s|`` -- a root on
+    the imaginary axis, as when one hinge is undamped and a mode leaves the other still, has
+    ``Re s`` at rounding level and is not -- and when a Hurwitz quantity is clearly negative
+    but no root passes that tolerance (just past a weak Hopf crossing), the rightmost roots
+    are the unstable ones. Undamped points must come with exact roots (from the
+    biquadratic), unstable when ``Re s > 0``. A root is real when ``|Im s| <= 1e-7 max |s|``.
     """
     lam = np.asarray(values)
     p = np.asarray(coefficients, dtype=float)
@@ -380,11 +384,32 @@ def classify(values, coefficients) -> np.ndarray:
     real = np.abs(lam.imag) <= _TOL_IM * scale
     damped = (p1 != 0) | (p3 != 0)
     h2 = p1 * p2 - p0 * p3
-    rh_stable = damped & (p1 > 0) & (h2 > 0) & (h2 * p3 - p1 * p1 * p4 > 0) & (p4 > 0)
-    unstable = lam.real > 0
-    hidden = damped & ~rh_stable & ~np.any(unstable, axis=-1)
+    h3 = h2 * p3 - p1 * p1 * p4
+    r = scale[..., 0]
+    # the Hurwitz quantities, and the size of the terms they are made of (rounding scale)
+    q = np.stack([p1, h2, h3, p4], axis=-1)
+    size = np.stack(
+        [
+            np.abs(p1),
+            np.abs(p1 * p2) + np.abs(p0 * p3),
+            np.abs(p1 * p2 * p3) + np.abs(p0 * p3 * p3) + np.abs(p1 * p1 * p4),
+            np.abs(p0) * r**4,
+        ],
+        axis=-1,
+    )
+    clear_pos = np.all(q > _TOL_RH * size, axis=-1)
+    clear_neg = np.any(q < -_TOL_RH * size, axis=-1)
+    rh_stable = damped & clear_pos
+    rh_unstable = damped & clear_neg
+    # undamped: exact roots; damped: a root is unstable when Re s > 1e-9 max |s| (a root on the
+    # imaginary axis, e.g. a mode that leaves the only damped hinge still, has Re s ~ 1e-15)
+    unstable = np.where(damped[..., None], lam.real > _TOL_RE * scale, lam.real > 0)
+    # Hurwitz clearly unstable but no root beyond the tolerance (a weak Hopf crossing just
+    # passed): the rightmost roots are the unstable ones
+    hidden = rh_unstable & ~np.any(unstable, axis=-1)
     top = lam.real >= np.max(lam.real, axis=-1, keepdims=True) - _TOL_RE * scale
-    unstable = np.where(hidden[..., None], top, unstable) & ~rh_stable[..., None]
+    unstable = np.where(hidden[..., None], top, unstable)
+    unstable &= ~rh_stable[..., None]
     has_c = np.any(unstable & ~real, axis=-1)
     has_r = np.any(unstable & real, axis=-1)
     return has_c.astype(int) + 2 * has_r.astype(int)

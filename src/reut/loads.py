@@ -19,12 +19,13 @@ The frictional realisation of the Reut load (Sect. 3) lives in :mod:`reut.fricti
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from ._checks import real
+from .column import MAGNITUDE
 from .errors import ParameterError
 
 __all__ = [
@@ -78,14 +79,7 @@ class Load:
     description: ClassVar[str] = ""
 
     def __post_init__(self) -> None:
-        value = self.P
-        if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-            raise ParameterError(
-                f"load P = {value!r} is not a number; allowed: a finite number [N]"
-            )
-        if not math.isfinite(float(value)):
-            raise ParameterError(f"load P = {value!r} is not finite; allowed: a finite number [N]")
-        object.__setattr__(self, "P", float(value))
+        object.__setattr__(self, "P", real("load P", self.P, "N", "any", (0.0, MAGNITUDE[1])))
 
     @classmethod
     def matrix_entries(cls, l1, l2):

@@ -16,7 +16,7 @@ import numpy as np
 
 from .column import PARAMETERS, mass_coefficients
 from .errors import ParameterError
-from .linear import _TOL_IM, _TOL_RE, REGIMES, _det2_poly
+from .linear import _TOL_IM, _TOL_RE, _TOL_RH, REGIMES, _det2_poly
 from .loads import load_class
 
 __all__ = ["LINEAR_PARAMETERS", "StabilityMap", "stability_map", "batch_coefficients"]
@@ -213,7 +213,7 @@ def stability_map(column, load, P, **params) -> StabilityMap:
     coef, arrays = batch_coefficients(column, cls, P, **params)
     shape = coef.shape[:-1]
     flat = np.ascontiguousarray(coef.reshape(-1, 5))
-    roots, codes, absc = roots_and_regimes(flat, _TOL_RE, _TOL_IM)
+    roots, codes, absc = roots_and_regimes(flat, _TOL_RE, _TOL_IM, _TOL_RH)
     return StabilityMap(
         load=cls.name,
         P=arrays["P"],
