@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from reut import PARAMETERS
+from reut import PARAMETERS, formulas
 from reut.cli import main
 
 
@@ -122,7 +122,9 @@ def test_console_script_end_to_end():
     proc = subprocess.run([sys.executable, "-m", "reut.cli", "critical", "--json", "--load",
                            "dead"], capture_output=True, text=True)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert json.loads(proc.stdout)["dead"]["quasistatic"][0] == pytest.approx(1.6902, abs=1e-4)
+    # Appendix A: the first dead-load bifurcation (3 - sqrt 5)/2 k/l
+    expect = formulas.dead_quasistatic()[0] * 0.531 / 0.120
+    assert json.loads(proc.stdout)["dead"]["quasistatic"][0] == pytest.approx(expect, rel=1e-12)
     bad = subprocess.run([sys.executable, "-m", "reut.cli", "critical", "--set", "c1=-1"],
                          capture_output=True, text=True)  # fmt: skip
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
@@ -160,3 +162,38 @@ def _umask() -> int:
     m = os.umask(0)
     os.umask(m)
     return m
+
+
+def test_negative_numbers_in_exponent_form(capsys):
+    # argparse alone takes "-1e3" for an option
+    code, out, err = run(capsys, "critical", "--json", "--load", "reut", "--range", "-1e1", "3e1")
+    assert code == 0, err
+    assert json.loads(out)["reut"]["P_range"] == [-10.0, 30.0]
+    code, out, err = run(capsys, "eig", "--P", "-1.5e1", "--load", "dead", "--json")
+    assert code == 0 and json.loads(out)["dead"]["P"] == -15.0
+
+
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["critical", "--set", "k1=1e300"], "k1 = 1e+300 is out of range"),
+        (["critical", "--set", "rho1=1e-300"], "rho1 = 1e-300 is out of range"),
+        (["critical", "--range", "0", "1e300"], "Pmax = 1e+300 is out of range"),
+        (["eig", "--P", "-inf"], "is not finite; allowed: a finite number [N]"),
+    ],
+)
+def test_extreme_values_are_bad_input(capsys, args, fragment):
+    code, out, err = run(capsys, *args)
+    assert code == 2 and err.count("\n") == 1 and fragment in err, err
+
+
+def test_unexpected_errors_are_one_line(capsys, monkeypatch):
+    import reut.linear
+
+    def boom(*a, **k):
+        raise RuntimeError("something unforeseen")
+
+    monkeypatch.setattr(reut.linear, "critical_loads", boom)
+    code, out, err = run(capsys, "critical")
+    assert code == 1 and err.count("\n") == 1
+    assert err.startswith("reut: internal error: RuntimeError: something unforeseen")

@@ -184,5 +184,7 @@ def test_ctrl_c_inside_the_compiled_integrator_is_interrupted_not_a_traceback(ca
         raise SystemError("a genuine bug")
 
     monkeypatch.setattr(sys.modules["reut.simulate"], "simulate", broken)
-    with pytest.raises(SystemError, match="genuine bug"):
-        main(BASE + ["--P0", "15"])
+    # any other error is one line too (never a traceback), with a non-zero status
+    assert main(BASE + ["--P0", "15"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "internal error: SystemError: a genuine bug" in err

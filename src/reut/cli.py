@@ -14,7 +14,9 @@ import argparse
 import importlib
 import json
 import math
+import re
 import sys
+import warnings
 from typing import Any
 
 from ._io import check_output, write_atomic  # noqa: F401  (re-exported for the commands)
@@ -30,11 +32,21 @@ class CLIError(ReutError):
     """A usage error found by the parser (unknown option, missing value...)."""
 
 
+#: Negative numbers as values, exponents and -inf/-nan included (argparse alone would take
+#: "-1e3" for an option).
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
+
+
 class _Parser(argparse.ArgumentParser):
     """ArgumentParser that raises instead of printing usage and exiting."""
 
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
+
     def error(self, message: str):  # noqa: D401 - argparse API
-        raise CLIError(f"{self.prog}: {message}")
+        where = self.prog.removeprefix("reut").strip()
+        raise CLIError(f"{where}: {message}" if where else message)
 
 
 def add_column_options(parser: argparse.ArgumentParser) -> None:
@@ -63,12 +75,12 @@ def add_column_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _parse_number(text: str, what: str) -> float:
+def _parse_number(text: str):
+    """The number in ``text``, or the text itself, for the column to reject with its range."""
     try:
-        value = float(text)
+        return float(text)
     except ValueError:
-        raise ParameterError(f"{what} = {text!r} is not a number") from None
-    return value
+        return text
 
 
 def column_from_args(args: argparse.Namespace):
@@ -84,7 +96,7 @@ def column_from_args(args: argparse.Namespace):
         name = name.strip()
         if not sep or not name:
             raise ParameterError(f"--set {item!r} is not NAME=VALUE (e.g. --set k1=0.6)")
-        changes[name] = _parse_number(text.strip(), f"parameter {name}")
+        changes[name] = _parse_number(text.strip())
     if changes:
         column = column.replace(**changes)
     return column
@@ -97,9 +109,13 @@ def finite(what: str, unit: str):
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{what} {text!r} is not a number [{unit}]") from None
+            raise argparse.ArgumentTypeError(
+                f"{what} {text!r} is not a number; allowed: a finite number [{unit}]"
+            ) from None
         if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"{what} {text!r} is not finite [{unit}]")
+            raise argparse.ArgumentTypeError(
+                f"{what} {text!r} is not finite; allowed: a finite number [{unit}]"
+            )
         return value
 
     return convert
@@ -135,7 +151,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            # one line on stderr: a warning is either harmless or becomes an error below
+            warnings.simplefilter("ignore")
+            return int(args.func(args) or 0)
     except (IntegrationError, ConvergenceError) as exc:
         print(f"reut: numerical failure: {exc}", file=sys.stderr)
         return 1
@@ -152,9 +171,17 @@ def main(argv: list[str] | None = None) -> int:
         while cause is not None and not isinstance(cause, KeyboardInterrupt):
             cause = cause.__cause__ or cause.__context__
         if cause is None:
-            raise
+            print(f"reut: internal error: SystemError: {exc} (please report it)", file=sys.stderr)
+            return 1
         print("reut: interrupted", file=sys.stderr)
         return 130
+    except (FloatingPointError, ArithmeticError) as exc:
+        print(f"reut: numerical failure: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 1
+    except Exception as exc:  # never a traceback: one line, and a non-zero status
+        print(f"reut: internal error: {type(exc).__name__}: {exc} (please report it)",
+              file=sys.stderr)  # fmt: skip
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

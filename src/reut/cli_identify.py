@@ -67,14 +67,20 @@ def run_buckling(args: argparse.Namespace) -> int:
 
 
 def _read_csv(path: str, tcol: int, acol: int):
+    import warnings
+
     import numpy as np
 
     try:
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # an empty file is reported below, in one line
+            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     except FileNotFoundError:
         raise ParameterError(f"file {path!r} does not exist") from None
     except (OSError, ValueError) as exc:
         raise ParameterError(f"file {path!r} cannot be read as numeric CSV: {exc}") from None
+    if data.shape[0] == 0:
+        raise ParameterError(f"file {path!r} has no data rows below its header line")
     for name, col in (("--t-col", tcol), ("--angle-col", acol)):
         if not 0 <= col < data.shape[1]:
             raise ParameterError(

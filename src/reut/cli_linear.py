@@ -101,7 +101,11 @@ def run_critical(args: argparse.Namespace) -> int:
         lines.append(f"k/l = k1/l1 = {unit:.6g} N")
     for name, r in results.items():
         lines.append("")
-        lines.append(f"{name} load (regime at P = 0: {r.regime_at_zero})")
+        if r.regime_at_zero is not None:
+            lines.append(f"{name} load (regime at P = 0: {r.regime_at_zero})")
+        else:
+            lines.append(f"{name} load (regime at P = Pmin = {r.P_range[0]:.6g} N: "
+                         f"{r.regime_at_start})")  # fmt: skip
         head = f"  {'P [N]':>14s}"
         if unit is not None:
             head += f" {'P [k/l]':>10s}"
@@ -112,7 +116,7 @@ def run_critical(args: argparse.Namespace) -> int:
             row = f"  {t.P:14.6f}"
             if unit is not None:
                 row += f" {t.P / unit:10.5f}"
-            lines.append(row + f"  {t.from_} -> {t.to}")
+            lines.append(row + f"  {t.from_} -> {t.to} ({t.mechanism})")
         if r.quasistatic:
             qs = ", ".join(
                 f"{P:.6f} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else "")
@@ -120,7 +124,7 @@ def run_critical(args: argparse.Namespace) -> int:
             )
             lines.append(f"  quasi-static bifurcations det(K + P L) = 0: {qs}")
         else:
-            lines.append("  quasi-static bifurcations: none (det(K + P L) never vanishes)")
+            lines.append("  quasi-static bifurcations det(K + P L) = 0: none in range")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
 
@@ -150,8 +154,8 @@ def run_eig(args: argparse.Namespace) -> int:
     for name, r in results.items():
         lines.append("")
         lines.append(f"{name} load: {r.regime}")
-        lines.append(f"  {'Re s [1/s]':>14s} {'Im s [1/s]':>14s} {'f [Hz]':>10s}")
-        for v in r.values:
-            lines.append(f"  {v.real:14.6g} {v.imag:14.6g} {abs(v.imag) / 6.283185307179586:10.4g}")
+        lines.append(f"  {'Re s [1/s]':>14s} {'Im s [rad/s]':>14s} {'f [Hz]':>10s}")
+        for v, f in zip(r.values, r.frequencies_hz, strict=True):
+            lines.append(f"  {v.real:14.6g} {v.imag:14.6g} {f:10.4g}")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
