@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given
@@ -67,6 +65,10 @@ def test_paradosso_massless_blade(c):
     else:
         got = _P(col.replace(c1=c, c2=c))[0]
     assert got == pytest.approx(expect, rel=1e-10)
+
+
+def test_paradosso_as_printed():
+    # (paradosso): 1.644 k/l + 1.2 c^2 / (rho l^4)
     assert formulas.paradosso(1.0, 1.0, 0.0, 1.0) == pytest.approx(1.644, abs=5e-4)
     assert formulas.paradosso(1.0, 1.0, 1.0, 1.0) - 74 / 45 == pytest.approx(1.2)
 
@@ -111,4 +113,3 @@ def test_rig_values(rig):
     assert (lo * u, hi * u) == pytest.approx((8.34, 14.26), abs=0.005)
     pc = formulas.pernac(rig.k1, rig.l1, rig.c1, rig.rho1, rig.rho3 / rig.rho1, rig.l3 / rig.l1)
     assert pc == pytest.approx(5.55, abs=0.005)
-    assert math.isfinite(pc)

@@ -21,6 +21,7 @@ from reut import (
     critical_loads,
     damping_matrix,
     eig,
+    formulas,
     load_matrix,
     mass_matrix,
     quasistatic_loads,
@@ -208,7 +209,6 @@ def test_critical_loads_explain_every_regime_change_on_a_dense_grid(col):
     grid = np.linspace(lo, hi, 4001)
     for name in LOADS:
         cl = critical_loads(col, name)
-        codes = _regimes_at(col, name, grid)
         edges = [lo] + [t.P for t in cl.transitions] + [hi]
         # between consecutive reported transitions the grid sees one regime
         for a, b, t in zip(edges[:-1], edges[1:], [None] + list(cl.transitions), strict=False):
@@ -219,7 +219,6 @@ def test_critical_loads_explain_every_regime_change_on_a_dense_grid(col):
                 if t is not None:
                     assert REGIMES[seen.pop()] == t.to
         assert np.all(np.diff(_P(cl)) > 0)
-        del codes
 
 
 def _mechanism_value(col, name, mechanism, P):
@@ -266,11 +265,25 @@ def test_reut_and_ziegler_share_critical_loads_not_dead(rig):
     )
 
 
+def _bisect_onset(col, name, lo, hi):
+    """Where max Re of numpy's eigenvalues of the state matrix turns positive (independent)."""
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lam = np.linalg.eigvals(state_matrix(col, name, mid))
+        lo, hi = (mid, hi) if lam.real.max() < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
 def test_asymmetric_parameters(rig):
+    # l1 != l2, k1 != k2, c1 != c2 and a tip mass: the flutter onset against bisection on numpy's
+    # eigenvalues, and Reut = Ziegler (same characteristic polynomial)
     col = rig.replace(l2=0.15, k2=0.4, c2=0.02, m_tip=0.05)
     cl = critical_loads(col, "reut")
     assert cl.load_unit is None
-    assert [t.to for t in cl.transitions][:1] == ["flutter"]
+    t = cl.transitions[0]
+    assert (t.from_, t.to, t.mechanism) == ("stable", "flutter", "hopf")
+    assert t.P == pytest.approx(_bisect_onset(col, "reut", 0.0, 2 * t.P), rel=1e-9)
+    assert _P(critical_loads(col, "ziegler")) == pytest.approx(_P(cl), rel=1e-12)
 
 
 def test_quasistatic_loads_are_det_zero(rig):
@@ -283,7 +296,9 @@ def test_quasistatic_loads_are_det_zero(rig):
 
 def test_custom_range_and_bad_range(rig):
     cl = critical_loads(rig, "reut", (0.0, 10.0))
-    assert _P(cl) == pytest.approx([5.5469], abs=1e-4)
+    # (pernac) at the rig
+    pc = formulas.pernac(rig.k1, rig.l1, rig.c1, rig.rho1, rig.rho3 / rig.rho1, rig.l3 / rig.l1)
+    assert _P(cl) == pytest.approx([pc], rel=1e-12)
     for bad in [(10.0, 0.0), (0.0, float("inf")), ("a", 1), (1.0,)]:
         with pytest.raises(ParameterError, match="load range"):
             critical_loads(rig, "reut", bad)

@@ -27,7 +27,12 @@ def test_paradox_curve_on_the_rig(rig):
     # the jump: the undamped flutter load (8.34 N, intervallaz) exceeds the c -> 0 limit
     assert pc.undamped_flutter_load == pytest.approx(8.34, abs=0.005)
     assert pc.limit_flutter_load == pytest.approx(pc.flutter_load[0], rel=1e-6)
-    assert pc.jump > 3.0
+    # the jump of (paradosso)/(pernac) at c -> 0 against (fluttazz): 8.34 N - 5.26 N
+    rb, lb = rig.rho3 / rig.rho1, rig.l3 / rig.l1
+    undamped = formulas.fluttazz(rb, lb)[0] * rig.load_unit
+    limit = formulas.pernac(rig.k1, rig.l1, 0.0, rig.rho1, rb, lb)
+    assert pc.jump == pytest.approx(undamped - limit, rel=1e-9)
+    assert pc.limit_flutter_load == pytest.approx(limit, rel=1e-12)
     d = pc.to_dict()
     assert d["jump"] == pc.jump and len(d["c"]) == 25
 

@@ -85,5 +85,9 @@ def test_map_bad_inputs(rig):
         stability_map(rig, "reut", P=[1.0], c1=[-0.1])
     with pytest.raises(ParameterError, match="parameter P has value nan"):
         stability_map(rig, "reut", P=[np.nan])
-    with pytest.raises(ValueError):
+    with pytest.raises(ParameterError, match=r"do not broadcast.*P \(3,\), k1 \(4,\)"):
         stability_map(rig, "reut", P=np.ones(3), k1=np.ones(4))
+    with pytest.raises(ParameterError, match="not real numbers"):
+        stability_map(rig, "reut", P=["a"])
+    with pytest.raises(ParameterError, match="not real numbers"):
+        stability_map(rig, "reut", P=[1.0 + 2j])

@@ -149,8 +149,8 @@ class Column:
             raise ParameterError(
                 "the column has no mass to move one of its degrees of freedom (mass matrix "
                 f"M = [[{m11:.3g}, {m12:.3g}], [{m12:.3g}, {m22:.3g}]] kg m^2 is singular); "
-                "allowed: rho2 > 0, or rho3 > 0, or m_tip > 0, together with mass on bar 1 "
-                "or at the hinge (rho1, rho2, rho3, m_hinge or m_tip > 0)"
+                "allowed: masses that move both bars, e.g. rho2 > 0 or rho3 > 0 alone, or "
+                "m_tip > 0 together with rho1 > 0 or m_hinge > 0"
             )
 
     # -- construction -------------------------------------------------------------------------
@@ -190,7 +190,7 @@ class Column:
                 f"{', '.join(n for n, s in PARAMETERS.items() if not s.optional)} "
                 "(m_hinge and m_tip default to 0 kg), or start from a preset"
             )
-        name = base.preset_name if base is not None else None
+        name = base._provenance(values) if base is not None else None
         return cls(**merged, preset_name=name)
 
     @classmethod
@@ -285,7 +285,16 @@ class Column:
             raise ParameterError(
                 f"unknown parameter {unknown[0]!r}; allowed names: {', '.join(PARAMETERS)}"
             )
-        return dataclasses.replace(self, **changes)
+        return dataclasses.replace(self, **changes, preset_name=self._provenance(changes))
+
+    def _provenance(self, changes: dict[str, Any]) -> str | None:
+        """The preset name with the parameters changed from it, e.g. "bigoni2020 (k1 changed)"."""
+        if self.preset_name is None:
+            return None
+        base, _, rest = self.preset_name.partition(" (")
+        changed = [n for n in rest.removesuffix(" changed)").split(", ") if n]
+        changed += [n for n, v in changes.items() if v != getattr(self, n) and n not in changed]
+        return f"{base} ({', '.join(changed)} changed)" if changed else base
 
     # -- views ----------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, float | None]:

@@ -24,6 +24,9 @@ from __future__ import annotations
 
 import math
 
+from ._checks import real
+from .errors import ParameterError
+
 __all__ = [
     "kaz",
     "fluttazz",
@@ -35,6 +38,21 @@ __all__ = [
     "contact_quasistatic",
     "ziegler_pendulum",
 ]
+
+
+def _mass(M11, M12, M22) -> tuple[float, float, float]:
+    m = [real(n, v, "kg m^2", r) for n, v, r in
+         (("M11", M11, "positive"), ("M12", M12, "any"), ("M22", M22, "positive"))]  # fmt: skip
+    if not m[0] * m[2] - m[1] * m[1] > 0:
+        raise ParameterError(
+            f"mass matrix [[{M11!r}, {M12!r}], [{M12!r}, {M22!r}]] is not positive definite; "
+            "allowed: M11 M22 - M12^2 > 0 [kg^2 m^4]"
+        )
+    return m[0], m[1], m[2]
+
+
+def _kl(k, l) -> tuple[float, float]:
+    return real("k", k, "N m/rad", "positive"), real("l", l, "m", "positive")
 
 
 def kaz(M11: float, M12: float, M22: float, k: float, l: float) -> tuple[float, float]:
@@ -54,6 +72,8 @@ def kaz(M11: float, M12: float, M22: float, k: float, l: float) -> tuple[float, 
     tuple of float
         ``(P_flutter, P_divergence)`` [N]: flutter for ``P_flutter < P < P_divergence``.
     """
+    M11, M12, M22 = _mass(M11, M12, M22)
+    k, l = _kl(k, l)
     mu1 = M11 + 2 * M22 + 2 * M12
     mu2 = M22 + M12
     root = 2 * math.sqrt(M11 * M22 - M12 * M12)
@@ -75,6 +95,8 @@ def fluttazz(rho_bar: float, l_bar: float) -> tuple[float, float]:
     tuple of float
         ``(P_flutter, P_divergence) / (k/l)`` [-].
     """
+    rho_bar = real("rho_bar", rho_bar, "-", "nonnegative")
+    l_bar = real("l_bar", l_bar, "-", "positive")
     rl = rho_bar * l_bar
     num = 36 + 2 * rl * (30 + l_bar**2)
     root = 4 * math.sqrt(7 + 3 * rho_bar**2 * l_bar**4 + 4 * rl * (6 + l_bar**2))
@@ -111,6 +133,9 @@ def hurwitz_flutter_bound(
     float
         The flutter load [N].
     """
+    M11, M12, M22 = _mass(M11, M12, M22)
+    k, l = _kl(k, l)
+    c = real("c", c, "N m s/rad", "nonnegative")
     mu1 = M11 + 2 * M22 + 2 * M12
     mu2 = M22 + M12
     det = M11 * M22 - M12 * M12
@@ -140,6 +165,11 @@ def pernac(k: float, l: float, c: float, rho: float, rho_bar: float, l_bar: floa
     float
         The flutter load [N]; stable for smaller loads.
     """
+    k, l = _kl(k, l)
+    c = real("c", c, "N m s/rad", "nonnegative")
+    rho = real("rho", rho, "kg/m", "positive")
+    rho_bar = real("rho_bar", rho_bar, "-", "nonnegative")
+    l_bar = real("l_bar", l_bar, "-", "positive")
     rl = rho_bar * l_bar
     num = (
         296
@@ -172,6 +202,9 @@ def paradosso(k: float, l: float, c: float, rho: float) -> float:
     float
         The flutter load [N].
     """
+    k, l = _kl(k, l)
+    c = real("c", c, "N m s/rad", "nonnegative")
+    rho = real("rho", rho, "kg/m", "positive")
     return 74 / 45 * k / l + 12 * c**2 / (10 * rho * l**4)
 
 

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import real
 from .errors import ConvergenceError, ParameterError
 from .loads import load_class
 
@@ -77,11 +78,11 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
         raise ParameterError(
             f"load = {cls.name!r} has no quasi-static bifurcation; allowed: 'dead', 'contact'"
         )
-    P = float(P_measured)
-    if not (np.isfinite(P) and P > 0):
-        raise ParameterError(f"P_measured = {P_measured!r} is invalid; allowed: > 0 [N]")
+    P = real("P_measured", P_measured, "N", "positive")
     unit = column.replace(k1=1.0, k2=1.0)
-    first = [q for q in quasistatic_loads(unit, cls, (0.0, 1e3 / unit.l1)) if q > 0]
+    first = [q for q in quasistatic_loads(unit, cls, (0.0, 1e6 / unit.l1)) if q > 0]
+    if not first:  # pragma: no cover - dead and contact always buckle under compression
+        raise ConvergenceError(f"no compressive bifurcation of the {cls.name} load found")
     return P / first[0]
 
 
@@ -187,9 +188,7 @@ def fit_free_decay(t, angle, inertia: float) -> FreeDecayFit:
         raise ParameterError("t and angle must be finite numbers [s], [rad]")
     if np.any(np.diff(t) <= 0):
         raise ParameterError("t must be strictly increasing [s]")
-    J = float(inertia)
-    if not (np.isfinite(J) and J > 0):
-        raise ParameterError(f"inertia = {inertia!r} is invalid; allowed: > 0 [kg m^2]")
+    J = real("inertia", inertia, "kg m^2", "positive")
     t0 = t[0]
     tt = t - t0
     off0 = float(np.mean(y[len(y) * 3 // 4 :]))

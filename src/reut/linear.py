@@ -41,6 +41,8 @@ from typing import Any
 import numpy as np
 from numpy.polynomial import Polynomial
 
+from ._checks import real
+from .column import MAGNITUDE
 from .errors import ParameterError
 from .loads import Load, load_class
 
@@ -165,6 +167,15 @@ def mass_matrix(column) -> np.ndarray:
     return np.array([[m11, m12], [m12, m22]])
 
 
+def hinge_entries(x1, x2):
+    """Entries ``((x1 + x2, -x2), (-x2, x2))`` of the hinges' matrices ``C`` and ``K`` (gengei).
+
+    Scalars or broadcastable arrays: ``(c1, c2)`` [N m s/rad] give ``C``, ``(k1, k2)``
+    [N m/rad] give ``K``.
+    """
+    return ((x1 + x2, -x2), (-x2, x2))
+
+
 def damping_matrix(column) -> np.ndarray:
     """Viscosity matrix ``C`` of (gengei) [N m s/rad].
 
@@ -178,7 +189,7 @@ def damping_matrix(column) -> np.ndarray:
     ndarray, shape (2, 2)
         ``[[c1 + c2, -c2], [-c2, c2]]`` [N m s/rad].
     """
-    return np.array([[column.c1 + column.c2, -column.c2], [-column.c2, column.c2]])
+    return np.array(hinge_entries(column.c1, column.c2), dtype=float)
 
 
 def stiffness_matrix(column) -> np.ndarray:
@@ -194,7 +205,7 @@ def stiffness_matrix(column) -> np.ndarray:
     ndarray, shape (2, 2)
         ``[[k1 + k2, -k2], [-k2, k2]]`` [N m/rad].
     """
-    return np.array([[column.k1 + column.k2, -column.k2], [-column.k2, column.k2]])
+    return np.array(hinge_entries(column.k1, column.k2), dtype=float)
 
 
 def load_matrix(column, load) -> np.ndarray:
@@ -232,13 +243,20 @@ def state_matrix(column, load, P: float) -> np.ndarray:
     ndarray, shape (4, 4)
         ``[[0, I], [-M^-1 (K + P L), -M^-1 C]]``.
     """
-    M = mass_matrix(column)
-    Minv = np.linalg.inv(M)
-    E = stiffness_matrix(column) + P * load_matrix(column, load)
-    A = np.zeros((4, 4))
-    A[:2, 2:] = np.eye(2)
-    A[2:, :2] = -Minv @ E
-    A[2:, 2:] = -Minv @ damping_matrix(column)
+    P = _loads(P)
+    if P.ndim:
+        raise ParameterError("load P must be one number for state_matrix [N]")
+    return _state_matrices(column, load_class(load), P[None])[0]
+
+
+def _state_matrices(column, cls, P: np.ndarray) -> np.ndarray:
+    """State matrices at loads ``P`` (1-D), shape (n, 4, 4)."""
+    Minv = np.linalg.inv(mass_matrix(column))
+    E = stiffness_matrix(column)[None] + P[:, None, None] * cls.matrix(column)[None]
+    A = np.zeros((P.size, 4, 4))
+    A[:, :2, 2:] = np.eye(2)
+    A[:, 2:, :2] = -Minv @ E
+    A[:, 2:, 2:] = -Minv @ damping_matrix(column)
     return A
 
 
@@ -263,14 +281,11 @@ def _det2_poly(A, B, E):
 def _poly_coefficients(column, cls) -> list[_Poly]:
     """p0 .. p4 of det(M s^2 + C s + K + P L) as polynomials in P (plain floats)."""
     m11, m12, m22 = column.mass_coefficients()
-    c1, c2, k1, k2 = column.c1, column.c2, column.k1, column.k2
-    (L11, L12), (L21, L22) = cls.matrix_entries(column.l1, column.l2)
+    L = cls.matrix_entries(column.l1, column.l2)
+    K = hinge_entries(column.k1, column.k2)
+    E = [[_Poly([K[i][j], L[i][j]]) for j in range(2)] for i in range(2)]
     Mm = ((m11, m12), (m12, m22))
-    Cm = ((c1 + c2, -c2), (-c2, c2))
-    E = (
-        (_Poly([k1 + k2, L11]), _Poly([-k2, L12])),
-        (_Poly([-k2, L21]), _Poly([k2, L22])),
-    )
+    Cm = hinge_entries(column.c1, column.c2)
     return [_Poly([x]) if not isinstance(x, _Poly) else x for x in _det2_poly(Mm, Cm, E)]
 
 
@@ -304,7 +319,7 @@ class CharacteristicPolynomial:
 
     def coefficients(self, P) -> np.ndarray:
         """``(p0, .., p4)`` evaluated at load(s) ``P`` [N]; shape ``P.shape + (5,)``."""
-        P = np.asarray(P, dtype=float)
+        P = _loads(P)
         return np.stack([np.broadcast_to(pj(P), P.shape) for pj in self.p], axis=-1)
 
     def roots(self, P: float) -> np.ndarray:
@@ -481,12 +496,25 @@ class Eigen:
         }
 
 
-def _check_P(P, name="P") -> float:
-    if isinstance(P, bool) or not isinstance(P, int | float | np.floating | np.integer):
-        raise ParameterError(f"load {name} = {P!r} is not a number; allowed: a finite number [N]")
-    if not np.isfinite(P):
-        raise ParameterError(f"load {name} = {P!r} is not finite; allowed: a finite number [N]")
-    return float(P)
+def _loads(P) -> np.ndarray:
+    """Load(s) ``P`` [N] as a float array: real, finite, of magnitude <= 1e15 N."""
+    if np.isscalar(P) or np.ndim(P) == 0:
+        return np.asarray(real("load P", P.item() if hasattr(P, "item") else P, "N", "any",
+                               (0.0, MAGNITUDE[1])))  # fmt: skip
+    try:
+        arr = np.asarray(P)
+    except (TypeError, ValueError):
+        raise ParameterError(f"load P = {P!r} is not an array of numbers [N]") from None
+    if arr.dtype.kind not in "iuf":
+        raise ParameterError(f"load P has values of type {arr.dtype}; allowed: real numbers [N]")
+    arr = arr.astype(float)
+    bad = ~np.isfinite(arr) | (np.abs(arr) > MAGNITUDE[1])
+    if np.any(bad):
+        raise ParameterError(
+            f"load P has value {float(arr[bad].flat[0])!r}; allowed: finite numbers of "
+            f"magnitude <= {MAGNITUDE[1]:g} [N]"
+        )
+    return arr
 
 
 def eig(column, load: Load) -> Eigen:
@@ -513,14 +541,13 @@ def eig(column, load: Load) -> Eigen:
         raise ParameterError(
             f"load = {load!r} must be a load with its magnitude, e.g. Reut(5.0) [N]"
         )
-    P = load.P
-    A = state_matrix(column, load, P)
+    cls, P = type(load), load.P
+    coef = _coefficients_at(column, cls, P)
     if column.damped:
-        values, vectors = np.linalg.eig(A)
+        values, vectors = np.linalg.eig(_state_matrices(column, cls, np.array([P]))[0])
     else:
-        coef = _coefficients_at(column, load_class(load), P)
         values = _biquadratic_roots(coef)
-        E = stiffness_matrix(column) + P * load_matrix(column, load)
+        E = stiffness_matrix(column) + P * cls.matrix(column)
         M = mass_matrix(column)
         vectors = np.empty((4, 4), complex)
         for i, s in enumerate(values):
@@ -532,9 +559,8 @@ def eig(column, load: Load) -> Eigen:
             vectors[:, i] = x / np.linalg.norm(x)
     order = np.lexsort((-values.imag, -values.real))
     values, vectors = values[order], vectors[:, order]
-    coef = _coefficients_at(column, load_class(load), P)
     regime = REGIMES[int(classify(values, coef))]
-    return Eigen(load_class(load).name, P, values, vectors, regime)
+    return Eigen(cls.name, P, values, vectors, regime)
 
 
 def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
@@ -543,14 +569,7 @@ def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     coef = _coefficients_at(column, load_class(load), P)
     if not column.damped:
         return classify(_biquadratic_roots(coef), coef)
-    M = mass_matrix(column)
-    Minv = np.linalg.inv(M)
-    E = stiffness_matrix(column)[None] + P[:, None, None] * load_matrix(column, load)[None]
-    A = np.zeros((P.size, 4, 4))
-    A[:, :2, 2:] = np.eye(2)
-    A[:, 2:, :2] = -Minv @ E
-    A[:, 2:, 2:] = -Minv @ damping_matrix(column)
-    return classify(np.linalg.eigvals(A), coef)
+    return classify(np.linalg.eigvals(_state_matrices(column, load_class(load), P)), coef)
 
 
 # -- Routh-Hurwitz -------------------------------------------------------------------------------
@@ -611,7 +630,7 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
     RouthHurwitz
         Coefficients and the four Hurwitz quantities.
     """
-    p = _coefficients_at(column, load_class(load), P)
+    p = _coefficients_at(column, load_class(load), _loads(P))
     p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
     h2 = p1 * p2 - p0 * p3
     h3 = h2 * p3 - p1 * p1 * p4
@@ -654,8 +673,10 @@ class CriticalLoads:
         Ascending in ``P`` [N].
     quasistatic : tuple of float
         Loads where ``det(K + P L) = 0`` [N], ascending (none for Ziegler and Reut).
-    regime_at_zero : str
-        Regime of the unloaded column (``P = 0``) if within range, else of ``Pmin``.
+    regime_at_zero : str or None
+        Regime of the unloaded column (``P = 0``); None when 0 is outside the range.
+    regime_at_start : str
+        Regime just above ``Pmin`` (below the first transition).
     load_unit : float or None
         ``k/l`` [N] when ``l1 == l2`` and ``k1 == k2``, else None.
     """
@@ -664,7 +685,8 @@ class CriticalLoads:
     P_range: tuple[float, float]
     transitions: tuple[Transition, ...]
     quasistatic: tuple[float, ...]
-    regime_at_zero: str
+    regime_at_zero: str | None
+    regime_at_start: str
     load_unit: float | None = field(default=None)
 
     def first(self, to: str, compressive: bool = True) -> float | None:
@@ -691,12 +713,14 @@ def default_range(column) -> tuple[float, float]:
 
 def _check_range(P_range) -> tuple[float, float]:
     try:
-        lo, hi = (float(x) for x in P_range)
+        lo, hi = P_range
     except (TypeError, ValueError):
         raise ParameterError(
             f"load range = {P_range!r} is not a pair of numbers; allowed: (Pmin, Pmax) [N]"
         ) from None
-    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+    lo = real("load range Pmin", lo, "N", "any", (0.0, MAGNITUDE[1]))
+    hi = real("load range Pmax", hi, "N", "any", (0.0, MAGNITUDE[1]))
+    if not lo < hi:
         raise ParameterError(
             f"load range = ({lo!r}, {hi!r}) is invalid; allowed: finite Pmin < Pmax [N]"
         )
@@ -765,8 +789,12 @@ def quasistatic_loads(column, load, P_range=None) -> tuple[float, ...]:
     """
     lo, hi = _check_range(P_range if P_range is not None else default_range(column))
     a, P0 = _scaled_coefficients(column, load)
-    out = [P0 * _refine(a[4], q) for q in _real_roots(a[4])]
-    return tuple(float(P) for P in out if lo <= P <= hi)
+    return _quasistatic(a[4], P0, lo / P0, hi / P0)
+
+
+def _quasistatic(p4, P0: float, qlo: float, qhi: float) -> tuple[float, ...]:
+    """Real roots of the scaled det(K + P L) in [qlo, qhi], refined, in newtons."""
+    return tuple(float(P0 * _refine(p4, q)) for q in _real_roots(p4) if qlo <= q <= qhi)
 
 
 def critical_loads(column, load, P_range=None) -> CriticalLoads:
@@ -822,8 +850,10 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
             merged.append(q)
     edges = np.array([qlo] + merged + [qhi])
     probes = 0.5 * (edges[:-1] + edges[1:])
-    codes = _regimes_at(column, cls, np.append(probes, 0.0 if qlo <= 0 <= qhi else qlo) * P0)
-    regimes, at_zero = codes[:-1], codes[-1]
+    zero_in = qlo <= 0 <= qhi
+    codes = _regimes_at(column, cls, np.append(probes, 0.0) * P0 if zero_in else probes * P0)
+    regimes = codes[: len(probes)]
+    at_zero = REGIMES[codes[-1]] if zero_in else None
     transitions = []
     for i in range(len(probes) - 1):
         if regimes[i] != regimes[i + 1]:
@@ -841,9 +871,11 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
             transitions.append(
                 Transition(float(q * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]], mech)
             )
-    quasi = tuple(float(P0 * _refine(a[4], q)) for q in _real_roots(a[4]) if qlo <= q <= qhi)
+    quasi = _quasistatic(a[4], P0, qlo, qhi)
     unit = column.load_unit if column.symmetric else None
-    return CriticalLoads(cls.name, (lo, hi), tuple(transitions), quasi, REGIMES[at_zero], unit)
+    return CriticalLoads(
+        cls.name, (lo, hi), tuple(transitions), quasi, at_zero, REGIMES[regimes[0]], unit
+    )
 
 
 def _polished_roots(poly, f, qlo: float, qhi: float) -> list[float]:

@@ -181,7 +181,12 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     """
     if c is None:
         raise ParameterError("c (the viscosities c1 to sweep [N m s/rad]) is required")
-    cs = np.atleast_1d(np.asarray(c, dtype=float))
+    try:
+        cs = np.atleast_1d(np.asarray(c, dtype=float))
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"c = {c!r} is not an array of numbers; allowed: viscosities >= 0 [N m s/rad]"
+        ) from None
     if cs.ndim != 1 or not np.all(np.isfinite(cs)) or np.any(cs < 0):
         raise ParameterError(f"c = {c!r} is invalid; allowed: finite viscosities >= 0 [N m s/rad]")
     r = _check_ratio(ratio)

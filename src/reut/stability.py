@@ -16,7 +16,7 @@ import numpy as np
 
 from .column import PARAMETERS, mass_coefficients
 from .errors import ParameterError
-from .linear import _TOL_IM, _TOL_RE, _TOL_RH, REGIMES, _det2_poly
+from .linear import _TOL_IM, _TOL_RE, _TOL_RH, REGIMES, _det2_poly, hinge_entries
 from .loads import load_class
 
 __all__ = ["LINEAR_PARAMETERS", "StabilityMap", "stability_map", "batch_coefficients"]
@@ -90,9 +90,15 @@ class StabilityMap:
 
 
 def _check_array(name: str, values) -> np.ndarray:
-    arr = np.asarray(values, dtype=float) if not isinstance(values, np.ndarray) else values
-    if arr.dtype.kind not in "fiu" or arr.dtype == bool:
-        raise ParameterError(f"parameter {name} has non-numeric values; allowed: numbers")
+    try:
+        arr = np.asarray(values)
+    except (TypeError, ValueError):
+        arr = np.asarray([], dtype=object)
+    if arr.dtype.kind not in "fiu":
+        raise ParameterError(
+            f"parameter {name} = {values!r} has values that are not real numbers; allowed: real "
+            "numbers (scalars or arrays)"
+        )
     arr = arr.astype(float, copy=False)
     if name == "P":
         bad = ~np.isfinite(arr)
@@ -148,7 +154,14 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
             )
     checked = {"P": _check_array("P", P)}
     checked.update({n: _check_array(n, v) for n, v in params.items()})
-    arrays = dict(zip(checked, np.broadcast_arrays(*checked.values()), strict=True))
+    try:
+        arrays = dict(zip(checked, np.broadcast_arrays(*checked.values()), strict=True))
+    except ValueError:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in checked.items())
+        raise ParameterError(
+            f"the arrays do not broadcast to one grid: {shapes}; allowed: shapes that numpy "
+            "broadcasts, e.g. P[:, None] with c1[None, :]"
+        ) from None
     # compute on the un-broadcast inputs: only the final combinations reach the full shape
     v = {n: checked.get(n, getattr(column, n)) for n in LINEAR_PARAMETERS}
     m11, m12, m22 = mass_coefficients(
@@ -164,8 +177,10 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
     (L11, L12), (L21, L22) = cls.matrix_entries(v["l1"], v["l2"])
     k1, k2, c1, c2 = v["k1"], v["k2"], v["c1"], v["c2"]
     Mm = ((m11, m12), (m12, m22))
-    Cm = ((c1 + c2, -c2), (-c2, c2))
-    Em = ((k1 + k2 + Pa * L11, -k2 + Pa * L12), (-k2 + Pa * L21, k2 + Pa * L22))
+    Cm = hinge_entries(c1, c2)
+    K = hinge_entries(k1, k2)
+    L = ((L11, L12), (L21, L22))
+    Em = [[K[i][j] + Pa * L[i][j] for j in range(2)] for i in range(2)]
     p = _det2_poly(Mm, Cm, Em)
     shape = arrays["P"].shape
     coef = np.stack([np.broadcast_to(pj, shape) for pj in p], axis=-1)
