@@ -253,8 +253,9 @@ def test_transitions_are_refined_to_1e9(col):
             d = 1e-9 if slope * 1e-9 > 1e-15 else 10 * 1e-15 / max(slope, 1e-300)
             assert d <= 1e-6, (name, t, slope)
             assert f(t.P - d * abs(t.P)) * f(t.P + d * abs(t.P)) < 0, (name, t, d)
-            # and the regimes on either side are those reported
-            e = 1e-4 * abs(t.P)
+            # and the regimes on either side are those reported (far enough out that the
+            # vanishing quantity is beyond rounding, 1e-11 of its terms)
+            e = (1e-4 if slope * 1e-4 >= 1e-9 else min(1e-2, 1e-9 / max(slope, 1e-300))) * abs(t.P)
             rb, ra = _regimes_at(col, name, np.array([t.P - e, t.P + e]))
             assert (REGIMES[rb], REGIMES[ra]) == (t.from_, t.to), (name, t)
 

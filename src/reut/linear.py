@@ -71,7 +71,7 @@ __all__ = [
 REGIMES: tuple[str, ...] = ("stable", "flutter", "divergence", "flutter-divergence")
 _TOL_RE = 1e-9
 _TOL_IM = 1e-7
-_TOL_RH = 1e-13  # a Hurwitz quantity within 1e-13 of its terms' size is rounding-level
+_TOL_RH = 1e-11  # a Hurwitz quantity within 1e-11 of its terms' size is rounding-level
 
 
 class _Poly:
@@ -383,7 +383,7 @@ def classify(values, coefficients) -> np.ndarray:
     Notes
     -----
     Damped points (``p1`` or ``p3`` nonzero) are decided by the Routh-Hurwitz conditions
-    (hur): stable when all four Hurwitz quantities exceed 1e-13 of the size of the terms they
+    (hur): stable when all four Hurwitz quantities exceed 1e-11 of the size of the terms they
     are formed from. Otherwise a root is unstable when ``Re s > 1e-9 max |s|`` -- a root on
     the imaginary axis, as when one hinge is undamped and a mode leaves the other still, has
     ``Re s`` at rounding level and is not -- and when a Hurwitz quantity is clearly negative
@@ -559,14 +559,46 @@ def eig(column, load: Load) -> Eigen:
             vectors[:, i] = x / np.linalg.norm(x)
     order = np.lexsort((-values.imag, -values.real))
     values, vectors = values[order], vectors[:, order]
-    regime = REGIMES[int(classify(values, coef))]
+    if cls.conservative:
+        E = stiffness_matrix(column) + P * cls.matrix(column)
+        regime = REGIMES[int(static_regimes(E[0, 0], E[0, 1], E[1, 1]))]
+    else:
+        regime = REGIMES[int(classify(values, coef))]
     return Eigen(cls.name, P, values, vectors, regime)
+
+
+def static_regimes(E11, E12, E22) -> np.ndarray:
+    """Regime codes of a conservative load from the symmetric stiffness ``E = K + P L``.
+
+    With ``M`` positive definite, ``C`` symmetric and positive semi-definite and ``E`` symmetric,
+    a root ``s`` with ``Re s > 0`` of ``det(M s^2 + C s + E) = 0`` gives, for its vector ``x``,
+    ``m s^2 + c s + e = 0`` with ``m > 0``, ``c >= 0`` and ``e = x* E x`` real, so it is real and
+    needs ``e < 0`` (Kelvin-Tait-Chetaev): the column is stable exactly when ``E`` is positive
+    semi-definite, and otherwise diverges; it never flutters. Exact, with no tolerance.
+
+    Parameters
+    ----------
+    E11, E12, E22 : float or ndarray
+        Entries of ``E`` [N m/rad].
+
+    Returns
+    -------
+    ndarray of int
+        0 (stable) or 2 (divergence).
+    """
+    E11, E12, E22 = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (E11, E12, E22)))
+    psd = (E11 >= 0) & (E22 >= 0) & (E11 * E22 - E12 * E12 >= 0)
+    return np.where(psd, 0, 2)
 
 
 def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     """Regime codes at several loads (vectorised eigenvalues)."""
     P = np.asarray(P, dtype=float)
-    coef = _coefficients_at(column, load_class(load), P)
+    cls = load_class(load)
+    if cls.conservative:
+        E = stiffness_matrix(column)[None] + P.reshape(-1)[:, None, None] * cls.matrix(column)
+        return static_regimes(E[:, 0, 0], E[:, 0, 1], E[:, 1, 1]).reshape(P.shape)
+    coef = _coefficients_at(column, cls, P)
     if not column.damped:
         return classify(_biquadratic_roots(coef), coef)
     return classify(np.linalg.eigvals(_state_matrices(column, load_class(load), P)), coef)
@@ -655,8 +687,8 @@ class Transition:
     mechanism: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"P": newtons, "from": regime, "to": regime}``."""
-        return {"P": self.P, "from": self.from_, "to": self.to}
+        """``{"P": newtons, "from": regime, "to": regime, "mechanism": ...}``."""
+        return {"P": self.P, "from": self.from_, "to": self.to, "mechanism": self.mechanism}
 
 
 @dataclass(frozen=True)
@@ -702,13 +734,15 @@ class CriticalLoads:
             "P_range": list(self.P_range),
             "transitions": [t.to_dict() for t in self.transitions],
             "quasistatic": list(self.quasistatic),
+            "regime_at_zero": self.regime_at_zero,
+            "regime_at_start": self.regime_at_start,
         }
 
 
 def default_range(column) -> tuple[float, float]:
-    """The default load range ``(-25 k1/l1, +25 k1/l1)`` [N]."""
-    u = column.k1 / column.l1
-    return (-25.0 * u, 25.0 * u)
+    """The default load range ``(-25 k1/l1, +25 k1/l1)`` [N], within +-1e15 N."""
+    u = min(25.0 * column.k1 / column.l1, MAGNITUDE[1])
+    return (-u, u)
 
 
 def _check_range(P_range) -> tuple[float, float]:

@@ -16,7 +16,15 @@ import numpy as np
 
 from .column import PARAMETERS, mass_coefficients
 from .errors import ParameterError
-from .linear import _TOL_IM, _TOL_RE, _TOL_RH, REGIMES, _det2_poly, hinge_entries
+from .linear import (
+    _TOL_IM,
+    _TOL_RE,
+    _TOL_RH,
+    REGIMES,
+    _det2_poly,
+    hinge_entries,
+    static_regimes,
+)
 from .loads import load_class
 
 __all__ = ["LINEAR_PARAMETERS", "StabilityMap", "stability_map", "batch_coefficients"]
@@ -141,7 +149,12 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
     ParameterError
         On an unknown or non-linear parameter name, or a value out of range.
     """
-    cls = load_class(load)
+    coef, arrays, _ = _assemble(column, load_class(load), P, params)
+    return coef, arrays
+
+
+def _assemble(column, cls, P, params):
+    """Coefficients, broadcast inputs and the entries of K + P L (see batch_coefficients)."""
     for name in params:
         if name not in LINEAR_PARAMETERS:
             if name in PARAMETERS:
@@ -171,7 +184,8 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
     if not np.all(np.asarray(det > 1e-12 * m11 * m22)):
         raise ParameterError(
             "some points have a singular mass matrix (no mass to move one degree of freedom); "
-            "allowed: rho2, rho3 or m_tip > 0 together with mass on bar 1 or at the hinge"
+            "allowed: masses that move both bars, e.g. rho2 > 0 or rho3 > 0 alone, or m_tip > 0 "
+            "together with rho1 > 0 or m_hinge > 0"
         )
     Pa = checked["P"]
     (L11, L12), (L21, L22) = cls.matrix_entries(v["l1"], v["l2"])
@@ -184,7 +198,7 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
     p = _det2_poly(Mm, Cm, Em)
     shape = arrays["P"].shape
     coef = np.stack([np.broadcast_to(pj, shape) for pj in p], axis=-1)
-    return coef, arrays
+    return coef, arrays, Em
 
 
 def stability_map(column, load, P, **params) -> StabilityMap:
@@ -225,10 +239,13 @@ def stability_map(column, load, P, **params) -> StabilityMap:
     from ._quartic import roots_and_regimes
 
     cls = load_class(load)
-    coef, arrays = batch_coefficients(column, cls, P, **params)
+    coef, arrays, Em = _assemble(column, cls, P, params)
     shape = coef.shape[:-1]
     flat = np.ascontiguousarray(coef.reshape(-1, 5))
     roots, codes, absc = roots_and_regimes(flat, _TOL_RE, _TOL_IM, _TOL_RH)
+    if cls.conservative:  # stable exactly when K + P L is positive semi-definite
+        E = (np.broadcast_to(x, shape) for x in (Em[0][0], Em[0][1], Em[1][1]))
+        codes = static_regimes(*E).astype(np.int8).reshape(-1)
     return StabilityMap(
         load=cls.name,
         P=arrays["P"],
