@@ -28,7 +28,9 @@ def test_critical_json_contract(capsys):
         r = doc[name]
         Ps = [t["P"] for t in r["transitions"]]
         assert Ps == sorted(Ps)
-        assert all(set(t) == {"P", "from", "to"} for t in r["transitions"])
+        assert all(set(t) == {"P", "from", "to", "mechanism"} for t in r["transitions"])
+        assert all(t["mechanism"] in ("static", "hopf", "collision") for t in r["transitions"])
+        assert r["regime_at_zero"] == "stable"  # the unloaded column
         assert r["quasistatic"] == sorted(r["quasistatic"])
         assert r["P_range"] == pytest.approx([-25 * 0.531 / 0.12, 25 * 0.531 / 0.12])
     # (intervallaz): 5.55 N and 20.44 N

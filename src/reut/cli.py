@@ -19,7 +19,7 @@ import sys
 import warnings
 from typing import Any
 
-from ._io import check_output, write_atomic  # noqa: F401  (re-exported for the commands)
+from ._io import write_atomic  # noqa: F401  (re-exported: reut.cli.write_atomic)
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 
 __all__ = ["main", "add_column_options", "column_from_args", "write_atomic", "dump_json"]
@@ -175,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         print("reut: interrupted", file=sys.stderr)
         return 130
-    except (FloatingPointError, ArithmeticError) as exc:
+    except FloatingPointError as exc:
         print(f"reut: numerical failure: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     except Exception as exc:  # never a traceback: one line, and a non-zero status

@@ -288,12 +288,23 @@ class Column:
         return dataclasses.replace(self, **changes, preset_name=self._provenance(changes))
 
     def _provenance(self, changes: dict[str, Any]) -> str | None:
-        """The preset name with the parameters changed from it, e.g. "bigoni2020 (k1 changed)"."""
+        """The preset name with the parameters that differ from it, e.g. "bigoni2020 (k1 changed)".
+
+        Called before validation: values that cannot be compared count as changed.
+        """
         if self.preset_name is None:
             return None
-        base, _, rest = self.preset_name.partition(" (")
-        changed = [n for n in rest.removesuffix(" changed)").split(", ") if n]
-        changed += [n for n, v in changes.items() if v != getattr(self, n) and n not in changed]
+        base = self.preset_name.partition(" (")[0]
+        ref = _load_preset(base)["parameters"] if base in preset_names() else {}
+        now = {**self.to_dict(), **changes}
+        changed = []
+        for n in PARAMETERS:
+            try:
+                same = bool(now[n] == ref.get(n, 0.0 if n in ("m_hinge", "m_tip") else None))
+            except (TypeError, ValueError):
+                same = False
+            if not same:
+                changed.append(n)
         return f"{base} ({', '.join(changed)} changed)" if changed else base
 
     # -- views ----------------------------------------------------------------------------------

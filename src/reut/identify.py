@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ._checks import real
+from .column import MAGNITUDE
 from .errors import ConvergenceError, ParameterError
 from .loads import load_class
 
@@ -78,12 +79,12 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
         raise ParameterError(
             f"load = {cls.name!r} has no quasi-static bifurcation; allowed: 'dead', 'contact'"
         )
-    P = real("P_measured", P_measured, "N", "positive")
+    P = real("P_measured", P_measured, "N", "positive", MAGNITUDE)
     unit = column.replace(k1=1.0, k2=1.0)
     first = [q for q in quasistatic_loads(unit, cls, (0.0, 1e6 / unit.l1)) if q > 0]
     if not first:  # pragma: no cover - dead and contact always buckle under compression
         raise ConvergenceError(f"no compressive bifurcation of the {cls.name} load found")
-    return P / first[0]
+    return real("the identified stiffness k", P / first[0], "N m/rad", "positive", MAGNITUDE)
 
 
 @dataclass(frozen=True)
