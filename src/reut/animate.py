@@ -92,11 +92,10 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
     ParameterError
         If ``fps`` or ``speed`` is not a number > 0, or the interval holds no time of the run.
     """
-    import math
+    from ._checks import real
 
-    for name, value, unit in (("fps", fps, " [1/s]"), ("speed", speed, "")):
-        if not (math.isfinite(float(value)) and float(value) > 0):
-            raise ParameterError(f"{name} = {float(value):g}{unit}; allowed: a number > 0")
+    fps = real("fps", fps, "1/s", "positive", (1e-3, 1e3))
+    speed = real("speed", speed, "-", "positive", (1e-6, 1e6))
     t = np.asarray(traj.t)
     t0, t1 = float(t[0]), float(t[-1])
     lo = t0 if t_start is None else max(float(t_start), t0)
@@ -106,9 +105,7 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
             f"animation interval [t_start, t_stop] = [{lo:g}, {hi:g}] s is empty; allowed: "
             f"t_start < t_stop, within the run [{t0:g}, {t1:g}] s"
         )
-    n = int(np.floor((hi - lo) * fps / speed)) + 1
-    if n > max_frames:
-        n = int(max_frames)
+    n = int(min(float(max_frames), np.floor((hi - lo) * fps / speed) + 1.0))
     return np.linspace(lo, hi, max(n, 2))
 
 
@@ -209,6 +206,9 @@ def _write_mp4(frames, path: Path, fps: float) -> None:
         for f in frames:
             writer.send(np.ascontiguousarray(np.asarray(f)[:h2, :w2]))
         writer.close()
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # as reut._io.write_atomic: the usual mode of a new file
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)

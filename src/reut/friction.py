@@ -98,6 +98,8 @@ def sgn_martins(x, e):
     """
     # branch-free (np.where would evaluate, and warn in, both branches); clipping before the
     # division keeps |x / e| <= 1, so that nothing overflows for a tiny band
+    if not e > 0:
+        raise ParameterError(f"band half-width e = {e!r} is out of range; allowed: e > 0 [-]")
     s = np.clip(np.asarray(x, dtype=float), -e, e) / e
     out = s * (2.0 - np.abs(s))
     return out[()] if out.ndim == 0 else out

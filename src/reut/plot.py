@@ -1047,7 +1047,7 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     from ._io import write_atomic
 
     path = Path(path)
-    stem = path.with_suffix("") if path.suffix.lstrip(".") in formats else path
+    stem = path.with_suffix("") if path.suffix.lower().lstrip(".") in formats else path
     written = []
     meta = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
             "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
