@@ -118,7 +118,8 @@ def test_in_band_is_the_regularisation_band(rig):
     ({"P0": 15.0, "law": "coulomb"}, "law = 'coulomb'"),
     ({"P0": 15.0, "law": ["martins"]}, r"law = \['martins'\] is unknown"),
     ({"P0": 15.0, "law": None}, "law = None is unknown"),
-    ({"R": -1.0}, r"friction load R = -1.0 is out of range; allowed: a finite number >= 0 \[N\]"),
+    ({"R": -1.0}, r"friction load R = -1.0 is out of range; allowed: a finite number >= 0, of "
+                  r"magnitude <= 1e\+15 \[N\]"),
     ({"P0": 1e300}, r"P0 = 1e\+300 is out of range; allowed: .*magnitude <= 1e\+15 \[N\]"),
     ({"R": 1e16}, r"R = 1e\+16 is out of range"),
 ])

@@ -65,6 +65,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ._checks import real
+from .column import MAGNITUDE
 from .errors import ParameterError
 
 __all__ = [
@@ -190,16 +191,11 @@ def _check_law(law) -> None:
 
 #: Largest magnitude of ``P0`` and ``R`` [N], as for the ideal loads' ``P``: beyond it the
 #: products of SI quantities in the equations of motion leave double precision.
-MAX_FORCE = 1e15
+MAX_FORCE = MAGNITUDE[1]
 
 
 def _force(name: str, value, rule: str) -> float:
-    x = real(f"friction load {name}", value, "N", rule)
-    if abs(x) > MAX_FORCE:
-        allowed = "a finite number" + (" >= 0" if rule == "nonnegative" else "")
-        raise ParameterError(f"friction load {name} = {x!r} is out of range; allowed: "
-                             f"{allowed}, of magnitude <= {MAX_FORCE:g} [N]")
-    return x
+    return real(f"friction load {name}", value, "N", rule, (0.0, MAX_FORCE))
 
 
 @dataclass(frozen=True)
