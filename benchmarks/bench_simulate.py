@@ -45,7 +45,7 @@ t0 = time.perf_counter()
 from reut import _kernels
 from reut.integrate import DormandPrince45
 DormandPrince45().compile()
-stats = _kernels.dopri45.stats
+stats = _kernels.integrate.stats
 print(json.dumps({"seconds": time.perf_counter() - t0,
                   "hits": sum(stats.cache_hits.values()),
                   "misses": sum(stats.cache_misses.values())}))

@@ -133,8 +133,8 @@ def test_ideal_loads_match_the_sympy_derivation(derived, col, y, P, name):
     ref = derived[name](*_args(col, y, P))
     from reut import _kernels
 
-    params, code = dynamics.pack(col, load)
-    kernel = _kernels.rhs_array(np.array(y, float), params, code)
+    params = dynamics.pack(col, load)
+    kernel = _kernels.rhs_array(np.array(y, float), params)
     python = dynamics.make_rhs(col, load)(0.0, y)
     assert np.allclose(kernel[:2], y[2:]) and np.allclose(python[:2], y[2:])
     assert _close(kernel[2:], ref), (kernel, ref)
@@ -165,8 +165,8 @@ def test_friction_load_matches_the_sympy_derivation(derived, col, a, w1, frac, R
     from reut import _kernels
 
     load = FrictionReut(R=R)
-    params, code = dynamics.pack(col, load)
-    kernel = _kernels.rhs_array(np.array(y, float), params, code)
+    params = dynamics.pack(col, load)
+    kernel = _kernels.rhs_array(np.array(y, float), params)
     python = dynamics.make_rhs(col, load)(0.0, y)
     assert _close(kernel[2:], ref) and _close(python[2:], ref)
     assert np.isclose(load.load(col, *y), P, rtol=1e-9, atol=1e-9 * R)  # v_rel cancels
@@ -179,11 +179,11 @@ def test_friction_law_codes_agree_between_numpy_and_kernel(rig):
     col = rig.replace(mu_s=0.9)
     for law in ("martins", "tanh", "stribeck"):
         load = FrictionReut(R=10.0, law=law)
-        params, code = dynamics.pack(col, load)
+        params = dynamics.pack(col, load)
         f = dynamics.make_rhs(col, load)
         for _ in range(50):
             y = rng.normal(size=4) * (0.3, 0.3, 1.0, 1.0)
-            k = _kernels.rhs_array(y, params, code)
+            k = _kernels.rhs_array(y, params)
             assert _close(k, f(0.0, y), 1e-12)
             # the load of the numpy layer gives the same accelerations (Reut load at that P)
             P = float(load.load(col, *y))

@@ -312,12 +312,15 @@ def test_ideal_load_v_rel_is_catzone_in_the_fixed_frame(rig):
 def test_a_non_finite_derived_quantity_is_a_failure_never_a_file(rig, monkeypatch):
     sim = sys.modules["reut.simulate"]  # the module (reut.simulate is the function)
 
+    real = sim.observables
+
     def overflowing(*args):
-        out = np.array(args[2], dtype=float) * 0.0
-        out[-1] = -np.inf
+        out = real(*args)
+        out["power"] = np.array(out["power"], dtype=float)
+        out["power"][-1] = -np.inf
         return out
 
-    monkeypatch.setattr(sim, "load_power", overflowing)
+    monkeypatch.setattr(sim, "observables", overflowing)
     tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2)
     assert tr.outcome == "integration_failed"
     assert "power is not finite at t = 0.2 s" in tr.message

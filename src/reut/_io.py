@@ -89,3 +89,47 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+#: Largest configuration file read [bytes]: parameter files are a few hundred bytes.
+MAX_TOML_BYTES = 1 << 20
+
+
+def read_toml(path, what: str = "config file") -> dict:
+    """Read a small TOML file into a dict, every failure one :class:`ParameterError`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (at most :data:`MAX_TOML_BYTES` bytes, UTF-8).
+    what : str
+        How the message names it, e.g. ``"chain file"``.
+
+    Raises
+    ------
+    ParameterError
+        If the name is empty, the file is missing, unreadable, too large, not UTF-8 or not
+        valid TOML.
+    """
+    import tomllib
+
+    text = str(path)
+    if not text.strip():
+        raise ParameterError(f"{what} {text!r} is empty; allowed: the path of a TOML file")
+    p = Path(text)
+    try:
+        if not p.is_file():
+            raise ParameterError(f"{what} {text!r} does not exist or is not a regular file")
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_TOML_BYTES + 1)
+    except OSError as exc:
+        raise ParameterError(f"{what} {text!r} cannot be read: {exc.strerror}") from None
+    if len(raw) > MAX_TOML_BYTES:
+        raise ParameterError(f"{what} {text!r} is larger than {MAX_TOML_BYTES} bytes; allowed: "
+                             "a small TOML file of parameters")
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ParameterError(f"{what} {text!r} is not UTF-8 text; allowed: a TOML file") from None
+    except (tomllib.TOMLDecodeError, RecursionError, ValueError) as exc:
+        raise ParameterError(f"{what} {text!r} is not valid TOML: {exc}") from None

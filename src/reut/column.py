@@ -312,6 +312,12 @@ class Column:
         """Every parameter by name, in SI units (``None`` where not given)."""
         return {name: getattr(self, name) for name in PARAMETERS}
 
+    def to_chain(self):
+        """The same structure as a two-link :class:`~reut.chain.Chain`."""
+        from .chain import Chain
+
+        return Chain.from_column(self)
+
     def mass_coefficients(self) -> tuple[float, float, float]:
         """The constant coefficients of the mass matrix (nonlinearazzo) [kg m^2].
 
@@ -342,15 +348,15 @@ class Column:
 def mass_coefficients(l1, l2, l3, rho1, rho2, rho3, m_hinge, m_tip):
     """Coefficients ``(M11, M12, M22)`` of (nonlinearazzo) [kg m^2], scalars or arrays.
 
-    From the inertia integrals of Appendix A: bar 1 gives ``rho1 l1^3 / 3``; bar 2, the blade
+    From the inertia integrals of App. A: bar 1 gives ``rho1 l1^3 / 3``; bar 2, the blade
     (mass ``rho3 l3`` at v, rotary inertia ``rho3 l3^3 / 12``) and the point masses
-    (``m_hinge`` at u, ``m_tip`` at v) give the rest.
+    (``m_hinge`` at u, ``m_tip`` at v) give the rest. The two-link case of
+    :func:`reut.chain.mass_coefficients`, where the formula lives.
     """
-    m_v = rho3 * l3 + m_tip  # everything concentrated at v [kg]
-    m11 = rho1 * l1**3 / 3 + (rho2 * l2 + m_v + m_hinge) * l1**2
-    m12 = (rho2 * l2**2 / 2 + m_v * l2) * l1
-    m22 = rho2 * l2**3 / 3 + m_v * l2**2 + rho3 * l3**3 / 12
-    return m11, m12, m22
+    from .chain import mass_coefficients as chain_coefficients
+
+    m = chain_coefficients((l1, l2), (rho1, rho2), (m_hinge, m_tip), l3, rho3)
+    return m[0][0], m[0][1], m[1][1]
 
 
 def preset_names() -> list[str]:

@@ -64,6 +64,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from . import _physics
 from ._checks import real
 from .column import MAGNITUDE
 from .errors import ParameterError
@@ -82,6 +83,13 @@ __all__ = [
 FRICTION_LAWS: dict[str, int] = {"martins": 0, "tanh": 1, "stribeck": 2}
 
 
+def _law_vector(law: str, mu_s: float, mu_d: float, eps: float, v_p: float = 1.0):
+    """A parameter vector of :mod:`reut._physics` holding only a friction law."""
+    p = np.zeros(_physics.HEADER)
+    p[4], p[5], p[6], p[7], p[8] = mu_s, mu_d, v_p, eps, FRICTION_LAWS[law]
+    return p
+
+
 def sgn_martins(x, e):
     """Regularised sign of Martins et al. (1990) [-].
 
@@ -97,12 +105,10 @@ def sgn_martins(x, e):
     float or ndarray
         ``sign(x)`` for ``|x| >= e``, ``(x / e) (2 - |x| / e)`` otherwise.
     """
-    # branch-free (np.where would evaluate, and warn in, both branches); clipping before the
-    # division keeps |x / e| <= 1, so that nothing overflows for a tiny band
     if not e > 0:
         raise ParameterError(f"band half-width e = {e!r} is out of range; allowed: e > 0 [-]")
-    s = np.clip(np.asarray(x, dtype=float), -e, e) / e
-    out = s * (2.0 - np.abs(s))
+    out = np.asarray(_physics.friction_mu(_law_vector("martins", 1.0, 1.0, e),
+                                          np.asarray(x, dtype=float)), dtype=float)
     return out[()] if out.ndim == 0 else out
 
 
@@ -123,49 +129,50 @@ def friction_coefficient(x, law: str, mu_s: float, mu_d: float, eps: float):
     Returns
     -------
     float or ndarray
-        ``mu(x)``, odd in ``x``, ``P = R mu(x)`` [-].
+        ``mu(x)``, odd in ``x``, ``P = R mu(x)`` [-]; :func:`reut._physics.friction_mu`.
     """
     _check_law(law)
-    x = np.asarray(x, dtype=float)
-    if law == "martins":
-        out = mu_d * np.asarray(sgn_martins(x, eps))
-    elif law == "tanh":
-        out = mu_d * np.tanh(2.0 * x / eps)
-    else:
-        ax = np.abs(x)
-        outside = np.sign(x) * (mu_d + (mu_s - mu_d) * np.exp(-(ax - eps) / eps))
-        out = np.where(ax >= eps, outside, mu_s * np.asarray(sgn_martins(x, eps)))
-    out = np.asarray(out, dtype=float)
+    out = np.asarray(_physics.friction_mu(_law_vector(law, mu_s, mu_d, eps),
+                                          np.asarray(x, dtype=float)), dtype=float)
     return out[()] if out.ndim == 0 else out
 
 
-def relative_velocity(column, alpha1, alpha2, omega1, omega2, v_p=None):
-    """Sliding speed of the blade on the cylinder along ``e1``, Eq. (catzone) [m/s].
+def relative_velocity(structure, *state, v_p=None):
+    """Sliding speed of the blade on the cylinder along ``e1``, Eq. (33) [m/s].
 
     Parameters
     ----------
-    column : Column
-        The column.
-    alpha1, alpha2 : float or ndarray
-        Rotations [rad].
-    omega1, omega2 : float or ndarray
-        Angular velocities [rad/s].
+    structure : Column or Chain
+        The structure.
+    *state : float or ndarray
+        Rotations ``alpha_1..alpha_N`` [rad], then angular velocities ``omega_1..omega_N``
+        [rad/s] (``alpha1, alpha2, omega1, omega2`` for a column).
     v_p : float, optional
         Speed of the surface the speed is relative to [m/s]: default the column's cylinder
-        speed ``column.v_p`` (0 when unset); 0 gives the speed in the fixed frame.
+        speed ``v_p`` (0 when unset or for a chain); 0 gives the speed in the fixed frame.
 
     Returns
     -------
     float or ndarray
-        ``v_p + l1 sin(alpha1) (omega2 - omega1)`` [m/s].
+        ``v_p + sum_(i<N) l_i sin(alpha_i) (omega_N - omega_i)`` [m/s].
     """
+    from .system import as_chain, pack
+    from .loads import Dead
+
     if v_p is None:
-        v_p = column.v_p if column.v_p is not None else 0.0
-    return v_p + column.l1 * np.sin(alpha1) * (np.asarray(omega2) - np.asarray(omega1))
+        v_p = getattr(structure, "v_p", None)
+        v_p = 0.0 if v_p is None else v_p
+    p = pack(as_chain(structure), Dead(0.0))
+    n = int(p[0])
+    if len(state) != 2 * n:
+        raise ParameterError(f"{len(state)} state values given for a structure of {n} links; "
+                             f"allowed: {n} rotations [rad] then {n} angular velocities [rad/s]")
+    arrs = [np.asarray(x, dtype=float) for x in state]
+    return _physics.sliding_speed(p, arrs[:n], arrs[n:], v_p)
 
 
-def require_rig(column, law: str = "martins") -> None:
-    """Check that the column carries the friction rig's parameters.
+def require_rig(structure, law: str = "martins", load=None) -> None:
+    """Check that the friction rig's parameters are known (on the load, else the column).
 
     Raises
     ------
@@ -174,11 +181,12 @@ def require_rig(column, law: str = "martins") -> None:
     """
     needed = ["v_p", "mu_d", "eps"] + (["mu_s"] if law == "stribeck" else [])
     for name in needed:
-        if getattr(column, name) is None:
+        have = getattr(load, name, None) if load is not None else None
+        if have is None and getattr(structure, name, None) is None:
             raise ParameterError(
                 f"parameter {name} = None: the friction load needs the rig's parameters "
-                f"{', '.join(needed)}; set them (e.g. --set {name}=...) or start from the "
-                "bigoni2020 preset"
+                f"{', '.join(needed)}; set them (e.g. --set {name}=... or "
+                f"FrictionReut(..., {name}=...)) or start from the bigoni2020 preset"
             )
 
 
@@ -215,6 +223,16 @@ class FrictionReut:
     law : str, optional
         Regularised friction law: ``"martins"`` (default, the paper's), ``"tanh"`` or
         ``"stribeck"``; see :mod:`reut.friction`.
+    v_p : float, optional
+        Axial speed of the cylinder [m/s], != 0 (> 0 drives a compressive load).
+    mu_s, mu_d : float, optional
+        Static and dynamic friction coefficients [-], >= 0, ``mu_s >= mu_d``.
+    eps : float, optional
+        Width of the regularised sign function, relative to ``v_p`` [-], in (0, 1].
+
+    The rig's parameters ``v_p``, ``mu_s``, ``mu_d``, ``eps`` belong to the load; those left
+    out are taken from a :class:`~reut.column.Column` that carries them (its presets do), and
+    must be given for a :class:`~reut.chain.Chain`.
 
     Raises
     ------
@@ -231,6 +249,10 @@ class FrictionReut:
     P0: float | None = None
     R: float | None = None
     law: str = "martins"
+    v_p: float | None = None
+    mu_s: float | None = None
+    mu_d: float | None = None
+    eps: float | None = None
 
     name: ClassVar[str] = "friction"
     #: integer identifying the load in compiled kernels (the ideal loads use 0..3)
@@ -250,15 +272,50 @@ class FrictionReut:
         else:
             object.__setattr__(self, "R", _force("R", self.R, "nonnegative"))
         _check_law(self.law)
+        from .column import _check_value
 
-    # -- conversions that need the column's rig parameters ---------------------------------------
-    def coefficient(self, column, x):
-        """Friction coefficient ``mu(x)`` at ``x = v_rel / |v_p|`` for this column [-]."""
-        require_rig(column, self.law)
-        mu_s = column.mu_s if column.mu_s is not None else column.mu_d
-        return friction_coefficient(x, self.law, mu_s, column.mu_d, column.eps)
+        for name in ("v_p", "mu_s", "mu_d", "eps"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _check_value(name, getattr(self, name)))
+        if self.mu_s is not None and self.mu_d is not None and self.mu_s < self.mu_d:
+            raise ParameterError(f"friction load mu_s = {self.mu_s!r} is below mu_d = "
+                                 f"{self.mu_d!r}; allowed: mu_s >= mu_d")
 
-    def normal_force(self, column) -> float:
+    def rig(self, structure) -> dict[str, float]:
+        """The rig's ``v_p``, ``mu_s``, ``mu_d``, ``eps``: the load's, else the column's.
+
+        ``mu_s`` defaults to ``mu_d``. Raises :class:`ParameterError` if one is missing.
+        """
+        require_rig(structure, self.law, self)
+        out = {}
+        for name in ("v_p", "mu_d", "eps", "mu_s"):
+            value = getattr(self, name)
+            out[name] = value if value is not None else getattr(structure, name, None)
+        if out["mu_s"] is None:
+            out["mu_s"] = out["mu_d"]
+        if out["mu_s"] < out["mu_d"]:
+            raise ParameterError(f"friction load mu_s = {out['mu_s']!r} is below mu_d = "
+                                 f"{out['mu_d']!r}; allowed: mu_s >= mu_d")
+        return out
+
+    def describe(self, structure) -> dict[str, Any]:
+        """JSON-ready description of the load acting on ``structure``: law, ``P0`` and ``R``."""
+        return {"load": self.name, "law": self.law, "P0": self.straight_load(structure),
+                "R": self.normal_force(structure)}
+
+    def kernel_fields(self, structure) -> dict[int, float]:
+        """The entries of the :mod:`reut._physics` parameter vector this load sets."""
+        r = self.rig(structure)
+        return {1: float(self.code), 3: self.normal_force(structure), 4: r["mu_s"],
+                5: r["mu_d"], 6: r["v_p"], 7: r["eps"], 8: float(FRICTION_LAWS[self.law])}
+
+    # -- conversions that need the rig's parameters ---------------------------------------------
+    def coefficient(self, structure, x):
+        """Friction coefficient ``mu(x)`` at ``x = v_rel / |v_p|`` for this rig [-]."""
+        r = self.rig(structure)
+        return friction_coefficient(x, self.law, r["mu_s"], r["mu_d"], r["eps"])
+
+    def normal_force(self, structure) -> float:
         """The normal force ``R`` [N], computed from ``P0`` when ``P0`` was given.
 
         Raises
@@ -267,49 +324,69 @@ class FrictionReut:
             If the rig's parameters are missing, if ``P0 != 0`` while ``mu(sign(v_p)) = 0``, or
             if ``P0`` and ``v_p`` have opposite signs (it would need ``R < 0``).
         """
-        require_rig(column, self.law)
+        r = self.rig(structure)
         if self.R is not None:
             return self.R
-        mu0 = float(self.coefficient(column, math.copysign(1.0, column.v_p)))
+        mu0 = float(self.coefficient(structure, math.copysign(1.0, r["v_p"])))
         if self.P0 == 0.0:
             return 0.0
         if mu0 == 0.0:
             raise ParameterError(
-                f"friction load P0 = {self.P0!r} N cannot be produced with mu_d = {column.mu_d!r}; "
+                f"friction load P0 = {self.P0!r} N cannot be produced with mu_d = {r['mu_d']!r}; "
                 "allowed: mu_d > 0"
             )
         R = self.P0 / mu0
         if R < 0:
             raise ParameterError(
-                f"friction load P0 = {self.P0!r} N has the opposite sign of v_p = {column.v_p!r} "
+                f"friction load P0 = {self.P0!r} N has the opposite sign of v_p = {r['v_p']!r} "
                 "m/s; allowed: P0 > 0 with v_p > 0 (compressive) or P0 < 0 with v_p < 0"
             )
         return R
 
-    def straight_load(self, column) -> float:
+    def straight_load(self, structure) -> float:
         """Load in the straight configuration at rest, ``P0 = R mu(sign(v_p))`` [N]."""
         if self.P0 is not None:
-            self.normal_force(column)  # validates the sign and the rig
+            self.normal_force(structure)  # validates the sign and the rig
             return self.P0
-        return self.R * float(self.coefficient(column, math.copysign(1.0, column.v_p)))
+        v_p = self.rig(structure)["v_p"]
+        return self.R * float(self.coefficient(structure, math.copysign(1.0, v_p)))
 
-    def load(self, column, alpha1, alpha2, omega1, omega2):
-        """Friction load ``P = R mu(v_rel / |v_p|)``, Eq. (tzioo) [N], compressive for > 0."""
-        R = self.normal_force(column)
-        x = relative_velocity(column, alpha1, alpha2, omega1, omega2) / abs(column.v_p)
-        return R * self.coefficient(column, x)
+    def _state(self, structure, state):
+        from .system import pack
 
-    def forces(self, column, alpha1, alpha2, omega1, omega2) -> tuple[Any, Any]:
-        """Generalised forces ``(Q1, Q2)`` [N m], those of the Reut load at ``P(v_rel)``."""
-        q = column.l1 * self.load(column, alpha1, alpha2, omega1, omega2) * np.sin(alpha1)
-        return q, -q
+        p = pack(structure, self)
+        n = int(p[0])
+        if len(state) != 2 * n:
+            raise ParameterError(f"{len(state)} state values given for a structure of {n} "
+                                 f"links; allowed: {n} rotations [rad] then {n} angular "
+                                 "velocities [rad/s]")
+        arrs = np.array(np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in state]))
+        return p, arrs[:n], arrs[n:]
 
-    def in_band(self, column, alpha1, alpha2, omega1, omega2):
+    def load(self, structure, *state):
+        """Friction load ``P = R mu(v_rel / |v_p|)``, Eq. (32) [N], compressive for > 0.
+
+        ``state`` is ``alpha_1..alpha_N, omega_1..omega_N`` [rad, rad/s].
+        """
+        p, a, w = self._state(structure, state)
+        out = np.asarray(_physics.load_value(p, a, w), dtype=float)
+        return out[()] if out.ndim == 0 else out
+
+    def forces(self, structure, *state) -> tuple[Any, ...]:
+        """Generalised forces ``(Q_1..Q_N)`` [N m], those of the Reut load at ``P(v_rel)``."""
+        p, a, w = self._state(structure, state)
+        q = np.empty_like(a)
+        _physics.generalised_forces(p, _physics.load_value(p, a, w), a, q)
+        return tuple(q[i][()] if q[i].ndim == 0 else q[i] for i in range(len(q)))
+
+    def in_band(self, structure, *state):
         """True where ``|v_rel| < eps |v_p|``, inside the regularisation band ("stick")."""
-        require_rig(column, self.law)
-        v = relative_velocity(column, alpha1, alpha2, omega1, omega2)
-        return np.abs(v) < column.eps * abs(column.v_p)
+        p, a, w = self._state(structure, state)
+        return np.abs(_physics.sliding_speed(p, a, w, p[6])) < p[7] * abs(p[6])
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description."""
-        return {"load": self.name, "P0": self.P0, "R": self.R, "law": self.law}
+        out = {"load": self.name, "P0": self.P0, "R": self.R, "law": self.law}
+        out.update({k: getattr(self, k) for k in ("v_p", "mu_s", "mu_d", "eps")
+                    if getattr(self, k) is not None})
+        return out

@@ -60,22 +60,24 @@ class Problem:
 
     Attributes
     ----------
-    params : ndarray, shape (17,)
-        Parameter vector, :data:`reut.dynamics.PARAM_NAMES` (SI units).
-    code : int
-        Load code: 0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction.
-    y0 : ndarray, shape (4,)
-        Initial state ``(alpha1, alpha2, omega1, omega2)`` [rad, rad/s] at ``t = 0``.
+    params : ndarray
+        Parameter vector of :mod:`reut._physics` (SI units; the load code is ``params[1]``).
+    y0 : ndarray, shape (2N,)
+        Initial state ``(alpha_1..alpha_N, omega_1..omega_N)`` [rad, rad/s] at ``t = 0``.
     t_end : float
         Final time [s].
     off_blade : bool
-        Whether the run stops when the contact point leaves the blade, ``|c| = l3/2``.
+        Whether the run stops when the contact point leaves the blade, ``|c| = l_b/2``.
     alpha_max : float
-        The run stops when ``max(|alpha1|, |alpha2|)`` reaches it [rad].
+        The run stops when ``max_i |alpha_i|`` reaches it [rad].
     """
 
+    @property
+    def code(self) -> int:
+        """Load code: 0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction."""
+        return int(self.params[1])
+
     params: np.ndarray
-    code: int
     y0: np.ndarray
     t_end: float
     off_blade: bool
@@ -90,13 +92,13 @@ class RawSolution:
     ----------
     t : ndarray, shape (n,)
         The output times reached [s] (a prefix of the requested grid).
-    y : ndarray, shape (n, 4)
+    y : ndarray, shape (n, 2N)
         States at ``t`` [rad, rad/s].
     status : str
         One of :data:`STATUSES` values.
     t_final : float
         Time where the integration stopped [s] (an event time, ``t_end``, or the failure time).
-    y_final : ndarray, shape (4,)
+    y_final : ndarray, shape (2N,)
         State at ``t_final``.
     n_steps, n_rejected, n_rhs : int
         Accepted steps, rejected steps, right-hand-side evaluations.
@@ -136,12 +138,23 @@ class Integrator(ABC):
 
 
 class DormandPrince45(Integrator):
-    """Explicit Dormand-Prince 5(4) compiled with numba (scipy ``RK45`` clone)."""
+    """Explicit Dormand-Prince 5(4) compiled with numba (scipy ``RK45`` clone).
+
+    The method is its tableau (:data:`reut._kernels.DOPRI5`) run by the compiled driver
+    :func:`reut._kernels.integrate`, which owns the step-size control, the events, the dense
+    output and the status; another explicit method is another tableau.
+    """
 
     name: ClassVar[str] = "dopri5"
     _loaded: ClassVar[bool] = False
     #: seconds the first call of this process spent loading or compiling the kernel
     compile_seconds: ClassVar[float | None] = None
+
+    @staticmethod
+    def tableau():
+        from . import _kernels
+
+        return _kernels.DOPRI5
 
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
                   max_steps=100_000_000):
@@ -151,11 +164,11 @@ class DormandPrince45(Integrator):
             self.compile()
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
-        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _kernels.dopri45(
+        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _kernels.integrate(
             np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end),
-            np.ascontiguousarray(problem.params, dtype=np.float64), int(problem.code),
+            np.ascontiguousarray(problem.params, dtype=np.float64),
             float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
-            int(max_steps), bool(problem.off_blade), float(problem.alpha_max),
+            int(max_steps), bool(problem.off_blade), float(problem.alpha_max), *self.tableau(),
         )
         seconds = time.perf_counter() - t0
         return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
@@ -165,18 +178,25 @@ class DormandPrince45(Integrator):
 
     def compile(self) -> float:
         t0 = time.perf_counter()
-        from . import _kernels
+        from .chain import Chain
+        from .friction import FrictionReut
+        from .system import pack
 
-        p = np.zeros(17)
-        p[[0, 2, 3, 4, 7, 8, 9]] = 1.0
-        p[[11, 13, 14, 15]] = (1.0, 0.5, 1.0, 0.5)
-        _kernels.dopri45(np.zeros(4), 1e-3, p, 4, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10,
-                         True, np.pi)
+        chain = Chain(lengths=(1.0, 1.0), densities=(1.0, 1.0), stiffnesses=(1.0, 1.0),
+                      blade_length=1.0)
+        p = pack(chain, FrictionReut(R=1.0, v_p=1.0, mu_d=0.5, eps=0.5))
+        self.integrate_raw(p, np.zeros(4), 1e-3)
         seconds = time.perf_counter() - t0
         if not DormandPrince45._loaded:
             DormandPrince45._loaded = True
             DormandPrince45.compile_seconds = seconds
         return seconds
+
+    def integrate_raw(self, p, y0, t_end):
+        from . import _kernels
+
+        return _kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
+                                  np.pi, *self.tableau())
 
 
 class ScipyIVP(Integrator):
@@ -205,25 +225,23 @@ class ScipyIVP(Integrator):
 
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
                   max_steps=100_000_000):
-        import math
-
         from scipy.integrate import solve_ivp
 
+        from . import _physics
         from .dynamics import rhs_from_params
 
         p = np.asarray(problem.params, dtype=float)
-        l1, l2, l3, v_p, eps = p[7], p[8], p[9], p[14], p[15]
-        f = rhs_from_params(p, problem.code)
+        n = int(p[0])
+        f = rhs_from_params(p)
         events = []
         if problem.off_blade:
             def blade(t, y):
-                return 0.5 * l3 - abs((l1 * math.sin(y[0]) + l2 * math.sin(y[1]))
-                                      / math.cos(y[1]))
+                return 0.5 * p[9] - abs(_physics.contact_distance(p, y[:n]))
             blade.terminal, blade.direction = True, -1
             events.append(("off_blade", blade))
 
         def angle(t, y):
-            return problem.alpha_max - max(abs(y[0]), abs(y[1]))
+            return problem.alpha_max - _physics.max_abs_angle(p, y[:n])
         angle.terminal, angle.direction = True, -1
         events.append(("angle_limit", angle))
         t_eval = np.asarray(t_eval, dtype=float)
@@ -245,10 +263,10 @@ class ScipyIVP(Integrator):
         steps = sol.sol.ts if sol.sol is not None else np.array([0.0])
         y_final = (sol.sol(t_final) if sol.sol is not None else np.asarray(problem.y0, float))
         n_band = 0
-        if problem.code == 4 and sol.sol is not None and steps.size > 1:
+        if problem.code == _physics.FRICTION and sol.sol is not None and steps.size > 1:
             ys = sol.sol(steps[1:])
-            vr = v_p + l1 * np.sin(ys[0]) * (ys[3] - ys[2])
-            n_band = int(np.count_nonzero(np.abs(vr) < eps * abs(v_p)))
+            vr = _physics.sliding_speed(p, ys[:n], ys[n:], p[6])
+            n_band = int(np.count_nonzero(np.abs(vr) < p[7] * abs(p[6])))
         keep = sol.t <= t_final
         return RawSolution(t=sol.t[keep], y=sol.y.T[keep], status=status, t_final=t_final,
                            y_final=np.asarray(y_final, float), n_steps=int(steps.size - 1),

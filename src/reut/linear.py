@@ -173,7 +173,10 @@ def hinge_entries(x1, x2):
     Scalars or broadcastable arrays: ``(c1, c2)`` [N m s/rad] give ``C``, ``(k1, k2)``
     [N m/rad] give ``K``.
     """
-    return ((x1 + x2, -x2), (-x2, x2))
+    from .chain import hinge_matrix
+
+    (a, b), (c, d) = hinge_matrix((x1, x2))
+    return ((a, b), (c, d))
 
 
 def damping_matrix(column) -> np.ndarray:

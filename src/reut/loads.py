@@ -1,18 +1,20 @@
 """The four loads of the paper: dead, Ziegler follower, frictionless contact and Reut.
 
 Each load is a small frozen object holding its magnitude ``P`` [N] (``P > 0`` compressive, the
-force pointing along ``-e1``) and knowing
+force pointing along ``-e1``) and knowing, for a two-link :class:`~reut.column.Column` or an
+N-link :class:`~reut.chain.Chain`,
 
-* its force vector, Eq. (caricazzi);
-* its generalised forces, the nonlinear columns of Table externalpower multiplied by ``l1`` and
-  ``l2``: ``Q1 = l1 P.e_theta1`` and ``Q2 = l2 P.e_theta2 + c P.e_r2`` [N m], which enter
-  (nonlinearazzo) as ``... - Q = 0``;
-* its load matrix ``L`` [m] of (gengei), so that the linearised stiffness is ``K + P L``
-  (equivalently ``Q = -P L alpha`` to first order, the linearised columns of the Table);
-* its potential ``W`` [J] where it is conservative (Appendix A).
+* its force vector, Eq. (6) (here, for the two-link case);
+* its generalised forces ``Q_i = P . dw/dalpha_i`` [N m], which enter the equations of motion
+  (Eq. (10)) as ``... - Q = 0``; for N = 2 the nonlinear columns of Table 1 times ``l1``, ``l2``;
+* its load matrix ``L`` [m] of Eq. (12), so that the linearised stiffness is ``K + P L``
+  (``Q = -P L alpha`` to first order, the linearised columns of Table 1);
+* its potential ``W`` [J] where it is conservative (App. A).
 
-The dead and Ziegler loads act at the tip v; the contact and Reut loads act at the point w of the
-blade on the e1 axis, at distance ``c`` from v, Eq. (oca).
+The forces and their derivatives are defined once, in :mod:`reut._physics`; ``L`` is their
+derivative at the straight configuration (:func:`reut.chain.load_matrix_of`). The dead and
+Ziegler loads act at the tip v; the contact and Reut loads act at the point w of the blade on the
+e1 axis, at distance ``c`` from v, Eq. (2).
 
 The frictional realisation of the Reut load (Sect. 3) lives in :mod:`reut.friction`.
 """
@@ -40,22 +42,34 @@ __all__ = [
 ]
 
 
-def contact_distance(column, alpha1, alpha2):
-    """Distance ``c`` from the tip v to the point of the blade on the e1 axis, Eq. (oca) [m].
+def contact_distance(structure, *alpha):
+    """Distance ``c`` from the tip v to the point of the blade on the e1 axis, Eq. (2) [m].
 
     Parameters
     ----------
-    column : Column
-        The column's parameters.
-    alpha1, alpha2 : float or ndarray
-        Rotations of bar 1 and bar 2 [rad].
+    structure : Column or Chain
+        The structure.
+    *alpha : float or ndarray
+        Rotations of the N links [rad] (``alpha1, alpha2`` for a column).
 
     Returns
     -------
     float or ndarray
-        ``c = (l1 sin(alpha1) + l2 sin(alpha2)) / cos(alpha2)`` [m].
+        ``c = (sum_i l_i sin(alpha_i)) / cos(alpha_N)`` [m].
     """
-    return (column.l1 * np.sin(alpha1) + column.l2 * np.sin(alpha2)) / np.cos(alpha2)
+    from . import _physics
+    from .system import as_chain, pack
+
+    p = pack(as_chain(structure), Dead(0.0))
+    return _physics.contact_distance(p, _angles(p, alpha))
+
+
+def _angles(p, alpha):
+    n = int(p[0])
+    if len(alpha) != n:
+        raise ParameterError(f"{len(alpha)} rotations given for a structure of {n} links; "
+                             f"allowed: {n} rotations [rad]")
+    return [np.asarray(a, dtype=float) for a in alpha]
 
 
 @dataclass(frozen=True)
@@ -81,43 +95,63 @@ class Load:
     def __post_init__(self) -> None:
         object.__setattr__(self, "P", real("load P", self.P, "N", "any", (0.0, MAGNITUDE[1])))
 
+    def kernel_fields(self, structure) -> dict[int, float]:
+        """The entries of the :mod:`reut._physics` parameter vector this load sets."""
+        return {1: float(self.code), 2: self.P}
+
+    def describe(self, structure) -> dict[str, Any]:
+        """JSON-ready description of the load acting on ``structure``."""
+        return {"load": self.name, "P": self.P}
+
     @classmethod
     def matrix_entries(cls, l1, l2):
-        """Entries ``((L11, L12), (L21, L22))`` of the load matrix [m] for lengths ``l1, l2``.
+        """Entries ``((L11, L12), (L21, L22))`` of the two-link load matrix [m], Eq. (12).
 
         Scalars or broadcastable arrays [m]; used for batched analyses.
         """
-        raise NotImplementedError
+        from .chain import load_matrix_of
+
+        (a, b), (c, d) = load_matrix_of(cls.code, (l1, l2))
+        return ((a, b), (c, d))
 
     @classmethod
-    def matrix(cls, column) -> np.ndarray:
-        """The load matrix ``L`` of (gengei) [m]; the linearised stiffness is ``K + P L``."""
-        return np.array(cls.matrix_entries(column.l1, column.l2), dtype=float)
+    def matrix(cls, structure) -> np.ndarray:
+        """The load matrix ``L`` [m], Eq. (12); the linearised stiffness is ``K + P L``."""
+        from .system import as_chain
 
-    def forces(self, column, alpha1, alpha2) -> tuple[Any, Any]:
-        """Generalised forces ``(Q1, Q2)`` at the configuration ``(alpha1, alpha2)`` [N m].
+        return as_chain(structure).load_matrix(cls)
+
+    def forces(self, structure, *alpha) -> tuple[Any, ...]:
+        """Generalised forces ``(Q_1, .., Q_N)`` at the configuration ``alpha`` [N m].
 
         Parameters
         ----------
-        column : Column
-            The column's parameters.
-        alpha1, alpha2 : float or ndarray
-            Rotations of bar 1 and bar 2 [rad].
+        structure : Column or Chain
+            The structure.
+        *alpha : float or ndarray
+            Rotations of the N links [rad] (``alpha1, alpha2`` for a column).
 
         Returns
         -------
         tuple
-            ``Q1 = l1 P.e_theta1`` and ``Q2 = l2 P.e_theta2 + c P.e_r2`` [N m], from Table
-            externalpower (nonlinear columns).
+            ``Q_i = P . dw/dalpha_i`` [N m]; for N = 2, ``Q1 = l1 P.e_theta1`` and
+            ``Q2 = l2 P.e_theta2 + c P.e_r2`` from Table 1 (nonlinear columns).
         """
-        raise NotImplementedError
+        from . import _physics
+        from .system import pack
+
+        p = pack(structure, self)
+        a = np.array(np.broadcast_arrays(*_angles(p, alpha)))
+        q = np.empty_like(a)
+        _physics.generalised_forces(p, self.P, a, q)
+        return tuple(q[i][()] if q[i].ndim == 0 else q[i] for i in range(len(q)))
 
     def force_vector(self, column, alpha1, alpha2) -> tuple[Any, Any]:
-        """Components ``(P.e1, P.e2)`` of the applied force, Eq. (caricazzi) [N]."""
+        """Components ``(P.e1, P.e2)`` of the applied force, Eq. (6) [N]."""
         raise NotImplementedError
 
     def potential(self, column, alpha1, alpha2):
-        """Potential energy ``W`` of a conservative load, Appendix A [J].
+        """Potential energy ``W`` of a conservative load, App. A [J].
 
         Raises
         ------
@@ -142,14 +176,6 @@ class Dead(Load):
     conservative: ClassVar[bool] = True
     description: ClassVar[str] = "force -P e1 fixed at the tip v"
 
-    @classmethod
-    def matrix_entries(cls, l1, l2):
-        return ((-l1, 0.0 * l1), (0.0 * l1, -l2))
-
-    def forces(self, column, alpha1, alpha2):
-        P = self.P
-        return column.l1 * P * np.sin(alpha1), column.l2 * P * np.sin(alpha2)
-
     def force_vector(self, column, alpha1, alpha2):
         return -self.P + 0.0 * np.asarray(alpha1), 0.0 * np.asarray(alpha1)
 
@@ -165,13 +191,6 @@ class Ziegler(Load):
     name: ClassVar[str] = "ziegler"
     code: ClassVar[int] = 1
     description: ClassVar[str] = "follower force at v, parallel to bar u-v"
-
-    @classmethod
-    def matrix_entries(cls, l1, l2):
-        return ((-l1, l1), (0.0 * l1, 0.0 * l1))
-
-    def forces(self, column, alpha1, alpha2):
-        return column.l1 * self.P * np.sin(alpha1 - alpha2), 0.0 * np.asarray(alpha1)
 
     def force_vector(self, column, alpha1, alpha2):
         return -self.P * np.cos(alpha2), -self.P * np.sin(alpha2)
@@ -189,16 +208,6 @@ class Contact(Load):
     conservative: ClassVar[bool] = True
     on_blade: ClassVar[bool] = True
     description: ClassVar[str] = "frictionless contact on the blade, e1 component -P"
-
-    @classmethod
-    def matrix_entries(cls, l1, l2):
-        return ((-l1, l1), (l1, l2))
-
-    def forces(self, column, alpha1, alpha2):
-        P, l1, l2 = self.P, column.l1, column.l2
-        q1 = l1 * P * (np.sin(alpha1) - np.cos(alpha1) * np.tan(alpha2))
-        q2 = -P * (l1 * np.sin(alpha1) + l2 * np.sin(alpha2)) / np.cos(alpha2) ** 2
-        return q1, q2
 
     def force_vector(self, column, alpha1, alpha2):
         return -self.P + 0.0 * np.asarray(alpha1), -self.P * np.tan(alpha2)
@@ -229,14 +238,6 @@ class Reut(Load):
     code: ClassVar[int] = 3
     on_blade: ClassVar[bool] = True
     description: ClassVar[str] = "force -P e1 on the fixed e1 axis, sliding along the blade"
-
-    @classmethod
-    def matrix_entries(cls, l1, l2):
-        return ((-l1, 0.0 * l1), (l1, 0.0 * l1))
-
-    def forces(self, column, alpha1, alpha2):
-        q = column.l1 * self.P * np.sin(alpha1)
-        return q, -q
 
     def force_vector(self, column, alpha1, alpha2):
         return -self.P + 0.0 * np.asarray(alpha1), 0.0 * np.asarray(alpha1)

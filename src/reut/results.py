@@ -61,7 +61,7 @@ from ._checks import real
 from .errors import IntegrationError, ParameterError
 
 __all__ = ["OUTCOMES", "Outcome", "classify_outcome", "classification_settings", "Trajectory",
-           "CSV_COLUMNS"]
+           "CSV_COLUMNS", "csv_columns"]
 
 #: The possible outcomes.
 OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "transient",
@@ -92,6 +92,9 @@ class Outcome:
         Period of the limit cycle [s].
     off_blade_time : float or None
         Time when the contact left the blade [s].
+    amplitudes : tuple of float or None
+        Half peak-to-peak of every rotation passed (``alpha1``, ``alpha2``, then ``others``)
+        over the steady part [rad] (limit cycle).
     """
 
     outcome: str
@@ -101,6 +104,7 @@ class Outcome:
     amplitude_head_y: float | None = None
     period: float | None = None
     off_blade_time: float | None = None
+    amplitudes: tuple[float, ...] | None = None
 
 
 def _half_range(x: np.ndarray) -> float:
@@ -163,7 +167,8 @@ def classification_settings(steady_fraction, tolerance, rest_amplitude=1e-6):
 
 def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                      alpha_max: float = math.pi, steady_fraction: float = 0.25,
-                     tolerance: float = 0.05, rest_amplitude: float = 1e-6) -> Outcome:
+                     tolerance: float = 0.05, rest_amplitude: float = 1e-6,
+                     others=()) -> Outcome:
     """Classify a trajectory as decay, limit cycle, transient, off blade, diverged or failed.
 
     Parameters
@@ -189,6 +194,9 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         Default 0.05.
     rest_amplitude : float, optional
         Amplitude [rad], >= 0, at or below which the column is at rest. Default 1e-6.
+    others : sequence of array_like, optional
+        Rotations of links 3..N of a chain at ``t`` [rad]; they enter the amplitudes as
+        ``alpha1`` and ``alpha2`` do. For a one-link chain pass ``alpha2 = alpha1``.
 
     Returns
     -------
@@ -213,13 +221,15 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                        f"{reason}")
     t = np.asarray(t, dtype=float)
     a1, a2, hy = (np.asarray(x, dtype=float) for x in (alpha1, alpha2, head_y))
-    if not (np.all(np.isfinite(a1)) and np.all(np.isfinite(a2)) and np.all(np.isfinite(hy))):
+    rest_links = [np.asarray(x, dtype=float) for x in others]
+    links = [a1, a2, *rest_links]
+    if not (all(np.all(np.isfinite(x)) for x in links) and np.all(np.isfinite(hy))):
         return Outcome("integration_failed", "the solution holds non-finite values")
     if t.size < 8:
         return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion")
     length = fraction * (t[-1] - t[0])
     windows = _windows(t, length)
-    amps = [max(_half_range(a1[w]), _half_range(a2[w])) for w in windows]
+    amps = [max(_half_range(x[w]) for x in links) for w in windows]
     last, amp = windows[-1], amps[-1]
     if amp <= rest:
         return Outcome("decay", f"at rest: amplitude {amp:.3g} rad over the last "
@@ -265,24 +275,34 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         amplitude_alpha2=_half_range(a2[last]),
         amplitude_head_y=_half_range(hy[last]),
         period=period,
+        amplitudes=tuple(_half_range(x[last]) for x in links),
     )
 
 
-#: CSV columns written by :meth:`Trajectory.to_csv`: attribute name and header with unit.
-CSV_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("t", "t [s]"),
-    ("alpha1", "alpha1 [rad]"),
-    ("alpha2", "alpha2 [rad]"),
-    ("omega1", "omega1 [rad/s]"),
-    ("omega2", "omega2 [rad/s]"),
-    ("P", "P [N]"),
-    ("v_rel", "v_rel [m/s]"),
-    ("slip", "slip"),
-    ("c", "c [m]"),
-    ("head_x", "head_x [m]"),
-    ("head_y", "head_y [m]"),
-    ("power", "power [W]"),
-)
+#: CSV columns written by :meth:`Trajectory.to_csv` for a two-link column: attribute name and
+#: header with unit (an N-link chain has ``alpha1..alphaN`` and ``omega1..omegaN``).
+def csv_columns(n: int = 2) -> tuple[tuple[str, str], ...]:
+    """The CSV columns of an ``n``-link trajectory: attribute name and header with unit."""
+    return (
+        (("t", "t [s]"),)
+        + tuple((f"alpha{i + 1}", f"alpha{i + 1} [rad]") for i in range(n))
+        + tuple((f"omega{i + 1}", f"omega{i + 1} [rad/s]") for i in range(n))
+        + (
+            ("P", "P [N]"),
+            ("v_rel", "v_rel [m/s]"),
+            ("slip", "slip"),
+            ("c", "c [m]"),
+            ("head_x", "head_x [m]"),
+            ("head_y", "head_y [m]"),
+            ("power", "power [W]"),
+        )
+    )
+
+
+CSV_COLUMNS: tuple[tuple[str, str], ...] = csv_columns(2)
+
+_ARRAYS = ("t", "alpha", "omega", "P", "v_rel", "slip", "c", "head_x", "head_y", "power",
+           "energy")
 
 
 def _num(x: float | None) -> float | None:
@@ -300,10 +320,10 @@ class Trajectory:
     ----------
     t : ndarray
         Times [s].
-    alpha1, alpha2 : ndarray
-        Rotations of bar 1 and bar 2 [rad].
-    omega1, omega2 : ndarray
-        Angular velocities [rad/s].
+    alpha : ndarray, shape (n, N)
+        Rotations of the N links [rad]; ``alpha1`` .. ``alphaN`` are its columns (attributes).
+    omega : ndarray, shape (n, N)
+        Angular velocities [rad/s]; ``omega1`` .. ``omegaN`` are its columns.
     P : ndarray
         Load magnitude [N], compressive for > 0 (constant for the ideal loads; ``R mu(v_rel)``
         for the friction load).
@@ -338,7 +358,7 @@ class Trajectory:
     final_time : float
         Time where the integration stopped [s].
     final_state : tuple of float
-        ``(alpha1, alpha2, omega1, omega2)`` at ``final_time`` [rad, rad/s].
+        ``(alpha1..alphaN, omega1..omegaN)`` at ``final_time`` [rad, rad/s].
     n_steps, n_rejected, n_rhs : int
         Accepted and rejected steps, right-hand-side evaluations.
     n_band : int
@@ -349,13 +369,13 @@ class Trajectory:
         The integrator.
     load : dict
         Description of the load.
+    amplitudes : tuple of float or None
+        Limit-cycle amplitude of every rotation ``alpha1..alphaN`` [rad].
     """
 
     t: np.ndarray
-    alpha1: np.ndarray
-    alpha2: np.ndarray
-    omega1: np.ndarray
-    omega2: np.ndarray
+    alpha: np.ndarray
+    omega: np.ndarray
     P: np.ndarray
     v_rel: np.ndarray
     slip: np.ndarray
@@ -372,7 +392,7 @@ class Trajectory:
     period: float | None
     off_blade_time: float | None
     final_time: float
-    final_state: tuple[float, float, float, float]
+    final_state: tuple[float, ...]
     n_steps: int
     n_rejected: int
     n_rhs: int
@@ -380,15 +400,32 @@ class Trajectory:
     solve_seconds: float
     method: str = "dopri5"
     load: dict[str, Any] = field(default_factory=dict)
+    amplitudes: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        for name, _ in CSV_COLUMNS + (("energy", ""),):
+        for name in _ARRAYS:
             arr = np.array(getattr(self, name))
+            if name in ("alpha", "omega") and arr.ndim == 1:
+                arr = arr[:, None]
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
         if self.outcome not in OUTCOMES:
             raise ValueError(f"outcome {self.outcome!r} is not one of {OUTCOMES}")
 
+    def __getattr__(self, name: str):
+        # alpha1..alphaN and omega1..omegaN: the columns of alpha and omega
+        for stem in ("alpha", "omega"):
+            if name.startswith(stem) and name[len(stem):].isdigit():
+                k = int(name[len(stem):])
+                arr = self.__dict__.get(stem)
+                if arr is not None and 1 <= k <= arr.shape[1]:
+                    return arr[:, k - 1]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @property
+    def links(self) -> int:
+        """Number of links N."""
+        return int(self.alpha.shape[1])
     @property
     def band_fraction(self) -> float:
         """Fraction of the accepted steps inside the friction band [-]."""
@@ -399,8 +436,7 @@ class Trajectory:
         return {
             "outcome": self.outcome,
             "message": self.message,
-            "amplitude_alpha1": _num(self.amplitude_alpha1),
-            "amplitude_alpha2": _num(self.amplitude_alpha2),
+            **self._amplitudes(),
             "amplitude_head_y": _num(self.amplitude_head_y),
             "period": _num(self.period),
             "off_blade_time": _num(self.off_blade_time),
@@ -414,12 +450,18 @@ class Trajectory:
             "method": self.method,
             "load": dict(self.load),
             "units": {
-                "amplitude_alpha1": "rad", "amplitude_alpha2": "rad", "amplitude_head_y": "m",
+                **{k: "rad" for k in self._amplitudes()}, "amplitude_head_y": "m",
                 "period": "s", "off_blade_time": "s", "final_time": "s",
-                "final_state": "alpha1 [rad], alpha2 [rad], omega1 [rad/s], omega2 [rad/s]",
+                "final_state": ", ".join(h for _, h in
+                                         csv_columns(self.links)[1:1 + 2 * self.links]),
                 "solve_seconds": "s",
             },
         }
+
+    def _amplitudes(self) -> dict[str, float | None]:
+        n = self.links
+        vals = list(self.amplitudes)[:n] if self.amplitudes is not None else [None] * n
+        return {f"amplitude_alpha{i + 1}": _num(v) for i, v in enumerate(vals)}
 
     def to_csv(self) -> str:
         """The arrays as CSV text, one row per output time, header with units.
@@ -430,15 +472,16 @@ class Trajectory:
             If an array holds a NaN or an infinity: never a silent non-finite file.
         """
         buf = io.StringIO()
-        buf.write(",".join(h for _, h in CSV_COLUMNS) + "\n")
-        cols = [np.asarray(getattr(self, n), dtype=float) for n, _ in CSV_COLUMNS]
-        for (name, _), col in zip(CSV_COLUMNS, cols, strict=True):
+        columns = csv_columns(self.links)
+        buf.write(",".join(h for _, h in columns) + "\n")
+        cols = [np.asarray(getattr(self, n), dtype=float) for n, _ in columns]
+        for (name, _), col in zip(columns, cols, strict=True):
             if not np.all(np.isfinite(col)):
                 raise IntegrationError(f"the column {name} holds non-finite values; no CSV "
                                        f"is written (outcome {self.outcome}: {self.message})")
         data = np.column_stack(cols) if self.t.size else np.empty((0, len(cols)))
         fmt = ["%.12g"] * len(cols)
-        fmt[7] = "%d"
+        fmt[[n for n, _ in columns].index("slip")] = "%d"
         np.savetxt(buf, data, fmt=fmt, delimiter=",")
         return buf.getvalue()
 

@@ -24,34 +24,31 @@ import numbers
 import numpy as np
 
 from ._checks import real
-from .dynamics import (
-    elastic_energy,
-    head_position,
-    kinetic_energy,
-    load_power,
-    load_value,
-    pack,
-)
+from . import _physics
 from .errors import IntegrationError, ParameterError
-from .friction import FrictionReut, relative_velocity
 from .integrate import Integrator, Problem, get_integrator
-from .loads import Load, contact_distance
 from .results import Outcome, Trajectory, _bounded, classification_settings, classify_outcome
+from .system import _check_load, as_chain, observables, pack
 
 __all__ = ["simulate", "default_grid"]
 
 _MIN_RTOL = 100 * np.finfo(float).eps
 
 
-def _pair(name: str, value, unit: str) -> tuple[float, float]:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None or arr.shape != (2,) or not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{name} = {value!r} is not a pair of finite numbers; allowed: "
-                             f"(value1, value2) [{unit}]")
-    return float(arr[0]), float(arr[1])
+def _values(name: str, value, unit: str, n: int) -> tuple[float, ...]:
+    """``n`` finite real numbers (one per link), or a ParameterError naming the input."""
+    items = value if isinstance(value, list | tuple | np.ndarray) else None
+    ok = items is not None and len(items) == n
+    if ok:
+        try:
+            arr = [real(name, x, unit) for x in items]
+        except ParameterError:
+            ok = False
+    if not ok:
+        what = "a pair" if n == 2 else f"{n} values"
+        raise ParameterError(f"{name} = {value!r} is not {what} of finite numbers; allowed: "
+                             f"one value per link, {n} in all [{unit}]")
+    return tuple(arr)
 
 
 def _max_step(value) -> float:
@@ -67,7 +64,7 @@ def default_grid(t_end: float) -> np.ndarray:
     return np.linspace(0.0, t_end, n)
 
 
-def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eval=None,
+def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
              rtol: float = 1e-8, atol: float = 1e-10, *, method: str | Integrator = "dopri5",
              first_step: float | None = None, max_step: float = math.inf,
              max_steps: int = 100_000_000, alpha_max: float = math.pi,
@@ -77,15 +74,16 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
 
     Parameters
     ----------
-    column : Column
-        The column's parameters (the friction load also needs ``v_p``, ``mu_d``, ``eps``).
+    column : Column or Chain
+        The structure: the two-link column, or an N-link chain (the friction load also needs
+        the rig's ``v_p``, ``mu_d``, ``eps``, from the load or the column).
     load : Load or FrictionReut
         ``Dead(P)``, ``Ziegler(P)``, ``Contact(P)``, ``Reut(P)`` at constant ``P`` [N], or
         ``FrictionReut(P0=...)`` / ``FrictionReut(R=...)``.
-    alpha0 : pair of float
-        Initial rotations ``(alpha1, alpha2)`` [rad].
-    omega0 : pair of float, optional
-        Initial angular velocities [rad/s]. Default at rest.
+    alpha0 : sequence of float
+        Initial rotations ``(alpha1, .., alphaN)`` [rad], one per link.
+    omega0 : sequence of float, optional
+        Initial angular velocities [rad/s], one per link. Default at rest.
     t_end : float, optional
         Final time [s], > 0. Default 10 s.
     t_eval : array_like, optional
@@ -127,18 +125,11 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
     IntegrationError
         With ``strict=True``, when the integration fails.
     """
-    from .column import Column
-
-    if not isinstance(column, Column):
-        raise ParameterError(f"column = {column!r} is not a Column; allowed: Column(...) or "
-                             "Column.preset(name)")
-    if not isinstance(load, Load | FrictionReut) or isinstance(load, type):
-        raise ParameterError(
-            f"load = {load!r} is not a load; allowed: Dead(P), Ziegler(P), Contact(P), Reut(P) "
-            "from reut.loads or FrictionReut(P0=... | R=...) [N]"
-        )
-    a10, a20 = _pair("alpha0", alpha0, "rad")
-    w10, w20 = _pair("omega0", omega0, "rad/s")
+    chain = as_chain(column)
+    _check_load(load)
+    n = chain.links
+    a0 = _values("alpha0", alpha0, "rad", n)
+    w0 = _values("omega0", (0.0,) * n if omega0 is None else omega0, "rad/s", n)
     t_end = real("t_end", t_end, "s", "positive")
     rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
                     lambda x: _MIN_RTOL <= x < 1.0)
@@ -170,21 +161,20 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
                 f"{t_end:g}] s; allowed: e.g. numpy.linspace(0, t_end, 1001) [s]"
             )
 
-    params, code = pack(column, load)  # validates the friction rig
-    if max(abs(a10), abs(a20)) >= alpha_max:
-        raise ParameterError(f"alpha0 = ({a10!r}, {a20!r}) rad reaches alpha_max = "
-                             f"{alpha_max:g} rad; allowed: |alpha| < alpha_max")
-    c0 = float(contact_distance(column, a10, a20))
-    if load.on_blade and not abs(c0) < 0.5 * column.l3:
+    params = pack(column, load)  # validates the friction rig
+    if max(abs(x) for x in a0) >= alpha_max:
+        raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
+                             "allowed: |alpha| < alpha_max")
+    c0 = float(_physics.contact_distance(params, a0))
+    if load.on_blade and not abs(c0) < 0.5 * chain.blade_length:
         raise ParameterError(
-            f"alpha0 = ({a10!r}, {a20!r}) rad puts the contact point off the blade "
-            f"(|c| = {abs(c0):.4g} m >= l3/2 = {0.5 * column.l3:.4g} m); allowed: |c| < l3/2, "
-            "Eq. (oca)"
+            f"alpha0 = {a0!r} rad puts the contact point off the blade (|c| = {abs(c0):.4g} m "
+            f">= l3/2 = {0.5 * chain.blade_length:.4g} m); allowed: |c| < l3/2, Eq. (2)"
         )
 
     t_all = user if t_eval is None else np.union1d(user, grid)
-    problem = Problem(params=params, code=code, y0=np.array([a10, a20, w10, w20]),
-                      t_end=t_end, off_blade=bool(load.on_blade), alpha_max=alpha_max)
+    problem = Problem(params=params, y0=np.array(a0 + w0), t_end=t_end,
+                      off_blade=bool(load.on_blade), alpha_max=alpha_max)
     raw = integrator.integrate(problem, t_all, rtol=rtol, atol=atol, first_step=first_step,
                                max_step=max_step, max_steps=int(max_steps))
 
@@ -200,31 +190,25 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
         return t, y
 
     tc, yc = with_final(grid)
-    outcome = classify_outcome(tc, yc[:, 0], yc[:, 1], head_position(column, yc[:, 0],
-                               yc[:, 1])[1], raw.status, raw.t_final, alpha_max=alpha_max,
-                               steady_fraction=steady_fraction, tolerance=tolerance)
+    _, head_c = _physics.head_position(params, yc[:, :n].T)
+    second = yc[:, 1] if n > 1 else yc[:, 0]
+    outcome = classify_outcome(tc, yc[:, 0], second, head_c, raw.status, raw.t_final,
+                               alpha_max=alpha_max, steady_fraction=steady_fraction,
+                               tolerance=tolerance, others=[yc[:, i] for i in range(2, n)])
     if strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
 
     t, y = with_final(user)
-    a1, a2, w1, w2 = y.T
+    alpha, omega = y[:, :n], y[:, n:]
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
-        P = load_value(column, load, a1, a2, w1, w2)
-        if isinstance(load, FrictionReut):
-            v_rel = relative_velocity(column, a1, a2, w1, w2)
-            slip = np.abs(v_rel) >= column.eps * abs(column.v_p)
-            load_info = {"load": load.name, "law": load.law, "P0": load.straight_load(column),
-                         "R": load.normal_force(column)}
-        else:  # no cylinder: the speed in the fixed frame
-            v_rel = relative_velocity(column, a1, a2, w1, w2, v_p=0.0)
+        obs = observables(params, alpha.T, omega.T)
+        if int(params[1]) == _physics.FRICTION:
+            slip = np.abs(obs["v_rel"]) >= params[7] * abs(params[6])
+        else:  # no cylinder: v_rel is the speed in the fixed frame
             slip = np.ones(t.size, dtype=bool)
-            load_info = {"load": load.name, "P": load.P}
-        hx, hy = head_position(column, a1, a2)
-        derived = {
-            "P": P, "v_rel": v_rel, "c": contact_distance(column, a1, a2), "head_x": hx,
-            "head_y": hy, "power": load_power(column, load, a1, a2, w1, w2),
-            "energy": kinetic_energy(column, a1, a2, w1, w2) + elastic_energy(column, a1, a2),
-        }
+        load_info = load.describe(column)
+        derived = {k: obs[k] for k in ("P", "v_rel", "c", "head_x", "head_y", "power",
+                                       "energy")}
     for name, arr in derived.items():
         bad = ~np.isfinite(np.asarray(arr, dtype=float))
         if np.any(bad):  # never a silent NaN or inf: the run counts as failed
@@ -238,7 +222,7 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
                 raise IntegrationError(outcome.message)
             break
     return Trajectory(
-        t=t, alpha1=a1, alpha2=a2, omega1=w1, omega2=w2, slip=slip, **derived,
+        t=t, alpha=alpha, omega=omega, slip=slip, **derived,
         outcome=outcome.outcome, message=outcome.message,
         amplitude_alpha1=outcome.amplitude_alpha1, amplitude_alpha2=outcome.amplitude_alpha2,
         amplitude_head_y=outcome.amplitude_head_y, period=outcome.period,
@@ -246,4 +230,5 @@ def simulate(column, load, alpha0, omega0=(0.0, 0.0), t_end: float = 10.0, t_eva
         final_state=tuple(float(x) for x in raw.y_final), n_steps=raw.n_steps,
         n_rejected=raw.n_rejected, n_rhs=raw.n_rhs, n_band=raw.n_band,
         solve_seconds=raw.seconds, method=integrator.name, load=load_info,
+        amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
     )

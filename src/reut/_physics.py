@@ -1,0 +1,444 @@
+"""The state-dependent physics of a planar chain of N rigid links, written once.
+
+Everything that depends on the configuration ``alpha = (alpha_1..alpha_N)`` [rad] and the angular
+velocities ``omega`` [rad/s] lives here, in one definition each:
+
+* the contact distance ``c`` of the blade's point on the ``e1`` axis (Eq. (2) for N = 2);
+* the sliding speed of that point along ``e1`` (Eqs. (3) and (33));
+* the regularised friction coefficient ``mu(v_rel)`` and its slope (Eq. (32));
+* the generalised forces ``Q`` of the five loads (Table 1, Eqs. (5)-(6), Appendix A) and their
+  derivatives with respect to ``alpha`` and ``omega``;
+* the equations of motion (Eq. (10) for N = 2) as a first-order vector field and its Jacobian;
+* observables: head position, kinetic and elastic energy, the load's power, event margins.
+
+Why this form. The same functions serve three callers without being copied:
+
+1. the compiled integrators: :mod:`reut._kernels` registers them with numba
+   (``numba.extending.register_jitable``) and inlines them into the compiled loops;
+2. the numpy API (:mod:`reut.loads`, :mod:`reut.dynamics`, :mod:`reut.simulate`): the
+   *elementwise* functions take ``alpha`` of shape ``(N, ...)`` and evaluate on whole
+   trajectories at once (they use only ``numpy`` ufuncs and arithmetic that act on scalars and
+   arrays alike, no data-dependent branches);
+3. checks and reference solvers (``scipy.integrate.solve_ivp``, the sympy derivation in the
+   tests): the scalar functions run as plain Python.
+
+The constant structure of the chain (the mass coefficients ``m_ij``, the hinge matrices ``K`` and
+``C``) is in :mod:`reut.chain`; the linear load matrices ``L`` of Eq. (12) are the derivative
+``-dQ/dalpha`` at the straight configuration computed here (:func:`force_jacobian`), so that the
+linear analysis and the nonlinear dynamics share one definition of every load.
+
+Parameter vector ``p`` (float64, SI units), built by :func:`reut.dynamics.pack`::
+
+    p[0] N        p[1] load code (0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction)
+    p[2] P [N]    p[3] R [N]    p[4] mu_s [-]   p[5] mu_d [-]   p[6] v_p [m/s]
+    p[7] eps [-]  p[8] law (0 martins, 1 tanh, 2 stribeck)       p[9] blade length [m]
+    p[10 : 10+N]        link lengths l_i [m]
+    p[10+N : 10+2N]     hinge stiffnesses k_i [N m/rad] (hinge 1 is the clamp)
+    p[10+2N : 10+3N]    hinge viscosities c_i [N m s/rad]
+    p[10+3N : 10+3N+N^2]  mass coefficients m_ij [kg m^2], row-major
+
+Model (the paper's Sect. 2 generalised to N links): link ``i`` makes the angle ``alpha_i`` with
+``e1``; hinge ``i`` joins link ``i - 1`` (the clamp for ``i = 1``) to link ``i`` with the moment
+``k_i theta_i + c_i theta_i'``, ``theta_i = alpha_i - alpha_(i-1)``; the kinetic energy is
+``T = 1/2 sum_ij m_ij cos(alpha_i - alpha_j) omega_i omega_j``; the rigid blade is centred at the
+tip, orthogonal to link N. Loads: dead ``-P e1`` at the tip; Ziegler ``-P e_r^(N)`` at the tip;
+contact: orthogonal to the blade at the blade's point on the ``e1`` axis with ``e1``-component
+``-P``; Reut ``-P e1`` at that point; friction: the Reut load with ``P = R mu(v_rel)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# -- layout of the parameter vector --------------------------------------------------------------
+HEADER = 10
+DEAD, ZIEGLER, CONTACT, REUT, FRICTION = 0, 1, 2, 3, 4
+
+
+def n_links(p):
+    """Number of links N stored in the parameter vector."""
+    return int(p[0])
+
+
+def workspace_size(n):
+    """Length of the scratch array that :func:`rhs` and :func:`jacobian` need."""
+    return 3 * n * n + 8 * n
+
+
+# -- elementwise functions (scalars in compiled code, arrays of samples in numpy) ---------------
+def contact_distance(p, a):
+    """Distance ``c`` from the tip to the blade's point on the ``e1`` axis [m].
+
+    ``c = (sum_j l_j sin alpha_j) / cos alpha_N``; Eq. (2) for N = 2.
+    """
+    n = int(p[0])
+    acc = 0.0
+    for j in range(n):
+        acc = acc + p[HEADER + j] * np.sin(a[j])
+    return acc / np.cos(a[n - 1])
+
+
+def sliding_speed(p, a, w, v_p):
+    """Speed along ``e1`` of the blade's material point on the axis, plus ``v_p`` [m/s].
+
+    ``v_p + sum_(j<N) l_j sin(alpha_j) (omega_N - omega_j)``: Eq. (33) for N = 2 (``v_p = 0``
+    gives the speed in the fixed frame, the ``e1`` component of Eq. (3)).
+    """
+    n = int(p[0])
+    acc = v_p
+    for j in range(n - 1):
+        acc = acc + p[HEADER + j] * np.sin(a[j]) * (w[n - 1] - w[j])
+    return acc
+
+
+def friction_mu(p, v):
+    """Regularised friction coefficient ``mu`` at the sliding speed ``v`` [m/s] (Eq. (32)).
+
+    Written on ``v`` and the band half-width ``eps |v_p|`` [m/s]; laws of
+    :mod:`reut.friction`: 0 Martins et al. ``mu_d sgn_e``, 1 ``mu_d tanh(2 v / band)``,
+    2 Stribeck (``mu_s`` in the band, decaying to ``mu_d`` outside it). Branch-free, so that it
+    also evaluates on arrays.
+    """
+    mu_s, mu_d, law = p[4], p[5], p[8]
+    band = p[7] * abs(p[6])
+    x = np.minimum(np.maximum(v, -band), band) / band  # clipped first: no overflow
+    g = x * (2.0 - np.abs(x))
+    if law == 1.0:
+        return mu_d * np.tanh(2.0 * v / band)
+    if law == 2.0:
+        ax = np.abs(v) / band
+        outside = np.sign(v) * (mu_d + (mu_s - mu_d) * np.exp(-(np.maximum(ax, 1.0) - 1.0)))
+        pick = (ax >= 1.0) * 1.0  # exact 0 or 1: the blend selects one branch exactly
+        return (1.0 - pick) * (mu_s * g) + pick * outside
+    return g * mu_d
+
+
+def load_value(p, a, w):
+    """Magnitude ``P`` of the load [N]: ``p[2]``, or ``R mu(v_rel)`` for the friction load."""
+    if int(p[1]) == FRICTION:
+        return p[3] * friction_mu(p, sliding_speed(p, a, w, p[6]))
+    return p[2] + 0.0 * a[0]
+
+
+def generalised_forces(p, P, a, out):
+    """Generalised forces ``Q_i = P . d w / d alpha_i`` of the load of magnitude ``P`` [N m].
+
+    Written into ``out[0..N-1]``; Table 1 (nonlinear columns times ``l1``, ``l2``) for N = 2.
+    """
+    n = int(p[0])
+    code = int(p[1])
+    last = n - 1
+    if code == DEAD:
+        for i in range(n):
+            out[i] = p[HEADER + i] * P * np.sin(a[i])
+    elif code == ZIEGLER:
+        for i in range(last):
+            out[i] = p[HEADER + i] * P * np.sin(a[i] - a[last])
+        out[last] = 0.0 * P * a[last]
+    elif code == CONTACT:
+        cn = np.cos(a[last])
+        tn = np.tan(a[last])
+        s = 0.0
+        for i in range(n):
+            s = s + p[HEADER + i] * np.sin(a[i])
+        for i in range(last):
+            out[i] = p[HEADER + i] * P * (np.sin(a[i]) - np.cos(a[i]) * tn)
+        out[last] = -P * s / (cn * cn)
+    else:  # Reut and friction: -P e1 at the blade's point on the e1 axis
+        q = 0.0 * P * a[last]
+        for i in range(last):
+            out[i] = p[HEADER + i] * P * np.sin(a[i])
+            q = q + out[i]
+        out[last] = -q
+
+
+def head_position(p, a):
+    """Position ``(x, y)`` of the tip [m]: ``sum_i l_i (cos alpha_i, sin alpha_i)``."""
+    n = int(p[0])
+    x = 0.0
+    y = 0.0
+    for i in range(n):
+        x = x + p[HEADER + i] * np.cos(a[i])
+        y = y + p[HEADER + i] * np.sin(a[i])
+    return x, y
+
+
+def kinetic_energy(p, a, w):
+    """Kinetic energy ``1/2 sum_ij m_ij cos(alpha_i - alpha_j) omega_i omega_j`` [J]."""
+    n = int(p[0])
+    m0 = HEADER + 3 * n
+    acc = 0.0
+    for i in range(n):
+        acc = acc + p[m0 + i * n + i] * w[i] * w[i]
+        for j in range(i + 1, n):
+            acc = acc + 2.0 * p[m0 + i * n + j] * np.cos(a[i] - a[j]) * w[i] * w[j]
+    return 0.5 * acc
+
+
+def elastic_energy(p, a):
+    """Elastic energy of the hinges ``1/2 sum_i k_i theta_i^2`` [J]."""
+    n = int(p[0])
+    acc = 0.0
+    prev = 0.0
+    for i in range(n):
+        th = a[i] - prev
+        acc = acc + 0.5 * p[HEADER + n + i] * th * th
+        prev = a[i]
+    return acc
+
+
+def dissipation(p, w):
+    """Power dissipated in the hinges ``sum_i c_i theta_i'^2`` [W]."""
+    n = int(p[0])
+    acc = 0.0
+    prev = 0.0
+    for i in range(n):
+        th = w[i] - prev
+        acc = acc + p[HEADER + 2 * n + i] * th * th
+        prev = w[i]
+    return acc
+
+
+def max_abs_angle(p, a):
+    """``max_i |alpha_i|`` [rad] (scalar states only)."""
+    n = int(p[0])
+    m = 0.0
+    for i in range(n):
+        m = max(m, abs(a[i]))
+    return m
+
+
+# -- the vector field and its Jacobian (scalar states) -------------------------------------------
+def rhs(p, y, f, ws):
+    """First-order equations of motion ``y' = f(y)``, ``y = (alpha, omega)``.
+
+    ``M(alpha) alpha'' = Q(alpha, omega) - g(alpha, omega) - hinge(alpha, omega)`` with
+    ``M_ij = m_ij cos(alpha_i - alpha_j)``, the centripetal terms
+    ``g_i = sum_j m_ij sin(alpha_i - alpha_j) omega_j^2`` and the hinge moments; Eq. (10) for
+    N = 2. ``ws`` is scratch space of :func:`workspace_size` floats.
+    """
+    n = int(p[0])
+    m0 = HEADER + 3 * n
+    r = ws[0:n]
+    q = ws[n:2 * n]
+    mat = ws[2 * n:2 * n + n * n]
+    a = y[0:n]
+    w = y[n:2 * n]
+    P = load_value(p, a, w)
+    generalised_forces(p, P, a, q)
+    for i in range(n):
+        mat[i * n + i] = p[m0 + i * n + i]
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            if j != i:
+                d = a[i] - a[j]
+                acc += p[m0 + i * n + j] * w[j] * w[j] * math.sin(d)
+                if j > i:
+                    cij = p[m0 + i * n + j] * math.cos(d)
+                    mat[i * n + j] = cij
+                    mat[j * n + i] = cij
+        th = a[i] - (a[i - 1] if i > 0 else 0.0)
+        dth = w[i] - (w[i - 1] if i > 0 else 0.0)
+        acc += p[HEADER + n + i] * th
+        if i + 1 < n:
+            acc -= p[HEADER + n + i + 1] * (a[i + 1] - a[i])
+        acc += p[HEADER + 2 * n + i] * dth
+        if i + 1 < n:
+            acc -= p[HEADER + 2 * n + i + 1] * (w[i + 1] - w[i])
+        r[i] = q[i] - acc
+    for i in range(n):
+        f[i] = w[i]
+    solve_spd(mat, r, n, f[n:2 * n])
+
+
+def solve_spd(mat, b, n, x):
+    """Solve ``mat x = b`` for a symmetric positive definite ``n x n`` matrix (row-major).
+
+    Cramer's rule for n <= 2, else an in-place Cholesky factorisation (``mat`` is overwritten).
+    """
+    if n == 1:
+        x[0] = b[0] / mat[0]
+        return
+    if n == 2:
+        m11, m12, m22 = mat[0], mat[1], mat[3]
+        det = m11 * m22 - m12 * m12
+        x[0] = (m22 * b[0] - m12 * b[1]) / det
+        x[1] = (m11 * b[1] - m12 * b[0]) / det
+        return
+    for j in range(n):
+        s = mat[j * n + j]
+        for k in range(j):
+            s -= mat[j * n + k] * mat[j * n + k]
+        d = math.sqrt(s)
+        mat[j * n + j] = d
+        for i in range(j + 1, n):
+            s = mat[i * n + j]
+            for k in range(j):
+                s -= mat[i * n + k] * mat[j * n + k]
+            mat[i * n + j] = s / d
+    for i in range(n):
+        s = b[i]
+        for k in range(i):
+            s -= mat[i * n + k] * x[k]
+        x[i] = s / mat[i * n + i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(i + 1, n):
+            s -= mat[k * n + i] * x[k]
+        x[i] = s / mat[i * n + i]
+
+
+def friction_dmu(p, v):
+    """Slope ``d mu / d v`` of :func:`friction_mu` [s/m] (scalar)."""
+    mu_s, mu_d, law = p[4], p[5], p[8]
+    band = p[7] * abs(p[6])
+    if law == 1.0:
+        t = math.tanh(2.0 * v / band)
+        return mu_d * (2.0 / band) * (1.0 - t * t)
+    ax = abs(v) / band
+    if ax >= 1.0:
+        if law == 2.0:
+            return -(mu_s - mu_d) * math.exp(-(ax - 1.0)) / band
+        return 0.0
+    slope = (2.0 - 2.0 * ax) / band
+    return slope * (mu_s if law == 2.0 else mu_d)
+
+
+def force_jacobian(p, a, w, dqa, dqw, ws):
+    """Derivatives of the generalised forces, ``dQ_i/dalpha_j`` and ``dQ_i/domega_j``.
+
+    Written row-major into ``dqa`` and ``dqw`` (``n x n`` each) [N m/rad, N m s/rad]; the
+    magnitude ``P`` is that of the load (``R mu(v_rel)`` for friction, whose dependence on the
+    state enters through the sliding speed). ``ws`` needs ``2 n`` floats.
+    """
+    n = int(p[0])
+    code = int(p[1])
+    last = n - 1
+    for k in range(n * n):
+        dqa[k] = 0.0
+        dqw[k] = 0.0
+    P = load_value(p, a, w)
+    if code == DEAD:
+        for i in range(n):
+            dqa[i * n + i] = p[HEADER + i] * P * math.cos(a[i])
+    elif code == ZIEGLER:
+        for i in range(last):
+            g = p[HEADER + i] * P * math.cos(a[i] - a[last])
+            dqa[i * n + i] = g
+            dqa[i * n + last] = -g
+    elif code == CONTACT:
+        cn = math.cos(a[last])
+        tn = math.tan(a[last])
+        s = 0.0
+        for i in range(n):
+            s += p[HEADER + i] * math.sin(a[i])
+        for i in range(last):
+            li = p[HEADER + i]
+            dqa[i * n + i] = li * P * (math.cos(a[i]) + math.sin(a[i]) * tn)
+            dqa[i * n + last] = -li * P * math.cos(a[i]) / (cn * cn)
+        for j in range(n):
+            dqa[last * n + j] = -P * p[HEADER + j] * math.cos(a[j]) / (cn * cn)
+        dqa[last * n + last] += -P * 2.0 * s * math.sin(a[last]) / (cn * cn * cn)
+    else:
+        for i in range(last):
+            g = p[HEADER + i] * P * math.cos(a[i])
+            dqa[i * n + i] = g
+            dqa[last * n + i] = -g
+        if code == FRICTION:
+            # Q = P(v) G(alpha): add G dP/dy, with dP/dv = R mu'(v)
+            v = sliding_speed(p, a, w, p[6])
+            dP = p[3] * friction_dmu(p, v)
+            G = ws[0:n]
+            dv = ws[n:2 * n]
+            gl = 0.0
+            for i in range(last):
+                G[i] = p[HEADER + i] * math.sin(a[i])
+                gl += G[i]
+            G[last] = -gl
+            # dv/dalpha_j = l_j cos(alpha_j) (omega_N - omega_j), dv/domega_j = -l_j sin(alpha_j)
+            for j in range(last):
+                dv[j] = p[HEADER + j] * math.cos(a[j]) * (w[last] - w[j])
+            dv[last] = 0.0
+            for i in range(n):
+                for j in range(n):
+                    dqa[i * n + j] += G[i] * dP * dv[j]
+            for i in range(n):
+                for j in range(last):
+                    dqw[i * n + j] += G[i] * dP * (-p[HEADER + j] * math.sin(a[j]))
+                dqw[i * n + last] += G[i] * dP * gl
+
+
+def jacobian(p, y, jac, ws):
+    """Jacobian ``df/dy`` of :func:`rhs`, row-major ``2N x 2N`` [1/s, 1/s^2, ...].
+
+    ``d alpha''/dy = M^-1 (dr/dy - (dM/dy) alpha'')``, with the residual ``r`` of :func:`rhs`
+    and ``alpha''`` from :func:`rhs`. ``ws`` needs :func:`workspace_size` floats.
+    """
+    n = int(p[0])
+    n2 = 2 * n
+    m0 = HEADER + 3 * n
+    a = y[0:n]
+    w = y[n:n2]
+    f = ws[0:n2]
+    rhs(p, y, f, ws[n2:])
+    acc = f[n:n2]  # alpha''
+    dqa = ws[n2:n2 + n * n]
+    dqw = ws[n2 + n * n:n2 + 2 * n * n]
+    mat = ws[n2 + 2 * n * n:n2 + 3 * n * n]
+    col = ws[n2 + 3 * n * n:3 * n + 3 * n * n]
+    sol = ws[3 * n + 3 * n * n:4 * n + 3 * n * n]
+    force_jacobian(p, a, w, dqa, dqw, ws[4 * n + 3 * n * n:6 * n + 3 * n * n])
+    for k in range(n2 * n2):
+        jac[k] = 0.0
+    for i in range(n):
+        jac[i * n2 + n + i] = 1.0
+    for jj in range(n2):
+        j = jj if jj < n else jj - n
+        for i in range(n):
+            if jj < n:
+                v = dqa[i * n + j]
+                # centripetal g_i = sum_k m_ik sin(a_i - a_k) w_k^2, and the inertia
+                # -(dM/dalpha_j alpha'')_i, with M_ik = m_ik cos(a_i - a_k)
+                if i == j:
+                    for k in range(n):
+                        if k != i:
+                            d = a[i] - a[k]
+                            v -= p[m0 + i * n + k] * math.cos(d) * w[k] * w[k]
+                            v += p[m0 + i * n + k] * math.sin(d) * acc[k]
+                else:
+                    d = a[i] - a[j]
+                    v += p[m0 + i * n + j] * math.cos(d) * w[j] * w[j]
+                    v -= p[m0 + i * n + j] * math.sin(d) * acc[j]
+                v -= hinge_entry(p, HEADER + n, n, i, j)
+            else:
+                v = dqw[i * n + j]
+                if i != j:
+                    v -= 2.0 * p[m0 + i * n + j] * math.sin(a[i] - a[j]) * w[j]
+                v -= hinge_entry(p, HEADER + 2 * n, n, i, j)
+            col[i] = v
+        for i in range(n):
+            mat[i * n + i] = p[m0 + i * n + i]
+            for k in range(i + 1, n):
+                cik = p[m0 + i * n + k] * math.cos(a[i] - a[k])
+                mat[i * n + k] = cik
+                mat[k * n + i] = cik
+        solve_spd(mat, col, n, sol)
+        for i in range(n):
+            jac[(n + i) * n2 + jj] = sol[i]
+
+
+def hinge_entry(p, off, n, i, j):
+    """Entry ``(i, j)`` of the hinge matrix (stiffness or viscosity) stored at ``p[off:]``.
+
+    ``X_ii = x_i + x_(i+1)``, ``X_i,i+1 = X_i+1,i = -x_(i+1)`` (``x_(N+1) = 0``), Eq. (12).
+    """
+    if i == j:
+        return p[off + i] + (p[off + i + 1] if i + 1 < n else 0.0)
+    if j == i + 1:
+        return -p[off + j]
+    if i == j + 1:
+        return -p[off + i]
+    return 0.0

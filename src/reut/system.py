@@ -1,0 +1,132 @@
+"""A structure and its load as one dynamical system: the flat parameter vector and observables.
+
+``pack(structure, load)`` turns a :class:`~reut.column.Column` or a :class:`~reut.chain.Chain`
+and a load into the parameter vector of :mod:`reut._physics` (its layout is documented there),
+which the compiled kernels, the plain-Python right-hand side and the numpy observables below all
+read. The state of an N-link system is ``y = (alpha_1..alpha_N, omega_1..omega_N)``
+[rad, rad/s].
+
+The observables evaluate :mod:`reut._physics` on whole trajectories at once (``alpha`` and
+``omega`` of shape ``(N, n)``); none of them re-implements a formula.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _physics
+from .errors import ParameterError
+
+__all__ = ["as_chain", "pack", "state_names", "observables"]
+
+
+def as_chain(structure):
+    """The :class:`~reut.chain.Chain` of a structure (a Column converts; a Chain passes).
+
+    Raises
+    ------
+    ParameterError
+        If ``structure`` is neither.
+    """
+    from .chain import Chain
+    from .column import Column
+
+    if isinstance(structure, Chain):
+        return structure
+    if isinstance(structure, Column):
+        return Chain.from_column(structure)
+    raise ParameterError(f"structure = {structure!r} is not a Column or a Chain; allowed: "
+                         "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
+
+
+def _check_load(load) -> None:
+    from .friction import FrictionReut
+    from .loads import Load
+
+    if isinstance(load, Load | FrictionReut) and not isinstance(load, type):
+        return
+    raise ParameterError(
+        f"load = {load!r} is not a load; allowed: Dead(P), Ziegler(P), Contact(P), Reut(P) "
+        "from reut.loads or FrictionReut(P0=... | R=...) [N]"
+    )
+
+
+def pack(structure, load) -> np.ndarray:
+    """The parameter vector of :mod:`reut._physics` for a structure under a load.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure.
+    load : Load or FrictionReut
+        An ideal load at constant ``P`` [N], or the friction load (whose rig parameters are
+        taken from the load, else from a Column's ``v_p``, ``mu_s``, ``mu_d``, ``eps``).
+
+    Returns
+    -------
+    ndarray
+        Float64 vector, layout of :mod:`reut._physics`.
+
+    Raises
+    ------
+    ParameterError
+        If the load is not a load, or the friction rig's parameters are missing.
+    """
+    _check_load(load)
+    chain = as_chain(structure)
+    n = chain.links
+    p = np.zeros(_physics.HEADER + 3 * n + n * n)
+    p[0] = n
+    p[9] = chain.blade_length
+    h = _physics.HEADER
+    p[h:h + n] = chain.lengths
+    p[h + n:h + 2 * n] = chain.stiffnesses
+    p[h + 2 * n:h + 3 * n] = chain.viscosities
+    p[h + 3 * n:] = chain.mass_matrix().ravel()
+    for index, value in load.kernel_fields(structure).items():
+        p[index] = value
+    return p
+
+
+def state_names(n: int) -> tuple[str, ...]:
+    """``("alpha1", .., "alphaN", "omega1", .., "omegaN")``."""
+    return tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"omega{i + 1}" for i in range(n))
+
+
+def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray) -> dict[str, np.ndarray]:
+    """Derived quantities along a motion, from :mod:`reut._physics` on arrays of samples.
+
+    Parameters
+    ----------
+    p : ndarray
+        Parameter vector (:func:`pack`).
+    alpha, omega : ndarray, shape (N, n)
+        Rotations [rad] and angular velocities [rad/s] at ``n`` samples.
+
+    Returns
+    -------
+    dict
+        ``P`` [N], ``v_rel`` [m/s] (relative to the cylinder for the friction load, to the
+        fixed frame otherwise), ``c`` [m], ``head_x``, ``head_y`` [m], ``power`` [W],
+        ``energy`` (kinetic plus elastic) [J], ``Q`` (generalised forces, shape (N, n))
+        [N m].
+    """
+    n = int(p[0])
+    a = np.asarray(alpha, dtype=float)
+    w = np.asarray(omega, dtype=float)
+    P = np.asarray(_physics.load_value(p, a, w), dtype=float) * np.ones(a.shape[1:])
+    q = np.empty_like(a)
+    _physics.generalised_forces(p, P, a, q)
+    v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0
+    hx, hy = _physics.head_position(p, a)
+    return {
+        "P": P,
+        "v_rel": np.asarray(_physics.sliding_speed(p, a, w, v_p), dtype=float),
+        "c": np.asarray(_physics.contact_distance(p, a), dtype=float),
+        "head_x": np.asarray(hx, dtype=float),
+        "head_y": np.asarray(hy, dtype=float),
+        "power": np.sum(q * w, axis=0) if n > 1 else q[0] * w[0],
+        "energy": np.asarray(_physics.kinetic_energy(p, a, w) + _physics.elastic_energy(p, a),
+                             dtype=float),
+        "Q": q,
+    }
