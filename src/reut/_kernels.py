@@ -62,10 +62,14 @@ def _refresh_cache() -> None:
 
 
 _refresh_cache()
-for _name in ("n_links", "contact_distance", "sliding_speed", "friction_mu", "load_value",
-              "generalised_forces", "rhs", "solve_spd", "friction_dmu", "force_jacobian",
+# the small functions of the hot path are inlined into the vector field (numba IR inlining);
+# the others are compiled as functions of their own
+for _name in ("sliding_speed", "friction_mu", "load_value", "generalised_forces", "solve_spd"):
+    register_jitable(error_model="numpy", inline="always")(getattr(_physics, _name))
+for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
+              "n_links", "contact_distance", "rhs", "friction_dmu", "force_jacobian",
               "jacobian", "hinge_entry", "max_abs_angle", "head_position", "workspace_size"):
-    register_jitable(error_model="numpy", fastmath=False)(getattr(_physics, _name))
+    register_jitable(error_model="numpy")(getattr(_physics, _name))
 
 #: Kernel status codes (named in :data:`reut.integrate.STATUSES`).
 COMPLETED, OFF_BLADE, ANGLE_LIMIT = 0, 1, 2
@@ -97,8 +101,8 @@ def margin(y, p, which, alpha_max):
     """Event values, positive inside: 0 the blade ``l_b/2 - |c|``, 1 ``alpha_max - max|alpha|``."""
     n = int(p[0])
     if which == 0:
-        return 0.5 * p[9] - abs(_physics.contact_distance(p, y[0:n]))
-    return alpha_max - _physics.max_abs_angle(p, y[0:n])
+        return 0.5 * p[9] - abs(_physics.contact_distance(p, y))
+    return alpha_max - _physics.max_abs_angle(p, y)
 
 
 # -- Dormand-Prince 5(4) tableau, as scipy.integrate.RK45 --------------------------------------
@@ -152,7 +156,7 @@ def rk_step(p, y, f, h, A, B, E, K, y_new, y_tmp, ws, rtol, atol):
             for j in range(s):
                 dy += K[j, i] * A[s, j]
             y_tmp[i] = y[i] + dy * h
-        _physics.rhs(p, y_tmp, K[s], ws)
+        _physics.rhs(p, y_tmp, K[s], ws)  # a row view: one per stage
     for i in range(m):
         acc = 0.0
         for j in range(ns):
@@ -348,7 +352,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         n_acc += 1
         nan_seen = False
         if is_friction:
-            vr = _physics.sliding_speed(p, y_new[0:n], y_new[n:m], p[6])
+            vr = _physics.sliding_speed(p, y_new, y_new, p[6], n)
             if abs(vr) < band:
                 n_band += 1
 

@@ -64,7 +64,7 @@ def n_links(p):
 
 def workspace_size(n):
     """Length of the scratch array that :func:`rhs` and :func:`jacobian` need."""
-    return 3 * n * n + 8 * n
+    return n * n + 2 * n
 
 
 # -- elementwise functions (scalars in compiled code, arrays of samples in numpy) ---------------
@@ -80,16 +80,17 @@ def contact_distance(p, a):
     return acc / np.cos(a[n - 1])
 
 
-def sliding_speed(p, a, w, v_p):
+def sliding_speed(p, a, w, v_p, wo=0):
     """Speed along ``e1`` of the blade's material point on the axis, plus ``v_p`` [m/s].
 
     ``v_p + sum_(j<N) l_j sin(alpha_j) (omega_N - omega_j)``: Eq. (33) for N = 2 (``v_p = 0``
-    gives the speed in the fixed frame, the ``e1`` component of Eq. (3)).
+    gives the speed in the fixed frame, the ``e1`` component of Eq. (3)). ``omega_j`` is
+    ``w[wo + j]`` (compiled callers pass the whole state with ``wo = N``).
     """
     n = int(p[0])
     acc = v_p
     for j in range(n - 1):
-        acc = acc + p[HEADER + j] * np.sin(a[j]) * (w[n - 1] - w[j])
+        acc = acc + p[HEADER + j] * np.sin(a[j]) * (w[wo + n - 1] - w[wo + j])
     return acc
 
 
@@ -115,43 +116,69 @@ def friction_mu(p, v):
     return g * mu_d
 
 
-def load_value(p, a, w):
+def load_value(p, a, w, wo=0):
     """Magnitude ``P`` of the load [N]: ``p[2]``, or ``R mu(v_rel)`` for the friction load."""
     if int(p[1]) == FRICTION:
-        return p[3] * friction_mu(p, sliding_speed(p, a, w, p[6]))
+        return p[3] * friction_mu(p, sliding_speed(p, a, w, p[6], wo))
     return p[2] + 0.0 * a[0]
 
 
-def generalised_forces(p, P, a, out):
+def generalised_forces(p, P, a, out, oo=0):
     """Generalised forces ``Q_i = P . d w / d alpha_i`` of the load of magnitude ``P`` [N m].
 
-    Written into ``out[0..N-1]``; Table 1 (nonlinear columns times ``l1``, ``l2``) for N = 2.
+    Written into ``out[oo + 0 .. oo + N-1]``; Table 1 (nonlinear columns times ``l1``, ``l2``)
+    for N = 2. One small function per load (compiled code optimises each on its own).
     """
-    n = int(p[0])
     code = int(p[1])
-    last = n - 1
     if code == DEAD:
-        for i in range(n):
-            out[i] = p[HEADER + i] * P * np.sin(a[i])
+        forces_dead(p, P, a, out, oo)
     elif code == ZIEGLER:
-        for i in range(last):
-            out[i] = p[HEADER + i] * P * np.sin(a[i] - a[last])
-        out[last] = 0.0 * P * a[last]
+        forces_ziegler(p, P, a, out, oo)
     elif code == CONTACT:
-        cn = np.cos(a[last])
-        tn = np.tan(a[last])
-        s = 0.0
-        for i in range(n):
-            s = s + p[HEADER + i] * np.sin(a[i])
-        for i in range(last):
-            out[i] = p[HEADER + i] * P * (np.sin(a[i]) - np.cos(a[i]) * tn)
-        out[last] = -P * s / (cn * cn)
-    else:  # Reut and friction: -P e1 at the blade's point on the e1 axis
-        q = 0.0 * P * a[last]
-        for i in range(last):
-            out[i] = p[HEADER + i] * P * np.sin(a[i])
-            q = q + out[i]
-        out[last] = -q
+        forces_contact(p, P, a, out, oo)
+    else:
+        forces_reut(p, P, a, out, oo)
+
+
+def forces_dead(p, P, a, out, oo):
+    """Dead load ``-P e1`` at the tip: ``Q_i = l_i P sin(alpha_i)``."""
+    n = int(p[0])
+    for i in range(n):
+        out[oo + i] = p[HEADER + i] * P * np.sin(a[i])
+
+
+def forces_ziegler(p, P, a, out, oo):
+    """Ziegler's follower ``-P e_r^(N)`` at the tip: ``Q_i = l_i P sin(alpha_i - alpha_N)``."""
+    n = int(p[0])
+    last = n - 1
+    for i in range(last):
+        out[oo + i] = p[HEADER + i] * P * np.sin(a[i] - a[last])
+    out[oo + last] = 0.0 * P * a[last]
+
+
+def forces_contact(p, P, a, out, oo):
+    """Frictionless contact on the blade, ``e1`` component ``-P`` (Eq. (43) for N = 2)."""
+    n = int(p[0])
+    last = n - 1
+    cn = np.cos(a[last])
+    tn = np.tan(a[last])
+    s = 0.0
+    for i in range(n):
+        s = s + p[HEADER + i] * np.sin(a[i])
+    for i in range(last):
+        out[oo + i] = p[HEADER + i] * P * (np.sin(a[i]) - np.cos(a[i]) * tn)
+    out[oo + last] = -P * s / (cn * cn)
+
+
+def forces_reut(p, P, a, out, oo):
+    """Reut (and friction): ``-P e1`` at the blade's point on the ``e1`` axis (Eq. (8))."""
+    n = int(p[0])
+    last = n - 1
+    q = 0.0 * P * a[last]
+    for i in range(last):
+        out[oo + i] = p[HEADER + i] * P * np.sin(a[i])
+        q = q + out[oo + i]
+    out[oo + last] = -q
 
 
 def head_position(p, a):
@@ -217,78 +244,80 @@ def rhs(p, y, f, ws):
     ``M(alpha) alpha'' = Q(alpha, omega) - g(alpha, omega) - hinge(alpha, omega)`` with
     ``M_ij = m_ij cos(alpha_i - alpha_j)``, the centripetal terms
     ``g_i = sum_j m_ij sin(alpha_i - alpha_j) omega_j^2`` and the hinge moments; Eq. (10) for
-    N = 2. ``ws`` is scratch space of :func:`workspace_size` floats.
+    N = 2. ``ws`` is scratch space of :func:`workspace_size` floats. Arrays are indexed with
+    offsets, never sliced: slices cost reference counts in compiled code.
     """
     n = int(p[0])
     m0 = HEADER + 3 * n
-    r = ws[0:n]
-    q = ws[n:2 * n]
-    mat = ws[2 * n:2 * n + n * n]
-    a = y[0:n]
-    w = y[n:2 * n]
-    P = load_value(p, a, w)
-    generalised_forces(p, P, a, q)
+    ro = 0  # residual r in ws[0:n], forces Q in ws[n:2n], matrix in ws[2n:2n+n^2]
+    qo = n
+    mo = 2 * n
+    P = load_value(p, y, y, n)
+    generalised_forces(p, P, y, ws, qo)
     for i in range(n):
-        mat[i * n + i] = p[m0 + i * n + i]
+        ws[mo + i * n + i] = p[m0 + i * n + i]
     for i in range(n):
         acc = 0.0
         for j in range(n):
             if j != i:
-                d = a[i] - a[j]
-                acc += p[m0 + i * n + j] * w[j] * w[j] * math.sin(d)
+                d = y[i] - y[j]
+                acc += p[m0 + i * n + j] * y[n + j] * y[n + j] * math.sin(d)
                 if j > i:
                     cij = p[m0 + i * n + j] * math.cos(d)
-                    mat[i * n + j] = cij
-                    mat[j * n + i] = cij
-        th = a[i] - (a[i - 1] if i > 0 else 0.0)
-        dth = w[i] - (w[i - 1] if i > 0 else 0.0)
+                    ws[mo + i * n + j] = cij
+                    ws[mo + j * n + i] = cij
+        th = y[i] - (y[i - 1] if i > 0 else 0.0)
+        dth = y[n + i] - (y[n + i - 1] if i > 0 else 0.0)
         acc += p[HEADER + n + i] * th
         if i + 1 < n:
-            acc -= p[HEADER + n + i + 1] * (a[i + 1] - a[i])
+            acc -= p[HEADER + n + i + 1] * (y[i + 1] - y[i])
         acc += p[HEADER + 2 * n + i] * dth
         if i + 1 < n:
-            acc -= p[HEADER + 2 * n + i + 1] * (w[i + 1] - w[i])
-        r[i] = q[i] - acc
+            acc -= p[HEADER + 2 * n + i + 1] * (y[n + i + 1] - y[n + i])
+        ws[ro + i] = ws[qo + i] - acc
     for i in range(n):
-        f[i] = w[i]
-    solve_spd(mat, r, n, f[n:2 * n])
+        f[i] = y[n + i]
+    solve_spd(ws, mo, ws, ro, n, f, n)
 
 
-def solve_spd(mat, b, n, x):
-    """Solve ``mat x = b`` for a symmetric positive definite ``n x n`` matrix (row-major).
+def solve_spd(mat, mo, b, bo, n, x, xo):
+    """Solve ``A x = b`` for a symmetric positive definite ``n x n`` matrix ``A``.
 
-    Cramer's rule for n <= 2, else an in-place Cholesky factorisation (``mat`` is overwritten).
+    ``A`` is ``mat[mo:mo + n^2]`` (row-major), ``b`` is ``b[bo:bo + n]``, the solution goes to
+    ``x[xo:xo + n]``. Cramer's rule for n <= 2, else an in-place Cholesky factorisation (``A``
+    is overwritten).
     """
     if n == 1:
-        x[0] = b[0] / mat[0]
+        x[xo] = b[bo] / mat[mo]
         return
     if n == 2:
-        m11, m12, m22 = mat[0], mat[1], mat[3]
+        m11, m12, m22 = mat[mo], mat[mo + 1], mat[mo + 3]
         det = m11 * m22 - m12 * m12
-        x[0] = (m22 * b[0] - m12 * b[1]) / det
-        x[1] = (m11 * b[1] - m12 * b[0]) / det
+        b0, b1 = b[bo], b[bo + 1]
+        x[xo] = (m22 * b0 - m12 * b1) / det
+        x[xo + 1] = (m11 * b1 - m12 * b0) / det
         return
     for j in range(n):
-        s = mat[j * n + j]
+        s = mat[mo + j * n + j]
         for k in range(j):
-            s -= mat[j * n + k] * mat[j * n + k]
+            s -= mat[mo + j * n + k] * mat[mo + j * n + k]
         d = math.sqrt(s)
-        mat[j * n + j] = d
+        mat[mo + j * n + j] = d
         for i in range(j + 1, n):
-            s = mat[i * n + j]
+            s = mat[mo + i * n + j]
             for k in range(j):
-                s -= mat[i * n + k] * mat[j * n + k]
-            mat[i * n + j] = s / d
+                s -= mat[mo + i * n + k] * mat[mo + j * n + k]
+            mat[mo + i * n + j] = s / d
     for i in range(n):
-        s = b[i]
+        s = b[bo + i]
         for k in range(i):
-            s -= mat[i * n + k] * x[k]
-        x[i] = s / mat[i * n + i]
+            s -= mat[mo + i * n + k] * x[xo + k]
+        x[xo + i] = s / mat[mo + i * n + i]
     for i in range(n - 1, -1, -1):
-        s = x[i]
+        s = x[xo + i]
         for k in range(i + 1, n):
-            s -= mat[k * n + i] * x[k]
-        x[i] = s / mat[i * n + i]
+            s -= mat[mo + k * n + i] * x[xo + k]
+        x[xo + i] = s / mat[mo + i * n + i]
 
 
 def friction_dmu(p, v):
@@ -382,15 +411,15 @@ def jacobian(p, y, jac, ws):
     m0 = HEADER + 3 * n
     a = y[0:n]
     w = y[n:n2]
-    f = ws[0:n2]
-    rhs(p, y, f, ws[n2:])
+    f = np.empty(n2)
+    rhs(p, y, f, ws)
     acc = f[n:n2]  # alpha''
-    dqa = ws[n2:n2 + n * n]
-    dqw = ws[n2 + n * n:n2 + 2 * n * n]
-    mat = ws[n2 + 2 * n * n:n2 + 3 * n * n]
-    col = ws[n2 + 3 * n * n:3 * n + 3 * n * n]
-    sol = ws[3 * n + 3 * n * n:4 * n + 3 * n * n]
-    force_jacobian(p, a, w, dqa, dqw, ws[4 * n + 3 * n * n:6 * n + 3 * n * n])
+    dqa = np.empty(n * n)
+    dqw = np.empty(n * n)
+    mat = np.empty(n * n)
+    col = np.empty(n)
+    sol = np.empty(n)
+    force_jacobian(p, a, w, dqa, dqw, np.empty(2 * n))
     for k in range(n2 * n2):
         jac[k] = 0.0
     for i in range(n):
@@ -425,7 +454,7 @@ def jacobian(p, y, jac, ws):
                 cik = p[m0 + i * n + k] * math.cos(a[i] - a[k])
                 mat[i * n + k] = cik
                 mat[k * n + i] = cik
-        solve_spd(mat, col, n, sol)
+        solve_spd(mat, 0, col, 0, n, sol, 0)
         for i in range(n):
             jac[(n + i) * n2 + jj] = sol[i]
 
