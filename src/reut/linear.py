@@ -148,6 +148,58 @@ class _Poly:
         return np.roots(c[::-1]).astype(complex)
 
 
+# -- structures: the two-link fast path and N-link chains ----------------------------------------
+@dataclass(frozen=True)
+class _TwoLink:
+    """The names the exact two-link method reads, for a two-link :class:`~reut.chain.Chain`."""
+
+    l1: float
+    l2: float
+    k1: float
+    k2: float
+    c1: float
+    c2: float
+    m: tuple[float, float, float]
+
+    def mass_coefficients(self):
+        return self.m
+
+    @property
+    def damped(self) -> bool:
+        return self.c1 > 0 or self.c2 > 0
+
+    @property
+    def symmetric(self) -> bool:
+        return self.l1 == self.l2 and self.k1 == self.k2
+
+    @property
+    def load_unit(self) -> float:
+        return self.k1 / self.l1
+
+
+def _dispatch(structure):
+    """``(two_link, None)`` for a column or a two-link chain, ``(None, chain)`` otherwise."""
+    from .chain import Chain
+    from .column import Column
+
+    if isinstance(structure, Column | _TwoLink):
+        return structure, None
+    if isinstance(structure, Chain):
+        if structure.links != 2:
+            return None, structure
+        m = structure.mass_matrix()
+        (l1, l2), (k1, k2), (c1, c2) = (structure.lengths, structure.stiffnesses,
+                                        structure.viscosities)
+        return _TwoLink(l1, l2, k1, k2, c1, c2, (m[0, 0], m[0, 1], m[1, 1])), None
+    raise ParameterError(f"structure = {structure!r} is not a Column or a Chain; allowed: "
+                         "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
+
+
+def _lmat(column, cls) -> np.ndarray:
+    """The two-link load matrix from the lengths alone (a column or a two-link view)."""
+    return np.array(cls.matrix_entries(column.l1, column.l2), dtype=float)
+
+
 # -- matrices ------------------------------------------------------------------------------------
 def mass_matrix(column) -> np.ndarray:
     """Mass matrix ``M`` of (gengei) at the straight configuration [kg m^2].
@@ -163,6 +215,9 @@ def mass_matrix(column) -> np.ndarray:
         ``[[M11, M12], [M12, M22]]`` with the coefficients of (nonlinearazzo), point masses
         included (see :meth:`Column.mass_coefficients`).
     """
+    column, chain = _dispatch(column)
+    if chain is not None:
+        return chain.mass_matrix()
     m11, m12, m22 = column.mass_coefficients()
     return np.array([[m11, m12], [m12, m22]])
 
@@ -192,6 +247,9 @@ def damping_matrix(column) -> np.ndarray:
     ndarray, shape (2, 2)
         ``[[c1 + c2, -c2], [-c2, c2]]`` [N m s/rad].
     """
+    column, chain = _dispatch(column)
+    if chain is not None:
+        return chain.damping_matrix()
     return np.array(hinge_entries(column.c1, column.c2), dtype=float)
 
 
@@ -208,6 +266,9 @@ def stiffness_matrix(column) -> np.ndarray:
     ndarray, shape (2, 2)
         ``[[k1 + k2, -k2], [-k2, k2]]`` [N m/rad].
     """
+    column, chain = _dispatch(column)
+    if chain is not None:
+        return chain.stiffness_matrix()
     return np.array(hinge_entries(column.k1, column.k2), dtype=float)
 
 
@@ -226,7 +287,10 @@ def load_matrix(column, load) -> np.ndarray:
     ndarray, shape (2, 2)
         ``L`` as printed under (gengei), for general ``l1``, ``l2``.
     """
-    return load_class(load).matrix(column)
+    column, chain = _dispatch(column)
+    if chain is not None:
+        return chain.load_matrix(load)
+    return _lmat(column, load_class(load))
 
 
 def state_matrix(column, load, P: float) -> np.ndarray:
@@ -249,13 +313,19 @@ def state_matrix(column, load, P: float) -> np.ndarray:
     P = _loads(P)
     if P.ndim:
         raise ParameterError("load P must be one number for state_matrix [N]")
+    column, chain = _dispatch(column)
+    if chain is not None:
+        from .linear_chain import _state_pieces
+
+        A0, A1 = _state_pieces(chain, load_class(load))
+        return A0 + float(P) * A1
     return _state_matrices(column, load_class(load), P[None])[0]
 
 
 def _state_matrices(column, cls, P: np.ndarray) -> np.ndarray:
     """State matrices at loads ``P`` (1-D), shape (n, 4, 4)."""
     Minv = np.linalg.inv(mass_matrix(column))
-    E = stiffness_matrix(column)[None] + P[:, None, None] * cls.matrix(column)[None]
+    E = stiffness_matrix(column)[None] + P[:, None, None] * _lmat(column, cls)[None]
     A = np.zeros((P.size, 4, 4))
     A[:, :2, 2:] = np.eye(2)
     A[:, 2:, :2] = -Minv @ E
@@ -360,6 +430,11 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
     determinant.
     """
     cls = load_class(load)
+    column, chain = _dispatch(column)
+    if chain is not None:
+        raise ParameterError(f"the characteristic polynomial is formed for two links only (this "
+                             f"chain has {chain.links}); allowed: a Column or a two-link Chain; "
+                             "use eig or critical_loads for N links")
     p = tuple(
         Polynomial(np.trim_zeros(q.coef, "b") if any(q.c) else [0.0])
         for q in _poly_coefficients(column, cls)
@@ -544,13 +619,18 @@ def eig(column, load: Load) -> Eigen:
         raise ParameterError(
             f"load = {load!r} must be a load with its magnitude, e.g. Reut(5.0) [N]"
         )
+    column, chain = _dispatch(column)
+    if chain is not None:
+        from .linear_chain import chain_eig
+
+        return chain_eig(chain, load)
     cls, P = type(load), load.P
     coef = _coefficients_at(column, cls, P)
     if column.damped:
         values, vectors = np.linalg.eig(_state_matrices(column, cls, np.array([P]))[0])
     else:
         values = _biquadratic_roots(coef)
-        E = stiffness_matrix(column) + P * cls.matrix(column)
+        E = stiffness_matrix(column) + P * _lmat(column, cls)
         M = mass_matrix(column)
         vectors = np.empty((4, 4), complex)
         for i, s in enumerate(values):
@@ -563,7 +643,7 @@ def eig(column, load: Load) -> Eigen:
     order = np.lexsort((-values.imag, -values.real))
     values, vectors = values[order], vectors[:, order]
     if cls.conservative:
-        E = stiffness_matrix(column) + P * cls.matrix(column)
+        E = stiffness_matrix(column) + P * _lmat(column, cls)
         regime = REGIMES[int(static_regimes(E[0, 0], E[0, 1], E[1, 1]))]
     else:
         regime = REGIMES[int(classify(values, coef))]
@@ -599,7 +679,7 @@ def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     P = np.asarray(P, dtype=float)
     cls = load_class(load)
     if cls.conservative:
-        E = stiffness_matrix(column)[None] + P.reshape(-1)[:, None, None] * cls.matrix(column)
+        E = stiffness_matrix(column)[None] + P.reshape(-1)[:, None, None] * _lmat(column, cls)
         return static_regimes(E[:, 0, 0], E[:, 0, 1], E[:, 1, 1]).reshape(P.shape)
     coef = _coefficients_at(column, cls, P)
     if not column.damped:
@@ -665,6 +745,10 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
     RouthHurwitz
         Coefficients and the four Hurwitz quantities.
     """
+    column, chain = _dispatch(column)
+    if chain is not None:
+        raise ParameterError(f"routh_hurwitz covers two links (this chain has {chain.links}); "
+                             "allowed: a Column or a two-link Chain; use critical_loads")
     p = _coefficients_at(column, load_class(load), _loads(P))
     p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
     h2 = p1 * p2 - p0 * p3
@@ -744,7 +828,7 @@ class CriticalLoads:
 
 def default_range(column) -> tuple[float, float]:
     """The default load range ``(-25 k1/l1, +25 k1/l1)`` [N], within +-1e15 N."""
-    u = min(25.0 * column.k1 / column.l1, MAGNITUDE[1])
+    u = min(25.0 * column.load_unit, MAGNITUDE[1])
     return (-u, u)
 
 
@@ -825,6 +909,11 @@ def quasistatic_loads(column, load, P_range=None) -> tuple[float, ...]:
         Ascending; empty for the Ziegler and Reut loads, whose ``det(K + P L) = k1 k2``.
     """
     lo, hi = _check_range(P_range if P_range is not None else default_range(column))
+    column, chain = _dispatch(column)
+    if chain is not None:
+        from .linear_chain import chain_quasistatic_loads
+
+        return chain_quasistatic_loads(chain, load, lo, hi)
     a, P0 = _scaled_coefficients(column, load)
     return _quasistatic(a[4], P0, lo / P0, hi / P0)
 
@@ -866,6 +955,11 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     """
     cls = load_class(load)
     lo, hi = _check_range(P_range if P_range is not None else default_range(column))
+    column, chain = _dispatch(column)
+    if chain is not None:
+        from .linear_chain import chain_critical_loads
+
+        return chain_critical_loads(chain, cls, (lo, hi))
     a, P0 = _scaled_coefficients(column, cls)
     damped = column.damped
     if damped:
