@@ -22,7 +22,8 @@ from typing import Any
 from ._io import write_atomic  # noqa: F401  (re-exported: reut.cli.write_atomic)
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 
-__all__ = ["main", "add_column_options", "column_from_args", "write_atomic", "dump_json"]
+__all__ = ["main", "add_column_options", "column_from_args", "structure_from_args",
+           "write_atomic", "dump_json"]
 
 #: Modules that add subcommands, in the order they appear in ``reut --help``.
 COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_report", "reut.cli_identify")
@@ -73,6 +74,13 @@ def add_column_options(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help=f"override one parameter, repeatable; names and units: {units}",
     )
+    g.add_argument(
+        "--chain",
+        metavar="FILE",
+        help="TOML file with a [chain] table of N links (lengths [m], densities [kg/m], "
+        "joint_masses [kg], stiffnesses [N m/rad], viscosities [N m s/rad], blade_length [m], "
+        "blade_density [kg/m]) instead of the column",
+    )
 
 
 def _parse_number(text: str):
@@ -83,10 +91,28 @@ def _parse_number(text: str):
         return text
 
 
+def structure_from_args(args: argparse.Namespace):
+    """The :class:`~reut.chain.Chain` of ``--chain``, else the column of :func:`column_from_args`.
+
+    With ``--chain``, ``--config`` and ``--set`` are refused (the file holds every parameter).
+    """
+    if getattr(args, "chain", None) is None:
+        return column_from_args(args)
+    from .chain import Chain
+
+    if args.config or args.set:
+        raise ParameterError("--chain holds every parameter of the chain; allowed: --chain "
+                             "FILE without --config or --set")
+    return Chain.from_toml(args.chain)
+
+
 def column_from_args(args: argparse.Namespace):
     """Build the :class:`~reut.column.Column` from ``--preset``, ``--config`` and ``--set``."""
     from .column import Column
 
+    if getattr(args, "chain", None) is not None:
+        raise ParameterError(f"--chain {args.chain!r}: this command takes the two-link column "
+                             "only; allowed: --preset, --config, --set")
     column = Column.preset(args.preset)
     if args.config:
         column = Column.from_toml(args.config, base=column)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cli import add_column_options, column_from_args, dump_json, finite
+from .cli import add_column_options, dump_json, finite, structure_from_args
 
 LOAD_NAMES = ("dead", "ziegler", "contact", "reut")
 
@@ -60,6 +60,32 @@ def register(sub) -> None:
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     e.set_defaults(func=run_eig)
 
+    r = sub.add_parser(
+        "rod",
+        help="continuous columns (Beck, Pflueger, Reut) as the limit of chains [EI/L^2]",
+        description=(
+            "First flutter and divergence loads of a uniform cantilever discretised as chains "
+            "of N rigid links, in units of EI/L^2, and their Richardson extrapolation to the "
+            "continuum (second order in 1/N). beck: follower force at the tip; pflueger: "
+            "Beck's column with a tip mass; reut: force on a fixed line through a tip blade."
+        ),
+    )
+    r.add_argument("kind", choices=("beck", "pflueger", "reut"), help="the column")
+    r.add_argument("--tip-mass-ratio", type=finite("--tip-mass-ratio", "-"), default=None,
+                   metavar="X", help="tip mass over rod mass M/(m L) [-] (default 0; "
+                   "pflueger: 0.5)")
+    r.add_argument("--damping", choices=("none", "kelvin-voigt"), default="none",
+                   help="internal damping of the rod (default none)")
+    r.add_argument("--eta", type=finite("--eta", "-"), default=None, metavar="E",
+                   help="Kelvin-Voigt damping eta I / (L^2 sqrt(m EI)) [-] (with --damping "
+                   "kelvin-voigt; default 1e-3, near the vanishing-damping limit)")
+    r.add_argument("--links", type=int, nargs="+", default=None, metavar="N",
+                   help="links of the chains, each twice the one before (default 4 8 16 32)")
+    r.add_argument("--max-load", type=finite("--max-load", "EI/L^2"), default=100.0,
+                   metavar="P", help="upper end of the searched range [EI/L^2] (default 100)")
+    r.add_argument("--json", action="store_true", help="print one JSON object")
+    r.set_defaults(func=run_rod)
+
 
 def _loads(args) -> list[str]:
     seen = []
@@ -70,8 +96,17 @@ def _loads(args) -> list[str]:
 
 
 def _parameter_lines(column) -> list[str]:
+    from .chain import CHAIN_KEYS, Chain
     from .column import PARAMETERS
 
+    if isinstance(column, Chain):
+        out = [f"  {column.links} links"]
+        for key, (unit, _, _, doc) in CHAIN_KEYS.items():
+            value = getattr(column, key)
+            shown = (", ".join(f"{v:.6g}" for v in value) if isinstance(value, tuple)
+                     else f"{value:.6g}")
+            out.append(f"  {key:13s} = {shown} [{unit}]  {doc}")
+        return out
     out = []
     for name, spec in PARAMETERS.items():
         value = getattr(column, name)
@@ -80,11 +115,18 @@ def _parameter_lines(column) -> list[str]:
     return out
 
 
+def _title(structure) -> str:
+    name = getattr(structure, "preset_name", None)
+    if hasattr(structure, "links"):
+        return f"chain of {structure.links} links"
+    return f"column {name or 'custom'}"
+
+
 def run_critical(args: argparse.Namespace) -> int:
     """``reut critical``: print the transitions and quasi-static loads of each load."""
     from .linear import critical_loads
 
-    column = column_from_args(args)
+    column = structure_from_args(args)
     P_range = tuple(args.range) if args.range else None
     results = {name: critical_loads(column, name, P_range) for name in _loads(args)}
     if args.json:
@@ -92,8 +134,8 @@ def run_critical(args: argparse.Namespace) -> int:
         doc.update({name: r.to_dict() for name, r in results.items()})
         sys.stdout.write(dump_json(doc))
         return 0
-    unit = column.load_unit if column.symmetric else None
-    lines = [f"reut critical -- column {column.preset_name or 'custom'}"]
+    unit = column.load_unit if getattr(column, "symmetric", False) else None
+    lines = [f"reut critical -- {_title(column)}"]
     lines += _parameter_lines(column)
     r0 = next(iter(results.values()))
     lines.append(f"load range: {r0.P_range[0]:.6g} N to {r0.P_range[1]:.6g} N (P > 0 compressive)")
@@ -134,7 +176,7 @@ def run_eig(args: argparse.Namespace) -> int:
     from .linear import eig
     from .loads import LOADS
 
-    column = column_from_args(args)
+    column = structure_from_args(args)
     results = {name: eig(column, LOADS[name](args.P)) for name in _loads(args)}
     if args.json:
         doc = {
@@ -150,12 +192,44 @@ def run_eig(args: argparse.Namespace) -> int:
         doc.update({name: r.to_dict() for name, r in results.items()})
         sys.stdout.write(dump_json(doc))
         return 0
-    lines = [f"reut eig -- column {column.preset_name or 'custom'}, P = {args.P:.6g} N"]
+    lines = [f"reut eig -- {_title(column)}, P = {args.P:.6g} N"]
     for name, r in results.items():
         lines.append("")
         lines.append(f"{name} load: {r.regime}")
         lines.append(f"  {'Re s [1/s]':>14s} {'Im s [rad/s]':>14s} {'f [Hz]':>10s}")
         for v, f in zip(r.values, r.frequencies_hz, strict=True):
             lines.append(f"  {v.real:14.6g} {v.imag:14.6g} {f:10.4g}")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+def run_rod(args: argparse.Namespace) -> int:
+    """``reut rod``: critical loads of a continuous column from chains, extrapolated."""
+    from .continuum import DEFAULT_LINKS, rod_critical_loads
+    from .errors import ParameterError
+
+    ratio = args.tip_mass_ratio
+    if ratio is None:
+        ratio = 0.5 if args.kind == "pflueger" else 0.0
+    if args.damping == "none" and args.eta is not None:
+        raise ParameterError("--eta needs --damping kelvin-voigt; allowed: --damping "
+                             "kelvin-voigt --eta E")
+    eta = 0.0 if args.damping == "none" else (1e-3 if args.eta is None else args.eta)
+    res = rod_critical_loads(args.kind, tip_mass_ratio=ratio, eta=eta,
+                             links=tuple(args.links or DEFAULT_LINKS), max_load=args.max_load)
+    if args.json:
+        sys.stdout.write(dump_json(res.to_dict()))
+        return 0
+
+    def show(x):
+        return f"{x:12.5f}" if x is not None else f"{'none':>12s}"
+
+    lines = [f"reut rod {args.kind} -- tip mass ratio {ratio:g}, Kelvin-Voigt eta {eta:g}; "
+             f"loads in EI/L^2, searched 0 to {args.max_load:g}"]
+    lines.append(f"  {'links':>6s} {'flutter':>12s} {'divergence':>12s}")
+    for row in res.rows:
+        lines.append(f"  {row.links:6d} {show(row.flutter)} {show(row.divergence)}")
+    lines.append(f"  {'limit':>6s} {show(res.limit_flutter)} {show(res.limit_divergence)}"
+                 "   (Richardson, second order)")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0

@@ -1,0 +1,199 @@
+"""Continuous columns as the limit of chains: Beck's, Pflueger's and Reut's columns.
+
+A uniform cantilever (bending stiffness ``EI`` [N m^2], mass per length ``m`` [kg/m], length
+``L`` [m], an optional tip mass ``M`` [kg] and Kelvin-Voigt internal damping, bending moment
+``EI kappa + eta_I kappa'`` with ``eta_I`` [N m^2 s]) is discretised as a chain of N rigid links
+(:class:`reut.chain.Chain`) and the chain's critical loads are extrapolated to ``N -> inf``.
+
+The lumping, and why. The links are equal, ``h = L / N``, with the rod's line density (so the
+chain's mass and rotary inertia are those of the rod, to O(h^2)). A hinge stands for the
+bending of the length of rod around it: an interior hinge for a length ``h``, stiffness
+``EI / h``; the clamp hinge only for the half length ``h / 2`` between the clamp and the middle
+of the first link, stiffness ``2 EI / h``. With the naive clamp spring ``EI / h`` the first
+link is too soft by a whole segment and the critical loads converge only at first order in
+``1/N`` (Beck's load: errors 5.06, 2.54, 1.27, 0.62 for N = 4..32, halving); with ``2 EI / h``
+they converge at second order (0.93, 0.23, 0.048 for N = 8, 16, 32, a factor of about 4 per
+doubling), which Richardson extrapolation, ``P_inf ~ (4 P_2N - P_N) / 3``, turns into the
+continuum value. Viscosities follow the stiffnesses (``eta_I / h``, ``2 eta_I / h`` at the
+clamp), so that ``C`` is proportional to ``K`` as for the rod. The tip mass is the point mass
+at the far end of the last link.
+
+Loads: ``beck`` is the follower (Ziegler) force at the tip; ``reut`` the force on a fixed line
+through a blade at the tip, whose linearised chain has the same characteristic equation (its
+load matrix is the transpose of the follower's, and ``M``, ``C``, ``K`` are symmetric), so the
+same critical loads; ``pflueger`` is Beck's column with a tip mass. Loads are reported in units
+of ``EI / L^2``; they do not depend on ``m`` (undamped) and depend on the damping through
+``eta_I / (L^2 sqrt(m EI))`` only.
+
+References: M. Beck (1952), Z. angew. Math. Phys. 3, 225 (20.05 EI/L^2); A. Pflueger (1955),
+Z. angew. Math. Mech. 35, 191; the Ziegler paradox of the Kelvin-Voigt damped Beck column
+(the flutter load tends to 10.94 EI/L^2 as the damping vanishes): V. V. Bolotin (1963),
+Nonconservative problems of the theory of elastic stability, Pergamon; O. N. Kirillov (2013),
+Nonconservative stability problems of modern physics, De Gruyter, Sect. 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from ._checks import real
+from .chain import Chain
+from .errors import ParameterError
+
+__all__ = ["ROD_KINDS", "RodRow", "RodLoads", "rod_chain", "rod_critical_loads"]
+
+#: The continuous columns offered, with the chain load that realises each.
+ROD_KINDS: dict[str, str] = {"beck": "ziegler", "pflueger": "ziegler", "reut": "reut"}
+#: Links used by default (the last two give the extrapolation).
+DEFAULT_LINKS = (4, 8, 16, 32)
+
+
+def rod_chain(links: int, *, EI: float = 1.0, mass_per_length: float = 1.0,
+              length: float = 1.0, tip_mass: float = 0.0, eta_I: float = 0.0,
+              blade_length: float = 0.0) -> Chain:
+    """The N-link chain of a uniform cantilever (see the module notes for the lumping).
+
+    Parameters
+    ----------
+    links : int
+        Number of links N >= 1.
+    EI : float
+        Bending stiffness [N m^2], > 0.
+    mass_per_length : float
+        Line density [kg/m], > 0.
+    length : float
+        Length [m], > 0.
+    tip_mass : float
+        Point mass at the tip [kg], >= 0.
+    eta_I : float
+        Kelvin-Voigt coefficient of the bending moment [N m^2 s], >= 0.
+    blade_length : float
+        Length of the blade at the tip [m], >= 0 (only the nonlinear Reut column needs one).
+
+    Returns
+    -------
+    Chain
+        Links ``h = L/N`` with the rod's density; hinges ``2 EI/h`` at the clamp and ``EI/h``
+        elsewhere; viscosities in the same pattern from ``eta_I``.
+    """
+    if isinstance(links, bool) or not isinstance(links, int) or not 1 <= links <= 512:
+        raise ParameterError(f"links = {links!r} is out of range; allowed: an integer 1 to 512")
+    EI = real("EI", EI, "N m^2", "positive")
+    m = real("mass_per_length", mass_per_length, "kg/m", "positive")
+    L = real("length", length, "m", "positive")
+    tip = real("tip_mass", tip_mass, "kg", "nonnegative")
+    eta = real("eta_I", eta_I, "N m^2 s", "nonnegative")
+    h = L / links
+    k = [2.0 * EI / h] + [EI / h] * (links - 1)
+    c = [2.0 * eta / h] + [eta / h] * (links - 1)
+    return Chain(lengths=[h] * links, densities=[m] * links, stiffnesses=k, viscosities=c,
+                 joint_masses=[0.0] * (links - 1) + [tip], blade_length=blade_length)
+
+
+@dataclass(frozen=True)
+class RodRow:
+    """Critical loads of one discretisation, in units of ``EI / L^2`` (None where none)."""
+
+    links: int
+    flutter: float | None
+    divergence: float | None
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"links", "flutter", "divergence"}``."""
+        return {"links": self.links, "flutter": self.flutter, "divergence": self.divergence}
+
+
+@dataclass(frozen=True)
+class RodLoads:
+    """Critical loads of a continuous column from a sequence of chains, and their limit.
+
+    Attributes
+    ----------
+    kind : str
+        ``"beck"``, ``"pflueger"`` or ``"reut"``.
+    tip_mass_ratio : float
+        ``M / (m L)`` [-].
+    eta : float
+        Dimensionless Kelvin-Voigt damping ``eta_I / (L^2 sqrt(m EI))`` [-].
+    rows : tuple of RodRow
+        One per discretisation, ascending in N; loads [EI/L^2].
+    limit_flutter, limit_divergence : float or None
+        Richardson extrapolation ``(4 P_2N - P_N) / 3`` of the two finest rows [EI/L^2].
+    """
+
+    kind: str
+    tip_mass_ratio: float
+    eta: float
+    rows: tuple[RodRow, ...]
+    limit_flutter: float | None
+    limit_divergence: float | None
+    search_range: tuple[float, float] = field(default=(0.0, 100.0))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``rows`` and ``limit`` ``{"flutter", "divergence"}`` [EI/L^2]."""
+        return {"kind": self.kind, "tip_mass_ratio": self.tip_mass_ratio, "eta": self.eta,
+                "unit": "EI/L^2", "search_range": list(self.search_range),
+                "rows": [r.to_dict() for r in self.rows],
+                "limit": {"flutter": self.limit_flutter, "divergence": self.limit_divergence}}
+
+
+def _richardson(coarse: float | None, fine: float | None) -> float | None:
+    if coarse is None or fine is None:
+        return None
+    return (4.0 * fine - coarse) / 3.0
+
+
+def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0, eta: float = 0.0,
+                       links=DEFAULT_LINKS, max_load: float = 100.0) -> RodLoads:
+    """First flutter and divergence loads of a continuous column, per N and extrapolated.
+
+    Parameters
+    ----------
+    kind : str
+        ``"beck"`` (follower force), ``"pflueger"`` (Beck's with a tip mass) or ``"reut"``.
+    tip_mass_ratio : float
+        ``M / (m L)`` [-], >= 0 (``"beck"`` and ``"reut"`` accept it too).
+    eta : float
+        Dimensionless Kelvin-Voigt damping ``eta_I / (L^2 sqrt(m EI))`` [-], >= 0.
+    links : sequence of int
+        Discretisations, each doubling the previous one for the extrapolation (default
+        4, 8, 16, 32).
+    max_load : float
+        Upper end of the searched load range [EI/L^2], > 0.
+
+    Returns
+    -------
+    RodLoads
+        The rows and the Richardson limit.
+
+    Raises
+    ------
+    ParameterError
+        On an unknown kind, bad numbers, or links that are not doubling integers.
+    """
+    from .linear import critical_loads
+
+    if not isinstance(kind, str) or kind not in ROD_KINDS:
+        raise ParameterError(f"rod kind = {kind!r} is unknown; allowed: {', '.join(ROD_KINDS)}")
+    ratio = real("tip mass ratio", tip_mass_ratio, "-", "nonnegative", (0.0, 1e6))
+    eta = real("eta", eta, "-", "nonnegative", (0.0, 1e6))
+    top = real("max_load", max_load, "EI/L^2", "positive", (0.0, 1e6))
+    try:
+        ns = [int(n) for n in links]
+    except (TypeError, ValueError):
+        ns = []
+    if (not ns or any(isinstance(n, bool) or n < 1 or n > 256 for n in links)
+            or any(b != 2 * a for a, b in zip(ns, ns[1:], strict=False))):
+        raise ParameterError(f"links = {links!r} is invalid; allowed: integers 1 to 256, each "
+                             "twice the one before, e.g. 4 8 16 32")
+    rows = []
+    for n in ns:
+        chain = rod_chain(n, tip_mass=ratio, eta_I=eta)
+        cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
+        rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))
+    lf = ld = None
+    if len(rows) >= 2:
+        lf = _richardson(rows[-2].flutter, rows[-1].flutter)
+        ld = _richardson(rows[-2].divergence, rows[-1].divergence)
+    return RodLoads(kind, ratio, eta, tuple(rows), lf, ld, (0.0, top))
