@@ -99,7 +99,6 @@ def jacobian_array(y, p):
 @njit(cache=True, inline="always", error_model="numpy")
 def margin(y, p, which, alpha_max):
     """Event values, positive inside: 0 the blade ``l_b/2 - |c|``, 1 ``alpha_max - max|alpha|``."""
-    n = int(p[0])
     if which == 0:
         return 0.5 * p[9] - abs(_physics.contact_distance(p, y))
     return alpha_max - _physics.max_abs_angle(p, y)

@@ -19,7 +19,6 @@ from the derivative of the generalised forces of :mod:`reut._physics`.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -106,7 +105,7 @@ def hinge_matrix(values):
 
 
 def _patterns(code: int, n: int) -> list[np.ndarray]:
-    """``Lambda_j`` with ``L = sum_j l_j Lambda_j``: ``-dQ/dalpha`` at rest, unit P and ``l = e_j``."""
+    """``Lambda_j``, ``L = sum_j l_j Lambda_j``: ``-dQ/dalpha`` at rest, P = 1, ``l = e_j``."""
     out = []
     for j in range(n):
         lengths = np.zeros(n)

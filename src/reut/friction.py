@@ -156,8 +156,8 @@ def relative_velocity(structure, *state, v_p=None):
     float or ndarray
         ``v_p + sum_(i<N) l_i sin(alpha_i) (omega_N - omega_i)`` [m/s].
     """
-    from .system import as_chain, pack
     from .loads import Dead
+    from .system import as_chain, pack
 
     if v_p is None:
         v_p = getattr(structure, "v_p", None)

@@ -23,11 +23,14 @@ the state matrix ``A(P) = A0 + P A1`` is affine in ``P``, and so is its bialtern
 ``B(P) = 2 A(P) (.) I``, whose eigenvalues are the sums ``s_i + s_j`` (``i < j``); a pair
 ``+-i w`` makes ``B(P)`` singular, so every Hopf load is a real generalised eigenvalue of
 ``(B0, -B1)`` (Guckenheimer, Myers & Sturmfels 1997; Govaerts 2000, Sect. 4.4). (c) has no such
-linear-algebra form; it is found by a scan of the regime on a grid of 801 loads, refined by
-bisection to 1e-13 relative. The guarantee is therefore: every static and every Hopf boundary
-is found; a collision boundary is found unless the regime it opens closes again within one grid
-step (1/800 of the range); for an undamped chain the flutter boundaries are such collisions
-(its spectrum is symmetric, ``s`` and ``-s``, which makes the bialternate test degenerate).
+linear-algebra form; it is found by a scan of the regime on a grid of 801 loads, refined
+64-fold (twice) around every local minimum of the distance between two eigenvalues, and
+located by bisection to 1e-13 relative. The guarantee is therefore: every static and every
+Hopf boundary is found; a collision boundary is found unless the regime it opens closes again
+within one refined grid step; for an undamped chain the flutter boundaries are such
+collisions (its spectrum is symmetric, ``s`` and ``-s``, which makes the bialternate test
+degenerate). A hypothesis test checks the result against a dense scan of 4001 loads on random
+chains of 3 to 8 links.
 """
 
 from __future__ import annotations
@@ -163,7 +166,7 @@ def chain_critical_loads(chain, load, P_range):
         A0, A1 = _state_pieces(chain, cls)
         hopf = _finite_real(eigvals(_bialternate(A0), -_bialternate(A1)), lo, hi)
     exact = sorted(set(static) | set(hopf))
-    grid = np.linspace(lo, hi, _SCAN)
+    grid = _refined_grid(chain, cls, np.linspace(lo, hi, _SCAN))
     points = np.unique(np.concatenate([grid, exact]))
     # regimes on the open intervals between consecutive points
     mids = 0.5 * (points[:-1] + points[1:])
@@ -184,6 +187,42 @@ def chain_critical_loads(chain, load, P_range):
     at_zero = REGIMES[int(chain_regimes(chain, cls, [0.0])[0])] if lo <= 0 <= hi else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), tuple(static), at_zero,
                          REGIMES[int(codes[0])], None)
+
+
+def _gaps(chain, cls, P: np.ndarray) -> np.ndarray:
+    """Smallest distance between two eigenvalues, relative to the largest, at each load."""
+    M, C, K, L = chain_matrices(chain, cls)
+    if chain.damped:
+        A0, A1 = _state_pieces(chain, cls)
+        lam = np.linalg.eigvals(A0[None] + P[:, None, None] * A1[None])
+    else:
+        E = K[None] + P[:, None, None] * L[None]
+        lam = np.linalg.eigvals(np.linalg.solve(M[None], E))
+    d = np.abs(lam[:, :, None] - lam[:, None, :])
+    n = lam.shape[1]
+    d[:, np.arange(n), np.arange(n)] = np.inf
+    scale = np.maximum(np.max(np.abs(lam), axis=-1), 1e-300)
+    return np.min(d, axis=(1, 2)) / scale
+
+
+def _refined_grid(chain, cls, grid: np.ndarray) -> np.ndarray:
+    """The scan grid, refined 64-fold around every near-collision of two eigenvalues.
+
+    A collision boundary is where two eigenvalues meet; between grid points their distance has
+    a small local minimum there. Cells around each local minimum below 5 % of the spectrum's
+    size are scanned 64 times finer (twice), so that a window opened and closed by collisions
+    within one coarse cell is still seen.
+    """
+    if cls.conservative:
+        return grid
+    for _ in range(2):
+        g = _gaps(chain, cls, grid)
+        k = np.nonzero((g[1:-1] <= g[:-2]) & (g[1:-1] <= g[2:]) & (g[1:-1] < 0.05))[0] + 1
+        if k.size == 0:
+            return grid
+        extra = [np.linspace(grid[i - 1], grid[i + 1], 129) for i in k]
+        grid = np.unique(np.concatenate([grid, *extra]))
+    return grid
 
 
 def _bisect(chain, cls, a: float, b: float, ra: int) -> float:

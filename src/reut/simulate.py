@@ -23,8 +23,8 @@ import numbers
 
 import numpy as np
 
-from ._checks import real
 from . import _physics
+from ._checks import real
 from .errors import IntegrationError, ParameterError
 from .integrate import Integrator, Problem, get_integrator
 from .results import Outcome, Trajectory, _bounded, classification_settings, classify_outcome

@@ -1,0 +1,296 @@
+"""Chains of N links: the two-link case equals the column, independent derivations for N = 1..4,
+the generic linear method against dense scans, and the continuous columns (Beck, paradox)."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import reut
+from reut import _kernels, dynamics
+from reut.chain import Chain
+from reut.cli import main
+from reut.continuum import rod_critical_loads
+from reut.linear_chain import chain_critical_loads, chain_regimes
+from reut.system import pack
+
+CHAIN_TOML = """
+[chain]
+lengths = [0.12, 0.12]
+densities = [0.322, 0.322]
+joint_masses = [0.0, 0.0]
+stiffnesses = [0.531, 0.531]
+viscosities = [0.012, 0.012]
+blade_length = 0.25
+blade_density = 0.439
+"""
+
+
+@pytest.fixture
+def rig():
+    return reut.Column.preset("bigoni2020")
+
+
+@pytest.fixture
+def rig_chain_file(tmp_path):
+    path = tmp_path / "rig.toml"
+    path.write_text(CHAIN_TOML)
+    return path
+
+
+def test_two_link_chain_from_toml_equals_the_column(rig, rig_chain_file):
+    chain = Chain.from_toml(rig_chain_file)
+    assert chain == rig.to_chain()
+    for name in reut.LOADS:
+        a, b = reut.critical_loads(rig, name), reut.critical_loads(chain, name)
+        assert len(a.transitions) == len(b.transitions)
+        for s, t in zip(a.transitions, b.transitions, strict=True):
+            assert t.P == pytest.approx(s.P, rel=1e-12) and (s.from_, s.to) == (t.from_, t.to)
+        assert b.quasistatic == pytest.approx(a.quasistatic, rel=1e-12)
+
+
+def test_two_link_chain_friction_run_equals_the_column(rig):
+    chain = rig.to_chain()
+    load = reut.FrictionReut(P0=15.0)
+    rig_load = reut.FrictionReut(P0=15.0, v_p=rig.v_p, mu_s=rig.mu_s, mu_d=rig.mu_d,
+                                 eps=rig.eps)
+    a = reut.simulate(rig, load, (-0.2, -0.2), t_end=10.0)
+    b = reut.simulate(chain, rig_load, (-0.2, -0.2), t_end=10.0)
+    assert np.max(np.abs(np.subtract(a.final_state, b.final_state))) <= 1e-9
+    assert a.outcome == b.outcome == "limit_cycle"
+
+
+def test_generic_linear_method_agrees_with_the_exact_two_link_one(rig):
+    for col in (rig, rig.replace(c1=0.0, c2=0.0), rig.replace(c2=0.0, l2=0.2, m_tip=0.01)):
+        for name in reut.LOADS:
+            a = reut.critical_loads(col, name)
+            b = chain_critical_loads(col.to_chain(), name, a.P_range)
+            assert [(t.from_, t.to) for t in a.transitions] == [(t.from_, t.to)
+                                                                for t in b.transitions]
+            for s, t in zip(a.transitions, b.transitions, strict=True):
+                assert t.P == pytest.approx(s.P, rel=1e-9)
+
+
+# -- an independent derivation: Lagrange's equations with sympy, any N ---------------------------
+def _derive(n: int):
+    """Accelerations of an n-link chain under the four ideal loads, from sympy.
+
+    Positions are written from scratch (links, point masses, a blade of length lb centred at the
+    tip); T is integrated over each link and the blade; the generalised forces are the virtual
+    work of the force at its point (the tip, or the blade's point on the e1 axis).
+    """
+    a = sp.symbols(f"a1:{n + 1}")
+    w = sp.symbols(f"w1:{n + 1}")
+    s_, P, lb, rb = sp.symbols("s P lb rb")
+    ls = sp.symbols(f"l1:{n + 1}", positive=True)
+    rs = sp.symbols(f"r1:{n + 1}")
+    ms = sp.symbols(f"m1:{n + 1}")
+    ks = sp.symbols(f"k1:{n + 1}")
+    cs = sp.symbols(f"c1:{n + 1}")
+    er = [sp.Matrix([sp.cos(x), sp.sin(x)]) for x in a]
+    et = [sp.Matrix([-sp.sin(x), sp.cos(x)]) for x in a]
+    joints = [sp.zeros(2, 1)]
+    for i in range(n):
+        joints.append(joints[-1] + ls[i] * er[i])
+
+    def vel(r):
+        return sum((r.diff(a[i]) * w[i] for i in range(n)), sp.zeros(2, 1))
+
+    T = 0
+    for i in range(n):
+        v = vel(joints[i] + s_ * er[i])
+        T += rs[i] * sp.integrate((v.T * v)[0], (s_, 0, ls[i])) / 2
+        vj = vel(joints[i + 1])
+        T += ms[i] * (vj.T * vj)[0] / 2
+    vb = vel(joints[n] - s_ * et[n - 1])
+    T += rb * sp.integrate((vb.T * vb)[0], (s_, -lb / 2, lb / 2)) / 2
+    U = sum(ks[i] * (a[i] - (a[i - 1] if i else 0)) ** 2 / 2 for i in range(n))
+    D = sum(cs[i] * (w[i] - (w[i - 1] if i else 0)) ** 2 / 2 for i in range(n))
+    M = sp.Matrix(n, n, lambda i, j: sp.diff(T, w[i], w[j]))
+    dTdw = [sp.diff(T, w[i]) for i in range(n)]
+    gyro = sp.Matrix([sum(sp.diff(dTdw[i], a[j]) * w[j] for j in range(n)) - sp.diff(T, a[i])
+                      for i in range(n)])
+    rest = gyro + sp.Matrix([sp.diff(U, a[i]) + sp.diff(D, w[i]) for i in range(n)])
+    tip = joints[n]
+    c = sp.Symbol("c")
+    blade_point = tip - c * et[n - 1]
+    c_axis = tip[1] / sp.cos(a[n - 1])
+    forces = {
+        "dead": (sp.Matrix([-P, 0]), tip, False),
+        "ziegler": (-P * er[n - 1], tip, False),
+        "contact": (-P * er[n - 1] / sp.cos(a[n - 1]), blade_point, True),
+        "reut": (sp.Matrix([-P, 0]), blade_point, True),
+    }
+    out = {}
+    args = (*a, *w, P, lb, rb, *ls, *rs, *ms, *ks, *cs)
+    for name, (F, r, on_blade) in forces.items():
+        Q = sp.Matrix([(F.T * r.diff(a[i]))[0] for i in range(n)])
+        if on_blade:
+            Q = Q.subs(c, c_axis)
+        out[name] = (sp.lambdify(args, M, "numpy"), sp.lambdify(args, Q - rest, "numpy"))
+    return out
+
+
+@pytest.fixture(scope="module")
+def derivations():
+    return {n: _derive(n) for n in (1, 2, 3, 4)}
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_chain_equations_match_the_sympy_derivation(derivations, n):
+    rng = np.random.default_rng(n)
+    for _ in range(6):
+        chain = Chain(lengths=rng.uniform(0.05, 0.3, n), densities=rng.uniform(0.1, 1.0, n),
+                      stiffnesses=rng.uniform(0.2, 2.0, n), viscosities=rng.uniform(0, 0.05, n),
+                      joint_masses=rng.uniform(0, 0.05, n), blade_length=rng.uniform(0.1, 0.3),
+                      blade_density=rng.uniform(0, 0.5))
+        y = np.concatenate([rng.uniform(-0.4, 0.4, n), rng.uniform(-3, 3, n)])
+        P = float(rng.uniform(-5, 5))
+        args = (*y, P, chain.blade_length, chain.blade_density, *chain.lengths,
+                *chain.densities, *chain.joint_masses, *chain.stiffnesses, *chain.viscosities)
+        for name, (Mf, Rf) in derivations[n].items():
+            ref = np.linalg.solve(np.array(Mf(*args), float), np.array(Rf(*args), float).ravel())
+            load = reut.LOADS[name](P)
+            python = dynamics.make_rhs(chain, load)(0.0, y)
+            kernel = _kernels.rhs_array(y, pack(chain, load))
+            scale = max(np.max(np.abs(ref)), 1.0)
+            assert np.max(np.abs(python[n:] - ref)) <= 1e-9 * scale, name
+            assert np.max(np.abs(kernel[n:] - ref)) <= 1e-9 * scale, name
+
+
+@pytest.mark.parametrize("n", [1, 3, 5])
+def test_jacobian_matches_finite_differences(n):
+    rng = np.random.default_rng(10 + n)
+    chain = Chain(lengths=rng.uniform(0.05, 0.3, n), densities=rng.uniform(0.1, 1.0, n),
+                  stiffnesses=rng.uniform(0.2, 2.0, n), viscosities=rng.uniform(0, 0.05, n),
+                  blade_length=0.25, blade_density=0.4)
+    loads = [reut.Dead(2.0), reut.Ziegler(2.0), reut.Contact(2.0), reut.Reut(2.0),
+             reut.FrictionReut(R=5.0, v_p=0.02, mu_d=0.7, eps=0.5, law="tanh")]
+    for load in loads:
+        p = pack(chain, load)
+        y = np.concatenate([rng.uniform(-0.3, 0.3, n), rng.uniform(-0.05, 0.05, n)])
+        J = _kernels.jacobian_array(y, p)
+        h = 1e-6
+        Jn = np.array([(_kernels.rhs_array(y + h * e, p) - _kernels.rhs_array(y - h * e, p))
+                       / (2 * h) for e in np.eye(2 * n)]).T
+        assert np.max(np.abs(J - Jn)) <= 1e-5 * max(1.0, np.max(np.abs(J))), load
+
+
+def test_linear_load_matrices_are_the_linearised_forces():
+    """L of Eq. (12) for N links, written out from the linearised forces (Table 1 pattern)."""
+    ls = [0.1, 0.2, 0.3, 0.4]
+    ch = Chain(lengths=ls, densities=[1.0] * 4, stiffnesses=[1.0] * 4)
+    n, D = 4, -np.diag(ls)
+    dead = D
+    zieg = D.copy()
+    zieg[:, -1] += ls
+    zieg[-1, :] = 0.0  # follower at the tip: no moment on the last link
+    reut_ = D.copy()
+    reut_[-1, -1] = 0.0
+    reut_[-1, :-1] = ls[:-1]
+    contact = zieg.copy()
+    contact[-1, :] = ls
+    for name, ref in (("dead", dead), ("ziegler", zieg), ("reut", reut_), ("contact", contact)):
+        np.testing.assert_allclose(ch.load_matrix(name), ref, atol=1e-15, err_msg=name)
+    # Reut's load matrix is the transpose of Ziegler's: the same characteristic equation
+    np.testing.assert_allclose(ch.load_matrix("reut"), ch.load_matrix("ziegler").T)
+    assert n == ch.links
+
+
+@st.composite
+def chains(draw):
+    n = draw(st.integers(3, 8))
+    f = st.floats(0.2, 2.0)
+    damped = draw(st.booleans())
+    return Chain(lengths=[draw(f) * 0.1 for _ in range(n)],
+                 densities=[draw(f) for _ in range(n)],
+                 stiffnesses=[draw(f) for _ in range(n)],
+                 viscosities=[draw(f) * 0.01 if damped else 0.0 for _ in range(n)],
+                 joint_masses=[draw(st.sampled_from([0.0, 0.02])) for _ in range(n)])
+
+
+@settings(max_examples=25, deadline=None)
+@given(chain=chains(), name=st.sampled_from(sorted(reut.LOADS)))
+def test_no_change_of_regime_is_missed_against_a_dense_scan(chain, name):
+    top = 40.0 * chain.load_unit
+    cl = reut.critical_loads(chain, name, (-top, top))
+    grid = np.linspace(-top, top, 4001)
+    codes = chain_regimes(chain, name, grid)
+    edges = [t.P for t in cl.transitions]
+    # between transitions the regime is constant and as reported
+    expect = np.searchsorted(edges, grid)
+    regimes = [cl.regime_at_start] + [t.to for t in cl.transitions]
+    cell = grid[1] - grid[0]
+    for P, k, code in zip(grid, expect, codes, strict=True):
+        if edges and min(abs(P - e) for e in edges) < 2 * cell:
+            continue
+        assert reut.REGIMES[int(code)] == regimes[k], (P, edges)
+
+
+def test_beck_column_converges_at_second_order_to_20_05():
+    res = rod_critical_loads("beck", links=(8, 16, 32))
+    errs = [20.0509 - r.flutter for r in res.rows]  # Beck (1952): 20.05 EI/L^2
+    assert errs[0] / errs[1] > 3.0 and errs[1] / errs[2] > 3.0  # O(1/N^2)
+    assert res.limit_flutter == pytest.approx(20.0509, rel=1e-3)
+    reut_col = rod_critical_loads("reut", links=(8, 16, 32))
+    assert reut_col.limit_flutter == pytest.approx(res.limit_flutter, rel=1e-9)
+
+
+def test_kelvin_voigt_paradox_of_the_continuous_column():
+    """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin)."""
+    res = rod_critical_loads("beck", eta=1e-3, links=(8, 16))
+    assert res.limit_flutter == pytest.approx(10.94, rel=5e-3)
+
+
+def test_pflueger_tip_mass_lowers_the_flutter_load():
+    beck = rod_critical_loads("beck", links=(8, 16)).limit_flutter
+    pf = rod_critical_loads("pflueger", tip_mass_ratio=0.5, links=(8, 16)).limit_flutter
+    assert pf < beck
+
+
+def test_n_link_simulation_conserves_energy_under_a_dead_load():
+    ch = Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[0.5] * 3,
+               joint_masses=[0.0, 0.0, 0.05])
+    load = reut.Dead(1.0)
+    tr = reut.simulate(ch, load, (0.2, -0.1, 0.3), t_end=2.0, rtol=1e-10, atol=1e-12)
+    W = load.P * (tr.head_x - ch.total_length)  # potential of the dead load
+    E = tr.energy + W
+    assert np.max(np.abs(E - E[0])) <= 1e-7 * max(abs(E[0]), 1e-12)
+    assert tr.alpha.shape[1] == 3 and tr.alpha3.shape == tr.t.shape
+    assert tr.to_csv().splitlines()[0].startswith("t [s],alpha1 [rad],alpha2 [rad],alpha3 [rad]")
+
+
+def test_cli_critical_with_a_chain_file(rig_chain_file, capsys):
+    assert main(["critical", "--chain", str(rig_chain_file), "--load", "reut", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    Ps = [t["P"] for t in doc["reut"]["transitions"]]
+    assert Ps == pytest.approx([5.546913564, 20.44270200], rel=1e-9)
+    assert main(["rod", "beck", "--links", "8", "16", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [r["links"] for r in doc["rows"]] == [8, 16] and doc["limit"]["divergence"] is None
+
+
+@pytest.mark.parametrize("text, match", [
+    ("[chain]\nlengths = [0.1, 0.1]\ndensities = [0.3]\nstiffnesses = [0.5, 0.5]\n",
+     "densities has 1 values"),
+    ("[chain]\nlengths = [0.1, -0.1]\ndensities = [0.3, 0.3]\nstiffnesses = [0.5, 0.5]\n",
+     r"lengths\[2\] = -0.1"),
+    ("[chain]\nlengths = [0.1, 0.1]\ndensities = [0.3, 0.3]\n", "stiffnesses' is missing"),
+    ("[chain]\nlengths = [0.1, 'a']\ndensities = [0.3, 0.3]\nstiffnesses = [0.5, 0.5]\n",
+     "not a number"),
+    ("lengths = [0.1]\n", "no \\[chain\\] table"),
+    ("[chain\n", "not valid TOML"),
+])
+def test_bad_chain_files_are_one_line_and_exit_2(tmp_path, capsys, text, match):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    assert main(["critical", "--chain", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("reut: error:")
+    assert re.search(match, err), err
