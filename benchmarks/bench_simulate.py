@@ -42,10 +42,10 @@ P0, A0, T_END, RTOL, ATOL = 15.0, (-0.2, -0.2), 10.0, 1e-8, 1e-10
 _PROBE = r"""
 import json, time
 t0 = time.perf_counter()
-from reut import _kernels
+from reut import _codegen
 from reut.integrate import DormandPrince45
 DormandPrince45().compile()
-stats = _kernels.integrate.stats
+stats = next(m for m in _codegen._MODULES.values() if m is not None).integrate.stats
 print(json.dumps({"seconds": time.perf_counter() - t0,
                   "hits": sum(stats.cache_hits.values()),
                   "misses": sum(stats.cache_misses.values())}))
@@ -114,6 +114,7 @@ def probe_cache() -> dict:
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as cache:
         env["NUMBA_CACHE_DIR"] = cache
+        env["REUT_CACHE_DIR"] = cache
         runs = [json.loads(subprocess.run([sys.executable, "-c", _PROBE], env=env, check=True,
                                           capture_output=True, text=True).stdout)
                 for _ in range(2)]

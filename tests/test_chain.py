@@ -294,3 +294,33 @@ def test_bad_chain_files_are_one_line_and_exit_2(tmp_path, capsys, text, match):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("reut: error:")
     assert re.search(match, err), err
+
+
+@pytest.mark.parametrize("n, load", [
+    (1, reut.Dead(1.0)), (2, reut.Ziegler(2.0)), (3, reut.Contact(0.5)), (2, reut.Reut(3.0)),
+    (3, reut.FrictionReut(R=5.0, v_p=0.02, mu_d=0.7, eps=0.04)),
+    (2, reut.FrictionReut(R=5.0, v_p=0.02, mu_s=0.9, mu_d=0.7, eps=0.04, law="stribeck")),
+    (2, reut.FrictionReut(R=5.0, v_p=0.02, mu_d=0.7, eps=0.04, law="tanh")),
+])
+def test_generated_kernels_are_bit_identical_to_the_generic_one(n, load):
+    """reut._codegen traces reut._physics: the same operations in the same order."""
+    from reut import _codegen
+    from reut.integrate import DormandPrince45
+
+    rng = np.random.default_rng(n)
+    chain = Chain(lengths=rng.uniform(0.05, 0.2, n), densities=rng.uniform(0.2, 1.0, n),
+                  stiffnesses=rng.uniform(0.3, 1.0, n), viscosities=rng.uniform(0, 0.02, n),
+                  blade_length=0.25, blade_density=0.4)
+    p = pack(chain, load)
+    y0 = np.concatenate([rng.uniform(-0.05, 0.05, n), np.zeros(n)])
+    t_eval = np.linspace(0.0, 0.5, 11)
+    args = (y0, 0.5, p, 1e-8, 1e-10, t_eval, 0.0, np.inf, 10**6, True, np.pi,
+            *DormandPrince45.tableau())
+    special = _codegen.specialised_kernels(p)
+    assert special is not None
+    a, b = special.integrate(*args), _kernels.integrate(*args)
+    assert a[0] == b[0] and a[5] == b[5] and a[7] == b[7]  # status, steps, rhs evaluations
+    np.testing.assert_array_equal(a[3], b[3])
+    f = np.empty(2 * n)
+    special.rhs_special(p, y0 + 0.1, f, np.empty(0))
+    np.testing.assert_array_equal(f, _kernels.rhs_array(y0 + 0.1, p))

@@ -147,6 +147,7 @@ class DormandPrince45(Integrator):
 
     name: ClassVar[str] = "dopri5"
     _loaded: ClassVar[bool] = False
+    _loaded_kernels: ClassVar[set] = set()
     #: seconds the first call of this process spent loading or compiling the kernel
     compile_seconds: ClassVar[float | None] = None
 
@@ -158,16 +159,18 @@ class DormandPrince45(Integrator):
 
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
                   max_steps=100_000_000):
-        from . import _kernels
+        from . import _codegen, _kernels
 
-        if not DormandPrince45._loaded:  # load (or compile) outside the timed region
-            self.compile()
+        p = np.ascontiguousarray(problem.params, dtype=np.float64)
+        kernels = _codegen.specialised_kernels(p) or _kernels
+        if kernels not in DormandPrince45._loaded_kernels:  # compile outside the timing
+            self.integrate_raw(p, np.zeros(p.size and 2 * int(p[0])), 1e-3, kernels)
+            DormandPrince45._loaded_kernels.add(kernels)
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
-        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _kernels.integrate(
+        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = kernels.integrate(
             np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end),
-            np.ascontiguousarray(problem.params, dtype=np.float64),
-            float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
+            p, float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
             int(max_steps), bool(problem.off_blade), float(problem.alpha_max), *self.tableau(),
         )
         seconds = time.perf_counter() - t0
@@ -184,19 +187,22 @@ class DormandPrince45(Integrator):
 
         chain = Chain(lengths=(1.0, 1.0), densities=(1.0, 1.0), stiffnesses=(1.0, 1.0),
                       blade_length=1.0)
+        from . import _codegen, _kernels
+
         p = pack(chain, FrictionReut(R=1.0, v_p=1.0, mu_d=0.5, eps=0.5))
-        self.integrate_raw(p, np.zeros(4), 1e-3)
+        kernels = _codegen.specialised_kernels(p) or _kernels
+        self.integrate_raw(p, np.zeros(4), 1e-3, kernels)
+        DormandPrince45._loaded_kernels.add(kernels)
         seconds = time.perf_counter() - t0
         if not DormandPrince45._loaded:
             DormandPrince45._loaded = True
             DormandPrince45.compile_seconds = seconds
         return seconds
 
-    def integrate_raw(self, p, y0, t_end):
-        from . import _kernels
-
-        return _kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
-                                  np.pi, *self.tableau())
+    def integrate_raw(self, p, y0, t_end, kernels):
+        """A short run with ``kernels.integrate`` (compiles or loads it)."""
+        return kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
+                                 np.pi, *self.tableau())
 
 
 class ScipyIVP(Integrator):

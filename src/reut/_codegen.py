@@ -1,0 +1,273 @@
+"""Specialised compiled kernels, generated from :mod:`reut._physics` by tracing.
+
+Why. The vector field of :mod:`reut._physics` is written once, for any N, with loops over the
+links and scratch arrays. Compiled as it is, it costs about 150 ns per evaluation for the
+two-link column, against about 35 ns for straight-line code on scalars (the compiler must
+assume that every store into the scratch arrays may change the state it reads next, so it
+reloads, cannot share the sines between the friction law and the forces, and cannot keep the
+state in registers). For small N the difference is the whole cost of a friction run.
+
+How. For a given number of links, load code and friction law (the entries of the parameter
+vector that steer the control flow), :func:`trace_rhs` runs :func:`reut._physics.rhs` as plain
+Python on *tracer* values: every arithmetic operation and every call of ``sin``, ``cos``, ...
+on a state or parameter entry records one line of straight-line code, in the order Python
+evaluates it, and the scratch arrays become Python lists of those values. The recorded program
+therefore performs exactly the operations of the generic kernel, in the same order, so that it
+gives bit-identical results; it is only free of loops, branches on N and memory traffic. The
+program is written, together with the integrator's driver (the source of
+:mod:`reut._kernels`, with its vector field replaced), to a module file in a cache folder and
+imported, so that numba's on-disk cache serves it in later processes. Nothing is written by
+hand twice: the physics comes from :mod:`reut._physics`, the driver from :mod:`reut._kernels`.
+
+A specialised kernel is made for N <= :data:`MAX_LINKS` (above, the work of the linear algebra
+dominates and the generic kernel is used). The cache folder is ``$REUT_CACHE_DIR``, else
+``~/.cache/reut``, else a folder in the system's temporary directory; when none can be written
+the generic kernel is used.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from . import _physics
+
+__all__ = ["MAX_LINKS", "trace_rhs", "specialised_kernels"]
+
+#: Largest number of links given a specialised kernel.
+MAX_LINKS = 4
+_STEERING = (0, 1, 8)  # N, load code, friction law: entries that steer the control flow
+
+
+class _Tape:
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.count = 0
+
+    def new(self, expr: str) -> _V:
+        name = f"t{self.count}"
+        self.count += 1
+        self.lines.append(f"    {name} = {expr}")
+        return _V(self, name)
+
+
+def _arg(x) -> str:
+    if isinstance(x, _V):
+        return x.name
+    if isinstance(x, bool):
+        return "1.0" if x else "0.0"
+    return repr(float(x))
+
+
+class _V:
+    """A traced float: operations on it append lines of code to its tape."""
+
+    __slots__ = ("tape", "name")
+
+    def __init__(self, tape: _Tape, name: str) -> None:
+        self.tape, self.name = tape, name
+
+    def _bin(self, op, other, reverse=False):
+        a, b = (_arg(other), self.name) if reverse else (self.name, _arg(other))
+        return self.tape.new(f"{a} {op} {b}")
+
+    def __add__(self, o):
+        return self._bin("+", o)
+
+    def __radd__(self, o):
+        return self._bin("+", o, True)
+
+    def __sub__(self, o):
+        return self._bin("-", o)
+
+    def __rsub__(self, o):
+        return self._bin("-", o, True)
+
+    def __mul__(self, o):
+        return self._bin("*", o)
+
+    def __rmul__(self, o):
+        return self._bin("*", o, True)
+
+    def __truediv__(self, o):
+        return self._bin("/", o)
+
+    def __rtruediv__(self, o):
+        return self._bin("/", o, True)
+
+    def __pow__(self, k):
+        return self._bin("**", k)
+
+    def __neg__(self):
+        return self.tape.new(f"-{self.name}")
+
+    def __abs__(self):
+        return self.tape.new(f"abs({self.name})")
+
+    def __ge__(self, o):
+        return self.tape.new(f"1.0 if {self.name} >= {_arg(o)} else 0.0")
+
+    def __bool__(self):  # pragma: no cover - a branch on a traced value cannot be traced
+        raise TypeError("the vector field branches on a state-dependent value")
+
+
+def _call(fn: str, *args):
+    tape = next(a.tape for a in args if isinstance(a, _V))
+    return tape.new(f"{fn}({', '.join(_arg(a) for a in args)})")
+
+
+class _Shim:
+    """Stands for ``math`` and ``numpy`` in the traced functions."""
+
+    @staticmethod
+    def _f(name):
+        def f(*args):
+            if not any(isinstance(a, _V) for a in args):
+                return getattr(math, name)(*args)
+            return _call(f"math.{name}", *args)
+        return f
+
+    sin, cos, tan, exp, tanh, sqrt = (_f.__func__("sin"), _f.__func__("cos"), _f.__func__("tan"),
+                                      _f.__func__("exp"), _f.__func__("tanh"),
+                                      _f.__func__("sqrt"))
+
+    @staticmethod
+    def abs(x):
+        return abs(x)
+
+    @staticmethod
+    def minimum(a, b):
+        return _call("min", a, b) if isinstance(a, _V) or isinstance(b, _V) else min(a, b)
+
+    @staticmethod
+    def maximum(a, b):
+        return _call("max", a, b) if isinstance(a, _V) or isinstance(b, _V) else max(a, b)
+
+    @staticmethod
+    def sign(x):
+        if not isinstance(x, _V):
+            return math.copysign(1.0, x) if x != 0 else 0.0
+        return x.tape.new(f"1.0 if {x.name} > 0.0 else (-1.0 if {x.name} < 0.0 else 0.0)")
+
+
+class _Params:
+    def __init__(self, tape, p) -> None:
+        self.tape, self.p = tape, p
+
+    def __getitem__(self, k):
+        if k in _STEERING:
+            return self.p[k]
+        return _V(self.tape, f"p[{k}]")
+
+
+def _traced_physics():
+    """Copies of the functions of :mod:`reut._physics` that see :class:`_Shim` as np and math."""
+    env = dict(vars(_physics))
+    env["np"] = env["math"] = _Shim
+    out = {}
+    for name, fn in vars(_physics).items():
+        if inspect.isfunction(fn) and fn.__module__ == _physics.__name__:
+            out[name] = type(fn)(fn.__code__, env, name, fn.__defaults__)
+    env.update(out)
+    return out
+
+
+def trace_rhs(p) -> str:
+    """Source of ``rhs_special(p, y, f, ws)``: :func:`reut._physics.rhs` for ``p``'s N, load, law.
+
+    The source reads the parameters from ``p`` at run time; only N, the load code and the
+    friction law are fixed.
+    """
+    n = int(p[0])
+    tape = _Tape()
+    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
+    f = [None] * (2 * n)
+    ws = [None] * _physics.workspace_size(n)
+    _traced_physics()["rhs"](_Params(tape, p), ys, f, ws)
+    head = ["def rhs_special(p, y, f, ws):",
+            f'    """The vector field for N = {n}, load code {int(p[1])}, law {int(p[8])}."""']
+    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
+    tail = [f"    f[{i}] = {_arg(v)}" for i, v in enumerate(f)]
+    return "\n".join(head + tape.lines + tail) + "\n"
+
+
+def _cache_dirs():
+    env = os.environ.get("REUT_CACHE_DIR")
+    if env:
+        yield Path(env)
+    yield Path.home() / ".cache" / "reut"
+    yield Path(tempfile.gettempdir()) / f"reut-{os.getuid() if hasattr(os, 'getuid') else 0}"
+
+
+_MODULES: dict[tuple, object] = {}
+
+
+def _driver_source(n: int) -> str:
+    """The driver of :mod:`reut._kernels` calling ``rhs_special``, with N and 2N as constants.
+
+    Constant sizes let the compiler unroll the loops over the state.
+    """
+    from . import _kernels
+
+    names = ["rk_step", "propose_step", "_dense_coefficients", "_dense", "margin", "integrate"]
+    parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
+    src = "\n\n".join(parts)
+    for old, new in (("_physics.rhs(", "rhs_special("), ("    n = int(p[0])\n", f"    n = {n}\n"),
+                     ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
+                     ("    m = Q.shape[0]\n", f"    m = {2 * n}\n"),
+                     ("    for i in range(Q.shape[0]):\n", f"    for i in range({2 * n}):\n")):
+        if old not in src:  # pragma: no cover - the driver's source changed shape
+            raise RuntimeError(f"reut._codegen: {old.strip()!r} not found in the driver")
+        src = src.replace(old, new)
+    return src
+
+
+def specialised_kernels(p):
+    """The module with ``integrate`` and ``rhs_special`` for ``p``'s N, load and law, or None.
+
+    None when N > :data:`MAX_LINKS` or no cache folder can be written.
+    """
+    n, code, law = int(p[0]), int(p[1]), int(p[8])
+    if n > MAX_LINKS:
+        return None
+    key = (n, code, law)
+    if key in _MODULES:
+        return _MODULES[key]
+    from . import _kernels
+
+    body = trace_rhs(p)
+    text = (f'"""Generated by reut._codegen for N = {n}, load code {code}, law {law}: do not '
+            'edit."""\n'
+            "import math\n\nimport numpy as np\nfrom numba import njit\n\n"
+            "from reut import _physics  # noqa: F401\n"
+            "from reut._kernels import (ANGLE_LIMIT, COMPLETED, MAX_STEPS, NON_FINITE,  # noqa\n"
+            "    OFF_BLADE, STEP_TOO_SMALL, _MAX_FACTOR, _MIN_FACTOR, _SAFETY)\n\n\n"
+            '@njit(cache=True, inline="always", error_model="numpy")\n' + body + "\n\n"
+            + _driver_source(n) + "\n")
+    digest = hashlib.sha256((text + inspect.getsource(_physics)
+                             + inspect.getsource(_kernels)).encode()).hexdigest()[:16]
+    name = f"reut_kernel_n{n}_c{code}_l{law}_{digest}"
+    for folder in _cache_dirs():
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            path = folder / f"{name}.py"
+            if not path.is_file() or path.read_text() != text:
+                tmp = folder / f".{name}.{os.getpid()}.tmp"
+                tmp.write_text(text)
+                os.replace(tmp, path)
+            spec = importlib.util.spec_from_file_location(name, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module
+            spec.loader.exec_module(module)
+        except OSError:
+            continue
+        _MODULES[key] = module
+        return module
+    _MODULES[key] = None
+    return None
