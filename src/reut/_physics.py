@@ -181,15 +181,22 @@ def forces_reut(p, P, a, out, oo):
     out[oo + last] = -q
 
 
-def head_position(p, a):
-    """Position ``(x, y)`` of the tip [m]: ``sum_i l_i (cos alpha_i, sin alpha_i)``."""
-    n = int(p[0])
+def joint_position(p, a, k):
+    """Position ``(x, y)`` of the far end of link ``k`` [m] (0: the clamp, N: the tip).
+
+    ``sum_(i<k) l_i (cos alpha_i, sin alpha_i)``.
+    """
     x = 0.0
     y = 0.0
-    for i in range(n):
+    for i in range(k):
         x = x + p[HEADER + i] * np.cos(a[i])
         y = y + p[HEADER + i] * np.sin(a[i])
     return x, y
+
+
+def head_position(p, a):
+    """Position ``(x, y)`` of the tip [m]: ``sum_i l_i (cos alpha_i, sin alpha_i)``."""
+    return joint_position(p, a, int(p[0]))
 
 
 def kinetic_energy(p, a, w):

@@ -117,7 +117,7 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     column : Column
         The column's parameters.
     traj : Trajectory
-        The simulation (``t`` [s], ``alpha1``, ``alpha2`` [rad]).
+        The simulation (``t`` [s], ``alpha`` [rad]).
     times : array_like
         Simulated instants [s].
     size : tuple of float, optional
@@ -139,8 +139,8 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, column_points
 
     t = np.asarray(traj.t)
-    a1, a2 = np.asarray(traj.alpha1), np.asarray(traj.alpha2)
-    head = column_points(column, a1, a2)["v"]
+    alpha = np.asarray(traj.alpha).T
+    head = column_points(column, *alpha)["v"]
     xl, yl = _frame_limits(column)
     frames = []
     fig, axes = _new_figure(1, 1, figsize=size)
@@ -164,7 +164,7 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
             i = int(np.clip(np.searchsorted(t, tk), 0, t.size - 1))
             lo = t[0] if track is None else t[i] - track
             sel = (t >= lo) & (t <= t[i])
-            art.update(a1[i], a2[i], track=(head[sel, 0], head[sel, 1]))
+            art.update(*alpha[:, i], track=(head[sel, 0], head[sel, 1]))
             stamp.set_text(f"t = {t[i]:6.3f} s")
             fig.canvas.draw()
             buf = np.asarray(fig.canvas.buffer_rgba())

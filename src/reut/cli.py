@@ -23,7 +23,7 @@ from ._io import write_atomic  # noqa: F401  (re-exported: reut.cli.write_atomic
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 
 __all__ = ["main", "add_column_options", "column_from_args", "structure_from_args",
-           "write_atomic", "dump_json"]
+           "rig_from_args", "write_atomic", "dump_json"]
 
 #: Modules that add subcommands, in the order they appear in ``reut --help``.
 COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_report", "reut.cli_identify")
@@ -91,19 +91,45 @@ def _parse_number(text: str):
         return text
 
 
+RIG_NAMES = ("v_p", "mu_s", "mu_d", "eps")
+
+
+def _set_pairs(args) -> dict[str, Any]:
+    changes: dict[str, Any] = {}
+    for item in args.set:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ParameterError(f"--set {item!r} is not NAME=VALUE (e.g. --set k1=0.6)")
+        changes[name] = _parse_number(text.strip())
+    return changes
+
+
 def structure_from_args(args: argparse.Namespace):
     """The :class:`~reut.chain.Chain` of ``--chain``, else the column of :func:`column_from_args`.
 
-    With ``--chain``, ``--config`` and ``--set`` are refused (the file holds every parameter).
+    With ``--chain``, ``--config`` is refused and ``--set`` takes only the friction rig's
+    ``v_p``, ``mu_s``, ``mu_d``, ``eps`` (:func:`rig_from_args`): the file holds the rest.
     """
     if getattr(args, "chain", None) is None:
         return column_from_args(args)
     from .chain import Chain
 
-    if args.config or args.set:
+    if args.config:
         raise ParameterError("--chain holds every parameter of the chain; allowed: --chain "
-                             "FILE without --config or --set")
+                             "FILE without --config")
+    other = sorted(set(_set_pairs(args)) - set(RIG_NAMES))
+    if other:
+        raise ParameterError(f"--set {other[0]}=...: with --chain, --set takes the friction "
+                             f"rig's {', '.join(RIG_NAMES)} only (the chain file holds the rest)")
     return Chain.from_toml(args.chain)
+
+
+def rig_from_args(args: argparse.Namespace) -> dict[str, Any]:
+    """The friction rig's parameters given with ``--set`` for a chain (a column keeps its own)."""
+    if getattr(args, "chain", None) is None:
+        return {}
+    return {k: v for k, v in _set_pairs(args).items() if k in RIG_NAMES}
 
 
 def column_from_args(args: argparse.Namespace):
@@ -116,13 +142,7 @@ def column_from_args(args: argparse.Namespace):
     column = Column.preset(args.preset)
     if args.config:
         column = Column.from_toml(args.config, base=column)
-    changes: dict[str, Any] = {}
-    for item in args.set:
-        name, sep, text = item.partition("=")
-        name = name.strip()
-        if not sep or not name:
-            raise ParameterError(f"--set {item!r} is not NAME=VALUE (e.g. --set k1=0.6)")
-        changes[name] = _parse_number(text.strip())
+    changes = _set_pairs(args)
     if changes:
         column = column.replace(**changes)
     return column

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from ._io import check_output
-from .cli import add_column_options, column_from_args, finite
+from .cli import add_column_options, finite, rig_from_args, structure_from_args
 from .cli_simulate import add_simulation_options, make_load
 from .errors import ParameterError
 
@@ -296,12 +296,14 @@ def register(sub) -> None:
 
 def _simulate(args, column):
     """Run the simulation the options ask for; (trajectory, a short description of the load)."""
+    from .cli_simulate import initial_state
     from .errors import IntegrationError
     from .simulate import simulate
 
-    load = make_load(args)
-    traj = simulate(column, load, tuple(args.alpha0), tuple(args.omega0), t_end=args.t_end,
-                    rtol=args.rtol, atol=args.atol)  # fmt: skip
+    load = make_load(args, rig_from_args(args))
+    alpha0, omega0 = initial_state(args, column.links if hasattr(column, "links") else 2)
+    traj = simulate(column, load, alpha0, omega0, t_end=args.t_end, rtol=args.rtol,
+                    atol=args.atol)
     if traj.outcome == "integration_failed":
         raise IntegrationError(f"the simulation failed: {traj.message}")
     value = args.R if args.R is not None else args.P0
@@ -339,6 +341,10 @@ def _check_after_run(name: str, value, traj) -> None:
         )
 
 
+#: The figures drawn for a chain of N links too (the others are of the two-link column).
+_CHAIN_KINDS = ("history", "snapshots", "phase", "friction")
+
+
 def run_plot(args: argparse.Namespace) -> int:
     """``reut plot KIND``: compute and write one figure.
 
@@ -357,8 +363,11 @@ def run_plot(args: argparse.Namespace) -> int:
     from . import plot
 
     out = check_output(args.out, "--out", _FORMATS)
-    column = column_from_args(args)
     kind = args.kind
+    if getattr(args, "chain", None) is not None and kind not in _CHAIN_KINDS:
+        raise ParameterError(f"reut plot {kind}: --chain is not supported; allowed with "
+                             f"--chain: {', '.join(_CHAIN_KINDS)}")
+    column = structure_from_args(args)
     # options checked before any work, so that a bad one costs nothing
     if kind == "friction" and args.load != "friction":
         raise ParameterError(
@@ -444,7 +453,7 @@ def run_animate(args: argparse.Namespace) -> int:
     from .animate import animate
 
     out = check_output(args.out, "--out", ("gif",))
-    column = column_from_args(args)
+    column = structure_from_args(args)
     _check_times(args, "--t-start", args.t_start, args.t_stop)
     traj, what = _simulate(args, column)
     _check_after_run("--t-start", args.t_start, traj)

@@ -6,7 +6,7 @@ import argparse
 import sys
 import textwrap
 
-from .cli import add_column_options, column_from_args, dump_json, finite
+from .cli import add_column_options, dump_json, finite, rig_from_args, structure_from_args
 from .errors import ParameterError
 
 LOAD_NAMES = ("friction", "reut", "ziegler", "dead", "contact")
@@ -21,6 +21,8 @@ The CSV has one row per output time (uniform, step min(1 ms, t-end/2000), at mos
 200001 rows; the last row is the stopping time of a run that ends early), header
   t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,c [m],
   head_x [m],head_y [m],power [W]
+(alpha1..alphaN, omega1..omegaN for a chain of N links given with --chain FILE.toml; the
+friction rig's v_p, mu_s, mu_d, eps are then given with --set NAME=VALUE)
 and is written atomically, never when the integration failed (an existing file is then
 kept). Exit status: 0 for every physical outcome (decay, limit_cycle, off_blade, diverged,
 transient: run longer to classify), 1 when the integration failed, 2 on bad input. Ctrl-C
@@ -65,19 +67,19 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
     s = p.add_argument_group("initial state and integration")
     s.add_argument(
         "--alpha0",
-        nargs=2,
+        nargs="+",
         required=True,
         type=finite("--alpha0", "rad"),
-        metavar=("A1", "A2"),
-        help="initial rotations alpha1, alpha2 [rad]",
+        metavar="A",
+        help="initial rotations alpha1 .. alphaN [rad], one per link (2 for the column)",
     )
     s.add_argument(
         "--omega0",
-        nargs=2,
-        default=(0.0, 0.0),
+        nargs="+",
+        default=None,
         type=finite("--omega0", "rad/s"),
-        metavar=("W1", "W2"),
-        help="initial angular velocities [rad/s] (default 0 0)",
+        metavar="W",
+        help="initial angular velocities [rad/s], one per link (default all 0)",
     )
     s.add_argument(
         "--t-end",
@@ -108,7 +110,8 @@ def register(sub) -> None:
         "simulate",
         help="nonlinear motion under a load, with the friction-driven Reut load [SI units]",
         description=textwrap.fill(
-            "Integrate the nonlinear equations of motion (nonlinearazzo) of the column from an "
+            "Integrate the nonlinear equations of motion (Eq. (10)) of the column or of a chain "
+            "of N links (--chain) from an "
             "initial state, under the frictional Reut load (Sect. 3) or one of the ideal loads "
             "at constant P, and classify the outcome: decay, limit_cycle, off_blade, diverged, "
             "transient (run longer to classify) or integration_failed. All quantities SI.",
@@ -125,15 +128,34 @@ def register(sub) -> None:
     p.set_defaults(func=run_simulate)
 
 
-def make_load(args):
-    """The load object of the parsed ``--load/--P0/--R/--law`` options."""
+def initial_state(args, links: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """``--alpha0`` and ``--omega0`` checked against the number of links."""
+    alpha0 = tuple(args.alpha0)
+    omega0 = tuple(args.omega0) if args.omega0 is not None else (0.0,) * links
+    for name, values, unit in (("--alpha0", alpha0, "rad"), ("--omega0", omega0, "rad/s")):
+        if len(values) != links:
+            raise ParameterError(f"{name} has {len(values)} values; allowed: {links}, one per "
+                                 f"link of the {'column' if links == 2 else 'chain'} [{unit}]")
+    return alpha0, omega0
+
+
+def make_load(args, rig=None):
+    """The load object of the parsed ``--load/--P0/--R/--law`` options.
+
+    ``rig`` holds the friction rig's ``v_p``, ``mu_s``, ``mu_d``, ``eps`` given with ``--set``
+    for a chain (a column carries them itself).
+    """
     from .friction import FrictionReut
     from .loads import LOADS
 
+    rig = rig or {}
+    if rig and args.load != "friction":
+        raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
+                             f"allowed with --load friction only")
     if args.load == "friction":
         if args.R is not None:
-            return FrictionReut(R=args.R, law=args.law)
-        return FrictionReut(P0=args.P0, law=args.law)
+            return FrictionReut(R=args.R, law=args.law, **rig)
+        return FrictionReut(P0=args.P0, law=args.law, **rig)
     if args.R is not None:
         raise ParameterError(
             f"--R = {args.R!r} N is the normal force of the friction load; "
@@ -146,20 +168,24 @@ def make_load(args):
 
 def _summary(column, load, traj, out) -> list[str]:
     """The text summary: outcome and its reason, the limit cycle's figures, final state."""
-    a1, a2, w1, w2 = traj.final_state
+    n = traj.links
+    alpha = ", ".join(f"{x:.6g}" for x in traj.final_state[:n])
+    omega = ", ".join(f"{x:.6g}" for x in traj.final_state[n:])
+    what = (f"chain of {n} links" if hasattr(column, "links")
+            else f"column {column.preset_name or 'custom'}")
     lines = [
-        f"reut simulate -- column {column.preset_name or 'custom'}, {load!r}",
+        f"reut simulate -- {what}, {load!r}",
         f"outcome: {traj.outcome} -- {traj.message}",
     ]
     if traj.outcome == "limit_cycle":
+        amps = ", ".join(f"alpha{i + 1} {a:.6g} rad" for i, a in enumerate(traj.amplitudes))
         lines.append(
             f"limit cycle: period {traj.period:.6g} s; amplitudes (half peak-to-peak over the "
-            f"last quarter) alpha1 {traj.amplitude_alpha1:.6g} rad, alpha2 "
-            f"{traj.amplitude_alpha2:.6g} rad, head y {traj.amplitude_head_y:.6g} m"
+            f"last quarter) {amps}, head y {traj.amplitude_head_y:.6g} m"
         )
     lines += [
-        f"final state at t = {traj.final_time:.6g} s: alpha = ({a1:.6g}, {a2:.6g}) rad, "
-        f"omega = ({w1:.6g}, {w2:.6g}) rad/s",
+        f"final state at t = {traj.final_time:.6g} s: alpha = ({alpha}) rad, "
+        f"omega = ({omega}) rad/s",
         f"{traj.method}: {traj.n_steps} steps ({traj.n_rejected} rejected), {traj.n_rhs} "
         f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
         f"band, {traj.solve_seconds:.3g} s",
@@ -174,15 +200,17 @@ def run_simulate(args: argparse.Namespace) -> int:
     from ._io import check_output
     from .simulate import simulate
 
-    column = column_from_args(args)
-    load = make_load(args)
+    column = structure_from_args(args)
+    load = make_load(args, rig_from_args(args))
+    links = column.links if hasattr(column, "links") else 2
+    alpha0, omega0 = initial_state(args, links)
     if args.out is not None:
         check_output(args.out, "--out", ("csv",))
     traj = simulate(
         column,
         load,
-        tuple(args.alpha0),
-        tuple(args.omega0),
+        alpha0,
+        omega0,
         t_end=args.t_end,
         rtol=args.rtol,
         atol=args.atol,

@@ -255,39 +255,51 @@ def head_position(structure, *alpha):
 
 @dataclass(frozen=True)
 class Geometry:
-    """Points of the column in the plane, for drawings [m].
+    """Points of the column or chain in the plane, for drawings [m].
 
-    Each point is an array of shape ``(2,) + shape(alpha1)``: row 0 is ``x`` (along ``e1``),
+    Each point is an array of shape ``(2,) + shape(alpha)``: row 0 is ``x`` (along ``e1``),
     row 1 is ``y`` (along ``e2``), so that ``x, y = g.v``.
 
     Attributes
     ----------
+    joints : tuple of ndarray
+        The clamp, the far end of every link, the tip (N + 1 points).
     o : ndarray
         The clamp (origin).
     u : ndarray
-        The middle hinge, ``l1 e_r1``.
+        The first hinge above the clamp (the middle hinge of the column), ``l1 e_r1``.
     v : ndarray
-        The head, ``l1 e_r1 + l2 e_r2``.
+        The head (tip).
     blade_end_a, blade_end_b : ndarray
-        Ends of the blade, ``v - (l3/2) e_theta2`` (blade coordinate ``+l3/2``) and
-        ``v + (l3/2) e_theta2`` (``-l3/2``), Eq. (strasoccia).
+        Ends of the blade, ``v - (l3/2) e_theta^(N)`` (blade coordinate ``+l3/2``) and
+        ``v + (l3/2) e_theta^(N)`` (``-l3/2``), Eq. (1).
     w : ndarray
-        The contact point on the ``e1`` axis, ``v - c e_theta2``; it lies beyond the blade's
-        ends when ``|c| > l3/2``.
+        The contact point on the ``e1`` axis, ``v - c e_theta^(N)``; it lies beyond the
+        blade's ends when ``|c| > l3/2``.
     c : ndarray
-        The contact coordinate (oca) [m].
+        The contact coordinate, Eq. (2) [m].
     l3 : float
         Length of the blade [m].
     """
 
-    o: np.ndarray
-    u: np.ndarray
-    v: np.ndarray
+    joints: tuple
     blade_end_a: np.ndarray
     blade_end_b: np.ndarray
     w: np.ndarray
     c: np.ndarray
     l3: float
+
+    @property
+    def o(self) -> np.ndarray:
+        return self.joints[0]
+
+    @property
+    def u(self) -> np.ndarray:
+        return self.joints[1]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.joints[-1]
 
     @property
     def on_blade(self) -> np.ndarray:
@@ -307,15 +319,16 @@ def _angle(value, name: str) -> np.ndarray:
     return arr.astype(float)
 
 
-def geometry(column, alpha1, alpha2) -> Geometry:
-    """Positions of the clamp, hinge, head, blade ends and contact point (vectorised) [m].
+def geometry(structure, *alpha) -> Geometry:
+    """Positions of the clamp, joints, head, blade ends and contact point (vectorised) [m].
 
     Parameters
     ----------
-    column : Column
-        The column's parameters.
-    alpha1, alpha2 : float or array_like
-        Rotations of bar 1 and bar 2 [rad], broadcast together.
+    structure : Column or Chain
+        The structure.
+    *alpha : float or array_like
+        Rotations of the N links [rad] (``alpha1, alpha2`` for the column), broadcast
+        together.
 
     Returns
     -------
@@ -325,24 +338,30 @@ def geometry(column, alpha1, alpha2) -> Geometry:
     Raises
     ------
     ParameterError
-        If a rotation is not a finite real number (or array of them), or the two do not
-        broadcast together.
+        If a rotation is not a finite real number (or array of them), the rotations do not
+        broadcast together, or their number is not the number of links.
     """
-    from .loads import contact_distance
+    from .loads import Dead
 
-    a1, a2 = _angle(alpha1, "alpha1"), _angle(alpha2, "alpha2")
+    p = pack(structure, Dead(0.0))
+    n = int(p[0])
+    if len(alpha) != n:
+        raise ParameterError(f"{len(alpha)} rotations given for a structure of {n} links; "
+                             f"allowed: {n} rotations [rad]")
+    arrs = [_angle(a, f"alpha{i + 1}") for i, a in enumerate(alpha)]
     try:
-        a1, a2 = np.broadcast_arrays(a1, a2)
+        arrs = np.broadcast_arrays(*arrs)
     except ValueError:
-        raise ParameterError(f"alpha1 (shape {a1.shape}) and alpha2 (shape {a2.shape}) do not "
-                             "broadcast together; allowed: arrays of one shape [rad]") from None
-    er1 = np.stack([np.cos(a1), np.sin(a1)])
-    er2 = np.stack([np.cos(a2), np.sin(a2)])
-    et2 = np.stack([-np.sin(a2), np.cos(a2)])
-    o = np.zeros_like(er1)
-    u = column.l1 * er1
-    v = u + column.l2 * er2
-    half = 0.5 * column.l3
-    c = np.asarray(contact_distance(column, a1, a2), dtype=float)
-    return Geometry(o=o, u=u, v=v, blade_end_a=v - half * et2, blade_end_b=v + half * et2,
-                    w=v - c * et2, c=c, l3=column.l3)
+        shapes = ", ".join(f"alpha{i + 1} {a.shape}" for i, a in enumerate(arrs))
+        raise ParameterError(f"the rotations do not broadcast together ({shapes}); allowed: "
+                             "arrays of one shape [rad]") from None
+    a = np.array(arrs)
+    ones = np.ones(a.shape[1:])
+    joints = tuple(np.stack([x * ones, y * ones])
+                   for x, y in (_physics.joint_position(p, a, k) for k in range(n + 1)))
+    et = np.stack([-np.sin(a[-1]), np.cos(a[-1])])
+    half = 0.5 * p[9]
+    c = np.asarray(_physics.contact_distance(p, a), dtype=float)
+    v = joints[-1]
+    return Geometry(joints=joints, blade_end_a=v - half * et, blade_end_b=v + half * et,
+                    w=v - c * et, c=c, l3=float(p[9]))

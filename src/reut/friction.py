@@ -300,8 +300,10 @@ class FrictionReut:
 
     def describe(self, structure) -> dict[str, Any]:
         """JSON-ready description of the load acting on ``structure``: law, ``P0`` and ``R``."""
-        return {"load": self.name, "law": self.law, "P0": self.straight_load(structure),
-                "R": self.normal_force(structure)}
+        out = {"load": self.name, "law": self.law, "P0": self.straight_load(structure),
+               "R": self.normal_force(structure)}
+        out.update(self.rig(structure))
+        return out
 
     def kernel_fields(self, structure) -> dict[int, float]:
         """The entries of the :mod:`reut._physics` parameter vector this load sets."""

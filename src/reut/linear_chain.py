@@ -12,25 +12,33 @@ symmetric and decides exactly (stable when positive semi-definite, else divergen
 flutter). Under the others an undamped chain is judged on the eigenvalues ``mu`` of
 ``M^-1 (K + P L)`` (``s^2 = -mu``: stable when every ``mu`` is real and >= 0), a damped one on
 the roots ``s`` of the state matrix with the tolerances of the column (``Re s > 1e-9 max|s|``
-unstable, ``|Im| <= 1e-7 max|s|`` real).
+unstable, ``|Im| <= 1e-7 max|s|`` real); roots smaller than ``1e-7 max|s|`` are below what
+double precision resolves (a double root at 0 splits by the square root of the rounding) and
+count as marginal.
 
 How no change of regime is missed. A regime can change only where (a) a root crosses
 ``s = 0``, i.e. ``det(K + P L) = 0``; (b) a pair crosses the imaginary axis at ``s = +-i w``;
 (c) two roots collide (a complex pair becomes two real roots, or, undamped, two real ``mu``
 become a complex pair). (a) is the generalised eigenvalue problem of the pencil ``(K, -L)``:
-every such load is found, exactly up to rounding. (b), for a damped chain, is found exactly too:
-the state matrix ``A(P) = A0 + P A1`` is affine in ``P``, and so is its bialternate sum
+every such load is found, exactly up to rounding. (b), for a damped chain, is found exactly
+too: the state matrix ``A(P) = A0 + P A1`` is affine in ``P``, and so is its bialternate sum
 ``B(P) = 2 A(P) (.) I``, whose eigenvalues are the sums ``s_i + s_j`` (``i < j``); a pair
 ``+-i w`` makes ``B(P)`` singular, so every Hopf load is a real generalised eigenvalue of
-``(B0, -B1)`` (Guckenheimer, Myers & Sturmfels 1997; Govaerts 2000, Sect. 4.4). (c) has no such
-linear-algebra form; it is found by a scan of the regime on a grid of 801 loads, refined
-64-fold (twice) around every local minimum of the distance between two eigenvalues, and
-located by bisection to 1e-13 relative. The guarantee is therefore: every static and every
-Hopf boundary is found; a collision boundary is found unless the regime it opens closes again
-within one refined grid step; for an undamped chain the flutter boundaries are such
-collisions (its spectrum is symmetric, ``s`` and ``-s``, which makes the bialternate test
-degenerate). A hypothesis test checks the result against a dense scan of 4001 loads on random
-chains of 3 to 8 links.
+``(B0, -B1)`` (Guckenheimer, Myers & Sturmfels 1997; Govaerts 2000, Sect. 4.4). (c) has no
+such linear-algebra form; it is found by a scan of the regime on a grid of 801 loads, refined
+by continuation: a cell across which the spectrum moves by more than half the smallest
+distance between two of its eigenvalues (those that can change the regime) is split in 8, up
+to 6 times (a collision makes two eigenvalues meet, so it cannot hide in a cell that passes
+this test unless the motion reverses within it). Changes of regime are then located by
+bisection to 1e-13 relative.
+
+The guarantee is therefore: every static and every Hopf boundary is found; a collision
+boundary is found unless it lies in a cell where the eigenvalues pass the continuation test
+but collide and separate again in between. For an undamped chain the flutter boundaries are
+such collisions (its spectrum is symmetric, ``s`` and ``-s``, which makes the bialternate
+test degenerate). A hypothesis test checks the result against a dense scan of 4001 loads on
+random chains of 3 to 8 links (and 300 further random chains against 8001 loads found no
+miss when this was written).
 """
 
 from __future__ import annotations
@@ -45,6 +53,9 @@ __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes
 
 _TOL_RE = 1e-9
 _TOL_IM = 1e-7
+#: Roots below 1e-7 of the largest are unresolved in double precision (a double root at 0
+#: splits by sqrt(machine epsilon) of the matrix's size) and count as marginal, not unstable.
+_TOL_TINY = 1e-7
 _SCAN = 801
 
 
@@ -82,14 +93,15 @@ def chain_regimes(chain, load, P) -> np.ndarray:
         mu = np.linalg.eigvals(np.linalg.solve(M[None], E))
         scale = np.max(np.abs(mu), axis=-1, keepdims=True)
         scale = np.where(scale > 0, scale, 1.0)
-        cplx = np.abs(mu.imag) > _TOL_IM * scale
-        neg = (~cplx) & (mu.real < -_TOL_IM * scale)
+        resolved = np.abs(mu) > _TOL_TINY * scale
+        cplx = resolved & (np.abs(mu.imag) > _TOL_IM * scale)
+        neg = resolved & (~cplx) & (mu.real < -_TOL_IM * scale)
         return np.any(cplx, axis=-1).astype(int) + 2 * np.any(neg, axis=-1).astype(int)
     A0, A1 = _state_pieces(chain, cls)
     s = np.linalg.eigvals(A0[None] + P[:, None, None] * A1[None])
     scale = np.max(np.abs(s), axis=-1, keepdims=True)
     scale = np.where(scale > 0, scale, 1.0)
-    unstable = s.real > _TOL_RE * scale
+    unstable = (s.real > _TOL_RE * scale) & (np.abs(s) > _TOL_TINY * scale)
     real = np.abs(s.imag) <= _TOL_IM * scale
     return (np.any(unstable & ~real, axis=-1).astype(int)
             + 2 * np.any(unstable & real, axis=-1).astype(int))
@@ -189,40 +201,73 @@ def chain_critical_loads(chain, load, P_range):
                          REGIMES[int(codes[0])], None)
 
 
-def _gaps(chain, cls, P: np.ndarray) -> np.ndarray:
-    """Smallest distance between two eigenvalues, relative to the largest, at each load."""
+def _spectra(chain, cls, P: np.ndarray) -> np.ndarray:
+    """The eigenvalues whose collisions can change the regime, at each load, shape (n, m).
+
+    Damped: the roots ``s`` of the state matrix; undamped: the eigenvalues ``mu`` of
+    ``M^-1 (K + P L)``.
+    """
     M, C, K, L = chain_matrices(chain, cls)
     if chain.damped:
         A0, A1 = _state_pieces(chain, cls)
-        lam = np.linalg.eigvals(A0[None] + P[:, None, None] * A1[None])
-    else:
-        E = K[None] + P[:, None, None] * L[None]
-        lam = np.linalg.eigvals(np.linalg.solve(M[None], E))
-    d = np.abs(lam[:, :, None] - lam[:, None, :])
-    n = lam.shape[1]
-    d[:, np.arange(n), np.arange(n)] = np.inf
-    scale = np.maximum(np.max(np.abs(lam), axis=-1), 1e-300)
-    return np.min(d, axis=(1, 2)) / scale
+        return np.linalg.eigvals(A0[None] + P[:, None, None] * A1[None])
+    E = K[None] + P[:, None, None] * L[None]
+    return np.linalg.eigvals(np.linalg.solve(M[None], E))
 
 
-def _refined_grid(chain, cls, grid: np.ndarray) -> np.ndarray:
-    """The scan grid, refined 64-fold around every near-collision of two eigenvalues.
+def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray:
+    """Cells whose eigenvalues may collide between the cell's ends (vectorised over cells).
 
-    A collision boundary is where two eigenvalues meet; between grid points their distance has
-    a small local minimum there. Cells around each local minimum below 5 % of the spectrum's
-    size are scanned 64 times finer (twice), so that a window opened and closed by collisions
-    within one coarse cell is still seen.
+    With ``d`` the largest distance from an eigenvalue at one end to the nearest one at the
+    other (how far the spectrum moves across the cell) and ``g`` the smallest distance
+    between two eigenvalues at either end, a cell is unresolved when ``d > g / 2``: two
+    eigenvalues may meet inside it. For a damped chain only the roots with ``Re s >= 0`` at
+    an end take part (a collision in the left half-plane changes no regime).
+    """
+    def keep(lam):
+        if not damped:
+            return lam
+        scale = np.max(np.abs(lam), axis=-1, keepdims=True)
+        return np.where(lam.real >= -_TOL_RE * scale, lam, np.nan)
+
+    a, b = keep(left), keep(right)
+    cross = np.abs(a[:, :, None] - right[:, None, :])
+    back = np.abs(b[:, :, None] - left[:, None, :])
+    move = np.maximum(np.nanmax(np.where(np.isnan(cross), -np.inf, cross).min(axis=2), axis=1),
+                      np.nanmax(np.where(np.isnan(back), -np.inf, back).min(axis=2), axis=1))
+
+    def gap(lam, full):
+        d = np.abs(lam[:, :, None] - full[:, None, :])
+        m = full.shape[1]
+        d[:, np.arange(m), np.arange(m)] = np.inf
+        d = np.where(np.isnan(d), np.inf, d)
+        return d.min(axis=(1, 2))
+
+    g = np.minimum(gap(a, left), gap(b, right))
+    return move > 0.5 * g
+
+
+def _refined_grid(chain, cls, grid: np.ndarray, levels: int = 6,
+                  max_points: int = 20_000) -> np.ndarray:
+    """The scan grid, refined where the eigenvalues cannot be followed from cell end to end.
+
+    An unresolved cell (:func:`_unresolved`) is split in 8, up to ``levels`` times, so that
+    collisions that open and close a regime within one coarse cell are still seen.
     """
     if cls.conservative:
         return grid
-    for _ in range(2):
-        g = _gaps(chain, cls, grid)
-        k = np.nonzero((g[1:-1] <= g[:-2]) & (g[1:-1] <= g[2:]) & (g[1:-1] < 0.05))[0] + 1
-        if k.size == 0:
-            return grid
-        extra = [np.linspace(grid[i - 1], grid[i + 1], 129) for i in k]
-        grid = np.unique(np.concatenate([grid, *extra]))
-    return grid
+    lam = _spectra(chain, cls, grid)
+    pts, specs = grid, lam
+    for _ in range(levels):
+        bad = np.nonzero(_unresolved(specs[:-1], specs[1:], chain.damped))[0]
+        if bad.size == 0 or pts.size + 7 * bad.size > max_points:
+            break
+        new = np.concatenate([np.linspace(pts[i], pts[i + 1], 9)[1:-1] for i in bad])
+        new_specs = _spectra(chain, cls, new)
+        allp = np.concatenate([pts, new])
+        order = np.argsort(allp, kind="stable")
+        pts, specs = allp[order], np.concatenate([specs, new_specs])[order]
+    return pts
 
 
 def _bisect(chain, cls, a: float, b: float, ra: int) -> float:

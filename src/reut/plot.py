@@ -500,30 +500,32 @@ def plot_thresholds(checks=None, column=None):
 
 
 # -- geometry of the drawings ---------------------------------------------------------------------
-def column_points(column, alpha1, alpha2) -> dict[str, np.ndarray]:
-    """Points of the column for drawings [m], from :func:`reut.dynamics.geometry`.
+def column_points(column, *alpha) -> dict[str, np.ndarray]:
+    """Points of the column or chain for drawings [m], from :func:`reut.dynamics.geometry`.
 
     Parameters
     ----------
-    column : Column
-        The column's parameters.
-    alpha1, alpha2 : float or ndarray
-        Rotations of bar 1 and bar 2 [rad].
+    column : Column or Chain
+        The structure.
+    *alpha : float or ndarray
+        Rotations of the N links [rad] (``alpha1, alpha2`` for the column).
 
     Returns
     -------
     dict of str to ndarray
         ``o``, ``u``, ``v`` (the head), ``blade_a``, ``blade_b`` (the blade's ends) and ``w``
-        (the point of the blade on the e1 axis, Eq. (oca)), each of shape ``(..., 2)``, and
-        the contact coordinate ``c`` [m].
+        (the point of the blade on the e1 axis, Eq. (2)), each of shape ``(..., 2)``,
+        ``joints`` (shape ``(N + 1, ..., 2)``) and the contact coordinate ``c`` [m].
     """
     from .dynamics import geometry
 
-    g = geometry(column, alpha1, alpha2)
+    g = geometry(column, *alpha)
     out = {name: np.moveaxis(np.asarray(getattr(g, attr)), 0, -1) for name, attr in (
         ("o", "o"), ("u", "u"), ("v", "v"), ("blade_a", "blade_end_a"),
         ("blade_b", "blade_end_b"), ("w", "w"))}
+    out["joints"] = np.array([np.moveaxis(np.asarray(j), 0, -1) for j in g.joints])
     out["c"] = np.asarray(g.c)
+    out["l3"] = g.l3
     return out
 
 
@@ -546,35 +548,38 @@ class _ColumnArtist:
         (self.contact,) = ax.plot([], [], "o", color="#c0143c", ms=4.5, zorder=5)
         (self.head,) = ax.plot([], [], "o", color=_HEAD_TRACK, mec="k", ms=4, zorder=5)
 
-    def update(self, a1, a2, track=None):
-        pts = column_points(self.column, a1, a2)
+    def update(self, *alpha, track=None):
+        pts = column_points(self.column, *alpha)
         mm = 1e3
         self.cyl.set_x(min(pts["w"][0], pts["v"][0]) * mm - 40)
         if track is not None and len(track[0]) > 1:
             self.track.set_data(np.asarray(track[0]) * mm, np.asarray(track[1]) * mm)
         else:
             self.track.set_data([], [])
-        bars = np.array([pts["o"], pts["u"], pts["v"]]) * mm
+        bars = pts["joints"] * mm
         self.bars.set_data(bars[:, 0], bars[:, 1])
         blade = np.array([pts["blade_a"], pts["blade_b"]]) * mm
         self.blade.set_data(blade[:, 0], blade[:, 1])
-        self.hinges.set_data(bars[:2, 0], bars[:2, 1])
-        if abs(pts["c"]) <= 0.5 * self.column.l3:
+        self.hinges.set_data(bars[:-1, 0], bars[:-1, 1])
+        if abs(pts["c"]) <= 0.5 * pts["l3"]:
             self.contact.set_data([pts["w"][0] * mm], [pts["w"][1] * mm])
         else:
             self.contact.set_data([], [])
         self.head.set_data([pts["v"][0] * mm], [pts["v"][1] * mm])
 
 
-def _draw_column(ax, column, a1, a2, track=None):
+def _draw_column(ax, column, alpha, track=None):
     art = _ColumnArtist(ax, column)
-    art.update(a1, a2, track)
+    art.update(*alpha, track=track)
     return art
 
 
 def _frame_limits(column):
-    L = (column.l1 + column.l2) * 1e3
-    half = 0.5 * column.l3 * 1e3
+    from .system import as_chain
+
+    chain = as_chain(column)
+    L = chain.total_length * 1e3
+    half = 0.5 * chain.blade_length * 1e3
     Y = half + 0.3 * L
     return (-0.1 * L, 1.25 * L), (-Y, Y)
 
@@ -680,9 +685,9 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
     matplotlib.figure.Figure
     """
     t = np.asarray(traj.t)
-    a1, a2 = np.asarray(traj.alpha1), np.asarray(traj.alpha2)
+    alpha = np.asarray(traj.alpha).T
     times = snapshot_times(traj, n) if times is None else np.asarray(times, dtype=float)
-    pts = column_points(column, a1, a2)
+    pts = column_points(column, *alpha)
     hx, hy = pts["v"][:, 0], pts["v"][:, 1]
     t0 = t[0] if track_from is None else track_from
     nrows = int(np.ceil(len(times) / ncols))
@@ -695,7 +700,7 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
                 continue
             i = int(np.clip(np.searchsorted(t, times[k]), 0, t.size - 1))
             sel = (t >= t0) & (t <= t[i])
-            _draw_column(ax, column, a1[i], a2[i], track=(hx[sel], hy[sel]))
+            _draw_column(ax, column, alpha[:, i], track=(hx[sel], hy[sel]))
             ax.set_xlim(*xl)
             ax.set_ylim(*yl)
             ax.set_aspect("equal")
@@ -712,12 +717,13 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
 
 
 def plot_phase(traj, steady_from=None, title=None):
-    """Phase portrait: (alpha1, alpha1') and (alpha2, alpha2'), steady part highlighted.
+    """Phase portrait: (alpha1, alpha1') and (alphaN, alphaN'), steady part highlighted.
 
     Parameters
     ----------
     traj : Trajectory
-        A simulation with ``alpha1``, ``alpha2`` [rad], ``omega1``, ``omega2`` [rad/s].
+        A simulation with ``alpha`` [rad] and ``omega`` [rad/s] (the first and the last link
+        are drawn: bar 1 and bar 2 for the column).
     steady_from : float, optional
         Time from which the motion is drawn as the limit cycle [s]; default the second half.
     title : str, optional
@@ -732,15 +738,16 @@ def plot_phase(traj, steady_from=None, title=None):
     late = t >= ts
     fig, axes = _new_figure(1, 2, figsize=(7.0, 3.4))
     with _rc():
-        for j, (a, w) in enumerate(((traj.alpha1, traj.omega1), (traj.alpha2, traj.omega2))):
+        last = traj.links - 1
+        for j, k in enumerate((0, last)):
             ax = axes[0, j]
-            a, w = np.asarray(a), np.asarray(w)
+            a, w = np.asarray(traj.alpha[:, k]), np.asarray(traj.omega[:, k])
             ax.plot(a, w, color="#9aa7c7", lw=0.6, label="transient")
             ax.plot(a[late], w[late], color="#7a1f1f", lw=1.2, label=f"t >= {ts:.1f} s")
             ax.plot([a[0]], [w[0]], "o", color="k", ms=4, label="start")
-            ax.set_xlabel(f"rotation alpha{j + 1} [rad]")
-            ax.set_ylabel(f"angular velocity alpha{j + 1}' [rad/s]")
-            ax.set_title(f"bar {j + 1}")
+            ax.set_xlabel(f"rotation alpha{k + 1} [rad]")
+            ax.set_ylabel(f"angular velocity alpha{k + 1}' [rad/s]")
+            ax.set_title(f"bar {k + 1}")
         axes[0, 0].legend(loc="best")
         fig.suptitle(title or "Phase portrait")
     return fig
@@ -777,8 +784,9 @@ def plot_friction(traj, column=None, t_max=None, title=None):
         ax = axes[1, 0]
         _shade_stick(ax, t[keep], ~slip[keep])
         ax.plot(t[keep], np.asarray(traj.v_rel)[keep] * 1e3, color="#7a1f1f", lw=1.0)
-        if column is not None and column.v_p is not None and column.eps is not None:
-            band = abs(column.eps * column.v_p) * 1e3
+        rig = {k: traj.load.get(k, getattr(column, k, None)) for k in ("eps", "v_p")}
+        if rig["eps"] is not None and rig["v_p"] is not None:
+            band = abs(rig["eps"] * rig["v_p"]) * 1e3
             ax.axhspan(-band, band, color="#888888", alpha=0.25, lw=0,
                        label="|v_rel| < eps v_p")
             ax.legend(loc="upper right")
