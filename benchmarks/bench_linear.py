@@ -1,6 +1,7 @@
 """Speed of the linear analysis, measured side by side in one run (not a timed test).
 
-Targets (issue 2): critical loads of one parameter set under 2 ms (median); a 1000 x 1000
+Targets (issue 2): critical loads of one parameter set under 2 ms (median), of a 16-link
+chain under 50 ms (issue 7); a 1000 x 1000
 stability map (P x c) under 10 s, at least 50x faster than a plain Python loop calling
 ``numpy.linalg.eigvals`` point by point; ``reut critical --json`` from a cold start under 1 s.
 
@@ -49,6 +50,29 @@ def plain_loop(col, P, c) -> np.ndarray:
     return out
 
 
+def bench_chains(quick: bool) -> None:
+    """Critical loads of 16-link chains (issue 7: target < 50 ms), the Ziegler follower load.
+
+    Beck's column discretised by :func:`reut.continuum.rod_chain` (undamped, and with
+    Kelvin-Voigt damping, which adds the exact Hopf search on the 496 x 496 bialternate sum),
+    over the default load range; the two-link column above is the exact polynomial method.
+    """
+    from reut.continuum import rod_chain
+
+    for label, chain in (("16 links, undamped", rod_chain(16)),
+                         ("16 links, damped", rod_chain(16, eta_I=1e-3))):
+        reut.critical_loads(chain, "ziegler")
+        times = []
+        for _ in range(3 if quick else 7):
+            t = time.perf_counter()
+            cl = reut.critical_loads(chain, "ziegler")
+            times.append(time.perf_counter() - t)
+        med = statistics.median(times)
+        print(f"critical loads, {label}: median {med * 1e3:.1f} ms (target < 50 ms: "
+              f"{'met' if med < 0.05 else 'NOT met'}); first flutter "
+              f"{cl.first('flutter'):.4f} EI/L^2")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller samples")
@@ -63,6 +87,7 @@ def main() -> None:
     print(f"critical loads, damped:   median {t_d * 1e3:.3f} ms  (target < 2 ms: "
           f"{'met' if t_d < 2e-3 else 'NOT met'})")  # fmt: skip
     print(f"critical loads, undamped: median {t_u * 1e3:.3f} ms")
+    bench_chains(args.quick)
 
     P = np.linspace(-10.0, 30.0, n_side)
     c = np.linspace(0.0, 0.05, n_side)

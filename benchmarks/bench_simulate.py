@@ -110,6 +110,24 @@ def run_scipy(span: float) -> dict:
             "n_steps": int(sol.t.size - 1), "final_state": sol.y[:, -1].tolist()}
 
 
+def run_chain16(repeat: int) -> dict:
+    """A 16-link chain under a dead load, 10 s (issue 7: timed); the generic compiled kernel."""
+    from reut import Dead, simulate
+    from reut.continuum import rod_chain
+
+    chain = rod_chain(16, EI=0.05, mass_per_length=0.3, length=0.5, eta_I=1e-4)
+    load = Dead(0.1)
+    a0 = tuple(0.05 * np.sin(np.linspace(0.2, 1.0, 16)))
+    simulate(chain, load, a0, t_end=0.01)
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        tr = simulate(chain, load, a0, t_end=T_END, rtol=RTOL, atol=ATOL)
+        walls.append(time.perf_counter() - t0)
+    return {"seconds": statistics.median(walls), "n_steps": tr.n_steps, "n_rhs": tr.n_rhs,
+            "outcome": tr.outcome}
+
+
 def probe_cache() -> dict:
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as cache:
@@ -136,6 +154,7 @@ def main(argv=None) -> int:
         c = run_c(Path(build), args.repeat)
     reut = run_reut(args.repeat)
     sp = run_scipy(min(args.scipy_span, T_END))
+    ch16 = run_chain16(max(1, args.repeat // 3))
     scale = reut["n_rhs"] / sp["n_rhs"] if sp["span"] < T_END else 1.0
     sp["seconds_10s_estimate"] = sp["seconds"] * scale
     agree = float(np.max(np.abs(np.subtract(reut["final_state"], c["final_state"]))))
@@ -143,6 +162,7 @@ def main(argv=None) -> int:
         "problem": {"P0_N": P0, "alpha0_rad": A0, "t_end_s": T_END, "rtol": RTOL,
                     "atol": ATOL},
         "c_reference": c, "reut": reut, "scipy_rk45": sp, "numba_cache": cache,
+        "chain16_dead_10s": ch16,
         "ratio_reut_over_c": reut["seconds"] / c["seconds"],
         "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"],
         "ratio_scipy_over_reut": sp["seconds_10s_estimate"] / reut["seconds"],
@@ -166,6 +186,9 @@ def main(argv=None) -> int:
     print(f"  steps in the friction band |v_rel| < eps v_p: {100 * reut['band_fraction']:.2f} %"
           f"; mean step {T_END / reut['n_steps']:.3g} s")
     print(f"  final state, reut - C: {agree:.2g} (max abs)")
+    print(f"  16-link chain, dead load, 10 s: {ch16['seconds'] * 1e3:.1f} ms, "
+          f"{ch16['n_steps']} steps, {ch16['n_rhs']} rhs, {ch16['outcome']} "
+          "(generic kernel, not specialised)")
     print(f"ratio reut / C             {fig['ratio_reut_over_c']:6.2f}x   (target <= 1.5x)")
     print(f"ratio reut solve / C       {fig['ratio_reut_solve_over_c']:6.2f}x")
     print(f"ratio scipy / reut         {fig['ratio_scipy_over_reut']:6.0f}x   (target >= 100x)")

@@ -19,6 +19,7 @@ from the derivative of the generalised forces of :mod:`reut._physics`.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -104,7 +105,8 @@ def hinge_matrix(values):
     return [[_physics.hinge_entry(values, 0, n, i, j) for j in range(n)] for i in range(n)]
 
 
-def _patterns(code: int, n: int) -> list[np.ndarray]:
+@functools.lru_cache(maxsize=256)
+def _patterns(code: int, n: int) -> tuple[np.ndarray, ...]:
     """``Lambda_j``, ``L = sum_j l_j Lambda_j``: ``-dQ/dalpha`` at rest, P = 1, ``l = e_j``."""
     out = []
     for j in range(n):
@@ -115,8 +117,10 @@ def _patterns(code: int, n: int) -> list[np.ndarray]:
         p[_physics.HEADER:_physics.HEADER + n] = lengths
         dqa, dqw = np.zeros(n * n), np.zeros(n * n)
         _physics.force_jacobian(p, np.zeros(n), np.zeros(n), dqa, dqw, np.zeros(2 * n))
-        out.append(-dqa.reshape(n, n))
-    return out
+        pat = -dqa.reshape(n, n)
+        pat.flags.writeable = False
+        out.append(pat)
+    return tuple(out)
 
 
 def load_matrix_of(code: int, lengths):

@@ -827,7 +827,15 @@ class CriticalLoads:
 
 
 def default_range(column) -> tuple[float, float]:
-    """The default load range ``(-25 k1/l1, +25 k1/l1)`` [N], within +-1e15 N."""
+    """The default load range [N], within +-1e15 N.
+
+    ``(-25 k1/l1, +25 k1/l1)`` for the column and two-link chains; ``+-50 min_i k_i / sum_i l_i``
+    for a chain of N != 2 links (the same range for a symmetric two-link column; for long
+    chains it follows the critical loads, which fall as the chain grows).
+    """
+    if getattr(column, "links", 2) != 2:
+        u = min(50.0 * min(column.stiffnesses) / column.total_length, MAGNITUDE[1])
+        return (-u, u)
     u = min(25.0 * column.load_unit, MAGNITUDE[1])
     return (-u, u)
 

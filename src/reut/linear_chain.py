@@ -25,7 +25,7 @@ too: the state matrix ``A(P) = A0 + P A1`` is affine in ``P``, and so is its bia
 ``B(P) = 2 A(P) (.) I``, whose eigenvalues are the sums ``s_i + s_j`` (``i < j``); a pair
 ``+-i w`` makes ``B(P)`` singular, so every Hopf load is a real generalised eigenvalue of
 ``(B0, -B1)`` (Guckenheimer, Myers & Sturmfels 1997; Govaerts 2000, Sect. 4.4). (c) has no
-such linear-algebra form; it is found by a scan of the regime on a grid of 801 loads, refined
+such linear-algebra form; it is found by a scan of the regime on a grid of 101 loads, refined
 by continuation: a cell across which the spectrum moves by more than half the smallest
 distance between two of its eigenvalues (those that can change the regime) is split in 8, up
 to 6 times (a collision makes two eigenvalues meet, so it cannot hide in a cell that passes
@@ -56,7 +56,7 @@ _TOL_IM = 1e-7
 #: Roots below 1e-7 of the largest are unresolved in double precision (a double root at 0
 #: splits by sqrt(machine epsilon) of the matrix's size) and count as marginal, not unstable.
 _TOL_TINY = 1e-7
-_SCAN = 801
+_SCAN = 101
 
 
 def chain_matrices(chain, load):
@@ -65,46 +65,65 @@ def chain_matrices(chain, load):
             chain.load_matrix(load))
 
 
+class _Pencil:
+    """The linearised chain under one load type: matrices formed once, spectra at loads."""
+
+    def __init__(self, chain, cls) -> None:
+        self.cls = cls
+        self.damped = chain.damped
+        self.M, self.C, self.K, self.L = chain_matrices(chain, cls)
+        n = chain.links
+        Minv = np.linalg.inv(self.M)
+        self.A0 = np.zeros((2 * n, 2 * n))
+        self.A0[:n, n:] = np.eye(n)
+        self.A0[n:, :n] = -Minv @ self.K
+        self.A0[n:, n:] = -Minv @ self.C
+        self.A1 = np.zeros((2 * n, 2 * n))
+        self.A1[n:, :n] = -Minv @ self.L
+        self.G0, self.G1 = Minv @ self.K, Minv @ self.L
+
+    def spectra(self, P: np.ndarray) -> np.ndarray:
+        """Damped: the roots ``s`` of the state matrix; undamped: the ``mu`` of
+        ``M^-1 (K + P L)``; shape ``(len(P), m)``."""
+        P = np.asarray(P, dtype=float)
+        if self.damped:
+            return np.linalg.eigvals(self.A0[None] + P[:, None, None] * self.A1[None])
+        return np.linalg.eigvals(self.G0[None] + P[:, None, None] * self.G1[None])
+
+    def classify(self, lam: np.ndarray) -> np.ndarray:
+        """Regime codes of :meth:`spectra` (the module's rule)."""
+        scale = np.max(np.abs(lam), axis=-1, keepdims=True)
+        scale = np.where(scale > 0, scale, 1.0)
+        resolved = np.abs(lam) > _TOL_TINY * scale
+        real = np.abs(lam.imag) <= _TOL_IM * scale
+        if not self.damped:
+            cplx = resolved & ~real
+            neg = resolved & real & (lam.real < -_TOL_IM * scale)
+            return np.any(cplx, axis=-1).astype(int) + 2 * np.any(neg, axis=-1).astype(int)
+        unstable = resolved & (lam.real > _TOL_RE * scale)
+        return (np.any(unstable & ~real, axis=-1).astype(int)
+                + 2 * np.any(unstable & real, axis=-1).astype(int))
+
+    def regimes(self, P) -> np.ndarray:
+        """Regime codes at loads ``P`` [N] (1-D)."""
+        P = np.atleast_1d(np.asarray(P, dtype=float))
+        if self.cls.conservative:  # exact: E = K + P L symmetric decides
+            E = self.K[None] + P[:, None, None] * self.L[None]
+            lam = np.linalg.eigvalsh(0.5 * (E + np.transpose(E, (0, 2, 1))))
+            scale = np.max(np.abs(lam), axis=-1)
+            return np.where(lam[:, 0] >= -1e-12 * scale, 0, 2)
+        return self.classify(self.spectra(P))
+
+
 def _state_pieces(chain, cls):
-    M, C, K, L = chain_matrices(chain, cls)
-    n = chain.links
-    Minv = np.linalg.inv(M)
-    A0 = np.zeros((2 * n, 2 * n))
-    A0[:n, n:] = np.eye(n)
-    A0[n:, :n] = -Minv @ K
-    A0[n:, n:] = -Minv @ C
-    A1 = np.zeros((2 * n, 2 * n))
-    A1[n:, :n] = -Minv @ L
-    return A0, A1
+    """``(A0, A1)`` with the state matrix ``A(P) = A0 + P A1``."""
+    pen = _Pencil(chain, cls)
+    return pen.A0, pen.A1
 
 
 def chain_regimes(chain, load, P) -> np.ndarray:
     """Regime codes (indices into :data:`reut.linear.REGIMES`) at loads ``P`` [N] (1-D)."""
-    cls = load_class(load)
-    P = np.atleast_1d(np.asarray(P, dtype=float))
-    M, C, K, L = chain_matrices(chain, cls)
-    E = K[None] + P[:, None, None] * L[None]
-    if cls.conservative:
-        E = 0.5 * (E + np.transpose(E, (0, 2, 1)))
-        lam = np.linalg.eigvalsh(E)
-        scale = np.max(np.abs(lam), axis=-1)
-        return np.where(lam[:, 0] >= -1e-12 * scale, 0, 2)
-    if not chain.damped:
-        mu = np.linalg.eigvals(np.linalg.solve(M[None], E))
-        scale = np.max(np.abs(mu), axis=-1, keepdims=True)
-        scale = np.where(scale > 0, scale, 1.0)
-        resolved = np.abs(mu) > _TOL_TINY * scale
-        cplx = resolved & (np.abs(mu.imag) > _TOL_IM * scale)
-        neg = resolved & (~cplx) & (mu.real < -_TOL_IM * scale)
-        return np.any(cplx, axis=-1).astype(int) + 2 * np.any(neg, axis=-1).astype(int)
-    A0, A1 = _state_pieces(chain, cls)
-    s = np.linalg.eigvals(A0[None] + P[:, None, None] * A1[None])
-    scale = np.max(np.abs(s), axis=-1, keepdims=True)
-    scale = np.where(scale > 0, scale, 1.0)
-    unstable = (s.real > _TOL_RE * scale) & (np.abs(s) > _TOL_TINY * scale)
-    real = np.abs(s.imag) <= _TOL_IM * scale
-    return (np.any(unstable & ~real, axis=-1).astype(int)
-            + 2 * np.any(unstable & real, axis=-1).astype(int))
+    return _Pencil(chain, load_class(load)).regimes(P)
 
 
 def chain_eig(chain, load):
@@ -115,10 +134,10 @@ def chain_eig(chain, load):
         raise ParameterError(f"load = {load!r} must be a load with its magnitude, e.g. "
                              "Reut(5.0) [N]")
     cls = type(load)
-    A0, A1 = _state_pieces(chain, cls)
-    values, vectors = np.linalg.eig(A0 + load.P * A1)
+    pen = _Pencil(chain, cls)
+    values, vectors = np.linalg.eig(pen.A0 + load.P * pen.A1)
     order = np.lexsort((-values.imag, -values.real))
-    regime = REGIMES[int(chain_regimes(chain, cls, [load.P])[0])]
+    regime = REGIMES[int(pen.regimes([load.P])[0])]
     return Eigen(cls.name, load.P, values[order], vectors[:, order], regime)
 
 
@@ -142,22 +161,42 @@ def chain_quasistatic_loads(chain, load, lo: float, hi: float) -> tuple[float, .
 
 
 def _bialternate(A: np.ndarray) -> np.ndarray:
-    """The bialternate sum ``2 A (.) I`` (size n(n-1)/2): eigenvalues ``s_i + s_j``, ``i < j``."""
+    """The bialternate sum ``2 A (.) I`` (size n(n-1)/2): eigenvalues ``s_i + s_j``, ``i < j``.
+
+    On the antisymmetric basis ``E_pq = e_p e_q^T - e_q e_p^T`` (``p > q``) the operator
+    ``X -> A X + X A^T`` maps ``E_pq`` to ``sum_r A_rp E_rq + A_rq E_pr``.
+    """
     n = A.shape[0]
     idx = [(p, q) for p in range(1, n) for q in range(p)]
-    m = len(idx)
-    B = np.zeros((m, m))
     pos = {pq: k for k, pq in enumerate(idx)}
+    B = np.zeros((len(idx), len(idx)))
     for k, (p, q) in enumerate(idx):
-        # (A X + X A^T) on the antisymmetric basis e_p e_q^T - e_q e_p^T
         for r in range(n):
-            for (i, j, sign) in ((r, q, A[r, p]), (p, r, A[r, q])):
-                # contribution sign * (e_i e_j^T - e_j e_i^T) with i, j
-                if i == j or sign == 0.0:
+            for i, j, value in ((r, q, A[r, p]), (p, r, A[r, q])):
+                if i == j or value == 0.0:
                     continue
-                a, b, s = (i, j, sign) if i > j else (j, i, -sign)
-                B[pos[(a, b)], k] += s
+                a, b, sign = (i, j, 1.0) if i > j else (j, i, -1.0)
+                B[pos[(a, b)], k] += sign * value
     return B
+
+
+def _hopf_loads(pen: _Pencil, lo: float, hi: float) -> list[float]:
+    """Real ``P`` in ``(lo, hi)`` with ``det(B0 + P B1) = 0`` (a pair ``s_i + s_j = 0``).
+
+    As the eigenvalues ``1/P`` of ``-B0^-1 B1`` (a standard eigenproblem, faster than the
+    generalised one) when ``B0`` (the unloaded chain) is well conditioned, else by QZ.
+    """
+    from scipy.linalg import eigvals
+
+    B0, B1 = _bialternate(pen.A0), _bialternate(pen.A1)
+    try:
+        if np.linalg.cond(B0) < 1e10:
+            mu = np.linalg.eigvals(-np.linalg.solve(B0, B1))
+            big = np.abs(mu) > 1e-14 * max(np.max(np.abs(mu)), 1e-300)
+            return _finite_real(1.0 / mu[big], lo, hi)
+    except np.linalg.LinAlgError:  # pragma: no cover - singular B0: fall through to QZ
+        pass
+    return _finite_real(eigvals(B0, -B1), lo, hi)
 
 
 def chain_critical_loads(chain, load, P_range):
@@ -171,110 +210,94 @@ def chain_critical_loads(chain, load, P_range):
     from .linear import REGIMES, CriticalLoads, Transition
 
     cls = load_class(load)
+    pen = _Pencil(chain, cls)
     lo, hi = P_range
-    static = list(chain_quasistatic_loads(chain, cls, lo, hi))
+    static = list(_finite_real(eigvals(pen.K, -pen.L), lo, hi))
     hopf: list[float] = []
     if chain.damped and not cls.conservative:
-        A0, A1 = _state_pieces(chain, cls)
-        hopf = _finite_real(eigvals(_bialternate(A0), -_bialternate(A1)), lo, hi)
+        hopf = _hopf_loads(pen, lo, hi)
     exact = sorted(set(static) | set(hopf))
-    grid = _refined_grid(chain, cls, np.linspace(lo, hi, _SCAN))
-    points = np.unique(np.concatenate([grid, exact]))
-    # regimes on the open intervals between consecutive points
-    mids = 0.5 * (points[:-1] + points[1:])
-    codes = chain_regimes(chain, cls, mids)
+    width = hi - lo
+    # a point just either side of each exact boundary, so that no cell straddles one
+    sides = [x for c in exact for x in (c - 1e-9 * max(abs(c), width), c + 1e-9 * max(abs(c),
+                                                                                      width))]
+    base = np.unique(np.clip(np.concatenate([np.linspace(lo, hi, _SCAN), sides]), lo, hi))
+    if cls.conservative:
+        pts = np.unique(np.concatenate([[lo, hi], sides]))
+        mids = 0.5 * (pts[:-1] + pts[1:])
+        codes = pen.regimes(mids)
+        probe = mids
+    else:
+        pts, specs = _refined_grid(pen, base)
+        codes = pen.classify(specs)
+        probe = pts
     transitions = []
-    for k in range(len(mids) - 1):
+    for k in range(len(probe) - 1):
         ra, rb = int(codes[k]), int(codes[k + 1])
         if ra == rb:
             continue
-        edge = float(points[k + 1])
-        if edge in static:
-            Pc, mech = edge, "static"
-        elif edge in hopf:
-            Pc, mech = edge, "hopf"
+        a, b = float(probe[k]), float(probe[k + 1])
+        inside = [c for c in exact if a <= c <= b]
+        if inside:
+            Pc = inside[0]
+            mech = "static" if Pc in static else "hopf"
         else:
-            Pc, mech = _bisect(chain, cls, float(mids[k]), float(mids[k + 1]), ra), "collision"
-        transitions.append(Transition(Pc, REGIMES[ra], REGIMES[rb], mech))
-    at_zero = REGIMES[int(chain_regimes(chain, cls, [0.0])[0])] if lo <= 0 <= hi else None
+            Pc, mech = _bisect(pen, a, b, ra), "collision"
+        transitions.append(Transition(float(Pc), REGIMES[ra], REGIMES[rb], mech))
+    at_zero = REGIMES[int(pen.regimes([0.0])[0])] if lo <= 0 <= hi else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), tuple(static), at_zero,
                          REGIMES[int(codes[0])], None)
-
-
-def _spectra(chain, cls, P: np.ndarray) -> np.ndarray:
-    """The eigenvalues whose collisions can change the regime, at each load, shape (n, m).
-
-    Damped: the roots ``s`` of the state matrix; undamped: the eigenvalues ``mu`` of
-    ``M^-1 (K + P L)``.
-    """
-    M, C, K, L = chain_matrices(chain, cls)
-    if chain.damped:
-        A0, A1 = _state_pieces(chain, cls)
-        return np.linalg.eigvals(A0[None] + P[:, None, None] * A1[None])
-    E = K[None] + P[:, None, None] * L[None]
-    return np.linalg.eigvals(np.linalg.solve(M[None], E))
 
 
 def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray:
     """Cells whose eigenvalues may collide between the cell's ends (vectorised over cells).
 
-    With ``d`` the largest distance from an eigenvalue at one end to the nearest one at the
-    other (how far the spectrum moves across the cell) and ``g`` the smallest distance
-    between two eigenvalues at either end, a cell is unresolved when ``d > g / 2``: two
-    eigenvalues may meet inside it. For a damped chain only the roots with ``Re s >= 0`` at
-    an end take part (a collision in the left half-plane changes no regime).
+    For each eigenvalue at one end, ``d`` is the distance to the nearest eigenvalue at the
+    other end (how far it moves across the cell) and ``g`` the distance to its nearest
+    neighbour at its own end; a cell is unresolved when some eigenvalue has ``d > g / 2``:
+    it may meet its neighbour inside the cell. For a damped chain only the roots with
+    ``Re s >= 0`` take part (a collision in the left half-plane changes no regime).
     """
-    def keep(lam):
-        if not damped:
-            return lam
-        scale = np.max(np.abs(lam), axis=-1, keepdims=True)
-        return np.where(lam.real >= -_TOL_RE * scale, lam, np.nan)
+    m = left.shape[1]
+    eye = np.eye(m, dtype=bool)[None]
 
-    a, b = keep(left), keep(right)
-    cross = np.abs(a[:, :, None] - right[:, None, :])
-    back = np.abs(b[:, :, None] - left[:, None, :])
-    move = np.maximum(np.nanmax(np.where(np.isnan(cross), -np.inf, cross).min(axis=2), axis=1),
-                      np.nanmax(np.where(np.isnan(back), -np.inf, back).min(axis=2), axis=1))
+    def side(lam, other):
+        d = np.abs(lam[:, :, None] - other[:, None, :]).min(axis=2)
+        own = np.abs(lam[:, :, None] - lam[:, None, :])
+        g = np.where(eye, np.inf, own).min(axis=2)
+        bad = d > 0.5 * g
+        if damped:
+            scale = np.max(np.abs(lam), axis=-1, keepdims=True)
+            bad &= lam.real >= -_TOL_RE * scale
+        return np.any(bad, axis=1)
 
-    def gap(lam, full):
-        d = np.abs(lam[:, :, None] - full[:, None, :])
-        m = full.shape[1]
-        d[:, np.arange(m), np.arange(m)] = np.inf
-        d = np.where(np.isnan(d), np.inf, d)
-        return d.min(axis=(1, 2))
-
-    g = np.minimum(gap(a, left), gap(b, right))
-    return move > 0.5 * g
+    return side(left, right) | side(right, left)
 
 
-def _refined_grid(chain, cls, grid: np.ndarray, levels: int = 6,
-                  max_points: int = 20_000) -> np.ndarray:
-    """The scan grid, refined where the eigenvalues cannot be followed from cell end to end.
+def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 6,
+                  max_points: int = 20_000):
+    """Grid and spectra, refined where the eigenvalues cannot be followed from cell end to end.
 
     An unresolved cell (:func:`_unresolved`) is split in 8, up to ``levels`` times, so that
     collisions that open and close a regime within one coarse cell are still seen.
     """
-    if cls.conservative:
-        return grid
-    lam = _spectra(chain, cls, grid)
-    pts, specs = grid, lam
+    pts, specs = grid, pen.spectra(grid)
     for _ in range(levels):
-        bad = np.nonzero(_unresolved(specs[:-1], specs[1:], chain.damped))[0]
+        bad = np.nonzero(_unresolved(specs[:-1], specs[1:], pen.damped))[0]
         if bad.size == 0 or pts.size + 7 * bad.size > max_points:
             break
         new = np.concatenate([np.linspace(pts[i], pts[i + 1], 9)[1:-1] for i in bad])
-        new_specs = _spectra(chain, cls, new)
         allp = np.concatenate([pts, new])
         order = np.argsort(allp, kind="stable")
-        pts, specs = allp[order], np.concatenate([specs, new_specs])[order]
-    return pts
+        pts, specs = allp[order], np.concatenate([specs, pen.spectra(new)])[order]
+    return pts, specs
 
 
-def _bisect(chain, cls, a: float, b: float, ra: int) -> float:
+def _bisect(pen: _Pencil, a: float, b: float, ra: int) -> float:
+    """The load in ``(a, b)`` where the regime leaves ``ra``: 15 probes per round, to 1e-13."""
     while b - a > 1e-13 * max(1.0, abs(a), abs(b)):
-        mid = 0.5 * (a + b)
-        if int(chain_regimes(chain, cls, [mid])[0]) == ra:
-            a = mid
-        else:
-            b = mid
+        xs = np.linspace(a, b, 17)[1:-1]
+        codes = pen.regimes(xs)
+        k = int(np.argmax(codes != ra)) if np.any(codes != ra) else len(xs)
+        a, b = (xs[k - 1] if k > 0 else a), (xs[k] if k < len(xs) else b)
     return 0.5 * (a + b)
