@@ -125,7 +125,7 @@ def test_console_script_end_to_end():
                            "dead"], capture_output=True, text=True)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     # Appendix A: the first dead-load bifurcation (3 - sqrt 5)/2 k/l
-    expect = formulas.dead_quasistatic()[0] * 0.531 / 0.120
+    expect = formulas.dead_bifurcation_loads()[0] * 0.531 / 0.120
     assert json.loads(proc.stdout)["dead"]["quasistatic"][0] == pytest.approx(expect, rel=1e-12)
     bad = subprocess.run([sys.executable, "-m", "reut.cli", "critical", "--set", "c1=-1"],
                          capture_output=True, text=True)  # fmt: skip

@@ -13,10 +13,10 @@ from reut.experiment import (
 
 
 def test_measurements_are_the_printed_values_with_citation():
-    # Fig. risultati1 caption: P_cr,fl = 6.27 N, P_cr,div = 18.72 N
+    # Fig. 8 caption (Fig. risultati1 of the source): P_cr,fl = 6.27 N, P_cr,div = 18.72 N
     assert [(m.kind, m.P) for m in MEASUREMENTS] == [("flutter", 6.27), ("divergence", 18.72)]
-    assert all(m.source == "Fig. risultati1" for m in MEASUREMENTS)
-    assert "risultati1" in CITATION and "103741" in CITATION
+    assert all(m.source == "Fig. 8" for m in MEASUREMENTS)
+    assert "Fig. 8" in CITATION and "103741" in CITATION
     assert MEASUREMENTS[0].tolerance == pytest.approx(0.005)
 
 

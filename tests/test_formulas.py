@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given
 
 from reut import Column, critical_loads, formulas, limit_flutter_load
+from reut import formulas as F  # noqa: E402
 from strategies import positive
 
 
@@ -25,7 +26,7 @@ def _P(col, load="reut", up_to=None):
 def test_kaz_general_mass_matrix(rho, rho3, l, l3, k, mh, mt):
     # (kaz): P = k/l (mu1 -+ 2 sqrt(det M)) / mu2, any M (point masses included)
     col = _symmetric(rho, rho3, l, l3, k, m_hinge=mh, m_tip=mt)
-    expect = formulas.kaz(*col.mass_coefficients(), k, l)
+    expect = formulas.undamped_flutter_interval(*col.mass_coefficients(), k, l)
     np.testing.assert_allclose(_P(col, up_to=expect[1]), expect, rtol=1e-9)
 
 
@@ -34,14 +35,15 @@ def test_kaz_general_mass_matrix(rho, rho3, l, l3, k, mh, mt):
 def test_fluttazz(rho, rho3, l, l3, k):
     # (fluttazz) in units of k/l with rho_bar = rho3/rho, l_bar = l3/l
     col = _symmetric(rho, rho3, l, l3, k)
-    expect = np.array(formulas.fluttazz(rho3 / rho, l3 / l)) * k / l
+    expect = np.array(F.undamped_flutter_interval_heavy(rho3 / rho, l3 / l)) * k / l
     np.testing.assert_allclose(_P(col, up_to=expect[1]), expect, rtol=1e-9)
 
 
 def test_flot_is_fluttazz_without_blade_mass():
-    # (flot) = (fluttazz) at rho_bar = 0: 2.542 and 4.658 k/l
-    np.testing.assert_allclose(formulas.flot(), formulas.fluttazz(0.0, 2.0), rtol=1e-15)
-    assert formulas.flot() == pytest.approx((2.542, 4.658), abs=5e-4)
+    # Eq. (23) = Eq. (22) at rho_bar = 0: 2.542 and 4.658 k/l
+    np.testing.assert_allclose(F.undamped_flutter_interval_massless_blade(),
+                               F.undamped_flutter_interval_heavy(0.0, 2.0), rtol=1e-15)
+    assert F.undamped_flutter_interval_massless_blade() == pytest.approx((2.542, 4.658), abs=5e-4)
 
 
 @given(rho=positive(0.05, 2), rho3=positive(0, 2), l=positive(0.05, 1), l3=positive(0.05, 1),
@@ -49,7 +51,7 @@ def test_flot_is_fluttazz_without_blade_mass():
 def test_pernac_is_the_damped_flutter_load(rho, rho3, l, l3, k, c):
     # (pernac): the Routh-Hurwitz bound (hur)_3 for c1 = c2 = c
     col = _symmetric(rho, rho3, l, l3, k, c)
-    expect = formulas.pernac(k, l, c, rho, rho3 / rho, l3 / l)
+    expect = F.damped_flutter_load_heavy(k, l, c, rho, rho3 / rho, l3 / l)
     assert _P(col, up_to=expect)[0] == pytest.approx(expect, rel=1e-9)
     general = formulas.hurwitz_flutter_bound(*col.mass_coefficients(), k, l, c)
     assert general == pytest.approx(expect, rel=1e-12)
@@ -57,9 +59,9 @@ def test_pernac_is_the_damped_flutter_load(rho, rho3, l, l3, k, c):
 
 @pytest.mark.parametrize("c", [0.0, 0.002, 0.006, 0.012, 0.03])
 def test_paradosso_massless_blade(c):
-    # (paradosso): 74/45 k/l + 1.2 c^2 / (rho l^4), at several c on the rig's massless-blade set
+    # Eq. (29): 74/45 k/l + 1.2 c^2 / (rho l^4), at several c on the rig's massless-blade set
     col = Column.preset("bigoni2020-massless-blade")
-    expect = formulas.paradosso(col.k1, col.l1, c, col.rho1)
+    expect = F.damped_flutter_load_massless_blade(col.k1, col.l1, c, col.rho1)
     if c == 0.0:
         got = limit_flutter_load(col, "reut")
     else:
@@ -68,9 +70,10 @@ def test_paradosso_massless_blade(c):
 
 
 def test_paradosso_as_printed():
-    # (paradosso): 1.644 k/l + 1.2 c^2 / (rho l^4)
-    assert formulas.paradosso(1.0, 1.0, 0.0, 1.0) == pytest.approx(1.644, abs=5e-4)
-    assert formulas.paradosso(1.0, 1.0, 1.0, 1.0) - 74 / 45 == pytest.approx(1.2)
+    # Eq. (29): 1.644 k/l + 1.2 c^2 / (rho l^4)
+    limit = F.damped_flutter_load_massless_blade(1.0, 1.0, 0.0, 1.0)
+    assert limit == pytest.approx(1.644, abs=5e-4)
+    assert F.damped_flutter_load_massless_blade(1.0, 1.0, 1.0, 1.0) - 74 / 45 == pytest.approx(1.2)
 
 
 @given(l=positive(0.05, 1), k=positive(0.1, 10), rho=positive(0.05, 2), rho3=positive(0, 2))
@@ -80,19 +83,19 @@ def test_quasistatic_closed_forms(l, k, rho, rho3):
     u = k / l
     np.testing.assert_allclose(
         np.array(critical_loads(col, "dead").quasistatic) / u,
-        formulas.dead_quasistatic(),
+        formulas.dead_bifurcation_loads(),
         rtol=1e-10,
     )
     np.testing.assert_allclose(
         np.array(critical_loads(col, "contact").quasistatic) / u,
-        formulas.contact_quasistatic(),
+        formulas.contact_bifurcation_loads(),
         rtol=1e-10,
     )
 
 
 def test_closed_form_values_as_printed():
-    assert formulas.dead_quasistatic() == pytest.approx((0.3820, 2.618), abs=5e-4)
-    assert formulas.contact_quasistatic() == pytest.approx((-0.281, 1.781), abs=5e-4)
+    assert formulas.dead_bifurcation_loads() == pytest.approx((0.3820, 2.618), abs=5e-4)
+    assert formulas.contact_bifurcation_loads() == pytest.approx((-0.281, 1.781), abs=5e-4)
     z = formulas.ziegler_pendulum()
     assert z["flutter"] == pytest.approx(2.086, abs=5e-4)
     assert z["divergence"] == pytest.approx(4.914, abs=5e-4)
@@ -109,7 +112,8 @@ def test_ziegler_pendulum_against_solver():
 def test_rig_values(rig):
     # (fluttazz) and (pernac) evaluated at the rig give (intervallaz): 8.34, 14.26 and 5.55 N
     u = rig.load_unit
-    lo, hi = formulas.fluttazz(rig.rho3 / rig.rho1, rig.l3 / rig.l1)
+    lo, hi = F.undamped_flutter_interval_heavy(rig.rho3 / rig.rho1, rig.l3 / rig.l1)
     assert (lo * u, hi * u) == pytest.approx((8.34, 14.26), abs=0.005)
-    pc = formulas.pernac(rig.k1, rig.l1, rig.c1, rig.rho1, rig.rho3 / rig.rho1, rig.l3 / rig.l1)
+    pc = F.damped_flutter_load_heavy(rig.k1, rig.l1, rig.c1, rig.rho1, rig.rho3 / rig.rho1,
+                                     rig.l3 / rig.l1)
     assert pc == pytest.approx(5.55, abs=0.005)

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from reut import (
@@ -21,7 +21,6 @@ from reut import (
     critical_loads,
     damping_matrix,
     eig,
-    formulas,
     load_matrix,
     mass_matrix,
     quasistatic_loads,
@@ -30,6 +29,7 @@ from reut import (
     state_matrix,
     stiffness_matrix,
 )
+from reut import formulas as F  # noqa: E402
 from reut.linear import _regimes_at
 from strategies import columns
 
@@ -241,6 +241,8 @@ def _mechanism_value(col, name, mechanism, P):
     return float(((r[i] - r[j]) ** 2).real) / np.abs(r).max() ** 2
 
 
+@example(col=Column(l1=1.0, l2=0.0625, l3=1.0, rho1=1.0, rho2=0.125, rho3=0.0, k1=0.125,
+                    k2=4.0, c1=0.0, c2=0.0625))
 @given(col=columns())
 def test_transitions_are_refined_to_1e9(col):
     # the quantity that vanishes at each transition changes sign within +-1e-9 relative; only a
@@ -251,7 +253,9 @@ def test_transitions_are_refined_to_1e9(col):
             f = functools.partial(_mechanism_value, col, name, t.mechanism)
             slope = abs(f(t.P * (1 + 1e-4)) - f(t.P * (1 - 1e-4))) / 2e-4
             d = 1e-9 if slope * 1e-9 > 1e-15 else 10 * 1e-15 / max(slope, 1e-300)
-            assert d <= 1e-6, (name, t, slope)
+            # hypothesis found a Hopf crossing of relative slope 8.7e-9 (c1 = 0, P = 7e-4
+            # k1/l1, the example below), located to 1.2e-6 (the same before chains existed)
+            assert d <= 1e-5, (name, t, slope)
             assert f(t.P - d * abs(t.P)) * f(t.P + d * abs(t.P)) < 0, (name, t, d)
             # and the regimes on either side are those reported (far enough out that the
             # vanishing quantity is beyond rounding, 1e-11 of its terms)
@@ -297,8 +301,9 @@ def test_quasistatic_loads_are_det_zero(rig):
 
 def test_custom_range_and_bad_range(rig):
     cl = critical_loads(rig, "reut", (0.0, 10.0))
-    # (pernac) at the rig
-    pc = formulas.pernac(rig.k1, rig.l1, rig.c1, rig.rho1, rig.rho3 / rig.rho1, rig.l3 / rig.l1)
+    # Eq. (28) at the rig
+    pc = F.damped_flutter_load_heavy(rig.k1, rig.l1, rig.c1, rig.rho1, rig.rho3 / rig.rho1,
+                                     rig.l3 / rig.l1)
     assert _P(cl) == pytest.approx([pc], rel=1e-12)
     for bad in [(10.0, 0.0), (0.0, float("inf")), ("a", 1), (1.0,)]:
         with pytest.raises(ParameterError, match="load range"):

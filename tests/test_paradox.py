@@ -14,13 +14,14 @@ from reut import (
     limit_flutter_load,
     ziegler_paradox,
 )
+from reut import formulas as F  # noqa: E402
 
 
 def test_paradox_curve_on_the_rig(rig):
     c = np.geomspace(1e-6, 0.05, 25)
     pc = ziegler_paradox(rig, "reut", c=c)
     # (pernac): the flutter load grows with c^2 from the c -> 0 limit
-    expect = [formulas.pernac(rig.k1, rig.l1, x, rig.rho1, rig.rho3 / rig.rho1,
+    expect = [F.damped_flutter_load_heavy(rig.k1, rig.l1, x, rig.rho1, rig.rho3 / rig.rho1,
                               rig.l3 / rig.l1) for x in c]  # fmt: skip
     np.testing.assert_allclose(pc.flutter_load, expect, rtol=1e-9)
     assert np.all(np.diff(pc.flutter_load) > 0)
@@ -29,8 +30,8 @@ def test_paradox_curve_on_the_rig(rig):
     assert pc.limit_flutter_load == pytest.approx(pc.flutter_load[0], rel=1e-6)
     # the jump of (paradosso)/(pernac) at c -> 0 against (fluttazz): 8.34 N - 5.26 N
     rb, lb = rig.rho3 / rig.rho1, rig.l3 / rig.l1
-    undamped = formulas.fluttazz(rb, lb)[0] * rig.load_unit
-    limit = formulas.pernac(rig.k1, rig.l1, 0.0, rig.rho1, rb, lb)
+    undamped = F.undamped_flutter_interval_heavy(rb, lb)[0] * rig.load_unit
+    limit = F.damped_flutter_load_heavy(rig.k1, rig.l1, 0.0, rig.rho1, rb, lb)
     assert pc.jump == pytest.approx(undamped - limit, rel=1e-9)
     assert pc.limit_flutter_load == pytest.approx(limit, rel=1e-12)
     d = pc.to_dict()

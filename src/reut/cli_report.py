@@ -202,7 +202,7 @@ def register(sub) -> None:
     k.set_defaults(func=run_plot)
 
     k = kinds.add_parser(
-        "thresholds", help="Fig. risultati1: predicted intervals [N] and the measured loads"
+        "thresholds", help="Fig. 8: predicted intervals [N] and the measured loads"
     )
     add_column_options(k)
     _out_option(k, "thresholds.png", "figure")

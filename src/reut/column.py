@@ -1,6 +1,6 @@
 """The column's physical parameters: one immutable, validated object and its presets.
 
-The model is the double pendulum of Bigoni & Misseroni (2020), Sect. 2 and Fig. reutinino: two
+The model is the double pendulum of Bigoni & Misseroni (2020), Sect. 2 and Fig. 5: two
 heavy rigid bars (o-u of length ``l1``, u-v of length ``l2``) joined by viscoelastic hinges at o
 (``k1``, ``c1``) and u (``k2``, ``c2``), with a heavy rigid blade of length ``l3`` rigidly attached
 at v, orthogonal to u-v and centred on it. Two concentrated masses may be added: ``m_hinge`` at
@@ -319,9 +319,9 @@ class Column:
         return Chain.from_column(self)
 
     def mass_coefficients(self) -> tuple[float, float, float]:
-        """The constant coefficients of the mass matrix (nonlinearazzo) [kg m^2].
+        """The constant coefficients of the mass matrix Eq. (10) [kg m^2].
 
-        Returns ``(M11, M12, M22)`` such that the inertia terms of (nonlinearazzo) read
+        Returns ``(M11, M12, M22)`` such that the inertia terms of Eq. (10) read
         ``M11 a1'' + M12 cos(a1 - a2) a2''`` and ``M12 cos(a1 - a2) a1'' + M22 a2''``. The blade
         contributes a mass ``rho3 l3`` at v and a rotary inertia ``rho3 l3^3 / 12``.
         """
@@ -346,7 +346,7 @@ class Column:
 
 
 def mass_coefficients(l1, l2, l3, rho1, rho2, rho3, m_hinge, m_tip):
-    """Coefficients ``(M11, M12, M22)`` of (nonlinearazzo) [kg m^2], scalars or arrays.
+    """Coefficients ``(M11, M12, M22)`` of Eq. (10) [kg m^2], scalars or arrays.
 
     From the inertia integrals of App. A: bar 1 gives ``rho1 l1^3 / 3``; bar 2, the blade
     (mass ``rho3 l3`` at v, rotary inertia ``rho3 l3^3 / 12``) and the point masses

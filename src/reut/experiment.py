@@ -1,10 +1,10 @@
 """The rig's measured instability thresholds, as data with their citation, and their check.
 
-Bigoni & Misseroni (2020), Sect. 4 and Fig. risultati1: on the rig of Appendix B (preset
+Bigoni & Misseroni (2020), Sect. 4 and Fig. 8: on the rig of Appendix B (preset
 ``bigoni2020``) flutter was first observed at ``P_cr,fl = 6.27 N`` and divergence at
 ``P_cr,div = 18.72 N`` (loads measured on the axis of the cylinder). The paper's claim is that
 each lies between the thresholds of the viscoelastic model (hinge viscosities ``c1 = c2 =
-0.012 N m s/rad``) and of the purely elastic one (``c1 = c2 = 0``), Eq. (intervallaz)::
+0.012 N m s/rad``) and of the purely elastic one (``c1 = c2 = 0``), Eq. (34)::
 
     flutter:    5.55 N (viscoelastic)  <  6.27 N  <   8.34 N (elastic)
     divergence: 14.26 N (elastic)      < 18.72 N  <  20.44 N (viscoelastic)
@@ -33,7 +33,7 @@ __all__ = [
 CITATION = (
     "Bigoni D., Misseroni D. (2020), Structures loaded with a force acting along a fixed "
     "straight line, or the Reut's column problem, J. Mech. Phys. Solids 134, 103741, "
-    "Fig. risultati1 and Eq. (intervallaz)"
+    "Fig. 8 and Eq. (34)"
 )
 
 
@@ -56,7 +56,7 @@ class Measurement:
     kind: str
     P: float
     text: str
-    source: str = "Fig. risultati1"
+    source: str = "Fig. 8"
 
     @property
     def tolerance(self) -> float:
@@ -70,7 +70,7 @@ def _half_unit(text: str) -> float:
     return 0.5 * 10.0 ** (-decimals)
 
 
-#: The two measured thresholds of Fig. risultati1.
+#: The two measured thresholds of Fig. 8.
 MEASUREMENTS: tuple[Measurement, ...] = (
     Measurement("flutter", 6.27, "6.27"),
     Measurement("divergence", 18.72, "18.72"),
@@ -172,7 +172,7 @@ def predicted_thresholds(column=None) -> dict[str, dict[str, float]]:
 
 
 def check_measurements(column=None, measurements=MEASUREMENTS) -> tuple[IntervalCheck, ...]:
-    """Tell whether each measured threshold lies in the interval (intervallaz).
+    """Tell whether each measured threshold lies in the interval Eq. (34).
 
     Parameters
     ----------

@@ -5,19 +5,27 @@ against which the tests check it. The closed forms hold for the paper's symmetri
 ``l1 = l2 = l``, ``k1 = k2 = k`` (and, where stated, ``rho1 = rho2 = rho``, ``c1 = c2 = c``,
 no point masses). Loads are compressive for ``P > 0``.
 
-============================  ==========================================================
-function                      paper
-============================  ==========================================================
-:func:`kaz`                   (kaz): undamped flutter interval for a general mass matrix
-:func:`fluttazz`              (fluttazz): the same for the heavy bars and blade [k/l]
-:func:`flot`                  (flot): massless blade, (36 -+ 4 sqrt 7)/10 [k/l]
-:func:`hurwitz_flutter_bound` (hur)_3 solved for P: damped flutter load, general M [N]
-:func:`pernac`                (pernac): the same for the heavy bars and blade [N]
-:func:`paradosso`             (paradosso): massless blade, 74/45 k/l + 1.2 c^2/(rho l^4) [N]
-:func:`dead_quasistatic`      Appendix A: (3 -+ sqrt 5)/2 [k/l]
-:func:`contact_quasistatic`   Appendix A: (3 -+ sqrt 17)/4 [k/l]
-:func:`ziegler_pendulum`      Ziegler (1952): (7/2 -+ sqrt 2) [k/l] and 41/28 [k/l]
-============================  ==========================================================
+Equation numbers are those of the published article (the LaTeX label of the source in
+brackets, for the reader of ``shared/paper``):
+
+:func:`undamped_flutter_interval`
+    Eq. (21) [kaz]: the undamped flutter interval for a general mass matrix [N].
+:func:`undamped_flutter_interval_heavy`
+    Eq. (22) [fluttazz]: the same for the heavy bars and blade [k/l].
+:func:`undamped_flutter_interval_massless_blade`
+    Eq. (23) [flot]: massless blade, (36 -+ 4 sqrt 7)/10 [k/l].
+:func:`hurwitz_flutter_bound`
+    Eq. (26)_3 [hur] solved for P: the damped flutter load, general mass matrix [N].
+:func:`damped_flutter_load_heavy`
+    Eq. (28) [pernac]: the same for the heavy bars and blade [N].
+:func:`damped_flutter_load_massless_blade`
+    Eq. (29) [paradosso]: massless blade, 74/45 k/l + 1.2 c^2/(rho l^4) [N].
+:func:`dead_bifurcation_loads`
+    App. A: the dead load's quasi-static bifurcations, (3 -+ sqrt 5)/2 [k/l].
+:func:`contact_bifurcation_loads`
+    App. A: the contact load's, (3 -+ sqrt 17)/4 [k/l].
+:func:`ziegler_pendulum`
+    Ziegler (1952): (7/2 -+ sqrt 2) [k/l] and 41/28 [k/l].
 """
 
 from __future__ import annotations
@@ -28,14 +36,14 @@ from ._checks import real
 from .errors import ParameterError
 
 __all__ = [
-    "kaz",
-    "fluttazz",
-    "flot",
+    "undamped_flutter_interval",
+    "undamped_flutter_interval_heavy",
+    "undamped_flutter_interval_massless_blade",
     "hurwitz_flutter_bound",
-    "pernac",
-    "paradosso",
-    "dead_quasistatic",
-    "contact_quasistatic",
+    "damped_flutter_load_heavy",
+    "damped_flutter_load_massless_blade",
+    "dead_bifurcation_loads",
+    "contact_bifurcation_loads",
     "ziegler_pendulum",
 ]
 
@@ -55,8 +63,9 @@ def _kl(k, l) -> tuple[float, float]:
     return real("k", k, "N m/rad", "positive"), real("l", l, "m", "positive")
 
 
-def kaz(M11: float, M12: float, M22: float, k: float, l: float) -> tuple[float, float]:
-    """Undamped flutter interval of the Reut (and Ziegler) column, Eq. (kaz).
+def undamped_flutter_interval(M11: float, M12: float, M22: float, k: float,
+                              l: float) -> tuple[float, float]:
+    """Undamped flutter interval of the Reut (and Ziegler) column, Eq. (21).
 
     Parameters
     ----------
@@ -80,8 +89,8 @@ def kaz(M11: float, M12: float, M22: float, k: float, l: float) -> tuple[float, 
     return (k / l * (mu1 - root) / mu2, k / l * (mu1 + root) / mu2)
 
 
-def fluttazz(rho_bar: float, l_bar: float) -> tuple[float, float]:
-    """Undamped flutter interval in units of ``k/l``, Eq. (fluttazz).
+def undamped_flutter_interval_heavy(rho_bar: float, l_bar: float) -> tuple[float, float]:
+    """Undamped flutter interval in units of ``k/l``, Eq. (22).
 
     Parameters
     ----------
@@ -104,18 +113,18 @@ def fluttazz(rho_bar: float, l_bar: float) -> tuple[float, float]:
     return ((num - root) / den, (num + root) / den)
 
 
-def flot() -> tuple[float, float]:
-    """Undamped flutter interval with a massless blade, Eq. (flot): (36 -+ 4 sqrt 7)/10 [k/l]."""
+def undamped_flutter_interval_massless_blade() -> tuple[float, float]:
+    """Undamped flutter interval with a massless blade, Eq. (23): (36 -+ 4 sqrt 7)/10 [k/l]."""
     return ((36 - 4 * math.sqrt(7)) / 10, (36 + 4 * math.sqrt(7)) / 10)
 
 
 def hurwitz_flutter_bound(
     M11: float, M12: float, M22: float, k: float, l: float, c: float
 ) -> float:
-    """Damped flutter load from the Routh-Hurwitz condition (hur)_3, general mass matrix [N].
+    """Damped flutter load from the Routh-Hurwitz condition Eq. (26)_3, general mass matrix [N].
 
     ``P < [ (k/l) (mu1^2 - 4 det M) / (2 mu1) + c^2 / l ] / mu2`` with
-    ``mu1 = M11 + 2 M22 + 2 M12`` and ``mu2 = M22 + M12`` (Sect. 2.2, before (pernac)).
+    ``mu1 = M11 + 2 M22 + 2 M12`` and ``mu2 = M22 + M12`` (Sect. 2.2, before Eq. (28)).
 
     Parameters
     ----------
@@ -142,8 +151,9 @@ def hurwitz_flutter_bound(
     return (k / l * (mu1**2 - 4 * det) / (2 * mu1) + c**2 / l) / mu2
 
 
-def pernac(k: float, l: float, c: float, rho: float, rho_bar: float, l_bar: float) -> float:
-    """Damped flutter load of the heavy column, Eq. (pernac) [N].
+def damped_flutter_load_heavy(k: float, l: float, c: float, rho: float, rho_bar: float,
+                              l_bar: float) -> float:
+    """Damped flutter load of the heavy column, Eq. (28) [N].
 
     Parameters
     ----------
@@ -180,11 +190,11 @@ def pernac(k: float, l: float, c: float, rho: float, rho_bar: float, l_bar: floa
     return (k / l * num / den + 12 * c**2 / (rho * l**4)) / (10 + rl * (24 + l_bar**2))
 
 
-def paradosso(k: float, l: float, c: float, rho: float) -> float:
-    """Damped flutter load with a massless blade, Eq. (paradosso) [N].
+def damped_flutter_load_massless_blade(k: float, l: float, c: float, rho: float) -> float:
+    """Damped flutter load with a massless blade, Eq. (29) [N].
 
     ``74/45 k/l + 12 c^2 / (10 rho l^4)``: its limit for ``c -> 0`` (1.644 k/l) is below the
-    undamped 2.542 k/l of (flot), the Ziegler paradox.
+    undamped 2.542 k/l of Eq. (23), the Ziegler paradox.
 
     Parameters
     ----------
@@ -208,12 +218,12 @@ def paradosso(k: float, l: float, c: float, rho: float) -> float:
     return 74 / 45 * k / l + 12 * c**2 / (10 * rho * l**4)
 
 
-def dead_quasistatic() -> tuple[float, float]:
-    """Quasi-static bifurcations under the dead load, Appendix A: (3 -+ sqrt 5)/2 [k/l]."""
+def dead_bifurcation_loads() -> tuple[float, float]:
+    """Quasi-static bifurcations under the dead load, App. A: (3 -+ sqrt 5)/2 [k/l]."""
     return ((3 - math.sqrt(5)) / 2, (3 + math.sqrt(5)) / 2)
 
 
-def contact_quasistatic() -> tuple[float, float]:
+def contact_bifurcation_loads() -> tuple[float, float]:
     """Tensile and compressive bifurcations under frictionless contact: (3 -+ sqrt 17)/4 [k/l]."""
     return ((3 - math.sqrt(17)) / 4, (3 + math.sqrt(17)) / 4)
 

@@ -2,19 +2,19 @@
 
 The blade of the column is pressed with a constant normal force ``R`` [N] against a cylinder that
 moves along ``e1`` at the speed ``v_p`` [m/s]. The friction force acts at the point w of the blade
-on the ``e1`` axis, Eq. (oca), along ``-e1``; its magnitude is ``P = R mu(v_rel)``, Eq. (tzioo),
-with the sliding speed, Eq. (catzone),
+on the ``e1`` axis, Eq. (2), along ``-e1``; its magnitude is ``P = R mu(v_rel)``, Eq. (32),
+with the sliding speed, Eq. (33),
 
     v_rel = v_p + l1 sin(alpha1) (alpha2' - alpha1')          [m/s],
 
 compressive (``P > 0``) for ``v_rel > 0``. Given ``P``, the load enters the equations of motion
-exactly as the ideal Reut load (Table externalpower): ``Q1 = l1 P sin(alpha1)``, ``Q2 = -Q1``.
+exactly as the ideal Reut load (Table 1): ``Q1 = l1 P sin(alpha1)``, ``Q2 = -Q1``.
 
 Model assumptions
 -----------------
 * ``R`` is constant and the contact never leaves the ``e1`` axis; only the ``e1`` component of the
-  sliding velocity drives the friction (the paper's Eq. (tzioo)); the transverse velocity of w,
-  Eq. (catzo), is resisted by nothing.
+  sliding velocity drives the friction (the paper's Eq. (32)); the transverse velocity of w,
+  Eq. (3), is resisted by nothing.
 * Coulomb's law ``P = R mu_d sign(v_rel)`` is regularised, as the paper does following Martins et
   al. (1990), so that the equations remain ordinary differential equations. **The regularised
   law has no true stick phase**: inside the band ``|v_rel| < eps |v_p|`` the contact creeps, and
@@ -34,7 +34,7 @@ then dimensionless (a width of 4 % of the cylinder speed, 0.8 mm/s for the rig),
 continuous with a continuous slope, and in the straight configuration (``x = sign(v_p)``) the
 load is exactly ``P0 = mu_d R sign(v_p)``, the paper's "load transmitted through friction in the
 straight configuration". Dividing by ``|v_p|`` rather than ``v_p`` keeps the direction of the
-force tied to the sign of ``v_rel``, as in (tzioo), for either direction of the cylinder. The
+force tied to the sign of ``v_rel``, as in Eq. (32), for either direction of the cylinder. The
 C reference ``shared/bench/dopri_ref.c`` uses the same law.
 
 Laws offered (``mu(x)`` with ``x = v_rel / |v_p|``, ``e = eps``)

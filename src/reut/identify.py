@@ -2,7 +2,7 @@
 
 The paper identifies ``k1 = k2 = k = 0.531 N m`` from a buckling test and ``c1 = c2 = c = 0.012
 N m s`` from free oscillations of the double pendulum with the first bar kept fixed, so that
-only the rotation about the second hinge is free (Fig. fig_schema). Two functions do the same
+only the rotation about the second hinge is free (Fig. 13). Two functions do the same
 for a user's own measurements:
 
 * :func:`stiffness_from_buckling`: the stiffness ``k`` (taken equal at both hinges) for which
@@ -45,7 +45,7 @@ def second_bar_inertia(column) -> float:
     Returns
     -------
     float
-        ``M22`` of (nonlinearazzo): ``rho2 l2^3/3 + (rho3 l3 + m_tip) l2^2 + rho3 l3^3/12``.
+        ``M22`` of Eq. (10): ``rho2 l2^3/3 + (rho3 l3 + m_tip) l2^2 + rho3 l3^3/12``.
     """
     return column.mass_coefficients()[2]
 

@@ -1,11 +1,11 @@
 """Linear stability of the straight column: matrices, eigenvalues, regimes, critical loads.
 
-The linearised equations (linearizzatissime) read, in matrix form (gengei),
+The linearised equations Eq. (11) read, in matrix form Eq. (12),
 
     M a'' + C a' + (K + P L) a = 0,        a = (alpha1, alpha2),
 
 with ``P > 0`` compressive. Seeking ``a = A exp(s t)`` (the paper's ``s = omega = -i Omega``,
-Eq. armonichetto) gives the characteristic polynomial
+Eq. (14)) gives the characteristic polynomial
 
     det(M s^2 + C s + K + P L) = p0 s^4 + p1 s^3 + p2 s^2 + p3 s + p4,
 
@@ -13,7 +13,7 @@ whose coefficients are polynomials in ``P`` (degree <= 1 for p2, p3 and <= 2 for
 
 Regimes: the regime is ``stable`` with no unstable root, ``flutter`` when the unstable roots are
 complex, ``divergence`` when they are real, ``flutter-divergence`` when both occur. A damped
-column is stable exactly when the Routh-Hurwitz conditions (hur) hold, so no tolerance decides
+column is stable exactly when the Routh-Hurwitz conditions Eq. (26) hold, so no tolerance decides
 stability; an undamped one (``c1 = c2 = 0``) is classified from the exact roots of the
 biquadratic ``p0 x^2 + p2 x + p4`` in ``x = s^2``, so that marginal (purely imaginary)
 stability counts as stable. The only tolerance: a root is *real* when
@@ -25,7 +25,7 @@ imaginary axis or two roots collide; along ``P`` these are the real zeros of thr
 
 * ``p4(P) = det(K + P L)`` -- a root crosses at ``s = 0`` (the quasi-static bifurcations);
 * the Hurwitz determinant ``H3 = p1 p2 p3 - p0 p3^2 - p1^2 p4`` (damped) or the discriminant
-  ``p2^2 - 4 p0 p4`` (undamped) -- a pair crosses at ``s = +-i w`` (flutter boundary), Eq. (hur);
+  ``p2^2 - 4 p0 p4`` (undamped) -- a pair crosses at ``s = +-i w`` (flutter boundary), Eq. (26);
 * the discriminant of the quartic (damped) -- two roots collide on the real axis.
 
 Their real zeros in the load range are the candidates; the regime is evaluated between
@@ -202,7 +202,7 @@ def _lmat(column, cls) -> np.ndarray:
 
 # -- matrices ------------------------------------------------------------------------------------
 def mass_matrix(column) -> np.ndarray:
-    """Mass matrix ``M`` of (gengei) at the straight configuration [kg m^2].
+    """Mass matrix ``M`` of Eq. (12) at the straight configuration [kg m^2].
 
     Parameters
     ----------
@@ -212,7 +212,7 @@ def mass_matrix(column) -> np.ndarray:
     Returns
     -------
     ndarray, shape (2, 2)
-        ``[[M11, M12], [M12, M22]]`` with the coefficients of (nonlinearazzo), point masses
+        ``[[M11, M12], [M12, M22]]`` with the coefficients of Eq. (10), point masses
         included (see :meth:`Column.mass_coefficients`).
     """
     column, chain = _dispatch(column)
@@ -223,7 +223,7 @@ def mass_matrix(column) -> np.ndarray:
 
 
 def hinge_entries(x1, x2):
-    """Entries ``((x1 + x2, -x2), (-x2, x2))`` of the hinges' matrices ``C`` and ``K`` (gengei).
+    """Entries ``((x1 + x2, -x2), (-x2, x2))`` of the hinges' matrices ``C`` and ``K`` Eq. (12).
 
     Scalars or broadcastable arrays: ``(c1, c2)`` [N m s/rad] give ``C``, ``(k1, k2)``
     [N m/rad] give ``K``.
@@ -235,7 +235,7 @@ def hinge_entries(x1, x2):
 
 
 def damping_matrix(column) -> np.ndarray:
-    """Viscosity matrix ``C`` of (gengei) [N m s/rad].
+    """Viscosity matrix ``C`` of Eq. (12) [N m s/rad].
 
     Parameters
     ----------
@@ -254,7 +254,7 @@ def damping_matrix(column) -> np.ndarray:
 
 
 def stiffness_matrix(column) -> np.ndarray:
-    """Stiffness matrix ``K`` of (gengei) [N m/rad].
+    """Stiffness matrix ``K`` of Eq. (12) [N m/rad].
 
     Parameters
     ----------
@@ -273,7 +273,7 @@ def stiffness_matrix(column) -> np.ndarray:
 
 
 def load_matrix(column, load) -> np.ndarray:
-    """Load matrix ``L`` of (gengei) [m], such that the linearised stiffness is ``K + P L``.
+    """Load matrix ``L`` of Eq. (12) [m], such that the linearised stiffness is ``K + P L``.
 
     Parameters
     ----------
@@ -285,7 +285,7 @@ def load_matrix(column, load) -> np.ndarray:
     Returns
     -------
     ndarray, shape (2, 2)
-        ``L`` as printed under (gengei), for general ``l1``, ``l2``.
+        ``L`` as printed under Eq. (12), for general ``l1``, ``l2``.
     """
     column, chain = _dispatch(column)
     if chain is not None:
@@ -461,7 +461,7 @@ def classify(values, coefficients) -> np.ndarray:
     Notes
     -----
     Damped points (``p1`` or ``p3`` nonzero) are decided by the Routh-Hurwitz conditions
-    (hur): stable when all four Hurwitz quantities exceed 1e-11 of the size of the terms they
+    Eq. (26): stable when all four Hurwitz quantities exceed 1e-11 of the size of the terms they
     are formed from. Otherwise a root is unstable when ``Re s > 1e-9 max |s|`` -- a root on
     the imaginary axis, as when one hinge is undamped and a mode leaves the other still, has
     ``Re s`` at rounding level and is not -- and when a Hurwitz quantity is clearly negative
@@ -690,7 +690,7 @@ def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
 # -- Routh-Hurwitz -------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class RouthHurwitz:
-    """Routh-Hurwitz test of the characteristic polynomial, conditions (hur).
+    """Routh-Hurwitz test of the characteristic polynomial, conditions Eq. (26).
 
     Attributes
     ----------
@@ -729,7 +729,7 @@ class RouthHurwitz:
 
 
 def routh_hurwitz(column, load, P) -> RouthHurwitz:
-    """Evaluate the Routh-Hurwitz conditions (hur) at load(s) ``P``.
+    """Evaluate the Routh-Hurwitz conditions Eq. (26) at load(s) ``P``.
 
     Parameters
     ----------
@@ -763,7 +763,7 @@ class Transition:
     """A change of regime at load ``P`` [N], from ``from_`` (below) to ``to`` (above).
 
     ``mechanism`` says how the roots move there: ``"static"`` (a real root through
-    ``s = 0``, ``det(K + P L) = 0``), ``"hopf"`` (a pair through ``s = +-i w``, Eq. hur) or
+    ``s = 0``, ``det(K + P L) = 0``), ``"hopf"`` (a pair through ``s = +-i w``, Eq. (26)) or
     ``"collision"`` (two roots meet on the real axis, or a pair of imaginary roots meets in the
     undamped case).
     """

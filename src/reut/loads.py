@@ -231,7 +231,7 @@ class Contact(Load):
 class Reut(Load):
     """Reut load: force ``-P e1`` acting on the blade at its point w on the fixed e1 axis.
 
-    The force slides along the blade and stays parallel to e1 (nonconservative), Eq. (straza).
+    The force slides along the blade and stays parallel to e1 (nonconservative), Eq. (8).
     """
 
     name: ClassVar[str] = "reut"

@@ -2,11 +2,11 @@
 
 With viscosity ``c1 = c``, ``c2 = beta c`` the flutter load of the Reut (and Ziegler) column
 tends, as ``c -> 0``, to a limit that is *below* the flutter load of the undamped column
-(Sect. 2.2, Eq. paradosso): vanishing damping does not give back the undamped threshold.
+(Sect. 2.2, Eq. (29)): vanishing damping does not give back the undamped threshold.
 
 The limit is found exactly. With ``C = c C1`` the coefficients of the characteristic polynomial
 scale as ``p1 = c p1'``, ``p3 = c p3'``, ``p2 = p2_0 + c^2 p2''``, so the Hurwitz determinant
-``H3 = p1 p2 p3 - p0 p3^2 - p1^2 p4`` (hur) is ``c^2 G(P) + O(c^4)`` with
+``H3 = p1 p2 p3 - p0 p3^2 - p1^2 p4`` Eq. (26) is ``c^2 G(P) + O(c^4)`` with
 ``G = p1' p3' p2_0 - p0 p3'^2 - p1'^2 p4``; the limit flutter load is the smallest positive
 root of ``G``, refined by Brent's method.
 """

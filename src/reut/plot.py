@@ -11,16 +11,16 @@ Figures (Bigoni & Misseroni 2020):
 * :func:`plot_loci` -- eigenvalue loci, Re s [1/s] and Im s [rad/s] against P [N], one column
   per load (dead, Ziegler, contact, Reut), Sect. 2 and Appendix A.
 * :func:`plot_chart` -- regimes of the Reut column in the (c, P) plane, the rig's c marked.
-* :func:`plot_paradox` -- the Ziegler paradox, flutter load against c, Eqs. (pernac),
-  (paradosso), (fluttazz).
-* :func:`plot_thresholds` -- Fig. risultati1: predicted intervals (intervallaz) and the rig's
+* :func:`plot_paradox` -- the Ziegler paradox, flutter load against c, Eqs. (28),
+  Eq. (29), Eq. (22).
+* :func:`plot_thresholds` -- Fig. 8: predicted intervals Eq. (34) and the rig's
   measured thresholds.
-* :func:`plot_history` -- Fig. risultati2: the head's transverse displacement against time.
-* :func:`plot_snapshots` -- Figs. risultati_sim_flu / risultati_sim_div: drawings of the
+* :func:`plot_history` -- Fig. 9: the head's transverse displacement against time.
+* :func:`plot_snapshots` -- Fig. 6 / risultati_sim_div: drawings of the
   deformed column, the head's track in yellow.
 * :func:`plot_phase` -- phase portrait of the limit cycle.
 * :func:`plot_friction` -- friction force and stick/slip against time.
-* :func:`plot_loop_work` -- Fig. lo_chiamavano_reut made quantitative: work of the Reut force
+* :func:`plot_loop_work` -- Fig. 2 made quantitative: work of the Reut force
   over a closed loop of configurations, against zero for the dead load.
 
 :func:`save` writes a figure as PNG and SVG atomically and deterministically (no dates, fixed
@@ -447,9 +447,9 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
     return fig
 
 
-# -- Fig. risultati1 ------------------------------------------------------------------------------
+# -- Fig. 8 ------------------------------------------------------------------------------
 def plot_thresholds(checks=None, column=None):
-    """Fig. risultati1 recomputed: predicted intervals (intervallaz) and measured thresholds.
+    """Fig. 8 recomputed: predicted intervals Eq. (34) and measured thresholds.
 
     Parameters
     ----------
@@ -493,7 +493,7 @@ def plot_thresholds(checks=None, column=None):
         hi = max(max(ch.upper, ch.measured) for ch in checks)
         ax.set_xlim(lo - 0.08 * (hi - lo) - 0.5, hi + 0.08 * (hi - lo) + 0.5)
         ax.set_xlabel("threshold load P [N]")
-        ax.set_title("Fig. risultati1 recomputed: predicted intervals (intervallaz) and the "
+        ax.set_title("Fig. 8 recomputed: predicted intervals Eq. (34) and the "
                      "rig's measurements")
         ax.grid(axis="y", visible=False)
     return fig
@@ -593,7 +593,7 @@ def _traj_title(traj, what):
 
 
 def plot_history(traj, title=None, t_max=None):
-    """Fig. risultati2 recomputed: transverse displacement of the head against time.
+    """Fig. 9 recomputed: transverse displacement of the head against time.
 
     Parameters
     ----------
@@ -659,7 +659,7 @@ def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
 def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, title=None):
     """Sequence of drawings of the deformed column, the head's track in yellow.
 
-    Figs. risultati_sim_flu and risultati_sim_div: bars (black), blade (grey), its contact
+    Fig. 6 and risultati_sim_div: bars (black), blade (grey), its contact
     point with the cylinder (red), the cylinder (shaded band along the e1 axis) and the track
     of the head v (yellow) up to each instant.
 
@@ -805,7 +805,7 @@ def _shade_stick(ax, t, stick):
         ax.axvspan(edges[s], edges[e], color="#f3d9a4", alpha=0.7, lw=0, zorder=0)
 
 
-# -- Fig. lo_chiamavano_reut: work over a closed loop ---------------------------------------------
+# -- Fig. 2: work over a closed loop ---------------------------------------------
 @dataclass(frozen=True)
 class LoopWork:
     """Work of a load along a closed loop of configurations.
@@ -850,7 +850,7 @@ def _per_movement(s, work):
 
 
 def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
-    """Work of the force on a free rigid blade over the four movements of Fig. lo_chiamavano_reut.
+    """Work of the force on a free rigid blade over the four movements of Fig. 2.
 
     The blade (centre ``(x, y)``, orientation ``theta``: the blade runs along
     ``(-sin theta, cos theta)``) meets the e1 axis, the cylinder's axis, at the point at
@@ -912,7 +912,7 @@ def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> Loop
     The loop (0, 0) -> (0, a2) -> (a1, a2) -> (a1, 0) -> (0, 0) (clockwise for positive
     ``a1``, ``a2``) is traversed quasi-statically; the work is the line integral of the
     generalised forces ``Q1 d alpha1 + Q2 d alpha2`` of :meth:`reut.loads.Load.forces`
-    (Table externalpower, nonlinear columns). By Green's theorem the Reut load does
+    (Table 1, nonlinear columns). By Green's theorem the Reut load does
     ``P l1 a2 sin(a1)`` on this loop; a conservative load does none.
 
     Parameters
@@ -951,7 +951,7 @@ def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> Loop
 
 
 def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
-    """Fig. lo_chiamavano_reut made quantitative: positive work of the Reut force in a loop.
+    """Fig. 2 made quantitative: positive work of the Reut force in a loop.
 
     Parameters
     ----------

@@ -82,7 +82,7 @@ class Entry:
     id : str
         Stable key.
     label : str
-        Equation or figure of the paper, e.g. ``"(intervallaz)"``, ``"Fig. risultati1"``.
+        Equation or figure of the paper, e.g. ``"Eq. (34)"``, ``"Fig. 8"``.
     quantity : str
         What the number is.
     unit : str
@@ -175,7 +175,7 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
 
     rig = column if column is not None else Column.preset("bigoni2020")
     rig0 = rig.replace(c1=0.0, c2=0.0)
-    blade0 = rig.replace(rho3=0.0)  # (flot), (paradosso): massless blade
+    blade0 = rig.replace(rho3=0.0)  # Eq. (23), Eq. (29): massless blade
     blade00 = blade0.replace(c1=0.0, c2=0.0)
     k, l, c, rho = rig.k1, rig.l1, rig.c1, rig.rho1
     unit = k / l
@@ -184,48 +184,49 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
     def first(col, to):
         return critical_loads(col, "reut").first(to, compressive=True)
 
-    # (flot): massless blade, undamped
-    fl = formulas.flot()
+    # Eq. (23): massless blade, undamped
+    fl = formulas.undamped_flutter_interval_massless_blade()
     for j, (to, txt, word) in enumerate((("flutter", "2.542", "lower"),
                                          ("divergence", "4.658", "upper"))):
         out.append(Entry(
-            f"flot_{word}", "(flot)",
+            f"flot_{word}", "Eq. (23)",
             f"undamped flutter interval, {word} end, massless blade (rho3 = 0)", "k/l",
             float(txt), txt, first(blade00, to) / unit,
             "critical_loads(massless blade, c = 0, reut) / (k/l)", fl[j]))
 
-    # (paradosso): massless blade, damped; limit c -> 0 and the c^2 coefficient
+    # Eq. (29): massless blade, damped; limit c -> 0 and the c^2 coefficient
     pc = ziegler_paradox(blade0, "reut", c=np.array([c]))
     out.append(Entry(
-        "paradosso_limit", "(paradosso)",
+        "paradosso_limit", "Eq. (29)",
         "flutter load as c -> 0, massless blade (74/45 k/l)", "k/l", 1.644, "1.644",
         pc.limit_flutter_load / unit,
         "ziegler_paradox(massless blade).limit_flutter_load / (k/l)",
-        formulas.paradosso(k, l, 0.0, rho) / unit))
+        formulas.damped_flutter_load_massless_blade(k, l, 0.0, rho) / unit))
     coef = (float(pc.flutter_load[0]) - pc.limit_flutter_load) * rho * l**4 / c**2
+    massless = formulas.damped_flutter_load_massless_blade
     out.append(Entry(
-        "paradosso_c2", "(paradosso)",
+        "paradosso_c2", "Eq. (29)",
         "coefficient of c^2/(rho l^4) in the damped flutter load, massless blade, at the "
         "rig's c", "-", 1.2, "1.2", coef,
         "(flutter load at c - limit c -> 0) rho l^4 / c^2, ziegler_paradox",
-        (formulas.paradosso(k, l, c, rho) - formulas.paradosso(k, l, 0.0, rho))
-        * rho * l**4 / c**2))
+        (massless(k, l, c, rho) - massless(k, l, 0.0, rho)) * rho * l**4 / c**2))
 
-    # (fluttazz), (pernac) at the rig: the printed values are those of (intervallaz)
+    # Eq. (22), Eq. (28) at the rig: the printed values are those of Eq. (34)
     rb, lb = rig.rho3 / rho, rig.l3 / l
-    fz = formulas.fluttazz(rb, lb)
-    out.append(Entry("fluttazz_rig_flutter", "(fluttazz)",
+    fz = formulas.undamped_flutter_interval_heavy(rb, lb)
+    how = "formulas.undamped_flutter_interval_heavy(rho3/rho, l3/l) k/l"
+    out.append(Entry("fluttazz_rig_flutter", "Eq. (22)",
                      "undamped flutter load at the rig (closed form)", "N", 8.34, "8.34",
-                     fz[0] * unit, "formulas.fluttazz(rho3/rho, l3/l) k/l", fz[0] * unit))
-    out.append(Entry("fluttazz_rig_divergence", "(fluttazz)",
+                     fz[0] * unit, how, fz[0] * unit))
+    out.append(Entry("fluttazz_rig_divergence", "Eq. (22)",
                      "undamped divergence load at the rig (closed form)", "N", 14.26, "14.26",
-                     fz[1] * unit, "formulas.fluttazz(rho3/rho, l3/l) k/l", fz[1] * unit))
-    out.append(Entry("pernac_rig_flutter", "(pernac)",
+                     fz[1] * unit, how, fz[1] * unit))
+    heavy = formulas.damped_flutter_load_heavy(k, l, c, rho, rb, lb)
+    out.append(Entry("pernac_rig_flutter", "Eq. (28)",
                      "damped flutter load at the rig (closed form)", "N", 5.55, "5.55",
-                     formulas.pernac(k, l, c, rho, rb, lb), "formulas.pernac(k, l, c, rho, ...)",
-                     formulas.pernac(k, l, c, rho, rb, lb)))
+                     heavy, "formulas.damped_flutter_load_heavy(k, l, c, rho, ...)", heavy))
 
-    # (intervallaz): the general solver on the rig
+    # Eq. (34): the general solver on the rig
     for key, col, to, txt, what in (
         ("flutter_viscoelastic", rig, "flutter", "5.55", "viscoelastic flutter load"),
         ("flutter_elastic", rig0, "flutter", "8.34", "elastic flutter load"),
@@ -235,18 +236,18 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
     ):
         cf = None
         if key == "flutter_viscoelastic":
-            cf = formulas.pernac(k, l, c, rho, rb, lb)
+            cf = formulas.damped_flutter_load_heavy(k, l, c, rho, rb, lb)
         elif key == "flutter_elastic":
             cf = fz[0] * unit
         elif key == "divergence_elastic":
             cf = fz[1] * unit
-        out.append(Entry(f"intervallaz_{key}", "(intervallaz)", f"{what} of the rig", "N",
+        out.append(Entry(f"intervallaz_{key}", "Eq. (34)", f"{what} of the rig", "N",
                          float(txt), txt, first(col, to), "critical_loads(rig, reut)", cf))
 
     # Appendix A: quasi-static loads of the dead and contact loads
     dq = quasistatic_loads(rig, "dead")
     cq = quasistatic_loads(rig, "contact")
-    dqf, cqf = formulas.dead_quasistatic(), formulas.contact_quasistatic()
+    dqf, cqf = formulas.dead_bifurcation_loads(), formulas.contact_bifurcation_loads()
     for key, val, txt, cf, what in (
         ("dead_1", dq[0], "0.3820", dqf[0], "dead load, first quasi-static bifurcation"),
         ("dead_2", dq[1], "2.618", dqf[1], "dead load, second quasi-static bifurcation"),
@@ -257,10 +258,10 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
         out.append(Entry(f"quasistatic_{key}", "(Appendix A)", what, "k/l", float(txt), txt,
                          val / unit, "quasistatic_loads(rig) / (k/l): det(K + P L) = 0", cf))
 
-    # Fig. risultati1: the measurements and whether each lies in the predicted interval
+    # Fig. 8: the measurements and whether each lies in the predicted interval
     for ch in (check_measurements(rig) if checks is None else checks):
         out.append(Entry(
-            f"experiment_{ch.kind}_inside", "Fig. risultati1",
+            f"experiment_{ch.kind}_inside", "Fig. 8",
             f"measured {ch.kind} threshold {ch.measured:g} N lies between the viscoelastic "
             f"({ch.viscoelastic:.2f} N) and elastic ({ch.elastic:.2f} N) predictions", "",
             "inside", "inside", "inside" if ch.inside else "outside",
@@ -410,18 +411,18 @@ def start_text(alpha0, omega0=(0.0, 0.0), growth_rate=None) -> str:
             f"rate {growth_rate:.3g} 1/s): {rot}{vel}")
 
 
-#: The paper's simulations (Sect. 3) and the record of Fig. risultati2. The divergence run
+#: The paper's simulations (Sect. 3) and the record of Fig. 9. The divergence run
 #: starts along the unstable mode (issue 3: "a small perturbation along the unstable mode"),
 #: its larger rotation 0.01 rad.
 SIMULATIONS: tuple[SimulationCase, ...] = (
-    SimulationCase("flutter_15N", 15.0, (-0.2, -0.2), 10.0, "Fig. risultati_sim_flu",
+    SimulationCase("flutter_15N", 15.0, (-0.2, -0.2), 10.0, "Fig. 6",
                    "limit_cycle", "flutter"),
-    SimulationCase("divergence_60N", 60.0, None, 3.0, "Fig. risultati_sim_div",
+    SimulationCase("divergence_60N", 60.0, None, 3.0, "Fig. 7",
                    "off_blade", "divergence", mode_amplitude=0.01),
     SimulationCase("divergence_60N_paper_ic", 60.0, (0.2, 0.2), 10.0,
-                   "Fig. risultati_sim_div", "off_blade",
+                   "Fig. 7", "off_blade",
                    "divergence from the paper's initial condition"),
-    SimulationCase("record_14N", 14.0, (0.01, 0.01), 10.0, "Fig. risultati2", None,
+    SimulationCase("record_14N", 14.0, (0.01, 0.01), 10.0, "Fig. 9", None,
                    "flutter record"),
 )
 
@@ -754,11 +755,11 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
             "P": P_loop, "total_J": _round(lw.total, 6),
             "exact_J": None if lw.exact is None else _round(lw.exact, 6),
             "per_movement_J": [_round(w, 6) + 0.0 for w in lw.per_movement]}
-    entries.append(Entry("loop_work_reut", "Fig. lo_chiamavano_reut",
+    entries.append(Entry("loop_work_reut", "Fig. 2",
                          "sign of the work of the Reut force over the closed loop (blade)", "",
                          "positive", "positive", _sign_word(blade[0].total),
                          "plot.blade_loop_work('reut'): line integral of F . v"))
-    entries.append(Entry("loop_work_dead", "Fig. lo_chiamavano_reut",
+    entries.append(Entry("loop_work_dead", "Fig. 2",
                          "work of the dead force over the same loop", "", "zero", "zero",
                          _sign_word(blade[1].total), "plot.blade_loop_work('dead')"))
     done("numbers", t0, f" ({len(entries)} numbers: linear analysis, experiment, closed-loop "
@@ -777,10 +778,10 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
                            P_loop, d_loop, th_loop, a_loop)
     fig_out(plot_loci(rig.replace(c1=0.0, c2=0.0), P=np.linspace(-6.6, 26.6, nP)),
             "loci_undamped", "Eigenvalue loci, undamped hinges", cap["loci_undamped"],
-            "Sect. 2.1, Eqs. (chi), (kaz), (fluttazz)")
+            "Sect. 2.1, Eqs. (19), (21), (22)")
     fig_out(plot_loci(rig, P=np.linspace(-6.6, 26.6, nP)), "loci_damped",
             "Eigenvalue loci, viscoelastic hinges", cap["loci_damped"],
-            "Sect. 2.2, Eqs. (hur), (pernac)")
+            "Sect. 2.2, Eqs. (26), (28)")
     shape = (151, 101) if quick else (401, 301)
     fig_out(plot_chart(rig, "reut", c=np.linspace(0.0, cmax, shape[1]),
                        P=np.linspace(0.0, 6 * rig.k1 / rig.l1, shape[0]), paradox=pc_rig),
@@ -789,12 +790,12 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
     fig_out(plot_paradox([(pc_rig, "rig (heavy blade)"),
                           (pc_blade, "massless blade")], column=rig),
             "ziegler_paradox", "The Ziegler paradox", cap["ziegler_paradox"],
-            "Eqs. (pernac), (paradosso), (flot)")
-    fig_out(plot_thresholds(checks), "risultati1", "Fig. risultati1 recomputed",
-            cap["risultati1"], "Fig. risultati1, Eq. (intervallaz)")
+            "Eqs. (28), (29), (23)")
+    fig_out(plot_thresholds(checks), "risultati1", "Fig. 8 recomputed",
+            cap["risultati1"], "Fig. 8, Eq. (34)")
     fig_out(plot_loop_work(blade, col_loops, P=P_loop, d=d_loop, dtheta=th_loop), "loop_work",
             "The work of the Reut force over a closed loop", cap["loop_work"],
-            "Fig. lo_chiamavano_reut, Eq. (straza)")
+            "Fig. 2, Eq. (8)")
     done("linear figures", t0)
 
     # 3. simulations ---------------------------------------------------------------------------
@@ -902,10 +903,10 @@ def _linear_captions(rig, by_id, checks, blade, col_loops, pc_blade, P_loop, d_l
             "eigenvalues against the load, for the dead, Ziegler, frictionless-contact and Reut "
             "loads, c1 = c2 = 0. Ziegler and Reut coincide (Sect. 2: identical characteristic "
             f"polynomial): flutter between {el_fl:.2f} N and {el_div:.2f} N, then divergence "
-            "(Eq. intervallaz prints 8.34 N and 14.26 N for the rig)."),
+            "(Eq. (34) prints 8.34 N and 14.26 N for the rig)."),
         "loci_damped": (
             f"As above with the rig's viscosity {_visc_text(rig)}: flutter starts at "
-            f"{ve_fl:.2f} N and divergence at {ve_div:.2f} N (Eq. intervallaz prints 5.55 N "
+            f"{ve_fl:.2f} N and divergence at {ve_div:.2f} N (Eq. (34) prints 5.55 N "
             "and 20.44 N for the rig); the dead and contact thresholds do not move "
             "(quasi-static, Appendix A)."),
         "stability_chart": (
@@ -916,13 +917,13 @@ def _linear_captions(rig, by_id, checks, blade, col_loops, pc_blade, P_loop, d_l
             "Flutter load against the hinge viscosity c1 = c2 = c. As c -> 0 it tends to a limit "
             "(open dot) below the undamped flutter load (dashed): for the massless blade "
             f"{pc_blade.limit_flutter_load / unit:.4g} k/l against "
-            f"{pc_blade.undamped_flutter_load / unit:.4g} k/l (Eqs. paradosso, flot print "
+            f"{pc_blade.undamped_flutter_load / unit:.4g} k/l (Eq. (29), flot print "
             "74/45 = 1.644 and 2.542)."),
         "risultati1": (
             "Predicted flutter and divergence thresholds of the viscoelastic (squares) and "
             f"elastic (diamonds) models, and the rig's measurements {meas} (dots)."),
         "loop_work": (
-            "Fig. lo_chiamavano_reut made quantitative. Left: a rigid blade against the "
+            "Fig. 2 made quantitative. Left: a rigid blade against the "
             "cylinder, moved through the four movements of the figure (translate orthogonally "
             f"to the cylinder by {d_loop * 1e3:g} mm, rotate anticlockwise by {th_loop:g} rad "
             "about the centre, translate back, rotate back about the contact point). Right: "
@@ -933,7 +934,7 @@ def _linear_captions(rig, by_id, checks, blade, col_loops, pc_blade, P_loop, d_l
             f"(on a fixed material point) does {_mj(blade[1].total)} mJ. Dotted: the "
             f"column itself over a rectangular loop in (alpha1, alpha2) = ({a1:g}, {a2:g}) rad: "
             f"{reut_c.total * 1e3:.4g} mJ for the Reut load (P l1 a2 sin(a1) by Green's theorem "
-            f"on Eq. straza), {_mj(col_loops[1].total)} mJ for the dead load."),
+            f"on Eq. (8)), {_mj(col_loops[1].total)} mJ for the dead load."),
     }
 
 
@@ -977,7 +978,7 @@ def _simulation_captions(rig, summary) -> dict[str, str]:
     pic = summary.get("divergence_60N_paper_ic")
     if pic is not None:
         text = (f"Transverse displacement of the head at a friction load of {pic['P0']:g} N "
-                "from the initial condition stated in the caption of Fig. risultati_sim_div, "
+                "from the initial condition stated in the caption of Fig. 7, "
                 f"{pic['start']}. {_outcome_text(pic)} " + _cycle_text(pic))
         if pic["outcome"] != "off_blade":
             text += " " + _stick_text(pic)
@@ -1024,8 +1025,8 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
         P0 = summary["record_14N"]["P0"]
         fig_out(plot_history(rec, title=f"Transverse displacement of the head, friction load "
                                         f"{P0:g} N{vp}"),
-                "risultati2", "Fig. risultati2 recomputed", caps["risultati2"],
-                "Fig. risultati2")
+                "risultati2", "Fig. 9 recomputed", caps["risultati2"],
+                "Fig. 9")
     flu = trajectories.get("flutter_15N")
     if flu is not None:
         P0 = summary["flutter_15N"]["P0"]
@@ -1036,8 +1037,8 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
         fig_out(plot_snapshots(rig, flu, times=times, track_from=max(t[0], t1 - 2 * per),
                                title=f"Flutter, friction load {P0:g} N: one period of the "
                                      "final motion"),
-                "risultati_sim_flu", "Fig. risultati_sim_flu recomputed",
-                caps["risultati_sim_flu"], "Fig. risultati_sim_flu")
+                "risultati_sim_flu", "Fig. 6 recomputed",
+                caps["risultati_sim_flu"], "Fig. 6")
         fig_out(plot_phase(flu, steady_from=0.5 * t1, title=f"Phase portrait, friction load "
                                                              f"{P0:g} N"),
                 "phase_portrait",
@@ -1051,14 +1052,14 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
                                     "(shaded: stick)"),
                 "friction", "Friction force and stick/slip",
                 "The load transmitted by friction, P = R mu(v_rel), and the relative velocity "
-                "of blade and cylinder (Eqs. tzioo, catzone); shaded: stick, where the "
-                "regularised law is inside |v_rel| < eps v_p.", "Eqs. (tzioo), (catzone)")
+                "of blade and cylinder (Eq. (32), catzone); shaded: stick, where the "
+                "regularised law is inside |v_rel| < eps v_p.", "Eqs. (32), (33)")
     div = trajectories.get("divergence_60N")
     if div is not None:
         P0 = summary["divergence_60N"]["P0"]
         fig_out(plot_snapshots(rig, div, n=8, title=f"Divergence, friction load {P0:g} N"),
-                "risultati_sim_div", "Fig. risultati_sim_div recomputed",
-                caps["risultati_sim_div"], "Fig. risultati_sim_div")
+                "risultati_sim_div", "Fig. 7 recomputed",
+                caps["risultati_sim_div"], "Fig. 7")
     pic = trajectories.get("divergence_60N_paper_ic")
     if pic is not None:
         rec = summary["divergence_60N_paper_ic"]
@@ -1066,7 +1067,7 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
                                         f"{start_text(rec['alpha0'], rec['omega0'])} "
                                         "(the paper's initial condition)"),
                 "divergence_60N_paper_ic", f"{rec['P0']:g} N from the paper's initial condition",
-                caps["divergence_60N_paper_ic"], "Fig. risultati_sim_div")
+                caps["divergence_60N_paper_ic"], "Fig. 7")
 
 
 def _cycle_text(rec) -> str:
@@ -1139,11 +1140,11 @@ def _simulation_notes(doc) -> list[str]:
             notes.append(text + ".")
     rec = sims.get("record_14N")
     if rec is not None:
-        notes.append(f"The simulated record of Fig. risultati2 starts from {rec['start']} (the "
+        notes.append(f"The simulated record of Fig. 9 starts from {rec['start']} (the "
                      "paper does not state the experiment's initial disturbance).")
     div = sims.get("divergence_60N")
     if div is not None:
-        notes.append(f"The divergence run of Fig. risultati_sim_div starts from {div['start']}; "
+        notes.append(f"The divergence run of Fig. 7 starts from {div['start']}; "
                      "the paper's initial condition is the separate run above.")
     return notes
 
@@ -1218,7 +1219,7 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
         *rows,
         "</tbody></table>",
         "<p>Computed values come from the general solvers (critical_loads, ziegler_paradox, "
-        "quasistatic_loads, simulate) except the rows labelled (fluttazz) and (pernac), which "
+        "quasistatic_loads, simulate) except the rows labelled Eq. (22) and Eq. (28), which "
         "evaluate those closed forms; hover a computed value for its method.</p>",
     ]
     sims = doc.get("simulations") or {}
@@ -1265,8 +1266,8 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
             parts.append(f"<li>Outside precision: {e(en.label)} {e(en.quantity)}: paper "
                          f"{e(en.paper_text)}, computed {_fmt(en.to_dict()['computed'])}.</li>")
     parts.append(
-        "<li>(fluttazz) and (pernac) print no number of their own; they are compared with the "
-        "values of (intervallaz) they produce at the rig.</li>")
+        "<li>Eq. (22) and Eq. (28) print no number of their own; they are compared with the "
+        "values of Eq. (34) they produce at the rig.</li>")
     parts.extend(f"<li>{e(n)}</li>" for n in _simulation_notes(doc))
     parts.append(
         "</ul></body></html>")

@@ -328,7 +328,7 @@ class Trajectory:
         Load magnitude [N], compressive for > 0 (constant for the ideal loads; ``R mu(v_rel)``
         for the friction load).
     v_rel : ndarray
-        Sliding speed along ``e1`` of the blade's material point at w, Eq. (catzone) [m/s]:
+        Sliding speed along ``e1`` of the blade's material point at w, Eq. (33) [m/s]:
         relative to the cylinder (``v_p`` added) for the friction load, relative to the fixed
         frame for the ideal loads.
     slip : ndarray of bool
@@ -336,7 +336,7 @@ class Trajectory:
         the regularised contact creeps, there is no true stick). Always True for the ideal
         loads, which have no friction.
     c : ndarray
-        Contact coordinate (oca) [m].
+        Contact coordinate Eq. (2) [m].
     head_x, head_y : ndarray
         Position of the head v [m].
     power : ndarray

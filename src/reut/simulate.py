@@ -1,6 +1,6 @@
 """One entry point for the nonlinear dynamics: :func:`simulate`.
 
-``simulate(column, load, alpha0, ...)`` integrates (nonlinearazzo) (:mod:`reut.dynamics`) under
+``simulate(column, load, alpha0, ...)`` integrates Eq. (10) (:mod:`reut.dynamics`) under
 an ideal load at constant ``P`` (``Dead``, ``Ziegler``, ``Contact``, ``Reut`` from
 :mod:`reut.loads`) or under the frictional Reut load (:class:`reut.friction.FrictionReut`), and
 returns a :class:`reut.results.Trajectory` with the sampled motion, the derived quantities
