@@ -5,7 +5,9 @@ Implements Bigoni & Misseroni (2020), J. Mech. Phys. Solids 134, 103741. Everyth
 """
 
 from . import formulas  # noqa: E402  (the paper's closed forms, as a namespace)
+from .chain import Chain
 from .column import PARAMETERS, Column, preset_citation, preset_names
+from .continuum import RodLoads, rod_chain, rod_critical_loads
 from .dynamics import Geometry, geometry
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 from .experiment import MEASUREMENTS, IntervalCheck, Measurement, check_measurements

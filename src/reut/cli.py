@@ -115,7 +115,7 @@ def structure_from_args(args: argparse.Namespace):
         return column_from_args(args)
     from .chain import Chain
 
-    if args.config:
+    if args.config is not None:
         raise ParameterError("--chain holds every parameter of the chain; allowed: --chain "
                              "FILE without --config")
     other = sorted(set(_set_pairs(args)) - set(RIG_NAMES))
@@ -140,7 +140,7 @@ def column_from_args(args: argparse.Namespace):
         raise ParameterError(f"--chain {args.chain!r}: this command takes the two-link column "
                              "only; allowed: --preset, --config, --set")
     column = Column.preset(args.preset)
-    if args.config:
+    if args.config is not None:
         column = Column.from_toml(args.config, base=column)
     changes = _set_pairs(args)
     if changes:

@@ -241,15 +241,14 @@ class Column:
         ParameterError
             If the file cannot be read or parsed, or holds an unknown name or a bad value.
         """
-        path = Path(path)
-        try:
-            with path.open("rb") as fh:
-                data = tomllib.load(fh)
-        except FileNotFoundError:
-            raise ParameterError(f"config file {str(path)!r} does not exist") from None
-        except (OSError, tomllib.TOMLDecodeError) as exc:
-            raise ParameterError(f"config file {str(path)!r} cannot be read: {exc}") from None
-        values = dict(data.pop("parameters", {}))
+        from ._io import read_toml
+
+        data = read_toml(path, "config file")
+        table = data.pop("parameters", {})
+        if not isinstance(table, dict):
+            raise ParameterError(f"config file {str(path)!r}: parameters = {table!r:.60} is not a "
+                                 "table; allowed: a [parameters] table of name = value pairs")
+        values = dict(table)
         preset = data.pop("preset", None)
         for key in ("citation", "description"):
             data.pop(key, None)

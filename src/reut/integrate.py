@@ -13,6 +13,16 @@ Available:
     Explicit adaptive Dormand-Prince 5(4), compiled with numba; a clone of scipy's ``RK45``
     (see :mod:`reut._kernels` for why it is hand-written). Events are located by bisection on
     the 4th-order dense output to machine precision in time (far below the 1e-6 s asked for).
+``"rk23"`` (:class:`BogackiShampine32`)
+    Bogacki-Shampine 3(2), scipy's ``RK23``: the same compiled driver with another tableau.
+
+The seam is at the level of a step (in the spirit of scipy's ``OdeSolver`` and diffrax's
+``AbstractSolver``): :class:`VectorField` is ``f(y)`` with its analytic Jacobian and the event
+values; an :class:`ExplicitRungeKutta` is a tableau whose :meth:`~ExplicitRungeKutta.step`
+takes one step and whose :meth:`~ExplicitRungeKutta.propose` is the step-size controller; the
+compiled driver runs these same pieces (events as values located on the dense output, output
+on a grid) and reports one status vocabulary, :data:`STATUSES`, which the
+:class:`~reut.results.Trajectory` carries as its outcome.
 
 ``"scipy"``, ``"scipy-<method>"`` (:class:`ScipyIVP`)
     ``scipy.integrate.solve_ivp`` on the plain-Python right-hand side: a slow reference, and a
@@ -36,7 +46,11 @@ __all__ = [
     "Problem",
     "RawSolution",
     "Integrator",
+    "ExplicitRungeKutta",
     "DormandPrince45",
+    "BogackiShampine32",
+    "Step",
+    "VectorField",
     "ScipyIVP",
     "INTEGRATORS",
     "get_integrator",
@@ -137,25 +151,26 @@ class Integrator(ABC):
         return 0.0
 
 
-class DormandPrince45(Integrator):
-    """Explicit Dormand-Prince 5(4) compiled with numba (scipy ``RK45`` clone).
+class ExplicitRungeKutta(Integrator):
+    """An explicit embedded Runge-Kutta method, given by its tableau, on the compiled driver.
 
-    The method is its tableau (:data:`reut._kernels.DOPRI5`) run by the compiled driver
-    :func:`reut._kernels.integrate`, which owns the step-size control, the events, the dense
-    output and the status; another explicit method is another tableau.
+    The method is data: ``A``, ``B``, ``C`` (Butcher tableau), the error weights ``E`` (with
+    the FSAL stage last), the dense-output matrix ``P`` and the order of the error
+    estimator. The compiled driver :func:`reut._kernels.integrate` owns the step-size control
+    (:func:`reut._kernels.propose_step`, scipy's rule), the events, the dense output, the
+    output grid and the status; one step of the method is :func:`reut._kernels.rk_step`.
+    A new explicit method is a new subclass with its tableau, nothing else.
     """
 
-    name: ClassVar[str] = "dopri5"
-    _loaded: ClassVar[bool] = False
+    name: ClassVar[str] = ""
     _loaded_kernels: ClassVar[set] = set()
     #: seconds the first call of this process spent loading or compiling the kernel
     compile_seconds: ClassVar[float | None] = None
 
-    @staticmethod
-    def tableau():
-        from . import _kernels
-
-        return _kernels.DOPRI5
+    @classmethod
+    def tableau(cls):
+        """``(A, B, C, E, P, error_order)`` as float64 arrays and an int."""
+        raise NotImplementedError
 
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
                   max_steps=100_000_000):
@@ -163,9 +178,10 @@ class DormandPrince45(Integrator):
 
         p = np.ascontiguousarray(problem.params, dtype=np.float64)
         kernels = _codegen.specialised_kernels(p) or _kernels
-        if kernels not in DormandPrince45._loaded_kernels:  # compile outside the timing
-            self.integrate_raw(p, np.zeros(p.size and 2 * int(p[0])), 1e-3, kernels)
-            DormandPrince45._loaded_kernels.add(kernels)
+        key = (kernels, type(self))
+        if key not in ExplicitRungeKutta._loaded_kernels:  # compile outside the timing
+            self.integrate_raw(p, np.zeros(2 * int(p[0])), 1e-3, kernels)
+            ExplicitRungeKutta._loaded_kernels.add(key)
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
         status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = kernels.integrate(
@@ -181,28 +197,162 @@ class DormandPrince45(Integrator):
 
     def compile(self) -> float:
         t0 = time.perf_counter()
+        from . import _codegen, _kernels
         from .chain import Chain
         from .friction import FrictionReut
         from .system import pack
 
         chain = Chain(lengths=(1.0, 1.0), densities=(1.0, 1.0), stiffnesses=(1.0, 1.0),
                       blade_length=1.0)
-        from . import _codegen, _kernels
-
         p = pack(chain, FrictionReut(R=1.0, v_p=1.0, mu_d=0.5, eps=0.5))
         kernels = _codegen.specialised_kernels(p) or _kernels
         self.integrate_raw(p, np.zeros(4), 1e-3, kernels)
-        DormandPrince45._loaded_kernels.add(kernels)
+        ExplicitRungeKutta._loaded_kernels.add((kernels, type(self)))
         seconds = time.perf_counter() - t0
-        if not DormandPrince45._loaded:
-            DormandPrince45._loaded = True
-            DormandPrince45.compile_seconds = seconds
+        if type(self).compile_seconds is None:
+            type(self).compile_seconds = seconds
         return seconds
 
     def integrate_raw(self, p, y0, t_end, kernels):
         """A short run with ``kernels.integrate`` (compiles or loads it)."""
         return kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
                                  np.pi, *self.tableau())
+
+    # -- the pieces, one at a time (the seam the next methods and the tests use) --------------
+    def step(self, field: VectorField, y, f, h: float, *, rtol: float, atol: float) -> Step:
+        """One step of size ``h`` [s] from ``y`` (with ``f = field(y)``), no control.
+
+        Returns the new state, ``f`` there (FSAL), the stages and scipy's RMS error norm.
+        """
+        from . import _kernels
+
+        A, B, C, E, P, _ = self.tableau()
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        m = y.size
+        K = np.empty((B.size + 1, m))
+        y_new, y_tmp = np.empty(m), np.empty(m)
+        ws = np.empty(field.workspace)
+        err = _kernels.rk_step(field.params, y, np.asarray(f, dtype=np.float64), float(h), A, B,
+                               E, K, y_new, y_tmp, ws, float(rtol), float(atol))
+        return Step(y=y_new, f=K[-1].copy(), stages=K, error=float(err), h=float(h))
+
+    def dense(self, step: Step, y_old, theta):
+        """The dense output at ``t_old + theta h``, ``theta`` in [0, 1], of an accepted step."""
+        _, _, _, _, P, _ = self.tableau()
+        Q = step.stages.T @ P
+        x = float(theta)
+        powers = x ** np.arange(1, P.shape[1] + 1)
+        return np.asarray(y_old, dtype=float) + step.h * (Q @ powers)
+
+    @classmethod
+    def propose(cls, error: float, h: float, rejected: bool) -> tuple[bool, float]:
+        """scipy's step-size rule: ``(accepted, next |h|)`` after a step of error ``error``."""
+        from . import _kernels
+
+        order = cls.tableau()[5]
+        accepted, h_new, _ = _kernels.propose_step(float(error), float(h), bool(rejected),
+                                                   -1.0 / (order + 1.0))
+        return bool(accepted), float(h_new)
+
+
+class DormandPrince45(ExplicitRungeKutta):
+    """Explicit Dormand-Prince 5(4) compiled with numba (scipy ``RK45`` clone, step for step)."""
+
+    name: ClassVar[str] = "dopri5"
+
+    @classmethod
+    def tableau(cls):
+        from . import _kernels
+
+        return _kernels.DOPRI5
+
+
+class BogackiShampine32(ExplicitRungeKutta):
+    """Explicit Bogacki-Shampine 3(2) (scipy ``RK23``): the same driver, another tableau.
+
+    A cheaper method for loose tolerances; its tableau is that of scipy's ``RK23`` (order 3,
+    error estimator of order 2, FSAL, 3rd-order dense output).
+    """
+
+    name: ClassVar[str] = "rk23"
+
+    @classmethod
+    def tableau(cls):
+        A = np.array([[0.0, 0.0, 0.0], [1 / 2, 0.0, 0.0], [0.0, 3 / 4, 0.0]])
+        B = np.array([2 / 9, 1 / 3, 4 / 9])
+        C = np.array([0.0, 1 / 2, 3 / 4])
+        E = np.array([5 / 72, -1 / 12, -1 / 9, 1 / 8])
+        P = np.array([[1.0, -4 / 3, 5 / 9], [0.0, 1.0, -2 / 3], [0.0, 4 / 3, -8 / 9],
+                      [0.0, -1.0, 1.0]])
+        return A, B, C, E, P, 2
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of an explicit method (:meth:`ExplicitRungeKutta.step`).
+
+    Attributes
+    ----------
+    y : ndarray
+        State at the end of the step.
+    f : ndarray
+        The vector field there (the FSAL stage).
+    stages : ndarray, shape (stages + 1, 2N)
+        The stage derivatives, the last being ``f``.
+    error : float
+        scipy's RMS error norm (accept when < 1).
+    h : float
+        The step [s].
+    """
+
+    y: np.ndarray
+    f: np.ndarray
+    stages: np.ndarray
+    error: float
+    h: float
+
+
+class VectorField:
+    """The first-order system of a structure under a load: ``y' = f(y)`` and ``df/dy``.
+
+    Compiled (:mod:`reut._kernels`), from the single definition in :mod:`reut._physics`.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure.
+    load : Load or FrictionReut
+        The load.
+    """
+
+    def __init__(self, structure, load) -> None:
+        from . import _physics
+        from .system import pack
+
+        self.params = pack(structure, load)
+        self.links = int(self.params[0])
+        self.workspace = _physics.workspace_size(self.links)
+
+    def __call__(self, t, y) -> np.ndarray:
+        """``f(y)`` [rad/s, rad/s^2]; autonomous (``t`` [s] is unused)."""
+        from . import _kernels
+
+        return _kernels.rhs_array(np.ascontiguousarray(y, dtype=np.float64), self.params)
+
+    def jacobian(self, t, y) -> np.ndarray:
+        """``df/dy``, shape ``(2N, 2N)``, analytic (:func:`reut._physics.jacobian`)."""
+        from . import _kernels
+
+        return _kernels.jacobian_array(np.ascontiguousarray(y, dtype=np.float64), self.params)
+
+    def events(self, y, alpha_max: float = np.pi) -> dict[str, float]:
+        """The driver's event values at ``y``, positive inside: ``off_blade`` (``l_b/2 -
+        |c|`` [m]) and ``angle_limit`` (``alpha_max - max |alpha_i|`` [rad])."""
+        from . import _kernels
+
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        return {"off_blade": float(_kernels.margin(y, self.params, 0, float(alpha_max))),
+                "angle_limit": float(_kernels.margin(y, self.params, 1, float(alpha_max)))}
 
 
 class ScipyIVP(Integrator):
@@ -281,6 +431,7 @@ class ScipyIVP(Integrator):
 
 #: Integrators by name (``"scipy-<method>"`` selects :class:`ScipyIVP` with that method).
 INTEGRATORS: dict[str, type[Integrator]] = {DormandPrince45.name: DormandPrince45,
+                                            BogackiShampine32.name: BogackiShampine32,
                                             ScipyIVP.name: ScipyIVP}
 
 

@@ -1,0 +1,76 @@
+"""The step-level integrator seam: a vector field, one step of a tableau, the controller, and
+the compiled driver built from the same pieces; a second tableau (RK23) against scipy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import reut
+from reut.integrate import BogackiShampine32, DormandPrince45, VectorField
+
+
+@pytest.fixture
+def rig():
+    return reut.Column.preset("bigoni2020")
+
+
+def test_python_steps_reproduce_the_compiled_driver(rig):
+    """Stepping by hand with step() and propose() follows the driver step for step."""
+    load = reut.Reut(8.0)
+    field = VectorField(rig, load)
+    y = np.array([0.05, -0.02, 0.0, 0.0])
+    f = field(0.0, y)
+    method = DormandPrince45()
+    h, t, rejected, n = 1e-3, 0.0, False, 0
+    while n < 40:
+        st = method.step(field, y, f, h, rtol=1e-8, atol=1e-10)
+        accepted, h_new = method.propose(st.error, h, rejected)
+        if accepted:
+            t, y, f, n, rejected = t + h, st.y, st.f, n + 1, False
+        else:
+            rejected = True
+        h = h_new
+    from reut.integrate import Problem
+
+    raw = method.integrate(Problem(params=field.params, y0=np.array([0.05, -0.02, 0.0, 0.0]),
+                                   t_end=t, off_blade=True, alpha_max=np.pi),
+                           np.array([t]), rtol=1e-8, atol=1e-10, first_step=1e-3)
+    # the same 40 steps (a 41st of rounding size when the driver's sum of steps falls short of
+    # t_end by an ulp)
+    assert raw.n_steps in (40, 41) and raw.n_rejected == 0
+    np.testing.assert_allclose(raw.y_final, y, rtol=0, atol=1e-12)
+
+
+def test_dense_output_interpolates_the_step(rig):
+    field = VectorField(rig, reut.Reut(8.0))
+    y = np.array([0.05, -0.02, 0.1, 0.0])
+    st = DormandPrince45().step(field, y, field(0.0, y), 1e-3, rtol=1e-8, atol=1e-10)
+    np.testing.assert_allclose(DormandPrince45().dense(st, y, 0.0), y, atol=1e-15)
+    np.testing.assert_allclose(DormandPrince45().dense(st, y, 1.0), st.y, atol=1e-12)
+
+
+def test_vector_field_jacobian_and_events(rig):
+    field = VectorField(rig, reut.FrictionReut(P0=15.0))
+    y = np.array([0.1, -0.1, 0.2, 0.3])
+    J = field.jacobian(0.0, y)
+    h = 1e-7
+    Jn = np.array([(field(0, y + h * e) - field(0, y - h * e)) / (2 * h) for e in np.eye(4)]).T
+    np.testing.assert_allclose(J, Jn, rtol=1e-5, atol=1e-5 * np.abs(J).max())
+    ev = field.events(y)
+    c = (rig.l1 * np.sin(0.1) + rig.l2 * np.sin(-0.1)) / np.cos(-0.1)
+    assert ev["off_blade"] == pytest.approx(0.5 * rig.l3 - abs(c), rel=1e-14)
+    assert ev["angle_limit"] == pytest.approx(np.pi - 0.1, rel=1e-14)
+
+
+def test_rk23_is_a_tableau_on_the_same_driver_and_follows_scipy(rig):
+    """Bogacki-Shampine 3(2) as scipy's RK23: the same steps on a smooth run (Reut load)."""
+    load = reut.Reut(3.0)
+    tr = reut.simulate(rig, load, (0.05, 0.0), t_end=2.0, method="rk23", rtol=1e-6, atol=1e-9)
+    ref = solve_ivp(VectorField(rig, load), (0.0, 2.0), [0.05, 0.0, 0.0, 0.0], method="RK23",
+                    rtol=1e-6, atol=1e-9)
+    assert tr.method == "rk23"
+    assert abs(tr.n_steps - (ref.t.size - 1)) <= 2
+    np.testing.assert_allclose(tr.final_state, ref.y[:, -1], atol=1e-6)
+    assert isinstance(BogackiShampine32(), reut.integrate.ExplicitRungeKutta)
