@@ -243,9 +243,23 @@ def test_beck_column_converges_at_second_order_to_20_05():
 
 
 def test_kelvin_voigt_paradox_of_the_continuous_column():
-    """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin)."""
-    res = rod_critical_loads("beck", eta=1e-3, links=(8, 16))
-    assert res.limit_flutter == pytest.approx(10.94, rel=5e-3)
+    """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin
+    1963; Kirillov 2013, Sect. 1): the exact vanishing-damping limit of each chain, extrapolated,
+    and a small finite damping approaching it."""
+    res = rod_critical_loads("beck", eta=None, links=(8, 16, 32))
+    assert res.limit_flutter == pytest.approx(10.94, rel=1e-3)
+    small = rod_critical_loads("beck", eta=1e-3, links=(8, 16))
+    assert small.limit_flutter == pytest.approx(10.94, rel=5e-3)
+
+
+def test_chain_paradox_limit_equals_the_exact_two_link_one(rig):
+    """The first-order perturbation limit for N links equals the column's exact polynomial."""
+    from reut.paradox import limit_flutter_load
+
+    for ratio in (1.0, 0.3, 2.0):
+        exact = limit_flutter_load(rig, "reut", ratio)
+        general = limit_flutter_load(rig, "reut", damping=[1.0, ratio])
+        assert general == pytest.approx(exact, rel=1e-10)
 
 
 def test_pflueger_tip_mass_lowers_the_flutter_load():

@@ -78,7 +78,7 @@ def register(sub) -> None:
                    help="internal damping of the rod (default none)")
     r.add_argument("--eta", type=finite("--eta", "-"), default=None, metavar="E",
                    help="Kelvin-Voigt damping eta I / (L^2 sqrt(m EI)) [-] (with --damping "
-                   "kelvin-voigt; default 1e-3, near the vanishing-damping limit)")
+                   "kelvin-voigt; default: the limit of vanishing damping, computed exactly)")
     r.add_argument("--links", type=int, nargs="+", default=None, metavar="N",
                    help="links of the chains, each twice the one before (default 4 8 16 32)")
     r.add_argument("--max-load", type=finite("--max-load", "EI/L^2"), default=100.0,
@@ -214,7 +214,7 @@ def run_rod(args: argparse.Namespace) -> int:
     if args.damping == "none" and args.eta is not None:
         raise ParameterError("--eta needs --damping kelvin-voigt; allowed: --damping "
                              "kelvin-voigt --eta E")
-    eta = 0.0 if args.damping == "none" else (1e-3 if args.eta is None else args.eta)
+    eta = 0.0 if args.damping == "none" else args.eta  # None: the vanishing-damping limit
     res = rod_critical_loads(args.kind, tip_mass_ratio=ratio, eta=eta,
                              links=tuple(args.links or DEFAULT_LINKS), max_load=args.max_load)
     if args.json:
@@ -224,7 +224,8 @@ def run_rod(args: argparse.Namespace) -> int:
     def show(x):
         return f"{x:12.5f}" if x is not None else f"{'none':>12s}"
 
-    lines = [f"reut rod {args.kind} -- tip mass ratio {ratio:g}, Kelvin-Voigt eta {eta:g}; "
+    damp = "vanishing Kelvin-Voigt damping (limit)" if eta is None else f"Kelvin-Voigt eta {eta:g}"
+    lines = [f"reut rod {args.kind} -- tip mass ratio {ratio:g}, {damp}; "
              f"loads in EI/L^2, searched 0 to {args.max_load:g}"]
     lines.append(f"  {'links':>6s} {'flutter':>12s} {'divergence':>12s}")
     for row in res.rows:

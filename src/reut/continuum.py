@@ -114,8 +114,9 @@ class RodLoads:
         ``"beck"``, ``"pflueger"`` or ``"reut"``.
     tip_mass_ratio : float
         ``M / (m L)`` [-].
-    eta : float
-        Dimensionless Kelvin-Voigt damping ``eta_I / (L^2 sqrt(m EI))`` [-].
+    eta : float or None
+        Dimensionless Kelvin-Voigt damping ``eta_I / (L^2 sqrt(m EI))`` [-]; None: the limit
+        of vanishing Kelvin-Voigt damping.
     rows : tuple of RodRow
         One per discretisation, ascending in N; loads [EI/L^2].
     limit_flutter, limit_divergence : float or None
@@ -124,7 +125,7 @@ class RodLoads:
 
     kind: str
     tip_mass_ratio: float
-    eta: float
+    eta: float | None
     rows: tuple[RodRow, ...]
     limit_flutter: float | None
     limit_divergence: float | None
@@ -144,8 +145,9 @@ def _richardson(coarse: float | None, fine: float | None) -> float | None:
     return (4.0 * fine - coarse) / 3.0
 
 
-def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0, eta: float = 0.0,
-                       links=DEFAULT_LINKS, max_load: float = 100.0) -> RodLoads:
+def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
+                       eta: float | None = 0.0, links=DEFAULT_LINKS,
+                       max_load: float = 100.0) -> RodLoads:
     """First flutter and divergence loads of a continuous column, per N and extrapolated.
 
     Parameters
@@ -154,8 +156,11 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0, eta: 
         ``"beck"`` (follower force), ``"pflueger"`` (Beck's with a tip mass) or ``"reut"``.
     tip_mass_ratio : float
         ``M / (m L)`` [-], >= 0 (``"beck"`` and ``"reut"`` accept it too).
-    eta : float
-        Dimensionless Kelvin-Voigt damping ``eta_I / (L^2 sqrt(m EI))`` [-], >= 0.
+    eta : float or None
+        Dimensionless Kelvin-Voigt damping ``eta_I / (L^2 sqrt(m EI))`` [-], >= 0; None for
+        the limit of vanishing Kelvin-Voigt damping (the Ziegler paradox of the continuous
+        column), computed exactly for each chain by
+        :func:`reut.paradox.limit_flutter_load` (then ``divergence`` is None).
     links : sequence of int
         Discretisations, each doubling the previous one for the extrapolation (default
         4, 8, 16, 32).
@@ -177,7 +182,8 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0, eta: 
     if not isinstance(kind, str) or kind not in ROD_KINDS:
         raise ParameterError(f"rod kind = {kind!r} is unknown; allowed: {', '.join(ROD_KINDS)}")
     ratio = real("tip mass ratio", tip_mass_ratio, "-", "nonnegative", (0.0, 1e6))
-    eta = real("eta", eta, "-", "nonnegative", (0.0, 1e6))
+    vanishing = eta is None
+    eta = 0.0 if vanishing else real("eta", eta, "-", "nonnegative", (0.0, 1e6))
     top = real("max_load", max_load, "EI/L^2", "positive", (0.0, 1e6))
     try:
         ns = [int(n) for n in links]
@@ -187,13 +193,18 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0, eta: 
             or any(b != 2 * a for a, b in zip(ns, ns[1:], strict=False))):
         raise ParameterError(f"links = {links!r} is invalid; allowed: integers 1 to 256, each "
                              "twice the one before, e.g. 4 8 16 32")
+    from .paradox import limit_flutter_load
+
     rows = []
     for n in ns:
         chain = rod_chain(n, tip_mass=ratio, eta_I=eta)
+        if vanishing:
+            rows.append(RodRow(n, limit_flutter_load(chain, ROD_KINDS[kind]), None))
+            continue
         cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
         rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))
     lf = ld = None
     if len(rows) >= 2:
         lf = _richardson(rows[-2].flutter, rows[-1].flutter)
         ld = _richardson(rows[-2].divergence, rows[-1].divergence)
-    return RodLoads(kind, ratio, eta, tuple(rows), lf, ld, (0.0, top))
+    return RodLoads(kind, ratio, None if vanishing else eta, tuple(rows), lf, ld, (0.0, top))

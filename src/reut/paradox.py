@@ -112,17 +112,21 @@ def flutter_load(column, load="reut", P_range=None) -> float:
     )
 
 
-def limit_flutter_load(column, load="reut", ratio: float = 1.0) -> float:
+def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None) -> float:
     """Flutter load in the limit of vanishing viscosity ``c1 = c -> 0``, ``c2 = ratio c`` [N].
 
     Parameters
     ----------
-    column : Column
-        The column's parameters (its ``c1``, ``c2`` are ignored).
+    column : Column or Chain
+        The structure (its viscosities are ignored).
     load : str, Load subclass or Load
         ``"reut"`` or ``"ziegler"``.
     ratio : float
-        ``c2 / c1`` [-], >= 0.
+        ``c2 / c1`` [-], >= 0 (two links).
+    damping : sequence of float, optional
+        For a chain: the distribution of the hinges' viscosities that vanishes, ``c_i = c d_i``
+        (``d_i >= 0``, N values) [-]. Default for a chain: proportional to the stiffnesses
+        (``d_i = k_i / k_1``, the discrete Kelvin-Voigt damping).
 
     Returns
     -------
@@ -132,8 +136,26 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0) -> float:
     Raises
     ------
     ConvergenceError
-        If the limit polynomial has no positive root (no flutter at vanishing damping).
+        If the limit has no positive root (no flutter at vanishing damping).
+
+    Notes
+    -----
+    Two links: the exact polynomial of the module notes. N links: with ``C = c C1`` and
+    ``c -> 0``, each purely imaginary root ``s = i w`` of the undamped chain (a simple
+    eigenvalue ``mu = w^2`` of ``(K + P L) x = mu M x``, left vector ``y``) moves by
+    ``ds = -c (y^T C1 x) / (2 y^T M x)`` to first order, so the damped chain is stable for
+    small ``c`` exactly where every ``g = (y^T C1 x) / (y^T M x)`` is positive; the limit is the
+    smallest ``P > 0`` where ``min g`` changes sign, below the undamped flutter load (refined
+    by Brent's method).
     """
+    from .linear import _dispatch
+
+    two, chain = _dispatch(column)
+    if chain is not None or damping is not None:
+        from .system import as_chain
+
+        return _limit_flutter_load_chain(chain if chain is not None else as_chain(column),
+                                         load, damping)
     r = _check_ratio(ratio)
     unit = column.replace(c1=1.0, c2=r)
     a1, P0 = _scaled_coefficients(unit, load)
@@ -195,3 +217,51 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
     limit = limit_flutter_load(column, name, r)
     return ParadoxCurve(name, r, cs, fl, undamped, limit)
+
+
+def _limit_flutter_load_chain(chain, load, damping) -> float:
+    """The vanishing-damping flutter load of an N-link chain (see :func:`limit_flutter_load`)."""
+    import scipy.linalg as sla
+    from scipy.optimize import brentq
+
+    from .chain import hinge_matrix
+
+    n = chain.links
+    if damping is None:
+        d = np.array(chain.stiffnesses) / chain.stiffnesses[0]
+    else:
+        try:
+            d = np.asarray(damping, dtype=float)
+        except (TypeError, ValueError):
+            d = np.array([])
+        if d.shape != (n,) or not np.all(np.isfinite(d)) or np.any(d < 0) or not np.any(d > 0):
+            raise ParameterError(f"damping = {damping!r} is invalid; allowed: {n} finite values "
+                                 ">= 0, not all 0 (the relative viscosities of the hinges) [-]")
+    cls = load_class(load)
+    undamped = chain.replace(viscosities=[0.0] * n)
+    cl = critical_loads(undamped, cls)
+    onsets = [t.P for t in cl.transitions if t.P > 0 and t.from_ == "stable"]
+    if not onsets:
+        raise ConvergenceError(f"the undamped chain does not lose stability under the "
+                               f"{cls.name} load below {cl.P_range[1]:.6g} N")
+    top = min(onsets)
+    M, K, L = chain.mass_matrix(), chain.stiffness_matrix(), chain.load_matrix(cls)
+    C1 = np.array(hinge_matrix(list(d)), dtype=float)
+
+    def g(P: float) -> float:
+        mu, yl, xr = sla.eig(K + P * L, M, left=True, right=True)
+        vals = [float(np.real((yl[:, k].conj() @ C1 @ xr[:, k]) / (yl[:, k].conj() @ M @ xr[:, k])))
+                for k in range(n)]
+        return min(vals)
+
+    Ps = np.linspace(0.0, top, 201)[1:-1]
+    gs = np.array([g(P) for P in Ps])
+    neg = np.nonzero(gs <= 0)[0]
+    if neg.size == 0:
+        if cl.transitions and cl.transitions[0].to == "flutter":
+            return float(top)  # no paradox: the limit is the undamped flutter load
+        raise ConvergenceError(f"no flutter of the {cls.name} load at vanishing damping")
+    k = int(neg[0])
+    if k == 0:
+        return float(brentq(g, 1e-12 * top, Ps[0], xtol=1e-14 * top, rtol=1e-14))
+    return float(brentq(g, Ps[k - 1], Ps[k], xtol=1e-14 * top, rtol=1e-14))
