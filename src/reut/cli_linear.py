@@ -72,8 +72,8 @@ def register(sub) -> None:
     )
     r.add_argument("kind", choices=("beck", "pflueger", "reut"), help="the column")
     r.add_argument("--tip-mass-ratio", type=finite("--tip-mass-ratio", "-"), default=None,
-                   metavar="X", help="tip mass over rod mass M/(m L) [-] (default 0; "
-                   "pflueger: 0.5)")
+                   nargs="+", metavar="X", help="tip mass over rod mass M/(m L) [-] (default 0; "
+                   "pflueger: 0.5); several values give the curve of the limit loads against it")
     r.add_argument("--damping", choices=("none", "kelvin-voigt"), default="none",
                    help="internal damping of the rod (default none)")
     r.add_argument("--eta", type=finite("--eta", "-"), default=None, metavar="E",
@@ -208,23 +208,38 @@ def run_rod(args: argparse.Namespace) -> int:
     from .continuum import DEFAULT_LINKS, rod_critical_loads
     from .errors import ParameterError
 
-    ratio = args.tip_mass_ratio
-    if ratio is None:
-        ratio = 0.5 if args.kind == "pflueger" else 0.0
+    ratios = args.tip_mass_ratio
+    if ratios is None:
+        ratios = [0.5 if args.kind == "pflueger" else 0.0]
     if args.damping == "none" and args.eta is not None:
         raise ParameterError("--eta needs --damping kelvin-voigt; allowed: --damping "
                              "kelvin-voigt --eta E")
     eta = 0.0 if args.damping == "none" else args.eta  # None: the vanishing-damping limit
-    res = rod_critical_loads(args.kind, tip_mass_ratio=ratio, eta=eta,
-                             links=tuple(args.links or DEFAULT_LINKS), max_load=args.max_load)
-    if args.json:
-        sys.stdout.write(dump_json(res.to_dict()))
-        return 0
+    links = tuple(args.links or DEFAULT_LINKS)
+    results = [rod_critical_loads(args.kind, tip_mass_ratio=x, eta=eta, links=links,
+                                  max_load=args.max_load) for x in ratios]
 
     def show(x):
         return f"{x:12.5f}" if x is not None else f"{'none':>12s}"
 
     damp = "vanishing Kelvin-Voigt damping (limit)" if eta is None else f"Kelvin-Voigt eta {eta:g}"
+    if len(results) > 1:
+        if args.json:
+            sys.stdout.write(dump_json({"kind": args.kind, "unit": "EI/L^2",
+                                        "curve": [r.to_dict() for r in results]}))
+            return 0
+        lines = [f"reut rod {args.kind} -- limit loads against the tip mass ratio M/(m L), "
+                 f"{damp}; loads in EI/L^2 (Richardson from {links[-2]} and {links[-1]} links)",
+                 f"  {'M/(m L)':>8s} {'flutter':>12s} {'divergence':>12s}"]
+        for r in results:
+            lines.append(f"  {r.tip_mass_ratio:8.4g} {show(r.limit_flutter)} "
+                         f"{show(r.limit_divergence)}")
+        sys.stdout.write("\n".join(lines) + "\n")
+        return 0
+    res, ratio = results[0], ratios[0]
+    if args.json:
+        sys.stdout.write(dump_json(res.to_dict()))
+        return 0
     lines = [f"reut rod {args.kind} -- tip mass ratio {ratio:g}, {damp}; "
              f"loads in EI/L^2, searched 0 to {args.max_load:g}"]
     lines.append(f"  {'links':>6s} {'flutter':>12s} {'divergence':>12s}")
