@@ -122,7 +122,7 @@ def test_from_toml_subset_and_preset(tmp_path, rig):
 
 @pytest.mark.parametrize(
     "text, fragment",
-    [("k1 = -1\n", "k1 = -1"), ("k1 = \n", "cannot be read"), ("kk = 1\n", "unknown parameter")],
+    [("k1 = -1\n", "k1 = -1"), ("k1 = \n", "is not valid TOML"), ("kk = 1\n", "unknown parameter")],
 )
 def test_from_toml_errors(tmp_path, rig, text, fragment):
     f = tmp_path / "bad.toml"

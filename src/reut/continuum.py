@@ -121,6 +121,8 @@ class RodLoads:
         One per discretisation, ascending in N; loads [EI/L^2].
     limit_flutter, limit_divergence : float or None
         Richardson extrapolation ``(4 P_2N - P_N) / 3`` of the two finest rows [EI/L^2].
+    search_range : tuple of float
+        The loads searched, ``(0, max_load)`` [EI/L^2].
     """
 
     kind: str
