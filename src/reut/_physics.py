@@ -223,18 +223,6 @@ def elastic_energy(p, a):
     return acc
 
 
-def dissipation(p, w):
-    """Power dissipated in the hinges ``sum_i c_i theta_i'^2`` [W]."""
-    n = int(p[0])
-    acc = 0.0
-    prev = 0.0
-    for i in range(n):
-        th = w[i] - prev
-        acc = acc + p[HEADER + 2 * n + i] * th * th
-        prev = w[i]
-    return acc
-
-
 def max_abs_angle(p, a):
     """``max_i |alpha_i|`` [rad] (scalar states only)."""
     n = int(p[0])

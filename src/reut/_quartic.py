@@ -16,6 +16,11 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.extending import register_jitable
+
+from ._regime import quartic_regime
+
+register_jitable(quartic_regime)  # the regime rule, compiled here, plain Python in reut.linear
 
 
 @nb.njit(cache=True)
@@ -140,54 +145,13 @@ def quartic_roots(coef):
     return out
 
 
-@nb.njit(cache=True)
-def _classify_one(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
-    """Regime code and spectral abscissa of one point (rule of reut.linear.classify)."""
-    r = 0.0
-    a = -np.inf
-    for j in range(4):
-        z = roots[j]
-        r = max(r, abs(z))
-        a = max(a, z.real)
-    if r == 0.0:
-        r = 1.0
-    damped = p1 != 0.0 or p3 != 0.0
-    cut = 0.0
-    hidden = False
-    if damped:
-        h2 = p1 * p2 - p0 * p3
-        h3 = h2 * p3 - p1 * p1 * p4
-        s1 = abs(p1)
-        s2 = abs(p1 * p2) + abs(p0 * p3)
-        s3 = abs(p1 * p2 * p3) + abs(p0 * p3 * p3) + abs(p1 * p1 * p4)
-        s4 = abs(p0) * r * r * r * r
-        pos = p1 > tol_rh * s1 and h2 > tol_rh * s2 and h3 > tol_rh * s3 and p4 > tol_rh * s4
-        if pos:
-            return 0, a
-        neg = p1 < -tol_rh * s1 or h2 < -tol_rh * s2 or h3 < -tol_rh * s3 or p4 < -tol_rh * s4
-        cut = tol_re * r  # a root on the imaginary axis is not unstable
-        if neg and a <= cut:
-            hidden = True  # Hurwitz clearly unstable, no root past the tolerance: the rightmost
-            cut = a - tol_re * r
-    fl = 0
-    dv = 0
-    for j in range(4):
-        z = roots[j]
-        if z.real > cut or (hidden and z.real >= cut):
-            if abs(z.imag) <= tol_im * r:
-                dv = 2
-            else:
-                fl = 1
-    return fl + dv, a
-
-
 @nb.njit(cache=True, parallel=True)
 def roots_and_regimes(coef, tol_re, tol_im, tol_rh):
     """Roots, regime codes and spectral abscissa for every row of ``coef`` (p0 .. p4).
 
-    Regimes follow :func:`reut.linear.classify`: Routh-Hurwitz decides stability of damped
-    points, the exact roots that of undamped ones; a root is real when
-    ``|Im s| <= tol_im max |s|``. Returns arrays of shape (N, 4), (N,), (N,).
+    Regimes by :func:`reut._regime.quartic_regime` (the rule of :func:`reut.linear.classify`):
+    Routh-Hurwitz decides stability of damped points, the exact roots that of undamped ones;
+    a root is real when ``|Im s| <= tol_im max |s|``. Returns arrays of shape (N, 4), (N,), (N,).
     """
     n = coef.shape[0]
     out = np.empty((n, 4), np.complex128)
@@ -196,7 +160,7 @@ def roots_and_regimes(coef, tol_re, tol_im, tol_rh):
     for i in nb.prange(n):
         p0, p1, p2, p3, p4 = coef[i, 0], coef[i, 1], coef[i, 2], coef[i, 3], coef[i, 4]
         _roots_one(p0, p1, p2, p3, p4, out[i])
-        code, a = _classify_one(out[i], p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh)
+        code, a = quartic_regime(out[i], p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh)
         codes[i] = code
         absc[i] = a
     return out, codes, absc

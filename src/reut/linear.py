@@ -69,9 +69,9 @@ __all__ = [
 
 #: Regime names, indexed by the integer codes of :func:`classify`.
 REGIMES: tuple[str, ...] = ("stable", "flutter", "divergence", "flutter-divergence")
-_TOL_RE = 1e-9
-_TOL_IM = 1e-7
-_TOL_RH = 1e-11  # a Hurwitz quantity within 1e-11 of its terms' size is rounding-level
+from ._regime import TOL_IM as _TOL_IM  # noqa: E402
+from ._regime import TOL_RE as _TOL_RE  # noqa: E402
+from ._regime import TOL_RH as _TOL_RH  # noqa: E402
 
 
 class _Poly:
@@ -469,43 +469,15 @@ def classify(values, coefficients) -> np.ndarray:
     are the unstable ones. Undamped points must come with exact roots (from the
     biquadratic), unstable when ``Re s > 0``. A root is real when ``|Im s| <= 1e-7 max |s|``.
     """
-    lam = np.asarray(values)
+    from ._regime import quartic_regime
+
+    lam = np.asarray(values, dtype=complex)
     p = np.asarray(coefficients, dtype=float)
-    p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
-    scale = np.max(np.abs(lam), axis=-1, keepdims=True)
-    scale = np.where(scale > 0, scale, 1.0)
-    real = np.abs(lam.imag) <= _TOL_IM * scale
-    damped = (p1 != 0) | (p3 != 0)
-    h2 = p1 * p2 - p0 * p3
-    h3 = h2 * p3 - p1 * p1 * p4
-    r = scale[..., 0]
-    # the Hurwitz quantities, and the size of the terms they are made of (rounding scale)
-    q = np.stack([p1, h2, h3, p4], axis=-1)
-    size = np.stack(
-        [
-            np.abs(p1),
-            np.abs(p1 * p2) + np.abs(p0 * p3),
-            np.abs(p1 * p2 * p3) + np.abs(p0 * p3 * p3) + np.abs(p1 * p1 * p4),
-            np.abs(p0) * r**4,
-        ],
-        axis=-1,
-    )
-    clear_pos = np.all(q > _TOL_RH * size, axis=-1)
-    clear_neg = np.any(q < -_TOL_RH * size, axis=-1)
-    rh_stable = damped & clear_pos
-    rh_unstable = damped & clear_neg
-    # undamped: exact roots; damped: a root is unstable when Re s > 1e-9 max |s| (a root on the
-    # imaginary axis, e.g. a mode that leaves the only damped hinge still, has Re s ~ 1e-15)
-    unstable = np.where(damped[..., None], lam.real > _TOL_RE * scale, lam.real > 0)
-    # Hurwitz clearly unstable but no root beyond the tolerance (a weak Hopf crossing just
-    # passed): the rightmost roots are the unstable ones
-    hidden = rh_unstable & ~np.any(unstable, axis=-1)
-    top = lam.real >= np.max(lam.real, axis=-1, keepdims=True) - _TOL_RE * scale
-    unstable = np.where(hidden[..., None], top, unstable)
-    unstable &= ~rh_stable[..., None]
-    has_c = np.any(unstable & ~real, axis=-1)
-    has_r = np.any(unstable & real, axis=-1)
-    return has_c.astype(int) + 2 * has_r.astype(int)
+    shape = lam.shape[:-1]
+    flat_l, flat_p = lam.reshape(-1, 4), p.reshape(-1, 5)
+    codes = [quartic_regime(r, *map(float, c), _TOL_RE, _TOL_IM, _TOL_RH)[0]
+             for r, c in zip(flat_l, flat_p, strict=True)]
+    return np.array(codes, dtype=int).reshape(shape)
 
 
 def _biquadratic_roots(coef: np.ndarray) -> np.ndarray:

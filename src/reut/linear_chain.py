@@ -51,8 +51,9 @@ from .loads import Load, load_class
 __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes",
            "chain_quasistatic_loads"]
 
-_TOL_RE = 1e-9
-_TOL_IM = 1e-7
+from ._regime import TOL_IM as _TOL_IM  # noqa: E402
+from ._regime import TOL_RE as _TOL_RE  # noqa: E402
+
 #: Roots below 1e-7 of the largest are unresolved in double precision (a double root at 0
 #: splits by sqrt(machine epsilon) of the matrix's size) and count as marginal, not unstable.
 _TOL_TINY = 1e-7

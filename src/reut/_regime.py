@@ -1,0 +1,67 @@
+"""The regime rule of the two-link column, written once (plain Python and compiled).
+
+:func:`quartic_regime` classifies one point from the four roots and the coefficients of its
+characteristic polynomial. :func:`reut.linear.classify` calls it as plain Python (a few points,
+no compiler at start-up); the batched stability maps of :mod:`reut.stability` call it compiled
+(:mod:`reut._quartic` registers it with numba). The tolerances are those of the module notes of
+:mod:`reut.linear`.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: A root is unstable when ``Re s > TOL_RE max|s|`` (damped points).
+TOL_RE = 1e-9
+#: A root is real when ``|Im s| <= TOL_IM max|s|``.
+TOL_IM = 1e-7
+#: A Hurwitz quantity within ``TOL_RH`` of its terms' size is rounding-level.
+TOL_RH = 1e-11
+
+
+def quartic_regime(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
+    """Regime code (0 stable, 1 flutter, 2 divergence, 3 both) and spectral abscissa.
+
+    ``roots`` are the four roots of ``p0 s^4 + .. + p4``. Damped points (``p1`` or ``p3``
+    nonzero): stable when the four Hurwitz quantities of Eq. (26) exceed ``tol_rh`` times the
+    size of their terms; otherwise a root is unstable when ``Re s > tol_re max|s|`` (a root on
+    the imaginary axis is not), and when a Hurwitz quantity is clearly negative but no root
+    passes that tolerance the rightmost roots are the unstable ones. Undamped points: exact
+    roots, unstable when ``Re s > 0``. A root is real when ``|Im s| <= tol_im max|s|``.
+    """
+    r = 0.0
+    a = -math.inf
+    for j in range(4):
+        z = roots[j]
+        r = max(r, abs(z))
+        a = max(a, z.real)
+    if r == 0.0:
+        r = 1.0
+    damped = p1 != 0.0 or p3 != 0.0
+    cut = 0.0
+    hidden = False
+    if damped:
+        h2 = p1 * p2 - p0 * p3
+        h3 = h2 * p3 - p1 * p1 * p4
+        s1 = abs(p1)
+        s2 = abs(p1 * p2) + abs(p0 * p3)
+        s3 = abs(p1 * p2 * p3) + abs(p0 * p3 * p3) + abs(p1 * p1 * p4)
+        s4 = abs(p0) * r * r * r * r
+        pos = p1 > tol_rh * s1 and h2 > tol_rh * s2 and h3 > tol_rh * s3 and p4 > tol_rh * s4
+        if pos:
+            return 0, a
+        neg = p1 < -tol_rh * s1 or h2 < -tol_rh * s2 or h3 < -tol_rh * s3 or p4 < -tol_rh * s4
+        cut = tol_re * r  # a root on the imaginary axis is not unstable
+        if neg and a <= cut:
+            hidden = True  # Hurwitz clearly unstable, no root past the tolerance: the rightmost
+            cut = a - tol_re * r
+    fl = 0
+    dv = 0
+    for j in range(4):
+        z = roots[j]
+        if z.real > cut or (hidden and z.real >= cut):
+            if abs(z.imag) <= tol_im * r:
+                dv = 2
+            else:
+                fl = 1
+    return fl + dv, a
