@@ -30,7 +30,7 @@ from .linear import (
     state_matrix,
     stiffness_matrix,
 )
-from .loads import LOADS, Contact, Dead, Load, Reut, Ziegler, load_class
+from .loads import LOADS, AnyLoad, Contact, Dead, Load, Reut, Ziegler, load_class
 from .paradox import ParadoxCurve, flutter_load, limit_flutter_load, ziegler_paradox
 from .report import reproduce
 from .results import Trajectory, classify_outcome

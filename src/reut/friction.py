@@ -68,6 +68,7 @@ from . import _physics
 from ._checks import real
 from .column import MAGNITUDE
 from .errors import ParameterError
+from .loads import AnyLoad
 
 __all__ = [
     "FRICTION_LAWS",
@@ -207,7 +208,7 @@ def _force(name: str, value, rule: str) -> float:
 
 
 @dataclass(frozen=True)
-class FrictionReut:
+class FrictionReut(AnyLoad):
     """Reut load produced by friction against a cylinder moving at ``v_p`` (Sect. 3).
 
     Give exactly one of ``P0`` and ``R``.

@@ -31,6 +31,7 @@ from .column import MAGNITUDE
 from .errors import ParameterError
 
 __all__ = [
+    "AnyLoad",
     "Load",
     "Dead",
     "Ziegler",
@@ -73,16 +74,14 @@ def _angles(p, alpha):
 
 
 @dataclass(frozen=True)
-class Load:
-    """Base class of the loads: a force of magnitude ``P`` [N], compressive for ``P > 0``.
+class AnyLoad:
+    """What every load is to the rest of :mod:`reut`: the ideal loads and the friction load.
 
-    Parameters
-    ----------
-    P : float
-        Load [N]; for the contact load, its component along ``-e1``.
+    A load has a ``name``, a kernel ``code``, says whether it is ``conservative`` and whether
+    it acts ``on_blade``, writes its entries of the :mod:`reut._physics` parameter vector
+    (:meth:`kernel_fields`) and describes itself (:meth:`describe`); the simulation, the
+    kernels and the observables use nothing else, so that no caller branches on its type.
     """
-
-    P: float
 
     name: ClassVar[str] = ""
     #: integer identifying the load in compiled kernels
@@ -91,6 +90,27 @@ class Load:
     #: True when the load acts through the blade, at the point w on the e1 axis
     on_blade: ClassVar[bool] = False
     description: ClassVar[str] = ""
+
+    def kernel_fields(self, structure) -> dict[int, float]:
+        """The entries of the :mod:`reut._physics` parameter vector this load sets."""
+        raise NotImplementedError
+
+    def describe(self, structure) -> dict[str, Any]:
+        """JSON-ready description of the load acting on ``structure``."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Load(AnyLoad):
+    """Base class of the ideal loads: a force of magnitude ``P`` [N], compressive for ``P > 0``.
+
+    Parameters
+    ----------
+    P : float
+        Load [N]; for the contact load, its component along ``-e1``.
+    """
+
+    P: float
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "P", real("load P", self.P, "N", "any", (0.0, MAGNITUDE[1])))

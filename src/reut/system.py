@@ -40,10 +40,9 @@ def as_chain(structure):
 
 
 def _check_load(load) -> None:
-    from .friction import FrictionReut
-    from .loads import Load
+    from .loads import AnyLoad
 
-    if isinstance(load, Load | FrictionReut) and not isinstance(load, type):
+    if isinstance(load, AnyLoad) and not isinstance(load, type):
         return
     raise ParameterError(
         f"load = {load!r} is not a load; allowed: Dead(P), Ziegler(P), Contact(P), Reut(P) "
