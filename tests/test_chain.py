@@ -338,3 +338,23 @@ def test_generated_kernels_are_bit_identical_to_the_generic_one(n, load):
     f = np.empty(2 * n)
     special.rhs_special(p, y0 + 0.1, f, np.empty(0))
     np.testing.assert_array_equal(f, _kernels.rhs_array(y0 + 0.1, p))
+
+
+def test_routh_hurwitz_for_chains(rig):
+    """The Hurwitz determinants of N links: D_3 of two links is Eq. (26)'s third quantity, and
+    for damped chains 'stable' agrees with the regime away from the boundaries."""
+    from reut.linear_chain import chain_routh_hurwitz
+
+    P = np.array([3.0, 5.5, 5.6, 10.0, 25.0])
+    a = reut.routh_hurwitz(rig, "reut", P)
+    b = chain_routh_hurwitz(rig.to_chain(), "reut", P)
+    np.testing.assert_allclose(b.determinants[:, 2], a.h3, rtol=1e-8)
+    np.testing.assert_array_equal(b.stable, a.stable)
+    ch = Chain(lengths=[0.1] * 4, densities=[0.3] * 4, stiffnesses=[0.5, 0.4, 0.6, 0.5],
+               viscosities=[0.01, 0.02, 0.01, 0.01])
+    cl = reut.critical_loads(ch, "reut")
+    edges = [t.P for t in cl.transitions]
+    Ps = np.linspace(0.5, 60.0, 120)
+    Ps = Ps[[min(abs(x - e) for e in edges) > 0.05 for x in Ps]]
+    rh = reut.routh_hurwitz(ch, "reut", Ps)
+    assert np.array_equal(rh.stable, chain_regimes(ch, "reut", Ps) == 0)

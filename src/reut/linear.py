@@ -705,8 +705,8 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
 
     Parameters
     ----------
-    column : Column
-        The column's parameters.
+    column : Column or Chain
+        The structure.
     load : str, Load subclass or Load
         The load.
     P : float or array_like
@@ -714,13 +714,16 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
 
     Returns
     -------
-    RouthHurwitz
-        Coefficients and the four Hurwitz quantities.
+    RouthHurwitz or HurwitzTest
+        Coefficients and the four Hurwitz quantities (a column or a two-link chain); for a
+        chain of N != 2 links a :class:`reut.linear_chain.HurwitzTest` with the ``2N``
+        Hurwitz determinants.
     """
     column, chain = _dispatch(column)
     if chain is not None:
-        raise ParameterError(f"routh_hurwitz covers two links (this chain has {chain.links}); "
-                             "allowed: a Column or a two-link Chain; use critical_loads")
+        from .linear_chain import chain_routh_hurwitz
+
+        return chain_routh_hurwitz(chain, load, _loads(P))
     p = _coefficients_at(column, load_class(load), _loads(P))
     p0, p1, p2, p3, p4 = (p[..., j] for j in range(5))
     h2 = p1 * p2 - p0 * p3

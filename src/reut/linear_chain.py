@@ -43,13 +43,15 @@ miss when this was written).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .errors import ParameterError
 from .loads import Load, load_class
 
 __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes",
-           "chain_quasistatic_loads"]
+           "chain_quasistatic_loads", "HurwitzTest", "chain_routh_hurwitz"]
 
 from ._regime import TOL_IM as _TOL_IM  # noqa: E402
 from ._regime import TOL_RE as _TOL_RE  # noqa: E402
@@ -302,3 +304,68 @@ def _bisect(pen: _Pencil, a: float, b: float, ra: int) -> float:
         k = int(np.argmax(codes != ra)) if np.any(codes != ra) else len(xs)
         a, b = (xs[k - 1] if k > 0 else a), (xs[k] if k < len(xs) else b)
     return 0.5 * (a + b)
+
+
+@dataclass(frozen=True)
+class HurwitzTest:
+    """The Routh-Hurwitz test of an N-link chain's characteristic polynomial at loads ``P``.
+
+    Attributes
+    ----------
+    P : ndarray
+        Loads [N], shape ``(n,)``.
+    p : ndarray, shape (n, 2N + 1)
+        Coefficients of ``det(M s^2 + C s + K + P L) = p0 s^2N + .. + p2N`` (descending).
+    determinants : ndarray, shape (n, 2N)
+        The leading principal minors ``D_1 .. D_2N`` of the Hurwitz matrix (Eq. (26) for
+        N = 2, where ``D_1 = p1``, ``D_2 = p1 p2 - p0 p3``, ``D_3 = D_2 p3 - p1^2 p4``).
+    stable : ndarray of bool
+        All of ``p0`` and ``D_1 .. D_2N`` positive (asymptotic stability; never for an
+        undamped chain, whose odd coefficients vanish).
+
+    Notes
+    -----
+    The coefficients are ``det(M)`` times those of the monic polynomial with the state
+    matrix's eigenvalues as roots, so they carry the eigenvalues' rounding; the
+    determinants are evaluated numerically. For the exact boundaries use
+    :func:`reut.critical_loads`.
+    """
+
+    P: np.ndarray
+    p: np.ndarray
+    determinants: np.ndarray
+    stable: np.ndarray
+
+    def to_dict(self) -> dict:
+        """JSON-ready fields."""
+        return {"P": self.P.tolist(), "p": self.p.tolist(),
+                "determinants": self.determinants.tolist(), "stable": self.stable.tolist()}
+
+
+def hurwitz_determinants(coef: np.ndarray) -> np.ndarray:
+    """Leading principal minors of the Hurwitz matrix of ``coef`` (descending, ``a0 .. an``).
+
+    ``H_ij = a_(2j - i)`` (1-based, ``a_k = 0`` outside ``0..n``).
+    """
+    a = np.asarray(coef, dtype=float)
+    n = a.size - 1
+    H = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            k = 2 * (j + 1) - (i + 1)
+            if 0 <= k <= n:
+                H[i, j] = a[k]
+    return np.array([np.linalg.det(H[:k, :k]) for k in range(1, n + 1)])
+
+
+def chain_routh_hurwitz(chain, load, P) -> HurwitzTest:
+    """The Routh-Hurwitz test at loads ``P`` [N] for an N-link chain (see :class:`HurwitzTest`)."""
+    cls = load_class(load)
+    pen = _Pencil(chain, cls)
+    Ps = np.atleast_1d(np.asarray(P, dtype=float))
+    det_m = float(np.linalg.det(pen.M))
+    roots = np.linalg.eigvals(pen.A0[None] + Ps[:, None, None] * pen.A1[None])
+    coef = np.array([det_m * np.real(np.poly(r)) for r in roots])
+    dets = np.array([hurwitz_determinants(c) for c in coef])
+    stable = (coef[:, 0] > 0) & np.all(dets > 0, axis=1)
+    return HurwitzTest(Ps, coef, dets, stable)
