@@ -58,7 +58,7 @@ def add_column_options(parser: argparse.ArgumentParser) -> None:
     g = parser.add_argument_group("column parameters (SI units)")
     g.add_argument(
         "--preset",
-        default="bigoni2020",
+        default=None,
         metavar="NAME",
         help=f"starting parameter set: {', '.join(preset_names())} (default: bigoni2020)",
     )
@@ -105,19 +105,25 @@ def _set_pairs(args) -> dict[str, Any]:
     return changes
 
 
-def structure_from_args(args: argparse.Namespace):
+def structure_from_args(args: argparse.Namespace, rig: bool = True):
     """The :class:`~reut.chain.Chain` of ``--chain``, else the column of :func:`column_from_args`.
 
-    With ``--chain``, ``--config`` is refused and ``--set`` takes only the friction rig's
-    ``v_p``, ``mu_s``, ``mu_d``, ``eps`` (:func:`rig_from_args`): the file holds the rest.
+    With ``--chain``, ``--preset`` and ``--config`` are refused and ``--set`` takes only the
+    friction rig's ``v_p``, ``mu_s``, ``mu_d``, ``eps`` (:func:`rig_from_args`; none when
+    ``rig`` is False, for the commands without a friction load): the file holds the rest.
     """
     if getattr(args, "chain", None) is None:
         return column_from_args(args)
     from .chain import Chain
 
-    if args.config is not None:
-        raise ParameterError("--chain holds every parameter of the chain; allowed: --chain "
-                             "FILE without --config")
+    for opt, value in (("--preset", args.preset), ("--config", args.config)):
+        if value is not None:
+            raise ParameterError(f"--chain holds every parameter of the chain; allowed: --chain "
+                                 f"FILE without {opt}")
+    if not rig and args.set:
+        raise ParameterError(f"--set {args.set[0]}: with --chain the chain file holds every "
+                             "parameter, and this command has no friction load for the rig's "
+                             "v_p, mu_s, mu_d, eps")
     other = sorted(set(_set_pairs(args)) - set(RIG_NAMES))
     if other:
         raise ParameterError(f"--set {other[0]}=...: with --chain, --set takes the friction "
@@ -139,7 +145,7 @@ def column_from_args(args: argparse.Namespace):
     if getattr(args, "chain", None) is not None:
         raise ParameterError(f"--chain {args.chain!r}: this command takes the two-link column "
                              "only; allowed: --preset, --config, --set")
-    column = Column.preset(args.preset)
+    column = Column.preset(args.preset if args.preset is not None else "bigoni2020")
     if args.config is not None:
         column = Column.from_toml(args.config, base=column)
     changes = _set_pairs(args)
@@ -179,7 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="reut",
         description=(
-            "Elastic double pendulum under dead, Ziegler, frictionless-contact and Reut loads "
+            "Elastic double pendulum (and chains of N links, continuous columns) under dead, "
+            "Ziegler, frictionless-contact and Reut loads "
             "(Bigoni & Misseroni 2020). All quantities SI; loads in newtons [N], P > 0 "
             "compressive."
         ),

@@ -126,7 +126,7 @@ def run_critical(args: argparse.Namespace) -> int:
     """``reut critical``: print the transitions and quasi-static loads of each load."""
     from .linear import critical_loads
 
-    column = structure_from_args(args)
+    column = structure_from_args(args, rig=False)
     P_range = tuple(args.range) if args.range else None
     results = {name: critical_loads(column, name, P_range) for name in _loads(args)}
     if args.json:
@@ -176,7 +176,7 @@ def run_eig(args: argparse.Namespace) -> int:
     from .linear import eig
     from .loads import LOADS
 
-    column = structure_from_args(args)
+    column = structure_from_args(args, rig=False)
     results = {name: eig(column, LOADS[name](args.P)) for name in _loads(args)}
     if args.json:
         doc = {
@@ -245,7 +245,10 @@ def run_rod(args: argparse.Namespace) -> int:
     lines.append(f"  {'links':>6s} {'flutter':>12s} {'divergence':>12s}")
     for row in res.rows:
         lines.append(f"  {row.links:6d} {show(row.flutter)} {show(row.divergence)}")
-    lines.append(f"  {'limit':>6s} {show(res.limit_flutter)} {show(res.limit_divergence)}"
-                 "   (Richardson, second order)")
+    if len(res.rows) < 2:
+        lines.append("  (one discretisation: no extrapolation; give two or more --links)")
+    else:
+        lines.append(f"  {'limit':>6s} {show(res.limit_flutter)} "
+                     f"{show(res.limit_divergence)}   (Richardson, second order)")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0

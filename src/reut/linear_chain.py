@@ -235,21 +235,39 @@ def chain_critical_loads(chain, load, P_range):
         codes = pen.classify(specs)
         probe = pts
     transitions = []
+    used: set[float] = set()
     for k in range(len(probe) - 1):
         ra, rb = int(codes[k]), int(codes[k + 1])
         if ra == rb:
             continue
         a, b = float(probe[k]), float(probe[k + 1])
         inside = [c for c in exact if a <= c <= b]
+        if not inside:
+            # the regime rule's tolerance (unstable: Re s > 1e-9 max|s|) moves a weak crossing's
+            # apparent place (1e-6 to 1e-4 relative for light damping): an exact boundary
+            # close by, where a root lies on the imaginary axis, is the crossing itself
+            Pc = _bisect(pen, a, b, ra)
+            near = [c for c in exact if abs(c - Pc) <= 1e-3 * max(abs(Pc), 1e-9 * width)
+                    and c not in used and _on_axis(pen, c)]
+            inside = sorted(near, key=lambda c: abs(c - Pc))[:1]
         if inside:
             Pc = inside[0]
+            used.add(Pc)
             mech = "static" if Pc in static else "hopf"
         else:
-            Pc, mech = _bisect(pen, a, b, ra), "collision"
+            mech = "collision"
         transitions.append(Transition(float(Pc), REGIMES[ra], REGIMES[rb], mech))
     at_zero = REGIMES[int(pen.regimes([0.0])[0])] if lo <= 0 <= hi else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), tuple(static), at_zero,
                          REGIMES[int(codes[0])], None)
+
+
+def _on_axis(pen: _Pencil, P: float) -> bool:
+    """Whether a root lies on the imaginary axis at ``P`` (to 1e-8 of the largest root)."""
+    lam = pen.spectra(np.array([P]))[0]
+    if not pen.damped:  # mu = -s^2: a root on the axis is mu real and >= 0, or mu = 0
+        return bool(np.any(np.abs(lam) <= 1e-8 * np.max(np.abs(lam))))
+    return bool(np.min(np.abs(lam.real)) <= 1e-8 * np.max(np.abs(lam)))
 
 
 def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray:

@@ -106,9 +106,10 @@ def flutter_load(column, load="reut", P_range=None) -> float:
     for t in cl.transitions:
         if t.P > 0 and t.from_ == "stable" and t.to == "flutter":
             return t.P
+    visc = getattr(column, "viscosities", None) or (column.c1, column.c2)
     raise ConvergenceError(
-        f"no flutter of the {cl.load} load below P = {cl.P_range[1]:.6g} N at c1 = "
-        f"{column.c1:.6g} N m s/rad, c2 = {column.c2:.6g} N m s/rad; widen the load range"
+        f"no flutter of the {cl.load} load below P = {cl.P_range[1]:.6g} N with the hinges' "
+        f"viscosities {', '.join(f'{v:.6g}' for v in visc)} N m s/rad; widen the load range"
     )
 
 
@@ -173,7 +174,8 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
     )
 
 
-def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=None) -> ParadoxCurve:
+def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=None, *,
+                    damping=None) -> ParadoxCurve:
     """The flutter load as a function of viscosity ``c1 = c``, ``c2 = ratio c``.
 
     Parameters
@@ -185,9 +187,12 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     c : array_like
         Viscosities ``c1`` [N m s/rad], each >= 0.
     ratio : float
-        ``c2 / c1`` [-], >= 0.
+        ``c2 / c1`` [-], >= 0 (two links).
     P_range : tuple of float, optional
         Search range for the flutter load [N].
+    damping : sequence of float, optional
+        For a chain of N links: the relative viscosities ``d_i`` of the hinges, ``c_i = c d_i``
+        (default proportional to the stiffnesses); ``ratio`` is then ``d_2 / d_1``.
 
     Returns
     -------
@@ -211,11 +216,26 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
         ) from None
     if cs.ndim != 1 or not np.all(np.isfinite(cs)) or np.any(cs < 0):
         raise ParameterError(f"c = {c!r} is invalid; allowed: finite viscosities >= 0 [N m s/rad]")
-    r = _check_ratio(ratio)
     name = load_class(load).name
-    fl = np.array([flutter_load(column.replace(c1=x, c2=r * x), name, P_range) for x in cs])
-    undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
-    limit = limit_flutter_load(column, name, r)
+    from .linear import _dispatch
+
+    _, chain = _dispatch(column)
+    if chain is None and damping is None and hasattr(column, "c1"):
+        r = _check_ratio(ratio)
+        fl = np.array([flutter_load(column.replace(c1=x, c2=r * x), name, P_range) for x in cs])
+        undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
+        limit = limit_flutter_load(column, name, r)
+        return ParadoxCurve(name, r, cs, fl, undamped, limit)
+    from .system import as_chain
+
+    ch = as_chain(column)
+    d = (np.array(ch.stiffnesses) / ch.stiffnesses[0] if damping is None
+         else np.asarray(damping, dtype=float))
+    limit = limit_flutter_load(ch, name, damping=d)  # validates d
+    fl = np.array([flutter_load(ch.replace(viscosities=list(x * d)), name, P_range)
+                   for x in cs])
+    undamped = flutter_load(ch.replace(viscosities=[0.0] * ch.links), name, P_range)
+    r = float(d[1] / d[0]) if ch.links > 1 and d[0] > 0 else 0.0
     return ParadoxCurve(name, r, cs, fl, undamped, limit)
 
 

@@ -210,7 +210,8 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     """
     fraction, tol, rest = classification_settings(steady_fraction, tolerance, rest_amplitude)
     if status == "off_blade":
-        return Outcome("off_blade", f"the contact point left the blade (|c| = l3/2) at "
+        return Outcome("off_blade", f"the contact point left the blade (|c| = half the blade's "
+                       f"length) at "
                        f"t = {t_final:.6g} s", off_blade_time=float(t_final))
     if status == "angle_limit":
         return Outcome("diverged", f"a rotation reached alpha_max = {alpha_max:.6g} rad at "

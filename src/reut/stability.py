@@ -153,8 +153,26 @@ def batch_coefficients(column, load, P, **params) -> tuple[np.ndarray, dict[str,
     return coef, arrays
 
 
+def _two_link_column(structure):
+    """The column of a Column or of a two-link chain with a blade; else a ParameterError."""
+    from .chain import Chain
+    from .column import Column
+
+    if isinstance(structure, Column):
+        return structure
+    if isinstance(structure, Chain) and structure.links == 2 and structure.blade_length > 0:
+        return structure.to_column()
+    links = getattr(structure, "links", None)
+    what = f"a chain of {links} links" if links is not None else f"{structure!r:.60}"
+    raise ParameterError(
+        f"the batched stability maps cover the two-link column, not {what}; allowed: a Column "
+        "or a two-link Chain with a blade (for N links use reut.critical_loads and reut.eig)"
+    )
+
+
 def _assemble(column, cls, P, params):
     """Coefficients, broadcast inputs and the entries of K + P L (see batch_coefficients)."""
+    column = _two_link_column(column)
     for name in params:
         if name not in LINEAR_PARAMETERS:
             if name in PARAMETERS:
