@@ -358,3 +358,35 @@ def test_routh_hurwitz_for_chains(rig):
     Ps = Ps[[min(abs(x - e) for e in edges) > 0.05 for x in Ps]]
     rh = reut.routh_hurwitz(ch, "reut", Ps)
     assert np.array_equal(rh.stable, chain_regimes(ch, "reut", Ps) == 0)
+
+
+def test_hopf_transitions_of_chains_are_exact_and_named(rig_chain_file, tmp_path, capsys):
+    """A damped 3-link chain loses stability by a Hopf crossing at the bialternate load: there a
+    pair of roots lies on the imaginary axis."""
+    ch = Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[0.5] * 3,
+               viscosities=[0.01] * 3, blade_length=0.25, blade_density=0.439)
+    first = reut.critical_loads(ch, "reut").transitions[0]
+    assert (first.from_, first.to, first.mechanism) == ("stable", "flutter", "hopf")
+    s = reut.eig(ch, reut.Reut(first.P)).values
+    assert np.min(np.abs(s.real)) <= 1e-10 * np.max(np.abs(s))
+    path = tmp_path / "c3.toml"
+    path.write_text(CHAIN_TOML.replace("[0.12, 0.12]", "[0.12, 0.12, 0.12]")
+                    .replace("[0.322, 0.322]", "[0.322, 0.322, 0.322]")
+                    .replace("[0.0, 0.0]", "[0.0, 0.0, 0.0]")
+                    .replace("[0.531, 0.531]", "[0.531, 0.531, 0.531]")
+                    .replace("[0.012, 0.012]", "[0.012, 0.012, 0.012]"))
+    for argv in (["critical", "--chain", str(path), "--preset", "bigoni2020"],
+                 ["critical", "--chain", str(path), "--set", "v_p=0.02"],
+                 ["simulate", "--chain", str(path), "--load", "reut", "--P0", "1",
+                  "--alpha0", "0.1", "0.1", "--t-end", "1"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("reut: error:") and err.count("\n") == 1, (argv, err)
+
+
+def test_a_chain_without_blade_says_so_for_blade_loads():
+    ch = Chain(lengths=[0.1], densities=[0.3], stiffnesses=[0.5])
+    with pytest.raises(reut.ParameterError, match="has none"):
+        reut.simulate(ch, reut.Reut(1.0), (0.0,), t_end=0.1)
+    tr = reut.simulate(ch, reut.Dead(1.0), (0.1,), t_end=0.5)
+    assert tr.alpha.shape[1] == 1 and tr.outcome in reut.results.OUTCOMES
