@@ -255,7 +255,10 @@ def specialised_kernels(p):
     name = f"reut_kernel_n{n}_c{code}_l{law}_{digest}"
     for folder in _cache_dirs():
         try:
-            folder.mkdir(parents=True, exist_ok=True)
+            folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+            st = folder.stat()
+            if hasattr(os, "getuid") and (st.st_uid != os.getuid() or st.st_mode & 0o022):
+                continue  # another user's, or writable by others: never import from it
             path = folder / f"{name}.py"
             if not path.is_file() or path.read_text() != text:
                 tmp = folder / f".{name}.{os.getpid()}.tmp"

@@ -130,6 +130,9 @@ def load_matrix_of(code: int, lengths):
     straight configuration, from :func:`reut._physics.force_jacobian`, and linear in the
     lengths. ``lengths`` may hold arrays (batched analyses); returns a list of lists.
     """
+    if isinstance(code, bool) or code not in (0, 1, 2, 3):
+        raise ParameterError(f"load code = {code!r} has no load matrix; allowed: 0 dead, "
+                             "1 Ziegler, 2 contact, 3 Reut")
     n = len(lengths)
     pats = _patterns(int(code), n)
     out = [[0.0 * lengths[0] for _ in range(n)] for _ in range(n)]

@@ -11,8 +11,8 @@ bending of the length of rod around it: an interior hinge for a length ``h``, st
 ``EI / h``; the clamp hinge only for the half length ``h / 2`` between the clamp and the middle
 of the first link, stiffness ``2 EI / h``. With the naive clamp spring ``EI / h`` the first
 link is too soft by a whole segment and the critical loads converge only at first order in
-``1/N`` (Beck's load: errors 5.06, 2.54, 1.27, 0.62 for N = 4..32, halving); with ``2 EI / h``
-they converge at second order (0.93, 0.23, 0.048 for N = 8, 16, 32, a factor of about 4 per
+``1/N`` (Beck's load: errors 5.06, 2.54, 1.27, 0.63 for N = 4..32, halving); with ``2 EI / h``
+they converge at second order (0.93, 0.23, 0.059 for N = 8, 16, 32, a factor of about 4 per
 doubling), which Richardson extrapolation, ``P_inf ~ (4 P_2N - P_N) / 3``, turns into the
 continuum value. Viscosities follow the stiffnesses (``eta_I / h``, ``2 eta_I / h`` at the
 clamp), so that ``C`` is proportional to ``K`` as for the rod. The tip mass is the point mass
@@ -36,6 +36,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 from ._checks import real
 from .chain import Chain
@@ -188,10 +190,11 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
     eta = 0.0 if vanishing else real("eta", eta, "-", "nonnegative", (0.0, 1e6))
     top = real("max_load", max_load, "EI/L^2", "positive", (0.0, 1e6))
     try:
-        ns = [int(n) for n in links]
-    except (TypeError, ValueError):
+        ns = list(links)
+    except TypeError:
         ns = []
-    if (not ns or any(isinstance(n, bool) or n < 1 or n > 256 for n in links)
+    if (not ns or any(isinstance(n, bool) or not isinstance(n, int | np.integer) for n in ns)
+            or any(not 1 <= n <= 256 for n in ns)
             or any(b != 2 * a for a, b in zip(ns, ns[1:], strict=False))):
         raise ParameterError(f"links = {links!r} is invalid; allowed: integers 1 to 256, each "
                              "twice the one before, e.g. 4 8 16 32")

@@ -11,10 +11,12 @@ stable), ``flutter`` when the unstable roots are complex, ``divergence`` when th
 symmetric and decides exactly (stable when positive semi-definite, else divergence, never
 flutter). Under the others an undamped chain is judged on the eigenvalues ``mu`` of
 ``M^-1 (K + P L)`` (``s^2 = -mu``: stable when every ``mu`` is real and >= 0), a damped one on
-the roots ``s`` of the state matrix with the tolerances of the column (``Re s > 1e-9 max|s|``
-unstable, ``|Im| <= 1e-7 max|s|`` real); roots smaller than ``1e-7 max|s|`` are below what
-double precision resolves (a double root at 0 splits by the square root of the rounding) and
-count as marginal.
+the roots ``s`` of the state matrix. The tolerances are per root, so that the small roots of
+a long chain are judged on their own scale (the largest root grows like N^2, ``mu`` like
+N^4): a root is real when ``|Im| <= 1e-7 |s|``, unstable when ``Re s > 1e-9 |s|`` (and above
+1e-13 of the largest root, rounding); a pair ``+-r`` smaller than 1e-7 of the largest root,
+and undamped a ``mu`` below 1e-12 of the largest, is a double root at 0 split by rounding and
+counts as marginal.
 
 How no change of regime is missed. A regime can change only where (a) a root crosses
 ``s = 0``, i.e. ``det(K + P L) = 0``; (b) a pair crosses the imaginary axis at ``s = +-i w``;
@@ -56,10 +58,17 @@ __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes
 from ._regime import TOL_IM as _TOL_IM  # noqa: E402
 from ._regime import TOL_RE as _TOL_RE  # noqa: E402
 
-#: Roots below 1e-7 of the largest are unresolved in double precision (a double root at 0
-#: splits by sqrt(machine epsilon) of the matrix's size) and count as marginal, not unstable.
+#: A pair of roots +-r below 1e-7 of the largest is unresolved in double precision (a double
+#: root at 0 splits by sqrt(machine epsilon) of the matrix's size): marginal, not unstable.
 _TOL_TINY = 1e-7
+#: Undamped: an eigenvalue mu = -s^2 below 1e-12 of the largest is rounding (a double s = 0).
+_TOL_MU = 1e-12
+#: Real parts below 1e-13 of the largest root are rounding.
+_TOL_FLOOR = 1e-13
 _SCAN = 101
+#: Largest chain whose Hopf loads are found exactly (the bialternate sum has N(2N - 1) rows);
+#: longer damped chains find them by the scan, like collisions.
+MAX_HOPF_LINKS = 20
 
 
 def chain_matrices(chain, load):
@@ -94,16 +103,30 @@ class _Pencil:
         return np.linalg.eigvals(self.G0[None] + P[:, None, None] * self.G1[None])
 
     def classify(self, lam: np.ndarray) -> np.ndarray:
-        """Regime codes of :meth:`spectra` (the module's rule)."""
+        """Regime codes of :meth:`spectra` (the module's rule).
+
+        Tolerances are per root (``|Im| <= 1e-7 |lam|`` real, ``Re > 1e-9 |lam|`` unstable),
+        above a floor of rounding relative to the largest root, so that the small roots of a
+        long chain are judged on their own scale (the largest grows like N^4).
+        """
         scale = np.max(np.abs(lam), axis=-1, keepdims=True)
         scale = np.where(scale > 0, scale, 1.0)
-        resolved = np.abs(lam) > _TOL_TINY * scale
-        real = np.abs(lam.imag) <= _TOL_IM * scale
+        size = np.abs(lam)
+        # a pair +-r near 0 (a near-double root at the origin) splits by the square root of the
+        # rounding: real or imaginary, it is not resolved and counts as marginal
+        opposite = np.abs(lam[..., :, None] + lam[..., None, :])
+        m = lam.shape[-1]
+        opposite[..., np.arange(m), np.arange(m)] = np.inf
+        paired = np.min(opposite, axis=-1) <= 0.5 * size
+        resolved = ~((size < _TOL_TINY * scale) & paired)
+        real = np.abs(lam.imag) <= _TOL_IM * size
         if not self.damped:
+            # mu = -s^2: a pair s = +-r near 0 is one mu near 0, at rounding of the largest
+            resolved = size > _TOL_MU * scale
             cplx = resolved & ~real
-            neg = resolved & real & (lam.real < -_TOL_IM * scale)
+            neg = resolved & real & (lam.real < -_TOL_IM * size)
             return np.any(cplx, axis=-1).astype(int) + 2 * np.any(neg, axis=-1).astype(int)
-        unstable = resolved & (lam.real > _TOL_RE * scale)
+        unstable = resolved & (lam.real > _TOL_RE * size) & (lam.real > _TOL_FLOOR * scale)
         return (np.any(unstable & ~real, axis=-1).astype(int)
                 + 2 * np.any(unstable & real, axis=-1).astype(int))
 
@@ -217,7 +240,7 @@ def chain_critical_loads(chain, load, P_range):
     lo, hi = P_range
     static = list(_finite_real(eigvals(pen.K, -pen.L), lo, hi))
     hopf: list[float] = []
-    if chain.damped and not cls.conservative:
+    if chain.damped and not cls.conservative and chain.links <= MAX_HOPF_LINKS:
         hopf = _hopf_loads(pen, lo, hi)
     exact = sorted(set(static) | set(hopf))
     width = hi - lo
@@ -254,6 +277,8 @@ def chain_critical_loads(chain, load, P_range):
             Pc = inside[0]
             used.add(Pc)
             mech = "static" if Pc in static else "hopf"
+        elif chain.damped and chain.links > MAX_HOPF_LINKS and 0 in (ra, rb) and 1 in (ra, rb):
+            mech = "hopf"  # stable <-> flutter: a complex pair crossed (located by bisection)
         else:
             mech = "collision"
         transitions.append(Transition(float(Pc), REGIMES[ra], REGIMES[rb], mech))
@@ -300,13 +325,24 @@ def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 6,
     """Grid and spectra, refined where the eigenvalues cannot be followed from cell end to end.
 
     An unresolved cell (:func:`_unresolved`) is split in 8, up to ``levels`` times, so that
-    collisions that open and close a regime within one coarse cell are still seen.
+    collisions that open and close a regime within one coarse cell are still seen (a cell that
+    holds a collision stays unresolved at every level, and its change of regime is then
+    located by bisection). When the range needs more than ``max_points`` loads,
+    :class:`~reut.errors.ConvergenceError` says so instead of scanning it coarsely.
     """
+    from .errors import ConvergenceError
+
     pts, specs = grid, pen.spectra(grid)
     for _ in range(levels):
         bad = np.nonzero(_unresolved(specs[:-1], specs[1:], pen.damped))[0]
-        if bad.size == 0 or pts.size + 7 * bad.size > max_points:
+        if bad.size == 0:
             break
+        if pts.size + 7 * bad.size > max_points:
+            raise ConvergenceError(
+                f"the eigenvalues cannot be followed across the load range "
+                f"{grid[0]:.6g} to {grid[-1]:.6g} N ({bad.size} cells unresolved after "
+                f"{pts.size} loads, first near {pts[bad[0]]:.6g} N): a change of regime could "
+                "be missed; narrow the range (P_range, --range)")
         new = np.concatenate([np.linspace(pts[i], pts[i + 1], 9)[1:-1] for i in bad])
         allp = np.concatenate([pts, new])
         order = np.argsort(allp, kind="stable")

@@ -65,6 +65,12 @@ def contact_distance(structure, *alpha):
     return _physics.contact_distance(p, _angles(p, alpha))
 
 
+def _angles_of(structure, alpha):
+    from .system import pack
+
+    return _angles(pack(structure, Dead(0.0)), alpha)
+
+
 def _angles(p, alpha):
     n = int(p[0])
     if len(alpha) != n:
@@ -166,12 +172,12 @@ class Load(AnyLoad):
         _physics.generalised_forces(p, self.P, a, q)
         return tuple(q[i][()] if q[i].ndim == 0 else q[i] for i in range(len(q)))
 
-    def force_vector(self, column, alpha1, alpha2) -> tuple[Any, Any]:
-        """Components ``(P.e1, P.e2)`` of the applied force, Eq. (6) [N]."""
+    def force_vector(self, structure, *alpha) -> tuple[Any, Any]:
+        """Components ``(P.e1, P.e2)`` of the applied force, Eq. (6) [N] (N rotations)."""
         raise NotImplementedError
 
-    def potential(self, column, alpha1, alpha2):
-        """Potential energy ``W`` of a conservative load, App. A [J].
+    def potential(self, structure, *alpha):
+        """Potential energy ``W`` of a conservative load, App. A [J] (N rotations).
 
         Raises
         ------
@@ -180,11 +186,11 @@ class Load(AnyLoad):
         """
         raise ParameterError(f"the {self.name} load is nonconservative and has no potential")
 
-    def application_distance(self, column, alpha1, alpha2):
+    def application_distance(self, structure, *alpha):
         """Distance ``c`` from v of the point where the load acts on the blade [m]."""
         if self.on_blade:
-            return contact_distance(column, alpha1, alpha2)
-        return np.zeros_like(np.asarray(alpha1, dtype=float))
+            return contact_distance(structure, *alpha)
+        return np.zeros_like(_angles_of(structure, alpha)[-1])
 
 
 @dataclass(frozen=True)
@@ -196,12 +202,17 @@ class Dead(Load):
     conservative: ClassVar[bool] = True
     description: ClassVar[str] = "force -P e1 fixed at the tip v"
 
-    def force_vector(self, column, alpha1, alpha2):
-        return -self.P + 0.0 * np.asarray(alpha1), 0.0 * np.asarray(alpha1)
+    def force_vector(self, structure, *alpha):
+        a = _angles_of(structure, alpha)
+        return -self.P + 0.0 * a[-1], 0.0 * a[-1]
 
-    def potential(self, column, alpha1, alpha2):
-        l1, l2 = column.l1, column.l2
-        return self.P * (l1 * np.cos(alpha1) + l2 * np.cos(alpha2) - l1 - l2)
+    def potential(self, structure, *alpha):
+        from . import _physics
+        from .system import pack
+
+        p = pack(structure, self)
+        x, _ = _physics.head_position(p, _angles(p, alpha))
+        return self.P * (x - float(np.sum(p[_physics.HEADER:_physics.HEADER + int(p[0])])))
 
 
 @dataclass(frozen=True)
@@ -212,8 +223,9 @@ class Ziegler(Load):
     code: ClassVar[int] = 1
     description: ClassVar[str] = "follower force at v, parallel to bar u-v"
 
-    def force_vector(self, column, alpha1, alpha2):
-        return -self.P * np.cos(alpha2), -self.P * np.sin(alpha2)
+    def force_vector(self, structure, *alpha):
+        a = _angles_of(structure, alpha)
+        return -self.P * np.cos(a[-1]), -self.P * np.sin(a[-1])
 
 
 @dataclass(frozen=True)
@@ -229,22 +241,21 @@ class Contact(Load):
     on_blade: ClassVar[bool] = True
     description: ClassVar[str] = "frictionless contact on the blade, e1 component -P"
 
-    def force_vector(self, column, alpha1, alpha2):
-        return -self.P + 0.0 * np.asarray(alpha1), -self.P * np.tan(alpha2)
+    def force_vector(self, structure, *alpha):
+        a = _angles_of(structure, alpha)
+        return -self.P + 0.0 * a[-1], -self.P * np.tan(a[-1])
 
-    def potential(self, column, alpha1, alpha2):
-        l1, l2 = column.l1, column.l2
-        return (
-            self.P
-            * l1
-            * (
-                np.cos(alpha1)
-                + np.sin(alpha1) * np.tan(alpha2)
-                + l2 / (l1 * np.cos(alpha2))
-                - 1.0
-                - l2 / l1
-            )
-        )
+    def potential(self, structure, *alpha):
+        """``P (x_w - sum l_i)``: the e1 coordinate of the contact point, ``x_w = x_v + c sin
+        alpha_N`` (App. A for two links) [J]."""
+        from . import _physics
+        from .system import pack
+
+        p = pack(structure, self)
+        a = _angles(p, alpha)
+        x, _ = _physics.head_position(p, a)
+        x_w = x + _physics.contact_distance(p, a) * np.sin(a[-1])
+        return self.P * (x_w - float(np.sum(p[_physics.HEADER:_physics.HEADER + int(p[0])])))
 
 
 @dataclass(frozen=True)
@@ -259,8 +270,9 @@ class Reut(Load):
     on_blade: ClassVar[bool] = True
     description: ClassVar[str] = "force -P e1 on the fixed e1 axis, sliding along the blade"
 
-    def force_vector(self, column, alpha1, alpha2):
-        return -self.P + 0.0 * np.asarray(alpha1), 0.0 * np.asarray(alpha1)
+    def force_vector(self, structure, *alpha):
+        a = _angles_of(structure, alpha)
+        return -self.P + 0.0 * a[-1], 0.0 * a[-1]
 
 
 #: The ideal loads by name.

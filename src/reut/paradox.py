@@ -149,14 +149,12 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
     smallest ``P > 0`` where ``min g`` changes sign, below the undamped flutter load (refined
     by Brent's method).
     """
-    from .linear import _dispatch
+    from .column import Column
 
-    two, chain = _dispatch(column)
-    if chain is not None or damping is not None:
+    if not isinstance(column, Column) or damping is not None:
         from .system import as_chain
 
-        return _limit_flutter_load_chain(chain if chain is not None else as_chain(column),
-                                         load, damping)
+        return _limit_flutter_load_chain(as_chain(column), load, damping)
     r = _check_ratio(ratio)
     unit = column.replace(c1=1.0, c2=r)
     a1, P0 = _scaled_coefficients(unit, load)
@@ -217,10 +215,9 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     if cs.ndim != 1 or not np.all(np.isfinite(cs)) or np.any(cs < 0):
         raise ParameterError(f"c = {c!r} is invalid; allowed: finite viscosities >= 0 [N m s/rad]")
     name = load_class(load).name
-    from .linear import _dispatch
+    from .column import Column
 
-    _, chain = _dispatch(column)
-    if chain is None and damping is None and hasattr(column, "c1"):
+    if isinstance(column, Column) and damping is None:
         r = _check_ratio(ratio)
         fl = np.array([flutter_load(column.replace(c1=x, c2=r * x), name, P_range) for x in cs])
         undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
@@ -278,6 +275,10 @@ def _limit_flutter_load_chain(chain, load, damping) -> float:
     gs = np.array([g(P) for P in Ps])
     neg = np.nonzero(gs <= 0)[0]
     if neg.size == 0:
+        # g may turn negative in the last cell, where it tends to -inf at the onset
+        end = top * (1.0 - 1e-9)
+        if g(end) < 0:
+            return float(brentq(g, Ps[-1], end, xtol=1e-14 * top, rtol=1e-14))
         if cl.transitions and cl.transitions[0].to == "flutter":
             return float(top)  # no paradox: the limit is the undamped flutter load
         raise ConvergenceError(f"no flutter of the {cls.name} load at vanishing damping")
