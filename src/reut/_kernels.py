@@ -67,7 +67,7 @@ _refresh_cache()
 for _name in ("sliding_speed", "friction_mu", "load_value", "generalised_forces", "solve_spd"):
     register_jitable(error_model="numpy", inline="always")(getattr(_physics, _name))
 for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
-              "n_links", "contact_distance", "rhs", "friction_dmu", "force_jacobian",
+              "contact_distance", "rhs", "friction_dmu", "force_jacobian",
               "jacobian", "hinge_entry", "max_abs_angle", "head_position", "joint_position",
               "workspace_size"):
     register_jitable(error_model="numpy")(getattr(_physics, _name))

@@ -57,11 +57,6 @@ HEADER = 10
 DEAD, ZIEGLER, CONTACT, REUT, FRICTION = 0, 1, 2, 3, 4
 
 
-def n_links(p):
-    """Number of links N stored in the parameter vector."""
-    return int(p[0])
-
-
 def workspace_size(n):
     """Length of the scratch array that :func:`rhs` and :func:`jacobian` need."""
     return n * n + 2 * n

@@ -31,7 +31,7 @@ import numpy as np
 
 from . import _physics
 from .errors import ParameterError
-from .system import pack
+from .system import pack, split_state
 
 __all__ = [
     "pack",
@@ -46,18 +46,6 @@ __all__ = [
     "Geometry",
     "geometry",
 ]
-
-
-def _split(p, state, what="state"):
-    n = int(p[0])
-    if len(state) != 2 * n and len(state) != n:
-        raise ParameterError(f"{len(state)} {what} values given for a structure of {n} links; "
-                             f"allowed: {n} rotations [rad], then {n} angular velocities "
-                             "[rad/s]")
-    arrs = np.array(np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in state]))
-    a = arrs[:n]
-    w = arrs[n:] if len(state) == 2 * n else np.zeros_like(a)
-    return a, w
 
 
 def _out(x):
@@ -84,7 +72,7 @@ def load_value(structure, load, *state):
         the friction load.
     """
     p = pack(structure, load)
-    a, w = _split(p, state)
+    a, w = split_state(p, state)
     return np.asarray(_physics.load_value(p, a, w), dtype=float) * np.ones(a.shape[1:])
 
 
@@ -107,7 +95,7 @@ def generalised_forces(structure, load, *state):
         ``(Q_1, .., Q_N)`` [N m], entering Eq. (10) as ``... - Q = 0``.
     """
     p = pack(structure, load)
-    a, w = _split(p, state)
+    a, w = split_state(p, state)
     q = np.empty_like(a)
     _physics.generalised_forces(p, _physics.load_value(p, a, w), a, q)
     return tuple(_out(x) for x in q)
@@ -179,7 +167,7 @@ def kinetic_energy(structure, *state):
     from .loads import Dead
 
     p = pack(structure, Dead(0.0))
-    a, w = _split(p, state)
+    a, w = split_state(p, state)
     return _out(_physics.kinetic_energy(p, a, w))
 
 
@@ -201,7 +189,7 @@ def elastic_energy(structure, *alpha):
     from .loads import Dead
 
     p = pack(structure, Dead(0.0))
-    a, _ = _split(p, alpha)
+    a, _ = split_state(p, alpha)
     return _out(_physics.elastic_energy(p, a))
 
 
@@ -224,7 +212,7 @@ def load_power(structure, load, *state):
         for every load.
     """
     p = pack(structure, load)
-    a, w = _split(p, state)
+    a, w = split_state(p, state)
     q = np.empty_like(a)
     _physics.generalised_forces(p, _physics.load_value(p, a, w), a, q)
     return _out(np.sum(q * w, axis=0))
@@ -248,7 +236,7 @@ def head_position(structure, *alpha):
     from .loads import Dead
 
     p = pack(structure, Dead(0.0))
-    a, _ = _split(p, alpha)
+    a, _ = split_state(p, alpha)
     x, y = _physics.head_position(p, a)
     return _out(x), _out(y)
 

@@ -163,13 +163,12 @@ def relative_velocity(structure, *state, v_p=None):
     if v_p is None:
         v_p = getattr(structure, "v_p", None)
         v_p = 0.0 if v_p is None else v_p
+    from .system import split_state
+
     p = pack(as_chain(structure), Dead(0.0))
-    n = int(p[0])
-    if len(state) != 2 * n:
-        raise ParameterError(f"{len(state)} state values given for a structure of {n} links; "
-                             f"allowed: {n} rotations [rad] then {n} angular velocities [rad/s]")
-    arrs = [np.asarray(x, dtype=float) for x in state]
-    return _physics.sliding_speed(p, arrs[:n], arrs[n:], v_p)
+    a, w = split_state(p, state, "required")
+    out = np.asarray(_physics.sliding_speed(p, a, w, v_p), dtype=float)
+    return out[()] if out.ndim == 0 else out
 
 
 def require_rig(structure, law: str = "martins", load=None) -> None:
@@ -355,16 +354,11 @@ class FrictionReut(AnyLoad):
         return self.R * float(self.coefficient(structure, math.copysign(1.0, v_p)))
 
     def _state(self, structure, state):
-        from .system import pack
+        from .system import pack, split_state
 
         p = pack(structure, self)
-        n = int(p[0])
-        if len(state) != 2 * n:
-            raise ParameterError(f"{len(state)} state values given for a structure of {n} "
-                                 f"links; allowed: {n} rotations [rad] then {n} angular "
-                                 "velocities [rad/s]")
-        arrs = np.array(np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in state]))
-        return p, arrs[:n], arrs[n:]
+        a, w = split_state(p, state, "required")
+        return p, a, w
 
     def load(self, structure, *state):
         """Friction load ``P = R mu(v_rel / |v_p|)``, Eq. (32) [N], compressive for > 0.

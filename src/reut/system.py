@@ -17,7 +17,7 @@ import numpy as np
 from . import _physics
 from .errors import ParameterError
 
-__all__ = ["as_chain", "pack", "state_names", "observables"]
+__all__ = ["as_chain", "pack", "split_state", "state_names", "observables"]
 
 
 def as_chain(structure):
@@ -85,6 +85,25 @@ def pack(structure, load) -> np.ndarray:
     for index, value in load.kernel_fields(structure).items():
         p[index] = value
     return p
+
+
+def split_state(p: np.ndarray, state, velocities: str = "optional"):
+    """Rotations and angular velocities from ``state`` values, broadcast, shape (N, ...) each.
+
+    ``state`` holds N rotations [rad] then N angular velocities [rad/s]; with
+    ``velocities="optional"`` the velocities may be left out (zeros), with ``"required"``
+    they must be given. Raises :class:`ParameterError` on a wrong count.
+    """
+    n = int(p[0])
+    counts = (2 * n,) if velocities == "required" else (n, 2 * n)
+    if len(state) not in counts:
+        need = f"{n} rotations [rad] then {n} angular velocities [rad/s]"
+        if velocities != "required":
+            need = f"{n} rotations [rad], optionally followed by {n} angular velocities [rad/s]"
+        raise ParameterError(f"{len(state)} state values given for a structure of {n} links; "
+                             f"allowed: {need}")
+    arrs = np.array(np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in state]))
+    return arrs[:n], (arrs[n:] if len(state) == 2 * n else np.zeros_like(arrs[:n]))
 
 
 def state_names(n: int) -> tuple[str, ...]:
