@@ -390,3 +390,17 @@ def test_a_chain_without_blade_says_so_for_blade_loads():
         reut.simulate(ch, reut.Reut(1.0), (0.0,), t_end=0.1)
     tr = reut.simulate(ch, reut.Dead(1.0), (0.1,), t_end=0.5)
     assert tr.alpha.shape[1] == 1 and tr.outcome in reut.results.OUTCOMES
+
+
+def test_bialternate_sum_has_the_pairwise_sums_as_eigenvalues():
+    """2 A (.) I of a random matrix: its eigenvalues are s_i + s_j, i < j (Govaerts 2000)."""
+    from reut.linear_chain import _bialternate
+
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 5, 8):
+        A = rng.normal(size=(n, n))
+        lam = np.linalg.eigvals(A)
+        sums = [lam[i] + lam[j] for i in range(n) for j in range(i)]
+        got = np.linalg.eigvals(_bialternate(A))
+        assert got.size == len(sums)
+        assert max(np.min(np.abs(got - x)) for x in sums) <= 1e-12 * max(1.0, np.abs(lam).max())

@@ -190,20 +190,15 @@ def _bialternate(A: np.ndarray) -> np.ndarray:
     """The bialternate sum ``2 A (.) I`` (size n(n-1)/2): eigenvalues ``s_i + s_j``, ``i < j``.
 
     On the antisymmetric basis ``E_pq = e_p e_q^T - e_q e_p^T`` (``p > q``) the operator
-    ``X -> A X + X A^T`` maps ``E_pq`` to ``sum_r A_rp E_rq + A_rq E_pr``.
+    ``X -> A X + X A^T`` maps ``E_pq`` to ``sum_r A_rp E_rq + A_rq E_pr``; with
+    ``E_ij = -E_ji`` that is, in the basis, ``B[(p,q),(r,s)] = A_pr [q = s] - A_ps [q = r]
+    - A_qr [p = s] + A_qs [p = r]`` (each Kronecker delta a 0/1 factor).
     """
     n = A.shape[0]
-    idx = [(p, q) for p in range(1, n) for q in range(p)]
-    pos = {pq: k for k, pq in enumerate(idx)}
-    B = np.zeros((len(idx), len(idx)))
-    for k, (p, q) in enumerate(idx):
-        for r in range(n):
-            for i, j, value in ((r, q, A[r, p]), (p, r, A[r, q])):
-                if i == j or value == 0.0:
-                    continue
-                a, b, sign = (i, j, 1.0) if i > j else (j, i, -1.0)
-                B[pos[(a, b)], k] += sign * value
-    return B
+    p, q = np.tril_indices(n, -1)  # p > q
+    eq = lambda x, y: (x[:, None] == y[None, :])  # noqa: E731
+    return (A[p[:, None], p[None, :]] * eq(q, q) - A[p[:, None], q[None, :]] * eq(q, p)
+            - A[q[:, None], p[None, :]] * eq(p, q) + A[q[:, None], q[None, :]] * eq(p, p))
 
 
 def _hopf_loads(pen: _Pencil, lo: float, hi: float) -> list[float]:
@@ -212,17 +207,16 @@ def _hopf_loads(pen: _Pencil, lo: float, hi: float) -> list[float]:
     As the eigenvalues ``1/P`` of ``-B0^-1 B1`` (a standard eigenproblem, faster than the
     generalised one) when ``B0`` (the unloaded chain) is well conditioned, else by QZ.
     """
-    from scipy.linalg import eigvals
+    import scipy.linalg as sla
 
     B0, B1 = _bialternate(pen.A0), _bialternate(pen.A1)
-    try:
-        if np.linalg.cond(B0) < 1e10:
-            mu = np.linalg.eigvals(-np.linalg.solve(B0, B1))
-            big = np.abs(mu) > 1e-14 * max(np.max(np.abs(mu)), 1e-300)
-            return _finite_real(1.0 / mu[big], lo, hi)
-    except np.linalg.LinAlgError:  # pragma: no cover - singular B0: fall through to QZ
-        pass
-    return _finite_real(eigvals(B0, -B1), lo, hi)
+    lu, piv = sla.lu_factor(B0, check_finite=False)
+    u = np.abs(np.diag(lu))
+    if u.min() > 1e-10 * u.max():  # B0 (the unloaded chain) well conditioned
+        mu = np.linalg.eigvals(-sla.lu_solve((lu, piv), B1, check_finite=False))
+        big = np.abs(mu) > 1e-14 * max(np.max(np.abs(mu)), 1e-300)
+        return _finite_real(1.0 / mu[big], lo, hi)
+    return _finite_real(sla.eigvals(B0, -B1), lo, hi)
 
 
 def chain_critical_loads(chain, load, P_range):
