@@ -404,3 +404,18 @@ def test_bialternate_sum_has_the_pairwise_sums_as_eigenvalues():
         got = np.linalg.eigvals(_bialternate(A))
         assert got.size == len(sums)
         assert max(np.min(np.abs(got - x)) for x in sums) <= 1e-12 * max(1.0, np.abs(lam).max())
+
+
+def test_plot_loci_of_a_chain(tmp_path, capsys):
+    path = tmp_path / "c3.toml"
+    path.write_text("[chain]\nlengths = [0.1, 0.1, 0.1]\ndensities = [0.3, 0.3, 0.3]\n"
+                    "stiffnesses = [0.5, 0.5, 0.5]\nviscosities = [0.01, 0.01, 0.01]\n")
+    from reut import plot
+
+    data = plot.loci_data(Chain.from_toml(path), loads=["reut"], n=41)
+    assert data.eigenvalues["reut"].shape == (41, 6)
+    out = tmp_path / "loci.png"
+    assert main(["plot", "loci", "--chain", str(path), "--load", "reut", "--out", str(out)]) == 0
+    assert out.stat().st_size > 1000
+    assert main(["plot", "chart", "--chain", str(path), "--out", str(out)]) == 2
+    assert "--chain is not supported" in capsys.readouterr().err

@@ -342,7 +342,7 @@ def _check_after_run(name: str, value, traj) -> None:
 
 
 #: The figures drawn for a chain of N links too (the others are of the two-link column).
-_CHAIN_KINDS = ("history", "snapshots", "phase", "friction")
+_CHAIN_KINDS = ("loci", "history", "snapshots", "phase", "friction")
 
 
 def run_plot(args: argparse.Namespace) -> int:

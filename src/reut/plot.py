@@ -128,6 +128,14 @@ def _regime_legend(ax, codes_present, loc="upper left"):
 
 
 def _damping_text(column) -> str:
+    if hasattr(column, "links"):
+        what = f"{column.links} links, "
+        if not column.damped:
+            return what + "undamped"
+        visc = sorted(set(column.viscosities))
+        shown = f"c = {visc[0]:.3g}" if len(visc) == 1 else "c = " + ", ".join(
+            f"{v:.3g}" for v in column.viscosities)
+        return what + f"damped, {shown} N m s/rad"
     if not column.damped:
         return "undamped, c1 = c2 = 0"
     if column.c1 == column.c2:
@@ -144,8 +152,8 @@ class LociData:
     ----------
     P : ndarray, shape (n,)
         Loads [N].
-    eigenvalues : dict of str to ndarray, shape (n, 4)
-        Roots ``s`` [1/s] for each load by name.
+    eigenvalues : dict of str to ndarray, shape (n, 2N)
+        Roots ``s`` [1/s] for each load by name (four for the column).
     regime : dict of str to ndarray, shape (n,)
         Regime codes into :data:`reut.REGIMES`.
     critical : dict of str to list of float
@@ -174,7 +182,7 @@ def default_load_range(column) -> tuple[float, float]:
     tuple of float
         ``(Pmin, Pmax)`` [N].
     """
-    u = column.k1 / column.l1
+    u = column.load_unit
     return (-1.5 * u, 6.0 * u)
 
 
@@ -210,9 +218,16 @@ def loci_data(column, loads=LOAD_NAMES, P=None, n=801) -> LociData:
     eigs, regs, crit = {}, {}, {}
     for load in loads:
         name = load_class(load).name
-        m = stability_map(column, name, P=P)
-        eigs[name] = m.eigenvalues
-        regs[name] = m.regime
+        if hasattr(column, "links"):  # a chain: its 2N roots, the N-link regime rule
+            from .linear_chain import _Pencil
+
+            pen = _Pencil(column, load_class(name))
+            eigs[name] = np.linalg.eigvals(pen.A0[None] + P[:, None, None] * pen.A1[None])
+            regs[name] = pen.regimes(P)
+        else:
+            m = stability_map(column, name, P=P)
+            eigs[name] = m.eigenvalues
+            regs[name] = m.regime
         cl = critical_loads(column, name, (float(P.min()), float(P.max())))
         crit[name] = [t.P for t in cl.transitions]
     return LociData(P, eigs, regs, crit, column)
