@@ -306,9 +306,15 @@ def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray
         own = np.abs(lam[:, :, None] - lam[:, None, :])
         g = np.where(eye, np.inf, own).min(axis=2)
         bad = d > 0.5 * g
+        size = np.abs(lam)
+        scale = np.max(size, axis=-1, keepdims=True)
         if damped:
-            scale = np.max(np.abs(lam), axis=-1, keepdims=True)
             bad &= lam.real >= -_TOL_RE * scale
+            # a pair +-r at rounding level near 0 (marginal by the regime rule) is not followed
+            opposite = np.where(eye, np.inf, np.abs(lam[:, :, None] + lam[:, None, :]))
+            bad &= ~((size < _TOL_TINY * scale) & (opposite.min(axis=2) <= 0.5 * size))
+        else:
+            bad &= size > _TOL_MU * scale
         return np.any(bad, axis=1)
 
     return side(left, right) | side(right, left)
