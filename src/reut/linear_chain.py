@@ -112,17 +112,9 @@ class _Pencil:
         scale = np.max(np.abs(lam), axis=-1, keepdims=True)
         scale = np.where(scale > 0, scale, 1.0)
         size = np.abs(lam)
-        # a pair +-r near 0 (a near-double root at the origin) splits by the square root of the
-        # rounding: real or imaginary, it is not resolved and counts as marginal
-        opposite = np.abs(lam[..., :, None] + lam[..., None, :])
-        m = lam.shape[-1]
-        opposite[..., np.arange(m), np.arange(m)] = np.inf
-        paired = np.min(opposite, axis=-1) <= 0.5 * size
-        resolved = ~((size < _TOL_TINY * scale) & paired)
+        resolved = _resolved(lam, self.damped)
         real = np.abs(lam.imag) <= _TOL_IM * size
         if not self.damped:
-            # mu = -s^2: a pair s = +-r near 0 is one mu near 0, at rounding of the largest
-            resolved = size > _TOL_MU * scale
             cplx = resolved & ~real
             neg = resolved & real & (lam.real < -_TOL_IM * size)
             return np.any(cplx, axis=-1).astype(int) + 2 * np.any(neg, axis=-1).astype(int)
@@ -139,6 +131,24 @@ class _Pencil:
             scale = np.max(np.abs(lam), axis=-1)
             return np.where(lam[:, 0] >= -1e-12 * scale, 0, 2)
         return self.classify(self.spectra(P))
+
+
+def _resolved(lam: np.ndarray, damped: bool) -> np.ndarray:
+    """Roots above rounding, shape of ``lam`` (..., m): the rest count as marginal.
+
+    Damped: a pair ``+-r`` near 0 below ``_TOL_TINY`` of the largest root (a near-double root
+    at the origin, split by the square root of the rounding); undamped (``mu = -s^2``, where
+    that pair is one ``mu`` near 0): a ``mu`` below ``_TOL_MU`` of the largest.
+    """
+    size = np.abs(lam)
+    scale = np.max(size, axis=-1, keepdims=True)
+    scale = np.where(scale > 0, scale, 1.0)
+    if not damped:
+        return size > _TOL_MU * scale
+    m = lam.shape[-1]
+    opposite = np.abs(lam[..., :, None] + lam[..., None, :])
+    opposite[..., np.arange(m), np.arange(m)] = np.inf
+    return ~((size < _TOL_TINY * scale) & (np.min(opposite, axis=-1) <= 0.5 * size))
 
 
 def _state_pieces(chain, cls):
@@ -179,10 +189,13 @@ def _finite_real(values, lo, hi) -> list[float]:
 
 def chain_quasistatic_loads(chain, load, lo: float, hi: float) -> tuple[float, ...]:
     """Loads in ``(lo, hi)`` [N] where ``det(K + P L) = 0``: the pencil ``(K, -L)``."""
+    _, _, K, L = chain_matrices(chain, load_class(load))
+    return _static_loads(K, L, lo, hi)
+
+
+def _static_loads(K, L, lo: float, hi: float) -> tuple[float, ...]:
     from scipy.linalg import eigvals
 
-    cls = load_class(load)
-    _, _, K, L = chain_matrices(chain, cls)
     return tuple(_finite_real(eigvals(K, -L), lo, hi))
 
 
@@ -225,14 +238,13 @@ def chain_critical_loads(chain, load, P_range):
     See the module notes for how the boundaries are found and what is guaranteed. Returns a
     :class:`reut.linear.CriticalLoads`.
     """
-    from scipy.linalg import eigvals
 
     from .linear import REGIMES, CriticalLoads, Transition
 
     cls = load_class(load)
     pen = _Pencil(chain, cls)
     lo, hi = P_range
-    static = list(_finite_real(eigvals(pen.K, -pen.L), lo, hi))
+    static = list(_static_loads(pen.K, pen.L, lo, hi))
     hopf: list[float] = []
     if chain.damped and not cls.conservative and chain.links <= MAX_HOPF_LINKS:
         hopf = _hopf_loads(pen, lo, hi)
@@ -305,16 +317,9 @@ def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray
         d = np.abs(lam[:, :, None] - other[:, None, :]).min(axis=2)
         own = np.abs(lam[:, :, None] - lam[:, None, :])
         g = np.where(eye, np.inf, own).min(axis=2)
-        bad = d > 0.5 * g
-        size = np.abs(lam)
-        scale = np.max(size, axis=-1, keepdims=True)
+        bad = (d > 0.5 * g) & _resolved(lam, damped)  # marginal roots are not followed
         if damped:
-            bad &= lam.real >= -_TOL_RE * scale
-            # a pair +-r at rounding level near 0 (marginal by the regime rule) is not followed
-            opposite = np.where(eye, np.inf, np.abs(lam[:, :, None] + lam[:, None, :]))
-            bad &= ~((size < _TOL_TINY * scale) & (opposite.min(axis=2) <= 0.5 * size))
-        else:
-            bad &= size > _TOL_MU * scale
+            bad &= lam.real >= -_TOL_RE * np.max(np.abs(lam), axis=-1, keepdims=True)
         return np.any(bad, axis=1)
 
     return side(left, right) | side(right, left)
