@@ -29,10 +29,14 @@ too: the state matrix ``A(P) = A0 + P A1`` is affine in ``P``, and so is its bia
 ``(B0, -B1)`` (Guckenheimer, Myers & Sturmfels 1997; Govaerts 2000, Sect. 4.4). (c) has no
 such linear-algebra form; it is found by a scan of the regime on a grid of 101 loads, refined
 by continuation: a cell across which the spectrum moves by more than half the smallest
-distance between two of its eigenvalues (those that can change the regime) is split in 8, up
-to 6 times (a collision makes two eigenvalues meet, so it cannot hide in a cell that passes
-this test unless the motion reverses within it). Changes of regime are then located by
-bisection to 1e-13 relative.
+distance between two of its eigenvalues (those that can change the regime) is halved, up to
+18 times (a collision makes two eigenvalues meet, so it cannot hide in a cell that passes
+this test unless the motion reverses within it). When (a) and (b) are both exact (a damped
+chain), an interval between two of their loads that is stable at its midpoint is stable
+throughout (no root can reach the axis inside it) and is not scanned: only unstable intervals
+are, where a collision of unstable roots turns flutter into divergence. Changes of regime are
+then located by bisection to 1e-13 relative (or to 1e-4, when an exact load of (a) or (b)
+lies within 1e-3 of it: the regime rule's tolerance moves a weak crossing's apparent place).
 
 The guarantee is therefore: every static and every Hopf boundary is found; a collision
 boundary is found unless it lies in a cell where the eigenvalues pass the continuation test
@@ -202,34 +206,61 @@ def _static_loads(K, L, lo: float, hi: float) -> tuple[float, ...]:
 def _bialternate(A: np.ndarray) -> np.ndarray:
     """The bialternate sum ``2 A (.) I`` (size n(n-1)/2): eigenvalues ``s_i + s_j``, ``i < j``.
 
-    On the antisymmetric basis ``E_pq = e_p e_q^T - e_q e_p^T`` (``p > q``) the operator
-    ``X -> A X + X A^T`` maps ``E_pq`` to ``sum_r A_rp E_rq + A_rq E_pr``; with
-    ``E_ij = -E_ji`` that is, in the basis, ``B[(p,q),(r,s)] = A_pr [q = s] - A_ps [q = r]
-    - A_qr [p = s] + A_qs [p = r]`` (each Kronecker delta a 0/1 factor).
+    It is the operator ``X -> A X + X A^T`` on antisymmetric ``X``, written on the basis
+    ``E_pq = e_p e_q^T - e_q e_p^T`` (``p > q``, the order of ``numpy.tril_indices``): the
+    ``(p, q)`` entry of the image is ``sum_r A_pr X_rq - A_qr X_rp``, and each ``X_rq`` is
+    ``+-`` one coordinate (``X_qr = -X_rq``, ``X_qq = 0``). Each row has at most ``2 n``
+    entries; they are scattered in one pass.
     """
     n = A.shape[0]
-    p, q = np.tril_indices(n, -1)  # p > q
-    eq = lambda x, y: (x[:, None] == y[None, :])  # noqa: E731
-    return (A[p[:, None], p[None, :]] * eq(q, q) - A[p[:, None], q[None, :]] * eq(q, p)
-            - A[q[:, None], p[None, :]] * eq(p, q) + A[q[:, None], q[None, :]] * eq(p, p))
+    p, q = np.tril_indices(n, -1)
+    m = p.size
+    index = np.full((n, n), -1)
+    index[p, q] = index[q, p] = np.arange(m)
+    sign = np.zeros((n, n))
+    sign[p, q], sign[q, p] = 1.0, -1.0
+    B = np.zeros((m, m))
+    r = np.arange(n)[None, :]
+    rows = np.broadcast_to(np.arange(m)[:, None], (m, n))
+    for a, b, s in ((p, q, 1.0), (q, p, -1.0)):  # s A_ar X_rb over r
+        col = index[r, b[:, None]]
+        ok = col >= 0
+        vals = s * A[a[:, None], r] * sign[r, b[:, None]]
+        np.add.at(B, (rows[ok], col[ok]), vals[ok])
+    return B
 
 
 def _hopf_loads(pen: _Pencil, lo: float, hi: float) -> list[float]:
     """Real ``P`` in ``(lo, hi)`` with ``det(B0 + P B1) = 0`` (a pair ``s_i + s_j = 0``).
 
-    As the eigenvalues ``1/P`` of ``-B0^-1 B1`` (a standard eigenproblem, faster than the
-    generalised one) when ``B0`` (the unloaded chain) is well conditioned, else by QZ.
+    ``B1`` is of low rank: ``A1`` maps positions to velocities only, so on the pairs
+    (position, position), (velocity, position), (velocity, velocity) its bialternate sum
+    maps the first to the second and the second to the third, ``B1 = S_vx F E_xx^T +
+    S_vv H E_vx^T`` (rank ``N (N - 1)`` of the ``N (2N - 1)`` rows). The finite loads are
+    therefore ``1/mu`` for the eigenvalues ``mu`` of the ``N (N - 1)`` square matrix
+    ``-[E_xx^T; H E_vx^T] B0^-1 [S_vx F, S_vv]`` (a quarter of the size of ``B0``, an
+    eigenproblem 8 times cheaper), one LU of ``B0`` (the unloaded chain) when it is well
+    conditioned; else the generalised problem ``(B0, -B1)`` by QZ.
     """
     import scipy.linalg as sla
 
     B0, B1 = _bialternate(pen.A0), _bialternate(pen.A1)
     lu, piv = sla.lu_factor(B0, check_finite=False)
     u = np.abs(np.diag(lu))
-    if u.min() > 1e-10 * u.max():  # B0 (the unloaded chain) well conditioned
-        mu = np.linalg.eigvals(-sla.lu_solve((lu, piv), B1, check_finite=False))
-        big = np.abs(mu) > 1e-14 * max(np.max(np.abs(mu)), 1e-300)
-        return _finite_real(1.0 / mu[big], lo, hi)
-    return _finite_real(sla.eigvals(B0, -B1), lo, hi)
+    if not u.min() > 1e-10 * u.max():  # B0 (the unloaded chain) near singular
+        return _finite_real(sla.eigvals(B0, -B1), lo, hi)
+    n = pen.K.shape[0]
+    p, q = np.tril_indices(2 * n, -1)
+    xx = np.nonzero(p < n)[0]
+    vx = np.nonzero((p >= n) & (q < n))[0]
+    vv = np.nonzero(q >= n)[0]
+    right = np.zeros((B0.shape[0], xx.size + vv.size))
+    right[:, :xx.size] = B1[:, xx]
+    right[vv, xx.size + np.arange(vv.size)] = 1.0
+    Z = sla.lu_solve((lu, piv), right, check_finite=False)
+    mu = np.linalg.eigvals(-np.vstack([Z[xx], B1[np.ix_(vv, vx)] @ Z[vx]]))
+    big = np.abs(mu) > 1e-14 * max(np.max(np.abs(mu), initial=0.0), 1e-300)
+    return _finite_real(1.0 / mu[big], lo, hi)
 
 
 def chain_critical_loads(chain, load, P_range):
@@ -259,6 +290,8 @@ def chain_critical_loads(chain, load, P_range):
         mids = 0.5 * (pts[:-1] + pts[1:])
         codes = pen.regimes(mids)
         probe = mids
+    elif chain.damped and chain.links <= MAX_HOPF_LINKS:
+        probe, codes = _scan_unstable(pen, base, np.unique([lo, hi, *exact]))
     else:
         pts, specs = _refined_grid(pen, base)
         codes = pen.classify(specs)
@@ -275,10 +308,13 @@ def chain_critical_loads(chain, load, P_range):
             # the regime rule's tolerance (unstable: Re s > 1e-9 max|s|) moves a weak crossing's
             # apparent place (1e-6 to 1e-4 relative for light damping): an exact boundary
             # close by, where a root lies on the imaginary axis, is the crossing itself
-            Pc = _bisect(pen, a, b, ra)
+            a, b = _bisect(pen, a, b, ra, 1e-4)
+            Pc = 0.5 * (a + b)
             near = [c for c in exact if abs(c - Pc) <= 1e-3 * max(abs(Pc), 1e-9 * width)
                     and c not in used and _on_axis(pen, c)]
             inside = sorted(near, key=lambda c: abs(c - Pc))[:1]
+            if not inside:
+                Pc = 0.5 * sum(_bisect(pen, a, b, ra))
         if inside:
             Pc = inside[0]
             used.add(Pc)
@@ -291,6 +327,32 @@ def chain_critical_loads(chain, load, P_range):
     at_zero = REGIMES[int(pen.regimes([0.0])[0])] if lo <= 0 <= hi else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), tuple(static), at_zero,
                          REGIMES[int(codes[0])], None)
+
+
+def _scan_unstable(pen: _Pencil, base: np.ndarray, edges: np.ndarray):
+    """Probe loads and their regime codes when every crossing of the axis is known exactly.
+
+    With the static and the Hopf loads exact (``edges``, with the ends of the range), a root
+    can cross the imaginary axis only at an edge: an interval between two edges that is
+    stable at its midpoint is stable throughout, and that midpoint is its only probe. The
+    unstable intervals, where collisions of unstable roots can turn flutter into divergence,
+    are scanned on their points of ``base`` and refined (:func:`_refined_grid`).
+    """
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    mid_codes = pen.regimes(mids)
+    probes, codes = [mids[mid_codes == 0]], [mid_codes[mid_codes == 0]]
+    for k in np.nonzero(mid_codes)[0]:
+        inner = base[(base > edges[k]) & (base < edges[k + 1])]
+        if inner.size < 2:  # two exact edges closer than the points either side of them
+            probes.append(mids[k:k + 1])
+            codes.append(mid_codes[k:k + 1])
+            continue
+        pts, specs = _refined_grid(pen, inner)
+        probes.append(pts)
+        codes.append(pen.classify(specs))
+    probe, code = np.concatenate(probes), np.concatenate(codes)
+    order = np.argsort(probe, kind="stable")
+    return probe[order], code[order]
 
 
 def _on_axis(pen: _Pencil, P: float) -> bool:
@@ -325,44 +387,56 @@ def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray
     return side(left, right) | side(right, left)
 
 
-def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 6,
+def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
                   max_points: int = 20_000):
     """Grid and spectra, refined where the eigenvalues cannot be followed from cell end to end.
 
-    An unresolved cell (:func:`_unresolved`) is split in 8, up to ``levels`` times, so that
-    collisions that open and close a regime within one coarse cell are still seen (a cell that
-    holds a collision stays unresolved at every level, and its change of regime is then
-    located by bisection). When the range needs more than ``max_points`` loads,
+    An unresolved cell (:func:`_unresolved`) is halved, up to ``levels`` times (down to
+    ``2^-18`` of a coarse cell), so that collisions that open and close a regime within one
+    coarse cell are still seen (a cell that holds a collision stays unresolved at every level,
+    and its change of regime is then located by bisection). Only the halves of the cells that
+    failed are tested again. When the range needs more than ``max_points`` loads,
     :class:`~reut.errors.ConvergenceError` says so instead of scanning it coarsely.
     """
     from .errors import ConvergenceError
 
     pts, specs = grid, pen.spectra(grid)
+    check = np.arange(pts.size - 1)
     for _ in range(levels):
-        bad = np.nonzero(_unresolved(specs[:-1], specs[1:], pen.damped))[0]
+        bad = check[_unresolved(specs[check], specs[check + 1], pen.damped)]
         if bad.size == 0:
             break
-        if pts.size + 7 * bad.size > max_points:
+        if pts.size + bad.size > max_points:
             raise ConvergenceError(
                 f"the eigenvalues cannot be followed across the load range "
                 f"{grid[0]:.6g} to {grid[-1]:.6g} N ({bad.size} cells unresolved after "
                 f"{pts.size} loads, first near {pts[bad[0]]:.6g} N): a change of regime could "
                 "be missed; narrow the range (P_range, --range)")
-        new = np.concatenate([np.linspace(pts[i], pts[i + 1], 9)[1:-1] for i in bad])
+        new = 0.5 * (pts[bad] + pts[bad + 1])
         allp = np.concatenate([pts, new])
         order = np.argsort(allp, kind="stable")
+        place = np.empty_like(order)
+        place[order] = np.arange(order.size)
+        at = place[pts.size:]  # where the midpoints went: cells at - 1 and at are the halves
         pts, specs = allp[order], np.concatenate([specs, pen.spectra(new)])[order]
+        check = np.unique(np.concatenate([at - 1, at]))
     return pts, specs
 
 
-def _bisect(pen: _Pencil, a: float, b: float, ra: int) -> float:
-    """The load in ``(a, b)`` where the regime leaves ``ra``: 15 probes per round, to 1e-13."""
-    while b - a > 1e-13 * max(1.0, abs(a), abs(b)):
-        xs = np.linspace(a, b, 17)[1:-1]
+def _bisect(pen: _Pencil, a: float, b: float, ra: int, rtol: float = 1e-13):
+    """An interval ``(a, b)`` [N] of width ``rtol`` (relative) where the regime leaves ``ra``.
+
+    Halving for long chains (an eigenvalue solve costs more than a Python round), 7 probes
+    per round for short ones (where it does not); never finer than 1e-13 relative.
+    """
+    probes = 1 if pen.A0.shape[0] >= 12 else 7
+    while (b - a > rtol * max(abs(a), abs(b))
+           and b - a > 1e-13 * max(1.0, abs(a), abs(b))):
+        xs = np.linspace(a, b, probes + 2)[1:-1]
         codes = pen.regimes(xs)
         k = int(np.argmax(codes != ra)) if np.any(codes != ra) else len(xs)
         a, b = (xs[k - 1] if k > 0 else a), (xs[k] if k < len(xs) else b)
-    return 0.5 * (a + b)
+    return a, b
 
 
 @dataclass(frozen=True)
