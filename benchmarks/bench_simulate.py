@@ -5,8 +5,13 @@ load, P0 = 15 N, from alpha1 = alpha2 = -0.2 rad at rest, 10 s, rtol 1e-8, atol 
 
 Measured side by side in this one process (ratios, so that the machine cancels out):
 
-1. the C reference ``shared/bench/dopri_ref.c`` (a clone of scipy's RK45 hard-coded for this
-   problem), built here with ``gcc -O2`` into a temporary folder (never into the repository);
+1. the project's C reference ``benchmarks/c/dopri_ref.c`` (a plain-C clone of scipy's RK45
+   step hard-coded for this problem, see its header), built here with ``cc -O2`` (``$CC``,
+   ``cc``, ``gcc`` or ``clang``) into a temporary folder, never into the repository, with the
+   preset's parameters passed as ``-D`` constants. Its final state and step count must agree
+   with reut's within ``c_reference.AGREE_TOL`` and ``STEPS_TOL`` (printed; else the run
+   fails): the ratio compares the same run. Without a C compiler, or when the build fails,
+   this comparison is skipped with one line saying why, and the rest still runs;
 2. :func:`reut.simulate` (wall time of the whole call, and the integration alone);
 3. ``scipy.integrate.solve_ivp(method="RK45")`` with the plain Python right-hand side
    :func:`reut.dynamics.make_rhs`, timed on the first ``--scipy-span`` seconds (default 1 s)
@@ -24,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import statistics
 import subprocess
 import sys
@@ -34,9 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-C_SOURCE_CANDIDATES = [ROOT / "shared" / "bench" / "dopri_ref.c",
-                       ROOT.parent / "shared" / "bench" / "dopri_ref.c"]
+import c_reference
+
 P0, A0, T_END, RTOL, ATOL = 15.0, (-0.2, -0.2), 10.0, 1e-8, 1e-10
 
 _PROBE = r"""
@@ -52,30 +55,16 @@ print(json.dumps({"seconds": time.perf_counter() - t0,
 """
 
 
-def _c_source() -> Path:
-    for path in C_SOURCE_CANDIDATES:
-        if path.is_file():
-            return path
-    sys.exit(f"bench_simulate: dopri_ref.c not found in {[str(p) for p in C_SOURCE_CANDIDATES]}")
+def run_c(build: Path, repeat: int) -> dict | str:
+    """Build and time the C reference on the benchmark's problem; its figures, or why not."""
+    from reut import Column
 
-
-def run_c(build: Path, repeat: int) -> dict:
-    gcc = shutil.which("gcc")
-    if gcc is None:
-        sys.exit("bench_simulate: gcc not found; it is needed for the C reference")
-    exe = build / "dopri_ref"
-    subprocess.run([gcc, "-O2", "-o", str(exe), str(_c_source()), "-lm"], check=True)
-    out = subprocess.run([str(exe), str(repeat), str(P0), str(RTOL), str(ATOL)], check=True,
-                         capture_output=True, text=True).stdout
-    res: dict = {}
-    for line in out.splitlines():
-        words = line.split()
-        if words[:1] == ["time_per_solve_s"]:
-            res["seconds"] = float(words[1])
-        elif words[:1] == ["nfev"]:
-            res["n_rhs"], res["n_steps"] = int(words[1]), int(words[3])
-        elif words[:1] == ["final_state"]:
-            res["final_state"] = [float(x) for x in words[2:]]
+    built = c_reference.build(build, Column.preset("bigoni2020"))
+    if isinstance(built, str):
+        return built
+    res = c_reference.run(built, repeat, P0, RTOL, ATOL, T_END, A0)
+    if isinstance(res, dict):
+        res["compiler"] = f"{built.compiler} {' '.join(c_reference.C_FLAGS)}"
     return res
 
 
@@ -94,7 +83,7 @@ def run_reut(repeat: int) -> dict:
     return {"seconds": statistics.median(walls), "solve_seconds": statistics.median(solves),
             "n_steps": tr.n_steps, "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs,
             "band_fraction": tr.band_fraction, "outcome": tr.outcome,
-            "final_state": list(tr.final_state)}
+            "final_time": float(tr.final_time), "final_state": list(tr.final_state)}
 
 
 def run_scipy(span: float) -> dict:
@@ -150,31 +139,46 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     cache = probe_cache()
-    with tempfile.TemporaryDirectory() as build:
+    with tempfile.TemporaryDirectory(prefix="reut-bench-c-") as build:
         c = run_c(Path(build), args.repeat)
+    c_skip = c if isinstance(c, str) else None
+    c = None if c_skip else c
     reut = run_reut(args.repeat)
     sp = run_scipy(min(args.scipy_span, T_END))
     ch16 = run_chain16(max(1, args.repeat // 3))
     scale = reut["n_rhs"] / sp["n_rhs"] if sp["span"] < T_END else 1.0
     sp["seconds_10s_estimate"] = sp["seconds"] * scale
-    agree = float(np.max(np.abs(np.subtract(reut["final_state"], c["final_state"]))))
+    agree = same = agreement = None
+    if c is not None:
+        agree = c_reference.difference(reut["final_state"], c["final_state"])
+        same, agreement = c_reference.same_run(reut, c)
+    hit = cache["second_hits"] >= 1 and cache["second_misses"] == 0
     fig = {
         "problem": {"P0_N": P0, "alpha0_rad": A0, "t_end_s": T_END, "rtol": RTOL,
                     "atol": ATOL},
-        "c_reference": c, "reut": reut, "scipy_rk45": sp, "numba_cache": cache,
-        "chain16_dead_10s": ch16,
-        "ratio_reut_over_c": reut["seconds"] / c["seconds"],
-        "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"],
+        "c_reference": c, "c_reference_skipped": c_skip, "reut": reut, "scipy_rk45": sp,
+        "numba_cache": cache, "chain16_dead_10s": ch16,
+        "ratio_reut_over_c": reut["seconds"] / c["seconds"] if c else None,
+        "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"] if c else None,
         "ratio_scipy_over_reut": sp["seconds_10s_estimate"] / reut["seconds"],
         "final_state_difference_reut_c": agree,
+        "final_state_tolerance_reut_c": c_reference.AGREE_TOL,
+        "n_steps_tolerance_reut_c": c_reference.STEPS_TOL,
+        "same_run_reut_c": same,
     }
+    status = 0 if hit and same is not False else 1
     if args.json:
         print(json.dumps(fig, indent=2))
-        return 0
+        return status
     print(f"bench_simulate: bigoni2020, friction P0 = {P0} N, alpha0 = {A0} rad, "
           f"{T_END} s, rtol {RTOL:g}, atol {ATOL:g}; median of {args.repeat} runs")
-    print(f"  C reference (gcc -O2)     {c['seconds'] * 1e3:9.1f} ms  {c['n_steps']} steps, "
-          f"{c['n_rhs']} rhs")
+    if c is not None:
+        label = f"C reference ({c['compiler']})"
+        print(f"  {label:<26}{c['seconds'] * 1e3:9.1f} ms  "
+              f"{c['n_steps']} steps ({c['n_rejected']} rejected), {c['n_rhs']} rhs, "
+              f"{c['status']}  [benchmarks/c/dopri_ref.c]")
+    else:
+        print(f"  C reference: SKIPPED, {c_skip}; the reut / C ratios are not measured")
     print(f"  reut.simulate (wall)      {reut['seconds'] * 1e3:9.1f} ms  {reut['n_steps']} "
           f"steps ({reut['n_rejected']} rejected), {reut['n_rhs']} rhs, outcome "
           f"{reut['outcome']}")
@@ -185,20 +189,24 @@ def main(argv=None) -> int:
     print(f"  scipy RK45, Python rhs    {sp['seconds_10s_estimate']:9.2f} s   {how}")
     print(f"  steps in the friction band |v_rel| < eps v_p: {100 * reut['band_fraction']:.2f} %"
           f"; mean step {T_END / reut['n_steps']:.3g} s")
-    print(f"  final state, reut - C: {agree:.2g} (max abs)")
+    if c is not None:
+        verdict = "same run" if same else "DIFFERENT RUNS: the ratio below is not like-for-like"
+        print(f"  {agreement}: {verdict}")
     print(f"  16-link chain, dead load, 10 s: {ch16['seconds'] * 1e3:.1f} ms, "
           f"{ch16['n_steps']} steps, {ch16['n_rhs']} rhs, {ch16['outcome']} "
           "(generic kernel, not specialised)")
-    print(f"ratio reut / C             {fig['ratio_reut_over_c']:6.2f}x   (target <= 1.5x)")
-    print(f"ratio reut solve / C       {fig['ratio_reut_solve_over_c']:6.2f}x")
+    if c is not None:
+        print(f"ratio reut / C             {fig['ratio_reut_over_c']:6.2f}x   (target <= 1.5x)")
+        print(f"ratio reut solve / C       {fig['ratio_reut_solve_over_c']:6.2f}x")
+    else:
+        print("ratio reut / C             skipped (no C reference, see above)")
     print(f"ratio scipy / reut         {fig['ratio_scipy_over_reut']:6.0f}x   (target >= 100x)")
     print(f"compile (fresh cache)      {cache['compile_seconds']:6.2f} s, "
           f"{cache['first_misses']} cache miss(es)")
-    hit = cache["second_hits"] >= 1 and cache["second_misses"] == 0
     print(f"second process             {cache['cached_load_seconds']:6.2f} s, "
           f"{cache['second_hits']} cache hit(s), {cache['second_misses']} miss(es): "
           f"{'cache hit' if hit else 'RECOMPILED'}")
-    return 0 if hit else 1
+    return status
 
 
 if __name__ == "__main__":
