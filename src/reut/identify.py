@@ -9,11 +9,30 @@ for a user's own measurements:
   the column's first compressive quasi-static bifurcation under a dead or contact load equals
   the measured buckling load. ``det(K + P L) = 0`` is homogeneous in ``(k, P)``, so
   ``k = P_measured / P_1(k = 1 N m/rad)``, exactly.
-* :func:`fit_free_decay`: a damped oscillation ``theta(t) = A exp(-zeta w_n t) cos(w_d t + phi)
-  + theta_inf`` fitted by nonlinear least squares (``scipy.optimize.curve_fit``, started from
-  the zero crossings and the logarithmic decrement) to a record of the second bar's rotation.
-  With bar 1 fixed the motion is ``J theta'' + c2 theta' + k2 theta = 0`` with ``J = M22`` (bar 2
-  and the blade about the middle hinge), so ``k2 = J w_n^2`` and ``c2 = 2 zeta w_n J``.
+* :func:`fit_free_decay`: a damped oscillation ``theta(t) = A exp(-sigma (t - t0)) cos(w_d (t -
+  t0) + phi) + theta_inf`` (``t0`` the record's first time stamp, ``sigma = zeta w_n``) fitted by
+  nonlinear least squares (``scipy.optimize.least_squares``, Levenberg-Marquardt, started from
+  the zero crossings, the logarithmic decrement and the spectrum's peak) to a record of the
+  second bar's rotation. With bar 1 fixed the motion is ``J theta'' + c2 theta' + k2 theta = 0``
+  with ``J = M22`` (bar 2 and the blade about the middle hinge), so ``k2 = J w_n^2`` and
+  ``c2 = 2 zeta w_n J``.
+
+The fit is accepted only when it is a decaying oscillation that explains the record (the
+goodness-of-fit verdict, thresholds below): ``R^2 >= 0.9`` (:data:`MIN_R2`), a decay rate
+``sigma > 0`` by more than three standard errors (:data:`DECAY_SIGNIFICANCE`), at least two
+oscillations (:data:`MIN_OSCILLATIONS`: four zero crossings of the record beyond a band of 1 %
+of its largest deviation, :data:`CROSSING_BAND`, and as many of the fitted oscillation while
+its envelope is above two rms residuals, :data:`NOISE_BAND`), a damped frequency below the
+sampling's Nyquist frequency. Otherwise :class:`~reut.errors.ConvergenceError` says "the record
+is not a free decay: ..." with the failed criterion and the numbers (``reut identify decay``:
+exit status 1); a malformed record is a :class:`~reut.errors.ParameterError` (exit status 2).
+Why these thresholds: ``R^2 = 0.9`` rejects noise (``R^2`` near 0), beats (0.55) and shapes
+far from a sinusoid (a decaying square wave: 0.81), yet passes a decay recorded over its own
+length with noise of a few per cent of its amplitude (a linear, Coulomb-like envelope passes
+too: the verdict cannot tell the damping law); two oscillations are the fewest that show a
+period and a decrement (the rig's ``zeta = 0.17`` shows four beyond 1 %; a hinge with ``zeta``
+above about 0.3 shows fewer and is refused); three standard errors make a decay rate of zero
+unlikely.
 
 Assumptions: linear viscous hinges (the model of the paper), small rotations in the decay test,
 no friction at the blade during it.
@@ -21,6 +40,7 @@ no friction at the blade during it.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -87,9 +107,31 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
     return real("the identified stiffness k", P / first[0], "N m/rad", "positive", MAGNITUDE)
 
 
+#: Fewest samples a record may have.
+MIN_SAMPLES = 20
+#: Fewest oscillations (half the number of zero crossings) a record must show, both beyond
+#: the crossing band and while the fitted envelope is above the noise.
+MIN_OSCILLATIONS = 2.0
+#: Smallest coefficient of determination ``R^2`` of an accepted fit.
+MIN_R2 = 0.9
+#: An accepted decay rate exceeds this many of its standard errors.
+DECAY_SIGNIFICANCE = 3.0
+#: Hysteresis band of the zero-crossing count, as a fraction of the largest deviation of the
+#: record from its final value: rounding, quantisation and noise inside it are no crossing.
+CROSSING_BAND = 0.01
+#: The fitted envelope counts oscillations while it exceeds this many rms residuals.
+NOISE_BAND = 2.0
+
+MODEL = "theta(t) = A exp(-sigma (t - t0)) cos(w_d (t - t0) + phi) + theta_inf"
+
+
 @dataclass(frozen=True)
 class FreeDecayFit:
-    """A damped free oscillation fitted to a record, and the hinge it implies.
+    """A damped free oscillation fitted to a record, the hinge it implies, and the verdict.
+
+    The fitted model is ``theta(t) = A exp(-sigma (t - t0)) cos(w_d (t - t0) + phi) +
+    theta_inf`` with ``t0`` the record's first time stamp, ``sigma = zeta w_n`` and
+    ``w_d = w_n sqrt(1 - zeta^2)``.
 
     Attributes
     ----------
@@ -102,15 +144,37 @@ class FreeDecayFit:
     natural_frequency : float
         ``w_n`` [rad/s].
     damping_ratio : float
-        ``zeta`` [-].
+        ``zeta`` [-] (negative for a growing oscillation, which is never accepted).
     amplitude : float
-        ``A`` [rad].
+        ``A`` [rad], at the record's first sample time ``t0``.
     phase : float
-        ``phi`` [rad].
+        ``phi`` [rad] in (-pi, pi], at ``t0``.
     offset : float
         ``theta_inf`` [rad].
     residual_rms : float
         Root-mean-square residual of the fit [rad].
+    time_origin : float
+        ``t0``, the record's first time stamp [s].
+    r_squared : float
+        Coefficient of determination ``1 - SS_res / SS_tot`` [-].
+    relative_rms : float
+        ``residual_rms / amplitude`` [-].
+    oscillations : float
+        Oscillations of the fitted model while its envelope exceeds ``NOISE_BAND`` rms
+        residuals, within the record (half its zero crossings) [-].
+    stiffness_std : float
+        Standard error of ``stiffness`` from the fit's covariance [N m/rad] (inf if the
+        record does not determine it).
+    viscosity_std : float
+        Standard error of ``viscosity`` [N m s/rad].
+    decay_rate_std : float
+        Standard error of the decay rate ``sigma`` [1/s].
+    samples : int
+        Samples in the record.
+    accepted : bool
+        Whether the fit passed the goodness-of-fit verdict of :func:`fit_free_decay`.
+    verdict : str
+        ``"accepted"``, or why the record is not a free decay.
     """
 
     stiffness: float
@@ -122,127 +186,419 @@ class FreeDecayFit:
     phase: float
     offset: float
     residual_rms: float
+    time_origin: float
+    r_squared: float
+    relative_rms: float
+    oscillations: float
+    stiffness_std: float
+    viscosity_std: float
+    decay_rate_std: float
+    samples: int
+    accepted: bool
+    verdict: str
+
+    @property
+    def decay_rate(self) -> float:
+        """``sigma = zeta w_n`` [1/s]."""
+        return self.damping_ratio * self.natural_frequency
 
     @property
     def damped_frequency(self) -> float:
         """``w_d = w_n sqrt(1 - zeta^2)`` [rad/s]."""
-        return self.natural_frequency * np.sqrt(max(0.0, 1.0 - self.damping_ratio**2))
+        return self.natural_frequency * float(np.sqrt(max(0.0, 1.0 - self.damping_ratio**2)))
 
     @property
     def log_decrement(self) -> float:
         """Logarithmic decrement per period ``2 pi zeta / sqrt(1 - zeta^2)`` [-]."""
-        return 2 * np.pi * self.damping_ratio / np.sqrt(1.0 - self.damping_ratio**2)
+        return 2 * np.pi * self.damping_ratio / float(np.sqrt(1.0 - self.damping_ratio**2))
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready fields [SI]."""
-        return {
-            "stiffness": self.stiffness,
-            "viscosity": self.viscosity,
-            "inertia": self.inertia,
-            "natural_frequency": self.natural_frequency,
-            "damping_ratio": self.damping_ratio,
-            "amplitude": self.amplitude,
-            "phase": self.phase,
-            "offset": self.offset,
-            "residual_rms": self.residual_rms,
+        """JSON-ready fields [SI], the derived ``decay_rate``, ``damped_frequency`` and
+        ``log_decrement`` included."""
+        doc: dict[str, Any] = {
+            f.name: getattr(self, f.name) for f in dataclasses.fields(self)
         }
+        doc["decay_rate"] = self.decay_rate
+        doc["damped_frequency"] = self.damped_frequency
+        doc["log_decrement"] = self.log_decrement
+        return doc
 
 
-def _model(t, A, sigma, wd, phi, off):
-    return A * np.exp(-sigma * t) * np.cos(wd * t + phi) + off
+#: Units of the fields of :meth:`FreeDecayFit.to_dict`.
+UNITS = {
+    "stiffness": "N m/rad", "viscosity": "N m s/rad", "inertia": "kg m^2",
+    "natural_frequency": "rad/s", "damping_ratio": "-", "amplitude": "rad", "phase": "rad",
+    "offset": "rad", "residual_rms": "rad", "time_origin": "s", "r_squared": "-",
+    "relative_rms": "-", "oscillations": "-", "stiffness_std": "N m/rad",
+    "viscosity_std": "N m s/rad", "decay_rate_std": "1/s", "samples": "-", "accepted": "-",
+    "verdict": "-", "decay_rate": "1/s", "damped_frequency": "rad/s", "log_decrement": "-",
+}  # fmt: skip
 
 
-def fit_free_decay(t, angle, inertia: float) -> FreeDecayFit:
+def _record(t, angle) -> tuple[np.ndarray, np.ndarray]:
+    """The record as two float arrays, or a ParameterError saying what is wrong."""
+    arrays = []
+    for name, unit, value in (("t", "s", t), ("angle", "rad", angle)):
+        try:
+            a = np.asarray(value)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"{name} is not an array of numbers [{unit}]: {exc}") from None
+        if a.dtype.kind not in "iuf":
+            raise ParameterError(
+                f"{name} must be an array of real numbers [{unit}]; got dtype {a.dtype}"
+            )
+        arrays.append(a.astype(float))
+    t, y = arrays
+    if t.ndim != 1 or t.shape != y.shape or t.size < MIN_SAMPLES:
+        raise ParameterError(
+            f"t and angle must be 1-D arrays of equal length >= {MIN_SAMPLES}; got {t.shape} "
+            f"and {y.shape}"
+        )
+    for name, unit, a in (("t", "s", t), ("angle", "rad", y)):
+        bad = np.flatnonzero(~np.isfinite(a))
+        if bad.size:
+            i = int(bad[0])
+            raise ParameterError(
+                f"{name}[{i}] = {float(a[i])!r} is not finite; allowed: finite numbers [{unit}]"
+            )
+    back = np.flatnonzero(np.diff(t) <= 0)
+    if back.size:
+        i = int(back[0]) + 1
+        raise ParameterError(
+            f"t must be strictly increasing [s]; t[{i}] = {float(t[i])!r} <= t[{i - 1}] = "
+            f"{float(t[i - 1])!r}"
+        )
+    with np.errstate(over="ignore"):
+        span = float(t[-1] - t[0])
+    real("the record's duration t[-1] - t[0]", span, "s", "positive", MAGNITUDE)
+    real("the largest |angle|", float(np.max(np.abs(y))), "rad", "nonnegative",
+         (0.0, MAGNITUDE[1]))  # fmt: skip
+    return t, y
+
+
+def _crossings(tau: np.ndarray, u: np.ndarray, band: float):
+    """Zero crossings of ``u`` with hysteresis: ``u`` must pass from beyond ``+band`` to
+    beyond ``-band`` (or back). Samples inside the band (signed zeros, exact zeros, flat
+    stretches, rounding) never make a crossing on their own; each crossing is placed by linear
+    interpolation between the last sample strictly on the old side and the first strictly on
+    the new one, so no division by zero. Returns the crossing times, and the largest ``|u|``
+    and the time of each half cycle between two crossings."""
+    n = u.size
+    side = np.where(u > band, 1, np.where(u < -band, -1, 0))
+    out = np.flatnonzero(side)
+    if out.size < 2:
+        return np.empty(0), np.empty(0), np.empty(0)
+    s = side[out]
+    k = np.flatnonzero(s[1:] != s[:-1])
+    if k.size == 0:
+        return np.empty(0), np.empty(0), np.empty(0)
+    j = out[k + 1]  # first sample beyond the band on the new side
+    falling = s[k + 1] < 0
+    idx = np.arange(n)
+    last_pos = np.maximum.accumulate(np.where(u > 0, idx, -1))
+    last_neg = np.maximum.accumulate(np.where(u < 0, idx, -1))
+    next_pos = np.minimum.accumulate(np.where(u > 0, idx, n)[::-1])[::-1]
+    next_neg = np.minimum.accumulate(np.where(u < 0, idx, n)[::-1])[::-1]
+    i = np.where(falling, last_pos[j - 1], last_neg[j - 1])
+    m = np.where(falling, next_neg[i + 1], next_pos[i + 1])
+    tc = tau[i] + u[i] * (tau[m] - tau[i]) / (u[i] - u[m])
+    if j.size < 2:
+        return tc, np.empty(0), np.empty(0)
+    peaks = np.maximum.reduceat(np.abs(u), j)[:-1]
+    return tc, peaks, 0.5 * (tc[1:] + tc[:-1])
+
+
+def _basis(x, tau):
+    p, q, s, w, o = x
+    e = np.exp(np.clip(-s * tau, -745.0, 700.0))
+    c, sn = np.cos(w * tau), np.sin(w * tau)
+    return e, c, sn
+
+
+def _residual(x, tau, u):
+    p, q, s, w, o = x
+    e, c, sn = _basis(x, tau)
+    return e * (p * c + q * sn) + o - u
+
+
+def _jacobian(x, tau, u):
+    p, q, s, w, o = x
+    e, c, sn = _basis(x, tau)
+    jac = np.empty((tau.size, 5))
+    jac[:, 0] = e * c
+    jac[:, 1] = e * sn
+    jac[:, 2] = -tau * e * (p * c + q * sn)
+    jac[:, 3] = tau * e * (q * c - p * sn)
+    jac[:, 4] = 1.0
+    return jac
+
+
+def _start(tau, u, s, w):
+    """Amplitudes and offset for given decay ``s`` and frequency ``w`` by linear least
+    squares: a complete starting point ``(p, q, s, w, o)``."""
+    e = np.exp(np.clip(-s * tau, -745.0, 700.0))
+    basis = np.column_stack([e * np.cos(w * tau), e * np.sin(w * tau), np.ones_like(tau)])
+    (p, q, o), *_ = np.linalg.lstsq(basis, u, rcond=None)
+    return np.array([p, q, s, w, o])
+
+
+def _lm(x0, tau, u):
+    """Levenberg-Marquardt from ``x0``: the solution, or None when it fails or is not finite."""
+    from scipy.optimize import least_squares
+
+    if not np.all(np.isfinite(x0)):
+        return None
+    try:
+        sol = least_squares(_residual, x0, jac=_jacobian, method="lm", args=(tau, u),
+                            xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)  # fmt: skip
+    except (ValueError, RuntimeError, np.linalg.LinAlgError, FloatingPointError):
+        return None
+    if np.all(np.isfinite(sol.x)) and np.isfinite(sol.cost):
+        return sol
+    return None
+
+
+def _fft_frequency(tau, u) -> float:
+    """The angular frequency [1/unit of tau] of the largest peak of the spectrum of ``u``,
+    resampled on a uniform grid."""
+    m = int(min(max(tau.size, 64), 1 << 16))
+    grid = np.linspace(0.0, 1.0, m)
+    ug = np.interp(grid, tau, u)
+    ug -= ug.mean()
+    nfft = 1 << int(np.ceil(np.log2(4 * m)))
+    spec = np.abs(np.fft.rfft(ug, nfft))
+    spec[0] = 0.0
+    return 2 * np.pi * int(np.argmax(spec)) * (m - 1) / nfft
+
+
+def _words(x: float) -> str:
+    """A small whole count in words (``2`` -> ``"two"``), else as a number."""
+    names = {1.0: "one", 2.0: "two", 3.0: "three", 4.0: "four", 5.0: "five"}
+    return names.get(float(x), f"{x:g}")
+
+
+def _not_free_decay(why: str) -> ConvergenceError:
+    return ConvergenceError(f"the record is not a free decay: {why}")
+
+
+def fit_free_decay(
+    t,
+    angle,
+    inertia: float,
+    *,
+    min_r2: float = MIN_R2,
+    min_oscillations: float = MIN_OSCILLATIONS,
+    check: bool = True,
+) -> FreeDecayFit:
     """Fit a damped free oscillation and return the hinge's stiffness and viscosity.
+
+    The record is shifted to start at ``t = 0`` and scaled to unit duration and unit largest
+    deviation before the fit (nonlinear least squares, Levenberg-Marquardt with the exact
+    Jacobian, started from the zero crossings and from the spectrum's peak, the best kept),
+    so absolute time stamps and any units of the angle give the same hinge. Zero crossings are
+    counted with a hysteresis band of :data:`CROSSING_BAND` of the largest deviation from the
+    final value: signed zeros (``-0.000000``), samples exactly at zero and flat stretches make
+    no crossing.
+
+    The fit is accepted (the verdict) when it is a decaying oscillation that explains the
+    record:
+
+    * ``R^2 >= min_r2`` (default :data:`MIN_R2` = 0.9);
+    * decay rate ``sigma > 0`` and larger than :data:`DECAY_SIGNIFICANCE` (3) standard errors;
+    * at least ``min_oscillations`` (default :data:`MIN_OSCILLATIONS` = 2) oscillations, both
+      as zero crossings of the record beyond the band (checked before the fit) and of the
+      fitted oscillation while its envelope exceeds :data:`NOISE_BAND` (2) rms residuals;
+    * a damped frequency below the Nyquist frequency of the median sampling interval;
+    * with ``check``, the identified ``k2`` and ``c2`` within the magnitudes of the column's
+      parameters, 1e-15 to 1e15 (SI).
 
     Parameters
     ----------
     t : array_like
-        Times [s], increasing.
+        Times [s], strictly increasing, finite; any origin (e.g. absolute time stamps).
     angle : array_like
-        Rotation of the oscillating bar at those times [rad].
+        Rotation of the oscillating bar at those times [rad], finite, magnitude <= 1e15.
     inertia : float
-        Moment of inertia about the hinge [kg m^2], e.g. :func:`second_bar_inertia`.
+        Moment of inertia about the hinge [kg m^2], e.g. :func:`second_bar_inertia`; > 0,
+        magnitude 1e-15 to 1e15.
+    min_r2 : float
+        Smallest coefficient of determination accepted, in (0, 1].
+    min_oscillations : float
+        Fewest oscillations accepted, 1 to 1e6.
+    check : bool
+        If True (default), a fit failing the verdict raises; if False it is returned with
+        ``accepted = False`` and the reason in ``verdict``.
 
     Returns
     -------
     FreeDecayFit
-        The fitted oscillation, ``stiffness`` [N m/rad] and ``viscosity`` [N m s/rad].
+        The fitted oscillation, ``stiffness`` [N m/rad] and ``viscosity`` [N m s/rad], the
+        goodness of fit and the verdict.
 
     Raises
     ------
     ParameterError
-        If the arrays are not finite, of equal length >= 20, with increasing times, or the
-        inertia is not positive.
+        If the arrays are not real, finite, of equal length >= 20, with strictly increasing
+        times and a duration of magnitude 1e-15 to 1e15 s, or the inertia or a threshold is out
+        of range, or (with ``check``) the identified hinge is outside the parameters'
+        magnitudes.
     ConvergenceError
-        If the record has fewer than two oscillations or the least-squares fit fails.
+        If the record is not a free decay (a message starting "the record is not a free
+        decay:", with the failed criterion and its numbers): fewer oscillations than required,
+        a poor fit, no decay or growth; or if the least-squares fit fails.
     """
-    from scipy.optimize import curve_fit
-
-    t = np.asarray(t, dtype=float)
-    y = np.asarray(angle, dtype=float)
-    if t.ndim != 1 or t.shape != y.shape or t.size < 20:
-        raise ParameterError(
-            f"t and angle must be 1-D arrays of equal length >= 20; got {t.shape} and {y.shape}"
+    tr, y = _record(t, angle)
+    J = real("inertia", inertia, "kg m^2", "positive", MAGNITUDE)
+    min_r2 = real("min_r2", min_r2, "-", "unit_interval")
+    min_osc = real("min_oscillations", min_oscillations, "-", "positive", (1.0, 1e6))
+    if not isinstance(check, (bool, np.bool_)):
+        raise ParameterError(f"check = {check!r} is not a bool; allowed: True or False")
+    n = tr.size
+    t0 = float(tr[0])
+    T = float(tr[-1] - tr[0])
+    with np.errstate(all="ignore"):
+        tau = (tr - t0) / T
+        off0 = float(np.mean(y[n * 3 // 4 :]))
+        z = y - off0
+        Y = float(np.max(np.abs(z)))
+        if not Y > 0:
+            raise _not_free_decay("the angle is constant")
+        u = z / Y
+        tc, peaks, tp = _crossings(tau, u, CROSSING_BAND)
+        if tc.size < max(2 * min_osc, 3):  # three: a period and a decrement to start from
+            raise _not_free_decay(
+                f"fewer than {_words(min_osc)} oscillations about its final value ({tc.size} zero "
+                f"crossings beyond +-{CROSSING_BAND:g} of the largest deviation, at least "
+                f"{max(int(np.ceil(2 * min_osc)), 3)} needed); record longer or with less damping"
+            )
+        # starting points: frequency from the crossings and from the spectrum, decay rate
+        # from the half-cycle peaks (both finite: crossings are distinct, peaks > band > 0)
+        w_cross = np.pi / float(np.median(np.diff(tc)))
+        if peaks.size >= 2:
+            lp = np.log(peaks)
+            dx = tp - tp.mean()
+            s_peaks = -float(np.dot(dx, lp - lp.mean()) / np.dot(dx, dx))
+        else:
+            s_peaks = 0.05 * w_cross
+        ws = [w_cross]
+        w_fft = _fft_frequency(tau, u)
+        if w_fft > 0 and abs(w_fft - w_cross) > 0.05 * w_cross:
+            ws.append(w_fft)
+        # every start on at most ~20 000 samples (still >= 20 per period), the best one
+        # polished on the whole record
+        per_period = 2 * np.pi / (w_cross * float(np.median(np.diff(tau))))
+        stride = int(max(1, min(n // 20000, per_period // 20)))
+        sub = slice(None, None, stride)
+        best = None
+        for w0 in ws:
+            for s0 in dict.fromkeys((s_peaks, 0.0)):
+                sol = _lm(_start(tau[sub], u[sub], s0, w0), tau[sub], u[sub])
+                if sol is not None and (best is None or sol.cost < best.cost):
+                    best = sol
+        if best is not None and stride > 1:
+            best = _lm(best.x, tau, u)
+        if best is None:
+            raise ConvergenceError("the free-decay fit did not converge from any starting point")
+        p, q, s, w, o = (float(v) for v in best.x)
+        if w < 0:
+            w, q = -w, -q
+        if not w > 0:
+            raise _not_free_decay("the fit found no oscillation (damped frequency 0)")
+        a = float(np.hypot(p, q))
+        phi = float(np.arctan2(-q, p))
+        res = _residual(best.x, tau, u)
+        ss_res = float(np.dot(res, res))
+        du = u - u.mean()
+        ss_tot = float(np.dot(du, du))
+        r2 = 1.0 - ss_res / ss_tot
+        rms_u = float(np.sqrt(ss_res / n))
+        # standard errors from the Jacobian (rank-deficient directions: infinite)
+        jac = _jacobian(best.x, tau, u)
+        try:
+            _, sv, vt = np.linalg.svd(jac, full_matrices=False)
+        except np.linalg.LinAlgError:  # pragma: no cover - finite Jacobian
+            sv, vt = np.zeros(5), np.eye(5)
+        keep = sv > sv[0] * 1e-12 if sv[0] > 0 else np.zeros(5, bool)
+        inv = np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, np.inf)
+        var = ss_res / max(n - 5, 1)
+        if keep.all():
+            cov = (vt.T * inv) @ vt * var
+        else:
+            cov = np.full((5, 5), np.inf)
+        # oscillations of the fitted model while its envelope is above the noise
+        floor = NOISE_BAND * rms_u
+        if a <= floor:
+            tau_end = 0.0
+        elif s > 0:
+            tau_end = min(1.0, float(np.log(a / floor)) / s) if floor > 0 else 1.0
+        else:
+            tau_end = 1.0
+        k_lo = np.ceil((phi - np.pi / 2) / np.pi)
+        k_hi = np.floor((w * tau_end + phi - np.pi / 2) / np.pi)
+        oscillations = max(0.0, float(k_hi - k_lo + 1)) / 2
+        nyquist = np.pi / float(np.median(np.diff(tau)))
+        # physical units
+        sigma = s / T
+        wd = w / T
+        wn = float(np.hypot(wd, sigma))
+        zeta = sigma / wn
+        sigma_std = float(np.sqrt(cov[2, 2])) / T
+        var_k = (2 * J) ** 2 * (sigma**2 * cov[2, 2] + wd**2 * cov[3, 3]
+                                + 2 * sigma * wd * cov[2, 3]) / T**2  # fmt: skip
+        fit = dict(
+            stiffness=J * wn**2,
+            viscosity=2 * J * sigma,
+            inertia=J,
+            natural_frequency=wn,
+            damping_ratio=float(zeta),
+            amplitude=a * Y,
+            phase=phi,
+            offset=off0 + o * Y,
+            residual_rms=rms_u * Y,
+            time_origin=t0,
+            r_squared=r2,
+            relative_rms=rms_u / a if a > 0 else np.inf,
+            oscillations=oscillations,
+            stiffness_std=float(np.sqrt(var_k)) if np.isfinite(var_k) else np.inf,
+            viscosity_std=2 * J * sigma_std,
+            decay_rate_std=sigma_std,
         )
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
-        raise ParameterError("t and angle must be finite numbers [s], [rad]")
-    if np.any(np.diff(t) <= 0):
-        raise ParameterError("t must be strictly increasing [s]")
-    J = real("inertia", inertia, "kg m^2", "positive")
-    t0 = t[0]
-    tt = t - t0
-    off0 = float(np.mean(y[len(y) * 3 // 4 :]))
-    z = y - off0
-    cross = np.nonzero(np.signbit(z[:-1]) != np.signbit(z[1:]))[0]
-    if cross.size < 4:
-        raise ConvergenceError(
-            "the record has fewer than two oscillations; record longer or with less damping"
-        )
-    tc = tt[cross] - z[cross] * (tt[cross + 1] - tt[cross]) / (z[cross + 1] - z[cross])
-    wd0 = np.pi / np.median(np.diff(tc))
-    # logarithmic decrement from successive peaks of |z|
-    peaks = [np.max(np.abs(z[cross[i] : cross[i + 1] + 1])) for i in range(cross.size - 1)]
-    peaks = np.array(peaks)
-    ok = peaks > 0
-    if ok.sum() >= 2:
-        slope = np.polyfit(tc[:-1][ok], np.log(peaks[ok]), 1)[0]
-        sigma0 = max(-slope, 1e-6 * wd0)
-    else:
-        sigma0 = 0.05 * wd0
-    A0 = float(np.max(np.abs(z[: max(cross[1], 2)])))
-    phi0 = 0.0 if z[0] >= 0 else np.pi
-    try:
-        popt, _ = curve_fit(
-            _model,
-            tt,
-            y,
-            p0=[A0, sigma0, wd0, phi0, off0],
-            maxfev=20000,
-            bounds=([-np.inf, 0.0, 0.0, -np.inf, -np.inf], np.inf),
-        )
-    except (RuntimeError, ValueError) as exc:
-        raise ConvergenceError(f"the free-decay fit did not converge: {exc}") from None
-    A, sigma, wd, phi, off = (float(v) for v in popt)
-    if A < 0:
-        A, phi = -A, phi + np.pi
-    wd = abs(wd)
-    wn = float(np.hypot(wd, sigma))
-    zeta = sigma / wn
-    resid = y - _model(tt, A, sigma, wd, phi, off)
-    if not (np.isfinite(wn) and wn > 0 and 0 <= zeta < 1):
-        raise ConvergenceError(
-            f"the free-decay fit gave no damped oscillation (zeta = {zeta:.3g}); "
-            "check that the record is a free decay"
-        )
-    return FreeDecayFit(
-        stiffness=J * wn**2,
-        viscosity=2 * zeta * wn * J,
-        inertia=J,
-        natural_frequency=wn,
-        damping_ratio=zeta,
-        amplitude=A * float(np.exp(sigma * t0)),  # referred to t = 0
-        phase=float(((phi - wd * t0) + np.pi) % (2 * np.pi) - np.pi),
-        offset=off,
-        residual_rms=float(np.sqrt(np.mean(resid**2))),
+    fit = {k: float(v) for k, v in fit.items()}
+    for key in ("stiffness", "viscosity", "natural_frequency", "damping_ratio", "amplitude",
+                "phase", "offset", "residual_rms", "r_squared"):  # fmt: skip
+        if not np.isfinite(fit[key]):
+            raise ConvergenceError(
+                f"the free-decay fit gave a non-finite {key.replace('_', ' ')} ({fit[key]})"
+            )
+    summary = (
+        f"fit: R^2 = {r2:.4g}, decay rate sigma = {sigma:.4g} +- {sigma_std:.2g} [1/s], "
+        f"{oscillations:g} oscillations above the noise"
     )
+    if r2 < min_r2:
+        verdict = (f"a damped oscillation explains only R^2 = {r2:.4g} of its variance (at "
+                   f"least {min_r2:g} required; rms residual {fit['relative_rms']:.3g} of "
+                   "the amplitude); a record cut to the decay, without a long quiet tail, "
+                   "or a lower min_r2 (--min-r2) may pass")  # fmt: skip
+    elif not sigma > 0:
+        verdict = (f"the oscillation {'grows' if sigma < 0 else 'does not decay'} (decay rate "
+                   f"sigma = {sigma:.4g} [1/s], must be > 0)")  # fmt: skip
+    elif not sigma > DECAY_SIGNIFICANCE * sigma_std:
+        verdict = (f"its decay is not resolved (decay rate sigma = {sigma:.4g} +- "
+                   f"{sigma_std:.2g} [1/s], must exceed {DECAY_SIGNIFICANCE:g} standard "
+                   "errors); record longer")  # fmt: skip
+    elif oscillations < min_osc:
+        verdict = (f"fewer than {_words(min_osc)} oscillations above the noise in the fitted decay "
+                   f"({oscillations:g}); record longer or with less damping or noise")
+    elif not w < nyquist:
+        verdict = (f"the fitted damped frequency {wd:.4g} rad/s is above the Nyquist "
+                   f"frequency {nyquist / T:.4g} rad/s of the sampling; sample faster")
+    else:
+        verdict = "accepted"
+    accepted = verdict == "accepted"
+    if check and not accepted:
+        raise _not_free_decay(f"{verdict}; {summary}")
+    if check:
+        real("the identified stiffness k2", fit["stiffness"], "N m/rad", "positive", MAGNITUDE)
+        real("the identified viscosity c2", fit["viscosity"], "N m s/rad", "positive",
+             MAGNITUDE)  # fmt: skip
+    return FreeDecayFit(**fit, samples=int(n), accepted=accepted, verdict=verdict)

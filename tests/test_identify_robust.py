@@ -1,0 +1,348 @@
+"""`reut identify decay` on ordinary and hostile records (issue 12, item 2).
+
+Each test names the record it builds. The synthetic truth is the rig's hinge of Appendix B,
+``k = 0.531 N m/rad`` and ``c = 0.012 N m s/rad``, with ``J = M22`` of the rig, unless a test
+says otherwise.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import numpy as np
+import pytest
+
+from reut import Column, ConvergenceError, ParameterError
+from reut.cli import main
+from reut.identify import (
+    MIN_R2,
+    FreeDecayFit,
+    _crossings,
+    fit_free_decay,
+    second_bar_inertia,
+)
+
+K_TRUE = 0.531  # [N m/rad], Appendix B
+C_TRUE = 0.012  # [N m s/rad], Appendix B
+J_RIG = second_bar_inertia(Column.preset("bigoni2020"))  # [kg m^2]
+
+
+def decay(t, J=J_RIG, k=K_TRUE, c=C_TRUE, theta0=0.05):
+    """Exact free decay of ``J x'' + c x' + k x = 0`` released from rest at ``theta0`` [rad]
+    at ``t[0]``."""
+    t = np.asarray(t, dtype=float) - t[0]
+    wn = np.sqrt(k / J)
+    zeta = c / (2 * np.sqrt(k * J))
+    wd = wn * np.sqrt(1 - zeta**2)
+    return theta0 * np.exp(-zeta * wn * t) * (np.cos(wd * t) + zeta * wn / wd * np.sin(wd * t))
+
+
+def write_csv(path, t, y, fmt="{:.17g}", header="t [s],alpha2 [rad]"):
+    lines = [header] if header else []
+    lines += [f"{fmt.format(a)},{fmt.format(b)}" for a, b in zip(t, y, strict=True)]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def run(capfd, *args):
+    """Exit status, stdout and stderr of ``reut ARGS``, captured at the file descriptors (so a
+    library printing from C or Fortran would show)."""
+    code = main([str(a) for a in args])
+    out, err = capfd.readouterr()
+    return code, out, err
+
+
+def one_line_error(err: str, status_word: str = "error") -> str:
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith(f"reut: {status_word}:"), err
+    return err
+
+
+# -- the examples of the issue ----------------------------------------------------------------
+
+
+def test_fixed_decimal_record_ending_in_negative_zero(tmp_path, capfd):
+    # a 20 s record logged with six decimals: the tail is 0.000000 / -0.000000 (signed zeros
+    # that np.signbit took for crossings, giving NaN, LAPACK chatter and an internal error)
+    t = np.linspace(0.0, 20.0, 4001)
+    f = write_csv(tmp_path / "fixed.csv", t, -decay(t), fmt="{:.6f}")
+    text = f.read_text()
+    assert text.count(",-0.000000\n") > 100 and text.count(",0.000000\n") > 100
+    code, out, err = run(capfd, "identify", "decay", f, "--json")
+    assert code == 0 and err == ""
+    doc = json.loads(out)  # stdout is the JSON document and nothing else
+    assert doc["accepted"] is True and doc["verdict"] == "accepted"
+    assert doc["stiffness"] == pytest.approx(K_TRUE, rel=1e-4)
+    assert doc["viscosity"] == pytest.approx(C_TRUE, rel=1e-3)
+    assert doc["r_squared"] > 0.9999
+
+
+def test_signed_zeros_and_flat_stretches_make_no_crossing():
+    tau = np.linspace(0.0, 1.0, 12)
+    u = np.array([1.0, 0.5, 0.0, -0.0, 0.0, -0.0, 0.0, -0.5, -1.0, -0.0, -0.0, 0.8])
+    tc, peaks, _ = _crossings(tau, u, 0.01)
+    # one crossing inside the flat zero stretch (between 0.5 and -0.5), one before 0.8
+    assert tc.size == 2 and np.all(np.isfinite(tc))
+    assert tau[1] < tc[0] < tau[7] and tau[8] < tc[1] < tau[11]
+    assert peaks.tolist() == [1.0]
+    # rounding-level wiggles inside the band are no crossings
+    assert _crossings(tau, 1e-9 * np.sin(40 * tau), 0.01)[0].size == 0
+
+
+def test_absolute_time_stamps(tmp_path, capfd):
+    # t0 = 1e4 s (absolute time stamps): the amplitude referred to t = 0 overflowed to inf
+    t = 1e4 + np.linspace(0.0, 1.5, 1500)
+    y = decay(t)
+    fit = fit_free_decay(t, y, J_RIG)
+    assert fit.stiffness == pytest.approx(K_TRUE, rel=1e-9)
+    assert fit.viscosity == pytest.approx(C_TRUE, rel=1e-8)
+    assert fit.time_origin == 1e4
+    # the amplitude and phase refer to the first sample: theta(t0) = A cos(phi) + theta_inf
+    assert np.isfinite(fit.amplitude)
+    assert fit.amplitude * np.cos(fit.phase) + fit.offset == pytest.approx(0.05, rel=1e-9)
+    # the same record shifted to start at 0 gives the same fit
+    zero = fit_free_decay(t - t[0], y, J_RIG)
+    assert zero.amplitude == pytest.approx(fit.amplitude, rel=1e-9)
+    f = write_csv(tmp_path / "abs.csv", t, y)
+    code, out, err = run(capfd, "identify", "decay", f, "--json")
+    assert code == 0 and err == ""
+    doc = json.loads(out)
+    assert doc["time_origin"] == 1e4 and doc["units"]["time_origin"] == "s"
+    assert doc["amplitude"] == pytest.approx(fit.amplitude, rel=1e-9)
+
+
+def test_inertia_1e308_refused(tmp_path, capfd):
+    t = np.linspace(0.0, 1.5, 1500)
+    f = write_csv(tmp_path / "decay.csv", t, decay(t))
+    code, out, err = run(capfd, "identify", "decay", f, "--inertia", "1e308", "--json")
+    assert code == 2 and out == ""
+    one_line_error(err)
+    assert "--inertia" in err and "magnitude 1e-15 to 1e+15" in err and "[kg m^2]" in err
+    with pytest.raises(ParameterError, match="inertia = 1e[+]?308 is out of range"):
+        fit_free_decay(t, decay(t), 1e308)
+    # an inertia inside the range whose hinge is outside it: refused, never inf
+    code, out, err = run(capfd, "identify", "decay", f, "--inertia", "1e15", "--json")
+    assert code == 2 and out == ""
+    assert "identified stiffness k2" in one_line_error(err) and "decay.csv" in err
+
+
+def test_growing_oscillation_rejected(tmp_path, capfd):
+    # theta = 0.01 exp(+t) cos(20 t): a flutter-like growth, not a free decay
+    t = np.linspace(0.0, 1.5, 1500)
+    y = 0.01 * np.exp(t) * np.cos(20 * t)
+    with pytest.raises(ConvergenceError, match="not a free decay: the oscillation grows"):
+        fit_free_decay(t, y, J_RIG)
+    fit = fit_free_decay(t, y, J_RIG, check=False)
+    assert not fit.accepted and "grows" in fit.verdict
+    assert fit.damping_ratio == pytest.approx(-1.0 / np.hypot(20.0, 1.0), rel=1e-6)
+    f = write_csv(tmp_path / "grow.csv", t, y)
+    code, out, err = run(capfd, "identify", "decay", f, "--json")
+    assert code == 1 and out == ""
+    one_line_error(err, "numerical failure")
+    assert "grow.csv" in err and "not a free decay" in err and "[1/s]" in err
+
+
+def test_pure_noise_rejected(tmp_path, capfd):
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, 1.5, 1500)
+    y = rng.normal(size=t.size)
+    with pytest.raises(ConvergenceError, match="not a free decay"):
+        fit_free_decay(t, y, J_RIG)
+    fit = fit_free_decay(t, y, J_RIG, check=False)
+    assert not fit.accepted and fit.r_squared < 0.1
+    f = write_csv(tmp_path / "noise.csv", t, y)
+    code, out, err = run(capfd, "identify", "decay", f)
+    assert code == 1 and out == ""
+    assert "not a free decay" in one_line_error(err, "numerical failure")
+    assert f"at least {MIN_R2:g} required" in err
+
+
+def test_dev_zero_finishes_quickly(capfd):
+    start = time.perf_counter()
+    code, out, err = run(capfd, "identify", "decay", "/dev/zero")
+    assert time.perf_counter() - start < 5.0
+    assert code == 2 and out == ""
+    assert "'/dev/zero' is a character device" in one_line_error(err)
+    assert "regular file" in err
+
+
+def test_clean_synthetic_decay_identifies_the_truth(tmp_path, capfd):
+    # truth 1: the rig's hinge k = 0.531 N m/rad, c = 0.012 N m s/rad, J = M22
+    t = np.linspace(0.0, 1.5, 1500)
+    fit = fit_free_decay(t, decay(t), J_RIG)
+    assert fit.accepted and fit.verdict == "accepted"
+    assert fit.stiffness == pytest.approx(K_TRUE, rel=1e-9)
+    assert fit.viscosity == pytest.approx(C_TRUE, rel=1e-8)
+    assert fit.r_squared == pytest.approx(1.0, abs=1e-12)
+    assert fit.oscillations >= 2 and fit.decay_rate > 0
+    # truth 2: a stiff, lightly damped hinge k = 40 N m/rad, c = 2e-4 N m s/rad,
+    # J = 1e-4 kg m^2, jittered sampling, absolute time stamps, an offset of 0.01 rad and
+    # noise of 1e-5 rad
+    J2, k2, c2 = 1e-4, 40.0, 2e-4
+    rng = np.random.default_rng(5)
+    t2 = 3600.0 + np.sort(rng.uniform(0.0, 0.5, 4000))
+    y2 = decay(t2, J2, k2, c2, theta0=0.02) + 0.01 + 1e-5 * rng.normal(size=t2.size)
+    fit2 = fit_free_decay(t2, y2, J2)
+    assert fit2.stiffness == pytest.approx(k2, rel=1e-5)
+    assert fit2.viscosity == pytest.approx(c2, rel=2e-2)
+    assert abs(fit2.viscosity - c2) < 4 * fit2.viscosity_std
+    assert fit2.offset == pytest.approx(0.01, abs=1e-6)
+    # the command line: verdict and goodness numbers, with units in brackets
+    f = write_csv(tmp_path / "clean.csv", t, decay(t))
+    code, out, err = run(capfd, "identify", "decay", f)
+    assert code == 0 and err == ""
+    assert out.startswith(f"free decay of {str(f)!r}: accepted (R^2 = 1 >= 0.9")
+    for piece in ("[N m/rad]", "[N m s/rad]", "[1/s]", "[rad/s]", "[s]", "[rad]", "[kg m^2]",
+                  "oscillations >= 2"):  # fmt: skip
+        assert piece in out, piece
+    code, out, _ = run(capfd, "identify", "decay", f, "--json")
+    doc = json.loads(out)
+    assert doc["stiffness"] == pytest.approx(K_TRUE, rel=1e-9)
+    assert doc["viscosity"] == pytest.approx(C_TRUE, rel=1e-8)
+    assert doc["thresholds"] == {"min_r_squared": 0.9, "min_oscillations": 2.0,
+                                 "decay_significance": 3.0}  # fmt: skip
+    assert set(doc["units"]) >= set(FreeDecayFit.__dataclass_fields__)
+
+
+# -- every kind of bad record: one line naming the file, exit 2 --------------------------------
+
+
+def _bad_files(tmp_path):
+    t = np.linspace(0.0, 1.5, 200)
+    y = decay(t)
+    good = [f"{a:.6f},{b:.6f}" for a, b in zip(t, y, strict=True)]
+    cases = {}
+
+    def add(name, data: bytes | str, *words):
+        p = tmp_path / name
+        p.write_bytes(data if isinstance(data, bytes) else data.encode())
+        cases[name] = (p, words)
+
+    add("empty.csv", b"", "is empty")
+    add("header_only.csv", "t,alpha\n", "0 data rows", "at least 20")
+    add("binary.csv", bytes(range(256)) * 8, "binary", "NUL")
+    add("latin1.csv", "t,\xe9\n".encode("latin-1") + "\n".join(good).encode(), "not UTF-8")
+    add("nan.csv", "t,a\n" + "\n".join(good[:50] + ["0.26,nan"] + good[50:]), "line 52",
+        "'nan' is not finite")  # fmt: skip
+    add("inf.csv", "t,a\n" + "\n".join(good[:9] + ["0.1,-inf"]), "line 11", "not finite")
+    add("overflow.csv", "t,a\n" + "\n".join(["1e999,0.1"] + good), "line 2",
+        "largest double")  # fmt: skip
+    add("text.csv", "t,a\n" + "\n".join(good[:5] + ["0.1,abc"] + good[5:]), "line 7",
+        "'abc' is not a number")  # fmt: skip
+    add("underscore.csv", "t,a\n" + "\n".join(["0_5,0.1"] + good), "'0_5' is not a number")
+    add("ragged.csv", "t,a\n" + "\n".join(good[:5] + ["0.1"] + good[5:]), "line 7",
+        "1 comma-separated fields")  # fmt: skip
+    back = good[:30] + [good[10]] + good[31:]
+    add("backwards.csv", "t,a\n" + "\n".join(back), "line 32", "strictly increasing")
+    add("few.csv", "t,a\n" + "\n".join(good[:5]), "5 data rows", "at least 20")
+    return cases
+
+
+def test_bad_files_one_line_each(tmp_path, capfd):
+    for name, (path, words) in _bad_files(tmp_path).items():
+        code, out, err = run(capfd, "identify", "decay", path, "--json")
+        assert code == 2 and out == "", (name, err)
+        one_line_error(err)
+        assert str(path) in err, (name, err)
+        for w in words:
+            assert w in err, (name, w, err)
+
+
+def test_not_regular_or_too_large(tmp_path, capfd):
+    from reut.cli_identify import MAX_RECORD_BYTES
+
+    big = tmp_path / "big.csv"
+    with open(big, "wb") as fh:  # sparse: no disk used
+        fh.truncate(MAX_RECORD_BYTES + 1)
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    for path, words in ((tmp_path, ("is a directory",)), (fifo, ("is a named pipe",)),
+                        (big, (f"more than the limit of {MAX_RECORD_BYTES}", "32 MiB")),
+                        (tmp_path / "none.csv", ("does not exist",))):  # fmt: skip
+        start = time.perf_counter()
+        code, out, err = run(capfd, "identify", "decay", path)
+        assert time.perf_counter() - start < 5.0
+        assert code == 2 and out == "", err
+        one_line_error(err)
+        for w in words:
+            assert w in err, (path, err)
+    code, _, err = run(capfd, "identify", "decay", "")
+    assert code == 2 and "name is empty" in one_line_error(err)
+
+
+def test_bad_columns_and_options(tmp_path, capfd):
+    t = np.linspace(0.0, 1.5, 200)
+    f = write_csv(tmp_path / "d.csv", t, decay(t))
+    for args, words in ((["--angle-col", "5"], "--angle-col = 5 is out of range; allowed: 0 to 1"),
+                        (["--t-col", "-1"], "--t-col = '-1' is not a column index"),
+                        (["--angle-col", "1_0"], "--angle-col = '1_0' is not a column index"),
+                        (["--t-col", "1"], "both 1"),
+                        (["--min-r2", "0"], "--min-r2 = 0.0 is out of range"),
+                        (["--inertia", "-1"], "inertia = -1.0 is out of range"),
+                        (["--inertia", "1e-300"], "magnitude 1e-15 to 1e+15")):  # fmt: skip
+        code, out, err = run(capfd, "identify", "decay", f, *args)
+        assert code == 2 and out == "", err
+        assert words in one_line_error(err), (args, err)
+
+
+def test_too_few_oscillations_exit_1(tmp_path, capfd):
+    # one and a half periods of the rig's decay: a clean record, but too short to judge
+    t = np.linspace(0.0, 0.55, 300)
+    f = write_csv(tmp_path / "short.csv", t, decay(t))
+    code, out, err = run(capfd, "identify", "decay", f)
+    assert code == 1 and out == ""
+    assert "fewer than two oscillations" in one_line_error(err, "numerical failure")
+    assert "short.csv" in err
+
+
+def test_headerless_and_commented_records(tmp_path, capfd):
+    # np.savetxt's '# ...' header, no header at all, CRLF line ends, a UTF-8 byte-order mark
+    t = np.linspace(0.0, 1.5, 1500)
+    y = decay(t)
+    rows = "\r\n".join(f"{float(a)!r}, {float(b)!r}" for a, b in zip(t, y, strict=True))
+    for name, text in (("comment.csv", "# t [s], alpha2 [rad]\n" + rows),
+                       ("bare.csv", rows), ("bom.csv", "\ufefft,alpha\r\n" + rows)):  # fmt: skip
+        p = tmp_path / name
+        p.write_text(text, encoding="utf-8")
+        code, out, err = run(capfd, "identify", "decay", p, "--json")
+        assert code == 0 and err == "", (name, err)
+        assert json.loads(out)["stiffness"] == pytest.approx(K_TRUE, rel=1e-9), name
+
+
+# -- the Python API -----------------------------------------------------------------------------
+
+
+def test_api_rejects_wrong_types_and_ranges():
+    t = np.linspace(0.0, 1.5, 200)
+    y = decay(t)
+    for args, match in (((["a"] * 200, y, J_RIG), "array of real numbers"),
+                        ((t, y + 0j, J_RIG), "array of real numbers"),
+                        ((t, y, True), "not a number"),
+                        ((t, y, float("nan")), "inertia"),
+                        ((t * 1e-20, y, J_RIG), "duration"),
+                        ((t, y * 1e300, J_RIG), "largest [|]angle[|]"),
+                        ((t, np.where(t > 1, np.inf, y), J_RIG), r"angle\[\d+\] = inf"),
+                        ((t[:10], y[:10], J_RIG), "equal length >= 20")):  # fmt: skip
+        with pytest.raises(ParameterError, match=match):
+            fit_free_decay(*args)
+    with pytest.raises(ParameterError, match="min_r2"):
+        fit_free_decay(t, y, J_RIG, min_r2=1.5)
+    with pytest.raises(ParameterError, match="check"):
+        fit_free_decay(t, y, J_RIG, check="yes")
+    with pytest.raises(ConvergenceError, match="constant"):
+        fit_free_decay(t, np.zeros_like(t), J_RIG)
+
+
+def test_long_quiet_tail_and_min_r2():
+    # the rig's decay followed by 15 s of sensor noise of 2e-3 rad: the fit is right, R^2 is
+    # below 0.9 (the tail's noise), and a lower threshold accepts it
+    rng = np.random.default_rng(11)
+    t = np.linspace(0.0, 16.0, 16000)
+    y = decay(t) + 2e-3 * rng.normal(size=t.size)
+    with pytest.raises(ConvergenceError, match="explains only R\\^2"):
+        fit_free_decay(t, y, J_RIG)
+    fit = fit_free_decay(t, y, J_RIG, min_r2=0.5)
+    assert fit.stiffness == pytest.approx(K_TRUE, rel=2e-3)
+    assert fit.viscosity == pytest.approx(C_TRUE, rel=5e-2)
