@@ -168,7 +168,9 @@ def test_friction_load_matches_the_sympy_derivation(derived, col, a, w1, frac, R
     params = dynamics.pack(col, load)
     kernel = _kernels.rhs_array(np.array(y, float), params)
     python = dynamics.make_rhs(col, load)(0.0, y)
-    assert _close(kernel[2:], ref) and _close(python[2:], ref)
+    # inside the band the law's slope 2 R mu_d / (eps |v_p|) (up to 1e5 here) amplifies the
+    # rounding of v_rel (1e-16 m/s, computed in another order by sympy): 1e-9, not 1e-10
+    assert _close(kernel[2:], ref, 1e-9) and _close(python[2:], ref, 1e-9)
     assert np.isclose(load.load(col, *y), P, rtol=1e-9, atol=1e-9 * R)  # v_rel cancels
 
 

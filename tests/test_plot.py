@@ -235,7 +235,7 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
     (["plot", "loci", "--out", "."], "is a folder"),
     (["plot", "chart", "--grid", "100000", "100000"], "--grid = 100000; allowed: 2 to 4000"),
     (["plot", "loci", "--n", "1000000000"], "allowed: 2 to"),
-    (["plot", "chart", "--c-max", "abc"], "--c-max = abc [N m s/rad]; allowed: a number > 0"),
+    (["plot", "chart", "--c-max", "abc"], "--c-max 'abc' is not a number; allowed: a number > 0"),
     (["plot", "paradox", "--ratio", "-1"], "--ratio = -1 [-]; allowed: a number >= 0"),
     (["plot", "snapshots", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end",
       "1", "--from", "5"], "--from = 5 s; allowed: 0 <= --from < --t-end = 1 s"),

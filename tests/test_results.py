@@ -119,7 +119,7 @@ def test_few_crossings_look_at_the_amplitude_not_decay_by_default():
 
 @pytest.mark.parametrize("kw, match", [
     ({"steady_fraction": 0.0}, "steady_fraction = 0.0 is out of range; allowed: "),
-    ({"steady_fraction": 0.6}, r"steady_fraction = 0.6 is out of range; allowed: .*\(0, 0.5\]"),
+    ({"steady_fraction": 0.6}, r"steady_fraction = 0.6 is out of range; allowed: .*\[0.01, 0.5\]"),
     ({"steady_fraction": math.nan}, "steady_fraction = nan is out of range"),
     ({"steady_fraction": True}, "steady_fraction = True is not a number"),
     ({"tolerance": 0.0}, "tolerance = 0.0 is out of range"),

@@ -227,13 +227,13 @@ def test_ideal_loads_report_constant_P_and_slip(rig):
 
 
 def test_failure_is_reported_never_silent(rig):
-    tr = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0, max_steps=50)
+    tr = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=1.0, max_steps=50)
     assert tr.outcome == "integration_failed"
     assert "max_steps" in tr.message
-    assert tr.n_steps == 50 and tr.final_time < 10.0
+    assert tr.n_steps == 50 and tr.final_time < 1.0
     assert np.all(np.isfinite(tr.alpha1)) and tr.t[-1] == tr.final_time
     with pytest.raises(IntegrationError, match="max_steps"):
-        simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0, max_steps=50,
+        simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=1.0, max_steps=50,
                  strict=True)
 
 
@@ -282,7 +282,7 @@ def test_bad_inputs_raise_parameter_error_naming_them(rig, kwargs, match):
     ({"rtol": 1.0}, r"rtol = 1.0 is out of range; allowed: a finite number in \[2.22e-14, 1\)"),
     ({"first_step": -1e-3}, "first_step = -0.001 is out of range"),
     ({"alpha_max": 0.0}, r"alpha_max = 0.0 is out of range; allowed: a finite number > 0 \[rad\]"),
-    ({"steady_fraction": 0.0}, r"steady_fraction = 0.0 is out of range; allowed: .*\(0, 0.5\]"),
+    ({"steady_fraction": 0.0}, r"steady_fraction = 0.0 is out of range; allowed: .*\[0.01, 0.5\]"),
     ({"tolerance": 1.0}, r"tolerance = 1.0 is out of range; allowed: .*\(0, 1\)"),
 ])
 def test_scalar_inputs_share_one_message_format(rig, kwargs, match):

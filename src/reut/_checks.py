@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import math
 import numbers
+import re
 
 from .errors import ParameterError
 
-__all__ = ["real", "RULES"]
+__all__ = ["real", "real_array", "RULES", "read_number", "read_integer", "shown"]
 
 #: Allowed ranges by rule name, and their wording.
 RULES: dict[str, str] = {
@@ -76,7 +77,10 @@ def real(
             allowed += f", of magnitude <= {magnitude[1]:g}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or _is_numpy_bool(value):
         raise ParameterError(f"{what} = {value!r} is not a number; allowed: {allowed} [{unit}]")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an int beyond the doubles, e.g. 10**400
+        x = math.inf
     sized = magnitude is None or x == 0 or magnitude[0] <= abs(x) <= magnitude[1]
     if not (math.isfinite(x) and _ok(rule, x) and sized):
         raise ParameterError(
@@ -91,7 +95,104 @@ def _is_numpy_bool(value) -> bool:
 
 def _show(value) -> str:
     """The value as a user typed it: no numpy scalar repr."""
+    if isinstance(value, int):
+        if value.bit_length() < 200:
+            return repr(value)
+        return f"an integer of about {int(value.bit_length() * 0.30103)} digits"
     try:
-        return repr(float(value)) if not isinstance(value, int) else repr(value)
-    except (TypeError, ValueError):  # pragma: no cover
+        return repr(float(value))
+    except (TypeError, ValueError, OverflowError):  # pragma: no cover
         return repr(value)
+
+
+#: A decimal number as a user types it: ASCII digits, one optional sign, point and exponent;
+#: no underscores (``0_5`` is not 5), no other scripts' digits, no spaces inside.
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?|[+-]?(inf|infinity|nan)", re.I | re.A)
+_INTEGER = re.compile(r"[+-]?\d+", re.A)
+#: Longest piece of a typed value that a message echoes (a 50 MB value is not repeated).
+SHOWN = 40
+
+
+def shown(text: str) -> str:
+    """``text`` quoted for a message, cut to :data:`SHOWN` characters."""
+    text = str(text)
+    if len(text) <= SHOWN:
+        return repr(text)
+    return repr(text[:SHOWN]) + f"... ({len(text)} characters)"
+
+
+def read_number(text: str) -> float:
+    """The float written in ``text`` (decimal, ASCII), or ``ValueError`` saying why not.
+
+    Unlike ``float()``: underscores and non-ASCII digits are refused, and a value whose
+    magnitude is below the smallest double (``1e-400``) is refused instead of read as 0, or
+    above the largest (``1e400``) instead of read as infinity. ``inf`` and ``nan`` are read
+    (the range check of the input refuses them with its own words).
+    """
+    t = str(text).strip()
+    if not _NUMBER.fullmatch(t):
+        raise ValueError(f"{shown(text)} is not a number")
+    x = float(t)
+    if x == 0.0 and any(c in "123456789" for c in re.split("[eE]", t)[0]):
+        raise ValueError(f"{shown(text)} is smaller than the smallest double-precision "
+                         "number (about 1e-308) and would be read as 0")
+    if math.isinf(x) and not re.search("inf", t, re.I):
+        raise ValueError(f"{shown(text)} is larger than the largest double-precision number "
+                         "(about 1.8e308)")
+    return x
+
+
+def read_integer(text: str) -> int:
+    """The integer written in ``text`` (ASCII digits, at most 18 of them), else ``ValueError``."""
+    t = str(text).strip()
+    if not _INTEGER.fullmatch(t) or len(t.lstrip("+-")) > 18:
+        raise ValueError(f"{shown(text)} is not an integer")
+    return int(t)
+
+
+def real_array(what: str, value, unit: str, rule: str = "any",
+               magnitude: tuple[float, float] | None = None, ndim: int = 1):
+    """Validate an array of real numbers (a scalar counts as one value) and return it.
+
+    Every element follows the rule of :func:`real`; the message names the input, shows the
+    first offending value and says what is allowed.
+
+    Returns
+    -------
+    numpy.ndarray
+        The values as float64, with ``ndim`` dimensions (1: a scalar becomes one value).
+
+    Raises
+    ------
+    ParameterError
+        If ``value`` is not an array of real numbers of that shape, or a value is out of range.
+    """
+    import numpy as np
+
+    allowed = RULES[rule] + (f", of magnitude {magnitude[0]:g} to {magnitude[1]:g}"
+                             if magnitude is not None and magnitude[0] > 0 else "")
+    kind = "an array of real numbers" if ndim == 1 else f"a {ndim}-D array of real numbers"
+    if isinstance(value, str | bytes | dict | set | frozenset) or value is None:
+        raise ParameterError(f"{what} = {_brief(value)} is not {kind}; allowed: {allowed} "
+                             f"[{unit}]")
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "iuf" or raw.dtype == bool:
+            raise TypeError
+        arr = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"{what} = {_brief(value)} is not {kind}; allowed: {allowed} "
+                             f"[{unit}]") from None
+    if ndim == 1 and arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.ndim != ndim or arr.size == 0:
+        raise ParameterError(f"{what} = {_brief(value)} has shape {arr.shape}; allowed: "
+                             f"{kind}, not empty [{unit}]")
+    for x in arr.flat:
+        real(what, float(x), unit, rule, magnitude)
+    return arr
+
+
+def _brief(value) -> str:
+    text = repr(value)
+    return text if len(text) <= SHOWN else text[:SHOWN] + f"... ({len(text)} characters)"

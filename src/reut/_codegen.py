@@ -246,8 +246,8 @@ def specialised_kernels(p):
             'edit."""\n'
             "import math\n\nimport numpy as np\nfrom numba import njit\n\n"
             "from reut import _physics  # noqa: F401\n"
-            "from reut._kernels import (ANGLE_LIMIT, COMPLETED, MAX_STEPS, NON_FINITE,  # noqa\n"
-            "    OFF_BLADE, STEP_TOO_SMALL, _MAX_FACTOR, _MIN_FACTOR, _SAFETY)\n\n\n"
+            "from reut._kernels import (ANGLE_LIMIT, COMPLETED, INTERRUPTED, MAX_STEPS,  # noqa\n"
+            "    NON_FINITE, OFF_BLADE, STEP_TOO_SMALL, _MAX_FACTOR, _MIN_FACTOR, _SAFETY)\n\n\n"
             '@njit(cache=True, inline="always", error_model="numpy")\n' + body + "\n\n"
             + _driver_source(n) + "\n")
     digest = hashlib.sha256((text + inspect.getsource(_physics)

@@ -14,6 +14,9 @@ from .errors import ParameterError
 
 __all__ = ["write_atomic", "check_output"]
 
+#: Longest file name (one path component) the usual file systems take [bytes].
+NAME_MAX = 255
+
 
 def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
     """Check, before any work, that ``path`` can be written: its folder exists, it is no folder.
@@ -38,10 +41,19 @@ def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
         If the name is empty, the folder is missing, the path is a folder, or the suffix is not
         allowed.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise ParameterError(f"{what} = {path!r} is not a file name; allowed: a str or a "
+                             "pathlib.Path")
     text = str(path)
     if not text.strip():
         raise ParameterError(f"{what} = {text!r} is empty; allowed: a file name")
+    if text.endswith(("/", os.sep)):
+        raise ParameterError(f"{what} {text!r} ends in a path separator (a folder); allowed: "
+                             "a file name")
     p = Path(text)
+    if len(os.fsencode(p.name)) > NAME_MAX:
+        raise ParameterError(f"{what}: the file name {p.name[:40]!r}... has "
+                             f"{len(os.fsencode(p.name))} bytes; allowed: at most {NAME_MAX}")
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
         raise ParameterError(f"{what} {text!r}: folder {str(folder)!r} does not exist")
@@ -113,6 +125,9 @@ def read_toml(path, what: str = "config file") -> dict:
     """
     import tomllib
 
+    if not isinstance(path, str | os.PathLike):
+        raise ParameterError(f"{what} = {path!r} is not a file name; allowed: a str or a "
+                             "pathlib.Path of a TOML file")
     text = str(path)
     if not text.strip():
         raise ParameterError(f"{what} {text!r} is empty; allowed: the path of a TOML file")
@@ -131,5 +146,11 @@ def read_toml(path, what: str = "config file") -> dict:
         return tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
         raise ParameterError(f"{what} {text!r} is not UTF-8 text; allowed: a TOML file") from None
-    except (tomllib.TOMLDecodeError, RecursionError, ValueError) as exc:
-        raise ParameterError(f"{what} {text!r} is not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ParameterError(f"{what} {text!r} nests arrays or tables too deeply; allowed: a "
+                             "TOML file of parameters") from None
+    except (tomllib.TOMLDecodeError, ValueError) as exc:
+        why = str(exc)
+        if "digits" in why:  # Python's limit on integer strings
+            why = "an integer has more than 4300 digits"
+        raise ParameterError(f"{what} {text!r} is not valid TOML: {why}") from None

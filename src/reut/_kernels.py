@@ -74,7 +74,7 @@ for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
 
 #: Kernel status codes (named in :data:`reut.integrate.STATUSES`).
 COMPLETED, OFF_BLADE, ANGLE_LIMIT = 0, 1, 2
-STEP_TOO_SMALL, MAX_STEPS, NON_FINITE = -1, -2, -3
+STEP_TOO_SMALL, MAX_STEPS, NON_FINITE, INTERRUPTED = -1, -2, -3, -4
 
 
 @njit(cache=True, error_model="numpy")
@@ -212,9 +212,9 @@ def _dense(tq, t_old, h, y_old, Q, out):
         out[i] = y_old[i] + h * acc
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
-              off_blade, alpha_max, A, B, C, E, P, order):
+              off_blade, alpha_max, A, B, C, E, P, order, stop):
     """Integrate from ``t = 0`` to ``t_end`` with the explicit method of tableau (A, B, C, E, P).
 
     Parameters
@@ -241,6 +241,9 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         Stop when ``max |alpha_i| = alpha_max`` [rad].
     A, B, C, E, P, order
         The method's tableau, error weights, dense-output matrix and error-estimator order.
+    stop : int64[1]
+        Polled before every step: nonzero stops the run with status ``INTERRUPTED`` (set by
+        the caller's thread on Ctrl-C or SIGTERM while this one runs without the GIL).
 
     Returns
     -------
@@ -320,6 +323,9 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
     while t < t_end:
         if n_acc >= max_steps:
             status = MAX_STEPS
+            break
+        if stop[0] != 0:
+            status = INTERRUPTED
             break
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if h_abs > max_step:

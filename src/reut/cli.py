@@ -15,6 +15,7 @@ import importlib
 import json
 import math
 import re
+import signal
 import sys
 import warnings
 from typing import Any
@@ -23,7 +24,7 @@ from ._io import write_atomic  # noqa: F401  (re-exported: reut.cli.write_atomic
 from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
 
 __all__ = ["main", "add_column_options", "column_from_args", "structure_from_args",
-           "rig_from_args", "write_atomic", "dump_json"]
+           "rig_from_args", "write_atomic", "dump_json", "finite", "integer"]
 
 #: Modules that add subcommands, in the order they appear in ``reut --help``.
 COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_report", "reut.cli_identify")
@@ -83,12 +84,18 @@ def add_column_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _parse_number(text: str):
-    """The number in ``text``, or the text itself, for the column to reject with its range."""
+def _parse_number(name: str, text: str):
+    """The number in ``text`` (:func:`reut._checks.read_number`), or the text itself when it
+    is no number at all, for the column to reject with its range."""
+    from ._checks import read_number, shown
+
     try:
-        return float(text)
-    except ValueError:
-        return text
+        return read_number(text)
+    except ValueError as exc:
+        if "not a number" in str(exc):
+            return text if len(text) <= 40 else shown(text)
+        raise ParameterError(f"--set {name}={shown(text)[1:-1]}: {exc}; allowed: a decimal "
+                             "number such as 0.6, or 0") from None
 
 
 RIG_NAMES = ("v_p", "mu_s", "mu_d", "eps")
@@ -101,7 +108,7 @@ def _set_pairs(args) -> dict[str, Any]:
         name = name.strip()
         if not sep or not name:
             raise ParameterError(f"--set {item!r} is not NAME=VALUE (e.g. --set k1=0.6)")
-        changes[name] = _parse_number(text.strip())
+        changes[name] = _parse_number(name, text.strip())
     return changes
 
 
@@ -158,17 +165,32 @@ def finite(what: str, unit: str):
     """An argparse ``type`` accepting a finite float, with a message naming ``what``."""
 
     def convert(text: str) -> float:
+        from ._checks import read_number, shown
+
         try:
-            value = float(text)
-        except ValueError:
+            value = read_number(text)
+        except ValueError as exc:
             raise argparse.ArgumentTypeError(
-                f"{what} {text!r} is not a number; allowed: a finite number [{unit}]"
-            ) from None
+                f"{what} {exc}; allowed: a finite number [{unit}]") from None
         if not math.isfinite(value):
             raise argparse.ArgumentTypeError(
-                f"{what} {text!r} is not finite; allowed: a finite number [{unit}]"
+                f"{what} {shown(text)} is not finite; allowed: a finite number [{unit}]"
             )
         return value
+
+    return convert
+
+
+def integer(what: str):
+    """An argparse ``type`` accepting an integer written in ASCII digits (no ``0_5``)."""
+
+    def convert(text: str) -> int:
+        from ._checks import read_integer
+
+        try:
+            return read_integer(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: an integer") from None
 
     return convert
 
@@ -201,13 +223,56 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``reut`` console script; returns the exit status."""
+    if sys.stdout is None:  # started with stdout closed (`reut critical >&-`)
+        print("reut: error: standard output is closed; allowed: an open stdout (a terminal, "
+              "a file, a pipe)", file=sys.stderr)
+        return 2
+    stdout, sys.stdout = sys.stdout, _GuardedStream(sys.stdout)
+    handlers = _catch_termination()
+    try:
+        return _main(argv)
+    finally:
+        sys.stdout = stdout
+        for signum, handler in handlers.items():
+            signal.signal(signum, handler)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised like Ctrl-C, so that every temporary file is removed on the
+    way out (the handlers of :func:`reut._io.write_atomic` and of ``reproduce``)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _catch_termination() -> dict:
+    """Turn SIGTERM and SIGHUP into :class:`Terminated` (main thread only); the old handlers."""
+    import threading
+
+    def raise_terminated(signum, frame):
+        raise Terminated(signum)
+
+    old = {}
+    if threading.current_thread() is not threading.main_thread():
+        return old
+    for name in ("SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        if signum is not None:
+            old[signum] = signal.signal(signum, raise_terminated)
+    return old
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         with warnings.catch_warnings():
             # one line on stderr: a warning is either harmless or becomes an error below
             warnings.simplefilter("ignore")
-            return int(args.func(args) or 0)
+            status = int(args.func(args) or 0)
+        sys.stdout.flush()  # a full disk or a closed pipe is reported here, not at exit
+        return status
     except (IntegrationError, ConvergenceError) as exc:
         print(f"reut: numerical failure: {exc}", file=sys.stderr)
         return 1
@@ -215,7 +280,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"reut: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # e.g. `reut critical | head`
+        _quiet_stdout()
         return 0
+    except _StdoutFailed as failed:  # `> /dev/full`, an I/O error on the terminal
+        _quiet_stdout()
+        if isinstance(failed.error, BrokenPipeError):
+            return 0
+        print(f"reut: error: the output could not be written to stdout: "
+              f"{failed.error.strerror or failed.error}", file=sys.stderr)
+        return 1
+    except Terminated as exc:
+        print(f"reut: interrupted ({signal.Signals(exc.signum).name})", file=sys.stderr)
+        return 128 + exc.signum
     except KeyboardInterrupt:
         print("reut: interrupted", file=sys.stderr)
         return 130
@@ -235,6 +311,49 @@ def main(argv: list[str] | None = None) -> int:
         print(f"reut: internal error: {type(exc).__name__}: {exc} (please report it)",
               file=sys.stderr)  # fmt: skip
         return 1
+
+
+class _StdoutFailed(Exception):
+    """Writing to stdout failed with ``error`` (an :class:`OSError`)."""
+
+    def __init__(self, error: OSError) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
+class _GuardedStream:
+    """stdout, whose write errors are told apart from every other :class:`OSError`."""
+
+    def __init__(self, stream) -> None:
+        self._stream = stream
+
+    def write(self, text):
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            raise _StdoutFailed(exc) from None
+
+    def flush(self):
+        try:
+            return self._stream.flush()
+        except OSError as exc:
+            raise _StdoutFailed(exc) from None
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _quiet_stdout() -> None:
+    """After a failed write to stdout: drop what is buffered, so that the interpreter's own
+    flush at exit does not print a traceback ("Exception ignored ...")."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover

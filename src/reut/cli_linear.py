@@ -5,9 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cli import add_column_options, dump_json, finite, structure_from_args
+from .cli import add_column_options, dump_json, finite, integer, structure_from_args
 
 LOAD_NAMES = ("dead", "ziegler", "contact", "reut")
+
+
+def _load(P: float) -> str:
+    """A load [N] with 6 decimals, or 7 significant digits where decimals would hide it."""
+    return f"{P:.6f}" if P == 0 or 1e-3 <= abs(P) < 1e9 else f"{P:.6e}"
 
 
 def register(sub) -> None:
@@ -79,7 +84,7 @@ def register(sub) -> None:
     r.add_argument("--eta", type=finite("--eta", "-"), default=None, metavar="E",
                    help="Kelvin-Voigt damping eta I / (L^2 sqrt(m EI)) [-] (with --damping "
                    "kelvin-voigt; default: the limit of vanishing damping, computed exactly)")
-    r.add_argument("--links", type=int, nargs="+", default=None, metavar="N",
+    r.add_argument("--links", type=integer("--links"), nargs="+", default=None, metavar="N",
                    help="links of the chains, each twice the one before (default 4 8 16 32)")
     r.add_argument("--max-load", type=finite("--max-load", "EI/L^2"), default=100.0,
                    metavar="P", help="upper end of the searched range [EI/L^2] (default 100)")
@@ -155,13 +160,13 @@ def run_critical(args: argparse.Namespace) -> int:
         if not r.transitions:
             lines.append("  (no change of regime in range)")
         for t in r.transitions:
-            row = f"  {t.P:14.6f}"
+            row = f"  {_load(t.P):>14s}"
             if unit is not None:
                 row += f" {t.P / unit:10.5f}"
             lines.append(row + f"  {t.from_} -> {t.to} ({t.mechanism})")
         if r.quasistatic:
             qs = ", ".join(
-                f"{P:.6f} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else "")
+                f"{_load(P)} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else "")
                 for P in r.quasistatic
             )
             lines.append(f"  quasi-static bifurcations det(K + P L) = 0: {qs}")

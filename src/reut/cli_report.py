@@ -35,12 +35,12 @@ def _count(what: str, hi: int, lo: int = 2):
     """An argparse ``type``: an integer in ``[lo, hi]``, the message naming ``what``."""
 
     def convert(text: str) -> int:
+        from ._checks import read_integer
+
         try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"{what} {text!r} is not an integer; allowed: {lo} to {hi}"
-            ) from None
+            value = read_integer(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: {lo} to {hi}") from None
         if not lo <= value <= hi:
             raise argparse.ArgumentTypeError(f"{what} = {value}; allowed: {lo} to {hi}")
         return value
@@ -53,12 +53,15 @@ def _number(what: str, unit: str, allowed: str, ok):
     import math
 
     def convert(text: str) -> float:
+        from ._checks import read_number, shown
+
         try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
+            value = read_number(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: {allowed}") from None
         if not (math.isfinite(value) and ok(value)):
-            raise argparse.ArgumentTypeError(f"{what} = {text} [{unit}]; allowed: {allowed}")
+            raise argparse.ArgumentTypeError(
+                f"{what} = {shown(text)[1:-1]} [{unit}]; allowed: {allowed}")
         return value
 
     return convert
@@ -311,8 +314,20 @@ def _simulate(args, column):
 
 
 def _cmax(args, column) -> float:
-    # --c-max and --ratio are checked by the parser (allowed: > 0, >= 0)
-    return args.c_max if args.c_max is not None else max(4.0 * column.c1, 0.05)
+    """The largest c1 of a chart [N m s/rad]; ``--c-max`` and ``--ratio`` (c2 = ratio c1)
+    checked here against the column's magnitude rule, so that the message names them."""
+    from .column import MAGNITUDE
+
+    c_max = args.c_max if args.c_max is not None else max(4.0 * column.c1, 0.05)
+    if args.c_max is not None and not c_max <= MAGNITUDE[1]:
+        raise ParameterError(f"--c-max = {c_max:g} [{_VISC}] is too large; allowed: a number "
+                             f"> 0 and <= {MAGNITUDE[1]:g} [{_VISC}]")
+    if args.ratio * c_max > MAGNITUDE[1]:
+        raise ParameterError(
+            f"--ratio = {args.ratio:g} makes c2 = ratio c1 reach {args.ratio * c_max:g} "
+            f"[{_VISC}] at c1 = {c_max:g}; allowed: --ratio <= {MAGNITUDE[1] / c_max:g} (c2 "
+            f"<= {MAGNITUDE[1]:g} [{_VISC}])")
+    return c_max
 
 
 def _check_times(args, start_name: str, start, stop=None) -> None:

@@ -165,6 +165,9 @@ def predicted_thresholds(column=None) -> dict[str, dict[str, float]]:
     from .column import Column
 
     column = column if column is not None else Column.preset("bigoni2020")
+    if not isinstance(column, Column):
+        raise ParameterError(f"column = {column!r} is not a Column; allowed: the two-link "
+                             "column, e.g. Column.preset('bigoni2020')")
     return {
         "viscoelastic": _thresholds(column),
         "elastic": _thresholds(column.replace(c1=0.0, c2=0.0)),
@@ -191,6 +194,14 @@ def check_measurements(column=None, measurements=MEASUREMENTS) -> tuple[Interval
     >>> [c.inside for c in check_measurements()]
     [True, True]
     """
+    if isinstance(measurements, str | bytes | dict) or not hasattr(measurements, "__iter__"):
+        raise ParameterError(f"measurements = {measurements!r} is not a sequence of "
+                             "Measurement; allowed: e.g. reut.MEASUREMENTS")
+    measurements = tuple(measurements)
+    for m in measurements:
+        if not isinstance(m, Measurement):
+            raise ParameterError(f"measurement {m!r} is not a Measurement; allowed: "
+                                 "Measurement(kind, P, text, source)")
     pred = predicted_thresholds(column)
     out = []
     for m in measurements:

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 
 from ._checks import real
+from .column import MAGNITUDE as _MAGNITUDE
 from .errors import ParameterError
 
 __all__ = [
@@ -49,7 +50,7 @@ __all__ = [
 
 
 def _mass(M11, M12, M22) -> tuple[float, float, float]:
-    m = [real(n, v, "kg m^2", r) for n, v, r in
+    m = [real(n, v, "kg m^2", r, _MAGNITUDE) for n, v, r in
          (("M11", M11, "positive"), ("M12", M12, "any"), ("M22", M22, "positive"))]  # fmt: skip
     if not m[0] * m[2] - m[1] * m[1] > 0:
         raise ParameterError(
@@ -60,7 +61,8 @@ def _mass(M11, M12, M22) -> tuple[float, float, float]:
 
 
 def _kl(k, l) -> tuple[float, float]:
-    return real("k", k, "N m/rad", "positive"), real("l", l, "m", "positive")
+    return (real("k", k, "N m/rad", "positive", _MAGNITUDE),
+            real("l", l, "m", "positive", _MAGNITUDE))
 
 
 def undamped_flutter_interval(M11: float, M12: float, M22: float, k: float,
@@ -104,8 +106,8 @@ def undamped_flutter_interval_heavy(rho_bar: float, l_bar: float) -> tuple[float
     tuple of float
         ``(P_flutter, P_divergence) / (k/l)`` [-].
     """
-    rho_bar = real("rho_bar", rho_bar, "-", "nonnegative")
-    l_bar = real("l_bar", l_bar, "-", "positive")
+    rho_bar = real("rho_bar", rho_bar, "-", "nonnegative", _MAGNITUDE)
+    l_bar = real("l_bar", l_bar, "-", "positive", _MAGNITUDE)
     rl = rho_bar * l_bar
     num = 36 + 2 * rl * (30 + l_bar**2)
     root = 4 * math.sqrt(7 + 3 * rho_bar**2 * l_bar**4 + 4 * rl * (6 + l_bar**2))
@@ -144,7 +146,7 @@ def hurwitz_flutter_bound(
     """
     M11, M12, M22 = _mass(M11, M12, M22)
     k, l = _kl(k, l)
-    c = real("c", c, "N m s/rad", "nonnegative")
+    c = real("c", c, "N m s/rad", "nonnegative", _MAGNITUDE)
     mu1 = M11 + 2 * M22 + 2 * M12
     mu2 = M22 + M12
     det = M11 * M22 - M12 * M12
@@ -176,10 +178,10 @@ def damped_flutter_load_heavy(k: float, l: float, c: float, rho: float, rho_bar:
         The flutter load [N]; stable for smaller loads.
     """
     k, l = _kl(k, l)
-    c = real("c", c, "N m s/rad", "nonnegative")
-    rho = real("rho", rho, "kg/m", "positive")
-    rho_bar = real("rho_bar", rho_bar, "-", "nonnegative")
-    l_bar = real("l_bar", l_bar, "-", "positive")
+    c = real("c", c, "N m s/rad", "nonnegative", _MAGNITUDE)
+    rho = real("rho", rho, "kg/m", "positive", _MAGNITUDE)
+    rho_bar = real("rho_bar", rho_bar, "-", "nonnegative", _MAGNITUDE)
+    l_bar = real("l_bar", l_bar, "-", "positive", _MAGNITUDE)
     rl = rho_bar * l_bar
     num = (
         296
@@ -213,8 +215,8 @@ def damped_flutter_load_massless_blade(k: float, l: float, c: float, rho: float)
         The flutter load [N].
     """
     k, l = _kl(k, l)
-    c = real("c", c, "N m s/rad", "nonnegative")
-    rho = real("rho", rho, "kg/m", "positive")
+    c = real("c", c, "N m s/rad", "nonnegative", _MAGNITUDE)
+    rho = real("rho", rho, "kg/m", "positive", _MAGNITUDE)
     return 74 / 45 * k / l + 12 * c**2 / (10 * rho * l**4)
 
 

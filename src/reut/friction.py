@@ -35,7 +35,7 @@ continuous with a continuous slope, and in the straight configuration (``x = sig
 load is exactly ``P0 = mu_d R sign(v_p)``, the paper's "load transmitted through friction in the
 straight configuration". Dividing by ``|v_p|`` rather than ``v_p`` keeps the direction of the
 force tied to the sign of ``v_rel``, as in Eq. (32), for either direction of the cylinder. The
-C reference ``shared/bench/dopri_ref.c`` uses the same law.
+C reference ``benchmarks/c/dopri_ref.c`` uses the same law.
 
 Laws offered (``mu(x)`` with ``x = v_rel / |v_p|``, ``e = eps``)
 ------------------------------------------------------------------
@@ -343,6 +343,11 @@ class FrictionReut(AnyLoad):
                 f"friction load P0 = {self.P0!r} N has the opposite sign of v_p = {r['v_p']!r} "
                 "m/s; allowed: P0 > 0 with v_p > 0 (compressive) or P0 < 0 with v_p < 0"
             )
+        if not abs(R) <= MAX_FORCE:  # the limit that R given directly has
+            raise ParameterError(
+                f"friction load P0 = {self.P0!r} N with mu = {mu0!r} needs a normal force R = "
+                f"P0 / mu = {R:.3g} N; allowed: |R| <= {MAX_FORCE:g} N (a smaller P0 or a "
+                "larger mu_d)")
         return R
 
     def straight_load(self, structure) -> float:

@@ -65,7 +65,37 @@ STATUSES: dict[int, str] = {
     -1: "step_too_small",
     -2: "max_steps",
     -3: "non_finite",
+    -4: "interrupted",
 }
+
+
+def _interruptible(kernel, *args):
+    """``kernel(*args, stop)`` in a worker thread (the kernel runs without the GIL), so that
+    Ctrl-C or SIGTERM reach the main thread at once: it sets ``stop``, the kernel returns
+    within one step, and the interrupt goes on (a long run no longer ignores Ctrl-C)."""
+    import threading
+
+    stop = np.zeros(1, np.int64)
+    box: list = []
+
+    def work() -> None:
+        try:
+            box.append(kernel(*args, stop))
+        except BaseException as exc:  # pragma: no cover - handed to the caller below
+            box.append(exc)
+
+    worker = threading.Thread(target=work, name="reut-integrate", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.05)
+    except BaseException:
+        stop[0] = 1
+        worker.join()
+        raise
+    if isinstance(box[0], BaseException):
+        raise box[0]
+    return box[0]
 
 
 @dataclass(frozen=True)
@@ -184,7 +214,8 @@ class ExplicitRungeKutta(Integrator):
             ExplicitRungeKutta._loaded_kernels.add(key)
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
-        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = kernels.integrate(
+        status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _interruptible(
+            kernels.integrate,
             np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end),
             p, float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
             int(max_steps), bool(problem.off_blade), float(problem.alpha_max), *self.tableau(),
@@ -216,7 +247,7 @@ class ExplicitRungeKutta(Integrator):
     def integrate_raw(self, p, y0, t_end, kernels):
         """A short run with ``kernels.integrate`` (compiles or loads it)."""
         return kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
-                                 np.pi, *self.tableau())
+                                 np.pi, *self.tableau(), np.zeros(1, np.int64))
 
     # -- the pieces, one at a time (the seam the next methods and the tests use) --------------
     def step(self, field: VectorField, y, f, h: float, *, rtol: float, atol: float) -> Step:

@@ -35,6 +35,7 @@ on its polynomial (bracket of +-1e-6 relative, tolerance 1e-14 relative).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -140,8 +141,13 @@ class _Poly:
         return np.array(self.c)
 
     def roots(self) -> np.ndarray:
-        c = self.c[:]
-        while len(c) > 1 and c[-1] == 0.0:
+        """All complex roots; those beyond about 1e250 (a leading coefficient below 1e-250 of
+        the largest) are left out, so that the companion matrix stays finite."""
+        big = max((abs(x) for x in self.c), default=0.0)
+        if big == 0.0:
+            return np.empty(0, complex)
+        c = [x / big for x in self.c]
+        while len(c) > 1 and abs(c[-1]) < 1e-250:
             c.pop()
         if len(c) <= 1:
             return np.empty(0, complex)
@@ -817,6 +823,8 @@ def default_range(column) -> tuple[float, float]:
 
 def _check_range(P_range) -> tuple[float, float]:
     try:
+        if not isinstance(P_range, tuple | list | np.ndarray):  # a set has no order
+            raise TypeError
         lo, hi = P_range
     except (TypeError, ValueError):
         raise ParameterError(
@@ -950,6 +958,7 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
         polys = {"static": a[4], "hopf": hopf, "collision": _quartic_discriminant(*a)}
     else:
         polys = {"static": a[4], "collision": a[2] * a[2] - 4 * a[0] * a[4]}
+    _check_representable(column, [*a, *polys.values()])
     qlo, qhi = lo / P0, hi / P0
     funcs = _indicators(a, damped)
     cands = sorted(
@@ -990,6 +999,25 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     return CriticalLoads(
         cls.name, (lo, hi), tuple(transitions), quasi, at_zero, REGIMES[regimes[0]], unit
     )
+
+
+def _check_representable(column, polys) -> None:
+    """The exact method's polynomials must be finite in double precision.
+
+    Each parameter is within 1e-15..1e15, but their products (``det M`` grows like
+    ``rho^2 l^6``, the indicators like its square) can leave the range of doubles when several
+    are extreme at once; then no number the method returns could be trusted.
+    """
+    from .errors import ConvergenceError
+
+    for p in polys:
+        if not all(math.isfinite(x) for x in p.c):
+            raise ConvergenceError(
+                f"the characteristic polynomial of {column.preset_name or 'the column'} "
+                "overflows double precision (its parameters together span more orders of "
+                "magnitude than doubles hold, e.g. a very heavy long bar with a very soft "
+                "hinge); no critical load can be computed: bring the parameters closer to "
+                "each other's scale")
 
 
 def _polished_roots(poly, f, qlo: float, qhi: float) -> list[float]:

@@ -71,13 +71,9 @@ class ParadoxCurve:
 
 
 def _check_ratio(ratio) -> float:
-    try:
-        r = float(ratio)
-    except (TypeError, ValueError):
-        raise ParameterError(f"ratio c2/c1 = {ratio!r} is not a number; allowed: >= 0") from None
-    if not (np.isfinite(r) and r >= 0):
-        raise ParameterError(f"ratio c2/c1 = {ratio!r} is out of range; allowed: finite >= 0")
-    return r
+    from ._checks import real
+
+    return real("ratio c2/c1", ratio, "-", "nonnegative", (1e-15, 1e15))
 
 
 def flutter_load(column, load="reut", P_range=None) -> float:
@@ -206,14 +202,10 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     """
     if c is None:
         raise ParameterError("c (the viscosities c1 to sweep [N m s/rad]) is required")
-    try:
-        cs = np.atleast_1d(np.asarray(c, dtype=float))
-    except (TypeError, ValueError):
-        raise ParameterError(
-            f"c = {c!r} is not an array of numbers; allowed: viscosities >= 0 [N m s/rad]"
-        ) from None
-    if cs.ndim != 1 or not np.all(np.isfinite(cs)) or np.any(cs < 0):
-        raise ParameterError(f"c = {c!r} is invalid; allowed: finite viscosities >= 0 [N m s/rad]")
+    from ._checks import real_array
+    from .column import MAGNITUDE
+
+    cs = real_array("c", c, "N m s/rad", "nonnegative", MAGNITUDE)
     name = load_class(load).name
     from .column import Column
 

@@ -1051,7 +1051,8 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     fig : matplotlib.figure.Figure
         The figure.
     path : str or Path
-        Output path; its suffix, if one of ``formats``, is replaced by each format.
+        Output path; its suffix, if one of ``formats`` (any case), is replaced by each other
+        format and kept as written for its own.
     formats : sequence of str, optional
         ``"png"``, ``"svg"`` and/or ``"pdf"``.
     dpi : int, optional
@@ -1080,7 +1081,8 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
         buf = io.BytesIO()
         with _rc():
             fig.savefig(buf, format=fmt, dpi=dpi, metadata=meta[fmt])
-        out = stem.with_name(stem.name + "." + fmt)
+        same = path.suffix.lower().lstrip(".") == fmt  # keep the name as given (L.PNG)
+        out = path if same else stem.with_name(stem.name + "." + fmt)
         write_atomic(out, buf.getvalue())
         written.append(out)
     return written

@@ -651,9 +651,13 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     ParameterError
         If the output folder cannot be created or written.
     """
+    import os
     import shutil
     import tempfile
 
+    if not isinstance(out, str | os.PathLike):
+        raise ParameterError(f"output folder = {out!r} is not a folder name; allowed: a str or "
+                             "a pathlib.Path")
     out = Path(out)
     if not str(out).strip():
         raise ParameterError("output folder '' is empty; allowed: a folder name")
@@ -661,7 +665,9 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
         raise ParameterError(f"output folder {str(out)!r} exists and is not a folder")
     try:
         out.mkdir(exist_ok=True)
+        _clean_stale(out)
         work = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out))
+        (work / _OWNER).write_text(f"{os.getpid()}\n")
     except OSError as exc:
         raise ParameterError(f"output folder {str(out)!r} cannot be written: {exc}") from None
     try:
@@ -676,26 +682,114 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
 
 #: What :func:`reproduce` writes into its folder, moved into place in this order.
 _PIECES = ("figures", "animations", "numbers.json", "report.html")
+#: In a work folder: the owner's process id, and the journal of a commit under way.
+_OWNER, _JOURNAL = "owner.pid", "COMMITTING"
 
 
 def _move_into_place(work: Path, out: Path) -> None:
-    """Replace the pieces in ``out`` by those in ``work`` (renames in one file system)."""
+    """Replace the pieces in ``out`` by those in ``work``, all or none.
+
+    Each old piece is renamed into ``work/.previous`` before the new one takes its place; a
+    journal file marks the commit as under way. Ctrl-C, SIGTERM and SIGHUP are held back for
+    the few renames; an :class:`OSError` rolls every piece back. A run killed outright
+    (SIGKILL) inside the renames leaves the journal, and the next run rolls it back
+    (:func:`_clean_stale`): ``out`` always ends with the old set or the new one, never a mix.
+    """
     import os
 
     old = work / ".previous"
     old.mkdir()
-    try:
-        for name in _PIECES:
-            src, dst = work / name, out / name
-            if name in ("figures", "animations"):
+    (work / _JOURNAL).write_text("\n".join(_PIECES) + "\n")
+    with _signals_held():
+        name = _PIECES[0]
+        try:
+            for name in _PIECES:
+                dst = out / name
                 if dst.exists() or dst.is_symlink():
                     os.rename(dst, old / name)
-                os.rename(src, dst)
-            else:
-                os.replace(src, dst)
-    except OSError as exc:
-        raise ParameterError(f"output folder {str(out)!r}: {name} cannot be replaced: "
-                             f"{exc.strerror}") from None
+                os.rename(work / name, dst)
+        except OSError as exc:
+            _roll_back(work, out)
+            raise ParameterError(f"output folder {str(out)!r}: {name} cannot be replaced: "
+                                 f"{exc.strerror} (the previous files are kept)") from None
+        (work / _JOURNAL).unlink()
+
+
+def _remove(path: Path) -> None:
+    import shutil
+
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    elif path.exists() or path.is_symlink():
+        path.unlink()
+
+
+def _roll_back(work: Path, out: Path) -> None:
+    """Undo a commit of :func:`_move_into_place` that did not finish: the old pieces back."""
+    import os
+
+    old = work / ".previous"
+    for name in _PIECES:
+        dst, kept = out / name, old / name
+        if kept.exists() or kept.is_symlink():  # the old piece was set aside: restore it
+            _remove(dst)
+            os.rename(kept, dst)
+        elif not (work / name).exists():  # the new piece was placed where there was none
+            _remove(dst)
+
+
+def _clean_stale(out: Path) -> None:
+    """Remove the work folders of earlier runs that died (killed, power cut), rolling back a
+    commit they left half done; folders of runs still alive are left alone."""
+    import os
+    import shutil
+
+    for stale in out.glob(".reproduce-*"):
+        if not stale.is_dir() or stale.is_symlink():
+            continue
+        try:
+            pid = int((stale / _OWNER).read_text().strip())
+        except (OSError, ValueError):
+            pid = None
+        if pid is not None and pid != os.getpid() and _alive(pid):
+            continue
+        if (stale / _JOURNAL).exists():
+            _roll_back(stale, out)
+        shutil.rmtree(stale, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+class _signals_held:
+    """Hold back SIGINT, SIGTERM and SIGHUP (delivered on exit), in the main thread on POSIX."""
+
+    def __enter__(self):
+        import signal
+        import threading
+
+        self._mask = None
+        if hasattr(signal, "pthread_sigmask") and threading.current_thread() is \
+                threading.main_thread():
+            held = {signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM)}
+            self._mask = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+
+        if self._mask is not None:
+            signal.pthread_sigmask(signal.SIG_SETMASK, self._mask)
+        return False
 
 
 def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> ReproduceResult:

@@ -150,16 +150,56 @@ def _bounded(what: str, value, unit: str, interval: str, ok) -> float:
     return x
 
 
+def _samples(what: str, value, unit: str, size: int | None) -> np.ndarray:
+    """A 1-D array of real numbers (non-finite values allowed: they mean a failed run)."""
+    from ._checks import _brief
+
+    try:
+        if isinstance(value, str | bytes | dict | set) or value is None:
+            raise TypeError
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "iuf" or raw.dtype == bool:
+            raise TypeError
+        arr = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"{what} = {_brief(value)} is not an array of real numbers; "
+                             f"allowed: samples [{unit}]") from None
+    if arr.ndim != 1 or (size is not None and arr.size != size):
+        raise ParameterError(f"{what} has shape {arr.shape}; allowed: one value per sample time "
+                             f"({size if size is not None else 'a 1-D array'}) [{unit}]")
+    if what == "t" and (not np.all(np.isfinite(arr)) or np.any(np.diff(arr) <= 0)):
+        raise ParameterError("t is not an increasing array of finite times; allowed: sample "
+                             "times [s]")
+    return arr
+
+
+def natural_period(chain) -> float | None:
+    """The slowest natural period ``2 pi / w_min`` of the unloaded, undamped structure [s].
+
+    ``w_min^2`` is the smallest eigenvalue of ``M^-1 K`` (Eq. (12) at ``P = 0``, no damping);
+    None when it is not positive (no restoring stiffness).
+    """
+    from scipy.linalg import eigvalsh
+
+    M, K = chain.mass_matrix(), chain.stiffness_matrix()
+    try:
+        w2 = float(eigvalsh(0.5 * (K + K.T), 0.5 * (M + M.T), subset_by_index=[0, 0])[0])
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    return 2 * math.pi / math.sqrt(w2) if w2 > 0 and math.isfinite(w2) else None
+
+
 def classification_settings(steady_fraction, tolerance, rest_amplitude=1e-6):
     """Validate the settings of :func:`classify_outcome` and return them as floats.
 
     Raises
     ------
     ParameterError
-        If ``steady_fraction`` is not in (0, 0.5], ``tolerance`` not in (0, 1) or
+        If ``steady_fraction`` is not in [0.01, 0.5], ``tolerance`` not in (0, 1) or
         ``rest_amplitude`` negative.
     """
-    f = _bounded("steady_fraction", steady_fraction, "-", "(0, 0.5]", lambda x: 0 < x <= 0.5)
+    f = _bounded("steady_fraction", steady_fraction, "-", "[0.01, 0.5] (at most 100 windows)",
+                 lambda x: 0.01 <= x <= 0.5)
     tol = _bounded("tolerance", tolerance, "-", "(0, 1)", lambda x: 0 < x < 1)
     rest = real("rest_amplitude", rest_amplitude, "rad", "nonnegative")
     return f, tol, rest
@@ -168,7 +208,7 @@ def classification_settings(steady_fraction, tolerance, rest_amplitude=1e-6):
 def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                      alpha_max: float = math.pi, steady_fraction: float = 0.25,
                      tolerance: float = 0.05, rest_amplitude: float = 1e-6,
-                     others=()) -> Outcome:
+                     others=(), natural_period: float | None = None) -> Outcome:
     """Classify a trajectory as decay, limit cycle, transient, off blade, diverged or failed.
 
     Parameters
@@ -188,7 +228,7 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         The angle limit of ``"angle_limit"`` [rad], for the messages.
     steady_fraction : float, optional
         Length of the steady part (and of every window) as a fraction of the run, in
-        (0, 0.5]. Default 0.25.
+        [0.01, 0.5]. Default 0.25.
     tolerance : float, optional
         Relative change of amplitude, in (0, 1), separating decay, steady and growth.
         Default 0.05.
@@ -197,6 +237,10 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     others : sequence of array_like, optional
         Rotations of links 3..N of a chain at ``t`` [rad]; they enter the amplitudes as
         ``alpha1`` and ``alpha2`` do. For a one-link chain pass ``alpha2 = alpha1``.
+    natural_period : float, optional
+        The slowest natural period of the unloaded structure [s] (:func:`natural_period`).
+        A completed run shorter than it is ``transient`` (too short to judge: even a column
+        far from equilibrium barely moves in a small part of a period). Default: no check.
 
     Returns
     -------
@@ -209,6 +253,12 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         If a setting is out of range (see :func:`classification_settings`).
     """
     fraction, tol, rest = classification_settings(steady_fraction, tolerance, rest_amplitude)
+    if status not in ("completed", "off_blade", "angle_limit", *_FAILURES):
+        raise ParameterError(f"status = {status!r} is not a status of the integrators; allowed: "
+                             f"completed, off_blade, angle_limit, {', '.join(_FAILURES)}")
+    t_final = real("t_final", t_final, "s")
+    if natural_period is not None:
+        natural_period = real("natural_period", natural_period, "s", "positive")
     if status == "off_blade":
         return Outcome("off_blade", f"the contact point left the blade (|c| = half the blade's "
                        f"length) at "
@@ -220,16 +270,29 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         reason = _FAILURES.get(status, status)
         return Outcome("integration_failed", f"integration failed at t = {t_final:.6g} s: "
                        f"{reason}")
-    t = np.asarray(t, dtype=float)
-    a1, a2, hy = (np.asarray(x, dtype=float) for x in (alpha1, alpha2, head_y))
-    rest_links = [np.asarray(x, dtype=float) for x in others]
+    t = _samples("t", t, "s", None)
+    a1, a2, hy = (_samples(name, x, unit, t.size) for name, x, unit in
+                  (("alpha1", alpha1, "rad"), ("alpha2", alpha2, "rad"),
+                   ("head_y", head_y, "m")))
+    if isinstance(others, str | bytes | dict | set) or not hasattr(others, "__iter__"):
+        raise ParameterError(f"others = {others!r} is not a sequence of arrays; allowed: the "
+                             "rotations of links 3..N [rad]")
+    rest_links = [_samples(f"alpha{i + 3}", x, "rad", t.size) for i, x in enumerate(others)]
     links = [a1, a2, *rest_links]
     if not (all(np.all(np.isfinite(x)) for x in links) and np.all(np.isfinite(hy))):
         return Outcome("integration_failed", "the solution holds non-finite values")
     if t.size < 8:
         return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion")
-    length = fraction * (t[-1] - t[0])
+    duration = t[-1] - t[0]
+    if natural_period is not None and duration < natural_period:
+        return Outcome("transient", f"too short a run to classify: it lasts {duration:.4g} s, "
+                       f"less than the slowest natural period of the unloaded structure "
+                       f"({natural_period:.4g} s); run longer")
+    length = fraction * duration
     windows = _windows(t, length)
+    if len(windows) < 2:
+        return Outcome("transient", "too short a run to classify (fewer than two windows "
+                       "hold two samples); run longer or sample more finely")
     amps = [max(_half_range(x[w]) for x in links) for w in windows]
     last, amp = windows[-1], amps[-1]
     if amp <= rest:

@@ -27,12 +27,21 @@ from . import _physics
 from ._checks import real
 from .errors import IntegrationError, ParameterError
 from .integrate import Integrator, Problem, get_integrator
-from .results import Outcome, Trajectory, _bounded, classification_settings, classify_outcome
+from .results import (
+    Outcome,
+    Trajectory,
+    _bounded,
+    classification_settings,
+    classify_outcome,
+    natural_period,
+)
 from .system import _check_load, as_chain, observables, pack
 
 __all__ = ["simulate", "default_grid"]
 
 _MIN_RTOL = 100 * np.finfo(float).eps
+#: Largest ``max_steps``: 1e12 steps would take days (the counter is a 64-bit integer).
+MAX_STEPS = 10**12
 
 
 def _values(name: str, value, unit: str, n: int) -> tuple[float, ...]:
@@ -56,6 +65,42 @@ def _max_step(value) -> float:
     if isinstance(value, numbers.Real) and not isinstance(value, bool) and value == math.inf:
         return math.inf
     return real("max_step", value, "s", "positive")
+
+
+#: Integrators whose step is bounded by the stability of an explicit method.
+_EXPLICIT = ("dopri5", "rk23", "scipy-RK45", "scipy-RK23", "scipy-DOP853")
+
+
+def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
+    """Refuse up front a ``t_end`` that an explicit method cannot reach in ``max_steps``.
+
+    An explicit method's step cannot exceed its stability limit, a few times ``1 / w_max``
+    (``w_max`` the fastest natural frequency of the unloaded column, Eq. (12) at ``P = 0``),
+    even at rest: a run needs at least about ``t_end w_max / 4`` steps (a 100-s run of the rig
+    that decays takes 1.5 times that). With a safety factor of 2 on it, a ``t_end`` needing
+    more than ``max_steps`` is refused instead of running for minutes and failing.
+    """
+    name = getattr(integrator, "name", None)
+    if name == "scipy":
+        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    if name not in _EXPLICIT:
+        return
+    from scipy.linalg import eigvalsh
+
+    try:
+        w2 = float(eigvalsh(chain.stiffness_matrix(), chain.mass_matrix())[-1])
+    except (np.linalg.LinAlgError, ValueError):
+        return
+    if not (w2 > 0 and math.isfinite(w2)):
+        return
+    needed = t_end * math.sqrt(w2) / 8.0
+    if needed > max_steps:
+        raise ParameterError(
+            f"t_end = {t_end:g} s cannot be reached in max_steps = {max_steps:g} steps: the "
+            f"{name} step is bounded by its stability limit at the fastest natural "
+            f"frequency ({math.sqrt(w2):.4g} rad/s), so the run needs at least {needed:.3g} "
+            f"steps; allowed: t_end <= {8.0 * max_steps / math.sqrt(w2):.3g} s, or a larger "
+            "max_steps")
 
 
 def default_grid(t_end: float) -> np.ndarray:
@@ -102,7 +147,8 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     max_step : float, optional
         Largest step [s], > 0; default ``inf`` (none).
     max_steps : int, optional
-        Largest number of accepted steps before the run is reported as failed. Default 1e8.
+        Largest number of accepted steps before the run is reported as failed, 1 to 1e12.
+        Default 1e8.
     alpha_max : float, optional
         The run stops, ``diverged``, when ``|alpha1|`` or ``|alpha2|`` reaches it [rad].
         Default pi (the bars would fold back through the clamp).
@@ -137,9 +183,10 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     if first_step is not None:
         first_step = real("first_step", first_step, "s", "positive")
     max_step = _max_step(max_step)
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 1:
+    if (isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer)
+            or not 1 <= max_steps <= MAX_STEPS):
         raise ParameterError(f"max_steps = {max_steps!r} is out of range; allowed: an integer "
-                             ">= 1 [-]")
+                             f"from 1 to {MAX_STEPS:.0e} [-]")
     alpha_max = real("alpha_max", alpha_max, "rad", "positive")
     steady_fraction, tolerance, _ = classification_settings(steady_fraction, tolerance)
     integrator = get_integrator(method)
@@ -161,6 +208,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
                 f"{t_end:g}] s; allowed: e.g. numpy.linspace(0, t_end, 1001) [s]"
             )
 
+    _check_reachable(chain, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig
     if max(abs(x) for x in a0) >= alpha_max:
         raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
@@ -199,7 +247,8 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     second = yc[:, 1] if n > 1 else yc[:, 0]
     outcome = classify_outcome(tc, yc[:, 0], second, head_c, raw.status, raw.t_final,
                                alpha_max=alpha_max, steady_fraction=steady_fraction,
-                               tolerance=tolerance, others=[yc[:, i] for i in range(2, n)])
+                               tolerance=tolerance, others=[yc[:, i] for i in range(2, n)],
+                               natural_period=natural_period(chain))
     if strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
 

@@ -1,0 +1,272 @@
+"""Regression tests for the red-team pass of issue 12 (hostile input, extreme parameters,
+interruptions): each example of the issue, in the issue's order of classes 3 to 8.
+
+Classes 1 (the batched stability map) and 2 (``identify decay``) have their own files,
+``test_stability_robust.py`` and ``test_identify_robust.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import reut
+from reut import Column, FrictionReut, ParameterError, Reut, simulate
+from reut.cli import main
+
+REUT = [sys.executable, "-m", "reut.cli"]
+
+
+def one_line_error(capsys, argv, code=2) -> str:
+    assert main(argv) == code
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "internal error" not in err and "Traceback" not in err
+    return err
+
+
+# -- 3. configuration files --------------------------------------------------------------------
+@pytest.mark.parametrize("content, message", [
+    (b"\xff\xfe\x00binary", "is not UTF-8 text"),
+    (b"parameters = 5\n", "is not a table"),
+    (b'parameters = "k1"\n', "is not a table"),
+    (b"[[parameters]]\nk1 = 1\n", "is not a table"),
+    (b"parameters = [1, 2]\n", "is not a table"),
+    (b"[parameters]\nk1 = 1" + b"0" * 5000 + b"\n", "an integer has more than 4300 digits"),
+    (b"[parameters]\nk1 = " + b"[" * 3000 + b"]" * 3000 + b"\n", "nests arrays or tables"),
+])
+def test_bad_config_files_are_one_line(tmp_path, capsys, content, message):
+    path = tmp_path / "c.toml"
+    path.write_bytes(content)
+    assert message in one_line_error(capsys, ["critical", "--config", str(path)])
+
+
+@pytest.mark.parametrize("path, message", [("", "is empty"),
+                                           ("/dev/zero", "not a regular file")])
+def test_config_empty_name_and_devices(capsys, path, message):
+    assert message in one_line_error(capsys, ["critical", "--config", path])
+
+
+def test_config_larger_than_the_limit(tmp_path, capsys):
+    path = tmp_path / "big.toml"
+    path.write_bytes(b"# " + b"x" * (2 << 20) + b"\n")
+    assert "larger than" in one_line_error(capsys, ["critical", "--config", str(path)])
+
+
+def test_from_toml_of_none_names_the_type():
+    with pytest.raises(ParameterError, match="is not a file name"):
+        Column.from_toml(None)
+
+
+# -- 4. valid parameters that once gave internal errors ----------------------------------------
+def test_extreme_column_gives_a_result_not_an_internal_error(capsys):
+    """`reut critical --set rho1=1e15 --set l1=1e15 --set k1=1e-15` (issue 12, class 4)."""
+    assert main(["critical", "--set", "rho1=1e15", "--set", "l1=1e15", "--set",
+                 "k1=1e-15"]) == 0
+    out = capsys.readouterr().out
+    assert "e-30" in out  # the contact load's static boundary, 1e-30 N: no longer "0.000000"
+
+
+def test_random_extreme_columns_give_results_or_reasons():
+    """Four parameters at a time at 1e-15, 1e15 or 1e+-3 times the rig's: critical loads and
+    the paradox give a result or a named failure, never a raw exception."""
+    rng = np.random.default_rng(12)
+    base = Column.preset("bigoni2020")
+    names = ["rho1", "l1", "k1", "c1", "k2", "l2", "rho2", "c2"]
+    for _ in range(60):
+        picks = rng.choice(names, 4, replace=False)
+        col = base.replace(**{str(n): float(10.0 ** rng.choice([-15, 15, -3, 3]))
+                              for n in picks})
+        for call, kw in ((reut.critical_loads, {}),
+                         (reut.ziegler_paradox, {"c": [col.c1 or 0.01]})):
+            try:
+                call(col, "reut", **kw)
+            except (ParameterError, reut.ConvergenceError):
+                pass
+
+
+# -- 5. outcome of short runs ------------------------------------------------------------------
+def test_short_run_is_transient_not_at_rest():
+    """`simulate --load reut --P0 10 --alpha0 0.01 0 --t-end 1e-3` once said "at rest"."""
+    tr = simulate(Column.preset("bigoni2020"), Reut(10.0), (0.01, 0.0), t_end=1e-3)
+    assert tr.outcome == "transient"
+    assert "slowest natural period" in tr.message
+
+
+def test_long_decay_is_still_at_rest():
+    tr = simulate(Column.preset("bigoni2020"), Reut(3.0), (0.01, 0.0), t_end=60.0)
+    assert tr.outcome == "decay"
+
+
+# -- 6. interruptions --------------------------------------------------------------------------
+def test_t_end_beyond_reach_is_refused_up_front(capsys):
+    t = time.perf_counter()
+    err = one_line_error(capsys, ["simulate", "--load", "reut", "--P0", "10", "--alpha0",
+                                  "0.01", "0", "--t-end", "1e9"])
+    assert "cannot be reached in max_steps" in err and time.perf_counter() - t < 5
+
+
+def test_compiled_integrator_stops_at_ctrl_c():
+    """A long friction run is interrupted within a fraction of a second (it polls a flag)."""
+    col = Column.preset("bigoni2020")
+    simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=0.01)  # compiled, cached
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    t = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=1e4)
+    assert time.perf_counter() - t < 3.0
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)])
+def test_sigterm_leaves_no_temporary_file(tmp_path, sig, code):
+    (tmp_path / "run.csv").write_text("old\n")
+    proc = subprocess.Popen(REUT + ["simulate", "--load", "friction", "--P0", "15", "--alpha0",
+                                    "0.01", "0", "--t-end", "1000", "--out", "run.csv"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    time.sleep(3.0)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == code
+    assert err.strip().splitlines() == [f"reut: interrupted ({signal.Signals(sig).name})"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv"]
+    assert (tmp_path / "run.csv").read_text() == "old\n"
+
+
+def _fake_outputs(folder: Path, tag: str) -> None:
+    for name in ("figures", "animations"):
+        (folder / name).mkdir()
+        (folder / name / "a.txt").write_text(tag)
+    for name in ("numbers.json", "report.html"):
+        (folder / name).write_text(tag)
+
+
+def _tags(folder: Path) -> set[str]:
+    return {(folder / n).read_text() for n in ("numbers.json", "report.html")} | {
+        (folder / n / "a.txt").read_text() for n in ("figures", "animations")}
+
+
+def test_reproduce_commit_is_all_or_nothing(tmp_path, monkeypatch):
+    """An OSError in the middle of the final renames rolls every piece back."""
+    from reut import report
+
+    out, work = tmp_path / "out", tmp_path / "out" / ".reproduce-x"
+    out.mkdir()
+    work.mkdir()
+    _fake_outputs(out, "old")
+    _fake_outputs(work, "new")
+    real_rename, calls = os.rename, []
+
+    def flaky(src, dst):
+        calls.append(src)
+        if len(calls) == 4:  # after figures and animations went in
+            raise OSError(28, "No space left on device")
+        return real_rename(src, dst)
+
+    monkeypatch.setattr(os, "rename", flaky)
+    with pytest.raises(ParameterError, match="previous files are kept"):
+        report._move_into_place(work, out)
+    monkeypatch.setattr(os, "rename", real_rename)
+    assert _tags(out) == {"old"}
+
+
+def test_reproduce_cleans_what_a_killed_run_left(tmp_path):
+    """SIGKILL inside the final renames: the next run rolls the half-done commit back and
+    removes the dead run's folder (a live run's folder is left alone)."""
+    from reut import report
+
+    out = tmp_path / "out"
+    out.mkdir()
+    _fake_outputs(out, "old")
+    dead = out / ".reproduce-dead"
+    dead.mkdir()
+    _fake_outputs(dead, "new")
+    (dead / report._OWNER).write_text("999999999\n")  # no such process
+    (dead / ".previous").mkdir()
+    (dead / report._JOURNAL).write_text("\n".join(report._PIECES))
+    for name in ("figures", "animations"):  # the commit died after two pieces
+        os.rename(out / name, dead / ".previous" / name)
+        os.rename(dead / name, out / name)
+    alive = out / ".reproduce-alive"
+    alive.mkdir()
+    (alive / report._OWNER).write_text(f"{os.getppid()}\n")
+    report._clean_stale(out)
+    assert _tags(out) == {"old"}
+    assert not dead.exists() and alive.exists()
+
+
+# -- 7. the Python API -------------------------------------------------------------------------
+def test_api_examples_of_the_issue(tmp_path):
+    rig = Column.preset("bigoni2020")
+    for call, match in [
+        (lambda: reut.eig("x", Reut(1.0)), "not a Column or a Chain"),
+        (lambda: rig.replace(k1=10**400), "integer of about 400 digits"),
+        (lambda: simulate(rig, Reut(1.0), (0.01, 0), t_end=0.1, max_steps=10**30),
+         "max_steps"),
+        (lambda: simulate(rig, Reut(1.0), (0.01, 0), t_end=0.1, steady_fraction=1e-5),
+         "steady_fraction"),
+        (lambda: simulate(rig, Reut(1.0), (0.01, 0), t_end=0.1, steady_fraction=1e-300),
+         "steady_fraction"),
+        (lambda: simulate(rig, Reut(1.0), (True, False), t_end=0.1), "alpha0"),
+        (lambda: simulate(rig, Reut(1.0), ("0.1", "0"), t_end=0.1), "alpha0"),
+        (lambda: simulate(rig, Reut(1.0), (0.1 + 1j, 0), t_end=0.1), "alpha0"),
+        (lambda: reut.ziegler_paradox(rig, "reut", c=[0.01], ratio="1.0"), "ratio"),
+        (lambda: reut.critical_loads(rig, "reut", {10.0, -10.0}), "load range"),
+        (lambda: FrictionReut(P0=1e15, mu_d=1e-15, v_p=0.02, eps=0.04).normal_force(rig),
+         "needs a normal force"),
+    ]:
+        with pytest.raises(ParameterError, match=match):
+            call()
+    tr = simulate(rig, Reut(1.0), (0.01, 0), t_end=0.01)
+    with pytest.raises(ParameterError, match="not a file name"):
+        tr.write_csv(None)
+    assert not (Path.cwd() / "None").exists()
+
+
+# -- 8. smaller --------------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, message", [
+    (["critical", "--set", "k1=0_5"], "'0_5' is not a number"),
+    (["critical", "--set", "k1=\u0663"], "is not a number"),
+    (["critical", "--set", "c1=1e-400"], "smaller than the smallest double"),
+    (["critical", "--range", "0", "1e400"], "larger than the largest double"),
+    (["rod", "beck", "--links", "0_8"], "is not an integer"),
+    (["plot", "chart", "--ratio", "1e300", "--out", "x.png"], "--ratio = 1e+300 makes c2"),
+    (["plot", "loci", "--out", "folder/"], "ends in a path separator"),
+    (["plot", "loci", "--out", "a" * 300 + ".png"], "allowed: at most 255"),
+    (["animate", "--fps", "5000", "--load", "reut", "--P0", "10", "--alpha0", "0.01", "0",
+      "--t-end", "100", "--out", "a.gif"], "fps = 5000"),
+    (["simulate", "--load", "friction", "--P0", "1e15", "--set", "mu_d=1e-15", "--alpha0",
+      "0.01", "0", "--t-end", "0.01"], "needs a normal force"),
+])
+def test_smaller_cli_cases(tmp_path, monkeypatch, capsys, argv, message):
+    monkeypatch.chdir(tmp_path)
+    assert message in one_line_error(capsys, argv)
+
+
+def test_long_values_are_not_echoed_whole(capsys):
+    err = one_line_error(capsys, ["critical", "--set", "k1=" + "x" * 100_000])
+    assert len(err) < 400
+
+
+def test_upper_case_suffix_is_kept(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["plot", "loci", "--out", "L.PNG"]) == 0
+    assert [p.name for p in tmp_path.iterdir()] == ["L.PNG"]
+
+
+def test_stdout_errors_are_one_line():
+    for redirect in ("> /dev/full", ">&-"):
+        cmd = " ".join(REUT) + f" critical {redirect}"
+        res = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
+        assert res.returncode in (1, 2)
+        assert len(res.stderr.strip().splitlines()) == 1, res.stderr
+        assert "internal error" not in res.stderr and "Traceback" not in res.stderr
