@@ -270,3 +270,18 @@ def test_stdout_errors_are_one_line():
         assert res.returncode in (1, 2)
         assert len(res.stderr.strip().splitlines()) == 1, res.stderr
         assert "internal error" not in res.stderr and "Traceback" not in res.stderr
+
+
+@pytest.mark.parametrize("delay", [0.15, 0.4, 0.8])
+def test_ctrl_c_while_starting_is_one_line(delay):
+    """Ctrl-C during start-up: "reut: interrupted", status 130, no traceback (the package
+    loads its modules on first use, so the window before main() is a few milliseconds)."""
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; from reut.cli import main; "
+                             "sys.exit(main(['simulate', '--load', 'friction', '--P0', '15', "
+                             "'--alpha0', '0.01', '0', '--t-end', '1000']))"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert "Traceback" not in err
+    assert proc.returncode == 130 and err.strip().splitlines() == ["reut: interrupted"]

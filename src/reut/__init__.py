@@ -2,39 +2,61 @@
 
 Implements Bigoni & Misseroni (2020), J. Mech. Phys. Solids 134, 103741. Everything is SI;
 ``P > 0`` is a compressive load.
+
+The public names are loaded on first use (PEP 562), so that ``import reut`` and the command
+line start without importing numpy, scipy and numba first (and a Ctrl-C while starting is an
+ordinary interrupt, not a traceback from the middle of an import).
 """
 
-from . import formulas  # noqa: E402  (the paper's closed forms, as a namespace)
-from .chain import Chain
-from .column import PARAMETERS, Column, preset_citation, preset_names
-from .continuum import RodLoads, rod_chain, rod_critical_loads
-from .dynamics import Geometry, geometry
-from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
-from .experiment import MEASUREMENTS, IntervalCheck, Measurement, check_measurements
-from .friction import FrictionReut
-from .linear import (
-    REGIMES,
-    CharacteristicPolynomial,
-    CriticalLoads,
-    Eigen,
-    RouthHurwitz,
-    Transition,
-    characteristic_polynomial,
-    critical_loads,
-    damping_matrix,
-    eig,
-    load_matrix,
-    mass_matrix,
-    quasistatic_loads,
-    routh_hurwitz,
-    state_matrix,
-    stiffness_matrix,
-)
-from .loads import LOADS, AnyLoad, Contact, Dead, Load, Reut, Ziegler, load_class
-from .paradox import ParadoxCurve, flutter_load, limit_flutter_load, ziegler_paradox
-from .report import reproduce
-from .results import Trajectory, classify_outcome
-from .simulate import simulate
-from .stability import StabilityMap, stability_map
+from __future__ import annotations
+
+import importlib
 
 __version__ = "0.1.0"
+
+#: Each public name and the module that defines it.
+_SOURCES: dict[str, str] = {
+    "formulas": "",  # the paper's closed forms, as a namespace (a module of its own)
+    "Chain": "chain",
+    "PARAMETERS": "column", "Column": "column", "preset_citation": "column",
+    "preset_names": "column",
+    "RodLoads": "continuum", "rod_chain": "continuum", "rod_critical_loads": "continuum",
+    "Geometry": "dynamics", "geometry": "dynamics",
+    "ConvergenceError": "errors", "IntegrationError": "errors", "ParameterError": "errors",
+    "ReutError": "errors",
+    "MEASUREMENTS": "experiment", "IntervalCheck": "experiment", "Measurement": "experiment",
+    "check_measurements": "experiment",
+    "FrictionReut": "friction",
+    "REGIMES": "linear", "CharacteristicPolynomial": "linear", "CriticalLoads": "linear",
+    "Eigen": "linear", "RouthHurwitz": "linear", "Transition": "linear",
+    "characteristic_polynomial": "linear", "critical_loads": "linear",
+    "damping_matrix": "linear", "eig": "linear", "load_matrix": "linear",
+    "mass_matrix": "linear", "quasistatic_loads": "linear", "routh_hurwitz": "linear",
+    "state_matrix": "linear", "stiffness_matrix": "linear",
+    "LOADS": "loads", "AnyLoad": "loads", "Contact": "loads", "Dead": "loads", "Load": "loads",
+    "Reut": "loads", "Ziegler": "loads", "load_class": "loads",
+    "ParadoxCurve": "paradox", "flutter_load": "paradox", "limit_flutter_load": "paradox",
+    "ziegler_paradox": "paradox",
+    "reproduce": "report",
+    "Trajectory": "results", "classify_outcome": "results",
+    "simulate": "simulate",
+    "StabilityMap": "stability", "stability_map": "stability",
+}
+
+__all__ = sorted(_SOURCES)
+
+
+def __getattr__(name: str):
+    module = _SOURCES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'reut' has no attribute {name!r}")
+    if module == "":
+        value = importlib.import_module(f"{__name__}.{name}")
+    else:
+        value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value  # loaded once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_SOURCES))
