@@ -417,5 +417,40 @@ def test_plot_loci_of_a_chain(tmp_path, capsys):
     out = tmp_path / "loci.png"
     assert main(["plot", "loci", "--chain", str(path), "--load", "reut", "--out", str(out)]) == 0
     assert out.stat().st_size > 1000
-    assert main(["plot", "chart", "--chain", str(path), "--out", str(out)]) == 2
+    assert main(["plot", "thresholds", "--chain", str(path), "--out", str(out)]) == 2
     assert "--chain is not supported" in capsys.readouterr().err
+
+
+def test_chart_and_paradox_of_a_chain(tmp_path, capsys):
+    """`reut plot chart|paradox --chain`: the chart's regimes are the chain's critical loads
+    at each viscosity, and the paradox curve is its first flutter load (c_i = c1 d_i)."""
+    path = tmp_path / "c3.toml"
+    path.write_text("[chain]\nlengths = [0.1, 0.1, 0.1]\ndensities = [0.3, 0.3, 0.3]\n"
+                    "stiffnesses = [0.5, 0.6, 0.7]\nviscosities = [0.01, 0.02, 0.01]\n"
+                    "blade_length = 0.25\nblade_density = 0.439\n")
+    from reut import plot
+
+    chain = Chain.from_toml(path)
+    d = plot.viscosity_pattern(chain)
+    np.testing.assert_allclose(d, [1.0, 2.0, 1.0])
+    c, P = np.array([0.005, 0.02]), np.linspace(0.0, 30.0, 61)
+    data = plot.chart_data(chain, "reut", c=c, P=P)
+    for j, cj in enumerate(c):
+        cl = reut.critical_loads(chain.replace(viscosities=tuple(cj * d)), "reut", (0.0, 30.0))
+        edges = [t.P for t in cl.transitions]
+        expect = [cl.regime_at_start] + [t.to for t in cl.transitions]
+        for i, Pi in enumerate(P):
+            if edges and min(abs(Pi - e) for e in edges) < 1e-6:
+                continue
+            assert reut.REGIMES[data.regime[i, j]] == expect[np.searchsorted(edges, Pi)]
+        curve = plot.paradox_curve(chain, "reut", [cj])
+        assert curve.flutter_load[0] == pytest.approx(cl.first("flutter"), rel=1e-9)
+    for kind in ("chart", "paradox"):
+        out = tmp_path / f"{kind}.png"
+        assert main(["plot", kind, "--chain", str(path), "--grid", "21", "11", "--out",
+                     str(out)] if kind == "chart" else
+                    ["plot", kind, "--chain", str(path), "--out", str(out)]) == 0
+        assert out.stat().st_size > 1000
+    assert main(["plot", "chart", "--chain", str(path), "--ratio", "2", "--out",
+                 str(tmp_path / "x.png")]) == 2
+    assert "--ratio 2: with --chain" in capsys.readouterr().err

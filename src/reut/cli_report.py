@@ -77,8 +77,9 @@ def _viscosity_options(k) -> None:
     k.add_argument(
         "--ratio",
         type=_number("--ratio", "-", "a number >= 0", lambda v: v >= 0),
-        default=1.0,
-        help="c2 / c1 (default 1)",
+        default=None,
+        help="c2 / c1 (default 1; with --chain the file's pattern of viscosities is used, or "
+        "the stiffnesses' when the chain is undamped)",
     )
 
 
@@ -316,9 +317,17 @@ def _simulate(args, column):
 def _cmax(args, column) -> float:
     """The largest c1 of a chart [N m s/rad]; ``--c-max`` and ``--ratio`` (c2 = ratio c1)
     checked here against the column's magnitude rule, so that the message names them."""
+    from .chain import Chain
     from .column import MAGNITUDE
+    from .plot import _first_hinge
 
-    c_max = args.c_max if args.c_max is not None else max(4.0 * column.c1, 0.05)
+    if isinstance(column, Chain) and args.ratio is not None:
+        raise ParameterError(f"--ratio {args.ratio:g}: with --chain the viscosities keep the "
+                             "chain file's pattern (c_i = c1 d_i); allowed: --chain without "
+                             "--ratio")
+    if args.ratio is None:
+        args.ratio = 1.0
+    c_max = args.c_max if args.c_max is not None else max(4.0 * _first_hinge(column)[0], 0.05)
     if args.c_max is not None and not c_max <= MAGNITUDE[1]:
         raise ParameterError(f"--c-max = {c_max:g} [{_VISC}] is too large; allowed: a number "
                              f"> 0 and <= {MAGNITUDE[1]:g} [{_VISC}]")
@@ -357,7 +366,7 @@ def _check_after_run(name: str, value, traj) -> None:
 
 
 #: The figures drawn for a chain of N links too (the others are of the two-link column).
-_CHAIN_KINDS = ("loci", "history", "snapshots", "phase", "friction")
+_CHAIN_KINDS = ("loci", "chart", "paradox", "history", "snapshots", "phase", "friction")
 
 
 def run_plot(args: argparse.Namespace) -> int:
@@ -398,10 +407,8 @@ def run_plot(args: argparse.Namespace) -> int:
             raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
         fig = plot.plot_loci(column, loads, P=np.linspace(lo, hi, args.n))
     elif kind == "chart":
-        from . import ziegler_paradox
-
         c_max = _cmax(args, column)
-        lo, hi = args.range if args.range else (0.0, 6.0 * column.k1 / column.l1)
+        lo, hi = args.range if args.range else (0.0, 6.0 * plot._first_hinge(column)[1])
         if not lo < hi:
             raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
         nP, nc = args.grid
@@ -409,18 +416,15 @@ def run_plot(args: argparse.Namespace) -> int:
         data = plot.chart_data(column, args.load, c=c, P=np.linspace(lo, hi, nP), ratio=args.ratio)
         curve = None
         if args.load in ("reut", "ziegler"):
-            curve = ziegler_paradox(
-                column, args.load, c=np.linspace(0.0, c_max, 101)[1:], ratio=args.ratio
-            )
+            curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 101)[1:],
+                                       args.ratio)
         fig = plot.plot_chart(data=data, paradox=curve)
     elif kind == "paradox":
-        from . import ziegler_paradox
-
         c_max = _cmax(args, column)
-        curve = ziegler_paradox(
-            column, args.load, c=np.linspace(0.0, c_max, 201)[1:], ratio=args.ratio
-        )
-        fig = plot.plot_paradox([(curve, column.preset_name or "column")], column=column)
+        curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 201)[1:],
+                                   args.ratio)
+        name = getattr(column, "preset_name", None) or ("chain" if args.chain else "column")
+        fig = plot.plot_paradox([(curve, name)], column=column, ratio=args.ratio)
     elif kind == "thresholds":
         fig = plot.plot_thresholds(column=column)
     elif kind == "loop":

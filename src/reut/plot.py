@@ -302,8 +302,9 @@ class ChartData:
         The load.
     ratio : float
         ``c2 / c1``.
-    column : Column
-        The column (its own c1 is the one marked).
+    column : Column or Chain
+        The structure (its own c1 is the one marked; a chain's hinges have ``c_i = c1 d_i``,
+        :func:`viscosity_pattern`, and ``ratio`` is ``d_2``).
     """
 
     c: np.ndarray
@@ -319,8 +320,9 @@ def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> 
 
     Parameters
     ----------
-    column : Column
-        The column; ``c1`` and ``c2`` are replaced by the grid.
+    column : Column or Chain
+        The structure; ``c1`` and ``c2`` are replaced by the grid (a chain's viscosities by
+        ``c1 d``, its own pattern :func:`viscosity_pattern`).
     load : str, optional
         Load name (default ``"reut"``).
     c : array_like, optional
@@ -337,16 +339,67 @@ def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> 
     ChartData
     """
     from . import stability_map
+    from .chain import Chain
     from .loads import load_class
 
+    c1, unit = _first_hinge(column)
     if c is None:
-        c = np.linspace(0.0, max(4.0 * column.c1, 0.05), int(n[1]))
+        c = np.linspace(0.0, max(4.0 * c1, 0.05), int(n[1]))
     if P is None:
-        P = np.linspace(0.0, 6.0 * column.k1 / column.l1, int(n[0]))
+        P = np.linspace(0.0, 6.0 * unit, int(n[0]))
     c = np.asarray(c, dtype=float)
     P = np.asarray(P, dtype=float)
+    if isinstance(column, Chain):  # the chain's own pattern of viscosities, scaled by c1
+        from .linear_chain import chain_regimes
+
+        d = viscosity_pattern(column)
+        regime = np.empty((P.size, c.size), dtype=int)
+        for j, cj in enumerate(c):
+            regime[:, j] = chain_regimes(column.replace(viscosities=tuple(cj * d)), load, P)
+        ratio = float(d[1]) if column.links > 1 else 1.0
+        return ChartData(c, P, regime, load_class(load).name, ratio, column)
     m = stability_map(column, load, P=P[:, None], c1=c[None, :], c2=ratio * c[None, :])
     return ChartData(c, P, np.asarray(m.regime), load_class(load).name, float(ratio), column)
+
+
+def paradox_curve(structure, load, c, ratio=1.0):
+    """:func:`reut.ziegler_paradox` of a column (``c2 = ratio c1``) or of a chain (its own
+    pattern of viscosities, :func:`viscosity_pattern`), over viscosities ``c1 = c``
+    [N m s/rad]."""
+    from . import ziegler_paradox
+    from .chain import Chain
+
+    if isinstance(structure, Chain):
+        return ziegler_paradox(structure, load, c=c, damping=viscosity_pattern(structure))
+    return ziegler_paradox(structure, load, c=c, ratio=ratio)
+
+
+def viscosity_pattern(chain) -> np.ndarray:
+    """Relative viscosities ``d_i = c_i / c_1`` of a chain's hinges [-]: its own when it is
+    damped (and ``c_1 > 0``), else proportional to the stiffnesses (``d_i = k_i / k_1``, the
+    default of :func:`reut.ziegler_paradox`)."""
+    v = np.asarray(chain.viscosities, dtype=float)
+    if v[0] > 0:
+        return v / v[0]
+    k = np.asarray(chain.stiffnesses, dtype=float)
+    return k / k[0]
+
+
+def _first_hinge(structure) -> tuple[float, float]:
+    """``(c1 [N m s/rad], k1 / l1 [N])`` of a column or a chain."""
+    from .chain import Chain
+
+    if isinstance(structure, Chain):
+        return float(structure.viscosities[0]), float(structure.load_unit)
+    return float(structure.c1), float(structure.k1 / structure.l1)
+
+
+def _undamped(structure):
+    from .chain import Chain
+
+    if isinstance(structure, Chain):
+        return structure.replace(viscosities=(0.0,) * structure.links)
+    return structure.replace(c1=0.0, c2=0.0)
 
 
 def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None = None,
@@ -382,14 +435,17 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
         ax.pcolormesh(data.c * 1e3, data.P, data.regime, cmap=cmap, norm=norm,
                       shading="nearest", rasterized=True)
         ax.grid(False)
-        c_rig = data.column.c1
+        from .chain import Chain
+
+        chain = isinstance(data.column, Chain)
+        c_rig = _first_hinge(data.column)[0]
         ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
-        ax.annotate(f"rig: c = {c_rig * 1e3:.0f} x 1e-3 N m s/rad",
+        ax.annotate(f"{'chain: c1' if chain else 'rig: c'} = {c_rig * 1e3:.3g} x 1e-3 N m s/rad",
                     (c_rig * 1e3, data.P[-1]), xytext=(4, -12), textcoords="offset points",
                     fontsize=8)
         from .linear import critical_loads
 
-        undamped = critical_loads(data.column.replace(c1=0.0, c2=0.0), data.load,
+        undamped = critical_loads(_undamped(data.column), data.load,
                                   (float(data.P[0]), float(data.P[-1])))
         for t in undamped.transitions:
             ax.plot([0.0], [t.P], "o", color="k", ms=5, mfc="white", clip_on=False, zorder=5)
@@ -399,10 +455,17 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
             ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load, color="#7a1f1f", lw=1.2,
                     label="flutter load (Routh-Hurwitz)")
             ax.legend(loc="lower right")
-        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]" if data.ratio == 1.0
-                      else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {data.ratio:g} c1")
+        if chain:
+            d = viscosity_pattern(data.column)
+            shown = ", ".join(f"{x:.3g}" for x in d[:4]) + (", ..." if d.size > 4 else "")
+            ax.set_xlabel(f"viscosity of hinge 1, c1 [1e-3 N m s/rad]; c_i = c1 d_i, d = "
+                          f"({shown})")
+        else:
+            ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]" if data.ratio == 1.0
+                          else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {data.ratio:g} c1")
         ax.set_ylabel("load P [N]")
-        ax.set_title(f"Regimes of the {_LOAD_TITLES.get(data.load, data.load)} column "
+        what = f"chain of {data.column.links} links" if chain else "column"
+        ax.set_title(f"Regimes of the {_LOAD_TITLES.get(data.load, data.load)} {what} "
                      "in the (c, P) plane")
         _regime_legend(ax, set(np.unique(data.regime).tolist()), loc="upper right")
     return fig
@@ -416,7 +479,7 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
     ----------
     curve : ParadoxCurve or sequence of (ParadoxCurve, str), optional
         Result(s) of :func:`reut.ziegler_paradox`; computed from ``column`` when omitted.
-    column : Column, optional
+    column : Column or Chain, optional
         Used when ``curve`` is omitted; its ``c1`` is marked.
     c : array_like, optional
         Viscosities [N m s/rad] for the computation (default 0 to ``max(4 c1, 0.05)``).
@@ -429,14 +492,13 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
     -------
     matplotlib.figure.Figure
     """
-    from . import ziegler_paradox
 
     if curve is None:
         if column is None:
             raise ParameterError("plot_paradox needs a column or a computed curve")
         if c is None:
-            c = np.linspace(0.0, max(4.0 * column.c1, 0.05), 201)[1:]
-        curve = ziegler_paradox(column, load="reut", c=np.asarray(c, float), ratio=ratio)
+            c = np.linspace(0.0, max(4.0 * _first_hinge(column)[0], 0.05), 201)[1:]
+        curve = paradox_curve(column, "reut", np.asarray(c, float), ratio)
     curves = curve if isinstance(curve, list | tuple) else [(curve, label or "flutter load")]
     fig, axes = _new_figure(1, 1, figsize=(6.0, 4.2))
     ax = axes[0, 0]
@@ -450,13 +512,23 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
                        label=f"{lab}: undamped, {cv.undamped_flutter_load:.2f} N")
             ax.plot([0.0], [cv.limit_flutter_load], "o", color=col, ms=5, mfc="white",
                     label=f"{lab}: limit c -> 0, {cv.limit_flutter_load:.2f} N")
-        if column is not None and column.c1 > 0:
-            ax.axvline(column.c1 * 1e3, color="k", ls=":", lw=1.0)
-            ax.annotate("rig's c", (column.c1 * 1e3, ax.get_ylim()[0]), xytext=(3, 4),
-                        textcoords="offset points", fontsize=8)
-        ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]")
+        from .chain import Chain
+
+        chain = isinstance(column, Chain)
+        c1 = _first_hinge(column)[0] if column is not None else 0.0
+        if c1 > 0:
+            ax.axvline(c1 * 1e3, color="k", ls=":", lw=1.0)
+            ax.annotate("the chain's c1" if chain else "rig's c", (c1 * 1e3, ax.get_ylim()[0]),
+                        xytext=(3, 4), textcoords="offset points", fontsize=8)
+        if chain:
+            ax.set_xlabel("viscosity of hinge 1, c1 [1e-3 N m s/rad]; c_i = c1 d_i (the "
+                          "chain's pattern)")
+            ax.set_title(f"The Ziegler paradox of a chain of {column.links} links")
+        else:
+            ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]" if ratio == 1.0
+                          else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {ratio:g} c1")
+            ax.set_title("The Ziegler paradox of the Reut column")
         ax.set_ylabel("flutter load [N]")
-        ax.set_title("The Ziegler paradox of the Reut column")
         ax.set_xlim(left=0.0)
         ax.legend(loc="best")
     return fig
