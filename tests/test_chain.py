@@ -203,6 +203,59 @@ def test_linear_load_matrices_are_the_linearised_forces():
     assert n == ch.links
 
 
+def _linear_matrices(ls, rs, ms, ks, cs, lb, rb):
+    """M, K, C of Eq. (12) for N links, written out independently of reut.
+
+    At alpha = 0 a point at distance s along link k moves transversally with
+    ``sum_{i<k} l_i w_i + s w_k`` (to first order); a point of the blade (centred at the tip,
+    along e2) at c moves transversally with the tip and along e1 with ``c w_N``; so
+    ``T = 1/2 w^T M w`` gives M in closed form. ``U = 1/2 sum k_i (a_i - a_{i-1})^2`` and the
+    same for the viscosities give ``K = D^T diag(k) D``, ``C = D^T diag(c) D``.
+    """
+    n = len(ls)
+    M = np.zeros((n, n))
+    for k in range(n):
+        # link k: integral of rho (u + s e_k)^2, u = sum_{i<k} l_i e_i
+        u = np.array([ls[i] if i < k else 0.0 for i in range(n)])
+        e = np.eye(n)[k]
+        L = ls[k]
+        M += rs[k] * (L * np.outer(u, u) + L**2 / 2 * (np.outer(u, e) + np.outer(e, u))
+                      + L**3 / 3 * np.outer(e, e))
+        tipk = u + L * e  # the joint at the far end of link k carries m_k
+        M += ms[k] * np.outer(tipk, tipk)
+    tip = np.array(ls, dtype=float)
+    M += rb * lb * np.outer(tip, tip)
+    M[-1, -1] += rb * lb**3 / 12
+    D = np.eye(n) - np.eye(n, k=-1)
+    return M, D.T @ np.diag(ks) @ D, D.T @ np.diag(cs) @ D
+
+
+@pytest.mark.parametrize("n", range(1, 9))
+def test_linear_matrices_of_1_to_8_links_match_an_independent_derivation(n):
+    rng = np.random.default_rng(100 + n)
+    ls, rs, ms = rng.uniform(0.05, 0.3, n), rng.uniform(0.1, 1.0, n), rng.uniform(0, 0.05, n)
+    ks, cs = rng.uniform(0.2, 2.0, n), rng.uniform(0, 0.05, n)
+    lb, rb = float(rng.uniform(0.1, 0.3)), float(rng.uniform(0, 0.5))
+    chain = Chain(lengths=ls, densities=rs, stiffnesses=ks, viscosities=cs, joint_masses=ms,
+                  blade_length=lb, blade_density=rb)
+    M, K, C = _linear_matrices(ls, rs, ms, ks, cs, lb, rb)
+    np.testing.assert_allclose(chain.mass_matrix(), M, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(chain.stiffness_matrix(), K, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(chain.damping_matrix(), C, rtol=1e-12, atol=1e-15)
+    # L, Eq. (12): the linearised forces' pattern (Table 1), for any N
+    Dl = -np.diag(ls)
+    zieg = Dl.copy()
+    zieg[:, -1] += ls
+    zieg[-1, :] = 0.0
+    reut_ = Dl.copy()
+    reut_[-1, -1] = 0.0
+    reut_[-1, :-1] = ls[:-1]
+    contact = zieg.copy()
+    contact[-1, :] = ls
+    for name, ref in (("dead", Dl), ("ziegler", zieg), ("reut", reut_), ("contact", contact)):
+        np.testing.assert_allclose(chain.load_matrix(name), ref, atol=1e-15, err_msg=name)
+
+
 @st.composite
 def chains(draw):
     n = draw(st.integers(3, 8))
