@@ -1,4 +1,4 @@
-"""Chains of N links: the two-link case equals the column, independent derivations for N = 1..4,
+"""Chains of N links: the two-link case equals the column, independent derivations for N = 1..8,
 the generic linear method against dense scans, and the continuous columns (Beck, paradox)."""
 
 from __future__ import annotations
@@ -139,10 +139,10 @@ def _derive(n: int):
 
 @pytest.fixture(scope="module")
 def derivations():
-    return {n: _derive(n) for n in (1, 2, 3, 4)}
+    return {n: _derive(n) for n in range(1, 9)}  # about 25 s for all eight
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4])
+@pytest.mark.parametrize("n", range(1, 9))
 def test_chain_equations_match_the_sympy_derivation(derivations, n):
     rng = np.random.default_rng(n)
     for _ in range(6):
