@@ -507,3 +507,31 @@ def test_chart_and_paradox_of_a_chain(tmp_path, capsys):
     assert main(["plot", "chart", "--chain", str(path), "--ratio", "2", "--out",
                  str(tmp_path / "x.png")]) == 2
     assert "--ratio 2: with --chain" in capsys.readouterr().err
+
+
+def test_characteristic_polynomial_of_chains(rig):
+    """det(M s^2 + C s + K + P L) for N links: the two-link chain's equals the column's exact
+    polynomial, a 3-link chain's roots are its eigenvalues, and Reut's equals Ziegler's for
+    any N (L_reut = L_ziegler^T, Eq. (12), with M, C, K symmetric)."""
+    from reut.system import as_chain
+
+    exact = reut.characteristic_polynomial(rig, "reut")
+    two = reut.characteristic_polynomial(as_chain(rig), "reut")
+    for a, b in zip(exact.p, two.p, strict=True):
+        np.testing.assert_allclose(b.coef, a.coef, rtol=1e-12)
+    ch = Chain(lengths=(0.1, 0.15, 0.12), densities=(0.3, 0.2, 0.4),
+               stiffnesses=(0.5, 0.7, 0.6), viscosities=(0.01, 0.02, 0.015),
+               blade_length=0.2, blade_density=0.3)
+    cp = reut.characteristic_polynomial(ch, "reut")
+    assert len(cp.p) == 7 and all(len(p.coef) <= 4 for p in cp.p)
+    for P in (-2.0, 3.0, 9.0):
+        got = np.sort_complex(cp.roots(P))
+        ref = np.sort_complex(reut.eig(ch, reut.Reut(P)).values)
+        assert np.max(np.abs(got - ref)) <= 1e-10 * np.max(np.abs(ref))
+    for n in (3, 4, 6):
+        chn = reut.rod_chain(n, eta_I=1e-2, blade_length=0.1)
+        for a, b in zip(reut.characteristic_polynomial(chn, "reut").p,
+                        reut.characteristic_polynomial(chn, "ziegler").p, strict=True):
+            big = max(np.max(np.abs(a.coef)), 1e-300)
+            assert a.coef.size == b.coef.size
+            assert np.max(np.abs(a.coef - b.coef)) <= 1e-12 * big

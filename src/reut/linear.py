@@ -382,7 +382,9 @@ def _coefficients_at(column, cls, P) -> np.ndarray:
 
 @dataclass(frozen=True)
 class CharacteristicPolynomial:
-    """``det(M s^2 + C s + K + P L) = sum_j p_j(P) s^(4-j)``, coefficients polynomial in ``P``.
+    """``det(M s^2 + C s + K + P L) = sum_j p_j(P) s^(2N-j)``, coefficients polynomial in ``P``.
+
+    For the two-link column ``N = 2`` (``p0 .. p4``); for a chain, ``p0 .. p2N``.
 
     Attributes
     ----------
@@ -397,12 +399,12 @@ class CharacteristicPolynomial:
     p: tuple[Polynomial, ...]
 
     def coefficients(self, P) -> np.ndarray:
-        """``(p0, .., p4)`` evaluated at load(s) ``P`` [N]; shape ``P.shape + (5,)``."""
+        """``(p0, .., p2N)`` evaluated at load(s) ``P`` [N]; shape ``P.shape + (2N + 1,)``."""
         P = _loads(P)
         return np.stack([np.broadcast_to(pj(P), P.shape) for pj in self.p], axis=-1)
 
     def roots(self, P: float) -> np.ndarray:
-        """The four roots ``s`` [1/s] at load ``P`` [N]."""
+        """The 2N roots ``s`` [1/s] at load ``P`` [N] (four for the column)."""
         return np.roots(self.coefficients(P))
 
     def to_dict(self) -> dict[str, Any]:
@@ -426,7 +428,12 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
     Returns
     -------
     CharacteristicPolynomial
-        Coefficients ``p0 .. p4`` as exact polynomials in ``P``.
+        Coefficients ``p0 .. p4`` as exact polynomials in ``P``; for a chain of N != 2 links
+        ``p0 .. p2N`` (of ``s^2N .. s^0``), of degree <= N in ``P``, by interpolation
+        (:func:`reut.linear_chain.chain_characteristic_polynomial`, accurate to about 1e-12
+        of each power's largest coefficient). The roots of an expanded polynomial of high
+        degree are ill-conditioned (for 16 links they are off by tens of percent): use
+        :func:`eig` for the roots of long chains.
 
     Notes
     -----
@@ -438,9 +445,9 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
     cls = load_class(load)
     column, chain = _dispatch(column)
     if chain is not None:
-        raise ParameterError(f"the characteristic polynomial is formed for two links only (this "
-                             f"chain has {chain.links}); allowed: a Column or a two-link Chain; "
-                             "use eig or critical_loads for N links")
+        from .linear_chain import chain_characteristic_polynomial
+
+        return chain_characteristic_polynomial(chain, cls)
     p = tuple(
         Polynomial(np.trim_zeros(q.coef, "b") if any(q.c) else [0.0])
         for q in _poly_coefficients(column, cls)

@@ -57,7 +57,8 @@ from .errors import ParameterError
 from .loads import Load, load_class
 
 __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes",
-           "chain_quasistatic_loads", "HurwitzTest", "chain_routh_hurwitz"]
+           "chain_quasistatic_loads", "chain_characteristic_polynomial", "HurwitzTest",
+           "chain_routh_hurwitz"]
 
 from ._regime import TOL_IM as _TOL_IM  # noqa: E402
 from ._regime import TOL_RE as _TOL_RE  # noqa: E402
@@ -179,6 +180,44 @@ def chain_eig(chain, load):
     order = np.lexsort((-values.imag, -values.real))
     regime = REGIMES[int(pen.regimes([load.P])[0])]
     return Eigen(cls.name, load.P, values[order], vectors[:, order], regime)
+
+
+def chain_characteristic_polynomial(chain, load):
+    """``det(M s^2 + C s + K + P L)`` of an N-link chain as polynomials in ``P`` (any N).
+
+    The determinant has degree 2N in ``s`` and at most N in ``P``. It is sampled at
+    ``s = w0 z`` and ``P = P0 u`` for the roots of unity ``z`` (2N + 1 of them) and ``u``
+    (N + 1), with ``w0 = (det K / det M)^(1/2N)`` and ``P0 = k1/l1`` making the extreme
+    coefficients alike, and the coefficients are the 2-D discrete Fourier transform of the
+    samples (an interpolation that is perfectly conditioned: each coefficient is exact to
+    about 1e-12 of the largest one of its power of ``s``; below 1e-10 of it, it is taken as
+    rounding and set to 0). Returns a :class:`reut.linear.CharacteristicPolynomial` with
+    ``p[j]`` the coefficient of ``s^(2N - j)``.
+    """
+    from numpy.polynomial import Polynomial
+
+    from .linear import CharacteristicPolynomial
+
+    cls = load_class(load)
+    M, C, K, L = chain_matrices(chain, cls)
+    n = chain.links
+    ns, nP = 2 * n + 1, n + 1
+    detM, detK = np.linalg.det(M), np.linalg.det(K)
+    w0 = (abs(detK) / abs(detM)) ** (1.0 / (2 * n)) if detM != 0 and detK != 0 else 1.0
+    P0 = chain.load_unit
+    z = np.exp(2j * np.pi * np.arange(ns) / ns)
+    u = np.exp(2j * np.pi * np.arange(nP) / nP)
+    s_ = w0 * z[:, None, None, None]
+    P_ = P0 * u[None, :, None, None]
+    F = np.linalg.det(M * s_**2 + C * s_ + K + P_ * L)  # (ns, nP)
+    coef = np.fft.fft2(F).real / (ns * nP)  # coef[j, k] of (s/w0)^j (P/P0)^k
+    out = []
+    for j in range(2 * n, -1, -1):  # s^(2N), .., s^0
+        row = coef[j] / (w0**j * P0 ** np.arange(nP))
+        big = np.max(np.abs(coef[j]))
+        row[np.abs(coef[j]) <= 1e-10 * max(big, 1e-300)] = 0.0
+        out.append(Polynomial(np.trim_zeros(row, "b") if np.any(row) else [0.0]))
+    return CharacteristicPolynomial(cls.name, tuple(out))
 
 
 def _finite_real(values, lo, hi) -> list[float]:
