@@ -382,7 +382,7 @@ def test_generated_kernels_are_bit_identical_to_the_generic_one(n, load):
     y0 = np.concatenate([rng.uniform(-0.05, 0.05, n), np.zeros(n)])
     t_eval = np.linspace(0.0, 0.5, 11)
     args = (y0, 0.5, p, 1e-8, 1e-10, t_eval, 0.0, np.inf, 10**6, True, np.pi,
-            *DormandPrince45.tableau(), np.zeros(1, np.int64))
+            *DormandPrince45.driver_arguments(), np.zeros(1, np.int64))
     special = _codegen.specialised_kernels(p)
     assert special is not None
     a, b = special.integrate(*args), _kernels.integrate(*args)

@@ -23,6 +23,14 @@ diffrax's ``AbstractSolver``:
     scipy's controller: safety 0.9, factors in [0.2, 10] with exponent ``-1/(order+1)``, no growth
     right after a rejection; a non-finite error is a hard rejection (factor 0.2), so that a
     blow-up ends in a reported failure and never in NaN output.
+``ros_step``
+    one step of a Rosenbrock method in the transformed form of Hairer & Wanner (1996, Sect.
+    IV.7), ``(I/(gamma h) - J) U_i = f(y + sum_j a_ij U_j) + sum_j (c_ij/h) U_j``, with the
+    model's analytic Jacobian ``J`` (:func:`reut._physics.jacobian`) and one LU factorisation
+    per step: RODAS4 (:data:`RODAS4`, stiffly accurate, L-stable, order 4 with an embedded
+    order-3 error estimate and a 3rd-order dense output). The LU of the small ``2N x 2N``
+    matrix is written here (partial pivoting): numba's ``np.linalg.solve`` would factorise it
+    again for each of the six stages and allocate every time.
 ``integrate``
     the driver: first step (scipy's heuristic), the loop of steps, events as *values* (the
     margins ``l_b/2 - |c|`` and ``alpha_max - max |alpha_i|``, positive inside) whose sign
@@ -134,6 +142,30 @@ _P = np.array([
 #: The Dormand-Prince 5(4) method: (A, B, C, E, P, error-estimator order).
 DOPRI5 = (_A, _B, _C, _E, _P, 4)
 
+# -- RODAS4 (Hairer & Wanner 1996, Sect. IV.7; the coefficients of their code rodas.f) ----------
+_RA = np.zeros((6, 6))  # a_ij: stage i is evaluated at y + sum_j a_ij U_j
+_RA[1, 0] = 1.544
+_RA[2, :2] = (0.9466785280815826, 0.2557011698983284)
+_RA[3, :3] = (3.314825187068521, 2.896124015972201, 0.9986419139977817)
+_RA[4, :4] = (1.221224509226641, 6.019134481288629, 12.53708332932087, -0.6878860361058950)
+_RA[5, :5] = (*_RA[4, :4], 1.0)  # stiffly accurate: stage 6 at the 5th stage's solution
+_RC = np.zeros((6, 6))  # c_ij: (c_ij / h) U_j added to stage i's right-hand side
+_RC[1, 0] = -5.6688
+_RC[2, :2] = (-2.430093356833875, -0.2063599157091915)
+_RC[3, :3] = (-0.1073529058151375, -9.594562251023355, -20.47028614809616)
+_RC[4, :4] = (7.496443313967647, -10.24680431464352, -33.99990352819905, 11.70890893206160)
+_RC[5, :5] = (8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136,
+              -6.058818238834054)
+_RD = np.zeros((2, 6))  # dense output: y(t + th) = (1-th) y + th (y1 + (1-th)(d1.U + th d2.U))
+_RD[0, :5] = (10.12623508344586, -7.487995877610167, -34.80091861555747, -7.992771707568823,
+              1.025137723295662)
+_RD[1, :5] = (-0.6762803392801253, 6.087714651680015, 16.43084320892478, 24.76722511418386,
+              -6.594389125716872)
+_RB = np.array([*_RA[4, :4], 1.0, 1.0])  # y1 = y + sum_i m_i U_i
+_RE = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])  # the error estimate is U_6
+#: RODAS4: ``(a, m, c, e, d, gamma, error-estimator order)``.
+RODAS4 = (_RA, _RB, _RC, _RE, _RD, 0.25, 3)
+
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
@@ -170,6 +202,101 @@ def rk_step(p, y, f, h, A, B, E, K, y_new, y_tmp, ws, rtol, atol):
             e += K[j, i] * E[j]
         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
         err += (e * h / sc) ** 2
+    return math.sqrt(err / m)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _lu_factor(W, piv):
+    """LU factorisation in place with partial pivoting; False when ``W`` is singular."""
+    m = W.shape[0]
+    for k in range(m):
+        big = k
+        for i in range(k + 1, m):
+            if abs(W[i, k]) > abs(W[big, k]):
+                big = i
+        piv[k] = big
+        if W[big, k] == 0.0 or not (W[big, k] == W[big, k]):
+            return False
+        if big != k:
+            for j in range(m):
+                W[k, j], W[big, j] = W[big, j], W[k, j]
+        for i in range(k + 1, m):
+            W[i, k] /= W[k, k]
+            for j in range(k + 1, m):
+                W[i, j] -= W[i, k] * W[k, j]
+    return True
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _lu_solve(W, piv, b):
+    """Solve ``W x = b`` in place with the factors of :func:`_lu_factor`."""
+    m = W.shape[0]
+    for k in range(m):
+        if piv[k] != k:
+            b[k], b[piv[k]] = b[piv[k]], b[k]
+    for i in range(m):
+        for j in range(i):
+            b[i] -= W[i, j] * b[j]
+    for i in range(m - 1, -1, -1):
+        for j in range(i + 1, m):
+            b[i] -= W[i, j] * b[j]
+        b[i] /= W[i, i]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def ros_step(p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, y_tmp, Q, ws, rtol,
+             atol):
+    """One Rosenbrock step of size ``h`` from ``y`` (``f = f(y)``, ``jac`` = J(y) row-major).
+
+    Fills the stage increments ``U``, ``y_new`` and the dense-output coefficients ``Q`` (in
+    the form of :func:`_dense`), and returns the RMS error norm of ``sum_i e_i U_i`` (scale as
+    :func:`rk_step`); inf when ``I/(gamma h) - J`` is singular.
+    """
+    m = y.shape[0]
+    ns = mb.shape[0]
+    for i in range(m):
+        for j in range(m):
+            W[i, j] = -jac[i * m + j]
+        W[i, i] += 1.0 / (gamma * h)
+    if not _lu_factor(W, piv):
+        return np.inf
+    for s in range(ns):
+        if s == 0:
+            for i in range(m):
+                y_new[i] = f[i]
+        else:
+            for i in range(m):
+                acc = y[i]
+                for j in range(s):
+                    acc += a[s, j] * U[j, i]
+                y_tmp[i] = acc
+            _physics.rhs(p, y_tmp, y_new, ws)  # y_new as scratch for f(stage)
+        for i in range(m):
+            acc = y_new[i]
+            for j in range(s):
+                acc += c[s, j] / h * U[j, i]
+            U[s, i] = acc
+        _lu_solve(W, piv, U[s])
+    err = 0.0
+    for i in range(m):
+        acc = y[i]
+        ee = 0.0
+        d1 = 0.0
+        d2 = 0.0
+        for j in range(ns):
+            acc += mb[j] * U[j, i]
+            ee += e[j] * U[j, i]
+            d1 += d[0, j] * U[j, i]
+            d2 += d[1, j] * U[j, i]
+        y_new[i] = acc
+        sc = atol + max(abs(y[i]), abs(acc)) * rtol
+        err += (ee / sc) ** 2
+        # (1-th) y + th (y1 + (1-th)(d1 + th d2)) = y + h (q1 th + q2 th^2 + q3 th^3)
+        Q[i, 0] = (acc - y[i] + d1) / h
+        Q[i, 1] = (d2 - d1) / h
+        Q[i, 2] = -d2 / h
+        for k in range(3, Q.shape[1]):
+            Q[i, k] = 0.0
     return math.sqrt(err / m)
 
 
@@ -214,7 +341,7 @@ def _dense(tq, t_old, h, y_old, Q, out):
 
 @njit(cache=True, error_model="numpy", nogil=True)
 def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
-              off_blade, alpha_max, A, B, C, E, P, order, stop):
+              off_blade, alpha_max, A, B, C, E, P, order, R, gamma, kind, stop):
     """Integrate from ``t = 0`` to ``t_end`` with the explicit method of tableau (A, B, C, E, P).
 
     Parameters
@@ -240,7 +367,12 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
     alpha_max : float
         Stop when ``max |alpha_i| = alpha_max`` [rad].
     A, B, C, E, P, order
-        The method's tableau, error weights, dense-output matrix and error-estimator order.
+        The method's tableau, error weights, dense-output matrix and error-estimator order;
+        for a Rosenbrock method (``kind`` 1) ``A`` is ``a``, ``B`` is ``m``, ``C`` is unused,
+        ``E`` the error weights and ``P`` the dense coefficients ``d`` (:data:`RODAS4`).
+    R, gamma, kind
+        ``kind`` 0: explicit Runge-Kutta (``R``, ``gamma`` unused); 1: Rosenbrock, with the
+        matrix ``c_ij`` in ``R`` and the diagonal ``gamma``.
     stop : int64[1]
         Polled before every step: nonzero stops the run with status ``INTERRUPTED`` (set by
         the caller's thread on Ctrl-C or SIGTERM while this one runs without the GIL).
@@ -260,7 +392,10 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
     n_eval = t_eval.shape[0]
     y_out = np.empty((n_eval, m))
     K = np.empty((ns + 1, m))
-    Q = np.empty((m, P.shape[1]))
+    Q = np.empty((m, 3 if kind == 1 else P.shape[1]))
+    jac = np.empty(m * m if kind == 1 else 1)
+    W = np.empty((m, m) if kind == 1 else (1, 1))
+    piv = np.empty(m if kind == 1 else 1, dtype=np.int64)
     y = y0.copy()
     y_new = np.empty(m)
     y_tmp = np.empty(m)
@@ -336,6 +471,8 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         rejected = False
         h = 0.0
         t_new = t
+        if kind == 1:  # one Jacobian per step, kept through its rejected attempts
+            _physics.jacobian(p, y, jac, ws)
         while not accepted:
             if h_abs < min_step:
                 status = NON_FINITE if nan_seen else STEP_TOO_SMALL
@@ -346,8 +483,13 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
                 t_new = t_end
             h = t_new - t
             h_abs = abs(h)
-            err = rk_step(p, y, f, h, A, B, E, K, y_new, y_tmp, ws, rtol, atol)
-            n_rhs += ns
+            if kind == 1:
+                err = ros_step(p, y, f, h, jac, A, B, R, E, P, gamma, W, piv, K, y_new, y_tmp,
+                               Q, ws, rtol, atol)
+                n_rhs += ns - 1
+            else:
+                err = rk_step(p, y, f, h, A, B, E, K, y_new, y_tmp, ws, rtol, atol)
+                n_rhs += ns
             accepted, h_abs, bad = propose_step(err, h_abs, rejected, exponent)
             if not accepted:
                 nan_seen = nan_seen or bad
@@ -371,7 +513,8 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
         dense_ready = False
         if hit0 or hit1:
-            _dense_coefficients(K, P, Q)
+            if kind == 0:
+                _dense_coefficients(K, P, Q)
             dense_ready = True
             for which in range(2):
                 if (which == 0 and not hit0) or (which == 1 and not hit1):
@@ -393,7 +536,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
 
         # output on the grid
         if k_out < n_eval and t_eval[k_out] <= t_stop:
-            if not dense_ready:
+            if not dense_ready and kind == 0:
                 _dense_coefficients(K, P, Q)
                 dense_ready = True
             while k_out < n_eval and t_eval[k_out] <= t_stop:
@@ -418,5 +561,10 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         t = t_new
         for i in range(m):
             y[i] = y_new[i]
-            f[i] = K[ns, i]
+        if kind == 1:  # no FSAL: f at the new point
+            _physics.rhs(p, y, f, ws)
+            n_rhs += 1
+        else:
+            for i in range(m):
+                f[i] = K[ns, i]
     return status, t, y, y_out, k_out, n_acc, n_rej, n_rhs, n_band

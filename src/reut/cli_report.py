@@ -307,7 +307,7 @@ def _simulate(args, column):
     load = make_load(args, rig_from_args(args))
     alpha0, omega0 = initial_state(args, column.links if hasattr(column, "links") else 2)
     traj = simulate(column, load, alpha0, omega0, t_end=args.t_end, rtol=args.rtol,
-                    atol=args.atol)
+                    atol=args.atol, method=args.method)
     if traj.outcome == "integration_failed":
         raise IntegrationError(f"the simulation failed: {traj.message}")
     value = args.R if args.R is not None else args.P0

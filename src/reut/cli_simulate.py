@@ -102,6 +102,14 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
         metavar="A",
         help="absolute tolerance of the error control [rad, rad/s] (default 1e-10)",
     )
+    s.add_argument(
+        "--method",
+        default="dopri5",
+        metavar="NAME",
+        help="integrator: dopri5 (default, explicit Dormand-Prince 5(4), scipy's RK45 step for "
+        "step), rk23, rodas4 (Rosenbrock with the analytic Jacobian: far fewer steps in the "
+        "stiff friction band), scipy-RK45, scipy-Radau, ... (scipy.integrate.solve_ivp, slow)",
+    )
 
 
 def register(sub) -> None:
@@ -214,6 +222,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         t_end=args.t_end,
         rtol=args.rtol,
         atol=args.atol,
+        method=args.method,
     )
     failed = traj.outcome == "integration_failed"
     out = None if failed else args.out

@@ -46,9 +46,12 @@ __all__ = [
     "Problem",
     "RawSolution",
     "Integrator",
+    "CompiledMethod",
     "ExplicitRungeKutta",
     "DormandPrince45",
     "BogackiShampine32",
+    "Rosenbrock",
+    "Rodas4",
     "Step",
     "VectorField",
     "ScipyIVP",
@@ -67,6 +70,9 @@ STATUSES: dict[int, str] = {
     -3: "non_finite",
     -4: "interrupted",
 }
+
+
+_NO_MATRIX = np.zeros((1, 1))
 
 
 def _interruptible(kernel, *args):
@@ -181,15 +187,13 @@ class Integrator(ABC):
         return 0.0
 
 
-class ExplicitRungeKutta(Integrator):
-    """An explicit embedded Runge-Kutta method, given by its tableau, on the compiled driver.
+class CompiledMethod(Integrator):
+    """A method run by the compiled driver :func:`reut._kernels.integrate`.
 
-    The method is data: ``A``, ``B``, ``C`` (Butcher tableau), the error weights ``E`` (with
-    the FSAL stage last), the dense-output matrix ``P`` and the order of the error
-    estimator. The compiled driver :func:`reut._kernels.integrate` owns the step-size control
-    (:func:`reut._kernels.propose_step`, scipy's rule), the events, the dense output, the
-    output grid and the status; one step of the method is :func:`reut._kernels.rk_step`.
-    A new explicit method is a new subclass with its tableau, nothing else.
+    The driver owns the step-size control (:func:`reut._kernels.propose_step`, scipy's
+    rule), the events, the dense output, the output grid and the status; a method is its
+    data (:meth:`driver_arguments`). Subclasses: :class:`ExplicitRungeKutta` (one step is
+    :func:`reut._kernels.rk_step`) and :class:`Rosenbrock` (:func:`reut._kernels.ros_step`).
     """
 
     name: ClassVar[str] = ""
@@ -198,8 +202,8 @@ class ExplicitRungeKutta(Integrator):
     compile_seconds: ClassVar[float | None] = None
 
     @classmethod
-    def tableau(cls):
-        """``(A, B, C, E, P, error_order)`` as float64 arrays and an int."""
+    def driver_arguments(cls) -> tuple:
+        """``(A, B, C, E, P, error_order, R, gamma, kind)`` for the driver."""
         raise NotImplementedError
 
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
@@ -209,16 +213,17 @@ class ExplicitRungeKutta(Integrator):
         p = np.ascontiguousarray(problem.params, dtype=np.float64)
         kernels = _codegen.specialised_kernels(p) or _kernels
         key = (kernels, type(self))
-        if key not in ExplicitRungeKutta._loaded_kernels:  # compile outside the timing
+        if key not in CompiledMethod._loaded_kernels:  # compile outside the timing
             self.integrate_raw(p, np.zeros(2 * int(p[0])), 1e-3, kernels)
-            ExplicitRungeKutta._loaded_kernels.add(key)
+            CompiledMethod._loaded_kernels.add(key)
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
         status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _interruptible(
             kernels.integrate,
             np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end),
             p, float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
-            int(max_steps), bool(problem.off_blade), float(problem.alpha_max), *self.tableau(),
+            int(max_steps), bool(problem.off_blade), float(problem.alpha_max),
+            *self.driver_arguments(),
         )
         seconds = time.perf_counter() - t0
         return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
@@ -238,7 +243,7 @@ class ExplicitRungeKutta(Integrator):
         p = pack(chain, FrictionReut(R=1.0, v_p=1.0, mu_d=0.5, eps=0.5))
         kernels = _codegen.specialised_kernels(p) or _kernels
         self.integrate_raw(p, np.zeros(4), 1e-3, kernels)
-        ExplicitRungeKutta._loaded_kernels.add((kernels, type(self)))
+        CompiledMethod._loaded_kernels.add((kernels, type(self)))
         seconds = time.perf_counter() - t0
         if type(self).compile_seconds is None:
             type(self).compile_seconds = seconds
@@ -247,7 +252,27 @@ class ExplicitRungeKutta(Integrator):
     def integrate_raw(self, p, y0, t_end, kernels):
         """A short run with ``kernels.integrate`` (compiles or loads it)."""
         return kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
-                                 np.pi, *self.tableau(), np.zeros(1, np.int64))
+                                 np.pi, *self.driver_arguments(), np.zeros(1, np.int64))
+
+
+class ExplicitRungeKutta(CompiledMethod):
+    """An explicit embedded Runge-Kutta method, given by its tableau, on the compiled driver.
+
+    The method is data: ``A``, ``B``, ``C`` (Butcher tableau), the error weights ``E`` (with
+    the FSAL stage last), the dense-output matrix ``P`` and the order of the error
+    estimator; one step of the method is :func:`reut._kernels.rk_step`. A new explicit method
+    is a new subclass with its tableau, nothing else.
+    """
+
+    @classmethod
+    def tableau(cls):
+        """``(A, B, C, E, P, error_order)`` as float64 arrays and an int."""
+        raise NotImplementedError
+
+    @classmethod
+    def driver_arguments(cls) -> tuple:
+        """The tableau, then ``(R, gamma, kind)`` = (unused, 0, 0: explicit)."""
+        return (*cls.tableau(), _NO_MATRIX, 0.0, 0)
 
     # -- the pieces, one at a time (the seam the next methods and the tests use) --------------
     def step(self, field: VectorField, y, f, h: float, *, rtol: float, atol: float) -> Step:
@@ -316,6 +341,53 @@ class BogackiShampine32(ExplicitRungeKutta):
         P = np.array([[1.0, -4 / 3, 5 / 9], [0.0, 1.0, -2 / 3], [0.0, 4 / 3, -8 / 9],
                       [0.0, -1.0, 1.0]])
         return A, B, C, E, P, 2
+
+
+class Rosenbrock(CompiledMethod):
+    """A Rosenbrock method on the compiled driver, with the model's analytic Jacobian.
+
+    A step solves ``(I/(gamma h) - J) U_i = f(y + sum_j a_ij U_j) + sum_j (c_ij/h) U_j``
+    (the transformed form of Hairer & Wanner 1996, Sect. IV.7) with one Jacobian
+    (:func:`reut._physics.jacobian`) and one LU factorisation per step
+    (:func:`reut._kernels.ros_step`); the driver's step control, events and output grid are
+    the explicit methods'. Stiff problems -- the friction band -- take steps set by accuracy,
+    not by the stability limit of an explicit method.
+    """
+
+    @classmethod
+    def coefficients(cls):
+        """``(a, m, c, e, d, gamma, error_order)`` (:data:`reut._kernels.RODAS4`)."""
+        raise NotImplementedError
+
+    @classmethod
+    def driver_arguments(cls) -> tuple:
+        a, m, c, e, d, gamma, order = cls.coefficients()
+        return a, m, np.zeros(m.size), e, d, order, c, float(gamma), 1
+
+    @classmethod
+    def standard_form(cls):
+        """The method as ``(alpha, Gamma, b, b_hat, gamma)`` of Hairer & Wanner's Eq. (7.4):
+        ``(I - h gamma J) k_i = h f(y + sum alpha_ij k_j) + h J sum_{j<i} gamma_ij k_j``,
+        ``y1 = y + sum b_i k_i`` (``b_hat`` the embedded solution), from the transformed
+        coefficients (``Gamma = (diag(1/gamma) - c)^-1``, ``alpha = a Gamma``, ``b = m Gamma``);
+        for the order conditions (tests)."""
+        a, m, c, e, d, gamma, _ = cls.coefficients()
+        s = m.size
+        G = np.linalg.inv(np.eye(s) / gamma - c)
+        return a @ G, G, m @ G, (m - e) @ G, gamma
+
+
+class Rodas4(Rosenbrock):
+    """RODAS4 (Hairer & Wanner 1996, Sect. IV.7): 6 stages, order 4 with an embedded
+    order-3 estimate, stiffly accurate and L-stable, with a 3rd-order dense output."""
+
+    name = "rodas4"
+
+    @classmethod
+    def coefficients(cls):
+        from . import _kernels
+
+        return _kernels.RODAS4
 
 
 @dataclass(frozen=True)
@@ -463,6 +535,7 @@ class ScipyIVP(Integrator):
 #: Integrators by name (``"scipy-<method>"`` selects :class:`ScipyIVP` with that method).
 INTEGRATORS: dict[str, type[Integrator]] = {DormandPrince45.name: DormandPrince45,
                                             BogackiShampine32.name: BogackiShampine32,
+                                            Rodas4.name: Rodas4,
                                             ScipyIVP.name: ScipyIVP}
 
 
@@ -472,7 +545,8 @@ def get_integrator(method: str | Integrator) -> Integrator:
     Parameters
     ----------
     method : str or Integrator
-        ``"dopri5"``, ``"scipy"`` (DOP853) or ``"scipy-<method>"``, e.g. ``"scipy-Radau"``.
+        ``"dopri5"``, ``"rk23"``, ``"rodas4"`` (Rosenbrock, for the stiff friction band),
+        ``"scipy"`` (DOP853) or ``"scipy-<method>"``, e.g. ``"scipy-Radau"``.
 
     Raises
     ------

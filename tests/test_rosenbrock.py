@@ -1,0 +1,104 @@
+"""The Rosenbrock method RODAS4 on the compiled driver (issue 8, first part): its published
+coefficients against the order conditions, its observed order, and its runs against
+Dormand-Prince's (the same motion, the same events, far fewer steps in the friction band)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import reut
+from reut.integrate import Rodas4, get_integrator
+
+
+def _conditions(alpha, G, b, gamma):
+    """Residuals of the order conditions of Rosenbrock methods up to order 4 (Hairer & Wanner
+    1996, Sect. IV.7, Table 7.1), for ``(I - h gamma J) k_i = h f(y + sum alpha_ij k_j) +
+    h J sum_j gamma_ij k_j``, ``y1 = y + sum b_i k_i``; ``beta = alpha + Gamma`` off the
+    diagonal."""
+    beta = alpha + np.tril(G, -1)
+    a_ = alpha.sum(axis=1)
+    bp = beta.sum(axis=1)
+    g = gamma
+    return {
+        1: [b.sum() - 1.0],
+        2: [b @ bp - (0.5 - g)],
+        3: [b @ a_**2 - 1 / 3, b @ (beta @ bp) - (1 / 6 - g + g**2)],
+        4: [b @ a_**3 - 1 / 4,
+            b @ (a_ * (alpha @ bp)) - (1 / 8 - g / 3),
+            b @ (beta @ a_**2) - (1 / 12 - g / 3),
+            b @ (beta @ (beta @ bp)) - (1 / 24 - g / 2 + 1.5 * g**2 - g**3)],
+    }
+
+
+def test_rodas4_coefficients_satisfy_the_order_conditions():
+    """RODAS4 (Hairer & Wanner 1996, Sect. IV.7; the coefficients of rodas.f): order 4, the
+    embedded solution order 3, and stiffly accurate (the last row of alpha + Gamma is b)."""
+    alpha, G, b, b_hat, gamma = Rodas4.standard_form()
+    assert gamma == 0.25 and np.allclose(np.diag(G), gamma)
+    for order, res in _conditions(alpha, G, b, gamma).items():
+        assert np.max(np.abs(res)) < 1e-12, order
+    for order, res in _conditions(alpha, G, b_hat, gamma).items():
+        if order <= 3:
+            assert np.max(np.abs(res)) < 1e-12, order
+        else:  # the embedded method is of order 3 only
+            assert np.max(np.abs(res)) > 1e-6
+    np.testing.assert_allclose((alpha + G)[-1], b, atol=1e-12)  # b_s = gamma_ss too
+
+
+def _fixed_step_run(h, t_end=1.0):
+    col = reut.Column.preset("bigoni2020")
+    tr = reut.simulate(col, reut.Reut(8.0), (0.05, -0.02), t_end=t_end, method="rodas4",
+                       rtol=0.5, atol=10.0, first_step=h, max_step=h)
+    return np.array(tr.final_state)
+
+
+def test_rodas4_converges_at_fourth_order():
+    """Constant steps (tolerances so loose that every step is accepted at max_step): halving
+    the step divides the error by about 2^4."""
+    col = reut.Column.preset("bigoni2020")
+    ref = np.array(reut.simulate(col, reut.Reut(8.0), (0.05, -0.02), t_end=1.0, rtol=1e-12,
+                                 atol=1e-14).final_state)
+    errs = [np.max(np.abs(_fixed_step_run(h) - ref)) for h in (0.02, 0.01, 0.005)]
+    rates = [np.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert all(3.5 < r < 4.8 for r in rates), (errs, rates)
+
+
+def test_rodas4_and_dopri5_give_the_same_limit_cycle():
+    """The 15 N friction run of the rig (eps = 0.04) at rtol 1e-8: amplitude and period agree
+    to 1e-6, with about a tenth of the steps."""
+    col = reut.Column.preset("bigoni2020")
+    load = reut.FrictionReut(P0=15.0)
+    d = reut.simulate(col, load, (0.01, 0.0), t_end=10.0)
+    r = reut.simulate(col, load, (0.01, 0.0), t_end=10.0, method="rodas4")
+    assert d.outcome == r.outcome == "limit_cycle"
+    assert r.amplitude_alpha1 == pytest.approx(d.amplitude_alpha1, rel=1e-6)
+    assert r.amplitude_alpha2 == pytest.approx(d.amplitude_alpha2, rel=1e-6)
+    assert r.period == pytest.approx(d.period, rel=1e-6)
+    assert r.method == "rodas4" and r.n_steps < 0.2 * d.n_steps
+
+
+@pytest.mark.parametrize("load, alpha0, t_end, outcome", [
+    (reut.FrictionReut(P0=60.0), (0.02, -0.01), 3.0, "off_blade"),
+    (reut.Ziegler(100.0), (0.05, 0.0), 5.0, "diverged"),
+])
+def test_rodas4_stops_at_the_same_events(load, alpha0, t_end, outcome):
+    col = reut.Column.preset("bigoni2020")
+    if isinstance(load, reut.Ziegler):
+        col = col.replace(c1=0.0, c2=0.0)
+    d = reut.simulate(col, load, alpha0, t_end=t_end, alpha_max=1.0)
+    r = reut.simulate(col, load, alpha0, t_end=t_end, alpha_max=1.0, method="rodas4")
+    assert d.outcome == r.outcome == outcome
+    assert r.final_time == pytest.approx(d.final_time, rel=1e-6)
+
+
+def test_rodas4_for_a_chain_of_five_links():
+    """Any N: a 5-link chain (the generic kernel) under the friction load."""
+    chain = reut.Chain(lengths=(0.05,) * 5, densities=(0.3,) * 5, stiffnesses=(0.8,) * 5,
+                       viscosities=(0.005,) * 5, blade_length=0.2, blade_density=0.4)
+    load = reut.FrictionReut(P0=2.0, v_p=0.02, mu_d=0.7, eps=0.04)
+    a0 = (0.01, 0.0, 0.0, 0.0, 0.0)
+    d = reut.simulate(chain, load, a0, t_end=1.0)
+    r = reut.simulate(chain, load, a0, t_end=1.0, method="rodas4")
+    np.testing.assert_allclose(r.final_state, d.final_state, atol=1e-6)
+    assert get_integrator("rodas4").name == "rodas4"
