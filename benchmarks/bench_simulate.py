@@ -117,6 +117,41 @@ def run_chain16(repeat: int) -> dict:
             "outcome": tr.outcome}
 
 
+def run_rosenbrock(repeat: int) -> dict:
+    """RODAS4 (issue 8) on the same 15 N run: whole ``simulate`` calls at rtol 1e-8 and 1e-6
+    against a tight reference (rtol 1e-11), and the cost as eps shrinks, Dormand-Prince beside
+    it."""
+    from reut import Column, FrictionReut, simulate
+
+    column = Column.preset("bigoni2020")
+
+    def timed(method, rtol, eps=None, n=repeat):
+        col = column if eps is None else column.replace(eps=eps)
+        load = FrictionReut(P0=P0)
+        simulate(col, load, A0, t_end=0.01, method=method)
+        walls = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            tr = simulate(col, load, A0, t_end=T_END, rtol=rtol, atol=ATOL * rtol / RTOL,
+                          method=method)
+            walls.append(time.perf_counter() - t0)
+        return statistics.median(walls), tr
+
+    _, ref = timed("rodas4", 1e-11, n=1)
+    out = {"reference_amplitude_alpha1": ref.amplitude_alpha1, "reference_period": ref.period}
+    for rtol in (1e-8, 1e-6):
+        sec, tr = timed("rodas4", rtol)
+        out[f"rtol_{rtol:g}"] = {
+            "seconds": sec, "n_steps": tr.n_steps, "outcome": tr.outcome,
+            "amplitude_error": abs(tr.amplitude_alpha1 - ref.amplitude_alpha1),
+            "period_error": abs(tr.period - ref.period)}
+    for eps in (0.04, 0.01, 0.0025):
+        for method in ("rodas4", "dopri5"):
+            sec, tr = timed(method, RTOL, eps, n=max(1, repeat // 3))
+            out[f"eps_{eps:g}_{method}"] = {"seconds": sec, "n_steps": tr.n_steps}
+    return out
+
+
 def probe_cache() -> dict:
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as cache:
@@ -146,6 +181,7 @@ def main(argv=None) -> int:
     reut = run_reut(args.repeat)
     sp = run_scipy(min(args.scipy_span, T_END))
     ch16 = run_chain16(max(1, args.repeat // 3))
+    ros = run_rosenbrock(max(3, args.repeat // 2))
     scale = reut["n_rhs"] / sp["n_rhs"] if sp["span"] < T_END else 1.0
     sp["seconds_10s_estimate"] = sp["seconds"] * scale
     agree = same = agreement = None
@@ -157,7 +193,7 @@ def main(argv=None) -> int:
         "problem": {"P0_N": P0, "alpha0_rad": A0, "t_end_s": T_END, "rtol": RTOL,
                     "atol": ATOL},
         "c_reference": c, "c_reference_skipped": c_skip, "reut": reut, "scipy_rk45": sp,
-        "numba_cache": cache, "chain16_dead_10s": ch16,
+        "numba_cache": cache, "chain16_dead_10s": ch16, "rosenbrock": ros,
         "ratio_reut_over_c": reut["seconds"] / c["seconds"] if c else None,
         "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"] if c else None,
         "ratio_scipy_over_reut": sp["seconds_10s_estimate"] / reut["seconds"],
@@ -201,6 +237,24 @@ def main(argv=None) -> int:
     else:
         print("ratio reut / C             skipped (no C reference, see above)")
     print(f"ratio scipy / reut         {fig['ratio_scipy_over_reut']:6.0f}x   (target >= 100x)")
+    print(f"  Rosenbrock RODAS4 (issue 8), whole simulate calls; reference rtol 1e-11: "
+          f"amplitude alpha1 {ros['reference_amplitude_alpha1']:.9f} rad, period "
+          f"{ros['reference_period']:.9f} s")
+    for rtol, target in ((1e-8, 12.0), (1e-6, 40.0)):
+        r = ros[f"rtol_{rtol:g}"]
+        line = (f"  rodas4 rtol {rtol:g}: {r['seconds'] * 1e3:7.1f} ms, {r['n_steps']} steps, "
+                f"amplitude error {r['amplitude_error']:.1e} rad, period error "
+                f"{r['period_error']:.1e} s")
+        if c is not None:
+            ratio = c["seconds"] / r["seconds"]
+            line += (f"; C / rodas4 {ratio:5.1f}x (issue 8 target >= {target:g}x: "
+                     f"{'met' if ratio >= target else 'NOT met'})")
+        print(line)
+    costs = ", ".join(f"eps {e:g}: rodas4 {ros[f'eps_{e:g}_rodas4']['seconds'] * 1e3:.0f} ms "
+                      f"({ros[f'eps_{e:g}_rodas4']['n_steps']} steps), dopri5 "
+                      f"{ros[f'eps_{e:g}_dopri5']['seconds'] * 1e3:.0f} ms"
+                      for e in (0.04, 0.01, 0.0025))
+    print(f"  cost as eps shrinks: {costs}")
     print(f"compile (fresh cache)      {cache['compile_seconds']:6.2f} s, "
           f"{cache['first_misses']} cache miss(es)")
     print(f"second process             {cache['cached_load_seconds']:6.2f} s, "

@@ -341,7 +341,7 @@ def _dense(tq, t_old, h, y_old, Q, out):
 
 @njit(cache=True, error_model="numpy", nogil=True)
 def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
-              off_blade, alpha_max, A, B, C, E, P, order, R, gamma, kind, stop):
+              off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop):
     """Integrate from ``t = 0`` to ``t_end`` with the explicit method of tableau (A, B, C, E, P).
 
     Parameters
@@ -368,11 +368,13 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         Stop when ``max |alpha_i| = alpha_max`` [rad].
     A, B, C, E, P, order
         The method's tableau, error weights, dense-output matrix and error-estimator order;
-        for a Rosenbrock method (``kind`` 1) ``A`` is ``a``, ``B`` is ``m``, ``C`` is unused,
+        for a Rosenbrock method (``R`` given) ``A`` is ``a``, ``B`` is ``m``, ``C`` is unused,
         ``E`` the error weights and ``P`` the dense coefficients ``d`` (:data:`RODAS4`).
-    R, gamma, kind
-        ``kind`` 0: explicit Runge-Kutta (``R``, ``gamma`` unused); 1: Rosenbrock, with the
-        matrix ``c_ij`` in ``R`` and the diagonal ``gamma``.
+    R, gamma
+        None (and ``gamma`` unused): explicit Runge-Kutta; else a Rosenbrock method, with its
+        matrix ``c_ij`` in ``R`` and the diagonal ``gamma``. numba prunes the branches of the
+        other kind at compile time (``R is None`` is known from the argument's type), so that
+        an explicit run never compiles the Rosenbrock code.
     stop : int64[1]
         Polled before every step: nonzero stops the run with status ``INTERRUPTED`` (set by
         the caller's thread on Ctrl-C or SIGTERM while this one runs without the GIL).
@@ -392,10 +394,16 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
     n_eval = t_eval.shape[0]
     y_out = np.empty((n_eval, m))
     K = np.empty((ns + 1, m))
-    Q = np.empty((m, 3 if kind == 1 else P.shape[1]))
-    jac = np.empty(m * m if kind == 1 else 1)
-    W = np.empty((m, m) if kind == 1 else (1, 1))
-    piv = np.empty(m if kind == 1 else 1, dtype=np.int64)
+    if R is None:
+        Q = np.empty((m, P.shape[1]))
+        jac = np.empty(1)
+        W = np.empty((1, 1))
+        piv = np.empty(1, dtype=np.int64)
+    else:
+        Q = np.empty((m, 3))
+        jac = np.empty(m * m)
+        W = np.empty((m, m))
+        piv = np.empty(m, dtype=np.int64)
     y = y0.copy()
     y_new = np.empty(m)
     y_tmp = np.empty(m)
@@ -471,7 +479,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         rejected = False
         h = 0.0
         t_new = t
-        if kind == 1:  # one Jacobian per step, kept through its rejected attempts
+        if R is not None:  # one Jacobian per step, kept through its rejected attempts
             _physics.jacobian(p, y, jac, ws)
         while not accepted:
             if h_abs < min_step:
@@ -483,7 +491,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
                 t_new = t_end
             h = t_new - t
             h_abs = abs(h)
-            if kind == 1:
+            if R is not None:
                 err = ros_step(p, y, f, h, jac, A, B, R, E, P, gamma, W, piv, K, y_new, y_tmp,
                                Q, ws, rtol, atol)
                 n_rhs += ns - 1
@@ -513,7 +521,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
         dense_ready = False
         if hit0 or hit1:
-            if kind == 0:
+            if R is None:
                 _dense_coefficients(K, P, Q)
             dense_ready = True
             for which in range(2):
@@ -536,7 +544,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
 
         # output on the grid
         if k_out < n_eval and t_eval[k_out] <= t_stop:
-            if not dense_ready and kind == 0:
+            if not dense_ready and R is None:
                 _dense_coefficients(K, P, Q)
                 dense_ready = True
             while k_out < n_eval and t_eval[k_out] <= t_stop:
@@ -561,7 +569,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         t = t_new
         for i in range(m):
             y[i] = y_new[i]
-        if kind == 1:  # no FSAL: f at the new point
+        if R is not None:  # no FSAL: f at the new point
             _physics.rhs(p, y, f, ws)
             n_rhs += 1
         else:

@@ -72,9 +72,6 @@ STATUSES: dict[int, str] = {
 }
 
 
-_NO_MATRIX = np.zeros((1, 1))
-
-
 def _interruptible(kernel, *args):
     """``kernel(*args, stop)`` in a worker thread (the kernel runs without the GIL), so that
     Ctrl-C or SIGTERM reach the main thread at once: it sets ``stop``, the kernel returns
@@ -203,7 +200,7 @@ class CompiledMethod(Integrator):
 
     @classmethod
     def driver_arguments(cls) -> tuple:
-        """``(A, B, C, E, P, error_order, R, gamma, kind)`` for the driver."""
+        """``(A, B, C, E, P, error_order, R, gamma)`` for the driver."""
         raise NotImplementedError
 
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
@@ -271,8 +268,8 @@ class ExplicitRungeKutta(CompiledMethod):
 
     @classmethod
     def driver_arguments(cls) -> tuple:
-        """The tableau, then ``(R, gamma, kind)`` = (unused, 0, 0: explicit)."""
-        return (*cls.tableau(), _NO_MATRIX, 0.0, 0)
+        """The tableau, then ``(R, gamma)`` = (None: explicit, unused)."""
+        return (*cls.tableau(), None, 0.0)
 
     # -- the pieces, one at a time (the seam the next methods and the tests use) --------------
     def step(self, field: VectorField, y, f, h: float, *, rtol: float, atol: float) -> Step:
@@ -362,7 +359,7 @@ class Rosenbrock(CompiledMethod):
     @classmethod
     def driver_arguments(cls) -> tuple:
         a, m, c, e, d, gamma, order = cls.coefficients()
-        return a, m, np.zeros(m.size), e, d, order, c, float(gamma), 1
+        return a, m, np.zeros(m.size), e, d, order, c, float(gamma)
 
     @classmethod
     def standard_form(cls):
