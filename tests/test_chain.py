@@ -286,6 +286,23 @@ def test_no_change_of_regime_is_missed_against_a_dense_scan(chain, name):
         assert reut.REGIMES[int(code)] == regimes[k], (P, edges)
 
 
+def test_a_collision_next_to_the_end_of_the_range_is_found():
+    """Found by the dense-scan test: a damped 8-link chain whose last change of regime
+    (flutter-divergence -> divergence, a collision at 137.234 N) lies in the last cell before
+    the end of the range, which the scan of unstable intervals once left out."""
+    ch = Chain(lengths=(0.2, 0.1, 0.1, 0.1, 0.05, 0.1, 0.0375, 0.125),
+               densities=(1.0, 1.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0),
+               stiffnesses=(0.6875, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 2.0),
+               viscosities=(0.01,) * 8, joint_masses=(0.0,) * 7 + (0.02,))
+    cl = reut.critical_loads(ch, "reut", (-137.5, 137.5))
+    last = cl.transitions[-1]
+    assert (last.from_, last.to, last.mechanism) == ("flutter-divergence", "divergence",
+                                                     "collision")
+    assert last.P == pytest.approx(137.2339, abs=1e-3)
+    codes = chain_regimes(ch, "reut", np.array([last.P - 1e-6, last.P + 1e-6]))
+    assert [reut.REGIMES[c] for c in codes] == ["flutter-divergence", "divergence"]
+
+
 def test_beck_column_converges_at_second_order_to_20_05():
     res = rod_critical_loads("beck", links=(8, 16, 32))
     errs = [20.0509 - r.flutter for r in res.rows]  # Beck (1952): 20.05 EI/L^2

@@ -285,3 +285,12 @@ def test_ctrl_c_while_starting_is_one_line(delay):
     _, err = proc.communicate(timeout=60)
     assert "Traceback" not in err
     assert proc.returncode == 130 and err.strip().splitlines() == ["reut: interrupted"]
+
+
+def test_chart_with_heavy_damping_is_drawn(tmp_path, capsys):
+    """`reut plot chart --c-max 500` (issue 12, item 1): the chart is written; the flutter-load
+    overlay leaves out the viscosities without flutter in the searched range."""
+    out = tmp_path / "c500.png"
+    assert main(["plot", "chart", "--c-max", "500", "--grid", "41", "21", "--out",
+                 str(out)]) == 0
+    assert out.stat().st_size > 1000

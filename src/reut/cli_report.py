@@ -416,8 +416,8 @@ def run_plot(args: argparse.Namespace) -> int:
         data = plot.chart_data(column, args.load, c=c, P=np.linspace(lo, hi, nP), ratio=args.ratio)
         curve = None
         if args.load in ("reut", "ziegler"):
-            curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 101)[1:],
-                                       args.ratio)
+            curve = plot.paradox_overlay(column, args.load, np.linspace(0.0, c_max, 101)[1:],
+                                         args.ratio)
         fig = plot.plot_chart(data=data, paradox=curve)
     elif kind == "paradox":
         c_max = _cmax(args, column)

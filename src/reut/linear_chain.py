@@ -380,8 +380,12 @@ def _scan_unstable(pen: _Pencil, base: np.ndarray, edges: np.ndarray):
     mids = 0.5 * (edges[:-1] + edges[1:])
     mid_codes = pen.regimes(mids)
     probes, codes = [mids[mid_codes == 0]], [mid_codes[mid_codes == 0]]
+    last = edges.size - 2
     for k in np.nonzero(mid_codes)[0]:
-        inner = base[(base > edges[k]) & (base < edges[k + 1])]
+        # the ends of the range are probes too (the other edges are exact boundaries, with a
+        # point of base just inside them)
+        inner = base[((base > edges[k]) | ((k == 0) & (base == edges[0])))
+                     & ((base < edges[k + 1]) | ((k == last) & (base == edges[-1])))]
         if inner.size < 2:  # two exact edges closer than the points either side of them
             probes.append(mids[k:k + 1])
             codes.append(mid_codes[k:k + 1])

@@ -374,6 +374,31 @@ def paradox_curve(structure, load, c, ratio=1.0):
     return ziegler_paradox(structure, load, c=c, ratio=ratio)
 
 
+def paradox_overlay(structure, load, c, ratio=1.0):
+    """:func:`paradox_curve` for a chart's overlay: the viscosities at which the load has no
+    flutter (beyond the searched range, e.g. heavy damping) are left out instead of failing;
+    None when there is none at all."""
+    from dataclasses import replace
+
+    from .errors import ConvergenceError
+
+    c = np.asarray(c, dtype=float)
+    try:
+        return paradox_curve(structure, load, c, ratio)
+    except ConvergenceError:
+        pass
+    found = []
+    for x in c:
+        try:
+            found.append(paradox_curve(structure, load, [x], ratio))
+        except ConvergenceError:
+            continue
+    if not found:
+        return None
+    return replace(found[0], c=np.array([f.c[0] for f in found]),
+                   flutter_load=np.array([f.flutter_load[0] for f in found]))
+
+
 def viscosity_pattern(chain) -> np.ndarray:
     """Relative viscosities ``d_i = c_i / c_1`` of a chain's hinges [-]: its own when it is
     damped (and ``c_1 > 0``), else proportional to the stiffnesses (``d_i = k_i / k_1``, the
