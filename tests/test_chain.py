@@ -303,6 +303,20 @@ def test_a_collision_next_to_the_end_of_the_range_is_found():
     assert [reut.REGIMES[c] for c in codes] == ["flutter-divergence", "divergence"]
 
 
+def test_a_narrow_flutter_window_between_two_hopf_points_is_found():
+    """Found by the dense-scan test: a damped 5-link chain flutters between the Hopf loads
+    4.4702 and 4.9186 N and again from 5.1989 N; the points just inside a weak crossing count
+    as marginal (the rule's tolerance), so the window's midpoint is scanned too."""
+    ch = Chain(lengths=(0.125, 0.175, 0.05, 0.125, 0.103125),
+               densities=(1.0, 2.0, 2.0, 1.0, 1.875), stiffnesses=(0.203125, 2.0, 1.0, 1.0, 0.5),
+               viscosities=(0.00328125, 0.02, 0.005, 0.0025, 0.02),
+               joint_masses=(0.0, 0.0, 0.02, 0.0, 0.02))
+    cl = reut.critical_loads(ch, "reut", (-65.0, 65.0))
+    first = [(round(t.P, 4), t.from_, t.to, t.mechanism) for t in cl.transitions[:3]]
+    assert first == [(4.4702, "stable", "flutter", "hopf"), (4.9186, "flutter", "stable", "hopf"),
+                     (5.1989, "stable", "flutter", "hopf")]
+
+
 def test_beck_column_converges_at_second_order_to_20_05():
     res = rod_critical_loads("beck", links=(8, 16, 32))
     errs = [20.0509 - r.flutter for r in res.rows]  # Beck (1952): 20.05 EI/L^2

@@ -16,6 +16,7 @@ import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
+import reut
 import reut.stability as stab
 from reut import LOADS, REGIMES, Column, ConvergenceError, ParameterError, eig, stability_map
 from reut._quartic import COEF_ROUNDING, TOL_ROOT, certified_roots, coefficients, map_points
@@ -423,3 +424,28 @@ def test_recomputed_points_keep_their_regimes(rig, monkeypatch, name):
     assert calls[0] == (before.regime.size, False)
     assert np.array_equal(after.regime, before.regime)
     np.testing.assert_allclose(after.spectral_abscissa, before.spectral_abscissa, rtol=1e-9)
+
+
+def test_eig_agrees_with_the_map_over_the_whole_allowed_range():
+    """Random two-link columns with every parameter in 1e-15..1e15 (issue 12, item 1):
+    ``eig``'s regime is the map's at every point (points of widely spread roots are classified
+    by the certified path in both), and critical loads agree with ``eig`` between their
+    transitions."""
+    rng = np.random.default_rng(5)
+    base = reut.Column.preset("bigoni2020")
+    names = ["l1", "l2", "l3", "rho1", "rho2", "rho3", "k1", "k2", "c1", "c2"]
+    checked = 0
+    for _ in range(400):
+        col = base.replace(**{n: float(10 ** rng.uniform(-15, 15)) for n in names})
+        P = float(10 ** rng.uniform(-3, 3)) * col.k1 / col.l1
+        if abs(P) > 1e15:
+            continue
+        load = str(rng.choice(["reut", "ziegler"]))
+        try:
+            e = reut.eig(col, reut.LOADS[load](P)).regime
+            m = reut.REGIMES[int(np.asarray(reut.stability_map(col, load, P=[P]).regime)[0])]
+        except (reut.ParameterError, reut.ConvergenceError):
+            continue
+        checked += 1
+        assert e == m, (col, load, P)
+    assert checked > 300

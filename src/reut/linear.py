@@ -611,27 +611,39 @@ def eig(column, load: Load) -> Eigen:
         return chain_eig(chain, load)
     cls, P = type(load), load.P
     coef = _coefficients_at(column, cls, P)
+    E = stiffness_matrix(column) + P * _lmat(column, cls)
+    M = mass_matrix(column)
+    Cm = damping_matrix(column)
     if column.damped:
-        values, vectors = np.linalg.eig(_state_matrices(column, cls, np.array([P]))[0])
+        # the certified roots of the quartic (reut._quartic: each to 1e-10 of its own size,
+        # the small ones too, which the 4x4 state matrix loses when the roots' sizes differ
+        # by many orders); where they cannot be proven (a near-multiple root), the state
+        # matrix's eigenvalues
+        from ._quartic import certified_roots
+
+        roots, ok = certified_roots(np.ascontiguousarray(np.atleast_2d(coef), dtype=float))
+        values = (roots[0] if ok[0] else
+                  np.linalg.eigvals(_state_matrices(column, cls, np.array([P]))[0]))
     else:
         values = _biquadratic_roots(coef)
-        E = stiffness_matrix(column) + P * _lmat(column, cls)
-        M = mass_matrix(column)
-        vectors = np.empty((4, 4), complex)
-        for i, s in enumerate(values):
-            D = M * s * s + E
-            a = np.array([D[0, 1], -D[0, 0]])
-            b = np.array([D[1, 1], -D[1, 0]])
-            v = a if np.linalg.norm(a) >= np.linalg.norm(b) else b
-            x = np.concatenate([v, s * v])
-            vectors[:, i] = x / np.linalg.norm(x)
+    vectors = np.empty((4, 4), complex)
+    for i, s in enumerate(values):  # the null vector of M s^2 + C s + E, and s times it
+        D = M * s * s + Cm * s + E
+        a = np.array([D[0, 1], -D[0, 0]])
+        b = np.array([D[1, 1], -D[1, 0]])
+        v = a if np.max(np.abs(a)) >= np.max(np.abs(b)) else b
+        v = v / max(np.max(np.abs(v)), 1e-300)  # scaled first: no overflow in the norm
+        x = np.concatenate([v, s * v]) if abs(s) <= 1.0 else np.concatenate([v / s, v])
+        vectors[:, i] = x / max(np.linalg.norm(x), 1e-300)
     order = np.lexsort((-values.imag, -values.real))
     values, vectors = values[order], vectors[:, order]
     if cls.conservative:
-        E = stiffness_matrix(column) + P * _lmat(column, cls)
         regime = REGIMES[int(static_regimes(E[0, 0], E[0, 1], E[1, 1]))]
     else:
-        regime = REGIMES[int(classify(values, coef))]
+        code = classify(values, coef)
+        if column.damped:
+            code = _certified(column, cls, np.array([P]), values[None], np.atleast_1d(code))[0]
+        regime = REGIMES[int(code)]
     return Eigen(cls.name, P, values, vectors, regime)
 
 
@@ -669,7 +681,31 @@ def _regimes_at(column, load, P: np.ndarray) -> np.ndarray:
     coef = _coefficients_at(column, cls, P)
     if not column.damped:
         return classify(_biquadratic_roots(coef), coef)
-    return classify(np.linalg.eigvals(_state_matrices(column, load_class(load), P)), coef)
+    lam = np.linalg.eigvals(_state_matrices(column, load_class(load), P))
+    return _certified(column, cls, P, lam, classify(lam, coef))
+
+
+#: Points whose roots' magnitudes span more than this are classified by the certified batched
+#: path of :mod:`reut.stability` (the 4x4 state matrix loses the small roots there, and the
+#: Hurwitz quantities their sign).
+_SPREAD = 1e5
+
+
+def _certified(column, cls, P, lam, codes):
+    """``codes``, with the points of widely spread roots reclassified by
+    :func:`reut.stability.stability_map` (certified roots, rounding-proof verdicts), so that
+    :func:`eig`, :func:`critical_loads` and the maps agree at every point."""
+    size = np.abs(lam)
+    big, small = size.max(axis=-1), size.min(axis=-1)
+    wide = np.asarray(big > _SPREAD * np.maximum(small, 1e-300 * np.maximum(big, 1e-300)))
+    if not np.any(wide):
+        return codes
+    from .stability import stability_map
+
+    codes = np.array(codes, copy=True).reshape(np.shape(P))
+    Pw = np.asarray(P, dtype=float)[wide.reshape(np.shape(P))]
+    codes[wide.reshape(np.shape(P))] = np.asarray(stability_map(column, cls, P=Pw).regime)
+    return codes
 
 
 # -- Routh-Hurwitz -------------------------------------------------------------------------------

@@ -386,6 +386,9 @@ def _scan_unstable(pen: _Pencil, base: np.ndarray, edges: np.ndarray):
         # point of base just inside them)
         inner = base[((base > edges[k]) | ((k == 0) & (base == edges[0])))
                      & ((base < edges[k + 1]) | ((k == last) & (base == edges[-1])))]
+        # its midpoint, unstable, too: next to a weak crossing the points just inside count
+        # as marginal by the rule's tolerance, and a narrow window would be missed
+        inner = np.unique(np.append(inner, mids[k]))
         if inner.size < 2:  # two exact edges closer than the points either side of them
             probes.append(mids[k:k + 1])
             codes.append(mid_codes[k:k + 1])
