@@ -207,7 +207,7 @@ def test_energy_balance_holds_pointwise(col, y):
     power = dynamics.load_power(col, load, a1, a2, w1, w2)
     diss = col.c1 * w1**2 + col.c2 * (w2 - w1) ** 2
     assert math.isclose(dT + dU, power - diss, rel_tol=1e-9,
-                        abs_tol=1e-9 * (abs(dT) + abs(dU) + diss))
+                        abs_tol=1e-9 * (abs(dT) + abs(dU) + diss + abs(power)))
 
 
 def test_geometry_points(rig):

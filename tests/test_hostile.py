@@ -67,12 +67,22 @@ def test_from_toml_of_none_names_the_type():
 
 
 # -- 4. valid parameters that once gave internal errors ----------------------------------------
-def test_extreme_column_gives_a_result_not_an_internal_error(capsys):
-    """`reut critical --set rho1=1e15 --set l1=1e15 --set k1=1e-15` (issue 12, class 4)."""
-    assert main(["critical", "--set", "rho1=1e15", "--set", "l1=1e15", "--set",
-                 "k1=1e-15"]) == 0
+def test_extreme_column_gives_a_reason_not_an_internal_error(capsys):
+    """`reut critical --set rho1=1e15 --set l1=1e15 --set k1=1e-15` (issue 12, class 4): M
+    and K are too ill-conditioned (cond 1e62, 2e15) for double precision, a numerical failure
+    that says so (a stiff second hinge, k2 = 1e15, once gave a buckling load off by 20 %)."""
+    err = one_line_error(capsys, ["critical", "--set", "rho1=1e15", "--set", "l1=1e15",
+                                  "--set", "k1=1e-15"], code=1)
+    assert "numerical failure" in err and "cond(M)" in err
+    err = one_line_error(capsys, ["critical", "--load", "dead", "--set", "k2=1e15"], code=1)
+    assert "cond(K)" in err
+
+
+def test_tiny_but_well_conditioned_column_prints_its_loads(capsys):
+    """Stiffnesses of 1e-15 N m/rad: loads of about 1e-15 N, printed with their exponent."""
+    assert main(["critical", "--load", "dead", "--set", "k1=1e-15", "--set", "k2=1e-15"]) == 0
     out = capsys.readouterr().out
-    assert "e-30" in out  # the contact load's static boundary, 1e-30 N: no longer "0.000000"
+    assert "e-15" in out and "0.000000  stable" not in out
 
 
 def test_random_extreme_columns_give_results_or_reasons():

@@ -194,5 +194,8 @@ def real_array(what: str, value, unit: str, rule: str = "any",
 
 
 def _brief(value) -> str:
-    text = repr(value)
+    try:
+        text = repr(value)
+    except ValueError:  # an int beyond Python's 4300-digit limit for str()
+        return "an integer of more than 4300 digits"
     return text if len(text) <= SHOWN else text[:SHOWN] + f"... ({len(text)} characters)"

@@ -107,6 +107,16 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
 MAX_TOML_BYTES = 1 << 20
 
 
+def _toml_float(text: str) -> float:
+    """A TOML float, refusing one that underflows to 0 or overflows (``1e-400``, ``1e400``)
+    instead of reading it silently (TOML's grammar, underscores included, is tomllib's)."""
+    from ._checks import read_number
+
+    if text.lstrip("+-") in ("inf", "nan"):
+        return float(text)
+    return read_number(text.replace("_", ""))
+
+
 def read_toml(path, what: str = "config file") -> dict:
     """Read a small TOML file into a dict, every failure one :class:`ParameterError`.
 
@@ -143,7 +153,7 @@ def read_toml(path, what: str = "config file") -> dict:
         raise ParameterError(f"{what} {text!r} is larger than {MAX_TOML_BYTES} bytes; allowed: "
                              "a small TOML file of parameters")
     try:
-        return tomllib.loads(raw.decode("utf-8"))
+        return tomllib.loads(raw.decode("utf-8"), parse_float=_toml_float)
     except UnicodeDecodeError:
         raise ParameterError(f"{what} {text!r} is not UTF-8 text; allowed: a TOML file") from None
     except RecursionError:

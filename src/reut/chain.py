@@ -146,7 +146,8 @@ def load_matrix_of(code: int, lengths):
 
 def _array(key: str, value, n: int | None) -> tuple[float, ...]:
     unit, rule, per_link, _ = CHAIN_KEYS[key]
-    if isinstance(value, bool) or not isinstance(value, list | tuple | np.ndarray):
+    if (isinstance(value, bool) or not isinstance(value, list | tuple | np.ndarray)
+            or (isinstance(value, np.ndarray) and value.ndim != 1)):
         raise ParameterError(f"chain {key} = {_short(value)} is not an array; allowed: a list of "
                              f"{'N' if n is None else n} numbers [{unit}], one per link")
     if n is not None and len(value) != n:

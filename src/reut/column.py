@@ -393,7 +393,7 @@ def preset_citation(name: str) -> str:
 
 def _load_preset(name: str) -> dict[str, Any]:
     names = preset_names()
-    if name not in names:
+    if not isinstance(name, str) or name not in names:
         raise ParameterError(f"unknown preset {name!r}; allowed: {', '.join(names)}")
     text = resources.files("reut").joinpath("presets", f"{name}.toml").read_text("utf-8")
     return tomllib.loads(text)

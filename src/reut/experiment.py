@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ._checks import real
 from .errors import ParameterError
 
 __all__ = [
@@ -202,6 +203,7 @@ def check_measurements(column=None, measurements=MEASUREMENTS) -> tuple[Interval
         if not isinstance(m, Measurement):
             raise ParameterError(f"measurement {m!r} is not a Measurement; allowed: "
                                  "Measurement(kind, P, text, source)")
+        real(f"measured {m.kind} threshold P", m.P, "N", "any", (0.0, 1e15))
     pred = predicted_thresholds(column)
     out = []
     for m in measurements:

@@ -201,6 +201,34 @@ def _dispatch(structure):
                          "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
 
 
+#: Largest condition number of ``M`` or ``K`` for which the linear analysis answers: the
+#: results lose about ``cond * 1e-16`` relative (a stiff second hinge, k2 = 1e12 k1, moves the
+#: buckling load in its 5th digit; k2 = 1e15 k1 in its first), so beyond 1e9 -- 6 digits
+#: left -- it reports a numerical failure instead of a number.
+MAX_CONDITION = 1e9
+
+
+def _analysed(structure):
+    """:func:`_dispatch` for the analyses (eig, critical loads, ...): also refuses, as a
+    :class:`~reut.errors.ConvergenceError`, a structure whose ``M`` or ``K`` is too
+    ill-conditioned for double precision (parameters together spanning too many orders of
+    magnitude, though each is within 1e-15..1e15)."""
+    from .errors import ConvergenceError
+
+    column, chain = _dispatch(structure)
+    checks = [("M", mass_matrix(structure), "masses and lengths"),
+              ("K", stiffness_matrix(structure), "hinge stiffnesses")]
+    for name, matrix, what in checks:
+        cond = np.linalg.cond(matrix)
+        if not cond <= MAX_CONDITION:
+            raise ConvergenceError(
+                f"the {what} span too many orders of magnitude for double precision: "
+                f"cond({name}) = {cond:.3g} > {MAX_CONDITION:g}, beyond which critical loads, "
+                "eigenvalues and regimes are no longer reliable; bring the parameters closer "
+                "to each other's scale")
+    return column, chain
+
+
 def _lmat(column, cls) -> np.ndarray:
     """The two-link load matrix from the lengths alone (a column or a two-link view)."""
     return np.array(cls.matrix_entries(column.l1, column.l2), dtype=float)
@@ -443,7 +471,7 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
     determinant.
     """
     cls = load_class(load)
-    column, chain = _dispatch(column)
+    column, chain = _analysed(column)
     if chain is not None:
         from .linear_chain import chain_characteristic_polynomial
 
@@ -604,7 +632,7 @@ def eig(column, load: Load) -> Eigen:
         raise ParameterError(
             f"load = {load!r} must be a load with its magnitude, e.g. Reut(5.0) [N]"
         )
-    column, chain = _dispatch(column)
+    column, chain = _analysed(column)
     if chain is not None:
         from .linear_chain import chain_eig
 
@@ -768,7 +796,7 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
         chain of N != 2 links a :class:`reut.linear_chain.HurwitzTest` with the ``2N``
         Hurwitz determinants.
     """
-    column, chain = _dispatch(column)
+    column, chain = _analysed(column)
     if chain is not None:
         from .linear_chain import chain_routh_hurwitz
 
@@ -942,8 +970,9 @@ def quasistatic_loads(column, load, P_range=None) -> tuple[float, ...]:
     tuple of float
         Ascending; empty for the Ziegler and Reut loads, whose ``det(K + P L) = k1 k2``.
     """
+    _dispatch(column)  # a structure, before its default range is read
     lo, hi = _check_range(P_range if P_range is not None else default_range(column))
-    column, chain = _dispatch(column)
+    column, chain = _analysed(column)
     if chain is not None:
         from .linear_chain import chain_quasistatic_loads
 
@@ -988,8 +1017,9 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     [5.55, 20.44]
     """
     cls = load_class(load)
+    _dispatch(column)  # a structure, before its default range is read
     lo, hi = _check_range(P_range if P_range is not None else default_range(column))
-    column, chain = _dispatch(column)
+    column, chain = _analysed(column)
     if chain is not None:
         from .linear_chain import chain_critical_loads
 

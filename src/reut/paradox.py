@@ -219,13 +219,28 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
 
     ch = as_chain(column)
     d = (np.array(ch.stiffnesses) / ch.stiffnesses[0] if damping is None
-         else np.asarray(damping, dtype=float))
+         else _damping(damping, ch.links))
     limit = limit_flutter_load(ch, name, damping=d)  # validates d
     fl = np.array([flutter_load(ch.replace(viscosities=list(x * d)), name, P_range)
                    for x in cs])
     undamped = flutter_load(ch.replace(viscosities=[0.0] * ch.links), name, P_range)
     r = float(d[1] / d[0]) if ch.links > 1 and d[0] > 0 else 0.0
     return ParadoxCurve(name, r, cs, fl, undamped, limit)
+
+
+def _damping(damping, n: int) -> np.ndarray:
+    """The relative viscosities ``d`` of N hinges: N finite values >= 0, not all 0 [-]."""
+    from ._checks import _brief, real_array
+
+    allowed = (f"damping = {_brief(damping)} is invalid; allowed: {n} finite values >= 0, "
+               "not all 0 (the relative viscosities of the hinges) [-]")
+    try:
+        d = real_array("damping", damping, "-", "nonnegative", (1e-15, 1e15))
+    except ParameterError:
+        raise ParameterError(allowed) from None
+    if d.shape != (n,) or not np.any(d > 0):
+        raise ParameterError(allowed)
+    return d
 
 
 def _limit_flutter_load_chain(chain, load, damping) -> float:
@@ -239,13 +254,7 @@ def _limit_flutter_load_chain(chain, load, damping) -> float:
     if damping is None:
         d = np.array(chain.stiffnesses) / chain.stiffnesses[0]
     else:
-        try:
-            d = np.asarray(damping, dtype=float)
-        except (TypeError, ValueError):
-            d = np.array([])
-        if d.shape != (n,) or not np.all(np.isfinite(d)) or np.any(d < 0) or not np.any(d > 0):
-            raise ParameterError(f"damping = {damping!r} is invalid; allowed: {n} finite values "
-                                 ">= 0, not all 0 (the relative viscosities of the hinges) [-]")
+        d = _damping(damping, n)
     cls = load_class(load)
     undamped = chain.replace(viscosities=[0.0] * n)
     cl = critical_loads(undamped, cls)

@@ -658,6 +658,14 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     if not isinstance(out, str | os.PathLike):
         raise ParameterError(f"output folder = {out!r} is not a folder name; allowed: a str or "
                              "a pathlib.Path")
+    if progress is not None and not callable(progress):
+        raise ParameterError(f"progress = {progress!r} is not callable; allowed: None or a "
+                             "function of one str")
+    for flag, value in (("quick", quick), ("mp4", mp4)):
+        if not isinstance(value, bool | np.bool_):
+            raise ParameterError(f"{flag} = {value!r} is not a bool; allowed: True or False")
+    if not os.fspath(out).strip():  # Path('') would be the current folder
+        raise ParameterError("output folder '' is empty; allowed: a folder name")
     out = Path(out)
     if not str(out).strip():
         raise ParameterError("output folder '' is empty; allowed: a folder name")

@@ -46,7 +46,8 @@ MAX_STEPS = 10**12
 
 def _values(name: str, value, unit: str, n: int) -> tuple[float, ...]:
     """``n`` finite real numbers (one per link), or a ParameterError naming the input."""
-    items = value if isinstance(value, list | tuple | np.ndarray) else None
+    items = (value if isinstance(value, list | tuple) or
+             (isinstance(value, np.ndarray) and value.ndim == 1) else None)
     ok = items is not None and len(items) == n
     if ok:
         try:
@@ -67,7 +68,7 @@ def _max_step(value) -> float:
     return real("max_step", value, "s", "positive")
 
 
-#: Integrators whose step is bounded by the stability of an explicit method.
+#: Integrators whose step is bounded by the stability of an explicit method (not rodas4).
 _EXPLICIT = ("dopri5", "rk23", "scipy-RK45", "scipy-RK23", "scipy-DOP853")
 
 
@@ -88,19 +89,24 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
     from scipy.linalg import eigvalsh
 
     try:
-        w2 = float(eigvalsh(chain.stiffness_matrix(), chain.mass_matrix())[-1])
+        M = chain.mass_matrix()
+        w2 = float(eigvalsh(chain.stiffness_matrix(), M)[-1])
+        # an overdamped mode decays at up to the largest eigenvalue of (C, M) [1/s]
+        d = float(eigvalsh(chain.damping_matrix(), M)[-1]) if chain.damped else 0.0
     except (np.linalg.LinAlgError, ValueError):
         return
-    if not (w2 > 0 and math.isfinite(w2)):
+    rate = max(math.sqrt(w2) if w2 > 0 else 0.0, d)
+    if not (rate > 0 and math.isfinite(rate)):
         return
-    needed = t_end * math.sqrt(w2) / 8.0
+    needed = t_end * rate / 8.0
     if needed > max_steps:
         raise ParameterError(
             f"t_end = {t_end:g} s cannot be reached in max_steps = {max_steps:g} steps: the "
-            f"{name} step is bounded by its stability limit at the fastest natural "
-            f"frequency ({math.sqrt(w2):.4g} rad/s), so the run needs at least {needed:.3g} "
-            f"steps; allowed: t_end <= {8.0 * max_steps / math.sqrt(w2):.3g} s, or a larger "
-            "max_steps")
+            f"{name} step is bounded by its stability limit at the fastest rate of the "
+            f"unloaded structure ({rate:.4g} 1/s: its natural frequencies and the decay of "
+            f"its damped modes), so the run needs at least {needed:.3g} steps; allowed: "
+            f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps, or method='rodas4' "
+            "(implicit, not bounded so)")
 
 
 def default_grid(t_end: float) -> np.ndarray:
@@ -176,7 +182,9 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     n = chain.links
     a0 = _values("alpha0", alpha0, "rad", n)
     w0 = _values("omega0", (0.0,) * n if omega0 is None else omega0, "rad/s", n)
-    t_end = real("t_end", t_end, "s", "positive")
+    t_end = real("t_end", t_end, "s", "positive", (1e-15, 1e15))
+    if not isinstance(strict, bool | np.bool_):
+        raise ParameterError(f"strict = {strict!r} is not a bool; allowed: True or False")
     rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
                     lambda x: _MIN_RTOL <= x < 1.0)
     atol = real("atol", atol, "rad, rad/s", "positive")
@@ -197,7 +205,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     else:
         try:
             user = np.array(t_eval, dtype=float).ravel()
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             user = None
         if user is not None and user.size and t_end < user[-1] <= t_end * (1 + 1e-12):
             user[-1] = t_end  # e.g. numpy.arange overshooting t_end by rounding

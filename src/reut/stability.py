@@ -240,7 +240,32 @@ def _assemble(column, cls, P, params) -> _Grid:
         )
     entries = (v["P"], m11, m12, m22, C[0][0], C[0][1], C[1][1], K[0][0], K[0][1], K[1][1],
                L[0][0], L[0][1], L[1][0], L[1][1])  # fmt: skip
+    _check_condition(arrays, (("M", m11, m12, m22, "masses and lengths"),
+                              ("K", K[0][0], K[0][1], K[1][1], "hinge stiffnesses")))
     return _Grid(cls, arrays, arrays["P"].shape, v, entries)
+
+
+def _check_condition(arrays, matrices) -> None:
+    """The rule of :func:`reut.linear._analysed` at every point: ``cond(M)`` and ``cond(K)``
+    at most :data:`reut.linear.MAX_CONDITION`, else the first point beyond it is refused (its
+    roots come from coefficients that double precision cannot form)."""
+    from .linear import MAX_CONDITION
+
+    shape = arrays["P"].shape
+    for name, a, b, d, what in matrices:
+        a, b, d = (np.broadcast_to(np.asarray(x, dtype=float), shape) for x in (a, b, d))
+        mean, half = 0.5 * (a + d), np.hypot(0.5 * (a - d), b)  # eigenvalues mean +- half
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            lo = (a * d - b * b) / (mean + half)  # the small one, without cancellation
+            cond = np.abs((mean + half) / lo)
+        bad = ~(cond <= MAX_CONDITION)
+        if np.any(bad):
+            k = np.unravel_index(int(np.argmax(bad)), shape)
+            where = ", ".join(f"{n} = {float(x[k]):.6g}" for n, x in arrays.items())
+            raise ConvergenceError(
+                f"the point {where} cannot be decided: its {what} span too many orders of "
+                f"magnitude for double precision (cond({name}) = {float(cond[k]):.3g} > "
+                f"{MAX_CONDITION:g}); bring the parameters closer to each other's scale")
 
 
 def _matrices(cls, v):
