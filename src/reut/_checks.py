@@ -167,22 +167,13 @@ def real_array(what: str, value, unit: str, rule: str = "any",
     ParameterError
         If ``value`` is not an array of real numbers of that shape, or a value is out of range.
     """
-    import numpy as np
-
     allowed = RULES[rule] + (f", of magnitude {magnitude[0]:g} to {magnitude[1]:g}"
                              if magnitude is not None and magnitude[0] > 0 else "")
     kind = "an array of real numbers" if ndim == 1 else f"a {ndim}-D array of real numbers"
-    if isinstance(value, str | bytes | dict | set | frozenset) or value is None:
+    arr = float_array(value)
+    if arr is None:
         raise ParameterError(f"{what} = {_brief(value)} is not {kind}; allowed: {allowed} "
                              f"[{unit}]")
-    try:
-        raw = np.asarray(value)
-        if raw.dtype.kind not in "iuf" or raw.dtype == bool:
-            raise TypeError
-        arr = np.asarray(raw, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise ParameterError(f"{what} = {_brief(value)} is not {kind}; allowed: {allowed} "
-                             f"[{unit}]") from None
     if ndim == 1 and arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != ndim or arr.size == 0:
@@ -191,6 +182,22 @@ def real_array(what: str, value, unit: str, rule: str = "any",
     for x in arr.flat:
         real(what, float(x), unit, rule, magnitude)
     return arr
+
+
+def float_array(value):
+    """``value`` as a float64 array when it is an array (or scalar) of real numbers -- not a
+    string, a set, a dict, None, booleans or complex numbers -- else None."""
+    import numpy as np
+
+    if isinstance(value, str | bytes | dict | set | frozenset) or value is None:
+        return None
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "iuf" or raw.dtype == bool:
+            return None
+        return np.asarray(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return None
 
 
 def _brief(value) -> str:

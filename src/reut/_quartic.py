@@ -252,6 +252,19 @@ def _fast(p0, p1, p2, p3, p4, out):
 
 
 # -- the robust path -----------------------------------------------------------------------------
+@nb.njit(cache=True, inline="always")
+def _scale_exponents(q, n, z):
+    """``(k, ex)``: ``|z| = m 2^k`` (``m`` in [0.5, 1)) and the largest binary exponent of the
+    terms ``q_j z^j`` (for the exact rescalings by powers of two of the evaluations)."""
+    _m, k = math.frexp(abs(z))
+    ex = -(1 << 30)
+    for j in range(n + 1):
+        if q[j] != 0.0:
+            _mj, ej = math.frexp(q[j])
+            ex = max(ex, ej + k * j)
+    return k, ex
+
+
 @nb.njit(cache=True)
 def _scaled_eval(q, n, z, with_derivative):
     """p(z) = sum q[k] z^k at the scale of z: returns (F, F', G, ex, k).
@@ -260,13 +273,7 @@ def _scaled_eval(q, n, z, with_derivative):
     largest term at ``|z|`` is of order one, ``p(z) = 2^ex F``, ``p'(z) = 2^(ex - k) F'`` and
     ``G = sum |b_j| |y|^j`` bounds the terms (for the rounding bound ``_HORNER G``).
     """
-    az = abs(z)
-    _m, k = math.frexp(az)
-    ex = -(1 << 30)
-    for j in range(n + 1):
-        if q[j] != 0.0:
-            _mj, ej = math.frexp(q[j])
-            ex = max(ex, ej + k * j)
+    k, ex = _scale_exponents(q, n, z)
     y = complex(math.ldexp(z.real, -k), math.ldexp(z.imag, -k))
     ay = abs(y)
     F = 0j
@@ -342,13 +349,7 @@ def _scaled_eval_dd(q, n, z):
     ``|F - exact|`` (one rounding of F plus a double-double Horner bound ~ eps^2 G, and the
     underflow of tiny rescaled coefficients).
     """
-    az = abs(z)
-    _m, k = math.frexp(az)
-    ex = -(1 << 30)
-    for j in range(n + 1):
-        if q[j] != 0.0:
-            _mj, ej = math.frexp(q[j])
-            ex = max(ex, ej + k * j)
+    k, ex = _scale_exponents(q, n, z)
     yr, yi = math.ldexp(z.real, -k), math.ldexp(z.imag, -k)
     ay = math.sqrt(yr * yr + yi * yi)
     fr, frl, fi, fil = 0.0, 0.0, 0.0, 0.0

@@ -152,18 +152,12 @@ def _bounded(what: str, value, unit: str, interval: str, ok) -> float:
 
 def _samples(what: str, value, unit: str, size: int | None) -> np.ndarray:
     """A 1-D array of real numbers (non-finite values allowed: they mean a failed run)."""
-    from ._checks import _brief
+    from ._checks import _brief, float_array
 
-    try:
-        if isinstance(value, str | bytes | dict | set) or value is None:
-            raise TypeError
-        raw = np.asarray(value)
-        if raw.dtype.kind not in "iuf" or raw.dtype == bool:
-            raise TypeError
-        arr = np.asarray(raw, dtype=float)
-    except (TypeError, ValueError, OverflowError):
+    arr = float_array(value)
+    if arr is None:
         raise ParameterError(f"{what} = {_brief(value)} is not an array of real numbers; "
-                             f"allowed: samples [{unit}]") from None
+                             f"allowed: samples [{unit}]")
     if arr.ndim != 1 or (size is not None and arr.size != size):
         raise ParameterError(f"{what} has shape {arr.shape}; allowed: one value per sample time "
                              f"({size if size is not None else 'a 1-D array'}) [{unit}]")
