@@ -304,3 +304,14 @@ def test_chart_with_heavy_damping_is_drawn(tmp_path, capsys):
     assert main(["plot", "chart", "--c-max", "500", "--grid", "41", "21", "--out",
                  str(out)]) == 0
     assert out.stat().st_size > 1000
+
+
+def test_public_simulate_is_the_function_whatever_the_import_order():
+    """`reut.simulate` is the function even after its module reut.simulate was imported
+    first (the public names load on first use; the submodule must not replace them)."""
+    code = ("import reut.simulate, reut.cli_simulate; import reut; from reut import simulate; "
+            "assert callable(reut.simulate) and callable(simulate), reut.simulate; "
+            "import sys; assert sys.modules['reut.simulate'].simulate is simulate")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert res.returncode == 0, res.stderr

@@ -504,23 +504,26 @@ def test_linear_captions_quote_the_column_computed():
 
 
 def test_sigterm_ends_reproduce_through_its_clean_up():
+    """SIGTERM during reut's command line is an interrupt (reut.cli.Terminated): the clean-up
+    of reproduce (its finally) runs, and the old handler is back afterwards."""
     import os
     import signal
     import time
 
-    from reut.cli_report import _unless_terminated
+    from reut.cli import Terminated, _catch_termination
 
     before = signal.getsignal(signal.SIGTERM)
     cleaned = []
-
-    def work():
-        try:
-            os.kill(os.getpid(), signal.SIGTERM)
-            time.sleep(5)
-        finally:
-            cleaned.append(True)  # where reproduce removes its temporary folder
-
-    with pytest.raises(SystemExit) as exc:
-        _unless_terminated(work)
-    assert exc.value.code == 128 + signal.SIGTERM and cleaned == [True]
+    old = _catch_termination()
+    try:
+        with pytest.raises(Terminated) as exc:
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(5)
+            finally:
+                cleaned.append(True)  # where reproduce removes its temporary folder
+    finally:
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+    assert exc.value.signum == signal.SIGTERM and cleaned == [True]
     assert signal.getsignal(signal.SIGTERM) == before

@@ -11,6 +11,8 @@ ordinary interrupt, not a traceback from the middle of an import).
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 
 __version__ = "0.1.0"
 
@@ -60,3 +62,18 @@ def __getattr__(name: str):
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_SOURCES))
+
+
+class _Package(types.ModuleType):
+    """The package's module type: a submodule named like a public function (``reut.simulate``,
+    the module of :func:`simulate`) does not replace the function when it is imported (the
+    import system sets the parent's attribute; with the names loaded on first use that would
+    depend on the order of imports). The submodule stays in ``sys.modules``."""
+
+    def __setattr__(self, name, value):
+        if _SOURCES.get(name) and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

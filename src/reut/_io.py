@@ -56,7 +56,8 @@ def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
                              f"{len(os.fsencode(p.name))} bytes; allowed: at most {NAME_MAX}")
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
-        raise ParameterError(f"{what} {text!r}: folder {str(folder)!r} does not exist")
+        why = "is a file, not a folder" if folder.exists() else "does not exist"
+        raise ParameterError(f"{what} {text!r}: folder {str(folder)!r} {why}")
     if p.is_dir():
         raise ParameterError(f"{what} {text!r} is a folder; allowed: a file name")
     if suffixes is not None and p.suffix.lower().lstrip(".") not in suffixes:

@@ -94,8 +94,8 @@ def _parse_number(name: str, text: str):
     except ValueError as exc:
         if "not a number" in str(exc):
             return text if len(text) <= 40 else shown(text)
-        raise ParameterError(f"--set {name}={shown(text)[1:-1]}: {exc}; allowed: a decimal "
-                             "number such as 0.6, or 0") from None
+        raise ParameterError(f"--set {name}: {exc}; allowed: a decimal number such as 0.6, "
+                             "or 0") from None
 
 
 RIG_NAMES = ("v_p", "mu_s", "mu_d", "eps")

@@ -327,7 +327,8 @@ def _cmax(args, column) -> float:
                              "--ratio")
     if args.ratio is None:
         args.ratio = 1.0
-    c_max = args.c_max if args.c_max is not None else max(4.0 * _first_hinge(column)[0], 0.05)
+    c_max = (args.c_max if args.c_max is not None
+             else min(max(4.0 * _first_hinge(column)[0], 0.05), MAGNITUDE[1]))
     if args.c_max is not None and not c_max <= MAGNITUDE[1]:
         raise ParameterError(f"--c-max = {c_max:g} [{_VISC}] is too large; allowed: a number "
                              f"> 0 and <= {MAGNITUDE[1]:g} [{_VISC}]")
@@ -496,27 +497,6 @@ def run_animate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _unless_terminated(work):
-    """Run ``work()`` with SIGTERM turned into SystemExit, so that its clean-up runs.
-
-    ``reproduce`` removes its temporary folder on any exception; a plain SIGTERM would end the
-    process without it (the previous report stays intact either way).
-    """
-    import signal
-
-    def terminate(signum, frame):
-        raise SystemExit(128 + signum)
-
-    try:
-        previous = signal.signal(signal.SIGTERM, terminate)
-    except ValueError:  # not the main thread: leave the signals alone
-        return work()
-    try:
-        return work()
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def run_reproduce(args: argparse.Namespace) -> int:
     """``reut reproduce``: the whole paper into one folder, progress on stderr.
 
@@ -546,9 +526,9 @@ def run_reproduce(args: argparse.Namespace) -> int:
     def progress(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)
 
-    res = _unless_terminated(
-        lambda: reproduce(out, quick=args.quick, progress=progress, mp4=not args.no_mp4)
-    )
+    # SIGTERM and SIGHUP arrive as reut.cli.Terminated (an interrupt): reproduce removes its
+    # temporary folder on the way out, and the command line says "interrupted (SIGTERM)"
+    res = reproduce(out, quick=args.quick, progress=progress, mp4=not args.no_mp4)
     for s in res.skipped:
         print(f"reut: note: not produced: {s}", file=sys.stderr)
     for e in res.mismatches:

@@ -147,10 +147,12 @@ class Column:
         det = m11 * m22 - m12 * m12
         if not det > 1e-12 * max(m11 * m22, 1e-300):
             raise ParameterError(
-                "the column has no mass to move one of its degrees of freedom (mass matrix "
-                f"M = [[{m11:.3g}, {m12:.3g}], [{m12:.3g}, {m22:.3g}]] kg m^2 is singular); "
-                "allowed: masses that move both bars, e.g. rho2 > 0 or rho3 > 0 alone, or "
-                "m_tip > 0 together with rho1 > 0 or m_hinge > 0"
+                "the column has no mass to move one of its degrees of freedom, or its masses "
+                "span too many orders of magnitude for double precision (mass matrix "
+                f"M = [[{m11:.3g}, {m12:.3g}], [{m12:.3g}, {m22:.3g}]] kg m^2 is singular to "
+                "1e-12); allowed: masses that move both bars, e.g. rho2 > 0 or rho3 > 0 alone, "
+                "or m_tip > 0 together with rho1 > 0 or m_hinge > 0, within a few orders of "
+                "magnitude of each other"
             )
 
     # -- construction -------------------------------------------------------------------------

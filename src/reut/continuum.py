@@ -41,7 +41,7 @@ import numpy as np
 
 from ._checks import real
 from .chain import Chain
-from .errors import ParameterError
+from .errors import ConvergenceError, ParameterError
 
 __all__ = ["ROD_KINDS", "RodRow", "RodLoads", "rod_chain", "rod_critical_loads"]
 
@@ -206,7 +206,14 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
         if vanishing:
             rows.append(RodRow(n, limit_flutter_load(chain, ROD_KINDS[kind]), None))
             continue
-        cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
+        try:
+            cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
+        except ConvergenceError as exc:  # worded for this function (EI/L^2, max_load, eta)
+            raise ConvergenceError(
+                f"the {kind} column of {n} links cannot be followed from 0 to max_load = "
+                f"{top:g} EI/L^2 (with eta = {eta:g}): {str(exc).split(': ', 1)[-1]}"
+                .replace("narrow the range (P_range, --range)",
+                         "lower max_load (--max-load) or the damping eta (--eta)")) from None
         rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))
     lf = ld = None
     if len(rows) >= 2:
