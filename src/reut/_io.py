@@ -18,6 +18,17 @@ __all__ = ["write_atomic", "check_output"]
 NAME_MAX = 255
 
 
+def _name(path, what: str, allowed: str) -> str:
+    """The text of a file name given as a str or a path, not empty."""
+    if not isinstance(path, str | os.PathLike):
+        raise ParameterError(f"{what} = {path!r} is not a file name; allowed: {allowed}, as a "
+                             "str or a pathlib.Path")
+    text = os.fspath(path)
+    if not text.strip():
+        raise ParameterError(f"{what} = {text!r} is empty; allowed: {allowed}")
+    return text
+
+
 def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
     """Check, before any work, that ``path`` can be written: its folder exists, it is no folder.
 
@@ -41,12 +52,7 @@ def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
         If the name is empty, the folder is missing, the path is a folder, or the suffix is not
         allowed.
     """
-    if not isinstance(path, str | os.PathLike):
-        raise ParameterError(f"{what} = {path!r} is not a file name; allowed: a str or a "
-                             "pathlib.Path")
-    text = str(path)
-    if not text.strip():
-        raise ParameterError(f"{what} = {text!r} is empty; allowed: a file name")
+    text = _name(path, what, "a file name")
     if text.endswith(("/", os.sep)):
         raise ParameterError(f"{what} {text!r} ends in a path separator (a folder); allowed: "
                              "a file name")
@@ -136,12 +142,7 @@ def read_toml(path, what: str = "config file") -> dict:
     """
     import tomllib
 
-    if not isinstance(path, str | os.PathLike):
-        raise ParameterError(f"{what} = {path!r} is not a file name; allowed: a str or a "
-                             "pathlib.Path of a TOML file")
-    text = str(path)
-    if not text.strip():
-        raise ParameterError(f"{what} {text!r} is empty; allowed: the path of a TOML file")
+    text = _name(path, what, "the path of a TOML file")
     p = Path(text)
     try:
         if not p.is_file():
