@@ -88,21 +88,20 @@ class _Poly:
     def __init__(self, c):
         self.c = [float(x) for x in c] or [0.0]
 
-    @staticmethod
-    def _wrap(x):
-        return x if isinstance(x, _Poly) else _Poly([x])
+    def _wrap(self, x):
+        return x if isinstance(x, _Poly) else type(self)([x])
 
     def __add__(self, other):
         a, b = self.c, self._wrap(other).c
         n = max(len(a), len(b))
-        return _Poly(
+        return type(self)(
             [(a[i] if i < len(a) else 0.0) + (b[i] if i < len(b) else 0.0) for i in range(n)]
         )
 
     __radd__ = __add__
 
     def __neg__(self):
-        return _Poly([-x for x in self.c])
+        return type(self)([-x for x in self.c])
 
     def __sub__(self, other):
         return self + (-self._wrap(other))

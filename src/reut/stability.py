@@ -46,6 +46,7 @@ from .linear import (
     REGIMES,
     _biquadratic_roots,
     _det2_poly,
+    _Poly,
     hinge_entries,
     static_regimes,
 )
@@ -328,44 +329,25 @@ class _Grid:
         return ", ".join(f"{n} = {float(a[where])!r}" for n, a in self.arrays.items())
 
 
-class _ArrayPoly:
+class _ArrayPoly(_Poly):
     """A polynomial in ``P`` whose coefficients are arrays, floats, :class:`_DD` or
     :class:`_Exact` numbers.
 
-    The arithmetic of :class:`reut.linear._Poly` operation for operation; it carries the
+    The arithmetic of :class:`reut.linear._Poly`, inherited; only the coefficients keep their
+    type and the product forms every term (a zero test is no test on arrays). It carries the
     recomputation of the coefficients (:func:`_precise`) in the same polynomials in ``P`` as
     the compiled pass, so that the terms that cancel exactly there (``det L = 0`` for the
     follower loads) are not formed at each load.
     """
 
-    __slots__ = ("c",)
+    __slots__ = ()
     __array_ufunc__ = None  # ndarray * _ArrayPoly defers to __rmul__
 
     def __init__(self, c):
         self.c = list(c)
 
-    @staticmethod
-    def wrap(x):
-        return x if isinstance(x, _ArrayPoly) else _ArrayPoly([x])
-
-    def __add__(self, other):
-        a, b = self.c, self.wrap(other).c
-        return _ArrayPoly([(a[i] if i < len(a) else 0.0) + (b[i] if i < len(b) else 0.0)
-                           for i in range(max(len(a), len(b)))])  # fmt: skip
-
-    __radd__ = __add__
-
-    def __neg__(self):
-        return _ArrayPoly([-x for x in self.c])
-
-    def __sub__(self, other):
-        return self + (-self.wrap(other))
-
-    def __rsub__(self, other):
-        return self.wrap(other) - self
-
     def __mul__(self, other):
-        a, b = self.c, self.wrap(other).c
+        a, b = self.c, self._wrap(other).c
         out = [0.0] * (len(a) + len(b) - 1)
         for i, x in enumerate(a):
             for j, y in enumerate(b):
@@ -373,12 +355,6 @@ class _ArrayPoly:
         return _ArrayPoly(out)
 
     __rmul__ = __mul__
-
-    def __call__(self, x):
-        acc = 0.0 * x
-        for a in reversed(self.c):
-            acc = acc * x + a
-        return acc
 
 
 _SPLIT = 134217729.0  # 2^27 + 1
@@ -543,7 +519,8 @@ def _polynomial(cls, v):
     """p0 .. p4 from the parameters and loads ``v`` (any number type), as polynomials in P."""
     M, C, K, L = _matrices(cls, v)
     Ep = [[_ArrayPoly([K[i][j], L[i][j]]) for j in range(2)] for i in range(2)]
-    return [_ArrayPoly.wrap(pj)(v["P"]) for pj in _det2_poly(M, C, Ep)]
+    return [(pj if isinstance(pj, _ArrayPoly) else _ArrayPoly([pj]))(v["P"])
+            for pj in _det2_poly(M, C, Ep)]
 
 
 def _eig_fallback(grid, idx, roots, codes, absc) -> None:
