@@ -73,11 +73,11 @@ def run_reut(repeat: int) -> dict:
 
     column = Column.preset("bigoni2020")
     load = FrictionReut(P0=P0)
-    simulate(column, load, A0, t_end=0.01)  # load the kernel outside the timings
+    simulate(column, load, A0, t_end=0.01, method="dopri5")  # load the kernel outside the timings
     walls, solves = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        tr = simulate(column, load, A0, t_end=T_END, rtol=RTOL, atol=ATOL)
+        tr = simulate(column, load, A0, t_end=T_END, rtol=RTOL, atol=ATOL, method="dopri5")
         walls.append(time.perf_counter() - t0)
         solves.append(tr.solve_seconds)
     return {"seconds": statistics.median(walls), "solve_seconds": statistics.median(solves),

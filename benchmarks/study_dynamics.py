@@ -1,16 +1,22 @@
 """Tables of docs/dynamics.md: the regularisation study and the rig's outcomes at 60 N.
 
 Prints Markdown. Every number comes from :func:`reut.simulate` on the bigoni2020 preset
-(Appendix B of Bigoni & Misseroni 2020) with the friction load; rtol 1e-8, atol 1e-10.
+(Appendix B of Bigoni & Misseroni 2020) with the friction load; rtol 1e-8, atol 1e-10, the
+explicit dopri5 method (whose step counts the tables show).
 
 Usage: ``python benchmarks/study_dynamics.py``  (about a minute on one core)
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-from reut import Column, FrictionReut, Reut, eig, simulate
+from reut import Column, FrictionReut, Reut, eig
+from reut import simulate as _simulate
+
+simulate = functools.partial(_simulate, method="dopri5")
 
 
 def regularisation(rig: Column) -> list[str]:

@@ -42,7 +42,7 @@ def test_c_reference_is_reuts_run(built, P0, alpha0, t_end, status):
     assert not isinstance(c, str), c
     assert c["status"] == status
     tr = simulate(Column.preset("bigoni2020"), FrictionReut(P0=P0), alpha0, t_end=t_end,
-                  rtol=1e-8, atol=1e-10)
+                  rtol=1e-8, atol=1e-10, method="dopri5")
     reut = {"final_state": list(tr.final_state), "final_time": tr.final_time,
             "n_steps": tr.n_steps}
     same, how = c_reference.same_run(reut, c)

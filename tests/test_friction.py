@@ -115,7 +115,7 @@ def test_in_band_is_the_regularisation_band(rig):
     ({"P0": math.nan}, "P0 = nan"),
     ({"P0": "15"}, "not a number"),
     ({"R": True}, "not a number"),
-    ({"P0": 15.0, "law": "coulomb"}, "law = 'coulomb'"),
+    ({"P0": 15.0, "law": "dahl"}, "law = 'dahl'"),
     ({"P0": 15.0, "law": ["martins"]}, r"law = \['martins'\] is unknown"),
     ({"P0": 15.0, "law": None}, "law = None is unknown"),
     ({"R": -1.0}, r"friction load R = -1.0 is out of range; allowed: a finite number >= 0, of "

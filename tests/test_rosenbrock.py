@@ -69,7 +69,7 @@ def test_rodas4_and_dopri5_give_the_same_limit_cycle():
     to 1e-6, with about a tenth of the steps."""
     col = reut.Column.preset("bigoni2020")
     load = reut.FrictionReut(P0=15.0)
-    d = reut.simulate(col, load, (0.01, 0.0), t_end=10.0)
+    d = reut.simulate(col, load, (0.01, 0.0), t_end=10.0, method="dopri5")
     r = reut.simulate(col, load, (0.01, 0.0), t_end=10.0, method="rodas4")
     assert d.outcome == r.outcome == "limit_cycle"
     assert r.amplitude_alpha1 == pytest.approx(d.amplitude_alpha1, rel=1e-6)

@@ -316,8 +316,8 @@ def test_a_non_finite_derived_quantity_is_a_failure_never_a_file(rig, monkeypatc
 
     real = sim.observables
 
-    def overflowing(*args):
-        out = real(*args)
+    def overflowing(*args, **kwargs):
+        out = real(*args, **kwargs)
         out["power"] = np.array(out["power"], dtype=float)
         out["power"][-1] = -np.inf
         return out

@@ -216,7 +216,7 @@ def _driver_source(n: int) -> str:
     from . import _kernels
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "ros_step", "propose_step",
-             "_dense_coefficients", "_dense", "margin", "integrate"]
+             "_dense_coefficients", "_dense", "margin", "_first_step", "integrate"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
     src = "\n\n".join(parts)
     for old, new in (("_physics.rhs(", "rhs_special("), ("    n = int(p[0])\n", f"    n = {n}\n"),

@@ -77,7 +77,8 @@ for _name in ("sliding_speed", "friction_mu", "load_value", "generalised_forces"
 for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
               "contact_distance", "rhs", "friction_dmu", "force_jacobian",
               "jacobian", "hinge_entry", "max_abs_angle", "head_position", "joint_position",
-              "workspace_size"):
+              "workspace_size", "motion", "sliding_acceleration", "stick_force",
+              "project_stick"):
     register_jitable(error_model="numpy")(getattr(_physics, _name))
 
 #: Kernel status codes (named in :data:`reut.integrate.STATUSES`).
@@ -339,6 +340,41 @@ def _dense(tq, t_old, h, y_old, Q, out):
         out[i] = y_old[i] + h * acc
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _first_step(p, y, f, t_end, rtol, atol, first_step, order, y_tmp, g, ws):
+    """The first step [s]: ``first_step`` if > 0, else scipy's heuristic
+    (``scipy.integrate._ivp.common.select_initial_step``, one evaluation of the field)."""
+    m = y.shape[0]
+    if first_step > 0.0:
+        return min(first_step, t_end)
+    d0 = 0.0
+    d1 = 0.0
+    for i in range(m):
+        sc = atol + abs(y[i]) * rtol
+        d0 += (y[i] / sc) ** 2
+        d1 += (f[i] / sc) ** 2
+    d0 = math.sqrt(d0 / m)
+    d1 = math.sqrt(d1 / m)
+    if d0 < 1e-5 or d1 < 1e-5:
+        h0 = 1e-6
+    else:
+        h0 = 0.01 * d0 / d1
+    h0 = min(h0, t_end)
+    for i in range(m):
+        y_tmp[i] = y[i] + h0 * f[i]
+    _physics.rhs(p, y_tmp, g, ws)
+    d2 = 0.0
+    for i in range(m):
+        sc = atol + abs(y[i]) * rtol
+        d2 += ((g[i] - f[i]) / sc) ** 2
+    d2 = math.sqrt(d2 / m) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1.0))
+    return min(100.0 * h0, h1, t_end)
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
               off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop):
@@ -427,37 +463,8 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
     _physics.rhs(p, y, f, ws)
     n_rhs += 1
 
-    # first step: scipy.integrate._ivp.common.select_initial_step
-    if first_step > 0.0:
-        h_abs = min(first_step, t_end)
-    else:
-        d0 = 0.0
-        d1 = 0.0
-        for i in range(m):
-            sc = atol + abs(y[i]) * rtol
-            d0 += (y[i] / sc) ** 2
-            d1 += (f[i] / sc) ** 2
-        d0 = math.sqrt(d0 / m)
-        d1 = math.sqrt(d1 / m)
-        if d0 < 1e-5 or d1 < 1e-5:
-            h0 = 1e-6
-        else:
-            h0 = 0.01 * d0 / d1
-        h0 = min(h0, t_end)
-        for i in range(m):
-            y_tmp[i] = y[i] + h0 * f[i]
-        _physics.rhs(p, y_tmp, g, ws)
-        n_rhs += 1
-        d2 = 0.0
-        for i in range(m):
-            sc = atol + abs(y[i]) * rtol
-            d2 += ((g[i] - f[i]) / sc) ** 2
-        d2 = math.sqrt(d2 / m) / h0
-        if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1.0))
-        h_abs = min(100.0 * h0, h1, t_end)
+    h_abs = _first_step(p, y, f, t_end, rtol, atol, first_step, order, y_tmp, g, ws)
+    n_rhs += 0 if first_step > 0.0 else 1
 
     g_old0 = margin(y, p, 0, alpha_max)
     g_old1 = margin(y, p, 1, alpha_max)
@@ -576,3 +583,262 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
             for i in range(m):
                 f[i] = K[ns, i]
     return status, t, y, y_out, k_out, n_acc, n_rej, n_rhs, n_band
+
+
+# -- exact Coulomb friction: an event-driven stick-slip driver ----------------------------------
+#: Contact modes of the exact Coulomb law (``Trajectory.mode``).
+SLIP_MINUS, STICK_MODE, SLIP_PLUS = -1, 0, 1
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _set_mode(p, pm, mode):
+    """The mode's vector field in ``pm``: slip is the Reut load at ``P = mode mu_d R``; stick
+    the load code :data:`reut._physics.STICK` (the constraint force)."""
+    if mode == STICK_MODE:
+        pm[1] = _physics.STICK
+    else:
+        pm[1] = _physics.REUT
+        pm[2] = mode * p[5] * p[3]
+
+
+@njit(cache=True, error_model="numpy")
+def _mode_load(p, mode, y, g, ws):
+    """The friction load ``P`` [N] in ``mode`` at ``y``."""
+    if mode == STICK_MODE:
+        return _physics.stick_force(p, y, g, ws)
+    return mode * p[5] * p[3]
+
+
+@njit(cache=True, error_model="numpy")
+def _mode_margin(p, mode, y, g, ws):
+    """Positive while ``mode`` holds: stick ``mu_s R - |P_stick|`` [N]; slip ``mode v_rel``."""
+    if mode == STICK_MODE:
+        return p[4] * p[3] - abs(_physics.stick_force(p, y, g, ws))
+    return mode * _physics.sliding_speed(p, y, y, p[6], int(p[0]))
+
+
+@njit(cache=True, error_model="numpy")
+def _mode_at_rest(p, y, g, ws):
+    """The mode of a contact at ``v_rel = 0``: stick when the force that keeps it,
+    ``|P_stick| < mu_s R``; else slip in the direction of ``P_stick``."""
+    P = _physics.stick_force(p, y, g, ws)
+    if abs(P) < p[4] * p[3]:
+        return STICK_MODE
+    return SLIP_PLUS if P > 0.0 else SLIP_MINUS
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
+                      off_blade, alpha_max, A, B, C, E, P, order, stop):
+    """Integrate the friction load with exact Coulomb friction, switching modes at events.
+
+    The explicit method of tableau (A, B, C, E, P) integrates the smooth vector field of the
+    current mode (see :mod:`reut.stickslip` for the model); a switch is an event located by
+    bisection on the dense output, as the driver's others (off the blade, ``alpha_max``):
+
+    * slip (``mode = +1 | -1``, ``P = mode mu_d R``) ends where ``mode v_rel`` reaches 0:
+      stick if ``|P_stick| < mu_s R`` there (the state projected onto ``v_rel = 0``), else a
+      reversal (slip the other way);
+    * stick (``P = P_stick``, :func:`reut._physics.stick_force`) ends where ``|P_stick|``
+      reaches ``mu_s R``: slip in the direction of ``P_stick``; each accepted step in stick is
+      projected back onto ``v_rel = 0`` (no drift off the constraint).
+
+    A slip phase that starts at ``v_rel = 0`` (from stick, or a reversal) has no sign to lose
+    at its first point, so its first step is not bisected: if ``mode v_rel`` is not positive
+    at its end (a grazing switch: the slip did not develop), the phase ends there and the rule
+    above picks the next mode. No phase is shorter than one step, so the run cannot chatter in
+    place.
+
+    Arguments as :func:`integrate` (explicit tableau only, ``stop`` last). Returns
+    ``(status, t, y, y_out, n_out, n_accepted, n_rejected, n_rhs, mode_out, load_out,
+    n_switches, stick_time, mode, load)``: the mode and the friction load ``P`` [N] at the
+    output times, the number of mode switches, the time spent in stick [s], and the mode and
+    the load at the final time.
+    """
+    n = int(p[0])
+    m = 2 * n
+    ns = B.shape[0]
+    exponent = -1.0 / (order + 1.0)
+    n_eval = t_eval.shape[0]
+    y_out = np.empty((n_eval, m))
+    mode_out = np.zeros(n_eval, dtype=np.int64)
+    load_out = np.empty(n_eval)
+    K = np.empty((ns + 1, m))
+    Q = np.empty((m, P.shape[1]))
+    y = y0.copy()
+    y_new = np.empty(m)
+    y_tmp = np.empty(m)
+    y_ev = np.empty(m)
+    f = np.empty(m)
+    g = np.empty(m)
+    ws = np.empty(_physics.workspace_size(n))
+    pm = p.copy()
+    v0 = _physics.sliding_speed(p, y, y, p[6], n)
+    if v0 > 0.0:
+        mode = SLIP_PLUS
+    elif v0 < 0.0:
+        mode = SLIP_MINUS
+    else:
+        mode = _mode_at_rest(p, y, g, ws)
+    fresh = v0 == 0.0 and mode != STICK_MODE
+    _set_mode(p, pm, mode)
+    n_rhs = 0
+    n_acc = 0
+    n_rej = 0
+    n_switch = 0
+    t_stick = 0.0
+    t = 0.0
+    k_out = 0
+    while k_out < n_eval and t_eval[k_out] <= 0.0:
+        for i in range(m):
+            y_out[k_out, i] = y[i]
+        mode_out[k_out] = mode
+        load_out[k_out] = _mode_load(p, mode, y, g, ws)
+        k_out += 1
+    _physics.rhs(pm, y, f, ws)
+    n_rhs += 1
+    h_abs = _first_step(pm, y, f, t_end, rtol, atol, first_step, order, y_tmp, g, ws)
+    n_rhs += 0 if first_step > 0.0 else 1
+
+    g_old0 = margin(y, p, 0, alpha_max)
+    g_old1 = margin(y, p, 1, alpha_max)
+    g_old2 = _mode_margin(p, mode, y, g, ws)
+    status = COMPLETED
+    nan_seen = False
+    while t < t_end:
+        if n_acc >= max_steps:
+            status = MAX_STEPS
+            break
+        if stop[0] != 0:
+            status = INTERRUPTED
+            break
+        min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
+        if h_abs > max_step:
+            h_abs = max_step
+        elif h_abs < min_step:
+            h_abs = min_step
+        accepted = False
+        rejected = False
+        h = 0.0
+        t_new = t
+        while not accepted:
+            if h_abs < min_step:
+                status = NON_FINITE if nan_seen else STEP_TOO_SMALL
+                break
+            h = h_abs
+            t_new = t + h
+            if t_new - t_end > 0.0:
+                t_new = t_end
+            h = t_new - t
+            h_abs = abs(h)
+            err = rk_step(pm, y, f, h, A, B, E, K, y_new, y_tmp, ws, rtol, atol)
+            n_rhs += ns
+            accepted, h_abs, bad = propose_step(err, h_abs, rejected, exponent)
+            if not accepted:
+                nan_seen = nan_seen or bad
+                rejected = True
+                n_rej += 1
+        if not accepted:
+            break
+        n_acc += 1
+        nan_seen = False
+
+        # events: off the blade (0), alpha_max (1), the end of the mode (2)
+        t_stop = t_new
+        ev = -1
+        g_new0 = margin(y_new, p, 0, alpha_max)
+        g_new1 = margin(y_new, p, 1, alpha_max)
+        g_new2 = _mode_margin(p, mode, y_new, g, ws)
+        hit0 = off_blade and g_old0 > 0.0 and not (g_new0 > 0.0)
+        hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
+        hit2 = (not fresh) and g_old2 > 0.0 and not (g_new2 > 0.0)
+        _dense_coefficients(K, P, Q)
+        for which in range(3):
+            if ((which == 0 and not hit0) or (which == 1 and not hit1)
+                    or (which == 2 and not hit2)):
+                continue
+            a = t
+            b = t_new
+            for _ in range(200):
+                if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
+                    break
+                mid = 0.5 * (a + b)
+                _dense(mid, t, h, y, Q, y_ev)
+                if which == 2:
+                    inside = _mode_margin(p, mode, y_ev, g, ws) > 0.0
+                else:
+                    inside = margin(y_ev, p, which, alpha_max) > 0.0
+                if inside:
+                    a = mid
+                else:
+                    b = mid
+            if b < t_stop or ev < 0:
+                t_stop = b
+                ev = which
+        if ev < 0 and fresh and not (g_new2 > 0.0):
+            ev = 2  # a slip phase that did not develop (grazing): it ends with this step
+
+        # output on the grid
+        while k_out < n_eval and t_eval[k_out] <= t_stop:
+            if t_eval[k_out] == t_new:
+                for i in range(m):
+                    y_ev[i] = y_new[i]
+            else:
+                _dense(t_eval[k_out], t, h, y, Q, y_ev)
+            for i in range(m):
+                y_out[k_out, i] = y_ev[i]
+            mode_out[k_out] = mode
+            load_out[k_out] = _mode_load(p, mode, y_ev, g, ws)
+            k_out += 1
+        if mode == STICK_MODE:
+            t_stick += t_stop - t
+
+        if ev == 0 or ev == 1:
+            _dense(t_stop, t, h, y, Q, y_ev)
+            for i in range(m):
+                y[i] = y_ev[i]
+            t = t_stop
+            status = OFF_BLADE if ev == 0 else ANGLE_LIMIT
+            break
+        if ev == 2:  # the mode ends at t_stop: pick the next one there
+            if t_stop == t_new:
+                for i in range(m):
+                    y[i] = y_new[i]
+            else:
+                _dense(t_stop, t, h, y, Q, y_ev)
+                for i in range(m):
+                    y[i] = y_ev[i]
+            if mode == STICK_MODE:
+                P_stick = _physics.stick_force(p, y, g, ws)
+                new_mode = SLIP_PLUS if P_stick > 0.0 else SLIP_MINUS
+            else:
+                new_mode = _mode_at_rest(p, y, g, ws)
+            if new_mode == STICK_MODE:
+                _physics.project_stick(p, y, g, ws)
+            n_switch += 1
+            mode = new_mode
+            fresh = mode != STICK_MODE
+            _set_mode(p, pm, mode)
+            t = t_stop
+            _physics.rhs(pm, y, f, ws)
+            n_rhs += 1
+            g_old0 = margin(y, p, 0, alpha_max)
+            g_old1 = margin(y, p, 1, alpha_max)
+            g_old2 = _mode_margin(p, mode, y, g, ws)
+            continue
+        g_old0 = g_new0
+        g_old1 = g_new1
+        g_old2 = g_new2
+        fresh = False
+        t = t_new
+        for i in range(m):
+            y[i] = y_new[i]
+        if mode == STICK_MODE:  # back onto v_rel = 0 (the integration drifts off it)
+            _physics.project_stick(p, y, g, ws)
+            _physics.rhs(pm, y, f, ws)
+            n_rhs += 1
+        else:
+            for i in range(m):
+                f[i] = K[ns, i]
+    return (status, t, y, y_out, k_out, n_acc, n_rej, n_rhs, mode_out, load_out, n_switch,
+            t_stick, mode, _mode_load(p, mode, y, g, ws))

@@ -55,11 +55,15 @@ import numpy as np
 # -- layout of the parameter vector --------------------------------------------------------------
 HEADER = 10
 DEAD, ZIEGLER, CONTACT, REUT, FRICTION = 0, 1, 2, 3, 4
+#: Load code of the stick mode of the exact Coulomb law (set by its driver, never packed).
+STICK = 5
+#: Friction-law code of exact Coulomb friction (``p[8]``): no regularisation.
+COULOMB = 3
 
 
 def workspace_size(n):
     """Length of the scratch array that :func:`rhs` and :func:`jacobian` need."""
-    return n * n + 2 * n
+    return n * n + 4 * n
 
 
 # -- elementwise functions (scalars in compiled code, arrays of samples in numpy) ---------------
@@ -94,10 +98,13 @@ def friction_mu(p, v):
 
     Written on ``v`` and the band half-width ``eps |v_p|`` [m/s]; laws of
     :mod:`reut.friction`: 0 Martins et al. ``mu_d sgn_e``, 1 ``mu_d tanh(2 v / band)``,
-    2 Stribeck (``mu_s`` in the band, decaying to ``mu_d`` outside it). Branch-free, so that it
-    also evaluates on arrays.
+    2 Stribeck (``mu_s`` in the band, decaying to ``mu_d`` outside it); 3 exact Coulomb
+    ``mu_d sign(v)``, the slip modes of the event-driven law (its stick mode is
+    :func:`stick_force`). Branch-free, so that it also evaluates on arrays.
     """
     mu_s, mu_d, law = p[4], p[5], p[8]
+    if law == 3.0:
+        return mu_d * np.sign(v)
     band = p[7] * abs(p[6])
     x = np.minimum(np.maximum(v, -band), band) / band  # clipped first: no overflow
     g = x * (2.0 - np.abs(x))
@@ -231,18 +238,35 @@ def max_abs_angle(p, a):
 def rhs(p, y, f, ws):
     """First-order equations of motion ``y' = f(y)``, ``y = (alpha, omega)``.
 
+    The load's magnitude is :func:`load_value`, or, for the stick mode of the exact Coulomb
+    law (load code :data:`STICK`), the constraint force :func:`stick_force`; the motion for a
+    given magnitude is :func:`motion`. ``ws`` is scratch space of :func:`workspace_size`
+    floats.
+    """
+    n = int(p[0])
+    if int(p[1]) == STICK:
+        P = stick_force(p, y, f, ws)
+        fo = n * n + 2 * n
+        for i in range(n, 2 * n):
+            f[i] = f[i] + P * (ws[fo + i] - f[i])
+        return
+    motion(p, load_value(p, y, y, n), y, f, 0, ws)
+
+
+def motion(p, P, y, f, fo, ws):
+    """The vector field at the load magnitude ``P`` [N], into ``f[fo:fo + 2N]``.
+
     ``M(alpha) alpha'' = Q(alpha, omega) - g(alpha, omega) - hinge(alpha, omega)`` with
     ``M_ij = m_ij cos(alpha_i - alpha_j)``, the centripetal terms
     ``g_i = sum_j m_ij sin(alpha_i - alpha_j) omega_j^2`` and the hinge moments; Eq. (10) for
-    N = 2. ``ws`` is scratch space of :func:`workspace_size` floats. Arrays are indexed with
-    offsets, never sliced: slices cost reference counts in compiled code.
+    N = 2. Uses ``ws[0 : N^2 + 2N]``. Arrays are indexed with offsets, never sliced: slices
+    cost reference counts in compiled code.
     """
     n = int(p[0])
     m0 = HEADER + 3 * n
     ro = 0  # residual r in ws[0:n], forces Q in ws[n:2n], matrix in ws[2n:2n+n^2]
     qo = n
     mo = 2 * n
-    P = load_value(p, y, y, n)
     generalised_forces(p, P, y, ws, qo)
     for i in range(n):
         ws[mo + i * n + i] = p[m0 + i * n + i]
@@ -266,8 +290,63 @@ def rhs(p, y, f, ws):
             acc -= p[HEADER + 2 * n + i + 1] * (y[n + i + 1] - y[n + i])
         ws[ro + i] = ws[qo + i] - acc
     for i in range(n):
-        f[i] = y[n + i]
-    solve_spd(ws, mo, ws, ro, n, f, n)
+        f[fo + i] = y[n + i]
+    solve_spd(ws, mo, ws, ro, n, f, fo + n)
+
+
+# -- exact Coulomb friction: the stick mode --------------------------------------------------------
+def sliding_acceleration(p, a, w, acc, wo=0, ao=0):
+    """Rate of change of the sliding speed, ``d v_rel / dt`` [m/s^2], given the angular
+    accelerations ``acc[ao:ao + N]`` [rad/s^2]: the time derivative of Eq. (33),
+    ``sum_(j<N) l_j (cos(alpha_j) omega_j (omega_N - omega_j) + sin(alpha_j) (acc_N - acc_j))``.
+    """
+    n = int(p[0])
+    last = n - 1
+    out = 0.0 * a[0]
+    for j in range(last):
+        lj = p[HEADER + j]
+        out = out + lj * (np.cos(a[j]) * w[wo + j] * (w[wo + last] - w[wo + j])
+                          + np.sin(a[j]) * (acc[ao + last] - acc[ao + j]))
+    return out
+
+
+def stick_force(p, y, f, ws):
+    """Magnitude ``P`` [N] of the friction load that keeps the contact stuck, ``d v_rel/dt = 0``.
+
+    The equations of motion are affine in the load's magnitude (the Reut load's forces are
+    ``P G(alpha)``, Table 1), so the constraint force follows from two evaluations of
+    :func:`motion`: at ``P = 0`` (into ``f``) and at ``P = 1`` N (into ``ws[N^2 + 2N:]``),
+    ``P = -s_0 / (s_1 - s_0)`` with ``s_k`` their :func:`sliding_acceleration`. ``ws`` needs
+    :func:`workspace_size` floats.
+    """
+    n = int(p[0])
+    fo = n * n + 2 * n
+    motion(p, 0.0, y, f, 0, ws)
+    motion(p, 1.0, y, ws, fo, ws)
+    s0 = sliding_acceleration(p, y, y, f, n, n)
+    s1 = sliding_acceleration(p, y, y, ws, n, fo + n)
+    return -s0 / (s1 - s0)
+
+
+def project_stick(p, y, f, ws):
+    """Project the state onto the stick manifold ``v_rel = 0``, in place (entering stick).
+
+    The angular velocities change along ``M^-1 G`` (the response to the contact's own force),
+    ``omega <- omega + m M^-1 G`` with ``m`` such that Eq. (33) gives ``v_rel = 0``: the
+    velocity jump of a tangential impulse at the contact, which is also the smallest change in
+    the kinetic-energy norm. ``f`` and ``ws`` are scratch (``2N`` and :func:`workspace_size`
+    floats).
+    """
+    n = int(p[0])
+    fo = n * n + 2 * n
+    motion(p, 0.0, y, f, 0, ws)
+    motion(p, 1.0, y, ws, fo, ws)
+    s0 = sliding_acceleration(p, y, y, f, n, n)
+    s1 = sliding_acceleration(p, y, y, ws, n, fo + n)
+    v = sliding_speed(p, y, y, p[6], n)
+    m = -v / (s1 - s0)
+    for i in range(n):
+        y[n + i] = y[n + i] + m * (ws[fo + n + i] - f[n + i])
 
 
 def solve_spd(mat, mo, b, bo, n, x, xo):
@@ -313,6 +392,8 @@ def solve_spd(mat, mo, b, bo, n, x, xo):
 def friction_dmu(p, v):
     """Slope ``d mu / d v`` of :func:`friction_mu` [s/m] (scalar)."""
     mu_s, mu_d, law = p[4], p[5], p[8]
+    if law == 3.0:  # Coulomb: the slope is zero in slip (stick is a constraint, not a slope)
+        return 0.0
     band = p[7] * abs(p[6])
     if law == 1.0:
         t = math.tanh(2.0 * v / band)

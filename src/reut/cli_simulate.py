@@ -19,10 +19,12 @@ examples:
 
 The CSV has one row per output time (uniform, step min(1 ms, t-end/2000), at most
 200001 rows; the last row is the stopping time of a run that ends early), header
-  t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,c [m],
-  head_x [m],head_y [m],power [W]
+  t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,mode,
+  c [m],head_x [m],head_y [m],power [W]
 (alpha1..alphaN, omega1..omegaN for a chain of N links given with --chain FILE.toml; the
-friction rig's v_p, mu_s, mu_d, eps are then given with --set NAME=VALUE)
+friction rig's v_p, mu_s, mu_d, eps are then given with --set NAME=VALUE); mode is the
+contact's: 1 slip+ (v_rel > 0), 0 stick (exact Coulomb law: v_rel = 0; regularised laws:
+inside the band), -1 slip-
 and is written atomically, never when the integration failed (an existing file is then
 kept). Exit status: 0 for every physical outcome (decay, limit_cycle, off_blade, diverged,
 transient: run longer to classify), 1 when the integration failed, 2 on bad input. Ctrl-C
@@ -61,8 +63,10 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--law",
         default="martins",
-        choices=("martins", "tanh", "stribeck"),
-        help="friction only: regularised friction law (default: martins, the paper's)",
+        choices=("martins", "tanh", "stribeck", "coulomb"),
+        help="friction only: martins (default, the paper's regularisation), tanh, stribeck "
+        "(regularised), or coulomb: exact Coulomb friction with true stick (static mu_s >= "
+        "dynamic mu_d, --set mu_s=...), integrated event by event",
     )
     s = p.add_argument_group("initial state and integration")
     s.add_argument(
@@ -104,11 +108,12 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
     )
     s.add_argument(
         "--method",
-        default="dopri5",
+        default=None,
         metavar="NAME",
-        help="integrator: dopri5 (default, explicit Dormand-Prince 5(4), scipy's RK45 step for "
-        "step), rk23, rodas4 (Rosenbrock with the analytic Jacobian: far fewer steps in the "
-        "stiff friction band), scipy-RK45, scipy-Radau, ... (scipy.integrate.solve_ivp, slow)",
+        help="integrator: rodas4 (Rosenbrock with the analytic Jacobian, the default for the "
+        "regularised friction load: far fewer steps in its stiff band), dopri5 (explicit "
+        "Dormand-Prince 5(4), scipy's RK45 step for step; the default otherwise, and with "
+        "--law coulomb), rk23, scipy-RK45, scipy-Radau, ... (scipy.integrate.solve_ivp, slow)",
     )
 
 
@@ -195,9 +200,17 @@ def _summary(column, load, traj, out) -> list[str]:
         f"final state at t = {traj.final_time:.6g} s: alpha = ({alpha}) rad, "
         f"omega = ({omega}) rad/s",
         f"{traj.method}: {traj.n_steps} steps ({traj.n_rejected} rejected), {traj.n_rhs} "
-        f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
-        f"band, {traj.solve_seconds:.3g} s",
+        + ("right-hand sides, event-driven stick-slip (exact Coulomb law), "
+           if traj.n_switches is not None else
+           f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
+           "band, ")
+        + f"{traj.solve_seconds:.3g} s",
     ]
+    if traj.stick_fraction is not None:
+        lines.insert(-1, (
+            f"contact: stick {100 * traj.stick_fraction:.1f} % of the time, {traj.switches} "
+            f"stick/slip switches; friction load mean {traj.friction_load_mean:.6g} N, median "
+            f"{traj.friction_load_median:.6g} N"))
     if out is not None:
         lines.append(f"wrote {traj.t.size} rows to {out}")
     return lines

@@ -16,8 +16,8 @@ Model assumptions
   sliding velocity drives the friction (the paper's Eq. (32)); the transverse velocity of w,
   Eq. (3), is resisted by nothing.
 * Coulomb's law ``P = R mu_d sign(v_rel)`` is regularised, as the paper does following Martins et
-  al. (1990), so that the equations remain ordinary differential equations. **The regularised
-  law has no true stick phase**: inside the band ``|v_rel| < eps |v_p|`` the contact creeps, and
+  al. (1990), so that the equations remain ordinary differential equations (the ``"coulomb"``
+  law below is the exception). **The regularised laws have no true stick phase**: inside the band ``|v_rel| < eps |v_p|`` the contact creeps, and
   the friction force grows continuously with the sliding speed (a stiff, viscous-like branch).
   The trajectory's ``slip`` flag is ``|v_rel| >= eps |v_p|``.
 
@@ -48,6 +48,11 @@ Laws offered (``mu(x)`` with ``x = v_rel / |v_p|``, ``e = eps``)
     the only law using ``mu_s``: ``mu_s sgn_e(x)`` in the band, then an exponential decay from
     ``mu_s`` to ``mu_d`` outside it, ``sign(x) (mu_d + (mu_s - mu_d) exp(-(|x| - e) / e))``.
     Equal to ``"martins"`` when ``mu_s = mu_d``.
+
+``"coulomb"``
+    exact Coulomb friction, not regularised: true stick (``v_rel = 0`` held by a constraint
+    force up to ``mu_s R``) and slip at ``mu_d R``, ``mu_s >= mu_d``; integrated event by
+    event (:mod:`reut.stickslip`), ``eps`` unused. The limit of the others as ``eps -> 0``.
 
 ``"martins"`` and ``"tanh"`` model kinetic friction only and ignore ``mu_s`` (the paper takes
 ``mu_s = mu_d``).
@@ -81,7 +86,7 @@ __all__ = [
 ]
 
 #: Friction laws by name, with the integer code the compiled kernel uses.
-FRICTION_LAWS: dict[str, int] = {"martins": 0, "tanh": 1, "stribeck": 2}
+FRICTION_LAWS: dict[str, int] = {"martins": 0, "tanh": 1, "stribeck": 2, "coulomb": 3}
 
 
 def _law_vector(law: str, mu_s: float, mu_d: float, eps: float, v_p: float = 1.0):
@@ -179,7 +184,8 @@ def require_rig(structure, law: str = "martins", load=None) -> None:
     ParameterError
         If ``v_p``, ``mu_d``, ``eps`` (or ``mu_s`` for the ``"stribeck"`` law) is missing.
     """
-    needed = ["v_p", "mu_d", "eps"] + (["mu_s"] if law == "stribeck" else [])
+    needed = (["v_p", "mu_d"] + (["eps"] if law != "coulomb" else [])
+              + (["mu_s"] if law == "stribeck" else []))
     for name in needed:
         have = getattr(load, name, None) if load is not None else None
         if have is None and getattr(structure, name, None) is None:
@@ -221,8 +227,9 @@ class FrictionReut(AnyLoad):
     R : float, optional
         Normal force pressing the blade on the cylinder [N], >= 0.
     law : str, optional
-        Regularised friction law: ``"martins"`` (default, the paper's), ``"tanh"`` or
-        ``"stribeck"``; see :mod:`reut.friction`.
+        Friction law: ``"martins"`` (default, the paper's regularisation), ``"tanh"``,
+        ``"stribeck"``, or ``"coulomb"`` (exact, with true stick: :mod:`reut.stickslip`); see
+        :mod:`reut.friction`.
     v_p : float, optional
         Axial speed of the cylinder [m/s], != 0 (> 0 drives a compressive load).
     mu_s, mu_d : float, optional
@@ -308,8 +315,9 @@ class FrictionReut(AnyLoad):
     def kernel_fields(self, structure) -> dict[int, float]:
         """The entries of the :mod:`reut._physics` parameter vector this load sets."""
         r = self.rig(structure)
+        eps = r["eps"] if r["eps"] is not None else 0.0  # the coulomb law has no band
         return {1: float(self.code), 3: self.normal_force(structure), 4: r["mu_s"],
-                5: r["mu_d"], 6: r["v_p"], 7: r["eps"], 8: float(FRICTION_LAWS[self.law])}
+                5: r["mu_d"], 6: r["v_p"], 7: eps, 8: float(FRICTION_LAWS[self.law])}
 
     # -- conversions that need the rig's parameters ---------------------------------------------
     def coefficient(self, structure, x):

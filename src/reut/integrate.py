@@ -72,6 +72,13 @@ STATUSES: dict[int, str] = {
 }
 
 
+def _is_coulomb(p) -> bool:
+    """Whether the parameter vector is the friction load with the exact Coulomb law."""
+    from . import _physics
+
+    return int(p[1]) == _physics.FRICTION and int(p[8]) == _physics.COULOMB
+
+
 def _interruptible(kernel, *args):
     """``kernel(*args, stop)`` in a worker thread (the kernel runs without the GIL), so that
     Ctrl-C or SIGTERM reach the main thread at once: it sets ``stop``, the kernel returns
@@ -153,6 +160,15 @@ class RawSolution:
         Accepted steps ending inside the friction band ``|v_rel| < eps |v_p|``.
     seconds : float
         Wall time of the integration [s].
+    mode, load : ndarray or None
+        Exact Coulomb law only (:mod:`reut.stickslip`): the contact's mode at ``t`` (-1 slip-,
+        0 stick, +1 slip+) and the friction load there [N]; None otherwise.
+    mode_final, load_final : int or None, float or None
+        The same at ``t_final``.
+    n_switches : int or None
+        Exact Coulomb law: the number of mode switches.
+    stick_time : float or None
+        Exact Coulomb law: time spent in stick [s].
     """
 
     t: np.ndarray
@@ -165,6 +181,12 @@ class RawSolution:
     n_rhs: int
     n_band: int
     seconds: float
+    mode: np.ndarray | None = None
+    load: np.ndarray | None = None
+    mode_final: int | None = None
+    load_final: float | None = None
+    n_switches: int | None = None
+    stick_time: float | None = None
 
 
 class Integrator(ABC):
@@ -208,6 +230,9 @@ class CompiledMethod(Integrator):
         from . import _codegen, _kernels
 
         p = np.ascontiguousarray(problem.params, dtype=np.float64)
+        if _is_coulomb(p):
+            return self._integrate_coulomb(problem, p, t_eval, rtol, atol, first_step,
+                                           max_step, max_steps)
         kernels = _codegen.specialised_kernels(p) or _kernels
         key = (kernels, type(self))
         if key not in CompiledMethod._loaded_kernels:  # compile outside the timing
@@ -227,6 +252,42 @@ class CompiledMethod(Integrator):
                            status=STATUSES[int(status)], t_final=float(t), y_final=y.copy(),
                            n_steps=int(n_acc), n_rejected=int(n_rej), n_rhs=int(n_rhs),
                            n_band=int(n_band), seconds=seconds)
+
+    def _integrate_coulomb(self, problem, p, t_eval, rtol, atol, first_step, max_step,
+                           max_steps):
+        """The exact Coulomb law: the event-driven stick-slip driver
+        (:func:`reut._kernels.integrate_coulomb`) with this method's explicit tableau."""
+        from . import _kernels
+
+        if not isinstance(self, ExplicitRungeKutta):
+            allowed = ", ".join(k for k, v in INTEGRATORS.items()
+                                if isinstance(v, type) and issubclass(v, ExplicitRungeKutta))
+            raise ParameterError(
+                f"method = {self.name!r} cannot integrate the coulomb friction law: its modes "
+                "(stick, slip+, slip-) are smooth and not stiff, and the stick-slip driver "
+                f"switches between them with an explicit Runge-Kutta method; allowed: {allowed} "
+                "(or a regularised law, e.g. --law martins, for the other methods)")
+        args = (np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end), p,
+                float(rtol), float(atol))
+        tail = (float(first_step or 0.0), float(max_step), int(max_steps),
+                bool(problem.off_blade), float(problem.alpha_max), *self.tableau())
+        if ("coulomb", type(self)) not in CompiledMethod._loaded_kernels:
+            _kernels.integrate_coulomb(*args[:1], 1e-3, *args[2:], np.zeros(1), *tail,
+                                       np.zeros(1, np.int64))
+            CompiledMethod._loaded_kernels.add(("coulomb", type(self)))
+        t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+        t0 = time.perf_counter()
+        (status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, mode, load, n_switch, stick,
+         mode_final, load_final) = _interruptible(_kernels.integrate_coulomb, *args, t_eval,
+                                                  *tail)
+        seconds = time.perf_counter() - t0
+        return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
+                           status=STATUSES[int(status)], t_final=float(t), y_final=y.copy(),
+                           n_steps=int(n_acc), n_rejected=int(n_rej), n_rhs=int(n_rhs),
+                           n_band=0, seconds=seconds, mode=mode[:n_out].copy(),
+                           load=load[:n_out].copy(), mode_final=int(mode_final),
+                           load_final=float(load_final), n_switches=int(n_switch),
+                           stick_time=float(stick))
 
     def compile(self) -> float:
         t0 = time.perf_counter()

@@ -451,8 +451,10 @@ def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
         t_end = case.t_end
         t_eval = np.arange(0.0, t_end + 0.5 * case.dt, case.dt)
         alpha0, omega0 = case.initial_state(col)
+        # dopri5 pinned: the report's runs are the ones checked step for step against scipy's
+        # RK45 and the C reference (simulate's default for friction is rodas4)
         out[case.key] = simulate(col, FrictionReut(P0=case.P0), alpha0=alpha0, omega0=omega0,
-                                 t_end=t_end, t_eval=t_eval)
+                                 t_end=t_end, t_eval=t_eval, method="dopri5")
     return out
 
 

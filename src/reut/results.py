@@ -349,6 +349,7 @@ def csv_columns(n: int = 2) -> tuple[tuple[str, str], ...]:
             ("P", "P [N]"),
             ("v_rel", "v_rel [m/s]"),
             ("slip", "slip"),
+            ("mode", "mode"),
             ("c", "c [m]"),
             ("head_x", "head_x [m]"),
             ("head_y", "head_y [m]"),
@@ -359,8 +360,10 @@ def csv_columns(n: int = 2) -> tuple[tuple[str, str], ...]:
 
 CSV_COLUMNS: tuple[tuple[str, str], ...] = csv_columns(2)
 
-_ARRAYS = ("t", "alpha", "omega", "P", "v_rel", "slip", "c", "head_x", "head_y", "power",
-           "energy")
+_ARRAYS = ("t", "alpha", "omega", "P", "v_rel", "slip", "mode", "c", "head_x", "head_y",
+           "power", "energy")
+#: Names of the contact modes of :attr:`Trajectory.mode`.
+MODES: dict[int, str] = {-1: "slip-", 0: "stick", 1: "slip+"}
 
 
 def _num(x: float | None) -> float | None:
@@ -393,6 +396,11 @@ class Trajectory:
         Friction load: ``|v_rel| >= eps |v_p|`` (outside the regularisation band; inside it
         the regularised contact creeps, there is no true stick). Always True for the ideal
         loads, which have no friction.
+    mode : ndarray of int
+        The contact's mode at each sample (:data:`MODES`): -1 slip- (``v_rel < 0``), 0 stick,
+        +1 slip+. Exact Coulomb law: the integrator's mode (stick is ``v_rel = 0`` held by
+        the constraint force); regularised laws: 0 inside the band; ideal loads: the sign of
+        ``v_rel``. ``slip`` is ``mode != 0``.
     c : ndarray
         Contact coordinate Eq. (2) [m].
     head_x, head_y : ndarray
@@ -429,6 +437,11 @@ class Trajectory:
         Description of the load.
     amplitudes : tuple of float or None
         Limit-cycle amplitude of every rotation ``alpha1..alphaN`` [rad].
+    n_switches : int or None
+        Exact Coulomb law: the number of mode switches counted by the integrator (None: counted
+        on the samples, :attr:`switches`).
+    stick_time : float or None
+        Exact Coulomb law: the time in stick measured by the integrator [s].
     """
 
     t: np.ndarray
@@ -459,8 +472,15 @@ class Trajectory:
     method: str = "dopri5"
     load: dict[str, Any] = field(default_factory=dict)
     amplitudes: tuple[float, ...] | None = None
+    mode: np.ndarray | None = None
+    n_switches: int | None = None
+    stick_time: float | None = None
 
     def __post_init__(self) -> None:
+        if self.mode is None:  # from the slip flag and the direction of sliding
+            v = np.asarray(self.v_rel, dtype=float)
+            object.__setattr__(self, "mode", np.where(np.asarray(self.slip, dtype=bool),
+                                                      np.where(v < 0.0, -1, 1), 0))
         for name in _ARRAYS:
             arr = np.array(getattr(self, name))
             if name in ("alpha", "omega") and arr.ndim == 1:
@@ -489,8 +509,61 @@ class Trajectory:
         """Fraction of the accepted steps inside the friction band [-]."""
         return self.n_band / self.n_steps if self.n_steps else 0.0
 
+    # -- the contact, for the friction load (sample statistics on the output grid) ---------------
+    @property
+    def friction(self) -> bool:
+        """Whether the load is the friction load."""
+        return self.load.get("load") == "friction"
+
+    @property
+    def stick_fraction(self) -> float | None:
+        """Fraction of the run's time in stick [-] (friction load; None otherwise).
+
+        Exact Coulomb law: the integrator's stick time over the final time. Regularised laws:
+        the time-weighted fraction of the output samples inside the band (each sample holds
+        until the next).
+        """
+        if not self.friction:
+            return None
+        if self.stick_time is not None:
+            return self.stick_time / self.final_time if self.final_time > 0 else 0.0
+        if self.t.size < 2:
+            return float(self.mode[0] == 0) if self.t.size else 0.0
+        dt = np.diff(self.t)
+        return float(np.sum(dt[self.mode[:-1] == 0]) / (self.t[-1] - self.t[0]))
+
+    @property
+    def switches(self) -> int | None:
+        """Number of mode switches (stick/slip+/slip-) (friction load; None otherwise): the
+        integrator's count for the exact Coulomb law, else the changes between samples."""
+        if not self.friction:
+            return None
+        if self.n_switches is not None:
+            return int(self.n_switches)
+        return int(np.count_nonzero(np.diff(self.mode)))
+
+    @property
+    def friction_load_mean(self) -> float | None:
+        """Time average of the friction load ``P`` over the output samples [N] (trapezoid
+        rule; friction load only)."""
+        if not self.friction or self.t.size == 0:
+            return None
+        if self.t.size == 1 or self.t[-1] == self.t[0]:
+            return float(self.P[0])
+        return float(np.trapezoid(self.P, self.t) / (self.t[-1] - self.t[0]))
+
+    @property
+    def friction_load_median(self) -> float | None:
+        """Median of the friction load ``P`` over the output samples [N] (friction load
+        only)."""
+        if not self.friction or self.t.size == 0:
+            return None
+        return float(np.median(self.P))
+
     def to_dict(self) -> dict[str, Any]:
-        """JSON summary (SI units): outcome, limit-cycle figures, final state, counters."""
+        """JSON summary (SI units): outcome, limit-cycle figures, final state, counters, and
+        for the friction load the contact's statistics (stick fraction, switches, mean and
+        median load)."""
         return {
             "outcome": self.outcome,
             "message": self.message,
@@ -504,6 +577,10 @@ class Trajectory:
             "n_rejected": int(self.n_rejected),
             "n_rhs": int(self.n_rhs),
             "band_fraction": float(self.band_fraction),
+            "stick_fraction": _num(self.stick_fraction),
+            "switches": self.switches,
+            "friction_load_mean": _num(self.friction_load_mean),
+            "friction_load_median": _num(self.friction_load_median),
             "solve_seconds": float(self.solve_seconds),
             "method": self.method,
             "load": dict(self.load),
@@ -512,7 +589,8 @@ class Trajectory:
                 "period": "s", "off_blade_time": "s", "final_time": "s",
                 "final_state": ", ".join(h for _, h in
                                          csv_columns(self.links)[1:1 + 2 * self.links]),
-                "solve_seconds": "s",
+                "solve_seconds": "s", "stick_fraction": "-", "switches": "-",
+                "friction_load_mean": "N", "friction_load_median": "N",
             },
         }
 
@@ -540,6 +618,7 @@ class Trajectory:
         data = np.column_stack(cols) if self.t.size else np.empty((0, len(cols)))
         fmt = ["%.12g"] * len(cols)
         fmt[[n for n, _ in columns].index("slip")] = "%d"
+        fmt[[n for n, _ in columns].index("mode")] = "%d"
         np.savetxt(buf, data, fmt=fmt, delimiter=",")
         return buf.getvalue()
 

@@ -35,9 +35,9 @@ from .results import (
     classify_outcome,
     natural_period,
 )
-from .system import _check_load, as_chain, observables, pack
+from .system import _check_load, as_chain, contact_mode, observables, pack
 
-__all__ = ["simulate", "default_grid"]
+__all__ = ["simulate", "default_grid", "default_method"]
 
 _MIN_RTOL = 100 * np.finfo(float).eps
 #: Largest ``max_steps``: 1e12 steps would take days (the counter is a 64-bit integer).
@@ -109,6 +109,16 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
             "(implicit, not bounded so)")
 
 
+def default_method(load) -> str:
+    """The default integrator for ``load``: ``"rodas4"`` for the regularised friction load
+    (stiff inside its band, Sect. 3), ``"dopri5"`` for the ideal loads and for the exact
+    Coulomb law (whose modes are not stiff)."""
+    law = getattr(load, "law", None)
+    if load.name == "friction" and law != "coulomb":
+        return "rodas4"
+    return "dopri5"
+
+
 def default_grid(t_end: float) -> np.ndarray:
     """The internal uniform grid: step ``min(1e-3 s, t_end / 2000)``, at most 200 001 points."""
     n = int(min(200_001, max(2001, math.ceil(t_end / 1e-3) + 1)))
@@ -116,7 +126,7 @@ def default_grid(t_end: float) -> np.ndarray:
 
 
 def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
-             rtol: float = 1e-8, atol: float = 1e-10, *, method: str | Integrator = "dopri5",
+             rtol: float = 1e-8, atol: float = 1e-10, *, method: str | Integrator | None = None,
              first_step: float | None = None, max_step: float = math.inf,
              max_steps: int = 100_000_000, alpha_max: float = math.pi,
              steady_fraction: float = 0.25, tolerance: float = 0.05,
@@ -145,9 +155,13 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
         Relative (in ``[2.2e-14, 1)``) and absolute (> 0, in the state's units) tolerances of
         the error control, as in scipy. Defaults 1e-8 and 1e-10.
     method : str or Integrator, optional
-        The integrator (:mod:`reut.integrate`): ``"dopri5"`` (default, compiled), or
-        ``"scipy-<method>"`` for ``scipy.integrate.solve_ivp`` on a Python right-hand side
-        (``"scipy-DOP853"``, ``"scipy-Radau"``, ...; slow, for cross-checks).
+        The integrator (:mod:`reut.integrate`): ``"dopri5"`` (compiled explicit
+        Dormand-Prince), ``"rodas4"`` (compiled Rosenbrock with the analytic Jacobian),
+        ``"rk23"``, or ``"scipy-<method>"`` for ``scipy.integrate.solve_ivp`` on a Python
+        right-hand side (``"scipy-DOP853"``, ``"scipy-Radau"``, ...; slow, for cross-checks).
+        Default (None): ``"rodas4"`` for the regularised friction load (stiff in its band),
+        ``"dopri5"`` otherwise; the exact ``"coulomb"`` law is integrated by the stick-slip
+        driver (:mod:`reut.stickslip`) with an explicit tableau (``"dopri5"`` or ``"rk23"``).
     first_step : float, optional
         Initial step [s]; default scipy's heuristic.
     max_step : float, optional
@@ -197,6 +211,8 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
                              f"from 1 to {MAX_STEPS:.0e} [-]")
     alpha_max = real("alpha_max", alpha_max, "rad", "positive")
     steady_fraction, tolerance, _ = classification_settings(steady_fraction, tolerance)
+    if method is None:
+        method = default_method(load)
     integrator = get_integrator(method)
 
     grid = default_grid(t_end)
@@ -239,18 +255,26 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     raw = integrator.integrate(problem, t_all, rtol=rtol, atol=atol, first_step=first_step,
                                max_step=max_step, max_steps=int(max_steps))
 
-    def with_final(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def with_final(times: np.ndarray):
+        """The samples at ``times`` (and the stopping point of a run that ended early):
+        ``(t, y, mode, load)``, the last two None unless the integrator returned them."""
+        mode, force = raw.mode, raw.load
         if t_eval is None:  # one grid for output and classification
             t, y = raw.t, raw.y
         else:
             mask = np.isin(raw.t, times)
             t, y = raw.t[mask], raw.y[mask]
+            if mode is not None:
+                mode, force = mode[mask], force[mask]
         if raw.status != "completed" and (t.size == 0 or raw.t_final > t[-1]):
             t = np.append(t, raw.t_final)
             y = np.vstack([y, raw.y_final[None, :]])
-        return t, y
+            if mode is not None:
+                mode = np.append(mode, raw.mode_final)
+                force = np.append(force, raw.load_final)
+        return t, y, mode, force
 
-    tc, yc = with_final(grid)
+    tc, yc, _, _ = with_final(grid)
     _, head_c = _physics.head_position(params, yc[:, :n].T)
     second = yc[:, 1] if n > 1 else yc[:, 0]
     outcome = classify_outcome(tc, yc[:, 0], second, head_c, raw.status, raw.t_final,
@@ -260,14 +284,12 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     if strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
 
-    t, y = with_final(user)
+    t, y, mode, force = with_final(user)
     alpha, omega = y[:, :n], y[:, n:]
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
-        obs = observables(params, alpha.T, omega.T)
-        if int(params[1]) == _physics.FRICTION:
-            slip = np.abs(obs["v_rel"]) >= params[7] * abs(params[6])
-        else:  # no cylinder: v_rel is the speed in the fixed frame
-            slip = np.ones(t.size, dtype=bool)
+        obs = observables(params, alpha.T, omega.T, P=force)
+        if mode is None:
+            mode = contact_mode(params, obs["v_rel"])
         load_info = load.describe(column)
         derived = {k: obs[k] for k in ("P", "v_rel", "c", "head_x", "head_y", "power",
                                        "energy")}
@@ -284,7 +306,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
                 raise IntegrationError(outcome.message)
             break
     return Trajectory(
-        t=t, alpha=alpha, omega=omega, slip=slip, **derived,
+        t=t, alpha=alpha, omega=omega, slip=mode != 0, mode=mode, **derived,
         outcome=outcome.outcome, message=outcome.message,
         amplitude_alpha1=outcome.amplitude_alpha1, amplitude_alpha2=outcome.amplitude_alpha2,
         amplitude_head_y=outcome.amplitude_head_y, period=outcome.period,
@@ -292,5 +314,6 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
         final_state=tuple(float(x) for x in raw.y_final), n_steps=raw.n_steps,
         n_rejected=raw.n_rejected, n_rhs=raw.n_rhs, n_band=raw.n_band,
         solve_seconds=raw.seconds, method=integrator.name, load=load_info,
+        n_switches=raw.n_switches, stick_time=raw.stick_time,
         amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
     )

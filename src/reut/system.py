@@ -17,7 +17,7 @@ import numpy as np
 from . import _physics
 from .errors import ParameterError
 
-__all__ = ["as_chain", "pack", "split_state", "state_names", "observables"]
+__all__ = ["as_chain", "pack", "split_state", "state_names", "contact_mode", "observables"]
 
 
 def as_chain(structure):
@@ -111,7 +111,23 @@ def state_names(n: int) -> tuple[str, ...]:
     return tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"omega{i + 1}" for i in range(n))
 
 
-def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray) -> dict[str, np.ndarray]:
+def contact_mode(p: np.ndarray, v_rel: np.ndarray) -> np.ndarray:
+    """The contact's mode at each sample: -1 slip-, 0 stick, +1 slip+ (int).
+
+    For the regularised friction laws "stick" is the band ``|v_rel| < eps |v_p|`` (where the
+    regularised contact creeps); the ideal loads have no friction and always slip, in the
+    direction of ``v_rel`` [m/s] (+1 where it is 0). The exact Coulomb law's modes come from
+    its integrator instead.
+    """
+    v = np.asarray(v_rel, dtype=float)
+    sign = np.where(v < 0.0, -1, 1)
+    if int(p[1]) != _physics.FRICTION:
+        return sign
+    return np.where(np.abs(v) >= p[7] * abs(p[6]), sign, 0)
+
+
+def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
+                P: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Derived quantities along a motion, from :mod:`reut._physics` on arrays of samples.
 
     Parameters
@@ -120,6 +136,10 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray) -> dict[str
         Parameter vector (:func:`pack`).
     alpha, omega : ndarray, shape (N, n)
         Rotations [rad] and angular velocities [rad/s] at ``n`` samples.
+    P : ndarray, optional
+        The load's magnitude at the samples [N], when the state does not determine it (the
+        exact Coulomb law's stick force comes from its integrator); default
+        :func:`reut._physics.load_value`.
 
     Returns
     -------
@@ -132,7 +152,10 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray) -> dict[str
     n = int(p[0])
     a = np.asarray(alpha, dtype=float)
     w = np.asarray(omega, dtype=float)
-    P = np.asarray(_physics.load_value(p, a, w), dtype=float) * np.ones(a.shape[1:])
+    if P is None:
+        P = np.asarray(_physics.load_value(p, a, w), dtype=float) * np.ones(a.shape[1:])
+    else:
+        P = np.asarray(P, dtype=float)
     q = np.empty_like(a)
     _physics.generalised_forces(p, P, a, q)
     v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0

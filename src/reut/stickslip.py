@@ -1,0 +1,111 @@
+"""Exact Coulomb friction on the moving cylinder: stick, slip and the switches between them.
+
+The friction law ``"coulomb"`` of :class:`reut.friction.FrictionReut` (``--law coulomb``) is
+Coulomb's law itself, not a regularisation of it: the contact of the blade with the cylinder
+(Sect. 3) is in one of three modes, each a smooth system of ordinary differential equations,
+and the integrator switches between them at events located on its dense output.
+
+Modes
+-----
+``slip+`` / ``slip-`` (``mode = +1 / -1``)
+    the contact slides, ``v_rel`` of Eq. (33) is positive / negative, and the friction load
+    is the kinetic one, ``P = +- mu_d R``: the ideal Reut load at a constant magnitude
+    (Table 1).
+``stick`` (``mode = 0``)
+    the blade's material point on the axis moves with the cylinder, ``v_rel = 0``; the
+    friction load is the constraint force that keeps it so, ``d v_rel / dt = 0``
+    (:func:`reut._physics.stick_force`: the equations of motion are affine in ``P``, so it is
+    one division), as long as ``|P| < mu_s R``.
+
+Switches
+--------
+* stick -> slip when the force needed to stick reaches the static limit, ``|P| = mu_s R``;
+  the slip goes in the direction of ``P`` (where ``v_rel`` then moves: ``d v_rel/dt`` has the
+  sign of ``P`` after the switch, because the contact force's own effect on ``v_rel`` is
+  ``-G.M^-1.G < 0``);
+* slip -> stick when ``v_rel`` reaches 0 and the force needed to stick there is below the
+  static limit, ``|P| < mu_s R``; the state is then projected onto ``v_rel = 0``
+  (:func:`reut._physics.project_stick`, the velocity jump of a tangential impulse at the
+  contact, which moves the state by far less than the tolerance after a located switch);
+* else, at ``v_rel = 0`` with ``|P| >= mu_s R``, a reversal: slip the other way.
+
+Grazing switches. A slip phase that begins at ``v_rel = 0`` has no sign to lose at its first
+point; if ``v_rel`` has not taken the phase's sign by the end of its first step (a grazing
+stick -> slip switch, where ``|P|`` only touched ``mu_s R``), the phase ends there and the
+rules above choose the next mode. No phase is shorter than one accepted step, so the contact
+cannot chatter in place; every switch is counted (``Trajectory.switches``). In stick, each
+accepted step is projected back onto ``v_rel = 0``, so the constraint holds to round-off at
+the steps (and to the tolerance of the dense output between them), without drift.
+
+Assumptions (stated as sympy's ``CoulombKineticFriction`` states its own)
+-------------------------------------------------------------------------
+* Coulomb's law with a static coefficient ``mu_s >= mu_d`` (``mu_s`` defaults to ``mu_d``,
+  the paper's choice): the friction force is ``mu_d R`` in magnitude while sliding, any value
+  up to ``mu_s R`` while sticking; no Stribeck curve, no velocity dependence, no
+  regularisation (``eps`` is not used).
+* ``R`` constant and the contact on the ``e1`` axis, as for the regularised laws
+  (:mod:`reut.friction`); only the ``e1`` component of the sliding velocity is resisted.
+* The contact force's lever ``G(alpha)`` must not vanish while sticking: in the straight
+  configuration ``G = 0`` and ``v_rel = v_p``, so a column at rest on the axis slides.
+* No impacts: the transitions are continuous in the state, apart from the projection on
+  entering stick.
+
+The modes' equations are integrated by an explicit Runge-Kutta method (``"dopri5"`` by
+default, ``"rk23"``): none of them is stiff, so the steps are set by accuracy alone (about
+2 000 steps for 10 s of the 15 N flutter cycle, against 340 000 for the regularised law with
+the same method). The regularised laws converge to this one as ``eps -> 0`` (first order;
+``docs/dynamics.md``).
+
+Why hand-written: no maintained Python package integrates a nonsmooth Coulomb contact with
+true stick (scipy's ``solve_ivp`` handles events but not mode switches with a constraint
+force; the Julia and C++ event-driven codes are not available from Python), and the switches
+need the column's own constraint force, so the driver
+(:func:`reut._kernels.integrate_coulomb`) runs in the same compiled loop as the others.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _physics
+from .results import MODES
+
+__all__ = ["MODES", "stick_force"]
+
+
+def stick_force(structure, load, *state) -> float:
+    """Friction load that keeps the contact stuck at a state, ``d v_rel/dt = 0`` [N].
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure.
+    load : FrictionReut
+        The friction load (its rig: ``R``, ``v_p``; any law).
+    *state : float
+        ``alpha_1..alpha_N`` [rad], then ``omega_1..omega_N`` [rad/s].
+
+    Returns
+    -------
+    float
+        ``P`` [N] (compressive for > 0); the contact sticks there when ``|P| < mu_s R``.
+
+    Raises
+    ------
+    ParameterError
+        On a wrong number of state values, or a load other than the friction load.
+    """
+    from .errors import ParameterError
+    from .system import pack, split_state
+
+    if getattr(load, "name", None) != "friction":
+        raise ParameterError(f"load = {load!r} is not the friction load; allowed: "
+                             "FrictionReut(P0=... | R=...)")
+    p = pack(structure, load)
+    a, w = split_state(p, state, "required")
+    y = np.concatenate([a.ravel(), w.ravel()]).astype(float)
+    if y.size != 2 * int(p[0]):
+        raise ParameterError("stick_force takes one state (scalars), not arrays of states")
+    f = np.empty(y.size)
+    ws = np.empty(_physics.workspace_size(int(p[0])))
+    return float(_physics.stick_force(p, y, f, ws))

@@ -1,0 +1,292 @@
+"""Exact Coulomb stick-slip (issue 8): the driver against a closed-form stick-slip cycle, the
+column's stick phases against their constraint, and the regularised laws' limit."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+import types
+
+import numpy as np
+import pytest
+
+from reut import Column, FrictionReut, _kernels, _physics, simulate
+from reut.errors import ParameterError
+from reut.stickslip import stick_force
+from reut.system import pack
+
+RIG = Column.preset("bigoni2020")
+A0 = (-0.2, -0.2)
+
+
+# -- the driver on a problem with a closed-form answer: a mass-spring on a moving belt ----------
+def _belt_physics():
+    """The physics interface the driver calls, for a mass ``m`` on a spring ``k`` pulled by a
+    belt at speed ``v_b`` (``p[6]``), state ``(x, v)``; ``v_rel = v_b - v``, friction force on
+    the mass ``P`` (+ towards the belt's motion); ``p[10] = k``, ``p[11] = m``."""
+    from numba import njit
+
+    mod = types.ModuleType("belt_physics")
+    mod.STICK, mod.REUT = _physics.STICK, _physics.REUT
+
+    @njit
+    def stick_force(p, y, f, ws):
+        return p[10] * y[0]  # v' = 0: the friction balances the spring
+
+    @njit
+    def rhs(p, y, f, ws):
+        P = stick_force(p, y, f, ws) if int(p[1]) == mod_stick else p[2]
+        f[0] = y[1]
+        f[1] = (-p[10] * y[0] + P) / p[11]
+
+    mod_stick = _physics.STICK
+
+    @njit
+    def project_stick(p, y, f, ws):
+        y[1] = p[6]
+
+    @njit
+    def sliding_speed(p, a, w, v_p, wo=0):
+        return v_p - w[wo]
+
+    @njit
+    def workspace_size(n):
+        return 4
+
+    @njit
+    def contact_distance(p, a):
+        return 0.0
+
+    @njit
+    def max_abs_angle(p, a):
+        return abs(a[0])
+
+    for fn in (stick_force, rhs, project_stick, sliding_speed, workspace_size,
+               contact_distance, max_abs_angle):
+        setattr(mod, fn.__name__, fn)
+    return mod
+
+
+def _driver_for(physics):
+    """:func:`reut._kernels.integrate_coulomb` and its helpers compiled against ``physics``."""
+    from numba import njit
+
+    names = ("integrate_coulomb", "rk_step", "propose_step", "_first_step",
+             "_dense_coefficients", "_dense", "margin", "_set_mode", "_mode_load",
+             "_mode_margin", "_mode_at_rest")
+    env = dict(vars(_kernels))
+    env["_physics"] = physics
+    for name in names:
+        py = getattr(_kernels, name).py_func
+        env[name] = njit(error_model="numpy")(
+            types.FunctionType(py.__code__, env, name, py.__defaults__))
+    return env["integrate_coulomb"]
+
+
+def _belt_exact(t, k, m, R, mu_s, mu_d, v_b):
+    """Closed form: stick from x = 0 until k x = mu_s R, then the periodic cycle of slip
+    (harmonic about x_d = mu_d R / k, ending where v = v_b again, at x = 2 x_d - x_s) and
+    stick (x moves with the belt back to x_s)."""
+    w = math.sqrt(k / m)
+    xs, xd = mu_s * R / k, mu_d * R / k
+    amp = math.hypot(xs - xd, v_b / w)
+    th0 = math.atan2(-v_b / w, xs - xd)
+    t_slip = (math.pi - 2.0 * th0) / w
+    t_stick = 2.0 * (xs - xd) / v_b
+    t1 = xs / v_b
+    out = np.empty((t.size, 2))
+    mode = np.empty(t.size, dtype=int)
+    for i, ti in enumerate(t):
+        if ti <= t1:
+            out[i] = (v_b * ti, v_b)
+            mode[i] = 0
+            continue
+        s = (ti - t1) % (t_slip + t_stick)
+        if s <= t_slip:
+            out[i] = (xd + amp * math.cos(w * s + th0), -amp * w * math.sin(w * s + th0))
+            mode[i] = 1
+        else:
+            out[i] = (2 * xd - xs + v_b * (s - t_slip), v_b)
+            mode[i] = 0
+    return out, mode, t1, t_slip, t_stick
+
+
+def test_belt_stick_slip_cycle_matches_the_closed_form():
+    """Mass-spring on a moving belt with mu_s > mu_d (the classic stick-slip oscillator): the
+    driver's states, modes, switch count and stick time agree with the piecewise-analytic
+    cycle."""
+    k, m, R, mu_s, mu_d, v_b = 4.0, 1.0, 1.0, 0.5, 0.3, 0.2
+    p = np.zeros(12)
+    p[0], p[1], p[3], p[4], p[5], p[6], p[9], p[10], p[11] = 1, 4, R, mu_s, mu_d, v_b, 1, k, m
+    drive = _driver_for(_belt_physics())
+    t_end = 20.0
+    te = np.linspace(0.0, t_end, 2001)
+    A, B, C, E, P, order = _kernels.DOPRI5
+    res = drive(np.array([0.0, v_b]), t_end, p, 1e-10, 1e-12, te, 0.0, math.inf, 10**6, False,
+                1e9, A, B, C, E, P, order, np.zeros(1, np.int64))
+    status, t, y, y_out, n_out, n_acc, _, _, modes, load, n_switch, stick = res[:12]
+    assert status == _kernels.COMPLETED and n_out == te.size
+    exact, mode, t1, t_slip, t_stick = _belt_exact(te, k, m, R, mu_s, mu_d, v_b)
+    # the samples right at a switch may fall either side of it: compare away from them
+    assert np.max(np.abs(y_out - exact)) < 1e-8
+    assert np.mean(modes == mode) > 0.995
+    # switches: one at t1, then two per cycle
+    cycles = (t_end - t1) / (t_slip + t_stick)
+    assert n_switch == 1 + math.floor(2 * cycles) or n_switch == 1 + math.ceil(2 * cycles) - 1
+    # stick time: the first stick plus every full and partial stick phase
+    full, rest = divmod(t_end - t1, t_slip + t_stick)
+    expected = t1 + full * t_stick + max(0.0, rest - t_slip)
+    assert stick == pytest.approx(expected, abs=1e-8)
+    # the friction force: mu_d R in slip, the spring force k x (<= mu_s R) in stick
+    assert np.allclose(load[modes == 1], mu_d * R)
+    assert np.allclose(load[modes == 0], k * y_out[modes == 0, 0])
+    assert np.max(np.abs(load)) <= mu_s * R * (1 + 1e-12)
+    assert n_acc < 2000  # smooth modes: the steps are set by accuracy only
+
+
+# -- the column ------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def coulomb15():
+    return simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0, t_end=10.0)
+
+
+def test_stick_force_keeps_the_sliding_speed_constant():
+    """d v_rel/dt = 0 under the stick force: a finite difference of Eq. (33) along the motion."""
+    load = FrictionReut(P0=15.0, law="coulomb")
+    p = pack(RIG, load)
+    y = np.array([0.1, -0.05, 0.3, -0.7])
+    P = stick_force(RIG, load, *y)
+    ps = p.copy()
+    ps[1] = _physics.STICK
+    f = _kernels.rhs_array(y, ps)
+    h = 1e-6
+    v = [float(_physics.sliding_speed(p, yy, yy, p[6], 2)) for yy in (y - h * f, y + h * f)]
+    assert abs((v[1] - v[0]) / (2 * h)) < 1e-7
+    # and the field equals the Reut load's at that P
+    pr = p.copy()
+    pr[1], pr[2] = _physics.REUT, P
+    assert np.allclose(f, _kernels.rhs_array(y, pr), rtol=1e-12, atol=1e-12)
+
+
+def test_projection_lands_on_the_stick_manifold():
+    p = pack(RIG, FrictionReut(P0=15.0, law="coulomb"))
+    y = np.array([0.1, -0.05, 0.3, -0.7])
+    z = y.copy()
+    _physics.project_stick(p, z, np.empty(4), np.empty(_physics.workspace_size(2)))
+    assert abs(_physics.sliding_speed(p, z, z, p[6], 2)) < 1e-15
+    assert np.array_equal(z[:2], y[:2])
+
+
+def test_coulomb_limit_cycle_is_the_regularised_limit(coulomb15):
+    """The 15 N cycle under exact Coulomb friction is the eps -> 0 limit of the regularised
+    law: docs/dynamics.md's Richardson extrapolation gives 0.33071 rad, 0.34655 rad and
+    0.78946 s; the issue names about 0.33071 rad."""
+    tr = coulomb15
+    assert tr.outcome == "limit_cycle"
+    assert tr.amplitude_alpha1 == pytest.approx(0.33071, abs=2e-5)
+    assert tr.amplitude_alpha2 == pytest.approx(0.34655, abs=2e-5)
+    assert tr.period == pytest.approx(0.78946, abs=2e-5)
+    assert tr.n_steps < 4000  # about 2 000: no stiff band
+
+
+def test_regularised_cycles_converge_to_the_coulomb_cycle(coulomb15):
+    """|A(eps) - A_coulomb| shrinks in proportion to eps (first order), towards the exact law."""
+    errs = []
+    for eps in (0.04, 0.02, 0.01):
+        tr = simulate(RIG.replace(eps=eps), FrictionReut(P0=15.0), A0, t_end=10.0)
+        errs.append(abs(tr.amplitude_alpha1 - coulomb15.amplitude_alpha1))
+    assert errs[0] > errs[1] > errs[2]
+    assert 1.6 < errs[0] / errs[1] < 2.5 and 1.6 < errs[1] / errs[2] < 2.5
+    assert errs[0] == pytest.approx(0.33071 - 0.32967, abs=3e-5)
+
+
+def test_stick_phases_hold_their_constraint(coulomb15):
+    tr = coulomb15
+    R = tr.load["R"]
+    stick = tr.mode == 0
+    assert stick.any() and (tr.mode == 1).any()
+    # on v_rel = 0 to round-off at the steps, to the tolerance in between (dense output)
+    assert np.max(np.abs(tr.v_rel[stick])) < 1e-6 * tr.load["v_p"]
+    assert np.all(np.abs(tr.P[stick]) <= tr.load["mu_s"] * R * (1 + 1e-12))
+    slip = ~stick
+    assert np.allclose(np.abs(tr.P[slip]), tr.load["mu_d"] * R)
+    assert np.all(np.sign(tr.P[slip]) == tr.mode[slip])
+    # the issue's figure for the paper's run: the contact sticks about 89 % of the time
+    assert 0.85 < tr.stick_fraction < 0.92
+    assert tr.switches == tr.n_switches and tr.switches > 10
+    d = tr.to_dict()
+    assert d["stick_fraction"] == tr.stick_fraction and d["switches"] == tr.switches
+    assert d["friction_load_mean"] == pytest.approx(np.trapezoid(tr.P, tr.t) / 10.0)
+    assert d["units"]["friction_load_mean"] == "N"
+
+
+def test_static_friction_above_kinetic(coulomb15):
+    """mu_s > mu_d: the stick force reaches mu_s R (above the kinetic mu_d R), the contact
+    sticks longer and the cycle grows."""
+    mu_d = RIG.mu_d
+    tr = simulate(RIG, FrictionReut(P0=15.0, law="coulomb", mu_s=mu_d + 0.15), A0, t_end=10.0)
+    R = tr.load["R"]
+    assert tr.load["mu_s"] == pytest.approx(mu_d + 0.15)
+    assert np.max(np.abs(tr.P)) > 1.1 * mu_d * R
+    assert np.max(np.abs(tr.P)) <= (mu_d + 0.15) * R * (1 + 1e-12)
+    assert tr.stick_fraction > coulomb15.stick_fraction
+    assert tr.amplitude_alpha1 > coulomb15.amplitude_alpha1
+
+
+def test_regularised_runs_report_their_band_as_stick():
+    tr = simulate(RIG, FrictionReut(P0=15.0), A0, t_end=2.0)
+    band = tr.load["eps"] * tr.load["v_p"]
+    assert np.array_equal(tr.mode == 0, np.abs(tr.v_rel) < band)
+    assert np.array_equal(tr.slip, tr.mode != 0)
+    assert tr.n_switches is None and tr.switches == np.count_nonzero(np.diff(tr.mode))
+    assert tr.method == "rodas4"  # the default for the regularised friction load
+
+
+def test_ideal_loads_have_no_contact_statistics():
+    from reut import Reut
+
+    tr = simulate(RIG, Reut(3.0), (0.01, 0.0), t_end=0.5)
+    assert tr.stick_fraction is None and tr.switches is None
+    assert set(np.unique(tr.mode)) <= {-1, 1}
+    assert tr.to_dict()["stick_fraction"] is None
+
+
+def test_coulomb_needs_an_explicit_method():
+    with pytest.raises(ParameterError, match="coulomb.*allowed: dopri5, rk23"):
+        simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0, t_end=1.0, method="rodas4")
+
+
+def test_coulomb_on_a_chain():
+    """A 3-link chain with a blade sticks and slips too (the driver is written for any N)."""
+    from reut.continuum import rod_chain
+
+    chain = rod_chain(3, EI=0.05, mass_per_length=0.3, length=0.5, eta_I=1e-4,
+                      blade_length=0.2)
+    tr = simulate(chain, FrictionReut(P0=0.2, law="coulomb", v_p=1e-3, mu_d=0.7),
+                  (-0.2, 0.1, -0.2), t_end=2.0)
+    assert tr.outcome != "integration_failed"
+    stick = tr.mode == 0
+    assert stick.any() and (tr.mode == 1).any() and (tr.mode == -1).any()
+    assert np.max(np.abs(tr.v_rel[stick])) < 1e-6 * 1e-3
+
+
+def test_cli_coulomb_with_static_friction(tmp_path):
+    out = tmp_path / "run.csv"
+    cmd = [sys.executable, "-m", "reut.cli", "simulate", "--load", "friction", "--P0", "15",
+           "--alpha0", "-0.2", "-0.2", "--t-end", "2", "--law", "coulomb", "--set",
+           "mu_s=0.86", "--json", "--out", str(out)]
+    r = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["load"]["law"] == "coulomb" and doc["load"]["mu_s"] == 0.86
+    assert 0 < doc["stick_fraction"] < 1 and doc["switches"] > 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[header.index("slip") + 1] == "mode"
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert set(np.unique(data[:, header.index("mode")])) <= {-1.0, 0.0, 1.0}
+    bad = subprocess.run(cmd[:-3] + ["--method", "rodas4"], capture_output=True, text=True,
+                         check=False)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr
+    assert "coulomb" in bad.stderr
