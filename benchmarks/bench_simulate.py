@@ -152,6 +152,24 @@ def run_rosenbrock(repeat: int) -> dict:
     return out
 
 
+def run_coulomb(repeat: int) -> dict:
+    """Exact Coulomb stick-slip (issue 8, ``law="coulomb"``) on the 15 N run, whole
+    ``simulate`` calls, against the regularised law's eps -> 0 limit of docs/dynamics.md."""
+    from reut import Column, FrictionReut, simulate
+
+    column = Column.preset("bigoni2020")
+    load = FrictionReut(P0=P0, law="coulomb")
+    simulate(column, load, A0, t_end=0.01)
+    walls = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        tr = simulate(column, load, A0, t_end=T_END, rtol=RTOL, atol=ATOL)
+        walls.append(time.perf_counter() - t0)
+    return {"seconds": statistics.median(walls), "solve_seconds": tr.solve_seconds,
+            "n_steps": tr.n_steps, "switches": tr.switches, "stick_fraction": tr.stick_fraction,
+            "amplitude_alpha1": tr.amplitude_alpha1, "period": tr.period}
+
+
 def probe_cache() -> dict:
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as cache:
@@ -182,6 +200,7 @@ def main(argv=None) -> int:
     sp = run_scipy(min(args.scipy_span, T_END))
     ch16 = run_chain16(max(1, args.repeat // 3))
     ros = run_rosenbrock(max(3, args.repeat // 2))
+    cou = run_coulomb(args.repeat)
     scale = reut["n_rhs"] / sp["n_rhs"] if sp["span"] < T_END else 1.0
     sp["seconds_10s_estimate"] = sp["seconds"] * scale
     agree = same = agreement = None
@@ -194,6 +213,7 @@ def main(argv=None) -> int:
                     "atol": ATOL},
         "c_reference": c, "c_reference_skipped": c_skip, "reut": reut, "scipy_rk45": sp,
         "numba_cache": cache, "chain16_dead_10s": ch16, "rosenbrock": ros,
+        "coulomb": cou,
         "ratio_reut_over_c": reut["seconds"] / c["seconds"] if c else None,
         "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"] if c else None,
         "ratio_scipy_over_reut": sp["seconds_10s_estimate"] / reut["seconds"],
@@ -255,6 +275,16 @@ def main(argv=None) -> int:
                       f"{ros[f'eps_{e:g}_dopri5']['seconds'] * 1e3:.0f} ms"
                       for e in (0.04, 0.01, 0.0025))
     print(f"  cost as eps shrinks: {costs}")
+    line = (f"  exact stick-slip (law coulomb, dopri5 modes): {cou['seconds'] * 1e3:.1f} ms "
+            f"(integration {cou['solve_seconds'] * 1e3:.1f} ms), {cou['n_steps']} steps, "
+            f"{cou['switches']} switches, stick {100 * cou['stick_fraction']:.1f} %, amplitude "
+            f"alpha1 {cou['amplitude_alpha1']:.6f} rad (eps -> 0 limit 0.33071), period "
+            f"{cou['period']:.6f} s")
+    if c is not None:
+        ratio = c["seconds"] / cou["seconds"]
+        line += (f"; C / stick-slip {ratio:5.1f}x (issue 8 target >= 100x: "
+                 f"{'met' if ratio >= 100 else 'NOT met'})")
+    print(line)
     print(f"compile (fresh cache)      {cache['compile_seconds']:6.2f} s, "
           f"{cache['first_misses']} cache miss(es)")
     print(f"second process             {cache['cached_load_seconds']:6.2f} s, "

@@ -458,6 +458,64 @@ def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
     return out
 
 
+#: The static friction coefficient above the kinetic one that the report tries: the spread of
+#: the measured coefficient, 0.71 +- 0.15 (App. B); the paper takes mu_s = mu_d.
+STATIC_EXCESS = 0.15
+
+
+def run_coulomb_study(column=None, cases=SIMULATIONS[:3]) -> dict[str, Any]:
+    """The report's runs again under exact Coulomb friction (:mod:`reut.stickslip`).
+
+    Each case with ``mu_s = mu_d`` (the paper's) and ``mu_s = mu_d + 0.15`` (the measured
+    spread, App. B), and the least ``mu_s`` at which the 60 N column leaves the blade from
+    the paper's initial condition (bisection to 0.001 in ``mu_s`` over ``[mu_d, mu_d +
+    0.3]``).
+
+    Returns
+    -------
+    dict
+        ``runs``: per case and ``mu_s``, outcome, amplitude of alpha1 [rad], period [s], time
+        off the blade [s], stick fraction [-], switches, mean and median friction load [N];
+        ``threshold_mu_s``: the least ``mu_s`` [-] that takes the paper's 60 N run off the
+        blade (None if none in the range); ``mu_d`` [-].
+    """
+    from .column import Column
+    from .friction import FrictionReut
+    from .simulate import simulate
+
+    col = column if column is not None else Column.preset("bigoni2020")
+    mu_d = col.mu_d
+
+    def run(case, mu_s):
+        alpha0, omega0 = case.initial_state(col)
+        return simulate(col, FrictionReut(P0=case.P0, law="coulomb", mu_s=mu_s),
+                        alpha0=alpha0, omega0=omega0, t_end=case.t_end)
+
+    runs = {}
+    for case in cases:
+        for mu_s in (mu_d, mu_d + STATIC_EXCESS):
+            tr = run(case, mu_s)
+            runs[f"{case.key}_mu_s_{mu_s:.2f}"] = {
+                "case": case.key, "label": case.label, "P0": case.P0, "mu_s": _round(mu_s),
+                "outcome": str(tr.outcome), "amplitude_alpha1": _opt(tr.amplitude_alpha1),
+                "period": _opt(tr.period), "off_blade_time": _opt(tr.off_blade_time),
+                "stick_fraction": _opt(tr.stick_fraction), "switches": tr.switches,
+                "friction_load_mean": _opt(tr.friction_load_mean),
+                "friction_load_median": _opt(tr.friction_load_median)}
+    threshold = None
+    paper = next((c for c in cases if c.key == "divergence_60N_paper_ic"), None)
+    if paper is not None:
+        lo, hi = mu_d, mu_d + 2 * STATIC_EXCESS
+        if run(paper, lo).outcome == "off_blade":
+            threshold = lo
+        elif run(paper, hi).outcome == "off_blade":
+            while hi - lo > 1e-3:
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if run(paper, mid).outcome == "off_blade" else (mid, hi)
+            threshold = _round(hi, 4)
+    return {"mu_d": mu_d, "runs": runs, "threshold_mu_s": threshold}
+
+
 def _opt(x, digits=6):
     return None if x is None or not math.isfinite(float(x)) else _round(float(x), digits)
 
@@ -576,7 +634,8 @@ class _Figure:
     label: str
 
 
-def numbers_document(entries, summary, checks, loops, column, skipped) -> dict[str, Any]:
+def numbers_document(entries, summary, checks, loops, column, skipped,
+                     coulomb=None) -> dict[str, Any]:
     """The content of ``numbers.json`` (deterministic: no times, rounded floats).
 
     Parameters
@@ -594,6 +653,9 @@ def numbers_document(entries, summary, checks, loops, column, skipped) -> dict[s
     skipped : list of str
         What could not be produced (kept out of the file, which holds numbers only, so that
         it does not depend on optional packages such as imageio-ffmpeg).
+    coulomb : dict, optional
+        The runs under exact Coulomb friction (:func:`run_coulomb_study`), as
+        ``exact_coulomb`` (supplementary: the paper's friction is regularised).
 
     Returns
     -------
@@ -612,6 +674,7 @@ def numbers_document(entries, summary, checks, loops, column, skipped) -> dict[s
                         for k, v in ch.to_dict().items()} for ch in checks],
         "simulations": summary,
         "loop_work": loops,
+        **({"exact_coulomb": coulomb} if coulomb else {}),
     }
 
 
@@ -919,6 +982,12 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
                                 f"{extra})")
     else:
         done("simulations", t0, " (skipped)")
+    coulomb: dict[str, Any] = {}
+    if trajectories and rig.mu_d is not None and rig.v_p is not None:
+        t0 = stage(3, "the same runs under exact Coulomb friction (supplementary)")
+        coulomb = run_coulomb_study(rig)
+        done("exact Coulomb runs", t0, f" ({len(coulomb['runs'])} runs; threshold mu_s "
+                                        f"{coulomb['threshold_mu_s']})")
 
     # 4. simulation figures ---------------------------------------------------------------------
     t0 = stage(4, "figures of the simulations")
@@ -962,7 +1031,7 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
     from ._io import write_atomic
 
     res.entries = entries
-    doc = numbers_document(entries, summary, checks, loops, rig, res.skipped)
+    doc = numbers_document(entries, summary, checks, loops, rig, res.skipped, coulomb)
     write_atomic(work / "numbers.json",
                  json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
     page = render_html(doc, entries, figures, anims, work, res.skipped)
@@ -1241,6 +1310,14 @@ def _simulation_notes(doc) -> list[str]:
                 text += (" and docs/dynamics.md, where the margin is studied for the rig (it "
                          "leaves the blade with halved hinge viscosity, without viscosity, or "
                          "above about 70 N)")
+            cou = doc.get("exact_coulomb") or {}
+            if cou.get("threshold_mu_s") is not None:
+                text += (f". Under exact Coulomb friction it leaves the blade once the static "
+                         f"coefficient mu_s >= {cou['threshold_mu_s']:g} (mu_d = "
+                         f"{cou['mu_d']:g}; the measured coefficient is 0.71 +- 0.15, App. B): "
+                         "static friction above the kinetic one, which the paper's "
+                         "regularised law leaves out, gives the paper's outcome "
+                         "(supplementary table)")
             notes.append(text + ".")
     rec = sims.get("record_14N")
     if rec is not None:
@@ -1341,6 +1418,33 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
                     "amplitude_alpha1", "amplitude_alpha2", "amplitude_head_y", "period",
                     "off_blade_time")) + "</tr>")
         parts.append("</tbody></table>")
+    cou = doc.get("exact_coulomb")
+    if cou:
+        parts.append(
+            "<h3>Supplementary: exact Coulomb friction</h3><p>The paper regularises Coulomb's "
+            "law (Eq. (32), eps = 0.04, mu_s = mu_d). The same runs with exact Coulomb friction "
+            "(true stick, reut.stickslip), with mu_s = mu_d and with mu_s = mu_d + "
+            f"{STATIC_EXCESS:g} (the spread of the measured coefficient, App. B); stick: the "
+            "fraction of the run's time with the contact stuck to the cylinder.</p>"
+            "<table><thead><tr><th>run</th><th>P0 [N]</th><th>mu_s [-]</th><th>outcome</th>"
+            "<th>amplitude alpha1 [rad]</th><th>period [s]</th><th>off blade at [s]</th>"
+            "<th>stick [-]</th><th>switches</th><th>mean P [N]</th><th>median P [N]</th>"
+            "</tr></thead><tbody>")
+        for r in cou["runs"].values():
+            parts.append(
+                f"<tr><td>{e(r['case'])}</td><td class=\"num\">{r['P0']:g}</td>"
+                f"<td class=\"num\">{r['mu_s']:g}</td><td>{e(r['outcome'])}</td>"
+                + "".join(f'<td class="num">{_fmt(r[k])}</td>' for k in (
+                    "amplitude_alpha1", "period", "off_blade_time", "stick_fraction",
+                    "switches", "friction_load_mean", "friction_load_median")) + "</tr>")
+        parts.append("</tbody></table>")
+        if cou.get("threshold_mu_s") is not None:
+            parts.append(
+                "<p>From the paper's initial condition of Fig. 7 the 60 N column leaves the "
+                f"blade under exact Coulomb friction once mu_s >= {cou['threshold_mu_s']:g} "
+                f"(mu_d = {cou['mu_d']:g}): real static friction, within the measured spread, "
+                "is enough to give the paper's outcome, which the regularised model with "
+                "mu_s = mu_d does not (Notes).</p>")
     parts.append("<h2>2. Figures</h2>")
     for k, f in enumerate(figures, 1):
         png = out / "figures" / f"{f.stem}.png"
