@@ -256,6 +256,11 @@ def test_ideal_loads_have_no_contact_statistics():
 def test_coulomb_needs_an_explicit_method():
     with pytest.raises(ParameterError, match="coulomb.*allowed: dopri5, rk23"):
         simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0, t_end=1.0, method="rodas4")
+    with pytest.raises(ParameterError, match="scipy-Radau.*coulomb"):
+        simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0, t_end=1.0,
+                 method="scipy-Radau")
+    tr = simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0, t_end=2.0, method="rk23")
+    assert tr.method == "rk23" and tr.switches > 0
 
 
 def test_coulomb_on_a_chain():

@@ -17,9 +17,10 @@ Model assumptions
   Eq. (3), is resisted by nothing.
 * Coulomb's law ``P = R mu_d sign(v_rel)`` is regularised, as the paper does following Martins et
   al. (1990), so that the equations remain ordinary differential equations (the ``"coulomb"``
-  law below is the exception). **The regularised laws have no true stick phase**: inside the band ``|v_rel| < eps |v_p|`` the contact creeps, and
-  the friction force grows continuously with the sliding speed (a stiff, viscous-like branch).
-  The trajectory's ``slip`` flag is ``|v_rel| >= eps |v_p|``.
+  law below is the exception). **The regularised laws have no true stick phase**: inside the
+  band ``|v_rel| < eps |v_p|`` the contact creeps, and the friction force grows continuously
+  with the sliding speed (a stiff, viscous-like branch). The trajectory's ``slip`` flag is
+  ``|v_rel| >= eps |v_p|`` for them (``mode != 0`` for every law).
 
 Reading of the paper's regularisation
 -------------------------------------

@@ -57,6 +57,7 @@ __all__ = [
     "ScipyIVP",
     "INTEGRATORS",
     "get_integrator",
+    "check_coulomb_method",
     "STATUSES",
 ]
 
@@ -77,6 +78,27 @@ def _is_coulomb(p) -> bool:
     from . import _physics
 
     return int(p[1]) == _physics.FRICTION and int(p[8]) == _physics.COULOMB
+
+
+def check_coulomb_method(integrator) -> None:
+    """Refuse an integrator other than an explicit Runge-Kutta method for the exact Coulomb law.
+
+    Raises
+    ------
+    ParameterError
+        Naming the method and the allowed ones.
+    """
+    if isinstance(integrator, ExplicitRungeKutta):
+        return
+    allowed = ", ".join(k for k, v in INTEGRATORS.items() if issubclass(v, ExplicitRungeKutta))
+    name = getattr(integrator, "name", "")
+    if name == "scipy":
+        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    raise ParameterError(
+        f"method = {name!r} cannot integrate the coulomb friction law: its modes (stick, "
+        "slip+, slip-) are smooth and not stiff, and the stick-slip driver switches between "
+        f"them with an explicit Runge-Kutta method; allowed: {allowed} (or a regularised law, "
+        "e.g. --law martins, for the other methods)")
 
 
 def _interruptible(kernel, *args):
@@ -259,14 +281,7 @@ class CompiledMethod(Integrator):
         (:func:`reut._kernels.integrate_coulomb`) with this method's explicit tableau."""
         from . import _kernels
 
-        if not isinstance(self, ExplicitRungeKutta):
-            allowed = ", ".join(k for k, v in INTEGRATORS.items()
-                                if isinstance(v, type) and issubclass(v, ExplicitRungeKutta))
-            raise ParameterError(
-                f"method = {self.name!r} cannot integrate the coulomb friction law: its modes "
-                "(stick, slip+, slip-) are smooth and not stiff, and the stick-slip driver "
-                f"switches between them with an explicit Runge-Kutta method; allowed: {allowed} "
-                "(or a regularised law, e.g. --law martins, for the other methods)")
+        check_coulomb_method(self)
         args = (np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end), p,
                 float(rtol), float(atol))
         tail = (float(first_step or 0.0), float(max_step), int(max_steps),

@@ -984,7 +984,7 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
         done("simulations", t0, " (skipped)")
     coulomb: dict[str, Any] = {}
     if trajectories and rig.mu_d is not None and rig.v_p is not None:
-        t0 = stage(3, "the same runs under exact Coulomb friction (supplementary)")
+        t0 = time.perf_counter()  # part of stage 3
         coulomb = run_coulomb_study(rig)
         done("exact Coulomb runs", t0, f" ({len(coulomb['runs'])} runs; threshold mu_s "
                                         f"{coulomb['threshold_mu_s']})")

@@ -26,7 +26,7 @@ import numpy as np
 from . import _physics
 from ._checks import real
 from .errors import IntegrationError, ParameterError
-from .integrate import Integrator, Problem, get_integrator
+from .integrate import Integrator, Problem, check_coulomb_method, get_integrator
 from .results import (
     Outcome,
     Trajectory,
@@ -214,6 +214,8 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     if method is None:
         method = default_method(load)
     integrator = get_integrator(method)
+    if getattr(load, "law", None) == "coulomb":
+        check_coulomb_method(integrator)
 
     grid = default_grid(t_end)
     if t_eval is None:
