@@ -118,9 +118,9 @@ def run_chain16(repeat: int) -> dict:
 
 
 def run_rosenbrock(repeat: int) -> dict:
-    """RODAS4 (issue 8) on the same 15 N run: whole ``simulate`` calls at rtol 1e-8 and 1e-6
-    against a tight reference (rtol 1e-11), and the cost as eps shrinks, Dormand-Prince beside
-    it."""
+    """Rodas5P and RODAS4 (issue 8) on the same 15 N run: whole ``simulate`` calls at rtol
+    1e-8 and 1e-6 against a tight reference (rtol 1e-11), and the cost as eps shrinks,
+    Dormand-Prince beside it."""
     from reut import Column, FrictionReut, simulate
 
     column = Column.preset("bigoni2020")
@@ -137,16 +137,18 @@ def run_rosenbrock(repeat: int) -> dict:
             walls.append(time.perf_counter() - t0)
         return statistics.median(walls), tr
 
-    _, ref = timed("rodas4", 1e-11, n=1)
+    _, ref = timed("rodas5p", 1e-11, n=1)
     out = {"reference_amplitude_alpha1": ref.amplitude_alpha1, "reference_period": ref.period}
-    for rtol in (1e-8, 1e-6):
-        sec, tr = timed("rodas4", rtol)
-        out[f"rtol_{rtol:g}"] = {
-            "seconds": sec, "n_steps": tr.n_steps, "outcome": tr.outcome,
-            "amplitude_error": abs(tr.amplitude_alpha1 - ref.amplitude_alpha1),
-            "period_error": abs(tr.period - ref.period)}
+    for method in ("rodas5p", "rodas4"):
+        for rtol in (1e-8, 1e-6):
+            sec, tr = timed(method, rtol)
+            out[f"{method}_rtol_{rtol:g}"] = {
+                "seconds": sec, "solve_seconds": tr.solve_seconds, "n_steps": tr.n_steps,
+                "outcome": tr.outcome,
+                "amplitude_error": abs(tr.amplitude_alpha1 - ref.amplitude_alpha1),
+                "period_error": abs(tr.period - ref.period)}
     for eps in (0.04, 0.01, 0.0025):
-        for method in ("rodas4", "dopri5"):
+        for method in ("rodas5p", "dopri5"):
             sec, tr = timed(method, RTOL, eps, n=max(1, repeat // 3))
             out[f"eps_{eps:g}_{method}"] = {"seconds": sec, "n_steps": tr.n_steps}
     return out
@@ -257,21 +259,24 @@ def main(argv=None) -> int:
     else:
         print("ratio reut / C             skipped (no C reference, see above)")
     print(f"ratio scipy / reut         {fig['ratio_scipy_over_reut']:6.0f}x   (target >= 100x)")
-    print(f"  Rosenbrock RODAS4 (issue 8), whole simulate calls; reference rtol 1e-11: "
+    print(f"  Rosenbrock methods (issue 8), whole simulate calls; reference rodas5p rtol 1e-11: "
           f"amplitude alpha1 {ros['reference_amplitude_alpha1']:.9f} rad, period "
           f"{ros['reference_period']:.9f} s")
-    for rtol, target in ((1e-8, 12.0), (1e-6, 40.0)):
-        r = ros[f"rtol_{rtol:g}"]
-        line = (f"  rodas4 rtol {rtol:g}: {r['seconds'] * 1e3:7.1f} ms, {r['n_steps']} steps, "
-                f"amplitude error {r['amplitude_error']:.1e} rad, period error "
-                f"{r['period_error']:.1e} s")
-        if c is not None:
-            ratio = c["seconds"] / r["seconds"]
-            line += (f"; C / rodas4 {ratio:5.1f}x (issue 8 target >= {target:g}x: "
-                     f"{'met' if ratio >= target else 'NOT met'})")
-        print(line)
-    costs = ", ".join(f"eps {e:g}: rodas4 {ros[f'eps_{e:g}_rodas4']['seconds'] * 1e3:.0f} ms "
-                      f"({ros[f'eps_{e:g}_rodas4']['n_steps']} steps), dopri5 "
+    for method in ("rodas5p", "rodas4"):
+        for rtol, target in ((1e-8, 12.0), (1e-6, 40.0)):
+            r = ros[f"{method}_rtol_{rtol:g}"]
+            line = (f"  {method:<7} rtol {rtol:g}: {r['seconds'] * 1e3:6.1f} ms (integration "
+                    f"{r['solve_seconds'] * 1e3:5.1f} ms), {r['n_steps']} steps, amplitude error "
+                    f"{r['amplitude_error']:.1e} rad, period error {r['period_error']:.1e} s")
+            if c is not None:
+                ratio = c["seconds"] / r["seconds"]
+                line += f"; C / {method} {ratio:5.1f}x"
+                if method == "rodas5p":  # the default: the issue's targets
+                    line += (f" (issue 8 target >= {target:g}x: "
+                             f"{'met' if ratio >= target else 'NOT met'})")
+            print(line)
+    costs = ", ".join(f"eps {e:g}: rodas5p {ros[f'eps_{e:g}_rodas5p']['seconds'] * 1e3:.0f} ms "
+                      f"({ros[f'eps_{e:g}_rodas5p']['n_steps']} steps), dopri5 "
                       f"{ros[f'eps_{e:g}_dopri5']['seconds'] * 1e3:.0f} ms"
                       for e in (0.04, 0.01, 0.0025))
     print(f"  cost as eps shrinks: {costs}")

@@ -201,13 +201,17 @@ def test_energy_balance_holds_pointwise(col, y):
     m11, m12, m22 = col.mass_coefficients()
     c = math.cos(a1 - a2)
     s = math.sin(a1 - a2)
+    terms = [m11 * w1 * d1, m12 * c * d1 * w2, m12 * c * w1 * d2, -m12 * s * (w1 - w2) * w1 * w2,
+             m22 * w2 * d2]
     dT = (m11 * w1 * d1 + m12 * c * (d1 * w2 + w1 * d2) - m12 * s * (w1 - w2) * w1 * w2
           + m22 * w2 * d2)
     dU = col.k1 * a1 * w1 + col.k2 * (a2 - a1) * (w2 - w1)
     power = dynamics.load_power(col, load, a1, a2, w1, w2)
     diss = col.c1 * w1**2 + col.c2 * (w2 - w1) ** 2
-    assert math.isclose(dT + dU, power - diss, rel_tol=1e-9,
-                        abs_tol=1e-9 * (abs(dT) + abs(dU) + diss + abs(power)))
+    # the rounding of the sum is relative to its largest terms (they cancel: with w1 = 1e-108
+    # and w2 = 1 the terms are 1e-108 and the balance 1e-216)
+    scale = sum(abs(t) for t in terms) + abs(dU) + diss + abs(power)
+    assert math.isclose(dT + dU, power - diss, rel_tol=1e-9, abs_tol=1e-9 * scale)
 
 
 def test_geometry_points(rig):

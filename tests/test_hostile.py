@@ -140,7 +140,8 @@ def test_compiled_integrator_stops_at_ctrl_c():
 def test_sigterm_leaves_no_temporary_file(tmp_path, sig, code):
     (tmp_path / "run.csv").write_text("old\n")
     proc = subprocess.Popen(REUT + ["simulate", "--load", "friction", "--P0", "15", "--alpha0",
-                                    "0.01", "0", "--t-end", "1000", "--out", "run.csv"],
+                                    "0.01", "0", "--t-end", "1000", "--method", "dopri5",
+                                    "--out", "run.csv"],  # a run of about 10 s
                             cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     time.sleep(3.0)

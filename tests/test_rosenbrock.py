@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import reut
-from reut.integrate import Rodas4, get_integrator
+import reut.system
+from reut.integrate import Rodas4, Rodas5P, get_integrator
 
 
 def _conditions(alpha, G, b, gamma):
@@ -86,10 +87,11 @@ def test_rodas4_stops_at_the_same_events(load, alpha0, t_end, outcome):
     col = reut.Column.preset("bigoni2020")
     if isinstance(load, reut.Ziegler):
         col = col.replace(c1=0.0, c2=0.0)
-    d = reut.simulate(col, load, alpha0, t_end=t_end, alpha_max=1.0)
-    r = reut.simulate(col, load, alpha0, t_end=t_end, alpha_max=1.0, method="rodas4")
-    assert d.outcome == r.outcome == outcome
-    assert r.final_time == pytest.approx(d.final_time, rel=1e-6)
+    d = reut.simulate(col, load, alpha0, t_end=t_end, alpha_max=1.0, method="dopri5")
+    for method in ("rodas4", "rodas5p"):
+        r = reut.simulate(col, load, alpha0, t_end=t_end, alpha_max=1.0, method=method)
+        assert d.outcome == r.outcome == outcome
+        assert r.final_time == pytest.approx(d.final_time, rel=1e-6)
 
 
 def test_rodas4_for_a_chain_of_five_links():
@@ -98,7 +100,67 @@ def test_rodas4_for_a_chain_of_five_links():
                        viscosities=(0.005,) * 5, blade_length=0.2, blade_density=0.4)
     load = reut.FrictionReut(P0=2.0, v_p=0.02, mu_d=0.7, eps=0.04)
     a0 = (0.01, 0.0, 0.0, 0.0, 0.0)
-    d = reut.simulate(chain, load, a0, t_end=1.0)
-    r = reut.simulate(chain, load, a0, t_end=1.0, method="rodas4")
-    np.testing.assert_allclose(r.final_state, d.final_state, atol=1e-6)
-    assert get_integrator("rodas4").name == "rodas4"
+    d = reut.simulate(chain, load, a0, t_end=1.0, method="dopri5")
+    for method in ("rodas4", "rodas5p"):
+        r = reut.simulate(chain, load, a0, t_end=1.0, method=method)
+        np.testing.assert_allclose(r.final_state, d.final_state, atol=1e-6)
+        assert get_integrator(method).name == method
+
+
+def test_rodas5p_coefficients_satisfy_the_order_conditions():
+    """Rodas5P (Steinebach 2023): the conditions up to order 4 of Hairer & Wanner's Table 7.1
+    hold for the solution and for the embedded order-4 solution; stiffly accurate. (Order 5
+    is checked by the observed convergence below.)"""
+    alpha, G, b, b_hat, gamma = Rodas5P.standard_form()
+    assert gamma == pytest.approx(0.21193756319429014) and np.allclose(np.diag(G), gamma)
+    for which in (b, b_hat):
+        for order, res in _conditions(alpha, G, which, gamma).items():
+            assert np.max(np.abs(res)) < 1e-11, order
+    np.testing.assert_allclose((alpha + G)[-1], b, atol=1e-11)
+
+
+def test_rodas5p_converges_at_fifth_order():
+    col = reut.Column.preset("bigoni2020")
+    ref = np.array(reut.simulate(col, reut.Reut(8.0), (0.05, -0.02), t_end=1.0, rtol=1e-13,
+                                 atol=1e-15, method="dopri5").final_state)
+
+    def run(h):
+        return np.array(reut.simulate(col, reut.Reut(8.0), (0.05, -0.02), t_end=1.0,
+                                      method="rodas5p", rtol=0.5, atol=10.0, first_step=h,
+                                      max_step=h).final_state)
+
+    errs = [np.max(np.abs(run(h) - ref)) for h in (0.02, 0.01, 0.005)]
+    rates = [np.log2(errs[i] / errs[i + 1]) for i in range(2)]
+    assert all(4.4 < r < 6.0 for r in rates), (errs, rates)
+
+
+@pytest.mark.parametrize("method", ["rodas4", "rodas5p"])
+def test_straight_line_step_is_the_generic_step(method):
+    """The two-link kernels' Rosenbrock step (reut._codegen, the Jacobian's block structure
+    and Cramer's rule) gives the generic step's result (LU with pivoting) to rounding."""
+    from reut import _codegen, _kernels
+
+    col = reut.Column.preset("bigoni2020")
+    p = reut.system.pack(col, reut.FrictionReut(P0=15.0))
+    K = _codegen.specialised_kernels(p)
+    a, mb, c, e, d, gamma, _ = get_integrator(method).coefficients()
+    y = np.array([-0.1, 0.05, 0.2, -0.3])
+    f = _kernels.rhs_array(y, p)
+    jac = _kernels.jacobian_array(y, p).ravel()
+    out = []
+    for step in (K.ros_step_special, _kernels.ros_step):
+        y_new, Q = np.empty(4), np.zeros((4, d.shape[0] + 1))
+        err = step(p, y, f, 1e-3, jac, a, mb, c, e, d, gamma, np.empty((4, 4)),
+                   np.empty(4, np.int64), np.empty((mb.size, 4)), y_new, np.empty(4), Q,
+                   np.empty(_physics_ws()), 1e-8, 1e-10)
+        out.append((err, y_new, Q))
+    # the error estimate U_s is a small difference: agreement to rounding amplified
+    assert out[0][0] == pytest.approx(out[1][0], rel=1e-6)
+    np.testing.assert_allclose(out[0][1], out[1][1], rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(out[0][2], out[1][2], rtol=1e-9, atol=1e-9)
+
+
+def _physics_ws():
+    from reut import _physics
+
+    return _physics.workspace_size(2)

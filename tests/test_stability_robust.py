@@ -472,3 +472,18 @@ def test_eig_agrees_with_the_map_over_the_whole_allowed_range():
         checked += 1
         assert e == m, (col, load, P)
     assert checked > 20
+
+
+def test_a_triple_cluster_neither_raises_nor_passes_silently():
+    """Roots 1, 1e-19 (double) and -1e-19 (hypothesis, spread_quartics): the Aberth step's
+    denominator vanished, numba's complex division raised inside the parallel loop, the
+    exception was lost (the point came back unset, flagged True with wrong roots) and
+    resurfaced as a SystemError on the next call. Now the point is flagged, every time."""
+    coef = np.array([0.012589254117941675, -0.012589254117941675, 1.2589254117941674e-21,
+                     1.2589254117941674e-40, -1.2589254117941673e-59])
+    for _ in range(3):
+        got, ok = certified_roots(coef[None, :])
+        if ok[0]:  # proven roots must be the true ones
+            assert _distinct_match(got[0], [1.0, 1e-19, 1e-19, -1e-19]) <= 1e-6
+    zero_lead = np.array([[0.0, 1.0, 2.0, 3.0, 4.0]])
+    assert not certified_roots(zero_lead)[1][0]

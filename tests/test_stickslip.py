@@ -241,7 +241,7 @@ def test_regularised_runs_report_their_band_as_stick():
     assert np.array_equal(tr.mode == 0, np.abs(tr.v_rel) < band)
     assert np.array_equal(tr.slip, tr.mode != 0)
     assert tr.n_switches is None and tr.switches == np.count_nonzero(np.diff(tr.mode))
-    assert tr.method == "rodas4"  # the default for the regularised friction load
+    assert tr.method == "rodas5p"  # the default for the regularised friction load
 
 
 def test_ideal_loads_have_no_contact_statistics():

@@ -38,7 +38,7 @@ from pathlib import Path
 
 from . import _physics
 
-__all__ = ["MAX_LINKS", "trace_rhs", "specialised_kernels"]
+__all__ = ["MAX_LINKS", "trace_rhs", "trace_jacobian", "specialised_kernels"]
 
 #: Largest number of links given a specialised kernel.
 MAX_LINKS = 4
@@ -142,6 +142,10 @@ class _Shim:
         return abs(x)
 
     @staticmethod
+    def empty(k):  # scratch arrays become lists of traced values
+        return [None] * int(k)
+
+    @staticmethod
     def minimum(a, b):
         return _call("min", a, b) if isinstance(a, _V) or isinstance(b, _V) else min(a, b)
 
@@ -197,6 +201,127 @@ def trace_rhs(p) -> str:
     return "\n".join(head + tape.lines + tail) + "\n"
 
 
+def trace_jacobian(p) -> str:
+    """Source of ``jacobian_special(p, y, jac, ws)``: :func:`reut._physics.jacobian` traced for
+    ``p``'s N, load and law, as :func:`trace_rhs`."""
+    n = int(p[0])
+    tape = _Tape()
+    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
+    jac = [None] * (4 * n * n)
+    ws = [None] * _physics.workspace_size(n)
+    _traced_physics()["jacobian"](_Params(tape, p), ys, jac, ws)
+    head = ["def jacobian_special(p, y, jac, ws):",
+            f'    """The Jacobian for N = {n}, load code {int(p[1])}, law {int(p[8])}."""']
+    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
+    tail = [f"    jac[{i}] = {_arg(v)}" for i, v in enumerate(jac)]
+    return "\n".join(head + tape.lines + tail) + "\n"
+
+
+#: The Rosenbrock methods given a straight-line step: (stages, dense-output rows) of RODAS4 and
+#: Rodas5P (:mod:`reut._kernels`).
+_ROS_SHAPES = ((6, 2), (8, 3))
+
+
+def _ros_step_lines(p, ns: int, nd: int) -> str:
+    """Source of ``ros_step_s{ns}``: one Rosenbrock step for N <= 2 in straight-line code.
+
+    The same step as :func:`reut._kernels.ros_step` (the method's coefficients are read from
+    its arrays at run time), with the linear algebra specialised to the structure of the
+    Jacobian of a second-order system, ``J = [[0, I], [J21, J22]]``: with ``k = 1/(gamma h)``,
+    ``(k I - J) x = b`` is ``(k I - J22 - J21 / k) x2 = b2 + J21 b1 / k``, ``x1 = (b1 + x2) / k``,
+    an N x N solve (Cramer's rule for N = 2) instead of a 2N x 2N factorisation with pivoting.
+    A singular matrix gives a non-finite error, which the controller rejects. The vector field
+    of each stage is :func:`reut._physics.rhs` traced in line, so that the whole step keeps
+    its values in registers.
+    """
+    n = int(p[0])
+    m = 2 * n
+    tape = _Tape()
+    phys = _traced_physics()
+    pp = _Params(tape, p)
+
+    def arr(name, *idx):
+        return _V(tape, f"{name}[{', '.join(str(i) for i in idx)}]")
+
+    y = [arr("y", i) for i in range(m)]
+    f = [arr("f", i) for i in range(m)]
+    h = _V(tape, "h")
+    inv_h = 1.0 / h
+    kk = inv_h / _V(tape, "gamma")
+    g = 1.0 / kk
+    J21 = [[arr("jac", (n + i) * m + j) for j in range(n)] for i in range(n)]
+    J22 = [[arr("jac", (n + i) * m + n + j) for j in range(n)] for i in range(n)]
+    S = [[(kk if i == j else 0.0) - J22[i][j] - J21[i][j] * g for j in range(n)]
+         for i in range(n)]
+    if n == 1:
+        inv = [[1.0 / S[0][0]]]
+    else:
+        idet = 1.0 / (S[0][0] * S[1][1] - S[0][1] * S[1][0])
+        inv = [[S[1][1] * idet, -S[0][1] * idet], [-S[1][0] * idet, S[0][0] * idet]]
+    U = []
+    for st in range(ns):
+        if st == 0:
+            fs = f
+        else:
+            yt = []
+            for i in range(m):
+                acc = y[i]
+                for j in range(st):
+                    acc = acc + arr("a", st, j) * U[j][i]
+                yt.append(acc)
+            fs = [None] * m
+            phys["rhs"](pp, yt, fs, [None] * _physics.workspace_size(n))
+        b = []
+        for i in range(m):
+            acc = fs[i]
+            for j in range(st):
+                acc = acc + arr("c", st, j) * inv_h * U[j][i]
+            b.append(acc)
+        r = [b[n + i] + sum((J21[i][j] * b[j] for j in range(1, n)), J21[i][0] * b[0]) * g
+             for i in range(n)]
+        x2 = [sum((inv[i][j] * r[j] for j in range(1, n)), inv[i][0] * r[0]) for i in range(n)]
+        x1 = [(b[i] + x2[i]) * g for i in range(n)]
+        U.append(x1 + x2)
+    lines = []
+    err = None
+    for i in range(m):
+        yn = y[i]
+        ee = 0.0
+        D = [0.0] * nd
+        for j in range(ns):
+            yn = yn + arr("mb", j) * U[j][i]
+            ee = ee + arr("e", j) * U[j][i]
+            for k in range(nd):
+                D[k] = D[k] + arr("d", k, j) * U[j][i]
+        sc = _V(tape, "atol") + _Shim.maximum(abs(y[i]), abs(yn)) * _V(tape, "rtol")
+        term = (ee / sc) * (ee / sc)
+        err = term if err is None else err + term
+        lines.append(f"    y_new[{i}] = {_arg(yn)}")
+        q = [(yn - y[i] + D[0]) * inv_h] + [(D[k] - D[k - 1]) * inv_h for k in range(1, nd)]
+        q.append(-D[nd - 1] * inv_h)
+        lines += [f"    Q[{i}, {k}] = {_arg(v)}" for k, v in enumerate(q)]
+    res = _Shim.sqrt(err / float(m))
+    head = [f"def ros_step_s{ns}(p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, "
+            "y_tmp, Q, ws, rtol, atol):",
+            f'    """A {ns}-stage Rosenbrock step for N = {n}, load code {int(p[1])}, law '
+            f'{int(p[8])} (see reut._codegen._ros_step_lines)."""']
+    return "\n".join(head + tape.lines + lines + [f"    return {_arg(res)}"]) + "\n"
+
+
+def _ros_dispatch(n: int) -> str:
+    """``ros_step_special``: the straight-line steps of :data:`_ROS_SHAPES` for N <= 2, the
+    generic :func:`reut._kernels.ros_step` otherwise."""
+    args = "p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, y_tmp, Q, ws, rtol, atol"
+    out = ['@njit(cache=True, inline="always", error_model="numpy")',
+           f"def ros_step_special({args}):"]
+    if n <= 2:
+        for ns, nd in _ROS_SHAPES:
+            out.append(f"    if mb.shape[0] == {ns} and d.shape[0] == {nd}:")
+            out.append(f"        return ros_step_s{ns}({args})")
+    out.append(f"    return ros_step({args})")
+    return "\n".join(out) + "\n"
+
+
 def _cache_dirs():
     env = os.environ.get("REUT_CACHE_DIR")
     if env:
@@ -215,11 +340,14 @@ def _driver_source(n: int) -> str:
     """
     from . import _kernels
 
-    names = ["rk_step", "_lu_factor", "_lu_solve", "ros_step", "propose_step",
+    names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
              "_dense_coefficients", "_dense", "margin", "_first_step", "integrate"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
     src = "\n\n".join(parts)
-    for old, new in (("_physics.rhs(", "rhs_special("), ("    n = int(p[0])\n", f"    n = {n}\n"),
+    for old, new in (("_physics.rhs(", "rhs_special("),
+                     ("_physics.jacobian(", "jacobian_special("),
+                     ("err = ros_step(", "err = ros_step_special("),
+                     ("    n = int(p[0])\n", f"    n = {n}\n"),
                      ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
                      ("    m = Q.shape[0]\n", f"    m = {2 * n}\n"),
                      ("    for i in range(Q.shape[0]):\n", f"    for i in range({2 * n}):\n")):
@@ -242,7 +370,12 @@ def specialised_kernels(p):
         return _MODULES[key]
     from . import _kernels
 
-    body = trace_rhs(p)
+    body = trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n' + trace_jacobian(p)
+    if n <= 2:
+        for ns, nd in _ROS_SHAPES:
+            body += ('\n\n@njit(cache=True, error_model="numpy")\n'
+                     + _ros_step_lines(p, ns, nd))
+    body += "\n\n" + _ros_dispatch(n)
     text = (f'"""Generated by reut._codegen for N = {n}, load code {code}, law {law}: do not '
             'edit."""\n'
             "import math\n\nimport numpy as np\nfrom numba import njit\n\n"

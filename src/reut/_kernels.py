@@ -167,6 +167,42 @@ _RE = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])  # the error estimate is U_6
 #: RODAS4: ``(a, m, c, e, d, gamma, error-estimator order)``.
 RODAS4 = (_RA, _RB, _RC, _RE, _RD, 0.25, 3)
 
+# -- Rodas5P (Steinebach 2023, BIT Numer. Math. 63:27; the coefficients as published with
+#    OrdinaryDiffEq.jl's Rosenbrock methods) ------------------------------------------------------
+_R5A = np.zeros((8, 8))
+_R5A[1, 0] = 3.0
+_R5A[2, :2] = (2.849394379747939, 0.45842242204463923)
+_R5A[3, :3] = (-6.954028509809101, 2.489845061869568, -10.358996098473584)
+_R5A[4, :4] = (2.8029986275628964, 0.5072464736228206, -0.3988312541770524,
+               -0.04721187230404641)
+_R5A[5, :5] = (-7.502846399306121, 2.561846144803919, -11.627539656261098,
+               -0.18268767659942256, 0.030198172008377946)
+_R5A[6, :6] = (*_R5A[5, :5], 1.0)  # stages 7 and 8 at the solutions of stages 6 and 7
+_R5A[7, :7] = (*_R5A[5, :5], 1.0, 1.0)
+_R5C = np.zeros((8, 8))
+_R5C[1, 0] = -14.155112264123755
+_R5C[2, :2] = (-17.97296035885952, -2.859693295451294)
+_R5C[3, :3] = (147.12150275711716, -1.41221402718213, 71.68940251302358)
+_R5C[4, :4] = (165.43517024871676, -0.4592823456491126, 42.90938336958603, -5.961986721573306)
+_R5C[5, :5] = (24.854864614690072, -3.0009227002832186, 47.4931110020768, 5.5814197821558125,
+               -0.6610691825249471)
+_R5C[6, :6] = (30.91273214028599, -3.1208243349937974, 77.79954646070892, 34.28646028294783,
+               -19.097331116725623, -28.087943162872662)
+_R5C[7, :7] = (37.80277123390563, -3.2571969029072276, 112.26918849496327, 66.9347231244047,
+               -40.06618937091002, -54.66780262877968, -9.48861652309627)
+_R5D = np.array([  # dense output: y1 + (1-th)(d1.U + th (d2.U + th d3.U)), as RODAS4's
+    [25.948786856663858, -2.5579724845846235, 10.433815404888879, -2.3679251022685204,
+     0.524948541321073, 1.1241088310450404, 0.4272876194431874, -0.17202221070155493],
+    [-9.91568850695171, -0.9689944594115154, 3.0438037242978453, -24.495224566215796,
+     20.176138334709044, 15.98066361424651, -6.789040303419874, -6.710236069923372],
+    [11.419903575922262, 2.8879645146136994, 72.92137995996029, 80.12511834622643,
+     -52.072871366152654, -59.78993625266729, -0.15582684282751913, 4.883087185713722],
+])
+_R5B = np.array([*_R5A[5, :5], 1.0, 1.0, 1.0])
+_R5E = np.array([0.0] * 7 + [1.0])  # the error estimate is U_8
+#: Rodas5P: ``(a, m, c, e, d, gamma, error-estimator order)``.
+RODAS5P = (_R5A, _R5B, _R5C, _R5E, _R5D, 0.21193756319429014, 4)
+
 _SAFETY = 0.9
 _MIN_FACTOR = 0.2
 _MAX_FACTOR = 10.0
@@ -245,6 +281,22 @@ def _lu_solve(W, piv, b):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _lu_solve_row(W, piv, B, r):
+    """:func:`_lu_solve` on the row ``r`` of ``B`` (no array view: views cost in loops)."""
+    m = W.shape[0]
+    for k in range(m):
+        if piv[k] != k:
+            B[r, k], B[r, piv[k]] = B[r, piv[k]], B[r, k]
+    for i in range(m):
+        for j in range(i):
+            B[r, i] -= W[i, j] * B[r, j]
+    for i in range(m - 1, -1, -1):
+        for j in range(i + 1, m):
+            B[r, i] -= W[i, j] * B[r, j]
+        B[r, i] /= W[i, i]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def ros_step(p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, y_tmp, Q, ws, rtol,
              atol):
     """One Rosenbrock step of size ``h`` from ``y`` (``f = f(y)``, ``jac`` = J(y) row-major).
@@ -255,48 +307,64 @@ def ros_step(p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, y_tmp, Q,
     """
     m = y.shape[0]
     ns = mb.shape[0]
+    inv_h = 1.0 / h  # one division: the stages multiply (c_ij / h is c_ij inv_h)
     for i in range(m):
         for j in range(m):
             W[i, j] = -jac[i * m + j]
-        W[i, i] += 1.0 / (gamma * h)
+        W[i, i] += inv_h / gamma
     if not _lu_factor(W, piv):
         return np.inf
+    # the loops run over the state innermost: independent sums the compiler can interleave
+    # (each component is summed over the stages in the same order as a dot product would)
     for s in range(ns):
         if s == 0:
             for i in range(m):
                 y_new[i] = f[i]
         else:
             for i in range(m):
-                acc = y[i]
-                for j in range(s):
-                    acc += a[s, j] * U[j, i]
-                y_tmp[i] = acc
+                y_tmp[i] = y[i]
+            for j in range(s):
+                asj = a[s, j]
+                for i in range(m):
+                    y_tmp[i] += asj * U[j, i]
             _physics.rhs(p, y_tmp, y_new, ws)  # y_new as scratch for f(stage)
         for i in range(m):
-            acc = y_new[i]
-            for j in range(s):
-                acc += c[s, j] / h * U[j, i]
-            U[s, i] = acc
-        _lu_solve(W, piv, U[s])
+            U[s, i] = y_new[i]
+        for j in range(s):
+            csj = c[s, j] * inv_h
+            for i in range(m):
+                U[s, i] += csj * U[j, i]
+        _lu_solve_row(W, piv, U, s)
+    nd = d.shape[0]
+    for i in range(m):
+        y_new[i] = y[i]
+        y_tmp[i] = 0.0  # the error estimate sum_j e_j U_j
+        for k in range(nd):
+            Q[i, k] = 0.0
+    for j in range(ns):
+        mj = mb[j]
+        ej = e[j]
+        for i in range(m):
+            y_new[i] += mj * U[j, i]
+            y_tmp[i] += ej * U[j, i]
+        for k in range(nd):
+            dkj = d[k, j]
+            for i in range(m):
+                Q[i, k] += dkj * U[j, i]
     err = 0.0
     for i in range(m):
-        acc = y[i]
-        ee = 0.0
-        d1 = 0.0
-        d2 = 0.0
-        for j in range(ns):
-            acc += mb[j] * U[j, i]
-            ee += e[j] * U[j, i]
-            d1 += d[0, j] * U[j, i]
-            d2 += d[1, j] * U[j, i]
-        y_new[i] = acc
-        sc = atol + max(abs(y[i]), abs(acc)) * rtol
-        err += (ee / sc) ** 2
-        # (1-th) y + th (y1 + (1-th)(d1 + th d2)) = y + h (q1 th + q2 th^2 + q3 th^3)
-        Q[i, 0] = (acc - y[i] + d1) / h
-        Q[i, 1] = (d2 - d1) / h
-        Q[i, 2] = -d2 / h
-        for k in range(3, Q.shape[1]):
+        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+        err += (y_tmp[i] / sc) ** 2
+        # (1-th) y + th (y1 + (1-th)(D1 + th (D2 + th D3 ..))) with D_k = d_k . U
+        # = y + h (q1 th + q2 th^2 + ...): q1 = (y1 - y + D1)/h, q_k = (D_k - D_(k-1))/h,
+        # q_(nd+1) = -D_nd / h
+        prev = 0.0
+        for k in range(nd):
+            dk = Q[i, k]
+            Q[i, k] = ((y_new[i] - y[i] + dk) if k == 0 else (dk - prev)) * inv_h
+            prev = dk
+        Q[i, nd] = -prev * inv_h
+        for k in range(nd + 1, Q.shape[1]):
             Q[i, k] = 0.0
     return math.sqrt(err / m)
 
@@ -436,7 +504,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         W = np.empty((1, 1))
         piv = np.empty(1, dtype=np.int64)
     else:
-        Q = np.empty((m, 3))
+        Q = np.empty((m, P.shape[0] + 1))
         jac = np.empty(m * m)
         W = np.empty((m, m))
         piv = np.empty(m, dtype=np.int64)

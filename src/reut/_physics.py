@@ -390,7 +390,8 @@ def solve_spd(mat, mo, b, bo, n, x, xo):
 
 
 def friction_dmu(p, v):
-    """Slope ``d mu / d v`` of :func:`friction_mu` [s/m] (scalar)."""
+    """Slope ``d mu / d v`` of :func:`friction_mu` [s/m] (scalar). Branch-free in ``v``, as
+    :func:`friction_mu`, so that :mod:`reut._codegen` can trace it."""
     mu_s, mu_d, law = p[4], p[5], p[8]
     if law == 3.0:  # Coulomb: the slope is zero in slip (stick is a constraint, not a slope)
         return 0.0
@@ -399,12 +400,13 @@ def friction_dmu(p, v):
         t = math.tanh(2.0 * v / band)
         return mu_d * (2.0 / band) * (1.0 - t * t)
     ax = abs(v) / band
-    if ax >= 1.0:
-        if law == 2.0:
-            return -(mu_s - mu_d) * math.exp(-(ax - 1.0)) / band
-        return 0.0
-    slope = (2.0 - 2.0 * ax) / band
-    return slope * (mu_s if law == 2.0 else mu_d)
+    pick = (ax >= 1.0) * 1.0  # exact 0 or 1: the blend selects one branch exactly
+    inside = (2.0 - 2.0 * np.minimum(ax, 1.0)) / band * (mu_s if law == 2.0 else mu_d)
+    if law == 2.0:
+        outside = -(mu_s - mu_d) * math.exp(-(np.maximum(ax, 1.0) - 1.0)) / band
+    else:
+        outside = 0.0 * ax
+    return (1.0 - pick) * inside + pick * outside
 
 
 def force_jacobian(p, a, w, dqa, dqw, ws):

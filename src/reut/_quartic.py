@@ -80,7 +80,7 @@ _MAXIT = 100
 
 
 # -- the fast path -------------------------------------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _real_quadratic(b, c):
     """Roots of y^2 + b y + c for real b, c, numerically stable."""
     disc = b * b - 4.0 * c
@@ -93,7 +93,7 @@ def _real_quadratic(b, c):
     return complex(-0.5 * b, im), complex(-0.5 * b, -im)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _largest_cubic_root(A, B, C):
     """Largest real root of m^3 + A m^2 + B m + C (real coefficients)."""
     P3 = B - A * A / 3.0
@@ -119,7 +119,7 @@ def _largest_cubic_root(A, B, C):
     return m
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _monic_roots(b, c, d, e, out):
     """Roots of x^4 + b x^3 + c x^2 + d x + e with O(1) coefficients, into out[0:4]."""
     p = c - 3.0 * b * b / 8.0
@@ -145,7 +145,7 @@ def _monic_roots(b, c, d, e, out):
     out[0], out[1], out[2], out[3] = y1 + shift, y2 + shift, y3 + shift, y4 + shift
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _polish_certify(b, c, d, e, y, tol):
     """One Newton step per root of y^4 + b y^3 + c y^2 + d y + e, and the certificate.
 
@@ -212,12 +212,12 @@ def _polish_certify(b, c, d, e, y, tol):
     return ok
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _abs2(z):
     return z.real * z.real + z.imag * z.imag
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _biquadratic(p0, p2, p4, out):
     """Roots of p0 s^4 + p2 s^2 + p4, by the operations of ``reut.linear._biquadratic_roots``."""
     disc = complex(p2 * p2 - 4.0 * p0 * p4, 0.0)
@@ -233,7 +233,7 @@ def _biquadratic(p0, p2, p4, out):
     out[0], out[1], out[2], out[3] = r1, -r1, r2, -r2
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _fast(p0, p1, p2, p3, p4, out):
     """Closed form + Newton step + certificate; True when every root is proven to TOL_ROOT."""
     b, c, d, e = p1 / p0, p2 / p0, p3 / p0, p4 / p0
@@ -252,7 +252,7 @@ def _fast(p0, p1, p2, p3, p4, out):
 
 
 # -- the robust path -----------------------------------------------------------------------------
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _scale_exponents(q, n, z):
     """``(k, ex)``: ``|z| = m 2^k`` (``m`` in [0.5, 1)) and the largest binary exponent of the
     terms ``q_j z^j`` (for the exact rescalings by powers of two of the evaluations)."""
@@ -265,7 +265,7 @@ def _scale_exponents(q, n, z):
     return k, ex
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _scaled_eval(q, n, z, with_derivative):
     """p(z) = sum q[k] z^k at the scale of z: returns (F, F', G, ex, k).
 
@@ -288,7 +288,7 @@ def _scaled_eval(q, n, z, with_derivative):
     return F, Fp, G, ex, k
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _two_sum(a, b):
     """s + e = a + b exactly (Knuth)."""
     s = a + b
@@ -296,7 +296,7 @@ def _two_sum(a, b):
     return s, (a - (s - t)) + (b - t)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _two_prod(a, b):
     """p + e = a b exactly (Dekker's splitting; |a|, |b| well inside the range)."""
     p = a * b
@@ -309,7 +309,7 @@ def _two_prod(a, b):
     return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _dd_mul(h, lo, b):
     """(h + lo) b in double-double."""
     p, e = _two_prod(h, b)
@@ -318,7 +318,7 @@ def _dd_mul(h, lo, b):
     return s, e - (s - p)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _dd_add(h1, l1, h2, l2):
     """(h1 + l1) + (h2 + l2) in double-double."""
     s, e = _two_sum(h1, h2)
@@ -327,7 +327,7 @@ def _dd_add(h1, l1, h2, l2):
     return t, e - (t - s)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _dd_cfma(rh, rl, ih, il, yr, yi, cr, cl, ci, cil):
     """(r + i i) (yr + i yi) + (c + i ci) with double-double parts and a double y."""
     a_h, a_l = _dd_mul(rh, rl, yr)
@@ -341,7 +341,7 @@ def _dd_cfma(rh, rl, ih, il, yr, yi, cr, cl, ci, cil):
     return re_h, re_l, im_h, im_l
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _scaled_eval_dd(q, n, z):
     """As _scaled_eval, with p and p' accumulated in double-double (compensated Horner).
 
@@ -365,7 +365,7 @@ def _scaled_eval_dd(q, n, z):
     return F, complex(dr + drl, di + dil), bound, ex, k
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _newton_polygon_start(q, n, z):
     """Starting points of the Aberth iteration on circles given by the Newton polygon."""
     logs = np.empty(n + 1)
@@ -397,7 +397,7 @@ def _newton_polygon_start(q, n, z):
             i += 1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _aberth(q, n, z):
     """Aberth-Ehrlich iteration (Gauss-Seidel updates) for the n roots of sum q[k] s^k."""
     _newton_polygon_start(q, n, z)
@@ -423,7 +423,10 @@ def _aberth(q, n, z):
                     dz = z[i] - z[j]
                     if dz != 0:
                         S += 1.0 / dz
-            step = N / (1.0 - N * S)
+            den = 1.0 - N * S
+            if den == 0:  # numba's complex division raises whatever the error model
+                return False
+            step = N / den
             if not (abs(step.real) < math.inf and abs(step.imag) < math.inf):
                 return False
             z[i] = z[i] - step
@@ -436,7 +439,7 @@ def _aberth(q, n, z):
     return False
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _refine(q, n, z):
     """Aberth sweeps with the compensated evaluation: each root to full relative precision.
 
@@ -456,7 +459,10 @@ def _refine(q, n, z):
             for j in range(n):
                 if j != i and z[i] != z[j]:
                     S += 1.0 / (z[i] - z[j])
-            step = N / (1.0 - N * S)
+            den = 1.0 - N * S
+            if den == 0:  # numba's complex division raises whatever the error model
+                return
+            step = N / den
             if not (abs(step.real) < math.inf and abs(step.imag) < math.inf):
                 return
             z[i] = z[i] - step
@@ -466,7 +472,7 @@ def _refine(q, n, z):
             return
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _radii(q, n, z, rad):
     """Relative Gerschgorin-Weierstrass radii of the approximations z (module notes).
 
@@ -494,7 +500,7 @@ def _radii(q, n, z, rad):
     return True
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _certified(q, n, z, tol):
     rad = np.empty(n)
     if not _radii(q, n, z, rad):
@@ -508,7 +514,7 @@ def _certified(q, n, z, tol):
     return True
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _symmetrise(q, n, z):
     """Real roots onto the real axis, complex ones into exact conjugate pairs."""
     rad = np.empty(n)
@@ -528,13 +534,17 @@ def _symmetrise(q, n, z):
                 z[i], z[best] = w, w.conjugate()
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _robust(p0, p1, p2, p3, p4, out):
     """Zero roots deflated, Aberth from the Newton polygon, refinement, certificate.
 
     True when every root is proven to TOL_ROOT.
     """
     c = np.array((p4, p3, p2, p1, p0))  # ascending powers
+    if p0 == 0.0:  # no quartic (a root at infinity): flagged, and no division by zero below
+        for i in range(4):
+            out[i] = complex(math.nan, math.nan)
+        return False
     nz = 0
     while nz < 4 and c[nz] == 0.0:
         out[nz] = 0j
@@ -557,9 +567,18 @@ def _robust(p0, p1, p2, p3, p4, out):
 
 
 # -- one point, and the batched entry points -----------------------------------------------------
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _roots_one(a0, a1, a2, a3, a4, out):
-    """Roots of one quartic into out; True when exact (biquadratic) or proven to TOL_ROOT."""
+    """Roots of one quartic into out; True when exact (biquadratic) or proven to TOL_ROOT.
+
+    Nothing here may raise: an exception inside the parallel loop of :func:`certified_roots`
+    would be lost (the point silently unset) and resurface later; float divisions follow the
+    numpy error model (inf, nan: checked), complex divisions are guarded by hand.
+    """
+    if a0 == 0.0 or not (abs(a0) < math.inf):  # no quartic: flagged
+        for i in range(4):
+            out[i] = complex(math.nan, math.nan)
+        return False
     if a1 == 0.0 and a3 == 0.0:
         _biquadratic(a0, a2, a4, out)
     elif not _fast(a0, a1, a2, a3, a4, out):
@@ -581,7 +600,7 @@ def _roots_one(a0, a1, a2, a3, a4, out):
     return True
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def certified_roots(coef):
     """Roots of ``coef[i, 0] s^4 + ... + coef[i, 4]`` for every row, and whether each is proven.
 
@@ -608,7 +627,7 @@ def quartic_roots(coef):
 COEF_ROUNDING = 32.0 * _EPS
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _coefficients(P, m11, m12, m22, b00, b01, b11, k00, k01, k11, l00, l01, l10, l11):
     """p0 .. p4 at load P, and the sums of the magnitudes of their terms.
 
@@ -649,7 +668,7 @@ def _coefficients(P, m11, m12, m22, b00, b01, b11, k00, k01, k11, l00, l01, l10,
     return p0, p1, p2, p3, p4, t0, t1, t2, t3, t4
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _point(e, step, i):
     """_coefficients at point i of the entries e (P, M11, M12, M22, C11, C12, C22, K11, K12, K22,
     L11, L12, L21, L22), each a 1-D array read at index ``i * step[k]`` (0 for a constant)."""
@@ -660,7 +679,7 @@ def _point(e, step, i):
                          e[12][i * step[12]], e[13][i * step[13]])  # fmt: skip
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def coefficients(e, step, n):
     """:func:`_coefficients` at the n points of the entries ``e`` (see :func:`_point`).
 
@@ -676,7 +695,7 @@ def coefficients(e, step, n):
     return coef, terms
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _fragile(z, p0, p1, p2, p3, p4, d0, d1, d2, d3, d4, proven, tol_re, tol_rh):
     """True when coefficient errors up to ``d0 .. d4`` could change the regime rule's verdict.
 
@@ -735,7 +754,7 @@ def _fragile(z, p0, p1, p2, p3, p4, d0, d1, d2, d3, d4, proven, tol_re, tol_rh):
     return False
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")  # float division by zero: inf or nan
 def _evaluate(p0, p1, p2, p3, p4, d0, d1, d2, d3, d4, out, tol_re, tol_im, tol_rh, judge_roots):
     """Roots into out, regime code, spectral abscissa and status (see map_points).
 
@@ -754,7 +773,7 @@ def _evaluate(p0, p1, p2, p3, p4, d0, d1, d2, d3, d4, out, tol_re, tol_im, tol_r
     return code, a, 0 if ok else 1
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def map_points(e, step, n, tol_re, tol_im, tol_rh):
     """Roots, regimes and their status at the n points of a stability map.
 
@@ -779,7 +798,7 @@ def map_points(e, step, n, tol_re, tol_im, tol_rh):
     return out, codes, absc, status
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def evaluate_rows(coef, bounds, tol_re, tol_im, tol_rh, judge_roots):
     """As :func:`map_points`, for given coefficients (N, 5) and bounds on their errors (N, 5)."""
     n = coef.shape[0]
@@ -795,7 +814,7 @@ def evaluate_rows(coef, bounds, tol_re, tol_im, tol_rh, judge_roots):
     return out, codes, absc, status
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def regimes(roots, coef, tol_re, tol_im, tol_rh):
     """Regime codes and spectral abscissa of given roots (rows of ``roots`` and ``coef``)."""
     n = coef.shape[0]

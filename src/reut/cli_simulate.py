@@ -110,8 +110,8 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
         "--method",
         default=None,
         metavar="NAME",
-        help="integrator: rodas4 (Rosenbrock with the analytic Jacobian, the default for the "
-        "regularised friction load: far fewer steps in its stiff band), dopri5 (explicit "
+        help="integrator: rodas5p (Rosenbrock with the analytic Jacobian, the default for the "
+        "regularised friction load: far fewer steps in its stiff band), rodas4, dopri5 (explicit "
         "Dormand-Prince 5(4), scipy's RK45 step for step; the default otherwise, and with "
         "--law coulomb), rk23, scipy-RK45, scipy-Radau, ... (scipy.integrate.solve_ivp, slow)",
     )

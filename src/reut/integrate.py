@@ -15,6 +15,11 @@ Available:
     the 4th-order dense output to machine precision in time (far below the 1e-6 s asked for).
 ``"rk23"`` (:class:`BogackiShampine32`)
     Bogacki-Shampine 3(2), scipy's ``RK23``: the same compiled driver with another tableau.
+``"rodas5p"`` (:class:`Rodas5P`), ``"rodas4"`` (:class:`Rodas4`)
+    Rosenbrock methods with the model's analytic Jacobian on the same driver: steps set by
+    accuracy, not stability, in the stiff friction band (Rodas5P is the default there).
+The exact Coulomb law (``FrictionReut(law="coulomb")``) runs an explicit tableau on the
+event-driven stick-slip driver (:func:`reut._kernels.integrate_coulomb`, :mod:`reut.stickslip`).
 
 The seam is at the level of a step (in the spirit of scipy's ``OdeSolver`` and diffrax's
 ``AbstractSolver``): :class:`VectorField` is ``f(y)`` with its analytic Jacobian and the event
@@ -52,6 +57,7 @@ __all__ = [
     "BogackiShampine32",
     "Rosenbrock",
     "Rodas4",
+    "Rodas5P",
     "Step",
     "VectorField",
     "ScipyIVP",
@@ -463,6 +469,20 @@ class Rodas4(Rosenbrock):
         return _kernels.RODAS4
 
 
+class Rodas5P(Rosenbrock):
+    """Rodas5P (Steinebach 2023, BIT Numer. Math. 63, 27): 8 stages, order 5 with an embedded
+    order-4 estimate, stiffly accurate and L-stable, with a 4th-order dense output; built to
+    keep its order on stiff problems (less order reduction than RODAS4)."""
+
+    name = "rodas5p"
+
+    @classmethod
+    def coefficients(cls):
+        from . import _kernels
+
+        return _kernels.RODAS5P
+
+
 @dataclass(frozen=True)
 class Step:
     """One step of an explicit method (:meth:`ExplicitRungeKutta.step`).
@@ -609,6 +629,7 @@ class ScipyIVP(Integrator):
 INTEGRATORS: dict[str, type[Integrator]] = {DormandPrince45.name: DormandPrince45,
                                             BogackiShampine32.name: BogackiShampine32,
                                             Rodas4.name: Rodas4,
+                                            Rodas5P.name: Rodas5P,
                                             ScipyIVP.name: ScipyIVP}
 
 
@@ -618,7 +639,8 @@ def get_integrator(method: str | Integrator) -> Integrator:
     Parameters
     ----------
     method : str or Integrator
-        ``"dopri5"``, ``"rk23"``, ``"rodas4"`` (Rosenbrock, for the stiff friction band),
+        ``"dopri5"``, ``"rk23"``, ``"rodas5p"``, ``"rodas4"`` (Rosenbrock, for the stiff
+        friction band),
         ``"scipy"`` (DOP853) or ``"scipy-<method>"``, e.g. ``"scipy-Radau"``.
 
     Raises

@@ -110,12 +110,12 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
 
 
 def default_method(load) -> str:
-    """The default integrator for ``load``: ``"rodas4"`` for the regularised friction load
+    """The default integrator for ``load``: ``"rodas5p"`` for the regularised friction load
     (stiff inside its band, Sect. 3), ``"dopri5"`` for the ideal loads and for the exact
     Coulomb law (whose modes are not stiff)."""
     law = getattr(load, "law", None)
     if load.name == "friction" and law != "coulomb":
-        return "rodas4"
+        return "rodas5p"
     return "dopri5"
 
 
@@ -156,10 +156,11 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
         the error control, as in scipy. Defaults 1e-8 and 1e-10.
     method : str or Integrator, optional
         The integrator (:mod:`reut.integrate`): ``"dopri5"`` (compiled explicit
-        Dormand-Prince), ``"rodas4"`` (compiled Rosenbrock with the analytic Jacobian),
+        Dormand-Prince), ``"rodas5p"``, ``"rodas4"`` (compiled Rosenbrock methods with the
+        analytic Jacobian),
         ``"rk23"``, or ``"scipy-<method>"`` for ``scipy.integrate.solve_ivp`` on a Python
         right-hand side (``"scipy-DOP853"``, ``"scipy-Radau"``, ...; slow, for cross-checks).
-        Default (None): ``"rodas4"`` for the regularised friction load (stiff in its band),
+        Default (None): ``"rodas5p"`` for the regularised friction load (stiff in its band),
         ``"dopri5"`` otherwise; the exact ``"coulomb"`` law is integrated by the stick-slip
         driver (:mod:`reut.stickslip`) with an explicit tableau (``"dopri5"`` or ``"rk23"``).
     first_step : float, optional
