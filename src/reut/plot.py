@@ -873,7 +873,8 @@ def plot_friction(traj, column=None, t_max=None, title=None):
     traj : Trajectory
         A frictional simulation with ``t`` [s], ``P`` [N], ``v_rel`` [m/s] and ``slip``.
     column : Column, optional
-        For the band ``|v_rel| < eps v_p`` (regularised stick) drawn on the velocity panel.
+        For the band ``|v_rel| < eps v_p`` (regularised stick) drawn on the velocity panel
+        (not for the exact ``"coulomb"`` law, whose stick is ``v_rel = 0``).
     t_max : float, optional
         Last time shown [s].
     title : str, optional
@@ -897,7 +898,8 @@ def plot_friction(traj, column=None, t_max=None, title=None):
         _shade_stick(ax, t[keep], ~slip[keep])
         ax.plot(t[keep], np.asarray(traj.v_rel)[keep] * 1e3, color="#7a1f1f", lw=1.0)
         rig = {k: traj.load.get(k, getattr(column, k, None)) for k in ("eps", "v_p")}
-        if rig["eps"] is not None and rig["v_p"] is not None:
+        if (traj.load.get("law") != "coulomb"  # exact Coulomb: stick is v_rel = 0, no band
+                and rig["eps"] is not None and rig["v_p"] is not None):
             band = abs(rig["eps"] * rig["v_p"]) * 1e3
             ax.axhspan(-band, band, color="#888888", alpha=0.25, lw=0,
                        label="|v_rel| < eps v_p")

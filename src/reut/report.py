@@ -1142,7 +1142,8 @@ def _simulation_captions(rig, summary) -> dict[str, str]:
         caps["risultati_sim_flu"] = (
             f"Deformed column over one period of the final motion (friction load {rec['P0']:g} "
             f"N, {vp}, from {rec['start']}): bars black, blade grey, contact with the cylinder "
-            f"red, the head's track yellow. {_outcome_text(rec)} " + _cycle_text(rec))
+            f"red, the head's track yellow. {_outcome_text(rec)} " + _cycle_text(rec)
+            + _contact_text(rec))
     div = summary.get("divergence_60N")
     if div is not None:
         caps["risultati_sim_div"] = (
@@ -1241,6 +1242,18 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
                                         "(the paper's initial condition)"),
                 "divergence_60N_paper_ic", f"{rec['P0']:g} N from the paper's initial condition",
                 caps["divergence_60N_paper_ic"], "Fig. 7")
+
+
+def _contact_text(rec) -> str:
+    """The contact's share of stick and the friction force it transmits (a run's summary)."""
+    if not rec.get("stick_fraction"):
+        return ""
+    text = (f" The contact sticks to the cylinder (inside the regularisation band |v_rel| < "
+            f"eps v_p, Eq. (32)) {rec['stick_fraction']:.0%} of the run")
+    if rec.get("median_friction_force") is not None:
+        text += (f"; the median friction force is {rec['median_friction_force']:.2g} N, not "
+                 f"P0 = {rec['P0']:g} N, which it reaches only while sliding")
+    return text + " (exact Coulomb friction: the supplementary table)."
 
 
 def _cycle_text(rec) -> str:
