@@ -487,3 +487,23 @@ def test_a_triple_cluster_neither_raises_nor_passes_silently():
             assert _distinct_match(got[0], [1.0, 1e-19, 1e-19, -1e-19]) <= 1e-6
     zero_lead = np.array([[0.0, 1.0, 2.0, 3.0, 4.0]])
     assert not certified_roots(zero_lead)[1][0]
+
+
+def test_critical_loads_finds_a_collision_its_polynomial_lost():
+    """A very heavy second bar (rho2 = 8.4e13 kg/m, red-team column): the discriminant's root
+    near 17.2 N was lost to rounding and critical_loads reported one transition, "stable ->
+    divergence (hopf)", where eig finds flutter; the check of every interval now locates it.
+    Reference: eig at loads on both sides (mpmath agrees: complex pair with Re > 0 at 17.1 N)."""
+    from reut import Reut, Ziegler, critical_loads, eig
+
+    col = Column.preset("bigoni2020").replace(m_tip=2.4050501713231656e-14,
+                                              rho2=84400797766381.52)
+    for load in (Reut, Ziegler):
+        cl = critical_loads(col, load.name)
+        assert [(t.from_, t.to, t.mechanism) for t in cl.transitions] == [
+            ("stable", "flutter", "hopf"), ("flutter", "divergence", "collision")]
+        edges = [cl.P_range[0]] + [t.P for t in cl.transitions] + [cl.P_range[1]]
+        labels = [cl.regime_at_start] + [t.to for t in cl.transitions]
+        for (a, b), label in zip(zip(edges[:-1], edges[1:]), labels, strict=True):
+            for f in (0.05, 0.5, 0.95):
+                assert eig(col, load(a + f * (b - a))).regime == label

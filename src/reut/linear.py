@@ -1049,28 +1049,38 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     codes = _regimes_at(column, cls, np.append(probes, 0.0) * P0 if zero_in else probes * P0)
     regimes = codes[: len(probes)]
     at_zero = REGIMES[codes[-1]] if zero_in else None
+    # a check of every interval between candidate loads: a regime change whose polynomial
+    # root was lost to rounding (coefficients spanning many orders of magnitude) shows up as
+    # a sample disagreeing with its interval's probe
+    frac = (np.arange(1, _SCAN + 1) - 0.5) / _SCAN
+    scan = (edges[:-1, None] + frac[None, :] * np.diff(edges)[:, None]).ravel()
+    scan_codes = _regimes_at(column, cls, scan * P0).reshape(len(probes), _SCAN)
+    if np.all(scan_codes == regimes[:, None]):
+        qs, rs, hints = probes, regimes, merged
+    else:  # locate between every pair of neighbouring samples that disagree
+        qs = np.concatenate([probes, scan])
+        order = np.argsort(qs, kind="stable")
+        qs, rs = qs[order], np.concatenate([regimes, scan_codes.ravel()])[order]
+        cand = np.array(merged)
+        hints = [next((c for c in cand if qs[i] < c < qs[i + 1]), 0.5 * (qs[i] + qs[i + 1]))
+                 for i in range(len(qs) - 1)]
     transitions = []
-    for i in range(len(probes) - 1):
-        if regimes[i] != regimes[i + 1]:
-            q, mech = _locate(
-                column,
-                cls,
-                P0,
-                funcs,
-                probes[i],
-                probes[i + 1],
-                regimes[i],
-                regimes[i + 1],
-                merged[i],
-            )
+    for i in range(len(qs) - 1):
+        if rs[i] != rs[i + 1]:
+            q, mech = _locate(column, cls, P0, funcs, qs[i], qs[i + 1], rs[i], rs[i + 1],
+                              hints[i])
             transitions.append(
-                Transition(float(q * P0), REGIMES[regimes[i]], REGIMES[regimes[i + 1]], mech)
+                Transition(float(q * P0), REGIMES[rs[i]], REGIMES[rs[i + 1]], mech)
             )
     quasi = _quasistatic(a[4], P0, qlo, qhi)
     unit = column.load_unit if column.symmetric else None
     return CriticalLoads(
         cls.name, (lo, hi), tuple(transitions), quasi, at_zero, REGIMES[regimes[0]], unit
     )
+
+
+#: Samples per interval between candidate loads in :func:`critical_loads`' check.
+_SCAN = 16
 
 
 def _check_representable(column, polys) -> None:
