@@ -125,7 +125,10 @@ def test_inertia_1e308_refused(tmp_path, capfd):
     # an inertia inside the range whose hinge is outside it: refused, never inf
     code, out, err = run(capfd, "identify", "decay", f, "--inertia", "1e15", "--json")
     assert code == 2 and out == ""
-    assert "identified stiffness k2" in one_line_error(err) and "decay.csv" in err
+    line = one_line_error(err)
+    assert "identified stiffness k2" in line and "decay.csv" in err
+    # the message names the input (the inertia) and the inertias this record allows
+    assert "inertia = 1e+15 kg m^2 gives" in line and "allowed: an inertia from" in line
 
 
 def test_growing_oscillation_rejected(tmp_path, capfd):

@@ -1,0 +1,20 @@
+"""The ``reut`` console script's entry point: the command line, with Ctrl-C during start-up.
+
+The console script imports this small module, not :mod:`reut.cli`, so that an interrupt while
+the command line's modules load (argparse, json, the subcommands) ends like one during a run,
+``reut: interrupted`` and exit status 130, instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+
+def main() -> int:
+    """Run :func:`reut.cli.main`; exit status 130 on Ctrl-C while it is being imported."""
+    try:
+        from .cli import main as cli_main
+    except KeyboardInterrupt:
+        print("reut: interrupted", file=sys.stderr)
+        return 130
+    return cli_main()
