@@ -504,6 +504,6 @@ def test_critical_loads_finds_a_collision_its_polynomial_lost():
             ("stable", "flutter", "hopf"), ("flutter", "divergence", "collision")]
         edges = [cl.P_range[0]] + [t.P for t in cl.transitions] + [cl.P_range[1]]
         labels = [cl.regime_at_start] + [t.to for t in cl.transitions]
-        for (a, b), label in zip(zip(edges[:-1], edges[1:]), labels, strict=True):
+        for (a, b), label in zip(zip(edges[:-1], edges[1:], strict=True), labels, strict=True):
             for f in (0.05, 0.5, 0.95):
                 assert eig(col, load(a + f * (b - a))).regime == label
