@@ -316,3 +316,23 @@ def test_public_simulate_is_the_function_whatever_the_import_order():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
     assert res.returncode == 0, res.stderr
+
+
+def test_a_long_implicit_run_is_warned_up_front(capsys):
+    """rodas5p (the friction default) is not bounded by stability, so a long t_end cannot be
+    refused; it is warned before the run (a LongRunWarning; 'reut: note:' on the command
+    line), and the run then stops at max_steps as a reported failure."""
+    from reut.cli_simulate import simulate_with_notes
+    from reut.simulate import LongRunWarning
+
+    col = Column.preset("bigoni2020")
+    with pytest.warns(LongRunWarning, match="natural periods"):
+        tr = simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=1e4, max_steps=1000)
+    assert tr.outcome == "integration_failed" and "max_steps" in tr.message
+    simulate_with_notes(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=1e4, max_steps=1000)
+    assert capsys.readouterr().err.startswith("reut: note: t_end = 10000 s is")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning for a run of ordinary length
+        simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=10.0)

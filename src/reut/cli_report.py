@@ -300,14 +300,13 @@ def register(sub) -> None:
 
 def _simulate(args, column):
     """Run the simulation the options ask for; (trajectory, a short description of the load)."""
-    from .cli_simulate import initial_state
+    from .cli_simulate import initial_state, simulate_with_notes
     from .errors import IntegrationError
-    from .simulate import simulate
 
     load = make_load(args, rig_from_args(args))
     alpha0, omega0 = initial_state(args, column.links if hasattr(column, "links") else 2)
-    traj = simulate(column, load, alpha0, omega0, t_end=args.t_end, rtol=args.rtol,
-                    atol=args.atol, method=args.method)
+    traj = simulate_with_notes(column, load, alpha0, omega0, t_end=args.t_end, rtol=args.rtol,
+                               atol=args.atol, method=args.method)
     if traj.outcome == "integration_failed":
         raise IntegrationError(f"the simulation failed: {traj.message}")
     value = args.R if args.R is not None else args.P0

@@ -216,10 +216,25 @@ def _summary(column, load, traj, out) -> list[str]:
     return lines
 
 
+def simulate_with_notes(*args, **kwargs):
+    """:func:`reut.simulate`, printing its up-front warnings as ``reut: note:`` lines on
+    stderr at once (the command line otherwise silences warnings)."""
+    import warnings
+
+    from .simulate import LongRunWarning, simulate
+
+    def show(message, *_args, **_kwargs):
+        print(f"reut: note: {message}", file=sys.stderr, flush=True)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", LongRunWarning)
+        warnings.showwarning = show
+        return simulate(*args, **kwargs)
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     """``reut simulate``: integrate, print the summary, write the CSV unless the run failed."""
     from ._io import check_output
-    from .simulate import simulate
 
     column = structure_from_args(args)
     load = make_load(args, rig_from_args(args))
@@ -227,7 +242,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     alpha0, omega0 = initial_state(args, links)
     if args.out is not None:
         check_output(args.out, "--out", ("csv",))
-    traj = simulate(
+    traj = simulate_with_notes(
         column,
         load,
         alpha0,

@@ -37,7 +37,7 @@ from .results import (
 )
 from .system import _check_load, as_chain, contact_mode, observables, pack
 
-__all__ = ["simulate", "default_grid", "default_method"]
+__all__ = ["simulate", "default_grid", "default_method", "LongRunWarning"]
 
 _MIN_RTOL = 100 * np.finfo(float).eps
 #: Largest ``max_steps``: 1e12 steps would take days (the counter is a 64-bit integer).
@@ -107,6 +107,33 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
             f"its damped modes), so the run needs at least {needed:.3g} steps; allowed: "
             f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps, or method='rodas4' "
             "(implicit, not bounded so)")
+
+
+class LongRunWarning(RuntimeWarning):
+    """A run may need more than ``max_steps`` steps (warned before it starts)."""
+
+
+def _warn_long(chain, integrator, t_end: float, max_steps: int) -> None:
+    """Warn up front when a motion that keeps oscillating could not reach ``t_end``.
+
+    An implicit method's step is bounded by accuracy only, so nothing can be refused: a
+    column that comes to rest takes long steps. But a motion that keeps oscillating at the
+    slowest natural period ``T`` of the unloaded structure needs at least a few steps per
+    period (4 are counted here, far fewer than any tolerance takes); when ``4 t_end / T``
+    exceeds ``max_steps`` the run will probably fail at ``max_steps``, after minutes.
+    """
+    if getattr(integrator, "name", None) in _EXPLICIT:
+        return  # refused by _check_reachable where it is certain
+    period = natural_period(chain)
+    if period is None or not 4.0 * t_end / period > max_steps:
+        return
+    import warnings
+
+    warnings.warn(
+        f"t_end = {t_end:g} s is {t_end / period:.3g} natural periods ({period:.3g} s) of "
+        f"the structure: a motion that keeps oscillating needs more than max_steps = "
+        f"{max_steps:g} steps and will stop there (Ctrl-C stops it at once); a shorter t_end "
+        "or a larger max_steps", LongRunWarning, stacklevel=3)
 
 
 def default_method(load) -> str:
@@ -236,6 +263,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
             )
 
     _check_reachable(chain, integrator, t_end, int(max_steps))
+    _warn_long(chain, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig
     if max(abs(x) for x in a0) >= alpha_max:
         raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
