@@ -295,3 +295,23 @@ def test_cli_coulomb_with_static_friction(tmp_path):
                          check=False)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr
     assert "coulomb" in bad.stderr
+
+
+def test_the_two_link_kernel_is_the_generic_one():
+    """reut._codegen's straight-line Coulomb driver (traced physics) gives the generic
+    driver's run: the same steps, switches and final state to rounding."""
+    from reut import _codegen
+
+    p = pack(RIG, FrictionReut(P0=15.0, law="coulomb", mu_s=0.8))
+    K = _codegen.specialised_kernels(p)
+    A, B, C, E, P, order = _kernels.DOPRI5
+    te = np.linspace(0.0, 3.0, 301)
+    runs = [k.integrate_coulomb(np.array([-0.2, -0.2, 0.0, 0.0]), 3.0, p, 1e-8, 1e-10, te, 0.0,
+                                math.inf, 10**6, True, math.pi, A, B, C, E, P, order,
+                                np.zeros(1, np.int64)) for k in (K, _kernels)]
+    (s1, t1, y1, o1, *_r1), (s2, t2, y2, o2, *_r2) = runs
+    assert s1 == s2 == _kernels.COMPLETED
+    assert runs[0][5] == runs[1][5] and runs[0][10] == runs[1][10]  # steps, switches
+    np.testing.assert_allclose(y1, y2, rtol=1e-9, atol=1e-11)
+    np.testing.assert_allclose(o1, o2, rtol=1e-9, atol=1e-11)
+    assert np.array_equal(runs[0][8], runs[1][8])  # the modes at the output times

@@ -285,21 +285,23 @@ class CompiledMethod(Integrator):
                            max_steps):
         """The exact Coulomb law: the event-driven stick-slip driver
         (:func:`reut._kernels.integrate_coulomb`) with this method's explicit tableau."""
-        from . import _kernels
+        from . import _codegen, _kernels
 
         check_coulomb_method(self)
+        kernels = _codegen.specialised_kernels(p)
+        kernels = kernels if hasattr(kernels, "integrate_coulomb") else _kernels
         args = (np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end), p,
                 float(rtol), float(atol))
         tail = (float(first_step or 0.0), float(max_step), int(max_steps),
                 bool(problem.off_blade), float(problem.alpha_max), *self.tableau())
-        if ("coulomb", type(self)) not in CompiledMethod._loaded_kernels:
-            _kernels.integrate_coulomb(*args[:1], 1e-3, *args[2:], np.zeros(1), *tail,
-                                       np.zeros(1, np.int64))
-            CompiledMethod._loaded_kernels.add(("coulomb", type(self)))
+        if (kernels, "coulomb", type(self)) not in CompiledMethod._loaded_kernels:
+            kernels.integrate_coulomb(*args[:1], 1e-3, *args[2:], np.zeros(1), *tail,
+                                      np.zeros(1, np.int64))
+            CompiledMethod._loaded_kernels.add((kernels, "coulomb", type(self)))
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
         (status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, mode, load, n_switch, stick,
-         mode_final, load_final) = _interruptible(_kernels.integrate_coulomb, *args, t_eval,
+         mode_final, load_final) = _interruptible(kernels.integrate_coulomb, *args, t_eval,
                                                   *tail)
         seconds = time.perf_counter() - t0
         return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
