@@ -113,7 +113,7 @@ class LongRunWarning(RuntimeWarning):
     """A run may need more than ``max_steps`` steps (warned before it starts)."""
 
 
-def _warn_long(chain, integrator, t_end: float, max_steps: int) -> None:
+def _warn_long(period, integrator, t_end: float, max_steps: int) -> None:
     """Warn up front when a motion that keeps oscillating could not reach ``t_end``.
 
     An implicit method's step is bounded by accuracy only, so nothing can be refused: a
@@ -124,7 +124,6 @@ def _warn_long(chain, integrator, t_end: float, max_steps: int) -> None:
     """
     if getattr(integrator, "name", None) in _EXPLICIT:
         return  # refused by _check_reachable where it is certain
-    period = natural_period(chain)
     if period is None or not 4.0 * t_end / period > max_steps:
         return
     import warnings
@@ -263,7 +262,8 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
             )
 
     _check_reachable(chain, integrator, t_end, int(max_steps))
-    _warn_long(chain, integrator, t_end, int(max_steps))
+    period = natural_period(chain)  # [s], or None
+    _warn_long(period, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig
     if max(abs(x) for x in a0) >= alpha_max:
         raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
@@ -311,7 +311,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     outcome = classify_outcome(tc, yc[:, 0], second, head_c, raw.status, raw.t_final,
                                alpha_max=alpha_max, steady_fraction=steady_fraction,
                                tolerance=tolerance, others=[yc[:, i] for i in range(2, n)],
-                               natural_period=natural_period(chain))
+                               natural_period=period)
     if strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
 

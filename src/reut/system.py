@@ -34,7 +34,12 @@ def as_chain(structure):
     if isinstance(structure, Chain):
         return structure
     if isinstance(structure, Column):
-        return Chain.from_column(structure)
+        # both are frozen: the conversion is computed once per column and kept with it
+        chain = structure.__dict__.get("_reut_chain")
+        if chain is None:
+            chain = Chain.from_column(structure)
+            object.__setattr__(structure, "_reut_chain", chain)
+        return chain
     raise ParameterError(f"structure = {structure!r} is not a Column or a Chain; allowed: "
                          "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
 
