@@ -336,3 +336,24 @@ def test_a_long_implicit_run_is_warned_up_front(capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no warning for a run of ordinary length
         simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=10.0)
+
+
+def test_ctrl_c_while_the_command_line_loads(monkeypatch, capsys):
+    """The console script's entry (reut._entry) ends an interrupt during the import of the
+    command line like one during a run: 'reut: interrupted', exit status 130."""
+    import builtins
+    import sys as _sys
+
+    from reut import _entry
+
+    real_import = builtins.__import__
+
+    def interrupted(name, *args, **kwargs):
+        if name in ("cli", "reut.cli"):  # `from .cli import main` in reut._entry
+            raise KeyboardInterrupt
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.delitem(_sys.modules, "reut.cli", raising=False)
+    monkeypatch.setattr(builtins, "__import__", interrupted)
+    assert _entry.main() == 130
+    assert capsys.readouterr().err == "reut: interrupted\n"
