@@ -65,18 +65,19 @@ def test_rodas4_converges_at_fourth_order():
     assert all(3.5 < r < 4.8 for r in rates), (errs, rates)
 
 
-def test_rodas4_and_dopri5_give_the_same_limit_cycle():
+def test_rosenbrock_and_dopri5_give_the_same_limit_cycle():
     """The 15 N friction run of the rig (eps = 0.04) at rtol 1e-8: amplitude and period agree
     to 1e-6, with about a tenth of the steps."""
     col = reut.Column.preset("bigoni2020")
     load = reut.FrictionReut(P0=15.0)
     d = reut.simulate(col, load, (0.01, 0.0), t_end=10.0, method="dopri5")
-    r = reut.simulate(col, load, (0.01, 0.0), t_end=10.0, method="rodas4")
-    assert d.outcome == r.outcome == "limit_cycle"
-    assert r.amplitude_alpha1 == pytest.approx(d.amplitude_alpha1, rel=1e-6)
-    assert r.amplitude_alpha2 == pytest.approx(d.amplitude_alpha2, rel=1e-6)
-    assert r.period == pytest.approx(d.period, rel=1e-6)
-    assert r.method == "rodas4" and r.n_steps < 0.2 * d.n_steps
+    for method in ("rodas4", "rodas5p"):
+        r = reut.simulate(col, load, (0.01, 0.0), t_end=10.0, method=method)
+        assert d.outcome == r.outcome == "limit_cycle"
+        assert r.amplitude_alpha1 == pytest.approx(d.amplitude_alpha1, rel=1e-6)
+        assert r.amplitude_alpha2 == pytest.approx(d.amplitude_alpha2, rel=1e-6)
+        assert r.period == pytest.approx(d.period, rel=1e-6)
+        assert r.method == method and r.n_steps < 0.2 * d.n_steps
 
 
 @pytest.mark.parametrize("load, alpha0, t_end, outcome", [
