@@ -124,7 +124,22 @@ def test_t_end_beyond_reach_is_refused_up_front(capsys):
     assert "cannot be reached in max_steps" in err and time.perf_counter() - t < 5
 
 
-def test_compiled_integrator_stops_at_ctrl_c():
+def _default_sigint() -> None:
+    """Ctrl-C's default disposition in a child process: a shell starts background jobs with
+    SIGINT ignored, and Python then installs no KeyboardInterrupt handler."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.fixture
+def foreground_sigint():
+    """Ctrl-C raises KeyboardInterrupt here, as in a foreground terminal, whatever started the
+    tests (a background job has SIGINT ignored)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+def test_compiled_integrator_stops_at_ctrl_c(foreground_sigint):
     """A long friction run is interrupted within a fraction of a second (it polls a flag)."""
     col = Column.preset("bigoni2020")
     simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=0.01)  # compiled, cached
@@ -290,7 +305,8 @@ def test_ctrl_c_while_starting_is_one_line(delay):
     proc = subprocess.Popen([sys.executable, "-c", "import sys; from reut.cli import main; "
                              "sys.exit(main(['simulate', '--load', 'friction', '--P0', '15', "
                              "'--alpha0', '0.01', '0', '--t-end', '1000']))"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

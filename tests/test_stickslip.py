@@ -218,7 +218,8 @@ def test_stick_phases_hold_their_constraint(coulomb15):
     assert tr.switches == tr.n_switches and tr.switches > 10
     d = tr.to_dict()
     assert d["stick_fraction"] == tr.stick_fraction and d["switches"] == tr.switches
-    assert d["friction_load_mean"] == pytest.approx(np.trapezoid(tr.P, tr.t) / 10.0)
+    trapezoid = getattr(np, "trapezoid", None) or np.trapz
+    assert d["friction_load_mean"] == pytest.approx(trapezoid(tr.P, tr.t) / 10.0)
     assert d["units"]["friction_load_mean"] == "N"
 
 
@@ -288,7 +289,7 @@ def test_cli_coulomb_with_static_friction(tmp_path):
     assert doc["load"]["law"] == "coulomb" and doc["load"]["mu_s"] == 0.86
     assert 0 < doc["stick_fraction"] < 1 and doc["switches"] > 0
     header = out.read_text().splitlines()[0].split(",")
-    assert header[header.index("slip") + 1] == "mode"
+    assert header[-1] == "mode"
     data = np.loadtxt(out, delimiter=",", skiprows=1)
     assert set(np.unique(data[:, header.index("mode")])) <= {-1.0, 0.0, 1.0}
     bad = subprocess.run(cmd[:-3] + ["--method", "rodas4"], capture_output=True, text=True,
@@ -315,3 +316,18 @@ def test_the_two_link_kernel_is_the_generic_one():
     np.testing.assert_allclose(y1, y2, rtol=1e-9, atol=1e-11)
     np.testing.assert_allclose(o1, o2, rtol=1e-9, atol=1e-11)
     assert np.array_equal(runs[0][8], runs[1][8])  # the modes at the output times
+
+
+def test_a_slip_from_rest_is_followed_from_its_start():
+    """A reversal at v_rel = 0 whose first slip step did not take its sign (review of the
+    driver): the step is retried shorter, so that no slip sample has the wrong sign of v_rel
+    and the run converges with the tolerance (final states at rtol 1e-8 and 1e-10 agree to
+    1e-6; before, 4e-5)."""
+    load = FrictionReut(P0=14.652735448534944, law="coulomb")
+    runs = [simulate(RIG, load, (-0.3477, -0.2650), (-0.5662, -1.6479), t_end=3.0, rtol=rtol,
+                     atol=rtol * 1e-2) for rtol in (1e-8, 1e-10)]
+    for tr in runs:
+        slip = tr.mode != 0
+        assert np.all(np.sign(tr.v_rel[slip]) == tr.mode[slip])
+    assert np.max(np.abs(np.subtract(*[tr.final_state for tr in runs]))) < 1e-6
+    assert runs[0].switches == runs[1].switches

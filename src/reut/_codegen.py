@@ -377,7 +377,8 @@ def _coulomb_source(p) -> str:
         if old not in src:  # pragma: no cover - a source changed shape
             raise RuntimeError(f"reut._codegen: {old.strip()!r} not found in the Coulomb driver")
         src = src.replace(old, new)
-    imports = "from reut._kernels import SLIP_MINUS, SLIP_PLUS, STICK_MODE  # noqa: F401\n"
+    imports = ("from reut._kernels import SLIP_MINUS, SLIP_PLUS, STICK_MODE, _GRAZE  # noqa: "
+               "F401\n")
     return imports + "\n\n" + _trace_coulomb(p) + "\n\n" + src
 
 

@@ -656,6 +656,9 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
 # -- exact Coulomb friction: an event-driven stick-slip driver ----------------------------------
 #: Contact modes of the exact Coulomb law (``Trajectory.mode``).
 SLIP_MINUS, STICK_MODE, SLIP_PLUS = -1, 0, 1
+#: Shortest first step of a slip phase that starts at ``v_rel = 0``, relative to ``1 + |t|``
+#: [-]: below it a slip that has not taken its sign is a grazing switch.
+_GRAZE = 1e-12
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -712,10 +715,12 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
       projected back onto ``v_rel = 0`` (no drift off the constraint).
 
     A slip phase that starts at ``v_rel = 0`` (from stick, or a reversal) has no sign to lose
-    at its first point, so its first step is not bisected: if ``mode v_rel`` is not positive
-    at its end (a grazing switch: the slip did not develop), the phase ends there and the rule
-    above picks the next mode. No phase is shorter than one step, so the run cannot chatter in
-    place.
+    at its first point: a first step at whose end ``mode v_rel`` is not positive is retried
+    four times shorter, down to ``_GRAZE (1 + |t|)`` s; a slip that still has not taken its
+    sign then is a grazing switch, and the phase ends there (the rule above picks the next
+    mode). A stick phase whose force, after the projection, already reaches ``mu_s R`` does
+    not start (slip in the force's direction instead). No phase is shorter than one step, so
+    the run cannot chatter in place.
 
     Arguments as :func:`integrate` (explicit tableau only, ``stop`` last). Returns
     ``(status, t, y, y_out, n_out, n_accepted, n_rejected, n_rhs, mode_out, load_out,
@@ -808,6 +813,13 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
                 n_rej += 1
         if not accepted:
             break
+        g_new2 = _mode_margin(p, mode, y_new, g, ws)
+        if fresh and not (g_new2 > 0.0) and h > _GRAZE * (1.0 + abs(t)):
+            # a slip phase from v_rel = 0 that has not taken its sign: retry shorter, so that
+            # a slip that develops is followed from its start, not a whole step the wrong way
+            h_abs = 0.25 * h
+            n_rej += 1
+            continue
         n_acc += 1
         nan_seen = False
 
@@ -816,7 +828,6 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
         ev = -1
         g_new0 = margin(y_new, p, 0, alpha_max)
         g_new1 = margin(y_new, p, 1, alpha_max)
-        g_new2 = _mode_margin(p, mode, y_new, g, ws)
         hit0 = off_blade and g_old0 > 0.0 and not (g_new0 > 0.0)
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
         hit2 = (not fresh) and g_old2 > 0.0 and not (g_new2 > 0.0)
@@ -883,6 +894,10 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
                 new_mode = _mode_at_rest(p, y, g, ws)
             if new_mode == STICK_MODE:
                 _physics.project_stick(p, y, g, ws)
+                if not (_mode_margin(p, STICK_MODE, y, g, ws) > 0.0):
+                    # the projection took |P_stick| to mu_s R: no stick phase starts here
+                    new_mode = SLIP_PLUS if _physics.stick_force(p, y, g, ws) > 0.0 \
+                        else SLIP_MINUS
             n_switch += 1
             mode = new_mode
             fresh = mode != STICK_MODE

@@ -29,9 +29,10 @@ linear analysis and the nonlinear dynamics share one definition of every load.
 
 Parameter vector ``p`` (float64, SI units), built by :func:`reut.dynamics.pack`::
 
-    p[0] N        p[1] load code (0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction)
+    p[0] N        p[1] load code (0 dead, 1 Ziegler, 2 contact, 3 Reut, 4 friction; 5 the stick
+                  mode of the exact Coulomb law, set by its driver only)
     p[2] P [N]    p[3] R [N]    p[4] mu_s [-]   p[5] mu_d [-]   p[6] v_p [m/s]
-    p[7] eps [-]  p[8] law (0 martins, 1 tanh, 2 stribeck)       p[9] blade length [m]
+    p[7] eps [-]  p[8] law (0 martins, 1 tanh, 2 stribeck, 3 coulomb)   p[9] blade length [m]
     p[10 : 10+N]        link lengths l_i [m]
     p[10+N : 10+2N]     hinge stiffnesses k_i [N m/rad] (hinge 1 is the clamp)
     p[10+2N : 10+3N]    hinge viscosities c_i [N m s/rad]

@@ -311,6 +311,8 @@ class FrictionReut(AnyLoad):
         out = {"load": self.name, "law": self.law, "P0": self.straight_load(structure),
                "R": self.normal_force(structure)}
         out.update(self.rig(structure))
+        if self.law == "coulomb":  # no regularisation band: eps is not a parameter of it
+            out.pop("eps")
         return out
 
     def kernel_fields(self, structure) -> dict[int, float]:
@@ -391,7 +393,19 @@ class FrictionReut(AnyLoad):
         return tuple(q[i][()] if q[i].ndim == 0 else q[i] for i in range(len(q)))
 
     def in_band(self, structure, *state):
-        """True where ``|v_rel| < eps |v_p|``, inside the regularisation band ("stick")."""
+        """True where ``|v_rel| < eps |v_p|``, inside the regularisation band ("stick").
+
+        Raises
+        ------
+        ParameterError
+            For the ``"coulomb"`` law, which has no band: its stick or slip is not a function
+            of the state but of the motion's history (``Trajectory.mode``).
+        """
+        if self.law == "coulomb":
+            raise ParameterError(
+                "friction law 'coulomb' has no regularisation band: whether the contact sticks "
+                "is not a function of the state; allowed: Trajectory.mode of a simulation, or "
+                "a regularised law (martins, tanh, stribeck)")
         p, a, w = self._state(structure, state)
         return np.abs(_physics.sliding_speed(p, a, w, p[6])) < p[7] * abs(p[6])
 

@@ -598,17 +598,17 @@ def fit_free_decay(
     accepted = verdict == "accepted"
     if check and not accepted:
         raise _not_free_decay(f"{verdict}; {summary}")
-    if check:  # k2 = J w^2 and c2 = 2 J sigma: name the inertia that put them out of range
-        for name, value, unit, per in (("stiffness k2", fit["stiffness"], "N m/rad", w * w),
-                                       ("viscosity c2", fit["viscosity"], "N m s/rad",
-                                        2.0 * sigma)):
+    if check:  # k2 = J wn^2 and c2 = 2 J sigma: name the inertia that put them out of range
+        per_k, per_c = wn * wn, 2.0 * sigma  # [1/s^2], [1/s]
+        for name, value, unit, per, what in (
+                ("stiffness k2", fit["stiffness"], "N m/rad", per_k, "wn^2"),
+                ("viscosity c2", fit["viscosity"], "N m s/rad", per_c, "2 sigma")):
             if not (math.isfinite(value) and MAGNITUDE[0] <= value <= MAGNITUDE[1]):
                 raise ParameterError(
                     f"inertia = {J:g} kg m^2 gives the identified {name} = {value:.4g} {unit} "
-                    f"(from the record's {'w^2' if name[0] == 's' else '2 sigma'} = "
-                    f"{per:.4g}), outside the magnitudes {MAGNITUDE[0]:g} to "
-                    f"{MAGNITUDE[1]:g}; allowed: an inertia from "
-                    f"{MAGNITUDE[0] / min(w * w, 2.0 * sigma):.3g} to "
-                    f"{MAGNITUDE[1] / max(w * w, 2.0 * sigma):.3g} kg m^2 for this record "
+                    f"(from the record's {what} = {per:.4g}), outside the magnitudes "
+                    f"{MAGNITUDE[0]:g} to {MAGNITUDE[1]:g}; allowed: an inertia from "
+                    f"{MAGNITUDE[0] / min(per_k, per_c):.3g} to "
+                    f"{MAGNITUDE[1] / max(per_k, per_c):.3g} kg m^2 for this record "
                     "(both k2 and c2 in range)")
     return FreeDecayFit(**fit, samples=int(n), accepted=accepted, verdict=verdict)

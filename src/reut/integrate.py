@@ -89,6 +89,11 @@ def _is_coulomb(p) -> bool:
 def check_coulomb_method(integrator) -> None:
     """Refuse an integrator other than an explicit Runge-Kutta method for the exact Coulomb law.
 
+    Parameters
+    ----------
+    integrator : Integrator
+        The integrator asked for.
+
     Raises
     ------
     ParameterError

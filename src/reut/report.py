@@ -452,7 +452,7 @@ def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
         t_eval = np.arange(0.0, t_end + 0.5 * case.dt, case.dt)
         alpha0, omega0 = case.initial_state(col)
         # dopri5 pinned: the report's runs are the ones checked step for step against scipy's
-        # RK45 and the C reference (simulate's default for friction is rodas4)
+        # RK45 and the C reference (simulate's default for friction is rodas5p)
         out[case.key] = simulate(col, FrictionReut(P0=case.P0), alpha0=alpha0, omega0=omega0,
                                  t_end=t_end, t_eval=t_eval, method="dopri5")
     return out
@@ -470,6 +470,13 @@ def run_coulomb_study(column=None, cases=SIMULATIONS[:3]) -> dict[str, Any]:
     spread, App. B), and the least ``mu_s`` at which the 60 N column leaves the blade from
     the paper's initial condition (bisection to 0.001 in ``mu_s`` over ``[mu_d, mu_d +
     0.3]``).
+
+    Parameters
+    ----------
+    column : Column, optional
+        The rig (default ``bigoni2020``); it must carry ``v_p`` and ``mu_d``.
+    cases : sequence of SimulationCase, optional
+        Default the first three of :data:`SIMULATIONS` (15 N flutter, the two 60 N runs).
 
     Returns
     -------

@@ -349,11 +349,11 @@ def csv_columns(n: int = 2) -> tuple[tuple[str, str], ...]:
             ("P", "P [N]"),
             ("v_rel", "v_rel [m/s]"),
             ("slip", "slip"),
-            ("mode", "mode"),
             ("c", "c [m]"),
             ("head_x", "head_x [m]"),
             ("head_y", "head_y [m]"),
             ("power", "power [W]"),
+            ("mode", "mode"),  # last: readers of the earlier columns by position still work
         )
     )
 
@@ -550,7 +550,8 @@ class Trajectory:
             return None
         if self.t.size == 1 or self.t[-1] == self.t[0]:
             return float(self.P[0])
-        return float(np.trapezoid(self.P, self.t) / (self.t[-1] - self.t[0]))
+        trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 renamed it
+        return float(trapezoid(self.P, self.t) / (self.t[-1] - self.t[0]))
 
     @property
     def friction_load_median(self) -> float | None:

@@ -68,7 +68,7 @@ def _max_step(value) -> float:
     return real("max_step", value, "s", "positive")
 
 
-#: Integrators whose step is bounded by the stability of an explicit method (not rodas4).
+#: Integrators whose step is bounded by the stability of an explicit method (not rodas5p).
 _EXPLICIT = ("dopri5", "rk23", "scipy-RK45", "scipy-RK23", "scipy-DOP853")
 
 
@@ -105,7 +105,7 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
             f"{name} step is bounded by its stability limit at the fastest rate of the "
             f"unloaded structure ({rate:.4g} 1/s: its natural frequencies and the decay of "
             f"its damped modes), so the run needs at least {needed:.3g} steps; allowed: "
-            f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps, or method='rodas4' "
+            f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps, or method='rodas5p' "
             "(implicit, not bounded so)")
 
 
@@ -122,7 +122,10 @@ def _warn_long(period, integrator, t_end: float, max_steps: int) -> None:
     period (4 are counted here, far fewer than any tolerance takes); when ``4 t_end / T``
     exceeds ``max_steps`` the run will probably fail at ``max_steps``, after minutes.
     """
-    if getattr(integrator, "name", None) in _EXPLICIT:
+    name = getattr(integrator, "name", None)
+    if name == "scipy":
+        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    if name in _EXPLICIT:
         return  # refused by _check_reachable where it is certain
     if period is None or not 4.0 * t_end / period > max_steps:
         return
@@ -136,9 +139,20 @@ def _warn_long(period, integrator, t_end: float, max_steps: int) -> None:
 
 
 def default_method(load) -> str:
-    """The default integrator for ``load``: ``"rodas5p"`` for the regularised friction load
-    (stiff inside its band, Sect. 3), ``"dopri5"`` for the ideal loads and for the exact
-    Coulomb law (whose modes are not stiff)."""
+    """The default integrator for a load.
+
+    Parameters
+    ----------
+    load : Load or FrictionReut
+        The load.
+
+    Returns
+    -------
+    str
+        ``"rodas5p"`` for the regularised friction load (stiff inside its band, Sect. 3),
+        ``"dopri5"`` for the ideal loads and for the exact Coulomb law (whose modes are not
+        stiff).
+    """
     law = getattr(load, "law", None)
     if load.name == "friction" and law != "coulomb":
         return "rodas5p"

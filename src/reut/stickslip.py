@@ -93,7 +93,8 @@ def stick_force(structure, load, *state) -> float:
     Raises
     ------
     ParameterError
-        On a wrong number of state values, or a load other than the friction load.
+        On a wrong number of state values, a load other than the friction load, or a state
+        where no force keeps the contact stuck (the straight configuration).
     """
     from .errors import ParameterError
     from .system import pack, split_state
@@ -108,4 +109,11 @@ def stick_force(structure, load, *state) -> float:
         raise ParameterError("stick_force takes one state (scalars), not arrays of states")
     f = np.empty(y.size)
     ws = np.empty(_physics.workspace_size(int(p[0])))
-    return float(_physics.stick_force(p, y, f, ws))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P = float(_physics.stick_force(p, y, f, ws))
+    if not np.isfinite(P):
+        raise ParameterError(
+            f"no friction force can keep the contact stuck at state = {tuple(y.tolist())!r}: "
+            "the contact force has no lever on the sliding speed there (the straight "
+            "configuration, alpha_i = 0 for i < N); allowed: a bent configuration")
+    return P

@@ -117,12 +117,24 @@ def state_names(n: int) -> tuple[str, ...]:
 
 
 def contact_mode(p: np.ndarray, v_rel: np.ndarray) -> np.ndarray:
-    """The contact's mode at each sample: -1 slip-, 0 stick, +1 slip+ (int).
+    """The contact's mode at each sample: -1 slip-, 0 stick, +1 slip+.
 
     For the regularised friction laws "stick" is the band ``|v_rel| < eps |v_p|`` (where the
     regularised contact creeps); the ideal loads have no friction and always slip, in the
-    direction of ``v_rel`` [m/s] (+1 where it is 0). The exact Coulomb law's modes come from
-    its integrator instead.
+    direction of ``v_rel`` (+1 where it is 0). The exact Coulomb law's modes come from its
+    integrator instead.
+
+    Parameters
+    ----------
+    p : ndarray
+        Parameter vector (:func:`pack`).
+    v_rel : ndarray
+        Sliding speed at the samples [m/s].
+
+    Returns
+    -------
+    ndarray of int
+        The mode at each sample.
     """
     v = np.asarray(v_rel, dtype=float)
     sign = np.where(v < 0.0, -1, 1)
