@@ -280,7 +280,8 @@ def test_bad_inputs_raise_parameter_error_naming_them(rig, kwargs, match):
     ({"t_end": -1.0},
      r"t_end = -1.0 is out of range; allowed: a finite number > 0, of magnitude 1e-15 to "
      r"1e\+15 \[s\]"),
-    ({"atol": 0.0}, r"atol = 0.0 is out of range; allowed: a finite number > 0 \[rad, rad/s\]"),
+    ({"atol": 0.0}, r"atol = 0.0 is out of range; allowed: a finite number > 0, of magnitude "
+                    r"1e-100 to 1e\+15 \[rad, rad/s\]"),
     ({"rtol": 1.0}, r"rtol = 1.0 is out of range; allowed: a finite number in \[2.22e-14, 1\)"),
     ({"first_step": -1e-3}, "first_step = -0.001 is out of range"),
     ({"alpha_max": 0.0}, r"alpha_max = 0.0 is out of range; allowed: a finite number > 0 \[rad\]"),

@@ -36,6 +36,10 @@ def _belt_physics():
         return p[10] * y[0]  # v' = 0: the friction balances the spring
 
     @njit
+    def stick_margin(p, y, f, ws):  # mu_s R |s1 - s0| - |s0| with s0 = k x / m, s1 - s0 = -1/m
+        return p[4] * p[3] / p[11] - abs(p[10] * y[0] / p[11])
+
+    @njit
     def rhs(p, y, f, ws):
         P = stick_force(p, y, f, ws) if int(p[1]) == mod_stick else p[2]
         f[0] = y[1]
@@ -63,7 +67,7 @@ def _belt_physics():
     def max_abs_angle(p, a):
         return abs(a[0])
 
-    for fn in (stick_force, rhs, project_stick, sliding_speed, workspace_size,
+    for fn in (stick_force, stick_margin, rhs, project_stick, sliding_speed, workspace_size,
                contact_distance, max_abs_angle):
         setattr(mod, fn.__name__, fn)
     return mod
@@ -331,3 +335,57 @@ def test_a_slip_from_rest_is_followed_from_its_start():
         assert np.all(np.sign(tr.v_rel[slip]) == tr.mode[slip])
     assert np.max(np.abs(np.subtract(*[tr.final_state for tr in runs]))) < 1e-6
     assert runs[0].switches == runs[1].switches
+
+
+def test_a_cylinder_speed_below_the_tolerance_is_refused():
+    """v_p = 1e-12 m/s with atol = 1e-10 (red team): stick forces of 9 mu_s R and runs that
+    did not converge; the sliding speed is not resolved there. Refused with the bound; with a
+    resolving atol the run converges and keeps |P| <= mu_s R."""
+    col = RIG.replace(v_p=1e-12)
+    load = FrictionReut(P0=15.0, law="coulomb")
+    with pytest.raises(ParameterError, match=r"v_p = 1e-12 m/s is below what atol = 1e-10"):
+        simulate(col, load, A0, t_end=1.0)
+    runs = [simulate(col, load, A0, t_end=3.0, rtol=rtol, atol=rtol * 1e-9)
+            for rtol in (1e-8, 1e-10)]
+    for tr in runs:
+        assert np.all(np.abs(tr.P[tr.mode == 0]) <= tr.load["mu_s"] * tr.load["R"] * 1.000001)
+    assert runs[0].switches == runs[1].switches
+    assert np.max(np.abs(np.subtract(*[tr.final_state for tr in runs]))) < 1e-6
+
+
+def test_the_warm_up_never_runs_the_users_state(monkeypatch):
+    """The first Coulomb run of a process compiles on a harmless 10-step run from rest, not
+    on the user's state, which may take long and runs interruptibly (red team: a hang)."""
+    from reut import _codegen, integrate
+
+    calls = []
+    real = _kernels.integrate_coulomb
+
+    def spy(*args):
+        calls.append((args[0].copy(), args[8]))
+        return real(*args)
+
+    monkeypatch.setattr(_kernels, "integrate_coulomb", spy)
+    monkeypatch.setattr(integrate.CompiledMethod, "_loaded_kernels", set())
+    monkeypatch.setattr(_codegen, "MAX_LINKS", 0)  # the generic kernels, which the spy sees
+    simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0, (3.0, -2.0), t_end=0.01)
+    assert np.array_equal(calls[0][0], np.zeros(4)) and calls[0][1] == 10
+    assert np.array_equal(calls[1][0], [-0.2, -0.2, 3.0, -2.0])
+
+
+def test_stick_force_input():
+    load = FrictionReut(P0=15.0, law="coulomb")
+    assert stick_force(RIG, load, 0.1, -0.05, 0.3, -0.7) == pytest.approx(9.96631893686, 1e-9)
+    for state, match in (((("a"), 0, 0, 0), "alpha1 = 'a' is not a number"),
+                         ((1j, 0, 0, 0), "alpha1 = 1j is not a number"),
+                         ((math.nan, 0, 0, 0), "alpha1 = nan is out of range"),
+                         ((0.2, math.pi / 2, 0, 0), "off the blade"),
+                         ((0.0, 0.0, 0.0, 0.0), "no lever"),
+                         ((0.1, 0.2), "2 state values")):
+        with pytest.raises(ParameterError, match=match):
+            stick_force(RIG, load, *state)
+
+
+def test_atol_below_1e_100_is_refused():
+    with pytest.raises(ParameterError, match="atol = 1e-160 is out of range"):
+        simulate(RIG, FrictionReut(P0=15.0), A0, t_end=1.0, atol=1e-160)

@@ -335,7 +335,7 @@ def _trace_coulomb(p) -> str:
         q = [float(x) for x in p]
         q[1] = float(code)
         out.append(trace_rhs(q).replace("def rhs_special(", f"def {name}("))
-    for name in ("stick_force", "project_stick"):
+    for name in ("stick_force", "stick_margin", "project_stick"):
         tape = _Tape()
         ys = [_V(tape, f"y{i}") for i in range(m)]
         res = phys[name](_Params(tape, p), ys, [None] * m,
@@ -343,7 +343,7 @@ def _trace_coulomb(p) -> str:
         lines = [f"def {name}_c(p, y, f, ws):",
                  f'    """reut._physics.{name} for N = {n}, traced."""']
         lines += [f"    y{i} = y[{i}]" for i in range(m)] + tape.lines
-        if name == "stick_force":
+        if name != "project_stick":
             lines.append(f"    return {_arg(res)}")
         else:  # the angular velocities, projected in place
             lines += [f"    y[{i}] = {_arg(ys[i])}" for i in range(n, m)]
@@ -370,6 +370,7 @@ def _coulomb_source(p) -> str:
              "_mode_at_rest", "integrate_coulomb")]
     src = "\n\n".join(kern)
     for old, new in (("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),
+                     ("_physics.stick_margin(", "stick_margin_c("),
                      ("_physics.project_stick(", "project_stick_c("),
                      ("rk_step(", "rk_step_c("), ("_first_step(", "_first_step_c("),
                      ("    n = int(p[0])\n", f"    n = {n}\n"),

@@ -78,7 +78,7 @@ for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
               "contact_distance", "rhs", "friction_dmu", "force_jacobian",
               "jacobian", "hinge_entry", "max_abs_angle", "head_position", "joint_position",
               "workspace_size", "motion", "sliding_acceleration", "stick_force",
-              "project_stick"):
+              "project_stick", "stick_margin"):
     register_jitable(error_model="numpy")(getattr(_physics, _name))
 
 #: Kernel status codes (named in :data:`reut.integrate.STATUSES`).
@@ -682,9 +682,10 @@ def _mode_load(p, mode, y, g, ws):
 
 @njit(cache=True, error_model="numpy")
 def _mode_margin(p, mode, y, g, ws):
-    """Positive while ``mode`` holds: stick ``mu_s R - |P_stick|`` [N]; slip ``mode v_rel``."""
+    """Positive while ``mode`` holds: stick :func:`reut._physics.stick_margin` (``|P_stick| <
+    mu_s R``, without the pole of ``P_stick``); slip ``mode v_rel`` [m/s]."""
     if mode == STICK_MODE:
-        return p[4] * p[3] - abs(_physics.stick_force(p, y, g, ws))
+        return _physics.stick_margin(p, y, g, ws)
     return mode * _physics.sliding_speed(p, y, y, p[6], int(p[0]))
 
 
@@ -692,9 +693,9 @@ def _mode_margin(p, mode, y, g, ws):
 def _mode_at_rest(p, y, g, ws):
     """The mode of a contact at ``v_rel = 0``: stick when the force that keeps it,
     ``|P_stick| < mu_s R``; else slip in the direction of ``P_stick``."""
-    P = _physics.stick_force(p, y, g, ws)
-    if abs(P) < p[4] * p[3]:
+    if _physics.stick_margin(p, y, g, ws) > 0.0:
         return STICK_MODE
+    P = _physics.stick_force(p, y, g, ws)
     return SLIP_PLUS if P > 0.0 else SLIP_MINUS
 
 
@@ -864,6 +865,8 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
                     y_ev[i] = y_new[i]
             else:
                 _dense(t_eval[k_out], t, h, y, Q, y_ev)
+            if mode == STICK_MODE:  # samples in stick lie on v_rel = 0, as the steps do
+                _physics.project_stick(p, y_ev, g, ws)
             for i in range(m):
                 y_out[k_out, i] = y_ev[i]
             mode_out[k_out] = mode

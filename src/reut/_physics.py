@@ -329,6 +329,24 @@ def stick_force(p, y, f, ws):
     return -s0 / (s1 - s0)
 
 
+def stick_margin(p, y, f, ws):
+    """How far the contact is from slipping in stick, ``mu_s R |s_1 - s_0| - |s_0|`` [m/s^2].
+
+    Positive exactly when ``|P_stick| < mu_s R`` (:func:`stick_force` is ``-s_0 / (s_1 -
+    s_0)``), and continuous where ``P_stick`` is not: its pole, where the contact force loses
+    its lever (``s_1 - s_0 -> 0``), is a zero of the margin crossed before, not a sign change
+    through infinity that an integrator's step can jump over. ``ws`` needs
+    :func:`workspace_size` floats.
+    """
+    n = int(p[0])
+    fo = n * n + 2 * n
+    motion(p, 0.0, y, f, 0, ws)
+    motion(p, 1.0, y, ws, fo, ws)
+    s0 = sliding_acceleration(p, y, y, f, n, n)
+    s1 = sliding_acceleration(p, y, y, ws, n, fo + n)
+    return p[4] * p[3] * abs(s1 - s0) - abs(s0)
+
+
 def project_stick(p, y, f, ws):
     """Project the state onto the stick manifold ``v_rel = 0``, in place (entering stick).
 

@@ -300,7 +300,10 @@ class CompiledMethod(Integrator):
         tail = (float(first_step or 0.0), float(max_step), int(max_steps),
                 bool(problem.off_blade), float(problem.alpha_max), *self.tableau())
         if (kernels, "coulomb", type(self)) not in CompiledMethod._loaded_kernels:
-            kernels.integrate_coulomb(*args[:1], 1e-3, *args[2:], np.zeros(1), *tail,
+            # compile (or load) outside the timing, on a harmless short run: 10 steps from
+            # rest, never the user's state (which may take long and is run interruptibly below)
+            kernels.integrate_coulomb(np.zeros(args[0].size), 1e-3, p, 1e-6, 1e-9, np.zeros(1),
+                                      0.0, np.inf, 10, True, np.pi, *self.tableau(),
                                       np.zeros(1, np.int64))
             CompiledMethod._loaded_kernels.add((kernels, "coulomb", type(self)))
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)

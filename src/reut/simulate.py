@@ -138,6 +138,28 @@ def _warn_long(period, integrator, t_end: float, max_steps: int) -> None:
         "or a larger max_steps", LongRunWarning, stacklevel=3)
 
 
+def _check_resolved(params, atol: float) -> None:
+    """Refuse a cylinder speed below what the tolerance resolves (the friction load).
+
+    The sliding speed of Eq. (33) is known to about ``2 sum(l_i) atol`` [m/s] (``atol`` on the
+    angular velocities); the exact Coulomb law's switches at ``v_rel = 0`` need ``|v_p|``
+    1000 times above that, a regularised law's band ``eps |v_p|`` 100 times. Below, the run's
+    stick and slip are decided by rounding and the tolerance, not by the physics.
+    """
+    if int(params[1]) != _physics.FRICTION:
+        return
+    n = int(params[0])
+    res = 2.0 * float(np.sum(params[_physics.HEADER:_physics.HEADER + n])) * atol
+    coulomb = int(params[8]) == _physics.COULOMB
+    need, what = ((1000.0 * res, "|v_p|") if coulomb else
+                  (100.0 * res / params[7], "|v_p| (its band eps |v_p| 100 times)"))
+    if abs(params[6]) < need:
+        raise ParameterError(
+            f"v_p = {params[6]:g} m/s is below what atol = {atol:g} resolves: the sliding "
+            f"speed (Eq. (33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: "
+            f"{what} >= {need:.3g} m/s, or a smaller atol (>= 1e-100)")
+
+
 def default_method(load) -> str:
     """The default integrator for a load.
 
@@ -192,8 +214,8 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
         rounding only, 1e-12 relative, is taken as ``t_end``). Default: the internal uniform
         grid (:func:`default_grid`, 1 ms for runs up to 200 s).
     rtol, atol : float, optional
-        Relative (in ``[2.2e-14, 1)``) and absolute (> 0, in the state's units) tolerances of
-        the error control, as in scipy. Defaults 1e-8 and 1e-10.
+        Relative (in ``[2.2e-14, 1)``) and absolute (1e-100 to 1e15, in the state's units)
+        tolerances of the error control, as in scipy. Defaults 1e-8 and 1e-10.
     method : str or Integrator, optional
         The integrator (:mod:`reut.integrate`): ``"dopri5"`` (compiled explicit
         Dormand-Prince), ``"rodas5p"``, ``"rodas4"`` (compiled Rosenbrock methods with the
@@ -242,7 +264,9 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
         raise ParameterError(f"strict = {strict!r} is not a bool; allowed: True or False")
     rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
                     lambda x: _MIN_RTOL <= x < 1.0)
-    atol = real("atol", atol, "rad, rad/s", "positive")
+    # below 1e-100 the error norm's scale (atol + |y| rtol) squared underflows for states at
+    # rest and the Rosenbrock norm overflows: no tolerance that fine means anything here
+    atol = real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))
     if first_step is not None:
         first_step = real("first_step", first_step, "s", "positive")
     max_step = _max_step(max_step)
@@ -279,6 +303,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     period = natural_period(chain)  # [s], or None
     _warn_long(period, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig
+    _check_resolved(params, atol)
     if max(abs(x) for x in a0) >= alpha_max:
         raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
                              "allowed: |alpha| < alpha_max")

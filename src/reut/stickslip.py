@@ -83,7 +83,8 @@ def stick_force(structure, load, *state) -> float:
     load : FrictionReut
         The friction load (its rig: ``R``, ``v_p``; any law).
     *state : float
-        ``alpha_1..alpha_N`` [rad], then ``omega_1..omega_N`` [rad/s].
+        ``alpha_1..alpha_N`` [rad], then ``omega_1..omega_N`` [rad/s]: one state, finite
+        numbers, with the contact on the blade.
 
     Returns
     -------
@@ -96,24 +97,34 @@ def stick_force(structure, load, *state) -> float:
         On a wrong number of state values, a load other than the friction load, or a state
         where no force keeps the contact stuck (the straight configuration).
     """
+    from ._checks import real
     from .errors import ParameterError
-    from .system import pack, split_state
+    from .system import pack
 
     if getattr(load, "name", None) != "friction":
         raise ParameterError(f"load = {load!r} is not the friction load; allowed: "
                              "FrictionReut(P0=... | R=...)")
     p = pack(structure, load)
-    a, w = split_state(p, state, "required")
-    y = np.concatenate([a.ravel(), w.ravel()]).astype(float)
-    if y.size != 2 * int(p[0]):
-        raise ParameterError("stick_force takes one state (scalars), not arrays of states")
+    n = int(p[0])
+    if len(state) != 2 * n:
+        raise ParameterError(f"{len(state)} state values given for a structure of {n} links; "
+                             f"allowed: {n} rotations [rad] then {n} angular velocities "
+                             "[rad/s], each a finite number")
+    names = [f"alpha{i + 1}" for i in range(n)] + [f"omega{i + 1}" for i in range(n)]
+    y = np.array([real(name, x, "rad" if k < n else "rad/s")
+                  for k, (name, x) in enumerate(zip(names, state, strict=True))])
+    if not abs(_physics.contact_distance(p, y)) < 0.5 * p[9]:
+        raise ParameterError(
+            f"state = {tuple(y.tolist())!r} puts the contact point off the blade (|c| >= "
+            f"l3/2 = {0.5 * p[9]:g} m, Eq. (2)); allowed: a state with the contact on the blade")
     f = np.empty(y.size)
     ws = np.empty(_physics.workspace_size(int(p[0])))
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         P = float(_physics.stick_force(p, y, f, ws))
     if not np.isfinite(P):
         raise ParameterError(
-            f"no friction force can keep the contact stuck at state = {tuple(y.tolist())!r}: "
-            "the contact force has no lever on the sliding speed there (the straight "
-            "configuration, alpha_i = 0 for i < N); allowed: a bent configuration")
+            f"no finite friction force keeps the contact stuck at state = "
+            f"{tuple(y.tolist())!r}: the contact force has no lever on the sliding speed there "
+            "(the straight configuration, alpha_i = 0 for i < N), or the accelerations "
+            "overflow; allowed: a bent configuration at moderate speeds")
     return P
