@@ -49,6 +49,12 @@ Assumptions (stated as sympy's ``CoulombKineticFriction`` states its own)
   configuration ``G = 0`` and ``v_rel = v_p``, so a column at rest on the axis slides.
 * No impacts: the transitions are continuous in the state, apart from the projection on
   entering stick.
+* The cylinder's speed is resolved by the tolerance: ``|v_p|`` at least 1000 times the
+  uncertainty of the sliding speed, ``2 sum(l_i) atol`` (else ``simulate`` refuses it and names
+  the bound), since the switches are decided at ``v_rel = 0``.
+* The end of stick is located on the continuous margin ``mu_s R |s_1 - s_0| - |s_0|``
+  (:func:`reut._physics.stick_margin`), not on ``|P_stick|``, whose pole where the contact
+  force loses its lever a step could jump over.
 
 The modes' equations are integrated by an explicit Runge-Kutta method (``"dopri5"`` by
 default, ``"rk23"``): none of them is stiff, so the steps are set by accuracy alone (about
