@@ -78,7 +78,7 @@ for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
               "contact_distance", "rhs", "friction_dmu", "force_jacobian",
               "jacobian", "hinge_entry", "max_abs_angle", "head_position", "joint_position",
               "workspace_size", "motion", "sliding_acceleration", "stick_force",
-              "project_stick", "stick_margin"):
+              "project_stick", "stick_margin", "stick_terms"):
     register_jitable(error_model="numpy")(getattr(_physics, _name))
 
 #: Kernel status codes (named in :data:`reut.integrate.STATUSES`).

@@ -320,13 +320,20 @@ def stick_force(p, y, f, ws):
     ``P = -s_0 / (s_1 - s_0)`` with ``s_k`` their :func:`sliding_acceleration`. ``ws`` needs
     :func:`workspace_size` floats.
     """
+    s0, s1 = stick_terms(p, y, f, ws)
+    return -s0 / (s1 - s0)
+
+
+def stick_terms(p, y, f, ws):
+    """``(s_0, s_1)``: ``d v_rel/dt`` [m/s^2] at the load ``P = 0`` and ``P = 1`` N, from
+    :func:`motion` (into ``f`` and ``ws[N^2 + 2N:]``); the pieces of :func:`stick_force`,
+    :func:`stick_margin` and :func:`project_stick`."""
     n = int(p[0])
     fo = n * n + 2 * n
     motion(p, 0.0, y, f, 0, ws)
     motion(p, 1.0, y, ws, fo, ws)
-    s0 = sliding_acceleration(p, y, y, f, n, n)
-    s1 = sliding_acceleration(p, y, y, ws, n, fo + n)
-    return -s0 / (s1 - s0)
+    return (sliding_acceleration(p, y, y, f, n, n),
+            sliding_acceleration(p, y, y, ws, n, fo + n))
 
 
 def stick_margin(p, y, f, ws):
@@ -338,12 +345,7 @@ def stick_margin(p, y, f, ws):
     through infinity that an integrator's step can jump over. ``ws`` needs
     :func:`workspace_size` floats.
     """
-    n = int(p[0])
-    fo = n * n + 2 * n
-    motion(p, 0.0, y, f, 0, ws)
-    motion(p, 1.0, y, ws, fo, ws)
-    s0 = sliding_acceleration(p, y, y, f, n, n)
-    s1 = sliding_acceleration(p, y, y, ws, n, fo + n)
+    s0, s1 = stick_terms(p, y, f, ws)
     return p[4] * p[3] * abs(s1 - s0) - abs(s0)
 
 
@@ -358,10 +360,7 @@ def project_stick(p, y, f, ws):
     """
     n = int(p[0])
     fo = n * n + 2 * n
-    motion(p, 0.0, y, f, 0, ws)
-    motion(p, 1.0, y, ws, fo, ws)
-    s0 = sliding_acceleration(p, y, y, f, n, n)
-    s1 = sliding_acceleration(p, y, y, ws, n, fo + n)
+    s0, s1 = stick_terms(p, y, f, ws)
     v = sliding_speed(p, y, y, p[6], n)
     m = -v / (s1 - s0)
     for i in range(n):
