@@ -182,6 +182,23 @@ def _traced_physics():
     return out
 
 
+def _trace_array_function(p, physics_name: str, def_name: str, out: str, size: int,
+                          what: str) -> str:
+    """Source of ``def_name(p, y, out, ws)``: the :mod:`reut._physics` function
+    ``physics_name`` traced for ``p``'s N, load and law, writing ``size`` values to ``out``."""
+    n = int(p[0])
+    tape = _Tape()
+    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
+    values = [None] * size
+    ws = [None] * _physics.workspace_size(n)
+    _traced_physics()[physics_name](_Params(tape, p), ys, values, ws)
+    head = [f"def {def_name}(p, y, {out}, ws):",
+            f'    """{what} for N = {n}, load code {int(p[1])}, law {int(p[8])}."""']
+    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
+    tail = [f"    {out}[{i}] = {_arg(v)}" for i, v in enumerate(values)]
+    return "\n".join(head + tape.lines + tail) + "\n"
+
+
 def trace_rhs(p) -> str:
     """Source of ``rhs_special(p, y, f, ws)``: :func:`reut._physics.rhs` for ``p``'s N, load, law.
 
@@ -189,32 +206,15 @@ def trace_rhs(p) -> str:
     friction law are fixed.
     """
     n = int(p[0])
-    tape = _Tape()
-    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
-    f = [None] * (2 * n)
-    ws = [None] * _physics.workspace_size(n)
-    _traced_physics()["rhs"](_Params(tape, p), ys, f, ws)
-    head = ["def rhs_special(p, y, f, ws):",
-            f'    """The vector field for N = {n}, load code {int(p[1])}, law {int(p[8])}."""']
-    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
-    tail = [f"    f[{i}] = {_arg(v)}" for i, v in enumerate(f)]
-    return "\n".join(head + tape.lines + tail) + "\n"
+    return _trace_array_function(p, "rhs", "rhs_special", "f", 2 * n, "The vector field")
 
 
 def trace_jacobian(p) -> str:
     """Source of ``jacobian_special(p, y, jac, ws)``: :func:`reut._physics.jacobian` traced for
     ``p``'s N, load and law, as :func:`trace_rhs`."""
     n = int(p[0])
-    tape = _Tape()
-    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
-    jac = [None] * (4 * n * n)
-    ws = [None] * _physics.workspace_size(n)
-    _traced_physics()["jacobian"](_Params(tape, p), ys, jac, ws)
-    head = ["def jacobian_special(p, y, jac, ws):",
-            f'    """The Jacobian for N = {n}, load code {int(p[1])}, law {int(p[8])}."""']
-    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
-    tail = [f"    jac[{i}] = {_arg(v)}" for i, v in enumerate(jac)]
-    return "\n".join(head + tape.lines + tail) + "\n"
+    return _trace_array_function(p, "jacobian", "jacobian_special", "jac", 4 * n * n,
+                                 "The Jacobian")
 
 
 #: The Rosenbrock methods given a straight-line step: (stages, dense-output rows) of RODAS4 and

@@ -64,6 +64,7 @@ __all__ = [
     "INTEGRATORS",
     "get_integrator",
     "check_coulomb_method",
+    "method_name",
     "STATUSES",
 ]
 
@@ -86,6 +87,25 @@ def _is_coulomb(p) -> bool:
     return int(p[1]) == _physics.FRICTION and int(p[8]) == _physics.COULOMB
 
 
+def method_name(integrator) -> str | None:
+    """The name a user gives the integrator (``"scipy-<method>"`` for :class:`ScipyIVP`).
+
+    Parameters
+    ----------
+    integrator : Integrator
+        The integrator.
+
+    Returns
+    -------
+    str or None
+        Its name, None for an object without one.
+    """
+    name = getattr(integrator, "name", None)
+    if name == "scipy":
+        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    return name
+
+
 def check_coulomb_method(integrator) -> None:
     """Refuse an integrator other than an explicit Runge-Kutta method for the exact Coulomb law.
 
@@ -102,9 +122,7 @@ def check_coulomb_method(integrator) -> None:
     if isinstance(integrator, ExplicitRungeKutta):
         return
     allowed = ", ".join(k for k, v in INTEGRATORS.items() if issubclass(v, ExplicitRungeKutta))
-    name = getattr(integrator, "name", "")
-    if name == "scipy":
-        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    name = method_name(integrator)
     raise ParameterError(
         f"method = {name!r} cannot integrate the coulomb friction law: its modes (stick, "
         "slip+, slip-) are smooth and not stiff, and the stick-slip driver switches between "

@@ -26,7 +26,7 @@ import numpy as np
 from . import _physics
 from ._checks import real
 from .errors import IntegrationError, ParameterError
-from .integrate import Integrator, Problem, check_coulomb_method, get_integrator
+from .integrate import Integrator, Problem, check_coulomb_method, get_integrator, method_name
 from .results import (
     Outcome,
     Trajectory,
@@ -81,9 +81,7 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
     that decays takes 1.5 times that). With a safety factor of 2 on it, a ``t_end`` needing
     more than ``max_steps`` is refused instead of running for minutes and failing.
     """
-    name = getattr(integrator, "name", None)
-    if name == "scipy":
-        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    name = method_name(integrator)
     if name not in _EXPLICIT:
         return
     from scipy.linalg import eigvalsh
@@ -122,9 +120,7 @@ def _warn_long(period, integrator, t_end: float, max_steps: int) -> None:
     period (4 are counted here, far fewer than any tolerance takes); when ``4 t_end / T``
     exceeds ``max_steps`` the run will probably fail at ``max_steps``, after minutes.
     """
-    name = getattr(integrator, "name", None)
-    if name == "scipy":
-        name = f"scipy-{getattr(integrator, 'scipy_method', '')}"
+    name = method_name(integrator)
     if name in _EXPLICIT:
         return  # refused by _check_reachable where it is certain
     if period is None or not 4.0 * t_end / period > max_steps:
