@@ -35,7 +35,7 @@ from .results import (
     classify_outcome,
     natural_period,
 )
-from .system import _check_load, as_chain, contact_mode, observables, pack
+from .system import _check_load, as_chain, contact_mode, derived, observables, pack
 
 __all__ = ["simulate", "default_grid", "default_method", "LongRunWarning"]
 
@@ -84,17 +84,8 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
     name = method_name(integrator)
     if name not in _EXPLICIT:
         return
-    from scipy.linalg import eigvalsh
-
-    try:
-        M = chain.mass_matrix()
-        w2 = float(eigvalsh(chain.stiffness_matrix(), M)[-1])
-        # an overdamped mode decays at up to the largest eigenvalue of (C, M) [1/s]
-        d = float(eigvalsh(chain.damping_matrix(), M)[-1]) if chain.damped else 0.0
-    except (np.linalg.LinAlgError, ValueError):
-        return
-    rate = max(math.sqrt(w2) if w2 > 0 else 0.0, d)
-    if not (rate > 0 and math.isfinite(rate)):
+    rate = derived(chain, "fastest_rate", _fastest_rate)
+    if rate is None:
         return
     needed = t_end * rate / 8.0
     if needed > max_steps:
@@ -105,6 +96,22 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
             f"its damped modes), so the run needs at least {needed:.3g} steps; allowed: "
             f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps, or method='rodas5p' "
             "(implicit, not bounded so)")
+
+
+def _fastest_rate(chain) -> float | None:
+    """The fastest rate of the unloaded structure [1/s]: its highest natural frequency or the
+    decay rate of its fastest overdamped mode, whichever is larger; None when not finite."""
+    from scipy.linalg import eigvalsh
+
+    try:
+        M = chain.mass_matrix()
+        w2 = float(eigvalsh(chain.stiffness_matrix(), M)[-1])
+        # an overdamped mode decays at up to the largest eigenvalue of (C, M) [1/s]
+        d = float(eigvalsh(chain.damping_matrix(), M)[-1]) if chain.damped else 0.0
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    rate = max(math.sqrt(w2) if w2 > 0 else 0.0, d)
+    return rate if rate > 0 and math.isfinite(rate) else None
 
 
 class LongRunWarning(RuntimeWarning):
@@ -296,7 +303,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
             )
 
     _check_reachable(chain, integrator, t_end, int(max_steps))
-    period = natural_period(chain)  # [s], or None
+    period = derived(chain, "natural_period", natural_period)  # [s], or None
     _warn_long(period, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig
     _check_resolved(params, atol)
@@ -340,8 +347,15 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
                 force = np.append(force, raw.load_final)
         return t, y, mode, force
 
-    tc, yc, _, _ = with_final(grid)
-    _, head_c = _physics.head_position(params, yc[:, :n].T)
+    t, y, mode, force = with_final(user)
+    alpha, omega = y[:, :n], y[:, n:]
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
+        obs = observables(params, alpha.T, omega.T, P=force)
+    if t_eval is None:  # the output grid is the classification grid
+        tc, yc, head_c = t, y, obs["head_y"]
+    else:
+        tc, yc, _, _ = with_final(grid)
+        _, head_c = _physics.head_position(params, yc[:, :n].T)
     second = yc[:, 1] if n > 1 else yc[:, 0]
     outcome = classify_outcome(tc, yc[:, 0], second, head_c, raw.status, raw.t_final,
                                alpha_max=alpha_max, steady_fraction=steady_fraction,
@@ -350,16 +364,13 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     if strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
 
-    t, y, mode, force = with_final(user)
-    alpha, omega = y[:, :n], y[:, n:]
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
-        obs = observables(params, alpha.T, omega.T, P=force)
+    with np.errstate(over="ignore", invalid="ignore"):
         if mode is None:
             mode = contact_mode(params, obs["v_rel"])
         load_info = load.describe(column)
-        derived = {k: obs[k] for k in ("P", "v_rel", "c", "head_x", "head_y", "power",
-                                       "energy")}
-    for name, arr in derived.items():
+        series = {k: obs[k] for k in ("P", "v_rel", "c", "head_x", "head_y", "power",
+                                      "energy")}
+    for name, arr in series.items():
         bad = ~np.isfinite(np.asarray(arr, dtype=float))
         if np.any(bad):  # never a silent NaN or inf: the run counts as failed
             outcome = Outcome(
@@ -372,7 +383,7 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
                 raise IntegrationError(outcome.message)
             break
     return Trajectory(
-        t=t, alpha=alpha, omega=omega, slip=mode != 0, mode=mode, **derived,
+        t=t, alpha=alpha, omega=omega, slip=mode != 0, mode=mode, **series,
         outcome=outcome.outcome, message=outcome.message,
         amplitude_alpha1=outcome.amplitude_alpha1, amplitude_alpha2=outcome.amplitude_alpha2,
         amplitude_head_y=outcome.amplitude_head_y, period=outcome.period,

@@ -44,6 +44,22 @@ def as_chain(structure):
                          "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
 
 
+def derived(chain, name: str, compute):
+    """``compute(chain)``, computed once per (frozen) chain and kept with it under ``name``.
+
+    For the quantities of the unloaded structure that every run asks for (its natural period,
+    its fastest rate: small eigenvalue problems), so that a sweep of many runs of one chain
+    solves them once.
+    """
+    cache = chain.__dict__.get("_reut_derived")
+    if cache is None:
+        cache = {}
+        object.__setattr__(chain, "_reut_derived", cache)
+    if name not in cache:
+        cache[name] = compute(chain)
+    return cache[name]
+
+
 def _check_load(load) -> None:
     from .loads import AnyLoad
 
