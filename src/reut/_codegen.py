@@ -367,7 +367,7 @@ def _coulomb_source(p) -> str:
     n = int(p[0])
     kern = [inspect.getsource(getattr(_kernels, name).py_func) for name in
             ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin",
-             "_mode_at_rest", "integrate_coulomb")]
+             "_mode_at_rest", "integrate_coulomb", "integrate_coulomb_batch")]
     src = "\n\n".join(kern)
     for old, new in (("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),
                      ("_physics.stick_margin(", "stick_margin_c("),
@@ -402,7 +402,8 @@ def _driver_source(n: int) -> str:
     from . import _kernels
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
-             "_dense_coefficients", "_dense", "margin", "_first_step", "integrate"]
+             "_dense_coefficients", "_dense", "margin", "_first_step", "integrate",
+             "integrate_batch"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
     src = "\n\n".join(parts)
     for old, new in (("_physics.rhs(", "rhs_special("),

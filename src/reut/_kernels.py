@@ -928,3 +928,91 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
                 f[i] = K[ns, i]
     return (status, t, y, y_out, k_out, n_acc, n_rej, n_rhs, mode_out, load_out, n_switch,
             t_stick, mode, _mode_load(p, mode, y, g, ws))
+
+
+# -- many runs in one call: the sweeps' batch drivers ------------------------------------------
+@njit(cache=True, error_model="numpy", nogil=True)
+def integrate_batch(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_step, max_steps,
+                    off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop):
+    """:func:`integrate` for each row of ``Y0`` (initial states) and ``Ps`` (parameter
+    vectors of one N, load code and law), in one compiled call (a sweep's chunk).
+
+    Returns ``(status, t, y, y_out, n_out, counts)``: per run the status code, the final
+    time [s] and state, the states at the first ``n_out`` output times (shape ``(runs,
+    len(t_eval), 2N)``), and ``counts[:, 0:4]`` = accepted, rejected steps, right-hand sides,
+    steps in the friction band. ``stop`` is polled between runs and within each; the runs not
+    started when it is set have status ``INTERRUPTED``.
+    """
+    runs = Y0.shape[0]
+    width = Y0.shape[1]
+    n_eval = t_eval.shape[0]
+    status = np.full(runs, INTERRUPTED, dtype=np.int64)
+    t_fin = np.zeros(runs)
+    y_fin = Y0.copy()
+    y_out = np.empty((runs, n_eval, width))
+    n_out = np.zeros(runs, dtype=np.int64)
+    counts = np.zeros((runs, 4), dtype=np.int64)
+    for k in range(runs):
+        if stop[0] != 0:
+            break
+        st, t, y, yo, no, na, nr, nh, nb = integrate(
+            Y0[k], t_end, Ps[k], rtol, atol, t_eval, first_step, max_step, max_steps,
+            off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop)
+        status[k] = st
+        t_fin[k] = t
+        y_fin[k, :] = y
+        y_out[k, :no, :] = yo[:no]
+        n_out[k] = no
+        counts[k, 0] = na
+        counts[k, 1] = nr
+        counts[k, 2] = nh
+        counts[k, 3] = nb
+    return status, t_fin, y_fin, y_out, n_out, counts
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def integrate_coulomb_batch(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_step,
+                            max_steps, off_blade, alpha_max, A, B, C, E, P, order, stop):
+    """:func:`integrate_coulomb` for each row of ``Y0`` and ``Ps``, in one compiled call.
+
+    Returns ``(status, t, y, y_out, n_out, counts, mode_out, load_out, stick_time, mode_final,
+    load_final)``: as :func:`integrate_batch` (``counts[:, 3]`` the number of mode switches),
+    with per run the modes and friction loads [N] at the output times, the time in stick [s]
+    and the mode and load at the final time.
+    """
+    runs = Y0.shape[0]
+    width = Y0.shape[1]
+    n_eval = t_eval.shape[0]
+    status = np.full(runs, INTERRUPTED, dtype=np.int64)
+    t_fin = np.zeros(runs)
+    y_fin = Y0.copy()
+    y_out = np.empty((runs, n_eval, width))
+    n_out = np.zeros(runs, dtype=np.int64)
+    counts = np.zeros((runs, 4), dtype=np.int64)
+    mode_out = np.zeros((runs, n_eval), dtype=np.int64)
+    load_out = np.zeros((runs, n_eval))
+    stick_time = np.zeros(runs)
+    mode_final = np.zeros(runs, dtype=np.int64)
+    load_final = np.zeros(runs)
+    for k in range(runs):
+        if stop[0] != 0:
+            break
+        (st, t, y, yo, no, na, nr, nh, mo, lo, nsw, stk, mf, lf) = integrate_coulomb(
+            Y0[k], t_end, Ps[k], rtol, atol, t_eval, first_step, max_step, max_steps,
+            off_blade, alpha_max, A, B, C, E, P, order, stop)
+        status[k] = st
+        t_fin[k] = t
+        y_fin[k, :] = y
+        y_out[k, :no, :] = yo[:no]
+        mode_out[k, :no] = mo[:no]
+        load_out[k, :no] = lo[:no]
+        n_out[k] = no
+        counts[k, 0] = na
+        counts[k, 1] = nr
+        counts[k, 2] = nh
+        counts[k, 3] = nsw
+        stick_time[k] = stk
+        mode_final[k] = mf
+        load_final[k] = lf
+    return (status, t_fin, y_fin, y_out, n_out, counts, mode_out, load_out, stick_time,
+            mode_final, load_final)

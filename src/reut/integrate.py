@@ -338,6 +338,85 @@ class CompiledMethod(Integrator):
                            load_final=float(load_final), n_switches=int(n_switch),
                            stick_time=float(stick))
 
+    def integrate_batch(self, problems, t_eval, *, rtol, atol, first_step=None,
+                        max_step=np.inf, max_steps=100_000_000) -> list[RawSolution]:
+        """Integrate several problems in one compiled call (:func:`reut._kernels.integrate_batch`
+        or, for the exact Coulomb law, :func:`reut._kernels.integrate_coulomb_batch`).
+
+        Parameters
+        ----------
+        problems : sequence of Problem
+            Problems of one N, load code and friction law, with one ``t_end``, ``off_blade``
+            and ``alpha_max``.
+        t_eval : ndarray
+            Output times, shared [s].
+        rtol, atol, first_step, max_step, max_steps
+            As :meth:`integrate`.
+
+        Returns
+        -------
+        list of RawSolution
+            One per problem, as :meth:`integrate` returns it; ``seconds`` is the batch's wall
+            time shared evenly among its runs.
+
+        Raises
+        ------
+        ParameterError
+            If the problems do not share their kind and their stopping rules.
+        """
+        from . import _codegen, _kernels
+
+        problems = list(problems)
+        if not problems:
+            return []
+        first = problems[0]
+        p0 = np.ascontiguousarray(first.params, dtype=np.float64)
+        kind = (p0[0], p0[1], p0[8], p0.size, first.t_end, first.off_blade, first.alpha_max)
+        for pb in problems[1:]:
+            p = pb.params
+            if (p[0], p[1], p[8], p.size, pb.t_end, pb.off_blade, pb.alpha_max) != kind:
+                raise ParameterError("integrate_batch takes problems of one N, load code and "
+                                     "friction law, with one t_end, off_blade and alpha_max; "
+                                     "allowed: group the problems by those first")
+        Y0 = np.ascontiguousarray([pb.y0 for pb in problems], dtype=np.float64)
+        Ps = np.ascontiguousarray([pb.params for pb in problems], dtype=np.float64)
+        t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+        coulomb = _is_coulomb(p0)
+        if coulomb:
+            check_coulomb_method(self)
+        kernels = _codegen.specialised_kernels(p0)
+        name = "integrate_coulomb_batch" if coulomb else "integrate_batch"
+        kernels = kernels if hasattr(kernels, name) else _kernels
+        tail = (float(first_step or 0.0), float(max_step), int(max_steps),
+                bool(first.off_blade), float(first.alpha_max))
+        method = (*self.tableau(),) if coulomb else self.driver_arguments()
+        key = (kernels, name, type(self))
+        if key not in CompiledMethod._loaded_kernels:  # compile outside the timing, harmlessly
+            getattr(kernels, name)(np.zeros((1, Y0.shape[1])), 1e-3, Ps[:1], 1e-6, 1e-9,
+                                   np.zeros(1), 0.0, np.inf, 10, True, np.pi, *method,
+                                   np.zeros(1, np.int64))
+            CompiledMethod._loaded_kernels.add(key)
+        t0 = time.perf_counter()
+        out = _interruptible(getattr(kernels, name), Y0, float(first.t_end), Ps, float(rtol),
+                             float(atol), t_eval, *tail, *method)
+        share = (time.perf_counter() - t0) / len(problems)
+        status, t_fin, y_fin, y_out, n_out, counts = out[:6]
+        sols = []
+        for k in range(len(problems)):
+            no = int(n_out[k])
+            extra = {}
+            if coulomb:
+                mode_out, load_out, stick, mode_final, load_final = out[6:]
+                extra = dict(mode=mode_out[k, :no].copy(), load=load_out[k, :no].copy(),
+                             mode_final=int(mode_final[k]), load_final=float(load_final[k]),
+                             n_switches=int(counts[k, 3]), stick_time=float(stick[k]))
+            sols.append(RawSolution(
+                t=t_eval[:no].copy(), y=y_out[k, :no].copy(), status=STATUSES[int(status[k])],
+                t_final=float(t_fin[k]), y_final=y_fin[k].copy(), n_steps=int(counts[k, 0]),
+                n_rejected=int(counts[k, 1]), n_rhs=int(counts[k, 2]),
+                n_band=0 if coulomb else int(counts[k, 3]), seconds=share, **extra))
+        return sols
+
     def compile(self) -> float:
         t0 = time.perf_counter()
         from . import _codegen, _kernels

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -257,6 +258,51 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     IntegrationError
         With ``strict=True``, when the integration fails.
     """
+    run = prepare(column, load, alpha0, omega0, t_end, t_eval, rtol, atol, method=method,
+                  first_step=first_step, max_step=max_step, max_steps=max_steps,
+                  alpha_max=alpha_max, steady_fraction=steady_fraction, tolerance=tolerance,
+                  strict=strict)
+    raw = run.integrator.integrate(run.problem, run.t_all, rtol=run.rtol, atol=run.atol,
+                                   first_step=run.first_step, max_step=run.max_step,
+                                   max_steps=run.max_steps)
+    return finish(run, raw)
+
+
+@dataclass(frozen=True)
+class _Run:
+    """A validated run, ready for its integrator (:func:`prepare`), and what :func:`finish`
+    needs to turn the integrator's raw solution into a :class:`Trajectory`."""
+
+    column: object
+    load: object
+    links: int
+    params: np.ndarray
+    problem: Problem
+    integrator: Integrator
+    grid: np.ndarray
+    user: np.ndarray
+    t_all: np.ndarray
+    own_grid: bool
+    period: float | None
+    alpha_max: float
+    steady_fraction: float
+    tolerance: float
+    strict: bool
+    rtol: float
+    atol: float
+    first_step: float | None
+    max_step: float
+    max_steps: int
+
+
+def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
+            rtol: float = 1e-8, atol: float = 1e-10, *, method=None, first_step=None,
+            max_step: float = math.inf, max_steps: int = 100_000_000,
+            alpha_max: float = math.pi, steady_fraction: float = 0.25,
+            tolerance: float = 0.05, strict: bool = False) -> _Run:
+    """Validate the arguments of :func:`simulate` (the same, with the same errors) and return
+    the run, ready for its integrator: the first half of :func:`simulate`, for the sweeps'
+    batch drivers (:mod:`reut.sweep`)."""
     chain = as_chain(column)
     _check_load(load)
     n = chain.links
@@ -325,8 +371,23 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     t_all = user if t_eval is None else np.union1d(user, grid)
     problem = Problem(params=params, y0=np.array(a0 + w0), t_end=t_end,
                       off_blade=bool(load.on_blade), alpha_max=alpha_max)
-    raw = integrator.integrate(problem, t_all, rtol=rtol, atol=atol, first_step=first_step,
-                               max_step=max_step, max_steps=int(max_steps))
+    return _Run(column=column, load=load, links=n, params=params, problem=problem,
+                integrator=integrator, grid=grid, user=user, t_all=t_all,
+                own_grid=t_eval is None, period=period, alpha_max=alpha_max,
+                steady_fraction=steady_fraction, tolerance=tolerance, strict=strict,
+                rtol=rtol, atol=atol, first_step=first_step, max_step=max_step,
+                max_steps=int(max_steps))
+
+
+def finish(run: _Run, raw) -> Trajectory:
+    """The :class:`Trajectory` of a prepared run from its integrator's raw solution
+    (:class:`reut.integrate.RawSolution`): the samples, the derived quantities and the
+    classified outcome; the second half of :func:`simulate`."""
+    column, load, params, n = run.column, run.load, run.params, run.links
+    grid, user, strict, integrator = run.grid, run.user, run.strict, run.integrator
+    t_eval = None if run.own_grid else user
+    period, alpha_max = run.period, run.alpha_max
+    steady_fraction, tolerance = run.steady_fraction, run.tolerance
 
     def with_final(times: np.ndarray):
         """The samples at ``times`` (and the stopping point of a run that ended early):
