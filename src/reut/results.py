@@ -51,6 +51,7 @@ classification, and the message says so.
 from __future__ import annotations
 
 import io
+import json
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -594,6 +595,37 @@ class Trajectory:
                 "friction_load_mean": "N", "friction_load_median": "N",
             },
         }
+
+    def to_xarray(self):
+        """The sampled motion as an :class:`xarray.Dataset` over the dimension ``t`` [s].
+
+        Returns
+        -------
+        xarray.Dataset
+            ``alpha1..alphaN`` [rad], ``omega1..omegaN`` [rad/s], ``P`` [N], ``v_rel``
+            [m/s], ``c``, ``head_x``, ``head_y`` [m], ``power`` [W], ``energy`` [J] and
+            ``mode`` (-1 slip-, 0 stick, +1 slip+), units in each variable's attributes; the
+            JSON summary (:meth:`to_dict`, less the message) in the attributes.
+        """
+        import xarray as xr
+
+        units = {"P": "N", "v_rel": "m/s", "c": "m", "head_x": "m", "head_y": "m",
+                 "power": "W", "energy": "J", "mode": "-"}
+        data = {}
+        for i in range(self.links):
+            data[f"alpha{i + 1}"] = ("t", self.alpha[:, i], {"units": "rad"})
+        for i in range(self.links):
+            data[f"omega{i + 1}"] = ("t", self.omega[:, i], {"units": "rad/s"})
+        for name, unit in units.items():
+            data[name] = ("t", np.asarray(getattr(self, name)), {"units": unit})
+        data["mode"][2]["flag_values"] = "-1 0 1"
+        data["mode"][2]["flag_meanings"] = "slip- stick slip+"
+        summary = self.to_dict()
+        attrs = {"outcome": self.outcome, "message": self.message,
+                 "summary": json.dumps({k: v for k, v in summary.items() if k != "message"},
+                                       sort_keys=True)}
+        return xr.Dataset(data, coords={"t": ("t", self.t, {"units": "s", "long_name": "time"})},
+                          attrs=attrs)
 
     def _amplitudes(self) -> dict[str, float | None]:
         n = self.links

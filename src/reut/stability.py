@@ -111,6 +111,60 @@ class StabilityMap:
         """Number of points in each regime."""
         return {name: int(np.count_nonzero(self.regime == i)) for i, name in enumerate(REGIMES)}
 
+    def to_xarray(self):
+        """The map as an :class:`xarray.Dataset` with named dimensions.
+
+        A dimension is named after the input that varies along it alone (``P`` or a
+        parameter, whose values become its coordinate); one along which no single input
+        varies alone is ``dim_k``, and the inputs become coordinates over the dimensions they
+        span.
+
+        Returns
+        -------
+        xarray.Dataset
+            ``regime`` (names of :data:`reut.REGIMES`), ``spectral_abscissa`` [1/s] and the
+            eigenvalues' real and imaginary parts ``eig_re``, ``eig_im`` [1/s] over the
+            dimension ``root`` (4), the load's name in the attributes.
+        """
+        import xarray as xr
+
+        from .column import PARAMETERS
+
+        inputs = {"P": self.P, **self.params}
+        units = {"P": "N", **{k: PARAMETERS[k].unit for k in self.params if k in PARAMETERS}}
+        ndim = len(self.shape)
+        dims = []
+        coords: dict[str, Any] = {}
+        along: dict[str, tuple[int, ...]] = {}
+        for name, arr in inputs.items():
+            arr = np.broadcast_to(arr, self.shape)
+            axes = tuple(k for k in range(ndim)
+                         if not np.all(arr == np.take(arr, [0], axis=k)))
+            along[name] = axes
+        for k in range(ndim):
+            alone = [n for n, ax in along.items() if ax == (k,) and n not in dims]
+            dims.append(alone[0] if alone else f"dim_{k}")
+        for name, ax in along.items():
+            arr = np.broadcast_to(inputs[name], self.shape)
+            attrs = {"units": units.get(name, "")}
+            if name in dims:
+                k = dims.index(name)
+                index = [0] * ndim
+                index[k] = slice(None)
+                coords[name] = (name, np.array(arr[tuple(index)]), attrs)
+            else:
+                sel = tuple(slice(None) if k in ax else 0 for k in range(ndim))
+                coords[name] = (tuple(dims[k] for k in ax), np.array(arr[sel]), attrs)
+        data = {
+            "regime": (tuple(dims), self.regime_names().astype(str),
+                       {"long_name": "regime of the linearised structure"}),
+            "spectral_abscissa": (tuple(dims), self.spectral_abscissa,
+                                  {"units": "1/s", "long_name": "max Re s"}),
+            "eig_re": ((*dims, "root"), self.eigenvalues.real, {"units": "1/s"}),
+            "eig_im": ((*dims, "root"), self.eigenvalues.imag, {"units": "1/s"}),
+        }
+        return xr.Dataset(data, coords=coords, attrs={"load": self.load})
+
     def to_dict(self) -> dict[str, Any]:
         """Summary: load, shape, the varied parameters' ranges and the counts per regime."""
         return {
