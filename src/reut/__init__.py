@@ -42,6 +42,7 @@ _SOURCES: dict[str, str] = {
     "reproduce": "report",
     "Trajectory": "results", "classify_outcome": "results",
     "simulate": "simulate",
+    "sweep": "sweep",
     "stick_force": "stickslip",
     "StabilityMap": "stability", "stability_map": "stability",
 }

@@ -27,7 +27,8 @@ __all__ = ["main", "add_column_options", "column_from_args", "structure_from_arg
            "rig_from_args", "write_atomic", "dump_json", "finite", "integer"]
 
 #: Modules that add subcommands, in the order they appear in ``reut --help``.
-COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_report", "reut.cli_identify")
+COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_sweep", "reut.cli_report",
+                   "reut.cli_identify")
 
 
 class CLIError(ReutError):
@@ -267,6 +268,7 @@ def _main(argv: list[str] | None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)  # the command, for records
         with warnings.catch_warnings():
             # one line on stderr: a warning is either harmless or becomes an error below
             warnings.simplefilter("ignore")

@@ -32,11 +32,12 @@ acts when the compiled integrator returns (exit 130).
 """
 
 
-def add_simulation_options(p: argparse.ArgumentParser) -> None:
+def add_simulation_options(p: argparse.ArgumentParser, required: bool = True) -> None:
     """Add the load, initial-state and integration options of ``reut simulate`` to ``p``.
 
-    Shared by ``reut simulate``, ``reut plot history|snapshots|phase|friction`` and
-    ``reut animate``, so that the options have one name, unit and meaning everywhere.
+    Shared by ``reut simulate``, ``reut plot history|snapshots|phase|friction``, ``reut
+    animate`` and ``reut sweep`` (``required=False``: an axis may give the load and the initial
+    rotations instead), so that the options have one name, unit and meaning everywhere.
     """
     g = p.add_argument_group("load")
     g.add_argument(
@@ -46,7 +47,7 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
         help="friction: the Reut load realised by friction on the moving cylinder; "
         "reut, ziegler, dead, contact: the ideal loads at constant P",
     )
-    which = g.add_mutually_exclusive_group(required=True)
+    which = g.add_mutually_exclusive_group(required=required)
     which.add_argument(
         "--P0",
         type=finite("--P0", "N"),
@@ -72,7 +73,7 @@ def add_simulation_options(p: argparse.ArgumentParser) -> None:
     s.add_argument(
         "--alpha0",
         nargs="+",
-        required=True,
+        required=required,
         type=finite("--alpha0", "rad"),
         metavar="A",
         help="initial rotations alpha1 .. alphaN [rad], one per link (2 for the column)",

@@ -1,0 +1,222 @@
+"""Subcommand of the parameter sweeps: ``reut sweep``."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import textwrap
+import time
+
+from .cli import add_column_options, dump_json, integer, rig_from_args, structure_from_args
+from .cli_simulate import add_simulation_options
+from .errors import ParameterError
+
+_EPILOG = """\
+examples:
+  reut sweep --load friction --grid P0=1:40:100 --alpha0 -0.2 -0.2 --t-end 10 --out p0.zarr
+  reut sweep --load friction --P0 15 --grid P0=5:30:26 --grid c=log:1e-4:1e-2:12 \\
+      --alpha0 -0.2 -0.2 --t-end 10 --out chart.nc
+  reut sweep --load friction --P0 60 --grid alpha1_0=-0.3:0.3:31 --grid alpha2_0=-0.3:0.3:31 \\
+      --t-end 5 --out basin.zarr
+  reut sweep --load friction --R 21.1 --sample mu_d=normal:0.71:0.15 --samples 200 --seed 1 \\
+      --alpha0 -0.2 -0.2 --t-end 10 --out mc.zarr
+  reut sweep --load friction --grid P0=1:40:1000 --alpha0 -0.2 -0.2 --t-end 10 \\
+      --scheduler tcp://127.0.0.1:8786 --out p0.zarr
+
+Axes: --grid NAME=START:STOP:COUNT (uniform, ends included), NAME=log:START:STOP:COUNT,
+NAME=V1,V2,... (law=martins,coulomb); --sample NAME=normal:MEAN:SD or NAME=uniform:LO:HI,
+all sampled parameters sharing one dimension 'sample' of --samples draws (--seed required).
+NAME is any parameter of the column (the --set names, plus k and c for both hinges), of a
+chain (l1.., rho1.., k1.., c1.., m1.., blade_length, blade_density, v_p, mu_s, mu_d, eps),
+the load's P0 [N], R [N] or law, or the initial state alpha1_0.. [rad], omega1_0.. [rad/s].
+An axis overrides the option that gives the same quantity (--P0, --alpha0).
+
+Outputs (--output, repeatable; default all but the critical loads), named as
+`reut simulate --json` names them: outcome, regime (of the linearised load at the point's
+load), flutter_load [N], divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m],
+period [s], off_blade_time [s], stick_fraction [-], switches, friction_load_mean [N],
+friction_load_median [N], final_time [s], final_alpha1.. [rad], final_omega1.. [rad/s],
+n_steps, n_rejected, n_rhs. A point out of range has the outcome 'invalid'.
+
+--out NAME.zarr is a Zarr store written as points finish: a sweep stopped at any moment
+(Ctrl-C, SIGKILL) and started again with the same command computes only the points not yet
+done; another command over the store is refused unless --overwrite. --out NAME.nc writes
+NetCDF at the end (resumable meanwhile through NAME.nc.partial.zarr). Open either with
+xarray.open_dataset. Exit status: 0 when every point is computed, 2 on bad input, 130 when
+interrupted (the points done are kept).
+"""
+
+
+def register(sub) -> None:
+    """Add ``sweep`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "sweep",
+        help="the nonlinear dynamics over a grid or a sample of parameters, on every core or a "
+        "Dask cluster, resumable [SI units]",
+        description=textwrap.fill(
+            "Simulate the column or a chain (as reut simulate does) at every point of a grid "
+            "or a random sample of parameters, on every core (--workers) or on a Dask cluster "
+            "(--scheduler), and collect the outcome and the figures of each run, with the "
+            "regime of the linearised structure, as an xarray Dataset (--out NAME.zarr, "
+            "resumable, or NAME.nc). All quantities SI.", 79),
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_column_options(p)
+    add_simulation_options(p, required=False)
+    a = p.add_argument_group("axes")
+    a.add_argument("--grid", action="append", default=[], metavar="NAME=SPEC",
+                   help="a grid axis: START:STOP:COUNT, log:START:STOP:COUNT or V1,V2,... in "
+                   "the parameter's SI unit; repeatable (one dimension each)")
+    a.add_argument("--sample", action="append", default=[], metavar="NAME=DIST",
+                   help="a sampled parameter: normal:MEAN:SD or uniform:LO:HI [SI unit]; "
+                   "repeatable (they share the dimension 'sample')")
+    a.add_argument("--samples", type=integer("--samples"), default=None, metavar="N",
+                   help="number of draws of the sample")
+    a.add_argument("--seed", type=integer("--seed"), default=None, metavar="S",
+                   help="seed of the random draws (numpy.random.default_rng), >= 0")
+    o = p.add_argument_group("run and output")
+    o.add_argument("--output", action="append", default=None, metavar="NAME",
+                   help="an output to compute, repeatable (default: all but the critical loads)")
+    o.add_argument("--workers", type=integer("--workers"), default=None, metavar="N",
+                   help="worker processes (default: every core)")
+    o.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="run the tasks on this Dask scheduler's workers instead")
+    o.add_argument("--chunk", type=integer("--chunk"), default=None, metavar="N",
+                   help="points per task (default: automatic, at most 64)")
+    o.add_argument("--out", metavar="NAME.zarr|NAME.nc",
+                   help="write the dataset (Zarr: resumable; NetCDF at the end)")
+    o.add_argument("--overwrite", action="store_true",
+                   help="replace an --out holding another sweep instead of refusing it")
+    o.add_argument("--quiet", action="store_true", help="no progress bar")
+    o.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.set_defaults(func=run_sweep)
+
+
+def _load(args, rig, axes: set[str]):
+    """The base load: --P0/--R, or a placeholder value an axis overrides."""
+    from .friction import FrictionReut
+    from .loads import LOADS
+
+    if args.P0 is None and args.R is None and not axes & {"P0", "R"}:
+        raise ParameterError("the load is given neither by --P0/--R nor by an axis; allowed: "
+                             "--P0 NEWTONS, --R NEWTONS or --grid P0=...")
+    rig = rig or {}
+    if rig and args.load != "friction":
+        raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
+                             "allowed with --load friction only")
+    if args.load == "friction":
+        if "R" in axes or (args.R is not None and "P0" not in axes):
+            return FrictionReut(R=args.R if args.R is not None else 1.0, law=args.law, **rig)
+        return FrictionReut(P0=args.P0 if args.P0 is not None else 1.0, law=args.law, **rig)
+    if args.R is not None or "R" in axes:
+        raise ParameterError(f"R is the normal force of the friction load; for --load "
+                             f"{args.load} give the constant load with --P0 or --grid P0=...")
+    if args.law != "martins" or "law" in axes:
+        raise ParameterError(f"the friction law applies to --load friction only, not --load "
+                             f"{args.load}")
+    return LOADS[args.load](args.P0 if args.P0 is not None else 0.0)
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """``reut sweep``: run the points, print the summary, write the dataset."""
+    from . import sweep as sw
+
+    structure = structure_from_args(args)
+    axes_given = {s.partition("=")[0].strip() for s in [*args.grid, *args.sample]}
+    load = _load(args, rig_from_args(args), axes_given)
+    links = structure.links if hasattr(structure, "links") else 2
+    alpha0 = tuple(args.alpha0) if args.alpha0 is not None else None
+    omega0 = tuple(args.omega0) if args.omega0 is not None else None
+    for name, vals, unit in (("--alpha0", alpha0, "rad"), ("--omega0", omega0, "rad/s")):
+        if vals is not None and len(vals) != links:
+            raise ParameterError(f"{name} has {len(vals)} values; allowed: {links}, one per "
+                                 f"link [{unit}]")
+    if alpha0 is None:
+        missing = [f"alpha{i + 1}_0" for i in range(links) if f"alpha{i + 1}_0" not in axes_given]
+        if missing:
+            raise ParameterError(f"the initial rotations are given neither by --alpha0 nor by "
+                                 f"axes ({', '.join(missing)} missing); allowed: --alpha0 A1 "
+                                 "A2 ... [rad] or --grid alpha1_0=...")
+    client = None
+    if args.scheduler is not None:
+        client = _connect(args.scheduler)
+    t0 = time.perf_counter()
+    try:
+        ds = sw.sweep(structure, load, alpha0, omega0, grid=args.grid or None,
+                      sample=args.sample or None, samples=args.samples, seed=args.seed,
+                      outputs=args.output, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
+                      method=args.method, workers=args.workers, client=client, store=args.out,
+                      overwrite=args.overwrite, chunk=args.chunk,
+                      progress=False if args.quiet else None,
+                      command="reut sweep " + shlex.join(getattr(args, "argv", [])))
+    except KeyboardInterrupt:
+        if args.out is not None:
+            print(f"reut: the points done are kept in {args.out}; run the same command again "
+                  "to resume", file=sys.stderr)
+        raise
+    finally:
+        if client is not None:
+            client.close()
+    seconds = time.perf_counter() - t0
+    summary = _summary(ds, seconds, args)
+    if args.json:
+        sys.stdout.write(dump_json(summary))
+    else:
+        sys.stdout.write("\n".join(_text(ds, summary)) + "\n")
+    return 0
+
+
+def _connect(address: str):
+    try:
+        from distributed import Client
+    except ImportError:  # pragma: no cover - distributed is a dependency
+        raise ParameterError("--scheduler needs the package distributed (pip install "
+                             "distributed)") from None
+    try:
+        return Client(address, timeout=5, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ParameterError(f"--scheduler {address!r}: no Dask scheduler answers there "
+                             f"({type(exc).__name__}: {exc}); allowed: the address a running "
+                             "`dask scheduler` prints, e.g. tcp://127.0.0.1:8786") from None
+
+
+def _summary(ds, seconds: float, args) -> dict:
+    import numpy as np
+
+    outcomes, counts = np.unique(ds["outcome"].values, return_counts=True)
+    return {"points": int(ds["outcome"].size),
+            "dims": {d: int(n) for d, n in ds.sizes.items()},
+            "outcomes": {str(o): int(c) for o, c in zip(outcomes, counts, strict=True)},
+            "seconds": seconds, "points_per_second": ds["outcome"].size / seconds,
+            "out": args.out, "invalid": ds.attrs.get("invalid")}
+
+
+def _text(ds, summary: dict) -> list[str]:
+    import numpy as np
+
+    dims = ", ".join(f"{d} ({n})" for d, n in summary["dims"].items())
+    lines = [f"reut sweep -- {summary['points']} points over {dims} in "
+             f"{summary['seconds']:.3g} s ({summary['points_per_second']:.3g} points/s)",
+             "outcomes: " + ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items())]
+    if summary["invalid"]:
+        lines.append(f"invalid: {summary['invalid']}")
+    if summary["out"] is not None:
+        lines.append(f"wrote {summary['out']} (xarray.open_dataset({summary['out']!r}))")
+    if summary["points"] <= 200:
+        cols = [c for c in ("outcome", "regime", "amplitude_alpha1", "period", "stick_fraction")
+                if c in ds]
+        coords = [c for c in ds.coords if ds[c].ndim == 1]
+        units = {c: ds[c].attrs.get("units", "-") for c in (*coords, *cols)}
+        lines.append(",".join(f"{c} [{units[c]}]" for c in (*coords, *cols)))
+        flat = ds.stack(point=list(ds.sizes)) if len(ds.sizes) > 1 else ds
+        for k in range(summary["points"]):
+            row = []
+            for c in (*coords, *cols):
+                v = flat[c].values[k] if flat[c].ndim else flat[c].values
+                row.append(f"{v:.6g}" if isinstance(v, float | np.floating) else str(v))
+            lines.append(",".join(row))
+    else:
+        lines.append("(more than 200 points: the table is in --out)")
+    return lines

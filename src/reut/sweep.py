@@ -1,0 +1,1212 @@
+"""Sweeps: the nonlinear dynamics and the linear analysis mapped over parameters.
+
+``sweep(structure, load, alpha0, grid=..., sample=...)`` runs one simulation per point of a
+grid of parameters (any parameter of the column or chain, of the load, of the friction law and
+of the initial state) or of a random sample, and returns an :class:`xarray.Dataset` whose
+dimensions are the swept parameters, with their coordinates, units and long names, holding the
+outcome of each run and its figures (named as ``reut simulate --json`` names them) and the
+linear regime at its load.
+
+How the points are run:
+
+* **compiled batches**: a task is a set of points; its runs go through
+  :meth:`reut.integrate.CompiledMethod.integrate_batch` (one compiled call for every run of one
+  kind), and each run's raw solution becomes a :class:`~reut.results.Trajectory` by the same
+  code as :func:`reut.simulate` (:func:`reut.simulate.finish`), so a point of a sweep is
+  bit for bit the run ``reut simulate`` gives;
+* **load balancing**: a run's cost varies a thousand-fold with the load and its outcome, and
+  neighbouring points cost alike, so each task takes points spread over the whole sweep
+  (task ``k`` of ``T`` takes points ``k, k + T, k + 2T, ...``) and the tasks, several per
+  worker, go to whichever worker is free;
+* **on every core**: ``workers`` processes (:class:`concurrent.futures.ProcessPoolExecutor`),
+  or **on a Dask cluster** (``client=distributed.Client(...)``), the same tasks and the same
+  function, hence the same numbers;
+* **resumable**: with ``store="sweep.zarr"`` the results go to a Zarr store as tasks finish
+  (at least every :data:`FLUSH_SECONDS`), with a ``done`` flag per point written after
+  the point's values; a sweep killed at any moment (SIGKILL included) and started again with
+  the same arguments computes only the points not flagged, and ends with the same dataset as
+  an uninterrupted run. ``store="sweep.nc"`` keeps a Zarr store beside it while it runs and
+  writes the NetCDF file (atomically) at the end.
+
+Why some of it is written here: xarray, Zarr and Dask do the data model, the storage and the
+cluster; what no library does is the mapping from this project's parameters to its runs, the
+resumable bookkeeping on top of a Zarr store, and the interleaving of points of very unequal
+cost.
+
+The per-point solve time is not an output: it differs from run to run, so a resumed sweep or
+one on a cluster would not give the same dataset; the step and right-hand-side counts
+(``n_steps``, ``n_rhs``) are the cost of each point, the same on every machine.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["sweep", "Axis", "parse_grid", "parse_sample", "OUTPUTS", "DEFAULT_OUTPUTS",
+           "parameter_names"]
+
+#: Longest time between two writes of finished points to the store [s] (they are written
+#: more often when a write is cheap: at most a tenth of the time goes to writing).
+FLUSH_SECONDS = 1.0
+#: Outcomes of a point: those of :data:`reut.results.OUTCOMES`, and ``invalid`` for a point
+#: whose parameters are out of range (its message is kept in the dataset's ``invalid``
+#: attribute); an empty string for a point not yet computed.
+INVALID = "invalid"
+
+# name -> (unit, long name, kind): kind "str", "float", "int"
+_FIXED_OUTPUTS: dict[str, tuple[str, str, str]] = {
+    "outcome": ("-", "outcome of the run (decay, limit_cycle, off_blade, diverged, transient, "
+                "integration_failed, invalid)", "str"),
+    "regime": ("-", "regime of the linearised structure at the point's load (stable, flutter, "
+               "divergence, flutter-divergence)", "str"),
+    "flutter_load": ("N", "smallest compressive load of flutter of the linearised load", "float"),
+    "divergence_load": ("N", "smallest compressive load of divergence of the linearised load",
+                        "float"),
+    "amplitude_head_y": ("m", "limit cycle: amplitude of the head's transverse position",
+                         "float"),
+    "period": ("s", "limit cycle: period", "float"),
+    "off_blade_time": ("s", "time at which the contact point left the blade", "float"),
+    "stick_fraction": ("-", "fraction of the time the contact sticks (friction load)", "float"),
+    "switches": ("-", "number of stick/slip switches (friction load)", "int"),
+    "friction_load_mean": ("N", "time average of the friction load", "float"),
+    "friction_load_median": ("N", "median of the friction load over the samples", "float"),
+    "final_time": ("s", "time where the run stopped", "float"),
+    "n_steps": ("-", "accepted steps of the integrator", "int"),
+    "n_rejected": ("-", "rejected steps of the integrator", "int"),
+    "n_rhs": ("-", "right-hand-side evaluations", "int"),
+}
+
+
+def outputs_for(links: int) -> dict[str, tuple[str, str, str]]:
+    """Every output of a sweep of a structure of ``links`` links: name -> (unit, long name,
+    kind)."""
+    out = dict(_FIXED_OUTPUTS)
+    per = {}
+    for i in range(1, links + 1):
+        per[f"amplitude_alpha{i}"] = ("rad", f"limit cycle: amplitude of alpha{i}", "float")
+    for i in range(1, links + 1):
+        per[f"final_alpha{i}"] = ("rad", f"alpha{i} where the run stopped", "float")
+    for i in range(1, links + 1):
+        per[f"final_omega{i}"] = ("rad/s", f"omega{i} where the run stopped", "float")
+    keys = list(out)
+    at = keys.index("amplitude_head_y")
+    merged = {k: out[k] for k in keys[:at]}
+    merged.update({k: v for k, v in per.items() if k.startswith("amplitude")})
+    merged.update({k: out[k] for k in keys[at:keys.index("n_steps")]})
+    merged.update({k: v for k, v in per.items() if k.startswith("final_")})
+    merged.update({k: out[k] for k in keys[keys.index("n_steps"):]})
+    return merged
+
+
+#: The outputs of a two-link column (``outputs_for(2)``).
+OUTPUTS = outputs_for(2)
+#: Outputs computed unless others are asked for (all but the critical loads, which do not
+#: depend on the load and cost a search each).
+DEFAULT_OUTPUTS = tuple(k for k in OUTPUTS if k not in ("flutter_load", "divergence_load"))
+
+
+# -- the parameters a sweep can vary ------------------------------------------------------------
+def parameter_names(structure, load) -> dict[str, tuple[str, str]]:
+    """The parameters that can be an axis of a sweep: name -> (unit, meaning).
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure swept.
+    load : Load or FrictionReut
+        The load.
+
+    Returns
+    -------
+    dict
+        For a column, every entry of :data:`reut.PARAMETERS`; for a chain of N links ``l1..lN``
+        [m], ``rho1..rhoN`` [kg/m], ``k1..kN`` [N m/rad], ``c1..cN`` [N m s/rad], ``m1..mN``
+        [kg] (the point mass at the far end of each link), ``blade_length`` [m],
+        ``blade_density`` [kg/m] and the friction rig's ``v_p``, ``mu_s``, ``mu_d``, ``eps``;
+        for both ``k`` and ``c`` (every hinge at once), the load's ``P0`` [N] (``P`` for the
+        ideal loads is the same), ``R`` [N] and ``law`` (friction load), and the initial state
+        ``alpha1_0..alphaN_0`` [rad], ``omega1_0..omegaN_0`` [rad/s].
+    """
+    from .chain import Chain
+    from .column import PARAMETERS
+
+    names: dict[str, tuple[str, str]] = {}
+    if isinstance(structure, Chain):
+        n = structure.links
+        for i in range(1, n + 1):
+            names[f"l{i}"] = ("m", f"length of link {i}")
+            names[f"rho{i}"] = ("kg/m", f"line density of link {i}")
+            names[f"k{i}"] = ("N m/rad", f"stiffness of hinge {i}")
+            names[f"c{i}"] = ("N m s/rad", f"viscosity of hinge {i}")
+            names[f"m{i}"] = ("kg", f"point mass at the far end of link {i}")
+        names["blade_length"] = ("m", "length of the blade")
+        names["blade_density"] = ("kg/m", "line density of the blade")
+        for k in ("v_p", "mu_s", "mu_d", "eps"):
+            names[k] = (PARAMETERS[k].unit, PARAMETERS[k].doc)
+    else:
+        n = 2
+        names.update({k: (s.unit, s.doc) for k, s in PARAMETERS.items()})
+    names["k"] = ("N m/rad", "stiffness of every hinge")
+    names["c"] = ("N m s/rad", "viscosity of every hinge")
+    if getattr(load, "name", None) == "friction":
+        names["P0"] = ("N", "friction load in the straight configuration, P0 = mu_d R")
+        names["R"] = ("N", "normal force of the blade on the cylinder")
+        names["law"] = ("-", "friction law (martins, tanh, stribeck, coulomb)")
+    else:
+        names["P0"] = ("N", "constant load P (compressive for > 0)")
+    for i in range(1, n + 1):
+        names[f"alpha{i}_0"] = ("rad", f"initial rotation of link {i}")
+    for i in range(1, n + 1):
+        names[f"omega{i}_0"] = ("rad/s", f"initial angular velocity of link {i}")
+    return names
+
+
+_CHAIN_FIELDS = {"l": "lengths", "rho": "densities", "k": "stiffnesses", "c": "viscosities",
+                 "m": "joint_masses"}
+_STATE = re.compile(r"^(alpha|omega)(\d+)_0$")
+
+
+def apply(structure, load, alpha0, omega0, values: dict[str, Any]):
+    """The structure, load and initial state of one point: the base ones with ``values`` set.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The base structure.
+    load : Load or FrictionReut
+        The base load.
+    alpha0, omega0 : tuple of float
+        The base initial rotations [rad] and angular velocities [rad/s] (entries may be None
+        where an axis gives them).
+    values : dict
+        Parameter name (:func:`parameter_names`) -> value.
+
+    Returns
+    -------
+    tuple
+        ``(structure, load, alpha0, omega0)``.
+
+    Raises
+    ------
+    ParameterError
+        On a value out of its range (from the structure's or the load's own checks).
+    """
+    import dataclasses
+
+    from .chain import Chain
+    from .friction import FrictionReut
+
+    a0, w0 = list(alpha0), list(omega0)
+    col: dict[str, Any] = {}
+    ld: dict[str, Any] = {}
+    is_chain = isinstance(structure, Chain)
+    n = structure.links if is_chain else 2
+    for name, value in values.items():
+        m = _STATE.match(name)
+        if m:
+            (a0 if m.group(1) == "alpha" else w0)[int(m.group(2)) - 1] = float(value)
+        elif name in ("P0", "R", "law"):
+            ld[name] = value if name == "law" else float(value)
+        elif name in ("v_p", "mu_s", "mu_d", "eps") and is_chain:
+            ld[name] = float(value)
+        elif name in ("k", "c"):
+            if is_chain:
+                col[_CHAIN_FIELDS[name]] = (float(value),) * n
+            else:
+                col[f"{name}1"] = col[f"{name}2"] = float(value)
+        elif is_chain and name in ("blade_length", "blade_density"):
+            col[name] = float(value)
+        elif is_chain:
+            stem, idx = re.match(r"^([a-z]+)(\d+)$", name).groups()
+            fname = _CHAIN_FIELDS[stem]
+            cur = list(col.get(fname) or getattr(structure, fname) or (0.0,) * n)
+            cur[int(idx) - 1] = float(value)
+            col[fname] = tuple(cur)
+        else:
+            col[name] = float(value)
+    if col:
+        structure = structure.replace(**col)
+    if ld:
+        if isinstance(load, FrictionReut):
+            if "P0" in ld:
+                ld.setdefault("R", None)
+            elif "R" in ld:
+                ld.setdefault("P0", None)
+            load = dataclasses.replace(load, **ld)
+        else:
+            load = type(load)(ld["P0"])
+    return structure, load, tuple(a0), tuple(w0)
+
+
+# -- axes ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Axis:
+    """One swept parameter.
+
+    Attributes
+    ----------
+    name : str
+        The parameter (:func:`parameter_names`).
+    values : tuple
+        Its values: floats [SI unit of the parameter], or the friction laws' names for
+        ``law``.
+    kind : str
+        ``"grid"`` (a dimension of its own) or ``"sample"`` (drawn at random; every sampled
+        parameter shares the dimension ``sample``).
+    spec : str
+        How it was given, e.g. ``"P0=1:40:1000"`` or ``"mu_d=normal:0.71:0.15"``.
+    """
+
+    name: str
+    values: tuple
+    kind: str
+    spec: str
+
+
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+
+
+def _split(text, what: str) -> tuple[str, str]:
+    if not isinstance(text, str):
+        raise ParameterError(f"{what} {text!r} is not NAME=SPEC text; allowed: e.g. "
+                             f"{'P0=1:40:100' if what == '--grid' else 'mu_d=normal:0.71:0.15'}")
+    name, sep, spec = text.partition("=")
+    name, spec = name.strip(), spec.strip()
+    if not sep or not name or not spec:
+        raise ParameterError(f"{what} {text!r} is not NAME=SPEC; allowed: e.g. "
+                             f"{'P0=1:40:100' if what == '--grid' else 'mu_d=normal:0.71:0.15'}")
+    return name, spec
+
+
+def _num(text: str, what: str) -> float:
+    from ._checks import read_number
+
+    try:
+        x = read_number(text.strip())
+    except ValueError as exc:
+        raise ParameterError(f"{what}: {exc}; allowed: a finite number") from None
+    if not math.isfinite(x):
+        raise ParameterError(f"{what}: {text.strip()!r} is not finite; allowed: a finite number")
+    return x
+
+
+def _count(text: str, what: str) -> int:
+    from ._checks import read_integer
+
+    try:
+        n = read_integer(text.strip())
+    except ValueError as exc:
+        raise ParameterError(f"{what}: {exc}; allowed: a count of points from 1 to 1e7") \
+            from None
+    if not 1 <= n <= 10_000_000:
+        raise ParameterError(f"{what}: {n} points; allowed: 1 to 1e7")
+    return n
+
+
+def parse_grid(text: str) -> Axis:
+    """A grid axis from ``NAME=START:STOP:COUNT`` (uniform, both ends included),
+    ``NAME=log:START:STOP:COUNT`` (geometric, START and STOP of one sign, not 0) or
+    ``NAME=V1,V2,...`` (the values, e.g. ``law=martins,coulomb``).
+
+    Raises
+    ------
+    ParameterError
+        On a spec of none of these forms (the message names it).
+    """
+    name, spec = _split(text, "--grid")
+    what = f"--grid {text}"
+    parts = spec.split(":")
+    if len(parts) == 1:
+        items = [s.strip() for s in spec.split(",")]
+        if any(not s for s in items):
+            raise ParameterError(f"{what}: an empty value in the list; allowed: V1,V2,...")
+        if name == "law":
+            values: tuple = tuple(items)
+        else:
+            values = tuple(_num(s, what) for s in items)
+        if len(set(values)) != len(values):
+            raise ParameterError(f"{what}: a value repeats; allowed: distinct values")
+        return Axis(name, values, "grid", f"{name}={spec}")
+    log = parts[0].strip().lower() == "log"
+    if log:
+        parts = parts[1:]
+    if len(parts) != 3:
+        raise ParameterError(f"{what} is not START:STOP:COUNT, log:START:STOP:COUNT or "
+                             "V1,V2,...; allowed: e.g. P0=1:40:100")
+    lo, hi, count = _num(parts[0], what), _num(parts[1], what), _count(parts[2], what)
+    if count > 1 and lo == hi:
+        raise ParameterError(f"{what}: START = STOP with {count} points; allowed: distinct ends")
+    if log:
+        if lo == 0 or hi == 0 or (lo > 0) != (hi > 0):
+            raise ParameterError(f"{what}: log spacing needs START and STOP of one sign, not 0")
+        values = tuple(float(v) for v in np.sign(lo) * np.geomspace(abs(lo), abs(hi), count))
+    else:
+        values = tuple(float(v) for v in np.linspace(lo, hi, count))
+    return Axis(name, values, "grid", f"{name}={spec}")
+
+
+_DISTRIBUTIONS = {"normal": ("MEAN", "SD"), "uniform": ("LO", "HI")}
+
+
+def parse_sample(text: str) -> tuple[str, str, float, float, str]:
+    """A sampled parameter from ``NAME=normal:MEAN:SD`` or ``NAME=uniform:LO:HI``:
+    ``(name, distribution, a, b, spec)``.
+
+    Raises
+    ------
+    ParameterError
+        On another form, SD < 0 or LO >= HI.
+    """
+    name, spec = _split(text, "--sample")
+    what = f"--sample {text}"
+    parts = [s.strip() for s in spec.split(":")]
+    dist = parts[0].lower()
+    if dist not in _DISTRIBUTIONS or len(parts) != 3:
+        raise ParameterError(f"{what} is not normal:MEAN:SD or uniform:LO:HI; allowed: e.g. "
+                             "mu_d=normal:0.71:0.15")
+    a, b = _num(parts[1], what), _num(parts[2], what)
+    if dist == "normal" and not b >= 0:
+        raise ParameterError(f"{what}: SD = {b:g} < 0; allowed: SD >= 0")
+    if dist == "uniform" and not a < b:
+        raise ParameterError(f"{what}: LO = {a:g} >= HI = {b:g}; allowed: LO < HI")
+    return name, dist, a, b, f"{name}={dist}:{parts[1]}:{parts[2]}"
+
+
+def _grid_axes(grid) -> list[Axis]:
+    if grid is None:
+        return []
+    if isinstance(grid, str):
+        grid = [grid]
+    if isinstance(grid, dict):
+        axes = []
+        for name, values in grid.items():
+            if isinstance(values, str):
+                axes.append(parse_grid(f"{name}={values}"))
+                continue
+            if name == "law":
+                vals = tuple(str(v) for v in values)
+            else:
+                arr = np.asarray(values, dtype=float).ravel()
+                if arr.size == 0 or not np.all(np.isfinite(arr)):
+                    raise ParameterError(f"grid {name!r}: {values!r} is not a non-empty array "
+                                         "of finite numbers")
+                vals = tuple(float(v) for v in arr)
+            if len(set(vals)) != len(vals):
+                raise ParameterError(f"grid {name!r}: a value repeats; allowed: distinct values")
+            axes.append(Axis(name, vals, "grid", f"{name}=" + ",".join(map(repr, vals))))
+        return axes
+    return [g if isinstance(g, Axis) else parse_grid(g) for g in grid]
+
+
+def _sample_axes(sample, samples, seed) -> list[Axis]:
+    if sample is None or (hasattr(sample, "__len__") and len(sample) == 0):
+        if samples is not None or seed is not None:
+            raise ParameterError("--samples and --seed need at least one --sample NAME=...")
+        return []
+    if isinstance(sample, str):
+        sample = [sample]
+    if isinstance(sample, dict):
+        specs = []
+        for name, v in sample.items():
+            text = v if isinstance(v, str) else ":".join(str(x) for x in v)
+            specs.append(parse_sample(f"{name}={text}"))
+    else:
+        specs = [parse_sample(s) for s in sample]
+    if samples is None:
+        raise ParameterError("--sample needs --samples N (the number of draws)")
+    if (isinstance(samples, bool) or not isinstance(samples, int | np.integer)
+            or not 1 <= samples <= 10_000_000):
+        raise ParameterError(f"samples = {samples!r}; allowed: an integer from 1 to 1e7")
+    if seed is None:
+        raise ParameterError("--sample needs --seed S (an integer), so that the sweep can be "
+                             "resumed and repeated")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ParameterError(f"seed = {seed!r}; allowed: an integer >= 0")
+    rng = np.random.default_rng(int(seed))
+    axes = []
+    for name, dist, a, b, spec in specs:
+        draw = rng.normal(a, b, int(samples)) if dist == "normal" else \
+            rng.uniform(a, b, int(samples))
+        axes.append(Axis(name, tuple(float(x) for x in draw), "sample", spec))
+    return axes
+
+
+# -- the sweep's definition ---------------------------------------------------------------------
+@dataclass(frozen=True)
+class SweepSpec:
+    """Everything that defines a sweep's results (not how it is run): the base structure,
+    load and initial state, the axes, the simulation's settings and the outputs."""
+
+    structure: Any
+    load: Any
+    alpha0: tuple
+    omega0: tuple
+    axes: tuple[Axis, ...]
+    settings: dict = field(hash=False)
+    outputs: tuple[str, ...]
+
+    @property
+    def grid_axes(self) -> tuple[Axis, ...]:
+        return tuple(a for a in self.axes if a.kind == "grid")
+
+    @property
+    def sample_axes(self) -> tuple[Axis, ...]:
+        return tuple(a for a in self.axes if a.kind == "sample")
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.grid_axes) + (("sample",) if self.sample_axes else ())
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        s = tuple(len(a.values) for a in self.grid_axes)
+        if self.sample_axes:
+            s += (len(self.sample_axes[0].values),)
+        return s
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape, dtype=np.int64))
+
+    def point(self, i: int) -> dict[str, Any]:
+        """The swept parameters' values at the flat (C-order) index ``i``."""
+        idx = np.unravel_index(int(i), self.shape)
+        vals = {a.name: a.values[idx[k]] for k, a in enumerate(self.grid_axes)}
+        if self.sample_axes:
+            j = idx[-1]
+            vals.update({a.name: a.values[j] for a in self.sample_axes})
+        return vals
+
+    def canonical(self) -> str:
+        """The definition as canonical JSON: two sweeps with the same text have the same
+        results (the identity a resumed store is checked against)."""
+        from . import __version__
+
+        digest = hashlib.sha256()
+        for a in self.axes:
+            digest.update(json.dumps([a.name, a.kind, list(a.values)]).encode())
+        doc = {"reut": __version__, "structure": _describe_structure(self.structure),
+               "load": _describe_load(self.load), "alpha0": list(self.alpha0),
+               "omega0": list(self.omega0),
+               "axes": [{"name": a.name, "kind": a.kind, "spec": a.spec, "size": len(a.values)}
+                        for a in self.axes],
+               "axes_sha256": digest.hexdigest(), "settings": self.settings,
+               "outputs": list(self.outputs)}
+        return json.dumps(doc, sort_keys=True, allow_nan=False)
+
+
+def _describe_structure(structure) -> dict:
+    d = structure.to_dict()
+    d["type"] = type(structure).__name__
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+
+
+def _describe_load(load) -> dict:
+    import dataclasses
+
+    if dataclasses.is_dataclass(load):
+        d = {f.name: getattr(load, f.name) for f in dataclasses.fields(load)}
+    else:
+        d = {"P": float(load.P)}
+    d["type"] = type(load).__name__
+    return d
+
+
+# -- one task: a set of points ------------------------------------------------------------------
+def run_points(spec: SweepSpec, indices) -> dict[str, np.ndarray]:
+    """Run the points ``indices`` (flat indices) of a sweep and return their outputs.
+
+    The unit of work of every back-end (in-process, worker processes, Dask tasks): the same
+    function on the same points gives the same numbers.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    indices : array_like of int
+        Flat (C-order) indices of the points.
+
+    Returns
+    -------
+    dict
+        ``"index"`` (the indices), each output of ``spec.outputs`` (one value per point) and
+        ``"invalid"``: a list of ``(index, message)`` for the points out of range.
+    """
+    from .integrate import CompiledMethod
+    from .simulate import finish, prepare
+
+    indices = np.asarray(indices, dtype=np.int64)
+    s = spec.settings
+    runs, invalid = {}, []
+    for i in indices:
+        try:
+            st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
+                                   spec.point(i))
+            runs[int(i)] = (prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"],
+                                    method=s["method"],
+                                    max_step=math.inf if s["max_step"] is None else s["max_step"],
+                                    max_steps=s["max_steps"], alpha_max=s["alpha_max"],
+                                    steady_fraction=s["steady_fraction"],
+                                    tolerance=s["tolerance"]), st, ld)
+        except ParameterError as exc:
+            invalid.append((int(i), str(exc)))
+    # one compiled call per kind of run (N, load, law and the stopping rules)
+    groups: dict[tuple, list[int]] = {}
+    for i, (run, _, _) in runs.items():
+        p = run.params
+        key = (int(p[0]), int(p[1]), int(p[8]), type(run.integrator).__name__,
+               run.problem.off_blade)
+        groups.setdefault(key, []).append(i)
+    trajs = {}
+    for members in groups.values():
+        first = runs[members[0]][0]
+        kw = dict(rtol=first.rtol, atol=first.atol, first_step=first.first_step,
+                  max_step=first.max_step, max_steps=first.max_steps)
+        if isinstance(first.integrator, CompiledMethod):
+            raws = first.integrator.integrate_batch([runs[i][0].problem for i in members],
+                                                    first.t_all, **kw)
+        else:  # scipy's methods: one call each (slow; for cross-checks)
+            raws = [runs[i][0].integrator.integrate(runs[i][0].problem, first.t_all, **kw)
+                    for i in members]
+        for i, raw in zip(members, raws, strict=True):
+            trajs[i] = finish(runs[i][0], raw)
+    out: dict[str, Any] = {"index": indices, "invalid": invalid}
+    kinds = outputs_for(_links(spec.structure))
+    for name in spec.outputs:
+        kind = kinds[name][2]
+        arr = (np.full(indices.size, "", dtype=object) if kind == "str" else
+               np.full(indices.size, -1 if kind == "int" else np.nan,
+                       dtype=np.int64 if kind == "int" else float))
+        out[name] = arr
+    linear_cache: dict = {}
+    for k, i in enumerate(indices):
+        i = int(i)
+        if i not in trajs:
+            if "outcome" in out:
+                out["outcome"][k] = INVALID
+            continue
+        tr = trajs[i]
+        _, st, ld = runs[i]
+        for name, value in _point_outputs(tr, st, ld, spec.outputs, linear_cache).items():
+            out[name][k] = value
+    for name in spec.outputs:
+        if kinds[name][2] == "str":
+            out[name] = out[name].astype(str)
+    return out
+
+
+def _links(structure) -> int:
+    return structure.links if hasattr(structure, "links") else 2
+
+
+def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
+    """The outputs of one run (its Trajectory) and its linearised structure."""
+    vals: dict[str, Any] = {}
+    n = tr.links
+    amps = list(tr.amplitudes) if tr.amplitudes is not None else [None] * n
+    direct = {"outcome": tr.outcome, "amplitude_head_y": tr.amplitude_head_y,
+              "period": tr.period, "off_blade_time": tr.off_blade_time,
+              "final_time": tr.final_time, "n_steps": tr.n_steps,
+              "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs}
+    friction = tr.friction
+    for name in outputs:
+        if name in direct:
+            v = direct[name]
+        elif name.startswith("amplitude_alpha"):
+            v = amps[int(name[len("amplitude_alpha"):]) - 1]
+        elif name.startswith("final_alpha"):
+            v = tr.final_state[int(name[len("final_alpha"):]) - 1]
+        elif name.startswith("final_omega"):
+            v = tr.final_state[n + int(name[len("final_omega"):]) - 1]
+        elif name in ("stick_fraction", "switches", "friction_load_mean",
+                      "friction_load_median"):
+            v = getattr(tr, name) if friction else None
+        elif name in ("regime", "flutter_load", "divergence_load"):
+            v = _linear(structure, load, name, cache)
+        else:  # pragma: no cover - the names are checked up front
+            raise ParameterError(f"unknown output {name!r}")
+        if v is None:
+            continue
+        vals[name] = v
+    return vals
+
+
+def _linear(structure, load, name: str, cache):
+    """The linearised structure's regime at the point's load, or a critical load [N] (None
+    when there is none): the friction load is linearised as the Reut load at ``P0``."""
+    from .errors import ConvergenceError
+    from .linear import REGIMES, critical_loads
+
+    lin = "reut" if load.name == "friction" else load.name
+    P = load.straight_load(structure) if load.name == "friction" else load.P
+    try:
+        if name == "regime":
+            key = ("regime", structure, lin, P)
+            if key not in cache:
+                cache[key] = REGIMES[int(_regime_code(structure, lin, P))]
+            return cache[key]
+        key = ("critical", structure, lin)
+        if key not in cache:
+            cache[key] = critical_loads(structure, lin)
+    except ConvergenceError:  # beyond double precision: left unset ("" or NaN)
+        return None
+    return cache[key].first("flutter" if name == "flutter_load" else "divergence")
+
+
+def _regime_code(structure, lin: str, P: float) -> int:
+    from .chain import Chain
+
+    if isinstance(structure, Chain) and structure.links != 2:
+        from .linear_chain import chain_regimes
+
+        return int(chain_regimes(structure, lin, np.array([P]))[0])
+    from .stability import stability_map
+
+    return int(stability_map(structure, lin, np.array([P])).regime[0])
+
+
+# -- the dataset and its store ------------------------------------------------------------------
+def _template(spec: SweepSpec, command: str | None):
+    """The sweep's Dataset with every point still to compute (outputs at their fill value)."""
+    import xarray as xr
+
+    from . import __version__
+
+    names = parameter_names(spec.structure, spec.load)
+    kinds = outputs_for(_links(spec.structure))
+    coords: dict[str, Any] = {}
+    for a in spec.grid_axes:
+        unit, doc = names[a.name]
+        vals = np.array(a.values, dtype=str if a.name == "law" else float)
+        coords[a.name] = (a.name, vals, {"units": unit, "long_name": doc})
+    if spec.sample_axes:
+        size = len(spec.sample_axes[0].values)
+        coords["sample"] = ("sample", np.arange(size), {"long_name": "draw of the sample"})
+        for a in spec.sample_axes:
+            unit, doc = names[a.name]
+            coords[a.name] = ("sample", np.array(a.values, dtype=float),
+                              {"units": unit, "long_name": doc, "distribution": a.spec})
+    data = {}
+    shape = spec.shape
+    for name in spec.outputs:
+        unit, doc, kind = kinds[name]
+        if kind == "str":
+            arr = np.full(shape, "", dtype="<U18")
+        elif kind == "int":
+            arr = np.full(shape, -1, dtype=np.int64)
+        else:
+            arr = np.full(shape, np.nan)
+        attrs = {"units": unit, "long_name": doc}
+        if kind == "int":
+            attrs["missing_value_meaning"] = "-1: not computed, or not defined for this run"
+        data[name] = (spec.dims, arr, attrs)
+    data["done"] = (spec.dims, np.zeros(shape, dtype=bool),
+                    {"long_name": "the point is computed (kept for resuming the sweep)"})
+    fixed = json.loads(spec.canonical())
+    attrs = {"title": "reut sweep", "reut_version": __version__,
+             "command": command or "reut.sweep(...)",
+             "fixed_parameters": json.dumps({"structure": fixed["structure"],
+                                             "load": fixed["load"],
+                                             "alpha0": fixed["alpha0"],
+                                             "omega0": fixed["omega0"]}, sort_keys=True),
+             "settings": json.dumps(spec.settings, sort_keys=True),
+             "reut_sweep": spec.canonical(),
+             "source": "Bigoni & Misseroni 2020, J. Mech. Phys. Solids 134, 103741 (the model)"}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
+    """Zarr chunks of about 65536 points, split along the leading dimensions."""
+    out = []
+    budget = 65536
+    for size in reversed(shape):
+        take = max(1, min(size, budget))
+        out.append(take)
+        budget = max(1, budget // take)
+    return tuple(reversed(out))
+
+
+class _Store:
+    """The Zarr store of a sweep: created atomically, checked against the sweep's definition,
+    written point by point (values first, then their ``done`` flags)."""
+
+    def __init__(self, path: Path, spec: SweepSpec, command: str | None, overwrite: bool):
+        import zarr
+
+        self.path = path
+        self.spec = spec
+        if path.exists() and overwrite:
+            shutil.rmtree(path) if path.is_dir() else path.unlink()
+        if path.exists():
+            self._check(path)
+        else:
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.creating")
+            shutil.rmtree(tmp, ignore_errors=True)
+            ds = _template(spec, command)
+            enc = {v: {"chunks": _chunks(spec.shape)} for v in ds.data_vars}
+            ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, encoding=enc)
+            os.replace(tmp, path)
+        self.group = zarr.open_group(str(path), mode="r+", zarr_format=2)
+
+    def _check(self, path: Path) -> None:
+        import zarr
+
+        try:
+            group = zarr.open_group(str(path), mode="r", zarr_format=2)
+            theirs = group.attrs.get("reut_sweep")
+        except Exception:  # noqa: BLE001 - any unreadable store is refused the same way
+            theirs = None
+        if theirs is None:
+            raise ParameterError(f"--out {str(path)!r} exists and is not a reut sweep store; "
+                                 "allowed: a new name, or --overwrite to replace it")
+        mine = self.spec.canonical()
+        if theirs != mine:
+            a, b = json.loads(theirs), json.loads(mine)
+            diff = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+            raise ParameterError(
+                f"--out {str(path)!r} holds a sweep of another command (it differs in: "
+                f"{', '.join(diff)}); allowed: the same command to resume it, a new --out, or "
+                "--overwrite to start it again")
+
+    def read(self) -> dict[str, np.ndarray]:
+        return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+
+    def write(self, results: list[dict]) -> None:
+        if not results:
+            return
+        idx = np.concatenate([r["index"] for r in results])
+        where = np.unravel_index(idx, self.spec.shape)
+        for name in self.spec.outputs:
+            values = np.concatenate([r[name] for r in results])
+            self.group[name].vindex[where] = values
+        self.group["done"].vindex[where] = np.ones(idx.size, dtype=bool)
+
+
+# -- running ------------------------------------------------------------------------------------
+def _tasks(pending: np.ndarray, workers: int, chunk: int | None) -> list[np.ndarray]:
+    """Interleaved tasks: task ``k`` of ``T`` takes ``pending[k::T]``."""
+    if pending.size == 0:
+        return []
+    if chunk is None:
+        # small enough to balance (at least 8 tasks per worker), large enough to amortise
+        chunk = int(min(64, max(1, pending.size // (8 * max(1, workers)))))
+    count = max(1, math.ceil(pending.size / chunk))
+    return [pending[k::count] for k in range(count)]
+
+
+def _die_with_parent() -> None:  # pragma: no cover - runs in the worker processes
+    """Worker initialiser: on Linux, end with the sweep's process (a SIGKILL of the sweep
+    leaves no worker computing for nobody)."""
+    import signal
+
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+
+
+def _executor(workers: int):
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # not fork: the linear analysis may have started OpenMP threads here (numba's parallel
+    # loops), and a forked OpenMP process aborts. The fork server starts clean, imports the
+    # kernels' modules once, and forks the workers from there.
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["reut.sweep", "reut.simulate", "reut.integrate",
+                                    "reut._kernels", "reut._codegen"])
+    else:  # pragma: no cover - Windows
+        ctx = multiprocessing.get_context("spawn")
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                               initializer=_die_with_parent)
+
+
+def _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
+                    steady_fraction, tolerance) -> dict:
+    from ._checks import real
+    from .integrate import get_integrator, method_name
+    from .results import classification_settings
+
+    t_end = real("t_end", t_end, "s", "positive", (1e-15, 1e15))
+    rtol = real("rtol", rtol, "-", "positive")
+    atol = real("atol", atol, "rad, rad/s", "positive")
+    if method is not None:
+        method = method_name(get_integrator(method))
+    max_step = real("max_step", max_step, "s", "positive") if max_step != math.inf else None
+    if (isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer)
+            or not 1 <= max_steps <= 10**12):
+        raise ParameterError(f"max_steps = {max_steps!r}; allowed: an integer from 1 to 1e12")
+    alpha_max = real("alpha_max", alpha_max, "rad", "positive")
+    steady_fraction, tolerance, _ = classification_settings(steady_fraction, tolerance)
+    return {"t_end": t_end, "rtol": rtol, "atol": atol, "method": method,
+            "max_step": max_step,  # None: no limit (JSON has no infinity)
+            "max_steps": int(max_steps), "alpha_max": alpha_max,
+            "steady_fraction": steady_fraction, "tolerance": tolerance}
+
+
+def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
+          samples: int | None = None, seed: int | None = None, outputs=None,
+          t_end: float = 10.0, rtol: float = 1e-8, atol: float = 1e-10, method=None,
+          max_step: float = math.inf, max_steps: int = 100_000_000,
+          alpha_max: float = math.pi, steady_fraction: float = 0.25, tolerance: float = 0.05,
+          workers: int | None = None, client=None, store=None, overwrite: bool = False,
+          chunk: int | None = None, progress: bool | None = None, command: str | None = None):
+    """Simulate the structure at every point of a grid or a random sample of parameters.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure; the parameters not swept keep its values.
+    load : Load or FrictionReut
+        The load; ``P0``, ``R`` and ``law`` can be swept.
+    alpha0 : sequence of float, optional
+        Initial rotations [rad], one per link; an entry may be None where an axis
+        ``alphaI_0`` gives it. Required unless axes give every rotation.
+    omega0 : sequence of float, optional
+        Initial angular velocities [rad/s]; default at rest.
+    grid : dict or sequence of str, optional
+        Grid axes: ``{"P0": numpy.linspace(1, 40, 100), "c": "log:1e-4:1e-1:20"}`` or
+        ``["P0=1:40:100", "law=martins,coulomb"]`` (:func:`parse_grid`); each is a dimension
+        of the result, in this order.
+    sample : dict or sequence of str, optional
+        Sampled parameters: ``{"mu_d": ("normal", 0.71, 0.15)}`` or
+        ``["mu_d=normal:0.71:0.15"]`` (:func:`parse_sample`); they share the last dimension,
+        ``sample``, of ``samples`` draws from ``numpy.random.default_rng(seed)``.
+    samples, seed : int, optional
+        Number of draws (1 to 1e7) and the seed (>= 0); required with ``sample``.
+    outputs : sequence of str, optional
+        The outputs (:func:`outputs_for`); default :data:`DEFAULT_OUTPUTS` (for N links,
+        one amplitude and final state per link).
+    t_end, rtol, atol, method, max_step, max_steps, alpha_max, steady_fraction, tolerance
+        As :func:`reut.simulate`, for every point.
+    workers : int, optional
+        Worker processes; default the machine's cores (1 runs in this process).
+    client : distributed.Client, optional
+        Run the tasks on this Dask cluster instead (``workers`` is then unused).
+    store : str or Path, optional
+        ``"NAME.zarr"``: a Zarr store written as points finish, resumed when it exists and
+        holds the same sweep; ``"NAME.nc"``: a NetCDF file written at the end (resumable
+        through ``NAME.nc.partial.zarr`` meanwhile). Default: in memory only.
+    overwrite : bool, optional
+        Replace a store of another sweep instead of refusing it. Default False.
+    chunk : int, optional
+        Points per task; default about an eighth of each worker's share, at most 64.
+    progress : bool, optional
+        Show a progress bar (tqdm) on stderr; default when stderr is a terminal.
+    command : str, optional
+        The command line, kept in the dataset's attributes.
+
+    Returns
+    -------
+    xarray.Dataset
+        One variable per output over the swept dimensions (units and long names in their
+        attributes), the swept parameters as coordinates, and in the attributes the fixed
+        parameters, the settings, the ``reut`` version and the command. Points out of range
+        have the outcome ``invalid`` (the first messages in the attribute ``invalid``).
+
+    Raises
+    ------
+    ParameterError
+        On an unknown parameter or output, a bad axis, a store of another sweep, or a bad
+        setting.
+    """
+    from ._checks import real
+
+    names = parameter_names(structure, load) if structure is not None else {}
+    from .system import as_chain
+
+    as_chain(structure)  # a structure or a clear error
+    links = _links(structure)
+    axes = _grid_axes(grid) + _sample_axes(sample, samples, seed)
+    if not axes:
+        raise ParameterError("a sweep needs at least one axis; allowed: --grid NAME=... or "
+                             "--sample NAME=... (e.g. --grid P0=1:40:100)")
+    seen = set()
+    for a in axes:
+        if a.name not in names:
+            raise ParameterError(f"{a.spec}: unknown parameter {a.name!r}; allowed: "
+                                 f"{', '.join(names)}")
+        if a.name in seen:
+            raise ParameterError(f"{a.name} is swept twice; allowed: one axis per parameter")
+        if a.name == "law" and a.kind == "sample":
+            raise ParameterError("law cannot be sampled; allowed: --grid law=martins,coulomb")
+        seen.add(a.name)
+    if {"P0", "R"} <= seen:
+        raise ParameterError("P0 and R are both swept; allowed: one of them (P0 = mu_d R)")
+    if alpha0 is None:
+        alpha0 = (None,) * links
+    alpha0 = tuple(alpha0)
+    omega0 = (0.0,) * links if omega0 is None else tuple(omega0)
+    for what, vals, stem, unit in (("alpha0", alpha0, "alpha", "rad"),
+                                   ("omega0", omega0, "omega", "rad/s")):
+        if len(vals) != links:
+            raise ParameterError(f"{what} has {len(vals)} values; allowed: {links}, one per "
+                                 f"link [{unit}]")
+        for i, v in enumerate(vals):
+            if v is None and f"{stem}{i + 1}_0" not in seen:
+                raise ParameterError(f"{what}[{i}] is not given and no axis {stem}{i + 1}_0 "
+                                     f"sweeps it; allowed: a value [{unit}] or an axis")
+    alpha0 = tuple(None if v is None else real("alpha0", v, "rad") for v in alpha0)
+    omega0 = tuple(None if v is None else real("omega0", v, "rad/s") for v in omega0)
+    settings = _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
+                               steady_fraction, tolerance)
+    kinds = outputs_for(links)
+    if outputs is None:
+        outputs = tuple(k for k in kinds if k not in ("flutter_load", "divergence_load"))
+    else:
+        outputs = tuple(outputs) if not isinstance(outputs, str) else (outputs,)
+        bad = [o for o in outputs if o not in kinds]
+        if bad or not outputs:
+            raise ParameterError(f"unknown output {bad[0] if bad else '(none)'!r}; allowed: "
+                                 f"{', '.join(kinds)}")
+        if len(set(outputs)) != len(outputs):
+            raise ParameterError("an output is asked for twice")
+        if "outcome" not in outputs:
+            outputs = ("outcome", *outputs)
+    if workers is None:
+        workers = os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
+        raise ParameterError(f"workers = {workers!r}; allowed: an integer >= 1")
+    if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int | np.integer)
+                              or chunk < 1):
+        raise ParameterError(f"chunk = {chunk!r}; allowed: an integer >= 1 (points per task)")
+    spec = SweepSpec(structure, load, alpha0, omega0, tuple(axes), settings, outputs)
+    _check_axes(spec)
+    return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
+                chunk=chunk, progress=progress, command=command)
+
+
+def _check_axes(spec: SweepSpec) -> None:
+    """Each grid value alone on the base point: a value out of its range is refused up front
+    (combinations are checked point by point, and a point out of range is ``invalid``)."""
+    base = {}
+    for a in spec.axes:
+        if a.kind == "grid":
+            base[a.name] = a.values[0]
+    for a in spec.grid_axes:
+        for v in a.values:
+            vals = dict(base)
+            vals[a.name] = v
+            st, ld, a0, w0 = apply(spec.structure, spec.load,
+                                   [0.0 if x is None else x for x in spec.alpha0],
+                                   [0.0 if x is None else x for x in spec.omega0], vals)
+            if a.name == "law":
+                from .friction import _check_law
+
+                _check_law(v)
+
+
+def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, progress, command):
+    import xarray as xr
+
+    shape = spec.shape
+    target = None
+    if store is not None:
+        target = Path(os.fspath(store))
+        suffix = target.suffix.lower()
+        if suffix not in (".zarr", ".nc"):
+            raise ParameterError(f"--out {str(target)!r}: allowed suffixes .zarr (a resumable "
+                                 "Zarr store) and .nc (NetCDF, written at the end)")
+        folder = target.parent if str(target.parent) else Path(".")
+        if not folder.is_dir():
+            raise ParameterError(f"--out {str(target)!r}: folder {str(folder)!r} does not exist")
+        if suffix == ".nc":
+            if target.is_dir():
+                raise ParameterError(f"--out {str(target)!r} is a folder; allowed: a file name")
+            if target.exists() and not overwrite:
+                done = _finished_netcdf(target, spec)
+                if done is not None:
+                    return done
+        elif target.exists() and not target.is_dir():
+            raise ParameterError(f"--out {str(target)!r} is a file, not a Zarr store; allowed: "
+                                 "a new name, or --overwrite")
+    zpath = None if target is None else (
+        target if target.suffix.lower() == ".zarr" else
+        target.with_name(target.name + ".partial.zarr"))
+    st = _Store(zpath, spec, command, overwrite) if zpath is not None else None
+    if st is not None:
+        values = st.read()
+    else:
+        tmpl = _template(spec, command)
+        values = {name: tmpl[name].values.copy() for name in (*spec.outputs, "done")}
+    flat = {k: v.reshape(-1) for k, v in values.items()}
+    pending = np.flatnonzero(~flat["done"])
+    tasks = _tasks(pending, workers if client is None else _cluster_size(client), chunk)
+    bar = _progress(spec.size, spec.size - pending.size, progress)
+    buffered: list[dict] = []
+    last = time.monotonic()
+    cost = [FLUSH_SECONDS / 10]  # the last write's duration [s]
+
+    def take(res: dict) -> None:
+        nonlocal last
+        idx = res["index"]
+        for name in spec.outputs:
+            flat[name][idx] = res[name]
+        flat["done"][idx] = True
+        buffered.append(res)
+        if bar is not None:
+            bar.update(idx.size)
+        # write at least every FLUSH_SECONDS, and as often as costs under a tenth of the time
+        if st is not None and time.monotonic() - last >= min(FLUSH_SECONDS, 10 * cost[0]):
+            w0 = time.monotonic()
+            st.write(buffered)
+            buffered.clear()
+            last = time.monotonic()
+            cost[0] = last - w0
+
+    try:
+        if client is not None:
+            _run_dask(client, spec, tasks, take)
+        elif workers == 1 or len(tasks) <= 1:
+            for t in tasks:
+                take(run_points(spec, t))
+        else:
+            _run_local(spec, tasks, workers, take)
+    finally:
+        if st is not None:
+            st.write(buffered)
+            buffered.clear()
+        if bar is not None:
+            bar.close()
+    ds = _template(spec, command) if st is None else xr.open_zarr(str(zpath), consolidated=True)
+    ds = ds.load()
+    for name in spec.outputs:
+        ds[name].values = flat[name].reshape(shape).astype(ds[name].dtype)
+    ds = ds.drop_vars("done")
+    if st is not None:
+        ds.attrs["command"] = st.group.attrs.get("command", ds.attrs.get("command"))
+    note = _invalid_note(spec, flat.get("outcome"))
+    if note:
+        ds.attrs["invalid"] = note
+        if st is not None and st.group.attrs.get("invalid") != note:
+            import zarr
+
+            st.group.attrs["invalid"] = note
+            zarr.consolidate_metadata(str(zpath), zarr_format=2)
+    if target is not None and target.suffix.lower() == ".nc":
+        _write_netcdf(ds, target)
+        shutil.rmtree(zpath, ignore_errors=True)
+    return ds
+
+
+def _invalid_note(spec: SweepSpec, outcome) -> str | None:
+    """How many points are out of range, and why for the first three (recomputed from the
+    points, so that a resumed sweep says the same)."""
+    if outcome is None:
+        return None
+    bad = np.flatnonzero(outcome == INVALID)
+    if bad.size == 0:
+        return None
+    from .simulate import prepare
+
+    s = spec.settings
+    why = []
+    for i in bad[:3]:
+        try:
+            st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
+                                   spec.point(i))
+            prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"], method=s["method"])
+            why.append(f"point {spec.point(i)}: out of range")
+        except ParameterError as exc:
+            why.append(f"point {spec.point(i)}: {exc}")
+    return f"{bad.size} of {outcome.size} points out of range; " + "; ".join(why)
+
+
+def _finished_netcdf(target: Path, spec: SweepSpec):
+    """The dataset of a complete NetCDF sweep file of the same sweep; refuses another's."""
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(target) as ds:
+            theirs = ds.attrs.get("reut_sweep")
+            loaded = ds.load()
+    except Exception:  # noqa: BLE001 - any unreadable file is refused the same way
+        theirs = None
+    if theirs is None:
+        raise ParameterError(f"--out {str(target)!r} exists and is not a reut sweep file; "
+                             "allowed: a new name, or --overwrite to replace it")
+    if theirs != spec.canonical():
+        raise ParameterError(f"--out {str(target)!r} holds a sweep of another command; "
+                             "allowed: a new --out, or --overwrite to replace it")
+    return loaded
+
+
+def _write_netcdf(ds, target: Path) -> None:
+    """NetCDF (scipy's writer: NetCDF 3, no extra library), through a temporary file."""
+    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    try:
+        enc = {}
+        out = ds.copy()
+        for name in out.data_vars:
+            if out[name].dtype == np.int64:
+                out[name] = out[name].astype(np.int32)
+        out.to_netcdf(tmp, engine="scipy", encoding=enc)
+        os.replace(tmp, target)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _progress(total: int, done: int, progress: bool | None):
+    if progress is False:
+        return None
+    import sys
+
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, unit="point", file=sys.stderr, smoothing=0.1,
+                disable=None if progress is None else False, dynamic_ncols=True)
+
+
+def _run_local(spec, tasks, workers, take) -> None:
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    with _executor(workers) as pool:
+        futures = {pool.submit(run_points, spec, t) for t in tasks}
+        try:
+            while futures:
+                done, futures = wait(futures, return_when=FIRST_COMPLETED)
+                for f in done:
+                    take(f.result())
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+
+
+def _cluster_size(client) -> int:
+    try:
+        return max(1, sum(client.nthreads().values()))
+    except Exception:  # noqa: BLE001 - a cluster that cannot tell: one task at a time each
+        return 1
+
+
+def _run_dask(client, spec, tasks, take) -> None:
+    from distributed import as_completed
+
+    remote = client.scatter(spec, broadcast=True, hash=False)
+    futures = [client.submit(run_points, remote, t, pure=False, retries=3) for t in tasks]
+    try:
+        for fut in as_completed(futures, loop=client.loop):
+            take(fut.result())
+    except BaseException:
+        client.cancel(futures)
+        raise

@@ -1,0 +1,315 @@
+"""Sweeps (reut.sweep, ``reut sweep``): axes, points equal to single runs, the store and its
+resumption after SIGKILL, NetCDF, worker processes and a real Dask cluster."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+xr = pytest.importorskip("xarray")
+
+from reut import Chain, Column, FrictionReut, Reut, simulate  # noqa: E402
+from reut.errors import ParameterError  # noqa: E402
+from reut.sweep import parse_grid, parse_sample, sweep  # noqa: E402
+
+RIG = Column.preset("bigoni2020")
+A0 = (-0.2, -0.2)
+BIN = Path(sys.executable).parent
+
+
+def _reut(*args, timeout=300, **kw):
+    return subprocess.run([str(BIN / "reut"), *args], capture_output=True, text=True,
+                          timeout=timeout, **kw)
+
+
+# -- axes ---------------------------------------------------------------------------------------
+def test_grid_forms():
+    a = parse_grid("P0=1:40:4")
+    assert a.name == "P0" and a.values == (1.0, 14.0, 27.0, 40.0) and a.kind == "grid"
+    b = parse_grid("c=log:1e-4:1e-2:3")
+    assert np.allclose(b.values, (1e-4, 1e-3, 1e-2), rtol=1e-14)
+    assert parse_grid("law=martins,coulomb").values == ("martins", "coulomb")
+    assert parse_grid("k1=0.5, 0.6").values == (0.5, 0.6)
+    assert parse_grid("P0=-3:-1:3").values == (-3.0, -2.0, -1.0)
+
+
+@pytest.mark.parametrize("spec", ["P0", "P0=", "=1:2:3", "P0=1:2", "P0=1:2:0", "P0=1:2:x",
+                                  "P0=1:nan:3", "P0=1:1:3", "c=log:0:1:3", "c=log:-1:1:3",
+                                  "P0=1,1", "P0=1,,2", "P0=1:2:3:4:5", "P0=1:2:2.5"])
+def test_grid_bad(spec):
+    with pytest.raises(ParameterError, match="--grid"):
+        parse_grid(spec)
+
+
+def test_sample_forms_and_draws():
+    assert parse_sample("mu_d=normal:0.71:0.15")[:4] == ("mu_d", "normal", 0.71, 0.15)
+    assert parse_sample("k1=uniform:0.5:0.7")[:4] == ("k1", "uniform", 0.5, 0.7)
+    for bad in ("mu_d=normal:0.7", "mu_d=normal:0.7:-1", "k1=uniform:1:1", "k1=beta:1:2"):
+        with pytest.raises(ParameterError, match="--sample"):
+            parse_sample(bad)
+    # the draws are numpy's default_rng(seed), in the order of the samples
+    ds = sweep(RIG, FrictionReut(R=21.1), A0, sample=["mu_d=normal:0.71:0.02",
+                                                      "c1=uniform:1e-4:2e-4"],
+               samples=3, seed=7, t_end=1.0, outputs=["outcome"], workers=1)
+    rng = np.random.default_rng(7)
+    assert np.array_equal(ds["mu_d"].values, rng.normal(0.71, 0.02, 3))
+    assert np.array_equal(ds["c1"].values, rng.uniform(1e-4, 2e-4, 3))
+    assert ds["outcome"].dims == ("sample",)
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(grid=["nope=1:2:3"]), "unknown parameter 'nope'"),
+    (dict(grid=["P0=1:2:3", "P0=4:5:2"]), "swept twice"),
+    (dict(grid=["P0=1:2:3", "R=1:2:2"]), "P0 and R"),
+    (dict(grid=["k1=-1:1:3"]), "k1"),
+    (dict(grid=["P0=1:2:3"], outputs=["nope"]), "unknown output"),
+    (dict(sample=["mu_d=normal:0.7:0.1"]), "--samples"),
+    (dict(sample=["mu_d=normal:0.7:0.1"], samples=3), "--seed"),
+    (dict(), "at least one axis"),
+    (dict(grid=["law=martins,dry"]), "law"),
+])
+def test_sweep_bad_arguments(kw, match):
+    with pytest.raises(ParameterError, match=match):
+        sweep(RIG, FrictionReut(P0=15.0), A0, t_end=1.0, workers=1, **kw)
+
+
+# -- a point of a sweep is the run reut simulate gives ------------------------------------------
+def test_points_equal_single_runs():
+    ds = sweep(RIG, FrictionReut(P0=1.0), A0, grid={"P0": [6.0, 15.0],
+                                                     "law": ["martins", "coulomb"]},
+               t_end=10.0, workers=1)
+    assert ds["outcome"].dims == ("P0", "law")
+    assert ds["P0"].attrs["units"] == "N" and ds["period"].attrs["units"] == "s"
+    for P0 in (6.0, 15.0):
+        for law in ("martins", "coulomb"):
+            tr = simulate(RIG, FrictionReut(P0=P0, law=law), A0, t_end=10.0)
+            pt = ds.sel(P0=P0, law=law)
+            assert str(pt["outcome"].values) == tr.outcome
+            assert float(pt["amplitude_alpha1"]) == tr.amplitude_alpha1  # bit for bit
+            assert float(pt["period"]) == tr.period
+            assert float(pt["stick_fraction"]) == tr.stick_fraction
+            assert int(pt["switches"]) == tr.switches
+            assert float(pt["friction_load_mean"]) == tr.friction_load_mean
+            assert (float(pt["final_alpha1"]), float(pt["final_omega2"])) == \
+                (tr.final_state[0], tr.final_state[3])
+            assert int(pt["n_steps"]) == tr.n_steps
+    # the linear regime at P0 (Reut load, Sect. 2: flutter from 5.547 N on the rig)
+    assert str(ds["regime"].sel(P0=6.0, law="martins").values) == "flutter"
+
+
+def test_ideal_load_chain_and_initial_state_axes():
+    chain = Chain(lengths=(0.1,) * 3, densities=(0.3,) * 3, stiffnesses=(0.5,) * 3,
+                  viscosities=(1e-3,) * 3, blade_length=0.05)
+    ds = sweep(chain, Reut(1.0), (0.01, 0.0, None), grid=["k=0.4,0.6", "alpha3_0=0,0.01"],
+               t_end=2.0, workers=1)
+    for k in (0.4, 0.6):
+        for a3 in (0.0, 0.01):
+            tr = simulate(chain.replace(stiffnesses=(k,) * 3), Reut(1.0), (0.01, 0.0, a3),
+                          t_end=2.0)
+            pt = ds.sel(k=k, alpha3_0=a3)
+            assert str(pt["outcome"].values) == tr.outcome
+            assert float(pt["final_alpha3"]) == tr.final_state[2]
+    assert "amplitude_alpha3" in ds and "final_omega3" in ds
+
+
+def test_worker_processes_give_the_same_dataset():
+    kw = dict(grid=["P0=2:30:6"], t_end=4.0)
+    one = sweep(RIG, FrictionReut(P0=1.0), A0, workers=1, **kw)
+    two = sweep(RIG, FrictionReut(P0=1.0), A0, workers=2, chunk=1, **kw)
+    xr.testing.assert_identical(one, two)
+
+
+def test_invalid_points_of_a_basin_map():
+    # from alpha = (0.5, 0.5) rad the contact is off the blade (|c| = 0.131 m >= l3/2, Eq. (2))
+    ds = sweep(RIG, FrictionReut(P0=60.0), None, grid=["alpha1_0=0.5,0.1",
+                                                       "alpha2_0=0.5,0.1"],
+               t_end=1.0, workers=1)
+    assert str(ds["outcome"].sel(alpha1_0=0.5, alpha2_0=0.5).values) == "invalid"
+    assert "off the blade" in ds.attrs["invalid"] and ds.attrs["invalid"].startswith("1 of 4")
+    assert str(ds["outcome"].sel(alpha1_0=0.1, alpha2_0=0.1).values) != "invalid"
+
+
+def test_stability_map_and_trajectory_to_xarray():
+    from reut import stability_map
+
+    P = np.linspace(0.0, 20.0, 5)
+    c = np.array([1e-4, 1e-3])
+    m = stability_map(RIG, "reut", P[:, None], c1=c[None, :], c2=c[None, :]).to_xarray()
+    assert m["regime"].dims == ("P", "c1") and np.array_equal(m["P"].values, P)
+    assert m["c2"].dims == ("c1",) and m["P"].attrs["units"] == "N"
+    tr = simulate(RIG, Reut(5.0), (0.01, 0.0), t_end=1.0)
+    d = tr.to_xarray()
+    assert np.array_equal(d["alpha2"].values, tr.alpha[:, 1]) and d["t"].attrs["units"] == "s"
+
+
+# -- the store ------------------------------------------------------------------------------------
+SWEEP = ["sweep", "--load", "friction", "--grid", "P0=1:40:64", "--alpha0", "-0.2", "-0.2",
+         "--t-end", "4", "--method", "dopri5", "--workers", "2", "--quiet"]
+
+
+def _open(path):
+    with xr.open_dataset(path, engine="zarr" if str(path).endswith(".zarr") else None) as d:
+        return d.load()
+
+
+def _same(a, b):
+    xr.testing.assert_equal(a, b)
+    assert {k: v for k, v in a.attrs.items() if k != "command"} == \
+        {k: v for k, v in b.attrs.items() if k != "command"}
+
+
+def _done(path) -> int:
+    try:
+        return int(_open(path)["done"].sum())
+    except Exception:  # noqa: BLE001 - not created yet
+        return -1
+
+
+def test_resume_after_sigkill_twice(tmp_path):
+    ref = tmp_path / "ref.zarr"
+    r = _reut(*SWEEP, "--out", str(ref))
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "killed.zarr"
+    rnd = random.Random(2026)  # reproducible moments
+    done_after = []
+    for _ in range(2):
+        before = max(0, _done(out))
+        proc = subprocess.Popen([str(BIN / "reut"), *SWEEP, "--out", str(out)],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # once this run has stored a point of its own, at a random moment within 0.4 s
+        end = time.monotonic() + 120
+        while _done(out) <= before and proc.poll() is None and time.monotonic() < end:
+            time.sleep(0.05)
+        time.sleep(rnd.uniform(0.0, 0.4))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        done_after.append(_done(out))
+    # the kills fell while points were computed: some kept, some left to do
+    assert 0 < done_after[0] < done_after[1] < 64, done_after
+    r = _reut(*SWEEP, "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    _same(_open(ref), _open(out))
+    assert bool(_open(out)["done"].all())
+    print("points done after each kill:", done_after)
+
+
+def test_store_of_another_command_is_refused(tmp_path):
+    out = tmp_path / "s.zarr"
+    base = ["sweep", "--load", "friction", "--alpha0", "-0.2", "-0.2", "--t-end", "1",
+            "--workers", "1", "--quiet", "--out", str(out)]
+    assert _reut(*base, "--grid", "P0=1:20:3").returncode == 0
+    before = _open(out)
+    r = _reut(*base, "--grid", "P0=1:20:4")
+    assert r.returncode == 2 and "another command" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    xr.testing.assert_identical(before, _open(out))  # nothing lost
+    r = _reut(*base, "--grid", "P0=1:20:4", "--overwrite")
+    assert r.returncode == 0 and _open(out).sizes["P0"] == 4
+    # the same command over a finished store computes nothing and prints the same table
+    again = _reut(*base, "--grid", "P0=1:20:4")
+    assert again.returncode == 0 and again.stdout.splitlines()[1:] == r.stdout.splitlines()[1:]
+
+
+def test_netcdf_output(tmp_path):
+    nc = tmp_path / "s.nc"
+    r = _reut("sweep", "--load", "friction", "--grid", "P0=2:20:3", "--alpha0", "-0.2", "-0.2",
+              "--t-end", "2", "--workers", "1", "--quiet", "--out", str(nc))
+    assert r.returncode == 0, r.stderr
+    assert not (tmp_path / "s.nc.partial.zarr").exists()
+    d = _open(nc)
+    direct = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:3"], t_end=2.0, workers=1)
+    assert list(d["outcome"].values) == list(direct["outcome"].values)
+    assert np.array_equal(d["amplitude_alpha1"].values, direct["amplitude_alpha1"].values,
+                          equal_nan=True)
+
+
+@pytest.mark.parametrize("args,match", [
+    (["--grid", "P0=1:2"], "--grid"),
+    (["--grid", "zz=1:2:3"], "unknown parameter"),
+    (["--grid", "P0=1:2:3", "--sample", "mu_d=normal:1"], "--sample"),
+    (["--grid", "P0=1:2:3", "--out", "x.txt"], "suffix"),
+    (["--grid", "P0=1:2:3", "--out", "nowhere/x.zarr"], "does not exist"),
+    (["--grid", "P0=1:2:3", "--workers", "0"], "workers"),
+    (["--grid", "P0=1:2:3", "--output", "nope"], "unknown output"),
+    (["--grid", "k1=1:2:3", "--alpha0", "-0.2"], "--alpha0"),
+    (["--grid", "k1=0:2:3"], "k1"),
+    (["--grid", "P0=1:2:3", "--scheduler", "tcp://127.0.0.1:9"], "scheduler"),
+])
+def test_cli_bad_input(tmp_path, args, match):
+    full = ["sweep", "--load", "friction", "--t-end", "1", "--quiet", "--workers", "1"]
+    if "--alpha0" not in args:
+        full += ["--alpha0", "-0.2", "-0.2"]
+    if not any(a.startswith("P0") for a in args):
+        full += ["--P0", "15"]
+    r = _reut(*full, *args, cwd=tmp_path)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert match in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+# -- a real Dask cluster --------------------------------------------------------------------------
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for_workers(address: str, count: int, timeout: float = 60.0):
+    from distributed import Client
+
+    client = Client(address, timeout=30, set_as_default=False)
+    end = time.monotonic() + timeout
+    while len(client.scheduler_info()["workers"]) < count:
+        if time.monotonic() > end:
+            client.close()
+            pytest.fail(f"{count} Dask workers did not register in {timeout} s")
+        time.sleep(0.2)
+    return client
+
+
+def test_dask_cluster_with_a_worker_killed(tmp_path):
+    pytest.importorskip("distributed")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
+    logs = [open(tmp_path / f"log{i}.txt", "w") for i in range(3)]  # noqa: SIM115
+    procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1",
+                               "--port", str(port), "--no-dashboard"], stdout=logs[0],
+                              stderr=subprocess.STDOUT, env=env)]
+    try:
+        time.sleep(1.0)
+        for i in (1, 2):
+            procs.append(subprocess.Popen(
+                [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny",
+                 "--no-dashboard", "--name", f"w{i}"], stdout=logs[i],
+                stderr=subprocess.STDOUT, env=env))
+        client = _wait_for_workers(address, 2)
+        kw = dict(grid=["P0=1:40:40"], t_end=4.0, method="dopri5", chunk=1)
+        local = sweep(RIG, FrictionReut(P0=1.0), A0, workers=2, **kw)
+        # kill one worker while the sweep runs on the cluster: its tasks go to the other
+        import threading
+
+        killer = threading.Timer(1.5, procs[2].kill)
+        killer.start()
+        t0 = time.monotonic()
+        remote = sweep(RIG, FrictionReut(P0=1.0), A0, client=client, **kw)
+        killer.join()
+        assert procs[2].poll() is not None, "the worker was not killed during the sweep"
+        assert time.monotonic() - t0 > 1.5, "the sweep ended before the worker was killed"
+        xr.testing.assert_identical(local, remote)  # bit for bit
+        client.close()
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+        for f in logs:
+            f.close()
