@@ -483,7 +483,9 @@ class Trajectory:
             object.__setattr__(self, "mode", np.where(np.asarray(self.slip, dtype=bool),
                                                       np.where(v < 0.0, -1, 1), 0))
         for name in _ARRAYS:
-            arr = np.array(getattr(self, name))
+            arr = np.asarray(getattr(self, name))
+            if arr.flags.writeable:  # the caller's array: a read-only copy of it (an array
+                arr = arr.copy()     # already read-only, as simulate hands over, is kept)
             if name in ("alpha", "omega") and arr.ndim == 1:
                 arr = arr[:, None]
             arr.flags.writeable = False

@@ -443,8 +443,13 @@ def finish(run: _Run, raw) -> Trajectory:
             if strict:
                 raise IntegrationError(outcome.message)
             break
+    arrays = {"t": t, "alpha": alpha, "omega": omega, "slip": mode != 0, "mode": mode,
+              **series}
+    for name, arr in arrays.items():  # this run's own arrays: handed over, not copied
+        arrays[name] = arr = np.array(arr) if not isinstance(arr, np.ndarray) else arr
+        arr.flags.writeable = False
     return Trajectory(
-        t=t, alpha=alpha, omega=omega, slip=mode != 0, mode=mode, **series,
+        **arrays,
         outcome=outcome.outcome, message=outcome.message,
         amplitude_alpha1=outcome.amplitude_alpha1, amplitude_alpha2=outcome.amplitude_alpha2,
         amplitude_head_y=outcome.amplitude_head_y, period=outcome.period,

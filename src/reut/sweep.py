@@ -796,14 +796,18 @@ class _Store:
 
 
 # -- running ------------------------------------------------------------------------------------
-def _tasks(pending: np.ndarray, workers: int, chunk: int | None) -> list[np.ndarray]:
-    """Interleaved tasks: task ``k`` of ``T`` takes ``pending[k::T]``."""
+def _tasks(pending: np.ndarray, workers: int, chunk: int | None,
+           balance: str = "interleave") -> list[np.ndarray]:
+    """The tasks: interleaved (task ``k`` of ``T`` takes ``pending[k::T]``) or contiguous
+    (``pending`` cut in ``T`` runs of neighbours, for comparison)."""
     if pending.size == 0:
         return []
     if chunk is None:
         # small enough to balance (at least 8 tasks per worker), large enough to amortise
         chunk = int(min(64, max(1, pending.size // (8 * max(1, workers)))))
     count = max(1, math.ceil(pending.size / chunk))
+    if balance == "contiguous":
+        return [a for a in np.array_split(pending, count) if a.size]
     return [pending[k::count] for k in range(count)]
 
 
@@ -868,7 +872,8 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
           max_step: float = math.inf, max_steps: int = 100_000_000,
           alpha_max: float = math.pi, steady_fraction: float = 0.25, tolerance: float = 0.05,
           workers: int | None = None, client=None, store=None, overwrite: bool = False,
-          chunk: int | None = None, progress: bool | None = None, command: str | None = None):
+          chunk: int | None = None, balance: str = "interleave", progress: bool | None = None,
+          command: str | None = None):
     """Simulate the structure at every point of a grid or a random sample of parameters.
 
     Parameters
@@ -909,6 +914,10 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         Replace a store of another sweep instead of refusing it. Default False.
     chunk : int, optional
         Points per task; default about an eighth of each worker's share, at most 64.
+    balance : str, optional
+        ``"interleave"`` (default: each task takes points spread over the whole sweep, so
+        that tasks cost alike) or ``"contiguous"`` (neighbouring points together; for
+        comparison, see ``benchmarks/bench_sweep.py``).
     progress : bool, optional
         Show a progress bar (tqdm) on stderr; default when stderr is a terminal.
     command : str, optional
@@ -988,10 +997,12 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int | np.integer)
                               or chunk < 1):
         raise ParameterError(f"chunk = {chunk!r}; allowed: an integer >= 1 (points per task)")
+    if balance not in ("interleave", "contiguous"):
+        raise ParameterError(f"balance = {balance!r}; allowed: 'interleave' or 'contiguous'")
     spec = SweepSpec(structure, load, alpha0, omega0, tuple(axes), settings, outputs)
     _check_axes(spec)
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
-                chunk=chunk, progress=progress, command=command)
+                chunk=chunk, balance=balance, progress=progress, command=command)
 
 
 def _check_axes(spec: SweepSpec) -> None:
@@ -1014,7 +1025,8 @@ def _check_axes(spec: SweepSpec) -> None:
                 _check_law(v)
 
 
-def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, progress, command):
+def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
+         command):
     import xarray as xr
 
     shape = spec.shape
@@ -1049,7 +1061,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, progress,
         values = {name: tmpl[name].values.copy() for name in (*spec.outputs, "done")}
     flat = {k: v.reshape(-1) for k, v in values.items()}
     pending = np.flatnonzero(~flat["done"])
-    tasks = _tasks(pending, workers if client is None else _cluster_size(client), chunk)
+    tasks = _tasks(pending, workers if client is None else _cluster_size(client), chunk,
+                   balance)
     bar = _progress(spec.size, spec.size - pending.size, progress)
     buffered: list[dict] = []
     last = time.monotonic()

@@ -1,0 +1,148 @@
+"""Speed of a sweep against the C reference run serially, measured side by side in one run.
+
+The problem is issue 9's yardstick: the bigoni2020 column under the friction load, P0 = 1 ..
+40 N (``--points`` values, default 1000), from alpha1 = alpha2 = -0.2 rad at rest, 10 s each,
+rtol 1e-8, atol 1e-10, on every core of this machine (``--workers``, default all).
+
+1. the C reference ``benchmarks/c/dopri_ref.c`` (the regularised law, Dormand-Prince, as in
+   ``bench_simulate.py``), one run per point, serially: timed on every ``--c-every``-th point
+   (default 10: 100 of the 1000), and the sum scaled by ``--c-every`` to the whole sweep
+   (``--c-every 1`` times every point). Without a C compiler this is skipped with one line
+   saying why;
+2. :func:`reut.sweep` with the default method (Rodas5P for the regularised law), the whole
+   call: worker start, the runs, the classification of each run and the dataset;
+3. the same sweep with exact Coulomb stick-slip (``law="coulomb"``, ``mu_s = mu_d``);
+4. load balancing: the default (interleaved tasks) against contiguous tasks of neighbouring
+   points, same sweep, same workers;
+5. the cost per point of a 10^5-point linear stability chart (:func:`reut.stability_map` over
+   316 x 316 points of (P, c)).
+
+Usage: ``python benchmarks/bench_sweep.py [--points N] [--c-every K] [--workers W] [--json]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import c_reference
+
+A0, T_END, RTOL, ATOL = (-0.2, -0.2), 10.0, 1e-8, 1e-10
+
+
+def run_c(loads: np.ndarray, every: int) -> dict | str:
+    from reut import Column
+
+    with tempfile.TemporaryDirectory(prefix="reut-bench-c-") as build:
+        built = c_reference.build(Path(build), Column.preset("bigoni2020"))
+        if isinstance(built, str):
+            return built
+        picked = loads[::every]
+        total, states = 0.0, []
+        for P0 in picked:
+            res = c_reference.run(built, 1, float(P0), RTOL, ATOL, T_END, A0)
+            if isinstance(res, str):
+                return res
+            total += res["seconds"]
+            states.append(res["final_state"])
+    return {"timed_points": int(picked.size), "seconds_timed": total,
+            "seconds_estimate": total * loads.size / picked.size, "picked": picked.tolist(),
+            "final_states": states}
+
+
+def run_sweep(loads: np.ndarray, workers: int, law: str, balance: str = "interleave") -> dict:
+    from reut import Column, FrictionReut, sweep
+
+    column = Column.preset("bigoni2020")
+    t0 = time.perf_counter()
+    ds = sweep(column, FrictionReut(P0=1.0, law=law), A0, grid={"P0": loads}, t_end=T_END,
+               rtol=RTOL, atol=ATOL, workers=workers, balance=balance, progress=False)
+    seconds = time.perf_counter() - t0
+    outcomes, counts = np.unique(ds["outcome"].values, return_counts=True)
+    return {"seconds": seconds, "law": law, "balance": balance,
+            "outcomes": {str(o): int(c) for o, c in zip(outcomes, counts, strict=True)},
+            "n_steps_total": int(ds["n_steps"].sum()), "dataset": ds}
+
+
+def run_linear() -> dict:
+    from reut import Column, stability_map
+
+    column = Column.preset("bigoni2020")
+    P = np.linspace(0.0, 40.0, 316)
+    c = np.geomspace(1e-5, 1e-1, 316)
+    stability_map(column, "reut", P[:3, None], c1=c[None, :3], c2=c[None, :3])  # compile
+    t0 = time.perf_counter()
+    m = stability_map(column, "reut", P[:, None], c1=c[None, :], c2=c[None, :])
+    seconds = time.perf_counter() - t0
+    return {"points": int(m.regime.size), "seconds": seconds,
+            "seconds_per_point": seconds / m.regime.size}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=1000, help="values of P0 in 1..40 N")
+    ap.add_argument("--c-every", type=int, default=10,
+                    help="time the C reference on every K-th point (scaled to all)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="processes")
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    args = ap.parse_args(argv)
+    loads = np.linspace(1.0, 40.0, args.points)
+
+    c = run_c(loads, max(1, args.c_every))
+    skipped = c if isinstance(c, str) else None
+    c = None if skipped else c
+    ros = run_sweep(loads, args.workers, "martins")
+    cou = run_sweep(loads, args.workers, "coulomb")
+    contiguous = run_sweep(loads, args.workers, "martins", "contiguous")
+    lin = run_linear()
+    agree = None
+    if c is not None:  # the same runs: reut's final states beside C's at the timed points
+        ds = ros["dataset"]
+        mine = np.array([[float(ds[f"final_{v}"].sel(P0=P)) for v in
+                          ("alpha1", "alpha2", "omega1", "omega2")] for P in c["picked"]])
+        agree = float(np.max(np.abs(mine - np.array(c["final_states"]))))
+    for r in (ros, cou, contiguous):
+        r.pop("dataset")
+    fig = {"points": int(loads.size), "workers": args.workers, "c_reference": c,
+           "c_reference_skipped": skipped, "rodas5p": ros, "coulomb": cou,
+           "contiguous_tasks": contiguous, "linear_chart": lin,
+           "final_state_difference_reut_c": agree}
+    if c is not None:
+        fig["ratio_c_over_rodas5p"] = c["seconds_estimate"] / ros["seconds"]
+        fig["ratio_c_over_coulomb"] = c["seconds_estimate"] / cou["seconds"]
+    fig["ratio_contiguous_over_interleaved"] = contiguous["seconds"] / ros["seconds"]
+    if args.json:
+        print(json.dumps(fig, indent=2))
+        return 0
+    print(f"bench_sweep: bigoni2020, friction, P0 = 1..40 N ({loads.size} points), alpha0 = "
+          f"{A0} rad, {T_END} s each, rtol {RTOL:g}, atol {ATOL:g}; {args.workers} workers")
+    if c is not None:
+        print(f"  C reference, serial        {c['seconds_estimate']:8.2f} s  (timed on "
+              f"{c['timed_points']} points, {c['seconds_timed']:.2f} s, scaled x"
+              f"{loads.size / c['timed_points']:.3g})  [benchmarks/c/dopri_ref.c]")
+        print(f"  final states reut (rodas5p) - C at those points: {agree:.2g} (max abs)")
+    else:
+        print(f"  C reference: SKIPPED, {skipped}; the ratios to C are not measured")
+    for label, r in (("reut.sweep, default method", ros), ("reut.sweep, exact Coulomb", cou),
+                     ("  ... contiguous tasks", contiguous)):
+        print(f"  {label:<27}{r['seconds']:8.2f} s  outcomes {r['outcomes']}, "
+              f"{r['n_steps_total']} steps")
+    if c is not None:
+        print(f"ratio C / sweep (rodas5p)    {fig['ratio_c_over_rodas5p']:6.1f}x  (target >= 25x)")
+        print(f"ratio C / sweep (coulomb)    {fig['ratio_c_over_coulomb']:6.1f}x  "
+              "(target >= 100x)")
+    print(f"load balancing: contiguous / interleaved tasks "
+          f"{fig['ratio_contiguous_over_interleaved']:.2f}x the time")
+    print(f"linear chart: {lin['points']} points in {lin['seconds']:.3f} s, "
+          f"{lin['seconds_per_point'] * 1e6:.2f} us per point")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
