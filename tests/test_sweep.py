@@ -313,3 +313,66 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
             p.wait()
         for f in logs:
             f.close()
+
+
+def test_followed_sweep_runs_from_the_previous_final_state(tmp_path):
+    from reut import Reut
+
+    ds = sweep(RIG, Reut(1.0), (0.01, 0.0), grid=["P0=6:7:3"], follow="both", t_end=5.0,
+               workers=1)
+    assert ds["outcome"].dims == ("direction", "P0")
+    assert list(ds["direction"].values) == ["up", "down"]
+    # up: 6 N from (0.01, 0), then 6.5 N and 7 N each from the final state before
+    state = ((0.01, 0.0), (0.0, 0.0))
+    for P in (6.0, 6.5, 7.0):
+        tr = simulate(RIG, Reut(P), state[0], state[1], t_end=5.0)
+        pt = ds.sel(direction="up", P0=P)
+        assert str(pt["outcome"].values) == tr.outcome
+        assert float(pt["final_alpha1"]) == tr.final_state[0]
+        restart = tr.outcome in ("off_blade", "diverged", "integration_failed")
+        state = ((0.01, 0.0), (0.0, 0.0)) if restart else \
+            (tr.final_state[:2], tr.final_state[2:])
+    # resumable in order: a store cut after some points ends as the uninterrupted one
+    out = tmp_path / "f.zarr"
+    full = sweep(RIG, Reut(1.0), (0.01, 0.0), grid=["P0=6:7:3"], follow="both", t_end=5.0,
+                 workers=2, store=out, chunk=1)
+    import zarr
+
+    g = zarr.open_group(str(out), mode="r+", zarr_format=2)
+    done = g["done"][...]
+    done[0, 1:] = False  # as if killed after the first point up and ...
+    done[1, 0] = False   # ... the first two down (6.5, 7 N): not a prefix is redone too
+    g["done"][...] = done
+    again = sweep(RIG, Reut(1.0), (0.01, 0.0), grid=["P0=6:7:3"], follow="both", t_end=5.0,
+                  workers=1, store=out)
+    xr.testing.assert_equal(full, again)
+    with pytest.raises(ParameterError, match="one grid axis"):
+        sweep(RIG, Reut(1.0), (0.01, 0.0), grid=["P0=6:7:3", "k1=0.5,0.6"], follow="up",
+              t_end=1.0)
+
+
+def test_plot_sweep_every_shape(tmp_path):
+    from reut.plot import plot_sweep
+
+    line = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:3"], t_end=2.0, workers=1)
+    chart = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:3", "c=log:1e-4:1e-2:3"],
+                  outputs=["outcome", "regime", "flutter_load", "divergence_load"],
+                  t_end=1.0, workers=1)
+    mc = sweep(RIG, FrictionReut(R=21.1), A0, sample=["mu=uniform:0.56:0.86"], samples=4,
+               seed=3, t_end=2.0, workers=1)
+    assert np.all(mc["mu"].values >= 0.56)  # mu sets mu_s = mu_d: every draw is valid
+    assert "invalid" not in set(mc["outcome"].values)
+    for ds in (line, chart, mc):
+        fig = plot_sweep(ds)
+        assert fig.axes
+    with pytest.raises(ParameterError, match="--var"):
+        plot_sweep(line, "nope")
+    # flutter and divergence loads of the linearised (Reut) load, Sect. 2: one per c
+    assert np.unique(chart["flutter_load"].values[:, 0]).size == 1
+    out = tmp_path / "line.zarr"
+    sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:3"], t_end=2.0, workers=1, store=out)
+    r = _reut("plot", "sweep", "--in", str(out), "--out", str(tmp_path / "f.png"))
+    assert r.returncode == 0 and (tmp_path / "f.png").stat().st_size > 1000, r.stderr
+    r = _reut("plot", "sweep", "--in", str(tmp_path / "none.zarr"), "--out",
+              str(tmp_path / "g.png"))
+    assert r.returncode == 2 and "does not exist" in r.stderr

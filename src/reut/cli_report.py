@@ -250,6 +250,16 @@ def register(sub) -> None:
         _out_option(k, f"{kind}.png", "figure")
         k.set_defaults(func=run_plot)
 
+    k = kinds.add_parser(
+        "sweep", help="a sweep's dataset (reut sweep --out): branches, maps, distributions")
+    k.add_argument("--in", dest="source", required=True, metavar="NAME.zarr|NAME.nc",
+                   help="the dataset written by reut sweep --out")
+    k.add_argument("--var", default=None, metavar="NAME",
+                   help="the variable to draw (default: amplitude_alpha1 for branches and "
+                   "samples, the outcomes for maps)")
+    _out_option(k, "sweep.png", "figure")
+    k.set_defaults(func=run_plot)
+
     a = sub.add_parser(
         "animate",
         help="GIF (and MP4 where imageio-ffmpeg is installed) of a simulated motion",
@@ -388,6 +398,11 @@ def run_plot(args: argparse.Namespace) -> int:
 
     out = check_output(args.out, "--out", _FORMATS)
     kind = args.kind
+    if kind == "sweep":
+        fig = plot.plot_sweep(_open_sweep(args.source), args.var)
+        written = plot.save(fig, out, formats=(out.suffix.lower().lstrip("."),))
+        print(f"wrote {written[0]}")
+        return 0
     if getattr(args, "chain", None) is not None and kind not in _CHAIN_KINDS:
         raise ParameterError(f"reut plot {kind}: --chain is not supported; allowed with "
                              f"--chain: {', '.join(_CHAIN_KINDS)}")
@@ -454,6 +469,34 @@ def run_plot(args: argparse.Namespace) -> int:
     written = plot.save(fig, out, formats=(out.suffix.lower().lstrip("."),))
     print(f"wrote {written[0]}")
     return 0
+
+
+def _open_sweep(source: str):
+    """The dataset of ``reut sweep --out`` at ``source``, loaded; a clear error otherwise."""
+    from pathlib import Path
+
+    import xarray as xr
+
+    path = Path(source)
+    if not path.exists():
+        raise ParameterError(f"--in {source!r} does not exist; allowed: a dataset written by "
+                             "reut sweep --out (NAME.zarr or NAME.nc)")
+    try:
+        engine = "zarr" if path.is_dir() else None
+        with xr.open_dataset(path, engine=engine) as ds:
+            ds = ds.load()
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is refused the same way
+        raise ParameterError(f"--in {source!r} is not a dataset xarray can open "
+                             f"({type(exc).__name__}); allowed: the output of reut sweep "
+                             "--out") from None
+    if "outcome" not in ds or "reut_sweep" not in ds.attrs:
+        raise ParameterError(f"--in {source!r} is not a reut sweep (no outcome variable); "
+                             "allowed: the output of reut sweep --out")
+    if "done" in ds and not bool(ds["done"].all()):
+        print(f"reut: note: {source} is not complete ({int(ds['done'].sum())} of "
+              f"{ds['done'].size} points): the others are drawn as not computed",
+              file=sys.stderr)
+    return ds.drop_vars("done", errors="ignore")
 
 
 def run_animate(args: argparse.Namespace) -> int:

@@ -23,6 +23,8 @@ examples:
       --alpha0 -0.2 -0.2 --t-end 10 --out mc.zarr
   reut sweep --load friction --grid P0=1:40:1000 --alpha0 -0.2 -0.2 --t-end 10 \\
       --scheduler tcp://127.0.0.1:8786 --out p0.zarr
+  reut sweep --load reut --grid P0=4:8:41 --follow both --alpha0 0.01 0 --t-end 20 \\
+      --out branch.zarr
 
 Axes: --grid NAME=START:STOP:COUNT (uniform, ends included), NAME=log:START:STOP:COUNT,
 NAME=V1,V2,... (law=martins,coulomb); --sample NAME=normal:MEAN:SD or NAME=uniform:LO:HI,
@@ -76,6 +78,10 @@ def register(sub) -> None:
                    help="number of draws of the sample")
     a.add_argument("--seed", type=integer("--seed"), default=None, metavar="S",
                    help="seed of the random draws (numpy.random.default_rng), >= 0")
+    a.add_argument("--follow", choices=("up", "down", "both"), default=None,
+                   help="with one --grid: run its values in increasing (up), decreasing (down) "
+                   "or both orders, each run from the previous run's final state (branches of "
+                   "limit cycles, hysteresis); adds the dimension 'direction'")
     o = p.add_argument_group("run and output")
     o.add_argument("--output", action="append", default=None, metavar="NAME",
                    help="an output to compute, repeatable (default: all but the critical loads)")
@@ -121,7 +127,7 @@ def _load(args, rig, axes: set[str]):
 
 def run_sweep(args: argparse.Namespace) -> int:
     """``reut sweep``: run the points, print the summary, write the dataset."""
-    from . import sweep as sw
+    from .sweep import sweep as run
 
     structure = structure_from_args(args)
     axes_given = {s.partition("=")[0].strip() for s in [*args.grid, *args.sample]}
@@ -144,13 +150,13 @@ def run_sweep(args: argparse.Namespace) -> int:
         client = _connect(args.scheduler)
     t0 = time.perf_counter()
     try:
-        ds = sw.sweep(structure, load, alpha0, omega0, grid=args.grid or None,
-                      sample=args.sample or None, samples=args.samples, seed=args.seed,
-                      outputs=args.output, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
-                      method=args.method, workers=args.workers, client=client, store=args.out,
-                      overwrite=args.overwrite, chunk=args.chunk,
-                      progress=False if args.quiet else None,
-                      command="reut sweep " + shlex.join(getattr(args, "argv", [])))
+        ds = run(structure, load, alpha0, omega0, grid=args.grid or None,
+                 sample=args.sample or None, samples=args.samples, seed=args.seed,
+                 outputs=args.output, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
+                 method=args.method, workers=args.workers, client=client, store=args.out,
+                 overwrite=args.overwrite, chunk=args.chunk, follow=args.follow,
+                 progress=False if args.quiet else None,
+                 command="reut sweep " + shlex.join(getattr(args, "argv", [])))
     except KeyboardInterrupt:
         if args.out is not None:
             print(f"reut: the points done are kept in {args.out}; run the same command again "

@@ -60,6 +60,8 @@ __all__ = [
     "column_loop_work",
     "plot_loop_work",
     "column_points",
+    "OUTCOME_COLORS",
+    "plot_sweep",
     "save",
 ]
 
@@ -1142,6 +1144,193 @@ def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
 
 
 # -- output ---------------------------------------------------------------------------------------
+#: Colours of the outcomes of a run (Okabe & Ito's colour-blind-safe palette); white for a
+#: point not computed.
+OUTCOME_COLORS = {"decay": "#009E73", "limit_cycle": "#0072B2", "transient": "#F0E442",
+                  "off_blade": "#D55E00", "diverged": "#CC79A7",
+                  "integration_failed": "#000000", "invalid": "#999999", "": "#FFFFFF"}
+
+
+def _label(ds, name: str) -> str:
+    unit = ds[name].attrs.get("units", "-") if name in ds.variables else "-"
+    return f"{name} [{unit}]"
+
+
+def _outcome_legend(ax, present, loc="best"):
+    from matplotlib.patches import Patch
+
+    handles = [Patch(color=OUTCOME_COLORS[o], label=o or "not computed")
+               for o in OUTCOME_COLORS if o in present]
+    ax.legend(handles=handles, loc=loc, fontsize=7, framealpha=0.9)
+
+
+def plot_sweep(ds, var: str | None = None, title: str | None = None):
+    """Draw a sweep's dataset (:func:`reut.sweep`): the figure follows its dimensions.
+
+    * one parameter: ``var`` against it, the points coloured by outcome;
+    * ``direction`` and one parameter (a followed sweep): ``var`` against the parameter swept
+      up (solid) and down (dashed), so that hysteresis shows as two branches;
+    * two parameters: a map of the outcomes (or of ``var``), with the linear flutter and
+      divergence loads drawn over it when the dataset holds them (outputs ``flutter_load``,
+      ``divergence_load``) against the other axis, else the edges of the linear ``regime``;
+    * ``sample``: the outcome counts and the histogram of ``var`` over the draws.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The sweep's results.
+    var : str, optional
+        The variable to draw; default ``amplitude_alpha1`` for lines and histograms, the
+        outcomes for maps.
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    ParameterError
+        If ``var`` is not in the dataset or the dimensions are none of the above.
+    """
+    dims = list(ds["outcome"].dims)
+    if var is not None and var not in ds.data_vars:
+        raise ParameterError(f"--var {var!r} is not in the sweep; allowed: "
+                             f"{', '.join(ds.data_vars)}")
+    outcome = ds["outcome"].values.astype(str)
+    if dims == ["sample"]:
+        return _plot_samples(ds, var or "amplitude_alpha1", outcome, title)
+    if len(dims) == 1 or (len(dims) == 2 and dims[0] == "direction"):
+        return _plot_lines(ds, var or "amplitude_alpha1", dims, outcome, title)
+    if len(dims) == 2:
+        return _plot_map(ds, var, dims, outcome, title)
+    raise ParameterError(f"a sweep over {len(dims)} dimensions ({', '.join(dims)}) has no "
+                         "figure; allowed: one or two swept parameters, a followed sweep, or a "
+                         "sample (select a slice with xarray first)")
+
+
+def _plot_lines(ds, var, dims, outcome, title):
+    fig, axes = _new_figure(figsize=(6.4, 4.0))
+    ax = axes[0, 0]
+    x_name = dims[-1]
+    x = ds[x_name].values
+    rows = [("", slice(None))] if len(dims) == 1 else \
+        [(str(d), i) for i, d in enumerate(ds["direction"].values)]
+    styles = {"": "-", "up": "-", "down": "--"}
+    with _rc():
+        for label, sel in rows:
+            y = ds[var].values if len(dims) == 1 else ds[var].values[sel]
+            oc = outcome if len(dims) == 1 else outcome[sel]
+            ax.plot(x, y, styles.get(label, "-"), color="0.4", lw=1.0,
+                    label=f"swept {label}" if label else None)
+            colors = [OUTCOME_COLORS.get(o, "#FFFFFF") for o in oc]
+            if label == "down":  # hollow squares: the branch swept up shows through
+                ax.scatter(x, y, s=34, zorder=4, marker="s", facecolors="none",
+                           edgecolors=colors, linewidths=1.2)
+            else:
+                ax.scatter(x, y, c=colors, s=14, zorder=3, edgecolors="0.3", linewidths=0.3)
+            # the points without a value (no cycle): their outcome along the bottom edge
+            none = ~np.isfinite(np.asarray(y, dtype=float))
+            if np.any(none):
+                ax.scatter(x[none], np.full(int(none.sum()), 0.03 if label != "down" else 0.07),
+                           c=[c for c, n in zip(colors, none, strict=True) if n], s=30,
+                           marker="|" if label != "down" else "_", linewidths=2.0,
+                           transform=ax.get_xaxis_transform(), zorder=3, clip_on=False)
+        if x.size > 1:  # the whole axis, the points without a value included
+            pad = 0.02 * (x.max() - x.min())
+            ax.set_xlim(x.min() - pad, x.max() + pad)
+        ax.set_xlabel(_label(ds, x_name))
+        ax.set_ylabel(_label(ds, var))
+        _outcome_legend(ax, set(outcome.ravel()), loc="upper left")
+        if len(dims) == 2:
+            from matplotlib.lines import Line2D
+
+            lines = [Line2D([], [], color="0.4", ls=styles[str(d)], marker="o" if d == "up"
+                            else "s", mfc="0.4" if d == "up" else "none",
+                            label=f"swept {d}" + (" (no cycle: |)" if d == "up" else
+                                                  " (no cycle: _)"))
+                     for d in ds["direction"].values]
+            ax.add_artist(ax.get_legend())
+            ax.legend(handles=lines, loc="lower right", bbox_to_anchor=(1.0, 0.1), fontsize=7)
+        ax.set_title(title or f"{var} over the sweep")
+    return fig
+
+
+def _plot_map(ds, var, dims, outcome, title):
+    from matplotlib.colors import ListedColormap
+
+    fig, axes = _new_figure(figsize=(6.4, 4.4))
+    ax = axes[0, 0]
+    y_name, x_name = dims  # rows, columns
+    x, y = ds[x_name].values, ds[y_name].values
+    with _rc():
+        if var is None or var == "outcome":
+            names = [o for o in OUTCOME_COLORS if o in set(outcome.ravel())]
+            codes = np.vectorize(names.index)(outcome) if outcome.size else outcome
+            ax.pcolormesh(x, y, codes, cmap=ListedColormap([OUTCOME_COLORS[o] for o in names]),
+                          vmin=-0.5, vmax=len(names) - 0.5, shading="nearest")
+            _outcome_legend(ax, set(outcome.ravel()), loc="upper right")
+        else:
+            mesh = ax.pcolormesh(x, y, ds[var].values, shading="nearest", cmap="viridis")
+            fig.colorbar(mesh, ax=ax, label=_label(ds, var))
+        drawn = False
+        for name, style in (("flutter_load", "-"), ("divergence_load", "--")):
+            if name in ds and "P0" in dims:
+                other = x_name if y_name == "P0" else y_name
+                vals = ds[name].max(dim="P0").values  # the same at every load
+                pts = (x, vals) if other == x_name else (vals, y)
+                ax.plot(*pts, style, color="k", lw=1.2, label=f"linear {name.split('_')[0]}")
+                drawn = True
+        if not drawn and "regime" in ds:
+            from .linear import REGIMES
+
+            reg = ds["regime"].values.astype(str)
+            codes = np.vectorize(lambda r: REGIMES.index(r) if r in REGIMES else -1)(reg)
+            if np.unique(codes).size > 1:
+                ax.contour(x, y, codes, levels=np.arange(len(REGIMES)) + 0.5, colors="k",
+                           linewidths=1.0)
+                drawn = True
+        if drawn:
+            handles, labels = ax.get_legend_handles_labels()
+            if handles:
+                ax.add_artist(ax.get_legend())
+                ax.legend(handles, labels, loc="lower left", fontsize=7)
+        ax.set_xlabel(_label(ds, x_name))
+        ax.set_ylabel(_label(ds, y_name))
+        if x.size > 2 and np.all(x > 0) and x.max() / x.min() > 50:
+            ax.set_xscale("log")
+        if y.size > 2 and np.all(y > 0) and y.max() / y.min() > 50:
+            ax.set_yscale("log")
+        ax.set_title(title or "Outcomes over the sweep")
+    return fig
+
+
+def _plot_samples(ds, var, outcome, title):
+    fig, axes = _new_figure(1, 2, figsize=(7.6, 3.4))
+    ax0, ax1 = axes[0]
+    names = [o for o in OUTCOME_COLORS if o in set(outcome)]
+    counts = [int(np.count_nonzero(outcome == o)) for o in names]
+    with _rc():
+        ax0.bar(range(len(names)), counts, color=[OUTCOME_COLORS[o] for o in names],
+                edgecolor="0.3", linewidth=0.5)
+        ax0.set_xticks(range(len(names)), [n.replace("_", " ") for n in names], fontsize=7)
+        ax0.set_ylabel("draws")
+        ax0.set_title(f"Outcomes of {outcome.size} draws")
+        vals = np.asarray(ds[var].values, dtype=float)
+        vals = vals[np.isfinite(vals)]
+        if vals.size:
+            ax1.hist(vals, bins=max(5, min(40, vals.size // 5)), color="#0072B2",
+                     edgecolor="white")
+        ax1.set_xlabel(_label(ds, var))
+        ax1.set_ylabel("draws")
+        ax1.set_title(f"{var}: {vals.size} finite values")
+        if title:
+            fig.suptitle(title)
+    return fig
+
+
 def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     """Write ``fig`` atomically, once per format, deterministically (no dates, fixed ids).
 

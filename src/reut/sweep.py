@@ -136,8 +136,9 @@ def parameter_names(structure, load) -> dict[str, tuple[str, str]]:
         [m], ``rho1..rhoN`` [kg/m], ``k1..kN`` [N m/rad], ``c1..cN`` [N m s/rad], ``m1..mN``
         [kg] (the point mass at the far end of each link), ``blade_length`` [m],
         ``blade_density`` [kg/m] and the friction rig's ``v_p``, ``mu_s``, ``mu_d``, ``eps``;
-        for both ``k`` and ``c`` (every hinge at once), the load's ``P0`` [N] (``P`` for the
-        ideal loads is the same), ``R`` [N] and ``law`` (friction load), and the initial state
+        for both ``k`` and ``c`` (every hinge at once) and ``mu`` (``mu_s = mu_d``), the
+        load's ``P0`` [N] (``P`` for the ideal loads is the same), ``R`` [N] and ``law``
+        (friction load), and the initial state
         ``alpha1_0..alphaN_0`` [rad], ``omega1_0..omegaN_0`` [rad/s].
     """
     from .chain import Chain
@@ -161,6 +162,7 @@ def parameter_names(structure, load) -> dict[str, tuple[str, str]]:
         names.update({k: (s.unit, s.doc) for k, s in PARAMETERS.items()})
     names["k"] = ("N m/rad", "stiffness of every hinge")
     names["c"] = ("N m s/rad", "viscosity of every hinge")
+    names["mu"] = ("-", "friction coefficient, static and dynamic alike (mu_s = mu_d = mu)")
     if getattr(load, "name", None) == "friction":
         names["P0"] = ("N", "friction load in the straight configuration, P0 = mu_d R")
         names["R"] = ("N", "normal force of the blade on the cylinder")
@@ -215,6 +217,8 @@ def apply(structure, load, alpha0, omega0, values: dict[str, Any]):
     is_chain = isinstance(structure, Chain)
     n = structure.links if is_chain else 2
     for name, value in values.items():
+        if name == "direction":  # a followed sweep's direction: no parameter
+            continue
         m = _STATE.match(name)
         if m:
             (a0 if m.group(1) == "alpha" else w0)[int(m.group(2)) - 1] = float(value)
@@ -222,6 +226,9 @@ def apply(structure, load, alpha0, omega0, values: dict[str, Any]):
             ld[name] = value if name == "law" else float(value)
         elif name in ("v_p", "mu_s", "mu_d", "eps") and is_chain:
             ld[name] = float(value)
+        elif name == "mu":
+            target = ld if is_chain else col
+            target["mu_s"] = target["mu_d"] = float(value)
         elif name in ("k", "c"):
             if is_chain:
                 col[_CHAIN_FIELDS[name]] = (float(value),) * n
@@ -460,7 +467,12 @@ class SweepSpec:
 
     @property
     def grid_axes(self) -> tuple[Axis, ...]:
-        return tuple(a for a in self.axes if a.kind == "grid")
+        return tuple(a for a in self.axes if a.kind in ("grid", "direction"))
+
+    @property
+    def followed(self) -> bool:
+        """Whether each direction of the one grid axis is followed run after run."""
+        return bool(self.axes) and self.axes[0].kind == "direction"
 
     @property
     def sample_axes(self) -> tuple[Axis, ...]:
@@ -526,7 +538,7 @@ def _describe_load(load) -> dict:
 
 
 # -- one task: a set of points ------------------------------------------------------------------
-def run_points(spec: SweepSpec, indices) -> dict[str, np.ndarray]:
+def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str, np.ndarray]:
     """Run the points ``indices`` (flat indices) of a sweep and return their outputs.
 
     The unit of work of every back-end (in-process, worker processes, Dask tasks): the same
@@ -538,6 +550,9 @@ def run_points(spec: SweepSpec, indices) -> dict[str, np.ndarray]:
         The sweep.
     indices : array_like of int
         Flat (C-order) indices of the points.
+    states : dict, optional
+        Flat index -> ``(alpha0, omega0)``: the initial state of those points instead of
+        the sweep's (a followed sweep, :func:`run_path`).
 
     Returns
     -------
@@ -555,6 +570,8 @@ def run_points(spec: SweepSpec, indices) -> dict[str, np.ndarray]:
         try:
             st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
                                    spec.point(i))
+            if states and int(i) in states:
+                a0, w0 = states[int(i)]
             runs[int(i)] = (prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"],
                                     method=s["method"],
                                     max_step=math.inf if s["max_step"] is None else s["max_step"],
@@ -605,6 +622,55 @@ def run_points(spec: SweepSpec, indices) -> dict[str, np.ndarray]:
     for name in spec.outputs:
         if kinds[name][2] == "str":
             out[name] = out[name].astype(str)
+    return out
+
+
+#: Outcomes after which a followed sweep's next point starts from the sweep's initial state
+#: again (the final state is off the blade, beyond alpha_max, or not computed).
+RESTART = ("off_blade", "diverged", "integration_failed", INVALID)
+
+
+def _state_of(spec: SweepSpec, out: dict, k: int):
+    """The final state of the ``k``-th point of a task's outputs, or None when the next point
+    of a followed sweep should start afresh (:data:`RESTART`)."""
+    if str(out["outcome"][k]) in RESTART:
+        return None
+    n = _links(spec.structure)
+    a = tuple(float(out[f"final_alpha{i + 1}"][k]) for i in range(n))
+    w = tuple(float(out[f"final_omega{i + 1}"][k]) for i in range(n))
+    return a, w
+
+
+def run_path(spec: SweepSpec, indices, start=None) -> dict[str, np.ndarray]:
+    """Run the points ``indices`` in their order, each from the previous one's final state:
+    one direction of a followed sweep (``follow=``), for branches and their hysteresis.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The sweep.
+    indices : array_like of int
+        Flat indices, in the order to follow.
+    start : tuple, optional
+        ``(alpha0, omega0)`` of the first point (the final state of the point before it, on
+        resuming); default the sweep's initial state. After a point whose outcome is in
+        :data:`RESTART` the next one starts from the sweep's initial state.
+
+    Returns
+    -------
+    dict
+        As :func:`run_points`.
+    """
+    parts = []
+    state = start
+    for i in np.asarray(indices, dtype=np.int64):
+        res = run_points(spec, [int(i)], {int(i): state} if state is not None else None)
+        parts.append(res)
+        state = _state_of(spec, res, 0)
+    out = {"index": np.concatenate([r["index"] for r in parts]),
+           "invalid": [x for r in parts for x in r["invalid"]]}
+    for name in spec.outputs:
+        out[name] = np.concatenate([r[name] for r in parts])
     return out
 
 
@@ -689,6 +755,11 @@ def _template(spec: SweepSpec, command: str | None):
     kinds = outputs_for(_links(spec.structure))
     coords: dict[str, Any] = {}
     for a in spec.grid_axes:
+        if a.kind == "direction":
+            coords[a.name] = (a.name, np.array(a.values, dtype=str),
+                              {"long_name": f"direction in which {spec.grid_axes[1].name} was "
+                               "followed, each run from the previous one's final state"})
+            continue
         unit, doc = names[a.name]
         vals = np.array(a.values, dtype=str if a.name == "law" else float)
         coords[a.name] = (a.name, vals, {"units": unit, "long_name": doc})
@@ -872,8 +943,8 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
           max_step: float = math.inf, max_steps: int = 100_000_000,
           alpha_max: float = math.pi, steady_fraction: float = 0.25, tolerance: float = 0.05,
           workers: int | None = None, client=None, store=None, overwrite: bool = False,
-          chunk: int | None = None, balance: str = "interleave", progress: bool | None = None,
-          command: str | None = None):
+          chunk: int | None = None, balance: str = "interleave", follow: str | None = None,
+          progress: bool | None = None, command: str | None = None):
     """Simulate the structure at every point of a grid or a random sample of parameters.
 
     Parameters
@@ -918,6 +989,12 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         ``"interleave"`` (default: each task takes points spread over the whole sweep, so
         that tasks cost alike) or ``"contiguous"`` (neighbouring points together; for
         comparison, see ``benchmarks/bench_sweep.py``).
+    follow : str, optional
+        ``"up"``, ``"down"`` or ``"both"``: with one grid axis, run its values in increasing
+        (decreasing) order, each run from the previous run's final state, for branches of
+        cycles and their hysteresis; the result gains a first dimension ``direction``. After
+        an outcome of :data:`RESTART` the next run starts from ``alpha0``, ``omega0`` again.
+        The directions run side by side. Default: every point from ``alpha0``, ``omega0``.
     progress : bool, optional
         Show a progress bar (tqdm) on stderr; default when stderr is a terminal.
     command : str, optional
@@ -999,10 +1076,33 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         raise ParameterError(f"chunk = {chunk!r}; allowed: an integer >= 1 (points per task)")
     if balance not in ("interleave", "contiguous"):
         raise ParameterError(f"balance = {balance!r}; allowed: 'interleave' or 'contiguous'")
+    if follow is not None:
+        axes, outputs = _followed(axes, follow, outputs, links)
     spec = SweepSpec(structure, load, alpha0, omega0, tuple(axes), settings, outputs)
     _check_axes(spec)
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
                 chunk=chunk, balance=balance, progress=progress, command=command)
+
+
+def _followed(axes: list[Axis], follow, outputs, links: int):
+    """The axes and outputs of a followed sweep (``follow=``), checked."""
+    if follow not in ("up", "down", "both"):
+        raise ParameterError(f"follow = {follow!r}; allowed: up, down or both")
+    if len(axes) != 1 or axes[0].kind != "grid":
+        raise ParameterError(f"--follow {follow} follows one grid axis; allowed: exactly one "
+                             f"--grid and no --sample (given: {', '.join(a.spec for a in axes)})")
+    axis = axes[0]
+    if axis.name == "law" or _STATE.match(axis.name):
+        raise ParameterError(f"--follow {follow}: {axis.name} cannot be followed (each run "
+                             "starts from the previous final state); allowed: a parameter of "
+                             "the structure or the load")
+    ordered = Axis(axis.name, tuple(sorted(axis.values)), "grid", axis.spec)
+    dirs = ("up", "down") if follow == "both" else (follow,)
+    direction = Axis("direction", dirs, "direction", f"follow={follow}")
+    need = [f"final_alpha{i + 1}" for i in range(links)] + \
+        [f"final_omega{i + 1}" for i in range(links)]
+    outputs = tuple(outputs) + tuple(k for k in need if k not in outputs)
+    return [direction, ordered], outputs
 
 
 def _check_axes(spec: SweepSpec) -> None:
@@ -1013,6 +1113,8 @@ def _check_axes(spec: SweepSpec) -> None:
         if a.kind == "grid":
             base[a.name] = a.values[0]
     for a in spec.grid_axes:
+        if a.kind == "direction":
+            continue
         for v in a.values:
             vals = dict(base)
             vals[a.name] = v
@@ -1061,8 +1163,6 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
         values = {name: tmpl[name].values.copy() for name in (*spec.outputs, "done")}
     flat = {k: v.reshape(-1) for k, v in values.items()}
     pending = np.flatnonzero(~flat["done"])
-    tasks = _tasks(pending, workers if client is None else _cluster_size(client), chunk,
-                   balance)
     bar = _progress(spec.size, spec.size - pending.size, progress)
     buffered: list[dict] = []
     last = time.monotonic()
@@ -1085,14 +1185,20 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
             last = time.monotonic()
             cost[0] = last - w0
 
+    size = workers if client is None else _cluster_size(client)
     try:
-        if client is not None:
-            _run_dask(client, spec, tasks, take)
-        elif workers == 1 or len(tasks) <= 1:
-            for t in tasks:
-                take(run_points(spec, t))
-        else:
-            _run_local(spec, tasks, workers, take)
+        with _runner(spec, workers, client) as runner:
+            if spec.followed:
+                _follow(spec, flat, runner, take, chunk)
+            else:
+                tasks = _tasks(pending, size, chunk, balance)
+                if len(tasks) <= 1 and client is None:
+                    runner = _Inline(spec)
+                futures = {runner.submit(run_points, t) for t in tasks}
+                while futures:
+                    done, futures = runner.wait(futures)
+                    for f in done:
+                        take(f.result())
     finally:
         if st is not None:
             st.write(buffered)
@@ -1189,20 +1295,123 @@ def _progress(total: int, done: int, progress: bool | None):
                 disable=None if progress is None else False, dynamic_ncols=True)
 
 
-def _run_local(spec, tasks, workers, take) -> None:
-    from concurrent.futures import FIRST_COMPLETED, wait
+class _Inline:
+    """Tasks run here, one after the other (one worker, or a single task)."""
 
-    with _executor(workers) as pool:
-        futures = {pool.submit(run_points, spec, t) for t in tasks}
-        try:
-            while futures:
-                done, futures = wait(futures, return_when=FIRST_COMPLETED)
-                for f in done:
-                    take(f.result())
-        except BaseException:
-            for f in futures:
-                f.cancel()
-            raise
+    def __init__(self, spec):
+        self.spec = spec
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def submit(self, fn, *args):
+        from concurrent.futures import Future
+
+        fut = Future()
+        fut.set_result(fn(self.spec, *args))
+        return fut
+
+    def wait(self, futures):
+        return set(futures), set()
+
+
+class _Pool(_Inline):
+    """Tasks on worker processes (:func:`_executor`)."""
+
+    def __init__(self, spec, workers: int):
+        super().__init__(spec)
+        self.pool = _executor(workers)
+        self.futures: set = set()
+
+    def __exit__(self, *exc):
+        for f in self.futures:
+            f.cancel()
+        self.pool.shutdown(wait=True, cancel_futures=True)
+        return False
+
+    def submit(self, fn, *args):
+        fut = self.pool.submit(fn, self.spec, *args)
+        self.futures.add(fut)
+        return fut
+
+    def wait(self, futures):
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        done, rest = wait(futures, return_when=FIRST_COMPLETED)
+        self.futures -= done
+        return done, rest
+
+
+class _Dask(_Inline):
+    """Tasks on a Dask cluster; the sweep's definition scattered to every worker once, and a
+    task lost with its worker run again elsewhere (``retries``)."""
+
+    def __init__(self, spec, client):
+        super().__init__(spec)
+        self.client = client
+        self.remote = client.scatter(spec, broadcast=True, hash=False)
+        self.futures: set = set()
+
+    def __exit__(self, *exc):
+        if self.futures:
+            self.client.cancel(list(self.futures))
+        return False
+
+    def submit(self, fn, *args):
+        fut = self.client.submit(fn, self.remote, *args, pure=False, retries=3)
+        self.futures.add(fut)
+        return fut
+
+    def wait(self, futures):
+        from distributed import wait
+
+        done, rest = wait(list(futures), return_when="FIRST_COMPLETED")
+        self.futures -= set(done)
+        return set(done), set(rest)
+
+
+def _runner(spec, workers: int, client):
+    if client is not None:
+        return _Dask(spec, client)
+    if workers == 1:
+        return _Inline(spec)
+    return _Pool(spec, workers)
+
+
+def _follow(spec: SweepSpec, flat: dict, runner, take, chunk: int | None) -> None:
+    """A followed sweep: each direction a chain of tasks of ``chunk`` points (default 8) in
+    order, each task started from the final state of the one before; the directions run side
+    by side. Resumes after the last point done of each direction."""
+    n = len(spec.grid_axes[1].values)
+    step = chunk or 8
+    chains = {}
+    for d, direction in enumerate(spec.grid_axes[0].values):
+        order = d * n + (np.arange(n) if direction == "up" else np.arange(n)[::-1])
+        done = flat["done"][order]
+        first = int(np.argmin(done)) if not done.all() else n
+        if first < n and done[first:].any():  # not a prefix: redo from the first gap
+            flat["done"][order[first:]] = False
+        state = _state_of(spec, flat, order[first - 1]) if first > 0 else None
+        chains[direction] = [order[first:], state]
+    futures = {}
+    for direction, (rest, state) in chains.items():
+        if rest.size:
+            futures[runner.submit(run_path, rest[:step], state)] = direction
+            chains[direction][0] = rest[step:]
+    while futures:
+        done, _ = runner.wait(set(futures))
+        for f in done:
+            direction = futures.pop(f)
+            res = f.result()
+            take(res)
+            rest = chains[direction][0]
+            if rest.size:
+                state = _state_of(spec, res, len(res["index"]) - 1)
+                futures[runner.submit(run_path, rest[:step], state)] = direction
+                chains[direction][0] = rest[step:]
 
 
 def _cluster_size(client) -> int:
@@ -1210,16 +1419,3 @@ def _cluster_size(client) -> int:
         return max(1, sum(client.nthreads().values()))
     except Exception:  # noqa: BLE001 - a cluster that cannot tell: one task at a time each
         return 1
-
-
-def _run_dask(client, spec, tasks, take) -> None:
-    from distributed import as_completed
-
-    remote = client.scatter(spec, broadcast=True, hash=False)
-    futures = [client.submit(run_points, remote, t, pure=False, retries=3) for t in tasks]
-    try:
-        for fut in as_completed(futures, loop=client.loop):
-            take(fut.result())
-    except BaseException:
-        client.cancel(futures)
-        raise
