@@ -63,6 +63,9 @@ FIGURES = [
     "loci_undamped", "loci_damped", "stability_chart", "ziegler_paradox", "risultati1",
     "loop_work", "risultati2", "risultati_sim_flu", "phase_portrait", "friction",
     "risultati_sim_div", "divergence_60N_paper_ic",
+    # supplementary: the sweeps (reut.report.run_sweep_studies)
+    "sweep_chart", "sweep_branch_friction", "sweep_branch_reut", "sweep_basin",
+    "sweep_montecarlo_15N", "sweep_montecarlo_60N",
 ]
 ANIMATIONS = ["flutter_15N", "divergence_60N"]
 
@@ -527,3 +530,14 @@ def test_sigterm_ends_reproduce_through_its_clean_up():
             signal.signal(signum, handler)
     assert exc.value.signum == signal.SIGTERM and cleaned == [True]
     assert signal.getsignal(signal.SIGTERM) == before
+
+
+def test_sweeps_are_supplementary_and_in_numbers(out):
+    doc = json.loads((out / "numbers.json").read_text())
+    sw = doc["sweeps"]
+    assert set(sw) == {"chart", "branch_friction", "branch_reut", "basin", "montecarlo_15N",
+                       "montecarlo_60N"}
+    # the linear flutter load under the Reut load at the rig's c: 5.547 N (Sect. 2.2)
+    assert sw["branch_reut"]["linear_flutter_load_N"] == pytest.approx(5.547, abs=5e-4)
+    page = (out / "report.html").read_text()
+    assert page.count("Not in the paper.") >= 6

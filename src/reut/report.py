@@ -523,6 +523,136 @@ def run_coulomb_study(column=None, cases=SIMULATIONS[:3]) -> dict[str, Any]:
     return {"mu_d": mu_d, "runs": runs, "threshold_mu_s": threshold}
 
 
+#: Assumed spreads (one standard deviation, relative) of the identified hinge stiffness and
+#: viscosity for the report's Monte Carlo: the paper gives k = 0.531 N m and c = 0.012 N s
+#: without an uncertainty (App. B), so these are this project's assumption, stated as such.
+K_SPREAD, C_SPREAD = 0.05, 0.20
+
+
+def run_sweep_studies(column=None, quick=False, workers=None) -> dict[str, Any]:
+    """The report's supplementary sweeps (:func:`reut.sweep`) of the friction column.
+
+    * ``chart``: the outcomes over (P0, c) with c1 = c2 = c, and the linear flutter and
+      divergence loads of the Reut load (Sect. 2) at each c;
+    * ``branch_friction`` and ``branch_reut``: the amplitude of alpha1 against P0 swept up and
+      down, each run from the previous final state (the friction load; the ideal Reut load,
+      which shows hysteresis above its Hopf point);
+    * ``basin``: the 60 N column from initial rotations (alpha1_0, alpha2_0) at rest;
+    * ``montecarlo``: the 15 N and 60 N cases (fixed normal force R = P0 / mu_d) with mu
+      uniform over the measured 0.71 +- 0.15 (App. B; mu_s = mu_d) and k, c normal with the
+      spreads :data:`K_SPREAD`, :data:`C_SPREAD` (an assumption: the paper gives none).
+
+    Parameters
+    ----------
+    column : Column, optional
+        The rig (default ``bigoni2020``).
+    quick : bool, optional
+        Coarse grids and few draws (for tests).
+    workers : int, optional
+        Worker processes (default every core); the results do not depend on it.
+
+    Returns
+    -------
+    dict
+        ``datasets`` (name -> xarray.Dataset) and ``numbers`` (name -> JSON-ready summary).
+    """
+    from .column import Column
+    from .friction import FrictionReut
+    from .loads import Reut
+    from .sweep import sweep
+
+    col = column if column is not None else Column.preset("bigoni2020")
+    kw = dict(workers=workers, progress=False)
+    q = quick
+    ds = {}
+    ds["chart"] = sweep(col, FrictionReut(P0=1.0), (-0.2, -0.2),
+                        grid=[f"P0=2:40:{6 if q else 20}", f"c=log:1e-4:3e-2:{3 if q else 8}"],
+                        outputs=["outcome", "regime", "flutter_load", "divergence_load",
+                                 "amplitude_alpha1", "off_blade_time"], t_end=10.0, **kw)
+    ds["branch_friction"] = sweep(col, FrictionReut(P0=1.0), (-0.2, -0.2),
+                                  grid=[f"P0=1:30:{6 if q else 30}"], follow="both",
+                                  t_end=10.0, **kw)
+    ds["branch_reut"] = sweep(col, Reut(1.0), (0.01, 0.0), grid=[f"P0=4:8:{5 if q else 21}"],
+                              follow="both", t_end=20.0, **kw)
+    n = 5 if q else 13
+    ds["basin"] = sweep(col, FrictionReut(P0=60.0), None,
+                        grid=[f"alpha1_0=-0.3:0.3:{n}", f"alpha2_0=-0.3:0.3:{n}"], t_end=5.0,
+                        **kw)
+    draws = 8 if q else 100
+    mc = [f"mu=uniform:{col.mu_d - 0.15:.4g}:{col.mu_d + 0.15:.4g}",
+          f"k=normal:{col.k1:.6g}:{K_SPREAD * col.k1:.6g}",
+          f"c=normal:{col.c1:.6g}:{C_SPREAD * col.c1:.6g}"]
+    for P0, t_end in ((15.0, 10.0), (60.0, 5.0)):
+        ds[f"montecarlo_{P0:g}N"] = sweep(col, FrictionReut(R=P0 / col.mu_d), (-0.2, -0.2),
+                                          sample=mc, samples=draws, seed=2020, t_end=t_end,
+                                          **kw)
+    return {"datasets": ds, "numbers": _sweep_numbers(ds, col)}
+
+
+def _counts(ds) -> dict[str, int]:
+    vals, counts = np.unique(ds["outcome"].values.astype(str), return_counts=True)
+    return {str(v): int(c) for v, c in zip(vals, counts, strict=True)}
+
+
+def _sweep_numbers(ds, col) -> dict[str, Any]:
+    """The sweeps' figures for numbers.json (deterministic, rounded)."""
+    out: dict[str, Any] = {}
+    ch = ds["chart"]
+    out["chart"] = {"P0_N": [_round(float(ch.P0.min())), _round(float(ch.P0.max())),
+                             int(ch.sizes["P0"])],
+                    "c_N_m_s_per_rad": [_round(float(ch.c.min())), _round(float(ch.c.max())),
+                                        int(ch.sizes["c"])],
+                    "outcomes": _counts(ch),
+                    "linear_flutter_load_N": [_opt(v) for v in ch.flutter_load.isel(P0=0).values],
+                    "linear_divergence_load_N": [_opt(v) for v in
+                                                 ch.divergence_load.isel(P0=0).values]}
+    from .linear import critical_loads
+
+    flutter = critical_loads(col, "reut").first("flutter")
+    for key in ("branch_friction", "branch_reut"):
+        b = ds[key]
+        up, down = b.sel(direction="up"), b.sel(direction="down")
+        differ = [float(p) for p, u, d in zip(b.P0.values, up.outcome.values,
+                                              down.outcome.values, strict=True) if u != d]
+        both = np.isfinite(up.amplitude_alpha1.values) & np.isfinite(down.amplitude_alpha1.values)
+        gap = float(np.max(np.abs(up.amplitude_alpha1.values[both]
+                                  - down.amplitude_alpha1.values[both]))) if both.any() else None
+        cycles = [float(p) for p, o in zip(b.P0.values, down.outcome.values, strict=True)
+                  if o == "limit_cycle"]
+        below = [p for p in cycles if flutter is not None and p < flutter]
+        out[key] = {"P0_N": [_round(float(b.P0.min())), _round(float(b.P0.max())),
+                             int(b.sizes["P0"])],
+                    "linear_flutter_load_N": _opt(flutter),
+                    "cycles_below_the_flutter_load_N": [_round(p) for p in below],
+                    "outcomes_up": _counts(up), "outcomes_down": _counts(down),
+                    "P0_where_up_and_down_differ_N": [_round(p) for p in differ],
+                    "largest_amplitude_difference_rad": _opt(gap),
+                    "amplitude_alpha1_up_rad": [_opt(v) for v in up.amplitude_alpha1.values],
+                    "amplitude_alpha1_down_rad": [_opt(v) for v in
+                                                  down.amplitude_alpha1.values]}
+    ba = ds["basin"]
+    paper = ba.sel(alpha1_0=0.2, alpha2_0=0.2, method="nearest")
+    oc = ba.outcome.values.astype(str)
+    out["basin"] = {"P0_N": 60.0, "grid_rad": [-0.3, 0.3, int(ba.sizes["alpha1_0"])],
+                    "outcomes": _counts(ba),
+                    "fraction_off_blade": _round(float(np.mean(oc == "off_blade")), 4),
+                    "paper_initial_state_outcome": str(paper.outcome.values)}
+    for P0 in (15, 60):
+        m = ds[f"montecarlo_{P0}N"]
+        amp = m.amplitude_alpha1.values
+        amp = amp[np.isfinite(amp)]
+        out[f"montecarlo_{P0}N"] = {
+            "R_N": _round(P0 / col.mu_d), "draws": int(m.sizes["sample"]), "seed": 2020,
+            "mu": "uniform over mu_d +- 0.15 (App. B), mu_s = mu_d",
+            "k_relative_sd": K_SPREAD, "c_relative_sd": C_SPREAD,
+            "outcomes": _counts(m),
+            "amplitude_alpha1_rad": None if not amp.size else {
+                "mean": _round(float(np.mean(amp)), 6), "sd": _round(float(np.std(amp)), 6),
+                "p05": _round(float(np.percentile(amp, 5)), 6),
+                "p95": _round(float(np.percentile(amp, 95)), 6)}}
+    return out
+
+
 def _opt(x, digits=6):
     return None if x is None or not math.isfinite(float(x)) else _round(float(x), digits)
 
@@ -642,7 +772,7 @@ class _Figure:
 
 
 def numbers_document(entries, summary, checks, loops, column, skipped,
-                     coulomb=None) -> dict[str, Any]:
+                     coulomb=None, sweeps=None) -> dict[str, Any]:
     """The content of ``numbers.json`` (deterministic: no times, rounded floats).
 
     Parameters
@@ -663,6 +793,8 @@ def numbers_document(entries, summary, checks, loops, column, skipped,
     coulomb : dict, optional
         The runs under exact Coulomb friction (:func:`run_coulomb_study`), as
         ``exact_coulomb`` (supplementary: the paper's friction is regularised).
+    sweeps : dict, optional
+        The supplementary sweeps' figures (:func:`run_sweep_studies`), as ``sweeps``.
 
     Returns
     -------
@@ -682,6 +814,7 @@ def numbers_document(entries, summary, checks, loops, column, skipped,
         "simulations": summary,
         "loop_work": loops,
         **({"exact_coulomb": coulomb} if coulomb else {}),
+        **({"sweeps": sweeps} if sweeps else {}),
     }
 
 
@@ -1003,6 +1136,14 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
         done("simulation figures", t0)
     else:
         done("simulation figures", t0, " (skipped: no simulations)")
+    sweeps: dict[str, Any] = {}
+    if trajectories and rig.mu_d is not None and rig.v_p is not None:
+        t0 = time.perf_counter()  # part of stage 4
+        studies = run_sweep_studies(rig, quick=quick)
+        sweeps = studies["numbers"]
+        _sweep_figures(studies["datasets"], sweeps, fig_out)
+        done("sweeps", t0, f" ({sum(d['outcome'].size for d in studies['datasets'].values())} "
+                           "runs, supplementary figures)")
 
     # 5. animations ------------------------------------------------------------------------------
     t0 = stage(5, "animations")
@@ -1038,7 +1179,8 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
     from ._io import write_atomic
 
     res.entries = entries
-    doc = numbers_document(entries, summary, checks, loops, rig, res.skipped, coulomb)
+    doc = numbers_document(entries, summary, checks, loops, rig, res.skipped, coulomb,
+                           sweeps)
     write_atomic(work / "numbers.json",
                  json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
     page = render_html(doc, entries, figures, anims, work, res.skipped)
@@ -1194,6 +1336,73 @@ def _stick_text(rec) -> str:
             f"the contact stays on the blade, at least {rec['contact_margin'] * 1e3:.1f} mm "
             "from its ends")
     return ("; ".join(parts) + " (docs/dynamics.md).") if parts else ""
+
+
+def _sweep_figures(datasets, numbers, fig_out) -> None:
+    """The supplementary figures of the sweeps (:func:`run_sweep_studies`)."""
+    from .plot import plot_sweep
+
+    ch = numbers["chart"]
+    fig_out(plot_sweep(datasets["chart"], title="Friction column: outcomes over (c, P0), "
+                                                "linear critical loads over them"),
+            "sweep_chart", "Supplementary: the nonlinear stability chart",
+            f"Outcome of 10-s runs of the friction column from alpha1 = alpha2 = -0.2 rad at "
+            f"rest over P0 (rows) and c1 = c2 = c (columns, logarithmic); the lines are the "
+            f"linear flutter (solid) and divergence (dashed) loads of the Reut load at each c "
+            f"(Sect. 2). Outcomes: {_fmt_counts(ch['outcomes'])}. Not in the paper.",
+            "supplementary, Sect. 2.2 and 3")
+    for key, what in (("branch_friction", "the friction load"),
+                      ("branch_reut", "the ideal Reut load")):
+        b = numbers[key]
+        differ = b["P0_where_up_and_down_differ_N"]
+        below = b["cycles_below_the_flutter_load_N"]
+        fl = b["linear_flutter_load_N"]
+        if below:
+            hyst = (f"cycles persist below the linear flutter load {fl:.4g} N, at P0 = "
+                    f"{', '.join(f'{p:g}' for p in below)} N: hysteresis")
+        elif differ:
+            hyst = (f"up and down differ at P0 = {', '.join(f'{p:g}' for p in differ)} N, all "
+                    f"above the linear flutter load {fl:.4g} N, where the straight state is "
+                    "unstable: swept up, the runs start from the nearly straight end of a run "
+                    "that decayed and do not grow onto the cycle within the run, so this is "
+                    "slow growth, not hysteresis (no cycle is found below the flutter load)")
+        else:
+            hyst = "up and down agree at every load: no hysteresis"
+        fig_out(plot_sweep(datasets[key], title=f"Amplitude of alpha1 against P0, {what}, "
+                                                "swept up and down"),
+                f"sweep_{key}", f"Supplementary: the branch of cycles under {what}",
+                f"Limit-cycle amplitude of alpha1 against P0 [N] swept up (filled circles) and "
+                f"down (hollow squares), each run from the final state of the one before "
+                f"(a run that leaves the blade is followed by one from the start state); the "
+                f"ticks along the bottom mark the runs without a cycle, by outcome; {hyst}. "
+                "Not in the paper.", "supplementary, Sect. 3")
+    ba = numbers["basin"]
+    fig_out(plot_sweep(datasets["basin"], title="60 N: outcome against the initial rotations"),
+            "sweep_basin", "Supplementary: from which initial states the 60 N column leaves "
+                           "the blade",
+            f"Outcome of 5-s runs under the 60 N friction load from rest at (alpha1_0, "
+            f"alpha2_0) [rad]; {100 * ba['fraction_off_blade']:.0f} % of the states leave the "
+            f"blade, the paper's (0.2, 0.2) rad gives {ba['paper_initial_state_outcome']} "
+            f"(compare Fig. 7). Outcomes: {_fmt_counts(ba['outcomes'])}. Not in the paper.",
+            "supplementary, Fig. 7")
+    for P0 in (15, 60):
+        m = numbers[f"montecarlo_{P0}N"]
+        a = m["amplitude_alpha1_rad"]
+        amp = (f"limit-cycle amplitude {a['mean']:.3f} +- {a['sd']:.3f} rad (5-95 %: "
+               f"{a['p05']:.3f}-{a['p95']:.3f})" if a else "no limit cycle")
+        fig_out(plot_sweep(datasets[f"montecarlo_{P0}N"],
+                           title=f"Monte Carlo at R = {m['R_N']:.4g} N (P0 = {P0} N at mu_d)"),
+                f"sweep_montecarlo_{P0}N", f"Supplementary: the spread of outcomes at {P0} N",
+                f"{m['draws']} draws (seed {m['seed']}) of mu uniform over 0.71 +- 0.15 (the "
+                f"measured spread, App. B; mu_s = mu_d), k and c normal with relative standard "
+                f"deviations {m['k_relative_sd']:g} and {m['c_relative_sd']:g} (assumed: the "
+                f"paper gives none), at the normal force R = {m['R_N']:.4g} N; outcomes "
+                f"{_fmt_counts(m['outcomes'])}; {amp}. Not in the paper.",
+                "supplementary, App. B")
+
+
+def _fmt_counts(counts: dict[str, int]) -> str:
+    return ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in counts.items())
 
 
 def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
