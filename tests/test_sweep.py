@@ -306,6 +306,11 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
         assert procs[2].poll() is not None, "the worker was not killed during the sweep"
         assert time.monotonic() - t0 > 1.5, "the sweep ended before the worker was killed"
         xr.testing.assert_identical(local, remote)  # bit for bit
+        # a followed sweep: chains of tasks, each from the last state of the one before
+        fkw = dict(grid=["P0=6:7:3"], follow="both", t_end=3.0, chunk=1)
+        xr.testing.assert_identical(
+            sweep(RIG, Reut(1.0), (0.01, 0.0), workers=1, **fkw),
+            sweep(RIG, Reut(1.0), (0.01, 0.0), client=client, **fkw))
         client.close()
     finally:
         for p in procs:

@@ -1354,6 +1354,7 @@ class _Dask(_Inline):
         self.client = client
         self.remote = client.scatter(spec, broadcast=True, hash=False)
         self.futures: set = set()
+        self.queue = None
 
     def __exit__(self, *exc):
         if self.futures:
@@ -1361,16 +1362,20 @@ class _Dask(_Inline):
         return False
 
     def submit(self, fn, *args):
+        from distributed import as_completed
+
         fut = self.client.submit(fn, self.remote, *args, pure=False, retries=3)
         self.futures.add(fut)
+        if self.queue is None:  # one iterator over every task (distributed's own wait()
+            self.queue = as_completed([fut], loop=self.client.loop)  # needs a default client)
+        else:
+            self.queue.add(fut)
         return fut
 
     def wait(self, futures):
-        from distributed import wait
-
-        done, rest = wait(list(futures), return_when="FIRST_COMPLETED")
-        self.futures -= set(done)
-        return set(done), set(rest)
+        done = next(self.queue)
+        self.futures.discard(done)
+        return {done}, set(futures) - {done}
 
 
 def _runner(spec, workers: int, client):
