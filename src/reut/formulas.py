@@ -9,17 +9,17 @@ Equation numbers are those of the published article (the LaTeX label of the sour
 brackets, for the reader of ``shared/paper``):
 
 :func:`undamped_flutter_interval`
-    Eq. (21) [kaz]: the undamped flutter interval for a general mass matrix [N].
+    Eq. (21): the undamped flutter interval for a general mass matrix [N].
 :func:`undamped_flutter_interval_heavy`
-    Eq. (22) [fluttazz]: the same for the heavy bars and blade [k/l].
+    Eq. (22): the same for the heavy bars and blade [k/l].
 :func:`undamped_flutter_interval_massless_blade`
-    Eq. (23) [flot]: massless blade, (36 -+ 4 sqrt 7)/10 [k/l].
+    Eq. (23): massless blade, (36 -+ 4 sqrt 7)/10 [k/l].
 :func:`hurwitz_flutter_bound`
-    Eq. (26)_3 [hur] solved for P: the damped flutter load, general mass matrix [N].
+    Eq. (26)_3 solved for P: the damped flutter load, general mass matrix [N].
 :func:`damped_flutter_load_heavy`
-    Eq. (28) [pernac]: the same for the heavy bars and blade [N].
+    Eq. (28): the same for the heavy bars and blade [N].
 :func:`damped_flutter_load_massless_blade`
-    Eq. (29) [paradosso]: massless blade, 74/45 k/l + 1.2 c^2/(rho l^4) [N].
+    Eq. (29): massless blade, 74/45 k/l + 1.2 c^2/(rho l^4) [N].
 :func:`dead_bifurcation_loads`
     App. A: the dead load's quasi-static bifurcations, (3 -+ sqrt 5)/2 [k/l].
 :func:`contact_bifurcation_loads`

@@ -16,7 +16,7 @@ Figures (Bigoni & Misseroni 2020):
 * :func:`plot_thresholds` -- Fig. 8: predicted intervals Eq. (34) and the rig's
   measured thresholds.
 * :func:`plot_history` -- Fig. 9: the head's transverse displacement against time.
-* :func:`plot_snapshots` -- Fig. 6 / risultati_sim_div: drawings of the
+* :func:`plot_snapshots` -- Figs. 6 and 7: drawings of the
   deformed column, the head's track in yellow.
 * :func:`plot_phase` -- phase portrait of the limit cycle.
 * :func:`plot_friction` -- friction force and stick/slip against time.
@@ -773,7 +773,7 @@ def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
 def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, title=None):
     """Sequence of drawings of the deformed column, the head's track in yellow.
 
-    Fig. 6 and risultati_sim_div: bars (black), blade (grey), its contact
+    Figs. 6 and 7: bars (black), blade (grey), its contact
     point with the cylinder (red), the cylinder (shaded band along the e1 axis) and the track
     of the head v (yellow) up to each instant.
 

@@ -1239,7 +1239,7 @@ def _linear_captions(rig, by_id, checks, blade, col_loops, pc_blade, P_loop, d_l
             "Flutter load against the hinge viscosity c1 = c2 = c. As c -> 0 it tends to a limit "
             "(open dot) below the undamped flutter load (dashed): for the massless blade "
             f"{pc_blade.limit_flutter_load / unit:.4g} k/l against "
-            f"{pc_blade.undamped_flutter_load / unit:.4g} k/l (Eq. (29), flot print "
+            f"{pc_blade.undamped_flutter_load / unit:.4g} k/l (Eqs. (29) and (23) print "
             "74/45 = 1.644 and 2.542)."),
         "risultati1": (
             "Predicted flutter and divergence thresholds of the viscoelastic (squares) and "
@@ -1442,7 +1442,7 @@ def _simulation_figures(rig, trajectories, summary, fig_out) -> None:
                                     "(shaded: stick)"),
                 "friction", "Friction force and stick/slip",
                 "The load transmitted by friction, P = R mu(v_rel), and the relative velocity "
-                "of blade and cylinder (Eq. (32), catzone); shaded: stick, where the "
+                "of blade and cylinder (Eqs. (32), (33)); shaded: stick, where the "
                 "regularised law is inside |v_rel| < eps v_p.", "Eqs. (32), (33)")
     div = trajectories.get("divergence_60N")
     if div is not None:
