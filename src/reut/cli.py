@@ -27,8 +27,8 @@ __all__ = ["main", "add_column_options", "column_from_args", "structure_from_arg
            "rig_from_args", "write_atomic", "dump_json", "finite", "integer"]
 
 #: Modules that add subcommands, in the order they appear in ``reut --help``.
-COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_sweep", "reut.cli_report",
-                   "reut.cli_identify")
+COMMAND_MODULES = ("reut.cli_linear", "reut.cli_simulate", "reut.cli_sweep", "reut.cli_cycles",
+                   "reut.cli_report", "reut.cli_identify")
 
 
 class CLIError(ReutError):

@@ -62,6 +62,7 @@ __all__ = [
     "column_points",
     "OUTCOME_COLORS",
     "plot_sweep",
+    "plot_cycles",
     "save",
 ]
 
@@ -1328,6 +1329,74 @@ def _plot_samples(ds, var, outcome, title):
         ax1.set_title(f"{var}: {vals.size} finite values")
         if title:
             fig.suptitle(title)
+    return fig
+
+
+def plot_cycles(branch, sweep=None, marks=(), title: str | None = None):
+    """Amplitude of alpha_1 and period against the load along a branch of periodic orbits.
+
+    Parameters
+    ----------
+    branch : reut.cycles.CycleBranch
+        The branch (:func:`reut.cycles.continue_cycles`).
+    sweep : xarray.Dataset, optional
+        A sweep over ``P0`` (:func:`reut.sweep`) whose limit-cycle amplitudes are drawn over
+        the branch (open circles), swept up and down if it was followed.
+    marks : sequence of (float, float, str), optional
+        Points ``(P [N], amplitude [rad], label)`` to mark (e.g. the paper's 15 N cycle).
+    title : str, optional
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Stable orbits solid, unstable dashed; the Hopf point and the bifurcations marked.
+    """
+    fig, axes = _new_figure(1, 2, figsize=(8.4, 3.6))
+    ax, bx = axes[0]
+    o = branch.orbits
+    P = np.array([x.P for x in o])
+    A = np.array([x.amplitudes[0] for x in o])
+    T = np.array([x.period for x in o])
+    st = np.array([x.stable for x in o])
+    with _rc():
+        for k in range(len(o) - 1):
+            style = "-" if st[k] and st[k + 1] else "--"
+            for axis, y in ((ax, A), (bx, T)):
+                axis.plot(P[k:k + 2], y[k:k + 2], style, color="#0072B2", lw=1.6)
+        from matplotlib.lines import Line2D
+
+        handles = [Line2D([], [], color="#0072B2", lw=1.6, label="stable cycles"),
+                   Line2D([], [], color="#0072B2", lw=1.6, ls="--", label="unstable cycles")]
+        h = branch.hopf
+        if h is not None:
+            ax.plot([h.P], [0.0], "o", color="k", ms=5)
+            handles.append(Line2D([], [], marker="o", color="k", ls="", ms=5,
+                                  label=f"Hopf {h.P:.4g} N ({h.criticality})"))
+        for b in branch.bifurcations:
+            i = b["between"][0]
+            ax.plot([P[i]], [A[i]], "D", color="#D55E00", ms=5)
+        if branch.bifurcations:
+            handles.append(Line2D([], [], marker="D", color="#D55E00", ls="", ms=5,
+                                  label="fold / bifurcation"))
+        if sweep is not None and "amplitude_alpha1" in sweep and "P0" in sweep.dims:
+            dirs = list(sweep["direction"].values) if "direction" in sweep.dims else [None]
+            for d in dirs:
+                sel = sweep if d is None else sweep.sel(direction=d)
+                ax.plot(sel["P0"].values, sel["amplitude_alpha1"].values,
+                        "o" if d != "down" else "s", mfc="none", color="0.35", ms=4)
+            handles.append(Line2D([], [], marker="o", mfc="none", color="0.35", ls="",
+                                  label="simulations (sweep)"))
+        for Pm, Am, label in marks:
+            ax.plot([Pm], [Am], "*", color="#CC79A7", ms=11, zorder=5)
+            handles.append(Line2D([], [], marker="*", color="#CC79A7", ls="", ms=11,
+                                  label=label))
+        ax.set_xlabel("P [N]")
+        ax.set_ylabel("amplitude of alpha1 [rad]")
+        bx.set_xlabel("P [N]")
+        bx.set_ylabel("period [s]")
+        ax.legend(handles=handles, fontsize=7, loc="lower right")
+        fig.suptitle(title or "Branch of limit cycles")
     return fig
 
 

@@ -1,0 +1,185 @@
+"""Subcommand of the limit cycles: ``reut cycles``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import textwrap
+
+from .cli import add_column_options, dump_json, finite, integer, rig_from_args, structure_from_args
+from .errors import ParameterError
+
+_EPILOG = """\
+examples:
+  reut cycles --load reut --from-hopf --to 7 --out branch.png
+  reut cycles --load friction --from-hopf --to 15 --json
+  reut cycles --load friction --from-simulation --P0 15 --alpha0 -0.2 -0.2 --to 6
+  reut cycles --load reut --from-hopf --to 7 --sweep branch.zarr --out branch.png
+
+The Hopf point is the stable -> flutter transition of the linearised structure (the friction
+load linearised as the Reut load at P0), with the first Lyapunov coefficient of the nonlinear
+equations: supercritical (l1 < 0: a small stable cycle grows from it) or subcritical. The
+branch is continued by shooting (Newton, the monodromy matrix by differences of compiled flows)
+and pseudo-arclength steps; each row gives P [N], period [s], amplitude_alpha1.. [rad] (half
+peak-to-peak), the Floquet multipliers as [re, im] pairs (the trivial one first: its distance
+from 1 measures the accuracy), and stable. Folds of cycles, period doubling and Neimark-Sacker
+points are reported between rows. The branch ends at --to, where an orbit leaves the blade
+(|c| = l3/2), or where the steps collapse. Exit status: 0, 1 when no orbit converges, 2 on bad
+input.
+"""
+
+
+def register(sub) -> None:
+    """Add ``cycles`` to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "cycles",
+        help="Hopf points with their criticality, and the branch of limit cycles with Floquet "
+        "multipliers [SI units]",
+        description=textwrap.fill(
+            "Find the Hopf points of the straight column (or chain) with their first Lyapunov "
+            "coefficient, and continue the branch of periodic orbits (flutter cycles) in the "
+            "load, from the Hopf point or from a simulated cycle, with the Floquet multipliers "
+            "and the stability of each orbit. All quantities SI.", 79),
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_column_options(p)
+    g = p.add_argument_group("load and start")
+    g.add_argument("--load", required=True, choices=("friction", "reut", "ziegler", "dead",
+                                                     "contact"),
+                   help="friction (regularised law), or an ideal load at constant P")
+    g.add_argument("--law", default="martins", choices=("martins", "tanh", "stribeck"),
+                   help="friction law (regularised; the exact coulomb law has no smooth cycle "
+                   "branch)")
+    how = g.add_mutually_exclusive_group(required=True)
+    how.add_argument("--from-hopf", action="store_true",
+                     help="start on the small cycle next to the (first) Hopf point")
+    how.add_argument("--from-simulation", action="store_true",
+                     help="start on the cycle a simulation at --P0 from --alpha0 settles on")
+    g.add_argument("--hopf", type=integer("--hopf"), default=1, metavar="K",
+                   help="which Hopf point, counted from the lowest load (default 1)")
+    g.add_argument("--P0", type=finite("--P0", "N"), default=None, metavar="NEWTONS",
+                   help="--from-simulation: the load of the simulated cycle [N]")
+    g.add_argument("--alpha0", nargs="+", type=finite("--alpha0", "rad"), default=None,
+                   metavar="A", help="--from-simulation: initial rotations [rad]")
+    g.add_argument("--t-end", type=finite("--t-end", "s"), default=60.0, metavar="SECONDS",
+                   help="--from-simulation: length of the simulation [s] (default 60)")
+    g.add_argument("--to", type=finite("--to", "N"), default=None, metavar="NEWTONS",
+                   help="continue to this load [N] (default: twice the Hopf load, or twice "
+                   "--P0)")
+    g.add_argument("--max-points", type=integer("--max-points"), default=200, metavar="N",
+                   help="largest number of orbits (default 200)")
+    o = p.add_argument_group("output")
+    o.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    o.add_argument("--out", metavar="FIG.png", help="write the branch's figure (.png .svg .pdf)")
+    o.add_argument("--sweep", metavar="NAME.zarr|NAME.nc",
+                   help="a sweep over P0 (reut sweep --out) to draw over the branch")
+    o.add_argument("--data", metavar="NAME.nc", help="write the branch as NetCDF (xarray)")
+    p.set_defaults(func=run_cycles)
+
+
+def _load(args, rig):
+    from .friction import FrictionReut
+    from .loads import LOADS
+
+    if rig and args.load != "friction":
+        raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
+                             "allowed with --load friction only")
+    if args.load == "friction":
+        return FrictionReut(P0=1.0, law=args.law, **rig)
+    if args.law != "martins":
+        raise ParameterError(f"--law {args.law} applies to --load friction only")
+    return LOADS[args.load](1.0)
+
+
+def run_cycles(args: argparse.Namespace) -> int:
+    """``reut cycles``: the Hopf point, the branch, the figure."""
+    from ._io import check_output
+    from .cycles import continue_cycles, hopf_points, orbit_from_hopf, orbit_from_simulation
+
+    structure = structure_from_args(args)
+    load = _load(args, rig_from_args(args))
+    links = structure.links if hasattr(structure, "links") else 2
+    if args.out is not None:
+        out = check_output(args.out, "--out", ("png", "svg", "pdf"))
+    if args.data is not None:
+        check_output(args.data, "--data", ("nc",))
+    if args.max_points < 2:
+        raise ParameterError(f"--max-points {args.max_points}; allowed: 2 or more")
+    sweep = _open_sweep(args.sweep) if args.sweep is not None else None
+    hopfs = hopf_points(structure, load)
+    hopf = None
+    if args.from_hopf:
+        if args.P0 is not None or args.alpha0 is not None:
+            raise ParameterError("--P0 and --alpha0 start a simulation: allowed with "
+                                 "--from-simulation only")
+        if not hopfs:
+            raise ParameterError(f"the straight state has no stable -> flutter transition "
+                                 f"under the {load.name} load; allowed: a load with flutter, "
+                                 "e.g. --load reut")
+        if not 1 <= args.hopf <= len(hopfs):
+            raise ParameterError(f"--hopf {args.hopf}; allowed: 1 to {len(hopfs)} (the Hopf "
+                                 f"points at {', '.join(f'{h.P:.6g}' for h in hopfs)} N)")
+        hopf = hopfs[args.hopf - 1]
+        to = args.to if args.to is not None else 2 * hopf.P
+        side = 1.0 if to > hopf.P else -1.0
+        slope_ok = hopf.predicted_amplitudes(hopf.P + side * 1e-3 * max(1.0, abs(hopf.P)))
+        if slope_ok is None:
+            raise ParameterError(f"--to {to:g} N: the {hopf.criticality} Hopf point at "
+                                 f"{hopf.P:.6g} N has no small cycle on that side; allowed: "
+                                 f"--to on the other side of {hopf.P:.6g} N")
+        # close enough that the small cycle stays out of the friction band, then continued
+        dP = side * 1e-3 * max(1.0, abs(hopf.P))
+        start = orbit_from_hopf(structure, load, hopf, hopf.P + dP)
+    else:
+        if args.P0 is None or args.alpha0 is None:
+            raise ParameterError("--from-simulation needs --P0 NEWTONS and --alpha0 A1 .. AN")
+        if len(args.alpha0) != links:
+            raise ParameterError(f"--alpha0 has {len(args.alpha0)} values; allowed: {links}, "
+                                 "one per link [rad]")
+        to = args.to if args.to is not None else 2 * args.P0
+        start = orbit_from_simulation(structure, load, args.P0, tuple(args.alpha0),
+                                      t_end=args.t_end)
+        hopf = hopfs[0] if hopfs else None
+    branch = continue_cycles(structure, load, start, to, hopf=hopf, max_points=args.max_points)
+    doc = branch.to_dict()
+    doc["hopf_points"] = [h.to_dict() for h in hopfs]
+    if args.data is not None:
+        from ._io import write_atomic
+
+        write_atomic(args.data, bytes(branch.to_xarray().to_netcdf(engine="scipy")))
+    if args.out is not None:
+        from .plot import plot_cycles, save
+
+        fig = plot_cycles(branch, sweep=sweep, title=f"Cycles under the {load.name} load")
+        save(fig, out, formats=(out.suffix.lower().lstrip("."),))
+    if args.json:
+        sys.stdout.write(dump_json(doc))
+        return 0
+    lines = []
+    for h in hopfs:
+        lines.append(f"Hopf point: P = {h.P:.6g} N, omega = {h.omega:.6g} rad/s, first Lyapunov "
+                     f"coefficient {h.first_lyapunov:.4g} 1/s: {h.criticality}; amplitude of "
+                     f"alpha1 ~ sqrt({h.amplitude_slopes[0]:.4g} rad^2/N (P - P_H))")
+    lines.append(f"branch: {len(branch.orbits)} orbits; {branch.stop_reason}")
+    n = len(branch.orbits[0].amplitudes)
+    lines.append("P [N],period [s]," + ",".join(f"amplitude_alpha{i + 1} [rad]"
+                                                for i in range(n))
+                 + ",stable,largest nontrivial |multiplier| [-],|trivial - 1| [-]")
+    for x in branch.orbits:
+        big = max(abs(z) for z in x.floquet[1:]) if len(x.floquet) > 1 else float("nan")
+        lines.append(f"{x.P:.6g},{x.period:.6g}," + ",".join(f"{a:.6g}" for a in x.amplitudes)
+                     + f",{x.stable},{big:.4g},{x.trivial_error:.2g}")
+    for b in branch.bifurcations:
+        lines.append(f"{b['type']} near P = {b['P']:.6g} N (between rows {b['between'][0] + 1} "
+                     f"and {b['between'][1] + 1})")
+    if args.out is not None:
+        lines.append(f"wrote {args.out}")
+    if args.data is not None:
+        lines.append(f"wrote {args.data}")
+    sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+def _open_sweep(source):
+    from .cli_report import _open_sweep as open_sweep
+
+    return open_sweep(source)

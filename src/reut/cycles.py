@@ -1,0 +1,732 @@
+"""Limit cycles as objects: Hopf points and their criticality, periodic orbits, their branches.
+
+* :func:`hopf_points`: at every stable -> flutter transition of the linearised structure
+  (:func:`reut.critical_loads`, a pair ``+-i w`` through the imaginary axis) the first Lyapunov
+  coefficient ``l1`` of the nonlinear equations (Kuznetsov 2004, *Elements of Applied
+  Bifurcation Theory*, Eq. (3.20)), computed from the Taylor coefficients of the vector field
+  to third order (:mod:`reut._jets`, exact to rounding), the verdict (``l1 < 0``
+  supercritical: a small stable cycle grows from the Hopf point; ``l1 > 0`` subcritical), and
+  the normal form's prediction of the emerging cycle's amplitudes, ``a_j = 2 |q_j| sqrt(mu'
+  (P - P_H) / (-w l1))``.
+* :func:`periodic_orbit`: a periodic orbit by single shooting on the compiled integrator:
+  Newton on ``phi(x0, T) - x0 = 0`` with the phase condition ``(x0 - x_ref) . f(x_ref) = 0``;
+  the monodromy matrix ``d phi / d x0`` by central differences of flows run in one compiled
+  batch (:meth:`reut.integrate.CompiledMethod.integrate_batch`) at a tight tolerance, its
+  eigenvalues the Floquet multipliers (the trivial one, 1 on an exact orbit, is reported as a
+  measure of the accuracy).
+* :func:`continue_cycles`: pseudo-arclength continuation of the branch in the load (secant
+  predictor, Newton corrector with the arclength condition, step halved on failure and grown
+  after easy steps), detecting folds of cycles (the load's component of the tangent changes
+  sign), period doubling (a multiplier through -1) and Neimark-Sacker points (a complex pair
+  through the unit circle); the branch ends where an orbit leaves the blade.
+
+Why shooting, not collocation: the vector field exists only as compiled code and its Jacobian
+(:mod:`reut._physics`), and the compiled integrator already handles the stiff friction band
+with Rodas5P; collocation would need the equations again in a boundary-value solver (scipy's
+``solve_bvp`` is a Python loop, and knows nothing of the band). The friction load is only C1 at
+the band's edges, which Newton tolerates; its Hopf point and ``l1`` are those of the Reut load
+at ``P0``, since the friction law is flat outside the band where the straight state lies.
+
+Why hand-written: no maintained Python package continues periodic orbits (MatCont, AUTO-07p and
+BifurcationKit.jl are not pip packages, and scipy has none).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import ConvergenceError, ParameterError
+
+__all__ = ["HopfPoint", "PeriodicOrbit", "CycleBranch", "hopf_points", "first_lyapunov",
+           "periodic_orbit", "orbit_from_hopf", "orbit_from_simulation", "continue_cycles"]
+
+#: |l1| below this fraction of the size of its terms counts as zero (a degenerate Hopf point).
+DEGENERATE = 1e-9
+#: Relative tolerance of the flows of the shooting method.
+SHOOT_RTOL = 1e-11
+
+
+# -- the vector field at a load -----------------------------------------------------------------
+def _load_at(load, P: float):
+    """The load ``load`` with its magnitude (``P`` [N], ``P0`` [N] for the friction load) set."""
+    import dataclasses
+
+    from .friction import FrictionReut
+
+    if isinstance(load, FrictionReut):
+        return dataclasses.replace(load, P0=float(P), R=None)
+    return type(load)(float(P))
+
+
+def _params(structure, load, P: float) -> np.ndarray:
+    from .system import pack
+
+    return np.ascontiguousarray(pack(structure, _load_at(load, P)), dtype=float)
+
+
+def _jacobian(p, x) -> np.ndarray:
+    from . import _physics
+
+    m = 2 * int(p[0])
+    jac = np.empty(m * m)
+    _physics.jacobian(p, np.asarray(x, dtype=float), jac, np.empty(_physics.workspace_size(m // 2)))
+    return jac.reshape(m, m)
+
+
+def _field(p, x) -> np.ndarray:
+    from . import _physics
+
+    m = 2 * int(p[0])
+    f = np.empty(m)
+    _physics.rhs(p, np.asarray(x, dtype=float), f, np.empty(_physics.workspace_size(m // 2)))
+    return f
+
+
+# -- Hopf points ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HopfPoint:
+    """A Hopf point of the straight state and its criticality.
+
+    Attributes
+    ----------
+    P : float
+        The load of the stable -> flutter transition [N].
+    omega : float
+        Angular frequency of the pair ``+-i omega`` there [rad/s].
+    first_lyapunov : float
+        The first Lyapunov coefficient ``l1`` [1/s, for the state in rad and rad/s with the
+        eigenvector normalised to ``<q, q> = 1``].
+    criticality : str
+        ``"supercritical"`` (``l1 < 0``), ``"subcritical"`` (``l1 > 0``) or ``"degenerate"``.
+    dmu_dP : float
+        ``d Re(lambda) / dP`` of the crossing pair [1/(s N)].
+    amplitude_slopes : tuple of float
+        ``d(a_j^2) / dP`` of the emerging cycle's amplitudes of ``alpha_1..alpha_N``
+        [rad^2/N]: ``a_j ~ sqrt(slope_j (P - P_H))``, on the side of ``P`` where it is real.
+    eigenvector : tuple of complex
+        ``q``, ``A q = i omega q``, ``<q, q> = 1``.
+    """
+
+    P: float
+    omega: float
+    first_lyapunov: float
+    criticality: str
+    dmu_dP: float
+    amplitude_slopes: tuple[float, ...]
+    eigenvector: tuple[complex, ...] = field(repr=False)
+
+    def predicted_amplitudes(self, P: float) -> tuple[float, ...] | None:
+        """The normal form's amplitudes of ``alpha_1..alpha_N`` [rad] at the load ``P`` [N],
+        None on the side where no small cycle exists (or at a degenerate point)."""
+        d = (float(P) - self.P)
+        if self.criticality == "degenerate" or any(s * d < 0 for s in self.amplitude_slopes):
+            return None
+        return tuple(math.sqrt(s * d) for s in self.amplitude_slopes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``P``, ``omega``, ``first_lyapunov``, ``criticality``, ``dmu_dP``,
+        ``amplitude_slopes``, with units."""
+        return {"P": self.P, "omega": self.omega, "first_lyapunov": self.first_lyapunov,
+                "criticality": self.criticality, "dmu_dP": self.dmu_dP,
+                "amplitude_slopes": list(self.amplitude_slopes),
+                "units": {"P": "N", "omega": "rad/s", "first_lyapunov": "1/s",
+                          "dmu_dP": "1/(s N)", "amplitude_slopes": "rad^2/N"}}
+
+
+def first_lyapunov(A, taylor, omega: float | None = None):
+    """The first Lyapunov coefficient of a Hopf point of ``x' = f(x)`` at ``x0``.
+
+    Kuznetsov (2004), Eq. (3.20): ``l1 = Re[<p, C(q, q, qb)> - 2 <p, B(q, A^-1 B(q, qb))> +
+    <p, B(qb, (2 i w - A)^-1 B(q, q))>] / (2 w)`` with ``A q = i w q``, ``A^T p = -i w p``,
+    ``<q, q> = <p, q> = 1``, ``<a, b> = conj(a) . b``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, m)
+        The Jacobian at ``x0``.
+    taylor : callable
+        ``taylor(u)``: the Taylor coefficients of ``f(x0 + t u)`` for a complex direction
+        ``u``, rows ``t^0 .. t^3`` (:func:`reut._jets.taylor`).
+    omega : float, optional
+        The frequency [rad/s]; default the eigenvalue of ``A`` with the smallest ``|Re|``
+        among those with ``Im > 0``.
+
+    Returns
+    -------
+    tuple
+        ``(l1, omega, q, p, scale)``: ``scale`` the size of the terms of ``l1`` (for the
+        degeneracy test).
+    """
+    A = np.asarray(A, dtype=float)
+    lam, V = np.linalg.eig(A)
+    if omega is None:
+        up = [k for k in range(lam.size) if lam[k].imag > 0]
+        if not up:
+            raise ConvergenceError("no pair of complex eigenvalues: not a Hopf point")
+        k = min(up, key=lambda j: abs(lam[j].real))
+    else:
+        k = int(np.argmin(abs(lam - 1j * omega)))
+    w = float(lam[k].imag)
+    q = V[:, k] / np.linalg.norm(V[:, k])
+    lt, W = np.linalg.eig(A.T)
+    p = W[:, int(np.argmin(abs(lt + 1j * w)))]
+    p = p / np.conj(np.vdot(p, q))  # <p, q> = conj(p) . q = 1
+
+    def B(x, y):
+        return 2.0 * (taylor(x + y)[2] - taylor(x - y)[2]) / 4.0
+
+    def c3(u):
+        return 6.0 * taylor(u)[3]
+
+    qb = np.conj(q)
+    Cqqqb = (c3(q + qb) - c3(q - qb) - 2.0 * c3(qb)) / 6.0
+    Bqqb = B(q, qb)
+    Bqq = B(q, q)
+    m = A.shape[0]
+    t1 = np.vdot(p, Cqqqb)
+    t2 = -2.0 * np.vdot(p, B(q, np.linalg.solve(A, Bqqb)))
+    t3 = np.vdot(p, B(qb, np.linalg.solve(2j * w * np.eye(m) - A, Bqq)))
+    l1 = float((t1 + t2 + t3).real / (2.0 * w))
+    scale = float((abs(t1) + abs(t2) + abs(t3)) / (2.0 * w))
+    return l1, w, q, p, scale
+
+
+def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
+    """Every stable -> flutter transition of the straight state, with its criticality.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure (any N).
+    load : Load or FrictionReut
+        An ideal load (its ``P`` unused) or the regularised friction load (the Hopf points are
+        those of the Reut load at ``P0``: the friction law is flat where the straight state
+        slides); the exact Coulomb law has no smooth Hopf point and is refused.
+    P_range : tuple of float, optional
+        ``(Pmin, Pmax)`` [N] searched (:func:`reut.critical_loads`' default otherwise).
+
+    Returns
+    -------
+    tuple of HopfPoint
+        Ascending in ``P``.
+
+    Raises
+    ------
+    ParameterError
+        For the exact Coulomb law, or a structure without the load's blade.
+    """
+    from . import _jets
+    from .linear import critical_loads
+    from .system import as_chain
+
+    as_chain(structure)
+    if getattr(load, "law", None) == "coulomb":
+        raise ParameterError("the exact coulomb law switches between stick and slip: its "
+                             "vector field has no derivatives at the straight state; allowed: "
+                             "a regularised law (martins, tanh, stribeck) or an ideal load")
+    lin = "reut" if load.name == "friction" else load.name
+    cl = critical_loads(structure, lin, P_range)
+    out = []
+    for t in cl.transitions:
+        if not (t.from_ == "stable" and t.to == "flutter"):
+            continue
+        p = _params(structure, load, t.P)
+        m = 2 * int(p[0])
+        x0 = np.zeros(m)
+        A = _jacobian(p, x0)
+        l1, w, q, pv, scale = first_lyapunov(A, lambda u, p=p, x0=x0: _jets.taylor(p, x0, u))
+        dP = 1e-4 * max(1.0, abs(t.P))
+        dA = (_jacobian(_params(structure, load, t.P + dP), x0)
+              - _jacobian(_params(structure, load, t.P - dP), x0)) / (2 * dP)
+        dmu = float(np.vdot(pv, dA @ q).real)
+        if abs(l1) <= DEGENERATE * scale:
+            crit = "degenerate"
+            slopes = tuple(0.0 for _ in range(m // 2))
+        else:
+            crit = "supercritical" if l1 < 0 else "subcritical"
+            rho2 = dmu / (-w * l1)  # |z|^2 per newton
+            slopes = tuple(float(4.0 * abs(q[j]) ** 2 * rho2) for j in range(m // 2))
+        out.append(HopfPoint(P=float(t.P), omega=w, first_lyapunov=l1, criticality=crit,
+                             dmu_dP=dmu, amplitude_slopes=slopes,
+                             eigenvector=tuple(complex(z) for z in q)))
+    return tuple(out)
+
+
+# -- periodic orbits ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A periodic orbit of the column at one load.
+
+    Attributes
+    ----------
+    P : float
+        The load (``P0`` for the friction load) [N].
+    period : float
+        Its period [s].
+    state : tuple of float
+        A point of the orbit, ``(alpha_1..alpha_N, omega_1..omega_N)`` [rad, rad/s].
+    amplitudes : tuple of float
+        Half the peak-to-peak range of ``alpha_1..alpha_N`` over the orbit [rad].
+    floquet : tuple of complex
+        The Floquet multipliers (eigenvalues of the monodromy matrix), the trivial one first.
+    stable : bool
+        Whether every multiplier but the trivial one lies inside the unit circle.
+    trivial_error : float
+        ``|mu_trivial - 1|``: the accuracy of the orbit and of its monodromy matrix [-].
+    residual : float
+        ``max |phi(x0, T) - x0|`` at convergence [rad, rad/s].
+    contact_reach : float
+        ``max |c| / (l3/2)`` over the orbit [-]: 1 or more leaves the blade (NaN without one).
+    """
+
+    P: float
+    period: float
+    state: tuple[float, ...]
+    amplitudes: tuple[float, ...]
+    floquet: tuple[complex, ...]
+    stable: bool
+    trivial_error: float
+    residual: float
+    contact_reach: float
+
+    @property
+    def amplitude_alpha1(self) -> float:
+        """Amplitude of alpha_1 [rad]."""
+        return self.amplitudes[0]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready row: ``P``, ``period``, ``amplitude_alpha1..N``, ``floquet`` as [re, im]
+        pairs, ``stable``, ``trivial_error``, ``state``."""
+        return {"P": self.P, "period": self.period,
+                **{f"amplitude_alpha{i + 1}": a for i, a in enumerate(self.amplitudes)},
+                "floquet": [[z.real, z.imag] for z in self.floquet], "stable": self.stable,
+                "trivial_error": self.trivial_error, "residual": self.residual,
+                "contact_reach": self.contact_reach, "state": list(self.state)}
+
+
+class _Flows:
+    """Flows ``phi(x0, T)`` of the structure under the load at ``P``, many in one compiled call."""
+
+    def __init__(self, structure, load, method, rtol: float):
+        from .integrate import get_integrator
+        from .simulate import default_method
+
+        self.structure, self.load = structure, load
+        self.integrator = get_integrator(method if method is not None else default_method(load))
+        self.rtol = rtol
+        self.calls = 0
+
+    def run(self, states, T: float, P: float, t_eval=None):
+        from .integrate import Problem
+
+        p = _params(self.structure, self.load, P)
+        probs = [Problem(params=p, y0=np.asarray(x, dtype=float), t_end=float(T),
+                         off_blade=False, alpha_max=math.inf) for x in states]
+        te = np.array([float(T)]) if t_eval is None else np.asarray(t_eval, dtype=float)
+        raws = self.integrator.integrate_batch(probs, te, rtol=self.rtol, atol=self.rtol * 1e-2)
+        self.calls += len(probs)
+        for r in raws:
+            if r.status != "completed":
+                raise ConvergenceError(f"a flow of the shooting method failed at P = {P:.6g} N "
+                                       f"({r.status}, t = {r.t_final:.4g} s)")
+        return raws
+
+    def ends(self, states, T, P) -> np.ndarray:
+        return np.array([r.y_final for r in self.run(states, T, P)])
+
+    def half_blade(self) -> float:
+        from .system import as_chain
+
+        return 0.5 * float(as_chain(self.structure).blade_length)
+
+
+def _monodromy(flows: _Flows, x0, T, P, with_P: bool):
+    """``(phi(x0, T), M = d phi / d x0, d phi / dP)`` by central differences."""
+    m = x0.size
+    hx = 1e-5 * np.maximum(1.0, np.abs(x0))
+    states = [x0]
+    for i in range(m):
+        for s in (1.0, -1.0):
+            e = x0.copy()
+            e[i] += s * hx[i]
+            states.append(e)
+    ends = flows.ends(states, T, P)
+    phi = ends[0]
+    M = np.empty((m, m))
+    for i in range(m):
+        M[:, i] = (ends[1 + 2 * i] - ends[2 + 2 * i]) / (2 * hx[i])
+    dP = None
+    if with_P:
+        h = 1e-6 * max(1.0, abs(P))
+        ep, em = flows.ends([x0], T, P + h)[0], flows.ends([x0], T, P - h)[0]
+        dP = (ep - em) / (2 * h)
+    return phi, M, dP
+
+
+def _orbit_figures(flows: _Flows, x0, T, P, M, residual) -> PeriodicOrbit:
+    from . import _physics
+
+    n = x0.size // 2
+    raw = flows.run([x0], T, P, t_eval=np.linspace(0.0, T, 4001))[0]
+    a = raw.y[:, :n]
+    amps = tuple(float(0.5 * (a[:, j].max() - a[:, j].min())) for j in range(n))
+    p = _params(flows.structure, flows.load, P)
+    half = flows.half_blade()
+    reach = float("nan")
+    if half > 0:
+        c = np.asarray(_physics.contact_distance(p, a.T), dtype=float)
+        reach = float(np.max(np.abs(c)) / half)
+    mu = np.linalg.eigvals(M)
+    k = int(np.argmin(np.abs(mu - 1.0)))
+    order = [k] + sorted((j for j in range(mu.size) if j != k), key=lambda j: -abs(mu[j]))
+    mu = mu[order]
+    stable = bool(np.all(np.abs(mu[1:]) < 1.0))
+    return PeriodicOrbit(P=float(P), period=float(T), state=tuple(float(v) for v in x0),
+                         amplitudes=amps, floquet=tuple(complex(z) for z in mu), stable=stable,
+                         trivial_error=float(abs(mu[0] - 1.0)), residual=float(residual),
+                         contact_reach=reach)
+
+
+def periodic_orbit(structure, load, P: float, state, period: float, *, method=None,
+                   rtol: float = SHOOT_RTOL, tol: float = 1e-10,
+                   max_iterations: int = 20) -> PeriodicOrbit:
+    """The periodic orbit through (near) ``state`` at the load ``P``, by shooting.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure.
+    load : Load or FrictionReut
+        The load (regularised friction laws or an ideal load).
+    P : float
+        The load's magnitude (``P0`` of the friction load) [N].
+    state : sequence of float
+        A first guess of a point of the orbit [rad, rad/s].
+    period : float
+        A first guess of the period [s].
+    method : str, optional
+        The integrator of the flows (default as :func:`reut.simulate`).
+    rtol : float, optional
+        Relative tolerance of the flows (default :data:`SHOOT_RTOL`).
+    tol : float, optional
+        Newton stops when the correction and the residual are below ``tol`` [rad, rad/s, s].
+    max_iterations : int, optional
+        Newton iterations before giving up.
+
+    Returns
+    -------
+    PeriodicOrbit
+        The orbit, its period, amplitudes and Floquet multipliers.
+
+    Raises
+    ------
+    ConvergenceError
+        When Newton does not converge, the orbit collapses onto the equilibrium, or a flow
+        fails.
+    """
+    flows = _Flows(structure, load, method, rtol)
+    x0 = np.asarray(state, dtype=float).copy()
+    T = float(period)
+    ref, fref = x0.copy(), _field(_params(structure, load, P), x0)
+    res = np.inf
+    for _ in range(max_iterations):
+        phi, M, _ = _monodromy(flows, x0, T, P, with_P=False)
+        g = phi - x0
+        fT = _field(_params(structure, load, P), phi)
+        m = x0.size
+        J = np.zeros((m + 1, m + 1))
+        J[:m, :m] = M - np.eye(m)
+        J[:m, m] = fT
+        J[m, :m] = fref
+        rhs = np.concatenate([g, [np.dot(x0 - ref, fref)]])
+        res = float(np.max(np.abs(g)))
+        d = np.linalg.solve(J, -rhs)
+        x0 = x0 + d[:m]
+        T = T + d[m]
+        if not (T > 0 and np.all(np.isfinite(x0))):
+            break
+        if np.max(np.abs(d)) < tol and res < 100 * tol:
+            phi, M, _ = _monodromy(flows, x0, T, P, with_P=False)
+            return _check_orbit(_orbit_figures(flows, x0, T, P, M, np.max(np.abs(phi - x0))))
+    raise ConvergenceError(f"no periodic orbit found near the guess at P = {P:.6g} N: Newton "
+                           f"did not converge in {max_iterations} iterations (residual "
+                           f"{res:.3g}); start nearer the cycle (e.g. from a simulation)")
+
+
+def _check_orbit(orbit: PeriodicOrbit) -> PeriodicOrbit:
+    if max(orbit.amplitudes) < 1e-7:
+        raise ConvergenceError(f"the orbit at P = {orbit.P:.6g} N collapsed onto the "
+                               "equilibrium (amplitude < 1e-7 rad): no cycle there")
+    return orbit
+
+
+def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> PeriodicOrbit:
+    """The small orbit near a Hopf point at the load ``P`` [N], started from the normal form
+    (``x0 = 2 rho Re q``, ``T = 2 pi / omega``) and converged by :func:`periodic_orbit`.
+
+    Raises
+    ------
+    ConvergenceError
+        When there is no small cycle on that side of the Hopf point (the normal form's
+        amplitude is not real there) or Newton fails.
+    """
+    amps = hopf.predicted_amplitudes(P)
+    if amps is None:
+        raise ConvergenceError(f"no small cycle at P = {P:.6g} N on this side of the "
+                               f"{hopf.criticality} Hopf point at {hopf.P:.6g} N")
+    q = np.array(hopf.eigenvector)
+    n = q.size // 2
+    rho = amps[0] / (2 * abs(q[0])) if abs(q[0]) > 0 else amps[-1] / (2 * abs(q[n - 1]))
+    x0 = 2 * rho * q.real
+    return periodic_orbit(structure, load, P, x0, 2 * math.pi / hopf.omega, **kw)
+
+
+def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0,
+                          **kw) -> PeriodicOrbit:
+    """The orbit a long simulation settles on at the load ``P`` [N], converged by
+    :func:`periodic_orbit` from the simulation's last upward crossing of alpha_1's mean.
+
+    Raises
+    ------
+    ConvergenceError
+        When the simulation does not end on a limit cycle, or Newton fails.
+    """
+    from .simulate import simulate
+
+    tr = simulate(structure, _load_at(load, P), alpha0, t_end=t_end)
+    if tr.outcome != "limit_cycle":
+        raise ConvergenceError(f"the simulation at P = {P:.6g} N ends in {tr.outcome}, not on "
+                               f"a limit cycle ({tr.message}); allowed: a load and a start "
+                               "that settle on a cycle, or a longer --t-end")
+    a1 = tr.alpha[:, 0]
+    last = tr.t >= tr.t[-1] - 2 * tr.period
+    z = a1 - a1[last].mean()
+    up = np.nonzero(last[1:] & (z[:-1] < 0) & (z[1:] >= 0))[0]
+    k = int(up[-1]) if up.size else int(np.argmax(last))
+    x0 = np.concatenate([tr.alpha[k], tr.omega[k]])
+    return periodic_orbit(structure, load, P, x0, tr.period, **kw)
+
+
+# -- continuation ---------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class CycleBranch:
+    """A branch of periodic orbits against the load.
+
+    Attributes
+    ----------
+    orbits : tuple of PeriodicOrbit
+        In the order continued.
+    hopf : HopfPoint or None
+        The Hopf point it starts from, when it does.
+    bifurcations : tuple of dict
+        ``{"type": "fold" | "period_doubling" | "neimark_sacker", "P": newtons, "between":
+        [i, i + 1]}``: located between two consecutive orbits.
+    stop_reason : str
+        Why the continuation ended (the target load reached, the orbit left the blade, the
+        step size collapsed, ...).
+    """
+
+    orbits: tuple[PeriodicOrbit, ...]
+    hopf: HopfPoint | None
+    bifurcations: tuple[dict, ...]
+    stop_reason: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the Hopf point, the rows, the bifurcations and why it stopped."""
+        return {"hopf": None if self.hopf is None else self.hopf.to_dict(),
+                "branch": [o.to_dict() for o in self.orbits],
+                "bifurcations": list(self.bifurcations), "stop_reason": self.stop_reason,
+                "units": {"P": "N", "period": "s", "amplitude_alpha": "rad", "floquet": "-"}}
+
+    def to_xarray(self):
+        """The branch as an :class:`xarray.Dataset` over the dimension ``point``."""
+        import xarray as xr
+
+        o = self.orbits
+        n = len(o[0].amplitudes) if o else 0
+        data = {"P": ("point", [x.P for x in o], {"units": "N"}),
+                "period": ("point", [x.period for x in o], {"units": "s"}),
+                "stable": ("point", [x.stable for x in o]),
+                "trivial_error": ("point", [x.trivial_error for x in o]),
+                "floquet_re": (("point", "multiplier"), [[z.real for z in x.floquet] for x in o]),
+                "floquet_im": (("point", "multiplier"), [[z.imag for z in x.floquet] for x in o])}
+        for j in range(n):
+            data[f"amplitude_alpha{j + 1}"] = ("point", [x.amplitudes[j] for x in o],
+                                               {"units": "rad"})
+        attrs = {"stop_reason": self.stop_reason}
+        if self.hopf is not None:
+            attrs.update({"hopf_P": self.hopf.P, "first_lyapunov": self.hopf.first_lyapunov,
+                          "criticality": self.hopf.criticality})
+        return xr.Dataset(data, attrs=attrs)
+
+
+def _pack(orbit: PeriodicOrbit) -> np.ndarray:
+    return np.array([*orbit.state, orbit.period, orbit.P])
+
+
+def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=None,
+                    step: float | None = None, max_points: int = 200, method=None,
+                    rtol: float = SHOOT_RTOL, tol: float = 1e-9) -> CycleBranch:
+    """Continue a branch of periodic orbits from ``start`` in the load, towards ``to``.
+
+    Parameters
+    ----------
+    structure : Column or Chain
+        The structure.
+    load : Load or FrictionReut
+        The load (its magnitude is the continuation parameter).
+    start : PeriodicOrbit
+        A converged orbit (:func:`periodic_orbit`).
+    to : float
+        The load to reach [N].
+    hopf : HopfPoint, optional
+        Kept with the branch.
+    step : float, optional
+        First arclength step (in newtons, mostly); default ``|to - P| / 20``.
+    max_points : int, optional
+        Largest number of orbits.
+    method, rtol
+        As :func:`periodic_orbit`.
+    tol : float, optional
+        Newton's tolerance [rad, rad/s, s, N].
+
+    Returns
+    -------
+    CycleBranch
+        The orbits, the bifurcations between them and why the continuation stopped.
+    """
+    flows = _Flows(structure, load, method, rtol)
+    span = float(to) - start.P
+    if span == 0:
+        return CycleBranch((start,), hopf, (), "the target load is the start's")
+    ds = min(abs(span) / 20, 0.5 * abs(start.P - hopf.P)) if step is None and hopf is not None \
+        else (abs(span) / 20 if step is None else float(step))
+    ds_min, ds_max = ds / 256, max(4 * ds, abs(span) / 8)
+    orbits = [start]
+    X = _pack(start)
+    m = len(start.state)
+    # the first step at a fixed load (the tangent is not known yet), halved until it converges
+    while True:
+        P1 = start.P + math.copysign(ds, span)
+        try:
+            second = periodic_orbit(structure, load, P1, start.state, start.period,
+                                    method=method, rtol=rtol)
+            break
+        except (ConvergenceError, ParameterError):
+            ds /= 2
+            if ds < ds_min:
+                return CycleBranch((start,), hopf, (), f"no second orbit near P = "
+                                   f"{start.P:.6g} N: the continuation cannot start")
+    Y = _pack(second)
+    tau = (Y - X) / np.linalg.norm(Y - X)
+    orbits.append(second)
+    X = Y
+    bifs: list[dict] = []
+    reason = f"{max_points} orbits computed (max_points)"
+    while len(orbits) < max_points:
+        Xp = X + ds * tau
+        if (Xp[-1] - float(to)) * math.copysign(1.0, span) >= 0:
+            # the last step lands on the target load itself, at a fixed load
+            try:
+                last = periodic_orbit(structure, load, float(to), X[:m], X[m], method=method,
+                                      rtol=rtol)
+            except (ConvergenceError, ParameterError):
+                ds /= 2
+                if ds < ds_min:
+                    reason = f"the step size collapsed near P = {X[-1]:.6g} N (Newton failed)"
+                    break
+                continue
+            _detect(orbits[-1], last, tau, tau, len(orbits) - 1, bifs)
+            orbits.append(last)
+            reason = f"the target load {float(to):.6g} N reached"
+            break
+        fref = _field(_params(structure, load, X[-1]), X[:m])
+        ok, Y, used = _correct(flows, X, Xp, tau, fref, True, tol, ds)
+        if not ok:  # the chord method failed: Newton proper, a new Jacobian each iteration
+            ok, Y, more = _correct(flows, X, Xp, tau, fref, False, tol, ds)
+            used += more
+        if not ok:
+            ds /= 2
+            if ds < ds_min:
+                reason = f"the step size collapsed near P = {X[-1]:.6g} N (Newton failed)"
+                break
+            continue
+        x0, T, P = Y[:m], Y[m], Y[m + 1]
+        phi, M, _ = _monodromy(flows, x0, T, P, with_P=False)
+        orbit = _orbit_figures(flows, x0, T, P, M, np.max(np.abs(phi - x0)))
+        new_tau = (Y - X) / np.linalg.norm(Y - X)
+        prev = orbits[-1]
+        _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs)
+        orbits.append(orbit)
+        X, tau = Y, new_tau
+        if max(orbit.amplitudes) < 1e-7:
+            reason = f"the cycle shrank onto the equilibrium at P = {P:.6g} N"
+            break
+        if np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0:
+            reason = (f"the orbit leaves the blade at P = {P:.6g} N (|c| reaches "
+                      f"{orbit.contact_reach:.3g} l3/2): the branch ends there")
+            break
+        if used <= 4:  # an easy step: a longer one next
+            ds = min(ds * 1.5, ds_max)
+    return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason)
+
+
+def _correct(flows, X, Xp, tau, fref, chord: bool, tol: float, ds: float):
+    """Newton's corrector of one continuation step from the prediction ``Xp``:
+    ``(converged, Y, iterations)``. ``chord``: the Jacobian of the first iterate throughout
+    (one flow per iteration after it), else a new one at every iterate."""
+    m = X.size - 2
+    Y = Xp.copy()
+    J = None
+    for it in range(10 if chord else 8):
+        x0, T, P = Y[:m], Y[m], Y[m + 1]
+        try:
+            if J is None or not chord:
+                phi, M, dP = _monodromy(flows, x0, T, P, with_P=True)
+                J = np.zeros((m + 2, m + 2))
+                J[:m, :m] = M - np.eye(m)
+                J[:m, m] = _field(_params(flows.structure, flows.load, P), phi)
+                J[:m, m + 1] = dP
+                J[m, :m] = fref
+                J[m + 1, :] = tau
+            else:
+                phi = flows.ends([x0], T, P)[0]
+        except (ConvergenceError, ParameterError):  # a flow failed, or Newton wandered out
+            return False, Y, it + 1                 # of range: a shorter step
+        H = np.concatenate([phi - x0, [np.dot(x0 - X[:m], fref)], [np.dot(Y - Xp, tau)]])
+        d = np.linalg.solve(J, -H)
+        Y = Y + d
+        if not np.all(np.isfinite(Y)):
+            return False, Y, it + 1
+        if np.max(np.abs(d)) < tol and np.max(np.abs(H[:m])) < 1e3 * tol:
+            # the equilibrium is a "periodic orbit" of any period: a step that falls onto it
+            # is a failed step (a shorter one follows), not the end of the branch; and a step
+            # must stay a step: near the predicted point, the period near the last one
+            ok = (np.linalg.norm(Y[:m]) > 1e-3 * np.linalg.norm(X[:m])
+                  and 0.5 * X[m] < Y[m] < 2.0 * X[m]
+                  and np.linalg.norm(Y - X) < 3.0 * abs(ds))
+            return ok, Y, it + 1
+    return False, Y, 10 if chord else 8
+
+
+def _detect(a: PeriodicOrbit, b: PeriodicOrbit, tau_a, tau_b, i: int, out: list) -> None:
+    """Bifurcations between consecutive orbits ``a`` and ``b`` (their nontrivial multipliers)."""
+    where = {"P": 0.5 * (a.P + b.P), "between": [i, i + 1]}
+    if tau_a[-1] * tau_b[-1] < 0:
+        out.append({"type": "fold", **where})
+    ma, mb = np.array(a.floquet[1:]), np.array(b.floquet[1:])
+
+    def below_minus_one(mu):
+        return int(np.count_nonzero((np.abs(mu.imag) < 1e-9) & (mu.real < -1.0)))
+
+    def complex_outside(mu):
+        return int(np.count_nonzero((np.abs(mu.imag) >= 1e-9) & (np.abs(mu) > 1.0)))
+
+    if below_minus_one(ma) != below_minus_one(mb):
+        out.append({"type": "period_doubling", **where})
+    if complex_outside(ma) != complex_outside(mb):
+        out.append({"type": "neimark_sacker", **where})
