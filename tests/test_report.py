@@ -65,7 +65,7 @@ FIGURES = [
     "risultati_sim_div", "divergence_60N_paper_ic",
     # supplementary: the sweeps (reut.report.run_sweep_studies)
     "sweep_chart", "sweep_branch_friction", "sweep_branch_reut", "sweep_basin",
-    "sweep_montecarlo_15N", "sweep_montecarlo_60N",
+    "sweep_montecarlo_15N", "sweep_montecarlo_60N", "cycles_reut",
 ]
 ANIMATIONS = ["flutter_15N", "divergence_60N"]
 
@@ -540,4 +540,7 @@ def test_sweeps_are_supplementary_and_in_numbers(out):
     # the linear flutter load under the Reut load at the rig's c: 5.547 N (Sect. 2.2)
     assert sw["branch_reut"]["linear_flutter_load_N"] == pytest.approx(5.547, abs=5e-4)
     page = (out / "report.html").read_text()
-    assert page.count("Not in the paper.") >= 6
+    assert page.count("Not in the paper.") >= 7
+    cyc = doc["cycles"]
+    assert cyc["hopf"]["criticality"] == "supercritical"
+    assert cyc["reut"]["last"]["P_N"] == 6.0 and cyc["reut"]["last"]["stable"]

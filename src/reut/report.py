@@ -589,6 +589,58 @@ def run_sweep_studies(column=None, quick=False, workers=None) -> dict[str, Any]:
     return {"datasets": ds, "numbers": _sweep_numbers(ds, col)}
 
 
+def run_cycle_study(column=None, quick=False) -> dict[str, Any]:
+    """The report's branches of limit cycles (:mod:`reut.cycles`), supplementary.
+
+    The Hopf point of the Reut load with its first Lyapunov coefficient; the branch of the
+    friction load (eps of the rig) from the Hopf point to 15 N, the paper's flutter case
+    (Sect. 3); the branch of the ideal Reut load from the Hopf point until an orbit leaves the
+    blade. ``quick``: only the Reut load's branch, to 6 N.
+
+    Parameters
+    ----------
+    column : Column, optional
+        The rig (default ``bigoni2020``).
+    quick : bool, optional
+        The short version (for tests).
+
+    Returns
+    -------
+    dict
+        ``branches`` (name -> CycleBranch) and ``numbers`` (JSON-ready).
+    """
+    from .column import Column
+    from .cycles import continue_cycles, hopf_points, orbit_from_hopf
+    from .friction import FrictionReut
+    from .loads import Reut
+
+    col = column if column is not None else Column.preset("bigoni2020")
+    out: dict[str, Any] = {}
+    hopf = hopf_points(col, Reut(1.0))[0]
+    loads = {"reut": (Reut(1.0), 6.0 if quick else 15.0)}
+    if not quick:
+        loads["friction"] = (FrictionReut(P0=1.0), 15.0)
+    for name, (load, to) in loads.items():
+        start = orbit_from_hopf(col, load, hopf, hopf.P + 1e-3 * hopf.P)
+        out[name] = continue_cycles(col, load, start, to, hopf=hopf)
+    nums: dict[str, Any] = {"hopf": {k: (_round(v) if isinstance(v, float) else v)
+                                     for k, v in hopf.to_dict().items() if k != "units"}}
+    nums["hopf"]["amplitude_slopes"] = [_round(v) for v in hopf.amplitude_slopes]
+    for name, br in out.items():
+        last = br.orbits[-1]
+        nums[name] = {
+            "orbits": len(br.orbits), "stop_reason": br.stop_reason,
+            "bifurcations": [{"type": b["type"], "P_N": _round(b["P"], 4)}
+                             for b in br.bifurcations],
+            "last": {"P_N": _round(last.P), "period_s": _round(last.period),
+                     "amplitude_alpha1_rad": _round(last.amplitudes[0]),
+                     "stable": last.stable},
+            "largest_trivial_multiplier_error":
+                float(f"{max(o.trivial_error for o in br.orbits):.1e}"),
+            "unstable_orbits": int(sum(not o.stable for o in br.orbits))}
+    return {"branches": out, "numbers": nums}
+
+
 def _counts(ds) -> dict[str, int]:
     vals, counts = np.unique(ds["outcome"].values.astype(str), return_counts=True)
     return {str(v): int(c) for v, c in zip(vals, counts, strict=True)}
@@ -772,7 +824,7 @@ class _Figure:
 
 
 def numbers_document(entries, summary, checks, loops, column, skipped,
-                     coulomb=None, sweeps=None) -> dict[str, Any]:
+                     coulomb=None, sweeps=None, cycles=None) -> dict[str, Any]:
     """The content of ``numbers.json`` (deterministic: no times, rounded floats).
 
     Parameters
@@ -795,6 +847,8 @@ def numbers_document(entries, summary, checks, loops, column, skipped,
         ``exact_coulomb`` (supplementary: the paper's friction is regularised).
     sweeps : dict, optional
         The supplementary sweeps' figures (:func:`run_sweep_studies`), as ``sweeps``.
+    cycles : dict, optional
+        The branches of limit cycles (:func:`run_cycle_study`), as ``cycles``.
 
     Returns
     -------
@@ -815,6 +869,7 @@ def numbers_document(entries, summary, checks, loops, column, skipped,
         "loop_work": loops,
         **({"exact_coulomb": coulomb} if coulomb else {}),
         **({"sweeps": sweeps} if sweeps else {}),
+        **({"cycles": cycles} if cycles else {}),
     }
 
 
@@ -1137,6 +1192,7 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
     else:
         done("simulation figures", t0, " (skipped: no simulations)")
     sweeps: dict[str, Any] = {}
+    cycles: dict[str, Any] = {}
     if trajectories and rig.mu_d is not None and rig.v_p is not None:
         t0 = time.perf_counter()  # part of stage 4
         studies = run_sweep_studies(rig, quick=quick)
@@ -1144,6 +1200,12 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
         _sweep_figures(studies["datasets"], sweeps, fig_out)
         done("sweeps", t0, f" ({sum(d['outcome'].size for d in studies['datasets'].values())} "
                            "runs, supplementary figures)")
+        t0 = time.perf_counter()
+        cyc = run_cycle_study(rig, quick=quick)
+        cycles = cyc["numbers"]
+        _cycle_figure(cyc, studies["datasets"], summary, fig_out)
+        done("branches of cycles", t0, f" (Hopf point {cyc['numbers']['hopf']['P']:.4g} N, "
+                                       f"{cyc['numbers']['hopf']['criticality']})")
 
     # 5. animations ------------------------------------------------------------------------------
     t0 = stage(5, "animations")
@@ -1180,7 +1242,7 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4) -> Repr
 
     res.entries = entries
     doc = numbers_document(entries, summary, checks, loops, rig, res.skipped, coulomb,
-                           sweeps)
+                           sweeps, cycles)
     write_atomic(work / "numbers.json",
                  json.dumps(doc, indent=2, sort_keys=True, allow_nan=False) + "\n")
     page = render_html(doc, entries, figures, anims, work, res.skipped)
@@ -1399,6 +1461,36 @@ def _sweep_figures(datasets, numbers, fig_out) -> None:
                 f"paper gives none), at the normal force R = {m['R_N']:.4g} N; outcomes "
                 f"{_fmt_counts(m['outcomes'])}; {amp}. Not in the paper.",
                 "supplementary, App. B")
+
+
+def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
+    """The bifurcation diagram: the friction load's branch of cycles from the Hopf point,
+    the sweep's runs over it and the paper's 15 N cycle marked (the Reut load's in quick mode)."""
+    from .plot import plot_cycles
+
+    name = "friction" if "friction" in cyc["branches"] else "reut"
+    br = cyc["branches"][name]
+    nums = cyc["numbers"]
+    h = nums["hopf"]
+    marks = []
+    flu = summary.get("flutter_15N") or {}
+    if name == "friction" and flu.get("amplitude_alpha1") is not None:
+        marks.append((flu["P0"], flu["amplitude_alpha1"], "the paper's 15 N cycle (Fig. 6)"))
+    sweep = datasets.get("branch_friction" if name == "friction" else "branch_reut")
+    folds = [b["P_N"] for b in nums[name]["bifurcations"] if b["type"] == "fold"]
+    fold_text = (f"two folds of cycles, at {folds[0]:.4g} and {folds[1]:.4g} N, bound a narrow "
+                 "window where a stable small cycle, an unstable one and a stable large one "
+                 "coexist (the large cycle's contact enters the friction band)"
+                 if len(folds) >= 2 else f"{len(folds)} folds of cycles")
+    fig_out(plot_cycles(br, sweep=sweep, marks=marks,
+                        title=f"Branch of limit cycles, {name} load, from the Hopf point"),
+            f"cycles_{name}", "Supplementary: the bifurcation diagram of the flutter cycles",
+            f"Amplitude of alpha1 and period of the periodic orbits continued from the Hopf "
+            f"point at {h['P']:.4g} N (first Lyapunov coefficient {h['first_lyapunov']:.3g} 1/s: "
+            f"{h['criticality']}) by shooting and pseudo-arclength steps (reut cycles); solid "
+            f"stable, dashed unstable (Floquet multipliers); {fold_text}; the open markers are "
+            "the sweep's simulations swept up and down, the star the paper's 15 N cycle. "
+            f"{br.stop_reason.capitalize()}. Not in the paper.", "supplementary, Sect. 3")
 
 
 def _fmt_counts(counts: dict[str, int]) -> str:

@@ -1,0 +1,177 @@
+"""Limit cycles as objects (reut.cycles, ``reut cycles``): the Hopf point and its criticality,
+periodic orbits and their Floquet multipliers, the continued branch against simulations."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from reut import Column, FrictionReut, Reut, simulate
+from reut.cycles import (
+    continue_cycles,
+    first_lyapunov,
+    hopf_points,
+    orbit_from_hopf,
+    orbit_from_simulation,
+    periodic_orbit,
+)
+from reut.errors import ParameterError
+
+RIG = Column.preset("bigoni2020")
+BIN = Path(sys.executable).parent
+
+
+def _reut(*args):
+    return subprocess.run([str(BIN / "reut"), *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+# -- the machinery on a system with a known answer ------------------------------------------------
+def _van_der_pol_taylor(mu):
+    """x'' - (mu - x^2) x' + x = 0 as (x, y)' = (y, (mu - x^2) y - x), expanded at 0:
+    the Taylor coefficients of f(t u), exactly."""
+
+    def taylor(u):
+        u1, u2 = u
+        return np.array([[0, 0], [u2, -u1 + mu * u2], [0, 0], [0, -u1 * u1 * u2]],
+                        dtype=complex)
+
+    return taylor
+
+
+def test_first_lyapunov_of_van_der_pol():
+    # the Hopf point at mu = 0 is supercritical, and the cycle's amplitude is 2 sqrt(mu)
+    # for small mu (the classic result: x = 2 sqrt(mu) cos t + O(mu^(3/2)))
+    A = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    l1, w, q, p, _ = first_lyapunov(A, _van_der_pol_taylor(0.0))
+    assert w == pytest.approx(1.0, rel=1e-14)
+    assert l1 < 0
+    dmu = 0.5  # d Re(lambda)/d mu: lambda = mu/2 +- i sqrt(1 - mu^2/4)
+    for mu in (1e-4, 1e-2):
+        predicted = 2 * abs(q[0]) * math.sqrt(dmu * mu / (-w * l1))
+        assert predicted == pytest.approx(2 * math.sqrt(mu), rel=1e-12)
+    # and the sign flips with the cubic term: x'' - (mu + x^2) x' + x = 0 is subcritical
+    def flipped(u):
+        out = _van_der_pol_taylor(0.0)(u)
+        out[3] *= -1
+        return out
+
+    assert first_lyapunov(A, flipped)[0] == pytest.approx(-l1, rel=1e-12)
+
+
+# -- the rig --------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def hopf():
+    return hopf_points(RIG, Reut(1.0))[0]
+
+
+def test_hopf_point_of_the_rig(hopf):
+    # Sect. 2.2: flutter of the viscoelastic rig from 5.547 N under the Reut load
+    assert hopf.P == pytest.approx(5.547, abs=5e-4)
+    assert hopf.criticality == "supercritical" and hopf.first_lyapunov < 0
+    assert hopf.dmu_dP > 0
+    # the friction load has the same Hopf point and coefficient: flat law outside the band
+    fr = hopf_points(RIG, FrictionReut(P0=1.0))[0]
+    assert fr.P == hopf.P and fr.first_lyapunov == pytest.approx(hopf.first_lyapunov,
+                                                                 rel=1e-9)
+    with pytest.raises(ParameterError, match="coulomb"):
+        hopf_points(RIG, FrictionReut(P0=1.0, law="coulomb"))
+
+
+def test_normal_form_agrees_with_the_orbit_near_the_hopf_point(hopf):
+    for dP in (0.005, 0.05):
+        orbit = orbit_from_hopf(RIG, Reut(1.0), hopf, hopf.P + dP)
+        pred = hopf.predicted_amplitudes(hopf.P + dP)
+        # the normal form is the leading term: its relative error shrinks with P - P_H
+        assert orbit.amplitudes[0] == pytest.approx(pred[0], rel=0.05 * (dP / 0.05) ** 0.5)
+        assert orbit.period == pytest.approx(2 * math.pi / hopf.omega, rel=1e-2)
+        assert orbit.stable
+        # the trivial Floquet multiplier is 1 on a converged orbit
+        assert orbit.trivial_error < 1e-8
+    assert hopf.predicted_amplitudes(hopf.P - 0.01) is None  # no small cycle below
+
+
+def test_criticality_agrees_with_simulations(hopf):
+    # supercritical: just above the Hopf point a run started off the small cycle settles on
+    # it; just below, a run started at the same size decays
+    P = hopf.P + 0.2
+    orbit = orbit_from_hopf(RIG, Reut(1.0), hopf, P)
+    start = 0.8 * np.array(orbit.state[:2])
+    above = simulate(RIG, Reut(P), tuple(start), t_end=150.0)
+    assert above.outcome == "limit_cycle", above.message
+    assert above.amplitude_alpha1 == pytest.approx(orbit.amplitudes[0], rel=1e-3)
+    below = simulate(RIG, Reut(hopf.P - 0.2), tuple(start), t_end=150.0)
+    assert below.outcome == "decay", below.message
+
+
+def _fine_amplitude(P, state, periods=4):
+    """alpha1's half range over the last periods of a long run, sampled at 20 kHz."""
+    t_end = 80.0
+    tr = simulate(RIG, Reut(P), tuple(state[:2]), tuple(state[2:]), t_end=t_end,
+                  t_eval=np.linspace(t_end - periods, t_end, 80001), rtol=1e-11, atol=1e-13)
+    return 0.5 * (tr.alpha[:, 0].max() - tr.alpha[:, 0].min())
+
+
+def test_branch_agrees_with_long_simulations(hopf):
+    start = orbit_from_hopf(RIG, Reut(1.0), hopf, hopf.P + 0.05)
+    branch = continue_cycles(RIG, Reut(1.0), start, 7.0, hopf=hopf)
+    assert branch.stop_reason.startswith("the target load")
+    assert all(o.stable for o in branch.orbits) and not branch.bifurcations
+    assert max(o.trivial_error for o in branch.orbits) < 1e-8
+    assert branch.orbits[-1].P == 7.0
+    for target in (6.0, 7.0):
+        near = min(branch.orbits, key=lambda o: abs(o.P - target))
+        orbit = periodic_orbit(RIG, Reut(1.0), target, near.state, near.period)
+        # a long run from a point 1 % off the orbit comes back onto it (it is stable)
+        sim = _fine_amplitude(target, 1.01 * np.array(orbit.state))
+        assert sim == pytest.approx(orbit.amplitudes[0], abs=1e-5)
+    ds = branch.to_xarray()
+    assert ds["amplitude_alpha1"].attrs["units"] == "rad" and ds.sizes["point"] == \
+        len(branch.orbits)
+
+
+def test_friction_cycle_of_the_paper_at_15N():
+    # the 15 N cycle of Sect. 3 (eps = 0.04): amplitude of alpha1 0.32967 rad
+    orbit = orbit_from_simulation(RIG, FrictionReut(P0=1.0), 15.0, (-0.2, -0.2), t_end=10.0)
+    assert orbit.amplitudes[0] == pytest.approx(0.32967, abs=5e-6)
+    assert orbit.stable and orbit.trivial_error < 1e-5
+    long = simulate(RIG, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=60.0, rtol=1e-10,
+                    atol=1e-12)
+    assert orbit.period == pytest.approx(long.period, abs=1e-5)
+    assert orbit.amplitudes[0] == pytest.approx(long.amplitude_alpha1, abs=1e-5)
+
+
+# -- the command line -----------------------------------------------------------------------------
+def test_cli_json():
+    r = _reut("cycles", "--load", "reut", "--from-hopf", "--to", "5.8", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["hopf"]["criticality"] == "supercritical"
+    assert doc["hopf"]["P"] == pytest.approx(5.547, abs=5e-4)
+    row = doc["branch"][-1]
+    assert row["P"] == 5.8 and row["stable"] is True
+    assert {"period", "amplitude_alpha1", "amplitude_alpha2", "floquet"} <= set(row)
+    assert all(len(z) == 2 for z in row["floquet"])
+    assert doc["units"]["P"] == "N"
+
+
+@pytest.mark.parametrize("args,match", [
+    (["--load", "reut", "--from-hopf", "--P0", "6"], "--from-simulation"),
+    (["--load", "reut", "--from-hopf", "--to", "5"], "other side"),
+    (["--load", "dead", "--from-hopf"], "no stable -> flutter"),
+    (["--load", "reut", "--from-simulation"], "--P0"),
+    (["--load", "reut", "--from-hopf", "--hopf", "3"], "--hopf"),
+    (["--load", "friction", "--law", "coulomb", "--from-hopf"], "invalid choice"),
+    (["--load", "reut", "--from-hopf", "--out", "x.txt"], "suffix"),
+])
+def test_cli_bad_input(args, match):
+    r = _reut("cycles", *args)
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    assert match in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
