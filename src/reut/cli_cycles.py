@@ -67,6 +67,10 @@ def register(sub) -> None:
                    "--P0)")
     g.add_argument("--max-points", type=integer("--max-points"), default=200, metavar="N",
                    help="largest number of orbits (default 200)")
+    g.add_argument("--past-blade", action="store_true",
+                   help="go on where an orbit's contact point passes the blade's end (the "
+                   "model then takes the blade as long as needed; physically the force would "
+                   "leave the blade there)")
     o = p.add_argument_group("output")
     o.add_argument("--json", action="store_true", help="print the result as one JSON object")
     o.add_argument("--out", metavar="FIG.png", help="write the branch's figure (.png .svg .pdf)")
@@ -139,7 +143,8 @@ def run_cycles(args: argparse.Namespace) -> int:
         start = orbit_from_simulation(structure, load, args.P0, tuple(args.alpha0),
                                       t_end=args.t_end)
         hopf = hopfs[0] if hopfs else None
-    branch = continue_cycles(structure, load, start, to, hopf=hopf, max_points=args.max_points)
+    branch = continue_cycles(structure, load, start, to, hopf=hopf, max_points=args.max_points,
+                             past_blade=args.past_blade)
     doc = branch.to_dict()
     doc["hopf_points"] = [h.to_dict() for h in hopfs]
     if args.data is not None:

@@ -523,8 +523,9 @@ class CycleBranch:
     hopf : HopfPoint or None
         The Hopf point it starts from, when it does.
     bifurcations : tuple of dict
-        ``{"type": "fold" | "period_doubling" | "neimark_sacker", "P": newtons, "between":
-        [i, i + 1]}``: located between two consecutive orbits.
+        ``{"type": "fold" | "period_doubling" | "neimark_sacker" | "branch_point", "P":
+        newtons, "between": [i, i + 1]}``: located between two consecutive orbits (a branch
+        point: a real multiplier through +1 without a fold).
     stop_reason : str
         Why the continuation ended (the target load reached, the orbit left the blade, the
         step size collapsed, ...).
@@ -570,7 +571,8 @@ def _pack(orbit: PeriodicOrbit) -> np.ndarray:
 
 def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=None,
                     step: float | None = None, max_points: int = 200, method=None,
-                    rtol: float = SHOOT_RTOL, tol: float = 1e-9) -> CycleBranch:
+                    rtol: float = SHOOT_RTOL, tol: float = 1e-9,
+                    past_blade: bool = False) -> CycleBranch:
     """Continue a branch of periodic orbits from ``start`` in the load, towards ``to``.
 
     Parameters
@@ -593,6 +595,10 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         As :func:`periodic_orbit`.
     tol : float, optional
         Newton's tolerance [rad, rad/s, s, N].
+    past_blade : bool, optional
+        Go on where an orbit's contact point passes the blade's end (the model then takes the
+        blade as long as it needs to be); default False: the branch ends there, as the force
+        would leave the blade.
 
     Returns
     -------
@@ -666,7 +672,7 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         if max(orbit.amplitudes) < 1e-7:
             reason = f"the cycle shrank onto the equilibrium at P = {P:.6g} N"
             break
-        if np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0:
+        if np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0 and not past_blade:
             reason = (f"the orbit leaves the blade at P = {P:.6g} N (|c| reaches "
                       f"{orbit.contact_reach:.3g} l3/2): the branch ends there")
             break
@@ -726,7 +732,14 @@ def _detect(a: PeriodicOrbit, b: PeriodicOrbit, tau_a, tau_b, i: int, out: list)
     def complex_outside(mu):
         return int(np.count_nonzero((np.abs(mu.imag) >= 1e-9) & (np.abs(mu) > 1.0)))
 
+    def above_plus_one(mu):
+        return int(np.count_nonzero((np.abs(mu.imag) < 1e-9) & (mu.real > 1.0)))
+
     if below_minus_one(ma) != below_minus_one(mb):
         out.append({"type": "period_doubling", **where})
+    if above_plus_one(ma) != above_plus_one(mb) and not tau_a[-1] * tau_b[-1] < 0:
+        # a real multiplier through +1 without a fold: a branch point of cycles (the column's
+        # symmetry alpha -> -alpha makes symmetry-breaking pitchforks of cycles generic)
+        out.append({"type": "branch_point", **where})
     if complex_outside(ma) != complex_outside(mb):
         out.append({"type": "neimark_sacker", **where})
