@@ -174,7 +174,33 @@ def _done(path) -> int:
         return -1
 
 
-def test_resume_after_sigkill_twice(tmp_path):
+def _group_gone(pgid: int, timeout: float = 20.0) -> bool:
+    """Whether every process of the group ``pgid`` has ended within ``timeout`` seconds."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def _start_and_wait_for_a_point(out: Path, rnd) -> subprocess.Popen:
+    """Start the CLI sweep in its own process group; return once it stored a point of its
+    own, at a random moment within 0.4 s."""
+    before = max(0, _done(out))
+    proc = subprocess.Popen([str(BIN / "reut"), *SWEEP, "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    end = time.monotonic() + 120
+    while _done(out) <= before and proc.poll() is None and time.monotonic() < end:
+        time.sleep(0.05)
+    time.sleep(rnd.uniform(0.0, 0.4))
+    return proc
+
+
+def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
     ref = tmp_path / "ref.zarr"
     r = _reut(*SWEEP, "--out", str(ref))
     assert r.returncode == 0, r.stderr
@@ -182,19 +208,23 @@ def test_resume_after_sigkill_twice(tmp_path):
     rnd = random.Random(2026)  # reproducible moments
     done_after = []
     for _ in range(2):
-        before = max(0, _done(out))
-        proc = subprocess.Popen([str(BIN / "reut"), *SWEEP, "--out", str(out)],
-                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        # once this run has stored a point of its own, at a random moment within 0.4 s
-        end = time.monotonic() + 120
-        while _done(out) <= before and proc.poll() is None and time.monotonic() < end:
-            time.sleep(0.05)
-        time.sleep(rnd.uniform(0.0, 0.4))
-        proc.send_signal(signal.SIGKILL)
+        proc = _start_and_wait_for_a_point(out, rnd)
+        proc.send_signal(signal.SIGKILL)  # the sweep's process alone, as the OOM killer does
         proc.wait()
+        # its fork server and workers end with it: nothing left computing for nobody
+        assert _group_gone(proc.pid), "worker processes outlived the killed sweep"
         done_after.append(_done(out))
     # the kills fell while points were computed: some kept, some left to do
     assert 0 < done_after[0] < done_after[1] < 64, done_after
+    # Ctrl-C in a terminal: SIGINT to the whole foreground process group
+    proc = _start_and_wait_for_a_point(out, rnd)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "resume" in err and "Traceback" not in err
+    assert _group_gone(proc.pid)
+    done_after.append(_done(out))
+    assert done_after[-1] >= done_after[1]
     r = _reut(*SWEEP, "--out", str(out))
     assert r.returncode == 0, r.stderr
     _same(_open(ref), _open(out))

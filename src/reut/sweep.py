@@ -883,18 +883,15 @@ def _tasks(pending: np.ndarray, workers: int, chunk: int | None,
 
 
 def _die_with_parent() -> None:  # pragma: no cover - runs in the worker processes
-    """Worker initialiser: on Linux, end with the sweep's process (a SIGKILL of the sweep
-    leaves no worker computing for nobody)."""
+    """Worker initialiser: on Linux, end with the fork server, which ends with the sweep
+    (:mod:`reut._forkserver`): a SIGKILL of the sweep leaves no worker computing for nobody.
+    Ctrl-C is the sweep's to handle (it ends the workers itself)."""
     import signal
 
-    try:
-        import ctypes
+    from ._forkserver import die_with_parent
 
-        libc = ctypes.CDLL("libc.so.6", use_errno=True)
-        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):
-        pass
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _executor(workers: int):
@@ -906,8 +903,8 @@ def _executor(workers: int):
     # kernels' modules once, and forks the workers from there.
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["reut.sweep", "reut.simulate", "reut.integrate",
-                                    "reut._kernels", "reut._codegen"])
+        ctx.set_forkserver_preload(["reut._forkserver", "reut.sweep", "reut.simulate",
+                                    "reut.integrate", "reut._kernels", "reut._codegen"])
     else:  # pragma: no cover - Windows
         ctx = multiprocessing.get_context("spawn")
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
@@ -1326,9 +1323,18 @@ class _Pool(_Inline):
         self.pool = _executor(workers)
         self.futures: set = set()
 
-    def __exit__(self, *exc):
+    def __exit__(self, kind, value, tb):
         for f in self.futures:
             f.cancel()
+        if kind is not None:
+            # interrupted (Ctrl-C, SIGTERM) or failed: the tasks running are lost anyway (a
+            # resumed sweep computes them again), and a worker stopped in the middle of
+            # reading the task queue would leave its lock held and the others waiting on it
+            # for ever: end the workers instead of waiting for them
+            for proc in list(getattr(self.pool, "_processes", {}).values()):
+                proc.kill()
+            self.pool.shutdown(wait=False, cancel_futures=True)
+            return False
         self.pool.shutdown(wait=True, cancel_futures=True)
         return False
 
