@@ -170,16 +170,24 @@ class _Params:
         return _V(self.tape, f"p[{k}]")
 
 
-def _traced_physics():
-    """Copies of the functions of :mod:`reut._physics` that see :class:`_Shim` as np and math."""
+def physics_with(shim, **builtins) -> dict:
+    """Copies of the functions of :mod:`reut._physics` that see ``shim`` as ``np`` and
+    ``math`` (and ``builtins``, e.g. ``max``, in place of Python's): the physics as written,
+    run on other numbers (tracers here, Taylor jets in :mod:`reut._jets`)."""
     env = dict(vars(_physics))
-    env["np"] = env["math"] = _Shim
+    env["np"] = env["math"] = shim
+    env.update(builtins)
     out = {}
     for name, fn in vars(_physics).items():
         if inspect.isfunction(fn) and fn.__module__ == _physics.__name__:
             out[name] = type(fn)(fn.__code__, env, name, fn.__defaults__)
     env.update(out)
     return out
+
+
+def _traced_physics():
+    """Copies of the functions of :mod:`reut._physics` that see :class:`_Shim` as np and math."""
+    return physics_with(_Shim)
 
 
 def _trace_array_function(p, physics_name: str, def_name: str, out: str, size: int,

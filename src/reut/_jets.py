@@ -16,7 +16,6 @@ where the field is smooth there.
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
@@ -222,18 +221,11 @@ class _Shim:
 
 
 def _jet_physics():
-    """Copies of the functions of :mod:`reut._physics` that see :class:`_Shim` as np and math."""
-    env = dict(vars(_physics))
-    env["np"] = env["math"] = _Shim
-    out = {}
-    for name, fn in vars(_physics).items():
-        if inspect.isfunction(fn) and fn.__module__ == _physics.__name__:
-            out[name] = type(fn)(fn.__code__, env, name, fn.__defaults__)
-    env.update(out)
-    # the builtins the physics calls on values
-    env["max"] = _Shim.maximum
-    env["min"] = _Shim.minimum
-    return out
+    """Copies of the functions of :mod:`reut._physics` that see :class:`_Shim` as np and math
+    (and as the builtins ``max``, ``min`` that the physics calls on values)."""
+    from ._codegen import physics_with
+
+    return physics_with(_Shim, max=_Shim.maximum, min=_Shim.minimum)
 
 
 _PHYSICS = None
