@@ -175,3 +175,22 @@ def test_cli_bad_input(args, match):
     assert r.returncode == 2, (r.stdout, r.stderr)
     assert match in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_a_three_link_chain():
+    from reut import Chain, Ziegler
+
+    chain = Chain(lengths=(0.1,) * 3, densities=(0.3,) * 3, stiffnesses=(0.5,) * 3,
+                  viscosities=(0.01,) * 3, blade_length=0.25, blade_density=0.439)
+    for load in (Reut(1.0), Ziegler(1.0)):
+        h = hopf_points(chain, load)[0]
+        # the chain's flutter load under the Reut load (README, docs/chains.md): 3.04 N
+        assert h.P == pytest.approx(3.0387, abs=1e-3)
+        start = orbit_from_hopf(chain, load, h, h.P * 1.01)
+        pred = h.predicted_amplitudes(h.P * 1.01)
+        assert np.allclose(start.amplitudes, pred, rtol=0.03)
+        branch = continue_cycles(chain, load, start, h.P * 1.3, hopf=h)
+        assert len(branch.orbits) > 5 and max(o.trivial_error for o in branch.orbits) < 1e-8
+        # Ziegler's follower does not act through the blade: its branch never leaves it
+        if load.name == "ziegler":
+            assert branch.stop_reason.startswith("the target load")

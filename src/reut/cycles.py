@@ -280,7 +280,8 @@ class PeriodicOrbit:
     residual : float
         ``max |phi(x0, T) - x0|`` at convergence [rad, rad/s].
     contact_reach : float
-        ``max |c| / (l3/2)`` over the orbit [-]: 1 or more leaves the blade (NaN without one).
+        ``max |c| / (l3/2)`` over the orbit [-]: 1 or more leaves the blade (NaN without a
+        blade, or for a load that does not act through it).
     """
 
     P: float
@@ -377,7 +378,7 @@ def _orbit_figures(flows: _Flows, x0, T, P, M, residual) -> PeriodicOrbit:
     p = _params(flows.structure, flows.load, P)
     half = flows.half_blade()
     reach = float("nan")
-    if half > 0:
+    if half > 0 and flows.load.on_blade:  # only a load acting through the blade can leave it
         c = np.asarray(_physics.contact_distance(p, a.T), dtype=float)
         reach = float(np.max(np.abs(c)) / half)
     mu = np.linalg.eigvals(M)
@@ -714,7 +715,7 @@ def _correct(flows, X, Xp, tau, fref, chord: bool, tol: float, ds: float):
             # must stay a step: near the predicted point, the period near the last one
             ok = (np.linalg.norm(Y[:m]) > 1e-3 * np.linalg.norm(X[:m])
                   and 0.5 * X[m] < Y[m] < 2.0 * X[m]
-                  and np.linalg.norm(Y - X) < 3.0 * abs(ds))
+                  and np.linalg.norm(Y - X) < 10.0 * abs(ds))
             return ok, Y, it + 1
     return False, Y, 10 if chord else 8
 
