@@ -411,3 +411,100 @@ def test_plot_sweep_every_shape(tmp_path):
     r = _reut("plot", "sweep", "--in", str(tmp_path / "none.zarr"), "--out",
               str(tmp_path / "g.png"))
     assert r.returncode == 2 and "does not exist" in r.stderr
+
+
+# -- hostile input (red-team review) ---------------------------------------------------------
+def test_overwrite_resumes_the_same_sweep_and_replaces_another(tmp_path):
+    import zarr
+
+    out = tmp_path / "o.zarr"
+    kw = dict(grid=["P0=2:20:3"], t_end=1.0, workers=1, store=out)
+    sweep(RIG, FrictionReut(P0=1.0), A0, **kw)
+    g = zarr.open_group(str(out), mode="r+", zarr_format=2)
+    g["n_steps"][0] = 12345  # a mark: a point done is never computed again
+    g["done"][2] = False
+    again = sweep(RIG, FrictionReut(P0=1.0), A0, overwrite=True, **kw)
+    assert int(again["n_steps"][0]) == 12345 and int(again["n_steps"][2]) > 0
+    other = sweep(RIG, FrictionReut(P0=1.0), A0, overwrite=True,
+                  **{**kw, "grid": ["P0=2:20:4"]})
+    assert other.sizes["P0"] == 4 and int(other["n_steps"][0]) != 12345
+
+
+def test_what_is_wrong_for_every_point_is_refused_up_front():
+    chain = Chain(lengths=(0.1,) * 3, densities=(0.3,) * 3, stiffnesses=(0.5,) * 3,
+                  blade_length=0.25)
+    with pytest.raises(ParameterError, match="first point.*v_p"):
+        sweep(chain, FrictionReut(P0=1.0), (0.01, 0.0, 0.0), grid=["k3=0.3,0.6"], t_end=1.0,
+              workers=1)
+    with pytest.raises(ParameterError, match="coulomb"):
+        sweep(RIG, FrictionReut(P0=1.0, law="coulomb"), A0, grid=["P0=10,15"], t_end=1.0,
+              method="rodas5p", workers=1)
+    with pytest.raises(ParameterError, match="--grid P0=-5"):
+        sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=5,-5"], t_end=1.0, workers=1)
+    with pytest.raises(ParameterError, match="k and k1 are both swept"):
+        sweep(RIG, FrictionReut(P0=1.0), A0, grid=["k=0.5,0.6", "k1=0.5,0.6"], t_end=1.0)
+    with pytest.raises(ParameterError, match="mu and mu_s"):
+        sweep(RIG, FrictionReut(P0=1.0), A0, grid=["mu=0.5,0.6", "mu_s=0.7,0.8"], t_end=1.0)
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(grid=5), "grid = 5"), (dict(grid=["P0=1:2:3"], sample=5), "sample = 5"),
+    (dict(grid=["P0=1:2:3"], outputs=5), "outputs = 5"),
+    (dict(grid=["P0=1:2:3"], outputs=[["outcome"]]), "unknown output"),
+    (dict(grid={"P0": [True, False]}), "finite real numbers"),
+    (dict(grid={"P0": [[1, 2], [3, 4]]}), "1-D"), (dict(grid={"P0": ["a", "b"]}), "P0"),
+    (dict(grid={"P0": (x for x in (1.0, 2.0))}), "P0"),
+    (dict(grid=["P0=1:2:3"], store=5), "store = 5"),
+    (dict(grid=["P0=1:2:3"], progress="yes"), "progress"),
+    (dict(grid=["P0=1:2:3"], workers=10_000), "workers"),
+])
+def test_api_misuse_is_a_parameter_error(kw, match):
+    with pytest.raises(ParameterError, match=match):
+        sweep(RIG, FrictionReut(P0=1.0), A0, t_end=1.0, **kw)
+    with pytest.raises(ParameterError, match="alpha0"):
+        sweep(RIG, FrictionReut(P0=1.0), 0.1, grid=["P0=1:2:3"], t_end=1.0)
+
+
+def test_a_failed_linear_analysis_is_said_so():
+    ds = sweep(RIG, FrictionReut(P0=15.0), A0, grid={"k2": [1e-10, 0.5]}, t_end=1.0,
+               outputs=["outcome", "regime", "flutter_load"], workers=1)
+    assert str(ds["regime"].sel(k2=1e-10).values) == "failed"
+    assert np.isnan(float(ds["flutter_load"].sel(k2=1e-10)))
+    assert "1 points" in ds.attrs["linear_failed"]
+    assert str(ds["regime"].sel(k2=0.5).values) in ("stable", "flutter", "divergence")
+    # a two-link chain without a blade: its regime through the chain's own analysis
+    chain = Chain(lengths=(0.1, 0.1), densities=(0.3, 0.3), stiffnesses=(0.5, 0.5),
+                  viscosities=(0.01, 0.01))
+    from reut import Dead
+
+    d = sweep(chain, Dead(1.0), (0.01, 0.0), grid=["P0=1,2"], t_end=1.0, workers=1)
+    assert set(d["regime"].values) <= {"stable", "divergence"}
+
+
+def test_a_store_in_use_is_refused(tmp_path):
+    from reut.sweep import _lock
+
+    out = tmp_path / "busy.zarr"
+    held = _lock(out)
+    try:
+        with pytest.raises(ParameterError, match="another sweep"):
+            sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2,3"], t_end=1.0, store=out)
+    finally:
+        held.close()
+    ds = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2,3"], t_end=1.0, store=out,
+               workers=1, command="reut sweep --grid P0=2,3")
+    assert ds.attrs["command"] == "reut sweep --grid P0=2,3"
+
+
+def test_plot_sweep_refuses_what_it_cannot_draw():
+    from reut.plot import plot_sweep
+
+    ds = sweep(RIG, FrictionReut(P0=6.0), A0, grid=["law=martins,coulomb"], t_end=2.0,
+               workers=1)
+    assert plot_sweep(ds).axes  # a categorical axis
+    with pytest.raises(ParameterError, match="numeric"):
+        plot_sweep(ds, "outcome")
+    only = sweep(RIG, FrictionReut(P0=6.0), A0, grid=["P0=6,7"], t_end=2.0, workers=1,
+                 outputs=["outcome"])
+    with pytest.raises(ParameterError, match="numeric"):
+        plot_sweep(only)

@@ -127,8 +127,13 @@ def _load(args, rig, axes: set[str]):
 
 def run_sweep(args: argparse.Namespace) -> int:
     """``reut sweep``: run the points, print the summary, write the dataset."""
+    from .sweep import parse_grid, parse_sample
     from .sweep import sweep as run
 
+    for spec in args.grid:  # a bad axis is the first thing said, before what it implies
+        parse_grid(spec)
+    for spec in args.sample:
+        parse_sample(spec)
     structure = structure_from_args(args)
     axes_given = {s.partition("=")[0].strip() for s in [*args.grid, *args.sample]}
     load = _load(args, rig_from_args(args), axes_given)
@@ -145,6 +150,12 @@ def run_sweep(args: argparse.Namespace) -> int:
             raise ParameterError(f"the initial rotations are given neither by --alpha0 nor by "
                                  f"axes ({', '.join(missing)} missing); allowed: --alpha0 A1 "
                                  "A2 ... [rad] or --grid alpha1_0=...")
+    if args.out is None:
+        size = _points(args)
+        if size > TABLE_POINTS:
+            raise ParameterError(f"the sweep has {size} points and no --out: more than "
+                                 f"{TABLE_POINTS} are not printed, so the results would be "
+                                 "lost; allowed: --out NAME.zarr (or NAME.nc)")
     client = None
     if args.scheduler is not None:
         client = _connect(args.scheduler)
@@ -156,10 +167,11 @@ def run_sweep(args: argparse.Namespace) -> int:
                  method=args.method, workers=args.workers, client=client, store=args.out,
                  overwrite=args.overwrite, chunk=args.chunk, follow=args.follow,
                  progress=False if args.quiet else None,
-                 command="reut sweep " + shlex.join(getattr(args, "argv", [])))
+                 command="reut " + shlex.join(getattr(args, "argv", [])))
     except KeyboardInterrupt:
         if args.out is not None:
-            print(f"reut: the points done are kept in {args.out}; run the same command again "
+            kept = args.out + ".partial.zarr" if args.out.lower().endswith(".nc") else args.out
+            print(f"reut: the points done are kept in {kept}; run the same command again "
                   "to resume", file=sys.stderr)
         raise
     finally:
@@ -174,18 +186,44 @@ def run_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Most points whose table is printed (more need --out).
+TABLE_POINTS = 200
+
+
+def _points(args) -> int:
+    """The number of points the axes make (grid values times draws)."""
+    from .sweep import parse_grid
+
+    size = 1
+    for spec in args.grid:
+        size *= len(parse_grid(spec).values)
+    if args.sample and args.samples:
+        size *= args.samples
+    if args.follow == "both":
+        size *= 2
+    return size
+
+
 def _connect(address: str):
     try:
         from distributed import Client
     except ImportError:  # pragma: no cover - distributed is a dependency
         raise ParameterError("--scheduler needs the package distributed (pip install "
                              "distributed)") from None
+    from distributed.comm import parse_address, parse_host_port
+
+    allowed = ("allowed: the address a running `dask scheduler` prints, e.g. "
+               "tcp://127.0.0.1:8786")
+    try:  # checked first: a client made on a malformed address complains again at exit
+        parse_host_port(parse_address(address)[1])
+    except (ValueError, TypeError) as exc:
+        raise ParameterError(f"--scheduler {address!r} is not a scheduler's address ({exc}); "
+                             f"{allowed}") from None
     try:
         return Client(address, timeout=5, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise ParameterError(f"--scheduler {address!r}: no Dask scheduler answers there "
-                             f"({type(exc).__name__}: {exc}); allowed: the address a running "
-                             "`dask scheduler` prints, e.g. tcp://127.0.0.1:8786") from None
+                             f"({type(exc).__name__}: {exc}); {allowed}") from None
 
 
 def _summary(ds, seconds: float, args) -> dict:
@@ -210,7 +248,7 @@ def _text(ds, summary: dict) -> list[str]:
         lines.append(f"invalid: {summary['invalid']}")
     if summary["out"] is not None:
         lines.append(f"wrote {summary['out']} (xarray.open_dataset({summary['out']!r}))")
-    if summary["points"] <= 200:
+    if summary["points"] <= TABLE_POINTS:
         cols = [c for c in ("outcome", "regime", "amplitude_alpha1", "period", "stick_fraction")
                 if c in ds]
         coords = [c for c in ds.coords if ds[c].ndim == 1]
@@ -224,5 +262,5 @@ def _text(ds, summary: dict) -> list[str]:
                 row.append(f"{v:.6g}" if isinstance(v, float | np.floating) else str(v))
             lines.append(",".join(row))
     else:
-        lines.append("(more than 200 points: the table is in --out)")
+        lines.append(f"(more than {TABLE_POINTS} points: the table is in --out)")
     return lines

@@ -1201,10 +1201,21 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
         raise ParameterError(f"--var {var!r} is not in the sweep; allowed: "
                              f"{', '.join(ds.data_vars)}")
     outcome = ds["outcome"].values.astype(str)
+    numeric = [v for v in ds.data_vars if ds[v].dtype.kind in "iuf" and ds[v].dims]
+    lines = dims == ["sample"] or len(dims) == 1 or (len(dims) == 2 and dims[0] == "direction")
+    if lines:
+        if var is None:
+            var = "amplitude_alpha1" if "amplitude_alpha1" in numeric else \
+                (numeric[0] if numeric else None)
+        if var is None or var not in numeric:
+            raise ParameterError(
+                f"--var {var!r}: a branch or a distribution draws a numeric variable; allowed: "
+                f"{', '.join(numeric) or '(none in this sweep: sweep with e.g. --output '}"
+                f"{'' if numeric else 'amplitude_alpha1)'} (the outcomes are the colours)")
     if dims == ["sample"]:
-        return _plot_samples(ds, var or "amplitude_alpha1", outcome, title)
-    if len(dims) == 1 or (len(dims) == 2 and dims[0] == "direction"):
-        return _plot_lines(ds, var or "amplitude_alpha1", dims, outcome, title)
+        return _plot_samples(ds, var, outcome, title)
+    if lines:
+        return _plot_lines(ds, var, dims, outcome, title)
     if len(dims) == 2:
         return _plot_map(ds, var, dims, outcome, title)
     raise ParameterError(f"a sweep over {len(dims)} dimensions ({', '.join(dims)}) has no "
@@ -1217,6 +1228,9 @@ def _plot_lines(ds, var, dims, outcome, title):
     ax = axes[0, 0]
     x_name = dims[-1]
     x = ds[x_name].values
+    labels = None
+    if x.dtype.kind in "US":  # a categorical axis (law): its values as the ticks
+        labels, x = [str(v) for v in x], np.arange(x.size, dtype=float)
     rows = [("", slice(None))] if len(dims) == 1 else \
         [(str(d), i) for i, d in enumerate(ds["direction"].values)]
     styles = {"": "-", "up": "-", "down": "--"}
@@ -1242,6 +1256,8 @@ def _plot_lines(ds, var, dims, outcome, title):
         if x.size > 1:  # the whole axis, the points without a value included
             pad = 0.02 * (x.max() - x.min())
             ax.set_xlim(x.min() - pad, x.max() + pad)
+        if labels is not None:
+            ax.set_xticks(x, labels)
         ax.set_xlabel(_label(ds, x_name))
         ax.set_ylabel(_label(ds, var))
         _outcome_legend(ax, set(outcome.ravel()), loc="upper left")

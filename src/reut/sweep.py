@@ -397,19 +397,32 @@ def _grid_axes(grid) -> list[Axis]:
         return []
     if isinstance(grid, str):
         grid = [grid]
+    if not isinstance(grid, dict | list | tuple):
+        raise ParameterError(f"grid = {grid!r}; allowed: a dict NAME -> values or spec, or a "
+                             "list of 'NAME=SPEC' (e.g. ['P0=1:40:100'])")
     if isinstance(grid, dict):
         axes = []
         for name, values in grid.items():
             if isinstance(values, str):
                 axes.append(parse_grid(f"{name}={values}"))
                 continue
+            if not isinstance(name, str):
+                raise ParameterError(f"grid key {name!r} is not a parameter name")
             if name == "law":
-                vals = tuple(str(v) for v in values)
+                if isinstance(values, str | bytes) or not hasattr(values, "__iter__") or \
+                        not all(isinstance(v, str) for v in values):
+                    raise ParameterError(f"grid law = {values!r}; allowed: a list of law "
+                                         "names, e.g. ['martins', 'coulomb']")
+                vals = tuple(values)
             else:
-                arr = np.asarray(values, dtype=float).ravel()
-                if arr.size == 0 or not np.all(np.isfinite(arr)):
-                    raise ParameterError(f"grid {name!r}: {values!r} is not a non-empty array "
-                                         "of finite numbers")
+                from ._checks import float_array
+
+                arr = float_array(values)
+                if (arr is None or arr.ndim != 1 or arr.size == 0
+                        or not np.all(np.isfinite(arr))):
+                    raise ParameterError(f"grid {name!r}: {values!r} is not a non-empty 1-D "
+                                         "array of finite real numbers [SI unit of the "
+                                         "parameter]")
                 vals = tuple(float(v) for v in arr)
             if len(set(vals)) != len(vals):
                 raise ParameterError(f"grid {name!r}: a value repeats; allowed: distinct values")
@@ -425,6 +438,9 @@ def _sample_axes(sample, samples, seed) -> list[Axis]:
         return []
     if isinstance(sample, str):
         sample = [sample]
+    if not isinstance(sample, dict | list | tuple):
+        raise ParameterError(f"sample = {sample!r}; allowed: a dict NAME -> (distribution, a, "
+                             "b) or a list of 'NAME=normal:MEAN:SD' / 'NAME=uniform:LO:HI'")
     if isinstance(sample, dict):
         specs = []
         for name, v in sample.items():
@@ -510,29 +526,47 @@ class SweepSpec:
         digest = hashlib.sha256()
         for a in self.axes:
             digest.update(json.dumps([a.name, a.kind, list(a.values)]).encode())
-        doc = {"reut": __version__, "structure": _describe_structure(self.structure),
-               "load": _describe_load(self.load), "alpha0": list(self.alpha0),
-               "omega0": list(self.omega0),
-               "axes": [{"name": a.name, "kind": a.kind, "spec": a.spec, "size": len(a.values)}
+        swept = {a.name for a in self.axes}
+        n = len(self.alpha0)
+        # what an axis sets is not part of the base: --P0 15 or none, --alpha0 given or not,
+        # make the same sweep when an axis gives them
+        a0 = [None if f"alpha{i + 1}_0" in swept else v for i, v in enumerate(self.alpha0)]
+        w0 = [None if f"omega{i + 1}_0" in swept else v for i, v in enumerate(self.omega0)]
+        doc = {"reut": __version__, "structure": _describe_structure(self.structure, swept),
+               "load": _describe_load(self.load, swept), "alpha0": a0, "omega0": w0,
+               "links": n,
+               "axes": [{"name": a.name, "kind": a.kind, "size": len(a.values)}
                         for a in self.axes],
                "axes_sha256": digest.hexdigest(), "settings": self.settings,
                "outputs": list(self.outputs)}
         return json.dumps(doc, sort_keys=True, allow_nan=False)
 
 
-def _describe_structure(structure) -> dict:
+def _describe_structure(structure, swept=frozenset()) -> dict:
+    """The structure's parameters, those that an axis sets marked ``"swept"``."""
     d = structure.to_dict()
-    d["type"] = type(structure).__name__
-    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+    out = {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+    for k in list(out):
+        if k in swept or (k in ("k1", "k2") and "k" in swept) or \
+                (k in ("c1", "c2") and "c" in swept) or (k in ("mu_s", "mu_d") and "mu" in swept):
+            out[k] = "swept"
+    out["type"] = type(structure).__name__
+    return out
 
 
-def _describe_load(load) -> dict:
+def _describe_load(load, swept=frozenset()) -> dict:
+    """The load's fields, those that an axis sets (``P0``, ``R``, ``law``) marked ``"swept"``
+    (with ``P0`` or ``R`` swept, the other is derived)."""
     import dataclasses
 
     if dataclasses.is_dataclass(load):
         d = {f.name: getattr(load, f.name) for f in dataclasses.fields(load)}
     else:
         d = {"P": float(load.P)}
+    for k in list(d):
+        if k in swept or (k in ("P0", "R", "P") and swept & {"P0", "R"}) or \
+                (k in ("mu_s", "mu_d") and "mu" in swept):
+            d[k] = "swept"
     d["type"] = type(load).__name__
     return d
 
@@ -624,6 +658,11 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
             out[name] = out[name].astype(str)
     return out
 
+
+#: The ``regime`` of a point whose linear analysis failed (beyond double precision, e.g. too
+#: ill-conditioned stiffnesses): its critical loads are NaN, and the dataset's attribute
+#: ``linear_failed`` counts them.
+LINEAR_FAILED = "failed"
 
 #: Outcomes after which a followed sweep's next point starts from the sweep's initial state
 #: again (the final state is off the blade, beyond alpha_max, or not computed).
@@ -727,15 +766,15 @@ def _linear(structure, load, name: str, cache):
         key = ("critical", structure, lin)
         if key not in cache:
             cache[key] = critical_loads(structure, lin)
-    except ConvergenceError:  # beyond double precision: left unset ("" or NaN)
-        return None
+    except ConvergenceError:  # beyond double precision: said so, never a silent "no load"
+        return LINEAR_FAILED if name == "regime" else None
     return cache[key].first("flutter" if name == "flutter_load" else "divergence")
 
 
 def _regime_code(structure, lin: str, P: float) -> int:
     from .chain import Chain
 
-    if isinstance(structure, Chain) and structure.links != 2:
+    if isinstance(structure, Chain):
         from .linear_chain import chain_regimes
 
         return int(chain_regimes(structure, lin, np.array([P]))[0])
@@ -819,18 +858,36 @@ class _Store:
 
         self.path = path
         self.spec = spec
-        if path.exists() and overwrite:
+        self._lock = _lock(path)
+        for stale in path.parent.glob(f".{path.name}.*.creating"):  # a killed creation's
+            shutil.rmtree(stale, ignore_errors=True)                 # (we hold the lock)
+        if path.exists() and overwrite and not self._same(path):
+            # --overwrite replaces another sweep (or a file); the same sweep is resumed
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
             self._check(path)
         else:
             tmp = path.with_name(f".{path.name}.{os.getpid()}.creating")
-            shutil.rmtree(tmp, ignore_errors=True)
-            ds = _template(spec, command)
-            enc = {v: {"chunks": _chunks(spec.shape)} for v in ds.data_vars}
-            ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, encoding=enc)
-            os.replace(tmp, path)
+            try:
+                ds = _template(spec, command)
+                enc = {v: {"chunks": _chunks(spec.shape)} for v in ds.data_vars}
+                ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, encoding=enc)
+                os.replace(tmp, path)
+            except OSError as exc:
+                shutil.rmtree(tmp, ignore_errors=True)
+                raise ParameterError(f"--out {str(path)!r} cannot be written: "
+                                     f"{exc.strerror or exc}; allowed: a folder this user can "
+                                     "write") from None
         self.group = zarr.open_group(str(path), mode="r+", zarr_format=2)
+
+    def _same(self, path: Path) -> bool:
+        import zarr
+
+        try:
+            group = zarr.open_group(str(path), mode="r", zarr_format=2)
+            return group.attrs.get("reut_sweep") == self.spec.canonical()
+        except Exception:  # noqa: BLE001 - not a store of ours
+            return False
 
     def _check(self, path: Path) -> None:
         import zarr
@@ -867,6 +924,29 @@ class _Store:
 
 
 # -- running ------------------------------------------------------------------------------------
+def _lock(path: Path):
+    """An exclusive lock on ``path`` (a file ``.NAME.lock`` beside it, held while the sweep
+    runs and released by the system when it ends, however it ends); a clear error when
+    another sweep holds it."""
+    lock = path.with_name(f".{path.name}.lock")
+    try:
+        f = open(lock, "a+")  # noqa: SIM115 - held open for the sweep's lifetime
+    except OSError as exc:
+        raise ParameterError(f"--out {str(path)!r} cannot be written: {exc.strerror or exc}; "
+                             "allowed: a folder this user can write") from None
+    try:
+        import fcntl
+
+        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except ImportError:  # pragma: no cover - Windows: no lock
+        pass
+    except OSError:
+        f.close()
+        raise ParameterError(f"--out {str(path)!r} is being written by another sweep now; "
+                             "allowed: wait for it to end, or another --out") from None
+    return f
+
+
 def _tasks(pending: np.ndarray, workers: int, chunk: int | None,
            balance: str = "interleave") -> list[np.ndarray]:
     """The tasks: interleaved (task ``k`` of ``T`` takes ``pending[k::T]``) or contiguous
@@ -1012,12 +1092,17 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         setting.
     """
     from ._checks import real
-
-    names = parameter_names(structure, load) if structure is not None else {}
-    from .system import as_chain
+    from .system import _check_load, as_chain
 
     as_chain(structure)  # a structure or a clear error
+    _check_load(load)
+    names = parameter_names(structure, load)
     links = _links(structure)
+    if progress is not None and not isinstance(progress, bool):
+        raise ParameterError(f"progress = {progress!r}; allowed: None, True or False")
+    if store is not None and not isinstance(store, str | os.PathLike):
+        raise ParameterError(f"store = {store!r} is not a file name; allowed: 'NAME.zarr' or "
+                             "'NAME.nc' (a str or a pathlib.Path)")
     axes = _grid_axes(grid) + _sample_axes(sample, samples, seed)
     if not axes:
         raise ParameterError("a sweep needs at least one axis; allowed: --grid NAME=... or "
@@ -1034,6 +1119,19 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         seen.add(a.name)
     if {"P0", "R"} <= seen:
         raise ParameterError("P0 and R are both swept; allowed: one of them (P0 = mu_d R)")
+    for alias, parts in (("k", r"k\d+"), ("c", r"c\d+"), ("mu", r"mu_[sd]")):
+        both = sorted(n for n in seen if re.fullmatch(parts, n))
+        if alias in seen and both:
+            raise ParameterError(f"{alias} and {both[0]} are both swept, and {alias} sets "
+                                 f"{both[0]} too; allowed: one of them")
+    if alpha0 is not None and (isinstance(alpha0, str | bytes) or
+                               not hasattr(alpha0, "__len__")):
+        raise ParameterError(f"alpha0 = {alpha0!r} is not a sequence; allowed: one rotation "
+                             f"[rad] per link ({links}), None where an axis gives it")
+    if omega0 is not None and (isinstance(omega0, str | bytes) or
+                               not hasattr(omega0, "__len__")):
+        raise ParameterError(f"omega0 = {omega0!r} is not a sequence; allowed: one angular "
+                             f"velocity [rad/s] per link ({links})")
     if alpha0 is None:
         alpha0 = (None,) * links
     alpha0 = tuple(alpha0)
@@ -1051,12 +1149,21 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     omega0 = tuple(None if v is None else real("omega0", v, "rad/s") for v in omega0)
     settings = _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
                                steady_fraction, tolerance)
+    if settings["method"] is None and "law" not in seen:  # the points' method, as recorded
+        from .integrate import get_integrator, method_name
+        from .simulate import default_method
+
+        settings["method"] = method_name(get_integrator(default_method(load)))
     kinds = outputs_for(links)
     if outputs is None:
         outputs = tuple(k for k in kinds if k not in ("flutter_load", "divergence_load"))
     else:
+        if not isinstance(outputs, str) and not (hasattr(outputs, "__iter__")
+                                                 and not isinstance(outputs, dict | bytes)):
+            raise ParameterError(f"outputs = {outputs!r}; allowed: output names, e.g. "
+                                 "['outcome', 'amplitude_alpha1']")
         outputs = tuple(outputs) if not isinstance(outputs, str) else (outputs,)
-        bad = [o for o in outputs if o not in kinds]
+        bad = [o for o in outputs if not isinstance(o, str) or o not in kinds]
         if bad or not outputs:
             raise ParameterError(f"unknown output {bad[0] if bad else '(none)'!r}; allowed: "
                                  f"{', '.join(kinds)}")
@@ -1066,8 +1173,10 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
             outputs = ("outcome", *outputs)
     if workers is None:
         workers = os.cpu_count() or 1
-    if isinstance(workers, bool) or not isinstance(workers, int | np.integer) or workers < 1:
-        raise ParameterError(f"workers = {workers!r}; allowed: an integer >= 1")
+    if (isinstance(workers, bool) or not isinstance(workers, int | np.integer)
+            or not 1 <= workers <= MAX_WORKERS):
+        raise ParameterError(f"workers = {workers!r}; allowed: an integer from 1 to "
+                             f"{MAX_WORKERS} (worker processes)")
     if chunk is not None and (isinstance(chunk, bool) or not isinstance(chunk, int | np.integer)
                               or chunk < 1):
         raise ParameterError(f"chunk = {chunk!r}; allowed: an integer >= 1 (points per task)")
@@ -1102,26 +1211,51 @@ def _followed(axes: list[Axis], follow, outputs, links: int):
     return [direction, ordered], outputs
 
 
-def _check_axes(spec: SweepSpec) -> None:
-    """Each grid value alone on the base point: a value out of its range is refused up front
-    (combinations are checked point by point, and a point out of range is ``invalid``)."""
-    base = {}
-    for a in spec.axes:
-        if a.kind == "grid":
-            base[a.name] = a.values[0]
-    for a in spec.grid_axes:
-        if a.kind == "direction":
-            continue
-        for v in a.values:
-            vals = dict(base)
-            vals[a.name] = v
-            st, ld, a0, w0 = apply(spec.structure, spec.load,
-                                   [0.0 if x is None else x for x in spec.alpha0],
-                                   [0.0 if x is None else x for x in spec.omega0], vals)
-            if a.name == "law":
-                from .friction import _check_law
+#: Most grid values of one axis that are each checked up front (a longer axis: its ends and
+#: this many values spread over it).
+CHECKED_VALUES = 2000
+#: Most points of one sweep.
+MAX_POINTS = 10_000_000
+#: Most worker processes of one sweep.
+MAX_WORKERS = 256
 
-                _check_law(v)
+
+def _check_axes(spec: SweepSpec) -> None:
+    """Refuse up front what is wrong for every point: a setting (no friction rig for a chain,
+    a method the law refuses, ...) on the sweep's first grid point, and each grid value of a
+    parameter alone on it (a value out of its range). The initial state is the straight one
+    there, so that only the parameters are judged: combinations, initial states and random
+    draws are checked point by point, and a point out of range is ``invalid``."""
+    from .simulate import prepare
+
+    if spec.size > MAX_POINTS:
+        raise ParameterError(f"the sweep has {spec.size:.3g} points; allowed: at most "
+                             f"{MAX_POINTS:.0e} (fewer grid values or draws)")
+    s = spec.settings
+    base = {a.name: a.values[0] for a in spec.grid_axes if a.kind == "grid"}
+    a0 = tuple(0.0 if x is None else 0.0 * x for x in spec.alpha0)
+    w0 = tuple(0.0 for _ in spec.omega0)
+
+    def check(vals, what):
+        vals = {k: v for k, v in vals.items() if not _STATE.match(k)}
+        try:
+            st, ld, _, _ = apply(spec.structure, spec.load, a0, w0, vals)
+            prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"], method=s["method"],
+                    max_step=math.inf if s["max_step"] is None else s["max_step"],
+                    max_steps=s["max_steps"], alpha_max=s["alpha_max"])
+        except ParameterError as exc:
+            raise ParameterError(f"{what}: {exc}") from None
+
+    check(base, "at the sweep's first point")
+    for a in spec.grid_axes:
+        if a.kind == "direction" or _STATE.match(a.name):
+            continue
+        values = a.values
+        if len(values) > CHECKED_VALUES:
+            idx = np.unique(np.linspace(0, len(values) - 1, CHECKED_VALUES).astype(int))
+            values = [values[i] for i in idx]
+        for v in values:
+            check({**base, a.name: v}, f"--grid {a.name}={v if isinstance(v, str) else f'{v:g}'}")
 
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
@@ -1146,9 +1280,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                 done = _finished_netcdf(target, spec)
                 if done is not None:
                     return done
-        elif target.exists() and not target.is_dir():
+        elif target.exists() and not target.is_dir() and not overwrite:
             raise ParameterError(f"--out {str(target)!r} is a file, not a Zarr store; allowed: "
-                                 "a new name, or --overwrite")
+                                 "a new name, or --overwrite to replace it")
     zpath = None if target is None else (
         target if target.suffix.lower() == ".zarr" else
         target.with_name(target.name + ".partial.zarr"))
@@ -1183,14 +1317,13 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
             cost[0] = last - w0
 
     size = workers if client is None else _cluster_size(client)
+    tasks = [] if spec.followed else _tasks(pending, size, chunk, balance)
+    count = len(spec.grid_axes[0].values) if spec.followed else len(tasks)
     try:
-        with _runner(spec, workers, client) as runner:
+        with _runner(spec, workers, client, count) as runner:
             if spec.followed:
                 _follow(spec, flat, runner, take, chunk)
             else:
-                tasks = _tasks(pending, size, chunk, balance)
-                if len(tasks) <= 1 and client is None:
-                    runner = _Inline(spec)
                 futures = {runner.submit(run_points, t) for t in tasks}
                 while futures:
                     done, futures = runner.wait(futures)
@@ -1209,6 +1342,13 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     ds = ds.drop_vars("done")
     if st is not None:
         ds.attrs["command"] = st.group.attrs.get("command", ds.attrs.get("command"))
+    if "regime" in flat:
+        failed = int(np.count_nonzero(flat["regime"] == LINEAR_FAILED))
+        if failed:
+            ds.attrs["linear_failed"] = (
+                f"{failed} points: the linear analysis failed there (beyond double precision: "
+                "parameters too far apart in scale); their regime is 'failed' and their "
+                "critical loads NaN")
     note = _invalid_note(spec, flat.get("outcome"))
     if note:
         ds.attrs["invalid"] = note
@@ -1271,9 +1411,10 @@ def _write_netcdf(ds, target: Path) -> None:
     try:
         enc = {}
         out = ds.copy()
-        for name in out.data_vars:
+        for name in out.data_vars:  # NetCDF 3 has no 64-bit integers
             if out[name].dtype == np.int64:
-                out[name] = out[name].astype(np.int32)
+                big = int(np.max(np.abs(out[name].values), initial=0)) >= 2**31
+                out[name] = out[name].astype(float if big else np.int32)
         out.to_netcdf(tmp, engine="scipy", encoding=enc)
         os.replace(tmp, target)
     finally:
@@ -1384,9 +1525,10 @@ class _Dask(_Inline):
         return {done}, set(futures) - {done}
 
 
-def _runner(spec, workers: int, client):
+def _runner(spec, workers: int, client, tasks: int):
     if client is not None:
         return _Dask(spec, client)
+    workers = min(workers, max(1, tasks))  # never more processes than tasks
     if workers == 1:
         return _Inline(spec)
     return _Pool(spec, workers)
