@@ -508,3 +508,28 @@ def test_plot_sweep_refuses_what_it_cannot_draw():
                  outputs=["outcome"])
     with pytest.raises(ParameterError, match="numeric"):
         plot_sweep(only)
+
+
+def test_one_worker_stores_each_task_before_the_next(tmp_path, monkeypatch):
+    import importlib
+
+    mod = importlib.import_module("reut.sweep")
+    real = mod.run_points
+    calls = []
+
+    def flaky(spec, indices, states=None):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(spec, indices, states)
+
+    monkeypatch.setattr(mod, "run_points", flaky)
+    out = tmp_path / "one.zarr"
+    with pytest.raises(KeyboardInterrupt):
+        sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:6"], t_end=1.0, workers=1, chunk=1,
+              store=out)
+    assert int(_open(out)["done"].sum()) == 2  # the two tasks done before the interrupt
+    monkeypatch.setattr(mod, "run_points", real)
+    done = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:6"], t_end=1.0, workers=1,
+                 store=out)  # the lock was released: resumable in the same process
+    assert set(done["outcome"].values) != {""}

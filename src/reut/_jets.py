@@ -215,10 +215,6 @@ class _Shim:
         v = _real0(x)
         return 1.0 if v > 0 else (-1.0 if v < 0 else 0.0)
 
-    @staticmethod
-    def copysign(a, b):
-        return math.copysign(_real0(a), _real0(b))
-
 
 def _jet_physics():
     """Copies of the functions of :mod:`reut._physics` that see :class:`_Shim` as np and math

@@ -606,12 +606,18 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     CycleBranch
         The orbits, the bifurcations between them and why the continuation stopped.
     """
+    if step is not None and not (isinstance(step, int | float) and math.isfinite(step)
+                                 and step > 0):
+        raise ParameterError(f"step = {step!r}; allowed: a finite arclength step > 0 [N]")
+    if not (isinstance(max_points, int) and max_points >= 2):
+        raise ParameterError(f"max_points = {max_points!r}; allowed: an integer >= 2")
     flows = _Flows(structure, load, method, rtol)
     span = float(to) - start.P
     if span == 0:
         return CycleBranch((start,), hopf, (), "the target load is the start's")
-    ds = min(abs(span) / 20, 0.5 * abs(start.P - hopf.P)) if step is None and hopf is not None \
-        else (abs(span) / 20 if step is None else float(step))
+    ds = abs(span) / 20 if step is None else float(step)
+    if step is None and hopf is not None and start.P != hopf.P:
+        ds = min(ds, 0.5 * abs(start.P - hopf.P))  # near the Hopf point the branch is steep
     ds_min, ds_max = ds / 256, max(4 * ds, abs(span) / 8)
     orbits = [start]
     X = _pack(start)

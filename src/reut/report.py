@@ -683,7 +683,7 @@ def _sweep_numbers(ds, col) -> dict[str, Any]:
                     "amplitude_alpha1_down_rad": [_opt(v) for v in
                                                   down.amplitude_alpha1.values]}
     ba = ds["basin"]
-    paper = ba.sel(alpha1_0=0.2, alpha2_0=0.2, method="nearest")
+    paper = ba.sel(alpha1_0=0.2, alpha2_0=0.2, method="nearest")  # exact on the full grid
     oc = ba.outcome.values.astype(str)
     out["basin"] = {"P0_N": 60.0, "grid_rad": [-0.3, 0.3, int(ba.sizes["alpha1_0"])],
                     "outcomes": _counts(ba),
@@ -695,7 +695,7 @@ def _sweep_numbers(ds, col) -> dict[str, Any]:
         amp = amp[np.isfinite(amp)]
         out[f"montecarlo_{P0}N"] = {
             "R_N": _round(P0 / col.mu_d), "draws": int(m.sizes["sample"]), "seed": 2020,
-            "mu": "uniform over mu_d +- 0.15 (App. B), mu_s = mu_d",
+            "mu": f"{col.mu_d - 0.15:.4g} to {col.mu_d + 0.15:.4g}, mu_s = mu_d",
             "k_relative_sd": K_SPREAD, "c_relative_sd": C_SPREAD,
             "outcomes": _counts(m),
             "amplitude_alpha1_rad": None if not amp.size else {
@@ -1444,7 +1444,8 @@ def _sweep_figures(datasets, numbers, fig_out) -> None:
                            "the blade",
             f"Outcome of 5-s runs under the 60 N friction load from rest at (alpha1_0, "
             f"alpha2_0) [rad]; {100 * ba['fraction_off_blade']:.0f} % of the states leave the "
-            f"blade, the paper's (0.2, 0.2) rad gives {ba['paper_initial_state_outcome']} "
+            f"blade, the grid point nearest the paper's (0.2, 0.2) rad gives "
+            f"{ba['paper_initial_state_outcome']} "
             f"(compare Fig. 7). Outcomes: {_fmt_counts(ba['outcomes'])}. Not in the paper.",
             "supplementary, Fig. 7")
     for P0 in (15, 60):
@@ -1455,8 +1456,8 @@ def _sweep_figures(datasets, numbers, fig_out) -> None:
         fig_out(plot_sweep(datasets[f"montecarlo_{P0}N"],
                            title=f"Monte Carlo at R = {m['R_N']:.4g} N (P0 = {P0} N at mu_d)"),
                 f"sweep_montecarlo_{P0}N", f"Supplementary: the spread of outcomes at {P0} N",
-                f"{m['draws']} draws (seed {m['seed']}) of mu uniform over 0.71 +- 0.15 (the "
-                f"measured spread, App. B; mu_s = mu_d), k and c normal with relative standard "
+                f"{m['draws']} draws (seed {m['seed']}) of mu uniform over {m['mu']} (the "
+                f"measured spread, App. B), k and c normal with relative standard "
                 f"deviations {m['k_relative_sd']:g} and {m['c_relative_sd']:g} (assumed: the "
                 f"paper gives none), at the normal force R = {m['R_N']:.4g} N; outcomes "
                 f"{_fmt_counts(m['outcomes'])}; {amp}. Not in the paper.",
@@ -1478,10 +1479,10 @@ def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
         marks.append((flu["P0"], flu["amplitude_alpha1"], "the paper's 15 N cycle (Fig. 6)"))
     sweep = datasets.get("branch_friction" if name == "friction" else "branch_reut")
     folds = [b["P_N"] for b in nums[name]["bifurcations"] if b["type"] == "fold"]
+    unstable = nums[name]["unstable_orbits"]
     fold_text = (f"two folds of cycles, at {folds[0]:.4g} and {folds[1]:.4g} N, bound a narrow "
-                 "window where a stable small cycle, an unstable one and a stable large one "
-                 "coexist (the large cycle's contact enters the friction band)"
-                 if len(folds) >= 2 else f"{len(folds)} folds of cycles")
+                 f"window where cycles of three amplitudes coexist ({unstable} unstable orbits "
+                 "between the folds)" if len(folds) == 2 else f"{len(folds)} folds of cycles")
     fig_out(plot_cycles(br, sweep=sweep, marks=marks,
                         title=f"Branch of limit cycles, {name} load, from the Hopf point"),
             f"cycles_{name}", "Supplementary: the bifurcation diagram of the flutter cycles",
@@ -1489,7 +1490,8 @@ def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
             f"point at {h['P']:.4g} N (first Lyapunov coefficient {h['first_lyapunov']:.3g} 1/s: "
             f"{h['criticality']}) by shooting and pseudo-arclength steps (reut cycles); solid "
             f"stable, dashed unstable (Floquet multipliers); {fold_text}; the open markers are "
-            "the sweep's simulations swept up and down, the star the paper's 15 N cycle. "
+            "the sweep's simulations swept up and down"
+            + ("; the star the paper's 15 N cycle. " if marks else ". ") +
             f"{br.stop_reason.capitalize()}. Not in the paper.", "supplementary, Sect. 3")
 
 

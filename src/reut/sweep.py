@@ -595,10 +595,9 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
         ``"invalid"``: a list of ``(index, message)`` for the points out of range.
     """
     from .integrate import CompiledMethod
-    from .simulate import finish, prepare
+    from .simulate import finish
 
     indices = np.asarray(indices, dtype=np.int64)
-    s = spec.settings
     runs, invalid = {}, []
     for i in indices:
         try:
@@ -606,12 +605,7 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
                                    spec.point(i))
             if states and int(i) in states:
                 a0, w0 = states[int(i)]
-            runs[int(i)] = (prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"],
-                                    method=s["method"],
-                                    max_step=math.inf if s["max_step"] is None else s["max_step"],
-                                    max_steps=s["max_steps"], alpha_max=s["alpha_max"],
-                                    steady_fraction=s["steady_fraction"],
-                                    tolerance=s["tolerance"]), st, ld)
+            runs[int(i)] = (_prepare(spec, st, ld, a0, w0), st, ld)
         except ParameterError as exc:
             invalid.append((int(i), str(exc)))
     # one compiled call per kind of run (N, load, law and the stopping rules)
@@ -854,11 +848,20 @@ class _Store:
     written point by point (values first, then their ``done`` flags)."""
 
     def __init__(self, path: Path, spec: SweepSpec, command: str | None, overwrite: bool):
-        import zarr
 
         self.path = path
         self.spec = spec
         self._lock = _lock(path)
+        try:
+            self._open(path, command, overwrite)
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self, path: Path, command, overwrite: bool) -> None:
+        import zarr
+
+        spec = self.spec
         for stale in path.parent.glob(f".{path.name}.*.creating"):  # a killed creation's
             shutil.rmtree(stale, ignore_errors=True)                 # (we hold the lock)
         if path.exists() and overwrite and not self._same(path):
@@ -908,6 +911,12 @@ class _Store:
                 f"--out {str(path)!r} holds a sweep of another command (it differs in: "
                 f"{', '.join(diff)}); allowed: the same command to resume it, a new --out, or "
                 "--overwrite to start it again")
+
+    def close(self) -> None:
+        """Release the store's lock."""
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
 
     def read(self) -> dict[str, np.ndarray]:
         return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
@@ -1226,12 +1235,10 @@ def _check_axes(spec: SweepSpec) -> None:
     parameter alone on it (a value out of its range). The initial state is the straight one
     there, so that only the parameters are judged: combinations, initial states and random
     draws are checked point by point, and a point out of range is ``invalid``."""
-    from .simulate import prepare
 
     if spec.size > MAX_POINTS:
         raise ParameterError(f"the sweep has {spec.size:.3g} points; allowed: at most "
                              f"{MAX_POINTS:.0e} (fewer grid values or draws)")
-    s = spec.settings
     base = {a.name: a.values[0] for a in spec.grid_axes if a.kind == "grid"}
     a0 = tuple(0.0 if x is None else 0.0 * x for x in spec.alpha0)
     w0 = tuple(0.0 for _ in spec.omega0)
@@ -1240,9 +1247,7 @@ def _check_axes(spec: SweepSpec) -> None:
         vals = {k: v for k, v in vals.items() if not _STATE.match(k)}
         try:
             st, ld, _, _ = apply(spec.structure, spec.load, a0, w0, vals)
-            prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"], method=s["method"],
-                    max_step=math.inf if s["max_step"] is None else s["max_step"],
-                    max_steps=s["max_steps"], alpha_max=s["alpha_max"])
+            _prepare(spec, st, ld, a0, w0)
         except ParameterError as exc:
             raise ParameterError(f"{what}: {exc}") from None
 
@@ -1331,8 +1336,11 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                         take(f.result())
     finally:
         if st is not None:
-            st.write(buffered)
-            buffered.clear()
+            try:
+                st.write(buffered)
+                buffered.clear()
+            finally:
+                st.close()
         if bar is not None:
             bar.close()
     ds = _template(spec, command) if st is None else xr.open_zarr(str(zpath), consolidated=True)
@@ -1363,6 +1371,18 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     return ds
 
 
+def _prepare(spec: SweepSpec, structure, load, alpha0, omega0):
+    """:func:`reut.simulate.prepare` with the sweep's settings (one place for every caller)."""
+    from .simulate import prepare
+
+    s = spec.settings
+    return prepare(structure, load, alpha0, omega0, s["t_end"], None, s["rtol"], s["atol"],
+                   method=s["method"],
+                   max_step=math.inf if s["max_step"] is None else s["max_step"],
+                   max_steps=s["max_steps"], alpha_max=s["alpha_max"],
+                   steady_fraction=s["steady_fraction"], tolerance=s["tolerance"])
+
+
 def _invalid_note(spec: SweepSpec, outcome) -> str | None:
     """How many points are out of range, and why for the first three (recomputed from the
     points, so that a resumed sweep says the same)."""
@@ -1371,15 +1391,12 @@ def _invalid_note(spec: SweepSpec, outcome) -> str | None:
     bad = np.flatnonzero(outcome == INVALID)
     if bad.size == 0:
         return None
-    from .simulate import prepare
-
-    s = spec.settings
     why = []
     for i in bad[:3]:
         try:
             st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
                                    spec.point(i))
-            prepare(st, ld, a0, w0, s["t_end"], None, s["rtol"], s["atol"], method=s["method"])
+            _prepare(spec, st, ld, a0, w0)
             why.append(f"point {spec.point(i)}: out of range")
         except ParameterError as exc:
             why.append(f"point {spec.point(i)}: {exc}")
@@ -1438,6 +1455,7 @@ class _Inline:
 
     def __init__(self, spec):
         self.spec = spec
+        self.queue: list = []
 
     def __enter__(self):
         return self
@@ -1449,11 +1467,13 @@ class _Inline:
         from concurrent.futures import Future
 
         fut = Future()
-        fut.set_result(fn(self.spec, *args))
-        return fut
+        self.queue.append((fut, fn, args))  # run when waited for: one task, then its results
+        return fut                           # are taken (stored) before the next one runs
 
     def wait(self, futures):
-        return set(futures), set()
+        fut, fn, args = self.queue.pop(0)
+        fut.set_result(fn(self.spec, *args))
+        return {fut}, set(futures) - {fut}
 
 
 class _Pool(_Inline):
