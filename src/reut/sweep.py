@@ -1298,6 +1298,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
         tmpl = _template(spec, command)
         values = {name: tmpl[name].values.copy() for name in (*spec.outputs, "done")}
     flat = {k: v.reshape(-1) for k, v in values.items()}
+    if spec.followed:
+        _prefixes(spec, flat)
     pending = np.flatnonzero(~flat["done"])
     bar = _progress(spec.size, spec.size - pending.size, progress)
     buffered: list[dict] = []
@@ -1554,6 +1556,25 @@ def _runner(spec, workers: int, client, tasks: int):
     return _Pool(spec, workers)
 
 
+def _order(spec: SweepSpec, d: int, direction: str) -> np.ndarray:
+    """The flat indices of direction ``d`` of a followed sweep, in the order followed."""
+    n = len(spec.grid_axes[1].values)
+    return d * n + (np.arange(n) if direction == "up" else np.arange(n)[::-1])
+
+
+def _prefixes(spec: SweepSpec, flat: dict) -> None:
+    """A followed direction resumes after its last point done in order: points done beyond
+    its first gap (which a resumed chain would recompute from another state) count as not
+    done."""
+    n = len(spec.grid_axes[1].values)
+    for d, direction in enumerate(spec.grid_axes[0].values):
+        order = _order(spec, d, direction)
+        done = flat["done"][order]
+        first = int(np.argmin(done)) if not done.all() else n
+        if first < n and done[first:].any():
+            flat["done"][order[first:]] = False
+
+
 def _follow(spec: SweepSpec, flat: dict, runner, take, chunk: int | None) -> None:
     """A followed sweep: each direction a chain of tasks of ``chunk`` points (default 8) in
     order, each task started from the final state of the one before; the directions run side
@@ -1562,11 +1583,9 @@ def _follow(spec: SweepSpec, flat: dict, runner, take, chunk: int | None) -> Non
     step = chunk or 8
     chains = {}
     for d, direction in enumerate(spec.grid_axes[0].values):
-        order = d * n + (np.arange(n) if direction == "up" else np.arange(n)[::-1])
+        order = _order(spec, d, direction)
         done = flat["done"][order]
         first = int(np.argmin(done)) if not done.all() else n
-        if first < n and done[first:].any():  # not a prefix: redo from the first gap
-            flat["done"][order[first:]] = False
         state = _state_of(spec, flat, order[first - 1]) if first > 0 else None
         chains[direction] = [order[first:], state]
     futures = {}
