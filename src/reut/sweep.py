@@ -1295,8 +1295,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     if st is not None:
         values = st.read()
     else:
-        tmpl = _template(spec, command)
-        values = {name: tmpl[name].values.copy() for name in (*spec.outputs, "done")}
+        tmpl = _template(spec, command)  # built once: its arrays are filled as points finish
+        values = {name: tmpl[name].values for name in (*spec.outputs, "done")}
     flat = {k: v.reshape(-1) for k, v in values.items()}
     if spec.followed:
         _prefixes(spec, flat)
@@ -1345,7 +1345,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                 st.close()
         if bar is not None:
             bar.close()
-    ds = _template(spec, command) if st is None else xr.open_zarr(str(zpath), consolidated=True)
+    ds = tmpl if st is None else xr.open_zarr(str(zpath), consolidated=True)
     ds = ds.load()
     for name in spec.outputs:
         ds[name].values = flat[name].reshape(shape).astype(ds[name].dtype)
