@@ -225,37 +225,80 @@ def trace_jacobian(p) -> str:
                                  "The Jacobian")
 
 
-#: The Rosenbrock methods given a straight-line step: (stages, dense-output rows) of RODAS4 and
-#: Rodas5P (:mod:`reut._kernels`).
-_ROS_SHAPES = ((6, 2), (8, 3))
+def _ros_tableaus():
+    """The Rosenbrock methods given a straight-line step: ``(tag, tableau)`` of RODAS4 and
+    Rodas5P (:mod:`reut._kernels`); the tag is what :meth:`reut.integrate.Rosenbrock.
+    driver_arguments` passes for a method with exactly these coefficients."""
+    from . import _kernels
+
+    return ((1, _kernels.RODAS4), (2, _kernels.RODAS5P))
 
 
-def _ros_step_lines(p, ns: int, nd: int) -> str:
-    """Source of ``ros_step_s{ns}``: one Rosenbrock step for N <= 2 in straight-line code.
+def rosenbrock_tag(coefficients) -> int:
+    """The tag of a Rosenbrock tableau with a straight-line step (1 RODAS4, 2 Rodas5P), 0 for
+    any other: a method is matched by all its coefficients, never by its shape alone."""
+    import numpy as np
 
-    The same step as :func:`reut._kernels.ros_step` (the method's coefficients are read from
-    its arrays at run time), with the linear algebra specialised to the structure of the
-    Jacobian of a second-order system, ``J = [[0, I], [J21, J22]]``: with ``k = 1/(gamma h)``,
-    ``(k I - J) x = b`` is ``(k I - J22 - J21 / k) x2 = b2 + J21 b1 / k``, ``x1 = (b1 + x2) / k``,
-    an N x N solve (Cramer's rule for N = 2) instead of a 2N x 2N factorisation with pivoting.
-    A singular matrix gives a non-finite error, which the controller rejects. The vector field
-    of each stage is :func:`reut._physics.rhs` traced in line, so that the whole step keeps
-    its values in registers.
+    for tag, known in _ros_tableaus():
+        if len(coefficients) == len(known) and all(
+                np.array_equal(np.asarray(x), np.asarray(y))
+                for x, y in zip(coefficients, known, strict=True)):
+            return tag
+    return 0
+
+
+def _ros_step_lines(p, tag: int, tableau) -> str:
+    """Source of ``ros_step_t{tag}``: one step of the Rosenbrock method ``tableau`` for N <= 2
+    in straight-line code.
+
+    The same step as :func:`reut._kernels.ros_step`, with the linear algebra specialised to
+    the structure of the Jacobian of a second-order system, ``J = [[0, I], [J21, J22]]``: with
+    ``k = 1/(gamma h)``, ``(k I - J) x = b`` is ``(k I - J22 - J21 / k) x2 = b2 + J21 b1 / k``,
+    ``x1 = (b1 + x2) / k``, an N x N solve (Cramer's rule for N = 2) instead of a 2N x 2N
+    factorisation with pivoting. A singular matrix gives a non-finite error, which the
+    controller rejects. The vector field of each stage is :func:`reut._physics.rhs` traced in
+    line, so that the whole step keeps its values in registers.
+
+    The method's coefficients are written into the code as numbers, so that the sums skip
+    the zero coefficients and multiply by no unit one, and a sum that begins as an earlier
+    one does (the stage arguments of a stiffly accurate method, ``a_(s,j) = a_(s-1,j)``, and
+    its solution ``m_j = a_(s,j)``) continues from it: each term is the generic step's, added
+    in its order, so that only the terms ``0 U_j`` are left out.
     """
     n = int(p[0])
     m = 2 * n
+    a, mb, c, e, d, gamma, _ = tableau
+    ns, nd = mb.size, d.shape[0]
     tape = _Tape()
     phys = _traced_physics()
     pp = _Params(tape, p)
+    memo: dict = {}
 
     def arr(name, *idx):
         return _V(tape, f"{name}[{', '.join(str(i) for i in idx)}]")
+
+    def combine(key, base, coefficients, terms):
+        """``base + sum_j coefficients[j] terms[j]``, in order, zero terms left out; a prefix
+        already summed (same ``key``, same coefficients) is taken from ``memo``."""
+        acc = base
+        for j, cj in enumerate(coefficients):
+            cj = float(cj)
+            if cj == 0.0:
+                continue
+            key = key + ((j, cj),)
+            if key in memo:
+                acc = memo[key]
+                continue
+            term = terms[j] if cj == 1.0 else cj * terms[j]
+            acc = term if isinstance(acc, float) and acc == 0.0 else acc + term
+            memo[key] = acc
+        return acc
 
     y = [arr("y", i) for i in range(m)]
     f = [arr("f", i) for i in range(m)]
     h = _V(tape, "h")
     inv_h = 1.0 / h
-    kk = inv_h / _V(tape, "gamma")
+    kk = inv_h / float(gamma)
     g = 1.0 / kk
     J21 = [[arr("jac", (n + i) * m + j) for j in range(n)] for i in range(n)]
     J22 = [[arr("jac", (n + i) * m + n + j) for j in range(n)] for i in range(n)]
@@ -268,22 +311,20 @@ def _ros_step_lines(p, ns: int, nd: int) -> str:
         inv = [[S[1][1] * idet, -S[0][1] * idet], [-S[1][0] * idet, S[0][0] * idet]]
     U = []
     for st in range(ns):
+        col = [[U[j][i] for j in range(st)] for i in range(m)]
         if st == 0:
             fs = f
         else:
-            yt = []
-            for i in range(m):
-                acc = y[i]
-                for j in range(st):
-                    acc = acc + arr("a", st, j) * U[j][i]
-                yt.append(acc)
+            yt = [combine(("y", i), y[i], a[st, :st], col[i]) for i in range(m)]
             fs = [None] * m
             phys["rhs"](pp, yt, fs, [None] * _physics.workspace_size(n))
+        ch = [float(c[st, j]) * inv_h if c[st, j] != 0.0 else 0.0 for j in range(st)]
         b = []
         for i in range(m):
             acc = fs[i]
             for j in range(st):
-                acc = acc + arr("c", st, j) * inv_h * U[j][i]
+                if c[st, j] != 0.0:
+                    acc = acc + ch[j] * U[j][i]
             b.append(acc)
         r = [b[n + i] + sum((J21[i][j] * b[j] for j in range(1, n)), J21[i][0] * b[0]) * g
              for i in range(n)]
@@ -293,14 +334,10 @@ def _ros_step_lines(p, ns: int, nd: int) -> str:
     lines = []
     err = None
     for i in range(m):
-        yn = y[i]
-        ee = 0.0
-        D = [0.0] * nd
-        for j in range(ns):
-            yn = yn + arr("mb", j) * U[j][i]
-            ee = ee + arr("e", j) * U[j][i]
-            for k in range(nd):
-                D[k] = D[k] + arr("d", k, j) * U[j][i]
+        col = [U[j][i] for j in range(ns)]
+        yn = combine(("y", i), y[i], mb, col)
+        ee = combine(("e", i), 0.0, e, col)
+        D = [combine(("d", k, i), 0.0, d[k], col) for k in range(nd)]
         sc = _V(tape, "atol") + _Shim.maximum(abs(y[i]), abs(yn)) * _V(tape, "rtol")
         term = (ee / sc) * (ee / sc)
         err = term if err is None else err + term
@@ -309,23 +346,24 @@ def _ros_step_lines(p, ns: int, nd: int) -> str:
         q.append(-D[nd - 1] * inv_h)
         lines += [f"    Q[{i}, {k}] = {_arg(v)}" for k, v in enumerate(q)]
     res = _Shim.sqrt(err / float(m))
-    head = [f"def ros_step_s{ns}(p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, "
+    head = [f"def ros_step_t{tag}(p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, "
             "y_tmp, Q, ws, rtol, atol):",
-            f'    """A {ns}-stage Rosenbrock step for N = {n}, load code {int(p[1])}, law '
-            f'{int(p[8])} (see reut._codegen._ros_step_lines)."""']
+            f'    """A {ns}-stage Rosenbrock step (tag {tag}) for N = {n}, load code {int(p[1])}, '
+            f'law {int(p[8])} (see reut._codegen._ros_step_lines)."""']
     return "\n".join(head + tape.lines + lines + [f"    return {_arg(res)}"]) + "\n"
 
 
 def _ros_dispatch(n: int) -> str:
-    """``ros_step_special``: the straight-line steps of :data:`_ROS_SHAPES` for N <= 2, the
-    generic :func:`reut._kernels.ros_step` otherwise."""
+    """``ros_step_special``: for N <= 2 the straight-line step of the method whose tag
+    (:func:`rosenbrock_tag`, passed in ``tag[0]``) is known, the generic
+    :func:`reut._kernels.ros_step` otherwise."""
     args = "p, y, f, h, jac, a, mb, c, e, d, gamma, W, piv, U, y_new, y_tmp, Q, ws, rtol, atol"
     out = ['@njit(cache=True, inline="always", error_model="numpy")',
-           f"def ros_step_special({args}):"]
+           f"def ros_step_special(tag, {args}):"]
     if n <= 2:
-        for ns, nd in _ROS_SHAPES:
-            out.append(f"    if mb.shape[0] == {ns} and d.shape[0] == {nd}:")
-            out.append(f"        return ros_step_s{ns}({args})")
+        for t, _ in _ros_tableaus():
+            out.append(f"    if tag[0] == {float(t)!r}:")
+            out.append(f"        return ros_step_t{t}({args})")
     out.append(f"    return ros_step({args})")
     return "\n".join(out) + "\n"
 
@@ -416,7 +454,7 @@ def _driver_source(n: int) -> str:
     src = "\n\n".join(parts)
     for old, new in (("_physics.rhs(", "rhs_special("),
                      ("_physics.jacobian(", "jacobian_special("),
-                     ("err = ros_step(", "err = ros_step_special("),
+                     ("err = ros_step(", "err = ros_step_special(C, "),
                      ("    n = int(p[0])\n", f"    n = {n}\n"),
                      ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
                      ("    m = Q.shape[0]\n", f"    m = {2 * n}\n"),
@@ -442,9 +480,9 @@ def specialised_kernels(p):
 
     body = trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n' + trace_jacobian(p)
     if n <= 2:
-        for ns, nd in _ROS_SHAPES:
+        for tag, tableau in _ros_tableaus():
             body += ('\n\n@njit(cache=True, error_model="numpy")\n'
-                     + _ros_step_lines(p, ns, nd))
+                     + _ros_step_lines(p, tag, tableau))
     body += "\n\n" + _ros_dispatch(n)
     if code == _physics.FRICTION and law == _physics.COULOMB:
         body += "\n\n" + _coulomb_source(p)

@@ -38,6 +38,11 @@ Compiled code is imported lazily: importing this module does not import numba (n
 
 from __future__ import annotations
 
+import functools
+import os
+import signal
+import socket
+import threading
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -130,33 +135,83 @@ def check_coulomb_method(integrator) -> None:
         "e.g. --law martins, for the other methods)")
 
 
+class _SignalWatch:
+    """A daemon thread that turns an interrupt into the compiled kernels' stop flag.
+
+    Python runs a signal's handler in the main thread between two bytecodes, never while the
+    main thread is inside a compiled kernel. The kernel runs in the calling thread (a worker
+    thread would cost a hand-over between cores: about 1.5 ms a call on the 2-core test machine,
+    a third of a short run) and without the GIL; while it runs, ``signal.set_wakeup_fd`` points
+    at a socket that this thread reads. On SIGINT, SIGTERM or SIGHUP (the signals reut treats as
+    an interrupt, :mod:`reut.cli`) it sets the running kernel's ``stop``; the kernel returns
+    within one step and, back in Python, the signal's own handler runs (KeyboardInterrupt,
+    :class:`reut.cli.Terminated`). Every byte is passed on to the wakeup descriptor that was set
+    before (asyncio's, say), so that nothing else misses a signal.
+    """
+
+    _STOP = frozenset(int(getattr(signal, name)) for name in ("SIGINT", "SIGTERM", "SIGHUP")
+                      if hasattr(signal, name))
+
+    def __init__(self) -> None:
+        self.read, self.write = socket.socketpair()
+        self.write.setblocking(False)
+        self.stop = None  # the stop flag of the kernel running now, if any
+        self.forward = -1  # the wakeup descriptor set before the kernel's
+        threading.Thread(target=self._watch, name="reut-signals", daemon=True).start()
+
+    def _watch(self) -> None:
+        while True:
+            try:
+                data = self.read.recv(64)
+            except OSError:  # pragma: no cover - the socket closed at exit
+                return
+            if not data:  # pragma: no cover
+                return
+            stop, forward = self.stop, self.forward
+            if stop is not None and any(b in self._STOP for b in data):
+                stop[0] = 1
+            if forward >= 0:
+                try:
+                    os.write(forward, data)
+                except OSError:
+                    pass
+
+
+_WATCH: list = []
+_WATCH_LOCK = threading.Lock()
+
+
 def _interruptible(kernel, *args):
-    """``kernel(*args, stop)`` in a worker thread (the kernel runs without the GIL), so that
-    Ctrl-C or SIGTERM reach the main thread at once: it sets ``stop``, the kernel returns
-    within one step, and the interrupt goes on (a long run no longer ignores Ctrl-C)."""
-    import threading
-
+    """``kernel(*args, stop)`` so that Ctrl-C or SIGTERM stop it within one step
+    (:class:`_SignalWatch`); the interrupt then goes on (a long run no longer ignores Ctrl-C).
+    Outside the main thread, where Python delivers no signal, the kernel just runs."""
     stop = np.zeros(1, np.int64)
-    box: list = []
-
-    def work() -> None:
-        try:
-            box.append(kernel(*args, stop))
-        except BaseException as exc:  # pragma: no cover - handed to the caller below
-            box.append(exc)
-
-    worker = threading.Thread(target=work, name="reut-integrate", daemon=True)
-    worker.start()
+    if threading.current_thread() is not threading.main_thread():
+        return kernel(*args, stop)
+    with _WATCH_LOCK:
+        if not _WATCH:
+            _WATCH.append(_SignalWatch())
+    watch = _WATCH[0]
     try:
-        while worker.is_alive():
-            worker.join(0.05)
-    except BaseException:
-        stop[0] = 1
-        worker.join()
-        raise
-    if isinstance(box[0], BaseException):
-        raise box[0]
-    return box[0]
+        old = signal.set_wakeup_fd(watch.write.fileno(), warn_on_full_buffer=False)
+    except (ValueError, OSError):  # pragma: no cover - e.g. an embedded interpreter
+        return kernel(*args, stop)
+    outer = watch.stop, watch.forward
+    watch.stop, watch.forward = stop, old
+    try:
+        return kernel(*args, stop)
+    except SystemError as exc:
+        # a signal's handler that runs while numba boxes the result (it calls back into
+        # Python) leaves its exception set: that exception (KeyboardInterrupt, ...) is the error
+        cause = exc
+        while isinstance(cause, SystemError) and (cause.__cause__ or cause.__context__):
+            cause = cause.__cause__ or cause.__context__
+        if cause is exc:  # pragma: no cover - a genuine SystemError
+            raise
+        raise cause from None
+    finally:
+        watch.stop, watch.forward = outer
+        signal.set_wakeup_fd(old)
 
 
 @dataclass(frozen=True)
@@ -547,8 +602,10 @@ class Rosenbrock(CompiledMethod):
 
     @classmethod
     def driver_arguments(cls) -> tuple:
-        a, m, c, e, d, gamma, order = cls.coefficients()
-        return a, m, np.zeros(m.size), e, d, order, c, float(gamma)
+        """``(a, m, tag, e, d, error_order, c, gamma)``: the driver's ``C`` (unused by a
+        Rosenbrock step) carries the tag of :func:`reut._codegen.rosenbrock_tag`, which picks
+        the method's straight-line step in the specialised kernels (0: the generic step)."""
+        return _rosenbrock_arguments(cls)
 
     @classmethod
     def standard_form(cls):
@@ -561,6 +618,18 @@ class Rosenbrock(CompiledMethod):
         s = m.size
         G = np.linalg.inv(np.eye(s) / gamma - c)
         return a @ G, G, m @ G, (m - e) @ G, gamma
+
+
+@functools.cache
+def _rosenbrock_arguments(cls) -> tuple:
+    """:meth:`Rosenbrock.driver_arguments`, once per class (the tag compares every
+    coefficient)."""
+    from . import _codegen
+
+    coefficients = cls.coefficients()
+    a, m, c, e, d, gamma, order = coefficients
+    tag = np.full(m.size, float(_codegen.rosenbrock_tag(coefficients)))
+    return a, m, tag, e, d, order, c, float(gamma)
 
 
 class Rodas4(Rosenbrock):
