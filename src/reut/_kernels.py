@@ -217,28 +217,39 @@ def rk_step(p, y, f, h, A, B, E, K, y_new, y_tmp, ws, rtol, atol):
     """
     m = y.shape[0]
     ns = B.shape[0]
+    # the loops run over the state innermost: independent sums that the compiler interleaves
+    # (each component is summed over the stages in order, as a dot product would be)
     for i in range(m):
         K[0, i] = f[i]
     for s in range(1, ns):
         for i in range(m):
-            dy = 0.0
-            for j in range(s):
-                dy += K[j, i] * A[s, j]
-            y_tmp[i] = y[i] + dy * h
+            y_tmp[i] = 0.0
+        for j in range(s):
+            asj = A[s, j]
+            for i in range(m):
+                y_tmp[i] += K[j, i] * asj
+        for i in range(m):
+            y_tmp[i] = y[i] + y_tmp[i] * h
         _physics.rhs(p, y_tmp, K[s], ws)  # a row view: one per stage
     for i in range(m):
-        acc = 0.0
-        for j in range(ns):
-            acc += K[j, i] * B[j]
-        y_new[i] = y[i] + h * acc
+        y_new[i] = 0.0
+    for j in range(ns):
+        bj = B[j]
+        for i in range(m):
+            y_new[i] += K[j, i] * bj
+    for i in range(m):
+        y_new[i] = y[i] + h * y_new[i]
     _physics.rhs(p, y_new, K[ns], ws)
+    for i in range(m):
+        y_tmp[i] = 0.0  # the error estimate sum_j e_j K_j
+    for j in range(ns + 1):
+        ej = E[j]
+        for i in range(m):
+            y_tmp[i] += K[j, i] * ej
     err = 0.0
     for i in range(m):
-        e = 0.0
-        for j in range(ns + 1):
-            e += K[j, i] * E[j]
         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-        err += (e * h / sc) ** 2
+        err += (y_tmp[i] * h / sc) ** 2
     return math.sqrt(err / m)
 
 
@@ -388,12 +399,13 @@ def propose_step(err, h_abs, rejected, exponent):
 @njit(cache=True, inline="always", error_model="numpy")
 def _dense_coefficients(K, P, Q):
     m = Q.shape[0]
-    for i in range(m):
-        for k in range(P.shape[1]):
-            q = 0.0
-            for j in range(K.shape[0]):
-                q += K[j, i] * P[j, k]
-            Q[i, k] = q
+    for k in range(P.shape[1]):  # the state innermost, as in rk_step
+        for i in range(m):
+            Q[i, k] = 0.0
+        for j in range(K.shape[0]):
+            pjk = P[j, k]
+            for i in range(m):
+                Q[i, k] += K[j, i] * pjk
 
 
 @njit(cache=True, inline="always", error_model="numpy")
