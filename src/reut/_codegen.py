@@ -13,7 +13,8 @@ Python on *tracer* values: every arithmetic operation and every call of ``sin``,
 on a state or parameter entry records one line of straight-line code, in the order Python
 evaluates it, and the scratch arrays become Python lists of those values. The recorded program
 therefore performs exactly the operations of the generic kernel, in the same order, so that it
-gives bit-identical results; it is only free of loops, branches on N and memory traffic. The
+gives bit-identical results; it is only free of loops, branches on N and memory traffic (and of
+the second sine of each pair of links, ``sin(b - a) = -sin(a - b)``, the same bits). The
 program is written, together with the integrator's driver (the source of
 :mod:`reut._kernels`, with its vector field replaced), to a module file in a cache folder and
 imported, so that numba's on-disk cache serves it in later processes. Nothing is written by
@@ -49,6 +50,8 @@ class _Tape:
     def __init__(self) -> None:
         self.lines: list[str] = []
         self.count = 0
+        self.differences: dict[str, tuple[str, str]] = {}  # name of a - b -> (a, b)
+        self.sines: dict[tuple[str, str], _V] = {}  # (a, b) -> sin(a - b)
 
     def new(self, expr: str) -> _V:
         name = f"t{self.count}"
@@ -75,7 +78,10 @@ class _V:
 
     def _bin(self, op, other, reverse=False):
         a, b = (_arg(other), self.name) if reverse else (self.name, _arg(other))
-        return self.tape.new(f"{a} {op} {b}")
+        out = self.tape.new(f"{a} {op} {b}")
+        if op == "-":
+            self.tape.differences[out.name] = (a, b)
+        return out
 
     def __add__(self, o):
         return self._bin("+", o)
@@ -133,9 +139,26 @@ class _Shim:
             return _call(f"math.{name}", *args)
         return f
 
-    sin, cos, tan, exp, tanh, sqrt = (_f.__func__("sin"), _f.__func__("cos"), _f.__func__("tan"),
-                                      _f.__func__("exp"), _f.__func__("tanh"),
-                                      _f.__func__("sqrt"))
+    cos, tan, exp, tanh, sqrt = (_f.__func__("cos"), _f.__func__("tan"), _f.__func__("exp"),
+                                 _f.__func__("tanh"), _f.__func__("sqrt"))
+
+    @staticmethod
+    def sin(x):
+        """``sin``, with ``sin(b - a)`` written ``-sin(a - b)`` when that one is on the tape
+        (the centripetal terms of a pair of links): the same number, since IEEE subtraction
+        is antisymmetric and the C library's ``sin`` odd, which the test of the generated
+        kernels against the generic one checks bit for bit."""
+        if not isinstance(x, _V):
+            return math.sin(x)
+        pair = x.tape.differences.get(x.name)
+        if pair is not None:
+            a, b = pair
+            if (b, a) in x.tape.sines:
+                return -x.tape.sines[(b, a)]
+        out = _call("math.sin", x)
+        if pair is not None:
+            x.tape.sines[pair] = out
+        return out
 
     @staticmethod
     def abs(x):
