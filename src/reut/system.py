@@ -185,22 +185,84 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
     n = int(p[0])
     a = np.asarray(alpha, dtype=float)
     w = np.asarray(omega, dtype=float)
-    if P is None:
-        P = np.asarray(_physics.load_value(p, a, w), dtype=float) * np.ones(a.shape[1:])
-    else:
-        P = np.asarray(P, dtype=float)
-    q = np.empty_like(a)
-    _physics.generalised_forces(p, P, a, q)
-    v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0
-    hx, hy = _physics.head_position(p, a)
-    return {
-        "P": P,
-        "v_rel": np.asarray(_physics.sliding_speed(p, a, w, v_p), dtype=float),
-        "c": np.asarray(_physics.contact_distance(p, a), dtype=float),
-        "head_x": np.asarray(hx, dtype=float),
-        "head_y": np.asarray(hy, dtype=float),
-        "power": np.sum(q * w, axis=0) if n > 1 else q[0] * w[0],
-        "energy": np.asarray(_physics.kinetic_energy(p, a, w) + _physics.elastic_energy(p, a),
-                             dtype=float),
-        "Q": q,
-    }
+    phys = _sample_physics()
+    _SAMPLE_MATH.begin()
+    try:
+        if P is None:
+            P = np.asarray(phys["load_value"](p, a, w), dtype=float) * np.ones(a.shape[1:])
+        else:
+            P = np.asarray(P, dtype=float)
+        q = np.empty_like(a)
+        phys["generalised_forces"](p, P, a, q)
+        v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0
+        hx, hy = phys["head_position"](p, a)
+        power = q[0] * w[0]
+        for i in range(1, n):  # np.sum(q * w, axis=0) adds the rows in this order, at a fifth
+            power = power + q[i] * w[i]  # of the speed on short rows
+        return {
+            "P": P,
+            "v_rel": np.asarray(phys["sliding_speed"](p, a, w, v_p), dtype=float),
+            "c": np.asarray(phys["contact_distance"](p, a), dtype=float),
+            "head_x": np.asarray(hx, dtype=float),
+            "head_y": np.asarray(hy, dtype=float),
+            "power": power,
+            "energy": np.asarray(phys["kinetic_energy"](p, a, w)
+                                 + phys["elastic_energy"](p, a), dtype=float),
+            "Q": q,
+        }
+    finally:
+        _SAMPLE_MATH.end()
+
+
+class _SampleMath:
+    """numpy for :func:`observables`, with the sine and the cosine of each array of samples
+    computed once per call: the functions of :mod:`reut._physics` each take ``sin(alpha_1)``
+    (the contact, the head, the sliding speed, the forces), and on whole trajectories the
+    trigonometric functions are most of the cost. An array is known by its memory (the
+    memo holds it, so that no other array takes that memory during the call); the results
+    handed out are read-only, so that nothing can change them for the next caller."""
+
+    def __init__(self) -> None:
+        import threading
+
+        self._local = threading.local()
+
+    def __getattr__(self, name):
+        return getattr(np, name)
+
+    def begin(self) -> None:
+        self._local.memo = {}
+
+    def end(self) -> None:
+        self._local.memo = None
+
+    def _once(self, fn, x):
+        memo = getattr(self._local, "memo", None)
+        if memo is None or not isinstance(x, np.ndarray):
+            return fn(x)
+        key = (fn.__name__, x.__array_interface__["data"][0], x.shape, x.strides, x.dtype.str)
+        hit = memo.get(key)
+        if hit is None:
+            out = fn(x)
+            out.flags.writeable = False
+            hit = memo[key] = (out, x)
+        return hit[0]
+
+    def sin(self, x):
+        return self._once(np.sin, x)
+
+    def cos(self, x):
+        return self._once(np.cos, x)
+
+
+_SAMPLE_MATH = _SampleMath()
+_SAMPLE_PHYSICS: list = []
+
+
+def _sample_physics() -> dict:
+    """The functions of :mod:`reut._physics` seeing :data:`_SAMPLE_MATH` as numpy (once)."""
+    if not _SAMPLE_PHYSICS:
+        from ._codegen import physics_with
+
+        _SAMPLE_PHYSICS.append(physics_with(_SAMPLE_MATH))
+    return _SAMPLE_PHYSICS[0]
