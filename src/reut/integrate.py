@@ -181,6 +181,17 @@ _WATCH: list = []
 _WATCH_LOCK = threading.Lock()
 
 
+def _forget_watch() -> None:
+    """In a forked child: the watcher's socket came along, its thread did not."""
+    global _WATCH_LOCK
+    _WATCH.clear()
+    _WATCH_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_watch)
+
+
 def _interruptible(kernel, *args):
     """``kernel(*args, stop)`` so that Ctrl-C or SIGTERM stop it within one step
     (:class:`_SignalWatch`); the interrupt then goes on (a long run no longer ignores Ctrl-C).

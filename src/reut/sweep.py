@@ -992,8 +992,11 @@ def _executor(workers: int):
     # kernels' modules once, and forks the workers from there.
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
+        # scipy.linalg too: the first run of each worker needs it (the natural period of
+        # simulate's checks), and importing it there cost each new worker about 0.2 s
         ctx.set_forkserver_preload(["reut._forkserver", "reut.sweep", "reut.simulate",
-                                    "reut.integrate", "reut._kernels", "reut._codegen"])
+                                    "reut.integrate", "reut._kernels", "reut._codegen",
+                                    "scipy.linalg"])
     else:  # pragma: no cover - Windows
         ctx = multiprocessing.get_context("spawn")
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
