@@ -594,6 +594,22 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
         ``"index"`` (the indices), each output of ``spec.outputs`` (one value per point) and
         ``"invalid"``: a list of ``(index, message)`` for the points out of range.
     """
+    import numba
+
+    # one thread for the linear analysis of each point (numba's parallel loops): a task is
+    # already one of many running side by side, and the loops' threads, started for one
+    # point at a time, competed with the other workers for the cores (and spun after each
+    # loop): 2.8 times the work per point on 2 workers. The setting is this thread's own.
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        return _run_points(spec, indices, states)
+    finally:
+        numba.set_num_threads(threads)
+
+
+def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
+    """:func:`run_points` on one thread."""
     from .integrate import CompiledMethod
     from .simulate import finish
 
@@ -981,6 +997,12 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the worker process
 
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # what the worker inherited from the fork server (numpy, scipy, numba, reut: most of its
+    # memory) is never garbage: left out of the collector's passes, those pages stay shared
+    # instead of being copied on the collector's first write to them
+    import gc
+
+    gc.freeze()
 
 
 def _executor(workers: int):
