@@ -1005,9 +1005,26 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the worker process
     gc.freeze()
 
 
+def _start_fork_server() -> None:
+    """Start the workers' fork server now (it starts on the first worker otherwise): its
+    imports take about a second, which the sweep's checks of its points can run beside."""
+    if _fork_context().get_start_method() != "forkserver":  # pragma: no cover - Windows
+        return
+    from multiprocessing import forkserver
+
+    forkserver.ensure_running()
+
+
 def _executor(workers: int):
-    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
+
+    return ProcessPoolExecutor(max_workers=workers, mp_context=_fork_context(),
+                               initializer=_die_with_parent)
+
+
+def _fork_context():
+    """The workers' start method, with the fork server's imports set."""
+    import multiprocessing
 
     # not fork: the linear analysis may have started OpenMP threads here (numba's parallel
     # loops), and a forked OpenMP process aborts. The fork server starts clean, imports the
@@ -1021,8 +1038,7 @@ def _executor(workers: int):
                                     "scipy.linalg"])
     else:  # pragma: no cover - Windows
         ctx = multiprocessing.get_context("spawn")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
-                               initializer=_die_with_parent)
+    return ctx
 
 
 def _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
@@ -1219,6 +1235,8 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     if follow is not None:
         axes, outputs = _followed(axes, follow, outputs, links)
     spec = SweepSpec(structure, load, alpha0, omega0, tuple(axes), settings, outputs)
+    if client is None and workers > 1 and spec.size > 1:
+        _start_fork_server()  # its imports overlap with the checks of every point below
     _check_axes(spec)
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
                 chunk=chunk, balance=balance, progress=progress, command=command)
