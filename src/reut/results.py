@@ -118,24 +118,37 @@ def _upward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     return t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
 
 
-def _windows(t: np.ndarray, length: float) -> list[np.ndarray]:
-    """Masks of the windows of ``length`` tiling the run backwards from its end, earliest first.
+def _windows(t: np.ndarray, length: float) -> list[slice]:
+    """The windows of ``length`` tiling the run backwards from its end, earliest first, as
+    slices of the (increasing) sample times.
 
     The earliest window may be shorter (when ``1 / steady_fraction`` is no integer); a window
-    of fewer than two samples is left out.
+    of fewer than two samples is left out. Window ``k`` from the end holds the samples with
+    ``lo <= t < hi`` (the last one ``t >= lo``): slices, not masks, so that no window is
+    copied.
     """
-    masks = []
+    windows = []
     k = 0
+    end = t.size
     while True:
         hi = t[-1] - k * length
         lo = hi - length
-        mask = (t >= lo) & (t < hi) if k else t >= lo
-        if np.count_nonzero(mask) >= 2:
-            masks.append(mask)
+        start = int(np.searchsorted(t, lo, side="left"))
+        stop = end if not k else int(np.searchsorted(t, hi, side="left"))
+        if stop - start >= 2:
+            windows.append(slice(start, stop))
         if lo <= t[0]:
             break
         k += 1
-    return masks[::-1]
+    return windows[::-1]
+
+
+def _union(a: slice, b: slice):
+    """The samples of the windows ``a`` (earlier) and ``b``, in order: one slice when they
+    touch, else their indices."""
+    if a.stop == b.start:
+        return slice(a.start, b.stop)
+    return np.r_[a.start:a.stop, b.start:b.stop]
 
 
 def _bounded(what: str, value, unit: str, interval: str, ok) -> float:
@@ -308,7 +321,7 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     if amp < (1 - tol) * lowest:
         return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
                        f"smallest {over} ({lowest:.4g} rad)")
-    examined = windows[-1] | (windows[-2] if len(windows) > 1 else windows[-1])
+    examined = _union(windows[-2], windows[-1]) if len(windows) > 1 else windows[-1]
     crossings = _upward_crossings(t[examined], a1[examined])
     if crossings.size < 2:
         return Outcome("transient", f"neither at rest nor oscillating ({crossings.size} "
