@@ -9,6 +9,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -533,3 +534,23 @@ def test_one_worker_stores_each_task_before_the_next(tmp_path, monkeypatch):
     done = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2:20:6"], t_end=1.0, workers=1,
                  store=out)  # the lock was released: resumable in the same process
     assert set(done["outcome"].values) != {""}
+
+
+def test_fork_server_warm_up_loads_the_kernel_and_never_fails():
+    """reut._forkserver.warm_kernels: the sweep's kernel is in memory afterwards (forked
+    workers inherit it), and a bad description is ignored (the workers load it themselves)."""
+    import json
+
+    from reut import _codegen, _forkserver
+    from reut.integrate import CompiledMethod, Rodas5P
+    from reut.system import pack
+
+    _forkserver.warm_kernels("not json")
+    _forkserver.warm_kernels(json.dumps({"params": [1.0], "method": "rodas5p",
+                                         "off_blade": True, "alpha_max": 3.0}))
+    p = pack(Column.preset("bigoni2020"), FrictionReut(P0=15.0))
+    _forkserver.warm_kernels(json.dumps({"params": [float(x) for x in p], "method": "rodas5p",
+                                         "off_blade": True, "alpha_max": 3.0}))
+    key = (_codegen.specialised_kernels(p), "integrate_batch", Rodas5P)
+    assert key in CompiledMethod._loaded_kernels
+    assert not any(t.name == "reut-warm" for t in threading.enumerate())  # it ended

@@ -6,12 +6,21 @@ long as its workers do, and they wait for tasks forever. On Linux this module ma
 end with the sweep (``PR_SET_PDEATHSIG``), and each worker ends with the server
 (:func:`reut.sweep._die_with_parent`): a sweep killed with SIGKILL leaves no process behind.
 It acts only inside a fork server (``python -c`` running :mod:`multiprocessing.forkserver`).
+
+The server also loads the sweep's compiled kernel once (:func:`warm_kernels`, named by the
+sweep in :data:`WARM_ENV`), so that every worker forked from it starts with the kernel in
+memory instead of loading it from numba's cache on its first task (about 0.35 s each).
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
+
+#: Environment variable through which a sweep names the kernel to load (JSON: the first
+#: point's parameter vector, method, ``off_blade`` and ``alpha_max``).
+WARM_ENV = "REUT_FORKSERVER_WARM"
 
 
 def die_with_parent() -> None:
@@ -26,5 +35,37 @@ def die_with_parent() -> None:
         pass
 
 
+def warm_kernels(text: str) -> None:
+    """Load (or compile) the batch kernel of the run described by ``text`` (:data:`WARM_ENV`)
+    with a run of 1 ms from rest, in a thread of its own that ends before the server forks
+    anyone (a fork server keeps no thread). Any failure leaves the loading to the workers."""
+    import threading
+
+    def warm() -> None:
+        try:
+            import json
+
+            import numpy as np
+
+            from .integrate import CompiledMethod, Problem, get_integrator
+
+            d = json.loads(text)
+            integrator = get_integrator(d["method"])
+            if not isinstance(integrator, CompiledMethod):
+                return
+            p = np.array(d["params"], dtype=float)
+            problem = Problem(params=p, y0=np.zeros(2 * int(p[0])), t_end=1e-3,
+                              off_blade=bool(d["off_blade"]), alpha_max=float(d["alpha_max"]))
+            integrator.integrate_batch([problem], np.array([0.0, 1e-3]), rtol=1e-6, atol=1e-9)
+        except Exception:  # a head start only: the workers load the kernel themselves
+            pass
+
+    worker = threading.Thread(target=warm, name="reut-warm")
+    worker.start()
+    worker.join()
+
+
 if "multiprocessing.forkserver" in sys.modules and sys.argv[:1] == ["-c"]:
     die_with_parent()
+    if os.environ.get(WARM_ENV):
+        warm_kernels(os.environ[WARM_ENV])

@@ -1005,14 +1005,41 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the worker process
     gc.freeze()
 
 
-def _start_fork_server() -> None:
+def _start_fork_server(spec: SweepSpec) -> None:
     """Start the workers' fork server now (it starts on the first worker otherwise): its
-    imports take about a second, which the sweep's checks of its points can run beside."""
+    imports take about a second, which the sweep's checks of its points can run beside. A
+    server started here also loads the kernel of the sweep's first point
+    (:func:`reut._forkserver.warm_kernels`), so that no worker loads it again."""
+    import json
+
+    from ._forkserver import WARM_ENV
+    from .integrate import method_name
+
     if _fork_context().get_start_method() != "forkserver":  # pragma: no cover - Windows
         return
     from multiprocessing import forkserver
 
-    forkserver.ensure_running()
+    warm = None
+    try:
+        st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
+                               spec.point(0))
+        run = _prepare(spec, st, ld, a0, w0)
+        warm = json.dumps({"params": [float(x) for x in run.params],
+                           "method": method_name(run.integrator),
+                           "off_blade": bool(run.problem.off_blade),
+                           "alpha_max": float(run.problem.alpha_max)})
+    except ParameterError:  # the first point is out of range: the checks below say so
+        pass
+    old = os.environ.get(WARM_ENV)
+    if warm is not None:  # seen by the server only: it is started with this environment
+        os.environ[WARM_ENV] = warm
+    try:
+        forkserver.ensure_running()
+    finally:
+        if old is None:
+            os.environ.pop(WARM_ENV, None)
+        else:
+            os.environ[WARM_ENV] = old
 
 
 def _executor(workers: int):
@@ -1236,7 +1263,7 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         axes, outputs = _followed(axes, follow, outputs, links)
     spec = SweepSpec(structure, load, alpha0, omega0, tuple(axes), settings, outputs)
     if client is None and workers > 1 and spec.size > 1:
-        _start_fork_server()  # its imports overlap with the checks of every point below
+        _start_fork_server(spec)  # its imports overlap with the checks of every point below
     _check_axes(spec)
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
                 chunk=chunk, balance=balance, progress=progress, command=command)
