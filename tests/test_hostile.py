@@ -151,6 +151,38 @@ def test_compiled_integrator_stops_at_ctrl_c(foreground_sigint):
     assert time.perf_counter() - t < 3.0
 
 
+@pytest.mark.skipif(not hasattr(signal, "SIGUSR1"), reason="POSIX signals")
+def test_other_signals_pass_through_the_compiled_run_to_the_previous_wakeup_fd():
+    """While a compiled run holds the wakeup descriptor (reut.integrate._SignalWatch), a signal
+    that is no interrupt neither stops the run nor is lost: its byte reaches the descriptor set
+    before (asyncio's, say), which is set again afterwards."""
+    import socket
+
+    col = Column.preset("bigoni2020")
+    simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=0.01, method="dopri5")
+    r, w = socket.socketpair()
+    w.setblocking(False)
+    seen = []
+    old_handler = signal.signal(signal.SIGUSR1, lambda *args: seen.append(1))
+    old_fd = signal.set_wakeup_fd(w.fileno())
+    timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGUSR1))
+    try:
+        timer.start()
+        tr = simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=40.0, method="dopri5")
+        timer.join()
+        assert signal.set_wakeup_fd(w.fileno()) == w.fileno()  # ours again
+        r.settimeout(5.0)
+        assert signal.SIGUSR1 in r.recv(64)
+    finally:
+        timer.cancel()
+        signal.set_wakeup_fd(old_fd)
+        signal.signal(signal.SIGUSR1, old_handler)
+        r.close()
+        w.close()
+    assert tr.final_time == 40.0 and tr.outcome != "integration_failed"  # not stopped
+    assert seen == [1]
+
+
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)])
 def test_sigterm_leaves_no_temporary_file(tmp_path, sig, code):
     (tmp_path / "run.csv").write_text("old\n")
