@@ -152,31 +152,34 @@ def test_compiled_integrator_stops_at_ctrl_c(foreground_sigint):
 
 
 @pytest.mark.skipif(not hasattr(signal, "SIGUSR1"), reason="POSIX signals")
-def test_other_signals_pass_through_the_compiled_run_to_the_previous_wakeup_fd():
+@pytest.mark.parametrize("name", ["SIGUSR1", "SIGINT"])
+def test_other_signals_pass_through_the_compiled_run_to_the_previous_wakeup_fd(name):
     """While a compiled run holds the wakeup descriptor (reut.integrate._SignalWatch), a signal
-    that is no interrupt neither stops the run nor is lost: its byte reaches the descriptor set
-    before (asyncio's, say), which is set again afterwards."""
+    that is no interrupt -- SIGUSR1, or SIGINT with a handler of the program's own that does not
+    raise (asyncio's first Ctrl-C, say) -- neither stops the run nor is lost: its byte reaches
+    the descriptor set before, which is set again afterwards, and its handler runs."""
     import socket
 
+    sig = getattr(signal, name)
     col = Column.preset("bigoni2020")
     simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=0.01, method="dopri5")
     r, w = socket.socketpair()
     w.setblocking(False)
     seen = []
-    old_handler = signal.signal(signal.SIGUSR1, lambda *args: seen.append(1))
+    old_handler = signal.signal(sig, lambda *args: seen.append(1))
     old_fd = signal.set_wakeup_fd(w.fileno())
-    timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), signal.SIGUSR1))
+    timer = threading.Timer(0.05, lambda: os.kill(os.getpid(), sig))
     try:
         timer.start()
         tr = simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=40.0, method="dopri5")
         timer.join()
         assert signal.set_wakeup_fd(w.fileno()) == w.fileno()  # ours again
         r.settimeout(5.0)
-        assert signal.SIGUSR1 in r.recv(64)
+        assert sig in r.recv(64)
     finally:
         timer.cancel()
         signal.set_wakeup_fd(old_fd)
-        signal.signal(signal.SIGUSR1, old_handler)
+        signal.signal(sig, old_handler)
         r.close()
         w.close()
     assert tr.final_time == 40.0 and tr.outcome != "integration_failed"  # not stopped

@@ -14,7 +14,7 @@ on a state or parameter entry records one line of straight-line code, in the ord
 evaluates it, and the scratch arrays become Python lists of those values. The recorded program
 therefore performs exactly the operations of the generic kernel, in the same order, so that it
 gives bit-identical results; it is only free of loops, branches on N and memory traffic (and of
-the second sine of each pair of links, ``sin(b - a) = -sin(a - b)``, the same bits). The
+the second sine of each pair of links, ``sin(b - a) = 0 - sin(a - b)``, the same bits). The
 program is written, together with the integrator's driver (the source of
 :mod:`reut._kernels`, with its vector field replaced), to a module file in a cache folder and
 imported, so that numba's on-disk cache serves it in later processes. Nothing is written by
@@ -144,17 +144,17 @@ class _Shim:
 
     @staticmethod
     def sin(x):
-        """``sin``, with ``sin(b - a)`` written ``-sin(a - b)`` when that one is on the tape
-        (the centripetal terms of a pair of links): the same number, since IEEE subtraction
-        is antisymmetric and the C library's ``sin`` odd, which the test of the generated
-        kernels against the generic one checks bit for bit."""
+        """``sin``, with ``sin(b - a)`` written ``0 - sin(a - b)`` when that one is on the tape
+        (the centripetal terms of a pair of links): the same number, signed zeros included,
+        since IEEE subtraction is antisymmetric and the C library's ``sin`` odd, which the
+        test of the generated kernels against the generic one checks bit for bit."""
         if not isinstance(x, _V):
             return math.sin(x)
         pair = x.tape.differences.get(x.name)
         if pair is not None:
             a, b = pair
-            if (b, a) in x.tape.sines:
-                return -x.tape.sines[(b, a)]
+            if (b, a) in x.tape.sines:  # 0 - s, not -s: sin(+0) is +0 when a = b
+                return 0.0 - x.tape.sines[(b, a)]
         out = _call("math.sin", x)
         if pair is not None:
             x.tape.sines[pair] = out
@@ -286,7 +286,8 @@ def _ros_step_lines(p, tag: int, tableau) -> str:
     the zero coefficients and multiply by no unit one, and a sum that begins as an earlier
     one does (the stage arguments of a stiffly accurate method, ``a_(s,j) = a_(s-1,j)``, and
     its solution ``m_j = a_(s,j)``) continues from it: each term is the generic step's, added
-    in its order, so that only the terms ``0 U_j`` are left out.
+    in its order, so that only the terms ``0 U_j`` are left out (the same numbers, but for
+    the sign of a zero sum, and NaN in place of inf in a step that is rejected either way).
     """
     n = int(p[0])
     m = 2 * n
@@ -313,7 +314,7 @@ def _ros_step_lines(p, tag: int, tableau) -> str:
                 acc = memo[key]
                 continue
             term = terms[j] if cj == 1.0 else cj * terms[j]
-            acc = term if isinstance(acc, float) and acc == 0.0 else acc + term
+            acc = acc + term
             memo[key] = acc
         return acc
 

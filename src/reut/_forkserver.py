@@ -67,5 +67,9 @@ def warm_kernels(text: str) -> None:
 
 if "multiprocessing.forkserver" in sys.modules and sys.argv[:1] == ["-c"]:
     die_with_parent()
-    if os.environ.get(WARM_ENV):
-        warm_kernels(os.environ[WARM_ENV])
+    _text = os.environ.pop(WARM_ENV, "")  # read once: the workers are not to inherit it
+    if _text:
+        try:
+            warm_kernels(_text)
+        except Exception:  # pragma: no cover - e.g. no thread could start: never the server
+            pass

@@ -257,6 +257,8 @@ def _catch_termination() -> dict:
     def raise_terminated(signum, frame):
         raise Terminated(signum)
 
+    raise_terminated.reut_interrupts = True  # it raises: a compiled run stops for it
+
     old = {}
     if threading.current_thread() is not threading.main_thread():
         return old

@@ -140,24 +140,37 @@ class _SignalWatch:
 
     Python runs a signal's handler in the main thread between two bytecodes, never while the
     main thread is inside a compiled kernel. The kernel runs in the calling thread (a worker
-    thread would cost a hand-over between cores: about 1.5 ms a call on the 2-core test machine,
-    a third of a short run) and without the GIL; while it runs, ``signal.set_wakeup_fd`` points
-    at a socket that this thread reads. On SIGINT, SIGTERM or SIGHUP (the signals reut treats as
-    an interrupt, :mod:`reut.cli`) it sets the running kernel's ``stop``; the kernel returns
-    within one step and, back in Python, the signal's own handler runs (KeyboardInterrupt,
-    :class:`reut.cli.Terminated`). Every byte is passed on to the wakeup descriptor that was set
-    before (asyncio's, say), so that nothing else misses a signal.
+    thread would cost a hand-over between cores: about 1 ms a call on the 2-core test machine,
+    a fifth of a short run) and without the GIL; while it runs, ``signal.set_wakeup_fd`` points
+    at a socket that this thread reads. On an interrupt -- SIGINT with Python's default
+    handler (KeyboardInterrupt), or a signal whose handler is marked ``reut_interrupts``
+    (reut's SIGTERM and SIGHUP, :mod:`reut.cli`) -- it sets the running kernel's ``stop``; the
+    kernel returns within one step and, back in Python, the handler raises. Other signals do
+    not stop the run: their handlers run when it ends (as for any long C call). Every byte is
+    passed on to the wakeup descriptor set before (asyncio's, say), so that nothing else misses
+    a signal. POSIX only (the descriptor is swapped with the signals blocked, so that no
+    handler can run half-way through the swap); elsewhere :func:`_interruptible` runs the
+    kernel in a worker thread.
     """
-
-    _STOP = frozenset(int(getattr(signal, name)) for name in ("SIGINT", "SIGTERM", "SIGHUP")
-                      if hasattr(signal, name))
 
     def __init__(self) -> None:
         self.read, self.write = socket.socketpair()
         self.write.setblocking(False)
+        self.lock = threading.Lock()
         self.stop = None  # the stop flag of the kernel running now, if any
         self.forward = -1  # the wakeup descriptor set before the kernel's
+        self.installed = False  # whether ours is the wakeup descriptor now
         threading.Thread(target=self._watch, name="reut-signals", daemon=True).start()
+
+    @staticmethod
+    def interrupts(signum: int) -> bool:
+        """Whether the handler of ``signum`` turns it into an interrupt (it will raise)."""
+        try:
+            handler = signal.getsignal(signum)
+        except (ValueError, OSError):  # pragma: no cover - not a signal number
+            return False
+        return handler is signal.default_int_handler or getattr(handler, "reut_interrupts",
+                                                                False)
 
     def _watch(self) -> None:
         while True:
@@ -167,14 +180,26 @@ class _SignalWatch:
                 return
             if not data:  # pragma: no cover
                 return
-            stop, forward = self.stop, self.forward
-            if stop is not None and any(b in self._STOP for b in data):
-                stop[0] = 1
-            if forward >= 0:
-                try:
-                    os.write(forward, data)
-                except OSError:
-                    pass
+            with self.lock:
+                if self.stop is not None and any(self.interrupts(b) for b in data):
+                    self.stop[0] = 1
+                if self.forward >= 0 and self.forward != self.write.fileno():
+                    try:
+                        os.write(self.forward, data)
+                    except OSError:
+                        pass
+
+
+class _SignalsBlocked:
+    """The process's signals held back while the wakeup descriptor is swapped (POSIX)."""
+
+    def __enter__(self):
+        self.mask = signal.pthread_sigmask(signal.SIG_BLOCK, signal.valid_signals())
+        return self
+
+    def __exit__(self, *exc):
+        signal.pthread_sigmask(signal.SIG_SETMASK, self.mask)
+        return False
 
 
 _WATCH: list = []
@@ -182,9 +207,19 @@ _WATCH_LOCK = threading.Lock()
 
 
 def _forget_watch() -> None:
-    """In a forked child: the watcher's socket came along, its thread did not."""
+    """In a forked child: the watcher's socket came along, its thread did not. A child forked
+    while a kernel ran gets the descriptor set before back (so that its signals never stop the
+    parent's kernel)."""
     global _WATCH_LOCK
-    _WATCH.clear()
+    if _WATCH:
+        watch = _WATCH.pop()
+        if watch.installed and threading.current_thread() is threading.main_thread():
+            try:
+                signal.set_wakeup_fd(watch.forward)
+            except (ValueError, OSError):  # pragma: no cover
+                pass
+        for sock in (watch.read, watch.write):
+            sock.close()
     _WATCH_LOCK = threading.Lock()
 
 
@@ -199,30 +234,68 @@ def _interruptible(kernel, *args):
     stop = np.zeros(1, np.int64)
     if threading.current_thread() is not threading.main_thread():
         return kernel(*args, stop)
+    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - Windows
+        return _in_worker_thread(kernel, args, stop)
     with _WATCH_LOCK:
         if not _WATCH:
             _WATCH.append(_SignalWatch())
     watch = _WATCH[0]
     try:
-        old = signal.set_wakeup_fd(watch.write.fileno(), warn_on_full_buffer=False)
-    except (ValueError, OSError):  # pragma: no cover - e.g. an embedded interpreter
-        return kernel(*args, stop)
-    outer = watch.stop, watch.forward
-    watch.stop, watch.forward = stop, old
-    try:
-        return kernel(*args, stop)
+        # all the bookkeeping inside the blocked region, on the watcher: an interrupt that
+        # arrives meanwhile is raised after it, and the finally below still finds our state
+        with _SignalsBlocked(), watch.lock:
+            previous = signal.set_wakeup_fd(watch.write.fileno(), warn_on_full_buffer=False)
+            watch.forward, watch.stop, watch.installed = previous, stop, True
+        out = kernel(*args, stop)
     except SystemError as exc:
         # a signal's handler that runs while numba boxes the result (it calls back into
-        # Python) leaves its exception set: that exception (KeyboardInterrupt, ...) is the error
+        # Python) leaves its exception set, and numba reports it as the cause of a
+        # SystemError: that exception (KeyboardInterrupt, ...) is the error
         cause = exc
-        while isinstance(cause, SystemError) and (cause.__cause__ or cause.__context__):
-            cause = cause.__cause__ or cause.__context__
-        if cause is exc:  # pragma: no cover - a genuine SystemError
+        while isinstance(cause, SystemError) and cause.__cause__ is not None:
+            cause = cause.__cause__
+        if cause is exc or isinstance(cause, SystemError):  # pragma: no cover - genuine
             raise
         raise cause from None
     finally:
-        watch.stop, watch.forward = outer
-        signal.set_wakeup_fd(old)
+        with _SignalsBlocked(), watch.lock:
+            if watch.installed:  # the descriptor before ours (its warn_on_full_buffer is
+                signal.set_wakeup_fd(watch.forward)  # not known: Python's default)
+                watch.installed = False
+            watch.stop = None  # watch.forward stays: bytes still in our socket go there
+    if stop[0] != 0:  # stopped for an interrupt: its handler raises at the latest in a call
+        _let_handlers_run()
+        raise KeyboardInterrupt  # pragma: no cover - a handler that did not raise after all
+    return out
+
+
+def _let_handlers_run() -> None:
+    """An empty Python function: calling it lets the interpreter run pending signal handlers."""
+
+
+def _in_worker_thread(kernel, args, stop):  # pragma: no cover - Windows
+    """The kernel in a worker thread, the main thread waiting interruptibly (where the
+    descriptor cannot be swapped with the signals blocked)."""
+    box: list = []
+
+    def work() -> None:
+        try:
+            box.append(kernel(*args, stop))
+        except BaseException as exc:  # handed to the caller below
+            box.append(exc)
+
+    worker = threading.Thread(target=work, name="reut-integrate", daemon=True)
+    worker.start()
+    try:
+        while worker.is_alive():
+            worker.join(0.05)
+    except BaseException:
+        stop[0] = 1
+        worker.join()
+        raise
+    if isinstance(box[0], BaseException):
+        raise box[0]
+    return box[0]
 
 
 @dataclass(frozen=True)

@@ -144,10 +144,11 @@ def _windows(t: np.ndarray, length: float) -> list[slice]:
 
 
 def _union(a: slice, b: slice):
-    """The samples of the windows ``a`` (earlier) and ``b``, in order: one slice when they
-    touch, else their indices."""
-    if a.stop == b.start:
-        return slice(a.start, b.stop)
+    """The samples of the windows ``a`` (earlier) and ``b``, in order, each once: one slice
+    when they touch or overlap (their common bound is computed two ways when the last window
+    was left out, and may differ by a rounding), else their indices."""
+    if a.stop >= b.start:
+        return slice(a.start, max(a.stop, b.stop))
     return np.r_[a.start:a.stop, b.start:b.stop]
 
 

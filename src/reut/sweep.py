@@ -46,6 +46,7 @@ import math
 import os
 import re
 import shutil
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1030,16 +1031,20 @@ def _start_fork_server(spec: SweepSpec) -> None:
                            "alpha_max": float(run.problem.alpha_max)})
     except ParameterError:  # the first point is out of range: the checks below say so
         pass
-    old = os.environ.get(WARM_ENV)
-    if warm is not None:  # seen by the server only: it is started with this environment
-        os.environ[WARM_ENV] = warm
-    try:
-        forkserver.ensure_running()
-    finally:
-        if old is None:
-            os.environ.pop(WARM_ENV, None)
-        else:
-            os.environ[WARM_ENV] = old
+    with _FORK_SERVER_LOCK:  # one sweep at a time sets and restores the variable
+        old = os.environ.get(WARM_ENV)
+        if warm is not None:  # seen by the server only: it is started with this environment
+            os.environ[WARM_ENV] = warm
+        try:
+            forkserver.ensure_running()
+        finally:
+            if old is None:
+                os.environ.pop(WARM_ENV, None)
+            else:
+                os.environ[WARM_ENV] = old
+
+
+_FORK_SERVER_LOCK = threading.Lock()
 
 
 def _executor(workers: int):

@@ -196,9 +196,12 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
         phys["generalised_forces"](p, P, a, q)
         v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0
         hx, hy = phys["head_position"](p, a)
-        power = q[0] * w[0]
-        for i in range(1, n):  # np.sum(q * w, axis=0) adds the rows in this order, at a fifth
-            power = power + q[i] * w[i]  # of the speed on short rows
+        if n < 8:  # np.sum(q * w, axis=0) adds up to 7 rows in this order (at a fifth of
+            power = q[0] * w[0]  # the speed on these short rows); from 8, pairwise
+            for i in range(1, n):
+                power = power + q[i] * w[i]
+        else:
+            power = np.sum(q * w, axis=0)
         return {
             "P": P,
             "v_rel": np.asarray(phys["sliding_speed"](p, a, w, v_p), dtype=float),
