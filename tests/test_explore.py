@@ -254,6 +254,13 @@ def page(server):
         b.close()
 
 
+def _click(b, at):
+    """A left click with the mouse at the point ``at`` (``{"x": .., "y": ..}``, CSS px)."""
+    for kind in ("mousePressed", "mouseReleased"):
+        b.call("Input.dispatchMouseEvent", type=kind, x=at["x"], y=at["y"], button="left",
+               clickCount=1)
+
+
 def _wait(b, expression, timeout):
     deadline = time.time() + timeout
     while time.time() < deadline:
@@ -318,10 +325,7 @@ def test_simulate_runs_and_plays_the_animation(page):
     at = json.loads(b.evaluate(_BUTTON % "simulate"))
     time.sleep(0.3)
     at = json.loads(b.evaluate(_BUTTON % "simulate"))
-    b.call("Input.dispatchMouseEvent", type="mousePressed", x=at["x"], y=at["y"],
-           button="left", clickCount=1)
-    b.call("Input.dispatchMouseEvent", type="mouseReleased", x=at["x"], y=at["y"],
-           button="left", clickCount=1)
+    _click(b, at)
     _wait(b, f"{_MODEL % 'status'}.text.includes('sim-done')", 300)
     status = b.evaluate(f"{_MODEL % 'status'}.text")
     assert "outcome <b>" in status
@@ -341,10 +345,7 @@ def test_save_button_writes_the_files(page, server):
     b = page
     _, folder = server
     at = json.loads(b.evaluate(_BUTTON % "save parameters"))
-    b.call("Input.dispatchMouseEvent", type="mousePressed", x=at["x"], y=at["y"],
-           button="left", clickCount=1)
-    b.call("Input.dispatchMouseEvent", type="mouseReleased", x=at["x"], y=at["y"],
-           button="left", clickCount=1)
+    _click(b, at)
     _wait(b, f"{_MODEL % 'status'}.text.includes('saved:')", 120)
     names = sorted(p.name for p in folder.iterdir())
     assert "reut-explore-1.toml" in names and "reut-explore-1-history.svg" in names
