@@ -482,6 +482,43 @@ def test_a_failed_linear_analysis_is_said_so():
     assert set(d["regime"].values) <= {"stable", "divergence"}
 
 
+def test_the_regimes_of_a_task_come_from_one_analysis_per_structure(monkeypatch):
+    """The points of a task with the same structure get their regimes from one linear
+    analysis over their loads, equal to each point's own (stability_map at its P0); a
+    structure beyond double precision falls back to one analysis per point, each failed."""
+    import importlib
+
+    from reut import stability_map
+    from reut.linear import REGIMES
+
+    mod = importlib.import_module("reut.sweep")
+    calls = []
+    real = mod._regime_codes
+    monkeypatch.setattr(mod, "_regime_codes",
+                        lambda s, lin, P: calls.append((s.k2, P.size)) or real(s, lin, P))
+    P0 = np.linspace(1.0, 40.0, 40)  # stable below 5.547 N, then flutter (Sect. 2)
+    ds = sweep(RIG, FrictionReut(P0=1.0), A0, grid={"k2": [1e-10, 0.5], "P0": P0},
+               t_end=0.01, outputs=["outcome", "regime"], workers=1, chunk=80)  # one task
+    assert calls.count((0.5, 40)) == 1 and (0.5, 1) not in calls
+    assert calls.count((1e-10, 40)) == 1  # failed: then point by point
+    assert calls.count((1e-10, 1)) == 40
+    got = ds["regime"].sel(k2=0.5).values
+    own = [REGIMES[int(stability_map(RIG.replace(k2=0.5), "reut", np.array([P])).regime[0])]
+           for P in P0]
+    assert list(got) == own and {"stable", "flutter"} <= set(own)
+    assert set(ds["regime"].sel(k2=1e-10).values) == {"failed"}
+
+
+def test_tasks_are_as_many_for_each_worker_and_hold_every_point_once():
+    from reut.sweep import _tasks
+
+    for n, workers in ((1000, 2), (999, 2), (100, 3), (7, 4), (1, 2)):
+        tasks = _tasks(np.arange(n), workers, None)
+        assert np.array_equal(np.sort(np.concatenate(tasks)), np.arange(n))
+        assert len(tasks) % workers == 0 or len(tasks) == n
+        assert max(t.size for t in tasks) - min(t.size for t in tasks) <= 1
+
+
 def test_a_store_in_use_is_refused(tmp_path):
     from reut.sweep import _lock
 

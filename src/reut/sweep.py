@@ -654,6 +654,8 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
                        dtype=np.int64 if kind == "int" else float))
         out[name] = arr
     linear_cache: dict = {}
+    if "regime" in spec.outputs:
+        _regimes_at_once([runs[i][1:] for i in trajs], linear_cache)
     for k, i in enumerate(indices):
         i = int(i)
         if i not in trajs:
@@ -760,19 +762,26 @@ def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
     return vals
 
 
+def _linearised(structure, load) -> tuple[str, float]:
+    """The load of the linear analysis and its magnitude [N]: the friction load is linearised
+    as the Reut load at ``P0``."""
+    if load.name == "friction":
+        return "reut", load.straight_load(structure)
+    return load.name, load.P
+
+
 def _linear(structure, load, name: str, cache):
     """The linearised structure's regime at the point's load, or a critical load [N] (None
     when there is none): the friction load is linearised as the Reut load at ``P0``."""
     from .errors import ConvergenceError
     from .linear import REGIMES, critical_loads
 
-    lin = "reut" if load.name == "friction" else load.name
-    P = load.straight_load(structure) if load.name == "friction" else load.P
+    lin, P = _linearised(structure, load)
     try:
         if name == "regime":
             key = ("regime", structure, lin, P)
             if key not in cache:
-                cache[key] = REGIMES[int(_regime_code(structure, lin, P))]
+                cache[key] = REGIMES[int(_regime_codes(structure, lin, np.array([P]))[0])]
             return cache[key]
         key = ("critical", structure, lin)
         if key not in cache:
@@ -782,16 +791,40 @@ def _linear(structure, load, name: str, cache):
     return cache[key].first("flutter" if name == "flutter_load" else "divergence")
 
 
-def _regime_code(structure, lin: str, P: float) -> int:
+def _regimes_at_once(points, cache) -> None:
+    """Put the regimes of many points ``(structure, load)`` in ``cache``: one linear analysis
+    per structure and load over all of its loads (each point is analysed on its own, so the
+    codes are those of :func:`_linear` point by point; a group with a point beyond double
+    precision is left to :func:`_linear`, which marks that point alone)."""
+    from .errors import ConvergenceError
+    from .linear import REGIMES
+
+    groups: dict[tuple, dict[float, None]] = {}
+    for structure, load in points:
+        lin, P = _linearised(structure, load)
+        if ("regime", structure, lin, P) not in cache:
+            groups.setdefault((structure, lin), {})[P] = None
+    for (structure, lin), loads in groups.items():
+        P = np.array(list(loads), dtype=float)
+        try:
+            codes = _regime_codes(structure, lin, P)
+        except ConvergenceError:
+            continue
+        for value, code in zip(loads, codes, strict=True):
+            cache[("regime", structure, lin, value)] = REGIMES[int(code)]
+
+
+def _regime_codes(structure, lin: str, P: np.ndarray) -> np.ndarray:
+    """Regime codes of the linearised structure at the loads ``P`` [N] (1-D)."""
     from .chain import Chain
 
     if isinstance(structure, Chain):
         from .linear_chain import chain_regimes
 
-        return int(chain_regimes(structure, lin, np.array([P]))[0])
+        return np.asarray(chain_regimes(structure, lin, P))
     from .stability import stability_map
 
-    return int(stability_map(structure, lin, np.array([P])).regime[0])
+    return np.asarray(stability_map(structure, lin, P).regime)
 
 
 # -- the dataset and its store ------------------------------------------------------------------
@@ -980,9 +1013,14 @@ def _tasks(pending: np.ndarray, workers: int, chunk: int | None,
     if pending.size == 0:
         return []
     if chunk is None:
-        # small enough to balance (at least 8 tasks per worker), large enough to amortise
+        # small enough to balance (at least 8 tasks per worker), large enough to amortise,
+        # and as many for each worker: 17 interleaved tasks of like cost on 2 workers keep
+        # one of them idle for the seventeenth (6 % of a sweep of 1000 points)
         chunk = int(min(64, max(1, pending.size // (8 * max(1, workers)))))
-    count = max(1, math.ceil(pending.size / chunk))
+        count = math.ceil(pending.size / chunk)
+        count = min(pending.size, workers * math.ceil(count / workers))
+    else:
+        count = max(1, math.ceil(pending.size / chunk))
     if balance == "contiguous":
         return [a for a in np.array_split(pending, count) if a.size]
     return [pending[k::count] for k in range(count)]
