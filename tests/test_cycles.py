@@ -171,12 +171,29 @@ def test_cli_json():
     (["--load", "reut", "--from-hopf", "--hopf", "3"], "--hopf"),
     (["--load", "friction", "--law", "coulomb", "--from-hopf"], "invalid choice"),
     (["--load", "reut", "--from-hopf", "--out", "x.txt"], "suffix"),
+    # undamped: the transition is a collision of imaginary roots, not a Hopf point
+    (["--load", "reut", "--from-hopf", "--set", "c1=0", "--set", "c2=0"],
+     "collision of imaginary roots"),
+    (["--load", "reut", "--from-hopf", "--sweep", "missing.nc"], "--sweep 'missing.nc'"),
 ])
 def test_cli_bad_input(args, match):
     r = _reut("cycles", *args)
     assert r.returncode == 2, (r.stdout, r.stderr)
     assert match in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_an_undamped_collision_is_no_hopf_point():
+    """Undamped, the stable -> flutter transition of the Reut column is a collision of two
+    imaginary pairs (Sect. 2): no Hopf point, so no small cycles from the normal form."""
+    from reut import critical_loads
+
+    undamped = RIG.replace(c1=0.0, c2=0.0)
+    first = critical_loads(undamped, "reut").transitions[0]
+    assert (first.to, first.mechanism) == ("flutter", "collision")
+    assert hopf_points(undamped, Reut(1.0)) == ()
+    assert hopf_points(RIG.replace(c1=1e-6, c2=1e-6), Reut(1.0))[0].criticality in (
+        "supercritical", "subcritical")
 
 
 def test_a_three_link_chain():

@@ -307,6 +307,16 @@ def test_api_examples_of_the_issue(tmp_path):
       "--t-end", "100", "--out", "a.gif"], "fps = 5000"),
     (["simulate", "--load", "friction", "--P0", "1e15", "--set", "mu_d=1e-15", "--alpha0",
       "0.01", "0", "--t-end", "0.01"], "needs a normal force"),
+    # the band, not v_p alone, is what the tolerance must resolve: eps is named
+    (["simulate", "--load", "friction", "--P0", "15", "--alpha0", "0.1", "0", "--t-end",
+      "0.5", "--set", "eps=1e-15"], "eps |v_p| (eps = 1e-15, v_p = 0.02 m/s)"),
+    (["plot", "paradox", "--c-max", "1e-20", "--out", "p.png"], "--c-max = 1e-20"),
+    (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",
+      "--out", ""],
+     "--out '' is an empty name"),
+    # a fixed rotation beyond alpha_max: every point would be invalid, so the sweep is refused
+    (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "9", "9", "--t-end",
+      "0.5"], "alpha0[0] = 9.0 rad reaches alpha_max"),
 ])
 def test_smaller_cli_cases(tmp_path, monkeypatch, capsys, argv, message):
     monkeypatch.chdir(tmp_path)

@@ -117,6 +117,17 @@ def run_cycles(args: argparse.Namespace) -> int:
             raise ParameterError("--P0 and --alpha0 start a simulation: allowed with "
                                  "--from-simulation only")
         if not hopfs:
+            from .linear import critical_loads
+
+            lin = "reut" if load.name == "friction" else load.name
+            met = [t for t in critical_loads(structure, lin).transitions
+                   if t.from_ == "stable" and t.to == "flutter"]
+            if met:
+                raise ParameterError(
+                    f"the stable -> flutter transition under the {load.name} load at "
+                    f"{met[0].P:.6g} N is a collision of imaginary roots (undamped hinges), not "
+                    "a Hopf point: no small cycle is born there; allowed: hinge viscosities > 0 "
+                    "(e.g. --set c1=0.01 --set c2=0.01 [N m s/rad]), or --from-simulation")
             raise ParameterError(f"the straight state has no stable -> flutter transition "
                                  f"under the {load.name} load; allowed: a load with flutter, "
                                  "e.g. --load reut")
@@ -188,4 +199,4 @@ def run_cycles(args: argparse.Namespace) -> int:
 def _open_sweep(source):
     from .cli_report import _open_sweep as open_sweep
 
-    return open_sweep(source)
+    return open_sweep(source, "--sweep")

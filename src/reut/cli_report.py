@@ -345,6 +345,17 @@ def _cmax(args, column) -> float:
     if args.c_max is not None and not c_max <= MAGNITUDE[1]:
         raise ParameterError(f"--c-max = {c_max:g} [{_VISC}] is too large; allowed: a number "
                              f"> 0 and <= {MAGNITUDE[1]:g} [{_VISC}]")
+    # the smallest viscosity drawn: c_max over the steps of the chart's grid (200 for the
+    # paradox curve), times --ratio for c2; each nonzero one must keep the column's magnitude
+    grid = getattr(args, "grid", None)
+    steps = max(200, grid[1] - 1) if grid else 200
+    low = min(1.0, args.ratio) if args.ratio > 0 else 1.0
+    need = MAGNITUDE[0] * steps / low
+    if args.c_max is not None and c_max < need:
+        raise ParameterError(
+            f"--c-max = {c_max:g} [{_VISC}] is too small: the smallest viscosity drawn, "
+            f"c_max / {steps}{' times --ratio' if low < 1.0 else ''}, would fall below "
+            f"{MAGNITUDE[0]:g} [{_VISC}]; allowed: --c-max >= {need:.3g} [{_VISC}]")
     if args.ratio * c_max > MAGNITUDE[1]:
         raise ParameterError(
             f"--ratio = {args.ratio:g} makes c2 = ratio c1 reach {args.ratio * c_max:g} "
@@ -475,26 +486,27 @@ def run_plot(args: argparse.Namespace) -> int:
     return 0
 
 
-def _open_sweep(source: str):
-    """The dataset of ``reut sweep --out`` at ``source``, loaded; a clear error otherwise."""
+def _open_sweep(source: str, option: str = "--in"):
+    """The dataset of ``reut sweep --out`` at ``source`` (given as ``option``), loaded; a clear
+    error otherwise."""
     from pathlib import Path
 
     import xarray as xr
 
     path = Path(source)
     if not path.exists():
-        raise ParameterError(f"--in {source!r} does not exist; allowed: a dataset written by "
-                             "reut sweep --out (NAME.zarr or NAME.nc)")
+        raise ParameterError(f"{option} {source!r} does not exist; allowed: a dataset written "
+                             "by reut sweep --out (NAME.zarr or NAME.nc)")
     try:
         engine = "zarr" if path.is_dir() else None
         with xr.open_dataset(path, engine=engine) as ds:
             ds = ds.load()
     except Exception as exc:  # noqa: BLE001 - any unreadable file is refused the same way
-        raise ParameterError(f"--in {source!r} is not a dataset xarray can open "
+        raise ParameterError(f"{option} {source!r} is not a dataset xarray can open "
                              f"({type(exc).__name__}); allowed: the output of reut sweep "
                              "--out") from None
     if "outcome" not in ds or "reut_sweep" not in ds.attrs:
-        raise ParameterError(f"--in {source!r} is not a reut sweep (no outcome variable); "
+        raise ParameterError(f"{option} {source!r} is not a reut sweep (no outcome variable); "
                              "allowed: the output of reut sweep --out")
     if "done" in ds and not bool(ds["done"].all()):
         print(f"reut: note: {source} is not complete ({int(ds['done'].sum())} of "

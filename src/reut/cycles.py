@@ -199,7 +199,13 @@ def first_lyapunov(A, taylor, omega: float | None = None):
 
 
 def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
-    """Every stable -> flutter transition of the straight state, with its criticality.
+    """Every Hopf point of the straight state (a stable -> flutter transition through which
+    one pair of roots crosses the imaginary axis), with its criticality.
+
+    An undamped structure's stable -> flutter transition is a collision of two imaginary
+    pairs (mechanism ``"collision"`` of :func:`reut.critical_loads`), not a Hopf point: the
+    roots leave the axis with an infinite slope, the normal form's small cycles do not exist,
+    and none is returned for it.
 
     Parameters
     ----------
@@ -235,7 +241,7 @@ def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
     cl = critical_loads(structure, lin, P_range)
     out = []
     for t in cl.transitions:
-        if not (t.from_ == "stable" and t.to == "flutter"):
+        if not (t.from_ == "stable" and t.to == "flutter" and t.mechanism == "hopf"):
             continue
         p = _params(structure, load, t.P)
         m = 2 * int(p[0])

@@ -279,6 +279,12 @@ def _interruptible(kernel, *args):
     return out
 
 
+def _first_rows(a: np.ndarray, n: int) -> np.ndarray:
+    """The first ``n`` rows of an array a kernel returned (its own, shared with nobody): the
+    array itself when it has ``n`` rows, else a copy (which frees the rest)."""
+    return a if a.shape[0] == n else a[:n].copy()
+
+
 def _let_handlers_run() -> None:
     """An empty Python function: calling it lets the interpreter run pending signal handlers."""
 
@@ -448,7 +454,7 @@ class CompiledMethod(Integrator):
             *self.driver_arguments(),
         )
         seconds = time.perf_counter() - t0
-        return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
+        return RawSolution(t=t_eval[:n_out].copy(), y=_first_rows(y_out, n_out),
                            status=STATUSES[int(status)], t_final=float(t), y_final=y.copy(),
                            n_steps=int(n_acc), n_rejected=int(n_rej), n_rhs=int(n_rhs),
                            n_band=int(n_band), seconds=seconds)
@@ -479,11 +485,11 @@ class CompiledMethod(Integrator):
          mode_final, load_final) = _interruptible(kernels.integrate_coulomb, *args, t_eval,
                                                   *tail)
         seconds = time.perf_counter() - t0
-        return RawSolution(t=t_eval[:n_out].copy(), y=y_out[:n_out].copy(),
+        return RawSolution(t=t_eval[:n_out].copy(), y=_first_rows(y_out, n_out),
                            status=STATUSES[int(status)], t_final=float(t), y_final=y.copy(),
                            n_steps=int(n_acc), n_rejected=int(n_rej), n_rhs=int(n_rhs),
-                           n_band=0, seconds=seconds, mode=mode[:n_out].copy(),
-                           load=load[:n_out].copy(), mode_final=int(mode_final),
+                           n_band=0, seconds=seconds, mode=_first_rows(mode, n_out),
+                           load=_first_rows(load, n_out), mode_final=int(mode_final),
                            load_final=float(load_final), n_switches=int(n_switch),
                            stick_time=float(stick))
 

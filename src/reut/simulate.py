@@ -155,13 +155,20 @@ def _check_resolved(params, atol: float) -> None:
     n = int(params[0])
     res = 2.0 * float(np.sum(params[_physics.HEADER:_physics.HEADER + n])) * atol
     coulomb = int(params[8]) == _physics.COULOMB
-    need, what = ((1000.0 * res, "|v_p|") if coulomb else
-                  (100.0 * res / params[7], "|v_p| (its band eps |v_p| 100 times)"))
-    if abs(params[6]) < need:
+    if coulomb:
+        if abs(params[6]) < 1000.0 * res:
+            raise ParameterError(
+                f"v_p = {params[6]:g} m/s is below what atol = {atol:g} resolves: the sliding "
+                f"speed (Eq. (33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: "
+                f"|v_p| >= {1000.0 * res:.3g} m/s, or a smaller atol (>= 1e-100)")
+        return
+    band = params[7] * abs(params[6])
+    if band < 100.0 * res:
         raise ParameterError(
-            f"v_p = {params[6]:g} m/s is below what atol = {atol:g} resolves: the sliding "
-            f"speed (Eq. (33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: "
-            f"{what} >= {need:.3g} m/s, or a smaller atol (>= 1e-100)")
+            f"the friction band eps |v_p| (eps = {params[7]:g}, v_p = {params[6]:g} m/s) = "
+            f"{band:.3g} m/s is below what atol = {atol:g} resolves: the sliding speed (Eq. "
+            f"(33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: eps |v_p| >= "
+            f"{100.0 * res:.3g} m/s (a larger eps or |v_p|), or a smaller atol (>= 1e-100)")
 
 
 def default_method(load) -> str:

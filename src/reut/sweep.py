@@ -1365,6 +1365,11 @@ def _check_axes(spec: SweepSpec) -> None:
             raise ParameterError(f"{what}: {exc}") from None
 
     check(base, "at the sweep's first point")
+    alpha_max = spec.settings["alpha_max"]
+    for i, x in enumerate(spec.alpha0):  # a fixed rotation out of range: every point is
+        if x is not None and not abs(x) < alpha_max:
+            raise ParameterError(f"alpha0[{i}] = {x!r} rad reaches alpha_max = {alpha_max:g} "
+                                 "rad at every point of the sweep; allowed: |alpha| < alpha_max")
     for a in spec.grid_axes:
         if a.kind == "direction" or _STATE.match(a.name):
             continue
@@ -1383,6 +1388,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     shape = spec.shape
     target = None
     if store is not None:
+        if not os.fspath(store):
+            raise ParameterError("--out '' is an empty name; allowed: NAME.zarr (a resumable "
+                                 "Zarr store) or NAME.nc (NetCDF, written at the end)")
         target = Path(os.fspath(store))
         suffix = target.suffix.lower()
         if suffix not in (".zarr", ".nc"):
