@@ -314,6 +314,9 @@ def test_api_examples_of_the_issue(tmp_path):
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",
       "--out", ""],
      "--out '' is an empty name"),
+    # a misspelt axis is said before what its absence implies (no load given)
+    (["sweep", "--load", "friction", "--grid", "PO=1:40:10", "--alpha0", "-0.2", "-0.2",
+      "--t-end", "1"], "unknown parameter 'PO'"),
     # a fixed rotation beyond alpha_max: every point would be invalid, so the sweep is refused
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "9", "9", "--t-end",
       "0.5"], "alpha0[0] = 9.0 rad reaches alpha_max"),

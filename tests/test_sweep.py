@@ -403,6 +403,11 @@ def test_plot_sweep_every_shape(tmp_path):
         assert fig.axes
     with pytest.raises(ParameterError, match="--var"):
         plot_sweep(line, "nope")
+    # a map of a variable: its colour bar, the linear loads drawn over it (no outcome legend)
+    fig = plot_sweep(chart, "flutter_load")
+    assert len(fig.axes) == 2 and fig.axes[0].get_title() == "flutter_load over the sweep"
+    with pytest.raises(ParameterError, match="a map draws the outcomes or a numeric"):
+        plot_sweep(chart, "regime")
     # flutter and divergence loads of the linearised (Reut) load, Sect. 2: one per c
     assert np.unique(chart["flutter_load"].values[:, 0]).size == 1
     out = tmp_path / "line.zarr"
@@ -507,6 +512,28 @@ def test_the_regimes_of_a_task_come_from_one_analysis_per_structure(monkeypatch)
            for P in P0]
     assert list(got) == own and {"stable", "flutter"} <= set(own)
     assert set(ds["regime"].sel(k2=1e-10).values) == {"failed"}
+
+
+def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_path):
+    import json
+
+    args = ("sweep", "--load", "reut", "--grid", "P0=4:8:3", "--grid", "k1=0.5,0.6",
+            "--alpha0", "0.01", "0", "--t-end", "0.5", "--workers", "1", "--quiet",
+            "--output", "n_steps", "--output", "final_alpha1")
+    r = _reut(*args)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[2] == "P0 [N],k1 [N m/rad],outcome [-],n_steps [-],final_alpha1 [rad]"
+    assert len(lines) == 3 + 6 and lines[0].endswith("points/s)")
+    out = str(tmp_path / "s.zarr")
+    first = json.loads(_reut(*args, "--out", out, "--json").stdout)
+    again = json.loads(_reut(*args, "--out", out, "--json").stdout)
+    assert (first["computed"], first["resumed"]) == (6, 0)
+    assert (again["computed"], again["resumed"], again["points_per_second"]) == (0, 6, None)
+    assert list(again["dims"]) == ["P0", "k1"]
+    text = _reut(*args, "--out", out).stdout.splitlines()
+    assert "0 computed" in text[0] and "6 already in" in text[0]
+    assert text[3] == "P0 [N],k1 [N m/rad],outcome [-],n_steps [-],final_alpha1 [rad]"
 
 
 def test_tasks_are_as_many_for_each_worker_and_hold_every_point_once():

@@ -180,6 +180,20 @@ def make_load(args, rig=None):
     return LOADS[args.load](args.P0)
 
 
+#: Units of the load's description (``Load.describe``) [SI]; the friction coefficients and eps
+#: are dimensionless.
+_LOAD_UNITS = {"P": "N", "P0": "N", "R": "N", "v_p": "m/s", "mu_s": "", "mu_d": "",
+               "eps": ""}
+
+
+def _describe(info: dict) -> str:
+    """The load as it acted, with units: ``friction load (martins): P0 = 15 N, R = ...``."""
+    law = f" ({info['law']})" if "law" in info else ""
+    values = ", ".join(f"{k} = {v:.6g} {_LOAD_UNITS.get(k, '')}".rstrip()
+                       for k, v in info.items() if k not in ("load", "law"))
+    return f"{info['load']} load{law}: {values}"
+
+
 def _summary(column, load, traj, out) -> list[str]:
     """The text summary: outcome and its reason, the limit cycle's figures, final state."""
     n = traj.links
@@ -188,7 +202,7 @@ def _summary(column, load, traj, out) -> list[str]:
     what = (f"chain of {n} links" if hasattr(column, "links")
             else f"column {column.preset_name or 'custom'}")
     lines = [
-        f"reut simulate -- {what}, {load!r}",
+        f"reut simulate -- {what}, {_describe(traj.load)}",
         f"outcome: {traj.outcome} -- {traj.message}",
     ]
     if traj.outcome == "limit_cycle":

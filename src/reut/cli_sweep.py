@@ -125,10 +125,30 @@ def _load(args, rig, axes: set[str]):
     return LOADS[args.load](args.P0 if args.P0 is not None else 0.0)
 
 
+def _unknown_axes(args, structure, rig, axes: set[str]) -> None:
+    """Refuse an axis that names no parameter (as :func:`reut.sweep` would), judged with a
+    placeholder load of the command's kind."""
+    from .friction import FrictionReut
+    from .loads import LOADS
+    from .sweep import parameter_names
+
+    try:
+        probe = (FrictionReut(P0=1.0, law=args.law, **(rig or {})) if args.load == "friction"
+                 else LOADS[args.load](1.0))
+        names = parameter_names(structure, probe)
+    except ParameterError:
+        return
+    for spec in [*args.grid, *args.sample]:
+        name = spec.partition("=")[0].strip()
+        if name not in names:
+            raise ParameterError(f"{spec}: unknown parameter {name!r}; allowed: "
+                                 f"{', '.join(names)}")
+
+
 def run_sweep(args: argparse.Namespace) -> int:
     """``reut sweep``: run the points, print the summary, write the dataset."""
+    from .sweep import _sweep as run
     from .sweep import parse_grid, parse_sample
-    from .sweep import sweep as run
 
     for spec in args.grid:  # a bad axis is the first thing said, before what it implies
         parse_grid(spec)
@@ -136,7 +156,12 @@ def run_sweep(args: argparse.Namespace) -> int:
         parse_sample(spec)
     structure = structure_from_args(args)
     axes_given = {s.partition("=")[0].strip() for s in [*args.grid, *args.sample]}
-    load = _load(args, rig_from_args(args), axes_given)
+    rig = rig_from_args(args)
+    try:
+        load = _load(args, rig, axes_given)
+    except ParameterError:
+        _unknown_axes(args, structure, rig, axes_given)  # a misspelt axis is said first
+        raise
     links = structure.links if hasattr(structure, "links") else 2
     alpha0 = tuple(args.alpha0) if args.alpha0 is not None else None
     omega0 = tuple(args.omega0) if args.omega0 is not None else None
@@ -161,7 +186,7 @@ def run_sweep(args: argparse.Namespace) -> int:
         client = _connect(args.scheduler)
     t0 = time.perf_counter()
     try:
-        ds = run(structure, load, alpha0, omega0, grid=args.grid or None,
+        ds, computed = run(structure, load, alpha0, omega0, grid=args.grid or None,
                  sample=args.sample or None, samples=args.samples, seed=args.seed,
                  outputs=args.output, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
                  method=args.method, workers=args.workers, client=client, store=args.out,
@@ -178,7 +203,7 @@ def run_sweep(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     seconds = time.perf_counter() - t0
-    summary = _summary(ds, seconds, args)
+    summary = _summary(ds, seconds, args, computed)
     if args.json:
         sys.stdout.write(dump_json(summary))
     else:
@@ -226,35 +251,49 @@ def _connect(address: str):
                              f"({type(exc).__name__}: {exc}); {allowed}") from None
 
 
-def _summary(ds, seconds: float, args) -> dict:
+def _summary(ds, seconds: float, args, computed: int) -> dict:
     import numpy as np
 
     outcomes, counts = np.unique(ds["outcome"].values, return_counts=True)
     return {"points": int(ds["outcome"].size),
-            "dims": {d: int(n) for d, n in ds.sizes.items()},
+            "dims": {d: int(ds.sizes[d]) for d in ds["outcome"].dims},
             "outcomes": {str(o): int(c) for o, c in zip(outcomes, counts, strict=True)},
-            "seconds": seconds, "points_per_second": ds["outcome"].size / seconds,
-            "out": args.out, "invalid": ds.attrs.get("invalid")}
+            "computed": computed, "resumed": int(ds["outcome"].size) - computed,
+            "seconds": seconds,
+            "points_per_second": computed / seconds if computed else None,
+            "out": args.out, "invalid": ds.attrs.get("invalid"),
+            "outputs": list(args.output) if args.output else None}
 
 
 def _text(ds, summary: dict) -> list[str]:
     import numpy as np
 
     dims = ", ".join(f"{d} ({n})" for d, n in summary["dims"].items())
-    lines = [f"reut sweep -- {summary['points']} points over {dims} in "
-             f"{summary['seconds']:.3g} s ({summary['points_per_second']:.3g} points/s)",
+    rate = (f" ({summary['points_per_second']:.3g} points/s)"
+            if summary["points_per_second"] else "")
+    head = (f"reut sweep -- {summary['points']} points over {dims}: {summary['computed']} "
+            f"computed in {summary['seconds']:.3g} s{rate}")
+    if summary["resumed"]:
+        head += f", {summary['resumed']} already in {summary['out']} (resumed)"
+    lines = [head,
              "outcomes: " + ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items())]
     if summary["invalid"]:
         lines.append(f"invalid: {summary['invalid']}")
     if summary["out"] is not None:
         lines.append(f"wrote {summary['out']} (xarray.open_dataset({summary['out']!r}))")
     if summary["points"] <= TABLE_POINTS:
-        cols = [c for c in ("outcome", "regime", "amplitude_alpha1", "period", "stick_fraction")
-                if c in ds]
-        coords = [c for c in ds.coords if ds[c].ndim == 1]
+        # the outputs asked for (--output), else the main ones; the axes in the dataset's
+        # order, whatever the order of the store's variables
+        cols = ([c for c in ("outcome", *summary["outputs"]) if c in ds] if summary["outputs"]
+                else [c for c in ("outcome", "regime", "amplitude_alpha1", "period",
+                                  "stick_fraction") if c in ds])
+        cols = list(dict.fromkeys(cols))
+        order = list(ds["outcome"].dims)
+        coords = [c for c in order if c in ds.coords] + [
+            c for c in ds.coords if ds[c].ndim == 1 and c not in order]
         units = {c: ds[c].attrs.get("units", "-") for c in (*coords, *cols)}
         lines.append(",".join(f"{c} [{units[c]}]" for c in (*coords, *cols)))
-        flat = ds.stack(point=list(ds.sizes)) if len(ds.sizes) > 1 else ds
+        flat = ds.stack(point=order) if len(order) > 1 else ds
         for k in range(summary["points"]):
             row = []
             for c in (*coords, *cols):

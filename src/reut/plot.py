@@ -1258,6 +1258,9 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
     if lines:
         return _plot_lines(ds, var, dims, outcome, title)
     if len(dims) == 2:
+        if var not in (None, "outcome") and var not in numeric:
+            raise ParameterError(f"--var {var!r}: a map draws the outcomes or a numeric "
+                                 f"variable; allowed: outcome, {', '.join(numeric)}")
         return _plot_map(ds, var, dims, outcome, title)
     raise ParameterError(f"a sweep over {len(dims)} dimensions ({', '.join(dims)}) has no "
                          "figure; allowed: one or two swept parameters, a followed sweep, or a "
@@ -1353,7 +1356,9 @@ def _plot_map(ds, var, dims, outcome, title):
         if drawn:
             handles, labels = ax.get_legend_handles_labels()
             if handles:
-                ax.add_artist(ax.get_legend())
+                outcomes = ax.get_legend()  # none on the map of a variable (its colour bar)
+                if outcomes is not None:
+                    ax.add_artist(outcomes)
                 ax.legend(handles, labels, loc="lower left", fontsize=7)
         ax.set_xlabel(_label(ds, x_name))
         ax.set_ylabel(_label(ds, y_name))
@@ -1361,7 +1366,8 @@ def _plot_map(ds, var, dims, outcome, title):
             ax.set_xscale("log")
         if y.size > 2 and np.all(y > 0) and y.max() / y.min() > 50:
             ax.set_yscale("log")
-        ax.set_title(title or "Outcomes over the sweep")
+        ax.set_title(title or ("Outcomes over the sweep" if var in (None, "outcome") else
+                               f"{var} over the sweep"))
     return fig
 
 

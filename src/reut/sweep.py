@@ -1211,6 +1211,19 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         On an unknown parameter or output, a bad axis, a store of another sweep, or a bad
         setting.
     """
+    return _sweep(**locals())[0]
+
+
+def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
+           samples: int | None = None, seed: int | None = None, outputs=None,
+           t_end: float = 10.0, rtol: float = 1e-8, atol: float = 1e-10, method=None,
+           max_step: float = math.inf, max_steps: int = 100_000_000,
+           alpha_max: float = math.pi, steady_fraction: float = 0.25, tolerance: float = 0.05,
+           workers: int | None = None, client=None, store=None, overwrite: bool = False,
+           chunk: int | None = None, balance: str = "interleave", follow: str | None = None,
+           progress: bool | None = None, command: str | None = None):
+    """:func:`sweep`, and the number of points computed by this call (the others were in
+    the store)."""
     from ._checks import real
     from .system import _check_load, as_chain
 
@@ -1405,7 +1418,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
             if target.exists() and not overwrite:
                 done = _finished_netcdf(target, spec)
                 if done is not None:
-                    return done
+                    return done, 0
         elif target.exists() and not target.is_dir() and not overwrite:
             raise ParameterError(f"--out {str(target)!r} is a file, not a Zarr store; allowed: "
                                  "a new name, or --overwrite to replace it")
@@ -1491,7 +1504,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     if target is not None and target.suffix.lower() == ".nc":
         _write_netcdf(ds, target)
         shutil.rmtree(zpath, ignore_errors=True)
-    return ds
+    return ds, int(pending.size)
 
 
 def _prepare(spec: SweepSpec, structure, load, alpha0, omega0):
