@@ -57,7 +57,7 @@ def test_ideal_loads_take_P0_as_the_constant_load(load, capsys):
     (["--P0", "15", "--R", "3"], "not allowed with"),
     ([], "one of the arguments --P0 --R is required"),
     (["--P0", "abc"], "--P0 'abc' is not a number"),
-    (["--P0", "15", "--t-end", "-1"], "t_end = -1.0"),
+    (["--P0", "15", "--t-end", "-1"], "--t-end = -1.0"),
     (["--P0", "15", "--rtol", "0"], "rtol"),
     (["--P0", "15", "--set", "v_p=none"], "v_p"),
     (["--P0", "15", "--set", "eps=2"], "eps"),

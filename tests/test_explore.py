@@ -161,6 +161,8 @@ def test_save_writes_a_config_that_reads_back_and_the_figures(tmp_path):
     (["--port", "70000"], "--port 70000: allowed: 0 to 65535"),
     (["--port", "x"], "--port"),
     (["--save-dir", "/no/such/folder"], "--save-dir '/no/such/folder' is not a folder"),
+    (["--save-dir", ""], "--save-dir '' is not a folder"),
+    (["--save-dir", "/proc"], "--save-dir '/proc' cannot be written"),  # a folder, read-only
     (["--set", "k1=-1"], "k1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, message):

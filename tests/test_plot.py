@@ -291,6 +291,8 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
       "--t-start", "0.5", "--t-stop", "0.2", "--out", "x.gif"],
      "--t-stop = 0.2 s; allowed: > --t-start = 0.5 s"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
+      "--t-stop", "10", "--out", "x.gif"], "--t-stop = 10 s; allowed: > 0 s and <= --t-end"),
+    (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
       "--fps", "0", "--out", "x.gif"], "--fps = 0 [1/s]; allowed: a number > 0"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
       "--max-frames", "1000000", "--out", "x.gif"], "allowed: 2 to"),

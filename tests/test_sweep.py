@@ -559,6 +559,24 @@ def test_a_store_in_use_is_refused(tmp_path):
     ds = sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2,3"], t_end=1.0, store=out,
                workers=1, command="reut sweep --grid P0=2,3")
     assert ds.attrs["command"] == "reut sweep --grid P0=2,3"
+    # the sweep removes its lock file when it ends, refused or not (a NetCDF's partial store's
+    # too); a lock taken on a file removed meanwhile is taken again on the new one
+    assert not (tmp_path / ".busy.zarr.lock").exists()
+    (tmp_path / "junk.zarr").mkdir()
+    with pytest.raises(ParameterError, match="not a reut sweep store"):
+        sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2,3"], t_end=1.0,
+              store=tmp_path / "junk.zarr")
+    sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=2,3"], t_end=1.0, workers=1,
+          store=tmp_path / "s.nc")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["busy.zarr", "junk.zarr", "s.nc"]
+    stale = _lock(out)
+    import os
+
+    os.unlink(stale.name)  # as its holder does on ending, while another waits
+    again = _lock(out)
+    assert os.stat(again.name).st_ino == os.fstat(again.fileno()).st_ino
+    again.close()
+    stale.close()
 
 
 def test_plot_sweep_refuses_what_it_cannot_draw():

@@ -137,8 +137,8 @@ def read_number(text: str) -> float:
         raise ValueError(f"{shown(text)} is smaller than the smallest double-precision "
                          "number (about 1e-308) and would be read as 0")
     if math.isinf(x) and not re.search("inf", t, re.I):
-        raise ValueError(f"{shown(text)} is larger than the largest double-precision number "
-                         "(about 1.8e308)")
+        raise ValueError(f"{shown(text)} is larger in magnitude than the largest "
+                         "double-precision number (about 1.8e308)")
     return x
 
 

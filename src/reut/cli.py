@@ -269,6 +269,20 @@ def _catch_termination() -> dict:
     return old
 
 
+#: Keywords of the Python functions that the commands pass their options to: a message
+#: naming one (``t_end = -1 s is out of range``) names the option instead.
+_OPTIONS = {"t_end": "--t-end", "rtol": "--rtol", "atol": "--atol", "P_measured": "--P"}
+
+
+def _as_option(message: str, argv: list[str] | None) -> str:
+    """``message`` with a leading keyword of the API replaced by the option the user gave."""
+    given = sys.argv[1:] if argv is None else argv
+    for name, option in _OPTIONS.items():
+        if message.startswith(f"{name} = ") and option in given:
+            return option + message[len(name):]
+    return message
+
+
 def _main(argv: list[str] | None) -> int:
     try:
         parser = build_parser()
@@ -284,7 +298,7 @@ def _main(argv: list[str] | None) -> int:
         print(f"reut: numerical failure: {exc}", file=sys.stderr)
         return 1
     except ReutError as exc:
-        print(f"reut: error: {exc}", file=sys.stderr)
+        print(f"reut: error: {_as_option(str(exc), argv)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # e.g. `reut critical | head`
         _quiet_stdout()

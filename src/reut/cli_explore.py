@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import textwrap
 
 from .cli import add_column_options, column_from_args, integer
@@ -62,8 +63,16 @@ def run_explore(args: argparse.Namespace) -> int:
 
     if not 0 <= args.port <= 65535:
         raise ParameterError(f"--port {args.port}: allowed: 0 to 65535 (0: any free port)")
-    if not Path(args.save_dir).is_dir():
-        raise ParameterError(f"--save-dir {args.save_dir!r} is not a folder")
+    if not args.save_dir or not Path(args.save_dir).is_dir():
+        raise ParameterError(f"--save-dir {args.save_dir!r} is not a folder; allowed: an "
+                             "existing folder this user can write")
+    try:  # a file made and removed: the permission bits alone do not tell (root, /proc)
+        with tempfile.TemporaryFile(dir=args.save_dir):
+            pass
+    except OSError as exc:
+        raise ParameterError(f"--save-dir {args.save_dir!r} cannot be written: "
+                             f"{exc.strerror or exc}; allowed: an existing folder this user "
+                             "can write") from None
     column = column_from_args(args)
 
     def ready(url: str) -> None:

@@ -374,8 +374,9 @@ def _check_times(args, start_name: str, start, stop=None) -> None:
         )
     if stop is not None:
         lo, lo_text = (start, f"{start_name} = {start:g} s") if start is not None else (0.0, "0 s")
-        if not stop > lo:
-            raise ParameterError(f"--t-stop = {stop:g} s; allowed: > {lo_text}")
+        if not lo < stop <= args.t_end:
+            raise ParameterError(f"--t-stop = {stop:g} s; allowed: > {lo_text} and <= --t-end "
+                                 f"= {args.t_end:g} s")
 
 
 def _check_after_run(name: str, value, traj) -> None:

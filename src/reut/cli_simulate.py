@@ -24,11 +24,12 @@ The CSV has one row per output time (uniform, step min(1 ms, t-end/2000), at mos
 (alpha1..alphaN, omega1..omegaN for a chain of N links given with --chain FILE.toml; the
 friction rig's v_p, mu_s, mu_d, eps are then given with --set NAME=VALUE); mode is the
 contact's: 1 slip+ (v_rel > 0), 0 stick (exact Coulomb law: v_rel = 0; regularised laws:
-inside the band), -1 slip-
+inside the band), -1 slip-; slip is 1 where the contact slips (mode != 0), else 0 [-]
 and is written atomically, never when the integration failed (an existing file is then
 kept). Exit status: 0 for every physical outcome (decay, limit_cycle, off_blade, diverged,
 transient: run longer to classify), 1 when the integration failed, 2 on bad input. Ctrl-C
-acts when the compiled integrator returns (exit 130).
+stops a run within one step of the compiled integrator (exit 130; SIGTERM 143), leaving no
+partial file.
 """
 
 

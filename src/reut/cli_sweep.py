@@ -29,9 +29,10 @@ examples:
 Axes: --grid NAME=START:STOP:COUNT (uniform, ends included), NAME=log:START:STOP:COUNT,
 NAME=V1,V2,... (law=martins,coulomb); --sample NAME=normal:MEAN:SD or NAME=uniform:LO:HI,
 all sampled parameters sharing one dimension 'sample' of --samples draws (--seed required).
-NAME is any parameter of the column (the --set names, plus k and c for both hinges), of a
-chain (l1.., rho1.., k1.., c1.., m1.., blade_length, blade_density, v_p, mu_s, mu_d, eps),
-the load's P0 [N], R [N] or law, or the initial state alpha1_0.. [rad], omega1_0.. [rad/s].
+NAME is any parameter of the column (the --set names, plus k and c for both hinges, mu for
+mu_s = mu_d), of a chain (l1.., rho1.., k1.., c1.., m1.., blade_length, blade_density, v_p,
+mu_s, mu_d, eps; k, c, mu as for the column), the load's P0 [N], R [N] or law, or the
+initial state alpha1_0.. [rad], omega1_0.. [rad/s].
 An axis overrides the option that gives the same quantity (--P0, --alpha0).
 
 Outputs (--output, repeatable; default all but the critical loads), named as

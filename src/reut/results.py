@@ -13,7 +13,10 @@ why the integration stopped; it knows nothing of the load):
     saturate (the nonlinear terms, the friction band, the blade's end), and is ``transient``.
 ``transient``
     not classifiable from this run: the amplitude over the steady part exceeds the largest of
-    every earlier window by more than ``tolerance`` (still growing at ``t_end``), or the motion
+    every earlier window by more than ``tolerance`` (still growing at ``t_end``), or it fell
+    below the smallest but a cycle of the motion (the mean spacing of the upward
+    mean-crossings of ``alpha1`` over the run, else the slowest natural period) lasts longer
+    than a window, so that the windows' ranges are parts of a cycle, or the motion
     is neither at rest, nor decaying, nor oscillating (fewer than two upward mean-crossings of
     ``alpha1`` in the examined part: a drift, or a period longer than the run). Run longer:
     the run then ends ``diverged`` or ``off_blade`` at an event, or settles.
@@ -71,7 +74,8 @@ OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "t
 _FAILURES = {
     "step_too_small": "the step size fell below 10 ulp of t (stiffness or a singularity)",
     "non_finite": "the right-hand side became non-finite (NaN or inf)",
-    "max_steps": "the largest number of steps (max_steps) was reached",
+    "max_steps": ("the largest number of steps (max_steps, 1e8 by default) was reached: a "
+                  "shorter run, or a method taking fewer steps (rodas5p for the friction load)"),
 }
 
 
@@ -116,6 +120,16 @@ def _upward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     z = x - np.mean(x)
     i = np.nonzero((z[:-1] < 0) & (z[1:] >= 0))[0]
     return t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
+
+
+def _cycle_length(t: np.ndarray, x: np.ndarray, natural_period: float | None):
+    """How long a cycle of the motion lasts [s]: the mean spacing of the upward
+    mean-crossings of ``x`` over the run, or, with fewer than two, the slowest natural period
+    (None when not known)."""
+    c = _upward_crossings(t, x)
+    if c.size >= 2:
+        return float((c[-1] - c[0]) / (c.size - 1))
+    return natural_period
 
 
 def _windows(t: np.ndarray, length: float) -> list[slice]:
@@ -320,6 +334,12 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                        f"({highest:.4g} rad), but stays below alpha_max = {alpha_max:.4g} rad, "
                        "so unbounded growth is not established")
     if amp < (1 - tol) * lowest:
+        spacing = _cycle_length(t, a1, natural_period)
+        if spacing is not None and spacing > length:  # half-ranges of part of a cycle
+            return Outcome("transient", f"too short a run to classify: {now} is more than "
+                           f"{pct} below its smallest {over} ({lowest:.4g} rad), but a cycle "
+                           f"of the motion lasts about {spacing:.4g} s, longer than a window: "
+                           "the windows' ranges do not measure its amplitude; run longer")
         return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
                        f"smallest {over} ({lowest:.4g} rad)")
     examined = _union(windows[-2], windows[-1]) if len(windows) > 1 else windows[-1]

@@ -359,7 +359,9 @@ def parse_grid(text: str) -> Axis:
         raise ParameterError(f"{what}: START = STOP with {count} points; allowed: distinct ends")
     if log:
         if lo == 0 or hi == 0 or (lo > 0) != (hi > 0):
-            raise ParameterError(f"{what}: log spacing needs START and STOP of one sign, not 0")
+            raise ParameterError(f"{what}: log spacing needs START and STOP of one sign, both "
+                                 f"nonzero (here {lo:g} and {hi:g}); allowed: e.g. "
+                                 f"{name}=log:1e-4:1e-1:20")
         values = tuple(float(v) for v in np.sign(lo) * np.geomspace(abs(lo), abs(hi), count))
     else:
         values = tuple(float(v) for v in np.linspace(lo, hi, count))
@@ -965,7 +967,7 @@ class _Store:
     def close(self) -> None:
         """Release the store's lock."""
         if self._lock is not None:
-            self._lock.close()
+            _unlock(self._lock)
             self._lock = None
 
     def read(self) -> dict[str, np.ndarray]:
@@ -985,25 +987,47 @@ class _Store:
 # -- running ------------------------------------------------------------------------------------
 def _lock(path: Path):
     """An exclusive lock on ``path`` (a file ``.NAME.lock`` beside it, held while the sweep
-    runs and released by the system when it ends, however it ends); a clear error when
-    another sweep holds it."""
-    lock = path.with_name(f".{path.name}.lock")
-    try:
-        f = open(lock, "a+")  # noqa: SIM115 - held open for the sweep's lifetime
-    except OSError as exc:
-        raise ParameterError(f"--out {str(path)!r} cannot be written: {exc.strerror or exc}; "
-                             "allowed: a folder this user can write") from None
-    try:
-        import fcntl
+    runs and released by the system when it ends, however it ends; :func:`_unlock` removes
+    it); a clear error when another sweep holds it.
 
-        fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except ImportError:  # pragma: no cover - Windows: no lock
-        pass
-    except OSError:
+    The file is removed by its holder, so a lock taken on a file that was removed meanwhile
+    (another sweep ended between our open and our lock) is taken again on the new one."""
+    lock = path.with_name(f".{path.name}.lock")
+    for _ in range(100):
+        try:
+            f = open(lock, "a+")  # noqa: SIM115 - held open for the sweep's lifetime
+        except OSError as exc:
+            raise ParameterError(f"--out {str(path)!r} cannot be written: "
+                                 f"{exc.strerror or exc}; allowed: a folder this user can "
+                                 "write") from None
+        try:
+            import fcntl
+
+            fcntl.flock(f.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except ImportError:  # pragma: no cover - Windows: no lock
+            return f
+        except OSError:
+            f.close()
+            raise ParameterError(f"--out {str(path)!r} is being written by another sweep "
+                                 "now; allowed: wait for it to end, or another --out") from None
+        try:
+            if os.stat(lock).st_ino == os.fstat(f.fileno()).st_ino:
+                return f
+        except OSError:  # removed by the sweep that held it: take the new one
+            pass
         f.close()
-        raise ParameterError(f"--out {str(path)!r} is being written by another sweep now; "
-                             "allowed: wait for it to end, or another --out") from None
-    return f
+    raise ParameterError(  # pragma: no cover - a hundred sweeps ending one after another
+        f"--out {str(path)!r}: its lock file keeps changing; allowed: another --out")
+
+
+def _unlock(f) -> None:
+    """Remove the lock file of :func:`_lock` (still holding it, so that no sweep waits on a
+    file that is gone) and release it."""
+    try:
+        os.unlink(f.name)
+    except OSError:  # pragma: no cover - Windows: an open file is not removed
+        pass
+    f.close()
 
 
 def _tasks(pending: np.ndarray, workers: int, chunk: int | None,
