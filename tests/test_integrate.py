@@ -74,3 +74,32 @@ def test_rk23_is_a_tableau_on_the_same_driver_and_follows_scipy(rig):
     assert abs(tr.n_steps - (ref.t.size - 1)) <= 2
     np.testing.assert_allclose(tr.final_state, ref.y[:, -1], atol=1e-6)
     assert isinstance(BogackiShampine32(), reut.integrate.ExplicitRungeKutta)
+
+
+def test_a_first_run_that_compiles_is_said_before(tmp_path):
+    """numba holding the kernel neither in this process nor on disk: a CompilingWarning (the
+    command line prints it as a note) before the wait; none once it is compiled or cached."""
+    import types
+    import warnings
+
+    from reut.integrate import CompilingWarning, _note_compiling
+
+    def dispatcher(signatures, index):
+        cache = types.SimpleNamespace(_cache_file=types.SimpleNamespace(_index_path=str(index)))
+        return types.SimpleNamespace(signatures=signatures, _cache=cache)
+
+    p = np.zeros(30)
+    p[0] = 3
+    with pytest.warns(CompilingWarning, match="3 links"):
+        _note_compiling(dispatcher([], tmp_path / "none.nbi"), p)
+    (tmp_path / "there.nbi").write_text("")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _note_compiling(dispatcher([], tmp_path / "there.nbi"), p)  # cached on disk
+        _note_compiling(dispatcher(["(float64,)"], tmp_path / "none.nbi"), p)  # compiled here
+    from reut import Column, FrictionReut, _codegen
+    from reut.simulate import pack
+
+    kernels = _codegen.specialised_kernels(pack(Column.preset("bigoni2020"), FrictionReut(P0=15.0)))
+    assert hasattr(kernels.integrate, "signatures")  # the numba internals it reads
+    assert kernels.integrate._cache._cache_file._index_path.endswith(".nbi")

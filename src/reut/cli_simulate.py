@@ -233,10 +233,12 @@ def _summary(column, load, traj, out) -> list[str]:
 
 
 def simulate_with_notes(*args, **kwargs):
-    """:func:`reut.simulate`, printing its up-front warnings as ``reut: note:`` lines on
-    stderr at once (the command line otherwise silences warnings)."""
+    """:func:`reut.simulate`, printing its up-front warnings (a long run, a first run that
+    compiles) as ``reut: note:`` lines on stderr at once (the command line otherwise silences
+    warnings)."""
     import warnings
 
+    from .integrate import CompilingWarning
     from .simulate import LongRunWarning, simulate
 
     def show(message, *_args, **_kwargs):
@@ -244,6 +246,7 @@ def simulate_with_notes(*args, **kwargs):
 
     with warnings.catch_warnings():
         warnings.simplefilter("always", LongRunWarning)
+        warnings.simplefilter("always", CompilingWarning)
         warnings.showwarning = show
         return simulate(*args, **kwargs)
 

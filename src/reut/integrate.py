@@ -72,6 +72,7 @@ __all__ = [
     "check_coulomb_method",
     "method_name",
     "STATUSES",
+    "CompilingWarning",
 ]
 
 #: Why an integration stopped, by the kernels' status codes.
@@ -279,6 +280,26 @@ def _interruptible(kernel, *args):
     return out
 
 
+class CompilingWarning(RuntimeWarning):
+    """The first run of its kind compiles the integrator (seconds to a minute), warned before."""
+
+
+def _note_compiling(dispatcher, p) -> None:
+    """Warn (:class:`CompilingWarning`) when numba has ``dispatcher`` compiled neither in this
+    process nor in its cache on disk: the first run of a new kind of structure waits for it."""
+    try:
+        if dispatcher.signatures or os.path.exists(dispatcher._cache._cache_file._index_path):
+            return
+    except AttributeError:  # pragma: no cover - another numba's internals: say nothing
+        return
+    import warnings
+
+    n = int(p[0])
+    warnings.warn(f"the integrator for this kind of run ({n} link{'s' if n > 1 else ''}, its "
+                  "load and friction law) is compiled on this first run: seconds to a minute, "
+                  "once (numba's cache keeps it for later runs)", CompilingWarning, stacklevel=4)
+
+
 def _first_rows(a: np.ndarray, n: int) -> np.ndarray:
     """The first ``n`` rows of an array a kernel returned (its own, shared with nobody): the
     array itself when it has ``n`` rows, else a copy (which frees the rest)."""
@@ -442,6 +463,7 @@ class CompiledMethod(Integrator):
         kernels = _codegen.specialised_kernels(p) or _kernels
         key = (kernels, type(self))
         if key not in CompiledMethod._loaded_kernels:  # compile outside the timing
+            _note_compiling(kernels.integrate, p)
             self.integrate_raw(p, np.zeros(2 * int(p[0])), 1e-3, kernels)
             CompiledMethod._loaded_kernels.add(key)
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
@@ -473,6 +495,7 @@ class CompiledMethod(Integrator):
         tail = (float(first_step or 0.0), float(max_step), int(max_steps),
                 bool(problem.off_blade), float(problem.alpha_max), *self.tableau())
         if (kernels, "coulomb", type(self)) not in CompiledMethod._loaded_kernels:
+            _note_compiling(kernels.integrate_coulomb, p)
             # compile (or load) outside the timing, on a harmless short run: 10 steps from
             # rest, never the user's state (which may take long and is run interruptibly below)
             kernels.integrate_coulomb(np.zeros(args[0].size), 1e-3, p, 1e-6, 1e-9, np.zeros(1),
