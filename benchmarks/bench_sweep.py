@@ -13,7 +13,8 @@ rtol 1e-8, atol 1e-10, on every core of this machine (``--workers``, default all
    call: worker start, the runs, the classification of each run and the dataset;
 3. the same sweep with exact Coulomb stick-slip (``law="coulomb"``, ``mu_s = mu_d``);
 4. load balancing: the default (interleaved tasks) against contiguous tasks of neighbouring
-   points, same sweep, same workers;
+   points, same sweep, same workers, both after the first sweep of the process (the fork
+   server then started, its kernel loaded), so that they differ in the balance alone;
 5. the cost per point of a 10^5-point linear stability chart (:func:`reut.stability_map` over
    316 x 316 points of (P, c)).
 
@@ -100,6 +101,9 @@ def main(argv=None) -> int:
     ros = run_sweep(loads, args.workers, "martins")
     cou = run_sweep(loads, args.workers, "coulomb")
     contiguous = run_sweep(loads, args.workers, "martins", "contiguous")
+    # the same interleaved sweep again: like the contiguous one, it finds the fork server
+    # started and its kernel loaded, so that the two compare the balance alone
+    warm = run_sweep(loads, args.workers, "martins")
     lin = run_linear()
     agree = None
     if c is not None:  # the same runs: reut's final states beside C's at the timed points
@@ -107,16 +111,17 @@ def main(argv=None) -> int:
         mine = np.array([[float(ds[f"final_{v}"].sel(P0=P)) for v in
                           ("alpha1", "alpha2", "omega1", "omega2")] for P in c["picked"]])
         agree = float(np.max(np.abs(mine - np.array(c["final_states"]))))
-    for r in (ros, cou, contiguous):
+    for r in (ros, cou, contiguous, warm):
         r.pop("dataset")
     fig = {"points": int(loads.size), "workers": args.workers, "c_reference": c,
            "c_reference_skipped": skipped, "rodas5p": ros, "coulomb": cou,
-           "contiguous_tasks": contiguous, "linear_chart": lin,
+           "contiguous_tasks": contiguous, "rodas5p_second_sweep": warm, "linear_chart": lin,
            "final_state_difference_reut_c": agree}
     if c is not None:
         fig["ratio_c_over_rodas5p"] = c["seconds_estimate"] / ros["seconds"]
         fig["ratio_c_over_coulomb"] = c["seconds_estimate"] / cou["seconds"]
-    fig["ratio_contiguous_over_interleaved"] = contiguous["seconds"] / ros["seconds"]
+        fig["ratio_c_over_rodas5p_second_sweep"] = c["seconds_estimate"] / warm["seconds"]
+    fig["ratio_contiguous_over_interleaved"] = contiguous["seconds"] / warm["seconds"]
     if args.json:
         print(json.dumps(fig, indent=2))
         return 0
@@ -130,15 +135,19 @@ def main(argv=None) -> int:
     else:
         print(f"  C reference: SKIPPED, {skipped}; the ratios to C are not measured")
     for label, r in (("reut.sweep, default method", ros), ("reut.sweep, exact Coulomb", cou),
-                     ("  ... contiguous tasks", contiguous)):
+                     ("  ... contiguous tasks", contiguous),
+                     ("  ... interleaved, again", warm)):
         print(f"  {label:<27}{r['seconds']:8.2f} s  outcomes {r['outcomes']}, "
               f"{r['n_steps_total']} steps")
     if c is not None:
         print(f"ratio C / sweep (rodas5p)    {fig['ratio_c_over_rodas5p']:6.1f}x  (target >= 25x)")
         print(f"ratio C / sweep (coulomb)    {fig['ratio_c_over_coulomb']:6.1f}x  "
               "(target >= 100x)")
+        print(f"ratio C / second rodas5p sweep of the process (fork server kept) "
+              f"{fig['ratio_c_over_rodas5p_second_sweep']:6.1f}x")
     print(f"load balancing: contiguous / interleaved tasks "
-          f"{fig['ratio_contiguous_over_interleaved']:.2f}x the time")
+          f"{fig['ratio_contiguous_over_interleaved']:.2f}x the time (both sweeps after the "
+          "first of the process)")
     print(f"linear chart: {lin['points']} points in {lin['seconds']:.3f} s, "
           f"{lin['seconds_per_point'] * 1e6:.2f} us per point")
     return 0
