@@ -165,6 +165,7 @@ def test_cli_json():
 
 @pytest.mark.parametrize("args,match", [
     (["--load", "reut", "--from-hopf", "--P0", "6"], "--from-simulation"),
+    (["--load", "reut", "--from-hopf", "--t-end", "5"], "--from-simulation only"),
     (["--load", "reut", "--from-hopf", "--to", "5"], "other side"),
     (["--load", "dead", "--from-hopf"], "no stable -> flutter"),
     (["--load", "reut", "--from-simulation"], "--P0"),

@@ -61,7 +61,7 @@ def register(sub) -> None:
                    help="--from-simulation: the load of the simulated cycle [N]")
     g.add_argument("--alpha0", nargs="+", type=finite("--alpha0", "rad"), default=None,
                    metavar="A", help="--from-simulation: initial rotations [rad]")
-    g.add_argument("--t-end", type=finite("--t-end", "s"), default=60.0, metavar="SECONDS",
+    g.add_argument("--t-end", type=finite("--t-end", "s"), default=None, metavar="SECONDS",
                    help="--from-simulation: length of the simulation [s] (default 60)")
     g.add_argument("--to", type=finite("--to", "N"), default=None, metavar="NEWTONS",
                    help="continue to this load [N] (default: twice the Hopf load, or twice "
@@ -113,8 +113,8 @@ def run_cycles(args: argparse.Namespace) -> int:
     hopfs = hopf_points(structure, load)
     hopf = None
     if args.from_hopf:
-        if args.P0 is not None or args.alpha0 is not None:
-            raise ParameterError("--P0 and --alpha0 start a simulation: allowed with "
+        if args.P0 is not None or args.alpha0 is not None or args.t_end is not None:
+            raise ParameterError("--P0, --alpha0 and --t-end start a simulation: allowed with "
                                  "--from-simulation only")
         if not hopfs:
             from .linear import critical_loads
@@ -153,7 +153,7 @@ def run_cycles(args: argparse.Namespace) -> int:
                                  "one per link [rad]")
         to = args.to if args.to is not None else 2 * args.P0
         start = orbit_from_simulation(structure, load, args.P0, tuple(args.alpha0),
-                                      t_end=args.t_end)
+                                      t_end=60.0 if args.t_end is None else args.t_end)
         hopf = hopfs[0] if hopfs else None
     branch = continue_cycles(structure, load, start, to, hopf=hopf, max_points=args.max_points,
                              past_blade=args.past_blade)
