@@ -717,3 +717,18 @@ def test_browser_print_keeps_figures_with_their_captions(browser_page, out):
         assert r and all(x == "avoid" for x in r), r
     finally:
         b.call("Emulation.setEmulatedMedia", media="")
+
+
+def test_the_report_refuses_a_column_it_cannot_report(tmp_path):
+    """The report's Ziegler-paradox numbers (Eq. (29), the c^2 coefficient) need c1 > 0: an
+    undamped column is refused before anything is written (it divided by zero)."""
+    from reut import Chain, Column, ParameterError
+    from reut.report import reproduce
+
+    with pytest.raises(ParameterError, match="c1 = 0.0"):
+        reproduce(tmp_path / "out", column=Column.preset("bigoni2020").replace(c1=0.0))
+    chain = Chain(lengths=(0.1, 0.1), densities=(0.3, 0.3), stiffnesses=(0.5, 0.5),
+                  viscosities=(0.01, 0.01))
+    with pytest.raises(ParameterError, match="two-link column"):
+        reproduce(tmp_path / "out", column=chain)
+    assert not (tmp_path / "out").exists()

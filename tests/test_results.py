@@ -39,6 +39,27 @@ def test_transient_then_steady_is_a_limit_cycle():
     assert _classify(a1).outcome == "limit_cycle"
 
 
+def test_decay_needs_a_cycle_that_fits_in_a_window_when_the_motion_oscillates():
+    """An oscillation whose cycle outlasts the windows is transient (their ranges are parts
+    of a cycle); a monotone decay has no cycle and stays a decay however short the run."""
+    from reut import Column, Reut
+
+    rig = Column.preset("bigoni2020")
+    # the 60 N friction column over 2 s: cycle 0.91 s, windows 0.5 s (docs/dynamics.md)
+    short = simulate(rig, FrictionReut(P0=60.0), (-0.3, -0.3), t_end=2.0)
+    assert short.outcome == "transient" and "a cycle of the motion lasts" in short.message
+    # heavily damped, below flutter: alpha1 falls from 0.1 rad without crossing its mean
+    creep = simulate(rig.replace(c1=2.0, c2=2.0), Reut(2.0), (0.1, 0.1), t_end=3.0)
+    assert creep.outcome == "decay", creep.message
+    # the same rule on samples: a decaying sine of period 2 s in 0.5-s windows, and a ramp
+    t = np.linspace(0.0, 2.0, 2001)
+    wave = 0.3 * np.exp(-0.2 * t) * np.sin(np.pi * t + 0.3)
+    out = classify_outcome(t, wave, wave, wave, "completed", 2.0)
+    assert out.outcome == "transient"
+    ramp = 0.1 * np.exp(-2.0 * t)
+    assert classify_outcome(t, ramp, ramp, ramp, "completed", 2.0).outcome == "decay"
+
+
 def test_beating_bounded_oscillation_is_a_limit_cycle_not_a_decay():
     """Two frequencies beating every 2.4 s: cycle amplitudes swing, the motion is bounded."""
     for phase in (0.0, 1.0, 2.0, 3.0):

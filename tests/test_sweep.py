@@ -536,6 +536,13 @@ def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_p
     assert text[3] == "P0 [N],k1 [N m/rad],outcome [-],n_steps [-],final_alpha1 [rad]"
 
 
+def test_a_fixed_rotation_out_of_range_refuses_the_sweep_unless_an_axis_gives_it():
+    with pytest.raises(ParameterError, match=r"alpha0\[0\] = 4.0 rad reaches alpha_max"):
+        sweep(RIG, Reut(2.0), (4.0, 0.0), grid=["P0=2,3"], t_end=0.1, workers=1)
+    ds = sweep(RIG, Reut(2.0), (4.0, 0.0), grid=["alpha1_0=-0.1,0.1"], t_end=0.1, workers=1)
+    assert "invalid" not in set(ds["outcome"].values)  # the axis overrides alpha0[0]
+
+
 def test_tasks_are_as_many_for_each_worker_and_hold_every_point_once():
     from reut.sweep import _tasks
 

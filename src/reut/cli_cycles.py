@@ -121,8 +121,8 @@ def run_cycles(args: argparse.Namespace) -> int:
 
             lin = "reut" if load.name == "friction" else load.name
             met = [t for t in critical_loads(structure, lin).transitions
-                   if t.from_ == "stable" and t.to == "flutter"]
-            if met:
+                   if t.from_ == "stable" and t.to == "flutter" and t.mechanism == "collision"]
+            if met and not structure.damped:
                 raise ParameterError(
                     f"the stable -> flutter transition under the {load.name} load at "
                     f"{met[0].P:.6g} N is a collision of imaginary roots (undamped hinges), not "

@@ -349,13 +349,17 @@ def _cmax(args, column) -> float:
     # paradox curve), times --ratio for c2; each nonzero one must keep the column's magnitude
     grid = getattr(args, "grid", None)
     steps = max(200, grid[1] - 1) if grid else 200
-    low = min(1.0, args.ratio) if args.ratio > 0 else 1.0
-    need = MAGNITUDE[0] * steps / low
-    if args.c_max is not None and c_max < need:
+    if c_max / steps < MAGNITUDE[0]:
         raise ParameterError(
             f"--c-max = {c_max:g} [{_VISC}] is too small: the smallest viscosity drawn, "
-            f"c_max / {steps}{' times --ratio' if low < 1.0 else ''}, would fall below "
-            f"{MAGNITUDE[0]:g} [{_VISC}]; allowed: --c-max >= {need:.3g} [{_VISC}]")
+            f"c_max / {steps}, would fall below {MAGNITUDE[0]:g} [{_VISC}]; allowed: --c-max "
+            f">= {MAGNITUDE[0] * steps:.3g} [{_VISC}]")
+    if 0 < args.ratio * c_max / steps < MAGNITUDE[0]:
+        raise ParameterError(
+            f"--ratio = {args.ratio:g} is too small: the smallest c2 drawn, --ratio x c_max / "
+            f"{steps} = {args.ratio * c_max / steps:.3g} [{_VISC}], would fall below "
+            f"{MAGNITUDE[0]:g} [{_VISC}]; allowed: --ratio 0 or >= "
+            f"{MAGNITUDE[0] * steps / c_max:.3g} (or a larger --c-max)")
     if args.ratio * c_max > MAGNITUDE[1]:
         raise ParameterError(
             f"--ratio = {args.ratio:g} makes c2 = ratio c1 reach {args.ratio * c_max:g} "

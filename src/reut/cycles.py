@@ -205,7 +205,8 @@ def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
     An undamped structure's stable -> flutter transition is a collision of two imaginary
     pairs (mechanism ``"collision"`` of :func:`reut.critical_loads`), not a Hopf point: the
     roots leave the axis with an infinite slope, the normal form's small cycles do not exist,
-    and none is returned for it.
+    and none is returned for it. (A damped structure's stable -> flutter transition is a pair
+    crossing the axis, whatever the mechanism's label.)
 
     Parameters
     ----------
@@ -232,7 +233,7 @@ def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
     from .linear import critical_loads
     from .system import as_chain
 
-    as_chain(structure)
+    damped = as_chain(structure).damped
     if getattr(load, "law", None) == "coulomb":
         raise ParameterError("the exact coulomb law switches between stick and slip: its "
                              "vector field has no derivatives at the straight state; allowed: "
@@ -241,7 +242,9 @@ def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
     cl = critical_loads(structure, lin, P_range)
     out = []
     for t in cl.transitions:
-        if not (t.from_ == "stable" and t.to == "flutter" and t.mechanism == "hopf"):
+        if not (t.from_ == "stable" and t.to == "flutter"):
+            continue
+        if not damped and t.mechanism == "collision":  # imaginary pairs meet: no Hopf point
             continue
         p = _params(structure, load, t.P)
         m = 2 * int(p[0])

@@ -620,7 +620,12 @@ def run_cycle_study(column=None, quick=False) -> dict[str, Any]:
 
     col = column if column is not None else Column.preset("bigoni2020")
     out: dict[str, Any] = {}
-    hopf = hopf_points(col, Reut(1.0))[0]
+    hopfs = hopf_points(col, Reut(1.0))
+    if not hopfs:
+        raise ParameterError("the column has no Hopf point under the Reut load (undamped "
+                             "hinges: its flutter begins at a collision of imaginary roots), "
+                             "so no branch of small cycles; allowed: hinge viscosities > 0")
+    hopf = hopfs[0]
     loads = {"reut": (Reut(1.0), 6.0 if quick else 15.0)}
     if not quick:
         loads["friction"] = (FrictionReut(P0=1.0), 15.0)
@@ -993,7 +998,8 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     Raises
     ------
     ParameterError
-        If the output folder cannot be created or written.
+        If the output folder cannot be created or written, or the column is not a damped
+        two-link :class:`~reut.Column` (``c1 > 0``).
     """
     import os
     import shutil
@@ -1011,6 +1017,16 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     if command is not None and not isinstance(command, str):
         raise ParameterError(f"command = {command!r} is not a str; allowed: None or the "
                              "command line that asked for the report")
+    if column is not None:
+        from .column import Column
+
+        if not isinstance(column, Column):
+            raise ParameterError(f"column = {type(column).__name__}: the report is of the "
+                                 "paper's two-link column; allowed: a reut.Column")
+        if not column.c1 > 0:
+            raise ParameterError(f"column c1 = {column.c1!r} N m s/rad: the report's Ziegler "
+                                 "paradox (Eq. (29), its c^2 coefficient) is of a damped column; "
+                                 "allowed: c1 > 0 [N m s/rad]")
     if command is None:
         command = f"reut.reproduce(out={os.fspath(out)!r}, quick={bool(quick)}, mp4={bool(mp4)})"
     if not os.fspath(out).strip():  # Path('') would be the current folder
@@ -1302,11 +1318,17 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4,
         done("sweeps", t0, f" ({sum(d['outcome'].size for d in studies['datasets'].values())} "
                            "runs, supplementary figures)")
         t0 = time.perf_counter()
-        cyc = run_cycle_study(rig, quick=quick)
-        cycles = cyc["numbers"]
-        _cycle_figure(cyc, studies["datasets"], summary, fig_out)
-        done("branches of cycles", t0, f" (Hopf point {cyc['numbers']['hopf']['P']:.4g} N, "
-                                       f"{cyc['numbers']['hopf']['criticality']})")
+        from .cycles import hopf_points
+        from .loads import Reut
+
+        if hopf_points(rig, Reut(1.0)):
+            cyc = run_cycle_study(rig, quick=quick)
+            cycles = cyc["numbers"]
+            _cycle_figure(cyc, studies["datasets"], summary, fig_out)
+            done("branches of cycles", t0, f" (Hopf point {cyc['numbers']['hopf']['P']:.4g} N, "
+                                           f"{cyc['numbers']['hopf']['criticality']})")
+        else:
+            done("branches of cycles", t0, " (none: no Hopf point, the hinges are undamped)")
 
     # 5. animations ------------------------------------------------------------------------------
     t0 = stage(5, "animations")

@@ -15,8 +15,8 @@ why the integration stopped; it knows nothing of the load):
     not classifiable from this run: the amplitude over the steady part exceeds the largest of
     every earlier window by more than ``tolerance`` (still growing at ``t_end``), or it fell
     below the smallest but a cycle of the motion (the mean spacing of the upward
-    mean-crossings of ``alpha1`` over the run, else the slowest natural period) lasts longer
-    than a window, so that the windows' ranges are parts of a cycle, or the motion
+    mean-crossings of ``alpha1`` over the run, when there are two or more) lasts longer than a
+    window, so that the windows' ranges are parts of a cycle, or the motion
     is neither at rest, nor decaying, nor oscillating (fewer than two upward mean-crossings of
     ``alpha1`` in the examined part: a drift, or a period longer than the run). Run longer:
     the run then ends ``diverged`` or ``off_blade`` at an event, or settles.
@@ -122,14 +122,14 @@ def _upward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     return t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
 
 
-def _cycle_length(t: np.ndarray, x: np.ndarray, natural_period: float | None):
+def _cycle_length(t: np.ndarray, x: np.ndarray) -> float | None:
     """How long a cycle of the motion lasts [s]: the mean spacing of the upward
-    mean-crossings of ``x`` over the run, or, with fewer than two, the slowest natural period
-    (None when not known)."""
+    mean-crossings of ``x`` over the run; None with fewer than two (no cycle is measured: a
+    creep or a monotone decay, whose windows' ranges do measure it)."""
     c = _upward_crossings(t, x)
     if c.size >= 2:
         return float((c[-1] - c[0]) / (c.size - 1))
-    return natural_period
+    return None
 
 
 def _windows(t: np.ndarray, length: float) -> list[slice]:
@@ -334,7 +334,7 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                        f"({highest:.4g} rad), but stays below alpha_max = {alpha_max:.4g} rad, "
                        "so unbounded growth is not established")
     if amp < (1 - tol) * lowest:
-        spacing = _cycle_length(t, a1, natural_period)
+        spacing = _cycle_length(t, a1)
         if spacing is not None and spacing > length:  # half-ranges of part of a cycle
             return Outcome("transient", f"too short a run to classify: {now} is more than "
                            f"{pct} below its smallest {over} ({lowest:.4g} rad), but a cycle "

@@ -992,8 +992,8 @@ def _lock(path: Path):
 
     The file is removed by its holder, so a lock taken on a file that was removed meanwhile
     (another sweep ended between our open and our lock) is taken again on the new one."""
-    lock = path.with_name(f".{path.name}.lock")
-    for _ in range(100):
+    lock = Path(os.path.abspath(path.with_name(f".{path.name}.lock")))  # the same file
+    for _ in range(100):                                                  # after a chdir
         try:
             f = open(lock, "a+")  # noqa: SIM115 - held open for the sweep's lifetime
         except OSError as exc:
@@ -1403,8 +1403,9 @@ def _check_axes(spec: SweepSpec) -> None:
 
     check(base, "at the sweep's first point")
     alpha_max = spec.settings["alpha_max"]
+    swept = {a.name for a in (*spec.grid_axes, *spec.sample_axes)}
     for i, x in enumerate(spec.alpha0):  # a fixed rotation out of range: every point is
-        if x is not None and not abs(x) < alpha_max:
+        if x is not None and f"alpha{i + 1}_0" not in swept and not abs(x) < alpha_max:
             raise ParameterError(f"alpha0[{i}] = {x!r} rad reaches alpha_max = {alpha_max:g} "
                                  "rad at every point of the sweep; allowed: |alpha| < alpha_max")
     for a in spec.grid_axes:
@@ -1420,9 +1421,6 @@ def _check_axes(spec: SweepSpec) -> None:
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
          command):
-    import xarray as xr
-
-    shape = spec.shape
     target = None
     if store is not None:
         if not os.fspath(store):
@@ -1450,6 +1448,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
         target if target.suffix.lower() == ".zarr" else
         target.with_name(target.name + ".partial.zarr"))
     st = _Store(zpath, spec, command, overwrite) if zpath is not None else None
+    tmpl = None
     if st is not None:
         values = st.read()
     else:
@@ -1484,6 +1483,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     size = workers if client is None else _cluster_size(client)
     tasks = [] if spec.followed else _tasks(pending, size, chunk, balance)
     count = len(spec.grid_axes[0].values) if spec.followed else len(tasks)
+    finished = False
     try:
         with _runner(spec, workers, client, count) as runner:
             if spec.followed:
@@ -1494,19 +1494,32 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                     done, futures = runner.wait(futures)
                     for f in done:
                         take(f.result())
+        finished = True
     finally:
         if st is not None:
             try:
                 st.write(buffered)
                 buffered.clear()
             finally:
-                st.close()
+                if not finished:  # else held until the store's last write below
+                    st.close()
         if bar is not None:
             bar.close()
+    try:
+        return _finish(spec, st, tmpl, zpath, target, flat), int(pending.size)
+    finally:
+        if st is not None:
+            st.close()
+
+
+def _finish(spec: SweepSpec, st, tmpl, zpath, target, flat):
+    """The finished sweep's Dataset (and its NetCDF file), the store still locked."""
+    import xarray as xr
+
     ds = tmpl if st is None else xr.open_zarr(str(zpath), consolidated=True)
     ds = ds.load()
     for name in spec.outputs:
-        ds[name].values = flat[name].reshape(shape).astype(ds[name].dtype)
+        ds[name].values = flat[name].reshape(spec.shape).astype(ds[name].dtype)
     ds = ds.drop_vars("done")
     if st is not None:
         ds.attrs["command"] = st.group.attrs.get("command", ds.attrs.get("command"))
@@ -1528,7 +1541,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     if target is not None and target.suffix.lower() == ".nc":
         _write_netcdf(ds, target)
         shutil.rmtree(zpath, ignore_errors=True)
-    return ds, int(pending.size)
+    return ds
 
 
 def _prepare(spec: SweepSpec, structure, load, alpha0, omega0):
