@@ -58,6 +58,7 @@ def test_ideal_loads_take_P0_as_the_constant_load(load, capsys):
     ([], "one of the arguments --P0 --R is required"),
     (["--P0", "abc"], "--P0 'abc' is not a number"),
     (["--P0", "15", "--t-end", "-1"], "--t-end = -1.0"),
+    (["--P0", "15", "--t-end=-1"], "--t-end = -1.0"),
     (["--P0", "15", "--rtol", "0"], "rtol"),
     (["--P0", "15", "--set", "v_p=none"], "v_p"),
     (["--P0", "15", "--set", "eps=2"], "eps"),

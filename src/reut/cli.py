@@ -278,7 +278,8 @@ def _as_option(message: str, argv: list[str] | None) -> str:
     """``message`` with a leading keyword of the API replaced by the option the user gave."""
     given = sys.argv[1:] if argv is None else argv
     for name, option in _OPTIONS.items():
-        if message.startswith(f"{name} = ") and option in given:
+        if message.startswith(f"{name} = ") and any(a == option or a.startswith(option + "=")
+                                                     for a in given):
             return option + message[len(name):]
     return message
 
