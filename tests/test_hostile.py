@@ -423,3 +423,31 @@ def test_ctrl_c_while_the_command_line_loads(monkeypatch, capsys):
     monkeypatch.setattr(builtins, "__import__", interrupted)
     assert _entry.main() == 130
     assert capsys.readouterr().err == "reut: interrupted\n"
+
+
+def test_an_interrupt_while_a_kernel_loads_acts_when_the_load_ends():
+    """numba calls back into Python from C while it loads a kernel, where a KeyboardInterrupt
+    is lost (ctypes prints it and the run went on to the end, exit 0): the interrupts are held
+    back during the load (reut.integrate._loading) and raise once it ends."""
+    from reut.integrate import _loading
+
+    done = []
+
+    def load():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.01)
+        sum(range(1000))  # bytecodes and calls: an unheld handler would raise in here
+        done.append(True)
+        return 1
+
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(KeyboardInterrupt):
+        _loading(load)
+    assert done == [True] and signal.getsignal(signal.SIGINT) is before
+    calls = []  # another handler gets its signal after the load, and the load's result stands
+    old = signal.signal(signal.SIGTERM, lambda s, f: calls.append(s))
+    try:
+        assert _loading(lambda: os.kill(os.getpid(), signal.SIGTERM) or time.sleep(0.01) or 7) == 7
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    assert calls == [signal.SIGTERM]

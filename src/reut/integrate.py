@@ -306,6 +306,39 @@ def _first_rows(a: np.ndarray, n: int) -> np.ndarray:
     return a if a.shape[0] == n else a[:n].copy()
 
 
+#: The signals whose handlers raise (an interrupt): held back while a kernel loads.
+_INTERRUPTS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP")
+                    if hasattr(signal, n))
+
+
+def _loading(kernel, *args):
+    """``kernel(*args)`` (its first call: numba loads it from its cache or compiles it) with
+    the interrupts held back, in the main thread. numba and llvmlite call back into Python
+    from C while they load, and an interrupt's exception raised there is lost (ctypes prints
+    it and goes on: the run went on to the end) or leaves llvmlite's objects half-made. Their
+    handlers are replaced by one that only notes the signal; once the load ends they are set
+    back and each signal noted is raised again, for its own handler (a compile is not cut
+    short). A handler not set from Python is set back as the default."""
+    if threading.current_thread() is not threading.main_thread():
+        return kernel(*args)
+    held: list[int] = []
+
+    def hold(signum, frame):  # runs inside numba's callbacks: never raises
+        held.append(signum)
+
+    previous = {}
+    try:
+        for sig in _INTERRUPTS:
+            previous[sig] = signal.signal(sig, hold)
+        return kernel(*args)
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+        for sig in dict.fromkeys(held):
+            signal.raise_signal(sig)
+        _let_handlers_run()  # a handler that raises does it here, out of numba's callbacks
+
+
 def _let_handlers_run() -> None:
     """An empty Python function: calling it lets the interpreter run pending signal handlers."""
 
@@ -498,9 +531,9 @@ class CompiledMethod(Integrator):
             _note_compiling(kernels.integrate_coulomb, p)
             # compile (or load) outside the timing, on a harmless short run: 10 steps from
             # rest, never the user's state (which may take long and is run interruptibly below)
-            kernels.integrate_coulomb(np.zeros(args[0].size), 1e-3, p, 1e-6, 1e-9, np.zeros(1),
-                                      0.0, np.inf, 10, True, np.pi, *self.tableau(),
-                                      np.zeros(1, np.int64))
+            _loading(kernels.integrate_coulomb, np.zeros(args[0].size), 1e-3, p, 1e-6, 1e-9,
+                     np.zeros(1), 0.0, np.inf, 10, True, np.pi, *self.tableau(),
+                     np.zeros(1, np.int64))
             CompiledMethod._loaded_kernels.add((kernels, "coulomb", type(self)))
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
@@ -570,9 +603,9 @@ class CompiledMethod(Integrator):
         method = (*self.tableau(),) if coulomb else self.driver_arguments()
         key = (kernels, name, type(self))
         if key not in CompiledMethod._loaded_kernels:  # compile outside the timing, harmlessly
-            getattr(kernels, name)(np.zeros((1, Y0.shape[1])), 1e-3, Ps[:1], 1e-6, 1e-9,
-                                   np.zeros(1), 0.0, np.inf, 10, True, np.pi, *method,
-                                   np.zeros(1, np.int64))
+            _loading(getattr(kernels, name), np.zeros((1, Y0.shape[1])), 1e-3, Ps[:1], 1e-6,
+                     1e-9, np.zeros(1), 0.0, np.inf, 10, True, np.pi, *method,
+                     np.zeros(1, np.int64))
             CompiledMethod._loaded_kernels.add(key)
         t0 = time.perf_counter()
         out = _interruptible(getattr(kernels, name), Y0, float(first.t_end), Ps, float(rtol),
@@ -614,9 +647,10 @@ class CompiledMethod(Integrator):
         return seconds
 
     def integrate_raw(self, p, y0, t_end, kernels):
-        """A short run with ``kernels.integrate`` (compiles or loads it)."""
-        return kernels.integrate(y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf, 10, True,
-                                 np.pi, *self.driver_arguments(), np.zeros(1, np.int64))
+        """A short run with ``kernels.integrate`` (compiles or loads it, interrupts held back:
+        :func:`_loading`)."""
+        return _loading(kernels.integrate, y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf,
+                        10, True, np.pi, *self.driver_arguments(), np.zeros(1, np.int64))
 
 
 class ExplicitRungeKutta(CompiledMethod):
