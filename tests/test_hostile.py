@@ -301,6 +301,7 @@ def test_api_examples_of_the_issue(tmp_path):
     (["critical", "--range", "0", "1e400"], "larger in magnitude than the largest double"),
     (["critical", "--range", "-1e400", "0"], "'-1e400' is larger in magnitude than"),
     (["rod", "beck", "--links", "0_8"], "is not an integer"),
+    (["rod", "pflueger", "--tip-mass-ratio", "0.5", "0.5"], "a value repeats"),
     (["plot", "chart", "--ratio", "1e300", "--out", "x.png"], "--ratio = 1e+300 makes c2"),
     (["plot", "loci", "--out", "folder/"], "ends in a path separator"),
     (["plot", "loci", "--out", "a" * 300 + ".png"], "allowed: at most 255"),

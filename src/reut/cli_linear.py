@@ -216,6 +216,9 @@ def run_rod(args: argparse.Namespace) -> int:
     ratios = args.tip_mass_ratio
     if ratios is None:
         ratios = [0.5 if args.kind == "pflueger" else 0.0]
+    if len(set(ratios)) != len(ratios):
+        raise ParameterError(f"--tip-mass-ratio {' '.join(f'{x:g}' for x in ratios)}: a value "
+                             "repeats; allowed: distinct values (the points of the curve)")
     if args.damping == "none" and args.eta is not None:
         raise ParameterError("--eta needs --damping kelvin-voigt; allowed: --damping "
                              "kelvin-voigt --eta E")
