@@ -8,6 +8,7 @@ Classes 1 (the batched stability map) and 2 (``identify decay``) have their own 
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -452,3 +453,33 @@ def test_an_interrupt_while_a_kernel_loads_acts_when_the_load_ends():
     finally:
         signal.signal(signal.SIGTERM, old)
     assert calls == [signal.SIGTERM]
+
+
+def test_api_misuse_found_by_a_hostile_pass_is_a_parameter_error():
+    """Each of these raised a bare AttributeError, IndexError or LinAlgError from inside, ran
+    1e8 steps before failing, or flattened a table of times."""
+    from reut.cycles import hopf_points, periodic_orbit
+    from reut.identify import second_bar_inertia
+    from reut.sweep import sweep
+
+    rig = Column.preset("bigoni2020")
+    cases = [
+        (lambda: second_bar_inertia("x"), "is not a Column"),
+        (lambda: hopf_points(rig, None), "unknown load None"),
+        (lambda: periodic_orbit(rig, Reut(1.0), 5.0, (0.1, 0.0), 1.0), "is not 4 finite"),
+        (lambda: periodic_orbit(rig, Reut(1.0), 5.0, (0.1, 0, 0, 0), 0.0), "period = 0.0"),
+        (lambda: sweep(rig, Reut(1.0), (0.01, 0.0), grid={"P0": [1.0]}, workers=1,
+                       client="x"), "is not a Dask client"),
+        (lambda: sweep(rig, Reut(1.0), (0.01, 0.0), grid={"P0": [1.0]}, workers=1,
+                       overwrite="yes"), "overwrite = 'yes' is not a bool"),
+        (lambda: simulate(rig, Reut(1.0), (0.01, 0.0), t_end=0.05, max_step=1e-12),
+         "max_step = 1e-12 s"),
+        (lambda: simulate(rig, Reut(1.0), (0.01, 0.0), t_end=0.05,
+                          t_eval=np.array([[0.0, 0.01]])), "is not an increasing array"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ParameterError, match=re.escape(message)):
+            call()
+    # a load given by its name or class, as the linear functions take it
+    assert hopf_points(rig, "reut")[0].P == hopf_points(rig, Reut)[0].P == \
+        hopf_points(rig, Reut(1.0))[0].P

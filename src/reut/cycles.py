@@ -54,6 +54,17 @@ SHOOT_RTOL = 1e-11
 
 
 # -- the vector field at a load -----------------------------------------------------------------
+def _as_load(load):
+    """The load as an instance: a reut load, or for an ideal load (whose magnitude these
+    functions set) its name or class; a clear error for anything else."""
+    from .friction import FrictionReut
+    from .loads import Load, load_class
+
+    if isinstance(load, Load | FrictionReut):
+        return load
+    return load_class(load)(1.0)
+
+
 def _load_at(load, P: float):
     """The load ``load`` with its magnitude (``P`` [N], ``P0`` [N] for the friction load) set."""
     import dataclasses
@@ -234,6 +245,7 @@ def hopf_points(structure, load, P_range=None) -> tuple[HopfPoint, ...]:
     from .system import as_chain
 
     damped = as_chain(structure).damped
+    load = _as_load(load)
     if getattr(load, "law", None) == "coulomb":
         raise ParameterError("the exact coulomb law switches between stick and slip: its "
                              "vector field has no derivatives at the straight state; allowed: "
@@ -469,9 +481,21 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
         When Newton does not converge, the orbit collapses onto the equilibrium, or a flow
         fails.
     """
+    from ._checks import real
+    from .system import as_chain
+
+    load = _as_load(load)
+    m = 2 * as_chain(structure).links
+    try:
+        x0 = np.asarray(state, dtype=float).ravel().copy()
+    except (TypeError, ValueError):
+        x0 = None
+    if x0 is None or x0.size != m or not np.all(np.isfinite(x0)):
+        raise ParameterError(f"state = {state!r} is not {m} finite numbers; allowed: the "
+                             f"rotations and angular velocities (alpha_1..alpha_{m // 2}, "
+                             f"omega_1..omega_{m // 2}) [rad, rad/s]")
+    T = real("period", period, "s", "positive")
     flows = _Flows(structure, load, method, rtol)
-    x0 = np.asarray(state, dtype=float).copy()
-    T = float(period)
     ref, fref = x0.copy(), _field(_params(structure, load, P), x0)
     res = np.inf
     for _ in range(max_iterations):

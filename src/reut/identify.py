@@ -67,7 +67,17 @@ def second_bar_inertia(column) -> float:
     -------
     float
         ``M22`` of Eq. (10): ``rho2 l2^3/3 + (rho3 l3 + m_tip) l2^2 + rho3 l3^3/12``.
+
+    Raises
+    ------
+    ParameterError
+        If ``column`` is not a :class:`~reut.Column`.
     """
+    from .column import Column
+
+    if not isinstance(column, Column):
+        raise ParameterError(f"column = {column!r} is not a Column; allowed: a reut.Column, "
+                             "e.g. Column.preset('bigoni2020')")
     return column.mass_coefficients()[2]
 
 

@@ -343,7 +343,8 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
         user = grid
     else:
         try:
-            user = np.array(t_eval, dtype=float).ravel()
+            user = np.array(t_eval, dtype=float)
+            user = user if user.ndim == 1 else None  # a grid of times is one row, not a table
         except (TypeError, ValueError, OverflowError):
             user = None
         if user is not None and user.size and t_end < user[-1] <= t_end * (1 + 1e-12):
@@ -356,6 +357,11 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
             )
 
     _check_reachable(chain, integrator, t_end, int(max_steps))
+    if t_end / max_step > int(max_steps):  # every method: no step is longer than max_step
+        raise ParameterError(
+            f"max_step = {max_step:g} s: t_end = {t_end:g} s would take at least "
+            f"{t_end / max_step:.3g} steps, more than max_steps = {int(max_steps):g}; allowed: "
+            f"max_step >= {t_end / int(max_steps):.3g} s, or a larger max_steps")
     period = derived(chain, "natural_period", natural_period)  # [s], or None
     _warn_long(period, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig

@@ -1342,6 +1342,12 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     if follow is not None:
         axes, outputs = _followed(axes, follow, outputs, links)
     spec = SweepSpec(structure, load, alpha0, omega0, tuple(axes), settings, outputs)
+    if client is not None and not all(hasattr(client, a) for a in ("submit", "scatter",
+                                                                    "cancel")):
+        raise ParameterError(f"client = {client!r} is not a Dask client; allowed: None, or a "
+                             "distributed.Client connected to a scheduler")
+    if not isinstance(overwrite, bool | np.bool_):
+        raise ParameterError(f"overwrite = {overwrite!r} is not a bool; allowed: True or False")
     if client is None and workers > 1 and spec.size > 1:
         _start_fork_server(spec)  # its imports overlap with the checks of every point below
     _check_axes(spec)
