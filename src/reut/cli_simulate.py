@@ -181,17 +181,18 @@ def make_load(args, rig=None):
     return LOADS[args.load](args.P0)
 
 
-#: Units of the load's description (``Load.describe``) [SI]; the friction coefficients and eps
-#: are dimensionless.
-_LOAD_UNITS = {"P": "N", "P0": "N", "R": "N", "v_p": "m/s", "mu_s": "", "mu_d": "",
-               "eps": ""}
-
-
 def _describe(info: dict) -> str:
-    """The load as it acted, with units: ``friction load (martins): P0 = 15 N, R = ...``."""
+    """The load as it acted, with units: ``friction load (martins): P0 = 15 N, R = ...``
+    (the rig's units from :data:`reut.PARAMETERS`; ``P``, ``P0`` and ``R`` are forces)."""
+    from .column import PARAMETERS
+
+    def unit(k: str) -> str:
+        u = PARAMETERS[k].unit if k in PARAMETERS else "N"
+        return "" if u == "-" else " " + u
+
     law = f" ({info['law']})" if "law" in info else ""
-    values = ", ".join(f"{k} = {v:.6g} {_LOAD_UNITS.get(k, '')}".rstrip()
-                       for k, v in info.items() if k not in ("load", "law"))
+    values = ", ".join(f"{k} = {v:.6g}{unit(k)}" for k, v in info.items()
+                       if k not in ("load", "law"))
     return f"{info['load']} load{law}: {values}"
 
 

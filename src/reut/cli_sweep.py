@@ -131,7 +131,7 @@ def _unknown_axes(args, structure, rig, axes: set[str]) -> None:
     placeholder load of the command's kind."""
     from .friction import FrictionReut
     from .loads import LOADS
-    from .sweep import parameter_names
+    from .sweep import check_names, parameter_names, parse_grid, parse_sample
 
     try:
         probe = (FrictionReut(P0=1.0, law=args.law, **(rig or {})) if args.load == "friction"
@@ -139,11 +139,8 @@ def _unknown_axes(args, structure, rig, axes: set[str]) -> None:
         names = parameter_names(structure, probe)
     except ParameterError:
         return
-    for spec in [*args.grid, *args.sample]:
-        name = spec.partition("=")[0].strip()
-        if name not in names:
-            raise ParameterError(f"{spec}: unknown parameter {name!r}; allowed: "
-                                 f"{', '.join(names)}")
+    check_names([*((a.name, a.spec) for a in map(parse_grid, args.grid)),
+                 *((d[0], d[4]) for d in map(parse_sample, args.sample))], names)
 
 
 def run_sweep(args: argparse.Namespace) -> int:

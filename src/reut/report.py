@@ -593,6 +593,10 @@ def run_sweep_studies(column=None, quick=False, workers=None) -> dict[str, Any]:
     return {"datasets": ds, "numbers": _sweep_numbers(ds, col)}
 
 
+class _NoHopfPoint(ParameterError):
+    """The column has no Hopf point, so :func:`run_cycle_study` has no branch to follow."""
+
+
 def run_cycle_study(column=None, quick=False) -> dict[str, Any]:
     """The report's branches of limit cycles (:mod:`reut.cycles`), supplementary.
 
@@ -622,7 +626,7 @@ def run_cycle_study(column=None, quick=False) -> dict[str, Any]:
     out: dict[str, Any] = {}
     hopfs = hopf_points(col, Reut(1.0))
     if not hopfs:
-        raise ParameterError("the column has no Hopf point under the Reut load (undamped "
+        raise _NoHopfPoint("the column has no Hopf point under the Reut load (undamped "
                              "hinges: its flutter begins at a collision of imaginary roots), "
                              "so no branch of small cycles; allowed: hinge viscosities > 0")
     hopf = hopfs[0]
@@ -1318,17 +1322,15 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4,
         done("sweeps", t0, f" ({sum(d['outcome'].size for d in studies['datasets'].values())} "
                            "runs, supplementary figures)")
         t0 = time.perf_counter()
-        from .cycles import hopf_points
-        from .loads import Reut
-
-        if hopf_points(rig, Reut(1.0)):
+        try:
             cyc = run_cycle_study(rig, quick=quick)
+        except _NoHopfPoint as exc:  # no branch of small cycles
+            done("branches of cycles", t0, f" (none: {exc})")
+        else:
             cycles = cyc["numbers"]
             _cycle_figure(cyc, studies["datasets"], summary, fig_out)
             done("branches of cycles", t0, f" (Hopf point {cyc['numbers']['hopf']['P']:.4g} N, "
                                            f"{cyc['numbers']['hopf']['criticality']})")
-        else:
-            done("branches of cycles", t0, " (none: no Hopf point, the hinges are undamped)")
 
     # 5. animations ------------------------------------------------------------------------------
     t0 = stage(5, "animations")

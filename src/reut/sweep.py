@@ -177,6 +177,15 @@ def parameter_names(structure, load) -> dict[str, tuple[str, str]]:
     return names
 
 
+def check_names(axes, names) -> None:
+    """Refuse an axis, given as ``(name, spec)``, that names none of ``names``
+    (:func:`parameter_names`)."""
+    for name, spec in axes:
+        if name not in names:
+            raise ParameterError(f"{spec}: unknown parameter {name!r}; allowed: "
+                                 f"{', '.join(names)}")
+
+
 _CHAIN_FIELDS = {"l": "lengths", "rho": "densities", "k": "stiffnesses", "c": "viscosities",
                  "m": "joint_masses"}
 _STATE = re.compile(r"^(alpha|omega)(\d+)_0$")
@@ -1265,10 +1274,8 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         raise ParameterError("a sweep needs at least one axis; allowed: --grid NAME=... or "
                              "--sample NAME=... (e.g. --grid P0=1:40:100)")
     seen = set()
+    check_names([(a.name, a.spec) for a in axes], names)
     for a in axes:
-        if a.name not in names:
-            raise ParameterError(f"{a.spec}: unknown parameter {a.name!r}; allowed: "
-                                 f"{', '.join(names)}")
         if a.name in seen:
             raise ParameterError(f"{a.name} is swept twice; allowed: one axis per parameter")
         if a.name == "law" and a.kind == "sample":
