@@ -223,6 +223,8 @@ def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "resume" in err and "Traceback" not in err
+    # nothing left for the resource tracker to clean up (a killed worker's semaphore was)
+    assert "leaked" not in err, err
     assert _group_gone(proc.pid)
     done_after.append(_done(out))
     assert done_after[-1] >= done_after[1]

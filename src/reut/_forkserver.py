@@ -67,6 +67,10 @@ def warm_kernels(text: str) -> None:
 
 if "multiprocessing.forkserver" in sys.modules and sys.argv[:1] == ["-c"]:
     die_with_parent()
+    # the server hands its handlers as they were before it started serving to every process
+    # it forks: Ctrl-C ignored from the first instruction of a worker, not only from its
+    # initialiser on (a worker forked as the user pressed Ctrl-C would print a traceback)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _text = os.environ.pop(WARM_ENV, "")  # read once: the workers are not to inherit it
     if _text:
         try:

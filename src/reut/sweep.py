@@ -1069,6 +1069,15 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the worker process
 
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # numba's threading layer, started by a task's first numba.get_num_threads(), takes a
+    # lock from the default context; the fork server's context names it in /dev/shm and has
+    # the resource tracker watch it, so every worker killed on Ctrl-C "leaked" one and the
+    # tracker warned on the user's terminal. A fork context's lock is unlinked at once. This
+    # worker starts no process of its own, so its default start method matters to nothing else.
+    import multiprocessing
+
+    if "fork" in multiprocessing.get_all_start_methods():
+        multiprocessing.set_start_method("fork", force=True)
     # what the worker inherited from the fork server (numpy, scipy, numba, reut: most of its
     # memory) is never garbage: left out of the collector's passes, those pages stay shared
     # instead of being copied on the collector's first write to them
@@ -1671,8 +1680,11 @@ class _Pool(_Inline):
         self.futures: set = set()
 
     def __exit__(self, kind, value, tb):
-        for f in self.futures:
-            f.cancel()
+        # the pending futures are cancelled by the pool's own thread (shutdown's
+        # cancel_futures), not here: one cancelled here while that thread finds the pool
+        # broken (the workers killed below) made it raise InvalidStateError on the user's
+        # terminal (CPython 3.11's terminate_broken sets an exception on every pending
+        # future; gh-107219, fixed in 3.12)
         if kind is not None:
             # interrupted (Ctrl-C, SIGTERM) or failed: the tasks running are lost anyway (a
             # resumed sweep computes them again), and a worker stopped in the middle of
