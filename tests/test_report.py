@@ -691,6 +691,12 @@ def test_browser_layout_at_phone_tablet_and_desktop_widths(browser_page, out, wi
     b.wait_event("Page.loadEventFired", timeout=120)
     b.events.clear()
     b.drain(0.5)
+    # the MP4s load their metadata after the load event (preload="metadata"): wait for them
+    # (up to 20 s; a busy machine took longer than the half second above once), then look
+    b.evaluate("Promise.race([new Promise(r => setTimeout(r, 20000)), Promise.all("
+               "[...document.querySelectorAll('video')].map(v => v.readyState >= 1 ? 0 : "
+               "new Promise(r => { v.addEventListener('loadedmetadata', r); "
+               "v.addEventListener('error', r); })))]).then(() => 0)")
     r = json.loads(b.evaluate(
         "JSON.stringify({sw: document.documentElement.scrollWidth, iw: window.innerWidth,"
         " broken: [...document.images].filter(i => !i.complete || i.naturalWidth == 0).length,"
