@@ -250,10 +250,23 @@ def page(server):
         b.call("Page.navigate", url=url)
         b.wait_event("Page.loadEventFired", timeout=120)
         _wait(b, f"{_MODEL % 'summary'} && {_MODEL % 'summary'}.tags.length == 2", 60)
-        time.sleep(1.0)  # the first layout
+        _settled(b)  # the first layout
         yield b
     finally:
         b.close()
+
+
+def _settled(b, timeout: float = 30.0) -> None:
+    """Wait until the sliders' handles stay where they are for 0.3 s (the page laid out)."""
+    deadline = time.time() + timeout
+    last = None
+    while time.time() < deadline:
+        now = b.evaluate(_HANDLES)
+        if now == last and json.loads(now):
+            return
+        last = now
+        time.sleep(0.3)
+    raise TimeoutError("the page's layout did not settle")
 
 
 def _click(b, at):
@@ -300,13 +313,16 @@ def test_dragging_a_slider_shows_the_critical_load_of_reut_critical(page):
     value = b.evaluate(f"{_MODEL % 'param_k1'}.value")
     assert value > 0.6  # moved right from the rig's 0.531 N m/rad
     _wait(b, f"{_MODEL % 'summary'}.tags[0] != {before}", 30)
-    time.sleep(0.5)  # the last drag event's redraw
-    value = b.evaluate(f"{_MODEL % 'param_k1'}.value")
-    shown = b.evaluate(f"{_MODEL % 'summary'}.tags[0]")
-    text = b.evaluate(f"{_MODEL % 'summary'}.text")
     ref = _critical(value)
     flutter = min((t["P"] for t in ref["reut"]["transitions"]
                    if t["to"] == "flutter" and t["P"] > 0), key=abs)
+    # each drag event queued a redraw on the server: wait for the last one's (a busy machine
+    # may still be drawing an intermediate k1), then read what the page shows
+    _wait(b, f"Math.abs({_MODEL % 'summary'}.tags[0] - {flutter!r}) <= "
+          f"1e-12 * {abs(flutter)!r}", 60)
+    assert b.evaluate(f"{_MODEL % 'param_k1'}.value") == value
+    shown = b.evaluate(f"{_MODEL % 'summary'}.tags[0]")
+    text = b.evaluate(f"{_MODEL % 'summary'}.text")
     assert math.isclose(shown, flutter, rel_tol=1e-12)
     assert f"{flutter:.6g} N" in text
     rows = b.evaluate(f"JSON.stringify({_MODEL % 'critical_table'}.tags)")

@@ -187,8 +187,16 @@ def test_other_signals_pass_through_the_compiled_run_to_the_previous_wakeup_fd(n
     assert seen == [1]
 
 
+def _warm(method: str | None = None) -> None:
+    """Compile (or load) the friction kernel of ``method`` here, so that the command run next
+    loads it from the cache: on a first compile it prints a note before the line tested."""
+    simulate(Column.preset("bigoni2020"), FrictionReut(P0=15.0), (0.01, 0.0), t_end=0.01,
+             method=method)
+
+
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)])
 def test_sigterm_leaves_no_temporary_file(tmp_path, sig, code):
+    _warm("dopri5")
     (tmp_path / "run.csv").write_text("old\n")
     proc = subprocess.Popen(REUT + ["simulate", "--load", "friction", "--P0", "15", "--alpha0",
                                     "0.01", "0", "--t-end", "1000", "--method", "dopri5",
@@ -353,12 +361,18 @@ def test_stdout_errors_are_one_line():
 @pytest.mark.parametrize("delay", [0.15, 0.4, 0.8])
 def test_ctrl_c_while_starting_is_one_line(delay):
     """Ctrl-C during start-up: "reut: interrupted", status 130, no traceback (the package
-    loads its modules on first use, so the window before main() is a few milliseconds)."""
-    proc = subprocess.Popen([sys.executable, "-c", "import sys; from reut.cli import main; "
-                             "sys.exit(main(['simulate', '--load', 'friction', '--P0', '15', "
-                             "'--alpha0', '0.01', '0', '--t-end', '1000']))"],
+    loads its modules on first use, so the window before main() is a few milliseconds).
+    The child runs what the console script runs (:mod:`reut._entry`), and the delay counts
+    from its first line of Python: an interrupt while the interpreter itself starts is
+    Python's to report, and on a busy machine that start alone can take 0.15 s."""
+    _warm()
+    proc = subprocess.Popen([sys.executable, "-c", "import sys; sys.argv = ['reut', "
+                             "'simulate', '--load', 'friction', '--P0', '15', '--alpha0', "
+                             "'0.01', '0', '--t-end', '1000']; print('ready', flush=True); "
+                             "from reut._entry import main; sys.exit(main())"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=_default_sigint)
+    assert proc.stdout.readline() == "ready\n"
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)

@@ -687,9 +687,11 @@ def test_browser_layout_at_phone_tablet_and_desktop_widths(browser_page, out, wi
     b = browser_page
     b.call("Emulation.setDeviceMetricsOverride", width=width, height=900, deviceScaleFactor=1,
            mobile=width < 500)
+    # wait_event finds an event already recorded: forget the load of the page before
+    # (the fixture's, or the last width's), so that the one waited for is this navigation's
+    b.events.clear()
     b.call("Page.navigate", url=(out / "report.html").resolve().as_uri())
     b.wait_event("Page.loadEventFired", timeout=120)
-    b.events.clear()
     b.drain(0.5)
     # the MP4s load their metadata after the load event (preload="metadata"): wait for them
     # (up to 20 s; a busy machine took longer than the half second above once), then look

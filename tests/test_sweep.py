@@ -3,10 +3,10 @@ resumption after SIGKILL, NetCDF, worker processes and a real Dask cluster."""
 
 from __future__ import annotations
 
+import json
 import os
 import random
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -290,10 +290,18 @@ def test_cli_bad_input(tmp_path, args, match):
 
 
 # -- a real Dask cluster --------------------------------------------------------------------------
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+def _scheduler_address(path: Path, proc: subprocess.Popen, timeout: float = 60.0) -> str:
+    """The address the scheduler started with ``--scheduler-file path`` writes there (it picks
+    its own free port: none is taken between choosing it and binding it)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            pytest.fail(f"the Dask scheduler ended (status {proc.returncode})")
+        try:
+            return json.loads(path.read_text())["address"]
+        except (OSError, ValueError, KeyError):
+            time.sleep(0.1)
+    pytest.fail(f"the Dask scheduler wrote no address in {timeout} s")
 
 
 def _wait_for_workers(address: str, count: int, timeout: float = 60.0):
@@ -311,33 +319,52 @@ def _wait_for_workers(address: str, count: int, timeout: float = 60.0):
 
 def test_dask_cluster_with_a_worker_killed(tmp_path):
     pytest.importorskip("distributed")
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
+    from distributed import Client
     env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
     logs = [open(tmp_path / f"log{i}.txt", "w") for i in range(3)]  # noqa: SIM115
+    file = tmp_path / "scheduler.json"
     procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1",
-                               "--port", str(port), "--no-dashboard"], stdout=logs[0],
-                              stderr=subprocess.STDOUT, env=env)]
+                               "--port", "0", "--scheduler-file", str(file),
+                               "--no-dashboard"], stdout=logs[0], stderr=subprocess.STDOUT,
+                              env=env)]
     try:
-        time.sleep(1.0)
+        address = _scheduler_address(file, procs[0])
         for i in (1, 2):
             procs.append(subprocess.Popen(
                 [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny",
                  "--no-dashboard", "--name", f"w{i}"], stdout=logs[i],
                 stderr=subprocess.STDOUT, env=env))
         client = _wait_for_workers(address, 2)
+        w2 = next(a for a, w in client.scheduler_info()["workers"].items()
+                  if w.get("name") == "w2")
         kw = dict(grid=["P0=1:40:40"], t_end=4.0, method="dopri5", chunk=1)
         local = sweep(RIG, FrictionReut(P0=1.0), A0, workers=2, **kw)
-        # kill one worker while the sweep runs on the cluster: its tasks go to the other
-        import threading
+        # kill one worker while it computes a task of the sweep: its tasks go to the other
+        killed = threading.Event()
+        ended = threading.Event()
 
-        killer = threading.Timer(1.5, procs[2].kill)
+        def kill_when_busy():
+            watcher = Client(address, timeout=30, set_as_default=False)
+            try:
+                while not ended.is_set():
+                    if watcher.processing(workers=[w2]).get(w2):
+                        procs[2].kill()
+                        killed.set()
+                        return
+                    time.sleep(0.02)
+            finally:
+                watcher.close()
+
+        killer = threading.Thread(target=kill_when_busy)
         killer.start()
-        t0 = time.monotonic()
-        remote = sweep(RIG, FrictionReut(P0=1.0), A0, client=client, **kw)
-        killer.join()
-        assert procs[2].poll() is not None, "the worker was not killed during the sweep"
-        assert time.monotonic() - t0 > 1.5, "the sweep ended before the worker was killed"
+        try:
+            remote = sweep(RIG, FrictionReut(P0=1.0), A0, client=client, **kw)
+        finally:
+            ended_before_kill = not killed.is_set()
+            ended.set()
+            killer.join()
+        assert not ended_before_kill, "the sweep ended before the worker was killed"
+        assert procs[2].wait(timeout=30) is not None
         xr.testing.assert_identical(local, remote)  # bit for bit
         # a followed sweep: chains of tasks, each from the last state of the one before
         fkw = dict(grid=["P0=6:7:3"], follow="both", t_end=3.0, chunk=1)
