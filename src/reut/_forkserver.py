@@ -65,7 +65,18 @@ def warm_kernels(text: str) -> None:
     worker.join()
 
 
-if "multiprocessing.forkserver" in sys.modules and sys.argv[:1] == ["-c"]:
+def _in_fork_server() -> bool:
+    """Whether this process is a fork server of :mod:`multiprocessing` (started as ``python
+    -c 'from multiprocessing.forkserver import main; main(...)'``), not any ``python -c``
+    program that imported the module: only the server is to end with its parent and ignore
+    Ctrl-C."""
+    argv = getattr(sys, "orig_argv", [])
+    code = argv[argv.index("-c") + 1] if "-c" in argv[:-1] else ""
+    return (sys.argv[:1] == ["-c"] and "multiprocessing.forkserver" in sys.modules
+            and code.startswith("from multiprocessing.forkserver import main"))
+
+
+if _in_fork_server():
     die_with_parent()
     # the server hands its handlers as they were before it started serving to every process
     # it forks: Ctrl-C ignored from the first instruction of a worker, not only from its
