@@ -326,10 +326,61 @@ def test_beck_column_converges_at_second_order_to_20_05():
     assert reut_col.limit_flutter == pytest.approx(res.limit_flutter, rel=1e-9)
 
 
+def _beck_continuum() -> float:
+    """Beck's load from the continuous column's own equations, independently of the chains:
+    ``W'''' + p W'' - Omega^2 W = 0`` (EI = m = L = 1) with ``W = W' = 0`` at the clamp and
+    ``W'' = W''' = 0`` at the tip (the follower force's transverse part cancels ``p W'``). With
+    ``W = C1 cosh ax + C2 sinh ax + C3 cos bx + C4 sin bx``, ``a^2, -b^2`` the roots of ``r^4 + p
+    r^2 - Omega^2``, the clamp gives ``C3 = -C1``, ``C4 = -a C2 / b``, and the tip a 2x2
+    determinant in ``Omega^2``. Flutter is where its two lowest roots merge: where the
+    determinant's minimum between them reaches zero."""
+    from scipy.optimize import brentq, minimize_scalar
+
+    def det(w2, p):
+        s = np.sqrt(p * p + 4.0 * w2)
+        a, b = np.sqrt((s - p) / 2.0), np.sqrt((s + p) / 2.0)
+        ch, sh, c, sn = np.cosh(a), np.sinh(a), np.cos(b), np.sin(b)
+        return ((a * a * ch + b * b * c) * (a**3 * ch + a * b * b * c)
+                - (a * a * sh + a * b * sn) * (a**3 * sh - b**3 * sn)) / ch**2
+
+    def lowest(p):  # the two roots lie near Omega^2 = 121 at the merge
+        return minimize_scalar(det, bounds=(60.0, 200.0), args=(p,), method="bounded",
+                               options={"xatol": 1e-10}).fun
+
+    # the cantilever's frequencies at p = 0, 3.516 and 22.03 (Omega^2 = 12.36, 485.5): the
+    # determinant is checked before it is trusted
+    w2 = np.linspace(1.0, 600.0, 6000)
+    v = det(w2, 0.0)
+    roots = [brentq(det, w2[i], w2[i + 1], args=(0.0,))
+             for i in np.nonzero(np.sign(v[1:]) != np.sign(v[:-1]))[0]]
+    np.testing.assert_allclose(np.sqrt(roots[:2]), [3.5160, 22.0345], atol=1e-4)
+    return brentq(lowest, 19.5, 20.5, xtol=1e-12)
+
+
+def test_beck_limit_against_the_continuous_column_and_its_error_estimate():
+    """Romberg's second level on 4, 8, 16, 32 links gives Beck's load to 3e-7 (Richardson on
+    16 and 32 alone: 1.5e-5), and each limit's estimated error is no smaller than its error.
+    Reference: the continuous column's determinant (:func:`_beck_continuum`), 20.05095
+    EI/L^2; Beck (1952): 20.05."""
+    exact = _beck_continuum()
+    assert exact == pytest.approx(20.05, abs=1e-3)
+    best = rod_critical_loads("beck")
+    assert best.flutter_extrapolation == "romberg"
+    assert best.limit_flutter == pytest.approx(exact, rel=1e-6)
+    assert abs(best.limit_flutter - exact) <= best.limit_flutter_error
+    pair = rod_critical_loads("beck", links=(16, 32))
+    assert pair.flutter_extrapolation == "richardson"
+    assert abs(pair.limit_flutter - exact) > 10 * abs(best.limit_flutter - exact)
+    assert abs(pair.limit_flutter - exact) <= pair.limit_flutter_error
+    # no divergence in the finest chains (Beck's column has none): no limit, no error
+    assert best.limit_divergence is None and best.limit_divergence_error is None
+    assert best.to_dict()["error"]["flutter"] == best.limit_flutter_error
+
+
 def test_kelvin_voigt_paradox_of_the_continuous_column():
-    """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin
-    1963; Kirillov 2013, Sect. 1): the exact vanishing-damping limit of each chain, extrapolated,
-    and a small finite damping approaching it."""
+    """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin &
+    Zhinzher 1969; Kirillov 2013, Sect. 1): the exact vanishing-damping limit of each chain,
+    extrapolated, and a small finite damping approaching it."""
     res = rod_critical_loads("beck", eta=None, links=(8, 16, 32))
     assert res.limit_flutter == pytest.approx(10.94, rel=1e-3)
     small = rod_critical_loads("beck", eta=1e-3, links=(8, 16))
@@ -372,6 +423,19 @@ def test_cli_critical_with_a_chain_file(rig_chain_file, capsys):
     assert main(["rod", "beck", "--links", "8", "16", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert [r["links"] for r in doc["rows"]] == [8, 16] and doc["limit"]["divergence"] is None
+    assert doc["extrapolation"] == {"flutter": "richardson", "divergence": None}
+    assert doc["error"]["flutter"] == pytest.approx(abs(doc["limit"]["flutter"] - 19.81600),
+                                                    abs=1e-5)  # the finest chain's change
+    # the table: the limit, how it was obtained, and its estimated error on the line below
+    assert main(["rod", "pflueger", "--tip-mass-ratio", "0.5"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert "(Romberg, fourth order)" in lines[-2] and lines[-1].split()[0] == "+-"
+    assert [float(x) for x in lines[-1].split()[1:3]] == pytest.approx([1.6e-4, 1.2e-2],
+                                                                       rel=0.1)
+    assert main(["rod", "pflueger", "--tip-mass-ratio", "0.5", "2"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].split() == ["M/(m", "L)", "flutter", "+-", "divergence", "+-"]
+    assert len(lines[2].split()) == 5
 
 
 @pytest.mark.parametrize("text, match", [

@@ -70,8 +70,9 @@ def register(sub) -> None:
         help="continuous columns (Beck, Pflueger, Reut) as the limit of chains [EI/L^2]",
         description=(
             "First flutter and divergence loads of a uniform cantilever discretised as chains "
-            "of N rigid links, in units of EI/L^2, and their Richardson extrapolation to the "
-            "continuum (second order in 1/N). beck: follower force at the tip; pflueger: "
+            "of N rigid links, in units of EI/L^2, and their extrapolation to the continuum, "
+            "with its estimated error (Richardson, second order in 1/N; Romberg, fourth order, "
+            "from three chains on). beck: follower force at the tip; pflueger: "
             "Beck's column with a tip mass; reut: force on a fixed line through a tip blade."
         ),
     )
@@ -208,6 +209,15 @@ def run_eig(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The extrapolations of :func:`reut.continuum.rod_critical_loads`, as ``reut rod`` names them.
+_HOW = {"richardson": "Richardson, second order", "romberg": "Romberg, fourth order"}
+
+
+def _error(x: float | None, width: int) -> str:
+    """An estimated error [EI/L^2] in a column of ``width``; blank where there is no limit."""
+    return f"{x:{width}.2g}" if x is not None else " " * width
+
+
 def run_rod(args: argparse.Namespace) -> int:
     """``reut rod``: critical loads of a continuous column from chains, extrapolated."""
     from .continuum import DEFAULT_LINKS, rod_critical_loads
@@ -237,11 +247,15 @@ def run_rod(args: argparse.Namespace) -> int:
                                         "curve": [r.to_dict() for r in results]}))
             return 0
         lines = [f"reut rod {args.kind} -- limit loads against the tip mass ratio M/(m L), "
-                 f"{damp}; loads in EI/L^2 (Richardson from {links[-2]} and {links[-1]} links)",
-                 f"  {'M/(m L)':>8s} {'flutter':>12s} {'divergence':>12s}"]
+                 f"{damp}; loads in EI/L^2, extrapolated from {' '.join(map(str, links))} "
+                 "links, each with its estimated error",
+                 f"  {'M/(m L)':>8s} {'flutter':>12s} {'+-':>9s} {'divergence':>12s} "
+                 f"{'+-':>9s}"]
+
         for r in results:
             lines.append(f"  {r.tip_mass_ratio:8.4g} {show(r.limit_flutter)} "
-                         f"{show(r.limit_divergence)}")
+                         f"{_error(r.limit_flutter_error, 9)} {show(r.limit_divergence)} "
+                         f"{_error(r.limit_divergence_error, 9)}")
         sys.stdout.write("\n".join(lines) + "\n")
         return 0
     res, ratio = results[0], ratios[0]
@@ -256,7 +270,13 @@ def run_rod(args: argparse.Namespace) -> int:
     if len(res.rows) < 2:
         lines.append("  (one discretisation: no extrapolation; give two or more --links)")
     else:
+        how = sorted({h for h in (res.flutter_extrapolation, res.divergence_extrapolation)
+                      if h is not None})
+        said = " and ".join(_HOW[h] for h in how) or "no load in the finest chains"
         lines.append(f"  {'limit':>6s} {show(res.limit_flutter)} "
-                     f"{show(res.limit_divergence)}   (Richardson, second order)")
+                     f"{show(res.limit_divergence)}   ({said})")
+        lines.append(f"  {'+-':>6s} {_error(res.limit_flutter_error, 12)} "
+                     f"{_error(res.limit_divergence_error, 12)}   (estimated error: the change "
+                     "from the level below)")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0

@@ -7,16 +7,26 @@ A uniform cantilever (bending stiffness ``EI`` [N m^2], mass per length ``m`` [k
 
 The lumping, and why. The links are equal, ``h = L / N``, with the rod's line density (so the
 chain's mass and rotary inertia are those of the rod, to O(h^2)). A hinge stands for the
-bending of the length of rod around it: an interior hinge for a length ``h``, stiffness
-``EI / h``; the clamp hinge only for the half length ``h / 2`` between the clamp and the middle
-of the first link, stiffness ``2 EI / h``. With the naive clamp spring ``EI / h`` the first
-link is too soft by a whole segment and the critical loads converge only at first order in
-``1/N`` (Beck's load: errors 5.06, 2.54, 1.27, 0.63 for N = 4..32, halving); with ``2 EI / h``
-they converge at second order (0.93, 0.23, 0.059 for N = 8, 16, 32, a factor of about 4 per
+bending of the length of rod around it: an interior hinge for a length ``h``, stiffness ``EI /
+h``; the clamp hinge only for the half length ``h / 2`` between the clamp and the middle of the
+first link, stiffness ``2 EI / h``. With the naive clamp spring ``EI / h`` the first link is
+too soft by a whole segment and the critical loads converge only at first order in ``1/N``
+(Beck's load: errors 5.06, 2.54, 1.27, 0.63 for N = 4..32, halving); with ``2 EI / h`` they
+converge at second order (0.93, 0.23, 0.059 for N = 8, 16, 32, a factor of about 4 per
 doubling), which Richardson extrapolation, ``P_inf ~ (4 P_2N - P_N) / 3``, turns into the
-continuum value. Viscosities follow the stiffnesses (``eta_I / h``, ``2 eta_I / h`` at the
-clamp), so that ``C`` is proportional to ``K`` as for the rod. The tip mass is the point mass
-at the far end of the last link.
+continuum value. The next term of the error is fourth order: the differences of successive
+Richardson values shrink by 15 to 17 per doubling from 8 links on (by 11 from 4) for Beck's
+load, Pflueger's at tip mass ratios 0.5 and 2 and the Kelvin-Voigt limit, so with three or more
+discretisations a second level, ``(16 R_2N - R_N) / 15`` (Romberg), removes it too. Against the
+continuum loads (the roots of the rod's own characteristic determinant, computed apart; the
+chains of 64 links approach them) this takes Pflueger's divergence load at tip mass ratio 0.5
+from 89.2513 (Richardson of 16 and 32 links, error 1.3e-2) to 89.2637 (1e-3), and the flutter
+loads' errors from up to 1.5e-4 to 1e-5 or less. The limit's error estimate is its difference
+from the value one level below (the Richardson value of the two finest chains, or the finest
+chain itself): an upper estimate, ten or more times the true error in these cases. Viscosities
+follow the stiffnesses (``eta_I / h``, ``2 eta_I / h`` at the clamp), so that ``C`` is
+proportional to ``K`` as for the rod. The tip mass is the point mass at the far end of the last
+link.
 
 Loads: ``beck`` is the follower (Ziegler) force at the tip; ``reut`` the force on a fixed line
 through a blade at the tip, whose linearised chain has the same characteristic equation (its
@@ -28,7 +38,9 @@ of ``EI / L^2``; they do not depend on ``m`` (undamped) and depend on the dampin
 References: M. Beck (1952), Z. angew. Math. Phys. 3, 225 (20.05 EI/L^2); A. Pflueger (1955),
 Z. angew. Math. Mech. 35, 191; the Ziegler paradox of the Kelvin-Voigt damped Beck column
 (the flutter load tends to 10.94 EI/L^2 as the damping vanishes): V. V. Bolotin (1963),
-Nonconservative problems of the theory of elastic stability, Pergamon; O. N. Kirillov (2013),
+Nonconservative problems of the theory of elastic stability, Pergamon; V. V. Bolotin and N.
+I. Zhinzher (1969), Int. J. Solids Struct. 5, 965 (the value for Beck's column); O. N.
+Kirillov (2013),
 Nonconservative stability problems of modern physics, De Gruyter, Sect. 1.
 """
 
@@ -122,9 +134,17 @@ class RodLoads:
     rows : tuple of RodRow
         One per discretisation, ascending in N; loads [EI/L^2].
     limit_flutter, limit_divergence : float or None
-        Richardson extrapolation ``(4 P_2N - P_N) / 3`` of the two finest rows [EI/L^2].
+        The continuum's loads extrapolated from the finest rows [EI/L^2]: Richardson, ``(4
+        P_2N - P_N) / 3``, from two rows; with a third, Romberg's second level, ``(16 R_2N -
+        R_N) / 15`` (see :mod:`reut.continuum`). None without a load in the finest two rows.
     search_range : tuple of float
         The loads searched, ``(0, max_load)`` [EI/L^2].
+    limit_flutter_error, limit_divergence_error : float or None
+        Estimated error of the limits [EI/L^2]: the difference from the value one level of
+        extrapolation below (an upper estimate).
+    flutter_extrapolation, divergence_extrapolation : str or None
+        How each limit was obtained: ``"romberg"`` (three rows with the load), or
+        ``"richardson"`` (two); None without a limit.
     """
 
     kind: str
@@ -134,19 +154,36 @@ class RodLoads:
     limit_flutter: float | None
     limit_divergence: float | None
     search_range: tuple[float, float] = field(default=(0.0, 100.0))
+    limit_flutter_error: float | None = None
+    limit_divergence_error: float | None = None
+    flutter_extrapolation: str | None = None
+    divergence_extrapolation: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready: ``rows`` and ``limit`` ``{"flutter", "divergence"}`` [EI/L^2]."""
+        """JSON-ready: ``rows``, ``limit`` ``{"flutter", "divergence"}`` and its ``error``
+        [EI/L^2], and the ``extrapolation`` of each."""
         return {"kind": self.kind, "tip_mass_ratio": self.tip_mass_ratio, "eta": self.eta,
                 "unit": "EI/L^2", "search_range": list(self.search_range),
                 "rows": [r.to_dict() for r in self.rows],
-                "limit": {"flutter": self.limit_flutter, "divergence": self.limit_divergence}}
+                "limit": {"flutter": self.limit_flutter, "divergence": self.limit_divergence},
+                "error": {"flutter": self.limit_flutter_error,
+                          "divergence": self.limit_divergence_error},
+                "extrapolation": {"flutter": self.flutter_extrapolation,
+                                  "divergence": self.divergence_extrapolation}}
 
 
-def _richardson(coarse: float | None, fine: float | None) -> float | None:
-    if coarse is None or fine is None:
-        return None
-    return (4.0 * fine - coarse) / 3.0
+def _extrapolate(values: list[float | None]):
+    """The continuum limit of loads on doubling chains (coarse to fine), its estimated error
+    and the method: Richardson on the two finest, Romberg's second level on the three finest
+    where they all have the load (:mod:`reut.continuum`); ``(None, None, None)`` without."""
+    if len(values) < 2 or values[-1] is None or values[-2] is None:
+        return None, None, None
+    fine = (4.0 * values[-1] - values[-2]) / 3.0
+    if len(values) < 3 or values[-3] is None:
+        return fine, abs(fine - values[-1]), "richardson"
+    coarse = (4.0 * values[-2] - values[-3]) / 3.0
+    best = (16.0 * fine - coarse) / 15.0
+    return best, abs(best - fine), "romberg"
 
 
 def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
@@ -174,7 +211,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
     Returns
     -------
     RodLoads
-        The rows and the Richardson limit.
+        The rows, the extrapolated limit and its estimated error.
 
     Raises
     ------
@@ -215,8 +252,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
                 .replace("narrow the range (P_range, --range)",
                          "lower max_load (--max-load) or the damping eta (--eta)")) from None
         rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))
-    lf = ld = None
-    if len(rows) >= 2:
-        lf = _richardson(rows[-2].flutter, rows[-1].flutter)
-        ld = _richardson(rows[-2].divergence, rows[-1].divergence)
-    return RodLoads(kind, ratio, None if vanishing else eta, tuple(rows), lf, ld, (0.0, top))
+    lf, ef, hf = _extrapolate([r.flutter for r in rows])
+    ld, ed, hd = _extrapolate([r.divergence for r in rows])
+    return RodLoads(kind, ratio, None if vanishing else eta, tuple(rows), lf, ld, (0.0, top),
+                    ef, ed, hf, hd)
