@@ -54,6 +54,40 @@ def test_critical_options(capsys, tmp_path):
     assert doc["reut"]["P_range"] == [0.0, 30.0]
 
 
+def test_critical_gives_the_vanishing_damping_limit(capsys, tmp_path):
+    """The Ziegler paradox as a number: the flutter load as the viscosities vanish in the
+    structure's own proportions. The rig (c1 = c2): 5.260933 N, Eq. (28) at c = 0 (docs/
+    linear.md: 5.26 N against the undamped 8.34 N); Ziegler's pendulum with equal damping:
+    41/28 k/l (Kirillov & Verhulst 2010). None for conservative loads or without damping."""
+    code, out, _ = run(capsys, "critical", "--json")
+    doc = json.loads(out)
+    for name in ("ziegler", "reut"):
+        lim = doc[name]["vanishing_damping_limit"]
+        assert lim["P"] == pytest.approx(5.260933356827263, rel=1e-12)
+        assert lim["damping"] == [1.0, 1.0]
+    assert "vanishing_damping_limit" not in doc["dead"]
+    assert "vanishing_damping_limit" not in doc["contact"]
+    code, out, _ = run(capsys, "critical", "--preset", "ziegler1952", "--set", "c1=0.1",
+                       "--set", "c2=0.1", "--load", "ziegler")
+    assert code == 0
+    assert "Ziegler paradox, flutter load as the viscosities vanish as 1 : 1: 1.464286 N " \
+           "(1.46429 k/l)" in out
+    code, out, _ = run(capsys, "critical", "--set", "c1=0", "--set", "c2=0", "--json")
+    assert all("vanishing_damping_limit" not in json.loads(out)[n] for n in ("ziegler", "reut"))
+    # the same limit for the rig as a two-link chain (first-order perturbation, docs/chains.md)
+    from reut import Column
+
+    chain = tmp_path / "rig.toml"
+    c = Column.preset("bigoni2020")
+    chain.write_text(f"[chain]\nlengths = [{c.l1}, {c.l2}]\ndensities = [{c.rho1}, {c.rho2}]\n"
+                     f"stiffnesses = [{c.k1}, {c.k2}]\nviscosities = [{c.c1}, {c.c2}]\n"
+                     f"blade_length = {c.l3}\nblade_density = {c.rho3}\n")
+    code, out, _ = run(capsys, "critical", "--chain", str(chain), "--load", "reut", "--json")
+    assert code == 0
+    assert json.loads(out)["reut"]["vanishing_damping_limit"]["P"] == pytest.approx(
+        5.260933356827263, rel=1e-9)
+
+
 def test_critical_table_has_units(capsys):
     code, out, _ = run(capsys, "critical", "--preset", "bigoni2020-massless-blade", "--set",
                        "c1=0", "--set", "c2=0")  # fmt: skip

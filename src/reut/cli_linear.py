@@ -23,7 +23,10 @@ def register(sub) -> None:
         description=(
             "Every change of regime (stable / flutter / divergence) of the linearised column "
             "within a load range, compressive (P > 0) and tensile (P < 0), and the quasi-static "
-            "bifurcation loads det(K + P L) = 0. Loads in newtons [N]."
+            "bifurcation loads det(K + P L) = 0; for the Ziegler and Reut loads on a damped "
+            "structure, the Ziegler paradox: the flutter load as the hinge viscosities vanish "
+            "in their own proportions (reut.limit_flutter_load; JSON vanishing_damping_limit). "
+            "Loads in newtons [N]."
         ),
     )
     add_column_options(p)
@@ -135,9 +138,13 @@ def run_critical(args: argparse.Namespace) -> int:
     column = structure_from_args(args, rig=False)
     P_range = tuple(args.range) if args.range else None
     results = {name: critical_loads(column, name, P_range) for name in _loads(args)}
+    limits = {name: _vanishing_damping(column, name) for name in results}
     if args.json:
         doc = {"parameters": column.to_dict(), "units": {"P": "N"}}
         doc.update({name: r.to_dict() for name, r in results.items()})
+        for name, lim in limits.items():
+            if lim is not None:
+                doc[name]["vanishing_damping_limit"] = {"P": lim[0], "damping": lim[1]}
         sys.stdout.write(dump_json(doc))
         return 0
     unit = column.load_unit if getattr(column, "symmetric", False) else None
@@ -173,8 +180,41 @@ def run_critical(args: argparse.Namespace) -> int:
             lines.append(f"  quasi-static bifurcations det(K + P L) = 0: {qs}")
         else:
             lines.append("  quasi-static bifurcations det(K + P L) = 0: none in range")
+        if limits[name] is not None:
+            P, d = limits[name]
+            pattern = " : ".join(f"{x:.4g}" for x in d)
+            value = "none (no flutter)" if P is None else (
+                f"{_load(P)} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else ""))
+            lines.append(f"  Ziegler paradox, flutter load as the viscosities vanish as "
+                         f"{pattern}: {value}")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
+
+
+def _vanishing_damping(structure, name: str):
+    """``(P, d)``: the flutter load [N] of the ``name`` load as the structure's hinge
+    viscosities vanish in their own pattern ``d = c / max(c)`` (:func:`reut.limit_flutter_load`;
+    P None where there is no flutter then), or None for a load that is conservative or a
+    structure without damping (no limit to take)."""
+    import numpy as np
+
+    from .column import Column
+    from .errors import ConvergenceError
+    from .paradox import limit_flutter_load
+    from .system import as_chain
+
+    if name not in ("ziegler", "reut"):
+        return None
+    c = np.asarray(as_chain(structure).viscosities, dtype=float)
+    if not np.any(c > 0):
+        return None
+    d = [float(x) for x in c / c.max()]
+    try:
+        if isinstance(structure, Column) and structure.c1 > 0:  # the exact polynomial
+            return limit_flutter_load(structure, name, structure.c2 / structure.c1), d
+        return limit_flutter_load(structure, name, damping=d), d
+    except ConvergenceError:
+        return None, d
 
 
 def run_eig(args: argparse.Namespace) -> int:
