@@ -377,6 +377,21 @@ def test_beck_limit_against_the_continuous_column_and_its_error_estimate():
     assert best.to_dict()["error"]["flutter"] == best.limit_flutter_error
 
 
+def test_euler_column_buckles_at_pi_squared_over_4(capsys):
+    """The cantilever under a dead load, the conservative reference: divergence at pi^2/4
+    EI/L^2 (Euler 1744; Timoshenko & Gere 1961, Sect. 2.1), never flutter, masses or not."""
+    res = rod_critical_loads("euler")
+    assert res.limit_flutter is None and res.divergence_extrapolation == "romberg"
+    assert res.limit_divergence == pytest.approx(np.pi**2 / 4, rel=1e-7)
+    assert abs(res.limit_divergence - np.pi**2 / 4) <= res.limit_divergence_error
+    heavy = rod_critical_loads("euler", tip_mass_ratio=2.0, eta=0.1)
+    assert heavy.limit_divergence == pytest.approx(res.limit_divergence, rel=1e-9)
+    with pytest.raises(reut.ParameterError, match="never flutters"):
+        rod_critical_loads("euler", eta=None)
+    assert main(["rod", "euler", "--damping", "kelvin-voigt"]) == 2
+    assert "--eta E" in capsys.readouterr().err
+
+
 def test_kelvin_voigt_paradox_of_the_continuous_column():
     """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin &
     Zhinzher 1969; Kirillov 2013, Sect. 1): the exact vanishing-damping limit of each chain,

@@ -76,10 +76,11 @@ def register(sub) -> None:
             "of N rigid links, in units of EI/L^2, and their extrapolation to the continuum, "
             "with its estimated error (Richardson, second order in 1/N; Romberg, fourth order, "
             "from three chains on). beck: follower force at the tip; pflueger: "
-            "Beck's column with a tip mass; reut: force on a fixed line through a tip blade."
+            "Beck's column with a tip mass; reut: force on a fixed line through a tip blade; "
+            "euler: a dead load (conservative; it buckles at pi^2/4 and never flutters)."
         ),
     )
-    r.add_argument("kind", choices=("beck", "pflueger", "reut"), help="the column")
+    r.add_argument("kind", choices=("beck", "pflueger", "reut", "euler"), help="the column")
     r.add_argument("--tip-mass-ratio", type=finite("--tip-mass-ratio", "-"), default=None,
                    nargs="+", metavar="X", help="tip mass over rod mass M/(m L) [-] (default 0; "
                    "pflueger: 0.5); several values give the curve of the limit loads against it")
@@ -273,6 +274,11 @@ def run_rod(args: argparse.Namespace) -> int:
         raise ParameterError("--eta needs --damping kelvin-voigt; allowed: --damping "
                              "kelvin-voigt --eta E")
     eta = 0.0 if args.damping == "none" else args.eta  # None: the vanishing-damping limit
+    if eta is None and args.kind == "euler":
+        raise ParameterError("--damping kelvin-voigt without --eta is the limit of the flutter "
+                             "load as the damping vanishes, and the euler column (a dead load) "
+                             "never flutters; allowed: --eta E, or a beck, pflueger or reut "
+                             "column")
     links = tuple(args.links or DEFAULT_LINKS)
     results = [rod_critical_loads(args.kind, tip_mass_ratio=x, eta=eta, links=links,
                                   max_load=args.max_load) for x in ratios]

@@ -31,7 +31,10 @@ link.
 Loads: ``beck`` is the follower (Ziegler) force at the tip; ``reut`` the force on a fixed line
 through a blade at the tip, whose linearised chain has the same characteristic equation (its
 load matrix is the transpose of the follower's, and ``M``, ``C``, ``K`` are symmetric), so the
-same critical loads; ``pflueger`` is Beck's column with a tip mass. Loads are reported in units
+same critical loads; ``pflueger`` is Beck's column with a tip mass; ``euler`` the same
+cantilever under a dead (conservative) load, the reference the others are compared with: it
+buckles (divergence) at ``pi^2 / 4`` EI/L^2 (Euler 1744) whatever its masses, and never
+flutters. Loads are reported in units
 of ``EI / L^2``; they do not depend on ``m`` (undamped) and depend on the damping through
 ``eta_I / (L^2 sqrt(m EI))`` only.
 
@@ -58,7 +61,8 @@ from .errors import ConvergenceError, ParameterError
 __all__ = ["ROD_KINDS", "RodRow", "RodLoads", "rod_chain", "rod_critical_loads"]
 
 #: The continuous columns offered, with the chain load that realises each.
-ROD_KINDS: dict[str, str] = {"beck": "ziegler", "pflueger": "ziegler", "reut": "reut"}
+ROD_KINDS: dict[str, str] = {"beck": "ziegler", "pflueger": "ziegler", "reut": "reut",
+                             "euler": "dead"}
 #: Links used by default (the last two give the extrapolation).
 DEFAULT_LINKS = (4, 8, 16, 32)
 
@@ -194,7 +198,8 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
     Parameters
     ----------
     kind : str
-        ``"beck"`` (follower force), ``"pflueger"`` (Beck's with a tip mass) or ``"reut"``.
+        ``"beck"`` (follower force), ``"pflueger"`` (Beck's with a tip mass), ``"reut"`` or
+        ``"euler"`` (dead load).
     tip_mass_ratio : float
         ``M / (m L)`` [-], >= 0 (``"beck"`` and ``"reut"`` accept it too).
     eta : float or None
@@ -222,6 +227,10 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
 
     if not isinstance(kind, str) or kind not in ROD_KINDS:
         raise ParameterError(f"rod kind = {kind!r} is unknown; allowed: {', '.join(ROD_KINDS)}")
+    if kind == "euler" and eta is None:
+        raise ParameterError("eta = None (the limit of vanishing damping) is a limit of the "
+                             "flutter load, and the euler column (a dead load) never flutters; "
+                             "allowed: eta >= 0 for euler, or a beck, pflueger or reut column")
     ratio = real("tip mass ratio", tip_mass_ratio, "-", "nonnegative", (0.0, 1e6))
     vanishing = eta is None
     eta = 0.0 if vanishing else real("eta", eta, "-", "nonnegative", (0.0, 1e6))
