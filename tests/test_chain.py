@@ -392,6 +392,48 @@ def test_euler_column_buckles_at_pi_squared_over_4(capsys):
     assert "--eta E" in capsys.readouterr().err
 
 
+def test_damping_too_light_for_the_regime_rule_is_refused_not_misplaced():
+    """With very light damping a pair that crosses at a Hopf load grows below the regime
+    rule's Re s > 1e-9 |s|, and the rule put the flutter load far above it (Beck's column of 4
+    links, Kelvin-Voigt eta = 1e-9: 11.39 instead of 9.58; eta = 1e-15, below rounding: 19.39,
+    above the undamped 16.59). That is now a numerical failure, said as such."""
+    from reut.continuum import rod_chain
+    from reut.linear_chain import LightDampingError
+    from reut.paradox import limit_flutter_load
+
+    for eta in (1e-9, 1e-15):
+        with pytest.raises(LightDampingError, match="too light for the regime rule"):
+            reut.critical_loads(rod_chain(4, eta_I=eta), "ziegler", (0.0, 100.0))
+    ch = Chain(lengths=[0.1] * 8, densities=[0.3] * 8, stiffnesses=[0.5] * 8,
+               viscosities=[0.0] * 7 + [1e-6])
+    with pytest.raises(LightDampingError):
+        reut.critical_loads(ch, "reut", (0.0, 1.0))
+    # heavier damping is untouched: the damped 4-link load is at its vanishing-damping limit
+    lim = limit_flutter_load(rod_chain(4), "ziegler")
+    ok = reut.critical_loads(rod_chain(4, eta_I=1e-5), "ziegler", (0.0, 100.0)).first("flutter")
+    assert ok == pytest.approx(lim, rel=1e-6)
+    # a long chain (no exact Hopf loads): the crossing where the real part changes sign, not
+    # where the rule sees it (2.5e-5 above it for 32 links at eta = 1e-5)
+    lim32 = limit_flutter_load(rod_chain(32), "ziegler")
+    P32 = reut.critical_loads(rod_chain(32, eta_I=1e-5), "ziegler", (0.0, 100.0)).first("flutter")
+    assert 0.0 <= (P32 - lim32) / lim32 < 1e-5
+    with pytest.raises(reut.ConvergenceError):  # what reut rod says: a numerical failure
+        rod_critical_loads("beck", eta=1e-9)
+
+
+def test_two_link_chain_with_heavy_damping_equals_the_column(rig):
+    """A two-link chain whose roots spread widely (viscosities 10 N m s/rad) goes through the
+    certified maps like the Column; it was refused with an internal class in the message."""
+    col = rig.replace(c1=10.0, c2=10.0)
+    for load in ("ziegler", "reut"):
+        a = reut.critical_loads(col, load)
+        b = reut.critical_loads(col.to_chain(), load)
+        assert [t.P for t in b.transitions] == pytest.approx([t.P for t in a.transitions],
+                                                             rel=1e-9)
+        assert reut.eig(col.to_chain(), reut.LOADS[load](30.0)).regime == \
+            reut.eig(col, reut.LOADS[load](30.0)).regime
+
+
 def test_kelvin_voigt_paradox_of_the_continuous_column():
     """Vanishing Kelvin-Voigt damping lowers Beck's 20.05 to about 10.94 EI/L^2 (Bolotin &
     Zhinzher 1969; Kirillov 2013, Sect. 1): the exact vanishing-damping limit of each chain,

@@ -165,6 +165,8 @@ class _TwoLink:
     c1: float
     c2: float
     m: tuple[float, float, float]
+    #: The two-link Chain these come from (for the certified maps, :func:`_certified`).
+    source: Any = field(default=None, compare=False, repr=False)
 
     def mass_coefficients(self):
         return self.m
@@ -195,7 +197,7 @@ def _dispatch(structure):
         m = structure.mass_matrix()
         (l1, l2), (k1, k2), (c1, c2) = (structure.lengths, structure.stiffnesses,
                                         structure.viscosities)
-        return _TwoLink(l1, l2, k1, k2, c1, c2, (m[0, 0], m[0, 1], m[1, 1])), None
+        return _TwoLink(l1, l2, k1, k2, c1, c2, (m[0, 0], m[0, 1], m[1, 1]), structure), None
     raise ParameterError(f"structure = {structure!r} is not a Column or a Chain; allowed: "
                          "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
 
@@ -728,6 +730,11 @@ def _certified(column, cls, P, lam, codes):
     if not np.any(wide):
         return codes
     from .stability import stability_map
+
+    if isinstance(column, _TwoLink):  # the maps take the chain itself (with its blade)
+        if column.source is None or not column.source.blade_length > 0:
+            return codes
+        column = column.source
 
     codes = np.array(codes, copy=True).reshape(np.shape(P))
     Pw = np.asarray(P, dtype=float)[wide.reshape(np.shape(P))]

@@ -45,6 +45,16 @@ such collisions (its spectrum is symmetric, ``s`` and ``-s``, which makes the bi
 test degenerate). A hypothesis test checks the result against a dense scan of 4001 loads on
 random chains of 3 to 8 links (and 300 further random chains against 8001 loads found no
 miss when this was written).
+
+Damping too light for the rule. With very light damping a pair that crossed the axis grows
+too slowly for ``Re s > 1e-9 |s|``, and the rule's flutter load lies far above the crossing
+(Beck's column of 4 links with Kelvin-Voigt ``eta = 1e-9``: 11.39 EI/L^2 for 9.58). So: a
+damped chain whose largest damping rate ``|M^-1 C|`` is below ``1e-9`` of its largest natural
+frequency is refused (:class:`LightDampingError`, a ``ConvergenceError``: no rule could see
+its flutter); with exact Hopf loads, an interval the rule calls stable in which a complex
+pair has ``Re s > 0`` (above rounding, ``1e-13`` of the largest root) is refused the same
+way; without them (more than 20 links) a stable/flutter change found by the rule is moved
+to where the pair's real part changes sign, if that is within 1e-3 of it (else refused).
 """
 
 from __future__ import annotations
@@ -53,7 +63,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ConvergenceError, ParameterError
 from .loads import Load, load_class
 
 __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes",
@@ -314,6 +324,8 @@ def chain_critical_loads(chain, load, P_range):
     cls = load_class(load)
     pen = _Pencil(chain, cls)
     lo, hi = P_range
+    if chain.damped and not cls.conservative:
+        _check_damping_resolved(pen)
     static = list(_static_loads(pen.K, pen.L, lo, hi))
     hopf: list[float] = []
     if chain.damped and not cls.conservative and chain.links <= MAX_HOPF_LINKS:
@@ -362,10 +374,109 @@ def chain_critical_loads(chain, load, P_range):
             mech = "hopf"  # stable <-> flutter: a complex pair crossed (located by bisection)
         else:
             mech = "collision"
+        if mech == "hopf" and not inside:
+            # no exact Hopf load to take (a long chain): the rule's tolerance moved the
+            # crossing (a pair grows, but below Re s = 1e-9 |s|); the crossing itself is where
+            # the real part changes sign, within 1e-3 of the rule's (else too light damping)
+            Pc = _sign_crossing(pen, Pc, 1e-3 * max(abs(Pc), 1e-9 * width), ra == 0)
         transitions.append(Transition(float(Pc), REGIMES[ra], REGIMES[rb], mech))
+    if hopf:
+        _check_light_damping(pen, lo, hi, exact + [t.P for t in transitions])
     at_zero = REGIMES[int(pen.regimes([0.0])[0])] if lo <= 0 <= hi else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), tuple(static), at_zero,
                          REGIMES[int(codes[0])], None)
+
+
+class LightDampingError(ConvergenceError):
+    """The damping is too light for the regime rule: a complex pair grows, ``Re s > 0``
+    resolved above rounding, yet below the rule's ``1e-9 |s|``, so the rule would call the
+    chain stable where it flutters (and misplace the flutter load)."""
+
+
+def _check_light_damping(pen: _Pencil, lo: float, hi: float, cuts) -> None:
+    """Raise :class:`LightDampingError` where the regime rule's tolerance hides a flutter.
+
+    ``cuts`` are the exact boundaries (static and Hopf loads) and the changes of regime found
+    [N]. Between two consecutive ones no root crosses the imaginary axis and the rule's
+    regime is one, so one spectrum per interval, at its midpoint, gives the sign of every
+    real part there. An interval the rule calls stable while a complex root has ``Re s``
+    above rounding (``1e-13`` of the largest root) and positive is one the rule misjudges:
+    with light damping a pair that crossed at a Hopf load grows too slowly for ``Re s > 1e-9
+    |s|`` (Kelvin-Voigt ``eta = 1e-9`` put Beck's load of 4 links at 11.39 instead of 9.58).
+    """
+    cuts = np.unique([lo, hi, *[c for c in cuts if lo < c < hi]])
+    if cuts.size < 2:
+        return
+    mids = 0.5 * (cuts[:-1] + cuts[1:])
+    lam = pen.spectra(mids)
+    codes = pen.classify(lam)
+    size = np.abs(lam)
+    scale = np.max(size, axis=-1, keepdims=True)
+    hidden = (_resolved(lam, True) & (np.abs(lam.imag) > _TOL_IM * size)
+              & (lam.real > _TOL_FLOOR * scale))
+    bad = np.nonzero((codes == 0) & np.any(hidden, axis=-1))[0]
+    if bad.size == 0:
+        return
+    r = int(bad[0])
+    j = int(np.argmax(np.where(hidden[r], lam[r].real, -np.inf)))
+    s = lam[r, j]
+    raise LightDampingError(
+        f"the damping is too light for the regime rule: between the boundaries {cuts[r]:.6g} N "
+        f"and {cuts[r + 1]:.6g} N a pair of roots grows, Re s = {s.real:.3g} 1/s at "
+        f"P = {mids[r]:.6g} N, {s.real / abs(s):.2g} |s|, below the rule's 1e-9 |s| for "
+        "flutter, so the flutter load would be misplaced; allowed: heavier damping, or the "
+        "vanishing-damping limit (reut.limit_flutter_load; reut critical prints it)")
+
+
+def _grows(pen: _Pencil, P: float) -> bool:
+    """Whether a complex pair has ``Re s > 0`` at ``P`` (above rounding, 1e-13 of the largest
+    root), whatever the rule's tolerance."""
+    lam = pen.spectra(np.array([P]))[0]
+    size = np.abs(lam)
+    grow = (_resolved(lam[None], True)[0] & (np.abs(lam.imag) > _TOL_IM * size)
+            & (lam.real > _TOL_FLOOR * np.max(size)))
+    return bool(np.any(grow))
+
+
+def _sign_crossing(pen: _Pencil, Pc: float, reach: float, onset: bool) -> float:
+    """The load [N] where a complex pair's real part changes sign, near the rule's change of
+    regime ``Pc`` (stable -> flutter when ``onset``, else flutter -> stable), on the stable
+    side within ``reach`` [N]; :class:`LightDampingError` when the pair still grows there."""
+    far = Pc - reach if onset else Pc + reach
+    if _grows(pen, far):
+        raise LightDampingError(
+            f"the damping is too light for the regime rule: a pair of roots still grows at P = "
+            f"{far:.6g} N, 1e-3 from where the rule (flutter: Re s > 1e-9 |s|) puts the change "
+            f"of regime, {Pc:.6g} N, so that load would be misplaced; allowed: heavier "
+            "damping, or the vanishing-damping limit (reut.limit_flutter_load; reut critical "
+            "prints it)")
+    a, b = (far, Pc) if onset else (Pc, far)  # stable at the end that is far
+    for _ in range(200):
+        if b - a <= 1e-13 * max(abs(a), abs(b), 1e-300):
+            break
+        mid = 0.5 * (a + b)
+        if _grows(pen, mid) == onset:
+            b = mid
+        else:
+            a = mid
+    return 0.5 * (a + b)
+
+
+def _check_damping_resolved(pen: _Pencil) -> None:
+    """Raise :class:`LightDampingError` when the hinges' damping is below what the regime
+    rule can see at all: its largest rate ``|M^-1 C|`` [1/s] under ``1e-9`` of the largest
+    natural frequency [rad/s] (the rule's ``Re s > 1e-9 |s|``). Such a chain is undamped to
+    double precision, but its Hopf loads are not those of an undamped chain: Beck's column of
+    4 links with Kelvin-Voigt ``eta = 1e-15`` fluttered at 19.39, above the undamped 16.59."""
+    rate = float(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(pen.M, pen.C)))))
+    omega = float(np.sqrt(np.max(np.abs(np.linalg.eigvals(pen.G0)))))
+    if rate < 1e-9 * omega:
+        raise LightDampingError(
+            f"the damping is too light for the regime rule: the hinges' largest damping rate, "
+            f"{rate:.3g} 1/s, is below 1e-9 of the largest natural frequency, {omega:.3g} rad/s "
+            "(flutter is Re s > 1e-9 |s|); allowed: heavier damping, no damping at all (all "
+            "viscosities 0), or the vanishing-damping limit (reut.limit_flutter_load; reut "
+            "critical prints it)")
 
 
 def _scan_unstable(pen: _Pencil, base: np.ndarray, edges: np.ndarray):
