@@ -375,6 +375,9 @@ def test_beck_limit_against_the_continuous_column_and_its_error_estimate():
     # no divergence in the finest chains (Beck's column has none): no limit, no error
     assert best.limit_divergence is None and best.limit_divergence_error is None
     assert best.to_dict()["error"]["flutter"] == best.limit_flutter_error
+    # numpy integers are integers (they were refused as "out of range")
+    same = rod_critical_loads("beck", links=np.array([4, 8, 16, 32]))
+    assert same.limit_flutter == best.limit_flutter and same.rows[0].links == 4
 
 
 def test_euler_column_buckles_at_pi_squared_over_4(capsys):

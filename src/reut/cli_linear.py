@@ -262,7 +262,7 @@ def _error(x: float | None, width: int) -> str:
 def run_rod(args: argparse.Namespace) -> int:
     """``reut rod``: critical loads of a continuous column from chains, extrapolated."""
     from .continuum import DEFAULT_LINKS, rod_critical_loads
-    from .errors import ParameterError
+    from .errors import ConvergenceError, ParameterError
 
     ratios = args.tip_mass_ratio
     if ratios is None:
@@ -280,8 +280,15 @@ def run_rod(args: argparse.Namespace) -> int:
                              "never flutters; allowed: --eta E, or a beck, pflueger or reut "
                              "column")
     links = tuple(args.links or DEFAULT_LINKS)
-    results = [rod_critical_loads(args.kind, tip_mass_ratio=x, eta=eta, links=links,
-                                  max_load=args.max_load) for x in ratios]
+    results = []
+    for x in ratios:
+        try:
+            results.append(rod_critical_loads(args.kind, tip_mass_ratio=x, eta=eta, links=links,
+                                              max_load=args.max_load))
+        except ConvergenceError as exc:  # of several ratios, say which one failed
+            if len(ratios) == 1:
+                raise
+            raise ConvergenceError(f"at --tip-mass-ratio {x:g}: {exc}") from None
 
     def show(x):
         return f"{x:12.5f}" if x is not None else f"{'none':>12s}"

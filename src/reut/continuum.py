@@ -247,7 +247,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
     from .paradox import limit_flutter_load
 
     rows = []
-    for n in ns:
+    for n in (int(x) for x in ns):  # numpy integers too
         chain = rod_chain(n, tip_mass=ratio, eta_I=eta)
         if vanishing:
             rows.append(RodRow(n, limit_flutter_load(chain, ROD_KINDS[kind]), None))
