@@ -496,6 +496,10 @@ def test_cli_critical_with_a_chain_file(rig_chain_file, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert lines[1].split() == ["M/(m", "L)", "flutter", "+-", "divergence", "+-"]
     assert len(lines[2].split()) == 5
+    # the vanishing-damping limit computes no divergence: n/a, not "none" (there is one)
+    assert main(["rod", "pflueger", "--damping", "kelvin-voigt", "--links", "4", "8"]) == 0
+    out = capsys.readouterr().out
+    assert "n/a" in out and " none" not in out and "flutter load only" in out
 
 
 @pytest.mark.parametrize("text, match", [

@@ -76,7 +76,8 @@ def register(sub) -> None:
             "of N rigid links, in units of EI/L^2, and their extrapolation to the continuum, "
             "with its estimated error (Richardson, second order in 1/N; Romberg, fourth order, "
             "from three chains on). beck: follower force at the tip; pflueger: "
-            "Beck's column with a tip mass; reut: force on a fixed line through a tip blade; "
+            "Beck's column with a tip mass; reut: force on a fixed line through a tip blade "
+            "(the same critical loads as beck: its load matrix is the transpose); "
             "euler: a dead load (conservative; it buckles at pi^2/4 and never flutters)."
         ),
     )
@@ -87,8 +88,10 @@ def register(sub) -> None:
     r.add_argument("--damping", choices=("none", "kelvin-voigt"), default="none",
                    help="internal damping of the rod (default none)")
     r.add_argument("--eta", type=finite("--eta", "-"), default=None, metavar="E",
-                   help="Kelvin-Voigt damping eta I / (L^2 sqrt(m EI)) [-] (with --damping "
-                   "kelvin-voigt; default: the limit of vanishing damping, computed exactly)")
+                   help="Kelvin-Voigt damping eta_I / (L^2 sqrt(m EI)) [-], eta_I [N m^2 s] the "
+                   "coefficient of the bending moment EI kappa + eta_I dkappa/dt (with --damping "
+                   "kelvin-voigt; default: the limit of vanishing damping, computed exactly; "
+                   "below about 1e-7 the damping is too light to locate the flutter load)")
     r.add_argument("--links", type=integer("--links"), nargs="+", default=None, metavar="N",
                    help="links of the chains, each twice the one before (default 4 8 16 32)")
     r.add_argument("--max-load", type=finite("--max-load", "EI/L^2"), default=100.0,
@@ -290,8 +293,15 @@ def run_rod(args: argparse.Namespace) -> int:
                 raise
             raise ConvergenceError(f"at --tip-mass-ratio {x:g}: {exc}") from None
 
-    def show(x):
-        return f"{x:12.5f}" if x is not None else f"{'none':>12s}"
+    def show(x, absent="none"):
+        return f"{x:12.5f}" if x is not None else f"{absent:>12s}"
+
+    # the vanishing-damping limit is a limit of the flutter load: no divergence is computed
+    # then (not "none": the damped column's divergence tends to a load of its own)
+    nd = "n/a" if eta is None else "none"
+
+    def show_d(x):
+        return show(x, nd)
 
     damp = "vanishing Kelvin-Voigt damping (limit)" if eta is None else f"Kelvin-Voigt eta {eta:g}"
     if len(results) > 1:
@@ -307,7 +317,7 @@ def run_rod(args: argparse.Namespace) -> int:
 
         for r in results:
             lines.append(f"  {r.tip_mass_ratio:8.4g} {show(r.limit_flutter)} "
-                         f"{_error(r.limit_flutter_error, 9)} {show(r.limit_divergence)} "
+                         f"{_error(r.limit_flutter_error, 9)} {show_d(r.limit_divergence)} "
                          f"{_error(r.limit_divergence_error, 9)}")
         sys.stdout.write("\n".join(lines) + "\n")
         return 0
@@ -319,7 +329,7 @@ def run_rod(args: argparse.Namespace) -> int:
              f"loads in EI/L^2, searched 0 to {args.max_load:g}"]
     lines.append(f"  {'links':>6s} {'flutter':>12s} {'divergence':>12s}")
     for row in res.rows:
-        lines.append(f"  {row.links:6d} {show(row.flutter)} {show(row.divergence)}")
+        lines.append(f"  {row.links:6d} {show(row.flutter)} {show_d(row.divergence)}")
     if len(res.rows) < 2:
         lines.append("  (one discretisation: no extrapolation; give two or more --links)")
     else:
@@ -327,9 +337,12 @@ def run_rod(args: argparse.Namespace) -> int:
                       if h is not None})
         said = " and ".join(_HOW[h] for h in how) or "no load in the finest chains"
         lines.append(f"  {'limit':>6s} {show(res.limit_flutter)} "
-                     f"{show(res.limit_divergence)}   ({said})")
+                     f"{show_d(res.limit_divergence)}   ({said})")
         lines.append(f"  {'+-':>6s} {_error(res.limit_flutter_error, 12)} "
                      f"{_error(res.limit_divergence_error, 12)}   (estimated error: the change "
                      "from the level below)")
+    if eta is None:
+        lines.append("  (divergence n/a: the limit of vanishing damping is computed for the "
+                     "flutter load only)")
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
