@@ -74,6 +74,13 @@ def test_critical_gives_the_vanishing_damping_limit(capsys, tmp_path):
            "(1.46429 k/l)" in out
     code, out, _ = run(capsys, "critical", "--set", "c1=0", "--set", "c2=0", "--json")
     assert all("vanishing_damping_limit" not in json.loads(out)[n] for n in ("ziegler", "reut"))
+    # proportions beyond the limit's range (c2/c1 = 1e30) leave the table as it was
+    code, out, err = run(capsys, "critical", "--set", "c1=1e-15", "--set", "c2=1e15", "--load",
+                         "ziegler")
+    assert code == 0 and err == "" and "change of regime" in out
+    # reut rod names its option in a refusal, not the API's keyword
+    code, _, err = run(capsys, "rod", "beck", "--damping", "kelvin-voigt", "--eta", "1e-300")
+    assert code == 2 and err.startswith("reut: error: --eta = 1e-300 is below 1e-15")
     # the same limit for the rig as a two-link chain (first-order perturbation, docs/chains.md)
     from reut import Column
 

@@ -271,7 +271,8 @@ def _catch_termination() -> dict:
 
 #: Keywords of the Python functions that the commands pass their options to: a message
 #: naming one (``t_end = -1 s is out of range``) names the option instead.
-_OPTIONS = {"t_end": "--t-end", "rtol": "--rtol", "atol": "--atol", "P_measured": "--P"}
+_OPTIONS = {"t_end": "--t-end", "rtol": "--rtol", "atol": "--atol", "P_measured": "--P",
+            "eta": "--eta", "max_load": "--max-load"}
 
 
 def _as_option(message: str, argv: list[str] | None) -> str:

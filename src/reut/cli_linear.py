@@ -203,7 +203,7 @@ def _vanishing_damping(structure, name: str):
     import numpy as np
 
     from .column import Column
-    from .errors import ConvergenceError
+    from .errors import ConvergenceError, ParameterError
     from .paradox import limit_flutter_load
     from .system import as_chain
 
@@ -214,11 +214,16 @@ def _vanishing_damping(structure, name: str):
         return None
     d = [float(x) for x in c / c.max()]
     try:
-        if isinstance(structure, Column) and structure.c1 > 0:  # the exact polynomial
-            return limit_flutter_load(structure, name, structure.c2 / structure.c1), d
+        try:
+            if isinstance(structure, Column) and structure.c1 > 0:  # the exact polynomial
+                return limit_flutter_load(structure, name, structure.c2 / structure.c1), d
+        except ParameterError:  # c2/c1 beyond its range: the first-order form below
+            pass
         return limit_flutter_load(structure, name, damping=d), d
     except ConvergenceError:
         return None, d
+    except ParameterError:  # proportions too extreme for the limit: the table still stands
+        return None
 
 
 def run_eig(args: argparse.Namespace) -> int:

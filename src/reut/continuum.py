@@ -234,6 +234,10 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
     ratio = real("tip mass ratio", tip_mass_ratio, "-", "nonnegative", (0.0, 1e6))
     vanishing = eta is None
     eta = 0.0 if vanishing else real("eta", eta, "-", "nonnegative", (0.0, 1e6))
+    if 0.0 < eta < 1e-15:  # the chains' viscosities eta_I / h would be below their range
+        raise ParameterError(f"eta = {eta:g} is below 1e-15; allowed: 0 (undamped), 1e-15 to "
+                             "1e6, or None (the limit of vanishing damping; reut rod: "
+                             "--damping kelvin-voigt without --eta)")
     top = real("max_load", max_load, "EI/L^2", "positive", (0.0, 1e6))
     try:
         ns = list(links)
