@@ -78,6 +78,10 @@ def test_critical_gives_the_vanishing_damping_limit(capsys, tmp_path):
     code, out, err = run(capsys, "critical", "--set", "c1=1e-15", "--set", "c2=1e15", "--load",
                          "ziegler")
     assert code == 0 and err == "" and "change of regime" in out
+    # several loads after one --load, as after several; a limit outside the range says so
+    code, out, _ = run(capsys, "critical", "--load", "ziegler", "reut", "--range", "-10", "0")
+    assert code == 0 and out.count("load (regime") == 2
+    assert out.count("(outside the load range)") == 2
     # reut rod names its option in a refusal, not the API's keyword
     code, _, err = run(capsys, "rod", "beck", "--damping", "kelvin-voigt", "--eta", "1e-300")
     assert code == 2 and err.startswith("reut: error: --eta = 1e-300 is below 1e-15")

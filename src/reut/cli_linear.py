@@ -32,9 +32,12 @@ def register(sub) -> None:
     add_column_options(p)
     p.add_argument(
         "--load",
-        action="append",
+        action="extend",
+        nargs="+",
         choices=LOAD_NAMES,
-        help="load to analyse, repeatable (default: all four)",
+        metavar="LOAD",
+        help=f"loads to analyse, one or more ({', '.join(LOAD_NAMES)}; --load ziegler reut or "
+        "--load ziegler --load reut; default: all four)",
     )
     p.add_argument(
         "--range",
@@ -61,9 +64,11 @@ def register(sub) -> None:
     )
     e.add_argument(
         "--load",
-        action="append",
+        action="extend",
+        nargs="+",
         choices=LOAD_NAMES,
-        help="load type, repeatable (default: all four)",
+        metavar="LOAD",
+        help=f"load types, one or more ({', '.join(LOAD_NAMES)}; default: all four)",
     )
     e.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     e.set_defaults(func=run_eig)
@@ -188,7 +193,8 @@ def run_critical(args: argparse.Namespace) -> int:
             P, d = limits[name]
             pattern = " : ".join(f"{x:.4g}" for x in d)
             value = "none (no flutter)" if P is None else (
-                f"{_load(P)} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else ""))
+                f"{_load(P)} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else "")
+                + ("" if r.P_range[0] <= P <= r.P_range[1] else " (outside the load range)"))
             lines.append(f"  Ziegler paradox, flutter load as the viscosities vanish as "
                          f"{pattern}: {value}")
     sys.stdout.write("\n".join(lines) + "\n")
