@@ -400,8 +400,8 @@ def test_damping_too_light_for_the_regime_rule_is_refused_not_misplaced():
     rule's Re s > 1e-9 |s|, and the rule put the flutter load far above it (Beck's column of 4
     links, Kelvin-Voigt eta = 1e-9: 11.39 instead of 9.58; eta = 1e-15, below rounding: 19.39,
     above the undamped 16.59). That is now a numerical failure, said as such."""
+    from reut import LightDampingError
     from reut.continuum import rod_chain
-    from reut.linear_chain import LightDampingError
     from reut.paradox import limit_flutter_load
 
     for eta in (1e-9, 1e-15):
@@ -411,6 +411,16 @@ def test_damping_too_light_for_the_regime_rule_is_refused_not_misplaced():
                viscosities=[0.0] * 7 + [1e-6])
     with pytest.raises(LightDampingError):
         reut.critical_loads(ch, "reut", (0.0, 1.0))
+    # a Hopf load the rule moved, and that can be located: put back (found by a review:
+    # only the last hinge damped, flutter from 0.00080238 N, the rule said 0.00080975 N)
+    one = Chain(lengths=[0.0625, 0.0897, 0.0644, 0.137, 0.121, 0.158, 0.0221],
+                densities=[0.568, 1.28, 1.24, 1.68, 0.345, 0.868, 0.927],
+                stiffnesses=[1.12, 0.833, 1.52, 0.388, 0.309, 0.764, 0.361],
+                viscosities=[0.0] * 6 + [0.015], joint_masses=[0.02, 0, 0, 0.02, 0.02, 0.02, 0])
+    first = reut.critical_loads(one, "ziegler").transitions[0]
+    assert (first.to, first.mechanism) == ("flutter", "hopf")
+    assert first.P == pytest.approx(limit_flutter_load(one, "ziegler", damping=[0] * 6 + [1]),
+                                    rel=1e-6)
     # heavier damping is untouched: the damped 4-link load is at its vanishing-damping limit
     lim = limit_flutter_load(rod_chain(4), "ziegler")
     ok = reut.critical_loads(rod_chain(4, eta_I=1e-5), "ziegler", (0.0, 100.0)).first("flutter")

@@ -25,6 +25,7 @@ _SOURCES: dict[str, str] = {
     "RodLoads": "continuum", "rod_chain": "continuum", "rod_critical_loads": "continuum",
     "Geometry": "dynamics", "geometry": "dynamics",
     "ConvergenceError": "errors", "IntegrationError": "errors", "ParameterError": "errors",
+    "LightDampingError": "errors",
     "ReutError": "errors",
     "MEASUREMENTS": "experiment", "IntervalCheck": "experiment", "Measurement": "experiment",
     "check_measurements": "experiment",

@@ -96,7 +96,7 @@ def register(sub) -> None:
                    help="Kelvin-Voigt damping eta_I / (L^2 sqrt(m EI)) [-], eta_I [N m^2 s] the "
                    "coefficient of the bending moment EI kappa + eta_I dkappa/dt (with --damping "
                    "kelvin-voigt; default: the limit of vanishing damping, computed exactly; "
-                   "below about 1e-7 the damping is too light to locate the flutter load)")
+                   "below about 3e-7 the damping is too light to locate the flutter load)")
     r.add_argument("--links", type=integer("--links"), nargs="+", default=None, metavar="N",
                    help="links of the chains, each twice the one before (default 4 8 16 32)")
     r.add_argument("--max-load", type=finite("--max-load", "EI/L^2"), default=100.0,

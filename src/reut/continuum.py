@@ -56,7 +56,7 @@ import numpy as np
 
 from ._checks import real
 from .chain import Chain
-from .errors import ConvergenceError, ParameterError
+from .errors import ConvergenceError, LightDampingError, ParameterError
 
 __all__ = ["ROD_KINDS", "RodRow", "RodLoads", "rod_chain", "rod_critical_loads"]
 
@@ -258,6 +258,12 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
             continue
         try:
             cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
+        except LightDampingError as exc:  # the rod's own words: its loads are in EI/L^2
+            raise LightDampingError(
+                f"eta = {eta:g} is too light for the regime rule in the {kind} column of {n} "
+                f"links (loads in EI/L^2): {str(exc).split(': ', 1)[-1].split('; allowed')[0]}"
+                "; allowed: a larger eta (--eta), or the limit of vanishing damping (reut rod: "
+                "--damping kelvin-voigt without --eta)") from None
         except ConvergenceError as exc:  # worded for this function (EI/L^2, max_load, eta)
             raise ConvergenceError(
                 f"the {kind} column of {n} links cannot be followed from 0 to max_load = "

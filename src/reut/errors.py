@@ -13,6 +13,7 @@ __all__ = [
     "ParameterError",
     "IntegrationError",
     "ConvergenceError",
+    "LightDampingError",
 ]
 
 
@@ -30,3 +31,9 @@ class IntegrationError(ReutError, RuntimeError):
 
 class ConvergenceError(ReutError, RuntimeError):
     """A root finder found no bracket or did not converge."""
+
+
+class LightDampingError(ConvergenceError):
+    """The damping is too light for the regime rule: a complex pair grows, ``Re s > 0``
+    resolved above rounding, yet below the rule's ``1e-9 |s|``, so the rule would call the
+    chain stable where it flutters (and misplace the flutter load)."""

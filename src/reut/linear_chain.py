@@ -46,15 +46,22 @@ test degenerate). A hypothesis test checks the result against a dense scan of 40
 random chains of 3 to 8 links (and 300 further random chains against 8001 loads found no
 miss when this was written).
 
-Damping too light for the rule. With very light damping a pair that crossed the axis grows
-too slowly for ``Re s > 1e-9 |s|``, and the rule's flutter load lies far above the crossing
-(Beck's column of 4 links with Kelvin-Voigt ``eta = 1e-9``: 11.39 EI/L^2 for 9.58). So: a
-damped chain whose largest damping rate ``|M^-1 C|`` is below ``1e-9`` of its largest natural
-frequency is refused (:class:`LightDampingError`, a ``ConvergenceError``: no rule could see
-its flutter); with exact Hopf loads, an interval the rule calls stable in which a complex
-pair has ``Re s > 0`` (above rounding, ``1e-13`` of the largest root) is refused the same
-way; without them (more than 20 links) a stable/flutter change found by the rule is moved
-to where the pair's real part changes sign, if that is within 1e-3 of it (else refused).
+Damping too light for the rule. With light damping a pair that crossed the axis at a Hopf
+load can grow too slowly for ``Re s > 1e-9 |s|``, and the rule's change of regime then lies
+far from the crossing (Beck's column of 4 links with Kelvin-Voigt ``eta = 1e-9``: 11.39 EI/L^2
+for 9.58). So, between consecutive exact loads and changes of regime (where every real part
+keeps its sign), an interval the rule calls without flutter in which a complex pair has ``Re
+s > 0`` (above rounding, ``1e-13`` of the largest root) moves the rule's change of regime
+beside it to the interval's Hopf load, once the sign of the real part is seen to change there
+within 1e-6 of the load scale; where it cannot be (the Hopf loads lose accuracy as the damping
+vanishes, and the growth falls below rounding), :class:`reut.errors.LightDampingError` (a
+``ConvergenceError``) says so. A window the rule never sees, with no change of regime beside
+it, is marginal by the rule's definition and left so. A chain whose largest damping rate
+``|M^-1 C|`` is below ``1e-9`` of its largest natural frequency is refused outright. Without
+exact Hopf loads (more than 20 links) a stable/flutter change is moved to where the pair's
+real part changes sign, if that is within 1e-3 of it (else refused). :func:`chain_regimes`
+and :func:`reut.linear.eig` classify by the rule alone: between such a Hopf load and the
+rule's change they say stable.
 """
 
 from __future__ import annotations
@@ -63,7 +70,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConvergenceError, ParameterError
+from .errors import LightDampingError, ParameterError
 from .loads import Load, load_class
 
 __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes",
@@ -378,54 +385,97 @@ def chain_critical_loads(chain, load, P_range):
             # no exact Hopf load to take (a long chain): the rule's tolerance moved the
             # crossing (a pair grows, but below Re s = 1e-9 |s|); the crossing itself is where
             # the real part changes sign, within 1e-3 of the rule's (else too light damping)
-            Pc = _sign_crossing(pen, Pc, 1e-3 * max(abs(Pc), 1e-9 * width), ra == 0)
+            Pc = _sign_crossing(pen, Pc, 1e-3 * max(abs(Pc), 1e-9 * width), ra == 0, lo, hi)
         transitions.append(Transition(float(Pc), REGIMES[ra], REGIMES[rb], mech))
     if hopf:
-        _check_light_damping(pen, lo, hi, exact + [t.P for t in transitions])
+        transitions = _snap_hidden(pen, lo, hi, hopf, transitions)
     at_zero = REGIMES[int(pen.regimes([0.0])[0])] if lo <= 0 <= hi else None
     return CriticalLoads(cls.name, (lo, hi), tuple(transitions), tuple(static), at_zero,
                          REGIMES[int(codes[0])], None)
 
 
-class LightDampingError(ConvergenceError):
-    """The damping is too light for the regime rule: a complex pair grows, ``Re s > 0``
-    resolved above rounding, yet below the rule's ``1e-9 |s|``, so the rule would call the
-    chain stable where it flutters (and misplace the flutter load)."""
+def _snap_hidden(pen: _Pencil, lo: float, hi: float, hopf, transitions):
+    """The changes of regime with those the rule's tolerance moved off a Hopf load put back.
 
-
-def _check_light_damping(pen: _Pencil, lo: float, hi: float, cuts) -> None:
-    """Raise :class:`LightDampingError` where the regime rule's tolerance hides a flutter.
-
-    ``cuts`` are the exact boundaries (static and Hopf loads) and the changes of regime found
-    [N]. Between two consecutive ones no root crosses the imaginary axis and the rule's
-    regime is one, so one spectrum per interval, at its midpoint, gives the sign of every
-    real part there. An interval the rule calls stable while a complex root has ``Re s``
-    above rounding (``1e-13`` of the largest root) and positive is one the rule misjudges:
-    with light damping a pair that crossed at a Hopf load grows too slowly for ``Re s > 1e-9
-    |s|`` (Kelvin-Voigt ``eta = 1e-9`` put Beck's load of 4 links at 11.39 instead of 9.58).
+    Between two consecutive loads of ``hopf`` and ``transitions`` [N] no root crosses the
+    imaginary axis and the rule's regime is one, so one spectrum per interval, at its
+    midpoint, gives the sign of every real part there. An interval the rule calls without
+    flutter while a complex pair has ``Re s > 0`` (above rounding, ``1e-13`` of the largest
+    root) is one where, with light damping, the pair grows too slowly for ``Re s > 1e-9 |s|``
+    (Kelvin-Voigt ``eta = 1e-9`` put Beck's load of 4 links at 11.39 for 9.58). Such an
+    interval ends at a Hopf load on one side and at the rule's change of regime on the other:
+    that change is moved to the Hopf load. An interval with no such change beside it (a
+    flutter window the rule misses, or growth from the end of the range) raises
+    :class:`LightDampingError`.
     """
-    cuts = np.unique([lo, hi, *[c for c in cuts if lo < c < hi]])
-    if cuts.size < 2:
-        return
-    mids = 0.5 * (cuts[:-1] + cuts[1:])
-    lam = pen.spectra(mids)
-    codes = pen.classify(lam)
-    size = np.abs(lam)
-    scale = np.max(size, axis=-1, keepdims=True)
-    hidden = (_resolved(lam, True) & (np.abs(lam.imag) > _TOL_IM * size)
-              & (lam.real > _TOL_FLOOR * scale))
-    bad = np.nonzero((codes == 0) & np.any(hidden, axis=-1))[0]
-    if bad.size == 0:
-        return
-    r = int(bad[0])
-    j = int(np.argmax(np.where(hidden[r], lam[r].real, -np.inf)))
-    s = lam[r, j]
+    from .linear import REGIMES, Transition
+
+    exact = set(hopf)
+    accepted: list[tuple[float, float]] = []  # spans whose flutter is now in the transitions
+    for _ in range(len(hopf) + 1):
+        at = {t.P: i for i, t in enumerate(transitions)}
+        cuts = np.unique([lo, hi, *[c for c in (*hopf, *at) if lo < c < hi]])
+        if cuts.size < 2:
+            return transitions
+        mids = 0.5 * (cuts[:-1] + cuts[1:])
+        lam = pen.spectra(mids)
+        codes = pen.classify(lam)
+        size = np.abs(lam)
+        scale = np.max(size, axis=-1, keepdims=True)
+        grows = np.any(_resolved(lam, True) & (np.abs(lam.imag) > _TOL_IM * size)
+                       & (lam.real > _TOL_FLOOR * scale), axis=-1)
+        hidden = [r for r in np.nonzero(((codes & 1) == 0) & grows)[0]
+                  if not any(x <= mids[r] <= y for x, y in accepted)]
+        if not hidden:
+            return transitions
+        r = int(hidden[0])
+        u, v = float(cuts[r]), float(cuts[r + 1])
+        tu, tv = at.get(u), at.get(v)
+        s_ = lam[r][np.argmax(lam[r].real)]
+        weak = (f"a pair of roots grows below the rule's Re s = 1e-9 |s| for flutter between "
+                f"{u:.6g} N and {v:.6g} N (Re s = {s_.real:.3g} 1/s at P = {mids[r]:.6g} N, "
+                f"{s_.real / abs(s_):.2g} |s|)")
+        onset = tv is not None and bool(REGIMES.index(transitions[tv].to) & 1) and u in exact
+        end = tu is not None and bool(REGIMES.index(transitions[tu].from_) & 1) and v in exact
+        if onset or end:  # the rule's change beside the interval: at its Hopf load
+            P = u if onset else v
+            _check_located(pen, P, onset, lo, hi, weak)
+            k = tv if onset else tu
+            t = transitions[k]
+            transitions[k] = Transition(P, t.from_, t.to, "hopf")
+        elif tu is None and tv is None:
+            # a window the rule never sees, its growth below 1e-9 |s| throughout: marginal by
+            # the rule's definition (a pair that crossed at a Hopf load and went back), not a
+            # change of regime the rule moved; left as the rule says
+            pass
+        else:
+            raise LightDampingError(
+                f"the damping is too light for the regime rule: {weak}, and the change of "
+                "regime beside it is not at a Hopf load it can be moved to; allowed: heavier "
+                "damping, another load range, or the vanishing-damping limit "
+                "(reut.limit_flutter_load, reut plot paradox)")
+        accepted.append((u, v))
+    return transitions
+
+
+def _check_located(pen: _Pencil, P: float, onset: bool, lo: float, hi: float,
+                   weak: str) -> None:
+    """Check that the pair's real part changes sign at the Hopf load ``P`` [N] (from below
+    zero to above when ``onset``), at distances growing tenfold up to 1e-6 of the load scale:
+    with light damping the Hopf loads lose accuracy (Kelvin-Voigt ``eta = 1e-9`` moved Beck's
+    of 16 links by 2e-3) and the growth falls below rounding. Else
+    :class:`LightDampingError`, ``weak`` saying what was seen."""
+    want = (False, True) if onset else (True, False)
+    d, limit = 1e-6 * max(abs(P), 1e-9 * (hi - lo)), 1e-6 * max(abs(P), hi - lo)
+    while d <= limit:
+        if ((P - d >= lo and _grows(pen, P - d)), _grows(pen, min(P + d, hi))) == want:
+            return
+        d *= 10.0
     raise LightDampingError(
-        f"the damping is too light for the regime rule: between the boundaries {cuts[r]:.6g} N "
-        f"and {cuts[r + 1]:.6g} N a pair of roots grows, Re s = {s.real:.3g} 1/s at "
-        f"P = {mids[r]:.6g} N, {s.real / abs(s):.2g} |s|, below the rule's 1e-9 |s| for "
-        "flutter, so the flutter load would be misplaced; allowed: heavier damping, or the "
-        "vanishing-damping limit (reut.limit_flutter_load; reut critical prints it)")
+        f"the damping is too light for the regime rule: {weak}, and the Hopf load {P:.6g} N "
+        "where it crosses cannot be located to 1e-6 of the load scale (the sign of its real "
+        "part is below rounding there); allowed: heavier damping, or the vanishing-damping "
+        "limit (reut.limit_flutter_load, reut plot paradox)")
 
 
 def _grows(pen: _Pencil, P: float) -> bool:
@@ -438,18 +488,20 @@ def _grows(pen: _Pencil, P: float) -> bool:
     return bool(np.any(grow))
 
 
-def _sign_crossing(pen: _Pencil, Pc: float, reach: float, onset: bool) -> float:
+def _sign_crossing(pen: _Pencil, Pc: float, reach: float, onset: bool, lo: float,
+                   hi: float) -> float:
     """The load [N] where a complex pair's real part changes sign, near the rule's change of
     regime ``Pc`` (stable -> flutter when ``onset``, else flutter -> stable), on the stable
-    side within ``reach`` [N]; :class:`LightDampingError` when the pair still grows there."""
-    far = Pc - reach if onset else Pc + reach
-    if _grows(pen, far):
+    side within ``reach`` [N] and the range ``lo .. hi``; :class:`LightDampingError` when the
+    pair still grows there."""
+    far = max(Pc - reach, lo) if onset else min(Pc + reach, hi)
+    if far == Pc or _grows(pen, far):
         raise LightDampingError(
             f"the damping is too light for the regime rule: a pair of roots still grows at P = "
             f"{far:.6g} N, 1e-3 from where the rule (flutter: Re s > 1e-9 |s|) puts the change "
             f"of regime, {Pc:.6g} N, so that load would be misplaced; allowed: heavier "
-            "damping, or the vanishing-damping limit (reut.limit_flutter_load; reut critical "
-            "prints it)")
+            "damping, another load range, or the vanishing-damping limit "
+            "(reut.limit_flutter_load, reut plot paradox)")
     a, b = (far, Pc) if onset else (Pc, far)  # stable at the end that is far
     for _ in range(200):
         if b - a <= 1e-13 * max(abs(a), abs(b), 1e-300):
@@ -475,8 +527,8 @@ def _check_damping_resolved(pen: _Pencil) -> None:
             f"the damping is too light for the regime rule: the hinges' largest damping rate, "
             f"{rate:.3g} 1/s, is below 1e-9 of the largest natural frequency, {omega:.3g} rad/s "
             "(flutter is Re s > 1e-9 |s|); allowed: heavier damping, no damping at all (all "
-            "viscosities 0), or the vanishing-damping limit (reut.limit_flutter_load; reut "
-            "critical prints it)")
+            "viscosities 0), or the vanishing-damping limit (reut.limit_flutter_load, reut "
+            "plot paradox)")
 
 
 def _scan_unstable(pen: _Pencil, base: np.ndarray, edges: np.ndarray):
