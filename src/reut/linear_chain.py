@@ -394,6 +394,11 @@ def chain_critical_loads(chain, load, P_range):
                          REGIMES[int(codes[0])], None)
 
 
+#: What to do about damping too light for the regime rule (the messages' last part).
+_LIGHT_ADVICE = ("allowed: heavier damping, another load range, or the vanishing-damping limit "
+                 "(reut.limit_flutter_load, reut plot paradox)")
+
+
 def _snap_hidden(pen: _Pencil, lo: float, hi: float, hopf, transitions):
     """The changes of regime with those the rule's tolerance moved off a Hopf load put back.
 
@@ -404,9 +409,9 @@ def _snap_hidden(pen: _Pencil, lo: float, hi: float, hopf, transitions):
     root) is one where, with light damping, the pair grows too slowly for ``Re s > 1e-9 |s|``
     (Kelvin-Voigt ``eta = 1e-9`` put Beck's load of 4 links at 11.39 for 9.58). Such an
     interval ends at a Hopf load on one side and at the rule's change of regime on the other:
-    that change is moved to the Hopf load. An interval with no such change beside it (a
-    flutter window the rule misses, or growth from the end of the range) raises
-    :class:`LightDampingError`.
+    that change is moved to the Hopf load (:func:`_check_located` first). An interval with no
+    change of regime beside it is marginal by the rule and left so; one whose change is not
+    at a Hopf load raises :class:`LightDampingError`.
     """
     from .linear import REGIMES, Transition
 
@@ -420,10 +425,7 @@ def _snap_hidden(pen: _Pencil, lo: float, hi: float, hopf, transitions):
         mids = 0.5 * (cuts[:-1] + cuts[1:])
         lam = pen.spectra(mids)
         codes = pen.classify(lam)
-        size = np.abs(lam)
-        scale = np.max(size, axis=-1, keepdims=True)
-        grows = np.any(_resolved(lam, True) & (np.abs(lam.imag) > _TOL_IM * size)
-                       & (lam.real > _TOL_FLOOR * scale), axis=-1)
+        grows = _growing(lam)
         hidden = [r for r in np.nonzero(((codes & 1) == 0) & grows)[0]
                   if not any(x <= mids[r] <= y for x, y in accepted)]
         if not hidden:
@@ -451,9 +453,7 @@ def _snap_hidden(pen: _Pencil, lo: float, hi: float, hopf, transitions):
         else:
             raise LightDampingError(
                 f"the damping is too light for the regime rule: {weak}, and the change of "
-                "regime beside it is not at a Hopf load it can be moved to; allowed: heavier "
-                "damping, another load range, or the vanishing-damping limit "
-                "(reut.limit_flutter_load, reut plot paradox)")
+                f"regime beside it is not at a Hopf load it can be moved to; {_LIGHT_ADVICE}")
         accepted.append((u, v))
     return transitions
 
@@ -474,18 +474,21 @@ def _check_located(pen: _Pencil, P: float, onset: bool, lo: float, hi: float,
     raise LightDampingError(
         f"the damping is too light for the regime rule: {weak}, and the Hopf load {P:.6g} N "
         "where it crosses cannot be located to 1e-6 of the load scale (the sign of its real "
-        "part is below rounding there); allowed: heavier damping, or the vanishing-damping "
-        "limit (reut.limit_flutter_load, reut plot paradox)")
+        f"part is below rounding there); {_LIGHT_ADVICE}")
+
+
+def _growing(lam: np.ndarray) -> np.ndarray:
+    """Per spectrum (rows of ``lam``): whether a complex pair has ``Re s > 0`` above rounding
+    (1e-13 of the largest root), whatever the rule's tolerance."""
+    size = np.abs(lam)
+    scale = np.max(size, axis=-1, keepdims=True)
+    return np.any(_resolved(lam, True) & (np.abs(lam.imag) > _TOL_IM * size)
+                  & (lam.real > _TOL_FLOOR * scale), axis=-1)
 
 
 def _grows(pen: _Pencil, P: float) -> bool:
-    """Whether a complex pair has ``Re s > 0`` at ``P`` (above rounding, 1e-13 of the largest
-    root), whatever the rule's tolerance."""
-    lam = pen.spectra(np.array([P]))[0]
-    size = np.abs(lam)
-    grow = (_resolved(lam[None], True)[0] & (np.abs(lam.imag) > _TOL_IM * size)
-            & (lam.real > _TOL_FLOOR * np.max(size)))
-    return bool(np.any(grow))
+    """:func:`_growing` at the load ``P`` [N]."""
+    return bool(_growing(pen.spectra(np.array([P])))[0])
 
 
 def _sign_crossing(pen: _Pencil, Pc: float, reach: float, onset: bool, lo: float,
@@ -499,9 +502,7 @@ def _sign_crossing(pen: _Pencil, Pc: float, reach: float, onset: bool, lo: float
         raise LightDampingError(
             f"the damping is too light for the regime rule: a pair of roots still grows at P = "
             f"{far:.6g} N, 1e-3 from where the rule (flutter: Re s > 1e-9 |s|) puts the change "
-            f"of regime, {Pc:.6g} N, so that load would be misplaced; allowed: heavier "
-            "damping, another load range, or the vanishing-damping limit "
-            "(reut.limit_flutter_load, reut plot paradox)")
+            f"of regime, {Pc:.6g} N, so that load would be misplaced; {_LIGHT_ADVICE}")
     a, b = (far, Pc) if onset else (Pc, far)  # stable at the end that is far
     for _ in range(200):
         if b - a <= 1e-13 * max(abs(a), abs(b), 1e-300):
@@ -526,9 +527,8 @@ def _check_damping_resolved(pen: _Pencil) -> None:
         raise LightDampingError(
             f"the damping is too light for the regime rule: the hinges' largest damping rate, "
             f"{rate:.3g} 1/s, is below 1e-9 of the largest natural frequency, {omega:.3g} rad/s "
-            "(flutter is Re s > 1e-9 |s|); allowed: heavier damping, no damping at all (all "
-            "viscosities 0), or the vanishing-damping limit (reut.limit_flutter_load, reut "
-            "plot paradox)")
+            f"(flutter is Re s > 1e-9 |s|); {_LIGHT_ADVICE} (or no damping at all: every "
+            "viscosity 0)")
 
 
 def _scan_unstable(pen: _Pencil, base: np.ndarray, edges: np.ndarray):
