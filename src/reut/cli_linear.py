@@ -210,10 +210,11 @@ def _vanishing_damping(structure, name: str):
 
     from .column import Column
     from .errors import ConvergenceError, ParameterError
+    from .loads import load_class
     from .paradox import limit_flutter_load
     from .system import as_chain
 
-    if name not in ("ziegler", "reut"):
+    if load_class(name).conservative:  # no flutter, no limit
         return None
     c = np.asarray(as_chain(structure).viscosities, dtype=float)
     if not np.any(c > 0):
