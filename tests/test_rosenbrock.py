@@ -4,8 +4,6 @@ Dormand-Prince's (the same motion, the same events, far fewer steps in the frict
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
 
@@ -153,7 +151,7 @@ def test_straight_line_step_is_the_generic_step(method):
     out = []
     tag = np.array([float(_codegen.rosenbrock_tag(get_integrator(method).coefficients()))])
     assert tag[0] > 0
-    for step in (functools.partial(K.ros_step_special, tag), _kernels.ros_step):
+    for step in (getattr(K, f"ros_step_t{int(tag[0])}"), _kernels.ros_step):
         y_new, Q = np.empty(4), np.zeros((4, d.shape[0] + 1))
         err = step(p, y, f, 1e-3, jac, a, mb, c, e, d, gamma, np.empty((4, 4)),
                    np.empty(4, np.int64), np.empty((mb.size, 4)), y_new, np.empty(4), Q,

@@ -485,6 +485,13 @@ class CompiledMethod(Integrator):
         """``(A, B, C, E, P, error_order, R, gamma)`` for the driver."""
         raise NotImplementedError
 
+    @classmethod
+    def driver(cls, kernels, base: str = "integrate"):
+        """The compiled driver ``base`` (``"integrate"`` or ``"integrate_batch"``) of the module
+        ``kernels`` (:mod:`reut._kernels` or :func:`reut._codegen.specialised_kernels`) that
+        runs this method."""
+        return getattr(kernels, base)
+
     def integrate(self, problem, t_eval, *, rtol, atol, first_step=None, max_step=np.inf,
                   max_steps=100_000_000):
         from . import _codegen, _kernels
@@ -496,13 +503,13 @@ class CompiledMethod(Integrator):
         kernels = _codegen.specialised_kernels(p) or _kernels
         key = (kernels, type(self))
         if key not in CompiledMethod._loaded_kernels:  # compile outside the timing
-            _note_compiling(kernels.integrate, p)
+            _note_compiling(self.driver(kernels), p)
             self.integrate_raw(p, np.zeros(2 * int(p[0])), 1e-3, kernels)
             CompiledMethod._loaded_kernels.add(key)
         t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
         t0 = time.perf_counter()
         status, t, y, y_out, n_out, n_acc, n_rej, n_rhs, n_band = _interruptible(
-            kernels.integrate,
+            self.driver(kernels),
             np.ascontiguousarray(problem.y0, dtype=np.float64), float(problem.t_end),
             p, float(rtol), float(atol), t_eval, float(first_step or 0.0), float(max_step),
             int(max_steps), bool(problem.off_blade), float(problem.alpha_max),
@@ -598,17 +605,18 @@ class CompiledMethod(Integrator):
         kernels = _codegen.specialised_kernels(p0)
         name = "integrate_coulomb_batch" if coulomb else "integrate_batch"
         kernels = kernels if hasattr(kernels, name) else _kernels
+        kernel = getattr(kernels, name) if coulomb else self.driver(kernels, name)
         tail = (float(first_step or 0.0), float(max_step), int(max_steps),
                 bool(first.off_blade), float(first.alpha_max))
         method = (*self.tableau(),) if coulomb else self.driver_arguments()
         key = (kernels, name, type(self))
         if key not in CompiledMethod._loaded_kernels:  # compile outside the timing, harmlessly
-            _loading(getattr(kernels, name), np.zeros((1, Y0.shape[1])), 1e-3, Ps[:1], 1e-6,
+            _loading(kernel, np.zeros((1, Y0.shape[1])), 1e-3, Ps[:1], 1e-6,
                      1e-9, np.zeros(1), 0.0, np.inf, 10, True, np.pi, *method,
                      np.zeros(1, np.int64))
             CompiledMethod._loaded_kernels.add(key)
         t0 = time.perf_counter()
-        out = _interruptible(getattr(kernels, name), Y0, float(first.t_end), Ps, float(rtol),
+        out = _interruptible(kernel, Y0, float(first.t_end), Ps, float(rtol),
                              float(atol), t_eval, *tail, *method)
         share = (time.perf_counter() - t0) / len(problems)
         status, t_fin, y_fin, y_out, n_out, counts = out[:6]
@@ -647,9 +655,9 @@ class CompiledMethod(Integrator):
         return seconds
 
     def integrate_raw(self, p, y0, t_end, kernels):
-        """A short run with ``kernels.integrate`` (compiles or loads it, interrupts held back:
-        :func:`_loading`)."""
-        return _loading(kernels.integrate, y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf,
+        """A short run with this method's driver in ``kernels`` (compiles or loads it,
+        interrupts held back: :func:`_loading`)."""
+        return _loading(self.driver(kernels), y0, t_end, p, 1e-6, 1e-9, np.zeros(1), 0.0, np.inf,
                         10, True, np.pi, *self.driver_arguments(), np.zeros(1, np.int64))
 
 
@@ -760,9 +768,17 @@ class Rosenbrock(CompiledMethod):
     @classmethod
     def driver_arguments(cls) -> tuple:
         """``(a, m, tag, e, d, error_order, c, gamma)``: the driver's ``C`` (unused by a
-        Rosenbrock step) carries the tag of :func:`reut._codegen.rosenbrock_tag`, which picks
-        the method's straight-line step in the specialised kernels (0: the generic step)."""
+        Rosenbrock step) carries the tag of :func:`reut._codegen.rosenbrock_tag` (0: no
+        straight-line step)."""
         return _rosenbrock_arguments(cls)
+
+    @classmethod
+    def driver(cls, kernels, base: str = "integrate"):
+        """The driver ``base`` of ``kernels``; in two-link kernels, the one with this method's
+        straight-line step (``integrate_t{tag}``, :func:`reut._codegen.rosenbrock_tag`), else
+        the generic step's."""
+        tag = int(cls.driver_arguments()[2][0])
+        return getattr(kernels, f"{base}_t{tag}", None) or getattr(kernels, base)
 
     @classmethod
     def standard_form(cls):
