@@ -235,6 +235,67 @@ def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
     print("points done after each kill:", done_after)
 
 
+def _children(pid: int) -> list[int]:
+    """The process ids whose parent is ``pid`` (Linux /proc)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(entry.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_a_killed_worker_is_said_so_and_the_sweep_resumes(tmp_path):
+    """A worker killed (as the out-of-memory killer does) ends the sweep with one line, exit
+    1, the points finished kept; the same command then completes it, equal to an
+    uninterrupted run."""
+    ref = tmp_path / "ref.zarr"
+    assert _reut(*SWEEP, "--out", str(ref)).returncode == 0
+    out = tmp_path / "s.zarr"
+    proc = _start_and_wait_for_a_point(out, random.Random(7))
+    workers = [w for server in _children(proc.pid) for w in _children(server)]
+    assert workers, "no worker process found"
+    os.kill(workers[0], signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:  # pragma: no cover - the sweep ended before the kill
+        pytest.skip("the sweep finished before its worker was killed")
+    assert proc.returncode == 1, err
+    assert "reut: error: a worker process of the sweep ended abruptly" in err, err
+    assert "the same command resumes" in err and "Traceback" not in err, err
+    assert _group_gone(proc.pid), "processes of the sweep outlived it"
+    r = _reut(*SWEEP, "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    _same(_open(ref), _open(out))
+
+
+def test_a_script_without_a_main_guard_is_told_how_to_fix_it(tmp_path):
+    """Workers import the script that started the sweep: one started at import (no
+    ``if __name__ == "__main__":``) gets a WorkerError naming the guard, and each worker one
+    line, not multiprocessing's traceback."""
+    script = tmp_path / "noguard.py"
+    script.write_text(
+        "import numpy as np\nimport reut\n"
+        "try:\n"
+        "    reut.sweep(reut.Column.preset('bigoni2020'), reut.FrictionReut(P0=15.0), "
+        "(-0.2, -0.2), grid={'P0': np.linspace(1, 40, 4)}, t_end=0.05, progress=False, "
+        "workers=2)\n"
+        "except reut.WorkerError as exc:\n"
+        "    print('caught:', exc)\n"
+        "    raise SystemExit(3)\n")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                       timeout=300, cwd=tmp_path)
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    assert "caught: a worker process of the sweep ended abruptly" in r.stdout
+    assert 'if __name__ == "__main__":' in r.stdout
+    assert "Traceback" not in r.stderr, r.stderr
+    assert r.stderr.count("reut: a sweep worker:") >= 1, r.stderr
+
+
 def test_store_of_another_command_is_refused(tmp_path):
     out = tmp_path / "s.zarr"
     base = ["sweep", "--load", "friction", "--alpha0", "-0.2", "-0.2", "--t-end", "1",

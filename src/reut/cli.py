@@ -21,7 +21,7 @@ import warnings
 from typing import Any
 
 from ._io import write_atomic  # noqa: F401  (re-exported: reut.cli.write_atomic)
-from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError
+from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError, WorkerError
 
 __all__ = ["main", "add_column_options", "column_from_args", "structure_from_args",
            "rig_from_args", "write_atomic", "dump_json", "finite", "integer"]
@@ -298,6 +298,9 @@ def _main(argv: list[str] | None) -> int:
         return status
     except (IntegrationError, ConvergenceError) as exc:
         print(f"reut: numerical failure: {exc}", file=sys.stderr)
+        return 1
+    except WorkerError as exc:  # not the input's fault: a worker was killed
+        print(f"reut: error: {exc}", file=sys.stderr)
         return 1
     except ReutError as exc:
         print(f"reut: error: {_as_option(str(exc), argv)}", file=sys.stderr)

@@ -14,6 +14,7 @@ __all__ = [
     "IntegrationError",
     "ConvergenceError",
     "LightDampingError",
+    "WorkerError",
 ]
 
 
@@ -37,3 +38,10 @@ class LightDampingError(ConvergenceError):
     """The damping is too light for the regime rule: a complex pair grows, ``Re s > 0``
     resolved above rounding, yet below the rule's ``1e-9 |s|``, so the rule would call the
     chain stable where it flutters (and misplace the flutter load)."""
+
+
+class WorkerError(ReutError, RuntimeError):
+    """A worker process of a sweep ended abruptly: killed by a signal (SIGKILL, the
+    out-of-memory killer), or, for a sweep started by a script, by the script itself, which
+    the workers import (a call not under ``if __name__ == "__main__":``). The points finished
+    are kept in the sweep's store."""

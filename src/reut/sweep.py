@@ -48,13 +48,14 @@ import re
 import shutil
 import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, WorkerError
 
 __all__ = ["sweep", "Axis", "parse_grid", "parse_sample", "OUTPUTS", "DEFAULT_OUTPUTS",
            "parameter_names"]
@@ -1086,6 +1087,37 @@ def _die_with_parent() -> None:  # pragma: no cover - runs in the worker process
     gc.freeze()
 
 
+_GUARD = ('the sweep is started by the script the workers import: put the call under '
+          '`if __name__ == "__main__":` (multiprocessing\'s rule for scripts)')
+
+
+def _refuse_in_bootstrap() -> None:
+    """In a worker importing the script that started its sweep (a script whose sweep is not
+    under ``if __name__ == "__main__":``, which every worker runs again): one line on stderr,
+    and this worker, doomed, ends; the sweep then reports a :class:`WorkerError`. Without it,
+    multiprocessing's own error and its traceback reached the terminal from every worker.
+    ``_inheriting`` is the flag multiprocessing itself checks for this
+    (``spawn._check_not_importing_main``)."""
+    import multiprocessing
+
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        import sys
+
+        sys.stderr.write(f"reut: a sweep worker: {_GUARD}\n")
+        sys.stderr.flush()
+        os._exit(1)
+
+
+def _worker_error(spec: SweepSpec, flat: dict, store) -> WorkerError:
+    """The error of a sweep whose pool broke (a worker ended abruptly)."""
+    done = int(np.count_nonzero(flat["done"]))
+    kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: the same command "
+            "resumes the sweep" if store is not None else "")
+    return WorkerError(f"a worker process of the sweep ended abruptly ({done} of {spec.size} "
+                       "points finished); a worker ends so when it is killed (SIGKILL, the "
+                       f"out-of-memory killer) or when {_GUARD}{kept}")
+
+
 def _start_fork_server(spec: SweepSpec) -> None:
     """Start the workers' fork server now (it starts on the first worker otherwise): its
     imports take about a second, which the sweep's checks of its points can run beside. A
@@ -1365,6 +1397,7 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     if not isinstance(overwrite, bool | np.bool_):
         raise ParameterError(f"overwrite = {overwrite!r} is not a bool; allowed: True or False")
     if client is None and workers > 1 and spec.size > 1:
+        _refuse_in_bootstrap()
         _start_fork_server(spec)  # its imports overlap with the checks of every point below
     _check_axes(spec)
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
@@ -1507,15 +1540,18 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     count = len(spec.grid_axes[0].values) if spec.followed else len(tasks)
     finished = False
     try:
-        with _runner(spec, workers, client, count) as runner:
-            if spec.followed:
-                _follow(spec, flat, runner, take, chunk)
-            else:
-                futures = {runner.submit(run_points, t) for t in tasks}
-                while futures:
-                    done, futures = runner.wait(futures)
-                    for f in done:
-                        take(f.result())
+        try:
+            with _runner(spec, workers, client, count) as runner:
+                if spec.followed:
+                    _follow(spec, flat, runner, take, chunk)
+                else:
+                    futures = {runner.submit(run_points, t) for t in tasks}
+                    while futures:
+                        done, futures = runner.wait(futures)
+                        for f in done:
+                            take(f.result())
+        except BrokenProcessPool:
+            raise _worker_error(spec, flat, store) from None
         finished = True
     finally:
         if st is not None:
