@@ -840,8 +840,47 @@ def _regime_codes(structure, lin: str, P: np.ndarray) -> np.ndarray:
 
 
 # -- the dataset and its store ------------------------------------------------------------------
-def _template(spec: SweepSpec, command: str | None):
-    """The sweep's Dataset with every point still to compute (outputs at their fill value)."""
+class _Beside:
+    """``fn(*args)`` in a thread of its own, started now: the sweep's Dataset is built while
+    the points run (its imports, xarray's and dask's, take about a second of one core, which
+    the workers' start and the kernels, run without the GIL, leave free)."""
+
+    def __init__(self, fn, *args) -> None:
+        self._value = self._error = None
+        self._thread = threading.Thread(target=self._run, args=(fn, args), daemon=True,
+                                        name="reut-sweep-dataset")
+        self._thread.start()
+
+    def _run(self, fn, args) -> None:
+        try:
+            self._value = fn(*args)
+        except BaseException as exc:  # noqa: BLE001 - raised again by result()
+            self._error = exc
+
+    def result(self):
+        """The value, once computed; the exception of ``fn``, if it raised."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+
+def _empty_outputs(spec: SweepSpec) -> dict[str, np.ndarray]:
+    """The sweep's outputs with every point still to compute (at their fill value, "" for a
+    string, -1 for an integer, NaN for a number) and ``done`` (all False)."""
+    kinds = outputs_for(_links(spec.structure))
+    fills = {"str": ("", "<U18"), "int": (-1, np.int64), "float": (np.nan, np.float64)}
+    out = {}
+    for name in spec.outputs:
+        fill, dtype = fills[kinds[name][2]]
+        out[name] = np.full(spec.shape, fill, dtype=dtype)
+    out["done"] = np.zeros(spec.shape, dtype=bool)
+    return out
+
+
+def _template(spec: SweepSpec, command: str | None, arrays: dict[str, np.ndarray]):
+    """The sweep's Dataset around ``arrays`` (:func:`_empty_outputs`: shared, not copied),
+    with its coordinates, units and attributes."""
     import xarray as xr
 
     from . import __version__
@@ -866,20 +905,13 @@ def _template(spec: SweepSpec, command: str | None):
             coords[a.name] = ("sample", np.array(a.values, dtype=float),
                               {"units": unit, "long_name": doc, "distribution": a.spec})
     data = {}
-    shape = spec.shape
     for name in spec.outputs:
         unit, doc, kind = kinds[name]
-        if kind == "str":
-            arr = np.full(shape, "", dtype="<U18")
-        elif kind == "int":
-            arr = np.full(shape, -1, dtype=np.int64)
-        else:
-            arr = np.full(shape, np.nan)
         attrs = {"units": unit, "long_name": doc}
         if kind == "int":
             attrs["missing_value_meaning"] = "-1: not computed, or not defined for this run"
-        data[name] = (spec.dims, arr, attrs)
-    data["done"] = (spec.dims, np.zeros(shape, dtype=bool),
+        data[name] = (spec.dims, arrays[name], attrs)
+    data["done"] = (spec.dims, arrays["done"],
                     {"long_name": "the point is computed (kept for resuming the sweep)"})
     fixed = json.loads(spec.canonical())
     attrs = {"title": "reut sweep", "reut_version": __version__,
@@ -934,7 +966,7 @@ class _Store:
         else:
             tmp = path.with_name(f".{path.name}.{os.getpid()}.creating")
             try:
-                ds = _template(spec, command)
+                ds = _template(spec, command, _empty_outputs(spec))
                 enc = {v: {"chunks": _chunks(spec.shape)} for v in ds.data_vars}
                 ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, encoding=enc)
                 os.replace(tmp, path)
@@ -1506,9 +1538,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     tmpl = None
     if st is not None:
         values = st.read()
-    else:
-        tmpl = _template(spec, command)  # built once: its arrays are filled as points finish
-        values = {name: tmpl[name].values for name in (*spec.outputs, "done")}
+    else:  # the Dataset around them is built beside the runs (xarray's import: a second)
+        values = _empty_outputs(spec)
+        tmpl = _Beside(_template, spec, command, values)
     flat = {k: v.reshape(-1) for k, v in values.items()}
     if spec.followed:
         _prefixes(spec, flat)
@@ -1563,6 +1595,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                     st.close()
         if bar is not None:
             bar.close()
+    if tmpl is not None:
+        tmpl = tmpl.result()
     try:
         return _finish(spec, st, tmpl, zpath, target, flat), int(pending.size)
     finally:
