@@ -497,3 +497,76 @@ def test_api_misuse_found_by_a_hostile_pass_is_a_parameter_error():
     # a load given by its name or class, as the linear functions take it
     assert hopf_points(rig, "reut")[0].P == hopf_points(rig, Reut)[0].P == \
         hopf_points(rig, Reut(1.0))[0].P
+
+
+# -- a second hostile pass (outputs, animations, sweeps) ----------------------------------------
+@pytest.mark.skipif(not os.path.isdir("/sys/kernel"), reason="needs Linux /sys (not writable)")
+def test_an_unwritable_output_folder_is_refused_before_the_run(capsys):
+    """`check_output` probes the folder with a temporary file: a long run is not thrown away
+    at its end because its output cannot be written."""
+    t0 = time.perf_counter()
+    err = one_line_error(capsys, ["simulate", "--load", "friction", "--P0", "15", "--alpha0",
+                                  "-0.2", "-0.2", "--t-end", "500", "--out", "/sys/x.csv"])
+    assert "folder '/sys' cannot be written" in err
+    assert time.perf_counter() - t0 < 20  # refused up front, not after 500 s of motion
+
+
+@pytest.mark.parametrize("fps", ["0.001", "150"])
+def test_animation_rates_a_gif_cannot_keep_are_refused(tmp_path, capsys, fps):
+    """A GIF stores its delays in hundredths of a second, at most 655.35 s, and viewers play
+    those under 0.02 s slower: 1/600 to 50 frames a second (was an OverflowError below, a
+    silently wrong rate above)."""
+    err = one_line_error(capsys, ["animate", "--load", "friction", "--P0", "15", "--alpha0",
+                                  "-0.2", "-0.2", "--t-end", "0.5", "--max-frames", "3",
+                                  "--fps", fps, "--out", str(tmp_path / "f.gif")])
+    assert f"--fps = {float(fps)!r} is out of range" in err and "to 50 [1/s]" in err
+
+
+def test_an_mp4_named_as_a_folder_is_refused_before_the_frames(tmp_path, capsys):
+    (tmp_path / "b.mp4").mkdir()
+    err = one_line_error(capsys, ["animate", "--load", "friction", "--P0", "15", "--alpha0",
+                                  "-0.2", "-0.2", "--t-end", "0.5", "--max-frames", "3",
+                                  "--mp4", "--out", str(tmp_path / "b.gif")])
+    assert "b.mp4' is a folder" in err
+    assert not (tmp_path / "b.gif").exists()
+
+
+def test_an_mp4_ffmpeg_could_not_finish_keeps_the_one_before(tmp_path, monkeypatch):
+    """imageio-ffmpeg does not look at ffmpeg's status: a full disk left a truncated MP4 in
+    place of the old one, and exit 0. The file is now read back before it replaces anything."""
+    pytest.importorskip("imageio_ffmpeg")
+    import imageio_ffmpeg
+
+    from reut.animate import animate
+
+    col = Column.preset("bigoni2020")
+    tr = simulate(col, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.3)
+    old = tmp_path / "a.mp4"
+    old.write_bytes(b"old")
+
+    def truncated(path, *a, **k):
+        raise RuntimeError("moov atom not found")
+
+    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", truncated)
+    with pytest.raises(ParameterError, match="ffmpeg could not finish the file"):
+        animate(col, tr, tmp_path / "a.gif", mp4=True, max_frames=4)
+    assert old.read_bytes() == b"old"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".a.mp4")]
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["simulate", "--load", "friction", "--P0", "15", "--alpha0", "-0.2", "-0.2", "--t-end",
+      "0.1", "--method", "foo"], "--method = 'foo'"),
+    (["sweep", "--load", "friction", "--P0", "15", "--alpha0", "-0.2", "-0.2", "--t-end",
+      "0.1", "--grid", "P0=1:2:3", "--workers", "0", "--quiet"], "--workers = 0"),
+])
+def test_messages_name_the_option_given(capsys, argv, option):
+    assert option in one_line_error(capsys, argv)
+
+
+def test_huge_integers_inside_sequences_are_a_parameter_error():
+    col = Column.preset("bigoni2020")
+    for kw in (dict(alpha0=(10**5000, 0)), dict(alpha0=(0.1, 0), omega0=(10**5000, 0)),
+               dict(alpha0=(0.1, 0), t_eval=[0, 10**5000])):
+        with pytest.raises(ParameterError, match="holding an integer of more than 4300"):
+            simulate(col, FrictionReut(P0=15.0), t_end=0.05, **kw)

@@ -733,3 +733,44 @@ def test_fork_server_warm_up_loads_the_kernel_and_never_fails():
     key = (_codegen.specialised_kernels(p), "integrate_batch", Rodas5P)
     assert key in CompiledMethod._loaded_kernels
     assert not any(t.name == "reut-warm" for t in threading.enumerate())  # it ended
+
+
+def test_one_point_between_two_ends_is_refused():
+    """``P0=5:15:1`` dropped 15 silently; one value is written ``P0=5`` (or ``5:5:1``)."""
+    assert parse_grid("P0=5:5:1").values == (5.0,)
+    with pytest.raises(ParameterError, match="one point between two ends"):
+        parse_grid("P0=5:15:1")
+
+
+def test_a_damaged_store_is_refused_and_overwrite_recomputes_it(tmp_path):
+    out = tmp_path / "w.zarr"
+    base = ["sweep", "--load", "friction", "--alpha0", "-0.2", "-0.2", "--t-end", "0.3",
+            "--workers", "1", "--quiet", "--grid", "P0=5:15:3", "--out", str(out)]
+    assert _reut(*base).returncode == 0
+    ref = _open(out)
+    import shutil
+
+    shutil.rmtree(out / "outcome")  # the consolidated metadata still lists it
+    r = _reut(*base)
+    assert r.returncode == 2 and "damaged sweep store (outcome missing" in r.stderr, r.stderr
+    assert _reut(*base, "--overwrite").returncode == 0
+    _same(ref, _open(out))
+
+
+def test_a_full_disk_at_the_netcdf_write_keeps_the_points(tmp_path, monkeypatch):
+    """An OSError of the final write (a full disk) is one clear error, not an internal one;
+    the partial store keeps every point, and the same call then writes the file."""
+    import errno
+
+    def full(self, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    kw = dict(grid=["P0=5:15:3"], t_end=0.3, workers=1, store=str(tmp_path / "s.nc"))
+    with monkeypatch.context() as m:
+        m.setattr(xr.Dataset, "to_netcdf", full)
+        with pytest.raises(ParameterError, match="cannot be written: No space left on device"):
+            sweep(RIG, FrictionReut(P0=1.0), A0, **kw)
+    assert (tmp_path / "s.nc.partial.zarr").is_dir()
+    ds = sweep(RIG, FrictionReut(P0=1.0), A0, **kw)
+    assert (tmp_path / "s.nc").is_file() and not (tmp_path / "s.nc.partial.zarr").exists()
+    assert list(ds["outcome"].values) == list(_open(tmp_path / "s.nc")["outcome"].values)

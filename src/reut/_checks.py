@@ -203,6 +203,7 @@ def float_array(value):
 def _brief(value) -> str:
     try:
         text = repr(value)
-    except ValueError:  # an int beyond Python's 4300-digit limit for str()
-        return "an integer of more than 4300 digits"
+    except ValueError:  # an int beyond Python's 4300-digit limit for str(), or holding one
+        return ("an integer of more than 4300 digits" if isinstance(value, int)
+                else f"a {type(value).__name__} holding an integer of more than 4300 digits")
     return text if len(text) <= SHOWN else text[:SHOWN] + f"... ({len(text)} characters)"

@@ -29,8 +29,10 @@ def _name(path, what: str, allowed: str) -> str:
     return text
 
 
-def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
-    """Check, before any work, that ``path`` can be written: its folder exists, it is no folder.
+def check_output(path: str | Path, what: str = "output", suffixes=None, *,
+                 probe: bool = True) -> Path:
+    """Check, before any work, that ``path`` can be written: its folder exists and takes a new
+    file, and it is no folder.
 
     Parameters
     ----------
@@ -40,6 +42,9 @@ def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
         How the message names it, e.g. ``"--out"``.
     suffixes : sequence of str, optional
         Allowed suffixes without the dot, e.g. ``("png", "svg")``.
+    probe : bool, optional
+        Create (and remove) an empty temporary file in the folder, so that a folder this user
+        cannot write is refused before a long run, not after it. Default True.
 
     Returns
     -------
@@ -49,8 +54,8 @@ def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
     Raises
     ------
     ParameterError
-        If the name is empty, the folder is missing, the path is a folder, or the suffix is not
-        allowed.
+        If the name is empty, the folder is missing or cannot be written, the path is a
+        folder, or the suffix is not allowed.
     """
     text = _name(path, what, "a file name")
     if text.endswith(("/", os.sep)):
@@ -70,6 +75,15 @@ def check_output(path: str | Path, what: str = "output", suffixes=None) -> Path:
         raise ParameterError(
             f"{what} {text!r}: the suffix must be one of {', '.join('.' + s for s in suffixes)}"
         )
+    if probe:
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".probe", dir=folder)
+        except OSError as exc:
+            raise ParameterError(f"{what} {text!r}: folder {str(folder)!r} cannot be written: "
+                                 f"{exc.strerror or exc}; allowed: a folder this user can "
+                                 "write") from None
+        os.close(fd)
+        Path(tmp).unlink(missing_ok=True)
     return p
 
 
@@ -88,7 +102,7 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     ParameterError
         If the folder does not exist or is not writable.
     """
-    path = check_output(path)
+    path = check_output(path, probe=False)  # the temporary file below is the probe
     folder = path.parent if str(path.parent) else Path(".")
     mode = "wb" if isinstance(text, bytes) else "w"
     try:

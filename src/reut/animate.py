@@ -74,7 +74,7 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
     traj : Trajectory
         The simulation.
     fps : float, optional
-        Frames per second of the animation [1/s].
+        Frames per second of the animation [1/s], 1/600 to 50 (the range a GIF keeps).
     speed : float, optional
         Simulated seconds per animation second (``0.25``: four times slower than real time).
     t_start, t_stop : float, optional
@@ -94,7 +94,9 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
     """
     from ._checks import real
 
-    fps = real("fps", fps, "1/s", "positive", (1e-3, 1e3))
+    # a GIF stores each frame's delay in hundredths of a second, at most 655.35 s, and viewers
+    # play delays under 0.02 s at 0.1 s: 1/600 to 50 frames a second are kept as asked
+    fps = real("fps", fps, "1/s", "positive", (1.0 / 600.0, 50.0))
     speed = real("speed", speed, "-", "positive", (1e-6, 1e6))
     t = np.asarray(traj.t)
     t0, t1 = float(t[0]), float(t[-1])
@@ -206,6 +208,15 @@ def _write_mp4(frames, path: Path, fps: float) -> None:
         for f in frames:
             writer.send(np.ascontiguousarray(np.asarray(f)[:h2, :w2]))
         writer.close()
+        # imageio-ffmpeg does not look at ffmpeg's exit status: a full disk left a truncated
+        # file that does not play. The file is read back whole before it replaces anything.
+        try:
+            n_read, _ = imageio_ffmpeg.count_frames_and_secs(tmp)
+        except (RuntimeError, OSError):
+            n_read = -1
+        if n_read != len(frames):
+            raise ParameterError(f"output {str(path)!r} cannot be written: ffmpeg could not "
+                                 "finish the file (is the disk full?); the one before is kept")
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # as reut._io.write_atomic: the usual mode of a new file
@@ -228,7 +239,8 @@ def animate(column, traj, path, fps=20.0, speed=1.0, t_start=None, t_stop=None,
     path : str or Path
         Output GIF path (``.gif``); the MP4, if asked, goes beside it with suffix ``.mp4``.
     fps : float, optional
-        Frames per second [1/s].
+        Frames per second [1/s], 1/600 to 50 (a GIF stores its delays in hundredths of a
+        second, and viewers play those under 0.02 s slower).
     speed : float, optional
         Simulated seconds per animation second.
     t_start, t_stop : float, optional
@@ -256,11 +268,13 @@ def animate(column, traj, path, fps=20.0, speed=1.0, t_start=None, t_stop=None,
     ParameterError
         On a bad interval, rate or output path.
     """
-    from ._io import write_atomic
+    from ._io import check_output, write_atomic
 
-    path = Path(path)
+    path = Path(check_output(path, "animation output"))
     if path.suffix.lower() != ".gif":
         raise ParameterError(f"animation output {str(path)!r} must end in .gif")
+    if mp4:  # before the frames are drawn: a folder of that name, an unwritable one
+        check_output(path.with_suffix(".mp4"), "animation output (its MP4)")
     times = frame_times(traj, fps, speed, t_start, t_stop, max_frames)
     speed_eff = (times[-1] - times[0]) * fps / max(len(times) - 1, 1)
     frames = render_frames(column, traj, times, size=size, dpi=dpi, title=title, track=track)

@@ -272,7 +272,10 @@ def _catch_termination() -> dict:
 #: Keywords of the Python functions that the commands pass their options to: a message
 #: naming one (``t_end = -1 s is out of range``) names the option instead.
 _OPTIONS = {"t_end": "--t-end", "rtol": "--rtol", "atol": "--atol", "P_measured": "--P",
-            "eta": "--eta", "max_load": "--max-load"}
+            "eta": "--eta", "max_load": "--max-load", "method": "--method", "fps": "--fps",
+            "speed": "--speed", "workers": "--workers", "chunk": "--chunk",
+            "samples": "--samples", "seed": "--seed", "inertia": "--inertia",
+            "max_frames": "--max-frames"}
 
 
 def _as_option(message: str, argv: list[str] | None) -> str:

@@ -277,7 +277,8 @@ def register(sub) -> None:
         "--fps",
         type=_number("--fps", "1/s", "a number > 0 [1/s]", lambda v: v > 0),
         default=20.0,
-        help="frames per second [1/s] (default 20)",
+        help="frames per second [1/s], 1/600 to 50: a GIF stores its frame delay in hundredths "
+        "of a second, and viewers play delays under 0.02 s slower (default 20)",
     )
     g.add_argument(
         "--speed",
@@ -536,6 +537,8 @@ def run_animate(args: argparse.Namespace) -> int:
     from .animate import animate
 
     out = check_output(args.out, "--out", ("gif",))
+    if args.mp4:
+        check_output(out.with_suffix(".mp4"), "--out (its MP4)")
     column = structure_from_args(args)
     _check_times(args, "--t-start", args.t_start, args.t_stop)
     traj, what = _simulate(args, column)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _physics
-from ._checks import real
+from ._checks import _brief, real
 from .errors import IntegrationError, ParameterError
 from .integrate import Integrator, Problem, check_coulomb_method, get_integrator, method_name
 from .results import (
@@ -57,8 +57,8 @@ def _values(name: str, value, unit: str, n: int) -> tuple[float, ...]:
             ok = False
     if not ok:
         what = "a pair" if n == 2 else f"{n} values"
-        raise ParameterError(f"{name} = {value!r} is not {what} of finite numbers; allowed: "
-                             f"one value per link, {n} in all [{unit}]")
+        raise ParameterError(f"{name} = {_brief(value)} is not {what} of finite numbers; "
+                             f"allowed: one value per link, {n} in all [{unit}]")
     return tuple(arr)
 
 
@@ -352,7 +352,7 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
         if (user is None or user.size == 0 or not np.all(np.isfinite(user))
                 or np.any(np.diff(user) <= 0) or user[0] < 0 or user[-1] > t_end):
             raise ParameterError(
-                f"t_eval = {t_eval!r} is not an increasing array of times in [0, t_end = "
+                f"t_eval = {_brief(t_eval)} is not an increasing array of times in [0, t_end = "
                 f"{t_end:g}] s; allowed: e.g. numpy.linspace(0, t_end, 1001) [s]"
             )
 

@@ -367,6 +367,9 @@ def parse_grid(text: str) -> Axis:
     lo, hi, count = _num(parts[0], what), _num(parts[1], what), _count(parts[2], what)
     if count > 1 and lo == hi:
         raise ParameterError(f"{what}: START = STOP with {count} points; allowed: distinct ends")
+    if count == 1 and lo != hi:  # one point cannot hold both ends
+        raise ParameterError(f"{what}: one point between two ends ({lo:g} and {hi:g}); "
+                             f"allowed: COUNT >= 2, or the one value as {name}={lo:g}")
     if log:
         if lo == 0 or hi == 0 or (lo > 0) != (hi > 0):
             raise ParameterError(f"{what}: log spacing needs START and STOP of one sign, both "
@@ -958,7 +961,7 @@ class _Store:
         spec = self.spec
         for stale in path.parent.glob(f".{path.name}.*.creating"):  # a killed creation's
             shutil.rmtree(stale, ignore_errors=True)                 # (we hold the lock)
-        if path.exists() and overwrite and not self._same(path):
+        if path.exists() and overwrite and (not self._same(path) or self._damaged(path)):
             # --overwrite replaces another sweep (or a file); the same sweep is resumed
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
@@ -1005,6 +1008,25 @@ class _Store:
                 f"--out {str(path)!r} holds a sweep of another command (it differs in: "
                 f"{', '.join(diff)}); allowed: the same command to resume it, a new --out, or "
                 "--overwrite to start it again")
+        missing = self._damaged(path)
+        if missing:
+            raise ParameterError(
+                f"--out {str(path)!r} is a damaged sweep store ({', '.join(missing)} missing or "
+                "of another shape); allowed: --overwrite to compute it again, or a new --out")
+
+    def _damaged(self, path: Path) -> list[str]:
+        """The arrays of the sweep that the store at ``path`` lacks on disk, or holds with
+        another shape (the consolidated metadata still lists a deleted array)."""
+        missing = []
+        for name in (*self.spec.outputs, "done"):
+            try:
+                meta = json.loads((path / name / ".zarray").read_text())
+                ok = tuple(meta["shape"]) == tuple(self.spec.shape)
+            except (OSError, ValueError, KeyError, TypeError):
+                ok = False
+            if not ok:
+                missing.append(name)
+        return missing
 
     def close(self) -> None:
         """Release the store's lock."""
@@ -1020,10 +1042,15 @@ class _Store:
             return
         idx = np.concatenate([r["index"] for r in results])
         where = np.unravel_index(idx, self.spec.shape)
-        for name in self.spec.outputs:
-            values = np.concatenate([r[name] for r in results])
-            self.group[name].vindex[where] = values
-        self.group["done"].vindex[where] = np.ones(idx.size, dtype=bool)
+        try:
+            for name in self.spec.outputs:
+                values = np.concatenate([r[name] for r in results])
+                self.group[name].vindex[where] = values
+            self.group["done"].vindex[where] = np.ones(idx.size, dtype=bool)
+        except OSError as exc:  # a full disk: the points flagged done before are kept
+            raise ParameterError(f"--out {str(self.path)!r} cannot be written: "
+                                 f"{exc.strerror or exc}; the points stored before are kept: "
+                                 "free some space and run the same command to resume") from None
 
 
 # -- running ------------------------------------------------------------------------------------
@@ -1699,6 +1726,10 @@ def _write_netcdf(ds, target: Path) -> None:
                 out[name] = out[name].astype(float if big else np.int32)
         out.to_netcdf(tmp, engine="scipy", encoding=enc)
         os.replace(tmp, target)
+    except OSError as exc:  # a full disk: every point is kept in the partial store
+        raise ParameterError(f"--out {str(target)!r} cannot be written: {exc.strerror or exc}; "
+                             "the points computed are kept beside it (.partial.zarr): free "
+                             "some space and run the same command") from None
     finally:
         if tmp.exists():
             tmp.unlink()
