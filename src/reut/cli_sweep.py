@@ -19,7 +19,7 @@ examples:
       --alpha0 -0.2 -0.2 --t-end 10 --out chart.nc
   reut sweep --load friction --P0 60 --grid alpha1_0=-0.3:0.3:31 --grid alpha2_0=-0.3:0.3:31 \\
       --t-end 5 --out basin.zarr
-  reut sweep --load friction --R 21.1 --sample mu_d=normal:0.71:0.15 --samples 200 --seed 1 \\
+  reut sweep --load friction --R 21.1 --sample mu=normal:0.71:0.15 --samples 200 --seed 1 \\
       --alpha0 -0.2 -0.2 --t-end 10 --out mc.zarr
   reut sweep --load friction --grid P0=1:40:1000 --alpha0 -0.2 -0.2 --t-end 10 \\
       --scheduler tcp://127.0.0.1:8786 --out p0.zarr

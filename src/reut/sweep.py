@@ -285,7 +285,7 @@ class Axis:
         ``"grid"`` (a dimension of its own) or ``"sample"`` (drawn at random; every sampled
         parameter shares the dimension ``sample``).
     spec : str
-        How it was given, e.g. ``"P0=1:40:1000"`` or ``"mu_d=normal:0.71:0.15"``.
+        How it was given, e.g. ``"P0=1:40:1000"`` or ``"mu=normal:0.71:0.15"``.
     """
 
     name: str
@@ -300,12 +300,12 @@ _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 def _split(text, what: str) -> tuple[str, str]:
     if not isinstance(text, str):
         raise ParameterError(f"{what} {text!r} is not NAME=SPEC text; allowed: e.g. "
-                             f"{'P0=1:40:100' if what == '--grid' else 'mu_d=normal:0.71:0.15'}")
+                             f"{'P0=1:40:100' if what == '--grid' else 'mu=normal:0.71:0.15'}")
     name, sep, spec = text.partition("=")
     name, spec = name.strip(), spec.strip()
     if not sep or not name or not spec:
         raise ParameterError(f"{what} {text!r} is not NAME=SPEC; allowed: e.g. "
-                             f"{'P0=1:40:100' if what == '--grid' else 'mu_d=normal:0.71:0.15'}")
+                             f"{'P0=1:40:100' if what == '--grid' else 'mu=normal:0.71:0.15'}")
     return name, spec
 
 
@@ -399,7 +399,7 @@ def parse_sample(text: str) -> tuple[str, str, float, float, str]:
     dist = parts[0].lower()
     if dist not in _DISTRIBUTIONS or len(parts) != 3:
         raise ParameterError(f"{what} is not normal:MEAN:SD or uniform:LO:HI; allowed: e.g. "
-                             "mu_d=normal:0.71:0.15")
+                             "mu=normal:0.71:0.15")
     a, b = _num(parts[1], what), _num(parts[2], what)
     if dist == "normal" and not b >= 0:
         raise ParameterError(f"{what}: SD = {b:g} < 0; allowed: SD >= 0")
@@ -1294,7 +1294,7 @@ def sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         of the result, in this order.
     sample : dict or sequence of str, optional
         Sampled parameters: ``{"mu_d": ("normal", 0.71, 0.15)}`` or
-        ``["mu_d=normal:0.71:0.15"]`` (:func:`parse_sample`); they share the last dimension,
+        ``["mu=normal:0.71:0.15"]`` (:func:`parse_sample`); they share the last dimension,
         ``sample``, of ``samples`` draws from ``numpy.random.default_rng(seed)``.
     samples, seed : int, optional
         Number of draws (1 to 1e7) and the seed (>= 0); required with ``sample``.
