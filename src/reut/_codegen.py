@@ -248,6 +248,16 @@ def trace_jacobian(p) -> str:
                                  "The Jacobian")
 
 
+def _substituted(src: str, pairs, where: str) -> str:
+    """``src`` with each ``(old, new)`` of ``pairs`` replaced, in order; a RuntimeError if an
+    ``old`` is not there (the source of ``where`` changed shape: never a kernel half-made)."""
+    for old, new in pairs:
+        if old not in src:  # pragma: no cover - a source changed shape
+            raise RuntimeError(f"reut._codegen: {old.strip()!r} not found in the {where}")
+        src = src.replace(old, new)
+    return src
+
+
 def _ros_tableaus():
     """The Rosenbrock methods given a straight-line step: ``(tag, tableau)`` of RODAS4 and
     Rodas5P (:mod:`reut._kernels`); the tag is what :meth:`reut.integrate.Rosenbrock.
@@ -394,15 +404,10 @@ def _ros_drivers(n: int, driver: str) -> str:
     base = driver[start:end]
     out = []
     for tag, _ in _ros_tableaus():
-        text = base
-        for old, new in (("err = ros_step(", f"err = ros_step_t{tag}("),
-                         ("def integrate(", f"def integrate_t{tag}("),
-                         ("def integrate_batch(", f"def integrate_batch_t{tag}("),
-                         ("= integrate(", f"= integrate_t{tag}(")):
-            if old not in text:  # pragma: no cover - the driver's source changed shape
-                raise RuntimeError(f"reut._codegen: {old.strip()!r} not found in the driver")
-            text = text.replace(old, new)
-        out.append(text)
+        out.append(_substituted(base, (("err = ros_step(", f"err = ros_step_t{tag}("),
+                                       ("def integrate(", f"def integrate_t{tag}("),
+                                       ("def integrate_batch(", f"def integrate_batch_t{tag}("),
+                                       ("= integrate(", f"= integrate_t{tag}(")), "driver"))
     return "\n\n".join(out)
 
 
@@ -452,16 +457,13 @@ def _coulomb_source(p) -> str:
     kern = [inspect.getsource(getattr(_kernels, name).py_func) for name in
             ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin",
              "_mode_at_rest", "integrate_coulomb", "integrate_coulomb_batch")]
-    src = "\n\n".join(kern)
-    for old, new in (("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),
-                     ("_physics.stick_margin(", "stick_margin_c("),
-                     ("_physics.project_stick(", "project_stick_c("),
-                     ("rk_step(", "rk_step_c("), ("_first_step(", "_first_step_c("),
-                     ("    n = int(p[0])\n", f"    n = {n}\n"),
-                     ("    m = y.shape[0]\n", f"    m = {2 * n}\n")):
-        if old not in src:  # pragma: no cover - a source changed shape
-            raise RuntimeError(f"reut._codegen: {old.strip()!r} not found in the Coulomb driver")
-        src = src.replace(old, new)
+    src = _substituted("\n\n".join(kern), (
+        ("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),
+        ("_physics.stick_margin(", "stick_margin_c("),
+        ("_physics.project_stick(", "project_stick_c("),
+        ("rk_step(", "rk_step_c("), ("_first_step(", "_first_step_c("),
+        ("    n = int(p[0])\n", f"    n = {n}\n"),
+        ("    m = y.shape[0]\n", f"    m = {2 * n}\n")), "Coulomb driver")
     imports = ("from reut._kernels import SLIP_MINUS, SLIP_PLUS, STICK_MODE, _GRAZE  # noqa: "
                "F401\n")
     return imports + "\n\n" + _trace_coulomb(p) + "\n\n" + src
@@ -489,17 +491,11 @@ def _driver_source(n: int) -> str:
              "_dense_coefficients", "_dense", "margin", "_first_step", "integrate",
              "integrate_batch", "_variational_rhs", "variational_flow"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
-    src = "\n\n".join(parts)
-    for old, new in (("_physics.rhs(", "rhs_special("),
-                     ("_physics.jacobian(", "jacobian_special("),
-                     ("    n = int(p[0])\n", f"    n = {n}\n"),
-                     ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
-                     ("    m = Q.shape[0]\n", f"    m = {2 * n}\n"),
-                     ("    for i in range(Q.shape[0]):\n", f"    for i in range({2 * n}):\n")):
-        if old not in src:  # pragma: no cover - the driver's source changed shape
-            raise RuntimeError(f"reut._codegen: {old.strip()!r} not found in the driver")
-        src = src.replace(old, new)
-    return src
+    return _substituted("\n\n".join(parts), (
+        ("_physics.rhs(", "rhs_special("), ("_physics.jacobian(", "jacobian_special("),
+        ("    n = int(p[0])\n", f"    n = {n}\n"), ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
+        ("    m = Q.shape[0]\n", f"    m = {2 * n}\n"),
+        ("    for i in range(Q.shape[0]):\n", f"    for i in range({2 * n}):\n")), "driver")
 
 
 def specialised_kernels(p):
