@@ -570,3 +570,46 @@ def test_huge_integers_inside_sequences_are_a_parameter_error():
                dict(alpha0=(0.1, 0), t_eval=[0, 10**5000])):
         with pytest.raises(ParameterError, match="holding an integer of more than 4300"):
             simulate(col, FrictionReut(P0=15.0), t_end=0.05, **kw)
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(dpi=0), "dpi = 0 is out of range"), (dict(dpi=100000), "dpi = 100000"),
+    (dict(size=(0, 0)), r"size\[0\] = 0"), (dict(size="ab"), "is not a pair"),
+    (dict(size=(50, 50), dpi=1000), "pixels; allowed: at most"),
+    (dict(track="x"), "track = 'x' is not a number"),
+    (dict(max_frames=1.5), "max_frames = 1.5"), (dict(max_frames=True), "max_frames = True"),
+    (dict(max_frames=10**6), "an integer from 2 to 2000"),
+    (dict(t_start="0"), "t_start = '0' is not a number"),
+])
+def test_animate_checks_its_settings(tmp_path, kw, match):
+    """The API's animate took these to a bare ValueError, MemoryError or TypeError, or
+    accepted them (the command line allows 2 to 2000 frames)."""
+    from reut.animate import animate
+
+    col = Column.preset("bigoni2020")
+    tr = simulate(col, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.2)
+    with pytest.raises(ParameterError, match=match):
+        animate(col, tr, tmp_path / "a.gif", **kw)
+    assert not (tmp_path / "a.gif").exists()
+
+
+def test_a_figure_name_of_another_format_is_refused(tmp_path):
+    """plot.save(fig, 'x.jpg') wrote x.jpg.png and x.jpg.svg."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from reut import plot
+
+    fig = plt.figure()
+    try:
+        with pytest.raises(ParameterError, match=r"\.jpg is not written here"):
+            plot.save(fig, tmp_path / "x.jpg")
+        with pytest.raises(ParameterError, match="dpi = 0"):
+            plot.save(fig, tmp_path / "x.png", dpi=0)
+        assert [p.name for p in plot.save(fig, tmp_path / "fig.v2")] == ["fig.v2.png",
+                                                                        "fig.v2.svg"]
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.v2.png", "fig.v2.svg"]
+    finally:
+        plt.close(fig)

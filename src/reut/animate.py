@@ -9,6 +9,7 @@ package and is skipped, with the reason returned, where it is missing.
 from __future__ import annotations
 
 import io
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -98,6 +99,14 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
     # play delays under 0.02 s at 0.1 s: 1/600 to 50 frames a second are kept as asked
     fps = real("fps", fps, "1/s", "positive", (1.0 / 600.0, 50.0))
     speed = real("speed", speed, "-", "positive", (1e-6, 1e6))
+    if (isinstance(max_frames, bool) or not isinstance(max_frames, numbers.Integral)
+            or not 2 <= max_frames <= MAX_FRAMES):
+        from ._checks import _brief
+
+        raise ParameterError(f"max_frames = {_brief(max_frames)}; allowed: an integer from 2 "
+                             f"to {MAX_FRAMES}")
+    t_start = None if t_start is None else real("t_start", t_start, "s")
+    t_stop = None if t_stop is None else real("t_stop", t_stop, "s")
     t = np.asarray(traj.t)
     t0, t1 = float(t[0]), float(t[-1])
     lo = t0 if t_start is None else max(float(t_start), t0)
@@ -109,6 +118,30 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
         )
     n = int(min(float(max_frames), np.floor((hi - lo) * fps / speed) + 1.0))
     return np.linspace(lo, hi, max(n, 2))
+
+
+#: Most frames an animation holds (``max_frames``).
+MAX_FRAMES = 2000
+#: Most pixels a frame holds (``size`` times ``dpi`` squared): 36 megapixels.
+MAX_PIXELS = 36e6
+
+
+def _frame_settings(size, dpi, track):
+    """``(size, dpi, track)`` checked: a pair of lengths of 0.5 to 50 inch, 10 to 1000 dots
+    per inch and at most :data:`MAX_PIXELS` in all, a track of at least 0 s or None."""
+    from ._checks import _brief, real
+
+    if (isinstance(size, str | bytes) or not hasattr(size, "__len__") or len(size) != 2):
+        raise ParameterError(f"size = {_brief(size)} is not a pair (width, height); allowed: "
+                             "two numbers of 0.5 to 50 [inch]")
+    w, h = (real(f"size[{i}]", x, "inch", "positive", (0.5, 50.0)) for i, x in enumerate(size))
+    dpi = real("dpi", dpi, "1/inch", "positive", (10.0, 1000.0))
+    if w * h * dpi * dpi > MAX_PIXELS:
+        raise ParameterError(f"size = ({w:g}, {h:g}) inch at dpi = {dpi:g} makes frames of "
+                             f"{w * h * dpi * dpi:.3g} pixels; allowed: at most {MAX_PIXELS:g}")
+    if track is not None:
+        track = real("track", track, "s", "nonnegative")
+    return (w, h), dpi, track
 
 
 def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, track=2.0):
@@ -135,8 +168,15 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     -------
     list of PIL.Image.Image
         RGB frames.
+
+    Raises
+    ------
+    ParameterError
+        If ``size``, ``dpi`` or ``track`` is out of range (see :func:`_frame_settings`).
     """
     from PIL import Image
+
+    size, dpi, track = _frame_settings(size, dpi, track)
 
     from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, column_points
 

@@ -229,9 +229,12 @@ class Chain:
             lmin = 0.0
         if not lmin > 1e-12:
             raise ParameterError(
-                "the chain has no mass to move one of its degrees of freedom (the mass matrix "
-                "is singular); allowed: masses that move every link, e.g. densities > 0 or a "
-                "point mass at the far end of every link"
+                "the links have no mass to move one of their degrees of freedom, or their masses "
+                "span too many orders of magnitude for double precision (the mass matrix is "
+                f"singular to 1e-12: its smallest eigenvalue is {lmin:.3g} of its largest diagonal "
+                "entry); allowed: masses that move every link, e.g. densities > 0 or a point "
+                "mass at the far end of every link, within a few orders of magnitude of each "
+                "other"
             )
 
     # -- construction -------------------------------------------------------------------------

@@ -28,7 +28,7 @@ _VISC = "N m s/rad"
 MAX_GRID = 4000
 MAX_LOADS = 100_000
 MAX_DRAWINGS = 64
-MAX_ANIMATION_FRAMES = 2000
+MAX_ANIMATION_FRAMES = 2000  # reut.animate.MAX_FRAMES (not imported: matplotlib stays lazy)
 
 
 def _count(what: str, hi: int, lo: int = 2):

@@ -1599,6 +1599,12 @@ def figure_data(fig) -> str:
     return "\n".join([*head, "panel,series,x,y,value", *rows]) + "\n"
 
 
+#: Suffixes of figure formats :func:`save` does not write: a name ending so is refused (it
+#: would have become ``NAME.jpg.png``).
+_OTHER_FIGURE_SUFFIXES = frozenset({"png", "svg", "pdf", "jpg", "jpeg", "tif", "tiff", "gif",
+                                    "bmp", "eps", "ps", "webp"})
+
+
 def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     """Write ``fig`` atomically, once per format, deterministically (no dates, fixed ids).
 
@@ -1622,12 +1628,19 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     Raises
     ------
     ParameterError
-        If the folder does not exist or cannot be written, or a format is unknown.
+        If the folder does not exist or cannot be written, a format is unknown, the name ends
+        in another figure format's suffix (``.jpg``, ...), or ``dpi`` is not 10 to 2000.
     """
-    from ._io import write_atomic
+    from ._checks import real
+    from ._io import check_output, write_atomic
 
-    path = Path(path)
-    stem = path.with_suffix("") if path.suffix.lower().lstrip(".") in formats else path
+    path = Path(check_output(path, "figure output", probe=False))
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix in _OTHER_FIGURE_SUFFIXES and suffix not in formats:  # never x.jpg.png
+        raise ParameterError(f"figure output {str(path)!r}: .{suffix} is not written here; "
+                             f"allowed: {', '.join('.' + f for f in formats)}")
+    dpi = real("dpi", dpi, "1/inch", "positive", (10.0, 2000.0))
+    stem = path.with_suffix("") if suffix in formats else path
     written = []
     meta = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
             "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
