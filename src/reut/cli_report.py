@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from ._io import check_output
+from .animate import MAX_FRAMES as MAX_ANIMATION_FRAMES
 from .cli import add_column_options, finite, rig_from_args, structure_from_args
 from .cli_simulate import add_simulation_options, make_load
 from .errors import ParameterError
@@ -28,7 +29,6 @@ _VISC = "N m s/rad"
 MAX_GRID = 4000
 MAX_LOADS = 100_000
 MAX_DRAWINGS = 64
-MAX_ANIMATION_FRAMES = 2000  # reut.animate.MAX_FRAMES (not imported: matplotlib stays lazy)
 
 
 def _count(what: str, hi: int, lo: int = 2):

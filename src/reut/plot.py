@@ -1599,10 +1599,10 @@ def figure_data(fig) -> str:
     return "\n".join([*head, "panel,series,x,y,value", *rows]) + "\n"
 
 
-#: Suffixes of figure formats :func:`save` does not write: a name ending so is refused (it
-#: would have become ``NAME.jpg.png``).
-_OTHER_FIGURE_SUFFIXES = frozenset({"png", "svg", "pdf", "jpg", "jpeg", "tif", "tiff", "gif",
-                                    "bmp", "eps", "ps", "webp"})
+#: Suffixes of figure formats: a name that ends in one not among :func:`save`'s ``formats``
+#: is refused (``x.jpg`` would have become ``x.jpg.png``).
+_FIGURE_SUFFIXES = frozenset({"png", "svg", "pdf", "jpg", "jpeg", "tif", "tiff", "gif", "bmp",
+                              "eps", "ps", "webp"})
 
 
 def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
@@ -1636,7 +1636,7 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
 
     path = Path(check_output(path, "figure output", probe=False))
     suffix = path.suffix.lower().lstrip(".")
-    if suffix in _OTHER_FIGURE_SUFFIXES and suffix not in formats:  # never x.jpg.png
+    if suffix in _FIGURE_SUFFIXES and suffix not in formats:  # never x.jpg.png
         raise ParameterError(f"figure output {str(path)!r}: .{suffix} is not written here; "
                              f"allowed: {', '.join('.' + f for f in formats)}")
     dpi = real("dpi", dpi, "1/inch", "positive", (10.0, 2000.0))
