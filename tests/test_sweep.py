@@ -774,3 +774,15 @@ def test_a_full_disk_at_the_netcdf_write_keeps_the_points(tmp_path, monkeypatch)
     ds = sweep(RIG, FrictionReut(P0=1.0), A0, **kw)
     assert (tmp_path / "s.nc").is_file() and not (tmp_path / "s.nc.partial.zarr").exists()
     assert list(ds["outcome"].values) == list(_open(tmp_path / "s.nc")["outcome"].values)
+
+
+def test_overwrite_never_deletes_a_folder_that_is_not_a_store(tmp_path):
+    """--overwrite replaced any folder of the --out name, a user's files included."""
+    out = tmp_path / "e.zarr"
+    (out / "sub").mkdir(parents=True)
+    (out / "sub" / "data.txt").write_text("mine")
+    r = _reut("sweep", "--load", "friction", "--alpha0", "-0.2", "-0.2", "--t-end", "0.2",
+              "--workers", "1", "--quiet", "--grid", "P0=5:15:2", "--out", str(out),
+              "--overwrite")
+    assert r.returncode == 2 and "is a folder that is not a sweep store" in r.stderr, r.stderr
+    assert (out / "sub" / "data.txt").read_text() == "mine"

@@ -962,7 +962,12 @@ class _Store:
         for stale in path.parent.glob(f".{path.name}.*.creating"):  # a killed creation's
             shutil.rmtree(stale, ignore_errors=True)                 # (we hold the lock)
         if path.exists() and overwrite and (not self._same(path) or self._damaged(path)):
-            # --overwrite replaces another sweep (or a file); the same sweep is resumed
+            # --overwrite replaces another sweep (or a file); the same sweep is resumed. A
+            # folder that is no Zarr group (and not empty) is the user's, never deleted.
+            if path.is_dir() and any(path.iterdir()) and not (path / ".zgroup").is_file():
+                raise ParameterError(f"--out {str(path)!r} is a folder that is not a sweep "
+                                     "store, and --overwrite deletes only those; allowed: a "
+                                     "new name, or a sweep store")
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
             self._check(path)
