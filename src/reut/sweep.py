@@ -1173,7 +1173,8 @@ def _refuse_in_bootstrap() -> None:
 
 
 def _worker_error(spec: SweepSpec, flat: dict, store) -> WorkerError:
-    """The error of a sweep whose pool broke (a worker ended abruptly)."""
+    """The error of a sweep whose pool broke (a worker ended abruptly); ``store`` is the Zarr
+    store that holds the points finished (a NetCDF target's ``.partial.zarr``), or None."""
     done = int(np.count_nonzero(flat["done"]))
     kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: the same command "
             "resumes the sweep" if store is not None else "")
@@ -1615,7 +1616,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                         for f in done:
                             take(f.result())
         except BrokenProcessPool:
-            raise _worker_error(spec, flat, store) from None
+            raise _worker_error(spec, flat, zpath) from None
         finished = True
     finally:
         if st is not None:
