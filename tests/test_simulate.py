@@ -301,6 +301,29 @@ def test_numpy_scalars_are_numbers(rig):
     assert simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.1, max_step=np.inf).n_steps > 0
 
 
+@pytest.mark.parametrize("load, exact", [
+    (FrictionReut(P0=15.0), True), (FrictionReut(P0=15.0, law="coulomb"), True),
+    (Dead(1.0), True), (Ziegler(3.0), True), (Reut(2.0), True),
+    # numpy's own vectorised exp, tan and tanh may round otherwise than the C library's
+    (FrictionReut(P0=15.0, law="stribeck", mu_s=0.9), False),
+    (FrictionReut(P0=15.0, law="tanh"), False), (Contact(1.0), False)])
+def test_compiled_derived_quantities_are_the_numpy_ones(rig, load, exact):
+    """The derived arrays of a compiled run (reut._codegen.trace_observables) against
+    reut.system.observables on its samples: the same operations in the same order."""
+    from reut.system import SAMPLE_NAMES, observables
+
+    sim = sys.modules["reut.simulate"]
+    tr = simulate(rig, load, (-0.2, -0.2), t_end=1.0)
+    p = sim.prepare(rig, load, (-0.2, -0.2), t_end=1.0).params
+    ref = observables(p, tr.alpha.T, tr.omega.T, P=tr.P if tr.stick_time is not None else None)
+    for name in SAMPLE_NAMES:
+        if exact:
+            np.testing.assert_array_equal(getattr(tr, name), ref[name], err_msg=name)
+        else:
+            np.testing.assert_allclose(getattr(tr, name), ref[name], rtol=1e-14,
+                                       atol=1e-14 * np.max(np.abs(ref[name])), err_msg=name)
+
+
 def test_ideal_load_v_rel_is_catzone_in_the_fixed_frame(rig):
     from reut.friction import relative_velocity
 
@@ -315,15 +338,15 @@ def test_ideal_load_v_rel_is_catzone_in_the_fixed_frame(rig):
 def test_a_non_finite_derived_quantity_is_a_failure_never_a_file(rig, monkeypatch):
     sim = sys.modules["reut.simulate"]  # the module (reut.simulate is the function)
 
-    real = sim.observables
+    real = sim._observed  # the derived quantities of a run (compiled or numpy)
 
     def overflowing(*args, **kwargs):
-        out = real(*args, **kwargs)
+        out = dict(real(*args, **kwargs))
         out["power"] = np.array(out["power"], dtype=float)
         out["power"][-1] = -np.inf
         return out
 
-    monkeypatch.setattr(sim, "observables", overflowing)
+    monkeypatch.setattr(sim, "_observed", overflowing)
     tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2)
     assert tr.outcome == "integration_failed"
     assert "power is not finite at t = 0.2 s" in tr.message

@@ -52,6 +52,7 @@ class _Tape:
         self.count = 0
         self.differences: dict[str, tuple[str, str]] = {}  # name of a - b -> (a, b)
         self.sines: dict[tuple[str, str], _V] = {}  # (a, b) -> sin(a - b)
+        self.calls: dict[str, _V] | None = None  # call -> its value, where calls are shared
 
     def new(self, expr: str) -> _V:
         name = f"t{self.count}"
@@ -125,7 +126,12 @@ class _V:
 
 def _call(fn: str, *args):
     tape = next(a.tape for a in args if isinstance(a, _V))
-    return tape.new(f"{fn}({', '.join(_arg(a) for a in args)})")
+    expr = f"{fn}({', '.join(_arg(a) for a in args)})"
+    if tape.calls is None:
+        return tape.new(expr)
+    if expr not in tape.calls:  # a pure function of the same values: one call, one value
+        tape.calls[expr] = tape.new(expr)
+    return tape.calls[expr]
 
 
 class _Shim:
@@ -246,6 +252,48 @@ def trace_jacobian(p) -> str:
     n = int(p[0])
     return _trace_array_function(p, "jacobian", "jacobian_special", "jac", 4 * n * n,
                                  "The Jacobian")
+
+
+def trace_observables(p, given: bool) -> str:
+    """Source of ``observe(p, y, count, out)`` (``given``: ``observe_given(p, y, count, P_in,
+    out)``): :func:`reut.system.sample_values` traced for ``p``'s N, load and law, in a loop
+    over the samples ``y[k]`` (the state at sample ``k``), writing the quantities of
+    :data:`reut.system.SAMPLE_NAMES` to ``out[:, k]``; ``P_in[k]`` is the load's magnitude
+    [N] where the integrator gives it (the exact Coulomb law), else it is
+    :func:`reut._physics.load_value`.
+
+    What :func:`reut.system.observables` computes with numpy, with the same operations in the
+    same order, in one pass over the samples: about half the numpy time for a two-link run,
+    the rest being the sines and cosines, each computed once per sample (the tape shares the
+    calls of a function on the same values, as :func:`reut.system.observables` shares the
+    sine of each array). The numbers are the same wherever numpy's transcendental functions
+    round as the C library's: ``sin`` and ``cos`` (checked bit for bit by the tests); numpy's
+    own vectorised ``exp``, ``tan`` and ``tanh`` (the ``stribeck`` and ``tanh`` laws, the
+    contact load) may differ in the last bit."""
+    from . import system
+
+    n = int(p[0])
+    m = 2 * n
+    tape = _Tape()
+    tape.calls = {}
+    ys = [_V(tape, f"y{i}") for i in range(m)]
+    phys = _traced_physics()
+    pp = _Params(tape, p)
+    a, w = ys[:n], ys[n:]
+    P = _V(tape, "P_k") if given else phys["load_value"](pp, a, w)
+    values = system.sample_values(phys, pp, a, w, P, [None] * n)
+    name, args = ("observe_given", "p, y, count, P_in, out") if given else ("observe",
+                                                                           "p, y, count, out")
+    lines = [f"def {name}({args}):",
+             f'    """reut.system.sample_values at each sample for N = {n}, load code '
+             f'{int(p[1])}, law {int(p[8])} (see reut._codegen.trace_observables)."""',
+             "    for k in range(count):"]
+    lines += [f"        y{i} = y[k, {i}]" for i in range(m)]
+    if given:
+        lines.append("        P_k = P_in[k]")
+    lines += ["    " + line for line in tape.lines]
+    lines += [f"        out[{j}, k] = {_arg(v)}" for j, v in enumerate(values)]
+    return "\n".join(lines) + "\n"
 
 
 def _substituted(src: str, pairs, where: str) -> str:
@@ -443,7 +491,9 @@ def _trace_coulomb(p) -> str:
                "        rhs_stick(p, y, f, ws)\n"
                "    else:\n"
                "        rhs_slip(p, y, f, ws)\n")
-    deco = '@njit(cache=True, error_model="numpy")\n'
+    # in line: the compiler then shares the sines of the same angles between the stick's
+    # margin, projection, force and field at one state (the exact Coulomb run 2.2 -> 1.9 ms)
+    deco = '@njit(cache=True, inline="always", error_model="numpy")\n'
     return "\n\n".join(deco + part for part in out)
 
 
@@ -514,8 +564,11 @@ def specialised_kernels(p):
     body = trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n' + trace_jacobian(p)
     if n <= 2:
         for tag, tableau in _ros_tableaus():
-            body += ('\n\n@njit(cache=True, error_model="numpy")\n'
+            # in line: no call with its array arguments at each attempt (about 3 %)
+            body += ('\n\n@njit(cache=True, inline="always", error_model="numpy")\n'
                      + _ros_step_lines(p, tag, tableau))
+    for given in (False, True):
+        body += '\n\n@njit(cache=True, error_model="numpy")\n' + trace_observables(p, given)
     if code == _physics.FRICTION and law == _physics.COULOMB:
         body += "\n\n" + _coulomb_source(p)
     driver = _driver_source(n)

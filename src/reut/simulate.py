@@ -36,7 +36,7 @@ from .results import (
     classify_outcome,
     natural_period,
 )
-from .system import _check_load, as_chain, contact_mode, derived, observables, pack
+from .system import SAMPLE_NAMES, _check_load, as_chain, contact_mode, derived, observables, pack
 
 __all__ = ["simulate", "default_grid", "default_method", "LongRunWarning"]
 
@@ -392,6 +392,31 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
                 max_steps=int(max_steps))
 
 
+def _observed(run: _Run, y: np.ndarray, force) -> dict[str, np.ndarray]:
+    """The derived quantities of :func:`reut.system.observables` at the samples ``y`` (the
+    state, one row per sample), the load's magnitude ``force`` [N] where the integrator gave
+    it: for a compiled integrator by the compiled loop of its kernel module
+    (:func:`reut._codegen.trace_observables`: the same operations, in about half the time),
+    else with numpy."""
+    from . import _codegen
+    from .integrate import CompiledMethod
+
+    params = run.params
+    kern = (_codegen.specialised_kernels(params) if isinstance(run.integrator, CompiledMethod)
+            else None)
+    if kern is None:
+        n = run.links
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked by finish
+            return observables(params, y[:, :n].T, y[:, n:].T, P=force)
+    y = np.ascontiguousarray(y, dtype=float)
+    out = np.empty((len(SAMPLE_NAMES), y.shape[0]))
+    if force is None:
+        kern.observe(params, y, y.shape[0], out)
+    else:
+        kern.observe_given(params, y, y.shape[0], np.ascontiguousarray(force, dtype=float), out)
+    return dict(zip(SAMPLE_NAMES, out, strict=True))
+
+
 def finish(run: _Run, raw) -> Trajectory:
     """The :class:`Trajectory` of a prepared run from its integrator's raw solution
     (:class:`reut.integrate.RawSolution`): the samples, the derived quantities and the
@@ -423,8 +448,7 @@ def finish(run: _Run, raw) -> Trajectory:
 
     t, y, mode, force = with_final(user)
     alpha, omega = y[:, :n], y[:, n:]
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked below
-        obs = observables(params, alpha.T, omega.T, P=force)
+    obs = _observed(run, y, force)
     if t_eval is None:  # the output grid is the classification grid
         tc, yc, head_c = t, y, obs["head_y"]
     else:

@@ -193,28 +193,42 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
         else:
             P = np.asarray(P, dtype=float)
         q = np.empty_like(a)
-        phys["generalised_forces"](p, P, a, q)
-        v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0
-        hx, hy = phys["head_position"](p, a)
-        if n < 8:  # np.sum(q * w, axis=0) adds up to 7 rows in this order (at a fifth of
-            power = q[0] * w[0]  # the speed on these short rows); from 8, pairwise
-            for i in range(1, n):
-                power = power + q[i] * w[i]
-        else:
-            power = np.sum(q * w, axis=0)
-        return {
-            "P": P,
-            "v_rel": np.asarray(phys["sliding_speed"](p, a, w, v_p), dtype=float),
-            "c": np.asarray(phys["contact_distance"](p, a), dtype=float),
-            "head_x": np.asarray(hx, dtype=float),
-            "head_y": np.asarray(hy, dtype=float),
-            "power": power,
-            "energy": np.asarray(phys["kinetic_energy"](p, a, w)
-                                 + phys["elastic_energy"](p, a), dtype=float),
-            "Q": q,
-        }
+        values = sample_values(phys, p, a, w, P, q)
+        out = {name: np.asarray(v, dtype=float) for name, v in zip(SAMPLE_NAMES, values,
+                                                                    strict=True)}
+        if n >= 8:  # np.sum(q * w, axis=0) adds up to 7 rows in the order of sample_values
+            out["power"] = np.sum(q * w, axis=0)  # (at a fifth of the speed); from 8, pairwise
+        out["Q"] = q
+        return out
     finally:
         _SAMPLE_MATH.end()
+
+
+#: The quantities of :func:`sample_values`, in its order.
+SAMPLE_NAMES = ("P", "v_rel", "c", "head_x", "head_y", "power", "energy")
+
+
+def sample_values(phys: dict, p, a, w, P, q) -> tuple:
+    """The derived quantities at samples from the load's magnitude ``P`` [N], in the order of
+    :data:`SAMPLE_NAMES`: ``P``, ``v_rel`` [m/s], ``c`` [m], ``head_x``, ``head_y`` [m],
+    ``power`` [W] and ``energy`` [J] (see :func:`observables`), with the generalised forces
+    [N m] written into ``q``.
+
+    The one composition of the functions ``phys`` of :mod:`reut._physics`, for two callers:
+    :func:`observables`, with numpy on arrays of samples, and the compiled loop over the
+    samples of :func:`reut._codegen.trace_observables`, which traces it on one sample's
+    scalars (the same operations in the same order, so the same numbers). ``power`` adds the
+    rows in order (:func:`observables` sums N >= 8 rows as numpy does).
+    """
+    n = int(p[0])
+    phys["generalised_forces"](p, P, a, q)
+    v_p = p[6] if int(p[1]) == _physics.FRICTION else 0.0
+    hx, hy = phys["head_position"](p, a)
+    power = q[0] * w[0]
+    for i in range(1, n):
+        power = power + q[i] * w[i]
+    return (P, phys["sliding_speed"](p, a, w, v_p), phys["contact_distance"](p, a), hx, hy,
+            power, phys["kinetic_energy"](p, a, w) + phys["elastic_energy"](p, a))
 
 
 class _SampleMath:
