@@ -129,27 +129,28 @@ def run_rosenbrock(repeat: int) -> dict:
         col = column if eps is None else column.replace(eps=eps)
         load = FrictionReut(P0=P0)
         simulate(col, load, A0, t_end=0.01, method=method)
-        walls = []
+        walls, solves = [], []
         for _ in range(n):
             t0 = time.perf_counter()
             tr = simulate(col, load, A0, t_end=T_END, rtol=rtol, atol=ATOL * rtol / RTOL,
                           method=method)
             walls.append(time.perf_counter() - t0)
-        return statistics.median(walls), tr
+            solves.append(tr.solve_seconds)
+        return statistics.median(walls), statistics.median(solves), tr
 
-    _, ref = timed("rodas5p", 1e-11, n=1)
+    _, _, ref = timed("rodas5p", 1e-11, n=1)
     out = {"reference_amplitude_alpha1": ref.amplitude_alpha1, "reference_period": ref.period}
     for method in ("rodas5p", "rodas4"):
         for rtol in (1e-8, 1e-6):
-            sec, tr = timed(method, rtol)
+            sec, solve, tr = timed(method, rtol)
             out[f"{method}_rtol_{rtol:g}"] = {
-                "seconds": sec, "solve_seconds": tr.solve_seconds, "n_steps": tr.n_steps,
+                "seconds": sec, "solve_seconds": solve, "n_steps": tr.n_steps,
                 "outcome": tr.outcome,
                 "amplitude_error": abs(tr.amplitude_alpha1 - ref.amplitude_alpha1),
                 "period_error": abs(tr.period - ref.period)}
     for eps in (0.04, 0.01, 0.0025):
         for method in ("rodas5p", "dopri5"):
-            sec, tr = timed(method, RTOL, eps, n=max(1, repeat // 3))
+            sec, _, tr = timed(method, RTOL, eps, n=max(1, repeat // 3))
             out[f"eps_{eps:g}_{method}"] = {"seconds": sec, "n_steps": tr.n_steps}
     return out
 
@@ -162,12 +163,13 @@ def run_coulomb(repeat: int) -> dict:
     column = Column.preset("bigoni2020")
     load = FrictionReut(P0=P0, law="coulomb")
     simulate(column, load, A0, t_end=0.01)
-    walls = []
+    walls, solves = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
         tr = simulate(column, load, A0, t_end=T_END, rtol=RTOL, atol=ATOL)
         walls.append(time.perf_counter() - t0)
-    return {"seconds": statistics.median(walls), "solve_seconds": tr.solve_seconds,
+        solves.append(tr.solve_seconds)
+    return {"seconds": statistics.median(walls), "solve_seconds": statistics.median(solves),
             "n_steps": tr.n_steps, "switches": tr.switches, "stick_fraction": tr.stick_fraction,
             "amplitude_alpha1": tr.amplitude_alpha1, "period": tr.period}
 

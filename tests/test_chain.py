@@ -530,6 +530,7 @@ def test_bad_chain_files_are_one_line_and_exit_2(tmp_path, capsys, text, match):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("reut: error:")
     assert re.search(match, err), err
+    assert str(path) in err, err  # a bad value too: which file holds it
 
 
 @pytest.mark.parametrize("n, load", [

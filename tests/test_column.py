@@ -127,8 +127,9 @@ def test_from_toml_subset_and_preset(tmp_path, rig):
 def test_from_toml_errors(tmp_path, rig, text, fragment):
     f = tmp_path / "bad.toml"
     f.write_text(text)
-    with pytest.raises(ParameterError, match=fragment):
+    with pytest.raises(ParameterError, match=fragment) as info:
         Column.from_toml(f, base=rig)
+    assert str(f) in str(info.value)  # a bad value too: which file holds it
 
 
 def test_from_toml_missing_file(tmp_path):

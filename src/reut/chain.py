@@ -279,7 +279,13 @@ class Chain:
         if extra:
             raise ParameterError(f"chain file {str(path)!r}: unknown key {extra[0]!r} at top "
                                  "level; allowed: [chain], description, citation")
-        return cls.from_dict(data["chain"], where=f"chain file {str(path)!r}")
+        where = f"chain file {str(path)!r}"
+        try:
+            return cls.from_dict(data["chain"], where=where)
+        except ParameterError as exc:  # a bad value too says which file holds it
+            if str(exc).startswith(where):
+                raise
+            raise ParameterError(f"{where}: {exc}") from None
 
     @classmethod
     def from_column(cls, column) -> Chain:

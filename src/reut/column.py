@@ -270,7 +270,10 @@ class Column:
                     f"config file {str(path)!r}: preset = {preset!r} is not a name"
                 )
             base = cls.preset(preset)
-        return cls.from_dict(values, base=base)
+        try:
+            return cls.from_dict(values, base=base)
+        except ParameterError as exc:  # which file holds the bad value, not only its name
+            raise ParameterError(f"config file {str(path)!r}: {exc}") from None
 
     def replace(self, **changes: Any) -> Column:
         """Return a copy with some parameters changed (validated again).
