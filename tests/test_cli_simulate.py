@@ -21,6 +21,15 @@ def test_json_summary_has_the_issue_keys(capsys):
                 "solve_seconds"):
         assert key in doc
     assert doc["load"]["P0"] == 15.0 and doc["parameters"]["v_p"] == 0.02
+    # every physical number has its unit: the load's and the structure's too
+    units = doc["units"]
+    assert units["load"] == {"P0": "N", "R": "N", "v_p": "m/s", "mu_s": "-", "mu_d": "-",
+                             "eps": "-"}
+    assert set(units["parameters"]) == set(doc["parameters"])
+    assert units["parameters"]["k1"] == "N m/rad" and units["parameters"]["rho3"] == "kg/m"
+    for key, value in doc.items():
+        if isinstance(value, float):
+            assert key in units, key
 
 
 def test_R_and_P0_give_the_same_run(capsys):

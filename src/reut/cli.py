@@ -165,6 +165,17 @@ def column_from_args(args: argparse.Namespace):
     return column
 
 
+def parameter_units(structure) -> dict[str, str]:
+    """The unit of each entry of ``structure.to_dict()`` (a Column's parameter table, a
+    Chain's keys), for the ``units`` block of the JSON outputs."""
+    from .chain import CHAIN_KEYS, Chain
+    from .column import PARAMETERS
+
+    if isinstance(structure, Chain):
+        return {k: spec[0] for k, spec in CHAIN_KEYS.items()}
+    return {k: spec.unit for k, spec in PARAMETERS.items()}
+
+
 def finite(what: str, unit: str):
     """An argparse ``type`` accepting a finite float, with a message naming ``what``."""
 

@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .cli import add_column_options, dump_json, finite, integer, structure_from_args
+from .cli import (
+    add_column_options,
+    dump_json,
+    finite,
+    integer,
+    parameter_units,
+    structure_from_args,
+)
 
 LOAD_NAMES = ("dead", "ziegler", "contact", "reut")
 
@@ -149,7 +156,8 @@ def run_critical(args: argparse.Namespace) -> int:
     results = {name: critical_loads(column, name, P_range) for name in _loads(args)}
     limits = {name: _vanishing_damping(column, name) for name in results}
     if args.json:
-        doc = {"parameters": column.to_dict(), "units": {"P": "N"}}
+        doc = {"parameters": column.to_dict(),
+               "units": {"P": "N", "parameters": parameter_units(column)}}
         doc.update({name: r.to_dict() for name, r in results.items()})
         for name, lim in limits.items():
             if lim is not None:
@@ -249,6 +257,7 @@ def run_eig(args: argparse.Namespace) -> int:
                 "frequencies": "rad/s",
                 "frequencies_hz": "Hz",
                 "growth_rates": "1/s",
+                "parameters": parameter_units(column),
             },
         }
         doc.update({name: r.to_dict() for name, r in results.items()})

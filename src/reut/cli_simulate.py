@@ -6,7 +6,14 @@ import argparse
 import sys
 import textwrap
 
-from .cli import add_column_options, dump_json, finite, rig_from_args, structure_from_args
+from .cli import (
+    add_column_options,
+    dump_json,
+    finite,
+    parameter_units,
+    rig_from_args,
+    structure_from_args,
+)
 from .errors import ParameterError
 
 LOAD_NAMES = ("friction", "reut", "ziegler", "dead", "contact")
@@ -279,6 +286,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.json:
         doc = traj.to_dict()
         doc["parameters"] = column.to_dict()
+        doc["units"]["parameters"] = parameter_units(column)
         sys.stdout.write(dump_json(doc))
     else:
         sys.stdout.write("\n".join(_summary(column, load, traj, out)) + "\n")

@@ -401,6 +401,11 @@ _ARRAYS = ("t", "alpha", "omega", "P", "v_rel", "slip", "mode", "c", "head_x", "
 MODES: dict[int, str] = {-1: "slip-", 0: "stick", 1: "slip+"}
 
 
+#: Units of the numbers of a load's description (``Trajectory.load``, the JSON ``load``).
+LOAD_UNITS: dict[str, str] = {"P": "N", "P0": "N", "R": "N", "v_p": "m/s", "mu_s": "-",
+                              "mu_d": "-", "eps": "-"}
+
+
 def _num(x: float | None) -> float | None:
     return None if x is None else float(x)
 
@@ -627,8 +632,9 @@ class Trajectory:
                 "period": "s", "off_blade_time": "s", "final_time": "s",
                 "final_state": ", ".join(h for _, h in
                                          csv_columns(self.links)[1:1 + 2 * self.links]),
-                "solve_seconds": "s", "stick_fraction": "-", "switches": "-",
-                "friction_load_mean": "N", "friction_load_median": "N",
+                "solve_seconds": "s", "band_fraction": "-", "stick_fraction": "-",
+                "switches": "-", "friction_load_mean": "N", "friction_load_median": "N",
+                "load": {k: LOAD_UNITS[k] for k in self.load if k in LOAD_UNITS},
             },
         }
 
