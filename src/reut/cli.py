@@ -52,9 +52,11 @@ class _Parser(argparse.ArgumentParser):
         raise CLIError(f"{where}: {message}" if where else message)
 
 
-def add_column_options(parser: argparse.ArgumentParser, chain: bool = True) -> None:
+def add_column_options(parser: argparse.ArgumentParser, chain: bool | str = True) -> None:
     """Add ``--preset``, ``--config``, ``--set`` (and ``--chain`` unless ``chain`` is False)
-    to a subcommand's parser."""
+    to a subcommand's parser. ``chain="refused"``: ``--chain`` is accepted but left out of
+    the help, for a command that takes the two-link column only and says so when given a
+    chain (:func:`column_from_args`), where argparse would only call it unrecognised."""
     from .column import PARAMETERS, preset_names
 
     units = ", ".join(f"{n} [{s.unit}]" for n, s in PARAMETERS.items())
@@ -82,7 +84,8 @@ def add_column_options(parser: argparse.ArgumentParser, chain: bool = True) -> N
     g.add_argument(
         "--chain",
         metavar="FILE",
-        help="TOML file with a [chain] table of N links (lengths [m], densities [kg/m], "
+        help=argparse.SUPPRESS if chain == "refused" else
+        "TOML file with a [chain] table of N links (lengths [m], densities [kg/m], "
         "joint_masses [kg], stiffnesses [N m/rad], viscosities [N m s/rad], blade_length [m], "
         "blade_density [kg/m]) instead of the column",
     )

@@ -30,7 +30,7 @@ def register(sub) -> None:
         help="k = k1 = k2 [N m/rad] from a measured buckling load [N]",
         description="Stiffness k = k1 = k2 [N m/rad] matching a measured buckling load [N].",
     )
-    add_column_options(b)
+    add_column_options(b, chain="refused")
     b.add_argument("--P", required=True, type=finite("buckling load P", "N"), metavar="NEWTONS",
                    help="measured buckling load [N]")  # fmt: skip
     b.add_argument("--load", choices=("dead", "contact"), default="dead",
@@ -54,7 +54,7 @@ def register(sub) -> None:
             "fit failed); 2: bad input (the file, an option)."
         ),
     )
-    add_column_options(d)
+    add_column_options(d, chain="refused")
     d.add_argument("file", metavar="FILE.csv",
                    help=f"CSV text (at most {MAX_RECORD_BYTES // 2**20} MiB) with an optional "
                         "header line; time [s] and rotation [rad] columns")  # fmt: skip

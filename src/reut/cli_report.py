@@ -212,12 +212,12 @@ def register(sub) -> None:
     k = kinds.add_parser(
         "thresholds", help="Fig. 8: predicted intervals [N] and the measured loads"
     )
-    add_column_options(k)
+    add_column_options(k, chain="refused")
     _out_option(k, "thresholds.png", "figure")
     k.set_defaults(func=run_plot)
 
     k = kinds.add_parser("loop", help="work [J] of the Reut and dead forces over a closed loop")
-    add_column_options(k)
+    add_column_options(k, chain="refused")
     k.add_argument(
         "--P",
         type=finite("--P", "N"),
