@@ -328,7 +328,9 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
     max_step = _max_step(max_step)
     if (isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer)
             or not 1 <= max_steps <= MAX_STEPS):
-        raise ParameterError(f"max_steps = {max_steps!r} is out of range; allowed: an integer "
+        what = ("is out of range" if isinstance(max_steps, int | np.integer)
+                and not isinstance(max_steps, bool) else "is not an integer")
+        raise ParameterError(f"max_steps = {_brief(max_steps)} {what}; allowed: an integer "
                              f"from 1 to {MAX_STEPS:.0e} [-]")
     alpha_max = real("alpha_max", alpha_max, "rad", "positive")
     steady_fraction, tolerance, _ = classification_settings(steady_fraction, tolerance)
