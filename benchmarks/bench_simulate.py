@@ -264,8 +264,11 @@ def main(argv=None) -> int:
     print(f"  Rosenbrock methods (issue 8), whole simulate calls; reference rodas5p rtol 1e-11: "
           f"amplitude alpha1 {ros['reference_amplitude_alpha1']:.9f} rad, period "
           f"{ros['reference_period']:.9f} s")
+    def verdict(ratio, target):
+        return f"target >= {target:g}x: {'met' if ratio >= target else 'NOT met'}"
+
     for method in ("rodas5p", "rodas4"):
-        for rtol, target in ((1e-8, 12.0), (1e-6, 40.0)):
+        for rtol in (1e-8, 1e-6):
             r = ros[f"{method}_rtol_{rtol:g}"]
             line = (f"  {method:<7} rtol {rtol:g}: {r['seconds'] * 1e3:6.1f} ms (integration "
                     f"{r['solve_seconds'] * 1e3:5.1f} ms), {r['n_steps']} steps, amplitude error "
@@ -273,9 +276,12 @@ def main(argv=None) -> int:
             if c is not None:
                 ratio = c["seconds"] / r["seconds"]
                 line += f"; C / {method} {ratio:5.1f}x"
-                if method == "rodas5p":  # the default: the issue's targets
-                    line += (f" (issue 8 target >= {target:g}x: "
-                             f"{'met' if ratio >= target else 'NOT met'})")
+                if method == "rodas5p" and rtol == 1e-8:  # the default: issue 8's targets,
+                    solve = c["seconds"] / r["solve_seconds"]  # "12x (and the whole call 10x)"
+                    line += (f" the whole call (issue 8 {verdict(ratio, 10)}), {solve:5.1f}x "
+                             f"the integration (issue 8 {verdict(solve, 12)})")
+                elif method == "rodas5p":
+                    line += f" the whole call (issue 8 {verdict(ratio, 40)})"
             print(line)
     costs = ", ".join(f"eps {e:g}: rodas5p {ros[f'eps_{e:g}_rodas5p']['seconds'] * 1e3:.0f} ms "
                       f"({ros[f'eps_{e:g}_rodas5p']['n_steps']} steps), dopri5 "
