@@ -401,7 +401,7 @@ def _observed(run: _Run, y: np.ndarray, force) -> dict[str, np.ndarray]:
     (:func:`reut._codegen.trace_observables`: the same operations, in about half the time),
     else with numpy."""
     from . import _codegen
-    from .integrate import CompiledMethod
+    from .integrate import CompiledMethod, _loading
 
     params = run.params
     kern = (_codegen.specialised_kernels(params) if isinstance(run.integrator, CompiledMethod)
@@ -413,10 +413,20 @@ def _observed(run: _Run, y: np.ndarray, force) -> dict[str, np.ndarray]:
     y = np.ascontiguousarray(y, dtype=float)
     out = np.empty((len(SAMPLE_NAMES), y.shape[0]))
     if force is None:
-        kern.observe(params, y, y.shape[0], out)
+        fn, args = kern.observe, (params, y, y.shape[0], out)
     else:
-        kern.observe_given(params, y, y.shape[0], np.ascontiguousarray(force, dtype=float), out)
+        fn = kern.observe_given
+        args = (params, y, y.shape[0], np.ascontiguousarray(force, dtype=float), out)
+    if fn in _OBSERVE_LOADED:
+        fn(*args)
+    else:  # its first call loads (or compiles) it: interrupts held back meanwhile
+        _loading(fn, *args)
+        _OBSERVE_LOADED.add(fn)
     return dict(zip(SAMPLE_NAMES, out, strict=True))
+
+
+#: The compiled loops of :func:`_observed` already loaded in this process.
+_OBSERVE_LOADED: set = set()
 
 
 def finish(run: _Run, raw) -> Trajectory:

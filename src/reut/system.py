@@ -196,8 +196,8 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
         values = sample_values(phys, p, a, w, P, q)
         out = {name: np.asarray(v, dtype=float) for name, v in zip(SAMPLE_NAMES, values,
                                                                     strict=True)}
-        if n >= 8:  # np.sum(q * w, axis=0) adds up to 7 rows in the order of sample_values
-            out["power"] = np.sum(q * w, axis=0)  # (at a fifth of the speed); from 8, pairwise
+        if n >= 8:  # numpy's sum over the rows, pairwise from 8 rows; up to 7 it adds them
+            out["power"] = np.sum(q * w, axis=0)  # in sample_values' order, 5x slower
         out["Q"] = q
         return out
     finally:
@@ -217,8 +217,9 @@ def sample_values(phys: dict, p, a, w, P, q) -> tuple:
     The one composition of the functions ``phys`` of :mod:`reut._physics`, for two callers:
     :func:`observables`, with numpy on arrays of samples, and the compiled loop over the
     samples of :func:`reut._codegen.trace_observables`, which traces it on one sample's
-    scalars (the same operations in the same order, so the same numbers). ``power`` adds the
-    rows in order (:func:`observables` sums N >= 8 rows as numpy does).
+    scalars (the same operations in the same order: the same numbers where numpy's
+    transcendental functions round as the C library's, see there). ``power`` adds the rows in
+    order (:func:`observables` sums N >= 8 rows as numpy does).
     """
     n = int(p[0])
     phys["generalised_forces"](p, P, a, q)
