@@ -317,11 +317,26 @@ def test_compiled_derived_quantities_are_the_numpy_ones(rig, load, exact):
     p = sim.prepare(rig, load, (-0.2, -0.2), t_end=1.0).params
     ref = observables(p, tr.alpha.T, tr.omega.T, P=tr.P if tr.stick_time is not None else None)
     for name in SAMPLE_NAMES:
+        assert getattr(tr, name).shape == ref[name].shape == tr.t.shape, name
         if exact:
             np.testing.assert_array_equal(getattr(tr, name), ref[name], err_msg=name)
         else:
             np.testing.assert_allclose(getattr(tr, name), ref[name], rtol=1e-14,
                                        atol=1e-14 * np.max(np.abs(ref[name])), err_msg=name)
+
+
+def test_a_one_link_chain_has_one_derived_value_per_sample_with_any_method(tmp_path):
+    """The sliding speed of one link is v_p alone (no angle in it): numpy's observables gave
+    it as one number, so that a one-link run by scipy's methods had a 0-d v_rel and its CSV
+    failed; every method now gives one value per sample."""
+    from reut import Chain
+
+    chain = Chain(lengths=(0.2,), densities=(0.3,), stiffnesses=(0.5,), blade_length=0.1)
+    for method in ("dopri5", "scipy-RK45"):
+        tr = simulate(chain, Dead(0.1), (0.1,), t_end=0.2, method=method)
+        for name in ("v_rel", "slip", "mode", "P", "c", "power", "energy"):
+            assert getattr(tr, name).shape == tr.t.shape, (method, name)
+        tr.write_csv(tmp_path / f"{method}.csv")
 
 
 def test_ideal_load_v_rel_is_catzone_in_the_fixed_frame(rig):

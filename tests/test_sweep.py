@@ -730,8 +730,10 @@ def test_fork_server_warm_up_loads_the_kernel_and_never_fails():
     p = pack(Column.preset("bigoni2020"), FrictionReut(P0=15.0))
     _forkserver.warm_kernels(json.dumps({"params": [float(x) for x in p], "method": "rodas5p",
                                          "off_blade": True, "alpha_max": 3.0}))
-    key = (_codegen.specialised_kernels(p), "integrate_batch", Rodas5P)
-    assert key in CompiledMethod._loaded_kernels
+    kern = _codegen.specialised_kernels(p)
+    assert (kern, "integrate_batch", Rodas5P) in CompiledMethod._loaded_kernels
+    # and the derived arrays' loop of each point's finish
+    assert kern.observe in sys.modules["reut.simulate"]._OBSERVE_LOADED
     assert not any(t.name == "reut-warm" for t in threading.enumerate())  # it ended
 
 

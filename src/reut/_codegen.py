@@ -39,7 +39,8 @@ from pathlib import Path
 
 from . import _physics
 
-__all__ = ["MAX_LINKS", "trace_rhs", "trace_jacobian", "specialised_kernels"]
+__all__ = ["MAX_LINKS", "trace_rhs", "trace_jacobian", "trace_observables",
+           "specialised_kernels"]
 
 #: Largest number of links given a specialised kernel.
 MAX_LINKS = 4
@@ -491,10 +492,14 @@ def _trace_coulomb(p) -> str:
                "        rhs_stick(p, y, f, ws)\n"
                "    else:\n"
                "        rhs_slip(p, y, f, ws)\n")
-    # in line: the compiler then shares the sines of the same angles between the stick's
-    # margin, projection, force and field at one state (the exact Coulomb run 2.2 -> 1.9 ms)
-    deco = '@njit(cache=True, inline="always", error_model="numpy")\n'
-    return "\n\n".join(deco + part for part in out)
+    # the stick's margin, force and projection in line: the compiler then shares the sines of
+    # the same angles between them at one state (the exact Coulomb run's kernel 2.2 -> 1.9 ms);
+    # the fields are not (in line in every stage they doubled the first compile)
+    deco = '@njit(cache=True, error_model="numpy")\n'
+    inline = '@njit(cache=True, inline="always", error_model="numpy")\n'
+    return "\n\n".join((inline if "_c(p, y, f, ws)" in part.split("\n", 1)[0]
+                          and not part.startswith("def rhs_c") else deco) + part
+                         for part in out)
 
 
 def _coulomb_source(p) -> str:
@@ -549,7 +554,8 @@ def _driver_source(n: int) -> str:
 
 
 def specialised_kernels(p):
-    """The module with ``integrate`` and ``rhs_special`` for ``p``'s N, load and law, or None.
+    """The module with ``integrate`` and ``rhs_special`` for ``p``'s N, load and law (and
+    the loops ``observe``, ``observe_given`` of :func:`trace_observables`), or None.
 
     None when N > :data:`MAX_LINKS` or no cache folder can be written.
     """
@@ -564,8 +570,7 @@ def specialised_kernels(p):
     body = trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n' + trace_jacobian(p)
     if n <= 2:
         for tag, tableau in _ros_tableaus():
-            # in line: no call with its array arguments at each attempt (about 3 %)
-            body += ('\n\n@njit(cache=True, inline="always", error_model="numpy")\n'
+            body += ('\n\n@njit(cache=True, error_model="numpy")\n'
                      + _ros_step_lines(p, tag, tableau))
     for given in (False, True):
         body += '\n\n@njit(cache=True, error_model="numpy")\n' + trace_observables(p, given)

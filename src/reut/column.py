@@ -269,8 +269,9 @@ class Column:
                 raise ParameterError(
                     f"config file {str(path)!r}: preset = {preset!r} is not a name"
                 )
-            base = cls.preset(preset)
         try:
+            if preset is not None:
+                base = cls.preset(preset)
             return cls.from_dict(values, base=base)
         except ParameterError as exc:  # which file holds the bad value, not only its name
             raise ParameterError(f"config file {str(path)!r}: {exc}") from None

@@ -397,19 +397,48 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
 def _observed(run: _Run, y: np.ndarray, force) -> dict[str, np.ndarray]:
     """The derived quantities of :func:`reut.system.observables` at the samples ``y`` (the
     state, one row per sample), the load's magnitude ``force`` [N] where the integrator gave
-    it: for a compiled integrator by the compiled loop of its kernel module
-    (:func:`reut._codegen.trace_observables`: the same operations, in about half the time),
-    else with numpy."""
-    from . import _codegen
-    from .integrate import CompiledMethod, _loading
+    it: for a compiled integrator by :func:`compiled_observables` where its kernel module
+    exists (N <= 4 and a cache folder), else with numpy."""
+    from .integrate import CompiledMethod
 
-    params = run.params
-    kern = (_codegen.specialised_kernels(params) if isinstance(run.integrator, CompiledMethod)
-            else None)
+    if isinstance(run.integrator, CompiledMethod):
+        out = compiled_observables(run.params, y, force)
+        if out is not None:
+            return out
+    n = run.links
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked by finish
+        return observables(run.params, y[:, :n].T, y[:, n:].T, P=force)
+
+
+def compiled_observables(params: np.ndarray, y: np.ndarray,
+                         force: np.ndarray | None = None) -> dict[str, np.ndarray] | None:
+    """The quantities of :data:`reut.system.SAMPLE_NAMES` at the samples ``y`` by the compiled
+    loop of the kernel module of ``params``' kind (:func:`reut._codegen.trace_observables`:
+    the operations of :func:`reut.system.observables`, in about half its time); None where
+    that kind has no kernel module.
+
+    Parameters
+    ----------
+    params : ndarray
+        Parameter vector (:func:`reut.system.pack`).
+    y : ndarray, shape (n, 2N)
+        The state at each sample [rad, rad/s].
+    force : ndarray, shape (n,), optional
+        The load's magnitude at the samples [N] where the integrator gives it (the exact
+        Coulomb law); default :func:`reut._physics.load_value`.
+
+    Returns
+    -------
+    dict or None
+        Name -> values at the samples (P [N], v_rel [m/s], c [m], head_x, head_y [m], power
+        [W], energy [J]).
+    """
+    from . import _codegen
+    from .integrate import _loading
+
+    kern = _codegen.specialised_kernels(params)
     if kern is None:
-        n = run.links
-        with np.errstate(over="ignore", invalid="ignore"):  # overflow is checked by finish
-            return observables(params, y[:, :n].T, y[:, n:].T, P=force)
+        return None
     y = np.ascontiguousarray(y, dtype=float)
     out = np.empty((len(SAMPLE_NAMES), y.shape[0]))
     if force is None:
@@ -425,7 +454,7 @@ def _observed(run: _Run, y: np.ndarray, force) -> dict[str, np.ndarray]:
     return dict(zip(SAMPLE_NAMES, out, strict=True))
 
 
-#: The compiled loops of :func:`_observed` already loaded in this process.
+#: The compiled loops of :func:`compiled_observables` already loaded in this process.
 _OBSERVE_LOADED: set = set()
 
 

@@ -182,7 +182,6 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
         ``energy`` (kinetic plus elastic) [J], ``Q`` (generalised forces, shape (N, n))
         [N m].
     """
-    n = int(p[0])
     a = np.asarray(alpha, dtype=float)
     w = np.asarray(omega, dtype=float)
     phys = _sample_physics()
@@ -194,10 +193,13 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
             P = np.asarray(P, dtype=float)
         q = np.empty_like(a)
         values = sample_values(phys, p, a, w, P, q)
-        out = {name: np.asarray(v, dtype=float) for name, v in zip(SAMPLE_NAMES, values,
-                                                                    strict=True)}
-        if n >= 8:  # numpy's sum over the rows, pairwise from 8 rows; up to 7 it adds them
-            out["power"] = np.sum(q * w, axis=0)  # in sample_values' order, 5x slower
+        shape = a.shape[1:]
+        out = {}
+        for name, v in zip(SAMPLE_NAMES, values, strict=True):
+            v = np.asarray(v, dtype=float)
+            # one value per sample: a quantity that does not depend on every angle (the
+            # sliding speed of a one-link chain is v_p) is a scalar here
+            out[name] = v if v.shape == shape else np.broadcast_to(v, shape).copy()
         out["Q"] = q
         return out
     finally:
@@ -218,8 +220,9 @@ def sample_values(phys: dict, p, a, w, P, q) -> tuple:
     :func:`observables`, with numpy on arrays of samples, and the compiled loop over the
     samples of :func:`reut._codegen.trace_observables`, which traces it on one sample's
     scalars (the same operations in the same order: the same numbers where numpy's
-    transcendental functions round as the C library's, see there). ``power`` adds the rows in
-    order (:func:`observables` sums N >= 8 rows as numpy does).
+    transcendental functions round as the C library's, see there). ``power`` adds the links'
+    terms in order (as ``np.sum(q * w, axis=0)`` does, but for a single sample of N >= 9
+    links, which numpy sums pairwise).
     """
     n = int(p[0])
     phys["generalised_forces"](p, P, a, q)
