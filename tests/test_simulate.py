@@ -316,6 +316,12 @@ def test_compiled_derived_quantities_are_the_numpy_ones(rig, load, exact):
     tr = simulate(rig, load, (-0.2, -0.2), t_end=1.0)
     p = sim.prepare(rig, load, (-0.2, -0.2), t_end=1.0).params
     ref = observables(p, tr.alpha.T, tr.omega.T, P=tr.P if tr.stick_time is not None else None)
+    # bit for bit where numpy's sin and cos round as the C library's (which the compiled loop
+    # calls, as Python's math does) on these angles; a numpy with other routines: to 1e-14
+    angles = np.concatenate([tr.alpha.ravel(), tr.alpha[:, 0] - tr.alpha[:, 1]])
+    libm = [f(x) for x in angles.tolist() for f in (math.sin, math.cos)]
+    exact = exact and np.array_equal(np.stack([np.sin(angles), np.cos(angles)], 1).ravel(),
+                                     libm)
     for name in SAMPLE_NAMES:
         assert getattr(tr, name).shape == ref[name].shape == tr.t.shape, name
         if exact:
