@@ -188,7 +188,7 @@ def observables(p: np.ndarray, alpha: np.ndarray, omega: np.ndarray,
     _SAMPLE_MATH.begin()
     try:
         if P is None:
-            P = np.asarray(phys["load_value"](p, a, w), dtype=float) * np.ones(a.shape[1:])
+            P = np.asarray(phys["load_value"](p, a, w), dtype=float)  # broadcast below
         else:
             P = np.asarray(P, dtype=float)
         q = np.empty_like(a)
