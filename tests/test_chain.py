@@ -561,6 +561,13 @@ def test_generated_kernels_are_bit_identical_to_the_generic_one(n, load):
     f = np.empty(2 * n)
     special.rhs_special(p, y0 + 0.1, f, np.empty(0))
     np.testing.assert_array_equal(f, _kernels.rhs_array(y0 + 0.1, p))
+    # the field and its Jacobian traced on one tape: the numbers of the two traced apart
+    f2, jac, jac2 = np.empty(2 * n), np.empty(4 * n * n), np.empty(4 * n * n)
+    special.rhs_jacobian_special(p, y0 + 0.1, f2, jac2, np.empty(0))
+    special.jacobian_special(p, y0 + 0.1, jac, np.empty(0))
+    np.testing.assert_array_equal(f2, f)
+    np.testing.assert_array_equal(jac2, jac)
+    np.testing.assert_array_equal(jac, _kernels.jacobian_array(y0 + 0.1, p).ravel())
 
 
 def test_routh_hurwitz_for_chains(rig):

@@ -167,3 +167,66 @@ def _physics_ws():
     from reut import _physics
 
     return _physics.workspace_size(2)
+
+
+def _same_raw(a, b) -> bool:
+    """Two raw solutions with the same numbers (bit for bit) and counts (not the wall time)."""
+    return (a.status == b.status and a.t_final == b.t_final
+            and np.array_equal(a.t, b.t) and np.array_equal(a.y, b.y)
+            and np.array_equal(a.y_final, b.y_final)
+            and (a.n_steps, a.n_rejected, a.n_rhs, a.n_band)
+            == (b.n_steps, b.n_rejected, b.n_rhs, b.n_band))
+
+
+@pytest.mark.parametrize("method", ["rodas5p", "rodas4"])
+@pytest.mark.parametrize(("stops", "end"), [
+    ({}, "off_blade"),
+    ({"max_steps": 1500}, "max_steps"),
+    ({"alpha_max": 0.3}, "angle_limit"),
+    ({"max_step": 1e-4, "max_steps": 20_000}, "max_steps"),
+])
+def test_the_two_lane_batch_gives_each_run_as_alone(method, stops, end):
+    """A batch runs two problems at a time in lockstep (reut._kernels.integrate_batch_lanes,
+    with the two steps interleaved in the two-link kernels): each run's output, final state,
+    status and counts equal the run alone bit for bit, with an odd number of runs (a lane
+    idle at the end), runs of very different lengths, and every way a run ends."""
+    column = reut.Column.preset("bigoni2020")
+    integrator = get_integrator(method)
+    loads = (1.0, 15.0, 60.0, 200.0, 8.0)
+    states = ((-0.2, -0.2, 0.0, 0.0), (-0.2, -0.2, 0.0, 0.0), (0.3, -0.1, 0.5, 0.0),
+              (-0.2, -0.2, 0.0, 0.0), (0.1, 0.05, -0.2, 0.3))
+    alpha_max = stops.get("alpha_max", np.pi)
+    problems = [reut.integrate.Problem(
+        params=reut.system.pack(column, reut.FrictionReut(P0=P0)), y0=np.array(y0),
+        t_end=3.0, off_blade=True, alpha_max=alpha_max)
+        for P0, y0 in zip(loads, states, strict=True)]
+    t_eval = np.linspace(0.0, 3.0, 301)
+    kw = dict(rtol=1e-8, atol=1e-10, max_step=stops.get("max_step", np.inf),
+              max_steps=stops.get("max_steps", 100_000_000))
+    batch = integrator.integrate_batch(problems, t_eval, **kw)
+    alone = [integrator.integrate(pb, t_eval, **kw) for pb in problems]
+    ends = {raw.status for raw in alone}
+    assert end in ends and len(ends) >= 2  # runs ended in other ways beside
+    for one, other in zip(batch, alone, strict=True):
+        assert _same_raw(one, other)
+    first = integrator.integrate_batch(problems[:1], t_eval, **kw)  # one run: a lane idle
+    assert _same_raw(first[0], alone[0])
+
+
+def test_the_two_lane_batch_stops_as_the_one_run_batch():
+    """Interrupted before it starts (Ctrl-C), the two-lane batch returns what the batch of
+    single runs returns: every run INTERRUPTED, nothing computed."""
+    from reut import _codegen, _kernels
+
+    column = reut.Column.preset("bigoni2020")
+    Ps = np.array([reut.system.pack(column, reut.FrictionReut(P0=P0)) for P0 in (5.0, 15.0, 30.0)])
+    Y0 = np.tile([-0.2, -0.2, 0.0, 0.0], (3, 1))
+    kern = _codegen.specialised_kernels(Ps[0])
+    args = (Y0, 1.0, Ps, 1e-8, 1e-10, np.linspace(0.0, 1.0, 11), 0.0, np.inf, 10**8, True,
+            np.pi, *Rodas5P.driver_arguments(), np.ones(1, np.int64))
+    lanes = Rodas5P.driver(kern, "integrate_batch")(*args)
+    single = _kernels.integrate_batch(*args)
+    assert lanes[0].tolist() == single[0].tolist() == [_kernels.INTERRUPTED] * 3
+    for a, b in zip(lanes[1:], single[1:], strict=True):
+        if a.ndim < 3:  # the samples (none written) aside
+            assert np.array_equal(a, b)

@@ -255,6 +255,26 @@ def trace_jacobian(p) -> str:
                                  "The Jacobian")
 
 
+def trace_rhs_jacobian(p) -> str:
+    """Source of ``rhs_jacobian_special(p, y, f, jac, ws)``: :func:`reut._physics.rhs_jacobian`
+    traced on one tape, so that the field and its Jacobian share every call of a pure function
+    of the same values (the sines and cosines); the same numbers as :func:`trace_rhs` and
+    :func:`trace_jacobian` (tested)."""
+    n = int(p[0])
+    tape = _Tape()
+    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
+    f, jac = [None] * (2 * n), [None] * (4 * n * n)
+    _traced_physics()["rhs_jacobian"](_Params(tape, p), ys, f, jac,
+                                      [None] * _physics.workspace_size(n))
+    head = ["def rhs_jacobian_special(p, y, f, jac, ws):",
+            f'    """The vector field and its Jacobian for N = {n}, load code {int(p[1])}, law '
+            f'{int(p[8])}."""']
+    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
+    tail = ([f"    f[{i}] = {_arg(v)}" for i, v in enumerate(f)]
+            + [f"    jac[{i}] = {_arg(v)}" for i, v in enumerate(jac)])
+    return "\n".join(head + tape.lines + tail) + "\n"
+
+
 def trace_observables(p, given: bool) -> str:
     """Source of ``observe(p, y, count, out)`` (``given``: ``observe_given(p, y, count, P_in,
     out)``): :func:`reut.system.sample_values` traced for ``p``'s N, load and law, in a loop
@@ -438,8 +458,10 @@ def _ros_step_lines(p, tag: int, tableau) -> str:
 
 def _ros_drivers(n: int, driver: str) -> str:
     """The drivers ``integrate_t{tag}`` and ``integrate_batch_t{tag}`` of each method with a
-    straight-line step (N <= 2): the source of ``integrate`` and ``integrate_batch`` with the
-    generic Rosenbrock step replaced by a direct call of ``ros_step_t{tag}``.
+    straight-line step (N <= 2): the source of ``integrate`` with the generic Rosenbrock step
+    replaced by a direct call of ``ros_step_t{tag}``, and that of ``integrate_batch_lanes``
+    (two runs in lockstep) with the two lanes' step ``ros_step2_t{tag}``
+    (:func:`interleaved_step`).
 
     One driver per method, chosen in Python (:meth:`reut.integrate.CompiledMethod.driver`),
     instead of a branch on the tag inside one driver: numba keeps the reference counts of the
@@ -448,16 +470,92 @@ def _ros_drivers(n: int, driver: str) -> str:
     steps and the same numbers)."""
     if n > 2:
         return ""
-    start = driver.index("@njit(cache=True, error_model=\"numpy\", nogil=True)\ndef integrate(")
-    end = driver.index("@njit", driver.index("def integrate_batch("))
-    base = driver[start:end]
+    head = "@njit(cache=True, error_model=\"numpy\", nogil=True)\n"
+    single = driver[driver.index(head + "def integrate("):
+                    driver.index(head + "def integrate_batch(")]
+    start = driver.index(head + "def integrate_batch_lanes(")
+    lanes = driver[start:driver.index("@njit", start + len(head))]
     out = []
     for tag, _ in _ros_tableaus():
-        out.append(_substituted(base, (("err = ros_step(", f"err = ros_step_t{tag}("),
-                                       ("def integrate(", f"def integrate_t{tag}("),
-                                       ("def integrate_batch(", f"def integrate_batch_t{tag}("),
-                                       ("= integrate(", f"= integrate_t{tag}(")), "driver"))
+        out.append(_substituted(single, (("err = ros_step(", f"err = ros_step_t{tag}("),
+                                         ("def integrate(", f"def integrate_t{tag}(")),
+                                "driver"))
+        out.append(_substituted(unrolled_lanes(lanes), (("= ros_step2(", f"= ros_step2_t{tag}("),
+                                        ("def integrate_batch_lanes(",
+                                         f"def integrate_batch_t{tag}(")), "lanes driver"))
     return "\n\n".join(out)
+
+
+#: The arrays of :func:`reut._kernels.integrate_batch_lanes` whose row ``L`` is lane ``L``'s.
+_LANE_ROWS = ("PL", "Y", "F", "YN", "JAC", "QQ")
+
+
+def unrolled_lanes(src: str) -> str:
+    """The source of :func:`reut._kernels.integrate_batch_lanes` with each of its loops over
+    the lanes (``for L in range(LANES):`` in the main loop) written out once per lane: the
+    lane's rows named once before the loop (``Y_0 = Y[0]``), ``Y[L]`` written ``Y_0`` and
+    ``x[L]`` written ``x[0]``. The same operations in the same order (the loops have no
+    ``continue`` or ``break`` of their own), without numba's reference counts of a row taken
+    in the loop."""
+    import re
+
+    from ._kernels import LANES
+
+    lines = src.split("\n")
+    loop = "        for L in range(LANES):"
+    out, i = [], 0
+    while i < len(lines):
+        ln = lines[i]
+        if ln == "    while True:":  # the main loop: the rows named before it
+            out += [f"    {name}_{k} = {name}[{k}]" for name in _LANE_ROWS for k in range(LANES)]
+        if not ln.startswith(loop):
+            out.append(ln)
+            i += 1
+            continue
+        j = i + 1
+        while j < len(lines) and (not lines[j].strip() or lines[j].startswith(" " * 12)):
+            j += 1
+        body = lines[i + 1:j]
+        for k in range(LANES):
+            for b in body:
+                b = re.sub(rf"\b({'|'.join(_LANE_ROWS)})\[L\]", rf"\1_{k}", b[4:])
+                out.append(re.sub(r"\bL\b", str(k), b.replace("[L]", f"[{k}]")))
+        i = j
+    text = "\n".join(out)
+    if re.search(r"\bL\b", text.split('"""', 2)[-1]):  # pragma: no cover - a changed source
+        raise RuntimeError("reut._codegen: a lane index is left in the unrolled lanes driver")
+    return text
+
+
+def interleaved_step(single: str, tag: int) -> str:
+    """Source of ``ros_step2_t{tag}``, the two lanes' step of :func:`reut._kernels.
+    integrate_batch_lanes`, from that of ``ros_step_t{tag}`` (:func:`_ros_step_lines`).
+
+    Each lane's lines are the single step's, renamed to its rows (``y[i]`` is ``Y[L, i]``,
+    ``p[k]`` is ``PL[L, k]``, ``h`` is ``h{L}``, temporaries ``t{j}_{L}``), so that each
+    lane computes the very numbers of the single step; the two lists are interleaved line by
+    line, so that the compiler and the processor find the two independent chains of
+    operations side by side. Returns ``(err0, err1)``."""
+    import re
+
+    lines = single.rstrip("\n").split("\n")
+    body = "\n".join(ln for ln in lines[2:] if not ln.startswith("    return "))
+    ret = next(ln for ln in lines if ln.startswith("    return "))[len("    return "):]
+    rows = (("p", "PL"), ("y", "Y"), ("f", "F"), ("jac", "JAC"), ("y_new", "YN"), ("Q", "QQ"))
+
+    def lane(text: str, k: int) -> str:  # on the whole text at once: one pass per pattern
+        text = re.sub(r"\bt(\d+)\b", rf"t\1_{k}", text)
+        for old, new in rows:
+            text = re.sub(rf"\b{old}\[", f"{new}[{k}, ", text)
+        return re.sub(r"\bh\b", f"h{k}", text)
+
+    mixed = [ln for pair in zip(lane(body, 0).split("\n"), lane(body, 1).split("\n"),
+                                strict=True) for ln in pair]
+    head = (f"def ros_step2_t{tag}(PL, Y, F, h0, h1, JAC, YN, QQ, a, mb, c, e, d, gamma, W, "
+            "piv, U, y_tmp, ws, rtol, atol):\n"
+            f'    """The steps of ros_step_t{tag} for two lanes, interleaved (see '
+            'reut._codegen.interleaved_step)."""\n')
+    return head + "\n".join(mixed) + f"\n    return {lane(ret, 0)}, {lane(ret, 1)}\n"
 
 
 def _trace_coulomb(p) -> str:
@@ -544,11 +642,14 @@ def _driver_source(n: int) -> str:
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
              "_dense_coefficients", "_dense", "margin", "_first_step", "integrate",
-             "integrate_batch", "_variational_rhs", "variational_flow"]
+             "integrate_batch", "ros_step2", "integrate_batch_lanes", "_variational_rhs",
+             "variational_flow"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
     return _substituted("\n\n".join(parts), (
         ("_physics.rhs(", "rhs_special("), ("_physics.jacobian(", "jacobian_special("),
-        ("    n = int(p[0])\n", f"    n = {n}\n"), ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
+        ("_physics.rhs_jacobian(", "rhs_jacobian_special("),
+        ("    n = int(p[0])\n", f"    n = {n}\n"), ("    n = int(Ps[0, 0])\n", f"    n = {n}\n"),
+        ("    m = y.shape[0]\n", f"    m = {2 * n}\n"),
         ("    m = Q.shape[0]\n", f"    m = {2 * n}\n"),
         ("    for i in range(Q.shape[0]):\n", f"    for i in range({2 * n}):\n")), "driver")
 
@@ -567,11 +668,15 @@ def specialised_kernels(p):
         return _MODULES[key]
     from . import _kernels
 
-    body = trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n' + trace_jacobian(p)
+    body = (trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
+            + trace_jacobian(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
+            + trace_rhs_jacobian(p))
     if n <= 2:
         for tag, tableau in _ros_tableaus():
-            body += ('\n\n@njit(cache=True, error_model="numpy")\n'
-                     + _ros_step_lines(p, tag, tableau))
+            step = _ros_step_lines(p, tag, tableau)
+            body += ('\n\n@njit(cache=True, error_model="numpy")\n' + step
+                     + '\n\n@njit(cache=True, error_model="numpy")\n'
+                     + interleaved_step(step, tag))
     for given in (False, True):
         body += '\n\n@njit(cache=True, error_model="numpy")\n' + trace_observables(p, given)
     if code == _physics.FRICTION and law == _physics.COULOMB:
@@ -583,7 +688,7 @@ def specialised_kernels(p):
             "from reut import _physics  # noqa: F401\n"
             "from reut._kernels import (ANGLE_LIMIT, COMPLETED, INTERRUPTED, MAX_STEPS,  # noqa\n"
             "    NON_FINITE, OFF_BLADE, STEP_TOO_SMALL, _MAX_FACTOR, _MIN_FACTOR, _SAFETY,\n"
-            "    _A, _B, _E)\n\n\n"
+            "    _A, _B, _E, LANES)\n\n\n"
             '@njit(cache=True, inline="always", error_model="numpy")\n' + body + "\n\n"
             + driver + "\n\n" + _ros_drivers(n, driver) + "\n")
     digest = hashlib.sha256((text + inspect.getsource(_physics)
@@ -600,6 +705,12 @@ def specialised_kernels(p):
                 tmp = folder / f".{name}.{os.getpid()}.tmp"
                 tmp.write_text(text)
                 os.replace(tmp, path)
+            if not os.path.isfile(importlib.util.cache_from_source(os.fspath(path))):
+                # its bytecode, written even where Python writes none (PYTHONDONTWRITEBYTECODE):
+                # compiling the module's source took each process about 0.1 s
+                import py_compile
+
+                py_compile.compile(os.fspath(path), doraise=False)
             spec = importlib.util.spec_from_file_location(name, path)
             module = importlib.util.module_from_spec(spec)
             sys.modules[name] = module

@@ -76,9 +76,9 @@ for _name in ("sliding_speed", "friction_mu", "load_value", "generalised_forces"
     register_jitable(error_model="numpy", inline="always")(getattr(_physics, _name))
 for _name in ("forces_dead", "forces_ziegler", "forces_contact", "forces_reut",
               "contact_distance", "rhs", "friction_dmu", "force_jacobian",
-              "jacobian", "hinge_entry", "max_abs_angle", "head_position", "joint_position",
-              "workspace_size", "motion", "sliding_acceleration", "stick_force",
-              "project_stick", "stick_margin", "stick_terms"):
+              "jacobian", "rhs_jacobian", "hinge_entry", "max_abs_angle", "head_position",
+              "joint_position", "workspace_size", "motion", "sliding_acceleration",
+              "stick_force", "project_stick", "stick_margin", "stick_terms"):
     register_jitable(error_model="numpy")(getattr(_physics, _name))
 
 #: Kernel status codes (named in :data:`reut.integrate.STATUSES`).
@@ -540,7 +540,10 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
             y_out[k_out, i] = y[i]
         k_out += 1
 
-    _physics.rhs(p, y, f, ws)
+    if R is None:
+        _physics.rhs(p, y, f, ws)
+    else:  # and the Jacobian of the first step (each next one's at the accepted point)
+        _physics.rhs_jacobian(p, y, f, jac, ws)
     n_rhs += 1
 
     h_abs = _first_step(p, y, f, t_end, rtol, atol, first_step, order, y_tmp, g, ws)
@@ -566,9 +569,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         rejected = False
         h = 0.0
         t_new = t
-        if R is not None:  # one Jacobian per step, kept through its rejected attempts
-            _physics.jacobian(p, y, jac, ws)
-        while not accepted:
+        while not accepted:  # a Rosenbrock step keeps its Jacobian through its retries
             if h_abs < min_step:
                 status = NON_FINITE if nan_seen else STEP_TOO_SMALL
                 break
@@ -656,8 +657,8 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         t = t_new
         for i in range(m):
             y[i] = y_new[i]
-        if R is not None:  # no FSAL: f at the new point
-            _physics.rhs(p, y, f, ws)
+        if R is not None:  # no FSAL: f at the new point, and the next step's Jacobian
+            _physics.rhs_jacobian(p, y, f, jac, ws)
             n_rhs += 1
         else:
             for i in range(m):
@@ -1028,6 +1029,249 @@ def integrate_coulomb_batch(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_s
         load_final[k] = lf
     return (status, t_fin, y_fin, y_out, n_out, counts, mode_out, load_out, stick_time,
             mode_final, load_final)
+
+
+# -- two runs at a time: the sweeps' Rosenbrock batch driver ----------------------------------
+#: Runs a Rosenbrock batch advances side by side (:func:`integrate_batch_lanes`).
+LANES = 2
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def ros_step2(PL, Y, F, h0, h1, JAC, YN, QQ, a, mb, c, e, d, gamma, W, piv, U, y_tmp, ws,
+              rtol, atol):
+    """:func:`ros_step` for the two lanes of :func:`integrate_batch_lanes` (row ``L`` of each
+    array is lane ``L``'s): ``(err0, err1)``. Here one after the other; the two-link kernel
+    modules replace it with the two steps' straight-line code interleaved line by line
+    (:func:`reut._codegen.interleaved_step`), whose two independent chains of operations the
+    processor runs side by side."""
+    e0 = ros_step(PL[0], Y[0], F[0], h0, JAC[0], a, mb, c, e, d, gamma, W, piv, U, YN[0],
+                  y_tmp, QQ[0], ws, rtol, atol)
+    e1 = ros_step(PL[1], Y[1], F[1], h1, JAC[1], a, mb, c, e, d, gamma, W, piv, U, YN[1],
+                  y_tmp, QQ[1], ws, rtol, atol)
+    return e0, e1
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_step, max_steps,
+                          off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop):
+    """:func:`integrate_batch` for a Rosenbrock method, :data:`LANES` runs at a time.
+
+    Each run takes the steps :func:`integrate` takes, with the same numbers: the same
+    Jacobian, step, controller, events, output and counts, in the same order. What differs
+    is the schedule: each turn of the loop makes one step attempt in every lane, and a lane
+    whose run ends takes the batch's next run. In the two-link kernel modules the two
+    attempts are one straight-line function of both (:func:`ros_step2`), so that the
+    processor fills the latency of one run's chain of dependent operations (the stages of a
+    step follow one another) with the other's, and the loops over the lanes are unrolled
+    (:func:`reut._codegen.unrolled_lanes`): a row ``Y[L]`` taken inside the loop costs two
+    atomic reference counts each time (numba's), which took a sixth of the time and kept the
+    lanes from overlapping. The results equal :func:`integrate_batch`'s bit for bit (tested),
+    so that a sweep's point is :func:`reut.simulate`'s run.
+
+    In a loop over the lanes (``for L in range(LANES):``), a lane's arrays are named only as
+    ``NAME[L]`` (``PL``, ``Y``, ``F``, ``YN``, ``JAC``, ``QQ``) and its numbers as ``x[L]``,
+    and nothing leaves the loop early (no ``continue``, no ``break``): the form the unrolling
+    takes.
+
+    Arguments and returns as :func:`integrate_batch` (a Rosenbrock method: ``R`` given).
+    """
+    runs = Y0.shape[0]
+    width = Y0.shape[1]
+    n = int(Ps[0, 0])
+    m = 2 * n
+    ns = B.shape[0]
+    exponent = -1.0 / (order + 1.0)
+    n_eval = t_eval.shape[0]
+    status = np.full(runs, INTERRUPTED, dtype=np.int64)
+    t_fin = np.zeros(runs)
+    y_fin = Y0.copy()
+    y_out = np.empty((runs, n_eval, width))
+    n_out = np.zeros(runs, dtype=np.int64)
+    counts = np.zeros((runs, 4), dtype=np.int64)
+    # each lane's arrays (rows) and numbers; a lane without a run computes on its last
+    # numbers (or these zeros) in the two lanes' step, and nothing reads them
+    PL = np.zeros((LANES, Ps.shape[1]))
+    Y = np.zeros((LANES, m))
+    F = np.zeros((LANES, m))
+    YN = np.zeros((LANES, m))
+    JAC = np.zeros((LANES, m * m))
+    QQ = np.zeros((LANES, m, P.shape[0] + 1))
+    run = np.full(LANES, -1, dtype=np.int64)  # the run in each lane; -1: none
+    st = np.zeros(LANES, dtype=np.int64)
+    tt = np.zeros(LANES)
+    hh = np.zeros(LANES)
+    h_abs = np.zeros(LANES)
+    t_new = np.zeros(LANES)
+    min_step = np.zeros(LANES)
+    errs = np.zeros(LANES)
+    k_out = np.zeros(LANES, dtype=np.int64)
+    n_acc = np.zeros(LANES, dtype=np.int64)
+    n_rej = np.zeros(LANES, dtype=np.int64)
+    n_rhs = np.zeros(LANES, dtype=np.int64)
+    n_band = np.zeros(LANES, dtype=np.int64)
+    g_old0 = np.zeros(LANES)
+    g_old1 = np.zeros(LANES)
+    nan_seen = np.zeros(LANES, dtype=np.bool_)
+    rejected = np.zeros(LANES, dtype=np.bool_)
+    fresh = np.zeros(LANES, dtype=np.bool_)  # at the start of a step (else retrying one)
+    ready = np.zeros(LANES, dtype=np.bool_)  # with an attempt to make this turn
+    W = np.empty((m, m))  # scratch of the generic step (the straight-line ones need none)
+    piv = np.empty(m, dtype=np.int64)
+    U = np.empty((ns + 1, m))
+    y_tmp = np.empty(m)
+    y_ev = np.empty(m)
+    g = np.empty(m)
+    ws = np.empty(_physics.workspace_size(n))
+    is_friction = int(Ps[0, 1]) == _physics.FRICTION
+    next_run = 0
+    while True:
+        for L in range(LANES):  # each lane to its next attempt
+            ready[L] = False
+            seeking = True
+            while seeking:
+                if run[L] < 0:  # a new run: integrate's start
+                    if next_run >= runs or stop[0] != 0:
+                        seeking = False
+                    else:
+                        run[L] = next_run
+                        next_run += 1
+                        for i in range(Ps.shape[1]):
+                            PL[L][i] = Ps[run[L], i]
+                        for i in range(m):
+                            Y[L][i] = Y0[run[L], i]
+                        tt[L] = 0.0
+                        k_out[L] = 0
+                        while k_out[L] < n_eval and t_eval[k_out[L]] <= 0.0:
+                            for i in range(m):
+                                y_out[run[L], k_out[L], i] = Y[L][i]
+                            k_out[L] += 1
+                        n_acc[L] = 0
+                        n_rej[L] = 0
+                        n_band[L] = 0
+                        _physics.rhs_jacobian(PL[L], Y[L], F[L], JAC[L], ws)
+                        h_abs[L] = _first_step(PL[L], Y[L], F[L], t_end, rtol, atol,
+                                               first_step, order, y_tmp, g, ws)
+                        n_rhs[L] = 1 if first_step > 0.0 else 2
+                        g_old0[L] = margin(Y[L], PL[L], 0, alpha_max)
+                        g_old1[L] = margin(Y[L], PL[L], 1, alpha_max)
+                        st[L] = COMPLETED
+                        nan_seen[L] = False
+                        fresh[L] = True
+                if seeking:
+                    end = False
+                    if fresh[L]:  # the top of integrate's loop of steps
+                        end = not (tt[L] < t_end)
+                        if not end and n_acc[L] >= max_steps:
+                            st[L] = MAX_STEPS
+                            end = True
+                        elif not end and stop[0] != 0:
+                            st[L] = INTERRUPTED
+                            end = True
+                        if not end:
+                            min_step[L] = 10.0 * abs(np.nextafter(tt[L], np.inf) - tt[L])
+                            if h_abs[L] > max_step:
+                                h_abs[L] = max_step
+                            elif h_abs[L] < min_step[L]:
+                                h_abs[L] = min_step[L]
+                            rejected[L] = False
+                            fresh[L] = False
+                    if not end and h_abs[L] < min_step[L]:  # before every attempt
+                        st[L] = NON_FINITE if nan_seen[L] else STEP_TOO_SMALL
+                        end = True
+                    if end:  # integrate's return, into the batch's arrays
+                        status[run[L]] = st[L]
+                        t_fin[run[L]] = tt[L]
+                        for i in range(m):
+                            y_fin[run[L], i] = Y[L][i]
+                        n_out[run[L]] = k_out[L]
+                        counts[run[L], 0] = n_acc[L]
+                        counts[run[L], 1] = n_rej[L]
+                        counts[run[L], 2] = n_rhs[L]
+                        counts[run[L], 3] = n_band[L]
+                        run[L] = -1
+                    else:
+                        t_new[L] = tt[L] + h_abs[L]
+                        if t_new[L] - t_end > 0.0:
+                            t_new[L] = t_end
+                        hh[L] = t_new[L] - tt[L]
+                        h_abs[L] = abs(hh[L])
+                        ready[L] = True
+                        seeking = False
+        if not (ready[0] or ready[1]):
+            break
+        errs[0], errs[1] = ros_step2(PL, Y, F, hh[0], hh[1], JAC, YN, QQ, A, B, R, E, P,
+                                     gamma, W, piv, U, y_tmp, ws, rtol, atol)
+        for L in range(LANES):  # each lane's attempt: integrate's controller, and after it
+            if ready[L]:
+                n_rhs[L] += ns - 1
+                accepted, h_next, bad = propose_step(errs[L], h_abs[L], rejected[L], exponent)
+                h_abs[L] = h_next
+                if not accepted:
+                    nan_seen[L] = nan_seen[L] or bad
+                    rejected[L] = True
+                    n_rej[L] += 1
+                else:  # the accepted step's events, output and advance
+                    n_acc[L] += 1
+                    nan_seen[L] = False
+                    if is_friction:
+                        vr = _physics.sliding_speed(PL[L], YN[L], YN[L], PL[L][6], n)
+                        if abs(vr) < PL[L][7] * abs(PL[L][6]):
+                            n_band[L] += 1
+                    t_stop = t_new[L]
+                    ev = -1
+                    g_new0 = margin(YN[L], PL[L], 0, alpha_max)
+                    g_new1 = margin(YN[L], PL[L], 1, alpha_max)
+                    hit0 = off_blade and g_old0[L] > 0.0 and not (g_new0 > 0.0)
+                    hit1 = g_old1[L] > 0.0 and not (g_new1 > 0.0)
+                    if hit0 or hit1:
+                        for which in range(2):
+                            if (which == 0 and hit0) or (which == 1 and hit1):
+                                lo = tt[L]
+                                hi = t_new[L]
+                                for _ in range(200):
+                                    if hi - lo <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(hi)):
+                                        break
+                                    mid = 0.5 * (lo + hi)
+                                    _dense(mid, tt[L], hh[L], Y[L], QQ[L], y_ev)
+                                    if margin(y_ev, PL[L], which, alpha_max) > 0.0:
+                                        lo = mid
+                                    else:
+                                        hi = mid
+                                if hi < t_stop or ev < 0:
+                                    t_stop = hi
+                                    ev = which
+                    while k_out[L] < n_eval and t_eval[k_out[L]] <= t_stop:
+                        if ev < 0 and t_eval[k_out[L]] == t_new[L]:
+                            for i in range(m):
+                                y_out[run[L], k_out[L], i] = YN[L][i]
+                        else:
+                            _dense(t_eval[k_out[L]], tt[L], hh[L], Y[L], QQ[L], y_ev)
+                            for i in range(m):
+                                y_out[run[L], k_out[L], i] = y_ev[i]
+                        k_out[L] += 1
+                    if ev >= 0:  # an event ends the run there
+                        _dense(t_stop, tt[L], hh[L], Y[L], QQ[L], y_ev)
+                        status[run[L]] = OFF_BLADE if ev == 0 else ANGLE_LIMIT
+                        t_fin[run[L]] = t_stop
+                        for i in range(m):
+                            y_fin[run[L], i] = y_ev[i]
+                        n_out[run[L]] = k_out[L]
+                        counts[run[L], 0] = n_acc[L]
+                        counts[run[L], 1] = n_rej[L]
+                        counts[run[L], 2] = n_rhs[L]
+                        counts[run[L], 3] = n_band[L]
+                        run[L] = -1
+                    else:
+                        g_old0[L] = g_new0
+                        g_old1[L] = g_new1
+                        tt[L] = t_new[L]
+                        for i in range(m):
+                            Y[L][i] = YN[L][i]
+                        # no FSAL: f at the new point, and the next step's Jacobian
+                        _physics.rhs_jacobian(PL[L], Y[L], F[L], JAC[L], ws)
+                        n_rhs[L] += 1
+                        fresh[L] = True
+    return status, t_fin, y_fin, y_out, n_out, counts
 
 
 # -- the variational equations: the flow and its derivative together -----------------------------

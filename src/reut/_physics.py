@@ -491,6 +491,14 @@ def force_jacobian(p, a, w, dqa, dqw, ws):
                 dqw[i * n + last] += G[i] * dP * gl
 
 
+def rhs_jacobian(p, y, f, jac, ws):
+    """:func:`rhs` and :func:`jacobian` at one state, into ``f`` and ``jac``: what a
+    Rosenbrock driver needs at each accepted point (the two kernels traced as one share their
+    sines, cosines and the mass matrix's solve)."""
+    rhs(p, y, f, ws)
+    jacobian(p, y, jac, ws)
+
+
 def jacobian(p, y, jac, ws):
     """Jacobian ``df/dy`` of :func:`rhs`, row-major ``2N x 2N`` [1/s, 1/s^2, ...].
 

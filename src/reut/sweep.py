@@ -1187,11 +1187,18 @@ def _start_fork_server(spec: SweepSpec) -> None:
     """Start the workers' fork server now (it starts on the first worker otherwise): its
     imports take about a second, which the sweep's checks of its points can run beside. A
     server started here also loads the kernel of the sweep's first point
-    (:func:`reut._forkserver.warm_kernels`), so that no worker loads it again."""
+    (:func:`reut._forkserver.warm_kernels`), so that no worker loads it again.
+
+    The kernel is named by the first point's parameter vector and method alone, not by a
+    whole :func:`_prepare` of it: that also computes the natural period, whose first call
+    imports ``scipy.linalg`` (about 0.3 s), and the server would start that much later. The
+    checks of the points below import it beside the server's start."""
     import json
 
     from ._forkserver import WARM_ENV
-    from .integrate import method_name
+    from .integrate import get_integrator, method_name
+    from .simulate import default_method
+    from .system import pack
 
     if _fork_context().get_start_method() != "forkserver":  # pragma: no cover - Windows
         return
@@ -1199,13 +1206,14 @@ def _start_fork_server(spec: SweepSpec) -> None:
 
     warm = None
     try:
-        st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
-                               spec.point(0))
-        run = _prepare(spec, st, ld, a0, w0)
-        warm = json.dumps({"params": [float(x) for x in run.params],
-                           "method": method_name(run.integrator),
-                           "off_blade": bool(run.problem.off_blade),
-                           "alpha_max": float(run.problem.alpha_max)})
+        st, ld, _, _ = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
+                             spec.point(0))
+        method = spec.settings["method"]
+        warm = json.dumps({"params": [float(x) for x in pack(st, ld)],
+                           "method": method_name(get_integrator(
+                               default_method(ld) if method is None else method)),
+                           "off_blade": bool(ld.on_blade),
+                           "alpha_max": float(spec.settings["alpha_max"])})
     except ParameterError:  # the first point is out of range: the checks below say so
         pass
     with _FORK_SERVER_LOCK:  # one sweep at a time sets and restores the variable
