@@ -488,26 +488,37 @@ def _ros_drivers(n: int, driver: str) -> str:
 
 #: The arrays of :func:`reut._kernels.integrate_batch_lanes` whose row ``L`` is lane ``L``'s.
 _LANE_ROWS = ("PL", "Y", "F", "YN", "JAC", "QQ")
+#: The arguments of the two lanes' straight-line step (:func:`interleaved_step`), lane by lane.
+_LANE_STEP_ARGS = ("PL_0, Y_0, F_0, JAC_0, YN_0, QQ_0, h0, "
+                   "PL_1, Y_1, F_1, JAC_1, YN_1, QQ_1, h1, rtol, atol")
 
 
 def unrolled_lanes(src: str) -> str:
     """The source of :func:`reut._kernels.integrate_batch_lanes` with each of its loops over
-    the lanes (``for L in range(LANES):`` in the main loop) written out once per lane: the
-    lane's rows named once before the loop (``Y_0 = Y[0]``), ``Y[L]`` written ``Y_0`` and
-    ``x[L]`` written ``x[0]``. The same operations in the same order (the loops have no
-    ``continue`` or ``break`` of their own), without numba's reference counts of a row taken
-    in the loop."""
+    the lanes (``for L in range(LANES):`` in the main loop) written out once per lane: each
+    lane's arrays allocated on their own (``Y_0`` for the row ``Y[0]``, ``x[L]`` written
+    ``x[0]``) and the two lanes' step called on them (its straight-line form takes them one by
+    one, :data:`_LANE_STEP_ARGS`). The same operations in the same order (the loops have no
+    ``continue`` or ``break`` of their own), without numba's reference counts: of a row taken
+    inside the loop, and of a row (a view) passed to a function compiled apart."""
     import re
 
     from ._kernels import LANES
 
+    rows = "|".join(_LANE_ROWS)
+    src = re.sub(r"ros_step2\(PL, Y, F, hh\[0\], hh\[1\], JAC, YN, QQ,[^)]*\)",
+                 "ros_step2(" + _LANE_STEP_ARGS.replace("h0", "hh[0]").replace("h1", "hh[1]")
+                 + ")", src)
     lines = src.split("\n")
     loop = "        for L in range(LANES):"
     out, i = [], 0
     while i < len(lines):
         ln = lines[i]
-        if ln == "    while True:":  # the main loop: the rows named before it
-            out += [f"    {name}_{k} = {name}[{k}]" for name in _LANE_ROWS for k in range(LANES)]
+        alloc = re.match(rf"    ({rows}) = np\.zeros\(\(LANES, (.*)\)\)$", ln)
+        if alloc:  # a lane's array of its own: no row of a shared one
+            out += [f"    {alloc[1]}_{k} = np.zeros(({alloc[2]}))" for k in range(LANES)]
+            i += 1
+            continue
         if not ln.startswith(loop):
             out.append(ln)
             i += 1
@@ -515,15 +526,16 @@ def unrolled_lanes(src: str) -> str:
         j = i + 1
         while j < len(lines) and (not lines[j].strip() or lines[j].startswith(" " * 12)):
             j += 1
-        body = lines[i + 1:j]
         for k in range(LANES):
-            for b in body:
-                b = re.sub(rf"\b({'|'.join(_LANE_ROWS)})\[L\]", rf"\1_{k}", b[4:])
+            for b in lines[i + 1:j]:
+                b = re.sub(rf"\b({rows})\[L\]", rf"\1_{k}", b[4:])
                 out.append(re.sub(r"\bL\b", str(k), b.replace("[L]", f"[{k}]")))
         i = j
     text = "\n".join(out)
-    if re.search(r"\bL\b", text.split('"""', 2)[-1]):  # pragma: no cover - a changed source
-        raise RuntimeError("reut._codegen: a lane index is left in the unrolled lanes driver")
+    code = text.split('"""', 2)[-1]
+    if re.search(r"\bL\b", code) or re.search(rf"\b({rows})\b(?!_)", code):
+        raise RuntimeError("reut._codegen: a lane index or a shared row is left in the "
+                           "unrolled lanes driver")  # pragma: no cover - a changed source
     return text
 
 
@@ -531,8 +543,8 @@ def interleaved_step(single: str, tag: int) -> str:
     """Source of ``ros_step2_t{tag}``, the two lanes' step of :func:`reut._kernels.
     integrate_batch_lanes`, from that of ``ros_step_t{tag}`` (:func:`_ros_step_lines`).
 
-    Each lane's lines are the single step's, renamed to its rows (``y[i]`` is ``Y[L, i]``,
-    ``p[k]`` is ``PL[L, k]``, ``h`` is ``h{L}``, temporaries ``t{j}_{L}``), so that each
+    Each lane's lines are the single step's, renamed to its arrays (``y[i]`` is ``Y_L[i]``,
+    ``p[k]`` is ``PL_L[k]``, ``h`` is ``h{L}``, temporaries ``t{j}_{L}``), so that each
     lane computes the very numbers of the single step; the two lists are interleaved line by
     line, so that the compiler and the processor find the two independent chains of
     operations side by side. Returns ``(err0, err1)``."""
@@ -546,13 +558,12 @@ def interleaved_step(single: str, tag: int) -> str:
     def lane(text: str, k: int) -> str:  # on the whole text at once: one pass per pattern
         text = re.sub(r"\bt(\d+)\b", rf"t\1_{k}", text)
         for old, new in rows:
-            text = re.sub(rf"\b{old}\[", f"{new}[{k}, ", text)
+            text = re.sub(rf"\b{old}\[", f"{new}_{k}[", text)
         return re.sub(r"\bh\b", f"h{k}", text)
 
     mixed = [ln for pair in zip(lane(body, 0).split("\n"), lane(body, 1).split("\n"),
                                 strict=True) for ln in pair]
-    head = (f"def ros_step2_t{tag}(PL, Y, F, h0, h1, JAC, YN, QQ, a, mb, c, e, d, gamma, W, "
-            "piv, U, y_tmp, ws, rtol, atol):\n"
+    head = (f"def ros_step2_t{tag}({_LANE_STEP_ARGS}):\n"
             f'    """The steps of ros_step_t{tag} for two lanes, interleaved (see '
             'reut._codegen.interleaved_step)."""\n')
     return head + "\n".join(mixed) + f"\n    return {lane(ret, 0)}, {lane(ret, 1)}\n"
@@ -642,7 +653,8 @@ def _driver_source(n: int) -> str:
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
              "_dense_coefficients", "_dense", "margin", "_first_step", "integrate",
-             "integrate_batch", "ros_step2", "integrate_batch_lanes", "_variational_rhs",
+             "integrate_batch", "ros_step2", "_band_speed", "integrate_batch_lanes",
+             "_variational_rhs",
              "variational_flow"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
     return _substituted("\n\n".join(parts), (

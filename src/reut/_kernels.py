@@ -1051,6 +1051,14 @@ def ros_step2(PL, Y, F, h0, h1, JAC, YN, QQ, a, mb, c, e, d, gamma, W, piv, U, y
     return e0, e1
 
 
+@njit(cache=True, error_model="numpy")
+def _band_speed(p, y, n):
+    """:func:`reut._physics.sliding_speed` at the state ``y`` [m/s], called rather than in
+    line: its loop, in line twice in the unrolled lanes driver, set off a pedantic warning of
+    numba's SSA pass (a variable "not in scope"), with the same numbers."""
+    return _physics.sliding_speed(p, y, y, p[6], n)
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_step, max_steps,
                           off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop):
@@ -1214,8 +1222,7 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
                     n_acc[L] += 1
                     nan_seen[L] = False
                     if is_friction:
-                        vr = _physics.sliding_speed(PL[L], YN[L], YN[L], PL[L][6], n)
-                        if abs(vr) < PL[L][7] * abs(PL[L][6]):
+                        if abs(_band_speed(PL[L], YN[L], n)) < PL[L][7] * abs(PL[L][6]):
                             n_band[L] += 1
                     t_stop = t_new[L]
                     ev = -1
