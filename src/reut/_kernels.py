@@ -36,6 +36,10 @@ diffrax's ``AbstractSolver``:
     margins ``l_b/2 - |c|`` and ``alpha_max - max |alpha_i|``, positive inside) whose sign
     changes are located by bisection on the dense output, output on a grid from the dense
     output, and one status vocabulary (module constants, named in :mod:`reut.integrate`).
+``integrate_batch``, ``integrate_batch_lanes``
+    many runs in one call (a sweep's task): one after the other, or for a Rosenbrock method
+    two at a time in lockstep, each with the numbers of its run alone, so that the processor
+    overlaps the two runs' chains of dependent operations.
 
 The algorithm is scipy's ``RK45`` line by line (the same tableau, error norm with ``scale = atol
 + max(|y|, |y_new|) rtol``, first-step heuristic and Shampine's 4th-order dense output). The
