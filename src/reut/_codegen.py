@@ -653,9 +653,8 @@ def _driver_source(n: int) -> str:
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
              "_dense_coefficients", "_dense", "margin", "_first_step", "integrate",
-             "integrate_batch", "ros_step2", "_band_speed", "integrate_batch_lanes",
-             "_variational_rhs",
-             "variational_flow"]
+             "_batch_outputs", "integrate_batch", "ros_step2", "_band_speed",
+             "integrate_batch_lanes", "_variational_rhs", "variational_flow"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]
     return _substituted("\n\n".join(parts), (
         ("_physics.rhs(", "rhs_special("), ("_physics.jacobian(", "jacobian_special("),

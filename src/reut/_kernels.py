@@ -948,6 +948,17 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
 
 
 # -- many runs in one call: the sweeps' batch drivers ------------------------------------------
+@njit(cache=True, inline="always", error_model="numpy")
+def _batch_outputs(Y0, n_eval):
+    """A batch's results before its runs, ``(status, t, y, y_out, n_out, counts)`` as
+    :func:`integrate_batch` returns them: every run ``INTERRUPTED`` (not started), at its
+    initial state, until it ends."""
+    runs = Y0.shape[0]
+    return (np.full(runs, INTERRUPTED, dtype=np.int64), np.zeros(runs), Y0.copy(),
+            np.empty((runs, n_eval, Y0.shape[1])), np.zeros(runs, dtype=np.int64),
+            np.zeros((runs, 4), dtype=np.int64))
+
+
 @njit(cache=True, error_model="numpy", nogil=True)
 def integrate_batch(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_step, max_steps,
                     off_blade, alpha_max, A, B, C, E, P, order, R, gamma, stop):
@@ -961,14 +972,8 @@ def integrate_batch(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_step, max
     started when it is set have status ``INTERRUPTED``.
     """
     runs = Y0.shape[0]
-    width = Y0.shape[1]
     n_eval = t_eval.shape[0]
-    status = np.full(runs, INTERRUPTED, dtype=np.int64)
-    t_fin = np.zeros(runs)
-    y_fin = Y0.copy()
-    y_out = np.empty((runs, n_eval, width))
-    n_out = np.zeros(runs, dtype=np.int64)
-    counts = np.zeros((runs, 4), dtype=np.int64)
+    status, t_fin, y_fin, y_out, n_out, counts = _batch_outputs(Y0, n_eval)
     for k in range(runs):
         if stop[0] != 0:
             break
@@ -998,14 +1003,8 @@ def integrate_coulomb_batch(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_s
     and the mode and load at the final time.
     """
     runs = Y0.shape[0]
-    width = Y0.shape[1]
     n_eval = t_eval.shape[0]
-    status = np.full(runs, INTERRUPTED, dtype=np.int64)
-    t_fin = np.zeros(runs)
-    y_fin = Y0.copy()
-    y_out = np.empty((runs, n_eval, width))
-    n_out = np.zeros(runs, dtype=np.int64)
-    counts = np.zeros((runs, 4), dtype=np.int64)
+    status, t_fin, y_fin, y_out, n_out, counts = _batch_outputs(Y0, n_eval)
     mode_out = np.zeros((runs, n_eval), dtype=np.int64)
     load_out = np.zeros((runs, n_eval))
     stick_time = np.zeros(runs)
@@ -1088,18 +1087,12 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
     Arguments and returns as :func:`integrate_batch` (a Rosenbrock method: ``R`` given).
     """
     runs = Y0.shape[0]
-    width = Y0.shape[1]
     n = int(Ps[0, 0])
     m = 2 * n
     ns = B.shape[0]
     exponent = -1.0 / (order + 1.0)
     n_eval = t_eval.shape[0]
-    status = np.full(runs, INTERRUPTED, dtype=np.int64)
-    t_fin = np.zeros(runs)
-    y_fin = Y0.copy()
-    y_out = np.empty((runs, n_eval, width))
-    n_out = np.zeros(runs, dtype=np.int64)
-    counts = np.zeros((runs, 4), dtype=np.int64)
+    status, t_fin, y_fin, y_out, n_out, counts = _batch_outputs(Y0, n_eval)
     # each lane's arrays (rows) and numbers; a lane without a run computes on its last
     # numbers (or these zeros) in the two lanes' step, and nothing reads them
     PL = np.zeros((LANES, Ps.shape[1]))
@@ -1126,6 +1119,7 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
     nan_seen = np.zeros(LANES, dtype=np.bool_)
     rejected = np.zeros(LANES, dtype=np.bool_)
     fresh = np.zeros(LANES, dtype=np.bool_)  # at the start of a step (else retrying one)
+    over = np.zeros(LANES, dtype=np.bool_)  # ended by an event
     ready = np.zeros(LANES, dtype=np.bool_)  # with an attempt to make this turn
     W = np.empty((m, m))  # scratch of the generic step (the straight-line ones need none)
     piv = np.empty(m, dtype=np.int64)
@@ -1169,9 +1163,10 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
                         st[L] = COMPLETED
                         nan_seen[L] = False
                         fresh[L] = True
+                        over[L] = False
                 if seeking:
-                    end = False
-                    if fresh[L]:  # the top of integrate's loop of steps
+                    end = over[L]
+                    if not end and fresh[L]:  # the top of integrate's loop of steps
                         end = not (tt[L] < t_end)
                         if not end and n_acc[L] >= max_steps:
                             st[L] = MAX_STEPS
@@ -1260,18 +1255,13 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
                             for i in range(m):
                                 y_out[run[L], k_out[L], i] = y_ev[i]
                         k_out[L] += 1
-                    if ev >= 0:  # an event ends the run there
+                    if ev >= 0:  # an event ends the run there (written at the lane's turn)
                         _dense(t_stop, tt[L], hh[L], Y[L], QQ[L], y_ev)
-                        status[run[L]] = OFF_BLADE if ev == 0 else ANGLE_LIMIT
-                        t_fin[run[L]] = t_stop
                         for i in range(m):
-                            y_fin[run[L], i] = y_ev[i]
-                        n_out[run[L]] = k_out[L]
-                        counts[run[L], 0] = n_acc[L]
-                        counts[run[L], 1] = n_rej[L]
-                        counts[run[L], 2] = n_rhs[L]
-                        counts[run[L], 3] = n_band[L]
-                        run[L] = -1
+                            Y[L][i] = y_ev[i]
+                        tt[L] = t_stop
+                        st[L] = OFF_BLADE if ev == 0 else ANGLE_LIMIT
+                        over[L] = True
                     else:
                         g_old0[L] = g_new0
                         g_old1[L] = g_new1
