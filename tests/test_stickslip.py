@@ -79,7 +79,7 @@ def _driver_for(physics):
 
     names = ("integrate_coulomb", "rk_step", "propose_step", "_first_step",
              "_dense_coefficients", "_dense", "margin", "_set_mode", "_mode_load",
-             "_mode_margin", "_mode_at_rest")
+             "_mode_margin", "_mode_at_rest", "_band_speed")
     env = dict(vars(_kernels))
     env["_physics"] = physics
     for name in names:

@@ -689,7 +689,7 @@ def _set_mode(p, pm, mode):
         pm[2] = mode * p[5] * p[3]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _mode_load(p, mode, y, g, ws):
     """The friction load ``P`` [N] in ``mode`` at ``y``."""
     if mode == STICK_MODE:
@@ -697,13 +697,18 @@ def _mode_load(p, mode, y, g, ws):
     return mode * p[5] * p[3]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, inline="always", error_model="numpy")
 def _mode_margin(p, mode, y, g, ws):
     """Positive while ``mode`` holds: stick :func:`reut._physics.stick_margin` (``|P_stick| <
-    mu_s R``, without the pole of ``P_stick``); slip ``mode v_rel`` [m/s]."""
+    mu_s R``, without the pole of ``P_stick``); slip ``mode v_rel`` [m/s].
+
+    In line with :func:`_mode_load`, so that the compiler shares the sines of one state
+    between the margin, the projection and the load (the exact Coulomb run's kernel 2.43 ->
+    2.29 ms, the same numbers); the sliding speed is called, not in line (its loop in line set
+    off numba's pedantic ``NumbaIRAssumptionWarning``, as in :func:`_band_speed`)."""
     if mode == STICK_MODE:
         return _physics.stick_margin(p, y, g, ws)
-    return mode * _physics.sliding_speed(p, y, y, p[6], int(p[0]))
+    return mode * _band_speed(p, y, int(p[0]))
 
 
 @njit(cache=True, error_model="numpy")

@@ -116,6 +116,18 @@ def _half_range(x: np.ndarray) -> float:
     return 0.5 * float(np.max(x) - np.min(x)) if x.size else 0.0
 
 
+def _window_half_ranges(x: np.ndarray, windows: list[slice]) -> list[float]:
+    """:func:`_half_range` of ``x`` over each of ``windows`` (increasing, disjoint slices of at
+    least two samples, :func:`_windows`), the same numbers by two reductions in all
+    (``reduceat`` over the windows' bounds) instead of two per window."""
+    bounds = [b for w in windows for b in (w.start, w.stop)]
+    if bounds[-1] == x.size:  # reduceat's last reduction runs to the end by itself
+        bounds.pop()
+    hi = np.maximum.reduceat(x, bounds)[::2]
+    lo = np.minimum.reduceat(x, bounds)[::2]
+    return [0.5 * float(a - b) for a, b in zip(hi, lo, strict=True)]
+
+
 def _upward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
     z = x - np.mean(x)
     i = np.nonzero((z[:-1] < 0) & (z[1:] >= 0))[0]
@@ -316,7 +328,8 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     if len(windows) < 2:
         return Outcome("transient", "too short a run to classify (fewer than two windows "
                        "hold two samples); run longer or sample more finely")
-    amps = [max(_half_range(x[w]) for x in links) for w in windows]
+    ranges = [_window_half_ranges(x, windows) for x in links]  # [link][window] [rad]
+    amps = [max(r[k] for r in ranges) for k in range(len(windows))]
     last, amp = windows[-1], amps[-1]
     if amp <= rest:
         return Outcome("decay", f"at rest: amplitude {amp:.3g} rad over the last "
@@ -364,11 +377,11 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         "limit_cycle",
         f"bounded, sustained oscillation: {now} lies within {pct} of its range {over} "
         f"({lowest:.4g} to {highest:.4g} rad){note}",
-        amplitude_alpha1=_half_range(a1[last]),
-        amplitude_alpha2=_half_range(a2[last]),
+        amplitude_alpha1=ranges[0][-1],
+        amplitude_alpha2=ranges[1][-1],
         amplitude_head_y=_half_range(hy[last]),
         period=period,
-        amplitudes=tuple(_half_range(x[last]) for x in links),
+        amplitudes=tuple(r[-1] for r in ranges),
     )
 
 

@@ -509,7 +509,13 @@ def finish(run: _Run, raw) -> Trajectory:
         load_info = load.describe(column)
         series = {k: obs[k] for k in ("P", "v_rel", "c", "head_x", "head_y", "power",
                                       "energy")}
+        # every value finite where the sum is (a NaN or inf carries through it; a sum that
+        # overflows is looked at value by value): one pass, no array of flags
+        finite = {name: math.isfinite(np.asarray(arr, dtype=float).sum())
+                  for name, arr in series.items()}
     for name, arr in series.items():
+        if finite[name]:
+            continue
         bad = ~np.isfinite(np.asarray(arr, dtype=float))
         if np.any(bad):  # never a silent NaN or inf: the run counts as failed
             outcome = Outcome(
