@@ -1249,10 +1249,13 @@ def _fork_context():
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         # scipy.linalg too: the first run of each worker needs it (the natural period of
-        # simulate's checks), and importing it there cost each new worker about 0.2 s
+        # simulate's checks), and importing it there cost each new worker about 0.2 s; and
+        # the linear analysis of the points' regimes (its imports cost each new worker, of
+        # every sweep, about 0.04 s; its parallel kernels are not run here: a fork server
+        # keeps no thread)
         ctx.set_forkserver_preload(["reut._forkserver", "reut.sweep", "reut.simulate",
                                     "reut.integrate", "reut._kernels", "reut._codegen",
-                                    "scipy.linalg"])
+                                    "scipy.linalg", "reut.stability", "reut.linear_chain"])
     else:  # pragma: no cover - Windows
         ctx = multiprocessing.get_context("spawn")
     return ctx
