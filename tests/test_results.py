@@ -138,6 +138,24 @@ def test_few_crossings_look_at_the_amplitude_not_decay_by_default():
     assert slow.outcome == "transient"
 
 
+def test_window_half_ranges_equal_those_taken_window_by_window():
+    """The half-ranges of the classification's windows by two ``reduceat`` calls are the
+    numbers of ``_half_range`` over each window's slice, bit for bit: adjacent windows, a gap
+    (a window left out), an overlap by one sample and a last window to the end."""
+    from reut.results import _half_range, _window_half_ranges, _windows
+
+    rng = np.random.default_rng(7)
+    x = rng.normal(size=1001)
+    t = np.linspace(0.0, 10.0, 1001)
+    for windows in (_windows(t, 2.5), _windows(t, 3.0),
+                    [slice(0, 200), slice(300, 500), slice(499, 800), slice(800, 1001)],
+                    [slice(10, 12), slice(12, 990)]):
+        assert _window_half_ranges(x, windows) == [_half_range(x[w]) for w in windows]
+    column = np.ascontiguousarray(rng.normal(size=(1001, 3)))[:, 1]  # a strided view
+    ws = _windows(t, 2.5)
+    assert _window_half_ranges(column, ws) == [_half_range(column[w]) for w in ws]
+
+
 @pytest.mark.parametrize("kw, match", [
     ({"steady_fraction": 0.0}, "steady_fraction = 0.0 is out of range; allowed: "),
     ({"steady_fraction": 0.6}, r"steady_fraction = 0.6 is out of range; allowed: .*\[0.01, 0.5\]"),

@@ -377,6 +377,22 @@ def test_a_non_finite_derived_quantity_is_a_failure_never_a_file(rig, monkeypatc
         simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2, strict=True)
 
 
+
+def test_finite_derived_values_whose_sum_overflows_are_no_failure(rig, monkeypatch):
+    """finish checks each derived array by its sum first: a sum that overflows while every
+    value is finite is looked at value by value, and the run is not failed for it."""
+    sim = sys.modules["reut.simulate"]
+    real = sim._observed
+
+    def huge(*args, **kwargs):
+        out = dict(real(*args, **kwargs))
+        out["power"] = np.full_like(np.asarray(out["power"], dtype=float), 1e308)
+        return out
+
+    monkeypatch.setattr(sim, "_observed", huge)
+    tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2)
+    assert tr.outcome != "integration_failed" and np.all(tr.power == 1e308)
+
 def test_unknown_keywords_are_rejected(rig):
     with pytest.raises(TypeError, match="rtl"):
         simulate(rig, Reut(1.0), (0.1, 0.0), rtl=1e-6)
