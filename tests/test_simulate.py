@@ -377,7 +377,6 @@ def test_a_non_finite_derived_quantity_is_a_failure_never_a_file(rig, monkeypatc
         simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2, strict=True)
 
 
-
 def test_finite_derived_values_whose_sum_overflows_are_no_failure(rig, monkeypatch):
     """finish checks each derived array by its sum first: a sum that overflows while every
     value is finite is looked at value by value, and the run is not failed for it."""
@@ -392,6 +391,7 @@ def test_finite_derived_values_whose_sum_overflows_are_no_failure(rig, monkeypat
     monkeypatch.setattr(sim, "_observed", huge)
     tr = simulate(rig, Reut(2.0), (0.1, 0.0), t_end=0.2)
     assert tr.outcome != "integration_failed" and np.all(tr.power == 1e308)
+
 
 def test_unknown_keywords_are_rejected(rig):
     with pytest.raises(TypeError, match="rtl"):

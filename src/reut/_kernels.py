@@ -702,10 +702,11 @@ def _mode_margin(p, mode, y, g, ws):
     """Positive while ``mode`` holds: stick :func:`reut._physics.stick_margin` (``|P_stick| <
     mu_s R``, without the pole of ``P_stick``); slip ``mode v_rel`` [m/s].
 
-    In line with :func:`_mode_load`, so that the compiler shares the sines of one state
-    between the margin, the projection and the load (the exact Coulomb run's kernel 2.43 ->
-    2.29 ms, the same numbers); the sliding speed is called, not in line (its loop in line set
-    off numba's pedantic ``NumbaIRAssumptionWarning``, as in :func:`_band_speed`)."""
+    In line with :func:`_mode_load`, so that in the generated kernel modules (whose stick
+    margin, projection and force are in line too, :func:`reut._codegen._trace_coulomb`) the
+    compiler shares the sines of one state between them (the exact Coulomb run's kernel 2.43
+    -> 2.29 ms, the same numbers); the sliding speed is called, not in line (its loop in line
+    set off numba's pedantic ``NumbaIRAssumptionWarning``, as in :func:`_band_speed`)."""
     if mode == STICK_MODE:
         return _physics.stick_margin(p, y, g, ws)
     return mode * _band_speed(p, y, int(p[0]))

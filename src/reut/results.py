@@ -117,9 +117,10 @@ def _half_range(x: np.ndarray) -> float:
 
 
 def _window_half_ranges(x: np.ndarray, windows: list[slice]) -> list[float]:
-    """:func:`_half_range` of ``x`` over each of ``windows`` (increasing, disjoint slices of at
-    least two samples, :func:`_windows`), the same numbers by two reductions in all
-    (``reduceat`` over the windows' bounds) instead of two per window."""
+    """:func:`_half_range` of ``x`` over each of ``windows`` (slices of at least two samples in
+    increasing order, adjacent, apart or overlapping by a rounding: :func:`_windows`), the
+    same numbers by two reductions in all (``reduceat`` over the windows' bounds, of which the
+    reductions between two windows are dropped) instead of two per window."""
     bounds = [b for w in windows for b in (w.start, w.stop)]
     if bounds[-1] == x.size:  # reduceat's last reduction runs to the end by itself
         bounds.pop()
