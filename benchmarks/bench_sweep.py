@@ -4,6 +4,11 @@ The problem is issue 9's yardstick: the bigoni2020 column under the friction loa
 40 N (``--points`` values, default 1000), from alpha1 = alpha2 = -0.2 rad at rest, 10 s each,
 rtol 1e-8, atol 1e-10, on every core of this machine (``--workers``, default all).
 
+First the sweeps' kernels are compiled, or loaded from numba's cache, in a process of their
+own (8-point sweeps of 10 ms runs, timed and printed): after an upgrade of reut the first sweep
+compiles them (about 10 s for each kind of run), once, and that is not the speed of a sweep.
+The sweeps timed below run in this process, whose first sweep starts its fork server.
+
 1. the C reference ``benchmarks/c/dopri_ref.c`` (the regularised law, Dormand-Prince, as in
    ``bench_simulate.py``), one run per point, serially: timed on every ``--c-every``-th point
    (default 10: 100 of the 1000), and the sum scaled by ``--c-every`` to the whole sweep
@@ -71,6 +76,37 @@ def run_sweep(loads: np.ndarray, workers: int, law: str, balance: str = "interle
             "n_steps_total": int(ds["n_steps"].sum()), "dataset": ds}
 
 
+_COMPILE = r"""
+import sys, time
+import numpy as np
+from reut import Column, FrictionReut, sweep
+t0 = time.perf_counter()
+for law in ("martins", "coulomb"):
+    sweep(Column.preset("bigoni2020"), FrictionReut(P0=1.0, law=law), (-0.2, -0.2),
+          grid={"P0": np.linspace(1.0, 40.0, 8)}, t_end=0.01, workers=int(sys.argv[1]),
+          progress=False)
+print(time.perf_counter() - t0)
+"""
+
+
+def compile_kernels(workers: int) -> float:
+    """Compile (or load) the sweeps' kernels in a process of their own, on 8-point sweeps of
+    10 ms runs [s]: numba's cache then holds them, so that the first sweep timed here measures
+    a new process's start (its fork server, the kernels loaded from the cache), not a
+    compilation that happens once per installed version."""
+    import subprocess
+    import sys
+    import warnings
+
+    done = subprocess.run([sys.executable, "-W", "ignore", "-c", _COMPILE, str(workers)],
+                          capture_output=True, text=True, timeout=900)
+    if done.returncode != 0:
+        warnings.warn(f"compiling the kernels beforehand failed: {done.stderr[-300:]}",
+                      stacklevel=2)
+        return float("nan")
+    return float(done.stdout.split()[-1])
+
+
 def run_linear() -> dict:
     from reut import Column, stability_map
 
@@ -95,6 +131,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     loads = np.linspace(1.0, 40.0, args.points)
 
+    compile_seconds = compile_kernels(args.workers)
     c = run_c(loads, max(1, args.c_every))
     skipped = c if isinstance(c, str) else None
     c = None if skipped else c
@@ -116,7 +153,7 @@ def main(argv=None) -> int:
     fig = {"points": int(loads.size), "workers": args.workers, "c_reference": c,
            "c_reference_skipped": skipped, "rodas5p": ros, "coulomb": cou,
            "contiguous_tasks": contiguous, "rodas5p_second_sweep": warm, "linear_chart": lin,
-           "final_state_difference_reut_c": agree}
+           "final_state_difference_reut_c": agree, "compile_seconds": compile_seconds}
     if c is not None:
         fig["ratio_c_over_rodas5p"] = c["seconds_estimate"] / ros["seconds"]
         fig["ratio_c_over_coulomb"] = c["seconds_estimate"] / cou["seconds"]
@@ -127,6 +164,9 @@ def main(argv=None) -> int:
         return 0
     print(f"bench_sweep: bigoni2020, friction, P0 = 1..40 N ({loads.size} points), alpha0 = "
           f"{A0} rad, {T_END} s each, rtol {RTOL:g}, atol {ATOL:g}; {args.workers} workers")
+    print(f"  kernels compiled or loaded beforehand in a process of their own: "
+          f"{compile_seconds:.1f} s (numba's cache; the first sweep below is a new process's, "
+          "with its fork server's start and the kernels' load from the cache)")
     if c is not None:
         print(f"  C reference, serial        {c['seconds_estimate']:8.2f} s  (timed on "
               f"{c['timed_points']} points, {c['seconds_timed']:.2f} s, scaled x"
