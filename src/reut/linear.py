@@ -517,8 +517,9 @@ def classify(values, coefficients) -> np.ndarray:
     p = np.asarray(coefficients, dtype=float)
     shape = lam.shape[:-1]
     flat_l, flat_p = lam.reshape(-1, 4), p.reshape(-1, 5)
-    codes = [quartic_regime(r, *map(float, c), _TOL_RE, _TOL_IM, _TOL_RH)[0]
-             for r, c in zip(flat_l, flat_p, strict=True)]
+    # on Python numbers (tolist): the same values, without numpy's per-scalar cost
+    codes = [quartic_regime(r, *c, _TOL_RE, _TOL_IM, _TOL_RH)[0]
+             for r, c in zip(flat_l.tolist(), flat_p.tolist(), strict=True)]
     return np.array(codes, dtype=int).reshape(shape)
 
 
@@ -1053,15 +1054,19 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     edges = np.array([qlo] + merged + [qhi])
     probes = 0.5 * (edges[:-1] + edges[1:])
     zero_in = qlo <= 0 <= qhi
-    codes = _regimes_at(column, cls, np.append(probes, 0.0) * P0 if zero_in else probes * P0)
-    regimes = codes[: len(probes)]
-    at_zero = REGIMES[codes[-1]] if zero_in else None
     # a check of every interval between candidate loads: a regime change whose polynomial
     # root was lost to rounding (coefficients spanning many orders of magnitude) shows up as
-    # a sample disagreeing with its interval's probe
+    # a sample disagreeing with its interval's probe. The probes, the load 0 and these samples
+    # are classified in one call (each point on its own: the codes are those of separate
+    # calls; one call spares the second's fixed cost, a sixth of the whole)
     frac = (np.arange(1, _SCAN + 1) - 0.5) / _SCAN
     scan = (edges[:-1, None] + frac[None, :] * np.diff(edges)[:, None]).ravel()
-    scan_codes = _regimes_at(column, cls, scan * P0).reshape(len(probes), _SCAN)
+    np_ = len(probes)
+    codes = _regimes_at(column, cls, np.concatenate(
+        [probes, [0.0] if zero_in else [], scan]) * P0)
+    regimes = codes[:np_]
+    at_zero = REGIMES[codes[np_]] if zero_in else None
+    scan_codes = codes[np_ + int(zero_in):].reshape(np_, _SCAN)
     if np.all(scan_codes == regimes[:, None]):
         qs, rs, hints = probes, regimes, merged
     else:  # locate between every pair of neighbouring samples that disagree
