@@ -103,3 +103,47 @@ def test_a_first_run_that_compiles_is_said_before(tmp_path):
     kernels = _codegen.specialised_kernels(pack(Column.preset("bigoni2020"), FrictionReut(P0=15.0)))
     assert hasattr(kernels.integrate, "signatures")  # the numba internals it reads
     assert kernels.integrate._cache._cache_file._index_path.endswith(".nbi")
+
+
+def test_kernel_module_found_by_its_index_and_made_again_when_its_file_changed(tmp_path,
+                                                                               monkeypatch):
+    """reut._codegen: a process finds the kernel module of a kind by the cache folder's index
+    entry without generating its text (the tracing), and generates it again, the same text,
+    when the module file is missing or is not the text of its name's digest."""
+    import sys
+
+    from reut import Column, Dead, _codegen
+    from reut.simulate import pack
+
+    p = pack(Column.preset("bigoni2020"), Dead(1.0))
+    key = (int(p[0]), int(p[1]), int(p[8]))
+    monkeypatch.setenv("REUT_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(_codegen, "_MODULES", {})
+    for name in [k for k in sys.modules if k.startswith("reut_kernel_")]:
+        monkeypatch.setitem(sys.modules, name, sys.modules[name])  # restored afterwards
+    first = _codegen.specialised_kernels(p)
+    path = tmp_path / f"{first.__name__}.py"
+    text = path.read_text()
+    entry = tmp_path / _codegen._index_name(key)
+    assert entry.read_text() == first.__name__
+
+    def traced(*args):
+        raise AssertionError("the text was generated again")
+
+    with monkeypatch.context() as m:  # a later process: the index names the module
+        m.setattr(_codegen, "_MODULES", {})
+        m.setattr(_codegen, "trace_rhs", traced)
+        again = _codegen.specialised_kernels(p)
+    assert again.__name__ == first.__name__ and hasattr(again, "integrate")
+
+    for damage in ("changed", "missing"):
+        if damage == "changed":
+            path.write_text(text.replace("do not edit", "edited"))
+        else:
+            path.unlink()
+        monkeypatch.setattr(_codegen, "_MODULES", {})
+        with monkeypatch.context() as m:
+            m.setattr(_codegen, "trace_rhs", traced)
+            assert _codegen._indexed(key) is None  # not imported: made again below
+        made = _codegen.specialised_kernels(p)
+        assert made.__name__ == first.__name__ and path.read_text() == text

@@ -19,6 +19,9 @@ program is written, together with the integrator's driver (the source of
 :mod:`reut._kernels`, with its vector field replaced), to a module file in a cache folder and
 imported, so that numba's on-disk cache serves it in later processes. Nothing is written by
 hand twice: the physics comes from :mod:`reut._physics`, the driver from :mod:`reut._kernels`.
+Generating the text takes about 0.15 s a kind (each command, each sweep worker, the sweeps'
+fork server paid it): an index entry in the cache folder, named by a digest of the package's
+sources, names each kind's module, which later processes import without generating it.
 
 A specialised kernel is made for N <= :data:`MAX_LINKS` (above, the work of the linear algebra
 dominates and the generic kernel is used). The cache folder is ``$REUT_CACHE_DIR``, else
@@ -670,6 +673,11 @@ def specialised_kernels(p):
     the loops ``observe``, ``observe_given`` of :func:`trace_observables`), or None.
 
     None when N > :data:`MAX_LINKS` or no cache folder can be written.
+
+    The module's text is generated (about 0.15 s: the tracing and the drivers' sources) only
+    when the cache folder has no index entry for this kind and these sources of ``reut``
+    (:func:`_index_name`); an entry names the module file, which is imported when its text
+    still has the digest in its name.
     """
     n, code, law = int(p[0]), int(p[1]), int(p[8])
     if n > MAX_LINKS:
@@ -677,8 +685,10 @@ def specialised_kernels(p):
     key = (n, code, law)
     if key in _MODULES:
         return _MODULES[key]
-    from . import _kernels
-
+    module = _indexed(key)
+    if module is not None:
+        _MODULES[key] = module
+        return module
     body = (trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
             + trace_jacobian(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
             + trace_rhs_jacobian(p))
@@ -702,33 +712,106 @@ def specialised_kernels(p):
             "    _A, _B, _E, LANES)\n\n\n"
             '@njit(cache=True, inline="always", error_model="numpy")\n' + body + "\n\n"
             + driver + "\n\n" + _ros_drivers(n, driver) + "\n")
-    digest = hashlib.sha256((text + inspect.getsource(_physics)
-                             + inspect.getsource(_kernels)).encode()).hexdigest()[:16]
-    name = f"reut_kernel_n{n}_c{code}_l{law}_{digest}"
+    name = f"reut_kernel_n{n}_c{code}_l{law}_{_digest(text)}"
     for folder in _cache_dirs():
+        if not _trusted(folder):
+            continue
         try:
-            folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-            st = folder.stat()
-            if hasattr(os, "getuid") and (st.st_uid != os.getuid() or st.st_mode & 0o022):
-                continue  # another user's, or writable by others: never import from it
             path = folder / f"{name}.py"
             if not path.is_file() or path.read_text() != text:
-                tmp = folder / f".{name}.{os.getpid()}.tmp"
-                tmp.write_text(text)
-                os.replace(tmp, path)
-            if not os.path.isfile(importlib.util.cache_from_source(os.fspath(path))):
-                # its bytecode, written even where Python writes none (PYTHONDONTWRITEBYTECODE):
-                # compiling the module's source took each process about 0.1 s
-                import py_compile
-
-                py_compile.compile(os.fspath(path), doraise=False)
-            spec = importlib.util.spec_from_file_location(name, path)
-            module = importlib.util.module_from_spec(spec)
-            sys.modules[name] = module
-            spec.loader.exec_module(module)
+                _replace(path, text)
+            module = _imported(name, path)
         except OSError:
             continue
+        try:  # the next process finds the module without generating its text
+            _replace(folder / _index_name(key), name)
+        except OSError:
+            pass
         _MODULES[key] = module
         return module
     _MODULES[key] = None
+    return None
+
+
+def _digest(text: str) -> str:
+    """The digest in a kernel module's name: of its text and the sources it was made from."""
+    from . import _kernels
+
+    return hashlib.sha256((text + inspect.getsource(_physics)
+                           + inspect.getsource(_kernels)).encode()).hexdigest()[:16]
+
+
+def _trusted(folder: Path) -> bool:
+    """The cache folder, made if need be, when it is this user's and writable by no other:
+    never import from another user's."""
+    try:
+        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
+        st = folder.stat()
+    except OSError:
+        return False
+    return not (hasattr(os, "getuid") and (st.st_uid != os.getuid() or st.st_mode & 0o022))
+
+
+def _replace(path: Path, text: str) -> None:
+    """Write ``path`` whole or not at all (a temporary file renamed over it)."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _imported(name: str, path: Path):
+    """Import the kernel module file ``path`` as ``name``."""
+    if not os.path.isfile(importlib.util.cache_from_source(os.fspath(path))):
+        # its bytecode, written even where Python writes none (PYTHONDONTWRITEBYTECODE):
+        # compiling the module's source took each process about 0.1 s
+        import py_compile
+
+        py_compile.compile(os.fspath(path), doraise=False)
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+_SOURCES: list[str] = []
+
+
+def _index_name(key: tuple) -> str:
+    """The index entry of a kind ``(N, load code, law)`` for these sources of ``reut``: a
+    file in the cache folder holding the name of its kernel module.
+
+    Its name carries a digest of every module of the package (the generated text depends on
+    :mod:`reut._physics`, :mod:`reut._kernels`, this module and what they use) and of
+    Python's version, so that any change of them makes a new entry, whose first process
+    generates the text again (and finds the same module when the text is the same)."""
+    if not _SOURCES:
+        h = hashlib.sha256(repr(tuple(sys.version_info[:2])).encode())
+        for path in sorted(Path(__file__).parent.glob("*.py")):
+            h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+        _SOURCES.append(h.hexdigest()[:16])
+    n, code, law = key
+    return f"reut_kernel_n{n}_c{code}_l{law}.{_SOURCES[0]}.index"
+
+
+def _indexed(key: tuple):
+    """The kernel module of ``key`` named by its index entry (:func:`_index_name`), or None
+    when there is no entry, or its module is missing or not the text of its name's digest
+    (then it is generated again)."""
+    try:
+        entry = _index_name(key)
+    except OSError:
+        return None
+    for folder in _cache_dirs():
+        if not _trusted(folder):
+            continue
+        try:
+            name = (folder / entry).read_text().strip()
+            path = folder / f"{name}.py"
+            if not (name.startswith(f"reut_kernel_n{key[0]}_c{key[1]}_l{key[2]}_")
+                    and name.rsplit("_", 1)[1] == _digest(path.read_text())):
+                return None
+            return _imported(name, path)
+        except (OSError, ValueError, IndexError):
+            continue
     return None
