@@ -228,3 +228,25 @@ def test_trajectory_is_frozen(short_run):
     with pytest.raises(ValueError):
         short_run.alpha1[0] = 1.0
     assert isinstance(short_run, Trajectory)
+
+
+def test_no_cycle_measured_is_a_decay_only_when_no_rotation_turns_back():
+    """Fewer than two mean-crossings of alpha1 and a new minimum of the windows' ranges: a
+    decay when the motion is monotone in the last two windows (a creep), transient when a
+    rotation turns back there (part of a cycle longer than the windows; docs/dynamics.md: the
+    exact-Coulomb rig at 30 N, mu_s = 0.86, over 1 s, whose cycle lasts 0.83 s)."""
+    from reut import Column
+
+    rig = Column.preset("bigoni2020")
+    short = simulate(rig, FrictionReut(P0=30.0, law="coulomb", mu_s=0.86), (-0.2, -0.2),
+                     t_end=1.0)
+    assert short.outcome == "transient" and "turns back" in short.message, short.message
+    assert simulate(rig, FrictionReut(P0=30.0, law="coulomb", mu_s=0.86), (-0.2, -0.2),
+                    t_end=3.0).outcome == "limit_cycle"
+    # on samples: alpha1 falls without crossing its mean while alpha2 swings once
+    t = np.linspace(0.0, 1.0, 1001)
+    a1 = 0.2 * np.exp(-3.0 * t)
+    a2 = 0.4 * np.cos(2 * np.pi * t / 0.83) * np.exp(-1.0 * t)
+    out = classify_outcome(t, a1, a2, a2, "completed", 1.0)
+    assert out.outcome == "transient" and "alpha2 turns back" in out.message
+    assert classify_outcome(t, a1, a1, a1, "completed", 1.0).outcome == "decay"

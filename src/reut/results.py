@@ -145,6 +145,17 @@ def _cycle_length(t: np.ndarray, x: np.ndarray) -> float | None:
     return None
 
 
+def _turns_back(x: np.ndarray) -> bool:
+    """Whether ``x`` turns back (rises and falls) by more than 1 % of its range: not a
+    monotone decay or creep, whose windows' ranges measure it."""
+    r = float(np.max(x) - np.min(x))
+    if not r > 0.0:
+        return False
+    rise = float(np.max(x - np.minimum.accumulate(x)))  # above the lowest value before
+    fall = float(np.max(np.maximum.accumulate(x) - x))  # below the highest value before
+    return min(rise, fall) > 0.01 * r
+
+
 def _windows(t: np.ndarray, length: float) -> list[slice]:
     """The windows of ``length`` tiling the run backwards from its end, earliest first, as
     slices of the (increasing) sample times.
@@ -354,6 +365,16 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                            f"{pct} below its smallest {over} ({lowest:.4g} rad), but a cycle "
                            f"of the motion lasts about {spacing:.4g} s, longer than a window: "
                            "the windows' ranges do not measure its amplitude; run longer")
+        if spacing is None:  # no cycle measured: a monotone decay, or part of a slow cycle
+            span = _union(windows[-2], windows[-1])
+            turning = [k for k, x in enumerate(links) if _turns_back(x[span])]
+            if turning:
+                return Outcome(
+                    "transient", f"too short a run to classify: {now} is more than {pct} "
+                    f"below its smallest {over} ({lowest:.4g} rad), but no cycle of the "
+                    "motion is measured (fewer than two upward mean-crossings of alpha1) and "
+                    f"alpha{turning[0] + 1} turns back in the last {2 * length:.4g} s: the "
+                    "windows may hold parts of one cycle longer than they are; run longer")
         return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
                        f"smallest {over} ({lowest:.4g} rad)")
     examined = _union(windows[-2], windows[-1]) if len(windows) > 1 else windows[-1]
