@@ -624,6 +624,18 @@ def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_p
     text = _reut(*args, "--out", out).stdout.splitlines()
     assert "0 computed" in text[0] and "6 already in" in text[0]
     assert text[3] == "P0 [N],k1 [N m/rad],outcome [-],n_steps [-],final_alpha1 [rad]"
+    # --json without --out: the points are in the JSON (else they would be lost), as the
+    # dataset holds them, "no value" as null
+    alone = json.loads(_reut(*args, "--json").stdout)
+    assert alone["outputs"] == ["outcome", "n_steps", "final_alpha1"]
+    assert alone["units"] == {"P0": "N", "k1": "N m/rad", "outcome": "-", "n_steps": "-",
+                              "final_alpha1": "rad"}
+    ds = xr.open_dataset(out, engine="zarr")
+    rows = [(P, k) for P in ds["P0"].values for k in ds["k1"].values]
+    assert [(r["P0"], r["k1"]) for r in alone["table"]] == rows
+    assert [r["n_steps"] for r in alone["table"]] == ds["n_steps"].values.ravel().tolist()
+    assert [r["outcome"] for r in alone["table"]] == ds["outcome"].values.ravel().tolist()
+    ds.close()
 
 
 def test_a_fixed_rotation_out_of_range_refuses_the_sweep_unless_an_axis_gives_it():

@@ -97,7 +97,9 @@ def register(sub) -> None:
     o.add_argument("--overwrite", action="store_true",
                    help="replace an --out holding another sweep instead of refusing it")
     o.add_argument("--quiet", action="store_true", help="no progress bar")
-    o.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    o.add_argument("--json", action="store_true",
+                   help="print the summary as one JSON object, with the points' outputs "
+                   f"(\"table\", up to {TABLE_POINTS} points) and their units")
     p.set_defaults(func=run_sweep)
 
 
@@ -205,7 +207,8 @@ def run_sweep(args: argparse.Namespace) -> int:
     if args.json:
         sys.stdout.write(dump_json(summary))
     else:
-        sys.stdout.write("\n".join(_text(ds, summary)) + "\n")
+        asked = list(args.output) if args.output else None
+        sys.stdout.write("\n".join(_text(ds, {**summary, "asked": asked})) + "\n")
     return 0
 
 
@@ -260,7 +263,39 @@ def _summary(ds, seconds: float, args, computed: int) -> dict:
             "seconds": seconds,
             "points_per_second": computed / seconds if computed else None,
             "out": args.out, "invalid": ds.attrs.get("invalid"),
-            "outputs": list(args.output) if args.output else None}
+            "outputs": [str(v) for v in ds.data_vars],
+            "units": {str(c): ds[c].attrs.get("units", "-")
+                      for c in (*_coordinates(ds), *ds.data_vars)},
+            # the points themselves, as the text's table (a sweep without --out has at most
+            # TABLE_POINTS): else --json alone would lose them
+            "table": _records(ds) if int(ds["outcome"].size) <= TABLE_POINTS else None}
+
+
+def _coordinates(ds) -> list[str]:
+    """The 1-D coordinates of the dataset: the axes in its order, then the draws'."""
+    order = list(ds["outcome"].dims)
+    return [c for c in order if c in ds.coords] + [
+        c for c in ds.coords if ds[c].ndim == 1 and c not in order]
+
+
+def _records(ds) -> list[dict]:
+    """One record per point: its coordinates and every output (no value, NaN or an integer
+    output's -1, as null)."""
+    import math
+
+    order = list(ds["outcome"].dims)
+    flat = ds.stack(point=order) if len(order) > 1 else ds
+    names = [*_coordinates(ds), *(str(v) for v in ds.data_vars)]
+    rows = []
+    for k in range(int(ds["outcome"].size)):
+        row = {}
+        for c in names:
+            v = (flat[c].values[k] if flat[c].ndim else flat[c].values).item()
+            missing = ((isinstance(v, float) and not math.isfinite(v)) or
+                       (v == -1 and "missing_value_meaning" in ds[c].attrs))
+            row[c] = None if missing else v
+        rows.append(row)
+    return rows
 
 
 def _text(ds, summary: dict) -> list[str]:
@@ -282,14 +317,13 @@ def _text(ds, summary: dict) -> list[str]:
     if summary["points"] <= TABLE_POINTS:
         # the outputs asked for (--output), else the main ones; the axes in the dataset's
         # order, whatever the order of the store's variables
-        cols = ([c for c in ("outcome", *summary["outputs"]) if c in ds] if summary["outputs"]
+        cols = ([c for c in ("outcome", *summary["asked"]) if c in ds] if summary["asked"]
                 else [c for c in ("outcome", "regime", "amplitude_alpha1", "period",
                                   "stick_fraction") if c in ds])
         cols = list(dict.fromkeys(cols))
         order = list(ds["outcome"].dims)
-        coords = [c for c in order if c in ds.coords] + [
-            c for c in ds.coords if ds[c].ndim == 1 and c not in order]
-        units = {c: ds[c].attrs.get("units", "-") for c in (*coords, *cols)}
+        coords = _coordinates(ds)
+        units = summary["units"]
         lines.append(",".join(f"{c} [{units[c]}]" for c in (*coords, *cols)))
         flat = ds.stack(point=order) if len(order) > 1 else ds
         for k in range(summary["points"]):
