@@ -638,6 +638,32 @@ def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_p
     ds.close()
 
 
+def test_an_axis_of_a_parameter_the_runs_do_not_use_is_refused():
+    """An axis along which every point is the same run (reut.friction.unused_parameters):
+    eps under the exact Coulomb law, mu_s under the martins law, the rig under an ideal load;
+    allowed where one law of a law axis takes it. The command line notes such a --set."""
+    rig = Column.preset("bigoni2020")
+    for load, grid, what in ((FrictionReut(P0=15.0, law="coulomb"), {"eps": [0.01, 0.1]},
+                              "the exact coulomb law has none"),
+                             (FrictionReut(P0=15.0), {"mu_s": [0.71, 0.9]}, "martins law"),
+                             (Reut(10.0), {"v_p": [0.01, 0.05]}, "the reut load does not"),
+                             (Reut(10.0), {"mu": [0.5, 0.9]}, "the reut load does not")):
+        name = next(iter(grid))
+        with pytest.raises(ParameterError, match=f"{name} cannot change any point: .*{what}"):
+            sweep(rig, load, (0.01, 0.0), grid=grid, t_end=0.2, workers=1, progress=False)
+    ds = sweep(rig, FrictionReut(P0=15.0), (0.01, 0.0), t_end=0.2, workers=1, progress=False,
+               grid={"mu_s": [0.71, 0.9], "law": ["martins", "stribeck"]},
+               outputs=["friction_load_mean"])
+    mean = ds["friction_load_mean"].sel(law="stribeck").values
+    assert mean[0] != mean[1]  # stribeck takes mu_s
+    r = _reut("sweep", "--load", "friction", "--P0", "15", "--law", "coulomb", "--alpha0",
+              "0.01", "0", "--t-end", "0.2", "--grid", "eps=0.01,0.1", "--workers", "1")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+    r = _reut("simulate", "--load", "friction", "--P0", "15", "--law", "coulomb", "--alpha0",
+              "0.01", "0", "--t-end", "0.2", "--set", "eps=0.5")
+    assert r.returncode == 0 and "note: --set eps=... changes nothing" in r.stderr
+
+
 def test_a_fixed_rotation_out_of_range_refuses_the_sweep_unless_an_axis_gives_it():
     with pytest.raises(ParameterError, match=r"alpha0\[0\] = 4.0 rad reaches alpha_max"):
         sweep(RIG, Reut(2.0), (4.0, 0.0), grid=["P0=2,3"], t_end=0.1, workers=1)

@@ -161,6 +161,20 @@ def initial_state(args, links: int) -> tuple[tuple[float, ...], tuple[float, ...
     return alpha0, omega0
 
 
+def note_unused(args, laws) -> None:
+    """Say (``reut: note:`` on stderr) which ``--set`` parameters change nothing under the
+    command's load and ``laws`` (:func:`reut.friction.unused_parameters`): said, not
+    refused, since the run is right and only the setting idle."""
+    from .cli import _set_pairs
+    from .friction import unused_parameters
+
+    unused = unused_parameters(args.load, laws)
+    for name in _set_pairs(args) if getattr(args, "set", None) else ():
+        if name in unused:
+            print(f"reut: note: --set {name}=... changes nothing in this run: {name} is "
+                  f"{unused[name]}", file=sys.stderr)
+
+
 def make_load(args, rig=None):
     """The load object of the parsed ``--load/--P0/--R/--law`` options.
 
@@ -174,6 +188,7 @@ def make_load(args, rig=None):
     if rig and args.load != "friction":
         raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
                              f"allowed with --load friction only")
+    note_unused(args, (args.law,))
     if args.load == "friction":
         if args.R is not None:
             return FrictionReut(R=args.R, law=args.law, **rig)

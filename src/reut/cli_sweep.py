@@ -9,7 +9,7 @@ import textwrap
 import time
 
 from .cli import add_column_options, dump_json, integer, rig_from_args, structure_from_args
-from .cli_simulate import add_simulation_options
+from .cli_simulate import add_simulation_options, note_unused
 from .errors import ParameterError
 
 _EPILOG = """\
@@ -162,6 +162,8 @@ def run_sweep(args: argparse.Namespace) -> int:
     except ParameterError:
         _unknown_axes(args, structure, rig, axes_given)  # a misspelt axis is said first
         raise
+    law_axis = [parse_grid(g) for g in args.grid if g.partition("=")[0].strip() == "law"]
+    note_unused(args, law_axis[0].values if law_axis else (args.law,))
     links = structure.links if hasattr(structure, "links") else 2
     alpha0 = tuple(args.alpha0) if args.alpha0 is not None else None
     omega0 = tuple(args.omega0) if args.omega0 is not None else None

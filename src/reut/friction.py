@@ -79,6 +79,8 @@ from .loads import AnyLoad
 __all__ = [
     "FRICTION_LAWS",
     "MAX_FORCE",
+    "RIG_PARAMETERS",
+    "unused_parameters",
     "FrictionReut",
     "sgn_martins",
     "friction_coefficient",
@@ -88,6 +90,42 @@ __all__ = [
 
 #: Friction laws by name, with the integer code the compiled kernel uses.
 FRICTION_LAWS: dict[str, int] = {"martins": 0, "tanh": 1, "stribeck": 2, "coulomb": 3}
+
+#: The friction rig's parameters.
+RIG_PARAMETERS = ("v_p", "mu_s", "mu_d", "eps")
+
+
+def unused_parameters(load_name: str, laws=()) -> dict[str, str]:
+    """The friction rig's parameters that cannot change a run, each with the reason.
+
+    Parameters
+    ----------
+    load_name : str
+        The load's name (``"friction"``, or an ideal load's: they have no rig).
+    laws : iterable of str
+        The friction laws of the runs (the friction load): a parameter counts as unused only
+        when no law among them takes it.
+
+    Returns
+    -------
+    dict
+        Name -> why it is unused: every rig parameter (and ``mu``) for an ideal load; ``eps``
+        when every law is ``"coulomb"`` (no band); ``mu_s`` when every law is ``"martins"``
+        or ``"tanh"`` (kinetic friction only).
+    """
+    if load_name != "friction":
+        why = f"a parameter of the friction rig, which the {load_name} load does not use"
+        return {name: why for name in (*RIG_PARAMETERS, "mu")}
+    laws = set(laws)
+    out = {}
+    if laws and laws <= {"coulomb"}:
+        out["eps"] = ("the band of the regularised friction laws (martins, tanh, stribeck); "
+                      "the exact coulomb law has none")
+    if laws and laws <= {"martins", "tanh"}:
+        out["mu_s"] = (f"the static friction coefficient, which the {' and '.join(sorted(laws))}"
+                       " law takes no account of (kinetic friction only: mu_d; mu_s enters the "
+                       "stribeck and coulomb laws)")
+    return out
 
 
 def _law_vector(law: str, mu_s: float, mu_d: float, eps: float, v_p: float = 1.0):

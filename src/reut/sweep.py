@@ -1400,6 +1400,16 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         seen.add(a.name)
     if {"P0", "R"} <= seen:
         raise ParameterError("P0 and R are both swept; allowed: one of them (P0 = mu_d R)")
+    from .friction import unused_parameters
+
+    law_axis = next((a for a in axes if a.name == "law"), None)
+    unused = unused_parameters(load.name, law_axis.values if law_axis is not None
+                               else (getattr(load, "law", None),))
+    for a in axes:  # an axis along which every point would be the same run
+        if a.name in unused:
+            raise ParameterError(f"{a.spec}: {a.name} cannot change any point: it is "
+                                 f"{unused[a.name]}; allowed: an axis of a parameter these "
+                                 "runs use")
     for alias, parts in (("k", r"k\d+"), ("c", r"c\d+"), ("mu", r"mu_[sd]")):
         both = sorted(n for n in seen if re.fullmatch(parts, n))
         if alias in seen and both:
