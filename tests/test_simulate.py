@@ -139,6 +139,10 @@ def test_rig_friction_15N_ends_on_a_limit_cycle(rig):
     # the load switches between pushing and being relieved as the contact creeps
     assert np.min(tr.P) < 0.5 * 15.0 and np.max(tr.P) == pytest.approx(15.0)
     assert 0.5 < tr.band_fraction < 1.0 and not np.all(tr.slip)
+    # no band where there is none: the exact Coulomb law, an ideal load
+    assert simulate(rig, FrictionReut(P0=15.0, law="coulomb"), (-0.2, -0.2),
+                    t_end=0.5).band_fraction is None
+    assert simulate(rig, Reut(15.0), (-0.2, -0.2), t_end=0.5).band_fraction is None
     # the limit cycle's period is close to the linear flutter period at 15 N (same order)
     s = eig(rig, Reut(15.0)).values[0]
     assert 0.3 < tr.period * abs(s.imag) / (2 * math.pi) < 3.0

@@ -242,7 +242,7 @@ def _summary(column, load, traj, out) -> list[str]:
         + ("right-hand sides, event-driven stick-slip (exact Coulomb law), "
            if traj.n_switches is not None else
            f"right-hand sides, {100 * traj.band_fraction:.1f} % of the steps in the friction "
-           "band, ")
+           "band, " if traj.band_fraction is not None else "right-hand sides, ")
         + f"{traj.solve_seconds:.3g} s",
     ]
     if traj.stick_fraction is not None:

@@ -582,8 +582,12 @@ class Trajectory:
         """Number of links N."""
         return int(self.alpha.shape[1])
     @property
-    def band_fraction(self) -> float:
-        """Fraction of the accepted steps inside the friction band [-]."""
+    def band_fraction(self) -> float | None:
+        """Fraction of the accepted steps inside the friction band ``|v_rel| < eps |v_p|``
+        [-]: for the regularised friction laws; None for the exact Coulomb law (no band) and
+        the ideal loads."""
+        if not self.friction or self.n_switches is not None:
+            return None
         return self.n_band / self.n_steps if self.n_steps else 0.0
 
     # -- the contact, for the friction load (sample statistics on the output grid) ---------------
@@ -654,7 +658,7 @@ class Trajectory:
             "n_steps": int(self.n_steps),
             "n_rejected": int(self.n_rejected),
             "n_rhs": int(self.n_rhs),
-            "band_fraction": float(self.band_fraction),
+            "band_fraction": self.band_fraction,
             "stick_fraction": _num(self.stick_fraction),
             "switches": self.switches,
             "friction_load_mean": _num(self.friction_load_mean),
