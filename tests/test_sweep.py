@@ -795,6 +795,23 @@ def test_a_damaged_store_is_refused_and_overwrite_recomputes_it(tmp_path):
     assert r.returncode == 2 and "damaged sweep store (outcome missing" in r.stderr, r.stderr
     assert _reut(*base, "--overwrite").returncode == 0
     _same(ref, _open(out))
+    # a chunk that does not decode, a definition that is not JSON: one line, exit 2, and
+    # --overwrite computes the sweep again (user audit: they were internal errors, exit 1)
+    (out / "done" / "0").write_bytes(b"garbage" * 10)
+    r = _reut(*base)
+    assert r.returncode == 2 and "an array does not decode" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1
+    assert _reut(*base, "--overwrite").returncode == 0
+    _same(ref, _open(out))
+    for name in (".zattrs", ".zmetadata"):
+        meta = json.loads((out / name).read_text())
+        attrs = meta if name == ".zattrs" else meta["metadata"][".zattrs"]
+        attrs["reut_sweep"] = attrs["reut_sweep"][:-5]
+        (out / name).write_text(json.dumps(meta))
+    r = _reut(*base)
+    assert r.returncode == 2 and "is not readable JSON" in r.stderr, r.stderr
+    assert _reut(*base, "--overwrite").returncode == 0
+    _same(ref, _open(out))
 
 
 def test_a_full_disk_at_the_netcdf_write_keeps_the_points(tmp_path, monkeypatch):

@@ -948,6 +948,8 @@ class _Store:
 
         self.path = path
         self.spec = spec
+        self._command = command
+        self._overwrite = overwrite
         self._lock = _lock(path)
         try:
             self._open(path, command, overwrite)
@@ -1007,7 +1009,13 @@ class _Store:
                                  "allowed: a new name, or --overwrite to replace it")
         mine = self.spec.canonical()
         if theirs != mine:
-            a, b = json.loads(theirs), json.loads(mine)
+            try:
+                a, b = json.loads(theirs), json.loads(mine)
+            except (TypeError, ValueError):
+                raise ParameterError(
+                    f"--out {str(path)!r} is a damaged sweep store (its definition, the "
+                    "attribute reut_sweep, is not readable JSON); allowed: a new --out, or "
+                    "--overwrite to replace it") from None
             diff = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
             raise ParameterError(
                 f"--out {str(path)!r} holds a sweep of another command (it differs in: "
@@ -1040,6 +1048,18 @@ class _Store:
             self._lock = None
 
     def read(self) -> dict[str, np.ndarray]:
+        """The store's arrays; a damaged one (a chunk that does not decode) is refused, or,
+        with ``overwrite``, the store is made again, empty."""
+        try:
+            return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+        except Exception as exc:  # noqa: BLE001 - any chunk that does not decode
+            what = f"{type(exc).__name__}: {exc}".splitlines()[0]
+        if not self._overwrite:
+            raise ParameterError(
+                f"--out {str(self.path)!r} is a damaged sweep store (an array does not decode: "
+                f"{what}); allowed: --overwrite to compute it again, or a new --out")
+        shutil.rmtree(self.path)
+        self._open(self.path, self._command, False)
         return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
 
     def write(self, results: list[dict]) -> None:
