@@ -638,6 +638,24 @@ def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_p
     ds.close()
 
 
+def test_what_no_point_can_run_is_refused_before_any_work():
+    """A grid rotation at alpha_max alone, a sample none of whose draws is in range alone:
+    refused (user audit: they ran, every point invalid, exit 0); a sample with some draws in
+    range runs, the others invalid point by point."""
+    rig = Column.preset("bigoni2020")
+    load = FrictionReut(P0=15.0, law="coulomb")
+    with pytest.raises(ParameterError, match=r"--grid alpha1_0=4: alpha1_0 = 4 rad reaches "
+                                             "alpha_max"):
+        sweep(rig, load, (None, 0.0), grid={"alpha1_0": [0.0, 4.0]}, t_end=0.2, workers=1)
+    with pytest.raises(ParameterError, match=r"--sample k=uniform:-2:-1: every draw is out of "
+                                             r"range on its own \(the first: parameter k1"):
+        sweep(rig, load, (0.01, 0.0), sample={"k": "uniform:-2:-1"}, samples=3, seed=1,
+              t_end=0.2, workers=1)
+    ds = sweep(rig, load, (0.01, 0.0), sample={"k": "uniform:-2:1"}, samples=3, seed=1,
+               t_end=0.2, workers=1, progress=False)
+    assert sorted(ds["outcome"].values.tolist()).count("invalid") == 2
+
+
 def test_an_axis_of_a_parameter_the_runs_do_not_use_is_refused():
     """An axis along which every point is the same run (reut.friction.unused_parameters):
     eps under the exact Coulomb law, mu_s under the martins law, the rig under an ideal load;

@@ -1545,7 +1545,9 @@ def _check_axes(spec: SweepSpec) -> None:
     a method the law refuses, ...) on the sweep's first grid point, and each grid value of a
     parameter alone on it (a value out of its range). The initial state is the straight one
     there, so that only the parameters are judged: combinations, initial states and random
-    draws are checked point by point, and a point out of range is ``invalid``."""
+    draws are checked point by point, and a point out of range is ``invalid``; but a grid
+    rotation at ``alpha_max`` alone, and a sample none of whose draws is in range alone, are
+    refused (no point could run)."""
 
     if spec.size > MAX_POINTS:
         raise ParameterError(f"the sweep has {spec.size:.3g} points; allowed: at most "
@@ -1569,15 +1571,40 @@ def _check_axes(spec: SweepSpec) -> None:
         if x is not None and f"alpha{i + 1}_0" not in swept and not abs(x) < alpha_max:
             raise ParameterError(f"alpha0[{i}] = {x!r} rad reaches alpha_max = {alpha_max:g} "
                                  "rad at every point of the sweep; allowed: |alpha| < alpha_max")
-    for a in spec.grid_axes:
-        if a.kind == "direction" or _STATE.match(a.name):
-            continue
-        values = a.values
+    def state_check(name, v, what):  # an initial rotation beyond alpha_max on its own
+        if name.startswith("alpha") and not abs(v) < alpha_max:
+            raise ParameterError(f"{what}: {name} = {v:g} rad reaches alpha_max = "
+                                 f"{alpha_max:g} rad; allowed: |alpha| < alpha_max")
+
+    def thinned(values):
         if len(values) > CHECKED_VALUES:
             idx = np.unique(np.linspace(0, len(values) - 1, CHECKED_VALUES).astype(int))
             values = [values[i] for i in idx]
-        for v in values:
-            check({**base, a.name: v}, f"--grid {a.name}={v if isinstance(v, str) else f'{v:g}'}")
+        return values
+
+    for a in spec.grid_axes:
+        if a.kind == "direction":
+            continue
+        for v in thinned(a.values):
+            what = f"--grid {a.name}={v if isinstance(v, str) else f'{v:g}'}"
+            if _STATE.match(a.name):
+                state_check(a.name, v, what)
+            else:
+                check({**base, a.name: v}, what)
+    for a in spec.sample_axes:  # draws are judged point by point, unless none can be right
+        first = None
+        for v in thinned(a.values):
+            try:
+                if _STATE.match(a.name):
+                    state_check(a.name, v, "")
+                else:
+                    check({**base, a.name: v}, "")
+                break
+            except ParameterError as exc:
+                first = first or str(exc).removeprefix(": ")
+        else:
+            raise ParameterError(f"--sample {a.spec}: every draw is out of range on its own "
+                                 f"(the first: {first})")
 
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
