@@ -305,7 +305,11 @@ def test_store_of_another_command_is_refused(tmp_path):
     r = _reut(*base, "--grid", "P0=1:20:4")
     assert r.returncode == 2 and "another command" in r.stderr and "Traceback" not in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+    assert '"size": 3}] in the store, [{"kind": "grid", "name": "P0", "size": 4}] here' \
+        in r.stderr, r.stderr  # where it differs, with the values
     xr.testing.assert_identical(before, _open(out))  # nothing lost
+    r = _reut(*base, "--t-end", "0.5", "--grid", "P0=1:20:3")
+    assert r.returncode == 2 and "settings.t_end: 1.0 in the store, 0.5 here" in r.stderr
     r = _reut(*base, "--grid", "P0=1:20:4", "--overwrite")
     assert r.returncode == 0 and _open(out).sizes["P0"] == 4
     # the same command over a finished store computes nothing and prints the same table

@@ -145,8 +145,10 @@ def read_number(text: str) -> float:
 def read_integer(text: str) -> int:
     """The integer written in ``text`` (ASCII digits, at most 18 of them), else ``ValueError``."""
     t = str(text).strip()
-    if not _INTEGER.fullmatch(t) or len(t.lstrip("+-")) > 18:
+    if not _INTEGER.fullmatch(t):
         raise ValueError(f"{shown(text)} is not an integer")
+    if len(t.lstrip("+-")) > 18:
+        raise ValueError(f"{shown(text)} has more than 18 digits")
     return int(t)
 
 

@@ -208,7 +208,8 @@ def integer(what: str):
         try:
             return read_integer(text)
         except ValueError as exc:
-            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: an integer") from None
+            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: an integer of at most 18 "
+                                             "digits") from None
 
     return convert
 

@@ -76,9 +76,10 @@ def register(sub) -> None:
                    help="a sampled parameter: normal:MEAN:SD or uniform:LO:HI [SI unit]; "
                    "repeatable (they share the dimension 'sample')")
     a.add_argument("--samples", type=integer("--samples"), default=None, metavar="N",
-                   help="number of draws of the sample")
+                   help="number of draws of the sample, 1 to 1e7")
     a.add_argument("--seed", type=integer("--seed"), default=None, metavar="S",
-                   help="seed of the random draws (numpy.random.default_rng), >= 0")
+                   help="seed of the random draws (numpy.random.default_rng), an integer >= "
+                   "0 of at most 18 digits")
     a.add_argument("--follow", choices=("up", "down", "both"), default=None,
                    help="with one --grid: run its values in increasing (up), decreasing (down) "
                    "or both orders, each run from the previous run's final state (branches of "
@@ -87,7 +88,7 @@ def register(sub) -> None:
     o.add_argument("--output", action="append", default=None, metavar="NAME",
                    help="an output to compute, repeatable (default: all but the critical loads)")
     o.add_argument("--workers", type=integer("--workers"), default=None, metavar="N",
-                   help="worker processes (default: every core)")
+                   help="worker processes, 1 to 256 (default: every core)")
     o.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run the tasks on this Dask scheduler's workers instead")
     o.add_argument("--chunk", type=integer("--chunk"), default=None, metavar="N",

@@ -558,6 +558,25 @@ class SweepSpec:
         return json.dumps(doc, sort_keys=True, allow_nan=False)
 
 
+def _differences(theirs: dict, mine: dict, most: int = 4) -> str:
+    """Where two sweeps' definitions (:meth:`SweepSpec.canonical`) differ, with the values:
+    ``settings.t_end: 1 in the store, 0.5 here``, the axes' values by name."""
+    out = []
+
+    def walk(a, b, path):
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in sorted(set(a) | set(b)):
+                walk(a.get(k), b.get(k), f"{path}.{k}" if path else k)
+        elif a != b:
+            if path == "axes_sha256":
+                out.append("the axes' values")
+            else:
+                out.append(f"{path}: {json.dumps(a)} in the store, {json.dumps(b)} here")
+
+    walk(theirs, mine, "")
+    return "; ".join(out[:most]) + ("; ..." if len(out) > most else "")
+
+
 def _describe_structure(structure, swept=frozenset()) -> dict:
     """The structure's parameters, those that an axis sets marked ``"swept"``."""
     d = structure.to_dict()
@@ -1016,11 +1035,10 @@ class _Store:
                     f"--out {str(path)!r} is a damaged sweep store (its definition, the "
                     "attribute reut_sweep, is not readable JSON); allowed: a new --out, or "
                     "--overwrite to replace it") from None
-            diff = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
             raise ParameterError(
-                f"--out {str(path)!r} holds a sweep of another command (it differs in: "
-                f"{', '.join(diff)}); allowed: the same command to resume it, a new --out, or "
-                "--overwrite to start it again")
+                f"--out {str(path)!r} holds a sweep of another command (it differs in "
+                f"{_differences(a, b)}); allowed: the same command to resume it, a new --out, "
+                "or --overwrite to start it again")
         missing = self._damaged(path)
         if missing:
             raise ParameterError(
@@ -1621,7 +1639,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                                  "Zarr store) and .nc (NetCDF, written at the end)")
         folder = target.parent if str(target.parent) else Path(".")
         if not folder.is_dir():
-            raise ParameterError(f"--out {str(target)!r}: folder {str(folder)!r} does not exist")
+            raise ParameterError(f"--out {str(target)!r}: {str(folder)!r} "
+                                 + ("is a file, not a folder" if folder.exists() else
+                                    "does not exist") + "; allowed: a name in an existing folder")
         if suffix == ".nc":
             if target.is_dir():
                 raise ParameterError(f"--out {str(target)!r} is a folder; allowed: a file name")
@@ -1782,8 +1802,13 @@ def _finished_netcdf(target: Path, spec: SweepSpec):
     if theirs is None:
         raise ParameterError(f"--out {str(target)!r} exists and is not a reut sweep file; "
                              "allowed: a new name, or --overwrite to replace it")
-    if theirs != spec.canonical():
-        raise ParameterError(f"--out {str(target)!r} holds a sweep of another command; "
+    mine = spec.canonical()
+    if theirs != mine:
+        try:
+            where = f" (it differs in {_differences(json.loads(theirs), json.loads(mine))})"
+        except (TypeError, ValueError):
+            where = " (its definition, the attribute reut_sweep, is not readable JSON)"
+        raise ParameterError(f"--out {str(target)!r} holds a sweep of another command{where}; "
                              "allowed: a new --out, or --overwrite to replace it")
     return loaded
 
