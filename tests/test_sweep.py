@@ -557,10 +557,15 @@ def test_what_is_wrong_for_every_point_is_refused_up_front():
     (dict(grid=["P0=1:2:3"], store=5), "store = 5"),
     (dict(grid=["P0=1:2:3"], progress="yes"), "progress"),
     (dict(grid=["P0=1:2:3"], workers=10_000), "workers"),
+    (dict(grid={"P0": np.ones((2, 2))}), r"array\(\[\[1., 1.\], \[1., 1.\]\]\) is not"),
+    (dict(grid=["P0=1:2:3"], outputs=[]), "is empty; allowed: at least one output"),
+    (dict(grid={1: [1.0, 2.0]}), "allowed: a name"),
+    (dict(grid=["P0=1:2:3"], command=3), "command = 3 is not a str"),
 ])
 def test_api_misuse_is_a_parameter_error(kw, match):
-    with pytest.raises(ParameterError, match=match):
+    with pytest.raises(ParameterError, match=match) as err:
         sweep(RIG, FrictionReut(P0=1.0), A0, t_end=1.0, **kw)
+    assert "\n" not in str(err.value)  # one line
     with pytest.raises(ParameterError, match="alpha0"):
         sweep(RIG, FrictionReut(P0=1.0), 0.1, grid=["P0=1:2:3"], t_end=1.0)
 

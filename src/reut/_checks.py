@@ -203,9 +203,12 @@ def float_array(value):
 
 
 def _brief(value) -> str:
+    """``repr(value)`` on one line (an array's rows joined), cut to :data:`SHOWN` characters."""
     try:
         text = repr(value)
     except ValueError:  # an int beyond Python's 4300-digit limit for str(), or holding one
         return ("an integer of more than 4300 digits" if isinstance(value, int)
                 else f"a {type(value).__name__} holding an integer of more than 4300 digits")
+    if "\n" in text:  # a repr never writes a string's newline raw: rows of an array
+        text = re.sub(r"\s*\n\s*", " ", text)
     return text if len(text) <= SHOWN else text[:SHOWN] + f"... ({len(text)} characters)"

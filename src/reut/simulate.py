@@ -73,7 +73,8 @@ def _max_step(value) -> float:
 _EXPLICIT = ("dopri5", "rk23", "scipy-RK45", "scipy-RK23", "scipy-DOP853")
 
 
-def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
+def _check_reachable(chain, integrator, t_end: float, max_steps: int,
+                     implicit_allowed: bool = True) -> None:
     """Refuse up front a ``t_end`` that an explicit method cannot reach in ``max_steps``.
 
     An explicit method's step cannot exceed its stability limit, a few times ``1 / w_max``
@@ -90,13 +91,15 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int) -> None:
         return
     needed = t_end * rate / 8.0
     if needed > max_steps:
+        other = (", or method='rodas5p' (implicit, not bounded so)" if implicit_allowed else
+                 " (the exact Coulomb law's modes are integrated by an explicit method)")
         raise ParameterError(
             f"t_end = {t_end:g} s cannot be reached in max_steps = {max_steps:g} steps: the "
             f"{name} step is bounded by its stability limit at the fastest rate of the "
             f"unloaded structure ({rate:.4g} 1/s: its natural frequencies and the decay of "
             f"its damped modes), so the run needs at least {needed:.3g} steps; allowed: "
-            f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps, or method='rodas5p' "
-            "(implicit, not bounded so)")
+            f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps (Python API)"
+            + other)
 
 
 def _fastest_rate(chain) -> float | None:
@@ -358,7 +361,8 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
                 f"{t_end:g}] s; allowed: e.g. numpy.linspace(0, t_end, 1001) [s]"
             )
 
-    _check_reachable(chain, integrator, t_end, int(max_steps))
+    _check_reachable(chain, integrator, t_end, int(max_steps),
+                     implicit_allowed=getattr(load, "law", None) != "coulomb")
     if t_end / max_step > int(max_steps):  # every method: no step is longer than max_step
         raise ParameterError(
             f"max_step = {max_step:g} s: t_end = {t_end:g} s would take at least "

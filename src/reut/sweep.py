@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import _brief
 from .errors import ParameterError, WorkerError
 
 __all__ = ["sweep", "Axis", "parse_grid", "parse_sample", "OUTPUTS", "DEFAULT_OUTPUTS",
@@ -423,7 +424,8 @@ def _grid_axes(grid) -> list[Axis]:
                 axes.append(parse_grid(f"{name}={values}"))
                 continue
             if not isinstance(name, str):
-                raise ParameterError(f"grid key {name!r} is not a parameter name")
+                raise ParameterError(f"grid key {name!r} is not a parameter name; allowed: a "
+                                     "name (str) such as 'P0', 'k1' or 'alpha1_0'")
             if name == "law":
                 if isinstance(values, str | bytes) or not hasattr(values, "__iter__") or \
                         not all(isinstance(v, str) for v in values):
@@ -436,9 +438,9 @@ def _grid_axes(grid) -> list[Axis]:
                 arr = float_array(values)
                 if (arr is None or arr.ndim != 1 or arr.size == 0
                         or not np.all(np.isfinite(arr))):
-                    raise ParameterError(f"grid {name!r}: {values!r} is not a non-empty 1-D "
-                                         "array of finite real numbers [SI unit of the "
-                                         "parameter]")
+                    raise ParameterError(f"grid {name!r}: {_brief(values)} is not a "
+                                         "non-empty 1-D array of finite real numbers [SI unit "
+                                         "of the parameter]")
                 vals = tuple(float(v) for v in arr)
             if len(set(vals)) != len(vals):
                 raise ParameterError(f"grid {name!r}: a value repeats; allowed: distinct values")
@@ -1492,6 +1494,10 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
             raise ParameterError(f"outputs = {outputs!r}; allowed: output names, e.g. "
                                  "['outcome', 'amplitude_alpha1']")
         outputs = tuple(outputs) if not isinstance(outputs, str) else (outputs,)
+        if not outputs:
+            raise ParameterError(f"outputs = {_brief(outputs)} is empty; allowed: at least one "
+                                 f"output name, e.g. ['amplitude_alpha1'], of: "
+                                 f"{', '.join(kinds)}")
         bad = [o for o in outputs if not isinstance(o, str) or o not in kinds]
         if bad or not outputs:
             raise ParameterError(f"unknown output {bad[0] if bad else '(none)'!r}; allowed: "
@@ -1520,6 +1526,9 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
                              "distributed.Client connected to a scheduler")
     if not isinstance(overwrite, bool | np.bool_):
         raise ParameterError(f"overwrite = {overwrite!r} is not a bool; allowed: True or False")
+    if command is not None and not isinstance(command, str):
+        raise ParameterError(f"command = {_brief(command)} is not a str; allowed: None, or the "
+                             "command line to record in the dataset's attributes")
     if client is None and workers > 1 and spec.size > 1:
         _refuse_in_bootstrap()
         _start_fork_server(spec)  # its imports overlap with the checks of every point below
