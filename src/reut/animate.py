@@ -179,10 +179,14 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     size, dpi, track = _frame_settings(size, dpi, track)
 
     from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, column_points
+    from .results import MODES
 
     t = np.asarray(traj.t)
     alpha = np.asarray(traj.alpha).T
     head = column_points(column, *alpha)["v"]
+    # the friction load: the contact's mode and the force in each frame's stamp
+    contact = traj.friction and getattr(traj, "mode", None) is not None
+    exact = traj.load.get("law") == "coulomb"
     xl, yl = _frame_limits(column)
     frames = []
     fig, axes = _new_figure(1, 1, figsize=size)
@@ -196,8 +200,10 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
         ax.grid(False)
         ax.set_xlabel("x [mm]")
         ax.set_ylabel("y [mm]")
-        if title:
-            ax.set_title(title, fontsize=8.5)
+        if title:  # wrapped: a frame is narrow
+            import textwrap
+
+            ax.set_title("\n".join(textwrap.wrap(title, 62)), fontsize=8.5)
         stamp = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", family="monospace",
                         fontsize=9, bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
         fig.canvas.draw()
@@ -207,7 +213,12 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
             lo = t[0] if track is None else t[i] - track
             sel = (t >= lo) & (t <= t[i])
             art.update(*alpha[:, i], track=(head[sel, 0], head[sel, 1]))
-            stamp.set_text(f"t = {t[i]:6.3f} s")
+            text = f"t = {t[i]:6.3f} s"
+            if contact:
+                m = int(traj.mode[i])
+                mode = MODES[m] if exact else ("slip" if m else "in band")
+                text += f"\n{mode:<7} P = {float(traj.P[i]):7.3f} N"
+            stamp.set_text(text)
             fig.canvas.draw()
             buf = np.asarray(fig.canvas.buffer_rgba())
             frames.append(Image.fromarray(buf[..., :3].copy()))

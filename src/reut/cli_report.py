@@ -284,7 +284,8 @@ def register(sub) -> None:
         "--speed",
         type=_number("--speed", "-", "a number > 0", lambda v: v > 0),
         default=1.0,
-        help="simulated seconds per second of animation (default 1: real time)",
+        help="simulated seconds per second of animation [-], 1e-6 to 1e6 (default 1: real "
+        "time)",
     )
     g.add_argument(
         "--t-start",
@@ -325,7 +326,15 @@ def _simulate(args, column):
     if traj.outcome == "integration_failed":
         raise IntegrationError(f"the simulation failed: {traj.message}")
     value = args.R if args.R is not None else args.P0
-    return traj, f"{args.load} load, {'R' if args.R is not None else 'P0'} = {value:g} N"
+    kind = args.load
+    info = traj.load
+    if args.load == "friction" and "law" in info:  # which friction: the figures differ by it
+        mu = (f", mu_s = {info['mu_s']:g}, mu_d = {info['mu_d']:g}"
+              if info.get("mu_s") != info.get("mu_d") else f", mu = {info['mu_d']:g}")
+        kind = f"friction load ({info['law']}{mu})"
+    else:
+        kind = f"{kind} load"
+    return traj, f"{kind}, {'R' if args.R is not None else 'P0'} = {value:g} N"
 
 
 def _cmax(args, column) -> float:
@@ -500,6 +509,9 @@ def _open_sweep(source: str, option: str = "--in"):
     import xarray as xr
 
     path = Path(source)
+    if not source.strip():
+        raise ParameterError(f"{option} '' is an empty name; allowed: a dataset written by reut "
+                             "sweep --out (NAME.zarr or NAME.nc)")
     if not path.exists():
         raise ParameterError(f"{option} {source!r} does not exist; allowed: a dataset written "
                              "by reut sweep --out (NAME.zarr or NAME.nc)")

@@ -47,7 +47,7 @@ n_steps, n_rejected, n_rhs. A point out of range has the outcome 'invalid'.
 done; another command over the store is refused unless --overwrite. --out NAME.nc writes
 NetCDF at the end (resumable meanwhile through NAME.nc.partial.zarr). Open either with
 xarray.open_dataset. Exit status: 0 when every point is computed, 2 on bad input, 130 when
-interrupted (the points done are kept).
+interrupted by Ctrl-C, 143 by SIGTERM, 129 by SIGHUP (the points done are kept).
 """
 
 

@@ -23,7 +23,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ._checks import real
+from ._checks import _brief, real
 from .errors import ParameterError
 
 __all__ = ["Column", "PARAMETERS", "mass_coefficients", "preset_names", "preset_citation"]
@@ -189,7 +189,8 @@ class Column:
         unknown = sorted(set(values) - set(PARAMETERS))
         if unknown:
             raise ParameterError(
-                f"unknown parameter {unknown[0]!r}; allowed names: {', '.join(PARAMETERS)}"
+                f"unknown parameter {unknown[0]!r} (= {_brief(values[unknown[0]])}); allowed "
+                f"names: {', '.join(PARAMETERS)}"
             )
         merged = base.to_dict() if base is not None else {}
         merged.update(values)
@@ -297,7 +298,8 @@ class Column:
         unknown = sorted(set(changes) - set(PARAMETERS))
         if unknown:
             raise ParameterError(
-                f"unknown parameter {unknown[0]!r}; allowed names: {', '.join(PARAMETERS)}"
+                f"unknown parameter {unknown[0]!r} (= {_brief(changes[unknown[0]])}); allowed "
+                f"names: {', '.join(PARAMETERS)}"
             )
         return dataclasses.replace(self, **changes, preset_name=self._provenance(changes))
 

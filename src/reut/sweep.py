@@ -1503,7 +1503,8 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
             raise ParameterError(f"unknown output {bad[0] if bad else '(none)'!r}; allowed: "
                                  f"{', '.join(kinds)}")
         if len(set(outputs)) != len(outputs):
-            raise ParameterError("an output is asked for twice")
+            twice = next(o for o in outputs if outputs.count(o) > 1)
+            raise ParameterError(f"output {twice!r} is asked for twice; allowed: each once")
         if "outcome" not in outputs:
             outputs = ("outcome", *outputs)
     if workers is None:
