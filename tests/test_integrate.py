@@ -136,14 +136,28 @@ def test_kernel_module_found_by_its_index_and_made_again_when_its_file_changed(t
         again = _codegen.specialised_kernels(p)
     assert again.__name__ == first.__name__ and hasattr(again, "integrate")
 
-    for damage in ("changed", "missing"):
+    import importlib.util
+    from pathlib import Path
+
+    pyc = Path(importlib.util.cache_from_source(str(path)))
+    pyc.write_bytes(pyc.read_bytes()[:20])  # truncated bytecode: compiled again
+    monkeypatch.setattr(_codegen, "_MODULES", {})
+    with monkeypatch.context() as m:
+        m.setattr(_codegen, "trace_rhs", traced)
+        assert _codegen.specialised_kernels(p).__name__ == first.__name__
+    for damage in ("changed", "missing", "garbage entry", "another kind's entry"):
         if damage == "changed":
             path.write_text(text.replace("do not edit", "edited"))
-        else:
+        elif damage == "missing":
             path.unlink()
+        elif damage == "garbage entry":
+            entry.write_text("../../somewhere_else")
+        else:
+            entry.write_text(first.__name__.replace(f"_c{key[1]}_", f"_c{key[1] + 1}_"))
         monkeypatch.setattr(_codegen, "_MODULES", {})
         with monkeypatch.context() as m:
             m.setattr(_codegen, "trace_rhs", traced)
             assert _codegen._indexed(key) is None  # not imported: made again below
         made = _codegen.specialised_kernels(p)
         assert made.__name__ == first.__name__ and path.read_text() == text
+        assert entry.read_text() == first.__name__

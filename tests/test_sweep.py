@@ -328,6 +328,14 @@ def test_netcdf_output(tmp_path):
     assert list(d["outcome"].values) == list(direct["outcome"].values)
     assert np.array_equal(d["amplitude_alpha1"].values, direct["amplitude_alpha1"].values,
                           equal_nan=True)
+    # the same command over the finished file: nothing computed, the same table, and its
+    # JSON from the file's values (strings read back as str)
+    again = _reut("sweep", "--load", "friction", "--grid", "P0=2:20:3", "--alpha0", "-0.2",
+                  "-0.2", "--t-end", "2", "--workers", "1", "--quiet", "--out", str(nc),
+                  "--json")
+    assert again.returncode == 0, again.stderr
+    table = json.loads(again.stdout)["table"]
+    assert [row["outcome"] for row in table] == list(direct["outcome"].values)
 
 
 @pytest.mark.parametrize("args,match", [
@@ -657,9 +665,14 @@ def test_what_no_point_can_run_is_refused_before_any_work():
                                              "alpha_max"):
         sweep(rig, load, (None, 0.0), grid={"alpha1_0": [0.0, 4.0]}, t_end=0.2, workers=1)
     with pytest.raises(ParameterError, match=r"--sample k=uniform:-2:-1: every draw is out of "
-                                             r"range on its own \(the first: parameter k1"):
+                                             r"range \(the first: parameter k1"):
         sweep(rig, load, (0.01, 0.0), sample={"k": "uniform:-2:-1"}, samples=3, seed=1,
               t_end=0.2, workers=1)
+    # the draws are judged together: mu_s < the preset's mu_d alone, but not below its mu_d
+    joint = sweep(rig, FrictionReut(P0=15.0, law="stribeck"), (0.01, 0.0), samples=2, seed=1,
+                  sample={"mu_s": "uniform:0.3:0.4", "mu_d": "uniform:0.1:0.2"}, t_end=0.2,
+                  workers=1, progress=False, outputs=["outcome"])
+    assert "invalid" not in joint["outcome"].values.tolist()
     ds = sweep(rig, load, (0.01, 0.0), sample={"k": "uniform:-2:1"}, samples=3, seed=1,
                t_end=0.2, workers=1, progress=False)
     assert sorted(ds["outcome"].values.tolist()).count("invalid") == 2
@@ -870,3 +883,23 @@ def test_overwrite_never_deletes_a_folder_that_is_not_a_store(tmp_path):
               "--overwrite")
     assert r.returncode == 2 and "is a folder that is not a sweep store" in r.stderr, r.stderr
     assert (out / "sub" / "data.txt").read_text() == "mine"
+
+
+def test_messages_name_the_input_and_what_is_allowed(tmp_path):
+    """One line, exit 2, for: a seed of more than 18 digits, an --out under a file, an output
+    asked twice, an empty --in of plot sweep (user audit)."""
+    (tmp_path / "f.txt").write_text("")
+    base = ["sweep", "--load", "reut", "--P0", "1", "--alpha0", "0.01", "0", "--t-end", "0.2",
+            "--workers", "1"]
+    for args, said in (
+            (["--sample", "k=uniform:0.5:0.6", "--samples", "2", "--seed", "9" * 19],
+             "has more than 18 digits; allowed: an integer of at most 18 digits"),
+            (["--grid", "P0=1,2", "--out", str(tmp_path / "f.txt" / "x.zarr")],
+             "is a file, not a folder"),
+            (["--grid", "P0=1,2", "--output", "period", "--output", "period"],
+             "output 'period' is asked for twice")):
+        r = _reut(*base, *args)
+        assert r.returncode == 2 and said in r.stderr, r.stderr
+        assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+    r = _reut("plot", "sweep", "--in", "", "--out", str(tmp_path / "x.png"))
+    assert r.returncode == 2 and "is an empty name" in r.stderr, r.stderr

@@ -36,6 +36,7 @@ import importlib.util
 import inspect
 import math
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -760,21 +761,49 @@ def _replace(path: Path, text: str) -> None:
 
 
 def _imported(name: str, path: Path):
-    """Import the kernel module file ``path`` as ``name``."""
-    if not os.path.isfile(importlib.util.cache_from_source(os.fspath(path))):
+    """Import the kernel module file ``path`` as ``name`` (its bytecode written again when
+    the one in the cache is damaged, e.g. truncated)."""
+    import py_compile
+
+    pyc = importlib.util.cache_from_source(os.fspath(path))
+    if not os.path.isfile(pyc):
         # its bytecode, written even where Python writes none (PYTHONDONTWRITEBYTECODE):
         # compiling the module's source took each process about 0.1 s
-        import py_compile
-
         py_compile.compile(os.fspath(path), doraise=False)
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    for attempt in range(2):
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        try:
+            spec.loader.exec_module(module)
+            return module
+        except (EOFError, ValueError, ImportError):  # a damaged .pyc ("marshal data too short")
+            sys.modules.pop(name, None)
+            if attempt:
+                raise
+            try:
+                os.remove(pyc)
+            except OSError:
+                pass
+            py_compile.compile(os.fspath(path), doraise=False)
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
-_SOURCES: list[str] = []
+def _sources_digest() -> str:
+    """A digest of every module of the package and of Python's version (see
+    :func:`_index_name`)."""
+    h = hashlib.sha256(repr(tuple(sys.version_info[:2])).encode())
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
+try:  # read when this module is imported, with the code this process runs: an edit of the
+    _SOURCES = _sources_digest()  # sources afterwards cannot name its text in an entry
+except OSError:  # pragma: no cover - sources not readable: no index, the text is generated
+    _SOURCES = None
+
+_MODULE_NAME = re.compile(r"reut_kernel_n(\d+)_c(\d+)_l(\d+)_[0-9a-f]{16}")
 
 
 def _index_name(key: tuple) -> str:
@@ -783,35 +812,32 @@ def _index_name(key: tuple) -> str:
 
     Its name carries a digest of every module of the package (the generated text depends on
     :mod:`reut._physics`, :mod:`reut._kernels`, this module and what they use) and of
-    Python's version, so that any change of them makes a new entry, whose first process
-    generates the text again (and finds the same module when the text is the same)."""
-    if not _SOURCES:
-        h = hashlib.sha256(repr(tuple(sys.version_info[:2])).encode())
-        for path in sorted(Path(__file__).parent.glob("*.py")):
-            h.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
-        _SOURCES.append(h.hexdigest()[:16])
+    Python's version, read when this module is imported, so that any change of them makes a
+    new entry, whose first process generates the text again (and finds the same module when
+    the text is the same). OSError when the sources could not be read."""
+    if _SOURCES is None:
+        raise OSError("reut's sources are not readable")
     n, code, law = key
-    return f"reut_kernel_n{n}_c{code}_l{law}.{_SOURCES[0]}.index"
+    return f"reut_kernel_n{n}_c{code}_l{law}.{_SOURCES}.index"
 
 
 def _indexed(key: tuple):
-    """The kernel module of ``key`` named by its index entry (:func:`_index_name`), or None
-    when there is no entry, or its module is missing or not the text of its name's digest
-    (then it is generated again)."""
-    try:
-        entry = _index_name(key)
-    except OSError:
+    """The kernel module of ``key`` named by its index entry (:func:`_index_name`) in the
+    cache folder the text would be written to (the first trusted one), or None when there is
+    no entry, or its module is missing, unreadable or not the text of its name's digest (then
+    it is generated again)."""
+    folder = next((f for f in _cache_dirs() if _trusted(f)), None)
+    if folder is None:
         return None
-    for folder in _cache_dirs():
-        if not _trusted(folder):
-            continue
-        try:
-            name = (folder / entry).read_text().strip()
-            path = folder / f"{name}.py"
-            if not (name.startswith(f"reut_kernel_n{key[0]}_c{key[1]}_l{key[2]}_")
-                    and name.rsplit("_", 1)[1] == _digest(path.read_text())):
-                return None
-            return _imported(name, path)
-        except (OSError, ValueError, IndexError):
-            continue
-    return None
+    try:
+        name = (folder / _index_name(key)).read_text().strip()
+        kind = _MODULE_NAME.fullmatch(name)
+        if kind is None or tuple(int(x) for x in kind.groups()) != tuple(key):
+            return None
+        path = folder / f"{name}.py"
+        if name.rsplit("_", 1)[1] != _digest(path.read_text()):
+            return None
+        return _imported(name, path)
+    except Exception:  # noqa: BLE001 - any damage (unreadable, stale bytecode): made again
+        sys.modules.pop(locals().get("name", ""), None)
+        return None

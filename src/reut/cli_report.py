@@ -316,7 +316,7 @@ def register(sub) -> None:
 
 def _simulate(args, column):
     """Run the simulation the options ask for; (trajectory, a short description of the load)."""
-    from .cli_simulate import initial_state, simulate_with_notes
+    from .cli_simulate import initial_state, note_unused, simulate_with_notes
     from .errors import IntegrationError
 
     load = make_load(args, rig_from_args(args))
@@ -325,12 +325,17 @@ def _simulate(args, column):
                                atol=args.atol, method=args.method)
     if traj.outcome == "integration_failed":
         raise IntegrationError(f"the simulation failed: {traj.message}")
+    note_unused(args, (args.law,))
     value = args.R if args.R is not None else args.P0
     kind = args.load
     info = traj.load
     if args.load == "friction" and "law" in info:  # which friction: the figures differ by it
+        from .friction import unused_parameters
+
         mu = (f", mu_s = {info['mu_s']:g}, mu_d = {info['mu_d']:g}"
-              if info.get("mu_s") != info.get("mu_d") else f", mu = {info['mu_d']:g}")
+              if info.get("mu_s") != info.get("mu_d")
+              and "mu_s" not in unused_parameters("friction", (info["law"],))
+              else f", mu_d = {info['mu_d']:g}")
         kind = f"friction load ({info['law']}{mu})"
     else:
         kind = f"{kind} load"
@@ -510,8 +515,8 @@ def _open_sweep(source: str, option: str = "--in"):
 
     path = Path(source)
     if not source.strip():
-        raise ParameterError(f"{option} '' is an empty name; allowed: a dataset written by reut "
-                             "sweep --out (NAME.zarr or NAME.nc)")
+        raise ParameterError(f"{option} {source!r} is an empty name; allowed: a dataset "
+                             "written by reut sweep --out (NAME.zarr or NAME.nc)")
     if not path.exists():
         raise ParameterError(f"{option} {source!r} does not exist; allowed: a dataset written "
                              "by reut sweep --out (NAME.zarr or NAME.nc)")

@@ -164,7 +164,8 @@ def initial_state(args, links: int) -> tuple[tuple[float, ...], tuple[float, ...
 def note_unused(args, laws) -> None:
     """Say (``reut: note:`` on stderr) which ``--set`` parameters change nothing under the
     command's load and ``laws`` (:func:`reut.friction.unused_parameters`): said, not
-    refused, since the run is right and only the setting idle."""
+    refused, since the run is right and only the setting idle; called once the command has
+    succeeded, so that a refused command says one line."""
     from .cli import _set_pairs
     from .friction import unused_parameters
 
@@ -188,7 +189,6 @@ def make_load(args, rig=None):
     if rig and args.load != "friction":
         raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
                              f"allowed with --load friction only")
-    note_unused(args, (args.law,))
     if args.load == "friction":
         if args.R is not None:
             return FrictionReut(R=args.R, law=args.law, **rig)
@@ -305,6 +305,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         sys.stdout.write(dump_json(doc))
     else:
         sys.stdout.write("\n".join(_summary(column, load, traj, out)) + "\n")
+    note_unused(args, (args.law,))
     if failed:
         kept = "" if args.out is None else f"; {args.out} not written"
         print(f"reut: numerical failure: {traj.message}{kept}", file=sys.stderr)

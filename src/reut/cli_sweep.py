@@ -163,8 +163,6 @@ def run_sweep(args: argparse.Namespace) -> int:
     except ParameterError:
         _unknown_axes(args, structure, rig, axes_given)  # a misspelt axis is said first
         raise
-    law_axis = [parse_grid(g) for g in args.grid if g.partition("=")[0].strip() == "law"]
-    note_unused(args, law_axis[0].values if law_axis else (args.law,))
     links = structure.links if hasattr(structure, "links") else 2
     alpha0 = tuple(args.alpha0) if args.alpha0 is not None else None
     omega0 = tuple(args.omega0) if args.omega0 is not None else None
@@ -206,6 +204,8 @@ def run_sweep(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     seconds = time.perf_counter() - t0
+    law_axis = [parse_grid(g) for g in args.grid if g.partition("=")[0].strip() == "law"]
+    note_unused(args, law_axis[0].values if law_axis else (args.law,))
     summary = _summary(ds, seconds, args, computed)
     if args.json:
         sys.stdout.write(dump_json(summary))
@@ -271,7 +271,8 @@ def _summary(ds, seconds: float, args, computed: int) -> dict:
                       for c in (*_coordinates(ds), *ds.data_vars)},
             # the points themselves, as the text's table (a sweep without --out has at most
             # TABLE_POINTS): else --json alone would lose them
-            "table": _records(ds) if int(ds["outcome"].size) <= TABLE_POINTS else None}
+            "table": (_records(ds) if args.json and int(ds["outcome"].size) <= TABLE_POINTS
+                      else None)}
 
 
 def _coordinates(ds) -> list[str]:
@@ -293,7 +294,8 @@ def _records(ds) -> list[dict]:
     for k in range(int(ds["outcome"].size)):
         row = {}
         for c in names:
-            v = (flat[c].values[k] if flat[c].ndim else flat[c].values).item()
+            v = flat[c].values[k] if flat[c].ndim else flat[c].values
+            v = v.item() if hasattr(v, "item") else v  # a NetCDF read back holds str
             missing = ((isinstance(v, float) and not math.isfinite(v)) or
                        (v == -1 and "missing_value_meaning" in ds[c].attrs))
             row[c] = None if missing else v

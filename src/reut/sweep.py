@@ -424,7 +424,7 @@ def _grid_axes(grid) -> list[Axis]:
                 axes.append(parse_grid(f"{name}={values}"))
                 continue
             if not isinstance(name, str):
-                raise ParameterError(f"grid key {name!r} is not a parameter name; allowed: a "
+                raise ParameterError(f"grid key {_brief(name)} is not a parameter name; allowed: a "
                                      "name (str) such as 'P0', 'k1' or 'alpha1_0'")
             if name == "law":
                 if isinstance(values, str | bytes) or not hasattr(values, "__iter__") or \
@@ -1072,7 +1072,13 @@ class _Store:
         with ``overwrite``, the store is made again, empty."""
         try:
             return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
-        except Exception as exc:  # noqa: BLE001 - any chunk that does not decode
+        except OSError as exc:  # unreadable (permissions, the disk): nothing is deleted
+            raise ParameterError(f"--out {str(self.path)!r} cannot be read: "
+                                 f"{exc.strerror or exc}; allowed: a store this user can "
+                                 "read") from None
+        except MemoryError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - a chunk that does not decode (blosc, ...)
             what = f"{type(exc).__name__}: {exc}".splitlines()[0]
         if not self._overwrite:
             raise ParameterError(
@@ -1440,6 +1446,11 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         seen.add(a.name)
     if {"P0", "R"} <= seen:
         raise ParameterError("P0 and R are both swept; allowed: one of them (P0 = mu_d R)")
+    for alias, parts in (("k", r"k\d+"), ("c", r"c\d+"), ("mu", r"mu_[sd]")):
+        both = sorted(n for n in seen if re.fullmatch(parts, n))
+        if alias in seen and both:
+            raise ParameterError(f"{alias} and {both[0]} are both swept, and {alias} sets "
+                                 f"{both[0]} too; allowed: one of them")
     from .friction import unused_parameters
 
     law_axis = next((a for a in axes if a.name == "law"), None)
@@ -1450,11 +1461,6 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
             raise ParameterError(f"{a.spec}: {a.name} cannot change any point: it is "
                                  f"{unused[a.name]}; allowed: an axis of a parameter these "
                                  "runs use")
-    for alias, parts in (("k", r"k\d+"), ("c", r"c\d+"), ("mu", r"mu_[sd]")):
-        both = sorted(n for n in seen if re.fullmatch(parts, n))
-        if alias in seen and both:
-            raise ParameterError(f"{alias} and {both[0]} are both swept, and {alias} sets "
-                                 f"{both[0]} too; allowed: one of them")
     if alpha0 is not None and (isinstance(alpha0, str | bytes) or
                                not hasattr(alpha0, "__len__")):
         raise ParameterError(f"alpha0 = {alpha0!r} is not a sequence; allowed: one rotation "
@@ -1499,8 +1505,8 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
                                  f"output name, e.g. ['amplitude_alpha1'], of: "
                                  f"{', '.join(kinds)}")
         bad = [o for o in outputs if not isinstance(o, str) or o not in kinds]
-        if bad or not outputs:
-            raise ParameterError(f"unknown output {bad[0] if bad else '(none)'!r}; allowed: "
+        if bad:
+            raise ParameterError(f"unknown output {_brief(bad[0])}; allowed: "
                                  f"{', '.join(kinds)}")
         if len(set(outputs)) != len(outputs):
             twice = next(o for o in outputs if outputs.count(o) > 1)
@@ -1574,8 +1580,8 @@ def _check_axes(spec: SweepSpec) -> None:
     parameter alone on it (a value out of its range). The initial state is the straight one
     there, so that only the parameters are judged: combinations, initial states and random
     draws are checked point by point, and a point out of range is ``invalid``; but a grid
-    rotation at ``alpha_max`` alone, and a sample none of whose draws is in range alone, are
-    refused (no point could run)."""
+    rotation at ``alpha_max`` alone, and a sample (with no grid axis) none of whose draws is
+    in range, are refused (no point could run)."""
 
     if spec.size > MAX_POINTS:
         raise ParameterError(f"the sweep has {spec.size:.3g} points; allowed: at most "
@@ -1613,26 +1619,34 @@ def _check_axes(spec: SweepSpec) -> None:
     for a in spec.grid_axes:
         if a.kind == "direction":
             continue
-        for v in thinned(a.values):
+        for v in (a.values if _STATE.match(a.name) else thinned(a.values)):
             what = f"--grid {a.name}={v if isinstance(v, str) else f'{v:g}'}"
             if _STATE.match(a.name):
                 state_check(a.name, v, what)
             else:
                 check({**base, a.name: v}, what)
-    for a in spec.sample_axes:  # draws are judged point by point, unless none can be right
+    samples = spec.sample_axes
+    if samples and not spec.grid_axes:  # the points are the draws: refused when none can run
+        size = len(samples[0].values)
+        draws = thinned(range(size))
         first = None
-        for v in thinned(a.values):
+        for k in draws:
             try:
-                if _STATE.match(a.name):
-                    state_check(a.name, v, "")
-                else:
-                    check({**base, a.name: v}, "")
+                vals = dict(base)
+                for a in samples:  # the k-th draw of every sampled parameter together
+                    if _STATE.match(a.name):
+                        state_check(a.name, a.values[k], "")
+                    else:
+                        vals[a.name] = a.values[k]
+                check(vals, "")
                 break
             except ParameterError as exc:
                 first = first or str(exc).removeprefix(": ")
         else:
-            raise ParameterError(f"--sample {a.spec}: every draw is out of range on its own "
-                                 f"(the first: {first})")
+            what = ("every draw is" if len(draws) == size else
+                    f"the {len(draws)} draws checked (spread evenly over the {size}) are all")
+            raise ParameterError(f"{' '.join('--sample ' + a.spec for a in samples)}: {what} "
+                                 f"out of range (the first: {first})")
 
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
