@@ -63,7 +63,12 @@ def test_bad_inputs(rig):
         ziegler_paradox(rig, "reut", c=[-1.0])
     with pytest.raises(ParameterError, match="ratio"):
         ziegler_paradox(rig, "reut", c=[0.01], ratio=-2)
-    with pytest.raises(ConvergenceError, match="no flutter"):
-        flutter_load(rig, "dead")
+    for load in ("dead", "contact"):  # conservative: never flutter (user audit: it said
+        with pytest.raises(ParameterError, match="is conservative .* never flutters"):  # widen
+            flutter_load(rig, load)
+        with pytest.raises(ParameterError, match="is conservative"):
+            ziegler_paradox(rig, load, c=[0.01])
+        with pytest.raises(ParameterError, match="is conservative"):
+            limit_flutter_load(rig, load)
     with pytest.raises(ConvergenceError, match="widen"):
         flutter_load(rig, "reut", P_range=(0.0, 3.0))

@@ -78,8 +78,8 @@ def _viscosity_options(k) -> None:
         "--ratio",
         type=_number("--ratio", "-", "a number >= 0", lambda v: v >= 0),
         default=None,
-        help="c2 / c1 (default 1; with --chain the file's pattern of viscosities is used, or "
-        "the stiffnesses' when the chain is undamped)",
+        help="c2 / c1 (default the column's own, 1 when its c1 = 0; with --chain the file's "
+        "pattern of viscosities is used, or the stiffnesses' when the chain is undamped)",
     )
 
 
@@ -353,8 +353,10 @@ def _cmax(args, column) -> float:
         raise ParameterError(f"--ratio {args.ratio:g}: with --chain the viscosities keep the "
                              "chain file's pattern (c_i = c1 d_i); allowed: --chain without "
                              "--ratio")
-    if args.ratio is None:
-        args.ratio = 1.0
+    if args.ratio is None:  # the family of viscosities through the column given
+        from .plot import column_ratio
+
+        args.ratio = column_ratio(column)
     c_max = (args.c_max if args.c_max is not None
              else min(max(4.0 * _first_hinge(column)[0], 0.05), MAGNITUDE[1]))
     if args.c_max is not None and not c_max <= MAGNITUDE[1]:

@@ -137,7 +137,9 @@ def hurwitz_flutter_bound(
     l : float
         Bar length ``l1 = l2`` [m].
     c : float
-        Hinge viscosity ``c1 = c2`` [N m s/rad].
+        Hinge viscosity ``c1 = c2`` [N m s/rad], >= 0. At ``c = 0`` the value is the limit
+        ``c -> 0+`` of the damped load (the Ziegler paradox's limit), not the flutter load of
+        the undamped column (Eq. (23), :func:`undamped_flutter_interval`), which is higher.
 
     Returns
     -------
@@ -164,7 +166,9 @@ def damped_flutter_load_heavy(k: float, l: float, c: float, rho: float, rho_bar:
     l : float
         Bar length [m].
     c : float
-        Hinge viscosity [N m s/rad].
+        Hinge viscosity [N m s/rad], >= 0. At ``c = 0`` the value is the limit ``c -> 0+``
+        of the damped load (the Ziegler paradox's limit), not the flutter load of the
+        undamped column (Eq. (23), :func:`undamped_flutter_interval`), which is higher.
     rho : float
         Line density of the bars [kg/m].
     rho_bar : float
@@ -175,7 +179,8 @@ def damped_flutter_load_heavy(k: float, l: float, c: float, rho: float, rho_bar:
     Returns
     -------
     float
-        The flutter load [N]; stable for smaller loads.
+        The flutter load [N] of the damped column (``c > 0``), stable for smaller loads; at
+        ``c = 0``, its limit ``c -> 0+``.
     """
     k, l = _kl(k, l)
     c = real("c", c, "N m s/rad", "nonnegative", _MAGNITUDE)
@@ -205,7 +210,9 @@ def damped_flutter_load_massless_blade(k: float, l: float, c: float, rho: float)
     l : float
         Bar length [m].
     c : float
-        Hinge viscosity [N m s/rad].
+        Hinge viscosity [N m s/rad], >= 0. At ``c = 0`` the value is the limit ``c -> 0+``
+        of the damped load (the Ziegler paradox's limit), not the flutter load of the
+        undamped column (Eq. (23), :func:`undamped_flutter_interval`), which is higher.
     rho : float
         Line density of the bars [kg/m].
 

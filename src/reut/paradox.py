@@ -76,6 +76,15 @@ def _check_ratio(ratio) -> float:
     return real("ratio c2/c1", ratio, "-", "nonnegative", (1e-15, 1e15))
 
 
+def _flutters(load) -> None:
+    """Refuse a conservative load (dead, contact): it has a potential (App. A) and never
+    loses stability by flutter, whatever the range or the damping."""
+    cls = load_class(load)
+    if cls.conservative:
+        raise ParameterError(f"load = {cls.name!r} is conservative (it has a potential, App. A) "
+                             "and never flutters; allowed: 'reut' or 'ziegler'")
+
+
 def flutter_load(column, load="reut", P_range=None) -> float:
     """The smallest compressive load at which the column loses stability by flutter [N].
 
@@ -95,9 +104,12 @@ def flutter_load(column, load="reut", P_range=None) -> float:
 
     Raises
     ------
+    ParameterError
+        If the load is conservative (dead, contact: it never flutters).
     ConvergenceError
         If no stable-to-flutter transition exists in the range.
     """
+    _flutters(load)
     cl = critical_loads(column, load, P_range)
     for t in cl.transitions:
         if t.P > 0 and t.from_ == "stable" and t.to == "flutter":
@@ -147,6 +159,7 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
     """
     from .column import Column
 
+    _flutters(load)
     if not isinstance(column, Column) or damping is not None:
         from .system import as_chain
 
@@ -206,6 +219,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     from .column import MAGNITUDE
 
     cs = real_array("c", c, "N m s/rad", "nonnegative", MAGNITUDE)
+    _flutters(load)
     name = load_class(load).name
     from .column import Column
 

@@ -333,6 +333,17 @@ class ChartData:
     column: Any
 
 
+def column_ratio(structure) -> float:
+    """``c2 / c1`` of a column [-] (1 when ``c1 = 0``): the family of viscosities through it
+    that the chart and the paradox curve of its commands draw; 1 for a chain (which keeps its
+    own pattern, :func:`viscosity_pattern`)."""
+    from .chain import Chain
+
+    if isinstance(structure, Chain) or not structure.c1 > 0:
+        return 1.0
+    return float(structure.c2 / structure.c1)
+
+
 def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> ChartData:
     """Regimes in the (c, P) plane via :func:`reut.stability_map`.
 
