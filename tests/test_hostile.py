@@ -613,3 +613,16 @@ def test_a_figure_name_of_another_format_is_refused(tmp_path):
         assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.v2.png", "fig.v2.svg"]
     finally:
         plt.close(fig)
+
+
+def test_an_animation_whose_speed_is_raised_says_so(tmp_path, capsys):
+    """--speed is raised to fit --max-frames: printed, and noted on stderr (user audit: it was
+    silent); each frame of a friction run shows the contact's mode and force."""
+    from reut.cli import main
+
+    assert main(["animate", "--load", "friction", "--law", "coulomb", "--P0", "15", "--alpha0",
+                 "-0.2", "-0.2", "--t-end", "0.5", "--max-frames", "3", "--speed", "0.01",
+                 "--out", str(tmp_path / "s.gif")]) == 0
+    out, err = capsys.readouterr()
+    assert "(3 frames, 20 frames/s, 5 simulated seconds per second)" in out, out
+    assert "note: --speed 0.01 raised to 5 " in err  # (a first compile adds its own note)

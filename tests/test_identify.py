@@ -87,6 +87,11 @@ def test_cli_identify(tmp_path, capsys, rig):
     assert "does not exist" in capsys.readouterr().err
     assert main(["identify", "decay", str(f), "--angle-col", "5"]) == 2
     assert "--angle-col = 5 is out of range" in capsys.readouterr().err
+    # a --set of what is identified would be ignored: refused (user audit)
+    assert main(["identify", "buckling", "--P", str(P_cr), "--set", "k1=5"]) == 2
+    assert "k1 and k2 are what identify buckling finds" in capsys.readouterr().err
+    assert main(["identify", "decay", str(f), "--set", "c2=0.1"]) == 2
+    assert "k2 and c2 are what identify decay finds" in capsys.readouterr().err
 
 
 def test_cli_numerical_failure_exits_1(tmp_path, capsys):

@@ -99,10 +99,21 @@ def _checked(what: str, unit: str, rule: str, magnitude=None):
     return convert
 
 
+def _refuse_identified(args, names, command: str) -> None:
+    """Refuse ``--set`` of a parameter the command identifies: its value would be ignored."""
+    from .cli import _set_pairs
+
+    given = [name for name in _set_pairs(args) if name in names]
+    if given:
+        raise ParameterError(f"--set {given[0]}=...: {' and '.join(names)} are what identify "
+                             f"{command} finds; allowed: --set of the other parameters")
+
+
 def run_buckling(args: argparse.Namespace) -> int:
     """``reut identify buckling``."""
     from .identify import stiffness_from_buckling
 
+    _refuse_identified(args, ("k1", "k2"), "buckling")
     column = column_from_args(args)
     k = stiffness_from_buckling(column, args.P, args.load)
     if args.json:
@@ -308,6 +319,7 @@ def run_decay(args: argparse.Namespace) -> int:
     """``reut identify decay``."""
     from .identify import MODEL, UNITS, fit_free_decay, second_bar_inertia
 
+    _refuse_identified(args, ("k2", "c2"), "decay")
     column = column_from_args(args)
     t, angle = _read_csv(args.file, args.t_col, args.angle_col)
     if args.inertia is not None:

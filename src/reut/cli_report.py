@@ -285,7 +285,7 @@ def register(sub) -> None:
         type=_number("--speed", "-", "a number > 0", lambda v: v > 0),
         default=1.0,
         help="simulated seconds per second of animation [-], 1e-6 to 1e6 (default 1: real "
-        "time)",
+        "time); raised, with a note, where the frames would exceed --max-frames",
     )
     g.add_argument(
         "--t-start",
@@ -574,7 +574,12 @@ def run_animate(args: argparse.Namespace) -> int:
         title=f"{what} ({traj.outcome})",
         max_frames=args.max_frames,
     )
-    print(f"wrote {a.gif} ({a.n_frames} frames, {a.fps:g} frames/s)")
+    print(f"wrote {a.gif} ({a.n_frames} frames, {a.fps:g} frames/s, {a.speed:.3g} simulated "
+          "seconds per second)")
+    if a.speed > args.speed * (1 + 1e-9):
+        print(f"reut: note: --speed {args.speed:g} raised to {a.speed:.3g} so that the "
+              f"animation fits in --max-frames {args.max_frames} frames; allowed: a larger "
+              "--max-frames, or a shorter --t-start..--t-stop", file=sys.stderr)
     if a.mp4 is not None:
         print(f"wrote {a.mp4}")
     elif a.mp4_skipped:
