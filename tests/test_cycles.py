@@ -247,7 +247,7 @@ def test_variational_monodromy_against_differences_and_the_specialised_kernel():
 
 def test_friction_branch_through_its_folds_has_accurate_multipliers():
     # the regularised friction load (eps = 0.04) from its Hopf point through the two folds of
-    # cycles near 5.53 and 5.59 N (docs/cycles.md): the trivial multiplier within 1e-8 of 1 on
+    # cycles near 5.527 and 5.592 N (docs/cycles.md): the trivial multiplier within 1e-8 of 1 on
     # every orbit (the issue's accuracy), although the friction law has kinks
     load = FrictionReut(P0=1.0)
     h = hopf_points(RIG, load)[0]
@@ -256,6 +256,25 @@ def test_friction_branch_through_its_folds_has_accurate_multipliers():
     assert branch.stop_reason.startswith("the target load")
     assert max(o.trivial_error for o in branch.orbits) < 1e-8
     assert [b["type"] for b in branch.bifurcations].count("fold") == 2
+    # each fold at its turning load: beyond every orbit computed beside it (not a midpoint),
+    # and no "branch point" beside it (its multiplier through +1 is the fold's own)
+    for b in branch.bifurcations:
+        assert b["type"] != "branch_point"
+        i, j = b["between"]
+        near = [o.P for o in branch.orbits[max(i - 2, 0):j + 3]]
+        assert b["P"] >= max(near) or b["P"] <= min(near), (b, near)
+
+
+def test_a_branch_followed_towards_its_hopf_point_ends_there_without_a_fold(hopf):
+    """Continued from a large cycle down past the Hopf point (the target below it), the branch
+    shrinks onto the equilibrium: it ends there, not through it onto its mirror image with a
+    false fold (user audit: it went on to 7.1 N, reporting a fold at the Hopf point)."""
+    start = orbit_from_hopf(RIG, Reut(1.0), hopf, 5.8)
+    branch = continue_cycles(RIG, Reut(1.0), start, 5.5, hopf=hopf)
+    assert "shrank onto the equilibrium" in branch.stop_reason, branch.stop_reason
+    assert not branch.bifurcations
+    assert branch.orbits[-1].P == pytest.approx(hopf.P, abs=1e-3)
+    assert all(o.P >= hopf.P - 1e-6 for o in branch.orbits)
 
 
 def test_multipliers_fall_back_to_differences_where_the_variational_run_cannot_serve(

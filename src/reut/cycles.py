@@ -718,7 +718,7 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
                     reason = f"the step size collapsed near P = {X[-1]:.6g} N (Newton failed)"
                     break
                 continue
-            _detect(orbits[-1], last, tau, tau, len(orbits) - 1, bifs)
+            _detect(orbits[-1], last, tau, tau, len(orbits) - 1, bifs, orbits[-2])
             orbits.append(last)
             reason = f"the target load {float(to):.6g} N reached"
             break
@@ -739,7 +739,15 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         orbit = _orbit_figures(flows, x0, T, P, M, np.max(np.abs(phi - x0)))
         new_tau = (Y - X) / np.linalg.norm(Y - X)
         prev = orbits[-1]
-        _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs)
+        largest = max(max(o.amplitudes) for o in orbits)
+        if (tau[-1] * new_tau[-1] < 0 and max(prev.amplitudes) < 0.05 * largest
+                and max(orbit.amplitudes) < 0.05 * largest):
+            # no fold: a small cycle that turns back is the branch passing through the
+            # equilibrium at its Hopf point onto the mirror image of itself (alpha -> -alpha)
+            reason = (f"the cycle shrank onto the equilibrium near P = {prev.P:.6g} N (the "
+                      "Hopf point)")
+            break
+        _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs, orbits[-2])
         orbits.append(orbit)
         X, tau = Y, new_tau
         if max(orbit.amplitudes) < 1e-7:
@@ -751,7 +759,31 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
             break
         if used <= 4:  # an easy step: a longer one next
             ds = min(ds * 1.5, ds_max)
+    folds = {b["between"][0] for b in bifs if b["type"] == "fold"}
+    # a real multiplier through +1 within an orbit of a fold is the fold's own (it passes +1
+    # at the turning point, which may fall in the interval before the tangent's change)
+    bifs = [b for b in bifs if not (b["type"] == "branch_point"
+                                    and folds & {b["between"][0] - 1, b["between"][0] + 1})]
     return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason)
+
+
+def _turning_load(o0: PeriodicOrbit, o1: PeriodicOrbit, o2: PeriodicOrbit) -> float:
+    """The load of a fold between ``o1`` and ``o2`` [N]: the extremum of the parabola
+    ``P(A)`` through the three orbits (``A`` the larger amplitude), which the branch turns
+    at; the extreme computed load when the parabola does not bracket it."""
+    A = np.array([max(o.amplitudes) for o in (o0, o1, o2)])
+    P = np.array([o.P for o in (o0, o1, o2)])
+    try:
+        c2, c1, c0 = np.polyfit(A, P, 2)
+    except (np.linalg.LinAlgError, ValueError):
+        c2 = 0.0
+    extreme = P[1:][np.argmax(np.abs(P[1:] - P[0]))]
+    if c2 == 0.0 or not np.isfinite(c2):
+        return float(extreme)
+    a_star = -c1 / (2.0 * c2)
+    if not min(A) <= a_star <= max(A):
+        return float(extreme)
+    return float(c0 - c1 * c1 / (4.0 * c2))
 
 
 def _correct(flows, X, Xp, tau, fref, chord: bool, tol: float, ds: float):
@@ -792,11 +824,14 @@ def _correct(flows, X, Xp, tau, fref, chord: bool, tol: float, ds: float):
     return False, Y, 10 if chord else 8
 
 
-def _detect(a: PeriodicOrbit, b: PeriodicOrbit, tau_a, tau_b, i: int, out: list) -> None:
-    """Bifurcations between consecutive orbits ``a`` and ``b`` (their nontrivial multipliers)."""
+def _detect(a: PeriodicOrbit, b: PeriodicOrbit, tau_a, tau_b, i: int, out: list,
+            before: PeriodicOrbit | None = None) -> None:
+    """Bifurcations between consecutive orbits ``a`` and ``b`` (their nontrivial multipliers);
+    a fold at its turning load (:func:`_turning_load`, with the orbit ``before`` ``a``)."""
     where = {"P": 0.5 * (a.P + b.P), "between": [i, i + 1]}
     if tau_a[-1] * tau_b[-1] < 0:
-        out.append({"type": "fold", **where})
+        P = _turning_load(before, a, b) if before is not None else where["P"]
+        out.append({"type": "fold", **where, "P": P})
     ma, mb = np.array(a.floquet[1:]), np.array(b.floquet[1:])
 
     def below_minus_one(mu):
