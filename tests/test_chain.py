@@ -712,3 +712,12 @@ def test_characteristic_polynomial_of_chains(rig):
             big = max(np.max(np.abs(a.coef)), 1e-300)
             assert a.coef.size == b.coef.size
             assert np.max(np.abs(a.coef - b.coef)) <= 1e-12 * big
+
+
+def test_a_rod_too_lightly_damped_says_its_loads_in_ei_over_l2():
+    """The rod's loads are in EI/L^2 in its messages too (user audit: they said N)."""
+    from reut.errors import LightDampingError
+
+    with pytest.raises(LightDampingError, match=r"too light .* between [\d.]+ EI/L\^2 and") as e:
+        rod_critical_loads("beck", links=(4, 8), eta=1e-8)
+    assert " N " not in str(e.value) and not str(e.value).endswith(" N")

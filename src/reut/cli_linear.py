@@ -51,7 +51,8 @@ def register(sub) -> None:
         nargs=2,
         type=finite("load range bound", "N"),
         metavar=("PMIN", "PMAX"),
-        help="load range [N] (default: -25 k1/l1 to +25 k1/l1)",
+        help="load range [N] (default: -25 k1/l1 to +25 k1/l1; with --chain of N != 2 links "
+        "+-50 min(k_i) / sum(l_i))",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     p.set_defaults(func=run_critical)
@@ -176,7 +177,7 @@ def run_critical(args: argparse.Namespace) -> int:
         if r.regime_at_zero is not None:
             lines.append(f"{name} load (regime at P = 0: {r.regime_at_zero})")
         else:
-            lines.append(f"{name} load (regime at P = Pmin = {r.P_range[0]:.6g} N: "
+            lines.append(f"{name} load (regime just above P = Pmin = {r.P_range[0]:.6g} N: "
                          f"{r.regime_at_start})")  # fmt: skip
         head = f"  {'P [N]':>14s}"
         if unit is not None:

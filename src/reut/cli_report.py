@@ -602,8 +602,9 @@ def run_reproduce(args: argparse.Namespace) -> int:
     """
     from .report import reproduce
 
-    if not args.out.strip():
-        check_output(args.out, "--out")  # the empty name (Path("") would be ".")
+    if not args.out.strip():  # the empty name (Path("") would be ".")
+        raise ParameterError(f"--out = {args.out!r} is empty; allowed: a folder name (created "
+                             "if missing, in an existing folder)")
     out = Path(args.out)
     if out.is_dir():  # re-run: the files it replaces must be files (or missing)
         for name in ("report.html", "numbers.json"):

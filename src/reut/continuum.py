@@ -49,6 +49,7 @@ Nonconservative stability problems of modern physics, De Gruyter, Sect. 1.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -259,9 +260,11 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
         try:
             cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
         except LightDampingError as exc:  # the rod's own words: its loads are in EI/L^2
+            inner = str(exc).split(": ", 1)[-1].split("; allowed")[0]
+            inner = re.sub(r"(\d) N\b", r"\1 EI/L^2", inner)  # the chain's newtons
             raise LightDampingError(
                 f"eta = {eta:g} is too light for the regime rule in the {kind} column of {n} "
-                f"links (loads in EI/L^2): {str(exc).split(': ', 1)[-1].split('; allowed')[0]}"
+                f"links: {inner}"
                 "; allowed: a larger eta (--eta), or the limit of vanishing damping (reut rod: "
                 "--damping kelvin-voigt without --eta)") from None
         except ConvergenceError as exc:  # worded for this function (EI/L^2, max_load, eta)

@@ -607,7 +607,10 @@ class CycleBranch:
         return {"hopf": None if self.hopf is None else self.hopf.to_dict(),
                 "branch": [o.to_dict() for o in self.orbits],
                 "bifurcations": list(self.bifurcations), "stop_reason": self.stop_reason,
-                "units": {"P": "N", "period": "s", "amplitude_alpha": "rad", "floquet": "-"}}
+                "units": {"P": "N", "period": "s", "amplitude_alpha": "rad", "floquet": "-",
+                          "trivial_error": "-", "residual": "rad, rad/s",
+                          "contact_reach": "-",
+                          "state": "rad (alpha1..alphaN), rad/s (omega1..omegaN)"}}
 
     def to_xarray(self):
         """The branch as an :class:`xarray.Dataset` over the dimension ``point``."""
@@ -618,7 +621,7 @@ class CycleBranch:
         data = {"P": ("point", [x.P for x in o], {"units": "N"}),
                 "period": ("point", [x.period for x in o], {"units": "s"}),
                 "stable": ("point", [x.stable for x in o]),
-                "trivial_error": ("point", [x.trivial_error for x in o]),
+                "trivial_error": ("point", [x.trivial_error for x in o], {"units": "-"}),
                 "floquet_re": (("point", "multiplier"), [[z.real for z in x.floquet] for x in o]),
                 "floquet_im": (("point", "multiplier"), [[z.imag for z in x.floquet] for x in o])}
         for j in range(n):
