@@ -903,3 +903,5 @@ def test_messages_name_the_input_and_what_is_allowed(tmp_path):
         assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
     r = _reut("plot", "sweep", "--in", "", "--out", str(tmp_path / "x.png"))
     assert r.returncode == 2 and "is an empty name" in r.stderr, r.stderr
+    r = _reut("critical", "--set", "k1=1", "--set", "k1=2")  # was silently the last
+    assert r.returncode == 2 and "--set k1=... is given twice" in r.stderr, r.stderr

@@ -115,6 +115,9 @@ def _set_pairs(args) -> dict[str, Any]:
         name = name.strip()
         if not sep or not name:
             raise ParameterError(f"--set {item!r} is not NAME=VALUE (e.g. --set k1=0.6)")
+        if name in changes:
+            raise ParameterError(f"--set {name}=... is given twice; allowed: each parameter "
+                                 "once")
         changes[name] = _parse_number(name, text.strip())
     return changes
 

@@ -491,6 +491,8 @@ def run_plot(args: argparse.Namespace) -> int:
         fig = plot.plot_loop_work(blade, loops, P=args.P)
     else:
         traj, what = _simulate(args, column)
+        if traj.final_time < args.t_end:  # say where the run stopped (off the blade, ...)
+            what += f" ({traj.outcome} at t = {traj.final_time:.4g} s)"
         if kind == "history":
             fig = plot.plot_history(traj, title=f"Transverse displacement of the head, {what}")
         elif kind == "snapshots":

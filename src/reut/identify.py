@@ -591,8 +591,9 @@ def fit_free_decay(
                    "the amplitude); a record cut to the decay, without a long quiet tail, "
                    "or a lower min_r2 (--min-r2) may pass")  # fmt: skip
     elif not sigma > 0:
-        verdict = (f"the oscillation {'grows' if sigma < 0 else 'does not decay'} (decay rate "
-                   f"sigma = {sigma:.4g} [1/s], must be > 0)")  # fmt: skip
+        grows = sigma < -DECAY_SIGNIFICANCE * sigma_std  # else zero within its error
+        verdict = (f"the oscillation {'grows' if grows else 'does not decay'} (decay rate "
+                   f"sigma = {sigma:.4g} +- {sigma_std:.2g} [1/s], must be > 0)")  # fmt: skip
     elif not sigma > DECAY_SIGNIFICANCE * sigma_std:
         verdict = (f"its decay is not resolved (decay rate sigma = {sigma:.4g} +- "
                    f"{sigma_std:.2g} [1/s], must exceed {DECAY_SIGNIFICANCE:g} standard "
