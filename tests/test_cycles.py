@@ -298,3 +298,26 @@ def test_multipliers_fall_back_to_differences_where_the_variational_run_cannot_s
     assert np.array_equal(_monodromy_exact(flows, x0, orbit.period, orbit.P), M_fd)
     status = failing(x0, orbit.period, _params(RIG, Reut(1.0), orbit.P), 1e-10, 1e-12, 1)[2]
     assert status == _kernels.MAX_STEPS
+
+
+def test_a_fold_is_reported_at_its_turning_load():
+    """reut.cycles._turning_load: the vertex of the parabola through three orbits around a
+    fold, in the arclength; the middle orbit's load where the parabola turns the other way,
+    or its vertex lies more than a step from it (review)."""
+    from reut.cycles import PeriodicOrbit, _turning_load
+
+    def orbit(P, a):
+        return PeriodicOrbit(P=P, period=0.6, state=(a, 0.0, 0.0, 0.0), amplitudes=(a, a),
+                             floquet=(1.0 + 0j,), stable=True, trivial_error=0.0,
+                             residual=0.0, contact_reach=0.1)
+
+    # P = 5 - (a - 0.2)^2 sampled at a = 0.1, 0.2, 0.35: a maximum 5 at a = 0.2
+    ring = [orbit(5 - (a - 0.2) ** 2, a) for a in (0.1, 0.2, 0.35)]
+    top = _turning_load(*ring)
+    assert ring[1].P <= top <= ring[1].P + 0.02
+    # a minimum, mirrored
+    low = _turning_load(*[orbit(10 - o.P, o.amplitudes[0]) for o in ring])
+    assert 10 - ring[1].P - 0.02 <= low <= 10 - ring[1].P
+    # three orbits that do not turn as a parabola can: the middle one's load
+    assert _turning_load(orbit(5.0, 0.1), orbit(5.1, 0.3), orbit(4.9, 0.2)) >= 5.1 - 1e-12
+    assert _turning_load(orbit(5.0, 0.2), orbit(5.1, 0.2), orbit(5.0, 0.2)) == 5.1

@@ -186,8 +186,10 @@ def run_cycles(args: argparse.Namespace) -> int:
         lines.append(f"{x.P:.6g},{x.period:.6g}," + ",".join(f"{a:.6g}" for a in x.amplitudes)
                      + f",{x.stable},{big:.4g},{x.trivial_error:.2g}")
     for b in branch.bifurcations:
-        lines.append(f"{b['type']} near P = {b['P']:.6g} N (between rows {b['between'][0] + 1} "
-                     f"and {b['between'][1] + 1})")
+        i = b["between"][0] + 1  # rows count from 1
+        where = (f"the branch turns at row {i}" if b["type"] == "fold" else
+                 f"between rows {i} and {i + 1}")
+        lines.append(f"{b['type']} near P = {b['P']:.6g} N ({where})")
     if args.out is not None:
         lines.append(f"wrote {args.out}")
     if args.data is not None:

@@ -353,10 +353,12 @@ def _cmax(args, column) -> float:
         raise ParameterError(f"--ratio {args.ratio:g}: with --chain the viscosities keep the "
                              "chain file's pattern (c_i = c1 d_i); allowed: --chain without "
                              "--ratio")
+    given = "--ratio"
     if args.ratio is None:  # the family of viscosities through the column given
         from .plot import column_ratio
 
         args.ratio = column_ratio(column)
+        given = "the column's c2/c1 (the default of --ratio)"
     c_max = (args.c_max if args.c_max is not None
              else min(max(4.0 * _first_hinge(column)[0], 0.05), MAGNITUDE[1]))
     if args.c_max is not None and not c_max <= MAGNITUDE[1]:
@@ -373,13 +375,13 @@ def _cmax(args, column) -> float:
             f">= {MAGNITUDE[0] * steps:.3g} [{_VISC}]")
     if 0 < args.ratio * c_max / steps < MAGNITUDE[0]:
         raise ParameterError(
-            f"--ratio = {args.ratio:g} is too small: the smallest c2 drawn, --ratio x c_max / "
+            f"{given} = {args.ratio:g} is too small: the smallest c2 drawn, ratio x c_max / "
             f"{steps} = {args.ratio * c_max / steps:.3g} [{_VISC}], would fall below "
             f"{MAGNITUDE[0]:g} [{_VISC}]; allowed: --ratio 0 or >= "
             f"{MAGNITUDE[0] * steps / c_max:.3g} (or a larger --c-max)")
     if args.ratio * c_max > MAGNITUDE[1]:
         raise ParameterError(
-            f"--ratio = {args.ratio:g} makes c2 = ratio c1 reach {args.ratio * c_max:g} "
+            f"{given} = {args.ratio:g} makes c2 = ratio c1 reach {args.ratio * c_max:g} "
             f"[{_VISC}] at c1 = {c_max:g}; allowed: --ratio <= {MAGNITUDE[1] / c_max:g} (c2 "
             f"<= {MAGNITUDE[1]:g} [{_VISC}])")
     return c_max
@@ -498,7 +500,9 @@ def run_plot(args: argparse.Namespace) -> int:
         elif kind == "snapshots":
             _check_after_run("--from", args.t_from, traj)
             times = plot.snapshot_times(traj, args.frames, start=args.t_from)
-            fig = plot.plot_snapshots(column, traj, times=times, title=f"{what}: {traj.outcome}")
+            fig = plot.plot_snapshots(column, traj, times=times,
+                                      title=what if traj.final_time < args.t_end
+                                      else f"{what}: {traj.outcome}")
         elif kind == "phase":
             fig = plot.plot_phase(traj, title=f"Phase portrait, {what}")
         else:
@@ -578,7 +582,7 @@ def run_animate(args: argparse.Namespace) -> int:
     )
     print(f"wrote {a.gif} ({a.n_frames} frames, {a.fps:g} frames/s, {a.speed:.3g} simulated "
           "seconds per second)")
-    if a.speed > args.speed * (1 + 1e-9):
+    if a.n_frames == args.max_frames and a.speed > args.speed * (1 + 1e-9):
         print(f"reut: note: --speed {args.speed:g} raised to {a.speed:.3g} so that the "
               f"animation fits in --max-frames {args.max_frames} frames; allowed: a larger "
               "--max-frames, or a shorter --t-start..--t-stop", file=sys.stderr)

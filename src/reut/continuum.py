@@ -191,6 +191,11 @@ def _extrapolate(values: list[float | None]):
     return best, abs(best - fine), "romberg"
 
 
+def _rod_units(text: str) -> str:
+    """A chain's message in the rod's units: its loads [N] are in EI/L^2 (EI = 1, L = 1)."""
+    return re.sub(r"(\d) N\b", r"\1 EI/L^2", text)
+
+
 def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
                        eta: float | None = 0.0, links=DEFAULT_LINKS,
                        max_load: float = 100.0) -> RodLoads:
@@ -260,8 +265,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
         try:
             cl = critical_loads(chain, ROD_KINDS[kind], (0.0, top))
         except LightDampingError as exc:  # the rod's own words: its loads are in EI/L^2
-            inner = str(exc).split(": ", 1)[-1].split("; allowed")[0]
-            inner = re.sub(r"(\d) N\b", r"\1 EI/L^2", inner)  # the chain's newtons
+            inner = _rod_units(str(exc).split(": ", 1)[-1].split("; allowed")[0])
             raise LightDampingError(
                 f"eta = {eta:g} is too light for the regime rule in the {kind} column of {n} "
                 f"links: {inner}"
@@ -270,7 +274,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
         except ConvergenceError as exc:  # worded for this function (EI/L^2, max_load, eta)
             raise ConvergenceError(
                 f"the {kind} column of {n} links cannot be followed from 0 to max_load = "
-                f"{top:g} EI/L^2 (with eta = {eta:g}): {str(exc).split(': ', 1)[-1]}"
+                f"{top:g} EI/L^2 (with eta = {eta:g}): {_rod_units(str(exc).split(': ', 1)[-1])}"
                 .replace("narrow the range (P_range, --range)",
                          "lower max_load (--max-load) or the damping eta (--eta)")) from None
         rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))

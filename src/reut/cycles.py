@@ -591,7 +591,8 @@ class CycleBranch:
     bifurcations : tuple of dict
         ``{"type": "fold" | "period_doubling" | "neimark_sacker" | "branch_point", "P":
         newtons, "between": [i, i + 1]}``: located between two consecutive orbits (a branch
-        point: a real multiplier through +1 without a fold).
+        point: a real multiplier through +1 without a fold); a fold turns at orbit ``i`` (the
+        extreme load), its ``P`` the turning load (:func:`_turning_load`).
     stop_reason : str
         Why the continuation ended (the target load reached, the orbit left the blade, the
         step size collapsed, ...).
@@ -742,13 +743,13 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         orbit = _orbit_figures(flows, x0, T, P, M, np.max(np.abs(phi - x0)))
         new_tau = (Y - X) / np.linalg.norm(Y - X)
         prev = orbits[-1]
-        largest = max(max(o.amplitudes) for o in orbits)
-        if (tau[-1] * new_tau[-1] < 0 and max(prev.amplitudes) < 0.05 * largest
-                and max(orbit.amplitudes) < 0.05 * largest):
-            # no fold: a small cycle that turns back is the branch passing through the
-            # equilibrium at its Hopf point onto the mirror image of itself (alpha -> -alpha)
-            reason = (f"the cycle shrank onto the equilibrium near P = {prev.P:.6g} N (the "
-                      "Hopf point)")
+        if (tau[-1] * new_tau[-1] < 0 and len(orbits) >= 2
+                and max(orbits[-2].amplitudes) > max(prev.amplitudes) < max(orbit.amplitudes)
+                and float(np.dot(orbit.state, prev.state)) < 0.0):
+            # no fold: the load turns back where the amplitude has a minimum and the orbit
+            # flips to its mirror image (alpha -> -alpha): the branch has passed through the
+            # equilibrium at a Hopf point. It ends at the smallest cycle, as below.
+            reason = f"the cycle shrank onto the equilibrium at P = {prev.P:.6g} N"
             break
         _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs, orbits[-2])
         orbits.append(orbit)
@@ -763,30 +764,38 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         if used <= 4:  # an easy step: a longer one next
             ds = min(ds * 1.5, ds_max)
     folds = {b["between"][0] for b in bifs if b["type"] == "fold"}
-    # a real multiplier through +1 within an orbit of a fold is the fold's own (it passes +1
-    # at the turning point, which may fall in the interval before the tangent's change)
+    # a real multiplier through +1 in the interval just before a fold's is the fold's own (it
+    # passes +1 at the turning point, which may fall before the tangent's change is seen; the
+    # fold's own interval is excluded in _detect)
     bifs = [b for b in bifs if not (b["type"] == "branch_point"
-                                    and folds & {b["between"][0] - 1, b["between"][0] + 1})]
+                                    and b["between"][0] + 1 in folds)]
     return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason)
 
 
 def _turning_load(o0: PeriodicOrbit, o1: PeriodicOrbit, o2: PeriodicOrbit) -> float:
-    """The load of a fold between ``o1`` and ``o2`` [N]: the extremum of the parabola
-    ``P(A)`` through the three orbits (``A`` the larger amplitude), which the branch turns
-    at; the extreme computed load when the parabola does not bracket it."""
-    A = np.array([max(o.amplitudes) for o in (o0, o1, o2)])
-    P = np.array([o.P for o in (o0, o1, o2)])
-    try:
-        c2, c1, c0 = np.polyfit(A, P, 2)
-    except (np.linalg.LinAlgError, ValueError):
-        c2 = 0.0
-    extreme = P[1:][np.argmax(np.abs(P[1:] - P[0]))]
-    if c2 == 0.0 or not np.isfinite(c2):
-        return float(extreme)
-    a_star = -c1 / (2.0 * c2)
-    if not min(A) <= a_star <= max(A):
-        return float(extreme)
-    return float(c0 - c1 * c1 / (4.0 * c2))
+    """The load of a fold at ``o1`` (the extreme load of the three orbits, the branch turning
+    there) [N]: the vertex of the parabola ``P(s)`` through the three orbits, ``s`` the
+    branch's arclength (the chord lengths between them, as the continuation measures it:
+    monotone along the branch), when it turns the same way and lies within one step of
+    ``o1``; else ``o1``'s load."""
+    X0, X1, X2 = _pack(o0), _pack(o1), _pack(o2)
+    s1 = float(np.linalg.norm(X1 - X0))
+    s2 = s1 + float(np.linalg.norm(X2 - X1))
+    P0, P1, P2 = o0.P, o1.P, o2.P
+    if not (0.0 < s1 < s2):
+        return float(P1)
+    d1 = (P1 - P0) / s1  # divided differences
+    d2 = (P2 - P1) / (s2 - s1)
+    curv = (d2 - d1) / s2  # the parabola's leading coefficient
+    if not curv or not np.isfinite(curv) or (curv < 0) != (P1 > P0):
+        return float(P1)  # it turns the other way: no vertex to trust
+    # P(s) = P0 + d1 s + curv s (s - s1); vertex where its slope d1 + curv (2 s - s1) is 0
+    s_v = 0.5 * (s1 - d1 / curv)
+    P_v = P0 + d1 * s_v + curv * s_v * (s_v - s1)
+    reach = max(abs(P1 - P0), abs(P2 - P1))
+    if not (0.0 <= s_v <= s2 and np.isfinite(P_v) and abs(P_v - P1) <= reach):
+        return float(P1)
+    return float(P_v)
 
 
 def _correct(flows, X, Xp, tau, fref, chord: bool, tol: float, ds: float):

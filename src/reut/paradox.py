@@ -144,6 +144,8 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
 
     Raises
     ------
+    ParameterError
+        If the load is conservative (dead, contact: it never flutters).
     ConvergenceError
         If the limit has no positive root (no flutter at vanishing damping).
 
@@ -209,7 +211,8 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     Raises
     ------
     ParameterError
-        If ``c`` is missing or has negative or non-finite values.
+        If ``c`` is missing or has negative or non-finite values, or the load is
+        conservative (dead, contact: it never flutters).
     ConvergenceError
         If at some ``c`` no flutter is found in the range.
     """
