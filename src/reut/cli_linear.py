@@ -357,7 +357,8 @@ def run_rod(args: argparse.Namespace) -> int:
     else:
         how = sorted({h for h in (res.flutter_extrapolation, res.divergence_extrapolation)
                       if h is not None})
-        said = " and ".join(_HOW[h] for h in how) or "no load in the finest chains"
+        said = (" and ".join(_HOW[h] for h in how)
+                or "not extrapolated: the two finest chains do not both have a load")
         lines.append(f"  {'limit':>6s} {show(res.limit_flutter)} "
                      f"{show_d(res.limit_divergence)}   ({said})")
         lines.append(f"  {'+-':>6s} {_error(res.limit_flutter_error, 12)} "
