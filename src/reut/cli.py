@@ -105,9 +105,6 @@ def _parse_number(name: str, text: str):
                              "or 0") from None
 
 
-RIG_NAMES = ("v_p", "mu_s", "mu_d", "eps")
-
-
 def _set_pairs(args) -> dict[str, Any]:
     changes: dict[str, Any] = {}
     for item in args.set:
@@ -141,10 +138,13 @@ def structure_from_args(args: argparse.Namespace, rig: bool = True):
         raise ParameterError(f"--set {args.set[0]}: with --chain the chain file holds every "
                              "parameter, and this command has no friction load for the rig's "
                              "v_p, mu_s, mu_d, eps")
-    other = sorted(set(_set_pairs(args)) - set(RIG_NAMES))
+    from .friction import RIG_PARAMETERS
+
+    other = sorted(set(_set_pairs(args)) - set(RIG_PARAMETERS))
     if other:
         raise ParameterError(f"--set {other[0]}=...: with --chain, --set takes the friction "
-                             f"rig's {', '.join(RIG_NAMES)} only (the chain file holds the rest)")
+                             f"rig's {', '.join(RIG_PARAMETERS)} only (the chain file holds "
+                             "the rest)")
     return Chain.from_toml(args.chain)
 
 
@@ -152,7 +152,9 @@ def rig_from_args(args: argparse.Namespace) -> dict[str, Any]:
     """The friction rig's parameters given with ``--set`` for a chain (a column keeps its own)."""
     if getattr(args, "chain", None) is None:
         return {}
-    return {k: v for k, v in _set_pairs(args).items() if k in RIG_NAMES}
+    from .friction import RIG_PARAMETERS
+
+    return {k: v for k, v in _set_pairs(args).items() if k in RIG_PARAMETERS}
 
 
 def column_from_args(args: argparse.Namespace):

@@ -149,7 +149,7 @@ def _unknown_axes(args, structure, rig, axes: set[str]) -> None:
 def run_sweep(args: argparse.Namespace) -> int:
     """``reut sweep``: run the points, print the summary, write the dataset."""
     from .sweep import _sweep as run
-    from .sweep import parse_grid, parse_sample
+    from .sweep import parse_grid, parse_sample, run_laws
 
     for spec in args.grid:  # a bad axis is the first thing said, before what it implies
         parse_grid(spec)
@@ -204,8 +204,7 @@ def run_sweep(args: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     seconds = time.perf_counter() - t0
-    law_axis = [parse_grid(g) for g in args.grid if g.partition("=")[0].strip() == "law"]
-    note_unused(args, law_axis[0].values if law_axis else (args.law,))
+    note_unused(args, run_laws(map(parse_grid, args.grid), load))
     summary = _summary(ds, seconds, args, computed)
     if args.json:
         sys.stdout.write(dump_json(summary))

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
+from .friction import RIG_PARAMETERS
 
 __all__ = ["LinearViews", "linear_views", "equal_chain", "make_document", "serve",
            "save_state", "regime_at", "N_LOCI", "CHART_SHAPE", "CHAIN_CHART", "LINKS"]
@@ -48,7 +49,7 @@ CHAIN_CHART = (61, 21)
 LINKS = (2, 3, 4, 5, 6)
 _LOADS = ("dead", "ziegler", "contact", "reut")
 _FRAME_S = 0.04  # simulated time between animation frames [s]
-_RIG = ("v_p", "mu_s", "mu_d", "eps")  # the friction rig's parameters: the load's
+_RIG = RIG_PARAMETERS  # the friction rig's parameters: the load's
 
 
 @dataclass(frozen=True)

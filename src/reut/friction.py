@@ -320,7 +320,7 @@ class FrictionReut(AnyLoad):
         _check_law(self.law)
         from .column import _check_value
 
-        for name in ("v_p", "mu_s", "mu_d", "eps"):
+        for name in RIG_PARAMETERS:
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, _check_value(name, getattr(self, name)))
         if self.mu_s is not None and self.mu_d is not None and self.mu_s < self.mu_d:
@@ -450,6 +450,6 @@ class FrictionReut(AnyLoad):
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready description."""
         out = {"load": self.name, "P0": self.P0, "R": self.R, "law": self.law}
-        out.update({k: getattr(self, k) for k in ("v_p", "mu_s", "mu_d", "eps")
+        out.update({k: getattr(self, k) for k in RIG_PARAMETERS
                     if getattr(self, k) is not None})
         return out

@@ -367,13 +367,13 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                            "the windows' ranges do not measure its amplitude; run longer")
         if spacing is None:  # no cycle measured: a monotone decay, or part of a slow cycle
             span = _union(windows[-2], windows[-1])
-            turning = [k for k, x in enumerate(links) if _turns_back(x[span])]
-            if turning:
+            turning = next((k for k, x in enumerate(links) if _turns_back(x[span])), None)
+            if turning is not None:
                 return Outcome(
                     "transient", f"too short a run to classify: {now} is more than {pct} "
                     f"below its smallest {over} ({lowest:.4g} rad), but no cycle of the "
                     "motion is measured (fewer than two upward mean-crossings of alpha1) and "
-                    f"alpha{turning[0] + 1} turns back in the last {2 * length:.4g} s: the "
+                    f"alpha{turning + 1} turns back in the last {2 * length:.4g} s: the "
                     "windows may hold parts of one cycle longer than they are; run longer")
         return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
                        f"smallest {over} ({lowest:.4g} rad)")

@@ -57,6 +57,7 @@ import numpy as np
 
 from ._checks import _brief
 from .errors import ParameterError, WorkerError
+from .friction import RIG_PARAMETERS
 
 __all__ = ["sweep", "Axis", "parse_grid", "parse_sample", "OUTPUTS", "DEFAULT_OUTPUTS",
            "parameter_names"]
@@ -158,7 +159,7 @@ def parameter_names(structure, load) -> dict[str, tuple[str, str]]:
             names[f"m{i}"] = ("kg", f"point mass at the far end of link {i}")
         names["blade_length"] = ("m", "length of the blade")
         names["blade_density"] = ("kg/m", "line density of the blade")
-        for k in ("v_p", "mu_s", "mu_d", "eps"):
+        for k in RIG_PARAMETERS:
             names[k] = (PARAMETERS[k].unit, PARAMETERS[k].doc)
     else:
         n = 2
@@ -236,7 +237,7 @@ def apply(structure, load, alpha0, omega0, values: dict[str, Any]):
             (a0 if m.group(1) == "alpha" else w0)[int(m.group(2)) - 1] = float(value)
         elif name in ("P0", "R", "law"):
             ld[name] = value if name == "law" else float(value)
-        elif name in ("v_p", "mu_s", "mu_d", "eps") and is_chain:
+        elif name in RIG_PARAMETERS and is_chain:
             ld[name] = float(value)
         elif name == "mu":
             target = ld if is_chain else col
@@ -1067,11 +1068,14 @@ class _Store:
             _unlock(self._lock)
             self._lock = None
 
+    def _arrays(self) -> dict[str, np.ndarray]:
+        return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+
     def read(self) -> dict[str, np.ndarray]:
         """The store's arrays; a damaged one (a chunk that does not decode) is refused, or,
         with ``overwrite``, the store is made again, empty."""
         try:
-            return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+            return self._arrays()
         except OSError as exc:  # unreadable (permissions, the disk): nothing is deleted
             raise ParameterError(f"--out {str(self.path)!r} cannot be read: "
                                  f"{exc.strerror or exc}; allowed: a store this user can "
@@ -1086,7 +1090,7 @@ class _Store:
                 f"{what}); allowed: --overwrite to compute it again, or a new --out")
         shutil.rmtree(self.path)
         self._open(self.path, self._command, False)
-        return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+        return self._arrays()
 
     def write(self, results: list[dict]) -> None:
         if not results:
@@ -1453,9 +1457,7 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
                                  f"{both[0]} too; allowed: one of them")
     from .friction import unused_parameters
 
-    law_axis = next((a for a in axes if a.name == "law"), None)
-    unused = unused_parameters(load.name, law_axis.values if law_axis is not None
-                               else (getattr(load, "law", None),))
+    unused = unused_parameters(load.name, run_laws(axes, load))
     for a in axes:  # an axis along which every point would be the same run
         if a.name in unused:
             raise ParameterError(f"{a.spec}: {a.name} cannot change any point: it is "
@@ -1544,6 +1546,13 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
                 chunk=chunk, balance=balance, progress=progress, command=command)
 
 
+def run_laws(axes, load) -> tuple:
+    """The friction laws of a sweep's runs: the law axis's values, else the load's own
+    (None for an ideal load)."""
+    law_axis = next((a for a in axes if a.name == "law"), None)
+    return law_axis.values if law_axis is not None else (getattr(load, "law", None),)
+
+
 def _followed(axes: list[Axis], follow, outputs, links: int):
     """The axes and outputs of a followed sweep (``follow=``), checked."""
     if follow not in ("up", "down", "both"):
@@ -1619,9 +1628,10 @@ def _check_axes(spec: SweepSpec) -> None:
     for a in spec.grid_axes:
         if a.kind == "direction":
             continue
-        for v in (a.values if _STATE.match(a.name) else thinned(a.values)):
+        state = _STATE.match(a.name)
+        for v in (a.values if state else thinned(a.values)):
             what = f"--grid {a.name}={v if isinstance(v, str) else f'{v:g}'}"
-            if _STATE.match(a.name):
+            if state:
                 state_check(a.name, v, what)
             else:
                 check({**base, a.name: v}, what)
