@@ -39,7 +39,8 @@ def warm_kernels(text: str) -> None:
     """Load (or compile) the batch kernel of the run described by ``text`` (:data:`WARM_ENV`)
     with a run of 1 ms from rest, and the compiled loop of its derived arrays
     (:func:`reut.simulate.compiled_observables`) on one sample, in a thread of its own that
-    ends before the server forks anyone (a fork server keeps no thread). Any failure leaves
+    ends before the server forks anyone (a fork server keeps no thread); for a chain of more
+    than two links, import ``scipy.linalg`` too (its linear analysis). Any failure leaves
     the loading to the workers."""
     import threading
 
@@ -56,6 +57,8 @@ def warm_kernels(text: str) -> None:
             if not isinstance(integrator, CompiledMethod):
                 return
             p = np.array(d["params"], dtype=float)
+            if int(p[0]) > 2:  # a longer chain's linear analysis (reut.linear_chain) needs it
+                import scipy.linalg  # noqa: F401
             problem = Problem(params=p, y0=np.zeros(2 * int(p[0])), t_end=1e-3,
                               off_blade=bool(d["off_blade"]), alpha_max=float(d["alpha_max"]))
             integrator.integrate_batch([problem], np.array([0.0, 1e-3]), rtol=1e-6, atol=1e-9)

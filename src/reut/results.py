@@ -220,18 +220,34 @@ def _samples(what: str, value, unit: str, size: int | None) -> np.ndarray:
     return arr
 
 
+def pencil_eigenvalues(A: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Eigenvalues, ascending, of the symmetric pencil ``A v = lam M v`` with ``M`` symmetric
+    positive definite (both symmetrised first), by a Cholesky factor of ``M``.
+
+    numpy's ``eigvalsh`` on ``L^-1 A L^-T`` (``M = L L^T``), not ``scipy.linalg.eigvalsh``:
+    importing ``scipy.linalg`` costs a new process about 0.4 s, which every ``reut simulate``
+    and every sweep's first checks (and its workers' fork server) paid for these two small
+    matrices.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        If ``M`` is not positive definite.
+    """
+    L = np.linalg.cholesky(0.5 * (M + M.T))
+    X = np.linalg.solve(L, 0.5 * (A + A.T))
+    return np.linalg.eigvalsh(np.linalg.solve(L, X.T))
+
+
 def natural_period(chain) -> float | None:
     """The slowest natural period ``2 pi / w_min`` of the unloaded, undamped structure [s].
 
     ``w_min^2`` is the smallest eigenvalue of ``M^-1 K`` (Eq. (12) at ``P = 0``, no damping);
     None when it is not positive (no restoring stiffness).
     """
-    from scipy.linalg import eigvalsh
-
-    M, K = chain.mass_matrix(), chain.stiffness_matrix()
     try:
-        w2 = float(eigvalsh(0.5 * (K + K.T), 0.5 * (M + M.T), subset_by_index=[0, 0])[0])
-    except (np.linalg.LinAlgError, ValueError):
+        w2 = float(pencil_eigenvalues(chain.stiffness_matrix(), chain.mass_matrix())[0])
+    except np.linalg.LinAlgError:
         return None
     return 2 * math.pi / math.sqrt(w2) if w2 > 0 and math.isfinite(w2) else None
 

@@ -35,6 +35,7 @@ from .results import (
     classification_settings,
     classify_outcome,
     natural_period,
+    pencil_eigenvalues,
 )
 from .system import SAMPLE_NAMES, _check_load, as_chain, contact_mode, derived, observables, pack
 
@@ -105,14 +106,12 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int,
 def _fastest_rate(chain) -> float | None:
     """The fastest rate of the unloaded structure [1/s]: its highest natural frequency or the
     decay rate of its fastest overdamped mode, whichever is larger; None when not finite."""
-    from scipy.linalg import eigvalsh
-
     try:
         M = chain.mass_matrix()
-        w2 = float(eigvalsh(chain.stiffness_matrix(), M)[-1])
+        w2 = float(pencil_eigenvalues(chain.stiffness_matrix(), M)[-1])
         # an overdamped mode decays at up to the largest eigenvalue of (C, M) [1/s]
-        d = float(eigvalsh(chain.damping_matrix(), M)[-1]) if chain.damped else 0.0
-    except (np.linalg.LinAlgError, ValueError):
+        d = float(pencil_eigenvalues(chain.damping_matrix(), M)[-1]) if chain.damped else 0.0
+    except np.linalg.LinAlgError:
         return None
     rate = max(math.sqrt(w2) if w2 > 0 else 0.0, d)
     return rate if rate > 0 and math.isfinite(rate) else None

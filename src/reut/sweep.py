@@ -1240,9 +1240,8 @@ def _start_fork_server(spec: SweepSpec) -> None:
     (:func:`reut._forkserver.warm_kernels`), so that no worker loads it again.
 
     The kernel is named by the first point's parameter vector and method alone, not by a
-    whole :func:`_prepare` of it: that also computes the natural period, whose first call
-    imports ``scipy.linalg`` (about 0.3 s), and the server would start that much later. The
-    checks of the points below import it beside the server's start."""
+    whole :func:`_prepare` of it, which the checks of the points below run beside the
+    server's start."""
     import json
 
     from ._forkserver import WARM_ENV
@@ -1298,14 +1297,14 @@ def _fork_context():
     # kernels' modules once, and forks the workers from there.
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
-        # scipy.linalg too: the first run of each worker needs it (the natural period of
-        # simulate's checks), and importing it there cost each new worker about 0.2 s; and
-        # the linear analysis of the points' regimes (its imports cost each new worker, of
-        # every sweep, about 0.04 s; its parallel kernels are not run here: a fork server
-        # keeps no thread)
+        # and the linear analysis of the points' regimes (its imports cost each new worker,
+        # of every sweep, about 0.04 s; its parallel kernels are not run here: a fork server
+        # keeps no thread). Not scipy.linalg (0.4 s, on the way of the first sweep's start):
+        # a two-link column's points never need it; the server imports it for a longer
+        # chain's linear analysis (reut._forkserver.warm_kernels)
         ctx.set_forkserver_preload(["reut._forkserver", "reut.sweep", "reut.simulate",
                                     "reut.integrate", "reut._kernels", "reut._codegen",
-                                    "scipy.linalg", "reut.stability", "reut.linear_chain"])
+                                    "reut.stability", "reut.linear_chain", "reut._quartic"])
     else:  # pragma: no cover - Windows
         ctx = multiprocessing.get_context("spawn")
     return ctx
