@@ -250,3 +250,39 @@ def test_no_cycle_measured_is_a_decay_only_when_no_rotation_turns_back():
     out = classify_outcome(t, a1, a2, a2, "completed", 1.0)
     assert out.outcome == "transient" and "alpha2 turns back" in out.message
     assert classify_outcome(t, a1, a1, a1, "completed", 1.0).outcome == "decay"
+
+
+def test_datasets_do_not_import_dask_array():
+    """The Datasets of a run, a stability map and an in-memory sweep are built on xarray's
+    fast path (reut._xr): xarray's probe of duck arrays imported dask.array and scipy.sparse
+    (about a second) on the first Variable of a process."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np, reut\n"
+        "from reut import Column, FrictionReut, simulate\n"
+        "col = Column.preset('bigoni2020')\n"
+        "ds = simulate(col, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.05).to_xarray()\n"
+        "assert ds['P'].attrs['units'] == 'N' and ds.sizes['t'] > 1\n"
+        "m = reut.stability_map(col, 'reut', P=np.linspace(0, 10, 4)).to_xarray()\n"
+        "assert m.sizes['P'] == 4\n"
+        "s = reut.sweep(col, FrictionReut(P0=15.0), grid={'P0': [5.0, 10.0]},\n"
+        "               alpha0=(-0.2, -0.2), t_end=0.05, workers=1, progress=False)\n"
+        "assert list(s['P0'].values) == [5.0, 10.0]\n"
+        "print('dask.array' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
+
+
+def test_dataset_helper_checks_dimensions():
+    from reut._xr import dataset
+
+    ds = dataset({"a": (("x", "y"), np.zeros((2, 3)), {"units": "m"})},
+                 {"x": ("x", np.array([1.0, 2.0]))}, {"k": "v"})
+    assert ds["a"].dims == ("x", "y") and ds["a"].attrs == {"units": "m"}
+    assert ds.attrs == {"k": "v"} and list(ds["x"].values) == [1.0, 2.0]
+    with pytest.raises(ValueError, match="2 dimensions"):
+        dataset({"a": (("x", "y"), np.zeros(3))})

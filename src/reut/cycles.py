@@ -615,7 +615,7 @@ class CycleBranch:
 
     def to_xarray(self):
         """The branch as an :class:`xarray.Dataset` over the dimension ``point``."""
-        import xarray as xr
+        from ._xr import dataset
 
         o = self.orbits
         n = len(o[0].amplitudes) if o else 0
@@ -632,7 +632,7 @@ class CycleBranch:
         if self.hopf is not None:
             attrs.update({"hopf_P": self.hopf.P, "first_lyapunov": self.hopf.first_lyapunov,
                           "criticality": self.hopf.criticality})
-        return xr.Dataset(data, attrs=attrs)
+        return dataset(data, attrs=attrs)
 
 
 def _pack(orbit: PeriodicOrbit) -> np.ndarray:

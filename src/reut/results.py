@@ -704,7 +704,7 @@ class Trajectory:
             ``mode`` (-1 slip-, 0 stick, +1 slip+), units in each variable's attributes; the
             JSON summary (:meth:`to_dict`, less the message) in the attributes.
         """
-        import xarray as xr
+        from ._xr import dataset
 
         units = {"P": "N", "v_rel": "m/s", "c": "m", "head_x": "m", "head_y": "m",
                  "power": "W", "energy": "J", "mode": "-"}
@@ -721,8 +721,7 @@ class Trajectory:
         attrs = {"outcome": self.outcome, "message": self.message,
                  "summary": json.dumps({k: v for k, v in summary.items() if k != "message"},
                                        sort_keys=True)}
-        return xr.Dataset(data, coords={"t": ("t", self.t, {"units": "s", "long_name": "time"})},
-                          attrs=attrs)
+        return dataset(data, {"t": ("t", self.t, {"units": "s", "long_name": "time"})}, attrs)
 
     def _amplitudes(self) -> dict[str, float | None]:
         n = self.links

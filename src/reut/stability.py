@@ -126,8 +126,7 @@ class StabilityMap:
             eigenvalues' real and imaginary parts ``eig_re``, ``eig_im`` [1/s] over the
             dimension ``root`` (4), the load's name in the attributes.
         """
-        import xarray as xr
-
+        from ._xr import dataset
         from .column import PARAMETERS
 
         inputs = {"P": self.P, **self.params}
@@ -163,7 +162,7 @@ class StabilityMap:
             "eig_re": ((*dims, "root"), self.eigenvalues.real, {"units": "1/s"}),
             "eig_im": ((*dims, "root"), self.eigenvalues.imag, {"units": "1/s"}),
         }
-        return xr.Dataset(data, coords=coords, attrs={"load": self.load})
+        return dataset(data, coords, {"load": self.load})
 
     def to_dict(self) -> dict[str, Any]:
         """Summary: load, shape, the varied parameters' ranges and the counts per regime."""

@@ -906,9 +906,8 @@ def _empty_outputs(spec: SweepSpec) -> dict[str, np.ndarray]:
 def _template(spec: SweepSpec, command: str | None, arrays: dict[str, np.ndarray]):
     """The sweep's Dataset around ``arrays`` (:func:`_empty_outputs`: shared, not copied),
     with its coordinates, units and attributes."""
-    import xarray as xr
-
     from . import __version__
+    from ._xr import dataset
 
     names = parameter_names(spec.structure, spec.load)
     kinds = outputs_for(_links(spec.structure))
@@ -948,7 +947,7 @@ def _template(spec: SweepSpec, command: str | None, arrays: dict[str, np.ndarray
              "settings": json.dumps(spec.settings, sort_keys=True),
              "reut_sweep": spec.canonical(),
              "source": "Bigoni & Misseroni 2020, J. Mech. Phys. Solids 134, 103741 (the model)"}
-    return xr.Dataset(data, coords=coords, attrs=attrs)
+    return dataset(data, coords, attrs)
 
 
 def _chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
@@ -1764,8 +1763,10 @@ def _finish(spec: SweepSpec, st, tmpl, zpath, target, flat):
 
     ds = tmpl if st is None else xr.open_zarr(str(zpath), consolidated=True)
     ds = ds.load()
-    for name in spec.outputs:
-        ds[name].values = flat[name].reshape(spec.shape).astype(ds[name].dtype)
+    for name in spec.outputs:  # in place (no store: the Dataset's own arrays already)
+        values = ds[name].variable.data
+        if not np.shares_memory(values, flat[name]):
+            values[...] = flat[name].reshape(spec.shape)
     ds = ds.drop_vars("done")
     if st is not None:
         ds.attrs["command"] = st.group.attrs.get("command", ds.attrs.get("command"))
