@@ -67,6 +67,9 @@ def real(
     ParameterError
         If the value is not a real number, not finite, or out of range.
     """
+    if isinstance(value, float) and math.isfinite(value) and _ok(rule, value) and (
+            magnitude is None or value == 0 or magnitude[0] <= abs(value) <= magnitude[1]):
+        return float(value)  # the common case, without composing the message
     allowed = RULES[rule]
     if magnitude is not None:
         if magnitude[0] > 0:

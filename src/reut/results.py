@@ -252,7 +252,11 @@ def natural_period(chain) -> float | None:
     return 2 * math.pi / math.sqrt(w2) if w2 > 0 and math.isfinite(w2) else None
 
 
-def classification_settings(steady_fraction, tolerance, rest_amplitude=1e-6):
+#: Amplitude [rad] at or below which the column is at rest (:func:`classify_outcome`'s default).
+REST_AMPLITUDE = 1e-6
+
+
+def classification_settings(steady_fraction, tolerance, rest_amplitude=REST_AMPLITUDE):
     """Validate the settings of :func:`classify_outcome` and return them as floats.
 
     Raises
@@ -270,7 +274,7 @@ def classification_settings(steady_fraction, tolerance, rest_amplitude=1e-6):
 
 def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                      alpha_max: float = math.pi, steady_fraction: float = 0.25,
-                     tolerance: float = 0.05, rest_amplitude: float = 1e-6,
+                     tolerance: float = 0.05, rest_amplitude: float = REST_AMPLITUDE,
                      others=(), natural_period: float | None = None) -> Outcome:
     """Classify a trajectory as decay, limit cycle, transient, off blade, diverged or failed.
 
@@ -322,17 +326,8 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     t_final = real("t_final", t_final, "s")
     if natural_period is not None:
         natural_period = real("natural_period", natural_period, "s", "positive")
-    if status == "off_blade":
-        return Outcome("off_blade", f"the contact point left the blade (|c| = half the blade's "
-                       f"length) at "
-                       f"t = {t_final:.6g} s", off_blade_time=float(t_final))
-    if status == "angle_limit":
-        return Outcome("diverged", f"a rotation reached alpha_max = {alpha_max:.6g} rad at "
-                       f"t = {t_final:.6g} s (unbounded growth)")
     if status != "completed":
-        reason = _FAILURES.get(status, status)
-        return Outcome("integration_failed", f"integration failed at t = {t_final:.6g} s: "
-                       f"{reason}")
+        return stopped_outcome(status, t_final, alpha_max)
     t = _samples("t", t, "s", None)
     a1, a2, hy = (_samples(name, x, unit, t.size) for name, x, unit in
                   (("alpha1", alpha1, "rad"), ("alpha2", alpha2, "rad"),
@@ -341,7 +336,38 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         raise ParameterError(f"others = {others!r} is not a sequence of arrays; allowed: the "
                              "rotations of links 3..N [rad]")
     rest_links = [_samples(f"alpha{i + 3}", x, "rad", t.size) for i, x in enumerate(others)]
-    links = [a1, a2, *rest_links]
+    return classified_motion(t, [a1, a2, *rest_links], hy, t_final, alpha_max, fraction, tol,
+                             rest, natural_period)
+
+
+def stopped_outcome(status: str, t_final: float, alpha_max: float) -> Outcome:
+    """The outcome of a run that stopped before its end (``status`` not ``"completed"``, a
+    status of the integrators; ``t_final`` [s], ``alpha_max`` [rad]): the part of
+    :func:`classify_outcome` that needs no samples, for callers whose inputs are checked."""
+    if status == "off_blade":
+        return Outcome("off_blade", f"the contact point left the blade (|c| = half the blade's "
+                       f"length) at "
+                       f"t = {t_final:.6g} s", off_blade_time=float(t_final))
+    if status == "angle_limit":
+        return Outcome("diverged", f"a rotation reached alpha_max = {alpha_max:.6g} rad at "
+                       f"t = {t_final:.6g} s (unbounded growth)")
+    reason = _FAILURES.get(status, status)
+    return Outcome("integration_failed", f"integration failed at t = {t_final:.6g} s: "
+                   f"{reason}")
+
+
+def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_final: float,
+                      alpha_max: float, fraction: float, tol: float, rest: float,
+                      natural_period: float | None) -> Outcome:
+    """:func:`classify_outcome` of a completed run, its inputs already checked: the float64
+    arrays ``t`` [s] (increasing), the rotations ``links`` (``alpha1``, ``alpha2``, then the
+    others) [rad] and ``hy`` [m], one value per sample; ``t_final`` [s], ``alpha_max`` [rad]
+    and the settings as :func:`classification_settings` returns them (``rest`` [rad]).
+
+    For :func:`reut.simulate` and the sweeps, whose samples come from the integrator: the
+    checks of the arrays cost a tenth of the classification.
+    """
+    a1, a2 = links[0], links[1]
     if not (all(np.all(np.isfinite(x)) for x in links) and np.all(np.isfinite(hy))):
         return Outcome("integration_failed", "the solution holds non-finite values")
     if t.size < 8:

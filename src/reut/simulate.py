@@ -18,6 +18,7 @@ so that the classification does not depend on the grid asked for.
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from dataclasses import dataclass
@@ -29,13 +30,15 @@ from ._checks import _brief, real
 from .errors import IntegrationError, ParameterError
 from .integrate import Integrator, Problem, check_coulomb_method, get_integrator, method_name
 from .results import (
+    REST_AMPLITUDE,
     Outcome,
     Trajectory,
     _bounded,
     classification_settings,
-    classify_outcome,
+    classified_motion,
     natural_period,
     pencil_eigenvalues,
+    stopped_outcome,
 )
 from .system import SAMPLE_NAMES, _check_load, as_chain, contact_mode, derived, observables, pack
 
@@ -196,6 +199,12 @@ def default_method(load) -> str:
 
 def default_grid(t_end: float) -> np.ndarray:
     """The internal uniform grid: step ``min(1e-3 s, t_end / 2000)``, at most 200 001 points."""
+    return _grid(float(t_end)).copy()
+
+
+@functools.lru_cache(maxsize=8)
+def _grid(t_end: float) -> np.ndarray:
+    """:func:`default_grid`, computed once for each ``t_end`` (a sweep's points share it)."""
     n = int(min(200_001, max(2001, math.ceil(t_end / 1e-3) + 1)))
     return np.linspace(0.0, t_end, n)
 
@@ -499,10 +508,12 @@ def finish(run: _Run, raw) -> Trajectory:
         tc, yc, _, _ = with_final(grid)
         _, head_c = _physics.head_position(params, yc[:, :n].T)
     second = yc[:, 1] if n > 1 else yc[:, 0]
-    outcome = classify_outcome(tc, yc[:, 0], second, head_c, raw.status, raw.t_final,
-                               alpha_max=alpha_max, steady_fraction=steady_fraction,
-                               tolerance=tolerance, others=[yc[:, i] for i in range(2, n)],
-                               natural_period=period)
+    if raw.status != "completed":  # classify_outcome, less the checks of its inputs
+        outcome = stopped_outcome(raw.status, raw.t_final, alpha_max)
+    else:
+        outcome = classified_motion(tc, [yc[:, 0], second, *(yc[:, i] for i in range(2, n))],
+                                    head_c, raw.t_final, alpha_max, steady_fraction,
+                                    tolerance, REST_AMPLITUDE, period)
     if strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
 
