@@ -94,6 +94,45 @@ def test_cli_identify(tmp_path, capsys, rig):
     assert "k2 and c2 are what identify decay finds" in capsys.readouterr().err
 
 
+def test_cli_identify_refuses_a_config_of_what_it_identifies(tmp_path, capsys, rig):
+    """A --config file setting an identified parameter is refused as its --set is: the value
+    would be ignored (the result is the same with any k1, k2)."""
+    import json
+
+    from reut.cli import main
+
+    P_cr = critical_loads(rig, "dead").quasistatic[0]
+    top = tmp_path / "top.toml"
+    top.write_text("k1 = 5.0\n")
+    table = tmp_path / "table.toml"
+    table.write_text('preset = "bigoni2020"\n[parameters]\nl1 = 0.13\nc2 = 0.1\n')
+    assert main(["identify", "buckling", "--P", str(P_cr), "--config", str(top)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"--config {str(top)!r} sets k1 = 5.0: k1 and k2 are what identify buckling" in err
+    t = np.linspace(0.0, 1.5, 1500)
+    f = tmp_path / "decay.csv"
+    np.savetxt(f, np.column_stack([t, _decay(second_bar_inertia(rig), 0.531, 0.012, t)]),
+               delimiter=",")  # fmt: skip
+    assert main(["identify", "decay", str(f), "--config", str(table)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert f"--config {str(table)!r} sets c2 = 0.1: k2 and c2 are what identify decay" in err
+    # a file of the other parameters (and its preset) is still read: its lengths matter
+    other = tmp_path / "other.toml"
+    other.write_text('preset = "bigoni2020"\nl1 = 0.13\nc1 = 0.02\n')
+    assert main(["identify", "buckling", "--P", str(P_cr), "--config", str(other),
+                 "--json"]) == 0  # fmt: skip
+    k = json.loads(capsys.readouterr().out)["k"]
+    assert k == pytest.approx(stiffness_from_buckling(rig.replace(l1=0.13), P_cr), rel=1e-12)
+    assert abs(k - 0.531) > 1e-3  # l1 was taken from the file
+    # decay identifies k2 and c2 only: a file's k1 is no refusal
+    k1_file = tmp_path / "k1.toml"
+    k1_file.write_text("k1 = 0.6\n")
+    assert main(["identify", "decay", str(f), "--config", str(k1_file), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["stiffness"] == pytest.approx(0.531, rel=1e-6)
+
+
 def test_cli_numerical_failure_exits_1(tmp_path, capsys):
     from reut.cli import main
 

@@ -100,13 +100,26 @@ def _checked(what: str, unit: str, rule: str, magnitude=None):
 
 
 def _refuse_identified(args, names, command: str) -> None:
-    """Refuse ``--set`` of a parameter the command identifies: its value would be ignored."""
+    """Refuse ``--set`` of a parameter the command identifies, and a ``--config`` file that
+    sets one: its value would be ignored. A ``--preset`` (the file's ``preset = ...`` too)
+    only starts the column and is not refused."""
+    from ._checks import _brief
     from .cli import _set_pairs
+    from .column import _read_config
 
+    what = f"{' and '.join(names)} are what identify {command} finds"
     given = [name for name in _set_pairs(args) if name in names]
     if given:
-        raise ParameterError(f"--set {given[0]}=...: {' and '.join(names)} are what identify "
-                             f"{command} finds; allowed: --set of the other parameters")
+        raise ParameterError(f"--set {given[0]}=...: {what}; allowed: --set of the other "
+                             "parameters")  # fmt: skip
+    if args.config is None:
+        return
+    values, _ = _read_config(args.config)
+    given = [name for name in names if name in values]
+    if given:
+        raise ParameterError(f"--config {str(args.config)!r} sets {given[0]} = "
+                             f"{_brief(values[given[0]])}: {what}; allowed: a config file "
+                             f"without {' and '.join(names)}")  # fmt: skip
 
 
 def run_buckling(args: argparse.Namespace) -> int:

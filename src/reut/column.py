@@ -253,23 +253,7 @@ class Column:
         ParameterError
             If the file cannot be read or parsed, or holds an unknown name or a bad value.
         """
-        from ._io import read_toml
-
-        data = read_toml(path, "config file")
-        table = data.pop("parameters", {})
-        if not isinstance(table, dict):
-            raise ParameterError(f"config file {str(path)!r}: parameters = {table!r:.60} is not a "
-                                 "table; allowed: a [parameters] table of name = value pairs")
-        values = dict(table)
-        preset = data.pop("preset", None)
-        for key in ("citation", "description"):
-            data.pop(key, None)
-        values.update(data)
-        if preset is not None:
-            if not isinstance(preset, str):
-                raise ParameterError(
-                    f"config file {str(path)!r}: preset = {preset!r} is not a name"
-                )
+        values, preset = _read_config(path)
         try:
             if preset is not None:
                 base = cls.preset(preset)
@@ -359,6 +343,28 @@ class Column:
     def damped(self) -> bool:
         """True when either hinge has viscosity (``c1 > 0`` or ``c2 > 0``)."""
         return self.c1 > 0 or self.c2 > 0
+
+
+def _read_config(path: str | Path) -> tuple[dict[str, Any], str | None]:
+    """The ``name = value`` pairs of a config file (top level and ``[parameters]``, the
+    ``citation`` and ``description`` left out) and the preset it names, or None.
+    :meth:`Column.from_toml` validates them; ``reut identify`` reads which names the file sets.
+    """
+    from ._io import read_toml
+
+    data = read_toml(path, "config file")
+    table = data.pop("parameters", {})
+    if not isinstance(table, dict):
+        raise ParameterError(f"config file {str(path)!r}: parameters = {table!r:.60} is not a "
+                             "table; allowed: a [parameters] table of name = value pairs")
+    values = dict(table)
+    preset = data.pop("preset", None)
+    for key in ("citation", "description"):
+        data.pop(key, None)
+    values.update(data)
+    if preset is not None and not isinstance(preset, str):
+        raise ParameterError(f"config file {str(path)!r}: preset = {preset!r} is not a name")
+    return values, preset
 
 
 def mass_coefficients(l1, l2, l3, rho1, rho2, rho3, m_hinge, m_tip):
