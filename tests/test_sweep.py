@@ -47,7 +47,7 @@ def test_grid_forms():
                                   "P0=1:nan:3", "P0=1:1:3", "c=log:0:1:3", "c=log:-1:1:3",
                                   "P0=1,1", "P0=1,,2", "P0=1:2:3:4:5", "P0=1:2:2.5"])
 def test_grid_bad(spec):
-    with pytest.raises(ParameterError, match="--grid"):
+    with pytest.raises(ParameterError, match="^grid '"):  # the keyword; reut sweep: --grid
         parse_grid(spec)
 
 
@@ -55,7 +55,7 @@ def test_sample_forms_and_draws():
     assert parse_sample("mu_d=normal:0.71:0.15")[:4] == ("mu_d", "normal", 0.71, 0.15)
     assert parse_sample("k1=uniform:0.5:0.7")[:4] == ("k1", "uniform", 0.5, 0.7)
     for bad in ("mu_d=normal:0.7", "mu_d=normal:0.7:-1", "k1=uniform:1:1", "k1=beta:1:2"):
-        with pytest.raises(ParameterError, match="--sample"):
+        with pytest.raises(ParameterError, match="^sample '"):
             parse_sample(bad)
     # the draws are numpy's default_rng(seed), in the order of the samples
     ds = sweep(RIG, FrictionReut(R=21.1), A0, sample=["mu_d=normal:0.71:0.02",
@@ -73,8 +73,8 @@ def test_sample_forms_and_draws():
     (dict(grid=["P0=1:2:3", "R=1:2:2"]), "P0 and R"),
     (dict(grid=["k1=-1:1:3"]), "k1"),
     (dict(grid=["P0=1:2:3"], outputs=["nope"]), "unknown output"),
-    (dict(sample=["mu_d=normal:0.7:0.1"]), "--samples"),
-    (dict(sample=["mu_d=normal:0.7:0.1"], samples=3), "--seed"),
+    (dict(sample=["mu_d=normal:0.7:0.1"]), "allowed: samples=N"),
+    (dict(sample=["mu_d=normal:0.7:0.1"], samples=3), "allowed: seed=S"),
     (dict(), "at least one axis"),
     (dict(grid=["law=martins,dry"]), "law"),
 ])
@@ -503,7 +503,7 @@ def test_plot_sweep_every_shape(tmp_path):
     for ds in (line, chart, mc):
         fig = plot_sweep(ds)
         assert fig.axes
-    with pytest.raises(ParameterError, match="--var"):
+    with pytest.raises(ParameterError, match="var = 'nope' is not in the sweep"):
         plot_sweep(line, "nope")
     # a map of a variable: its colour bar, the linear loads drawn over it (no outcome legend)
     fig = plot_sweep(chart, "flutter_load")
@@ -547,7 +547,7 @@ def test_what_is_wrong_for_every_point_is_refused_up_front():
     with pytest.raises(ParameterError, match="coulomb"):
         sweep(RIG, FrictionReut(P0=1.0, law="coulomb"), A0, grid=["P0=10,15"], t_end=1.0,
               method="rodas5p", workers=1)
-    with pytest.raises(ParameterError, match="--grid P0=-5"):
+    with pytest.raises(ParameterError, match="grid value P0=-5"):
         sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=5,-5"], t_end=1.0, workers=1)
     with pytest.raises(ParameterError, match="k and k1 are both swept"):
         sweep(RIG, FrictionReut(P0=1.0), A0, grid=["k=0.5,0.6", "k1=0.5,0.6"], t_end=1.0)
@@ -661,11 +661,11 @@ def test_what_no_point_can_run_is_refused_before_any_work():
     range runs, the others invalid point by point."""
     rig = Column.preset("bigoni2020")
     load = FrictionReut(P0=15.0, law="coulomb")
-    with pytest.raises(ParameterError, match=r"--grid alpha1_0=4: alpha1_0 = 4 rad reaches "
-                                             "alpha_max"):
+    with pytest.raises(ParameterError, match=r"grid value alpha1_0=4: alpha1_0 = 4 rad "
+                                             "reaches alpha_max"):
         sweep(rig, load, (None, 0.0), grid={"alpha1_0": [0.0, 4.0]}, t_end=0.2, workers=1)
-    with pytest.raises(ParameterError, match=r"--sample k=uniform:-2:-1: every draw is out of "
-                                             r"range \(the first: parameter k1"):
+    with pytest.raises(ParameterError, match=r"sample = \['k=uniform:-2:-1'\]: every draw is "
+                                             r"out of range \(the first: parameter k1"):
         sweep(rig, load, (0.01, 0.0), sample={"k": "uniform:-2:-1"}, samples=3, seed=1,
               t_end=0.2, workers=1)
     # the draws are judged together: mu_s < the preset's mu_d alone, but not below its mu_d

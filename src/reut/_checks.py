@@ -6,6 +6,7 @@ Every message names the input, shows its value and says what is allowed, with th
 
 from __future__ import annotations
 
+import contextvars
 import math
 import numbers
 import re
@@ -215,3 +216,20 @@ def _brief(value) -> str:
     if "\n" in text:  # a repr never writes a string's newline raw: rows of an array
         text = re.sub(r"\s*\n\s*", " ", text)
     return text if len(text) <= SHOWN else text[:SHOWN] + f"... ({len(text)} characters)"
+
+
+#: True while a ``reut`` command runs (set by :func:`reut.cli.main` around the command): a
+#: message that refers to another input then names the command's option (``--samples N``),
+#: else the Python keyword (``samples=N``). See :func:`worded`.
+COMMAND_LINE: contextvars.ContextVar[bool] = contextvars.ContextVar("reut_command_line",
+                                                                    default=False)
+
+
+def worded(keyword: str, option: str) -> str:
+    """``keyword`` in a message of the Python API, ``option`` while a command runs.
+
+    For a message that refers to an input by name: ``worded("samples=N", "--samples N")``.
+    A message that only starts with its input (``t_end = -1 s ...``) needs none: the command
+    line puts the option there (``reut.cli._as_option``).
+    """
+    return option if COMMAND_LINE.get() else keyword

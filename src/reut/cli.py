@@ -2,7 +2,10 @@
 
 Every bad input (:class:`~reut.errors.ParameterError`, a bad option) becomes one line on stderr
 and exit status 2; a numerical failure (:class:`~reut.errors.IntegrationError`,
-:class:`~reut.errors.ConvergenceError`) one line and exit status 1; never a traceback.
+:class:`~reut.errors.ConvergenceError`) one line and exit status 1; never a traceback. The
+API's messages name its keywords (``samples=N``); while a command runs, a message that refers
+to another input names the option instead (``--samples N``, :func:`reut._checks.worded`), and
+one that starts with the input given as an option is said with that option (:func:`_as_option`).
 Subcommands live in ``reut.cli_*`` modules, each exposing
 ``register(subparsers)``; heavy libraries are imported inside the commands, so that
 ``reut critical`` starts fast.
@@ -309,6 +312,10 @@ def _as_option(message: str, argv: list[str] | None) -> str:
 
 
 def _main(argv: list[str] | None) -> int:
+    from ._checks import COMMAND_LINE
+
+    # a message of the API that refers to another input names its option, not its keyword
+    wording = COMMAND_LINE.set(True)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -360,6 +367,8 @@ def _main(argv: list[str] | None) -> int:
         print(f"reut: internal error: {type(exc).__name__}: {exc} (please report it)",
               file=sys.stderr)  # fmt: skip
         return 1
+    finally:
+        COMMAND_LINE.reset(wording)
 
 
 class _StdoutFailed(Exception):

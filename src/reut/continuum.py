@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import real
+from ._checks import real, worded
 from .chain import Chain
 from .errors import ConvergenceError, LightDampingError, ParameterError
 
@@ -230,6 +230,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
         On an unknown kind, bad numbers, or links that are not doubling integers.
     """
     from .linear import critical_loads
+    from .linear_chain import _narrow_the_range
 
     if not isinstance(kind, str) or kind not in ROD_KINDS:
         raise ParameterError(f"rod kind = {kind!r} is unknown; allowed: {', '.join(ROD_KINDS)}")
@@ -242,8 +243,8 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
     eta = 0.0 if vanishing else real("eta", eta, "-", "nonnegative", (0.0, 1e6))
     if 0.0 < eta < 1e-15:  # the chains' viscosities eta_I / h would be below their range
         raise ParameterError(f"eta = {eta:g} is below 1e-15; allowed: 0 (undamped), 1e-15 to "
-                             "1e6, or None (the limit of vanishing damping; reut rod: "
-                             "--damping kelvin-voigt without --eta)")
+                             "1e6, or " + worded("None", "no --eta")
+                             + " (the limit of vanishing damping)")
     top = real("max_load", max_load, "EI/L^2", "positive", (0.0, 1e6))
     try:
         ns = list(links)
@@ -269,14 +270,17 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
             raise LightDampingError(
                 f"eta = {eta:g} is too light for the regime rule in the {kind} column of {n} "
                 f"links: {inner}"
-                "; allowed: a larger eta (--eta), or the limit of vanishing damping (reut rod: "
-                "--damping kelvin-voigt without --eta)") from None
+                "; allowed: " + worded(
+                    "a larger eta, or eta=None (the limit of vanishing damping)",
+                    "a larger --eta, or the limit of vanishing damping (--damping kelvin-voigt "
+                    "without --eta)")) from None
         except ConvergenceError as exc:  # worded for this function (EI/L^2, max_load, eta)
             raise ConvergenceError(
                 f"the {kind} column of {n} links cannot be followed from 0 to max_load = "
                 f"{top:g} EI/L^2 (with eta = {eta:g}): {_rod_units(str(exc).split(': ', 1)[-1])}"
-                .replace("narrow the range (P_range, --range)",
-                         "lower max_load (--max-load) or the damping eta (--eta)")) from None
+                .replace(_narrow_the_range(), worded("lower max_load or the damping eta",
+                                                    "lower --max-load or the damping --eta"))
+            ) from None
         rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))
     lf, ef, hf = _extrapolate([r.flutter for r in rows])
     ld, ed, hd = _extrapolate([r.divergence for r in rows])

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import worded
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["HopfPoint", "PeriodicOrbit", "CycleBranch", "hopf_points", "first_lyapunov",
@@ -567,7 +568,8 @@ def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0
     if tr.outcome != "limit_cycle":
         raise ConvergenceError(f"the simulation at P = {P:.6g} N ends in {tr.outcome}, not on "
                                f"a limit cycle ({tr.message}); allowed: a load and a start "
-                               "that settle on a cycle, or a longer --t-end")
+                               "that settle on a cycle, or a longer "
+                               + worded("t_end", "--t-end"))
     a1 = tr.alpha[:, 0]
     last = tr.t >= tr.t[-1] - 2 * tr.period
     z = a1 - a1[last].mean()

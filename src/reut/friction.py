@@ -71,7 +71,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from . import _physics
-from ._checks import real
+from ._checks import real, worded
 from .column import MAGNITUDE
 from .errors import ParameterError
 from .loads import AnyLoad
@@ -230,8 +230,9 @@ def require_rig(structure, law: str = "martins", load=None) -> None:
         if have is None and getattr(structure, name, None) is None:
             raise ParameterError(
                 f"parameter {name} = None: the friction load needs the rig's parameters "
-                f"{', '.join(needed)}; set them (e.g. --set {name}=... or "
-                f"FrictionReut(..., {name}=...)) or start from the bigoni2020 preset"
+                f"{', '.join(needed)}; set them (e.g. "
+                + worded(f"FrictionReut(..., {name}=...)", f"--set {name}=...")
+                + ") or start from the bigoni2020 preset"
             )
 
 

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import real
+from ._checks import real, worded
 from .column import MAGNITUDE
 from .errors import ConvergenceError, ParameterError
 from .loads import load_class
@@ -589,7 +589,7 @@ def fit_free_decay(
         verdict = (f"a damped oscillation explains only R^2 = {r2:.4g} of its variance (at "
                    f"least {min_r2:g} required; rms residual {fit['relative_rms']:.3g} of "
                    "the amplitude); a record cut to the decay, without a long quiet tail, "
-                   "or a lower min_r2 (--min-r2) may pass")  # fmt: skip
+                   f"or a lower {worded('min_r2', '--min-r2')} may pass")  # fmt: skip
     elif not sigma > 0:
         grows = sigma < -DECAY_SIGNIFICANCE * sigma_std  # else zero within its error
         verdict = (f"the oscillation {'grows' if grows else 'does not decay'} (decay rate "

@@ -51,6 +51,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ._checks import worded
 from .errors import ParameterError
 
 __all__ = [
@@ -130,11 +131,12 @@ def check_coulomb_method(integrator) -> None:
         return
     allowed = ", ".join(k for k, v in INTEGRATORS.items() if issubclass(v, ExplicitRungeKutta))
     name = method_name(integrator)
+    other = worded("FrictionReut(..., law='martins')", "--law martins")
     raise ParameterError(
         f"method = {name!r} cannot integrate the coulomb friction law: its modes (stick, "
         "slip+, slip-) are smooth and not stiff, and the stick-slip driver switches between "
         f"them with an explicit Runge-Kutta method; allowed: {allowed} (or a regularised law, "
-        "e.g. --law martins, for the other methods)")
+        f"e.g. {other}, for the other methods)")
 
 
 class _SignalWatch:

@@ -596,6 +596,14 @@ def _unresolved(left: np.ndarray, right: np.ndarray, damped: bool) -> np.ndarray
     return side(left, right) | side(right, left)
 
 
+def _narrow_the_range() -> str:
+    """What a regime change that could be missed allows: a narrower load range, named as the
+    caller gives it (``P_range=``; ``--range`` of the commands)."""
+    from ._checks import worded
+
+    return "narrow the range " + worded("(P_range)", "(--range)")
+
+
 def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
                   max_points: int = 20_000):
     """Grid and spectra, refined where the eigenvalues cannot be followed from cell end to end.
@@ -620,7 +628,7 @@ def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
                 f"the eigenvalues cannot be followed across the load range "
                 f"{grid[0]:.6g} to {grid[-1]:.6g} N ({bad.size} cells unresolved after "
                 f"{pts.size} loads, first near {pts[bad[0]]:.6g} N): a change of regime could "
-                "be missed; narrow the range (P_range, --range)")
+                f"be missed; {_narrow_the_range()}")
         new = 0.5 * (pts[bad] + pts[bad + 1])
         allp = np.concatenate([pts, new])
         order = np.argsort(allp, kind="stable")

@@ -1248,9 +1248,12 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
     ParameterError
         If ``var`` is not in the dataset or the dimensions are none of the above.
     """
+    from ._checks import worded
+
     dims = list(ds["outcome"].dims)
+    named = worded(f"var = {var!r}", f"--var {var!r}")
     if var is not None and var not in ds.data_vars:
-        raise ParameterError(f"--var {var!r} is not in the sweep; allowed: "
+        raise ParameterError(f"{named} is not in the sweep; allowed: "
                              f"{', '.join(ds.data_vars)}")
     outcome = ds["outcome"].values.astype(str)
     numeric = [v for v in ds.data_vars if ds[v].dtype.kind in "iuf" and ds[v].dims]
@@ -1261,16 +1264,18 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
                 (numeric[0] if numeric else None)
         if var is None or var not in numeric:
             raise ParameterError(
-                f"--var {var!r}: a branch or a distribution draws a numeric variable; allowed: "
-                f"{', '.join(numeric) or '(none in this sweep: sweep with e.g. --output '}"
-                f"{'' if numeric else 'amplitude_alpha1)'} (the outcomes are the colours)")
+                f"{worded(f'var = {var!r}', f'--var {var!r}')}: a branch or a distribution "
+                "draws a numeric variable; allowed: "
+                + (", ".join(numeric) or "(none in this sweep: sweep with e.g. "
+                   + worded("outputs=['amplitude_alpha1']", "--output amplitude_alpha1") + ")")
+                + " (the outcomes are the colours)")
     if dims == ["sample"]:
         return _plot_samples(ds, var, outcome, title)
     if lines:
         return _plot_lines(ds, var, dims, outcome, title)
     if len(dims) == 2:
         if var not in (None, "outcome") and var not in numeric:
-            raise ParameterError(f"--var {var!r}: a map draws the outcomes or a numeric "
+            raise ParameterError(f"{named}: a map draws the outcomes or a numeric "
                                  f"variable; allowed: outcome, {', '.join(numeric)}")
         return _plot_map(ds, var, dims, outcome, title)
     raise ParameterError(f"a sweep over {len(dims)} dimensions ({', '.join(dims)}) has no "

@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import _brief
+from ._checks import _brief, worded
 from .errors import ParameterError, WorkerError
 from .friction import RIG_PARAMETERS
 
@@ -299,15 +299,22 @@ class Axis:
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
-def _split(text, what: str) -> tuple[str, str]:
+def _axis_named(kind: str, text) -> str:
+    """An axis ``text`` of ``kind`` (``"grid"``, ``"sample"``) in a message: ``grid 'P0=1:2'``
+    (the keyword of :func:`sweep`), ``--grid P0=1:2`` (the option of ``reut sweep``)."""
+    return worded(f"{kind} {text!r}", f"--{kind} {text}")
+
+
+def _split(text, kind: str) -> tuple[str, str]:
+    example = "P0=1:40:100" if kind == "grid" else "mu=normal:0.71:0.15"
     if not isinstance(text, str):
-        raise ParameterError(f"{what} {text!r} is not NAME=SPEC text; allowed: e.g. "
-                             f"{'P0=1:40:100' if what == '--grid' else 'mu=normal:0.71:0.15'}")
+        raise ParameterError(f"{worded(kind, '--' + kind)} {text!r} is not NAME=SPEC text; "
+                             f"allowed: e.g. {example}")
     name, sep, spec = text.partition("=")
     name, spec = name.strip(), spec.strip()
     if not sep or not name or not spec:
-        raise ParameterError(f"{what} {text!r} is not NAME=SPEC; allowed: e.g. "
-                             f"{'P0=1:40:100' if what == '--grid' else 'mu=normal:0.71:0.15'}")
+        raise ParameterError(f"{worded(kind, '--' + kind)} {text!r} is not NAME=SPEC; allowed: "
+                             f"e.g. {example}")
     return name, spec
 
 
@@ -346,8 +353,8 @@ def parse_grid(text: str) -> Axis:
     ParameterError
         On a spec of none of these forms (the message names it).
     """
-    name, spec = _split(text, "--grid")
-    what = f"--grid {text}"
+    name, spec = _split(text, "grid")
+    what = _axis_named("grid", text)
     parts = spec.split(":")
     if len(parts) == 1:
         items = [s.strip() for s in spec.split(",")]
@@ -395,8 +402,8 @@ def parse_sample(text: str) -> tuple[str, str, float, float, str]:
     ParameterError
         On another form, SD < 0 or LO >= HI.
     """
-    name, spec = _split(text, "--sample")
-    what = f"--sample {text}"
+    name, spec = _split(text, "sample")
+    what = _axis_named("sample", text)
     parts = [s.strip() for s in spec.split(":")]
     dist = parts[0].lower()
     if dist not in _DISTRIBUTIONS or len(parts) != 3:
@@ -453,7 +460,11 @@ def _grid_axes(grid) -> list[Axis]:
 def _sample_axes(sample, samples, seed) -> list[Axis]:
     if sample is None or (hasattr(sample, "__len__") and len(sample) == 0):
         if samples is not None or seed is not None:
-            raise ParameterError("--samples and --seed need at least one --sample NAME=...")
+            raise ParameterError(worded(
+                f"samples = {_brief(samples)} and seed = {_brief(seed)} are given without a "
+                "sample to draw; allowed: them with sample= (e.g. "
+                "sample=['mu=normal:0.71:0.15']), or neither",
+                "--samples and --seed need at least one --sample NAME=..."))
         return []
     if isinstance(sample, str):
         sample = [sample]
@@ -468,13 +479,19 @@ def _sample_axes(sample, samples, seed) -> list[Axis]:
     else:
         specs = [parse_sample(s) for s in sample]
     if samples is None:
-        raise ParameterError("--sample needs --samples N (the number of draws)")
+        raise ParameterError(worded(
+            f"sample = {_brief(sample)} needs samples, the number of draws (None given); "
+            "allowed: samples=N, an integer from 1 to 1e7",
+            "--sample needs --samples N (the number of draws)"))
     if (isinstance(samples, bool) or not isinstance(samples, int | np.integer)
             or not 1 <= samples <= 10_000_000):
         raise ParameterError(f"samples = {samples!r}; allowed: an integer from 1 to 1e7")
     if seed is None:
-        raise ParameterError("--sample needs --seed S (an integer), so that the sweep can be "
-                             "resumed and repeated")
+        raise ParameterError(worded(
+            f"sample = {_brief(sample)} needs seed, the seed of the draws (None given), so "
+            "that the sweep can be resumed and repeated; allowed: seed=S, an integer >= 0",
+            "--sample needs --seed S (an integer), so that the sweep can be resumed and "
+            "repeated"))
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise ParameterError(f"seed = {seed!r}; allowed: an integer >= 0")
     rng = np.random.default_rng(int(seed))
@@ -961,6 +978,30 @@ def _chunks(shape: tuple[int, ...]) -> tuple[int, ...]:
     return tuple(reversed(out))
 
 
+def _out(path) -> str:
+    """The store in a message: ``store 'NAME.zarr'`` (the keyword of :func:`sweep`),
+    ``--out 'NAME.zarr'`` (the option of ``reut sweep``)."""
+    return worded(f"store {str(path)!r}", f"--out {str(path)!r}")
+
+
+def _overwrite() -> str:
+    return worded("overwrite=True", "--overwrite")
+
+
+def _another(article: str = "a new") -> str:
+    """Another store, as the option says it: ``a new --out`` (``another --out``)."""
+    return worded("another store", f"{article} --out")
+
+
+def _again() -> str:
+    """The same sweep run again: the same command, or the same call of :func:`sweep`."""
+    return worded("the same call", "the same command")
+
+
+def _rerun() -> str:
+    return worded("call sweep again with the same arguments", "run the same command")
+
+
 class _Store:
     """The Zarr store of a sweep: created atomically, checked against the sweep's definition,
     written point by point (values first, then their ``done`` flags)."""
@@ -988,9 +1029,9 @@ class _Store:
             # --overwrite replaces another sweep (or a file); the same sweep is resumed. A
             # folder that is no Zarr group (and not empty) is the user's, never deleted.
             if path.is_dir() and any(path.iterdir()) and not (path / ".zgroup").is_file():
-                raise ParameterError(f"--out {str(path)!r} is a folder that is not a sweep "
-                                     "store, and --overwrite deletes only those; allowed: a "
-                                     "new name, or a sweep store")
+                raise ParameterError(f"{_out(path)} is a folder that is not a sweep store, and "
+                                     f"{_overwrite()} deletes only those; allowed: a new name, "
+                                     "or a sweep store")
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
             self._check(path)
@@ -1003,7 +1044,7 @@ class _Store:
                 os.replace(tmp, path)
             except OSError as exc:
                 shutil.rmtree(tmp, ignore_errors=True)
-                raise ParameterError(f"--out {str(path)!r} cannot be written: "
+                raise ParameterError(f"{_out(path)} cannot be written: "
                                      f"{exc.strerror or exc}; allowed: a folder this user can "
                                      "write") from None
         self.group = zarr.open_group(str(path), mode="r+", zarr_format=2)
@@ -1026,26 +1067,27 @@ class _Store:
         except Exception:  # noqa: BLE001 - any unreadable store is refused the same way
             theirs = None
         if theirs is None:
-            raise ParameterError(f"--out {str(path)!r} exists and is not a reut sweep store; "
-                                 "allowed: a new name, or --overwrite to replace it")
+            raise ParameterError(f"{_out(path)} exists and is not a reut sweep store; "
+                                 f"allowed: a new name, or {_overwrite()} to replace it")
         mine = self.spec.canonical()
         if theirs != mine:
             try:
                 a, b = json.loads(theirs), json.loads(mine)
             except (TypeError, ValueError):
                 raise ParameterError(
-                    f"--out {str(path)!r} is a damaged sweep store (its definition, the "
-                    "attribute reut_sweep, is not readable JSON); allowed: a new --out, or "
-                    "--overwrite to replace it") from None
+                    f"{_out(path)} is a damaged sweep store (its definition, the "
+                    f"attribute reut_sweep, is not readable JSON); allowed: {_another()}, or "
+                    f"{_overwrite()} to replace it") from None
             raise ParameterError(
-                f"--out {str(path)!r} holds a sweep of another command (it differs in "
-                f"{_differences(a, b)}); allowed: the same command to resume it, a new --out, "
-                "or --overwrite to start it again")
+                f"{_out(path)} holds a sweep of {worded('other arguments', 'another command')} "
+                f"(it differs in {_differences(a, b)}); allowed: {_again()} to resume it, "
+                f"{_another()}, or {_overwrite()} to start it again")
         missing = self._damaged(path)
         if missing:
             raise ParameterError(
-                f"--out {str(path)!r} is a damaged sweep store ({', '.join(missing)} missing or "
-                "of another shape); allowed: --overwrite to compute it again, or a new --out")
+                f"{_out(path)} is a damaged sweep store ({', '.join(missing)} missing or "
+                f"of another shape); allowed: {_overwrite()} to compute it again, or "
+                f"{_another()}")
 
     def _damaged(self, path: Path) -> list[str]:
         """The arrays of the sweep that the store at ``path`` lacks on disk, or holds with
@@ -1076,7 +1118,7 @@ class _Store:
         try:
             return self._arrays()
         except OSError as exc:  # unreadable (permissions, the disk): nothing is deleted
-            raise ParameterError(f"--out {str(self.path)!r} cannot be read: "
+            raise ParameterError(f"{_out(self.path)} cannot be read: "
                                  f"{exc.strerror or exc}; allowed: a store this user can "
                                  "read") from None
         except MemoryError:
@@ -1085,8 +1127,8 @@ class _Store:
             what = f"{type(exc).__name__}: {exc}".splitlines()[0]
         if not self._overwrite:
             raise ParameterError(
-                f"--out {str(self.path)!r} is a damaged sweep store (an array does not decode: "
-                f"{what}); allowed: --overwrite to compute it again, or a new --out")
+                f"{_out(self.path)} is a damaged sweep store (an array does not decode: "
+                f"{what}); allowed: {_overwrite()} to compute it again, or {_another()}")
         shutil.rmtree(self.path)
         self._open(self.path, self._command, False)
         return self._arrays()
@@ -1102,9 +1144,9 @@ class _Store:
                 self.group[name].vindex[where] = values
             self.group["done"].vindex[where] = np.ones(idx.size, dtype=bool)
         except OSError as exc:  # a full disk: the points flagged done before are kept
-            raise ParameterError(f"--out {str(self.path)!r} cannot be written: "
+            raise ParameterError(f"{_out(self.path)} cannot be written: "
                                  f"{exc.strerror or exc}; the points stored before are kept: "
-                                 "free some space and run the same command to resume") from None
+                                 f"free some space and {_rerun()} to resume") from None
 
 
 # -- running ------------------------------------------------------------------------------------
@@ -1120,7 +1162,7 @@ def _lock(path: Path):
         try:
             f = open(lock, "a+")  # noqa: SIM115 - held open for the sweep's lifetime
         except OSError as exc:
-            raise ParameterError(f"--out {str(path)!r} cannot be written: "
+            raise ParameterError(f"{_out(path)} cannot be written: "
                                  f"{exc.strerror or exc}; allowed: a folder this user can "
                                  "write") from None
         try:
@@ -1131,8 +1173,9 @@ def _lock(path: Path):
             return f
         except OSError:
             f.close()
-            raise ParameterError(f"--out {str(path)!r} is being written by another sweep "
-                                 "now; allowed: wait for it to end, or another --out") from None
+            raise ParameterError(f"{_out(path)} is being written by another sweep now; "
+                                 f"allowed: wait for it to end, or {_another('another')}") \
+                from None
         try:
             if os.stat(lock).st_ino == os.fstat(f.fileno()).st_ino:
                 return f
@@ -1140,7 +1183,7 @@ def _lock(path: Path):
             pass
         f.close()
     raise ParameterError(  # pragma: no cover - a hundred sweeps ending one after another
-        f"--out {str(path)!r}: its lock file keeps changing; allowed: another --out")
+        f"{_out(path)}: its lock file keeps changing; allowed: {_another('another')}")
 
 
 def _unlock(f) -> None:
@@ -1225,7 +1268,7 @@ def _worker_error(spec: SweepSpec, flat: dict, store) -> WorkerError:
     """The error of a sweep whose pool broke (a worker ended abruptly); ``store`` is the Zarr
     store that holds the points finished (a NetCDF target's ``.partial.zarr``), or None."""
     done = int(np.count_nonzero(flat["done"]))
-    kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: the same command "
+    kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: {_again()} "
             "resumes the sweep" if store is not None else "")
     return WorkerError(f"a worker process of the sweep ended abruptly ({done} of {spec.size} "
                        "points finished); a worker ends so when it is killed (SIGKILL, the "
@@ -1436,15 +1479,20 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
                              "'NAME.nc' (a str or a pathlib.Path)")
     axes = _grid_axes(grid) + _sample_axes(sample, samples, seed)
     if not axes:
-        raise ParameterError("a sweep needs at least one axis; allowed: --grid NAME=... or "
-                             "--sample NAME=... (e.g. --grid P0=1:40:100)")
+        raise ParameterError(worded(
+            f"a sweep needs at least one axis (grid = {_brief(grid)}, sample = "
+            f"{_brief(sample)}); allowed: grid=... or sample=... (e.g. grid=['P0=1:40:100'])",
+            "a sweep needs at least one axis; allowed: --grid NAME=... or --sample NAME=... "
+            "(e.g. --grid P0=1:40:100)"))
     seen = set()
     check_names([(a.name, a.spec) for a in axes], names)
     for a in axes:
         if a.name in seen:
             raise ParameterError(f"{a.name} is swept twice; allowed: one axis per parameter")
         if a.name == "law" and a.kind == "sample":
-            raise ParameterError("law cannot be sampled; allowed: --grid law=martins,coulomb")
+            raise ParameterError("law cannot be sampled; allowed: "
+                                 + worded("a grid axis, e.g. grid=['law=martins,coulomb']",
+                                          "--grid law=martins,coulomb"))
         seen.add(a.name)
     if {"P0", "R"} <= seen:
         raise ParameterError("P0 and R are both swept; allowed: one of them (P0 = mu_d R)")
@@ -1555,12 +1603,14 @@ def _followed(axes: list[Axis], follow, outputs, links: int):
     """The axes and outputs of a followed sweep (``follow=``), checked."""
     if follow not in ("up", "down", "both"):
         raise ParameterError(f"follow = {follow!r}; allowed: up, down or both")
+    named = worded(f"follow = {follow!r}", f"--follow {follow}")
     if len(axes) != 1 or axes[0].kind != "grid":
-        raise ParameterError(f"--follow {follow} follows one grid axis; allowed: exactly one "
-                             f"--grid and no --sample (given: {', '.join(a.spec for a in axes)})")
+        raise ParameterError(f"{named} follows one grid axis; allowed: exactly one "
+                             + worded("grid axis and no sample", "--grid and no --sample")
+                             + f" (given: {', '.join(a.spec for a in axes)})")
     axis = axes[0]
     if axis.name == "law" or _STATE.match(axis.name):
-        raise ParameterError(f"--follow {follow}: {axis.name} cannot be followed (each run "
+        raise ParameterError(f"{named}: {axis.name} cannot be followed (each run "
                              "starts from the previous final state); allowed: a parameter of "
                              "the structure or the load")
     ordered = Axis(axis.name, tuple(sorted(axis.values)), "grid", axis.spec)
@@ -1628,7 +1678,8 @@ def _check_axes(spec: SweepSpec) -> None:
             continue
         state = _STATE.match(a.name)
         for v in (a.values if state else thinned(a.values)):
-            what = f"--grid {a.name}={v if isinstance(v, str) else f'{v:g}'}"
+            value = f"{a.name}={v if isinstance(v, str) else f'{v:g}'}"
+            what = worded(f"grid value {value}", f"--grid {value}")
             if state:
                 state_check(a.name, v, what)
             else:
@@ -1653,8 +1704,9 @@ def _check_axes(spec: SweepSpec) -> None:
         else:
             what = ("every draw is" if len(draws) == size else
                     f"the {len(draws)} draws checked (spread evenly over the {size}) are all")
-            raise ParameterError(f"{' '.join('--sample ' + a.spec for a in samples)}: {what} "
-                                 f"out of range (the first: {first})")
+            given = worded(f"sample = {[a.spec for a in samples]!r}",
+                           " ".join("--sample " + a.spec for a in samples))
+            raise ParameterError(f"{given}: {what} out of range (the first: {first})")
 
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
@@ -1662,28 +1714,28 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     target = None
     if store is not None:
         if not os.fspath(store):
-            raise ParameterError("--out '' is an empty name; allowed: NAME.zarr (a resumable "
-                                 "Zarr store) or NAME.nc (NetCDF, written at the end)")
+            raise ParameterError(f"{_out('')} is an empty name; allowed: NAME.zarr (a "
+                                 "resumable Zarr store) or NAME.nc (NetCDF, written at the end)")
         target = Path(os.fspath(store))
         suffix = target.suffix.lower()
         if suffix not in (".zarr", ".nc"):
-            raise ParameterError(f"--out {str(target)!r}: allowed suffixes .zarr (a resumable "
+            raise ParameterError(f"{_out(target)}: allowed suffixes .zarr (a resumable "
                                  "Zarr store) and .nc (NetCDF, written at the end)")
         folder = target.parent if str(target.parent) else Path(".")
         if not folder.is_dir():
-            raise ParameterError(f"--out {str(target)!r}: {str(folder)!r} "
+            raise ParameterError(f"{_out(target)}: {str(folder)!r} "
                                  + ("is a file, not a folder" if folder.exists() else
                                     "does not exist") + "; allowed: a name in an existing folder")
         if suffix == ".nc":
             if target.is_dir():
-                raise ParameterError(f"--out {str(target)!r} is a folder; allowed: a file name")
+                raise ParameterError(f"{_out(target)} is a folder; allowed: a file name")
             if target.exists() and not overwrite:
                 done = _finished_netcdf(target, spec)
                 if done is not None:
                     return done, 0
         elif target.exists() and not target.is_dir() and not overwrite:
-            raise ParameterError(f"--out {str(target)!r} is a file, not a Zarr store; allowed: "
-                                 "a new name, or --overwrite to replace it")
+            raise ParameterError(f"{_out(target)} is a file, not a Zarr store; allowed: "
+                                 f"a new name, or {_overwrite()} to replace it")
     zpath = None if target is None else (
         target if target.suffix.lower() == ".zarr" else
         target.with_name(target.name + ".partial.zarr"))
@@ -1834,16 +1886,17 @@ def _finished_netcdf(target: Path, spec: SweepSpec):
     except Exception:  # noqa: BLE001 - any unreadable file is refused the same way
         theirs = None
     if theirs is None:
-        raise ParameterError(f"--out {str(target)!r} exists and is not a reut sweep file; "
-                             "allowed: a new name, or --overwrite to replace it")
+        raise ParameterError(f"{_out(target)} exists and is not a reut sweep file; "
+                             f"allowed: a new name, or {_overwrite()} to replace it")
     mine = spec.canonical()
     if theirs != mine:
         try:
             where = f" (it differs in {_differences(json.loads(theirs), json.loads(mine))})"
         except (TypeError, ValueError):
             where = " (its definition, the attribute reut_sweep, is not readable JSON)"
-        raise ParameterError(f"--out {str(target)!r} holds a sweep of another command{where}; "
-                             "allowed: a new --out, or --overwrite to replace it")
+        raise ParameterError(f"{_out(target)} holds a sweep of "
+                             f"{worded('other arguments', 'another command')}{where}; allowed: "
+                             f"{_another()}, or {_overwrite()} to replace it")
     return loaded
 
 
@@ -1860,9 +1913,9 @@ def _write_netcdf(ds, target: Path) -> None:
         out.to_netcdf(tmp, engine="scipy", encoding=enc)
         os.replace(tmp, target)
     except OSError as exc:  # a full disk: every point is kept in the partial store
-        raise ParameterError(f"--out {str(target)!r} cannot be written: {exc.strerror or exc}; "
+        raise ParameterError(f"{_out(target)} cannot be written: {exc.strerror or exc}; "
                              "the points computed are kept beside it (.partial.zarr): free "
-                             "some space and run the same command") from None
+                             f"some space and {_rerun()}") from None
     finally:
         if tmp.exists():
             tmp.unlink()
