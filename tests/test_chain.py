@@ -380,6 +380,51 @@ def test_beck_limit_against_the_continuous_column_and_its_error_estimate():
     assert same.limit_flutter == best.limit_flutter and same.rows[0].links == 4
 
 
+def test_a_limit_of_coarse_chains_is_said_to_be_coarse(capsys):
+    """A limit whose estimated error is more than 1% of it (reut.continuum.COARSE_FRACTION)
+    is marked coarse, in words and in the JSON, its numbers unchanged. Beck's column from 2
+    and 4 links has a divergence that the 8-link chain lacks, and Beck's column has none
+    (Beck 1952); Pflueger's divergence at tip mass ratio 0.5 from 2 and 4 links misses the
+    continuum's 89.2637 (Romberg on 4 to 32 links, docs/chains.md) by more than its estimated
+    error. The default links are not coarse."""
+    from reut.continuum import COARSE_FRACTION
+
+    coarse = rod_critical_loads("beck", links=(2, 4))
+    P2, P4 = coarse.rows[0], coarse.rows[1]
+    assert coarse.limit_flutter == (4.0 * P4.flutter - P2.flutter) / 3.0  # no number changes
+    assert coarse.limit_divergence == (4.0 * P4.divergence - P2.divergence) / 3.0
+    assert coarse.flutter_coarse and coarse.divergence_coarse
+    assert coarse.limit_flutter_error > COARSE_FRACTION * coarse.limit_flutter
+    assert abs(coarse.limit_flutter - _beck_continuum()) > COARSE_FRACTION * 20.05
+    assert rod_critical_loads("beck", links=(2, 4, 8)).limit_divergence is None
+    pf = rod_critical_loads("pflueger", tip_mass_ratio=0.5, links=(2, 4))
+    assert pf.divergence_coarse and abs(pf.limit_divergence - 89.2637) > pf.limit_divergence_error
+    best = rod_critical_loads("beck")
+    assert best.flutter_coarse is False and best.divergence_coarse is None
+    assert best.to_dict()["coarse"] == {"flutter": False, "divergence": None}
+    # the command: the same numbers, and the words
+    assert main(["rod", "beck", "--links", "2", "4"]) == 0
+    out = capsys.readouterr().out
+    assert f"{coarse.limit_flutter:12.5f} {coarse.limit_divergence:12.5f}" in out
+    assert ("(coarse chains: an estimated error of 12% of the flutter limit and 19% of the "
+            "divergence limit, more than 1%: chains this coarse are not to be trusted") in out
+    assert out.rstrip().endswith("give finer --links, e.g. 4 8 16 32)")
+    assert main(["rod", "beck", "--links", "2", "4", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["coarse"] == {"flutter": True, "divergence": True}
+    assert doc["coarse_fraction"] == COARSE_FRACTION
+    assert doc["limit"]["flutter"] == coarse.limit_flutter
+    assert main(["rod", "beck", "--links", "16", "32"]) == 0
+    assert "coarse" not in capsys.readouterr().out
+    # a curve marks each coarse limit with * and says why below the table
+    assert main(["rod", "pflueger", "--tip-mass-ratio", "0.5", "2", "--links", "2", "4",
+                 "8"]) == 0  # fmt: skip
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[2].split()[-1].endswith("*") and len(lines[2].split()) == 5  # divergence
+    assert not lines[3].endswith("*")
+    assert lines[-1].startswith("  * coarse chains: an estimated error of more than 1% of the")
+
+
 def test_euler_column_buckles_at_pi_squared_over_4(capsys):
     """The cantilever under a dead load, the conservative reference: divergence at pi^2/4
     EI/L^2 (Euler 1744; Timoshenko & Gere 1961, Sect. 2.1), never flutter, masses or not."""

@@ -284,6 +284,35 @@ def _error(x: float | None, width: int) -> str:
     return f"{x:{width}.2g}" if x is not None else " " * width
 
 
+def _finer(links) -> str:
+    """Links finer than ``links`` to suggest: the default, or one more doubling."""
+    from .continuum import DEFAULT_LINKS
+
+    finer = DEFAULT_LINKS if DEFAULT_LINKS[-1] > max(links) else (*links, 2 * max(links))
+    if max(finer) > 256:
+        return "finer chains are beyond --links' range (256): the limit stays uncertain"
+    return f"give finer --links, e.g. {' '.join(map(str, finer))}"
+
+
+def _coarse_note(res) -> str | None:
+    """The words for the limits of ``res`` (a RodLoads) extrapolated from chains too coarse
+    to be trusted (estimated error more than COARSE_FRACTION of the limit), or None."""
+    from .continuum import COARSE_FRACTION
+
+    said = [f"{100 * err / abs(lim):.2g}% of the {name} limit"
+            for name, lim, err, coarse in (
+                ("flutter", res.limit_flutter, res.limit_flutter_error, res.flutter_coarse),
+                ("divergence", res.limit_divergence, res.limit_divergence_error,
+                 res.divergence_coarse))
+            if coarse]
+    if not said:
+        return None
+    return (f"coarse chains: an estimated error of {' and '.join(said)}, more than "
+            f"{COARSE_FRACTION:.0%}: chains this coarse are not to be trusted, the true error "
+            "can be larger and a load of coarse chains absent from finer ones; "
+            + _finer([r.links for r in res.rows]))
+
+
 def run_rod(args: argparse.Namespace) -> int:
     """``reut rod``: critical loads of a continuous column from chains, extrapolated."""
     from .continuum import DEFAULT_LINKS, rod_critical_loads
@@ -337,10 +366,21 @@ def run_rod(args: argparse.Namespace) -> int:
                  f"  {'M/(m L)':>8s} {'flutter':>12s} {'+-':>9s} {'divergence':>12s} "
                  f"{'+-':>9s}"]
 
+        def mark(coarse):
+            return "*" if coarse else " "
+
         for r in results:
             lines.append(f"  {r.tip_mass_ratio:8.4g} {show(r.limit_flutter)} "
-                         f"{_error(r.limit_flutter_error, 9)} {show_d(r.limit_divergence)} "
-                         f"{_error(r.limit_divergence_error, 9)}")
+                         f"{_error(r.limit_flutter_error, 9)}{mark(r.flutter_coarse)}"
+                         f"{show_d(r.limit_divergence)} "
+                         f"{_error(r.limit_divergence_error, 9)}{mark(r.divergence_coarse)}"
+                         .rstrip())
+        if any(r.flutter_coarse or r.divergence_coarse for r in results):
+            from .continuum import COARSE_FRACTION
+
+            lines.append(f"  * coarse chains: an estimated error of more than "
+                         f"{COARSE_FRACTION:.0%} of the limit; chains this coarse are not to be "
+                         f"trusted: {_finer(links)}")
         sys.stdout.write("\n".join(lines) + "\n")
         return 0
     res, ratio = results[0], ratios[0]
@@ -364,6 +404,9 @@ def run_rod(args: argparse.Namespace) -> int:
         lines.append(f"  {'+-':>6s} {_error(res.limit_flutter_error, 12)} "
                      f"{_error(res.limit_divergence_error, 12)}   (estimated error: the change "
                      "from the level below)")
+        note = _coarse_note(res)
+        if note is not None:
+            lines.append(f"  ({note})")
     if eta is None:
         lines.append("  (divergence n/a: the limit of vanishing damping is computed for the "
                      "flutter load only)")

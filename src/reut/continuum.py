@@ -28,6 +28,19 @@ follow the stiffnesses (``eta_I / h``, ``2 eta_I / h`` at the clamp), so that ``
 proportional to ``K`` as for the rod. The tip mass is the point mass at the far end of the last
 link.
 
+The error estimate holds once the chains are fine enough for the leading error term to
+dominate, and its size tells when they are not: a limit whose estimated error is more than 1% of it
+(:data:`COARSE_FRACTION`) is marked *coarse* (``RodLoads.flutter_coarse``, the JSON's
+``coarse``; ``reut rod`` says so in words), its number unchanged. In every case computed
+(Beck's column, and so Reut's; Pflueger's at tip mass ratios 0.5, 2 and 10; Beck's and
+Pflueger's with Kelvin-Voigt damping and its vanishing limit; Euler's; chains of 1 to 32
+links), a limit under that fraction lies within its estimated error of the limit from 8, 16 and
+32 links. Above it the chains can be too coarse for the estimate to hold: Pflueger's divergence
+at tip mass ratio 0.5 from 2 and 4 links is 58.3 +- 10 against 89.26, and Beck's column from 2
+and 4 links has a divergence load, 94.0 +- 18, that no chain of 8 links or more has (nor the
+column: a follower-loaded cantilever has no adjacent equilibrium, Beck 1952). The default 4, 8,
+16, 32 links estimate their errors below 2e-4 of the limits in these cases.
+
 Loads: ``beck`` is the follower (Ziegler) force at the tip; ``reut`` the force on a fixed line
 through a blade at the tip, whose linearised chain has the same characteristic equation (its
 load matrix is the transpose of the follower's, and ``M``, ``C``, ``K`` are symmetric), so the
@@ -66,6 +79,17 @@ ROD_KINDS: dict[str, str] = {"beck": "ziegler", "pflueger": "ziegler", "reut": "
                              "euler": "dead"}
 #: Links used by default (the last two give the extrapolation).
 DEFAULT_LINKS = (4, 8, 16, 32)
+#: A limit whose estimated error is more than this fraction of it comes from chains too
+#: coarse to be trusted (see the module notes): it is marked ``coarse``, its value unchanged.
+COARSE_FRACTION = 0.01
+
+
+def _coarse(limit: float | None, error: float | None) -> bool | None:
+    """Whether a limit's estimated error is more than :data:`COARSE_FRACTION` of it (None
+    without a limit)."""
+    if limit is None or error is None:
+        return None
+    return not error <= COARSE_FRACTION * abs(limit)
 
 
 def rod_chain(links: int, *, EI: float = 1.0, mass_per_length: float = 1.0,
@@ -150,6 +174,11 @@ class RodLoads:
     flutter_extrapolation, divergence_extrapolation : str or None
         How each limit was obtained: ``"romberg"`` (three rows with the load), or
         ``"richardson"`` (two); None without a limit.
+    flutter_coarse, divergence_coarse : bool or None
+        Properties: True where the limit's estimated error is more than
+        :data:`COARSE_FRACTION` (1%) of it, extrapolated from chains too coarse to be trusted
+        (the true error can be larger, and a load of coarse chains may be absent from finer
+        ones); None without a limit.
     """
 
     kind: str
@@ -164,9 +193,20 @@ class RodLoads:
     flutter_extrapolation: str | None = None
     divergence_extrapolation: str | None = None
 
+    @property
+    def flutter_coarse(self) -> bool | None:
+        """Whether the flutter limit comes from chains too coarse to be trusted."""
+        return _coarse(self.limit_flutter, self.limit_flutter_error)
+
+    @property
+    def divergence_coarse(self) -> bool | None:
+        """Whether the divergence limit comes from chains too coarse to be trusted."""
+        return _coarse(self.limit_divergence, self.limit_divergence_error)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: ``rows``, ``limit`` ``{"flutter", "divergence"}`` and its ``error``
-        [EI/L^2], and the ``extrapolation`` of each."""
+        [EI/L^2], the ``extrapolation`` of each, and whether it is ``coarse`` (its error
+        more than ``coarse_fraction`` of it)."""
         return {"kind": self.kind, "tip_mass_ratio": self.tip_mass_ratio, "eta": self.eta,
                 "unit": "EI/L^2", "search_range": list(self.search_range),
                 "rows": [r.to_dict() for r in self.rows],
@@ -174,7 +214,10 @@ class RodLoads:
                 "error": {"flutter": self.limit_flutter_error,
                           "divergence": self.limit_divergence_error},
                 "extrapolation": {"flutter": self.flutter_extrapolation,
-                                  "divergence": self.divergence_extrapolation}}
+                                  "divergence": self.divergence_extrapolation},
+                "coarse": {"flutter": self.flutter_coarse,
+                           "divergence": self.divergence_coarse},
+                "coarse_fraction": COARSE_FRACTION}
 
 
 def _extrapolate(values: list[float | None]):
