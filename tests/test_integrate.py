@@ -161,3 +161,36 @@ def test_kernel_module_found_by_its_index_and_made_again_when_its_file_changed(t
         made = _codegen.specialised_kernels(p)
         assert made.__name__ == first.__name__ and path.read_text() == text
         assert entry.read_text() == first.__name__
+
+
+def test_a_start_whose_vector_field_overflows_fails_instead_of_hanging():
+    """omega0 = 1e160 rad/s: the right-hand side is infinite at t = 0, so the first-step
+    heuristic gave a NaN step, which no step-size test caught (NaN < min_step is False): the
+    run looped for ever, deaf to Ctrl-C (user audit). Each driver now reports NON_FINITE; in a
+    subprocess, so that a regression fails the test instead of hanging the suite."""
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, reut\n"
+        "from reut import Column, FrictionReut, Dead, simulate\n"
+        "col = Column.preset('bigoni2020')\n"
+        "runs = [(Dead(1.0), 'dopri5'), (FrictionReut(P0=15.0), 'rodas5p'),\n"
+        "        (FrictionReut(P0=15.0), 'rodas4'), (FrictionReut(P0=15.0, law='coulomb'), None)]\n"
+        "for load, method in runs:\n"
+        "    kw = {} if method is None else {'method': method}\n"
+        "    tr = simulate(col, load, (0.0, 0.0), (1e160, 0.0), t_end=1.0, **kw)\n"
+        "    print(tr.outcome, '|', tr.message)\n"
+        "ds = reut.sweep(col, FrictionReut(P0=15.0), grid={'omega1_0': [0.0, 1e160]},\n"
+        "                alpha0=(-0.2, -0.2), omega0=(None, 0.0), t_end=0.2, workers=1,\n"
+        "                progress=False)\n"
+        "print(*ds['outcome'].values)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=600)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.strip().splitlines()
+    assert len(lines) == 5
+    for line in lines[:4]:
+        assert line.startswith("integration_failed | integration failed at t = 0 s: the "
+                               "right-hand side became non-finite"), line
+    assert lines[4].split()[1] == "integration_failed"

@@ -574,8 +574,8 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         h = 0.0
         t_new = t
         while not accepted:  # a Rosenbrock step keeps its Jacobian through its retries
-            if h_abs < min_step:
-                status = NON_FINITE if nan_seen else STEP_TOO_SMALL
+            if not h_abs >= min_step:  # a NaN step too: from a non-finite start (first step)
+                status = NON_FINITE if nan_seen or h_abs != h_abs else STEP_TOO_SMALL
                 break
             h = h_abs
             t_new = t + h
@@ -819,8 +819,8 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
         h = 0.0
         t_new = t
         while not accepted:
-            if h_abs < min_step:
-                status = NON_FINITE if nan_seen else STEP_TOO_SMALL
+            if not h_abs >= min_step:  # a NaN step too (a non-finite start)
+                status = NON_FINITE if nan_seen or h_abs != h_abs else STEP_TOO_SMALL
                 break
             h = h_abs
             t_new = t + h
@@ -1188,8 +1188,9 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
                                 h_abs[L] = min_step[L]
                             rejected[L] = False
                             fresh[L] = False
-                    if not end and h_abs[L] < min_step[L]:  # before every attempt
-                        st[L] = NON_FINITE if nan_seen[L] else STEP_TOO_SMALL
+                    if not end and not h_abs[L] >= min_step[L]:  # before every attempt
+                        st[L] = (NON_FINITE if nan_seen[L] or h_abs[L] != h_abs[L]
+                                 else STEP_TOO_SMALL)
                         end = True
                     if end:  # integrate's return, into the batch's arrays
                         status[run[L]] = st[L]

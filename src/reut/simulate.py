@@ -528,7 +528,7 @@ def finish(run: _Run, raw) -> Trajectory:
         finite = {name: math.isfinite(np.asarray(arr, dtype=float).sum())
                   for name, arr in series.items()}
     for name, arr in series.items():
-        if finite[name]:
+        if finite[name] or outcome.outcome == "integration_failed":  # the first cause said
             continue
         bad = ~np.isfinite(np.asarray(arr, dtype=float))
         if np.any(bad):  # never a silent NaN or inf: the run counts as failed
