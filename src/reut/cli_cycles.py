@@ -174,7 +174,7 @@ def run_cycles(args: argparse.Namespace) -> int:
     lines = []
     for h in hopfs:
         lines.append(f"Hopf point: P = {h.P:.6g} N, omega = {h.omega:.6g} rad/s, first Lyapunov "
-                     f"coefficient {h.first_lyapunov:.4g} 1/s: {h.criticality}; amplitude of "
+                     f"coefficient {h.first_lyapunov:.4g} 1/rad^2: {h.criticality}; amplitude of "
                      f"alpha1 ~ sqrt({h.amplitude_slopes[0]:.4g} rad^2/N (P - P_H))")
     lines.append(f"branch: {len(branch.orbits)} orbits; {branch.stop_reason}")
     n = len(branch.orbits[0].amplitudes)

@@ -113,8 +113,10 @@ class HopfPoint:
     omega : float
         Angular frequency of the pair ``+-i omega`` there [rad/s].
     first_lyapunov : float
-        The first Lyapunov coefficient ``l1`` [1/s, for the state in rad and rad/s with the
-        eigenvector normalised to ``<q, q> = 1``].
+        The first Lyapunov coefficient ``l1`` [1/rad^2]: the coefficient of ``|z|^2`` in the
+        normal form ``rho' = rho (beta + l1 rho^2)`` (time scaled by ``omega``), ``z`` the
+        amplitude of ``x = z q + conj(z q)`` in the state's units (rad, rad/s), ``q``
+        normalised to ``<q, q> = 1``; Kuznetsov's bracket [1/s] divided by ``2 omega``.
     criticality : str
         ``"supercritical"`` (``l1 < 0``), ``"subcritical"`` (``l1 > 0``) or ``"degenerate"``.
     dmu_dP : float
@@ -148,7 +150,7 @@ class HopfPoint:
         return {"P": self.P, "omega": self.omega, "first_lyapunov": self.first_lyapunov,
                 "criticality": self.criticality, "dmu_dP": self.dmu_dP,
                 "amplitude_slopes": list(self.amplitude_slopes),
-                "units": {"P": "N", "omega": "rad/s", "first_lyapunov": "1/s",
+                "units": {"P": "N", "omega": "rad/s", "first_lyapunov": "1/rad^2",
                           "dmu_dP": "1/(s N)", "amplitude_slopes": "rad^2/N"}}
 
 
@@ -610,7 +612,11 @@ class CycleBranch:
         return {"hopf": None if self.hopf is None else self.hopf.to_dict(),
                 "branch": [o.to_dict() for o in self.orbits],
                 "bifurcations": list(self.bifurcations), "stop_reason": self.stop_reason,
-                "units": {"P": "N", "period": "s", "amplitude_alpha": "rad", "floquet": "-",
+                "units": {"P": "N", "period": "s",
+                          **{f"amplitude_alpha{i + 1}": "rad"
+                             for i in range(len(self.orbits[0].amplitudes) if self.orbits
+                                            else 0)},
+                          "floquet": "-",
                           "trivial_error": "-", "residual": "rad, rad/s",
                           "contact_reach": "-",
                           "state": "rad (alpha1..alphaN), rad/s (omega1..omegaN)"}}
@@ -625,14 +631,18 @@ class CycleBranch:
                 "period": ("point", [x.period for x in o], {"units": "s"}),
                 "stable": ("point", [x.stable for x in o]),
                 "trivial_error": ("point", [x.trivial_error for x in o], {"units": "-"}),
-                "floquet_re": (("point", "multiplier"), [[z.real for z in x.floquet] for x in o]),
-                "floquet_im": (("point", "multiplier"), [[z.imag for z in x.floquet] for x in o])}
+                "floquet_re": (("point", "multiplier"), [[z.real for z in x.floquet] for x in o],
+                               {"units": "-"}),
+                "floquet_im": (("point", "multiplier"), [[z.imag for z in x.floquet] for x in o],
+                               {"units": "-"})}
         for j in range(n):
             data[f"amplitude_alpha{j + 1}"] = ("point", [x.amplitudes[j] for x in o],
                                                {"units": "rad"})
         attrs = {"stop_reason": self.stop_reason}
         if self.hopf is not None:
-            attrs.update({"hopf_P": self.hopf.P, "first_lyapunov": self.hopf.first_lyapunov,
+            attrs.update({"hopf_P": self.hopf.P, "hopf_P_units": "N",
+                          "first_lyapunov": self.hopf.first_lyapunov,
+                          "first_lyapunov_units": "1/rad^2",
                           "criticality": self.hopf.criticality})
         return dataset(data, attrs=attrs)
 

@@ -1641,8 +1641,9 @@ def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
                         title=f"Branch of limit cycles, {name} load, from the Hopf point"),
             f"cycles_{name}", "The bifurcation diagram of the flutter cycles",
             f"Amplitude of alpha1 and period of the periodic orbits continued from the Hopf "
-            f"point at {h['P']:.4g} N (first Lyapunov coefficient {h['first_lyapunov']:.3g} 1/s: "
-            f"{h['criticality']}) by shooting and pseudo-arclength steps (reut cycles); solid "
+            f"point at {h['P']:.4g} N (first Lyapunov coefficient "
+            f"{h['first_lyapunov']:.3g} 1/rad^2: {h['criticality']}) by shooting and "
+            "pseudo-arclength steps (reut cycles); solid "
             f"stable, dashed unstable (Floquet multipliers); {fold_text}; the open markers are "
             "the sweep's simulations swept up and down"
             + ("; the star the paper's 15 N cycle. " if marks else ". ") +
