@@ -244,3 +244,34 @@ def test_unexpected_errors_are_one_line(capsys, monkeypatch):
     code, out, err = run(capsys, "critical")
     assert code == 1 and err.count("\n") == 1
     assert err.startswith("reut: internal error: RuntimeError: something unforeseen")
+
+
+def test_python_dash_m_reut_runs_the_command():
+    proc = subprocess.run([sys.executable, "-m", "reut", "critical", "--json", "--load",
+                           "dead"], capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    expect = formulas.dead_bifurcation_loads()[0] * 0.531 / 0.120  # App. A, as above
+    assert json.loads(proc.stdout)["dead"]["quasistatic"][0] == pytest.approx(expect, rel=1e-12)
+
+
+def test_config_that_contradicts_preset_or_itself_is_refused(capsys, tmp_path):
+    other = tmp_path / "other.toml"
+    other.write_text('preset = "bigoni2020"\nk1 = 2.0\n')
+    code, out, err = run(capsys, "critical", "--preset", "ziegler1952", "--config", str(other))
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "--preset 'ziegler1952'" in err and "preset = 'bigoni2020'" in err
+    code, out, _ = run(capsys, "critical", "--preset", "bigoni2020", "--config", str(other))
+    assert code == 0 and "k1 changed" in out  # the same preset twice is no contradiction
+    twice = tmp_path / "twice.toml"
+    twice.write_text("k1 = 2.0\n[parameters]\nk1 = 3.0\n")
+    code, out, err = run(capsys, "critical", "--config", str(twice))
+    assert code == 2 and out == "" and "sets k1 twice, 2.0 at the top and 3.0" in err
+
+
+def test_an_abbreviated_option_is_not_taken_for_another(capsys):
+    # --P is eig's load; in simulate it would have been read as --P0
+    code, out, err = run(capsys, "simulate", "--load", "reut", "--P", "3", "--alpha0", "0.1",
+                         "0", "--t-end", "0.1")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    code, out, err = run(capsys, "critical", "--jso")
+    assert code == 2 and "unrecognized arguments: --jso" in err

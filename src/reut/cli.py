@@ -44,9 +44,12 @@ _NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infin
 
 
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser that raises instead of printing usage and exiting."""
+    """ArgumentParser that raises instead of printing usage and exiting, and takes options
+    only as written in full: a prefix (``--P`` for ``--P0``, ``--t-e``) is an unknown option,
+    not silently another one (and a sweep's stored command is the one the user typed)."""
 
     def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = _NEGATIVE_NUMBER
 
@@ -169,6 +172,15 @@ def column_from_args(args: argparse.Namespace):
                              "only; allowed: --preset, --config, --set")
     column = Column.preset(args.preset if args.preset is not None else "bigoni2020")
     if args.config is not None:
+        if args.preset is not None:
+            from .column import _read_config
+
+            named = _read_config(args.config)[1]
+            if named is not None and named != args.preset:
+                raise ParameterError(
+                    f"--preset {args.preset!r} and --config {args.config!r}, whose preset = "
+                    f"{named!r}, name two presets (the file's would win); allowed: one of "
+                    "them, or the same in both")
         column = Column.from_toml(args.config, base=column)
     changes = _set_pairs(args)
     if changes:

@@ -361,6 +361,12 @@ def _read_config(path: str | Path) -> tuple[dict[str, Any], str | None]:
     preset = data.pop("preset", None)
     for key in ("citation", "description"):
         data.pop(key, None)
+    twice = sorted(set(values) & set(data))
+    if twice:  # which of the two would win is no rule a reader of the file can see
+        k = twice[0]
+        raise ParameterError(f"config file {str(path)!r} sets {k} twice, {_brief(data[k])} at "
+                             f"the top and {_brief(values[k])} in [parameters]; allowed: "
+                             "each name once")
     values.update(data)
     if preset is not None and not isinstance(preset, str):
         raise ParameterError(f"config file {str(path)!r}: preset = {preset!r} is not a name")
