@@ -155,7 +155,7 @@ def test_other_modules_name_keywords_in_python_and_options_on_the_command_line(c
                                                      t_end=0.5))
     assert msg.endswith("allowed: a load and a start that settle on a cycle, or a longer t_end")
     err = _cli_error(capsys, ["cycles", "--load", "reut", "--from-simulation", "--P0", "3",
-                              "--alpha0", "0.01", "0", "--t-end", "0.5"], status=1)
+                              "--alpha0", "0.01", "0", "--t-end", "0.5"], status=2)
     assert err.rstrip().endswith("or a longer --t-end")
     # the load range of the linear analysis
     assert _narrow_the_range() == "narrow the range (P_range)"

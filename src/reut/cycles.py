@@ -561,14 +561,17 @@ def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0
 
     Raises
     ------
+    ParameterError
+        When the simulation does not end on a limit cycle (no cycle to start from at this
+        load and start: a verdict on the input, not a numerical failure).
     ConvergenceError
-        When the simulation does not end on a limit cycle, or Newton fails.
+        When Newton fails.
     """
     from .simulate import simulate
 
     tr = simulate(structure, _load_at(load, P), alpha0, t_end=t_end)
     if tr.outcome != "limit_cycle":
-        raise ConvergenceError(f"the simulation at P = {P:.6g} N ends in {tr.outcome}, not on "
+        raise ParameterError(f"the simulation at P = {P:.6g} N ends in {tr.outcome}, not on "
                                f"a limit cycle ({tr.message}); allowed: a load and a start "
                                "that settle on a cycle, or a longer "
                                + worded("t_end", "--t-end"))
