@@ -198,3 +198,20 @@ def test_ctrl_c_inside_the_compiled_integrator_is_interrupted_not_a_traceback(ca
     assert main(BASE + ["--P0", "15"]) == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "internal error: SystemError: a genuine bug" in err
+
+
+def test_a_rig_parameter_under_an_ideal_load_is_noted_for_a_chain_as_for_a_column(capsys,
+                                                                                   tmp_path):
+    chain = tmp_path / "ch3.toml"
+    chain.write_text("[chain]\nlengths = [0.1, 0.1, 0.1]\ndensities = [0.5, 0.5, 0.5]\n"
+                     "joint_masses = [0.0, 0.0, 0.05]\nstiffnesses = [1.0, 1.0, 1.0]\n"
+                     "viscosities = [0.01, 0.01, 0.01]\nblade_length = 0.05\n"
+                     "blade_density = 0.3\n")
+    for structure in (["--chain", str(chain), "--alpha0", "0.01", "0", "0"],
+                      ["--alpha0", "0.01", "0"]):
+        code = main(["simulate", "--load", "reut", "--P0", "0.5", "--set", "v_p=0.02",
+                     "--t-end", "0.2", *structure])
+        err = capsys.readouterr().err
+        assert code == 0, err
+        assert ("note: --set v_p=... changes nothing in this run: v_p is a parameter of the "
+                "friction rig, which the reut load does not use") in err

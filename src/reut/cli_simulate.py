@@ -186,9 +186,8 @@ def make_load(args, rig=None):
     from .loads import LOADS
 
     rig = rig or {}
-    if rig and args.load != "friction":
-        raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
-                             f"allowed with --load friction only")
+    # a rig parameter under an ideal load changes nothing: noted once the command has run
+    # (note_unused), as for a column, which holds the rig itself
     if args.load == "friction":
         if args.R is not None:
             return FrictionReut(R=args.R, law=args.law, **rig)

@@ -113,9 +113,8 @@ def _load(args, rig, axes: set[str]):
         raise ParameterError("the load is given neither by --P0/--R nor by an axis; allowed: "
                              "--P0 NEWTONS, --R NEWTONS or --grid P0=...")
     rig = rig or {}
-    if rig and args.load != "friction":
-        raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
-                             "allowed with --load friction only")
+    # a rig parameter under an ideal load changes nothing: noted once the sweep has run
+    # (note_unused), as for a column, which holds the rig itself
     if args.load == "friction":
         if "R" in axes or (args.R is not None and "P0" not in axes):
             return FrictionReut(R=args.R if args.R is not None else 1.0, law=args.law, **rig)
