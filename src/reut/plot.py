@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import io
 import math
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -298,8 +299,10 @@ def plot_loci(column=None, loads=LOAD_NAMES, P=None, data: LociData | None = Non
         axes[0, 0].set_ylabel("growth rate Re s [1/s]")
         axes[1, 0].set_ylabel("circular frequency Im s [rad/s]")
         _regime_legend(axes[0, 0], present)
-        fig.suptitle(title or f"Eigenvalue loci, {_damping_text(data.column)} "
-                     "(dashed: changes of regime)")
+        text = title or (f"Eigenvalue loci, {_damping_text(data.column)} "
+                         "(dashed: changes of regime)")
+        # wrapped to the figure's width (one or two loads: 3.2 or 5.8 in), not cut off
+        fig.suptitle(textwrap.fill(text, width=max(28, int(10 * fig.get_figwidth()))))
     return fig
 
 
