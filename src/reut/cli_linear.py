@@ -169,7 +169,11 @@ def run_critical(args: argparse.Namespace) -> int:
     lines = [f"reut critical -- {_title(column)}"]
     lines += _parameter_lines(column)
     r0 = next(iter(results.values()))
-    lines.append(f"load range: {r0.P_range[0]:.6g} N to {r0.P_range[1]:.6g} N (P > 0 compressive)")
+    lo, hi = r0.P_range
+    digits = 6  # as many as tell the two ends apart (a narrow range), up to 17
+    while digits < 17 and f"{lo:.{digits}g}" == f"{hi:.{digits}g}":
+        digits += 1
+    lines.append(f"load range: {lo:.{digits}g} N to {hi:.{digits}g} N (P > 0 compressive)")
     if unit is not None:
         lines.append(f"k/l = k1/l1 = {unit:.6g} N")
     for name, r in results.items():

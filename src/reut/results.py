@@ -418,7 +418,8 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
                     f"alpha{turning + 1} turns back in the last {2 * length:.4g} s: the "
                     "windows may hold parts of one cycle longer than they are; run longer")
         return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
-                       f"smallest {over} ({lowest:.4g} rad)")
+                       f"smallest {over} ({lowest:.4g} rad); final alpha = ({a1[-1]:.6g}, "
+                       f"{a2[-1]:.6g}) rad (a rest state need not be the straight one)")
     examined = _union(windows[-2], windows[-1]) if len(windows) > 1 else windows[-1]
     crossings = _upward_crossings(t[examined], a1[examined])
     if crossings.size < 2:
