@@ -905,3 +905,16 @@ def test_messages_name_the_input_and_what_is_allowed(tmp_path):
     assert r.returncode == 2 and "is an empty name" in r.stderr, r.stderr
     r = _reut("critical", "--set", "k1=1", "--set", "k1=2")  # was silently the last
     assert r.returncode == 2 and "--set k1=... is given twice" in r.stderr, r.stderr
+
+
+def test_an_nc_name_ending_in_a_separator_and_mu_d_above_mu_s_are_refused_with_their_way_out(
+        tmp_path):
+    target = tmp_path / "new.nc"
+    with pytest.raises(ParameterError, match="ends in a separator, the name of a folder"):
+        sweep(RIG, FrictionReut(P0=15.0), grid={"mu": [0.5]}, alpha0=(-0.2, -0.2),
+                   t_end=0.1, store=str(target) + "/")
+    assert not target.exists()  # Path('new.nc/') is 'new.nc': it was written as that file
+    with pytest.raises(ParameterError, match="below mu_d = 0.8.*or the axis mu, which sets "
+                                             "mu_s = mu_d together"):
+        sweep(RIG, FrictionReut(P0=15.0), grid={"mu_d": [0.5, 0.8]}, alpha0=(-0.2, -0.2),
+                   t_end=0.1)

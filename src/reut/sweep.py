@@ -1653,7 +1653,11 @@ def _check_axes(spec: SweepSpec) -> None:
             st, ld, _, _ = apply(spec.structure, spec.load, a0, w0, vals)
             _prepare(spec, st, ld, a0, w0)
         except ParameterError as exc:
-            raise ParameterError(f"{what}: {exc}") from None
+            hint = ""
+            if ("mu_s" in vals or "mu_d" in vals) and "below mu_d" in str(exc):
+                hint = ("; or the axis mu, which sets mu_s = mu_d together (for a law that "
+                        "does not tell them apart, martins or tanh)")
+            raise ParameterError(f"{what}: {exc}{hint}") from None
 
     check(base, "at the sweep's first point")
     alpha_max = spec.settings["alpha_max"]
@@ -1727,6 +1731,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                                  + ("is a file, not a folder" if folder.exists() else
                                     "does not exist") + "; allowed: a name in an existing folder")
         if suffix == ".nc":
+            if os.fspath(store).endswith(("/", os.sep)):  # Path would drop the separator
+                raise ParameterError(f"{_out(os.fspath(store))} ends in a separator, the name "
+                                     "of a folder; allowed: a file name NAME.nc")
             if target.is_dir():
                 raise ParameterError(f"{_out(target)} is a folder; allowed: a file name")
             if target.exists() and not overwrite:
