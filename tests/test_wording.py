@@ -126,7 +126,8 @@ def test_other_modules_name_keywords_in_python_and_options_on_the_command_line(c
     assert "set them (e.g. FrictionReut(..., v_p=...)) or start from the bigoni2020" in msg
     err = _cli_error(capsys, ["simulate", "--preset", "ziegler1952", "--load", "friction",
                               "--P0", "1", "--alpha0", "0.1", "0.1", "--t-end", "0.01"])
-    assert "set them (e.g. --set v_p=...) or start from the bigoni2020" in err
+    assert ("parameters v_p = mu_d = eps = None" in err
+            and "set them (e.g. --set v_p=... --set mu_d=... --set eps=...) or start" in err)
     # a stiff method for the exact Coulomb law
     msg = _api_message(lambda: simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0,
                                         t_end=0.01, method="rodas5p"))

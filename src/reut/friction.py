@@ -225,15 +225,20 @@ def require_rig(structure, law: str = "martins", load=None) -> None:
     """
     needed = (["v_p", "mu_d"] + (["eps"] if law != "coulomb" else [])
               + (["mu_s"] if law == "stribeck" else []))
-    for name in needed:
-        have = getattr(load, name, None) if load is not None else None
-        if have is None and getattr(structure, name, None) is None:
-            raise ParameterError(
-                f"parameter {name} = None: the friction load needs the rig's parameters "
-                f"{', '.join(needed)}; set them (e.g. "
-                + worded(f"FrictionReut(..., {name}=...)", f"--set {name}=...")
-                + ") or start from the bigoni2020 preset"
-            )
+    missing = [name for name in needed
+               if (getattr(load, name, None) if load is not None else None) is None
+               and getattr(structure, name, None) is None]
+    if missing:  # all of them in one message, not one per attempt
+        name = missing[0]
+        given = " = ".join(missing)
+        raise ParameterError(
+            f"parameter{'s' if len(missing) > 1 else ''} {given} = None: the friction load "
+            f"needs the rig's parameters {', '.join(needed)}; set "
+            + ("it" if len(missing) == 1 else "them") + " (e.g. "
+            + worded(f"FrictionReut(..., {name}=...)",
+                     " ".join(f"--set {m}=..." for m in missing))
+            + ") or start from the bigoni2020 preset"
+        )
 
 
 def _check_law(law) -> None:
