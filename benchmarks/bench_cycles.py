@@ -52,7 +52,7 @@ def main(argv=None) -> int:
         return 0
     h = out["hopf"]
     print(f"bench_cycles: bigoni2020; Hopf point {h['P']:.6g} N, l1 = {h['first_lyapunov']:.4g} "
-          f"1/s ({h['criticality']}) in {h['seconds']:.3f} s")
+          f"1/rad^2 ({h['criticality']}) in {h['seconds']:.3f} s")
     for name in ("reut", "friction"):
         r = out[name]
         print(f"  {name:<9} branch from the Hopf point: {r['seconds']:6.2f} s (goal < 10 s), "

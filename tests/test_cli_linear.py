@@ -117,7 +117,7 @@ def test_eig(capsys):
     code, out, _ = run(capsys, "eig", "--P", "10", "--json", "--load", "reut")
     doc = json.loads(out)
     assert code == 0 and doc["reut"]["regime"] == "flutter"
-    assert doc["units"]["eigenvalues"] == "1/s"
+    assert doc["units"]["eigenvalues"] == "[Re s 1/s, Im s rad/s]"
     assert len(doc["reut"]["eigenvalues"]) == 4
     code, out, _ = run(capsys, "eig", "--P", "3")
     assert code == 0 and "Re s [1/s]" in out and "f [Hz]" in out and "reut load: stable" in out

@@ -258,7 +258,7 @@ def run_eig(args: argparse.Namespace) -> int:
             "parameters": column.to_dict(),
             "units": {
                 "P": "N",
-                "eigenvalues": "1/s",
+                "eigenvalues": "[Re s 1/s, Im s rad/s]",
                 "frequencies": "rad/s",
                 "frequencies_hz": "Hz",
                 "growth_rates": "1/s",

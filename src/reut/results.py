@@ -714,7 +714,8 @@ class Trajectory:
                 "period": "s", "off_blade_time": "s", "final_time": "s",
                 "final_state": ", ".join(h for _, h in
                                          csv_columns(self.links)[1:1 + 2 * self.links]),
-                "solve_seconds": "s", "band_fraction": "-", "stick_fraction": "-",
+                "solve_seconds": "s", "n_steps": "-", "n_rejected": "-", "n_rhs": "-",
+                "band_fraction": "-", "stick_fraction": "-",
                 "switches": "-", "friction_load_mean": "N", "friction_load_median": "N",
                 "load": {k: LOAD_UNITS[k] for k in self.load if k in LOAD_UNITS},
             },
