@@ -293,7 +293,7 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
       "--t-stop", "10", "--out", "x.gif"], "--t-stop = 10 s; allowed: > 0 s and <= --t-end"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
-      "--fps", "0", "--out", "x.gif"], "--fps = 0 [1/s]; allowed: a number > 0"),
+      "--fps", "0", "--out", "x.gif"], "--fps = 0 [1/s]; allowed: a number from 1/600 to 50"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
       "--max-frames", "1000000", "--out", "x.gif"], "allowed: 2 to"),
 ])

@@ -275,7 +275,8 @@ def register(sub) -> None:
     g = a.add_argument_group("animation")
     g.add_argument(
         "--fps",
-        type=_number("--fps", "1/s", "a number > 0 [1/s]", lambda v: v > 0),
+        type=_number("--fps", "1/s", "a number from 1/600 to 50 [1/s]",
+                     lambda v: 1.0 / 600.0 <= v <= 50.0),
         default=20.0,
         help="frames per second [1/s], 1/600 to 50: a GIF stores its frame delay in hundredths "
         "of a second, and viewers play delays under 0.02 s slower (default 20)",

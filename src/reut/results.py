@@ -350,7 +350,8 @@ def stopped_outcome(status: str, t_final: float, alpha_max: float) -> Outcome:
                        f"t = {t_final:.6g} s", off_blade_time=float(t_final))
     if status == "angle_limit":
         return Outcome("diverged", f"a rotation reached alpha_max = {alpha_max:.6g} rad at "
-                       f"t = {t_final:.6g} s (unbounded growth)")
+                       f"t = {t_final:.6g} s (unbounded growth, or a start energetic enough "
+                       "to get there)")
     reason = _FAILURES.get(status, status)
     return Outcome("integration_failed", f"integration failed at t = {t_final:.6g} s: "
                    f"{reason}")
