@@ -85,9 +85,8 @@ def _load(args, rig):
     from .friction import FrictionReut
     from .loads import LOADS
 
-    if rig and args.load != "friction":
-        raise ParameterError(f"--set {next(iter(rig))}=... is a parameter of the friction rig; "
-                             "allowed with --load friction only")
+    # a rig parameter under an ideal load changes nothing: noted once the command has run
+    # (reut.cli_simulate.note_unused), as for a column, which holds the rig itself
     if args.load == "friction":
         return FrictionReut(P0=1.0, law=args.law, **rig)
     if args.law != "martins":
@@ -168,8 +167,11 @@ def run_cycles(args: argparse.Namespace) -> int:
 
         fig = plot_cycles(branch, sweep=sweep, title=f"Cycles under the {load.name} load")
         save(fig, out, formats=(out.suffix.lower().lstrip("."),))
+    from .cli_simulate import note_unused
+
     if args.json:
         sys.stdout.write(dump_json(doc))
+        note_unused(args, (args.law,))
         return 0
     lines = []
     for h in hopfs:
@@ -195,6 +197,7 @@ def run_cycles(args: argparse.Namespace) -> int:
     if args.data is not None:
         lines.append(f"wrote {args.data}")
     sys.stdout.write("\n".join(lines) + "\n")
+    note_unused(args, (args.law,))
     return 0
 
 

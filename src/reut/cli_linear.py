@@ -303,7 +303,8 @@ def _coarse_note(res) -> str | None:
     to be trusted (estimated error more than COARSE_FRACTION of the limit), or None."""
     from .continuum import COARSE_FRACTION
 
-    said = [f"{100 * err / abs(lim):.2g}% of the {name} limit"
+    said = [(f"{100 * err / abs(lim):.2g}% of the {name} limit" if lim else
+             f"{err:.2g} EI/L^2 for a {name} limit of 0")
             for name, lim, err, coarse in (
                 ("flutter", res.limit_flutter, res.limit_flutter_error, res.flutter_coarse),
                 ("divergence", res.limit_divergence, res.limit_divergence_error,

@@ -299,10 +299,11 @@ def plot_loci(column=None, loads=LOAD_NAMES, P=None, data: LociData | None = Non
         axes[0, 0].set_ylabel("growth rate Re s [1/s]")
         axes[1, 0].set_ylabel("circular frequency Im s [rad/s]")
         _regime_legend(axes[0, 0], present)
-        text = title or (f"Eigenvalue loci, {_damping_text(data.column)} "
-                         "(dashed: changes of regime)")
-        # wrapped to the figure's width (one or two loads: 3.2 or 5.8 in), not cut off
-        fig.suptitle(textwrap.fill(text, width=max(28, int(10 * fig.get_figwidth()))))
+        # the default title wrapped to the figure's width (one or two loads: 3.2 or 5.8 in),
+        # not cut off; a caller's title as given
+        fig.suptitle(title or textwrap.fill(
+            f"Eigenvalue loci, {_damping_text(data.column)} (dashed: changes of regime)",
+            width=max(28, int(10 * fig.get_figwidth()))))
     return fig
 
 

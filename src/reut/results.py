@@ -232,8 +232,10 @@ def pencil_eigenvalues(A: np.ndarray, M: np.ndarray) -> np.ndarray:
     Raises
     ------
     numpy.linalg.LinAlgError
-        If ``M`` is not positive definite.
+        If ``M`` is not positive definite, or either matrix not finite.
     """
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(M))):  # as scipy refuses them
+        raise np.linalg.LinAlgError("a matrix of the pencil is not finite")
     L = np.linalg.cholesky(0.5 * (M + M.T))
     X = np.linalg.solve(L, 0.5 * (A + A.T))
     return np.linalg.eigvalsh(np.linalg.solve(L, X.T))
