@@ -519,7 +519,7 @@ def test_animation_rates_a_gif_cannot_keep_are_refused(tmp_path, capsys, fps):
     err = one_line_error(capsys, ["animate", "--load", "friction", "--P0", "15", "--alpha0",
                                   "-0.2", "-0.2", "--t-end", "0.5", "--max-frames", "3",
                                   "--fps", fps, "--out", str(tmp_path / "f.gif")])
-    assert f"--fps = {float(fps)!r} is out of range" in err and "to 50 [1/s]" in err
+    assert f"--fps = {fps} [1/s] is out of range" in err and "from 1/600 to 50 [1/s]" in err
 
 
 def test_an_mp4_named_as_a_folder_is_refused_before_the_frames(tmp_path, capsys):

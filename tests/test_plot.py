@@ -203,7 +203,7 @@ def test_viscosity_unit_is_n_m_s_per_rad(rig, capsys):
         text = " ".join(capsys.readouterr().out.split())
         assert "N m s/rad" in text and "N m s]" not in text
     assert main(["plot", "chart", "--c-max", "-1"]) == 2
-    assert "[N m s/rad]; allowed: a number > 0" in capsys.readouterr().err
+    assert "[N m s/rad] is out of range; allowed: a number > 0" in capsys.readouterr().err
 
 
 def test_simulation_figures(rig, flutter_run):
@@ -282,7 +282,8 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
     (["plot", "chart", "--grid", "100000", "100000"], "--grid = 100000; allowed: 2 to 4000"),
     (["plot", "loci", "--n", "1000000000"], "allowed: 2 to"),
     (["plot", "chart", "--c-max", "abc"], "--c-max 'abc' is not a number; allowed: a number > 0"),
-    (["plot", "paradox", "--ratio", "-1"], "--ratio = -1 [-]; allowed: a number >= 0"),
+    (["plot", "paradox", "--ratio", "-1"],
+     "--ratio = -1 [-] is out of range; allowed: a number >= 0"),
     (["plot", "snapshots", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end",
       "1", "--from", "5"], "--from = 5 s; allowed: 0 <= --from < --t-end = 1 s"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
@@ -293,7 +294,8 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
       "--t-stop", "10", "--out", "x.gif"], "--t-stop = 10 s; allowed: > 0 s and <= --t-end"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
-      "--fps", "0", "--out", "x.gif"], "--fps = 0 [1/s]; allowed: a number from 1/600 to 50"),
+      "--fps", "0", "--out", "x.gif"],
+     "--fps = 0 [1/s] is out of range; allowed: a number from 1/600 to 50"),
     (["animate", "--load", "reut", "--P0", "5", "--alpha0", "0.01", "0", "--t-end", "1",
       "--max-frames", "1000000", "--out", "x.gif"], "allowed: 2 to"),
 ])

@@ -61,7 +61,7 @@ def _number(what: str, unit: str, allowed: str, ok):
             raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: {allowed}") from None
         if not (math.isfinite(value) and ok(value)):
             raise argparse.ArgumentTypeError(
-                f"{what} = {shown(text)[1:-1]} [{unit}]; allowed: {allowed}")
+                f"{what} = {shown(text)[1:-1]} [{unit}] is out of range; allowed: {allowed}")
         return value
 
     return convert
