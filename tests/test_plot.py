@@ -385,3 +385,13 @@ def test_public_api_has_numpydoc_docstrings(module):
             errors = validate(f"{module}.{obj.__qualname__}")["errors"]
             bad += [(name, c) for c, _ in errors if c in {"GL08", "PR01", "PR02", "SS01", "RT01"}]
     assert bad == []
+
+
+def test_plot_loci_takes_several_loads_after_one_option_as_critical_does(tmp_path, capsys):
+    one, two = tmp_path / "one.png", tmp_path / "two.png"
+    assert main(["plot", "loci", "--load", "reut", "dead", "--n", "20", "--out", str(one)]) == 0
+    assert main(["plot", "loci", "--load", "reut", "--load", "dead", "--n", "20", "--out",
+                 str(two)]) == 0
+    capsys.readouterr()
+    with Image.open(one) as a, Image.open(two) as b:  # two panels wide, both ways
+        assert a.size == b.size and a.size[0] > a.size[1]

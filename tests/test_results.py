@@ -286,3 +286,16 @@ def test_dataset_helper_checks_dimensions():
     assert ds.attrs == {"k": "v"} and list(ds["x"].values) == [1.0, 2.0]
     with pytest.raises(ValueError, match="2 dimensions"):
         dataset({"a": (("x", "y"), np.zeros(3))})
+
+
+def test_a_run_stopped_at_max_steps_names_the_limit_it_was_given():
+    import warnings
+
+    from reut import Column, Reut
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the up-front LongRunWarning
+        tr = simulate(Column.preset("bigoni2020"), Reut(3.0), (0.01, 0.0), t_end=1.0,
+                      max_steps=10)
+    assert tr.outcome == "integration_failed" and tr.n_steps == 10
+    assert "the largest number of steps (max_steps = 10) was reached" in tr.message

@@ -149,9 +149,12 @@ def register(sub) -> None:
     add_column_options(k)
     k.add_argument(
         "--load",
-        action="append",
+        action="extend",
+        nargs="+",
         choices=("dead", "ziegler", "contact", "reut"),
-        help="load, repeatable (default: all four)",
+        metavar="LOAD",
+        help="loads to draw, one or more, as reut critical takes them (--load ziegler reut or "
+        "--load ziegler --load reut; default: all four)",
     )
     k.add_argument(
         "--range",

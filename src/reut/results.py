@@ -71,11 +71,13 @@ __all__ = ["OUTCOMES", "Outcome", "classify_outcome", "classification_settings",
 OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "transient",
                              "integration_failed")
 
+#: Why a run stopped at max_steps, with the limit ("max_steps = 10") in the braces.
+_MAX_STEPS = ("the largest number of steps ({}) was reached: a shorter run, or a method taking "
+              "fewer steps (rodas5p for the friction load)")
 _FAILURES = {
     "step_too_small": "the step size fell below 10 ulp of t (stiffness or a singularity)",
     "non_finite": "the right-hand side became non-finite (NaN or inf)",
-    "max_steps": ("the largest number of steps (max_steps, 1e8 by default) was reached: a "
-                  "shorter run, or a method taking fewer steps (rodas5p for the friction load)"),
+    "max_steps": _MAX_STEPS.format("max_steps, 1e8 by default"),
 }
 
 
@@ -342,10 +344,12 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
                              rest, natural_period)
 
 
-def stopped_outcome(status: str, t_final: float, alpha_max: float) -> Outcome:
+def stopped_outcome(status: str, t_final: float, alpha_max: float,
+                    max_steps: int | None = None) -> Outcome:
     """The outcome of a run that stopped before its end (``status`` not ``"completed"``, a
-    status of the integrators; ``t_final`` [s], ``alpha_max`` [rad]): the part of
-    :func:`classify_outcome` that needs no samples, for callers whose inputs are checked."""
+    status of the integrators; ``t_final`` [s], ``alpha_max`` [rad]; ``max_steps``, where
+    known, for the message of ``"max_steps"``): the part of :func:`classify_outcome` that
+    needs no samples, for callers whose inputs are checked."""
     if status == "off_blade":
         return Outcome("off_blade", f"the contact point left the blade (|c| = half the blade's "
                        f"length) at "
@@ -355,6 +359,8 @@ def stopped_outcome(status: str, t_final: float, alpha_max: float) -> Outcome:
                        f"t = {t_final:.6g} s (unbounded growth, or a start energetic enough "
                        "to get there)")
     reason = _FAILURES.get(status, status)
+    if status == "max_steps" and max_steps is not None:
+        reason = _MAX_STEPS.format(f"max_steps = {max_steps:g}")
     return Outcome("integration_failed", f"integration failed at t = {t_final:.6g} s: "
                    f"{reason}")
 

@@ -509,7 +509,7 @@ def finish(run: _Run, raw) -> Trajectory:
         _, head_c = _physics.head_position(params, yc[:, :n].T)
     second = yc[:, 1] if n > 1 else yc[:, 0]
     if raw.status != "completed":  # classify_outcome, less the checks of its inputs
-        outcome = stopped_outcome(raw.status, raw.t_final, alpha_max)
+        outcome = stopped_outcome(raw.status, raw.t_final, alpha_max, run.max_steps)
     else:
         outcome = classified_motion(tc, [yc[:, 0], second, *(yc[:, i] for i in range(2, n))],
                                     head_c, raw.t_final, alpha_max, steady_fraction,
