@@ -72,3 +72,21 @@ def test_bad_inputs(rig):
             limit_flutter_load(rig, load)
     with pytest.raises(ConvergenceError, match="widen"):
         flutter_load(rig, "reut", P_range=(0.0, 3.0))
+
+
+def test_ratio_defaults_to_the_columns_own():
+    # no silent c2/c1 = 1: without `ratio` the family of viscosities is the one through the
+    # column given (c2 = (c2/c1) c1), as the commands `reut paradox`/`plot chart` take it
+    from reut.plot import chart_data, paradox_curve
+
+    col = Column.preset("ziegler1952").replace(c1=1e-3, c2=3e-3)
+    own = limit_flutter_load(col, "ziegler")
+    assert own == limit_flutter_load(col, "ziegler", 3.0)
+    assert own != pytest.approx(limit_flutter_load(col, "ziegler", 1.0), rel=1e-3)
+    pc = ziegler_paradox(col, "ziegler", c=[1e-5])
+    assert pc.ratio == 3.0 and pc.limit_flutter_load == own
+    assert paradox_curve(col, "ziegler", [1e-5]).ratio == 3.0
+    assert chart_data(col, "ziegler", c=[0.0, 1e-3], P=[1.0, 2.0]).ratio == 3.0
+    # c1 = 0: no ratio to take, c2 = c1 (the Ziegler pendulum's 41/28 k/l, Ziegler 1952)
+    assert limit_flutter_load(Column.preset("ziegler1952"), "ziegler") == pytest.approx(
+        41 / 28, rel=1e-12)

@@ -22,7 +22,8 @@ from .errors import ConvergenceError, ParameterError
 from .linear import _real_roots, _refine, _scaled_coefficients, critical_loads
 from .loads import load_class
 
-__all__ = ["ParadoxCurve", "ziegler_paradox", "limit_flutter_load", "flutter_load"]
+__all__ = ["ParadoxCurve", "ziegler_paradox", "limit_flutter_load", "flutter_load",
+           "column_ratio"]
 
 
 @dataclass(frozen=True)
@@ -70,9 +71,24 @@ class ParadoxCurve:
         }
 
 
-def _check_ratio(ratio) -> float:
+def column_ratio(structure) -> float:
+    """``c2 / c1`` of a column [-] (1 when ``c1 = 0``): the family of viscosities ``c1 = c``,
+    ``c2 = ratio c`` through it, the default ``ratio`` of :func:`ziegler_paradox`,
+    :func:`limit_flutter_load` and the chart and paradox figures (:mod:`reut.plot`); 1 for a
+    chain, which keeps its own pattern of viscosities (``damping``)."""
+    from .chain import Chain
+
+    if isinstance(structure, Chain) or not structure.c1 > 0:
+        return 1.0
+    return float(structure.c2 / structure.c1)
+
+
+def _check_ratio(ratio, column=None) -> float:
+    """``ratio`` checked (>= 0 [-]); None: the column's own (:func:`column_ratio`)."""
     from ._checks import real
 
+    if ratio is None and column is not None:
+        return column_ratio(column)
     return real("ratio c2/c1", ratio, "-", "nonnegative", (1e-15, 1e15))
 
 
@@ -121,7 +137,8 @@ def flutter_load(column, load="reut", P_range=None) -> float:
     )
 
 
-def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None) -> float:
+def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
+                       damping=None) -> float:
     """Flutter load in the limit of vanishing viscosity ``c1 = c -> 0``, ``c2 = ratio c`` [N].
 
     Parameters
@@ -130,8 +147,9 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
         The structure (its viscosities are ignored).
     load : str, Load subclass or Load
         ``"reut"`` or ``"ziegler"``.
-    ratio : float
-        ``c2 / c1`` [-], >= 0 (two links).
+    ratio : float, optional
+        ``c2 / c1`` [-], >= 0 (two links). Default the column's own (:func:`column_ratio`:
+        its ``c2 / c1``, 1 when its ``c1 = 0``).
     damping : sequence of float, optional
         For a chain: the distribution of the hinges' viscosities that vanishes, ``c_i = c d_i``
         (``d_i >= 0``, N values) [-]. Default for a chain: proportional to the stiffnesses
@@ -166,7 +184,7 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
         from .system import as_chain
 
         return _limit_flutter_load_chain(as_chain(column), load, damping)
-    r = _check_ratio(ratio)
+    r = _check_ratio(ratio, column)
     unit = column.replace(c1=1.0, c2=r)
     a1, P0 = _scaled_coefficients(unit, load)
     a0, _ = _scaled_coefficients(column.replace(c1=0.0, c2=0.0), load)
@@ -183,7 +201,7 @@ def limit_flutter_load(column, load="reut", ratio: float = 1.0, *, damping=None)
     )
 
 
-def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=None, *,
+def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_range=None, *,
                     damping=None) -> ParadoxCurve:
     """The flutter load as a function of viscosity ``c1 = c``, ``c2 = ratio c``.
 
@@ -195,8 +213,9 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
         ``"reut"`` or ``"ziegler"``.
     c : array_like
         Viscosities ``c1`` [N m s/rad], each >= 0.
-    ratio : float
-        ``c2 / c1`` [-], >= 0 (two links).
+    ratio : float, optional
+        ``c2 / c1`` [-], >= 0 (two links). Default the column's own (:func:`column_ratio`:
+        its ``c2 / c1``, 1 when its ``c1 = 0``).
     P_range : tuple of float, optional
         Search range for the flutter load [N].
     damping : sequence of float, optional
@@ -227,7 +246,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float = 1.0, P_range=Non
     from .column import Column
 
     if isinstance(column, Column) and damping is None:
-        r = _check_ratio(ratio)
+        r = _check_ratio(ratio, column)
         fl = np.array([flutter_load(column.replace(c1=x, c2=r * x), name, P_range) for x in cs])
         undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
         limit = limit_flutter_load(column, name, r)

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
+from .paradox import column_ratio  # noqa: F401  (the chart's default, here as before)
 
 __all__ = [
     "REGIME_COLORS",
@@ -337,18 +338,7 @@ class ChartData:
     column: Any
 
 
-def column_ratio(structure) -> float:
-    """``c2 / c1`` of a column [-] (1 when ``c1 = 0``): the family of viscosities through it
-    that the chart and the paradox curve of its commands draw; 1 for a chain (which keeps its
-    own pattern, :func:`viscosity_pattern`)."""
-    from .chain import Chain
-
-    if isinstance(structure, Chain) or not structure.c1 > 0:
-        return 1.0
-    return float(structure.c2 / structure.c1)
-
-
-def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> ChartData:
+def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) -> ChartData:
     """Regimes in the (c, P) plane via :func:`reut.stability_map`.
 
     Parameters
@@ -363,7 +353,8 @@ def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> 
     P : array_like, optional
         Loads [N]; default ``n[0]`` points from 0 to ``6 k1/l1``.
     ratio : float, optional
-        ``c2 / c1`` (default 1).
+        ``c2 / c1`` [-] of a column; default its own (:func:`reut.paradox.column_ratio`: its
+        ``c2 / c1``, 1 when its ``c1 = 0``).
     n : tuple of int, optional
         Grid sizes ``(nP, nc)`` for the defaults.
 
@@ -391,14 +382,16 @@ def chart_data(column, load="reut", c=None, P=None, ratio=1.0, n=(401, 301)) -> 
             regime[:, j] = chain_regimes(column.replace(viscosities=tuple(cj * d)), load, P)
         ratio = float(d[1]) if column.links > 1 else 1.0
         return ChartData(c, P, regime, load_class(load).name, ratio, column)
+    if ratio is None:
+        ratio = column_ratio(column)
     m = stability_map(column, load, P=P[:, None], c1=c[None, :], c2=ratio * c[None, :])
     return ChartData(c, P, np.asarray(m.regime), load_class(load).name, float(ratio), column)
 
 
-def paradox_curve(structure, load, c, ratio=1.0):
-    """:func:`reut.ziegler_paradox` of a column (``c2 = ratio c1``) or of a chain (its own
-    pattern of viscosities, :func:`viscosity_pattern`), over viscosities ``c1 = c``
-    [N m s/rad]."""
+def paradox_curve(structure, load, c, ratio=None):
+    """:func:`reut.ziegler_paradox` of a column (``c2 = ratio c1``; ``ratio`` None: the
+    column's own, :func:`reut.paradox.column_ratio`) or of a chain (its own pattern of
+    viscosities, :func:`viscosity_pattern`), over viscosities ``c1 = c`` [N m s/rad]."""
     from . import ziegler_paradox
     from .chain import Chain
 
@@ -407,7 +400,7 @@ def paradox_curve(structure, load, c, ratio=1.0):
     return ziegler_paradox(structure, load, c=c, ratio=ratio)
 
 
-def paradox_overlay(structure, load, c, ratio=1.0):
+def paradox_overlay(structure, load, c, ratio=None):
     """:func:`paradox_curve` for a chart's overlay: the viscosities at which the load has no
     flutter (beyond the searched range, e.g. heavy damping) are left out instead of failing;
     None when there is none at all."""
@@ -486,7 +479,7 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
     if data is None:
         if column is None:
             raise ParameterError("plot_chart needs a column or precomputed data")
-        data = chart_data(column, load, c, P)
+        data = chart_data(column, load, c, P)  # the column's own c2/c1
     fig, axes = _new_figure(1, 2, figsize=(6.6, 4.4), sharey=True,
                             gridspec_kw={"width_ratios": [1, 11]})
     strip, ax = axes[0, 0], axes[0, 1]
@@ -552,7 +545,7 @@ def _edges(x) -> np.ndarray:
 
 
 # -- Ziegler paradox ------------------------------------------------------------------------------
-def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
+def plot_paradox(curve=None, column=None, c=None, ratio=None, label=None):
     """Flutter load against hinge viscosity, with the undamped value and the c -> 0 limit.
 
     Parameters
@@ -564,7 +557,8 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
     c : array_like, optional
         Viscosities [N m s/rad] for the computation (default 0 to ``max(4 c1, 0.05)``).
     ratio : float, optional
-        ``c2 / c1``.
+        ``c2 / c1`` [-] for the computation; default the column's own
+        (:func:`reut.paradox.column_ratio`). The axis is labelled with the curves' ratio.
     label : str, optional
         Legend label of a single curve.
 
@@ -605,8 +599,12 @@ def plot_paradox(curve=None, column=None, c=None, ratio=1.0, label=None):
                           "chain's pattern)")
             ax.set_title(f"The Ziegler paradox of a chain of {column.links} links")
         else:
-            ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]" if ratio == 1.0
-                          else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {ratio:g} c1")
+            ratios = {float(cv.ratio) for cv, _ in curves}
+            r = ratios.pop() if len(ratios) == 1 else None
+            ax.set_xlabel("hinge viscosity c = c1 = c2 [1e-3 N m s/rad]" if r == 1.0
+                          else "hinge viscosity c1 [1e-3 N m s/rad], c2 = (c2/c1) c1 of each "
+                          "curve" if r is None
+                          else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {r:g} c1")
             ax.set_title("The Ziegler paradox of the Reut column")
         ax.set_ylabel("flutter load [N]")
         ax.set_xlim(left=0.0)
