@@ -3,6 +3,7 @@ periodic orbits and their Floquet multipliers, the continued branch against simu
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import subprocess
@@ -263,6 +264,22 @@ def test_friction_branch_through_its_folds_has_accurate_multipliers():
         i, j = b["between"]
         near = [o.P for o in branch.orbits[max(i - 2, 0):j + 3]]
         assert b["P"] >= max(near) or b["P"] <= min(near), (b, near)
+    # the NetCDF of `reut cycles --data` holds what the JSON does: the folds, the residuals,
+    # the reach of the contact and a point of each orbit (a user found them missing)
+    import xarray as xr
+
+    ds = xr.open_dataset(io.BytesIO(branch.to_xarray().to_netcdf(engine="scipy")),
+                         engine="scipy")
+    assert list(ds["bifurcation_type"].values) == [b["type"] for b in branch.bifurcations]
+    assert list(ds["bifurcation_P"].values) == [b["P"] for b in branch.bifurcations]
+    assert ds["bifurcation_between"].values.tolist() == [list(b["between"])
+                                                          for b in branch.bifurcations]
+    assert list(ds["residual"].values) == [o.residual for o in branch.orbits]
+    assert list(ds["contact_reach"].values) == [o.contact_reach for o in branch.orbits]
+    assert ds["state"].sel(component="omega2").values.tolist() == [o.state[3]
+                                                                   for o in branch.orbits]
+    assert list(ds["stable"].values) == [o.stable for o in branch.orbits]
+    assert ds.attrs["hopf_omega"] == h.omega and ds["bifurcation_P"].attrs["units"] == "N"
 
 
 def test_a_branch_followed_towards_its_hopf_point_ends_there_without_a_fold(hopf):

@@ -625,29 +625,62 @@ class CycleBranch:
                           "state": "rad (alpha1..alphaN), rad/s (omega1..omegaN)"}}
 
     def to_xarray(self):
-        """The branch as an :class:`xarray.Dataset` over the dimension ``point``."""
+        """The branch as an :class:`xarray.Dataset`: what :meth:`to_dict` gives, with units.
+
+        Over the dimension ``point`` (the orbits): ``P`` [N], ``period`` [s], ``stable``,
+        ``trivial_error`` [-], ``residual`` [rad, rad/s], ``contact_reach`` [-],
+        ``amplitude_alpha1..N`` [rad], ``floquet_re``/``floquet_im`` (``point`` x
+        ``multiplier``) [-] and ``state`` (``point`` x ``state``, coordinate ``alpha1..N,
+        omega1..N``) [rad, rad/s]; over ``bifurcation``: ``bifurcation_type``,
+        ``bifurcation_P`` [N] and ``bifurcation_between`` (``bifurcation`` x ``side``, the two
+        orbits' indices). The Hopf point (``hopf_*``, with units) and ``stop_reason`` are
+        attributes.
+        """
         from ._xr import dataset
 
         o = self.orbits
         n = len(o[0].amplitudes) if o else 0
+        names = [f"alpha{i + 1}" for i in range(n)] + [f"omega{i + 1}" for i in range(n)]
         data = {"P": ("point", [x.P for x in o], {"units": "N"}),
                 "period": ("point", [x.period for x in o], {"units": "s"}),
-                "stable": ("point", [x.stable for x in o]),
+                "stable": ("point", np.array([x.stable for x in o], dtype=bool)),
                 "trivial_error": ("point", [x.trivial_error for x in o], {"units": "-"}),
+                "residual": ("point", [x.residual for x in o], {"units": "rad, rad/s"}),
+                "contact_reach": ("point", [x.contact_reach for x in o],
+                                  {"units": "-", "long_name": "max |c| / (l3/2) over the orbit"}),
                 "floquet_re": (("point", "multiplier"), [[z.real for z in x.floquet] for x in o],
                                {"units": "-"}),
                 "floquet_im": (("point", "multiplier"), [[z.imag for z in x.floquet] for x in o],
-                               {"units": "-"})}
+                               {"units": "-"}),
+                "state": (("point", "component"),
+                          np.array([x.state for x in o], dtype=float).reshape(len(o), 2 * n),
+                          {"units": "rad (alpha1..alphaN), rad/s (omega1..omegaN)",
+                           "long_name": "a point of the orbit"})}
         for j in range(n):
             data[f"amplitude_alpha{j + 1}"] = ("point", [x.amplitudes[j] for x in o],
                                                {"units": "rad"})
+        b = self.bifurcations
+        data["bifurcation_type"] = ("bifurcation", np.array([str(x["type"]) for x in b],
+                                                            dtype=str))
+        data["bifurcation_P"] = ("bifurcation", np.array([float(x["P"]) for x in b]),
+                                 {"units": "N"})
+        data["bifurcation_between"] = (("bifurcation", "side"),
+                                       np.array([list(x["between"]) for x in b],
+                                                dtype=np.int64).reshape(len(b), 2),
+                                       {"long_name": "indices of the two orbits (point)"})
         attrs = {"stop_reason": self.stop_reason}
         if self.hopf is not None:
-            attrs.update({"hopf_P": self.hopf.P, "hopf_P_units": "N",
-                          "first_lyapunov": self.hopf.first_lyapunov,
+            h = self.hopf
+            attrs.update({"hopf_P": h.P, "hopf_P_units": "N",
+                          "hopf_omega": h.omega, "hopf_omega_units": "rad/s",
+                          "first_lyapunov": h.first_lyapunov,
                           "first_lyapunov_units": "1/rad^2",
-                          "criticality": self.hopf.criticality})
-        return dataset(data, attrs=attrs)
+                          "criticality": h.criticality,
+                          "hopf_dmu_dP": h.dmu_dP, "hopf_dmu_dP_units": "1/(s N)",
+                          "hopf_amplitude_slopes": [float(x) for x in h.amplitude_slopes],
+                          "hopf_amplitude_slopes_units": "rad^2/N"})
+        return dataset(data, coords={"component": ("component", np.array(names, dtype=str))},
+                       attrs=attrs)
 
 
 def _pack(orbit: PeriodicOrbit) -> np.ndarray:
