@@ -338,3 +338,30 @@ def test_a_fold_is_reported_at_its_turning_load():
     # three orbits that do not turn as a parabola can: the middle one's load
     assert _turning_load(orbit(5.0, 0.1), orbit(5.1, 0.3), orbit(4.9, 0.2)) >= 5.1 - 1e-12
     assert _turning_load(orbit(5.0, 0.2), orbit(5.1, 0.2), orbit(5.0, 0.2)) == 5.1
+
+
+def test_cli_sweep_of_another_problem_is_refused(tmp_path):
+    """``--sweep`` draws a sweep's amplitudes over the branch: one of another load or structure,
+    or with axes besides P0, is refused (exit 2), not drawn as if it were of this branch (a user
+    drew an ideal-load sweep over a friction branch)."""
+    from reut import sweep
+
+    kw = dict(t_end=0.5, workers=1, progress=False)
+    sweep(RIG, Reut(1.0), (0.01, 0.0), grid={"P0": [5.6, 5.8]}, store=tmp_path / "r.nc", **kw)
+    sweep(RIG, Reut(1.0), (0.01, 0.0), grid={"P0": [5.6, 5.8], "c": [0.01, 0.012]},
+          store=tmp_path / "rc.nc", **kw)
+    for extra, match in (
+        (["--load", "friction"], 'load.type: "Reut" in the sweep, "FrictionReut" here'),
+        (["--load", "reut", "--set", "c1=0.02"], "structure.c1: 0.012 in the sweep, 0.02 here"),
+        (["--load", "reut", "--sweep", str(tmp_path / "rc.nc")], "axes besides P0 (c)"),
+    ):
+        args = ["--sweep", str(tmp_path / "r.nc"), *extra] if "--sweep" not in extra else extra
+        r = _reut("cycles", *args, "--from-hopf", "--to", "5.7", "--out",
+                  str(tmp_path / "b.png"))
+        assert r.returncode == 2 and match in r.stderr, (args, r.stderr)
+        assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "b.png").exists()
+    # the same problem is drawn (a rig --set under the ideal load is only a note)
+    r = _reut("cycles", "--load", "reut", "--sweep", str(tmp_path / "r.nc"), "--set",
+              "v_p=0.03", "--from-hopf", "--to", "5.7", "--out", str(tmp_path / "b.png"))
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "b.png").stat().st_size > 0

@@ -157,6 +157,23 @@ def test_save_writes_a_config_that_reads_back_and_the_figures(tmp_path):
     assert json.loads(proc.stdout)["parameters"]["k1"] == 0.7
 
 
+def test_a_refused_start_leaves_no_save_folder(tmp_path):
+    """``--save-dir`` is made only once the input is accepted: a bad --set or a port in use
+    leaves no folder behind."""
+    import socket
+
+    new = tmp_path / "runs"
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        for extra in (["--set", "k1=-1"], ["--port", str(busy.getsockname()[1])]):
+            proc = subprocess.run([sys.executable, "-m", "reut.cli", "explore", "--no-browser",
+                                   "--save-dir", str(new), *extra],
+                                  capture_output=True, text=True, timeout=60)
+            assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+            assert not new.exists()
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--port", "70000"], "--port 70000: allowed: 0 to 65535"),
     (["--port", "x"], "--port"),
@@ -212,7 +229,8 @@ _MODEL = "Bokeh.documents[0].get_model_by_name('%s')"
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
     """`reut explore --port 0 --no-browser` in a subprocess; stopped (and checked) at the end."""
-    save = tmp_path_factory.mktemp("explore")
+    # a folder not there yet: made, as the README's `--save-dir runs/` is for a new user
+    save = tmp_path_factory.mktemp("explore") / "runs"
     proc = subprocess.Popen([sys.executable, "-m", "reut.cli", "explore", "--port", "0",
                              "--no-browser", "--save-dir", str(save)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -108,7 +108,10 @@ def run_cycles(args: argparse.Namespace) -> int:
         check_output(args.data, "--data", ("nc",))
     if args.max_points < 2:
         raise ParameterError(f"--max-points {args.max_points}; allowed: 2 or more")
-    sweep = _open_sweep(args.sweep) if args.sweep is not None else None
+    sweep = None
+    if args.sweep is not None:
+        sweep = _open_sweep(args.sweep)
+        _check_sweep(sweep, args.sweep, structure, load)
     hopfs = hopf_points(structure, load)
     hopf = None
     if args.from_hopf:
@@ -205,3 +208,45 @@ def _open_sweep(source):
     from .cli_report import _open_sweep as open_sweep
 
     return open_sweep(source, "--sweep")
+
+
+def _check_sweep(ds, source: str, structure, load) -> None:
+    """Refuse a ``--sweep`` whose runs are not of this branch: no ``P0`` axis (nothing to
+    draw against the load), or another load or structure (its amplitudes drawn over the branch
+    would be those of another problem, silently)."""
+    import json
+
+    from .friction import RIG_PARAMETERS
+    from .sweep import _describe_load, _describe_structure
+
+    if "P0" not in ds.dims:
+        raise ParameterError(f"--sweep {source!r} has no P0 axis (its axes: "
+                             f"{', '.join(map(str, ds.dims)) or 'none'}); allowed: a sweep "
+                             "over the load, reut sweep --grid P0=... --out NAME")
+    extra = [str(d) for d in ds.dims if d not in ("P0", "direction")]
+    if extra:
+        raise ParameterError(f"--sweep {source!r} has axes besides P0 ({', '.join(extra)}): "
+                             "its amplitudes are not one curve against the load; allowed: a "
+                             "sweep over P0 alone (--follow up|down|both too)")
+    doc = json.loads(ds.attrs["reut_sweep"])
+    mine = {"load": _describe_load(load, {"P0"}), "structure": _describe_structure(structure)}
+    theirs = {"load": doc.get("load"), "structure": doc.get("structure")}
+    if load.name != "friction":  # the rig's friction does not enter an ideal load's runs
+        for d in (mine["structure"], theirs["structure"] or {}):
+            for k in RIG_PARAMETERS:
+                d.pop(k, None)
+    diffs = []
+    if (theirs["load"] or {}).get("type") != mine["load"]["type"]:  # the type says it all
+        theirs["load"], mine["load"] = ({"type": (theirs["load"] or {}).get("type")},
+                                        {"type": mine["load"]["type"]})
+    for part in ("load", "structure"):
+        a, b = theirs[part] or {}, mine[part]
+        for k in sorted(set(a) | set(b)):
+            if a.get(k) != b.get(k):
+                diffs.append(f"{part}.{k}: {json.dumps(a.get(k))} in the sweep, "
+                             f"{json.dumps(b.get(k))} here")
+    if diffs:
+        raise ParameterError(f"--sweep {source!r} is of another problem than this branch ("
+                             + "; ".join(diffs[:4]) + ("; ..." if len(diffs) > 4 else "")
+                             + "); allowed: a sweep over P0 of the same load and structure "
+                             "(the same --load, --preset/--config/--chain and --set)")

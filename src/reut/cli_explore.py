@@ -39,8 +39,8 @@ def register(sub) -> None:
                    help="TCP port on 127.0.0.1, 0 to 65535 (0: any free port; default 5006)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--save-dir", default=".", metavar="FOLDER",
-                   help="where 'save' writes the parameters and figures (default: the "
-                        "current folder)")
+                   help="where 'save' writes the parameters and figures, made if the "
+                        "folder above it exists (default: the current folder)")
     p.set_defaults(func=run_explore)
 
 
@@ -63,17 +63,23 @@ def run_explore(args: argparse.Namespace) -> int:
 
     if not 0 <= args.port <= 65535:
         raise ParameterError(f"--port {args.port}: allowed: 0 to 65535 (0: any free port)")
-    if not args.save_dir or not Path(args.save_dir).is_dir():
-        raise ParameterError(f"--save-dir {args.save_dir!r} is not a folder; allowed: an "
-                             "existing folder this user can write")
+    folder = Path(args.save_dir) if args.save_dir else None
+    # a new folder is made (as reut reproduce --out makes its own) where the one above exists
+    make = folder is not None and not folder.exists() and folder.parent.is_dir()
+    probe = folder.parent if make else folder
+    if folder is None or not probe.is_dir():
+        raise ParameterError(f"--save-dir {args.save_dir!r} is not a folder; allowed: a folder "
+                             "this user can write (made if the folder above it exists)")
     try:  # a file made and removed: the permission bits alone do not tell (root, /proc)
-        with tempfile.TemporaryFile(dir=args.save_dir):
+        with tempfile.TemporaryFile(dir=probe):
             pass
     except OSError as exc:
         raise ParameterError(f"--save-dir {args.save_dir!r} cannot be written: "
-                             f"{exc.strerror or exc}; allowed: an existing folder this user "
-                             "can write") from None
+                             f"{exc.strerror or exc}; allowed: a folder this user can write "
+                             "(made if the folder above it exists)") from None
     column = column_from_args(args)
+    if make:  # after every check of the input, so that a refusal leaves nothing behind
+        folder.mkdir(exist_ok=True)
 
     def ready(url: str) -> None:
         print(f"reut explore: serving {url} (Ctrl-C to stop)", flush=True)
@@ -83,4 +89,8 @@ def run_explore(args: argparse.Namespace) -> int:
               save_dir=args.save_dir, ready=ready)
     except KeyboardInterrupt:
         print("reut explore: stopped", file=sys.stderr)
+    except ParameterError:  # e.g. the port in use: the folder made above is taken back
+        if make and not any(folder.iterdir()):
+            folder.rmdir()
+        raise
     return 0
