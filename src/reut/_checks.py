@@ -190,6 +190,26 @@ def real_array(what: str, value, unit: str, rule: str = "any",
     return arr
 
 
+def state_values(values, names) -> list:
+    """Each of ``values`` (scalars or arrays) as a float64 array, finite; ``names[i]`` and
+    its unit name the first bad one (``("alpha1 [rad]", ...)``) in a :class:`ParameterError`:
+    a NaN or a string among the rotations would give NaN forces, or a numpy error."""
+    import numpy as np
+
+    out = []
+    for value, label in zip(values, names, strict=True):
+        name, _, unit = label.partition(" [")
+        arr = float_array(value)
+        if arr is None:
+            raise ParameterError(f"{name} = {_brief(value)} is not a real number or an array "
+                                 f"of them; allowed: finite numbers [{unit}")
+        if not np.all(np.isfinite(arr)):
+            raise ParameterError(f"{name} = {_brief(value)} is not finite; allowed: finite "
+                                 f"numbers [{unit}")
+        out.append(arr)
+    return out
+
+
 def float_array(value):
     """``value`` as a float64 array when it is an array (or scalar) of real numbers -- not a
     string, a set, a dict, None, booleans or complex numbers -- else None."""

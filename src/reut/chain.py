@@ -214,6 +214,9 @@ class Chain:
         object.__setattr__(self, "lengths", lengths)
         for key in ("densities", "stiffnesses", "viscosities", "joint_masses"):
             value = getattr(self, key)
+            if value is None and key in ("densities", "stiffnesses"):  # required: no zeros
+                raise ParameterError(f"chain {key} = None; allowed: {n} values, one per link "
+                                     f"[{CHAIN_KEYS[key][0]}]")
             if value is None:
                 value = [0.0] * n
             object.__setattr__(self, key, _array(key, value, n))

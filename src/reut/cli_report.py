@@ -357,12 +357,14 @@ def _cmax(args, column) -> float:
         raise ParameterError(f"--ratio {args.ratio:g}: with --chain the viscosities keep the "
                              "chain file's pattern (c_i = c1 d_i); allowed: --chain without "
                              "--ratio")
-    given = "--ratio"
-    if args.ratio is None:  # the family of viscosities through the column given
-        from .plot import column_ratio
+    given, ratio = "--ratio", args.ratio
+    if ratio is None:  # the family of viscosities through the column given
+        from .paradox import column_ratio
 
-        args.ratio = column_ratio(column)
+        ratio = column_ratio(column)
         given = "the column's c2/c1 (the default of --ratio)"
+        if not isinstance(column, Chain):  # a chain keeps its own pattern (no ratio)
+            args.ratio = ratio
     c_max = (args.c_max if args.c_max is not None
              else min(max(4.0 * _first_hinge(column)[0], 0.05), MAGNITUDE[1]))
     if args.c_max is not None and not c_max <= MAGNITUDE[1]:
@@ -377,15 +379,15 @@ def _cmax(args, column) -> float:
             f"--c-max = {c_max:g} [{_VISC}] is too small: the smallest viscosity drawn, "
             f"c_max / {steps}, would fall below {MAGNITUDE[0]:g} [{_VISC}]; allowed: --c-max "
             f">= {MAGNITUDE[0] * steps:.3g} [{_VISC}]")
-    if 0 < args.ratio * c_max / steps < MAGNITUDE[0]:
+    if 0 < ratio * c_max / steps < MAGNITUDE[0]:
         raise ParameterError(
-            f"{given} = {args.ratio:g} is too small: the smallest c2 drawn, ratio x c_max / "
-            f"{steps} = {args.ratio * c_max / steps:.3g} [{_VISC}], would fall below "
+            f"{given} = {ratio:g} is too small: the smallest c2 drawn, ratio x c_max / "
+            f"{steps} = {ratio * c_max / steps:.3g} [{_VISC}], would fall below "
             f"{MAGNITUDE[0]:g} [{_VISC}]; allowed: --ratio 0 or >= "
             f"{MAGNITUDE[0] * steps / c_max:.3g} (or a larger --c-max)")
-    if args.ratio * c_max > MAGNITUDE[1]:
+    if ratio * c_max > MAGNITUDE[1]:
         raise ParameterError(
-            f"{given} = {args.ratio:g} makes c2 = ratio c1 reach {args.ratio * c_max:g} "
+            f"{given} = {ratio:g} makes c2 = ratio c1 reach {ratio * c_max:g} "
             f"[{_VISC}] at c1 = {c_max:g}; allowed: --ratio <= {MAGNITUDE[1] / c_max:g} (c2 "
             f"<= {MAGNITUDE[1]:g} [{_VISC}])")
     return c_max

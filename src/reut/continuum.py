@@ -120,8 +120,12 @@ def rod_chain(links: int, *, EI: float = 1.0, mass_per_length: float = 1.0,
         Links ``h = L/N`` with the rod's density; hinges ``2 EI/h`` at the clamp and ``EI/h``
         elsewhere; viscosities in the same pattern from ``eta_I``.
     """
-    if isinstance(links, bool) or not isinstance(links, int) or not 1 <= links <= 512:
+    if isinstance(links, bool) or not isinstance(links, int | np.integer):
+        raise ParameterError(f"links = {links!r} is not an integer; allowed: an integer 1 to "
+                             "512")
+    if not 1 <= links <= 512:
         raise ParameterError(f"links = {links!r} is out of range; allowed: an integer 1 to 512")
+    links = int(links)
     EI = real("EI", EI, "N m^2", "positive")
     m = real("mass_per_length", mass_per_length, "kg/m", "positive")
     L = real("length", length, "m", "positive")

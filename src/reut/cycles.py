@@ -66,6 +66,35 @@ def _as_load(load):
     return load_class(load)(1.0)
 
 
+def _number(name: str, value, unit: str, kind: str = "any") -> float:
+    """``value`` as a finite float (``kind`` "positive" for > 0), else a ParameterError naming
+    ``name``."""
+    from ._checks import real
+
+    return real(name, value, unit, kind)
+
+
+def _shooting(structure, method, rtol, tol, max_iterations) -> None:
+    """Refuse bad settings of the shooting method up front: a continuation would otherwise
+    take them for orbits that do not converge (a ParameterError, not a ConvergenceError)."""
+    from .integrate import get_integrator
+    from .simulate import _MIN_RTOL
+    from .system import as_chain
+
+    as_chain(structure)
+    if method is not None:
+        get_integrator(method)
+    r = _number("rtol", rtol, "-")
+    if not _MIN_RTOL <= r < 1e-3:
+        raise ParameterError(f"rtol = {r!r} is out of range; allowed: a finite number in "
+                             f"[{_MIN_RTOL:.3g}, 1e-3) [-] (the flows of the shooting method)")
+    _number("tol", tol, "rad, rad/s, s", "positive")
+    if (isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer)
+            or not 1 <= max_iterations <= 10_000):
+        raise ParameterError(f"max_iterations = {max_iterations!r}; allowed: an integer from 1 "
+                             "to 10000")
+
+
 def _load_at(load, P: float):
     """The load ``load`` with its magnitude (``P`` [N], ``P0`` [N] for the friction load) set."""
     import dataclasses
@@ -139,7 +168,7 @@ class HopfPoint:
     def predicted_amplitudes(self, P: float) -> tuple[float, ...] | None:
         """The normal form's amplitudes of ``alpha_1..alpha_N`` [rad] at the load ``P`` [N],
         None on the side where no small cycle exists (or at a degenerate point)."""
-        d = (float(P) - self.P)
+        d = _number("P", P, "N") - self.P
         if self.criticality == "degenerate" or any(s * d < 0 for s in self.amplitude_slopes):
             return None
         return tuple(math.sqrt(s * d) for s in self.amplitude_slopes)
@@ -488,6 +517,8 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
     from .system import as_chain
 
     load = _as_load(load)
+    _shooting(structure, method, rtol, tol, max_iterations)
+    P = _number("P", P, "N")
     m = 2 * as_chain(structure).links
     try:
         x0 = np.asarray(state, dtype=float).ravel().copy()
@@ -498,6 +529,13 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
                              f"rotations and angular velocities (alpha_1..alpha_{m // 2}, "
                              f"omega_1..omega_{m // 2}) [rad, rad/s]")
     T = real("period", period, "s", "positive")
+    from .results import natural_period
+
+    slowest = natural_period(as_chain(structure))
+    longest = 1000.0 * slowest if slowest is not None else 1e4
+    if T > longest:  # a flow over it would run for ever (a guess, not a cycle of the model)
+        raise ParameterError(f"period = {T:g} s is out of range; allowed: a guess up to "
+                             f"{longest:.4g} s (1000 slowest natural periods of the structure)")
     flows = _Flows(structure, load, method, rtol)
     ref, fref = x0.copy(), _field(_params(structure, load, P), x0)
     res = np.inf
@@ -512,7 +550,13 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
         J[m, :m] = fref
         rhs = np.concatenate([g, [np.dot(x0 - ref, fref)]])
         res = float(np.max(np.abs(g)))
-        d = np.linalg.solve(J, -rhs)
+        try:
+            d = np.linalg.solve(J, -rhs)
+        except np.linalg.LinAlgError:  # e.g. a guess at the equilibrium: no phase condition
+            raise ConvergenceError(f"no periodic orbit found near the guess at P = {P:.6g} N: "
+                                   "Newton's matrix is singular (a guess at rest, or on the "
+                                   "equilibrium); start nearer the cycle (e.g. from a "
+                                   "simulation)") from None
         x0 = x0 + d[:m]
         T = T + d[m]
         if not (T > 0 and np.all(np.isfinite(x0))):
@@ -543,6 +587,11 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
         When there is no small cycle on that side of the Hopf point (the normal form's
         amplitude is not real there) or Newton fails.
     """
+    if not isinstance(hopf, HopfPoint):
+        raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: one of "
+                             "reut.cycles.hopf_points(structure, load)")
+    _periodic_keywords(kw)
+    P = _number("P", P, "N")
     amps = hopf.predicted_amplitudes(P)
     if amps is None:
         raise ConvergenceError(f"no small cycle at P = {P:.6g} N on this side of the "
@@ -552,6 +601,14 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
     rho = amps[0] / (2 * abs(q[0])) if abs(q[0]) > 0 else amps[-1] / (2 * abs(q[n - 1]))
     x0 = 2 * rho * q.real
     return periodic_orbit(structure, load, P, x0, 2 * math.pi / hopf.omega, **kw)
+
+
+def _periodic_keywords(kw: dict) -> None:
+    """Refuse a keyword :func:`periodic_orbit` does not take, before any work."""
+    bad = sorted(set(kw) - {"method", "rtol", "tol", "max_iterations"})
+    if bad:
+        raise ParameterError(f"unknown keyword {bad[0]!r}; allowed: method, rtol, tol, "
+                             "max_iterations (those of reut.cycles.periodic_orbit)")
 
 
 def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0,
@@ -569,7 +626,9 @@ def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0
     """
     from .simulate import simulate
 
-    tr = simulate(structure, _load_at(load, P), alpha0, t_end=t_end)
+    _periodic_keywords(kw)
+    P = _number("P", P, "N")
+    tr = simulate(structure, _load_at(_as_load(load), P), alpha0, t_end=t_end)
     if tr.outcome != "limit_cycle":
         raise ParameterError(f"the simulation at P = {P:.6g} N ends in {tr.outcome}, not on "
                                f"a limit cycle ({tr.message}); allowed: a load and a start "
@@ -641,6 +700,7 @@ class CycleBranch:
         o = self.orbits
         n = len(o[0].amplitudes) if o else 0
         names = [f"alpha{i + 1}" for i in range(n)] + [f"omega{i + 1}" for i in range(n)]
+        mult = np.array([x.floquet for x in o], dtype=complex).reshape(len(o), 2 * n)
         data = {"P": ("point", [x.P for x in o], {"units": "N"}),
                 "period": ("point", [x.period for x in o], {"units": "s"}),
                 "stable": ("point", np.array([x.stable for x in o], dtype=bool)),
@@ -648,10 +708,8 @@ class CycleBranch:
                 "residual": ("point", [x.residual for x in o], {"units": "rad, rad/s"}),
                 "contact_reach": ("point", [x.contact_reach for x in o],
                                   {"units": "-", "long_name": "max |c| / (l3/2) over the orbit"}),
-                "floquet_re": (("point", "multiplier"), [[z.real for z in x.floquet] for x in o],
-                               {"units": "-"}),
-                "floquet_im": (("point", "multiplier"), [[z.imag for z in x.floquet] for x in o],
-                               {"units": "-"}),
+                "floquet_re": (("point", "multiplier"), mult.real, {"units": "-"}),
+                "floquet_im": (("point", "multiplier"), mult.imag, {"units": "-"}),
                 "state": (("point", "component"),
                           np.array([x.state for x in o], dtype=float).reshape(len(o), 2 * n),
                           {"units": "rad (alpha1..alphaN), rad/s (omega1..omegaN)",
@@ -723,13 +781,33 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     CycleBranch
         The orbits, the bifurcations between them and why the continuation stopped.
     """
+    from .system import as_chain
+
+    load = _as_load(load)
+    _shooting(structure, method, rtol, tol, 1)
+    if not isinstance(start, PeriodicOrbit):
+        raise ParameterError(f"start = {start!r} is not a PeriodicOrbit; allowed: an orbit of "
+                             "reut.cycles.periodic_orbit, orbit_from_hopf or "
+                             "orbit_from_simulation")
+    links = as_chain(structure).links
+    if len(start.state) != 2 * links:
+        raise ParameterError(f"start is an orbit of {len(start.state) // 2} links, the structure "
+                             f"has {links}; allowed: an orbit of this structure")
+    if hopf is not None and not isinstance(hopf, HopfPoint):
+        raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: None, or one of "
+                             "reut.cycles.hopf_points(structure, load)")
+    to = _number("to", to, "N")
     if step is not None and not (isinstance(step, int | float) and math.isfinite(step)
                                  and step > 0):
         raise ParameterError(f"step = {step!r}; allowed: a finite arclength step > 0 [N]")
-    if not (isinstance(max_points, int) and max_points >= 2):
+    if (isinstance(max_points, bool) or not isinstance(max_points, int | np.integer)
+            or max_points < 2):
         raise ParameterError(f"max_points = {max_points!r}; allowed: an integer >= 2")
+    if not isinstance(past_blade, bool | np.bool_):
+        raise ParameterError(f"past_blade = {past_blade!r} is not a bool; allowed: True or "
+                             "False")
     flows = _Flows(structure, load, method, rtol)
-    span = float(to) - start.P
+    span = to - start.P
     if span == 0:
         return CycleBranch((start,), hopf, (), "the target load is the start's")
     ds = abs(span) / 20 if step is None else float(step)

@@ -114,7 +114,7 @@ def linear_views(column, load: str, P: float, c_max: float | None = None) -> Lin
     """
     from .chain import Chain
     from .linear import critical_loads
-    from .plot import _first_hinge, chart_data, column_ratio, default_load_range, loci_data
+    from .plot import _first_hinge, chart_data, default_load_range, loci_data
 
     if load not in _LOADS:
         raise ParameterError(f"load = {load!r}; allowed: {', '.join(_LOADS)}")
@@ -125,10 +125,9 @@ def linear_views(column, load: str, P: float, c_max: float | None = None) -> Lin
     c1 = _first_hinge(column)[0]
     cmax = float(c_max) if c_max is not None else max(4.0 * c1, 0.05)
     chain = isinstance(column, Chain)
-    ratio = column_ratio(column)
     shape = CHAIN_CHART if chain else CHART_SHAPE
     ch = chart_data(column, load, c=np.linspace(0.0, cmax, shape[1]),
-                    P=np.linspace(0.0, hi, shape[0]), ratio=ratio)
+                    P=np.linspace(0.0, hi, shape[0]))  # the column's own c2/c1
     crit = critical_loads(column, load)  # the range of `reut critical`
     return LinearViews(
         P=loci.P, growth=lam.real, frequency=lam.imag, regime=np.asarray(loci.regime[load]),
@@ -229,7 +228,7 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
     """
     from ._io import write_atomic
     from .column import PARAMETERS
-    from .plot import chart_data, column_ratio, plot_chart, plot_history, plot_loci, save
+    from .plot import chart_data, plot_chart, plot_history, plot_loci, save
 
     folder = Path(folder)
     if not folder.is_dir():
@@ -259,8 +258,7 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
     write_atomic(toml, "\n".join(lines) + "\n")
     written = [toml]
     written += save(plot_loci(column, loads=(load,)), f"{stem}-loci")
-    written += save(plot_chart(data=chart_data(column, load, ratio=column_ratio(column))),
-                    f"{stem}-chart")
+    written += save(plot_chart(data=chart_data(column, load)), f"{stem}-chart")
     if trajectory is not None:
         written += save(plot_history(trajectory), f"{stem}-history")
     return written

@@ -369,7 +369,10 @@ class FrictionReut(AnyLoad):
     # -- conversions that need the rig's parameters ---------------------------------------------
     def coefficient(self, structure, x):
         """Friction coefficient ``mu(x)`` at ``x = v_rel / |v_p|`` for this rig [-]."""
+        from ._checks import state_values
+
         r = self.rig(structure)
+        (x,) = state_values([x], ["x [-]"])
         return friction_coefficient(x, self.law, r["mu_s"], r["mu_d"], r["eps"])
 
     def normal_force(self, structure) -> float:

@@ -630,7 +630,7 @@ def eig(column, load: Load) -> Eigen:
     ParameterError
         If ``load`` is not a load instance.
     """
-    if not isinstance(load, Load):
+    if not isinstance(load, Load) or load.code < 0:
         raise ParameterError(
             f"load = {load!r} must be a load with its magnitude, e.g. Reut(5.0) [N]"
         )
@@ -868,7 +868,20 @@ class CriticalLoads:
     load_unit: float | None = field(default=None)
 
     def first(self, to: str, compressive: bool = True) -> float | None:
-        """The smallest |P| [N] on the chosen side where the regime becomes ``to``; None if none."""
+        """The smallest |P| [N] on the chosen side where the regime becomes ``to``; None if none.
+
+        Raises
+        ------
+        ParameterError
+            If ``to`` is not a regime (:data:`REGIMES`) or ``compressive`` not a bool (a
+            misspelt name would read as "none").
+        """
+        if to not in REGIMES:
+            raise ParameterError(f"to = {to!r} is not a regime; allowed: "
+                                 f"{', '.join(map(repr, REGIMES))}")
+        if not isinstance(compressive, bool | np.bool_):
+            raise ParameterError(f"compressive = {compressive!r} is not a bool; allowed: True "
+                                 "(P > 0) or False (tension)")
         side = [t for t in self.transitions if (t.P > 0) == compressive and t.to == to]
         if not side:
             return None

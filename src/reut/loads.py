@@ -76,7 +76,9 @@ def _angles(p, alpha):
     if len(alpha) != n:
         raise ParameterError(f"{len(alpha)} rotations given for a structure of {n} links; "
                              f"allowed: {n} rotations [rad]")
-    return [np.asarray(a, dtype=float) for a in alpha]
+    from ._checks import state_values
+
+    return state_values(alpha, [f"alpha{i + 1} [rad]" for i in range(n)])
 
 
 @dataclass(frozen=True)

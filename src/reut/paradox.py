@@ -13,6 +13,7 @@ root of ``G``, refined by Brent's method.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,7 +36,8 @@ class ParadoxCurve:
     load : str
         The load's name.
     ratio : float
-        ``c2 / c1`` [-].
+        ``c2 / c1`` [-] (a chain: ``d_2 / d_1`` of its pattern, inf when ``d_1 = 0``; 0 for
+        one link).
     c : ndarray
         Viscosities ``c1`` [N m s/rad] (``c2 = ratio c1``).
     flutter_load : ndarray
@@ -62,7 +64,7 @@ class ParadoxCurve:
         """JSON-ready fields [SI]."""
         return {
             "load": self.load,
-            "ratio": self.ratio,
+            "ratio": self.ratio if math.isfinite(self.ratio) else None,
             "c": self.c.tolist(),
             "flutter_load": self.flutter_load.tolist(),
             "undamped_flutter_load": self.undamped_flutter_load,
@@ -180,6 +182,7 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
     from .column import Column
 
     _flutters(load)
+    _ratio_or_damping(column, ratio, damping)
     if not isinstance(column, Column) or damping is not None:
         from .system import as_chain
 
@@ -242,6 +245,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
 
     cs = real_array("c", c, "N m s/rad", "nonnegative", MAGNITUDE)
     _flutters(load)
+    _ratio_or_damping(column, ratio, damping)
     name = load_class(load).name
     from .column import Column
 
@@ -260,8 +264,23 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
     fl = np.array([flutter_load(ch.replace(viscosities=list(x * d)), name, P_range)
                    for x in cs])
     undamped = flutter_load(ch.replace(viscosities=[0.0] * ch.links), name, P_range)
-    r = float(d[1] / d[0]) if ch.links > 1 and d[0] > 0 else 0.0
+    r = (float(d[1] / d[0]) if d[0] > 0 else math.inf) if ch.links > 1 else 0.0
     return ParadoxCurve(name, r, cs, fl, undamped, limit)
+
+
+def _ratio_or_damping(structure, ratio, damping) -> None:
+    """Refuse ``ratio`` where it would be ignored: for a chain, or beside ``damping`` (each
+    sets the hinges' proportions; a chain's are ``damping``)."""
+    from .column import Column
+
+    if ratio is None:
+        return
+    if damping is not None:
+        raise ParameterError(f"ratio = {ratio!r} and damping = {damping!r} both set the "
+                             "hinges' proportions; allowed: one of them (damping for a chain)")
+    if not isinstance(structure, Column):
+        raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio c1); "
+                             "allowed: damping = the N relative viscosities, for a chain")
 
 
 def _damping(damping, n: int) -> np.ndarray:

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import _brief
 from .errors import ParameterError
 from .paradox import column_ratio  # noqa: F401  (the chart's default, here as before)
 
@@ -338,6 +339,10 @@ class ChartData:
     column: Any
 
 
+#: Largest number of loads or viscosities of a chart (:func:`chart_data`'s ``n``).
+MAX_CHART = 4096
+
+
 def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) -> ChartData:
     """Regimes in the (c, P) plane via :func:`reut.stability_map`.
 
@@ -356,23 +361,35 @@ def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) ->
         ``c2 / c1`` [-] of a column; default its own (:func:`reut.paradox.column_ratio`: its
         ``c2 / c1``, 1 when its ``c1 = 0``).
     n : tuple of int, optional
-        Grid sizes ``(nP, nc)`` for the defaults.
+        Grid sizes ``(nP, nc)`` for the defaults, each 2 to :data:`MAX_CHART`.
 
     Returns
     -------
     ChartData
     """
     from . import stability_map
+    from ._checks import real_array
     from .chain import Chain
+    from .column import MAGNITUDE
     from .loads import load_class
+    from .system import as_chain
 
+    as_chain(column)  # a Column or a Chain, else a clear error
+    if (isinstance(n, str | bytes) or not hasattr(n, "__len__") or len(n) != 2
+            or not all(isinstance(k, int | np.integer) and not isinstance(k, bool)
+                       and 2 <= k <= MAX_CHART for k in n)):
+        raise ParameterError(f"n = {n!r}; allowed: two integers (nP, nc), each from 2 to "
+                             f"{MAX_CHART}")
     c1, unit = _first_hinge(column)
     if c is None:
         c = np.linspace(0.0, max(4.0 * c1, 0.05), int(n[1]))
     if P is None:
         P = np.linspace(0.0, 6.0 * unit, int(n[0]))
-    c = np.asarray(c, dtype=float)
-    P = np.asarray(P, dtype=float)
+    c = real_array("c", c, "N m s/rad", "nonnegative", MAGNITUDE)
+    P = real_array("P", P, "N", "any", MAGNITUDE)
+    if isinstance(column, Chain) and ratio is not None:
+        raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio c1); a "
+                             "chain keeps its own pattern of viscosities; allowed: no ratio")
     if isinstance(column, Chain):  # the chain's own pattern of viscosities, scaled by c1
         from .linear_chain import chain_regimes
 
@@ -382,8 +399,9 @@ def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) ->
             regime[:, j] = chain_regimes(column.replace(viscosities=tuple(cj * d)), load, P)
         ratio = float(d[1]) if column.links > 1 else 1.0
         return ChartData(c, P, regime, load_class(load).name, ratio, column)
-    if ratio is None:
-        ratio = column_ratio(column)
+    from .paradox import _check_ratio
+
+    ratio = _check_ratio(ratio, column)
     m = stability_map(column, load, P=P[:, None], c1=c[None, :], c2=ratio * c[None, :])
     return ChartData(c, P, np.asarray(m.regime), load_class(load).name, float(ratio), column)
 
@@ -432,6 +450,12 @@ def viscosity_pattern(chain) -> np.ndarray:
     v = np.asarray(chain.viscosities, dtype=float)
     if v[0] > 0:
         return v / v[0]
+    if np.any(v > 0):  # c_i = c1 d_i cannot hold: the pattern is not the chain's
+        raise ParameterError(f"the chain's viscosities {[float(x) for x in v]} N m s/rad leave "
+                             "hinge 1 undamped and damp others: the chart and the paradox "
+                             "curve scale them as c_i = c1 d_i; allowed: a chain whose first "
+                             "hinge is damped, or an undamped one (the stiffnesses' pattern), "
+                             "or reut.ziegler_paradox with damping=")
     k = np.asarray(chain.stiffnesses, dtype=float)
     return k / k[0]
 
@@ -492,16 +516,16 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
         ax.grid(False)
         # c = 0 exactly, as a strip of its own: the jump of the Ziegler paradox (the flutter
         # load at c -> 0+ lies below the undamped one) would be one pixel wide on the c axis
+        from .chain import Chain
+
         zero = chart_data(_undamped(data.column), data.load, c=np.array([0.0]), P=data.P,
-                          ratio=data.ratio)
+                          ratio=None if isinstance(data.column, Chain) else data.ratio)
         strip.pcolormesh([0.0, 1.0], _edges(data.P), zero.regime, cmap=cmap, norm=norm,
                          shading="flat", rasterized=True, gid=f"regime at c = 0 ({codes})")
         strip.set_xticks([0.5], ["c = 0"])
         strip.set_xlim(0.0, 1.0)
         strip.grid(False)
         strip.set_ylabel("load P [N]")
-        from .chain import Chain
-
         chain = isinstance(data.column, Chain)
         c_rig = _first_hinge(data.column)[0]
         ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
@@ -855,7 +879,13 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
     """
     t = np.asarray(traj.t)
     alpha = np.asarray(traj.alpha).T
-    times = snapshot_times(traj, n) if times is None else np.asarray(times, dtype=float)
+    if isinstance(ncols, bool) or not isinstance(ncols, int | np.integer) or not 1 <= ncols <= 32:
+        raise ParameterError(f"ncols = {ncols!r}; allowed: an integer from 1 to 32")
+    if times is not None:
+        from ._checks import real_array
+
+        times = real_array("times", times, "s", "nonnegative")
+    times = snapshot_times(traj, n) if times is None else times
     pts = column_points(column, *alpha)
     hx, hy = pts["v"][:, 0], pts["v"][:, 1]
     t0 = t[0] if track_from is None else track_from
@@ -1020,6 +1050,21 @@ def _per_movement(s, work):
     return tuple(float(work[idx[k + 1]] - work[idx[k]]) for k in range(4))
 
 
+def _loop_numbers(items) -> list[float]:
+    """The loops' numbers ``(name, value, unit)``, each a finite float, else a ParameterError."""
+    from ._checks import real
+
+    return [real(name, value, unit, "any", (0.0, 1e15)) for name, value, unit in items]
+
+
+def _loop_count(n) -> int:
+    """Points per movement of a loop: an integer from 2 to 100000."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 100_000:
+        raise ParameterError(f"n = {n!r}; allowed: an integer from 2 to 100000 (points per "
+                             "movement of the loop)")
+    return int(n)
+
+
 def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
     """Work of the force on a free rigid blade over the four movements of Fig. 2.
 
@@ -1054,7 +1099,9 @@ def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
     """
     if load not in ("reut", "dead"):
         raise ParameterError(f"blade loop load {load!r}; allowed: reut, dead")
-    u = np.linspace(0.0, 1.0, int(n))
+    P, d, dtheta = _loop_numbers((("P", P, "N"), ("d", d, "m"), ("dtheta", dtheta, "rad")))
+    n = _loop_count(n)
+    u = np.linspace(0.0, 1.0, n)
     y = np.concatenate([-d * u, -d * np.ones_like(u), -d * (1 - u), np.zeros_like(u)])
     th = np.concatenate([np.zeros_like(u), dtheta * u, dtheta * np.ones_like(u),
                          dtheta * (1 - u)])
@@ -1106,7 +1153,9 @@ def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> Loop
     from .loads import load_class
 
     cls = load_class(load)
-    u = np.linspace(0.0, 1.0, int(n))
+    P, a1, a2 = _loop_numbers((("P", P, "N"), ("a1", a1, "rad"), ("a2", a2, "rad")))
+    n = _loop_count(n)
+    u = np.linspace(0.0, 1.0, n)
     A1 = np.concatenate([0 * u, a1 * u, a1 * np.ones_like(u), a1 * (1 - u)])
     A2 = np.concatenate([a2 * u, a2 * np.ones_like(u), a2 * (1 - u), 0 * u])
     dA1 = np.concatenate([0 * u, a1 + 0 * u, 0 * u, -a1 + 0 * u])
@@ -1219,6 +1268,16 @@ def _outcome_legend(ax, present, loc="best"):
     ax.legend(handles=handles, loc=loc, fontsize=7, framealpha=0.9)
 
 
+def _check_sweep_dataset(ds, name: str) -> None:
+    """Refuse what is not a sweep's Dataset (:func:`reut.sweep`) with a clear message."""
+    import xarray as xr
+
+    if not isinstance(ds, xr.Dataset) or "outcome" not in ds:
+        raise ParameterError(f"{name} = {_brief(ds)} is not a sweep's dataset (an "
+                             "xarray.Dataset with an outcome variable); allowed: the result of "
+                             "reut.sweep, or xarray.open_dataset of its store")
+
+
 def plot_sweep(ds, var: str | None = None, title: str | None = None):
     """Draw a sweep's dataset (:func:`reut.sweep`): the figure follows its dimensions.
 
@@ -1252,6 +1311,7 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
     """
     from ._checks import worded
 
+    _check_sweep_dataset(ds, "ds")
     dims = list(ds["outcome"].dims)
     named = worded(f"var = {var!r}", f"--var {var!r}")
     if var is not None and var not in ds.data_vars:
@@ -1433,6 +1493,13 @@ def plot_cycles(branch, sweep=None, marks=(), title: str | None = None):
     matplotlib.figure.Figure
         Stable orbits solid, unstable dashed; the Hopf point and the bifurcations marked.
     """
+    if sweep is not None:
+        _check_sweep_dataset(sweep, "sweep")
+    try:
+        marks = [(float(Pm), float(Am), str(label)) for Pm, Am, label in marks]
+    except (TypeError, ValueError):
+        raise ParameterError(f"marks = {_brief(marks)}; allowed: a sequence of (P [N], "
+                             "amplitude [rad], label)") from None
     fig, axes = _new_figure(1, 2, figsize=(8.4, 3.6))
     ax, bx = axes[0]
     o = branch.orbits

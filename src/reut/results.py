@@ -327,7 +327,8 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     if status not in ("completed", "off_blade", "angle_limit", *_FAILURES):
         raise ParameterError(f"status = {status!r} is not a status of the integrators; allowed: "
                              f"completed, off_blade, angle_limit, {', '.join(_FAILURES)}")
-    t_final = real("t_final", t_final, "s")
+    t_final = real("t_final", t_final, "s", "nonnegative")
+    alpha_max = real("alpha_max", alpha_max, "rad", "positive")
     if natural_period is not None:
         natural_period = real("natural_period", natural_period, "s", "positive")
     if status != "completed":
@@ -340,6 +341,14 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         raise ParameterError(f"others = {others!r} is not a sequence of arrays; allowed: the "
                              "rotations of links 3..N [rad]")
     rest_links = [_samples(f"alpha{i + 3}", x, "rad", t.size) for i, x in enumerate(others)]
+    for k, x in enumerate((a1, a2, *rest_links)):  # a completed run stops short of alpha_max
+        reached = np.abs(x) >= alpha_max
+        if np.any(reached):
+            raise ParameterError(
+                f"alpha{k + 1} = {x[np.argmax(reached)]:g} rad at t = "
+                f"{t[np.argmax(reached)]:g} s reaches alpha_max = {alpha_max:g} rad, and status "
+                "= 'completed'; allowed: rotations below alpha_max (a run that reaches it "
+                "stops with status 'angle_limit')")
     return classified_motion(t, [a1, a2, *rest_links], hy, t_final, alpha_max, fraction, tol,
                              rest, natural_period)
 

@@ -454,7 +454,17 @@ def _grid_axes(grid) -> list[Axis]:
                 raise ParameterError(f"grid {name!r}: a value repeats; allowed: distinct values")
             axes.append(Axis(name, vals, "grid", f"{name}=" + ",".join(map(repr, vals))))
         return axes
-    return [g if isinstance(g, Axis) else parse_grid(g) for g in grid]
+    return [_given_axis(g) if isinstance(g, Axis) else parse_grid(g) for g in grid]
+
+
+def _given_axis(axis: Axis) -> Axis:
+    """A grid :class:`Axis` given as it is, its values checked as those of a dict ``grid``."""
+    if axis.kind != "grid":
+        raise ParameterError(f"grid axis {axis.name!r} has kind = {axis.kind!r}; allowed: "
+                             "'grid' (a sampled parameter goes to sample=)")
+    checked = _grid_axes({axis.name: axis.values})[0]
+    spec = axis.spec if isinstance(axis.spec, str) and axis.spec else checked.spec
+    return Axis(checked.name, checked.values, "grid", spec)
 
 
 def _sample_axes(sample, samples, seed) -> list[Axis]:
@@ -474,6 +484,10 @@ def _sample_axes(sample, samples, seed) -> list[Axis]:
     if isinstance(sample, dict):
         specs = []
         for name, v in sample.items():
+            if not isinstance(v, str | list | tuple):
+                raise ParameterError(f"sample {name!r}: {_brief(v)} is not a distribution; "
+                                     "allowed: ('normal', MEAN, SD), ('uniform', LO, HI) or "
+                                     "'normal:MEAN:SD'")
             text = v if isinstance(v, str) else ":".join(str(x) for x in v)
             specs.append(parse_sample(f"{name}={text}"))
     else:

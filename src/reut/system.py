@@ -63,7 +63,9 @@ def derived(chain, name: str, compute):
 def _check_load(load) -> None:
     from .loads import AnyLoad
 
-    if isinstance(load, AnyLoad) and not isinstance(load, type):
+    # an instance of a concrete load (a base class has no kernel code: Load(3.0) ran as the
+    # Reut load's code 3 in a list of codes, silently)
+    if isinstance(load, AnyLoad) and not isinstance(load, type) and load.code >= 0:
         return
     raise ParameterError(
         f"load = {load!r} is not a load; allowed: Dead(P), Ziegler(P), Contact(P), Reut(P) "
@@ -123,7 +125,11 @@ def split_state(p: np.ndarray, state, velocities: str = "optional"):
             need = f"{n} rotations [rad], optionally followed by {n} angular velocities [rad/s]"
         raise ParameterError(f"{len(state)} state values given for a structure of {n} links; "
                              f"allowed: {need}")
-    arrs = np.array(np.broadcast_arrays(*[np.asarray(x, dtype=float) for x in state]))
+    from ._checks import state_values
+
+    names = ([f"alpha{i + 1} [rad]" for i in range(n)]
+             + [f"omega{i + 1} [rad/s]" for i in range(n)])[:len(state)]
+    arrs = np.array(np.broadcast_arrays(*state_values(state, names)))
     return arrs[:n], (arrs[n:] if len(state) == 2 * n else np.zeros_like(arrs[:n]))
 
 

@@ -1,0 +1,153 @@
+"""Bad input to the Python API beyond the commands (a hostile-input audit of the API): each a
+ParameterError naming the input, never a hang, a raw traceback or a silent wrong answer."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import reut
+import reut.cycles as cy
+import reut.plot as pl
+from reut import Column, ParameterError, Reut
+from reut.continuum import rod_chain
+
+RIG = Column.preset("bigoni2020")
+
+
+@pytest.fixture(scope="module")
+def orbit():
+    h = cy.hopf_points(RIG, Reut(1.0))[0]
+    return h, cy.orbit_from_hopf(RIG, Reut(1.0), h, 5.7)
+
+
+def test_what_hung_is_refused_at_once():
+    """A target load of nan or inf looped for ever (the step became NaN), as did a period guess
+    of 1e300 s and a chart of 1e9 x 1e9 loads: in a subprocess, so that a regression fails
+    instead of hanging the suite."""
+    code = textwrap.dedent("""
+        import reut, reut.cycles as cy, reut.plot as pl
+        rig = reut.Column.preset("bigoni2020")
+        h = cy.hopf_points(rig, reut.Reut(1.0))[0]
+        o = cy.orbit_from_hopf(rig, reut.Reut(1.0), h, 5.7)
+        for f in (lambda: cy.continue_cycles(rig, reut.Reut(1.0), o, float("nan")),
+                  lambda: cy.continue_cycles(rig, reut.Reut(1.0), o, float("inf")),
+                  lambda: cy.periodic_orbit(rig, "reut", o.P, o.state, 1e300),
+                  lambda: pl.chart_data(rig, n=(10**9, 10**9))):
+            try:
+                f()
+                print("accepted")
+            except reut.ParameterError as e:
+                print("refused:", str(e).split(";")[0])
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert len(lines) == 4 and all(x.startswith("refused:") for x in lines), lines
+    assert "to = nan" in lines[0] and "to = inf" in lines[1]
+    assert "period = 1e+300 s" in lines[2] and "n = (1000000000" in lines[3]
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda o: cy.continue_cycles(None, Reut(1.0), o[1], 5.8), "structure = None"),
+    (lambda o: cy.continue_cycles(RIG, Reut(1.0), o[1], 5.8, rtol=0), "rtol = 0.0"),
+    (lambda o: cy.continue_cycles(RIG, Reut(1.0), o[1], 5.8, past_blade="no"), "past_blade"),
+    (lambda o: cy.continue_cycles(RIG, Reut(1.0), o[1], 5.8, tol=-1), "tol = -1"),
+    (lambda o: cy.continue_cycles(RIG, Reut(1.0), None, 5.8), "start = None"),
+    (lambda o: cy.continue_cycles(RIG, Reut(1.0), o[1], 5.8, hopf="x"), "hopf = 'x'"),
+    (lambda o: cy.continue_cycles(RIG, Reut(1.0), o[1], "x"), "to = 'x'"),
+    (lambda o: cy.continue_cycles(
+        reut.Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[0.5] * 3),
+        Reut(1.0), o[1], 5.8), "orbit of 2 links"),
+    (lambda o: cy.periodic_orbit(RIG, "reut", "x", o[1].state, o[1].period), "P = 'x'"),
+    (lambda o: cy.periodic_orbit(RIG, "reut", 5.7, o[1].state, o[1].period,
+                                 max_iterations=2.5), "max_iterations = 2.5"),
+    (lambda o: cy.orbit_from_hopf(RIG, "reut", None, 5.7), "hopf = None"),
+    (lambda o: cy.orbit_from_hopf(RIG, "reut", o[0], float("nan")), "P = nan"),
+    (lambda o: cy.orbit_from_simulation(RIG, "reut", 5.7, (0.01, 0.0), bogus=1),
+     "unknown keyword 'bogus'"),
+    (lambda o: o[0].predicted_amplitudes(float("nan")), "P = nan"),
+])
+def test_cycles_refuse_bad_arguments(orbit, call, match):
+    # a continuation took bad settings for orbits that do not converge ("cannot start")
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        call(orbit)
+
+
+def test_cycles_take_a_load_by_name_and_an_empty_branch_has_a_dataset(orbit):
+    branch = cy.continue_cycles(RIG, "reut", orbit[1], 5.72)
+    assert len(branch.orbits) > 2 and branch.orbits[-1].P == 5.72
+    assert cy.CycleBranch((), None, (), "none").to_xarray().sizes["point"] == 0
+
+
+def test_a_misspelt_regime_or_a_base_load_is_refused():
+    cl = reut.critical_loads(RIG, "reut")
+    with pytest.raises(ParameterError, match="'flutterr' is not a regime"):
+        cl.first("flutterr")  # read as "no flutter"
+    with pytest.raises(ParameterError, match="compressive = 'no'"):
+        cl.first("flutter", compressive="no")
+    for load in (reut.Load(3.0), reut.AnyLoad()):  # Load(3.0) ran as the Reut load
+        with pytest.raises(ParameterError, match="is not a load"):
+            reut.simulate(RIG, load, (0.05, 0.05), t_end=0.5)
+    with pytest.raises(ParameterError, match="must be a load"):
+        reut.eig(RIG, reut.Load(1.0))
+
+
+def test_ratio_is_refused_where_it_would_be_ignored():
+    chain = RIG.to_chain()
+    with pytest.raises(ParameterError, match="for the two-link Column"):
+        reut.ziegler_paradox(chain, "reut", c=[0.01], ratio=0)
+    with pytest.raises(ParameterError, match="both set the hinges' proportions"):
+        reut.ziegler_paradox(RIG, "reut", c=[0.01], ratio=2, damping=[1, 1])
+    with pytest.raises(ParameterError, match="for the two-link Column"):
+        pl.chart_data(chain, ratio=2.0)
+    # a chain damping only hinges past the first: c_i = c1 d_i cannot describe it (it was
+    # charted with the stiffnesses' pattern, silently)
+    ch = reut.Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[0.5] * 3,
+                    viscosities=[0.0, 0.01, 0.01], blade_length=0.25, blade_density=0.4)
+    with pytest.raises(ParameterError, match="leave hinge 1 undamped"):
+        pl.chart_data(ch, c=[0.0, 0.01], P=[1.0, 2.0])
+    # d_1 = 0: c2/c1 is infinite, not 0
+    pc = reut.ziegler_paradox(RIG, "reut", c=[0.01], damping=[0, 1])
+    assert pc.ratio == np.inf and pc.to_dict()["ratio"] is None
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: pl.chart_data(RIG, c=[[0.01, 0.02]]), "has shape"),
+    (lambda: pl.chart_data(RIG, c=[]), "has shape"),
+    (lambda: pl.chart_data(RIG, ratio="x"), "ratio c2/c1 = 'x'"),
+    (lambda: pl.chart_data(RIG, n=5), "n = 5"),
+    (lambda: pl.chart_data(RIG.to_chain(), P=[1e300]), "P = 1e+300"),
+    (lambda: pl.chart_data(None), "structure = None"),
+    (lambda: Reut(10.0).forces(RIG, float("nan"), 0.0), "alpha1 = nan"),
+    (lambda: Reut(10.0).forces(RIG, "a", "b"), "alpha1 = 'a'"),
+    (lambda: reut.FrictionReut(P0=15.0).load(RIG, np.nan, 0, 0, 0), "alpha1 = nan"),
+    (lambda: reut.FrictionReut(P0=15.0).coefficient(RIG, np.nan), "x = nan"),
+    (lambda: pl.blade_loop_work(P=np.nan), "P = nan"),
+    (lambda: pl.blade_loop_work(n=0), "n = 0"),
+    (lambda: pl.column_loop_work(RIG, a1=np.nan), "a1 = nan"),
+    (lambda: pl.plot_sweep(None), "ds = None is not a sweep's dataset"),
+    (lambda: reut.classify_outcome(np.linspace(0, 100, 1000), np.full(1000, 1e300),
+                                   np.zeros(1000), np.zeros(1000), "completed", 100.0),
+     "reaches alpha_max"),  # it was "at rest"
+    (lambda: reut.classify_outcome(np.linspace(0, 1, 100), np.zeros(100), np.zeros(100),
+                                   np.zeros(100), "completed", 1.0, alpha_max=np.nan),
+     "alpha_max = nan"),
+    (lambda: reut.Chain(lengths=[0.1] * 3, densities=None, stiffnesses=[0.5] * 3),
+     "densities = None"),
+    (lambda: rod_chain("4"), "is not an integer"),
+])
+def test_api_functions_refuse_bad_values(call, match):
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        call()
+
+
+def test_valid_edge_values_still_work():
+    assert pl.chart_data(RIG, c=0.01, P=[0.0, 2.0]).regime.shape == (2, 1)
+    assert rod_chain(np.int64(4)).links == 4
+    assert reut.critical_loads(RIG, "reut").first("stable", compressive=False) is None
