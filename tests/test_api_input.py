@@ -151,3 +151,15 @@ def test_valid_edge_values_still_work():
     assert pl.chart_data(RIG, c=0.01, P=[0.0, 2.0]).regime.shape == (2, 1)
     assert rod_chain(np.int64(4)).links == 4
     assert reut.critical_loads(RIG, "reut").first("stable", compressive=False) is None
+
+
+def test_one_load_or_format_by_name_is_not_its_letters(tmp_path):
+    # loci_data(loads="reut") read 'r', 'e', ...; save(formats="png") read 'p', 'n', 'g'
+    assert list(pl.loci_data(RIG, loads="reut", P=[1.0, 2.0], critical=False).eigenvalues) == \
+        ["reut"]
+    fig = pl.plot_loci(RIG, loads=("reut",))
+    assert pl.save(fig, tmp_path / "a", formats="png") == [tmp_path / "a.png"]
+    with pytest.raises(ParameterError, match=re.escape("formats = ()")):
+        pl.save(fig, tmp_path / "b", formats=())
+    with pytest.raises(ParameterError, match="P = nan"):
+        pl.loci_data(RIG, P=[np.nan, 1.0])

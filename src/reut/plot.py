@@ -220,15 +220,21 @@ def loci_data(column, loads=LOAD_NAMES, P=None, n=801, critical=True) -> LociDat
         Eigenvalues, regimes and critical loads.
     """
     from . import stability_map
+    from ._checks import real_array
+    from .column import MAGNITUDE
     from .linear import critical_loads
     from .loads import load_class
 
+    if isinstance(loads, str):  # one load by name, not its letters
+        loads = (loads,)
     if P is None:
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 100_000:
+            raise ParameterError(f"n = {n!r}; allowed: an integer from 2 to 100000 (loads)")
         lo, hi = default_load_range(column)
         P = np.linspace(lo, hi, int(n))
-    P = np.asarray(P, dtype=float)
-    if P.ndim != 1 or P.size < 2:
-        raise ParameterError("loads P must be a 1-D array of at least 2 values [N]")
+    P = real_array("P", P, "N", "any", (0.0, MAGNITUDE[1]))
+    if P.size < 2:
+        raise ParameterError(f"P = {_brief(P)}: allowed: a 1-D array of at least 2 loads [N]")
     eigs, regs, crit = {}, {}, {}
     for load in loads:
         name = load_class(load).name
@@ -385,8 +391,8 @@ def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) ->
         c = np.linspace(0.0, max(4.0 * c1, 0.05), int(n[1]))
     if P is None:
         P = np.linspace(0.0, 6.0 * unit, int(n[0]))
-    c = real_array("c", c, "N m s/rad", "nonnegative", MAGNITUDE)
-    P = real_array("P", P, "N", "any", MAGNITUDE)
+    c = real_array("c", c, "N m s/rad", "nonnegative", (0.0, MAGNITUDE[1]))
+    P = real_array("P", P, "N", "any", (0.0, MAGNITUDE[1]))
     if isinstance(column, Chain) and ratio is not None:
         raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio c1); a "
                              "chain keeps its own pattern of viscosities; allowed: no ratio")
@@ -1719,6 +1725,13 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
     from ._checks import real
     from ._io import check_output, write_atomic
 
+    if isinstance(formats, str):  # one format, not its letters
+        formats = (formats,)
+    formats = tuple(formats)
+    if not formats or not all(isinstance(f, str) for f in formats):
+        raise ParameterError(f"formats = {_brief(formats)}; allowed: one or more of 'png', "
+                             "'svg', 'pdf'")
+    formats = tuple(f.lower() for f in formats)
     path = Path(check_output(path, "figure output", probe=False))
     suffix = path.suffix.lower().lstrip(".")
     if suffix in _FIGURE_SUFFIXES and suffix not in formats:  # never x.jpg.png
