@@ -138,8 +138,8 @@ def test_ratio_is_refused_where_it_would_be_ignored():
     (lambda: reut.classify_outcome(np.linspace(0, 1, 100), np.zeros(100), np.zeros(100),
                                    np.zeros(100), "completed", 1.0, alpha_max=np.nan),
      "alpha_max = nan"),
-    (lambda: reut.Chain(lengths=[0.1] * 3, densities=None, stiffnesses=[0.5] * 3),
-     "densities = None"),
+    (lambda: reut.Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=None),
+     "stiffnesses = None"),  # read as zeros: "stiffnesses[1] = 0.0 is out of range"
     (lambda: rod_chain("4"), "is not an integer"),
 ])
 def test_api_functions_refuse_bad_values(call, match):
@@ -163,3 +163,20 @@ def test_one_load_or_format_by_name_is_not_its_letters(tmp_path):
         pl.save(fig, tmp_path / "b", formats=())
     with pytest.raises(ParameterError, match="P = nan"):
         pl.loci_data(RIG, P=[np.nan, 1.0])
+
+
+def test_what_the_review_found_refused_by_the_new_checks_still_works():
+    # valid inputs the first round of checks refused (a review of this change)
+    assert reut.Chain(lengths=[0.1] * 2, densities=None, stiffnesses=[0.5] * 2,
+                      joint_masses=[0.1, 0.1]).links == 2  # massless links, point masses
+    t, z = np.linspace(0, 100, 1000), np.zeros(1000)
+    assert reut.classify_outcome(t, 0.1 * np.exp(-t), z, z, "completed", 100.0,
+                                 alpha_max=np.inf).outcome == "decay"  # inf: no limit
+    assert pl.blade_loop_work(15.0, n=400.0).total == pytest.approx(15.0 * 0.05 * 0.3)
+    assert pl.loci_data(RIG, n=801.0, critical=False).P.size == 801
+    assert reut.FrictionReut(P0=15.0).coefficient(RIG, np.inf) == pytest.approx(0.71)  # mu_d
+    for loads in (Reut, Reut(1.0)):  # one load as a class or an instance
+        assert list(pl.loci_data(RIG, loads=loads, P=[1.0, 2.0],
+                                 critical=False).eigenvalues) == ["reut"]
+    with pytest.raises(ParameterError, match="for the two-link Column"):
+        pl.paradox_curve(RIG.to_chain(), "reut", [0.01], 5.0)  # ignored, as chart_data did

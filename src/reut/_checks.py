@@ -190,10 +190,11 @@ def real_array(what: str, value, unit: str, rule: str = "any",
     return arr
 
 
-def state_values(values, names) -> list:
-    """Each of ``values`` (scalars or arrays) as a float64 array, finite; ``names[i]`` and
-    its unit name the first bad one (``("alpha1 [rad]", ...)``) in a :class:`ParameterError`:
-    a NaN or a string among the rotations would give NaN forces, or a numpy error."""
+def state_values(values, names, infinite: bool = False) -> list:
+    """Each of ``values`` (scalars or arrays) as a float64 array, finite (``infinite``: NaN
+    refused, +-inf allowed); ``names[i]`` and its unit name the first bad one (``("alpha1
+    [rad]", ...)``) in a :class:`ParameterError`: a NaN or a string among the rotations would
+    give NaN forces, or a numpy error."""
     import numpy as np
 
     out = []
@@ -203,9 +204,11 @@ def state_values(values, names) -> list:
         if arr is None:
             raise ParameterError(f"{name} = {_brief(value)} is not a real number or an array "
                                  f"of them; allowed: finite numbers [{unit}")
-        if not np.all(np.isfinite(arr)):
-            raise ParameterError(f"{name} = {_brief(value)} is not finite; allowed: finite "
-                                 f"numbers [{unit}")
+        if np.any(np.isnan(arr)) or not (infinite or np.all(np.isfinite(arr))):
+            raise ParameterError(f"{name} = {_brief(value)} is not "
+                                 + ("a number" if infinite else "finite") + "; allowed: "
+                                 + ("numbers, +-inf included" if infinite else "finite numbers")
+                                 + f" [{unit}")
         out.append(arr)
     return out
 

@@ -214,7 +214,7 @@ class Chain:
         object.__setattr__(self, "lengths", lengths)
         for key in ("densities", "stiffnesses", "viscosities", "joint_masses"):
             value = getattr(self, key)
-            if value is None and key in ("densities", "stiffnesses"):  # required: no zeros
+            if value is None and key == "stiffnesses":  # every hinge needs one (> 0)
                 raise ParameterError(f"chain {key} = None; allowed: {n} values, one per link "
                                      f"[{CHAIN_KEYS[key][0]}]")
             if value is None:

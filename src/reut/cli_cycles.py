@@ -216,7 +216,7 @@ def _check_sweep(ds, source: str, structure, load) -> None:
     would be those of another problem, silently)."""
     import json
 
-    from .friction import RIG_PARAMETERS
+    from .friction import unused_parameters
     from .sweep import _describe_load, _describe_structure
 
     if "P0" not in ds.dims:
@@ -231,10 +231,11 @@ def _check_sweep(ds, source: str, structure, load) -> None:
     doc = json.loads(ds.attrs["reut_sweep"])
     mine = {"load": _describe_load(load, {"P0"}), "structure": _describe_structure(structure)}
     theirs = {"load": doc.get("load"), "structure": doc.get("structure")}
-    if load.name != "friction":  # the rig's friction does not enter an ideal load's runs
-        for d in (mine["structure"], theirs["structure"] or {}):
-            for k in RIG_PARAMETERS:
-                d.pop(k, None)
+    # what the runs do not use (the rig under an ideal load, mu_s under martins, ...) may differ
+    unused = unused_parameters(load.name, (getattr(load, "law", None),))
+    for d in (mine["structure"], theirs["structure"] or {}, mine["load"], theirs["load"] or {}):
+        for k in unused:
+            d.pop(k, None)
     diffs = []
     if (theirs["load"] or {}).get("type") != mine["load"]["type"]:  # the type says it all
         theirs["load"], mine["load"] = ({"type": (theirs["load"] or {}).get("type")},

@@ -85,9 +85,9 @@ def _shooting(structure, method, rtol, tol, max_iterations) -> None:
     if method is not None:
         get_integrator(method)
     r = _number("rtol", rtol, "-")
-    if not _MIN_RTOL <= r < 1e-3:
+    if not _MIN_RTOL <= r < 1.0:
         raise ParameterError(f"rtol = {r!r} is out of range; allowed: a finite number in "
-                             f"[{_MIN_RTOL:.3g}, 1e-3) [-] (the flows of the shooting method)")
+                             f"[{_MIN_RTOL:.3g}, 1) [-] (the flows of the shooting method)")
     _number("tol", tol, "rad, rad/s, s", "positive")
     if (isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer)
             or not 1 <= max_iterations <= 10_000):
@@ -509,9 +509,13 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
 
     Raises
     ------
+    ParameterError
+        On a bad argument: ``P``, ``state`` (2N finite numbers), ``period`` (> 0, at most 1000
+        slowest natural periods of the structure), ``rtol`` (in [2.2e-14, 1)), ``tol`` (> 0),
+        ``max_iterations`` (1 to 10000), ``method``.
     ConvergenceError
-        When Newton does not converge, the orbit collapses onto the equilibrium, or a flow
-        fails.
+        When Newton does not converge (or its matrix is singular), the orbit collapses onto
+        the equilibrium, or a flow fails.
     """
     from ._checks import real
     from .system import as_chain
@@ -583,6 +587,9 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
 
     Raises
     ------
+    ParameterError
+        If ``hopf`` is not a :class:`HopfPoint`, ``P`` not a finite number [N], or a keyword
+        not one of :func:`periodic_orbit`'s.
     ConvergenceError
         When there is no small cycle on that side of the Hopf point (the normal form's
         amplitude is not real there) or Newton fails.
@@ -689,7 +696,7 @@ class CycleBranch:
         Over the dimension ``point`` (the orbits): ``P`` [N], ``period`` [s], ``stable``,
         ``trivial_error`` [-], ``residual`` [rad, rad/s], ``contact_reach`` [-],
         ``amplitude_alpha1..N`` [rad], ``floquet_re``/``floquet_im`` (``point`` x
-        ``multiplier``) [-] and ``state`` (``point`` x ``state``, coordinate ``alpha1..N,
+        ``multiplier``) [-] and ``state`` (``point`` x ``component``, coordinate ``alpha1..N,
         omega1..N``) [rad, rad/s]; over ``bifurcation``: ``bifurcation_type``,
         ``bifurcation_P`` [N] and ``bifurcation_between`` (``bifurcation`` x ``side``, the two
         orbits' indices). The Hopf point (``hopf_*``, with units) and ``stop_reason`` are
@@ -780,6 +787,13 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     -------
     CycleBranch
         The orbits, the bifurcations between them and why the continuation stopped.
+
+    Raises
+    ------
+    ParameterError
+        On a bad argument (checked before any orbit is computed): ``start`` not an orbit of
+        this structure, ``to`` not finite, ``hopf``, ``step``, ``max_points``, ``rtol``,
+        ``tol``, ``past_blade`` or ``method`` out of range.
     """
     from .system import as_chain
 
@@ -797,9 +811,8 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: None, or one of "
                              "reut.cycles.hopf_points(structure, load)")
     to = _number("to", to, "N")
-    if step is not None and not (isinstance(step, int | float) and math.isfinite(step)
-                                 and step > 0):
-        raise ParameterError(f"step = {step!r}; allowed: a finite arclength step > 0 [N]")
+    if step is not None:
+        step = _number("step", step, "N", "positive")  # the first arclength step
     if (isinstance(max_points, bool) or not isinstance(max_points, int | np.integer)
             or max_points < 2):
         raise ParameterError(f"max_points = {max_points!r}; allowed: an integer >= 2")

@@ -372,7 +372,7 @@ class FrictionReut(AnyLoad):
         from ._checks import state_values
 
         r = self.rig(structure)
-        (x,) = state_values([x], ["x [-]"])
+        (x,) = state_values([x], ["x [-]"], infinite=True)  # +-inf: the limit mu_d
         return friction_coefficient(x, self.law, r["mu_s"], r["mu_d"], r["eps"])
 
     def normal_force(self, structure) -> float:

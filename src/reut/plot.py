@@ -223,13 +223,13 @@ def loci_data(column, loads=LOAD_NAMES, P=None, n=801, critical=True) -> LociDat
     from ._checks import real_array
     from .column import MAGNITUDE
     from .linear import critical_loads
-    from .loads import load_class
+    from .loads import AnyLoad, load_class
 
-    if isinstance(loads, str):  # one load by name, not its letters
-        loads = (loads,)
+    if isinstance(loads, str | AnyLoad) or (isinstance(loads, type)
+                                            and issubclass(loads, AnyLoad)):
+        loads = (loads,)  # one load (by name, class or instance), not its letters
     if P is None:
-        if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 100_000:
-            raise ParameterError(f"n = {n!r}; allowed: an integer from 2 to 100000 (loads)")
+        n = _count(n, 2, 100_000, "loads")
         lo, hi = default_load_range(column)
         P = np.linspace(lo, hi, int(n))
     P = real_array("P", P, "N", "any", (0.0, MAGNITUDE[1]))
@@ -381,11 +381,13 @@ def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) ->
     from .system import as_chain
 
     as_chain(column)  # a Column or a Chain, else a clear error
-    if (isinstance(n, str | bytes) or not hasattr(n, "__len__") or len(n) != 2
-            or not all(isinstance(k, int | np.integer) and not isinstance(k, bool)
-                       and 2 <= k <= MAX_CHART for k in n)):
+    try:
+        if isinstance(n, str | bytes) or len(n) != 2:
+            raise TypeError
+        n = tuple(_count(k, 2, MAX_CHART, "") for k in n)
+    except (TypeError, ParameterError):
         raise ParameterError(f"n = {n!r}; allowed: two integers (nP, nc), each from 2 to "
-                             f"{MAX_CHART}")
+                             f"{MAX_CHART}") from None
     c1, unit = _first_hinge(column)
     if c is None:
         c = np.linspace(0.0, max(4.0 * c1, 0.05), int(n[1]))
@@ -420,6 +422,10 @@ def paradox_curve(structure, load, c, ratio=None):
     from .chain import Chain
 
     if isinstance(structure, Chain):
+        if ratio is not None:
+            raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio "
+                                 "c1); a chain keeps its own pattern of viscosities; allowed: "
+                                 "no ratio")
         return ziegler_paradox(structure, load, c=c, damping=viscosity_pattern(structure))
     return ziegler_paradox(structure, load, c=c, ratio=ratio)
 
@@ -452,7 +458,13 @@ def paradox_overlay(structure, load, c, ratio=None):
 def viscosity_pattern(chain) -> np.ndarray:
     """Relative viscosities ``d_i = c_i / c_1`` of a chain's hinges [-]: its own when it is
     damped (and ``c_1 > 0``), else proportional to the stiffnesses (``d_i = k_i / k_1``, the
-    default of :func:`reut.ziegler_paradox`)."""
+    default of :func:`reut.ziegler_paradox`).
+
+    Raises
+    ------
+    ParameterError
+        If hinge 1 is undamped and another is damped (``c_i = c1 d_i`` cannot hold).
+    """
     v = np.asarray(chain.viscosities, dtype=float)
     if v[0] > 0:
         return v / v[0]
@@ -460,8 +472,7 @@ def viscosity_pattern(chain) -> np.ndarray:
         raise ParameterError(f"the chain's viscosities {[float(x) for x in v]} N m s/rad leave "
                              "hinge 1 undamped and damp others: the chart and the paradox "
                              "curve scale them as c_i = c1 d_i; allowed: a chain whose first "
-                             "hinge is damped, or an undamped one (the stiffnesses' pattern), "
-                             "or reut.ziegler_paradox with damping=")
+                             "hinge is damped, or an undamped one (the stiffnesses' pattern)")
     k = np.asarray(chain.stiffnesses, dtype=float)
     return k / k[0]
 
@@ -1063,12 +1074,18 @@ def _loop_numbers(items) -> list[float]:
     return [real(name, value, unit, "any", (0.0, 1e15)) for name, value, unit in items]
 
 
+def _count(n, lo: int, hi: int, what: str) -> int:
+    """``n`` as an int from ``lo`` to ``hi`` (a float of integral value too, as ``400.0``)."""
+    ok = (not isinstance(n, bool) and isinstance(n, int | np.integer | float | np.floating)
+          and math.isfinite(n) and float(n).is_integer() and lo <= n <= hi)
+    if not ok:
+        raise ParameterError(f"n = {n!r}; allowed: an integer from {lo} to {hi} ({what})")
+    return int(n)
+
+
 def _loop_count(n) -> int:
     """Points per movement of a loop: an integer from 2 to 100000."""
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or not 2 <= n <= 100_000:
-        raise ParameterError(f"n = {n!r}; allowed: an integer from 2 to 100000 (points per "
-                             "movement of the loop)")
-    return int(n)
+    return _count(n, 2, 100_000, "points per movement of the loop")
 
 
 def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:

@@ -296,7 +296,8 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     t_final : float
         Time where it stopped [s].
     alpha_max : float, optional
-        The angle limit of ``"angle_limit"`` [rad], for the messages.
+        The angle limit of ``"angle_limit"`` [rad], > 0 (inf: none): for the messages, and
+        the rotations of a ``"completed"`` run stay below it.
     steady_fraction : float, optional
         Length of the steady part (and of every window) as a fraction of the run, in
         [0.01, 0.5]. Default 0.25.
@@ -321,14 +322,20 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
     Raises
     ------
     ParameterError
-        If a setting is out of range (see :func:`classification_settings`).
+        If a setting is out of range (see :func:`classification_settings`), ``t_final`` is
+        negative, ``alpha_max`` not > 0, or a ``"completed"`` run's rotation reaches
+        ``alpha_max`` (such a run stops with ``"angle_limit"``).
     """
     fraction, tol, rest = classification_settings(steady_fraction, tolerance, rest_amplitude)
     if status not in ("completed", "off_blade", "angle_limit", *_FAILURES):
         raise ParameterError(f"status = {status!r} is not a status of the integrators; allowed: "
                              f"completed, off_blade, angle_limit, {', '.join(_FAILURES)}")
     t_final = real("t_final", t_final, "s", "nonnegative")
-    alpha_max = real("alpha_max", alpha_max, "rad", "positive")
+    if not (isinstance(alpha_max, int | float | np.floating | np.integer)
+            and not isinstance(alpha_max, bool) and alpha_max > 0):  # inf: no limit
+        raise ParameterError(f"alpha_max = {alpha_max!r}; allowed: a number > 0, or inf (no "
+                             "limit) [rad]")
+    alpha_max = float(alpha_max)
     if natural_period is not None:
         natural_period = real("natural_period", natural_period, "s", "positive")
     if status != "completed":
