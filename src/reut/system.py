@@ -63,8 +63,8 @@ def derived(chain, name: str, compute):
 def _check_load(load) -> None:
     from .loads import AnyLoad
 
-    # an instance of a concrete load (a base class has no kernel code: Load(3.0) ran as the
-    # Reut load's code 3 in a list of codes, silently)
+    # an instance of a concrete load: a base class has no kernel code (-1), and Load(3.0)
+    # ran as the Reut load, silently
     if isinstance(load, AnyLoad) and not isinstance(load, type) and load.code >= 0:
         return
     raise ParameterError(
