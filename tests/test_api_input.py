@@ -180,3 +180,15 @@ def test_what_the_review_found_refused_by_the_new_checks_still_works():
                                  critical=False).eigenvalues) == ["reut"]
     with pytest.raises(ParameterError, match="for the two-link Column"):
         pl.paradox_curve(RIG.to_chain(), "reut", [0.01], 5.0)  # ignored, as chart_data did
+
+
+def test_a_sweep_states_the_tolerances_as_simulate_does():
+    # the sweep said "rtol > 0", then refused 1e-20 later at its first point, in other words
+    from reut import sweep
+
+    for kw, match in ((dict(rtol=1e-20), "rtol = 1e-20 is out of range; allowed: a finite "
+                                         "number in [2.22e-14, 1)"),
+                      (dict(atol=1e-200), "atol = 1e-200 is out of range")):
+        with pytest.raises(ParameterError, match=re.escape(match)):
+            sweep(RIG, Reut(1.0), (0.01, 0.0), grid={"P0": [5.0, 6.0]}, t_end=0.3, workers=1,
+                  progress=False, **kw)

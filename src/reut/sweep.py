@@ -1373,8 +1373,12 @@ def _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
     from .results import classification_settings
 
     t_end = real("t_end", t_end, "s", "positive", (1e-15, 1e15))
-    rtol = real("rtol", rtol, "-", "positive")
-    atol = real("atol", atol, "rad, rad/s", "positive")
+    from .results import _bounded
+    from .simulate import _MIN_RTOL
+
+    rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
+                    lambda x: _MIN_RTOL <= x < 1.0)  # as reut.simulate says it
+    atol = real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))
     if method is not None:
         method = method_name(get_integrator(method))
     max_step = real("max_step", max_step, "s", "positive") if max_step != math.inf else None
