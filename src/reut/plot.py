@@ -345,6 +345,16 @@ class ChartData:
     column: Any
 
 
+def _no_ratio_for_a_chain(structure, ratio) -> None:
+    """Refuse ``ratio`` for a chain, which keeps its own pattern (:func:`viscosity_pattern`):
+    it would be ignored."""
+    from .chain import Chain
+
+    if isinstance(structure, Chain) and ratio is not None:
+        raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio c1); a "
+                             "chain keeps its own pattern of viscosities; allowed: no ratio")
+
+
 #: Largest number of loads or viscosities of a chart (:func:`chart_data`'s ``n``).
 MAX_CHART = 4096
 
@@ -395,9 +405,7 @@ def chart_data(column, load="reut", c=None, P=None, ratio=None, n=(401, 301)) ->
         P = np.linspace(0.0, 6.0 * unit, int(n[0]))
     c = real_array("c", c, "N m s/rad", "nonnegative", (0.0, MAGNITUDE[1]))
     P = real_array("P", P, "N", "any", (0.0, MAGNITUDE[1]))
-    if isinstance(column, Chain) and ratio is not None:
-        raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio c1); a "
-                             "chain keeps its own pattern of viscosities; allowed: no ratio")
+    _no_ratio_for_a_chain(column, ratio)
     if isinstance(column, Chain):  # the chain's own pattern of viscosities, scaled by c1
         from .linear_chain import chain_regimes
 
@@ -422,10 +430,7 @@ def paradox_curve(structure, load, c, ratio=None):
     from .chain import Chain
 
     if isinstance(structure, Chain):
-        if ratio is not None:
-            raise ParameterError(f"ratio = {ratio!r} is for the two-link Column (c2 = ratio "
-                                 "c1); a chain keeps its own pattern of viscosities; allowed: "
-                                 "no ratio")
+        _no_ratio_for_a_chain(structure, ratio)
         return ziegler_paradox(structure, load, c=c, damping=viscosity_pattern(structure))
     return ziegler_paradox(structure, load, c=c, ratio=ratio)
 
