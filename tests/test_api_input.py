@@ -141,6 +141,12 @@ def test_ratio_is_refused_where_it_would_be_ignored():
     (lambda: reut.Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=None),
      "stiffnesses = None"),  # read as zeros: "stiffnesses[1] = 0.0 is out of range"
     (lambda: rod_chain("4"), "is not an integer"),
+    (lambda: Column.from_dict(None), "values = None is not a mapping"),
+    (lambda: Column.from_dict({"k1": 0.5}, base="bigoni2020"), "base = 'bigoni2020' is not"),
+    (lambda: reut.Chain.from_column(None), "column = None is not a Column"),
+    (lambda: pl.plot_thresholds(checks=[]), "checks = []"),
+    (lambda: pl.save(None, "a.png"), "fig = None is not a matplotlib Figure"),
+    (lambda: pl.figure_data(None), "fig = None is not a matplotlib Figure"),
 ])
 def test_api_functions_refuse_bad_values(call, match):
     with pytest.raises(ParameterError, match=re.escape(match)):

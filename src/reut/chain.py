@@ -293,6 +293,11 @@ class Chain:
     @classmethod
     def from_column(cls, column) -> Chain:
         """The two-link chain of a :class:`~reut.column.Column` (same physics, same numbers)."""
+        from .column import Column
+
+        if not isinstance(column, Column):
+            raise ParameterError(f"column = {column!r} is not a Column; allowed: e.g. "
+                                 "Column.preset('bigoni2020')")
         return cls(lengths=(column.l1, column.l2), densities=(column.rho1, column.rho2),
                    stiffnesses=(column.k1, column.k2), viscosities=(column.c1, column.c2),
                    joint_masses=(column.m_hinge, column.m_tip), blade_length=column.l3,

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -186,6 +187,12 @@ class Column:
         ParameterError
             On an unknown name, a missing required parameter or a value out of range.
         """
+        if not isinstance(values, Mapping) or not all(isinstance(k, str) for k in values):
+            raise ParameterError(f"values = {_brief(values)} is not a mapping of parameter "
+                                 f"names to values; allowed: e.g. {{'k1': 0.531}} [SI]")
+        if base is not None and not isinstance(base, Column):
+            raise ParameterError(f"base = {_brief(base)} is not a Column; allowed: None, or "
+                                 "e.g. Column.preset('bigoni2020')")
         unknown = sorted(set(values) - set(PARAMETERS))
         if unknown:
             raise ParameterError(

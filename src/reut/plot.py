@@ -677,6 +677,10 @@ def plot_thresholds(checks=None, column=None):
 
     if checks is None:
         checks = check_measurements(column)
+    checks = list(checks) if isinstance(checks, list | tuple) else checks
+    if not isinstance(checks, list) or not checks:
+        raise ParameterError(f"checks = {_brief(checks)}; allowed: a non-empty sequence of "
+                             "IntervalCheck (reut.experiment.check_measurements)")
     fig, axes = _new_figure(1, 1, figsize=(6.6, 2.8))
     ax = axes[0, 0]
     colors = {"flutter": "#e07b00", "divergence": "#2a6fbb"}
@@ -1642,9 +1646,13 @@ def figure_data(fig) -> str:
     """
     from matplotlib.collections import PathCollection, QuadMesh
     from matplotlib.container import BarContainer
+    from matplotlib.figure import Figure
     from matplotlib.image import AxesImage
     from matplotlib.lines import Line2D
 
+    if not isinstance(fig, Figure):
+        raise ParameterError(f"fig = {_brief(fig)} is not a matplotlib Figure; allowed: a "
+                             "figure of reut.plot")
     head, rows = [], []
 
     def num(v) -> str:
@@ -1744,9 +1752,14 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
         If the folder does not exist or cannot be written, a format is unknown, the name ends
         in another figure format's suffix (``.jpg``, ...), or ``dpi`` is not 10 to 2000.
     """
+    from matplotlib.figure import Figure
+
     from ._checks import real
     from ._io import check_output, write_atomic
 
+    if not isinstance(fig, Figure):
+        raise ParameterError(f"fig = {_brief(fig)} is not a matplotlib Figure; allowed: a "
+                             "figure of reut.plot")
     if isinstance(formats, str):  # one format, not its letters
         formats = (formats,)
     formats = tuple(formats)
