@@ -198,3 +198,10 @@ def test_a_sweep_states_the_tolerances_as_simulate_does():
         with pytest.raises(ParameterError, match=re.escape(match)):
             sweep(RIG, Reut(1.0), (0.01, 0.0), grid={"P0": [5.0, 6.0]}, t_end=0.3, workers=1,
                   progress=False, **kw)
+
+
+def test_plot_paradox_refuses_settings_it_would_ignore():
+    cv = reut.ziegler_paradox(RIG, "reut", c=[0.01, 0.02])
+    with pytest.raises(ParameterError, match="not for a given curve"):
+        pl.plot_paradox(curve=cv, column=RIG, c=[5.0])  # c was ignored, silently
+    assert type(pl.plot_paradox(curve=cv, column=RIG)).__name__ == "Figure"

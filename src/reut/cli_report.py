@@ -484,7 +484,7 @@ def run_plot(args: argparse.Namespace) -> int:
         curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 201)[1:],
                                    args.ratio)
         name = getattr(column, "preset_name", None) or ("chain" if args.chain else "column")
-        fig = plot.plot_paradox([(curve, name)], column=column, ratio=args.ratio)
+        fig = plot.plot_paradox([(curve, name)], column=column)  # the curve has its ratio
     elif kind == "thresholds":
         fig = plot.plot_thresholds(column=column)
     elif kind == "loop":

@@ -613,6 +613,9 @@ def plot_paradox(curve=None, column=None, c=None, ratio=None, label=None):
     matplotlib.figure.Figure
     """
 
+    if curve is not None and (c is not None or ratio is not None):  # they would be ignored
+        raise ParameterError("plot_paradox: c and ratio are for a curve computed here, not "
+                             "for a given curve; allowed: curve, or column with c and ratio")
     if curve is None:
         if column is None:
             raise ParameterError("plot_paradox needs a column or a computed curve")
