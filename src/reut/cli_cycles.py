@@ -217,7 +217,7 @@ def _check_sweep(ds, source: str, structure, load) -> None:
     import json
 
     from .friction import unused_parameters
-    from .sweep import _describe_load, _describe_structure
+    from .sweep import _describe_load, _describe_structure, _differences
 
     if "P0" not in ds.dims:
         raise ParameterError(f"--sweep {source!r} has no P0 axis (its axes: "
@@ -236,18 +236,11 @@ def _check_sweep(ds, source: str, structure, load) -> None:
     for d in (mine["structure"], theirs["structure"] or {}, mine["load"], theirs["load"] or {}):
         for k in unused:
             d.pop(k, None)
-    diffs = []
     if (theirs["load"] or {}).get("type") != mine["load"]["type"]:  # the type says it all
         theirs["load"], mine["load"] = ({"type": (theirs["load"] or {}).get("type")},
                                         {"type": mine["load"]["type"]})
-    for part in ("load", "structure"):
-        a, b = theirs[part] or {}, mine[part]
-        for k in sorted(set(a) | set(b)):
-            if a.get(k) != b.get(k):
-                diffs.append(f"{part}.{k}: {json.dumps(a.get(k))} in the sweep, "
-                             f"{json.dumps(b.get(k))} here")
+    diffs = _differences(theirs, mine, where="in the sweep")
     if diffs:
-        raise ParameterError(f"--sweep {source!r} is of another problem than this branch ("
-                             + "; ".join(diffs[:4]) + ("; ..." if len(diffs) > 4 else "")
-                             + "); allowed: a sweep over P0 of the same load and structure "
-                             "(the same --load, --preset/--config/--chain and --set)")
+        raise ParameterError(f"--sweep {source!r} is of another problem than this branch "
+                             f"({diffs}); allowed: a sweep over P0 of the same load and "
+                             "structure (the same --load, --preset/--config/--chain and --set)")

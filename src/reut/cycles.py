@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import worded
+from ._checks import real, worded
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["HopfPoint", "PeriodicOrbit", "CycleBranch", "hopf_points", "first_lyapunov",
@@ -66,14 +66,6 @@ def _as_load(load):
     return load_class(load)(1.0)
 
 
-def _number(name: str, value, unit: str, kind: str = "any") -> float:
-    """``value`` as a finite float (``kind`` "positive" for > 0), else a ParameterError naming
-    ``name``."""
-    from ._checks import real
-
-    return real(name, value, unit, kind)
-
-
 def _shooting(structure, method, rtol, tol, max_iterations) -> None:
     """Refuse bad settings of the shooting method up front: a continuation would otherwise
     take them for orbits that do not converge (a ParameterError, not a ConvergenceError)."""
@@ -84,11 +76,11 @@ def _shooting(structure, method, rtol, tol, max_iterations) -> None:
     as_chain(structure)
     if method is not None:
         get_integrator(method)
-    r = _number("rtol", rtol, "-")
+    r = real("rtol", rtol, "-")
     if not _MIN_RTOL <= r < 1.0:
         raise ParameterError(f"rtol = {r!r} is out of range; allowed: a finite number in "
                              f"[{_MIN_RTOL:.3g}, 1) [-] (the flows of the shooting method)")
-    _number("tol", tol, "rad, rad/s, s", "positive")
+    real("tol", tol, "rad, rad/s, s", "positive")
     if (isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer)
             or not 1 <= max_iterations <= 10_000):
         raise ParameterError(f"max_iterations = {max_iterations!r}; allowed: an integer from 1 "
@@ -168,7 +160,7 @@ class HopfPoint:
     def predicted_amplitudes(self, P: float) -> tuple[float, ...] | None:
         """The normal form's amplitudes of ``alpha_1..alpha_N`` [rad] at the load ``P`` [N],
         None on the side where no small cycle exists (or at a degenerate point)."""
-        d = _number("P", P, "N") - self.P
+        d = real("P", P, "N") - self.P
         if self.criticality == "degenerate" or any(s * d < 0 for s in self.amplitude_slopes):
             return None
         return tuple(math.sqrt(s * d) for s in self.amplitude_slopes)
@@ -517,12 +509,11 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
         When Newton does not converge (or its matrix is singular), the orbit collapses onto
         the equilibrium, or a flow fails.
     """
-    from ._checks import real
     from .system import as_chain
 
     load = _as_load(load)
     _shooting(structure, method, rtol, tol, max_iterations)
-    P = _number("P", P, "N")
+    P = real("P", P, "N")
     m = 2 * as_chain(structure).links
     try:
         x0 = np.asarray(state, dtype=float).ravel().copy()
@@ -534,8 +525,9 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
                              f"omega_1..omega_{m // 2}) [rad, rad/s]")
     T = real("period", period, "s", "positive")
     from .results import natural_period
+    from .system import derived
 
-    slowest = natural_period(as_chain(structure))
+    slowest = derived(as_chain(structure), "natural_period", natural_period)  # once a chain
     longest = 1000.0 * slowest if slowest is not None else 1e4
     if T > longest:  # a flow over it would run for ever (a guess, not a cycle of the model)
         raise ParameterError(f"period = {T:g} s is out of range; allowed: a guess up to "
@@ -598,7 +590,7 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
         raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: one of "
                              "reut.cycles.hopf_points(structure, load)")
     _periodic_keywords(kw)
-    P = _number("P", P, "N")
+    P = real("P", P, "N")
     amps = hopf.predicted_amplitudes(P)
     if amps is None:
         raise ConvergenceError(f"no small cycle at P = {P:.6g} N on this side of the "
@@ -634,7 +626,7 @@ def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0
     from .simulate import simulate
 
     _periodic_keywords(kw)
-    P = _number("P", P, "N")
+    P = real("P", P, "N")
     tr = simulate(structure, _load_at(_as_load(load), P), alpha0, t_end=t_end)
     if tr.outcome != "limit_cycle":
         raise ParameterError(f"the simulation at P = {P:.6g} N ends in {tr.outcome}, not on "
@@ -810,9 +802,9 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     if hopf is not None and not isinstance(hopf, HopfPoint):
         raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: None, or one of "
                              "reut.cycles.hopf_points(structure, load)")
-    to = _number("to", to, "N")
+    to = real("to", to, "N")
     if step is not None:
-        step = _number("step", step, "N", "positive")  # the first arclength step
+        step = real("step", step, "N", "positive")  # the first arclength step
     if (isinstance(max_points, bool) or not isinstance(max_points, int | np.integer)
             or max_points < 2):
         raise ParameterError(f"max_points = {max_points!r}; allowed: an integer >= 2")

@@ -592,9 +592,10 @@ class SweepSpec:
         return json.dumps(doc, sort_keys=True, allow_nan=False)
 
 
-def _differences(theirs: dict, mine: dict, most: int = 4) -> str:
+def _differences(theirs: dict, mine: dict, most: int = 4, where: str = "in the store") -> str:
     """Where two sweeps' definitions (:meth:`SweepSpec.canonical`) differ, with the values:
-    ``settings.t_end: 1 in the store, 0.5 here``, the axes' values by name."""
+    ``settings.t_end: 1 in the store, 0.5 here`` (``where`` names the other side), the axes'
+    values by name."""
     out = []
 
     def walk(a, b, path):
@@ -605,7 +606,7 @@ def _differences(theirs: dict, mine: dict, most: int = 4) -> str:
             if path == "axes_sha256":
                 out.append("the axes' values")
             else:
-                out.append(f"{path}: {json.dumps(a)} in the store, {json.dumps(b)} here")
+                out.append(f"{path}: {json.dumps(a)} {where}, {json.dumps(b)} here")
 
     walk(theirs, mine, "")
     return "; ".join(out[:most]) + ("; ..." if len(out) > most else "")
