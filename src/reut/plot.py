@@ -680,8 +680,7 @@ def plot_thresholds(checks=None, column=None):
 
     if checks is None:
         checks = check_measurements(column)
-    checks = list(checks) if isinstance(checks, list | tuple) else checks
-    if not isinstance(checks, list) or not checks:
+    if not isinstance(checks, list | tuple) or not checks:
         raise ParameterError(f"checks = {_brief(checks)}; allowed: a non-empty sequence of "
                              "IntervalCheck (reut.experiment.check_measurements)")
     fig, axes = _new_figure(1, 1, figsize=(6.6, 2.8))
@@ -1095,11 +1094,6 @@ def _count(n, lo: int, hi: int, what: str) -> int:
     return int(n)
 
 
-def _loop_count(n) -> int:
-    """Points per movement of a loop: an integer from 2 to 100000."""
-    return _count(n, 2, 100_000, "points per movement of the loop")
-
-
 def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
     """Work of the force on a free rigid blade over the four movements of Fig. 2.
 
@@ -1135,7 +1129,7 @@ def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
     if load not in ("reut", "dead"):
         raise ParameterError(f"blade loop load {load!r}; allowed: reut, dead")
     P, d, dtheta = _loop_numbers((("P", P, "N"), ("d", d, "m"), ("dtheta", dtheta, "rad")))
-    n = _loop_count(n)
+    n = _count(n, 2, 100_000, "points per movement of the loop")
     u = np.linspace(0.0, 1.0, n)
     y = np.concatenate([-d * u, -d * np.ones_like(u), -d * (1 - u), np.zeros_like(u)])
     th = np.concatenate([np.zeros_like(u), dtheta * u, dtheta * np.ones_like(u),
@@ -1189,7 +1183,7 @@ def column_loop_work(column, P=15.0, a1=0.2, a2=0.3, load="reut", n=400) -> Loop
 
     cls = load_class(load)
     P, a1, a2 = _loop_numbers((("P", P, "N"), ("a1", a1, "rad"), ("a2", a2, "rad")))
-    n = _loop_count(n)
+    n = _count(n, 2, 100_000, "points per movement of the loop")
     u = np.linspace(0.0, 1.0, n)
     A1 = np.concatenate([0 * u, a1 * u, a1 * np.ones_like(u), a1 * (1 - u)])
     A2 = np.concatenate([a2 * u, a2 * np.ones_like(u), a2 * (1 - u), 0 * u])
@@ -1628,6 +1622,15 @@ def plot_contact(runs, column, title=None):
     return fig
 
 
+def _check_figure(fig) -> None:
+    """Refuse what is not a matplotlib Figure (the figures of this module are)."""
+    from matplotlib.figure import Figure
+
+    if not isinstance(fig, Figure):
+        raise ParameterError(f"fig = {_brief(fig)} is not a matplotlib Figure; allowed: a "
+                             "figure of reut.plot")
+
+
 def figure_data(fig) -> str:
     """The data a figure draws, as CSV text: its lines, markers, meshes and images.
 
@@ -1649,13 +1652,10 @@ def figure_data(fig) -> str:
     """
     from matplotlib.collections import PathCollection, QuadMesh
     from matplotlib.container import BarContainer
-    from matplotlib.figure import Figure
     from matplotlib.image import AxesImage
     from matplotlib.lines import Line2D
 
-    if not isinstance(fig, Figure):
-        raise ParameterError(f"fig = {_brief(fig)} is not a matplotlib Figure; allowed: a "
-                             "figure of reut.plot")
+    _check_figure(fig)
     head, rows = [], []
 
     def num(v) -> str:
@@ -1755,14 +1755,10 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
         If the folder does not exist or cannot be written, a format is unknown, the name ends
         in another figure format's suffix (``.jpg``, ...), or ``dpi`` is not 10 to 2000.
     """
-    from matplotlib.figure import Figure
-
     from ._checks import real
     from ._io import check_output, write_atomic
 
-    if not isinstance(fig, Figure):
-        raise ParameterError(f"fig = {_brief(fig)} is not a matplotlib Figure; allowed: a "
-                             "figure of reut.plot")
+    _check_figure(fig)
     if isinstance(formats, str):  # one format, not its letters
         formats = (formats,)
     formats = tuple(formats)
