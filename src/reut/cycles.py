@@ -70,16 +70,13 @@ def _shooting(structure, method, rtol, tol, max_iterations) -> None:
     """Refuse bad settings of the shooting method up front: a continuation would otherwise
     take them for orbits that do not converge (a ParameterError, not a ConvergenceError)."""
     from .integrate import get_integrator
-    from .simulate import _MIN_RTOL
+    from .simulate import checked_rtol
     from .system import as_chain
 
     as_chain(structure)
     if method is not None:
         get_integrator(method)
-    r = real("rtol", rtol, "-")
-    if not _MIN_RTOL <= r < 1.0:
-        raise ParameterError(f"rtol = {r!r} is out of range; allowed: a finite number in "
-                             f"[{_MIN_RTOL:.3g}, 1) [-] (the flows of the shooting method)")
+    checked_rtol(rtol)
     real("tol", tol, "rad, rad/s, s", "positive")
     if (isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer)
             or not 1 <= max_iterations <= 10_000):

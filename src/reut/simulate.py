@@ -66,6 +66,13 @@ def _values(name: str, value, unit: str, n: int) -> tuple[float, ...]:
     return tuple(arr)
 
 
+def checked_rtol(rtol) -> float:
+    """``rtol`` as a float in ``[100 eps, 1)`` [-], the one rule of every integration (a
+    simulation, a sweep's runs, the shooting's flows), else a ParameterError."""
+    return _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
+                    lambda x: _MIN_RTOL <= x < 1.0)
+
+
 def _max_step(value) -> float:
     """``max_step``: a finite number > 0 [s], or ``inf`` (no limit, the default)."""
     if isinstance(value, numbers.Real) and not isinstance(value, bool) and value == math.inf:
@@ -329,8 +336,7 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
     t_end = real("t_end", t_end, "s", "positive", (1e-15, 1e15))
     if not isinstance(strict, bool | np.bool_):
         raise ParameterError(f"strict = {strict!r} is not a bool; allowed: True or False")
-    rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
-                    lambda x: _MIN_RTOL <= x < 1.0)
+    rtol = checked_rtol(rtol)
     # below 1e-100 the error norm's scale (atol + |y| rtol) squared underflows for states at
     # rest and the Rosenbrock norm overflows: no tolerance that fine means anything here
     atol = real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))

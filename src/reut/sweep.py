@@ -1374,11 +1374,9 @@ def _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
     from .results import classification_settings
 
     t_end = real("t_end", t_end, "s", "positive", (1e-15, 1e15))
-    from .results import _bounded
-    from .simulate import _MIN_RTOL
+    from .simulate import checked_rtol
 
-    rtol = _bounded("rtol", rtol, "-", f"[{_MIN_RTOL:.3g}, 1) (100 machine epsilons or more)",
-                    lambda x: _MIN_RTOL <= x < 1.0)  # as reut.simulate says it
+    rtol = checked_rtol(rtol)  # as reut.simulate says it
     atol = real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))
     if method is not None:
         method = method_name(get_integrator(method))
