@@ -3,6 +3,7 @@ ParameterError naming the input, never a hang, a raw traceback or a silent wrong
 
 from __future__ import annotations
 
+import importlib
 import re
 import subprocess
 import sys
@@ -12,8 +13,15 @@ import numpy as np
 import pytest
 
 import reut
+import reut.animate
+import reut.coverage
 import reut.cycles as cy
+import reut.dynamics
+import reut.explore
+import reut.identify
+import reut.linear_chain
 import reut.plot as pl
+import reut.report
 from reut import Column, ParameterError, Reut
 from reut.continuum import rod_chain
 
@@ -205,3 +213,85 @@ def test_plot_paradox_refuses_settings_it_would_ignore():
     with pytest.raises(ParameterError, match="not for a given curve"):
         pl.plot_paradox(curve=cv, column=RIG, c=[5.0])  # c was ignored, silently
     assert type(pl.plot_paradox(curve=cv, column=RIG)).__name__ == "Figure"
+
+
+SIM = importlib.import_module("reut.simulate")
+
+
+def _trajectory():
+    return reut.simulate(RIG, reut.FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.5)
+
+
+@pytest.mark.parametrize("call,match", [
+    # a structure, a trajectory or a result object that is not one (an AttributeError before)
+    (lambda: pl.default_load_range(None), "column = None is not a Column or a Chain"),
+    (lambda: pl.loci_data("x"), "column = 'x' is not a Column or a Chain"),
+    (lambda: pl.plot_loci(RIG, loads=()), "loads = ()"),
+    (lambda: pl.plot_loci(RIG, loads=None), "loads = None"),
+    (lambda: pl.plot_loci(data=1.0), "data = 1.0 is not a LociData"),
+    (lambda: pl.plot_chart(data=()), "data = () is not a ChartData"),
+    (lambda: pl.plot_chart(RIG, paradox="x"), "paradox = 'x' is not a ParadoxCurve"),
+    (lambda: pl.plot_paradox(curve="x"), "curve = 'x'"),
+    (lambda: pl.plot_paradox(column=RIG, c="x"), "c = 'x'"),
+    (lambda: pl.plot_paradox(column=RIG, c=True), "c = True"),  # read as 1 N m s/rad
+    (lambda: pl.viscosity_pattern(None), "chain = None"),
+    (lambda: pl.plot_history(None), "traj = None is not a Trajectory (it has no t"),
+    (lambda: pl.plot_history(_trajectory(), t_max="a"), "t_max = 'a'"),
+    (lambda: pl.plot_history(_trajectory(), t_max=-1.0), "t_max = -1.0"),  # an empty plot
+    (lambda: pl.plot_friction(_trajectory(), t_max=()), "t_max = ()"),
+    (lambda: pl.plot_phase(_trajectory(), steady_from="a"), "steady_from = 'a'"),
+    (lambda: pl.plot_snapshots(RIG, _trajectory(), track_from="a"), "track_from = 'a'"),
+    (lambda: pl.snapshot_times(_trajectory(), n=None), "n = None"),
+    (lambda: pl.plot_contact([(1.0, "a")], RIG), "a run of runs = 1.0"),
+    (lambda: pl.plot_contact("x", RIG), "runs = 'x'"),
+    (lambda: pl.plot_cycles(None), "branch = None is not a CycleBranch"),
+    (lambda: pl.plot_loop_work(blade=()), "blade = ()"),
+    (lambda: pl.plot_loop_work(column_loops="x"), "column_loops = 'x'"),
+    (lambda: reut.animate.frame_times(None), "traj = None is not a Trajectory (it has no t"),
+    (lambda: reut.animate.render_frames(RIG, _trajectory(), None), "times = None"),
+    (lambda: reut.characteristic_polynomial(RIG, "reut").roots(np.zeros((2, 2))),
+     "is not one load"),
+    (lambda: Reut.matrix_entries("a", 1.0), "l1 = 'a' is not a length"),
+    (lambda: Reut.matrix_entries(0.5, -1.0), "l2 = -1.0 is not a length"),
+    (lambda: reut.identify.stiffness_from_buckling(None, 10.0), "column = None is not a Column"),
+    (lambda: reut.Measurement("buckling", 1.0, "1.0"), "measurement kind = 'buckling'"),
+    (lambda: reut.Measurement("flutter", "x", "1.0"), "threshold P = 'x'"),
+    (lambda: reut.Measurement("flutter", 6.27, 6.27), "text = 6.27 is not a decimal number"),
+    (lambda: reut.Measurement("flutter", 6.27, "7.1"), "does not round P = 6.27 N"),
+    (lambda: reut.linear.default_range(None), "column = None is not a Column or a Chain"),
+    (lambda: reut.linear_chain.chain_matrices(None, "reut"), "chain = None"),
+    (lambda: reut.linear_chain.chain_critical_loads(RIG.to_chain(), "reut", None),
+     "load range = None"),
+    (lambda: reut.linear_chain.chain_regimes(RIG.to_chain(), "reut", np.nan), "load P = nan"),
+    (lambda: reut.linear_chain.chain_routh_hurwitz(RIG.to_chain(), "reut", ()), "load P = ()"),
+    (lambda: reut.paradox.column_ratio(None), "structure = None"),
+    (lambda: reut.results.csv_columns(None), "n = None"),
+    (lambda: reut.chain.hinge_matrix(None), "values = None"),
+    (lambda: reut.report.unstable_mode(RIG, "x"), "P = 'x'"),
+    (lambda: reut.report.start_text(None), "alpha0 = None"),
+    (lambda: reut.report.run_simulations(RIG, cases="x"), "cases = 'x'"),
+    (lambda: reut.report.simulation_numbers(None), "trajectories = None"),
+    (lambda: reut.report.linear_numbers("x"), "column = 'x' is not a Column"),
+    (lambda: reut.report.linear_numbers(RIG, checks=[1.0]), "checks = [1.0]"),
+    (lambda: reut.coverage.cite(None), "no label None"),
+    (lambda: reut.coverage.verdict("x"), "entries = 'x'"),
+    (lambda: SIM.default_grid("x"), "t_end = 'x'"),
+    (lambda: SIM.default_method(None), "None"),
+    (lambda: reut.dynamics.rhs_from_params(()), "params = () is not a parameter vector"),
+    (lambda: reut.explore.regime_at(RIG, "reut", "x"), "P = 'x'"),
+    (lambda: reut.explore.equal_chain(RIG, "x"), "links = 'x'"),
+    (lambda: reut.explore.linear_views(RIG, "reut", None), "P = None"),
+])
+def test_more_api_functions_refuse_bad_values(call, match):
+    # found by calling every public function of the modules with None, 'x', -1, nan, () or
+    # True for one argument at a time: each was an AttributeError, TypeError or IndexError
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        call()
+
+
+def test_a_label_and_valid_measurements_still_work():
+    assert reut.coverage.cite("catzone") == "Eq. (33)"
+    assert reut.Measurement("flutter", 6.27, "6.3").P == 6.27  # a rounded print
+    assert reut.Measurement("flutter", 6, "6").P == 6.0
+    np.testing.assert_allclose(pl.viscosity_pattern(RIG.replace(c2=0.024)), [1.0, 2.0])
+    assert Reut.matrix_entries(np.array([0.1, 0.2]), 0.3)[0][0].shape == (2,)

@@ -47,8 +47,8 @@ def test_csv_output_with_units(tmp_path, capsys):
     assert "outcome:" in text and str(out) in text
     rows = list(csv.reader(out.open()))
     assert rows[0] == ["t [s]", "alpha1 [rad]", "alpha2 [rad]", "omega1 [rad/s]",
-                       "omega2 [rad/s]", "P [N]", "v_rel [m/s]", "slip", "c [m]",
-                       "head_x [m]", "head_y [m]", "power [W]", "mode"]
+                       "omega2 [rad/s]", "P [N]", "v_rel [m/s]", "slip [-]", "c [m]",
+                       "head_x [m]", "head_y [m]", "power [W]", "mode [-]"]
     t = [float(r[0]) for r in rows[1:]]
     assert t == pytest.approx(list(default_grid(1.0)), abs=1e-12)  # spacing min(1 ms, T/2000)
     assert [p.name for p in tmp_path.iterdir()] == ["run.csv"]

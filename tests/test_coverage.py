@@ -11,6 +11,7 @@ from types import SimpleNamespace
 import pytest
 
 from reut import coverage as cov
+from reut.errors import ParameterError
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -24,7 +25,7 @@ def test_numbering_is_the_compiled_numbering():
     assert cov.cite("lo_chiamavano_reut") == "Fig. 2" and cov.cite("fig_schema") == "Fig. 13"
     figures = sorted(int(v.split()[1]) for v in n.values() if v.startswith("Fig."))
     assert figures == list(range(1, 14))
-    with pytest.raises(KeyError, match="no label 'nope'"):
+    with pytest.raises(ParameterError, match="no label 'nope'"):
         cov.cite("nope")
 
 

@@ -118,7 +118,7 @@ def test_a_chain_of_equal_links_is_the_chain_analysis():
     two = reut.critical_loads(reut.explore.equal_chain(rig, 2), "reut")
     assert two.first("flutter") == pytest.approx(reut.critical_loads(rig, "reut").first(
         "flutter"), rel=1e-9)
-    with pytest.raises(ParameterError, match="links = 1; allowed: 2 or more"):
+    with pytest.raises(ParameterError, match="links = 1; allowed: an integer from 2 to 512"):
         reut.explore.equal_chain(rig, 1)
     doc = Document()
     reut.explore.make_document(doc)

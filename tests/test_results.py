@@ -203,7 +203,7 @@ def test_csv_has_units_one_row_per_sample_and_ends_at_the_event(short_run, tmp_p
     text = short_run.to_csv()
     rows = list(csv.reader(io.StringIO(text)))
     assert rows[0] == [h for _, h in CSV_COLUMNS]
-    assert rows[0][0] == "t [s]" and rows[0][-2:] == ["power [W]", "mode"]
+    assert rows[0][0] == "t [s]" and rows[0][-2:] == ["power [W]", "mode [-]"]
     assert {r[-1] for r in rows[1:]} <= {"-1", "0", "1"}
     assert len(rows) - 1 == short_run.t.size
     assert short_run.outcome == "off_blade"

@@ -293,9 +293,9 @@ def test_cli_coulomb_with_static_friction(tmp_path):
     assert doc["load"]["law"] == "coulomb" and doc["load"]["mu_s"] == 0.86
     assert 0 < doc["stick_fraction"] < 1 and doc["switches"] > 0
     header = out.read_text().splitlines()[0].split(",")
-    assert header[-1] == "mode"
+    assert header[-1] == "mode [-]"
     data = np.loadtxt(out, delimiter=",", skiprows=1)
-    assert set(np.unique(data[:, header.index("mode")])) <= {-1.0, 0.0, 1.0}
+    assert set(np.unique(data[:, header.index("mode [-]")])) <= {-1.0, 0.0, 1.0}
     bad = subprocess.run(cmd[:-3] + ["--method", "rodas4"], capture_output=True, text=True,
                          check=False)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr

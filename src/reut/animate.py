@@ -107,7 +107,9 @@ def frame_times(traj, fps=20.0, speed=1.0, t_start=None, t_stop=None, max_frames
                              f"to {MAX_FRAMES}")
     t_start = None if t_start is None else real("t_start", t_start, "s")
     t_stop = None if t_stop is None else real("t_stop", t_stop, "s")
-    t = np.asarray(traj.t)
+    from .plot import _trajectory
+
+    t = np.asarray(_trajectory(traj, needs=("t",)).t)
     t0, t1 = float(t[0]), float(t[-1])
     lo = t0 if t_start is None else max(float(t_start), t0)
     hi = t1 if t_stop is None else min(float(t_stop), t1)
@@ -172,16 +174,18 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     Raises
     ------
     ParameterError
-        If ``size``, ``dpi`` or ``track`` is out of range (see :func:`_frame_settings`).
+        If ``traj`` is not a Trajectory, ``times`` not an array of times, or ``size``,
+        ``dpi`` or ``track`` is out of range (see :func:`_frame_settings`).
     """
     from PIL import Image
 
-    size, dpi, track = _frame_settings(size, dpi, track)
-
-    from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, column_points
+    from ._checks import real_array
+    from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, _trajectory, column_points
     from .results import MODES
 
-    t = np.asarray(traj.t)
+    size, dpi, track = _frame_settings(size, dpi, track)
+    times = real_array("times", times, "s", "any", (0.0, 1e15))
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha")).t)
     alpha = np.asarray(traj.alpha).T
     head = column_points(column, *alpha)["v"]
     # the friction load: the contact's mode and the force in each frame's stamp

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from . import _physics
-from ._checks import real
+from ._checks import float_array, real
 from .errors import ParameterError
 
 __all__ = ["Chain", "CHAIN_KEYS", "mass_coefficients", "hinge_matrix", "load_matrix_of"]
@@ -101,6 +101,12 @@ def hinge_matrix(values):
     list of list
         ``X_ii = x_i + x_(i+1)``, ``X_i,i+1 = X_i+1,i = -x_(i+1)``, else 0.
     """
+    if (isinstance(values, str | bytes | dict) or not hasattr(values, "__len__")
+            or len(values) == 0 or any(v is None or isinstance(v, str | bytes | bool)
+                                       or (float_array(v) is None and not hasattr(v, "__mul__"))
+                                       for v in values)):
+        raise ParameterError(f"values = {_short(values)}; allowed: a non-empty sequence of "
+                             "numbers (or arrays), one per hinge [N m/rad or N m s/rad]")
     n = len(values)
     return [[_physics.hinge_entry(values, 0, n, i, j) for j in range(n)] for i in range(n)]
 

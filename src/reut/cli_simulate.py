@@ -26,8 +26,8 @@ examples:
 
 The CSV has one row per output time (uniform, step min(1 ms, t-end/2000), at most
 200001 rows; the last row is the stopping time of a run that ends early), header
-  t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip,c [m],
-  head_x [m],head_y [m],power [W],mode
+  t [s],alpha1 [rad],alpha2 [rad],omega1 [rad/s],omega2 [rad/s],P [N],v_rel [m/s],slip [-],c [m],
+  head_x [m],head_y [m],power [W],mode [-]
 (alpha1..alphaN, omega1..omegaN for a chain of N links given with --chain FILE.toml; the
 friction rig's v_p, mu_s, mu_d, eps are then given with --set NAME=VALUE); mode is the
 contact's: 1 slip+ (v_rel > 0), 0 stick (exact Coulomb law: v_rel = 0; regularised laws:

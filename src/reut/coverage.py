@@ -28,6 +28,9 @@ from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
+from ._checks import _brief
+from .errors import ParameterError
+
 __all__ = ["numbering", "cite", "CoverageRow", "coverage_table", "coverage", "verdict"]
 
 #: Statuses of :class:`CoverageRow`.
@@ -72,12 +75,14 @@ def cite(label: str) -> str:
 
     Raises
     ------
-    KeyError
+    ParameterError
         If the source has no such label.
     """
     table = numbering()
-    if label not in table:
-        raise KeyError(f"the paper's source has no label {label!r}")
+    if not isinstance(label, str) or label not in table:
+        some = ", ".join(list(table)[:4])
+        raise ParameterError(f"the paper's source has no label {_brief(label)}; allowed: a "
+                             f"label of reut.coverage.numbering(), e.g. {some}")
     return table[label]
 
 
@@ -211,6 +216,11 @@ def verdict(entries) -> dict[str, Any]:
         a limit cycle), ``qualitative_agree``: those the run reproduces, ``differ``: the ids
         of every row that does not agree.
     """
+    fields = ("id", "numeric", "paper_text", "unit", "within")  # what is read of an Entry
+    if isinstance(entries, str | bytes | dict) or not isinstance(entries, list | tuple) or any(
+            not all(hasattr(e, f) for f in fields) for e in entries):
+        raise ParameterError(f"entries = {_brief(entries)}; allowed: a sequence of "
+                             "reut.report.Entry (reut.report.linear_numbers)")
     groups: dict[tuple[str, str], list] = {}
     words = []
     for e in entries:

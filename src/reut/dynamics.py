@@ -136,8 +136,15 @@ def rhs_from_params(params):
     callable
         ``f(t, y) -> ndarray`` [rad/s, rad/s^2].
     """
-    p = np.array(params, dtype=float)
-    n = int(p[0])
+    from ._checks import _brief, float_array
+
+    p = float_array(params)
+    n = int(p[0]) if p is not None and p.ndim == 1 and p.size and p[0] >= 1 else 0
+    if (n == 0 or n != p[0] or p.size != _physics.HEADER + 3 * n + n * n or int(p[1]) != p[1]
+            or not 0 <= p[1] <= _physics.FRICTION or not np.all(np.isfinite(p))):
+        raise ParameterError(f"params = {_brief(params)} is not a parameter vector; allowed: "
+                             "the vector of reut.dynamics.pack(structure, load)")
+    p = p.copy()
     ws = np.empty(_physics.workspace_size(n))
 
     def f(t, y):

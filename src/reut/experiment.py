@@ -15,10 +15,11 @@ solver (:func:`reut.linear.critical_loads`) and tells whether each measurement l
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
-from ._checks import real
+from ._checks import _brief, real
 from .errors import ParameterError
 
 __all__ = [
@@ -58,6 +59,32 @@ class Measurement:
     P: float
     text: str
     source: str = "Fig. 8"
+
+    def __post_init__(self):
+        """Checked once, here: a measurement that exists is valid.
+
+        Raises
+        ------
+        ParameterError
+            If ``kind`` is not ``"flutter"`` or ``"divergence"``, ``P`` is not a finite number
+            of magnitude <= 1e15 N, ``text`` is not a decimal number that rounds ``P`` (to
+            half a unit of its last digit) or ``source`` is not a string.
+        """
+        if self.kind not in ("flutter", "divergence"):
+            raise ParameterError(f"measurement kind = {_brief(self.kind)}; allowed: 'flutter' or "
+                                 "'divergence'")
+        P = real(f"measured {self.kind} threshold P", self.P, "N", "any", (0.0, 1e15))
+        object.__setattr__(self, "P", P)
+        text = self.text
+        if not (isinstance(text, str) and re.fullmatch(r"[+-]?\d+(\.\d+)?", text.strip())):
+            raise ParameterError(f"measurement text = {_brief(text)} is not a decimal number as "
+                                 f"printed; allowed: e.g. '{P:g}' (its digits give the precision)")
+        if not abs(float(text) - P) <= _half_unit(text.strip()) * (1 + 1e-9):
+            raise ParameterError(f"measurement text = {text!r} does not round P = {P:g} N; "
+                                 "allowed: the printed value of P, to its last digit")
+        if not isinstance(self.source, str):
+            raise ParameterError(f"measurement source = {_brief(self.source)} is not a string; "
+                                 "allowed: the figure or equation that prints it, e.g. 'Fig. 8'")
 
     @property
     def tolerance(self) -> float:
@@ -200,15 +227,12 @@ def check_measurements(column=None, measurements=MEASUREMENTS) -> tuple[Interval
                              "Measurement; allowed: e.g. reut.MEASUREMENTS")
     measurements = tuple(measurements)
     for m in measurements:
-        if not isinstance(m, Measurement):
+        if not isinstance(m, Measurement):  # a Measurement checked itself when it was made
             raise ParameterError(f"measurement {m!r} is not a Measurement; allowed: "
                                  "Measurement(kind, P, text, source)")
-        real(f"measured {m.kind} threshold P", m.P, "N", "any", (0.0, 1e15))
     pred = predicted_thresholds(column)
     out = []
     for m in measurements:
-        if m.kind not in ("flutter", "divergence"):
-            raise ParameterError(f"measurement kind {m.kind!r}; allowed: flutter, divergence")
         ve, el = pred["viscoelastic"][m.kind], pred["elastic"][m.kind]
         inside = min(ve, el) <= m.P <= max(ve, el)
         out.append(IntervalCheck(m.kind, m.P, ve, el, bool(inside), m.source))

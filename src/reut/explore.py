@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import _brief
 from .errors import ParameterError
 from .friction import RIG_PARAMETERS
 
@@ -112,12 +113,17 @@ def linear_views(column, load: str, P: float, c_max: float | None = None) -> Lin
     -------
     LinearViews
     """
+    from ._checks import real
     from .chain import Chain
+    from .column import MAGNITUDE
     from .linear import critical_loads
     from .plot import _first_hinge, chart_data, default_load_range, loci_data
 
     if load not in _LOADS:
         raise ParameterError(f"load = {load!r}; allowed: {', '.join(_LOADS)}")
+    P = real("P", P, "N", "any", (0.0, MAGNITUDE[1]))
+    if c_max is not None:
+        c_max = real("c_max", c_max, "N m s/rad", "positive", (1e-15, 1e15))
     lo, hi = default_load_range(column)
     # the changes of regime are found once, below, over the range of `reut critical`
     loci = loci_data(column, loads=(load,), P=np.linspace(lo, hi, N_LOCI), critical=False)
@@ -155,17 +161,20 @@ def regime_at(structure, load: str, P: float) -> str:
     str
         One of :data:`reut.REGIMES`.
     """
+    from ._checks import real
     from .chain import Chain
+    from .column import MAGNITUDE
     from .linear import REGIMES
 
+    P = real("P", P, "N", "any", (0.0, MAGNITUDE[1]))
     if isinstance(structure, Chain):
         from .linear_chain import chain_regimes
 
-        code = chain_regimes(structure, load, np.array([float(P)]))[0]
+        code = chain_regimes(structure, load, np.array([P]))[0]
     else:
         from . import stability_map
 
-        code = np.asarray(stability_map(structure, load, P=np.array([float(P)])).regime).ravel()[0]
+        code = np.asarray(stability_map(structure, load, P=np.array([P])).regime).ravel()[0]
     return REGIMES[int(code)]
 
 
@@ -189,10 +198,14 @@ def equal_chain(column, links: int):
     Chain
     """
     from .chain import Chain
+    from .column import Column
 
+    if not isinstance(column, Column):
+        raise ParameterError(f"column = {_brief(column)} is not a Column; allowed: a reut.Column")
+    if (isinstance(links, bool) or not isinstance(links, int | np.integer)
+            or not 2 <= links <= 512):
+        raise ParameterError(f"links = {_brief(links)}; allowed: an integer from 2 to 512")
     n = int(links)
-    if n < 2:
-        raise ParameterError(f"links = {links!r}; allowed: 2 or more")
     return Chain(lengths=(column.l1,) * n, densities=(column.rho1,) * n,
                  stiffnesses=(column.k1,) * n, viscosities=(column.c1,) * n,
                  joint_masses=(column.m_hinge,) * (n - 1) + (column.m_tip,),
@@ -307,6 +320,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
     import concurrent.futures
     from functools import partial
 
+    from bokeh.document import Document
     from bokeh.layouts import column as vbox
     from bokeh.layouts import row as hbox
     from bokeh.models import (
@@ -326,7 +340,12 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
     from .linear import REGIMES
     from .plot import REGIME_COLORS, _first_hinge
 
+    if not isinstance(doc, Document):
+        raise ParameterError(f"doc = {_brief(doc)} is not a bokeh Document; allowed: the "
+                             "document Bokeh hands to the app (reut explore serves it)")
     base = base if base is not None else Column.preset("bigoni2020")
+    if not isinstance(base, Column):
+        raise ParameterError(f"base = {_brief(base)} is not a Column; allowed: a reut.Column")
     values = base.to_dict()
     state: dict[str, Any] = {"column": base, "trajectory": None, "frames": None, "frame": 0,
                              "callback": None, "views": None, "table": ""}

@@ -47,7 +47,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import real, worded
+from ._checks import _brief, real, worded
 from .column import MAGNITUDE
 from .errors import ConvergenceError, ParameterError
 from .loads import load_class
@@ -73,12 +73,17 @@ def second_bar_inertia(column) -> float:
     ParameterError
         If ``column`` is not a :class:`~reut.Column`.
     """
+    return _column(column).mass_coefficients()[2]
+
+
+def _column(column):
+    """``column``, checked to be a :class:`~reut.Column` (the identification is the rig's)."""
     from .column import Column
 
     if not isinstance(column, Column):
-        raise ParameterError(f"column = {column!r} is not a Column; allowed: a reut.Column, "
+        raise ParameterError(f"column = {_brief(column)} is not a Column; allowed: a reut.Column, "
                              "e.g. Column.preset('bigoni2020')")
-    return column.mass_coefficients()[2]
+    return column
 
 
 def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
@@ -101,7 +106,8 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
     Raises
     ------
     ParameterError
-        If the load is nonconservative (no quasi-static bifurcation) or ``P_measured <= 0``.
+        If ``column`` is not a :class:`~reut.Column`, the load is nonconservative (no
+        quasi-static bifurcation) or ``P_measured <= 0``.
     """
     from .linear import quasistatic_loads
 
@@ -111,7 +117,7 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
             f"load = {cls.name!r} has no quasi-static bifurcation; allowed: 'dead', 'contact'"
         )
     P = real("P_measured", P_measured, "N", "positive", MAGNITUDE)
-    unit = column.replace(k1=1.0, k2=1.0)
+    unit = _column(column).replace(k1=1.0, k2=1.0)
     first = [q for q in quasistatic_loads(unit, cls, (0.0, 1e6 / unit.l1)) if q > 0]
     if not first:  # pragma: no cover - dead and contact always buckle under compression
         raise ConvergenceError(f"no compressive bifurcation of the {cls.name} load found")

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from numpy.polynomial import Polynomial
 
-from ._checks import real
+from ._checks import _brief, real
 from .column import MAGNITUDE
 from .errors import ParameterError
 from .loads import Load, load_class
@@ -433,7 +433,11 @@ class CharacteristicPolynomial:
         return np.stack([np.broadcast_to(pj(P), P.shape) for pj in self.p], axis=-1)
 
     def roots(self, P: float) -> np.ndarray:
-        """The 2N roots ``s`` [1/s] at load ``P`` [N] (four for the column)."""
+        """The 2N roots ``s`` [1/s] at load ``P`` [N] (four for the column), one load: for
+        many, :func:`reut.stability_map` or :meth:`coefficients`."""
+        if np.ndim(P) != 0:
+            raise ParameterError(f"load P = {_brief(P)} is not one load; allowed: a finite "
+                                 "number [N] (the roots at many loads: reut.stability_map)")
         return np.roots(self.coefficients(P))
 
     def to_dict(self) -> dict[str, Any]:
@@ -905,6 +909,9 @@ def default_range(column) -> tuple[float, float]:
     for a chain of N != 2 links (the same range for a symmetric two-link column; for long
     chains it follows the critical loads, which fall as the chain grows).
     """
+    from .system import structure_given
+
+    structure_given(column, "column")
     if getattr(column, "links", 2) != 2:
         u = min(50.0 * min(column.stiffnesses) / column.total_length, MAGNITUDE[1])
         return (-u, u)

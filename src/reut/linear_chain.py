@@ -70,8 +70,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._checks import _brief
 from .errors import LightDampingError, ParameterError
 from .loads import Load, load_class
+from .system import as_chain
 
 __all__ = ["chain_matrices", "chain_eig", "chain_critical_loads", "chain_regimes",
            "chain_quasistatic_loads", "chain_characteristic_polynomial", "HurwitzTest",
@@ -95,6 +97,7 @@ MAX_HOPF_LINKS = 20
 
 def chain_matrices(chain, load):
     """``(M, C, K, L)`` of Eq. (12) for the chain [kg m^2, N m s/rad, N m/rad, m]."""
+    chain = as_chain(chain, "chain")
     return (chain.mass_matrix(), chain.damping_matrix(), chain.stiffness_matrix(),
             chain.load_matrix(load))
 
@@ -103,6 +106,7 @@ class _Pencil:
     """The linearised chain under one load type: matrices formed once, spectra at loads."""
 
     def __init__(self, chain, cls) -> None:
+        chain = as_chain(chain, "chain")
         self.cls = cls
         self.damped = chain.damped
         self.M, self.C, self.K, self.L = chain_matrices(chain, cls)
@@ -181,7 +185,9 @@ def _state_pieces(chain, cls):
 
 def chain_regimes(chain, load, P) -> np.ndarray:
     """Regime codes (indices into :data:`reut.linear.REGIMES`) at loads ``P`` [N] (1-D)."""
-    return _Pencil(chain, load_class(load)).regimes(P)
+    from .linear import _loads
+
+    return _Pencil(chain, load_class(load)).regimes(np.atleast_1d(_loads(P)))
 
 
 def chain_eig(chain, load):
@@ -215,6 +221,7 @@ def chain_characteristic_polynomial(chain, load):
 
     from .linear import CharacteristicPolynomial
 
+    chain = as_chain(chain, "chain")
     cls = load_class(load)
     M, C, K, L = chain_matrices(chain, cls)
     n = chain.links
@@ -326,11 +333,12 @@ def chain_critical_loads(chain, load, P_range):
     :class:`reut.linear.CriticalLoads`.
     """
 
-    from .linear import REGIMES, CriticalLoads, Transition
+    from .linear import REGIMES, CriticalLoads, Transition, _check_range
 
+    chain = as_chain(chain, "chain")
     cls = load_class(load)
+    lo, hi = _check_range(P_range)
     pen = _Pencil(chain, cls)
-    lo, hi = P_range
     if chain.damped and not cls.conservative:
         _check_damping_resolved(pen)
     static = list(_static_loads(pen.K, pen.L, lo, hi))
@@ -710,9 +718,13 @@ def hurwitz_determinants(coef: np.ndarray) -> np.ndarray:
 
 def chain_routh_hurwitz(chain, load, P) -> HurwitzTest:
     """The Routh-Hurwitz test at loads ``P`` [N] for an N-link chain (see :class:`HurwitzTest`)."""
+    from .linear import _loads
+
     cls = load_class(load)
     pen = _Pencil(chain, cls)
-    Ps = np.atleast_1d(np.asarray(P, dtype=float))
+    Ps = np.atleast_1d(_loads(P))
+    if Ps.ndim != 1 or Ps.size == 0:
+        raise ParameterError(f"load P = {_brief(P)}; allowed: a load or a 1-D array of them [N]")
     det_m = float(np.linalg.det(pen.M))
     roots = np.linalg.eigvals(pen.A0[None] + Ps[:, None, None] * pen.A1[None])
     coef = np.array([det_m * np.real(np.poly(r)) for r in roots])

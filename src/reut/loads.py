@@ -135,10 +135,19 @@ class Load(AnyLoad):
     def matrix_entries(cls, l1, l2):
         """Entries ``((L11, L12), (L21, L22))`` of the two-link load matrix [m], Eq. (12).
 
-        Scalars or broadcastable arrays [m]; used for batched analyses.
+        Scalars or broadcastable arrays [m], each finite and >= 0; used for batched analyses.
         """
+        from ._checks import _brief, float_array
         from .chain import load_matrix_of
 
+        for name, value in (("l1", l1), ("l2", l2)):  # one vectorised pass (a chart's grids)
+            # numbers and arrays are checked; other number types (the double-double lengths of
+            # reut.stability) pass as given
+            arr = float_array(value)
+            if (value is None or isinstance(value, str | bytes | bool | dict | set)
+                    or (arr is not None and not np.all(np.isfinite(arr) & (arr >= 0.0)))):
+                raise ParameterError(f"{name} = {_brief(value)} is not a length or an array of "
+                                     "them; allowed: finite numbers >= 0 [m]")
         (a, b), (c, d) = load_matrix_of(cls.code, (l1, l2))
         return ((a, b), (c, d))
 

@@ -79,7 +79,9 @@ def column_ratio(structure) -> float:
     :func:`limit_flutter_load` and the chart and paradox figures (:mod:`reut.plot`); 1 for a
     chain, which keeps its own pattern of viscosities (``damping``)."""
     from .chain import Chain
+    from .system import structure_given
 
+    structure_given(structure)
     if isinstance(structure, Chain) or not structure.c1 > 0:
         return 1.0
     return float(structure.c2 / structure.c1)

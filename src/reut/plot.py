@@ -193,7 +193,7 @@ def default_load_range(column) -> tuple[float, float]:
     tuple of float
         ``(Pmin, Pmax)`` [N].
     """
-    u = column.load_unit
+    u = _structure(column).load_unit
     return (-1.5 * u, 6.0 * u)
 
 
@@ -223,11 +223,10 @@ def loci_data(column, loads=LOAD_NAMES, P=None, n=801, critical=True) -> LociDat
     from ._checks import real_array
     from .column import MAGNITUDE
     from .linear import critical_loads
-    from .loads import AnyLoad, load_class
+    from .loads import load_class
 
-    if isinstance(loads, str | AnyLoad) or (isinstance(loads, type)
-                                            and issubclass(loads, AnyLoad)):
-        loads = (loads,)  # one load (by name, class or instance), not its letters
+    _structure(column)
+    loads = _load_names(loads)
     if P is None:
         n = _count(n, 2, 100_000, "loads")
         lo, hi = default_load_range(column)
@@ -281,6 +280,7 @@ def plot_loci(column=None, loads=LOAD_NAMES, P=None, data: LociData | None = Non
         if column is None:
             raise ParameterError("plot_loci needs a column or precomputed data")
         data = loci_data(column, loads, P)
+    _given(data, LociData, "data", "a LociData; allowed: the result of reut.plot.loci_data")
     names = list(data.eigenvalues)
     fig, axes = _new_figure(2, len(names), figsize=(2.6 * len(names) + 0.6, 5.0), sharex="col")
     present = set()
@@ -461,15 +461,18 @@ def paradox_overlay(structure, load, c, ratio=None):
 
 
 def viscosity_pattern(chain) -> np.ndarray:
-    """Relative viscosities ``d_i = c_i / c_1`` of a chain's hinges [-]: its own when it is
-    damped (and ``c_1 > 0``), else proportional to the stiffnesses (``d_i = k_i / k_1``, the
-    default of :func:`reut.ziegler_paradox`).
+    """Relative viscosities ``d_i = c_i / c_1`` of a chain's (or a column's) hinges [-]: its
+    own when it is damped (and ``c_1 > 0``), else proportional to the stiffnesses (``d_i = k_i
+    / k_1``, the default of :func:`reut.ziegler_paradox`).
 
     Raises
     ------
     ParameterError
         If hinge 1 is undamped and another is damped (``c_i = c1 d_i`` cannot hold).
     """
+    from .system import as_chain
+
+    chain = as_chain(chain, "chain")  # a column's too: (1, c2/c1)
     v = np.asarray(chain.viscosities, dtype=float)
     if v[0] > 0:
         return v / v[0]
@@ -526,6 +529,12 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
         if column is None:
             raise ParameterError("plot_chart needs a column or precomputed data")
         data = chart_data(column, load, c, P)  # the column's own c2/c1
+    _given(data, ChartData, "data", "a ChartData; allowed: the result of reut.plot.chart_data")
+    if paradox is not None:
+        from .paradox import ParadoxCurve
+
+        _given(paradox, ParadoxCurve, "paradox", "a ParadoxCurve; allowed: the result of "
+               "reut.ziegler_paradox")
     fig, axes = _new_figure(1, 2, figsize=(6.6, 4.4), sharey=True,
                             gridspec_kw={"width_ratios": [1, 11]})
     strip, ax = axes[0, 0], axes[0, 1]
@@ -616,13 +625,25 @@ def plot_paradox(curve=None, column=None, c=None, ratio=None, label=None):
     if curve is not None and (c is not None or ratio is not None):  # they would be ignored
         raise ParameterError("plot_paradox: c and ratio are for a curve computed here, not "
                              "for a given curve; allowed: curve, or column with c and ratio")
+    from .paradox import ParadoxCurve
+
+    if column is not None:
+        _structure(column)
     if curve is None:
         if column is None:
             raise ParameterError("plot_paradox needs a column or a computed curve")
         if c is None:
             c = np.linspace(0.0, max(4.0 * _first_hinge(column)[0], 0.05), 201)[1:]
+        else:
+            from ._checks import real_array
+
+            c = real_array("c", c, "N m s/rad", "nonnegative", (0.0, 1e15))
         curve = paradox_curve(column, "reut", np.asarray(c, float), ratio)
     curves = curve if isinstance(curve, list | tuple) else [(curve, label or "flutter load")]
+    if not curves or any(not isinstance(x, list | tuple) or len(x) != 2
+                         or not isinstance(x[0], ParadoxCurve) for x in curves):
+        raise ParameterError(f"curve = {_brief(curve)}; allowed: a ParadoxCurve "
+                             "(reut.ziegler_paradox), or a sequence of (ParadoxCurve, label)")
     fig, axes = _new_figure(1, 1, figsize=(6.0, 4.2))
     ax = axes[0, 0]
     colors = ("#1f3b73", "#7a1f1f", "#2f6f3f")
@@ -829,7 +850,8 @@ def plot_history(traj, title=None, t_max=None):
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(traj.t)
+    t = np.asarray(_trajectory(traj, needs=("t", "head_y")).t)
+    t_max = _time("t_max", t_max, "positive")
     y = np.asarray(traj.head_y) * 1e3
     keep = t <= t_max if t_max is not None else slice(None)
     fig, axes = _new_figure(1, 1, figsize=(6.6, 3.0))
@@ -865,10 +887,12 @@ def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
     ParameterError
         If the interval holds no time of the run.
     """
-    t = np.asarray(traj.t)
+    t = np.asarray(_trajectory(traj, needs=("t",)).t)
+    n = _count(n, 1, 10_000, "instants")
+    start, stop = _time("start", start, "any"), _time("stop", stop, "any")
     t0, t1 = float(t[0]), float(t[-1])
-    lo = t0 if start is None else max(t0, float(start))
-    hi = t1 if stop is None else min(t1, float(stop))
+    lo = t0 if start is None else max(t0, start)
+    hi = t1 if stop is None else min(t1, stop)
     if not lo <= hi:
         raise ParameterError(
             f"snapshot interval [start, stop] = [{lo:g}, {hi:g}] s is empty; allowed: "
@@ -905,8 +929,9 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(traj.t)
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha")).t)
     alpha = np.asarray(traj.alpha).T
+    track_from = _time("track_from", track_from, "any")
     if isinstance(ncols, bool) or not isinstance(ncols, int | np.integer) or not 1 <= ncols <= 32:
         raise ParameterError(f"ncols = {ncols!r}; allowed: an integer from 1 to 32")
     if times is not None:
@@ -960,7 +985,8 @@ def plot_phase(traj, steady_from=None, title=None):
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(traj.t)
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha", "omega")).t)
+    steady_from = _time("steady_from", steady_from, "any")
     ts = 0.5 * (t[0] + t[-1]) if steady_from is None else steady_from
     late = t >= ts
     fig, axes = _new_figure(1, 2, figsize=(7.0, 3.4))
@@ -999,7 +1025,8 @@ def plot_friction(traj, column=None, t_max=None, title=None):
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(traj.t)
+    t = np.asarray(_trajectory(traj, needs=("t", "P", "v_rel", "slip")).t)
+    t_max = _time("t_max", t_max, "positive")
     keep = t <= t_max if t_max is not None else np.ones(t.shape, bool)
     fig, axes = _new_figure(2, 1, figsize=(6.6, 4.4), sharex="col")
     slip = np.asarray(traj.slip).astype(bool)
@@ -1092,6 +1119,51 @@ def _count(n, lo: int, hi: int, what: str) -> int:
     if not ok:
         raise ParameterError(f"n = {n!r}; allowed: an integer from {lo} to {hi} ({what})")
     return int(n)
+
+
+def _given(value, kind, what: str, allowed: str):
+    """``value`` when it is an instance of ``kind``, else a ParameterError naming ``what``."""
+    if not isinstance(value, kind):
+        raise ParameterError(f"{what} = {_brief(value)} is not {allowed}")
+    return value
+
+
+def _structure(value, what: str = "column"):
+    """``value`` when it is a :class:`~reut.Column` or a :class:`~reut.Chain`."""
+    from .system import structure_given
+
+    return structure_given(value, what)
+
+
+def _trajectory(traj, what: str = "traj", needs: tuple[str, ...] = ("t", "alpha")):
+    """``traj`` when it has the arrays ``needs`` (a :class:`~reut.Trajectory` has them all;
+    anything with those arrays is drawn too)."""
+    missing = [name for name in needs if not hasattr(traj, name)]
+    if missing:
+        raise ParameterError(f"{what} = {_brief(traj)} is not a Trajectory (it has no "
+                             f"{', '.join(missing)}); allowed: the result of reut.simulate")
+    return traj
+
+
+def _time(what: str, value, rule: str = "nonnegative"):
+    """An optional time [s]: None, or a finite number following ``rule``."""
+    from ._checks import real
+
+    return None if value is None else real(what, value, "s", rule, (0.0, 1e15))
+
+
+def _load_names(loads) -> tuple[str, ...]:
+    """The names of one load (by name, class or instance) or of a non-empty sequence of them."""
+    from .loads import AnyLoad, load_class
+
+    if isinstance(loads, str | AnyLoad) or (isinstance(loads, type)
+                                            and issubclass(loads, AnyLoad)):
+        loads = (loads,)  # one load, not its letters
+    if isinstance(loads, dict) or not isinstance(loads, list | tuple | np.ndarray) \
+            or len(loads) == 0:
+        raise ParameterError(f"loads = {_brief(loads)}; allowed: a load name, or a non-empty "
+                             f"sequence of them ({', '.join(LOAD_NAMES)})")
+    return tuple(load_class(load).name for load in loads)
 
 
 def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
@@ -1218,6 +1290,13 @@ def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
     """
     if blade is None:
         blade = [blade_loop_work(P, d, dtheta, "reut"), blade_loop_work(P, d, dtheta, "dead")]
+    for what, loops, empty in (("blade", blade, False), ("column_loops", column_loops, True)):
+        if loops is None and empty:
+            continue
+        if not isinstance(loops, list | tuple) or not (loops or empty) or any(
+                not isinstance(lw, LoopWork) for lw in loops):
+            raise ParameterError(f"{what} = {_brief(loops)}; allowed: a sequence of LoopWork "
+                                 "(reut.plot.blade_loop_work, reut.plot.column_loop_work)")
     fig, axes = _new_figure(1, 2, figsize=(9.0, 3.8), width_ratios=(1.25, 1.0))
     ax0, ax1 = axes[0, 0], axes[0, 1]
     ref = blade[0]
@@ -1522,6 +1601,10 @@ def plot_cycles(branch, sweep=None, marks=(), title: str | None = None):
     matplotlib.figure.Figure
         Stable orbits solid, unstable dashed; the Hopf point and the bifurcations marked.
     """
+    from .cycles import CycleBranch
+
+    _given(branch, CycleBranch, "branch", "a CycleBranch; allowed: the result of "
+           "reut.cycles.continue_cycles")
     if sweep is not None:
         _check_sweep_dataset(sweep, "sweep")
     try:
@@ -1596,7 +1679,14 @@ def plot_contact(runs, column, title=None):
         Two panels: the contact coordinate c, Eq. (2) [mm], with the blade's ends, and the
         load transmitted P [N], against the time [s].
     """
-    half = 0.5 * float(getattr(column, "l3", None) or column.blade_length)
+    _structure(column)
+    half = 0.5 * float(column.l3 if hasattr(column, "l3") else column.blade_length)
+    if isinstance(runs, str | dict) or not isinstance(runs, list | tuple) or not runs or any(
+            not isinstance(r, list | tuple) or len(r) != 2 for r in runs):
+        raise ParameterError(f"runs = {_brief(runs)}; allowed: a non-empty sequence of "
+                             "(Trajectory, label) pairs")
+    for traj, _ in runs:
+        _trajectory(traj, "a run of runs", ("t", "c", "P"))
     fig, axes = _new_figure(2, 1, figsize=(6.4, 4.6), sharex=True)
     ax0, ax1 = axes[0, 0], axes[1, 0]
     colors = ("#0072B2", "#D55E00", "#009E73", "#CC79A7")

@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import _brief
 from .errors import ParameterError
 from .experiment import _half_unit
 from .report_html import render_html
@@ -173,10 +174,9 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
     list of Entry
     """
     from . import critical_loads, formulas, quasistatic_loads, ziegler_paradox
-    from .column import Column
     from .experiment import check_measurements
 
-    rig = column if column is not None else Column.preset("bigoni2020")
+    rig = _rig(column)
     rig0 = rig.replace(c1=0.0, c2=0.0)
     blade0 = rig.replace(rho3=0.0)  # Eq. (23), Eq. (29): massless blade
     blade00 = blade0.replace(c1=0.0, c2=0.0)
@@ -263,7 +263,12 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
                          val / unit, "quasistatic_loads(rig) / (k/l): det(K + P L) = 0", cf))
 
     # Fig. 8: the measurements and whether each lies in the predicted interval
-    for ch in (check_measurements(rig) if checks is None else checks):
+    from .experiment import IntervalCheck
+
+    checks = check_measurements(rig) if checks is None else _sequence(
+        checks, IntervalCheck, "checks", "a sequence of IntervalCheck "
+        "(reut.experiment.check_measurements)")
+    for ch in checks:
         out.append(Entry(
             f"experiment_{ch.kind}_inside", "Fig. 8",
             f"measured {ch.kind} threshold {ch.measured:g} N lies between the viscoelastic "
@@ -301,15 +306,50 @@ def unstable_mode(column, P, amplitude=0.01) -> tuple[tuple[float, float], tuple
     s : float
         Real part of the eigenvalue [1/s] (the growth rate when positive).
     """
+    from ._checks import real
     from .linear import eig
     from .loads import Reut
 
-    e = eig(column, Reut(float(P)))
+    P = real("P", P, "N", "any", (0.0, 1e15))
+    amplitude = real("amplitude", amplitude, "rad", "positive", (1e-15, 1.0))
+    e = eig(column, Reut(P))
     i = int(np.argmax(e.values.real))
     v = np.real(np.asarray(e.vectors)[:, i])
     k = int(np.argmax(np.abs(v[:2])))
     v = v * (float(amplitude) / v[k])  # the larger rotation is +amplitude
     return ((float(v[0]), float(v[1])), (float(v[2]), float(v[3])), float(e.values[i].real))
+
+
+def _rig(column):
+    """``column`` (a :class:`~reut.Column`: the report is the rig's paper), default the rig,
+    preset ``bigoni2020``."""
+    from .column import Column
+
+    if column is None:
+        return Column.preset("bigoni2020")
+    if not isinstance(column, Column):
+        raise ParameterError(f"column = {_brief(column)} is not a Column; allowed: a "
+                             "reut.Column, e.g. Column.preset('bigoni2020'), or None (the rig)")
+    return column
+
+
+def _sequence(value, kind, what: str, allowed: str) -> tuple:
+    """``value`` as a tuple of ``kind`` instances, else a ParameterError naming ``what``."""
+    if (isinstance(value, str | bytes | dict) or not isinstance(value, list | tuple)
+            or any(not isinstance(x, kind) for x in value)):
+        raise ParameterError(f"{what} = {_brief(value)}; allowed: {allowed}")
+    return tuple(value)
+
+
+def _pair(what: str, value, unit: str) -> tuple[float, float]:
+    """Two finite numbers (a two-link state)."""
+    from ._checks import state_values
+
+    if isinstance(value, str | bytes | dict) or np.ndim(value) != 1 or len(value) != 2:
+        raise ParameterError(f"{what} = {_brief(value)}; allowed: two numbers [{unit}] (the "
+                             "report's column has two links)")
+    return tuple(float(x) for x in state_values(
+        value, (f"{what}[1] [{unit}]", f"{what}[2] [{unit}]")))
 
 
 @dataclass(frozen=True)
@@ -404,8 +444,8 @@ def start_text(alpha0, omega0=(0.0, 0.0), growth_rate=None) -> str:
     -------
     str
     """
-    a1, a2 = (float(x) for x in alpha0)
-    w1, w2 = (float(x) for x in omega0)
+    a1, a2 = _pair("alpha0", alpha0, "rad")
+    w1, w2 = _pair("omega0", omega0, "rad/s")
     rot = (f"alpha1 = alpha2 = {a1:.3g} rad" if a1 == a2
            else f"alpha1 = {a1:.3g} rad, alpha2 = {a2:.3g} rad")
     vel = " at rest" if w1 == w2 == 0.0 else f", omega1 = {w1:.3g}, omega2 = {w2:.3g} rad/s"
@@ -413,6 +453,12 @@ def start_text(alpha0, omega0=(0.0, 0.0), growth_rate=None) -> str:
         return rot + vel
     return (f"a small perturbation along the unstable mode of the linearised column (growth "
             f"rate {growth_rate:.3g} 1/s): {rot}{vel}")
+
+
+def _cases(cases) -> tuple:
+    """``cases`` checked: a sequence of :class:`SimulationCase`."""
+    return _sequence(cases, SimulationCase, "cases", "a sequence of SimulationCase, e.g. "
+                     "reut.report.SIMULATIONS")
 
 
 #: The paper's simulations (Sect. 3) and the record of Fig. 9. The divergence run
@@ -445,13 +491,12 @@ def run_simulations(column=None, cases=SIMULATIONS) -> dict[str, Any]:
     -------
     dict of str to Trajectory
     """
-    from .column import Column
     from .friction import FrictionReut
     from .simulate import simulate
 
-    col = column if column is not None else Column.preset("bigoni2020")
+    col = _rig(column)
     out = {}
-    for case in cases:
+    for case in _cases(cases):
         t_end = case.t_end
         t_eval = np.arange(0.0, t_end + 0.5 * case.dt, case.dt)
         alpha0, omega0 = case.initial_state(col)
@@ -490,11 +535,10 @@ def run_coulomb_study(column=None, cases=SIMULATIONS[:3]) -> dict[str, Any]:
         ``threshold_mu_s``: the least ``mu_s`` [-] that takes the paper's 60 N run off the
         blade (None if none in the range); ``mu_d`` [-].
     """
-    from .column import Column
     from .friction import FrictionReut
     from .simulate import simulate
 
-    col = column if column is not None else Column.preset("bigoni2020")
+    col = _rig(column)
     mu_d = col.mu_d
 
     def run(case, mu_s):
@@ -503,7 +547,7 @@ def run_coulomb_study(column=None, cases=SIMULATIONS[:3]) -> dict[str, Any]:
                         alpha0=alpha0, omega0=omega0, t_end=case.t_end)
 
     runs = {}
-    for case in cases:
+    for case in _cases(cases):
         for mu_s in (mu_d, mu_d + STATIC_EXCESS):
             tr = run(case, mu_s)
             runs[f"{case.key}_mu_s_{mu_s:.2f}"] = {
@@ -560,12 +604,11 @@ def run_sweep_studies(column=None, quick=False, workers=None) -> dict[str, Any]:
     dict
         ``datasets`` (name -> xarray.Dataset) and ``numbers`` (name -> JSON-ready summary).
     """
-    from .column import Column
     from .friction import FrictionReut
     from .loads import Reut
     from .sweep import sweep
 
-    col = column if column is not None else Column.preset("bigoni2020")
+    col = _rig(column)
     kw = dict(workers=workers, progress=False)
     q = quick
     ds = {}
@@ -617,12 +660,11 @@ def run_cycle_study(column=None, quick=False) -> dict[str, Any]:
     dict
         ``branches`` (name -> CycleBranch) and ``numbers`` (JSON-ready).
     """
-    from .column import Column
     from .cycles import continue_cycles, hopf_points, orbit_from_hopf
     from .friction import FrictionReut
     from .loads import Reut
 
-    col = column if column is not None else Column.preset("bigoni2020")
+    col = _rig(column)
     out: dict[str, Any] = {}
     hopfs = hopf_points(col, Reut(1.0))
     if not hopfs:
@@ -747,11 +789,15 @@ def simulation_numbers(trajectories, cases=SIMULATIONS,
         force: the fraction of time in stick, the first stick [s], the median |P| [N], and
         the least distance of the contact from the blade's ends [m].
     """
-    from .column import Column
 
-    col = column if column is not None else Column.preset("bigoni2020")
+    from collections.abc import Mapping
+
+    if not isinstance(trajectories, Mapping):
+        raise ParameterError(f"trajectories = {_brief(trajectories)}; allowed: a dict of case "
+                             "key to Trajectory (reut.report.run_simulations)")
+    col = _rig(column)
     entries, summary = [], {}
-    for case in cases:
+    for case in _cases(cases):
         tr = trajectories.get(case.key)
         if tr is None:
             continue
@@ -1179,7 +1225,6 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4,
     """The stages of :func:`reproduce`, writing into ``work``; the result names ``out``."""
     from . import ziegler_paradox
     from ._io import write_atomic
-    from .column import Column
     from .experiment import check_measurements
     from .plot import (
         blade_loop_work,
@@ -1196,7 +1241,7 @@ def _reproduce_into(work: Path, out: Path, quick, progress, column, mp4,
     figdir, anidir = work / "figures", work / "animations"
     for d in (figdir, anidir):
         d.mkdir()
-    rig = column if column is not None else Column.preset("bigoni2020")
+    rig = _rig(column)
     res = ReproduceResult(out, out / "report.html", out / "numbers.json")
     figures: list[_Figure] = []
     anims: list[tuple[str, str, str]] = []

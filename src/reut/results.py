@@ -479,6 +479,8 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
 #: header with unit (an N-link chain has ``alpha1..alphaN`` and ``omega1..omegaN``).
 def csv_columns(n: int = 2) -> tuple[tuple[str, str], ...]:
     """The CSV columns of an ``n``-link trajectory: attribute name and header with unit."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ParameterError(f"n = {n!r} links; allowed: an integer >= 1")
     return (
         (("t", "t [s]"),)
         + tuple((f"alpha{i + 1}", f"alpha{i + 1} [rad]") for i in range(n))
@@ -486,12 +488,12 @@ def csv_columns(n: int = 2) -> tuple[tuple[str, str], ...]:
         + (
             ("P", "P [N]"),
             ("v_rel", "v_rel [m/s]"),
-            ("slip", "slip"),
+            ("slip", "slip [-]"),
             ("c", "c [m]"),
             ("head_x", "head_x [m]"),
             ("head_y", "head_y [m]"),
             ("power", "power [W]"),
-            ("mode", "mode"),  # last: readers of the earlier columns by position still work
+            ("mode", "mode [-]"),  # last: readers of the earlier columns by position still work
         )
     )
 

@@ -198,6 +198,7 @@ def default_method(load) -> str:
         ``"dopri5"`` for the ideal loads and for the exact Coulomb law (whose modes are not
         stiff).
     """
+    _check_load(load)
     law = getattr(load, "law", None)
     if load.name == "friction" and law != "coulomb":
         return "rodas5p"
@@ -205,8 +206,9 @@ def default_method(load) -> str:
 
 
 def default_grid(t_end: float) -> np.ndarray:
-    """The internal uniform grid: step ``min(1e-3 s, t_end / 2000)``, at most 200 001 points."""
-    return _grid(float(t_end)).copy()
+    """The internal uniform grid: step ``min(1e-3 s, t_end / 2000)``, at most 200 001 points;
+    ``t_end`` [s] as :func:`simulate` allows it."""
+    return _grid(real("t_end", t_end, "s", "positive", (1e-15, 1e15))).copy()
 
 
 @functools.lru_cache(maxsize=8)

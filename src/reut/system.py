@@ -15,13 +15,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import _physics
+from ._checks import _brief
 from .errors import ParameterError
 
-__all__ = ["as_chain", "pack", "split_state", "state_names", "contact_mode", "observables"]
+__all__ = ["as_chain", "pack", "split_state", "contact_mode", "observables"]
 
 
-def as_chain(structure):
-    """The :class:`~reut.chain.Chain` of a structure (a Column converts; a Chain passes).
+def as_chain(structure, what: str = "structure"):
+    """The :class:`~reut.chain.Chain` of a structure (a Column converts; a Chain passes);
+    ``what`` names the input in the message.
 
     Raises
     ------
@@ -40,7 +42,24 @@ def as_chain(structure):
             chain = Chain.from_column(structure)
             object.__setattr__(structure, "_reut_chain", chain)
         return chain
-    raise ParameterError(f"structure = {structure!r} is not a Column or a Chain; allowed: "
+    return structure_given(structure, what)
+
+
+def structure_given(structure, what: str = "structure"):
+    """``structure`` when it is a Column or a Chain (not converted: for a caller that reads
+    the Column's own parameters); ``what`` names the input in the message.
+
+    Raises
+    ------
+    ParameterError
+        If ``structure`` is neither.
+    """
+    from .chain import Chain
+    from .column import Column
+
+    if isinstance(structure, Column | Chain):
+        return structure
+    raise ParameterError(f"{what} = {_brief(structure)} is not a Column or a Chain; allowed: "
                          "Column.preset(name), Column(...), Chain(...) or Chain.from_toml(path)")
 
 
@@ -131,11 +150,6 @@ def split_state(p: np.ndarray, state, velocities: str = "optional"):
              + [f"omega{i + 1} [rad/s]" for i in range(n)])[:len(state)]
     arrs = np.array(np.broadcast_arrays(*state_values(state, names)))
     return arrs[:n], (arrs[n:] if len(state) == 2 * n else np.zeros_like(arrs[:n]))
-
-
-def state_names(n: int) -> tuple[str, ...]:
-    """``("alpha1", .., "alphaN", "omega1", .., "omegaN")``."""
-    return tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"omega{i + 1}" for i in range(n))
 
 
 def contact_mode(p: np.ndarray, v_rel: np.ndarray) -> np.ndarray:
