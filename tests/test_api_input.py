@@ -295,3 +295,14 @@ def test_a_label_and_valid_measurements_still_work():
     assert reut.Measurement("flutter", 6, "6").P == 6.0
     np.testing.assert_allclose(pl.viscosity_pattern(RIG.replace(c2=0.024)), [1.0, 2.0])
     assert Reut.matrix_entries(np.array([0.1, 0.2]), 0.3)[0][0].shape == (2,)
+
+
+def test_the_notes_go_to_a_folder_given_as_a_str(tmp_path):
+    from reut.report_html import typeset, write_notes
+
+    assert write_notes(str(tmp_path / "notes"))  # a str was "has no attribute 'mkdir'"
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(ParameterError, match="cannot be made"):
+        write_notes(tmp_path / "file")
+    with pytest.raises(ParameterError, match="text = None is not a str"):
+        typeset(None)

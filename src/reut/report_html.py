@@ -94,6 +94,11 @@ def typeset(text: str) -> str:
     str
         Escaped HTML.
     """
+    if not isinstance(text, str):
+        from ._checks import _brief
+        from .errors import ParameterError
+
+        raise ParameterError(f"text = {_brief(text)} is not a str; allowed: plain text")
     out = html.escape(text)
 
     def greek(m):
@@ -139,7 +144,7 @@ def write_notes(folder: Path) -> list[Path]:
 
     Parameters
     ----------
-    folder : Path
+    folder : Path or str
         Created if missing.
 
     Returns
@@ -151,8 +156,21 @@ def write_notes(folder: Path) -> list[Path]:
 
     from ._io import write_atomic
 
+    if not isinstance(folder, str | Path) or isinstance(folder, str) and not folder:
+        from ._checks import _brief
+        from .errors import ParameterError
+
+        raise ParameterError(f"folder = {_brief(folder)} is not a path; allowed: a folder, as "
+                             "a Path or a str")
+    folder = Path(folder)
     md = MarkdownIt("commonmark", {"html": False}).enable("table")
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # a file of that name, no permission
+        from .errors import ParameterError
+
+        raise ParameterError(f"folder = {str(folder)!r} cannot be made: {exc.strerror}; "
+                             "allowed: a writable folder") from None
     written = []
     for src in sorted(resources.files("reut").joinpath("notes").iterdir(),
                       key=lambda p: p.name):
