@@ -306,3 +306,13 @@ def test_the_notes_go_to_a_folder_given_as_a_str(tmp_path):
         write_notes(tmp_path / "file")
     with pytest.raises(ParameterError, match="text = None is not a str"):
         typeset(None)
+
+
+def test_a_table_in_a_column_config_and_an_extreme_rod_say_what_to_change(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text("[column]\nk1 = 0.5\n")  # read as the parameter 'column' before
+    with pytest.raises(ParameterError, match=r"a table \[column\] holds parameters; allowed: "
+                                             "the column's parameters as top-level keys"):
+        Column.from_toml(path)
+    with pytest.raises(ParameterError, match=re.escape("rod_chain(4, EI = 1e+300 N m^2")):
+        rod_chain(4, EI=1e300)  # it named only the chain's stiffnesses[1] = 8e+300

@@ -194,6 +194,13 @@ class Column:
             raise ParameterError(f"base = {_brief(base)} is not a Column; allowed: None, or "
                                  "e.g. Column.preset('bigoni2020')")
         unknown = sorted(set(values) - set(PARAMETERS))
+        tables = [name for name in unknown if isinstance(values[name], Mapping)]
+        if tables:  # a TOML table, [column] or [chain]: the column's names are top-level keys
+            raise ParameterError(
+                f"a table [{tables[0]}] holds parameters; allowed: the column's parameters as "
+                f"top-level keys (k1 = 0.531, not under a table), names {', '.join(PARAMETERS)}"
+                + ("; a [chain] table is read by --chain FILE (reut.Chain.from_toml)"
+                   if tables[0] == "chain" else ""))
         if unknown:
             raise ParameterError(
                 f"unknown parameter {unknown[0]!r} (= {_brief(values[unknown[0]])}); allowed "

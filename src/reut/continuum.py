@@ -134,8 +134,15 @@ def rod_chain(links: int, *, EI: float = 1.0, mass_per_length: float = 1.0,
     h = L / links
     k = [2.0 * EI / h] + [EI / h] * (links - 1)
     c = [2.0 * eta / h] + [eta / h] * (links - 1)
-    return Chain(lengths=[h] * links, densities=[m] * links, stiffnesses=k, viscosities=c,
-                 joint_masses=[0.0] * (links - 1) + [tip], blade_length=blade_length)
+    try:
+        return Chain(lengths=[h] * links, densities=[m] * links, stiffnesses=k, viscosities=c,
+                     joint_masses=[0.0] * (links - 1) + [tip], blade_length=blade_length)
+    except ParameterError as exc:  # say which of the rod's inputs made the chain's value
+        raise ParameterError(
+            f"rod_chain({links}, EI = {EI:g} N m^2, mass_per_length = {m:g} kg/m, length = "
+            f"{L:g} m, tip_mass = {tip:g} kg, eta_I = {eta:g} N m^2 s) makes links of h = "
+            f"L/N = {h:g} m, hinges 2 EI/h, EI/h and viscosities 2 eta_I/h, eta_I/h, and: "
+            f"{exc}") from None
 
 
 @dataclass(frozen=True)
