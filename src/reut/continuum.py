@@ -176,7 +176,8 @@ class RodLoads:
     limit_flutter, limit_divergence : float or None
         The continuum's loads extrapolated from the finest rows [EI/L^2]: Richardson, ``(4
         P_2N - P_N) / 3``, from two rows; with a third, Romberg's second level, ``(16 R_2N -
-        R_N) / 15`` (see :mod:`reut.continuum`). None without a load in the finest two rows.
+        R_N) / 15`` (see :mod:`reut.continuum`). None without a load in the finest two rows,
+        and with one discretisation (nothing to extrapolate from: the ``*_extrapolation`` are None).
     search_range : tuple of float
         The loads searched, ``(0, max_load)`` [EI/L^2].
     limit_flutter_error, limit_divergence_error : float or None
