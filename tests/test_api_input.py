@@ -242,7 +242,7 @@ def _trajectory():
     (lambda: pl.plot_phase(_trajectory(), steady_from="a"), "steady_from = 'a'"),
     (lambda: pl.plot_snapshots(RIG, _trajectory(), track_from="a"), "track_from = 'a'"),
     (lambda: pl.snapshot_times(_trajectory(), n=None), "n = None"),
-    (lambda: pl.plot_contact([(1.0, "a")], RIG), "a run of runs = 1.0"),
+    (lambda: pl.plot_contact([(1.0, "a")], RIG), "runs[0][0] = 1.0"),
     (lambda: pl.plot_contact("x", RIG), "runs = 'x'"),
     (lambda: pl.plot_cycles(None), "branch = None is not a CycleBranch"),
     (lambda: pl.plot_loop_work(blade=()), "blade = ()"),
@@ -311,8 +311,57 @@ def test_the_notes_go_to_a_folder_given_as_a_str(tmp_path):
 def test_a_table_in_a_column_config_and_an_extreme_rod_say_what_to_change(tmp_path):
     path = tmp_path / "c.toml"
     path.write_text("[column]\nk1 = 0.5\n")  # read as the parameter 'column' before
-    with pytest.raises(ParameterError, match=r"a table \[column\] holds parameters; allowed: "
-                                             "the column's parameters as top-level keys"):
+    with pytest.raises(ParameterError, match=r"has a table \[column\]; allowed: the column's "
+                                             "parameters as top-level name = value pairs or "
+                                             r"in a \[parameters\] table"):
         Column.from_toml(path)
+    path.write_text("[parameters]\nk1 = 0.5\n")  # the table that is allowed
+    assert Column.from_toml(path, base=RIG).k1 == 0.5
     with pytest.raises(ParameterError, match=re.escape("rod_chain(4, EI = 1e+300 N m^2")):
         rod_chain(4, EI=1e300)  # it named only the chain's stiffnesses[1] = 8e+300
+
+
+def test_what_the_review_found_refused_by_the_second_round_still_works():
+    # valid inputs the first version of this round's checks refused (a review of the change)
+    import xarray as xr
+
+    tr = _trajectory()
+    p = reut.system.pack(RIG, reut.FrictionReut(P0=15.0, law="coulomb"))
+    p[1] = 5  # the stick mode's load code, set by the Coulomb driver
+    y = np.array([0.1, -0.05, 0.3, -0.7])
+    np.testing.assert_allclose(reut.dynamics.rhs_from_params(p)(0.0, y),
+                               importlib.import_module("reut._kernels").rhs_array(y, p))
+    assert reut.explore.regime_at(RIG, "reut", np.array(10.0)) == "flutter"  # 0-d arrays
+    assert reut.Reut(xr.DataArray(10.0)).P == 10.0
+    assert pl.snapshot_times(tr, 4, start=tr.to_xarray().t[100]).size == 4
+    assert SIM.default_grid(np.array(1.0)).size == 2001
+    for loads in ({"reut"}, {"reut": 1}.keys(), (x for x in ["reut"])):  # any iterable
+        assert list(pl.loci_data(RIG, loads=loads, P=[1.0, 2.0],
+                                 critical=False).eigenvalues) == ["reut"]
+    assert type(pl.plot_contact(((tr, "a") for _ in range(1)), RIG)).__name__ == "Figure"
+    assert reut.explore.equal_chain(RIG, 8.0).links == 8
+    assert SIM.default_method(reut.FrictionReut) == "rodas5p"  # a load class
+    assert reut.report.unstable_mode(RIG, 60.0, amplitude=2.0)[0][1] == 2.0
+    assert reut.animate.render_frames(RIG, tr, []) == []
+    assert pl.snapshot_times(tr, 0).size == 0
+    assert type(pl.plot_history(tr, t_max=0.0)).__name__ == "Figure"
+    assert reut.system.state_names(2) == ("alpha1", "alpha2", "omega1", "omega2")
+    with pytest.raises(KeyError):  # cite raised KeyError: still one, and a ParameterError
+        reut.coverage.cite("nope")
+    assert reut.Measurement("flutter", 6.27, "6.27 ").tolerance == pytest.approx(0.005)
+    assert Reut.matrix_entries([0.1, 0.2], 0.3)[1][0].tolist() == [0.1, 0.2]  # a list: an array
+
+
+@pytest.mark.parametrize("call,match", [
+    (lambda: reut.rod_chain(4, blade_length=-1.0), "blade_length = -1.0"),
+    (lambda: reut.linear_chain.chain_regimes(RIG.to_chain(), "reut", np.ones((2, 2))),
+     "a 1-D array of them"),
+    (lambda: Reut.matrix_entries(np.array(["a"]), 0.3), "l1 = array(['a']"),
+    (lambda: Reut.matrix_entries(np.array([1j]), 0.3), "l1 = array([0.+1.j])"),
+    (lambda: reut.chain.hinge_matrix([np.True_, 1.0]), "values = [np.True_, 1.0]"),
+    (lambda: reut.chain.hinge_matrix([np.nan, 1.0]), "values = [nan, 1.0]"),
+    (lambda: Column.from_dict({"sub": {"k1": 1.0}}), "unknown parameter 'sub'"),  # not TOML
+])
+def test_the_review_s_messages(call, match):
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        call()

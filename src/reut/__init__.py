@@ -26,7 +26,7 @@ _SOURCES: dict[str, str] = {
     "Geometry": "dynamics", "geometry": "dynamics",
     "ConvergenceError": "errors", "IntegrationError": "errors", "ParameterError": "errors",
     "LightDampingError": "errors",
-    "ReutError": "errors", "WorkerError": "errors",
+    "ReutError": "errors", "WorkerError": "errors", "UnknownKeyError": "errors",
     "MEASUREMENTS": "experiment", "IntervalCheck": "experiment", "Measurement": "experiment",
     "check_measurements": "experiment",
     "FrictionReut": "friction",

@@ -49,7 +49,8 @@ def real(
     what : str
         How the message names the input, e.g. ``"parameter k1"`` or ``"load P"``.
     value : object
-        The value given: an int or float (numpy scalars included), not a bool.
+        The value given: an int or float (numpy scalars and 0-d arrays, e.g. an xarray
+        value, included), not a bool.
     unit : str
         Its unit, for the message, e.g. ``"N m/rad"``.
     rule : str
@@ -71,6 +72,15 @@ def real(
     if isinstance(value, float) and math.isfinite(value) and _ok(rule, value) and (
             magnitude is None or value == 0 or magnitude[0] <= abs(value) <= magnitude[1]):
         return float(value)  # the common case, without composing the message
+    if getattr(value, "ndim", None) == 0 and hasattr(value, "item") and not isinstance(
+            value, numbers.Number):  # a 0-d array (numpy, xarray): its one value
+        given = value
+        try:
+            value = value.item()
+        except (TypeError, ValueError):
+            value = given
+        if value is not given and not isinstance(value, numbers.Real | str):
+            value = given  # an object array's item: refused below as it was given
     allowed = RULES[rule]
     if magnitude is not None:
         if magnitude[0] > 0:
@@ -80,7 +90,8 @@ def real(
         else:
             allowed += f", of magnitude <= {magnitude[1]:g}"
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or _is_numpy_bool(value):
-        raise ParameterError(f"{what} = {value!r} is not a number; allowed: {allowed} [{unit}]")
+        raise ParameterError(f"{what} = {_brief(value)} is not a number; allowed: {allowed} "
+                             f"[{unit}]")
     try:
         x = float(value)
     except OverflowError:  # an int beyond the doubles, e.g. 10**400
@@ -211,6 +222,17 @@ def state_values(values, names, infinite: bool = False) -> list:
                                  + f" [{unit}")
         out.append(arr)
     return out
+
+
+def items(value) -> tuple | None:
+    """The items of an iterable (a list, a tuple, an array, a set, a generator...) as a tuple;
+    None for a str, bytes or what is not iterable (a number, a 0-d array)."""
+    if isinstance(value, str | bytes) or not hasattr(value, "__iter__"):
+        return None
+    try:
+        return tuple(value)
+    except TypeError:  # a 0-d array
+        return None
 
 
 def float_array(value):

@@ -179,13 +179,16 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     """
     from PIL import Image
 
+    from ._checks import items as _items
     from ._checks import real_array
     from .plot import _ColumnArtist, _frame_limits, _new_figure, _rc, _trajectory, column_points
     from .results import MODES
 
     size, dpi, track = _frame_settings(size, dpi, track)
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha", "friction", "load")).t)
+    if _items(times) == ():  # no frame: none to render
+        return []
     times = real_array("times", times, "s", "any", (0.0, 1e15))
-    t = np.asarray(_trajectory(traj, needs=("t", "alpha")).t)
     alpha = np.asarray(traj.alpha).T
     head = column_points(column, *alpha)["v"]
     # the friction load: the contact's mode and the force in each frame's stamp

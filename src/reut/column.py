@@ -194,13 +194,6 @@ class Column:
             raise ParameterError(f"base = {_brief(base)} is not a Column; allowed: None, or "
                                  "e.g. Column.preset('bigoni2020')")
         unknown = sorted(set(values) - set(PARAMETERS))
-        tables = [name for name in unknown if isinstance(values[name], Mapping)]
-        if tables:  # a TOML table, [column] or [chain]: the column's names are top-level keys
-            raise ParameterError(
-                f"a table [{tables[0]}] holds parameters; allowed: the column's parameters as "
-                f"top-level keys (k1 = 0.531, not under a table), names {', '.join(PARAMETERS)}"
-                + ("; a [chain] table is read by --chain FILE (reut.Chain.from_toml)"
-                   if tables[0] == "chain" else ""))
         if unknown:
             raise ParameterError(
                 f"unknown parameter {unknown[0]!r} (= {_brief(values[unknown[0]])}); allowed "
@@ -381,6 +374,13 @@ def _read_config(path: str | Path) -> tuple[dict[str, Any], str | None]:
         raise ParameterError(f"config file {str(path)!r} sets {k} twice, {_brief(data[k])} at "
                              f"the top and {_brief(values[k])} in [parameters]; allowed: "
                              "each name once")
+    tables = sorted(k for k, v in data.items() if isinstance(v, dict))
+    if tables:  # e.g. [column]: read before as the unknown parameter 'column'
+        raise ParameterError(
+            f"config file {str(path)!r} has a table [{tables[0]}]; allowed: the column's "
+            "parameters as top-level name = value pairs or in a [parameters] table"
+            + ("; a chain's [chain] table is read by --chain FILE (reut.Chain.from_toml)"
+               if tables[0] == "chain" else ""))
     values.update(data)
     if preset is not None and not isinstance(preset, str):
         raise ParameterError(f"config file {str(path)!r}: preset = {preset!r} is not a name")

@@ -131,6 +131,7 @@ def rod_chain(links: int, *, EI: float = 1.0, mass_per_length: float = 1.0,
     L = real("length", length, "m", "positive")
     tip = real("tip_mass", tip_mass, "kg", "nonnegative")
     eta = real("eta_I", eta_I, "N m^2 s", "nonnegative")
+    blade_length = real("blade_length", blade_length, "m", "nonnegative", (1e-15, 1e15))
     h = L / links
     k = [2.0 * EI / h] + [EI / h] * (links - 1)
     c = [2.0 * eta / h] + [eta / h] * (links - 1)

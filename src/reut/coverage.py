@@ -29,7 +29,7 @@ from importlib import resources
 from typing import Any
 
 from ._checks import _brief
-from .errors import ParameterError
+from .errors import ParameterError, UnknownKeyError
 
 __all__ = ["numbering", "cite", "CoverageRow", "coverage_table", "coverage", "verdict"]
 
@@ -75,13 +75,13 @@ def cite(label: str) -> str:
 
     Raises
     ------
-    ParameterError
-        If the source has no such label.
+    UnknownKeyError
+        If the source has no such label (a ParameterError and a KeyError).
     """
     table = numbering()
     if not isinstance(label, str) or label not in table:
         some = ", ".join(list(table)[:4])
-        raise ParameterError(f"the paper's source has no label {_brief(label)}; allowed: a "
+        raise UnknownKeyError(f"the paper's source has no label {_brief(label)}; allowed: a "
                              f"label of reut.coverage.numbering(), e.g. {some}")
     return table[label]
 
@@ -216,9 +216,12 @@ def verdict(entries) -> dict[str, Any]:
         a limit cycle), ``qualitative_agree``: those the run reproduces, ``differ``: the ids
         of every row that does not agree.
     """
+    from ._checks import items as _items
+
     fields = ("id", "numeric", "paper_text", "unit", "within")  # what is read of an Entry
-    if isinstance(entries, str | bytes | dict) or not isinstance(entries, list | tuple) or any(
-            not all(hasattr(e, f) for f in fields) for e in entries):
+    given, entries = entries, (None if isinstance(entries, dict) else _items(entries))
+    if entries is None or any(not all(hasattr(e, f) for f in fields) for e in entries):
+        entries = given
         raise ParameterError(f"entries = {_brief(entries)}; allowed: a sequence of "
                              "reut.report.Entry (reut.report.linear_numbers)")
     groups: dict[tuple[str, str], list] = {}

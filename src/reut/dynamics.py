@@ -140,10 +140,14 @@ def rhs_from_params(params):
 
     p = float_array(params)
     n = int(p[0]) if p is not None and p.ndim == 1 and p.size and p[0] >= 1 else 0
-    if (n == 0 or n != p[0] or p.size != _physics.HEADER + 3 * n + n * n or int(p[1]) != p[1]
-            or not 0 <= p[1] <= _physics.FRICTION or not np.all(np.isfinite(p))):
-        raise ParameterError(f"params = {_brief(params)} is not a parameter vector; allowed: "
-                             "the vector of reut.dynamics.pack(structure, load)")
+    if n == 0 or n != p[0] or p.size != _physics.HEADER + 3 * n + n * n:
+        raise ParameterError(f"params = {_brief(params)} is not a parameter vector (p[0] = N "
+                             "links, then 10 + 3N + N^2 entries in all); allowed: the vector "
+                             "of reut.dynamics.pack(structure, load)")
+    if int(p[1]) != p[1] or not 0 <= p[1] <= _physics.STICK or not np.all(np.isfinite(p)):
+        raise ParameterError(f"params = {_brief(params)}: its load code p[1] = {p[1]:g} is not "
+                             f"0 to {_physics.STICK}, or an entry is not finite; allowed: the "
+                             "vector of reut.dynamics.pack(structure, load)")
     p = p.copy()
     ws = np.empty(_physics.workspace_size(n))
 

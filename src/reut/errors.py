@@ -11,6 +11,7 @@ from __future__ import annotations
 __all__ = [
     "ReutError",
     "ParameterError",
+    "UnknownKeyError",
     "IntegrationError",
     "ConvergenceError",
     "LightDampingError",
@@ -24,6 +25,13 @@ class ReutError(Exception):
 
 class ParameterError(ReutError, ValueError):
     """An input (a parameter, a load, an option) is outside its allowed range."""
+
+
+class UnknownKeyError(ParameterError, KeyError):
+    """A name looked up in a table of reut's is not in it (a ParameterError, and a KeyError
+    as such a lookup raised before)."""
+
+    __str__ = Exception.__str__  # the message as written, not quoted as a KeyError's key
 
 
 class IntegrationError(ReutError, RuntimeError):

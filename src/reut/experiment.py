@@ -79,7 +79,9 @@ class Measurement:
         if not (isinstance(text, str) and re.fullmatch(r"[+-]?\d+(\.\d+)?", text.strip())):
             raise ParameterError(f"measurement text = {_brief(text)} is not a decimal number as "
                                  f"printed; allowed: e.g. '{P:g}' (its digits give the precision)")
-        if not abs(float(text) - P) <= _half_unit(text.strip()) * (1 + 1e-9):
+        text = text.strip()  # its digits give the tolerance: no spaces around them
+        object.__setattr__(self, "text", text)
+        if not abs(float(text) - P) <= _half_unit(text) * (1 + 1e-9):
             raise ParameterError(f"measurement text = {text!r} does not round P = {P:g} N; "
                                  "allowed: the printed value of P, to its last digit")
         if not isinstance(self.source, str):

@@ -202,10 +202,9 @@ def equal_chain(column, links: int):
 
     if not isinstance(column, Column):
         raise ParameterError(f"column = {_brief(column)} is not a Column; allowed: a reut.Column")
-    if (isinstance(links, bool) or not isinstance(links, int | np.integer)
-            or not 2 <= links <= 512):
-        raise ParameterError(f"links = {_brief(links)}; allowed: an integer from 2 to 512")
-    n = int(links)
+    from .plot import _count
+
+    n = _count(links, 2, 512, "", "links")
     return Chain(lengths=(column.l1,) * n, densities=(column.rho1,) * n,
                  stiffnesses=(column.k1,) * n, viscosities=(column.c1,) * n,
                  joint_masses=(column.m_hinge,) * (n - 1) + (column.m_tip,),

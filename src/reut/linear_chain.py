@@ -187,7 +187,10 @@ def chain_regimes(chain, load, P) -> np.ndarray:
     """Regime codes (indices into :data:`reut.linear.REGIMES`) at loads ``P`` [N] (1-D)."""
     from .linear import _loads
 
-    return _Pencil(chain, load_class(load)).regimes(np.atleast_1d(_loads(P)))
+    Ps = np.atleast_1d(_loads(P))
+    if Ps.ndim != 1:
+        raise ParameterError(f"load P = {_brief(P)}; allowed: a load or a 1-D array of them [N]")
+    return _Pencil(chain, load_class(load)).regimes(Ps)
 
 
 def chain_eig(chain, load):

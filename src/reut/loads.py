@@ -21,12 +21,13 @@ The frictional realisation of the Reut load (Sect. 3) lives in :mod:`reut.fricti
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
-from ._checks import real
+from ._checks import _brief, float_array, real
 from .column import MAGNITUDE
 from .errors import ParameterError
 
@@ -137,18 +138,23 @@ class Load(AnyLoad):
 
         Scalars or broadcastable arrays [m], each finite and >= 0; used for batched analyses.
         """
-        from ._checks import _brief, float_array
         from .chain import load_matrix_of
 
-        for name, value in (("l1", l1), ("l2", l2)):  # one vectorised pass (a chart's grids)
-            # numbers and arrays are checked; other number types (the double-double lengths of
-            # reut.stability) pass as given
+        lengths = []
+        for name, value in (("l1", l1), ("l2", l2)):
+            if type(value) is float and 0.0 <= value < math.inf:  # a column's own: at once
+                lengths.append(value)
+                continue
+            # numbers and arrays are checked (a chart's grids in one vectorised pass, lists as
+            # arrays); other number types (the double-double lengths of reut.stability) pass
             arr = float_array(value)
-            if (value is None or isinstance(value, str | bytes | bool | dict | set)
+            if (value is None or isinstance(value, str | bytes | bool | complex | dict | set)
+                    or (arr is None and isinstance(value, np.ndarray | list | tuple))
                     or (arr is not None and not np.all(np.isfinite(arr) & (arr >= 0.0)))):
                 raise ParameterError(f"{name} = {_brief(value)} is not a length or an array of "
                                      "them; allowed: finite numbers >= 0 [m]")
-        (a, b), (c, d) = load_matrix_of(cls.code, (l1, l2))
+            lengths.append(arr if isinstance(value, list | tuple) else value)
+        (a, b), (c, d) = load_matrix_of(cls.code, tuple(lengths))
         return ((a, b), (c, d))
 
     @classmethod

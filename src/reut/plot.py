@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from ._checks import _brief
+from ._checks import items as _items
 from .errors import ParameterError
 from .paradox import column_ratio  # noqa: F401  (the chart's default, here as before)
 
@@ -851,7 +852,7 @@ def plot_history(traj, title=None, t_max=None):
     matplotlib.figure.Figure
     """
     t = np.asarray(_trajectory(traj, needs=("t", "head_y")).t)
-    t_max = _time("t_max", t_max, "positive")
+    t_max = _time("t_max", t_max)
     y = np.asarray(traj.head_y) * 1e3
     keep = t <= t_max if t_max is not None else slice(None)
     fig, axes = _new_figure(1, 1, figsize=(6.6, 3.0))
@@ -888,7 +889,7 @@ def snapshot_times(traj, n=8, start=None, stop=None) -> np.ndarray:
         If the interval holds no time of the run.
     """
     t = np.asarray(_trajectory(traj, needs=("t",)).t)
-    n = _count(n, 1, 10_000, "instants")
+    n = _count(n, 0, 10_000, "instants")
     start, stop = _time("start", start, "any"), _time("stop", stop, "any")
     t0, t1 = float(t[0]), float(t[-1])
     lo = t0 if start is None else max(t0, start)
@@ -942,6 +943,8 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
     pts = column_points(column, *alpha)
     hx, hy = pts["v"][:, 0], pts["v"][:, 1]
     t0 = t[0] if track_from is None else track_from
+    if len(times) == 0:
+        raise ParameterError(f"n = {n!r}: no instant to draw; allowed: n >= 1, or times")
     nrows = int(np.ceil(len(times) / ncols))
     fig, axes = _new_figure(nrows, ncols, figsize=(2.1 * ncols, 2.1 * nrows + 0.5))
     xl, yl = _frame_limits(column)
@@ -985,7 +988,7 @@ def plot_phase(traj, steady_from=None, title=None):
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(_trajectory(traj, needs=("t", "alpha", "omega")).t)
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha", "omega", "links")).t)
     steady_from = _time("steady_from", steady_from, "any")
     ts = 0.5 * (t[0] + t[-1]) if steady_from is None else steady_from
     late = t >= ts
@@ -1025,8 +1028,8 @@ def plot_friction(traj, column=None, t_max=None, title=None):
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(_trajectory(traj, needs=("t", "P", "v_rel", "slip")).t)
-    t_max = _time("t_max", t_max, "positive")
+    t = np.asarray(_trajectory(traj, needs=("t", "P", "v_rel", "slip", "load")).t)
+    t_max = _time("t_max", t_max)
     keep = t <= t_max if t_max is not None else np.ones(t.shape, bool)
     fig, axes = _new_figure(2, 1, figsize=(6.6, 4.4), sharex="col")
     slip = np.asarray(traj.slip).astype(bool)
@@ -1112,12 +1115,14 @@ def _loop_numbers(items) -> list[float]:
     return [real(name, value, unit, "any", (0.0, 1e15)) for name, value, unit in items]
 
 
-def _count(n, lo: int, hi: int, what: str) -> int:
-    """``n`` as an int from ``lo`` to ``hi`` (a float of integral value too, as ``400.0``)."""
+def _count(n, lo: int, hi: int, what: str, name: str = "n") -> int:
+    """``n`` as an int from ``lo`` to ``hi`` (a float of integral value too, as ``400.0``);
+    ``name`` names it in the message."""
     ok = (not isinstance(n, bool) and isinstance(n, int | np.integer | float | np.floating)
           and math.isfinite(n) and float(n).is_integer() and lo <= n <= hi)
     if not ok:
-        raise ParameterError(f"n = {n!r}; allowed: an integer from {lo} to {hi} ({what})")
+        why = f" ({what})" if what else ""
+        raise ParameterError(f"{name} = {_brief(n)}; allowed: an integer from {lo} to {hi}{why}")
     return int(n)
 
 
@@ -1159,11 +1164,12 @@ def _load_names(loads) -> tuple[str, ...]:
     if isinstance(loads, str | AnyLoad) or (isinstance(loads, type)
                                             and issubclass(loads, AnyLoad)):
         loads = (loads,)  # one load, not its letters
-    if isinstance(loads, dict) or not isinstance(loads, list | tuple | np.ndarray) \
-            or len(loads) == 0:
+    items = _items(loads)
+    if not items:
         raise ParameterError(f"loads = {_brief(loads)}; allowed: a load name, or a non-empty "
                              f"sequence of them ({', '.join(LOAD_NAMES)})")
-    return tuple(load_class(load).name for load in loads)
+    return tuple(load_class(load).name for load in items)
+
 
 
 def blade_loop_work(P=15.0, d=0.05, dtheta=0.3, load="reut", n=400) -> LoopWork:
@@ -1290,13 +1296,17 @@ def plot_loop_work(blade=None, column_loops=None, P=15.0, d=0.05, dtheta=0.3):
     """
     if blade is None:
         blade = [blade_loop_work(P, d, dtheta, "reut"), blade_loop_work(P, d, dtheta, "dead")]
-    for what, loops, empty in (("blade", blade, False), ("column_loops", column_loops, True)):
-        if loops is None and empty:
+    given = {"blade": blade, "column_loops": column_loops}
+    for what, empty in (("blade", False), ("column_loops", True)):
+        if given[what] is None and empty:
             continue
-        if not isinstance(loops, list | tuple) or not (loops or empty) or any(
-                not isinstance(lw, LoopWork) for lw in loops):
-            raise ParameterError(f"{what} = {_brief(loops)}; allowed: a sequence of LoopWork "
-                                 "(reut.plot.blade_loop_work, reut.plot.column_loop_work)")
+        loops = _items(given[what])
+        if loops is None or not (loops or empty) or any(not isinstance(lw, LoopWork)
+                                                        for lw in loops):
+            raise ParameterError(f"{what} = {_brief(given[what])}; allowed: a sequence of "
+                                 "LoopWork (reut.plot.blade_loop_work, column_loop_work)")
+        given[what] = loops
+    blade, column_loops = given["blade"], given["column_loops"]
     fig, axes = _new_figure(1, 2, figsize=(9.0, 3.8), width_ratios=(1.25, 1.0))
     ax0, ax1 = axes[0, 0], axes[0, 1]
     ref = blade[0]
@@ -1681,12 +1691,12 @@ def plot_contact(runs, column, title=None):
     """
     _structure(column)
     half = 0.5 * float(column.l3 if hasattr(column, "l3") else column.blade_length)
-    if isinstance(runs, str | dict) or not isinstance(runs, list | tuple) or not runs or any(
-            not isinstance(r, list | tuple) or len(r) != 2 for r in runs):
-        raise ParameterError(f"runs = {_brief(runs)}; allowed: a non-empty sequence of "
+    given, runs = runs, _items(runs)
+    if not runs or any(not isinstance(r, list | tuple) or len(r) != 2 for r in runs):
+        raise ParameterError(f"runs = {_brief(given)}; allowed: a non-empty sequence of "
                              "(Trajectory, label) pairs")
-    for traj, _ in runs:
-        _trajectory(traj, "a run of runs", ("t", "c", "P"))
+    for k, (traj, _) in enumerate(runs):
+        _trajectory(traj, f"runs[{k}][0]", ("t", "c", "P", "off_blade_time"))
     fig, axes = _new_figure(2, 1, figsize=(6.4, 4.6), sharex=True)
     ax0, ax1 = axes[0, 0], axes[1, 0]
     colors = ("#0072B2", "#D55E00", "#009E73", "#CC79A7")

@@ -311,7 +311,7 @@ def unstable_mode(column, P, amplitude=0.01) -> tuple[tuple[float, float], tuple
     from .loads import Reut
 
     P = real("P", P, "N", "any", (0.0, 1e15))
-    amplitude = real("amplitude", amplitude, "rad", "positive", (1e-15, 1.0))
+    amplitude = real("amplitude", amplitude, "rad", "positive", (1e-15, 1e15))
     e = eig(column, Reut(P))
     i = int(np.argmax(e.values.real))
     v = np.real(np.asarray(e.vectors)[:, i])
@@ -335,10 +335,12 @@ def _rig(column):
 
 def _sequence(value, kind, what: str, allowed: str) -> tuple:
     """``value`` as a tuple of ``kind`` instances, else a ParameterError naming ``what``."""
-    if (isinstance(value, str | bytes | dict) or not isinstance(value, list | tuple)
-            or any(not isinstance(x, kind) for x in value)):
+    from ._checks import items as _items
+
+    items = None if isinstance(value, dict) else _items(value)
+    if items is None or any(not isinstance(x, kind) for x in items):
         raise ParameterError(f"{what} = {_brief(value)}; allowed: {allowed}")
-    return tuple(value)
+    return items
 
 
 def _pair(what: str, value, unit: str) -> tuple[float, float]:

@@ -198,7 +198,10 @@ def default_method(load) -> str:
         ``"dopri5"`` for the ideal loads and for the exact Coulomb law (whose modes are not
         stiff).
     """
-    _check_load(load)
+    from .loads import AnyLoad
+
+    if not (isinstance(load, AnyLoad) or isinstance(load, type) and issubclass(load, AnyLoad)):
+        _check_load(load)  # its message: what a load is
     law = getattr(load, "law", None)
     if load.name == "friction" and law != "coulomb":
         return "rodas5p"

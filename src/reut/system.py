@@ -18,7 +18,7 @@ from . import _physics
 from ._checks import _brief
 from .errors import ParameterError
 
-__all__ = ["as_chain", "pack", "split_state", "contact_mode", "observables"]
+__all__ = ["as_chain", "pack", "split_state", "state_names", "contact_mode", "observables"]
 
 
 def as_chain(structure, what: str = "structure"):
@@ -150,6 +150,13 @@ def split_state(p: np.ndarray, state, velocities: str = "optional"):
              + [f"omega{i + 1} [rad/s]" for i in range(n)])[:len(state)]
     arrs = np.array(np.broadcast_arrays(*state_values(state, names)))
     return arrs[:n], (arrs[n:] if len(state) == 2 * n else np.zeros_like(arrs[:n]))
+
+
+def state_names(n: int) -> tuple[str, ...]:
+    """``("alpha1", .., "alphaN", "omega1", .., "omegaN")``, the names of an N-link state."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ParameterError(f"n = {_brief(n)} links; allowed: an integer >= 1")
+    return tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"omega{i + 1}" for i in range(n))
 
 
 def contact_mode(p: np.ndarray, v_rel: np.ndarray) -> np.ndarray:
