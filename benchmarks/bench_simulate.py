@@ -174,6 +174,43 @@ def run_coulomb(repeat: int) -> dict:
             "amplitude_alpha1": tr.amplitude_alpha1, "period": tr.period}
 
 
+def run_paired(build: Path, rounds: int) -> dict | str:
+    """Issue 8's ratios in rounds: in each, the C reference once, then each of reut's timed
+    runs (whole ``simulate`` calls) twice, the second timed, back to back, as the C
+    reference times its second run in its process; the ratio of each round, and their
+    median, min and max. This machine's speed changes by up to 2x within minutes, so that two
+    medians taken a minute apart (the lines above) can differ by that much; within a round of
+    about a second they share the machine's speed, and the ratio does not depend on it."""
+    from reut import Column, FrictionReut, simulate
+
+    column = Column.preset("bigoni2020")
+    build.mkdir(exist_ok=True)
+    built = c_reference.build(build, column)
+    if isinstance(built, str):
+        return built
+    runs = {"rodas5p_rtol_1e-08": (FrictionReut(P0=P0), "rodas5p", RTOL),
+            "rodas5p_rtol_1e-06": (FrictionReut(P0=P0), "rodas5p", 1e-6),
+            "coulomb": (FrictionReut(P0=P0, law="coulomb"), None, RTOL)}
+    for load, method, _ in runs.values():  # the kernels loaded outside the timings
+        simulate(column, load, A0, t_end=0.01, method=method)
+    ratios = {name: [] for name in runs} | {"rodas5p_rtol_1e-08_integration": []}
+    for _ in range(rounds):
+        c = c_reference.run(built, 1, P0, RTOL, ATOL, T_END, A0)
+        if isinstance(c, str):
+            return c
+        for name, (load, method, rtol) in runs.items():
+            for _ in range(2):  # the second timed: warm, as the C reference's timed run is
+                t0 = time.perf_counter()
+                tr = simulate(column, load, A0, t_end=T_END, rtol=rtol,
+                              atol=ATOL * rtol / RTOL, method=method)
+                seconds = time.perf_counter() - t0
+            ratios[name].append(c["seconds"] / seconds)
+            if name == "rodas5p_rtol_1e-08":
+                ratios[name + "_integration"].append(c["seconds"] / tr.solve_seconds)
+    return {name: {"median": statistics.median(r), "min": min(r), "max": max(r)}
+            for name, r in ratios.items()} | {"rounds": rounds}
+
+
 def probe_cache() -> dict:
     env = dict(os.environ)
     with tempfile.TemporaryDirectory() as cache:
@@ -198,6 +235,8 @@ def main(argv=None) -> int:
     cache = probe_cache()
     with tempfile.TemporaryDirectory(prefix="reut-bench-c-") as build:
         c = run_c(Path(build), args.repeat)
+        paired = run_paired(Path(build) / "paired", args.repeat) if not isinstance(c, str) \
+            else c
     c_skip = c if isinstance(c, str) else None
     c = None if c_skip else c
     reut = run_reut(args.repeat)
@@ -217,7 +256,7 @@ def main(argv=None) -> int:
                     "atol": ATOL},
         "c_reference": c, "c_reference_skipped": c_skip, "reut": reut, "scipy_rk45": sp,
         "numba_cache": cache, "chain16_dead_10s": ch16, "rosenbrock": ros,
-        "coulomb": cou,
+        "coulomb": cou, "paired_rounds": paired,
         "ratio_reut_over_c": reut["seconds"] / c["seconds"] if c else None,
         "ratio_reut_solve_over_c": reut["solve_seconds"] / c["seconds"] if c else None,
         "ratio_scipy_over_reut": sp["seconds_10s_estimate"] / reut["seconds"],
@@ -298,6 +337,20 @@ def main(argv=None) -> int:
         line += (f"; C / stick-slip {ratio:5.1f}x (issue 8 target >= 100x: "
                  f"{'met' if ratio >= 100 else 'NOT met'})")
     print(line)
+    if isinstance(paired, dict):
+        print(f"  issue 8's ratios in {paired['rounds']} rounds of the C reference and the three "
+              "runs back to back (median, min to max; the lines above time each a minute "
+              "apart, and this machine's speed moves by up to 2x between them):")
+        for name, label, target in (
+                ("rodas5p_rtol_1e-08", "rodas5p rtol 1e-8, the whole call", 10),
+                ("rodas5p_rtol_1e-08_integration", "rodas5p rtol 1e-8, the integration", 12),
+                ("rodas5p_rtol_1e-06", "rodas5p rtol 1e-6, the whole call", 40),
+                ("coulomb", "exact stick-slip, the whole call", 100)):
+            r = paired[name]
+            print(f"    C / {label:<36} {r['median']:6.1f}x ({r['min']:.1f} to {r['max']:.1f}; "
+                  f"issue 8 {verdict(r['median'], target)})")
+    else:
+        print(f"  issue 8's ratios in rounds: skipped, {paired}")
     print(f"compile (fresh cache)      {cache['compile_seconds']:6.2f} s, "
           f"{cache['first_misses']} cache miss(es)")
     print(f"second process             {cache['cached_load_seconds']:6.2f} s, "
