@@ -72,15 +72,12 @@ def real(
     if isinstance(value, float) and math.isfinite(value) and _ok(rule, value) and (
             magnitude is None or value == 0 or magnitude[0] <= abs(value) <= magnitude[1]):
         return float(value)  # the common case, without composing the message
-    if getattr(value, "ndim", None) == 0 and hasattr(value, "item") and not isinstance(
-            value, numbers.Number):  # a 0-d array (numpy, xarray): its one value
-        given = value
-        try:
-            value = value.item()
-        except (TypeError, ValueError):
-            value = given
-        if value is not given and not isinstance(value, numbers.Real | str):
-            value = given  # an object array's item: refused below as it was given
+    if getattr(value, "ndim", None) == 0 and not isinstance(value, numbers.Number):
+        try:  # a 0-d array (numpy, xarray): its one value, checked as a number
+            item = value.item()
+        except (AttributeError, TypeError, ValueError):
+            item = value
+        value = item if isinstance(item, numbers.Real | str) else value
     allowed = RULES[rule]
     if magnitude is not None:
         if magnitude[0] > 0:
@@ -105,7 +102,9 @@ def real(
 
 
 def _is_numpy_bool(value) -> bool:
-    return type(value).__name__ == "bool_"
+    """Whether ``value`` is numpy's bool (``numpy.bool_``; named ``bool`` since numpy 2)."""
+    kind = type(value)
+    return kind.__module__ == "numpy" and kind.__name__ in ("bool_", "bool")
 
 
 def _show(value) -> str:
@@ -233,6 +232,27 @@ def items(value) -> tuple | None:
         return tuple(value)
     except TypeError:  # a 0-d array
         return None
+
+
+def number_like(value, rule: str = "any") -> bool:
+    """Whether ``value`` can enter a formula as a number: a finite float, int or array of them
+    following ``rule`` (of :data:`RULES`), or another type of number (the double-double
+    numbers of :mod:`reut.stability`); never None, a string, a bool or a complex number."""
+    if type(value) is float:  # the common case, at once
+        return math.isfinite(value) and _ok(rule, value)
+    if value is None or isinstance(value, str | bytes | bool | complex | dict | set) \
+            or _is_numpy_bool(value) or type(value).__name__.startswith("complex"):
+        return False
+    import numpy as np
+
+    arr = float_array(value)
+    if arr is None:  # a non-numeric array or list is no number; another object may be
+        return not isinstance(value, np.ndarray | list | tuple) and hasattr(value, "__mul__")
+    if not np.all(np.isfinite(arr)):
+        return False
+    lo, hi = (float(arr.min()), float(arr.max())) if arr.size else (0.0, 0.0)
+    return arr.size == 0 or (_ok(rule, lo) and _ok(rule, hi) and (rule != "nonzero"
+                                                                  or bool(np.all(arr != 0))))
 
 
 def float_array(value):

@@ -20,7 +20,6 @@ from the derivative of the generalised forces of :mod:`reut._physics`.
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from . import _physics
-from ._checks import float_array, real
+from ._checks import number_like, real
 from .errors import ParameterError
 
 __all__ = ["Chain", "CHAIN_KEYS", "mass_coefficients", "hinge_matrix", "load_matrix_of"]
@@ -89,19 +88,6 @@ def mass_coefficients(lengths, densities, joint_masses, blade_length, blade_dens
     return m
 
 
-def _hinge_value(v) -> bool:
-    """Whether ``v`` can be a hinge's value in :func:`hinge_matrix`: a finite number or array
-    of them, or another number type (the double-double values of :mod:`reut.stability`)."""
-    if type(v) is float:  # a chain's own: at once
-        return math.isfinite(v)
-    if v is None or isinstance(v, str | bytes | bool | np.bool_ | complex | np.complexfloating):
-        return False
-    arr = float_array(v)
-    if arr is None:
-        return not isinstance(v, np.ndarray | list | tuple) and hasattr(v, "__mul__")
-    return bool(np.all(np.isfinite(arr)))
-
-
 def hinge_matrix(values):
     """The tridiagonal hinge matrix ``K`` (stiffnesses) or ``C`` (viscosities) of Eq. (12).
 
@@ -116,7 +102,7 @@ def hinge_matrix(values):
         ``X_ii = x_i + x_(i+1)``, ``X_i,i+1 = X_i+1,i = -x_(i+1)``, else 0.
     """
     if (isinstance(values, str | bytes | dict) or not hasattr(values, "__len__")
-            or len(values) == 0 or not all(map(_hinge_value, values))):
+            or len(values) == 0 or not all(map(number_like, values))):
         raise ParameterError(f"values = {_short(values)}; allowed: a non-empty sequence of "
                              "numbers (or arrays), one per hinge [N m/rad or N m s/rad]")
     n = len(values)

@@ -185,12 +185,18 @@ def _state_pieces(chain, cls):
 
 def chain_regimes(chain, load, P) -> np.ndarray:
     """Regime codes (indices into :data:`reut.linear.REGIMES`) at loads ``P`` [N] (1-D)."""
+    return _Pencil(chain, load_class(load)).regimes(_load_row(P, empty=True))
+
+
+def _load_row(P, empty: bool = False) -> np.ndarray:
+    """Loads ``P`` [N], checked (:func:`reut.linear._loads`), as a 1-D array (not empty unless
+    ``empty``)."""
     from .linear import _loads
 
     Ps = np.atleast_1d(_loads(P))
-    if Ps.ndim != 1:
+    if Ps.ndim != 1 or (Ps.size == 0 and not empty):
         raise ParameterError(f"load P = {_brief(P)}; allowed: a load or a 1-D array of them [N]")
-    return _Pencil(chain, load_class(load)).regimes(Ps)
+    return Ps
 
 
 def chain_eig(chain, load):
@@ -721,13 +727,9 @@ def hurwitz_determinants(coef: np.ndarray) -> np.ndarray:
 
 def chain_routh_hurwitz(chain, load, P) -> HurwitzTest:
     """The Routh-Hurwitz test at loads ``P`` [N] for an N-link chain (see :class:`HurwitzTest`)."""
-    from .linear import _loads
-
     cls = load_class(load)
     pen = _Pencil(chain, cls)
-    Ps = np.atleast_1d(_loads(P))
-    if Ps.ndim != 1 or Ps.size == 0:
-        raise ParameterError(f"load P = {_brief(P)}; allowed: a load or a 1-D array of them [N]")
+    Ps = _load_row(P)
     det_m = float(np.linalg.det(pen.M))
     roots = np.linalg.eigvals(pen.A0[None] + Ps[:, None, None] * pen.A1[None])
     coef = np.array([det_m * np.real(np.poly(r)) for r in roots])

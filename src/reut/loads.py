@@ -21,13 +21,12 @@ The frictional realisation of the Reut load (Sect. 3) lives in :mod:`reut.fricti
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
-from ._checks import _brief, float_array, real
+from ._checks import _brief, float_array, number_like, real
 from .column import MAGNITUDE
 from .errors import ParameterError
 
@@ -142,18 +141,10 @@ class Load(AnyLoad):
 
         lengths = []
         for name, value in (("l1", l1), ("l2", l2)):
-            if type(value) is float and 0.0 <= value < math.inf:  # a column's own: at once
-                lengths.append(value)
-                continue
-            # numbers and arrays are checked (a chart's grids in one vectorised pass, lists as
-            # arrays); other number types (the double-double lengths of reut.stability) pass
-            arr = float_array(value)
-            if (value is None or isinstance(value, str | bytes | bool | complex | dict | set)
-                    or (arr is None and isinstance(value, np.ndarray | list | tuple))
-                    or (arr is not None and not np.all(np.isfinite(arr) & (arr >= 0.0)))):
+            if not number_like(value, "nonnegative"):  # a chart's grids, double-doubles too
                 raise ParameterError(f"{name} = {_brief(value)} is not a length or an array of "
                                      "them; allowed: finite numbers >= 0 [m]")
-            lengths.append(arr if isinstance(value, list | tuple) else value)
+            lengths.append(float_array(value) if isinstance(value, list | tuple) else value)
         (a, b), (c, d) = load_matrix_of(cls.code, tuple(lengths))
         return ((a, b), (c, d))
 
