@@ -221,8 +221,7 @@ def verdict(entries) -> dict[str, Any]:
     fields = ("id", "numeric", "paper_text", "unit", "within")  # what is read of an Entry
     given, entries = entries, (None if isinstance(entries, dict) else _items(entries))
     if entries is None or any(not all(hasattr(e, f) for f in fields) for e in entries):
-        entries = given
-        raise ParameterError(f"entries = {_brief(entries)}; allowed: a sequence of "
+        raise ParameterError(f"entries = {_brief(given)}; allowed: a sequence of "
                              "reut.report.Entry (reut.report.linear_numbers)")
     groups: dict[tuple[str, str], list] = {}
     words = []

@@ -199,11 +199,10 @@ def equal_chain(column, links: int):
     """
     from .chain import Chain
     from .column import Column
+    from .plot import _count
 
     if not isinstance(column, Column):
         raise ParameterError(f"column = {_brief(column)} is not a Column; allowed: a reut.Column")
-    from .plot import _count
-
     n = _count(links, 2, 512, "", "links")
     return Chain(lengths=(column.l1,) * n, densities=(column.rho1,) * n,
                  stiffnesses=(column.k1,) * n, viscosities=(column.c1,) * n,
