@@ -73,6 +73,14 @@ def checked_rtol(rtol) -> float:
                     lambda x: _MIN_RTOL <= x < 1.0)
 
 
+def checked_atol(atol) -> float:
+    """``atol`` as a float > 0 of magnitude 1e-100 to 1e15 [rad, rad/s], the one rule of a
+    simulation and a sweep's runs: below 1e-100 the error norm's scale (atol + |y| rtol)
+    squared underflows for states at rest and the Rosenbrock norm overflows, so no tolerance
+    that fine means anything here."""
+    return real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))
+
+
 def _max_step(value) -> float:
     """``max_step``: a finite number > 0 [s], or ``inf`` (no limit, the default)."""
     if isinstance(value, numbers.Real) and not isinstance(value, bool) and value == math.inf:
@@ -342,9 +350,7 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
     if not isinstance(strict, bool | np.bool_):
         raise ParameterError(f"strict = {strict!r} is not a bool; allowed: True or False")
     rtol = checked_rtol(rtol)
-    # below 1e-100 the error norm's scale (atol + |y| rtol) squared underflows for states at
-    # rest and the Rosenbrock norm overflows: no tolerance that fine means anything here
-    atol = real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))
+    atol = checked_atol(atol)
     if first_step is not None:
         first_step = real("first_step", first_step, "s", "positive")
     max_step = _max_step(max_step)

@@ -1374,10 +1374,10 @@ def _check_settings(t_end, rtol, atol, method, max_step, max_steps, alpha_max,
     from .results import classification_settings
 
     t_end = real("t_end", t_end, "s", "positive", (1e-15, 1e15))
-    from .simulate import checked_rtol
+    from .simulate import checked_atol, checked_rtol
 
-    rtol = checked_rtol(rtol)  # as reut.simulate says it
-    atol = real("atol", atol, "rad, rad/s", "positive", (1e-100, 1e15))
+    rtol = checked_rtol(rtol)  # as reut.simulate says them
+    atol = checked_atol(atol)
     if method is not None:
         method = method_name(get_integrator(method))
     max_step = real("max_step", max_step, "s", "positive") if max_step != math.inf else None
