@@ -352,9 +352,12 @@ class FrictionReut(AnyLoad):
 
     def describe(self, structure) -> dict[str, Any]:
         """JSON-ready description of the load acting on ``structure``: law, ``P0`` and ``R``."""
-        out = {"load": self.name, "law": self.law, "P0": self.straight_load(structure),
-               "R": self.normal_force(structure)}
-        out.update(self.rig(structure))
+        r = self.rig(structure)
+        R = self._normal_force(r)
+        out = {"load": self.name, "law": self.law,
+               "P0": self.P0 if self.P0 is not None else self._straight(r),
+               "R": R}
+        out.update(r)
         if self.law == "coulomb":  # no regularisation band: eps is not a parameter of it
             out.pop("eps")
         return out
@@ -363,7 +366,7 @@ class FrictionReut(AnyLoad):
         """The entries of the :mod:`reut._physics` parameter vector this load sets."""
         r = self.rig(structure)
         eps = r["eps"] if r["eps"] is not None else 0.0  # the coulomb law has no band
-        return {1: float(self.code), 3: self.normal_force(structure), 4: r["mu_s"],
+        return {1: float(self.code), 3: self._normal_force(r), 4: r["mu_s"],
                 5: r["mu_d"], 6: r["v_p"], 7: eps, 8: float(FRICTION_LAWS[self.law])}
 
     # -- conversions that need the rig's parameters ---------------------------------------------
@@ -384,10 +387,19 @@ class FrictionReut(AnyLoad):
             If the rig's parameters are missing, if ``P0 != 0`` while ``mu(sign(v_p)) = 0``, or
             if ``P0`` and ``v_p`` have opposite signs (it would need ``R < 0``).
         """
-        r = self.rig(structure)
+        return self._normal_force(self.rig(structure))
+
+    def _mu_forward(self, r: dict) -> float:
+        """``mu(sign(v_p))`` [-] of the rig ``r`` (:meth:`rig`): the coefficient of the
+        straight column at rest, which slides at ``-v_p`` on the cylinder."""
+        return float(friction_coefficient(math.copysign(1.0, r["v_p"]), self.law, r["mu_s"],
+                                          r["mu_d"], r["eps"]))
+
+    def _normal_force(self, r: dict) -> float:
+        """:meth:`normal_force` on the rig ``r`` already resolved (:meth:`rig`)."""
         if self.R is not None:
             return self.R
-        mu0 = float(self.coefficient(structure, math.copysign(1.0, r["v_p"])))
+        mu0 = self._mu_forward(r)
         if self.P0 == 0.0:
             return 0.0
         if mu0 == 0.0:
@@ -410,11 +422,15 @@ class FrictionReut(AnyLoad):
 
     def straight_load(self, structure) -> float:
         """Load in the straight configuration at rest, ``P0 = R mu(sign(v_p))`` [N]."""
+        r = self.rig(structure)
         if self.P0 is not None:
-            self.normal_force(structure)  # validates the sign and the rig
+            self._normal_force(r)  # validates the sign and the rig
             return self.P0
-        v_p = self.rig(structure)["v_p"]
-        return self.R * float(self.coefficient(structure, math.copysign(1.0, v_p)))
+        return self._straight(r)
+
+    def _straight(self, r: dict) -> float:
+        """``R mu(sign(v_p))`` [N] for a load given by ``R``, on the rig ``r``."""
+        return self.R * self._mu_forward(r)
 
     def _state(self, structure, state):
         from .system import pack, split_state
