@@ -12,8 +12,12 @@ The sweeps timed below run in this process, whose first sweep starts its fork se
 1. the C reference ``benchmarks/c/dopri_ref.c`` (the regularised law, Dormand-Prince, as in
    ``bench_simulate.py``), one run per point, serially: timed on every ``--c-every``-th point
    (default 10: 100 of the 1000), and the sum scaled by ``--c-every`` to the whole sweep
-   (``--c-every 1`` times every point). Without a C compiler this is skipped with one line
-   saying why;
+   (``--c-every 1`` times every point). Those points are timed in five blocks (every fifth
+   of them each, so that each block spans the range of P0), one before each sweep below and
+   one after the last, and each sweep's ratio is given twice: against all the blocks, and
+   against the two blocks timed just before and just after it (this machine's speed moves by
+   up to 2x within minutes, not always for both programs alike). Without a C compiler this
+   is skipped with one line saying why;
 2. :func:`reut.sweep` with the default method (Rodas5P for the regularised law), the whole
    call: worker start, the runs, the classification of each run and the dataset;
 3. the same sweep with exact Coulomb stick-slip (``law="coulomb"``, ``mu_s = mu_d``);
@@ -42,24 +46,39 @@ import c_reference
 A0, T_END, RTOL, ATOL = (-0.2, -0.2), 10.0, 1e-8, 1e-10
 
 
-def run_c(loads: np.ndarray, every: int) -> dict | str:
-    from reut import Column
+#: The C reference's timed points are cut into this many blocks (every fifth point each), timed
+#: one before each of the four sweeps and one after the last: each sweep's ratio is also taken
+#: against the two blocks timed just before and just after it.
+C_BLOCKS = 5
 
-    with tempfile.TemporaryDirectory(prefix="reut-bench-c-") as build:
-        built = c_reference.build(Path(build), Column.preset("bigoni2020"))
-        if isinstance(built, str):
-            return built
-        picked = loads[::every]
-        total, states = 0.0, []
-        for P0 in picked:
-            res = c_reference.run(built, 1, float(P0), RTOL, ATOL, T_END, A0)
-            if isinstance(res, str):
-                return res
-            total += res["seconds"]
-            states.append(res["final_state"])
+
+def time_c(built, points) -> dict | str:
+    """Time the C reference once on each of ``points`` (P0 [N]), serially: the seconds, the
+    final states in the order of ``points``, or why it could not run."""
+    total, states = 0.0, []
+    for P0 in points:
+        res = c_reference.run(built, 1, float(P0), RTOL, ATOL, T_END, A0)
+        if isinstance(res, str):
+            return res
+        total += res["seconds"]
+        states.append(res["final_state"])
+    return {"seconds": total, "final_states": states}
+
+
+def c_figures(loads: np.ndarray, picked: np.ndarray, blocks: list) -> dict:
+    """The C reference's figures from its timed blocks (:data:`C_BLOCKS`, each a dict of
+    :func:`time_c` with its ``points``): the whole sweep's serial time estimated from all of
+    them, and from each pair of neighbouring blocks (the sweep timed between them)."""
+    total = sum(b["seconds"] for b in blocks)
+    state = {float(P): st for b in blocks for P, st in zip(b["points"], b["final_states"],
+                                                          strict=True)}
+    around = [(a["seconds"] + b["seconds"]) * loads.size / (len(a["points"]) + len(b["points"]))
+              for a, b in zip(blocks[:-1], blocks[1:], strict=True)]
     return {"timed_points": int(picked.size), "seconds_timed": total,
             "seconds_estimate": total * loads.size / picked.size, "picked": picked.tolist(),
-            "final_states": states}
+            "final_states": [state[float(P)] for P in picked],
+            "block_seconds": [b["seconds"] for b in blocks],
+            "estimates_around_each_sweep": around}
 
 
 def run_sweep(loads: np.ndarray, workers: int, law: str, balance: str = "interleave") -> dict:
@@ -132,15 +151,37 @@ def main(argv=None) -> int:
     loads = np.linspace(1.0, 40.0, args.points)
 
     compile_seconds = compile_kernels(args.workers)
-    c = run_c(loads, max(1, args.c_every))
-    skipped = c if isinstance(c, str) else None
-    c = None if skipped else c
-    ros = run_sweep(loads, args.workers, "martins")
-    cou = run_sweep(loads, args.workers, "coulomb")
-    contiguous = run_sweep(loads, args.workers, "martins", "contiguous")
-    # the same interleaved sweep again: like the contiguous one, it finds the fork server
-    # started and its kernel loaded, so that the two compare the balance alone
-    warm = run_sweep(loads, args.workers, "martins")
+    from reut import Column
+
+    picked = loads[::max(1, args.c_every)]
+    # each block spread over the range of P0 (fewer blocks when fewer points are timed)
+    parts = [picked[k::C_BLOCKS] for k in range(min(C_BLOCKS, picked.size))]
+    blocks: list = []
+    with tempfile.TemporaryDirectory(prefix="reut-bench-c-") as build:
+        built = c_reference.build(Path(build), Column.preset("bigoni2020"))
+        skipped = built if isinstance(built, str) else None
+
+        def c_block() -> None:  # the next block of the C reference, unless it cannot run
+            nonlocal skipped
+            if skipped is None and len(blocks) < len(parts):
+                res = time_c(built, parts[len(blocks)])
+                if isinstance(res, str):
+                    skipped = res
+                else:
+                    blocks.append({**res, "points": parts[len(blocks)].tolist()})
+
+        c_block()
+        ros = run_sweep(loads, args.workers, "martins")
+        c_block()
+        cou = run_sweep(loads, args.workers, "coulomb")
+        c_block()
+        contiguous = run_sweep(loads, args.workers, "martins", "contiguous")
+        c_block()
+        # the same interleaved sweep again: like the contiguous one, it finds the fork server
+        # started and its kernel loaded, so that the two compare the balance alone
+        warm = run_sweep(loads, args.workers, "martins")
+        c_block()
+    c = c_figures(loads, picked, blocks) if skipped is None else None
     lin = run_linear()
     agree = None
     if c is not None:  # the same runs: reut's final states beside C's at the timed points
@@ -158,6 +199,13 @@ def main(argv=None) -> int:
         fig["ratio_c_over_rodas5p"] = c["seconds_estimate"] / ros["seconds"]
         fig["ratio_c_over_coulomb"] = c["seconds_estimate"] / cou["seconds"]
         fig["ratio_c_over_rodas5p_second_sweep"] = c["seconds_estimate"] / warm["seconds"]
+        # the C blocks just before and after each sweep (all of them where fewer were timed)
+        near = c["estimates_around_each_sweep"]
+        near = near + [c["seconds_estimate"]] * (4 - len(near))
+        fig["ratios_against_the_c_blocks_around"] = {
+            "rodas5p": near[0] / ros["seconds"], "coulomb": near[1] / cou["seconds"],
+            "rodas5p_contiguous": near[2] / contiguous["seconds"],
+            "rodas5p_second_sweep": near[3] / warm["seconds"]}
     fig["ratio_contiguous_over_interleaved"] = contiguous["seconds"] / warm["seconds"]
     if args.json:
         print(json.dumps(fig, indent=2))
@@ -185,6 +233,11 @@ def main(argv=None) -> int:
               "(target >= 100x)")
         print(f"ratio C / second rodas5p sweep of the process (fork server kept) "
               f"{fig['ratio_c_over_rodas5p_second_sweep']:6.1f}x")
+        near = fig["ratios_against_the_c_blocks_around"]
+        print(f"  the same against the C blocks timed just before and after each sweep (this "
+              f"machine's speed moves within minutes): rodas5p {near['rodas5p']:.1f}x (target "
+              f">= 25x), coulomb {near['coulomb']:.1f}x (target >= 100x), second rodas5p "
+              f"sweep {near['rodas5p_second_sweep']:.1f}x")
     print(f"load balancing: contiguous / interleaved tasks "
           f"{fig['ratio_contiguous_over_interleaved']:.2f}x the time (both sweeps after the "
           "first of the process)")
