@@ -3,6 +3,7 @@ real headless Chromium: a slider dragged with the mouse, a simulation run and pl
 
 from __future__ import annotations
 
+import html
 import json
 import math
 import re
@@ -81,6 +82,73 @@ def test_bad_slider_values_are_shown_not_stale_numbers():
     for name, value in (("rho1", 0.322), ("rho2", 0.322), ("rho3", 0.439)):
         doc.get_model_by_name(f"param_{name}").value = value
     assert summary.tags[0] == pytest.approx(rig.first("flutter"), rel=1e-12)
+
+
+def test_what_a_client_may_send_is_refused_by_name_and_nothing_is_left_stale(tmp_path):
+    """Values the page's own widgets cannot produce, sent by another client of the server (a
+    review sent them over Bokeh's websocket): a P of NaN, inf or 1e20, links that are not 2 to
+    6, a t_end or a start out of their sliders' ranges. Each is named with what is allowed; the
+    linear views are emptied, "simulate" and "save" refuse (and stay usable), and a valid value
+    brings the numbers back."""
+    from bokeh.document import Document
+    from bokeh.events import ButtonClick
+
+    doc = Document()
+    reut.explore.make_document(doc, save_dir=tmp_path)
+    summary, status = doc.get_model_by_name("summary"), doc.get_model_by_name("status")
+    loci, chart = doc.get_model_by_name("loci"), doc.get_model_by_name("chart_image")
+    sim, save = doc.get_model_by_name("simulate"), doc.get_model_by_name("save")
+    rig = reut.critical_loads(reut.Column.preset("bigoni2020"), "reut")
+    P = doc.get_model_by_name("P")
+
+    def click(button):
+        button._trigger_event(ButtonClick(button))  # as a click in the page
+
+    for bad in (math.nan, math.inf, 1e20):
+        P.value = bad
+        assert summary.tags == ["invalid", "invalid"]
+        assert "P = " in summary.text and "allowed: a finite number" in summary.text
+        assert len(loci.data["P"]) == 0 and len(chart.data["image"]) == 0
+        for button in (sim, save):
+            click(button)
+            assert "P = " in status.text and "allowed" in status.text
+            assert not button.disabled  # refused at once: the button stays usable
+    assert not list(tmp_path.iterdir())  # nothing saved
+    P.value = 15.0
+    assert summary.tags == [rig.first("flutter"), rig.first("divergence")]
+    assert len(loci.data["P"]) > 0 and "at P = 15 N: <b>flutter</b>" in summary.text
+
+    links = doc.get_model_by_name("links")
+    for bad in ("abc", "2.5", "7", "1"):
+        links.value = bad
+        assert summary.tags == ["invalid", "invalid"]
+        assert f"links = '{bad}'; allowed: one of 2, 3, 4, 5, 6" in html.unescape(summary.text)
+        click(sim)
+        assert f"links = '{bad}'" in html.unescape(status.text) and not sim.disabled
+    links.value = "2"
+    assert summary.tags == [rig.first("flutter"), rig.first("divergence")]
+
+    t_end, a = doc.get_model_by_name("t_end"), doc.get_model_by_name("alpha0")
+    for slider, name, bad, unit in ((t_end, "t_end", math.nan, "s"),
+                                    (t_end, "t_end", 1e15, "s"), (a, "a", 3.0, "rad")):
+        good = slider.value
+        slider.value = bad
+        click(sim)
+        assert f"simulation: {name} = " in status.text and "allowed" in status.text
+        assert unit in status.text and not sim.disabled
+        slider.value = good
+
+
+def test_a_column_without_a_rig_is_told_how_to_simulate():
+    from bokeh.document import Document
+    from bokeh.events import ButtonClick
+
+    doc = Document()
+    reut.explore.make_document(doc, base=reut.Column.preset("ziegler1952"))
+    sim = doc.get_model_by_name("simulate")
+    sim._trigger_event(ButtonClick(sim))
+    text = html.unescape(doc.get_model_by_name("status").text)
+    assert "needs the rig's v_p and mu_d" in text and "--preset bigoni2020" in text
 
 
 def test_the_load_slider_follows_the_column():
@@ -176,7 +244,7 @@ def test_a_refused_start_leaves_no_save_folder(tmp_path):
 
 @pytest.mark.parametrize(("args", "message"), [
     (["--port", "70000"], "--port 70000: allowed: 0 to 65535"),
-    (["--port", "x"], "--port"),
+    (["--port", "x"], "--port 'x' is not an integer; allowed: an integer from 0 to 65535"),
     (["--save-dir", "/no/such/folder"], "--save-dir '/no/such/folder' is not a folder"),
     (["--save-dir", ""], "--save-dir '' is not a folder"),
     (["--save-dir", "/proc"], "--save-dir '/proc' cannot be written"),  # a folder, read-only

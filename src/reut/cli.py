@@ -219,8 +219,9 @@ def finite(what: str, unit: str):
     return convert
 
 
-def integer(what: str):
-    """An argparse ``type`` accepting an integer written in ASCII digits (no ``0_5``)."""
+def integer(what: str, allowed: str = "an integer of at most 18 digits"):
+    """An argparse ``type`` accepting an integer written in ASCII digits (no ``0_5``); a
+    refusal says ``allowed``: what the option takes."""
 
     def convert(text: str) -> int:
         from ._checks import read_integer
@@ -228,8 +229,7 @@ def integer(what: str):
         try:
             return read_integer(text)
         except ValueError as exc:
-            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: an integer of at most 18 "
-                                             "digits") from None
+            raise argparse.ArgumentTypeError(f"{what} {exc}; allowed: {allowed}") from None
 
     return convert
 

@@ -35,7 +35,8 @@ def register(sub) -> None:
             "server) and open it in the browser. All quantities SI; loads in newtons [N].", 79),
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_column_options(p, chain=False)  # N equal links are chosen in the page
-    p.add_argument("--port", type=integer("--port"), default=5006,
+    p.add_argument("--port", type=integer("--port", "an integer from 0 to 65535 (0: any free "
+                                                    "port)"), default=5006,
                    help="TCP port on 127.0.0.1, 0 to 65535 (0: any free port; default 5006)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--save-dir", default=".", metavar="FOLDER",
@@ -74,9 +75,10 @@ def run_explore(args: argparse.Namespace) -> int:
         with tempfile.TemporaryFile(dir=probe):
             pass
     except OSError as exc:
-        raise ParameterError(f"--save-dir {args.save_dir!r} cannot be written: "
-                             f"{exc.strerror or exc}; allowed: a folder this user can write "
-                             "(made if the folder above it exists)") from None
+        raise ParameterError(f"--save-dir {args.save_dir!r} cannot be written (a test file "
+                             f"could not be made there: {exc.strerror or exc}); allowed: a "
+                             "folder this user can write (made if the folder above it "
+                             "exists)") from None
     column = column_from_args(args)
     if make:  # after every check of the input, so that a refusal leaves nothing behind
         folder.mkdir(exist_ok=True)

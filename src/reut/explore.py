@@ -449,6 +449,48 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                         name="simulate")
     save_button = Button(label="save parameters and figures", name="save")
 
+    def links() -> int:
+        """The chosen number of links, one of :data:`LINKS`, else a ParameterError (a page
+        sends what its Select offers; a client may send anything)."""
+        text = links_select.value
+        if text not in [str(k) for k in LINKS]:
+            raise ParameterError(f"links = {_brief(text)}; allowed: one of "
+                                 f"{', '.join(str(k) for k in LINKS)} (2: the column)")
+        return int(text)
+
+    def within(slider, name: str, unit: str) -> float:
+        """A simulation slider's value (t_end, the start a) as a float within its range, else
+        a ParameterError naming it: the page's own slider cannot leave that range, a client
+        can."""
+        from ._checks import real
+
+        x = real(name, slider.value, unit)
+        if not slider.start <= x <= slider.end:
+            raise ParameterError(f"{name} = {x:g} {unit} is out of range; allowed: "
+                                 f"{slider.start:g} to {slider.end:g} {unit} (the slider's "
+                                 "range; a longer run: reut simulate)")
+        return x
+
+    def marked_load() -> float:
+        """The marked load P [N] by the rule of :func:`linear_views`, else a ParameterError."""
+        from ._checks import real
+        from .column import MAGNITUDE
+
+        return real("P", P_slider.value, "N", "any", (0.0, MAGNITUDE[1]))
+
+    def show_invalid(message: str) -> None:
+        """The message in place of the numbers, and every linear view emptied: nothing stale
+        is left on the page."""
+        state["views"] = None
+        state["table"] = ""
+        summary.text = _error(message)
+        summary.tags = ["invalid", "invalid"]
+        table.tags = []
+        loci_src.data = {"P": [], "growth": [], "frequency": []}
+        runs_src.data = {"left": [], "right": [], "color": []}
+        chart_src.data = {"image": [], "x": [], "y": [], "dw": [], "dh": []}
+        point_src.data = {"c": [], "P": []}
+
     def current_rig():
         """The column with every slider's value (the friction rig's included)."""
         return base.replace(**{name: s.value for name, s in sliders.items()})
@@ -457,8 +499,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         """The structure of the linear views: the sliders' values but the rig's (v_p, mu_s,
         mu_d, eps: the friction load's, checked when it is simulated or saved)."""
         vals = {name: s.value for name, s in sliders.items() if name not in _RIG}
+        n = links()
         col = base.replace(**vals)
-        n = int(links_select.value)
         for name in ("l2", "rho2", "k2", "c2"):  # the second link's: the column's only
             if name in sliders:
                 sliders[name].disabled = n > 2
@@ -484,9 +526,14 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
             redraw_linear()
             return
         col = state["column"]
+        try:
+            regime = regime_at(col, load_select.value, P_slider.value)
+        except ParameterError as exc:  # e.g. a P of NaN sent by a client: no stale numbers
+            show_invalid(f"{exc}")
+            return
         point_src.data = {"c": [_first_hinge(col)[0]], "P": [P_slider.value]}
         mark_re.location = mark_im.location = P_slider.value
-        show_summary(regime_at(col, load_select.value, P_slider.value))
+        show_summary(regime)
 
     def redraw_linear():
         try:
@@ -494,9 +541,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
             views = linear_views(col, load_select.value, P_slider.value,
                                  c_max=max(4.0 * base.c1, 0.05))
         except (ParameterError, ValueError) as exc:  # shown instead of the numbers
-            state["views"] = None
-            summary.text = _error(f"{exc}")
-            summary.tags = ["invalid", "invalid"]
+            show_invalid(f"{exc}")
             return
         state["column"] = col
         lo, hi = float(views.P[0]), float(views.P[-1])  # the loci's range: -1.5 to 6 k1/l1
@@ -597,10 +642,10 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
 
         t0 = time.perf_counter()
         n = len(col.lengths) if isinstance(col, Chain) else 2
-        # a chain takes the rig (v_p, mu, eps) from the load; the column carries its own
-        load = FrictionReut(P0=P0, v_p=rig.v_p, mu_s=rig.mu_s, mu_d=rig.mu_d, eps=rig.eps) \
-            if isinstance(col, Chain) else FrictionReut(P0=P0)
         try:
+            # a chain takes the rig (v_p, mu, eps) from the load; the column carries its own
+            load = FrictionReut(P0=P0, v_p=rig.v_p, mu_s=rig.mu_s, mu_d=rig.mu_d,
+                                eps=rig.eps) if isinstance(col, Chain) else FrictionReut(P0=P0)
             traj = simulate(col, load, alpha0=(2.0 * a0 / n,) * n, t_end=t1,
                             t_eval=np.arange(0.0, t1 + 1e-9, 0.01))
         except Exception as exc:  # shown in the page, the server goes on
@@ -614,26 +659,37 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         shown in the status line)."""
         try:
             rig = current_rig()
+            n = links()
+            P = marked_load()
+            if n > 2 and state.get("views") is None:  # the chain of the sliders is invalid
+                raise ParameterError(f"{what} of a chain of {n} links: its parameters are "
+                                     "invalid (the message above the plots)")
         except ParameterError as exc:
             status.text = _error(f"{what}: {exc}")
             return None
-        return rig, (rig if int(links_select.value) == 2 else state["column"])
+        return rig, (rig if n == 2 else state["column"]), n, P
 
     def on_simulate():
         got = rig_and_structure("simulation")
         if got is None:
             return
-        rig, col = got
+        rig, col, n, P = got
         if rig.v_p is None or rig.mu_d is None:
-            status.text = _error("the friction load needs v_p and mu_d")
+            status.text = _error("simulation: the friction load needs the rig's v_p and mu_d, "
+                                 "which this column lacks; allowed: a column with them (reut "
+                                 "explore --preset bigoni2020, or --set v_p=... --set mu_d=...)")
+            return
+        try:
+            t1 = within(t_end, "t_end", "s")
+            a = within(alpha0, "a", "rad")
+        except ParameterError as exc:
+            status.text = _error(f"simulation: {exc}")
             return
         sim_button.disabled = True
-        n = int(links_select.value)
-        status.text = (f"simulating {t_end.value:g} s under the friction load P0 = "
-                       f"{P_slider.value:.4g} N from alpha_i = {2 * alpha0.value / n:.3g} rad "
+        status.text = (f"simulating {t1:g} s under the friction load P0 = "
+                       f"{P:.4g} N from alpha_i = {2 * a / n:.3g} rad "
                        "at rest (the first run compiles the integrator) ...")
-        executor.submit(run_simulation, col, rig, float(P_slider.value), float(t_end.value),
-                        float(alpha0.value))
+        executor.submit(run_simulation, col, rig, P, t1, a)
 
     def saved(files):
         status.text = ('<span id="saved">saved: ' + ", ".join(str(f) for f in files)
@@ -656,11 +712,10 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         got = rig_and_structure("save")
         if got is None:
             return
-        rig, col = got
+        rig, col, _, P = got
         save_button.disabled = True
         status.text = "saving ..."
-        executor.submit(run_save, col, rig, load_select.value, float(P_slider.value),
-                        state["trajectory"])
+        executor.submit(run_save, col, rig, load_select.value, P, state["trajectory"])
 
     def combined(update):
         def callback(attr, old, new):
