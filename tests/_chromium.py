@@ -18,6 +18,7 @@ import subprocess
 import tempfile
 import time
 import urllib.request
+from pathlib import Path
 
 FLAGS = [
     "--headless",
@@ -34,12 +35,36 @@ FLAGS = [
 def find_or_install_chromium() -> tuple[str | None, str]:
     """Path to Debian's chromium, installing it with apt-get where missing and possible.
 
+    The test processes of ``make test`` (pytest-xdist) may ask at the same time: the install
+    runs under a file lock, so that the second waits for the first instead of failing on
+    dpkg's lock (and skipping its browser tests).
+
     Returns ``(path, reason)``: ``path`` None with the reason when it cannot be had.
     """
+    import fcntl
+
+    found = _which_chromium()
+    if found:
+        return found, ""
+    lock = Path(tempfile.gettempdir()) / "reut-tests-chromium-install.lock"
+    with open(lock, "a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)  # released when the file is closed
+        found = _which_chromium()  # installed by another test process meanwhile
+        if found:
+            return found, ""
+        return _install_chromium()
+
+
+def _which_chromium() -> str | None:
     for name in ("chromium", "chromium-browser"):
         path = shutil.which(name)
         if path:
-            return path, ""
+            return path
+    return None
+
+
+def _install_chromium() -> tuple[str | None, str]:
+    """Debian's chromium by apt-get, as :func:`find_or_install_chromium` (under its lock)."""
     if shutil.which("apt-get") is None:
         return None, "chromium is not installed and apt-get is not available"
     if os.geteuid() != 0:
