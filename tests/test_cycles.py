@@ -365,3 +365,29 @@ def test_cli_sweep_of_another_problem_is_refused(tmp_path):
               "v_p=0.03", "--from-hopf", "--to", "5.7", "--out", str(tmp_path / "b.png"))
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "b.png").stat().st_size > 0
+
+
+def test_a_guess_or_a_start_no_cycle_of_this_problem_passes_through_is_refused(hopf):
+    """A review's finds: a start state of 1e6 rad (or 1e8 rad/s) made the shooting's flows
+    crawl for minutes; an orbit of the Reut load was continued under Ziegler's load (its first
+    "orbit" not one of that load), and one of another structure gave a branch that "cannot
+    start"; a target load of 1e300 N was accepted."""
+    for state, match in (([1e6, 0, 0, 0], r"alpha_1 = 1e\+06 rad is out of range; allowed: "
+                                          r"\|alpha_i\| < pi rad"),
+                         ([0.1, -3.2, 0, 0], "alpha_2 = -3.2 rad"),
+                         ([0.1, 0, 0, 1e8], r"omega_2 = 1e\+08 rad/s is out of range; allowed: "
+                                            r"\|omega_i\| <= ")):
+        with pytest.raises(ParameterError, match=match):
+            periodic_orbit(RIG, Reut(1.0), 6.0, state, 0.63)
+    start = orbit_from_hopf(RIG, Reut(1.0), hopf, hopf.P + 0.05)
+    for structure, load in ((RIG, "ziegler"), (RIG, "dead"), (RIG.replace(l1=0.5), "reut")):
+        with pytest.raises(ParameterError, match="start is not an orbit of this structure and "
+                                                 "load: its flow over its period"):
+            continue_cycles(structure, load, start=start, to=12.0, max_points=3)
+    with pytest.raises(ParameterError, match=r"to = 1e\+300 is out of range"):
+        continue_cycles(RIG, "reut", start=start, to=1e300, max_points=3)
+    with pytest.raises(ParameterError, match=r"step = 1e\+300 is out of range"):
+        continue_cycles(RIG, "reut", start=start, to=6.0, step=1e300, max_points=3)
+    # the start's own problem passes the check
+    branch = continue_cycles(RIG, Reut(1.0), start=start, to=6.0, max_points=3)
+    assert len(branch.orbits) == 3

@@ -133,13 +133,21 @@ def test_cli_identify_refuses_a_config_of_what_it_identifies(tmp_path, capsys, r
     assert json.loads(capsys.readouterr().out)["stiffness"] == pytest.approx(0.531, rel=1e-6)
 
 
-def test_cli_numerical_failure_exits_1(tmp_path, capsys):
+def test_cli_rejected_fit_exits_1(tmp_path, capsys):
+    """A record the criteria reject is a verdict on the data (FitRejectedError, still a
+    ConvergenceError for the callers that catch those): "fit rejected", exit 1."""
     from reut.cli import main
+    from reut.errors import FitRejectedError
+
+    t = np.linspace(0.0, 1.0, 200)
+    with pytest.raises(FitRejectedError, match="fewer than two oscillations") as info:
+        fit_free_decay(t, np.exp(-t), 1e-4)
+    assert isinstance(info.value, ConvergenceError)
 
     t = np.linspace(0.0, 1.0, 200)
     f = tmp_path / "creep.csv"
     np.savetxt(f, np.column_stack([t, np.exp(-t)]), delimiter=",", header="t,alpha")
     assert main(["identify", "decay", str(f)]) == 1
     err = capsys.readouterr().err
-    assert err.startswith("reut: numerical failure:") and err.count("\n") == 1
+    assert err.startswith("reut: fit rejected:") and err.count("\n") == 1
     assert "fewer than two oscillations" in err

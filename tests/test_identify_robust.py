@@ -143,7 +143,7 @@ def test_growing_oscillation_rejected(tmp_path, capfd):
     f = write_csv(tmp_path / "grow.csv", t, y)
     code, out, err = run(capfd, "identify", "decay", f, "--json")
     assert code == 1 and out == ""
-    one_line_error(err, "numerical failure")
+    one_line_error(err, "fit rejected")
     assert "grow.csv" in err and "not a free decay" in err and "[1/s]" in err
 
 
@@ -158,7 +158,7 @@ def test_pure_noise_rejected(tmp_path, capfd):
     f = write_csv(tmp_path / "noise.csv", t, y)
     code, out, err = run(capfd, "identify", "decay", f)
     assert code == 1 and out == ""
-    assert "not a free decay" in one_line_error(err, "numerical failure")
+    assert "not a free decay" in one_line_error(err, "fit rejected")
     assert f"at least {MIN_R2:g} required" in err
 
 
@@ -296,7 +296,7 @@ def test_too_few_oscillations_exit_1(tmp_path, capfd):
     f = write_csv(tmp_path / "short.csv", t, decay(t))
     code, out, err = run(capfd, "identify", "decay", f)
     assert code == 1 and out == ""
-    assert "fewer than two oscillations" in one_line_error(err, "numerical failure")
+    assert "fewer than two oscillations" in one_line_error(err, "fit rejected")
     assert "short.csv" in err
 
 

@@ -395,3 +395,41 @@ def test_plot_loci_takes_several_loads_after_one_option_as_critical_does(tmp_pat
     capsys.readouterr()
     with Image.open(one) as a, Image.open(two) as b:  # two panels wide, both ways
         assert a.size == b.size and a.size[0] > a.size[1]
+
+
+def test_what_a_review_found_accepted_is_refused_and_nothing_is_overwritten(rig, flutter_run,
+                                                                             tmp_path):
+    """Instants outside the run drew its last state again, titled by it; a steady part after
+    the run was drawn empty; an ideal load's run got a "friction force" panel; a bad format
+    replaced the first file before the refusal; an animation took any truthy ``mp4`` and a
+    title of any type or length."""
+    import matplotlib.pyplot as plt
+
+    from reut import Reut, simulate
+    from reut.animate import animate
+
+    with pytest.raises(ParameterError, match="times: 100 s is outside the run; allowed: "
+                                             "instants from 0 to 3 s"):
+        plot.plot_snapshots(rig, flutter_run, times=[1.0, 100.0])
+    with pytest.raises(ParameterError, match="steady_from = 50 s is not before the end"):
+        plot.plot_phase(flutter_run, steady_from=50.0)
+    ideal = simulate(rig, Reut(3.0), alpha0=(0.05, 0.0), t_end=0.5)
+    with pytest.raises(ParameterError, match="under the reut load; allowed: a run under the "
+                                             "friction load"):
+        plot.plot_friction(ideal)
+    with pytest.raises(ParameterError, match="critical = 'no' is not a bool"):
+        plot.loci_data(rig, critical="no")
+    fig = plot.plot_phase(flutter_run)
+    keep = tmp_path / "keep.png"
+    keep.write_bytes(b"the user's file")
+    with pytest.raises(ParameterError, match="figure format 'bogus'"):
+        plot.save(fig, keep, formats=("png", "bogus"))
+    assert keep.read_bytes() == b"the user's file"
+    plt.close(fig)
+    gif = tmp_path / "a.gif"
+    for kw, match in ((dict(mp4="no"), "mp4 = 'no' is not a bool"),
+                      (dict(title=5), "title = 5; allowed: None or a text"),
+                      (dict(title="x" * 1001), "allowed: None or a text of at most 1000")):
+        with pytest.raises(ParameterError, match=match):
+            animate(rig, flutter_run, gif, **kw)
+    assert not gif.exists()

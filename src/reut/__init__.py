@@ -25,7 +25,7 @@ _SOURCES: dict[str, str] = {
     "RodLoads": "continuum", "rod_chain": "continuum", "rod_critical_loads": "continuum",
     "Geometry": "dynamics", "geometry": "dynamics",
     "ConvergenceError": "errors", "IntegrationError": "errors", "ParameterError": "errors",
-    "LightDampingError": "errors",
+    "LightDampingError": "errors", "FitRejectedError": "errors",
     "ReutError": "errors", "WorkerError": "errors", "UnknownKeyError": "errors",
     "MEASUREMENTS": "experiment", "IntervalCheck": "experiment", "Measurement": "experiment",
     "check_measurements": "experiment",

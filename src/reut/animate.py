@@ -326,11 +326,17 @@ def animate(column, traj, path, fps=20.0, speed=1.0, t_start=None, t_stop=None,
     ParameterError
         On a bad interval, rate or output path.
     """
+    from ._checks import _brief
     from ._io import check_output, write_atomic
 
     path = Path(check_output(path, "animation output"))
     if path.suffix.lower() != ".gif":
         raise ParameterError(f"animation output {str(path)!r} must end in .gif")
+    if not isinstance(mp4, bool | np.bool_):  # "no" would be true
+        raise ParameterError(f"mp4 = {_brief(mp4)} is not a bool; allowed: True or False")
+    if title is not None and (not isinstance(title, str) or len(title) > 1000):
+        raise ParameterError(f"title = {_brief(title)}; allowed: None or a text of at most "
+                             "1000 characters")
     if mp4:  # before the frames are drawn: a folder of that name, an unwritable one
         check_output(path.with_suffix(".mp4"), "animation output (its MP4)")
     times = frame_times(traj, fps, speed, t_start, t_stop, max_frames)

@@ -2,7 +2,9 @@
 
 Every bad input (:class:`~reut.errors.ParameterError`, a bad option) becomes one line on stderr
 and exit status 2; a numerical failure (:class:`~reut.errors.IntegrationError`,
-:class:`~reut.errors.ConvergenceError`) one line and exit status 1; never a traceback. The
+:class:`~reut.errors.ConvergenceError`) one line and exit status 1, as does an identification
+whose fit its criteria reject (:class:`~reut.errors.FitRejectedError`: "fit rejected"); never a
+traceback. The
 API's messages name its keywords (``samples=N``); while a command runs, a message that refers
 to another input names the option instead (``--samples N``, :func:`reut._checks.worded`), and
 one that starts with the input given as an option is said with that option (:func:`_as_option`).
@@ -24,7 +26,14 @@ import warnings
 from typing import Any
 
 from ._io import write_atomic  # noqa: F401  (re-exported: reut.cli.write_atomic)
-from .errors import ConvergenceError, IntegrationError, ParameterError, ReutError, WorkerError
+from .errors import (
+    ConvergenceError,
+    FitRejectedError,
+    IntegrationError,
+    ParameterError,
+    ReutError,
+    WorkerError,
+)
 
 __all__ = ["main", "add_column_options", "column_from_args", "structure_from_args",
            "rig_from_args", "write_atomic", "dump_json", "finite", "integer"]
@@ -338,6 +347,9 @@ def _main(argv: list[str] | None) -> int:
             status = int(args.func(args) or 0)
         sys.stdout.flush()  # a full disk or a closed pipe is reported here, not at exit
         return status
+    except FitRejectedError as exc:  # a verdict on the data (reut identify), exit 1 too
+        print(f"reut: fit rejected: {exc}", file=sys.stderr)
+        return 1
     except (IntegrationError, ConvergenceError) as exc:
         print(f"reut: numerical failure: {exc}", file=sys.stderr)
         return 1

@@ -36,7 +36,8 @@ initial state alpha1_0.. [rad], omega1_0.. [rad/s].
 An axis overrides the option that gives the same quantity (--P0, --alpha0).
 
 Outputs (--output, repeatable; default all but the critical loads), named as
-`reut simulate --json` names them: outcome, regime (of the linearised load at the point's
+`reut simulate --json` names them where it has them (its final_state split by component; the
+linear outputs are the sweep's own): outcome, regime (of the linearised load at the point's
 load), flutter_load [N], divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m],
 period [s], off_blade_time [s], stick_fraction [-], switches, friction_load_mean [N],
 friction_load_median [N], final_time [s], final_alpha1.. [rad], final_omega1.. [rad/s],

@@ -520,6 +520,7 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
         raise ParameterError(f"state = {state!r} is not {m} finite numbers; allowed: the "
                              f"rotations and angular velocities (alpha_1..alpha_{m // 2}, "
                              f"omega_1..omega_{m // 2}) [rad, rad/s]")
+    _check_state(structure, x0)
     T = real("period", period, "s", "positive")
     from .results import natural_period
     from .system import derived
@@ -561,6 +562,31 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
     raise ConvergenceError(f"no periodic orbit found near the guess at P = {P:.6g} N: Newton "
                            f"did not converge in {max_iterations} iterations (residual "
                            f"{res:.3g}); start nearer the cycle (e.g. from a simulation)")
+
+
+def _check_state(structure, x0: np.ndarray) -> None:
+    """Refuse a guess no cycle of the model passes through, whose flows would crawl for ever:
+    a rotation of pi or more (the ``alpha_max`` at which :func:`reut.simulate` stops a
+    divergence), or an angular velocity above 1000 times the structure's fastest natural
+    rate (the steps shrink with the speed)."""
+    from .simulate import _fastest_rate
+    from .system import as_chain, derived
+
+    n = x0.size // 2
+    big = np.flatnonzero(np.abs(x0[:n]) >= math.pi)
+    if big.size:
+        i = int(big[0])
+        raise ParameterError(f"state: alpha_{i + 1} = {x0[i]:g} rad is out of range; allowed: "
+                             "|alpha_i| < pi rad (a rotation of pi is where reut.simulate "
+                             "stops a divergence)")
+    rate = derived(as_chain(structure), "fastest_rate", _fastest_rate)
+    fastest = 1000.0 * rate if rate is not None else 1e6
+    big = np.flatnonzero(np.abs(x0[n:]) > fastest)
+    if big.size:
+        i = int(big[0])
+        raise ParameterError(f"state: omega_{i + 1} = {x0[n + i]:g} rad/s is out of range; "
+                             f"allowed: |omega_i| <= {fastest:.4g} rad/s (1000 times the "
+                             "structure's fastest natural rate)")
 
 
 def _check_orbit(orbit: PeriodicOrbit) -> PeriodicOrbit:
@@ -737,6 +763,23 @@ class CycleBranch:
                        attrs=attrs)
 
 
+def _check_start(flows: _Flows, start: PeriodicOrbit) -> None:
+    """Refuse a start that is not an orbit of this structure and load (an orbit keeps neither):
+    its flow over its period here must close to 1e-5 (1 + max |state|), far looser than any
+    tolerance it was found to, far tighter than another problem's orbit (an orbit of the
+    Reut load flowed under Ziegler's misses by 0.39)."""
+    x0 = np.asarray(start.state, dtype=float)
+    try:
+        miss = float(np.max(np.abs(flows.ends([x0], start.period, start.P)[0] - x0)))
+    except ConvergenceError:
+        miss = math.inf
+    if not miss <= 1e-5 * (1.0 + float(np.max(np.abs(x0)))):
+        raise ParameterError(f"start is not an orbit of this structure and load: its flow "
+                             f"over its period {start.period:.6g} s at P = {start.P:.6g} N "
+                             f"misses closing by {miss:.3g} [rad, rad/s]; allowed: an orbit "
+                             "computed for this structure and load")
+
+
 def _pack(orbit: PeriodicOrbit) -> np.ndarray:
     return np.array([*orbit.state, orbit.period, orbit.P])
 
@@ -781,7 +824,8 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     ------
     ParameterError
         On a bad argument (checked before any orbit is computed): ``start`` not an orbit of
-        this structure, ``to`` not finite, ``hopf``, ``step``, ``max_points``, ``rtol``,
+        this structure and load (its flow over its period must close), ``to`` not finite
+        or above 1e15 N in magnitude, ``hopf``, ``step``, ``max_points``, ``rtol``,
         ``tol``, ``past_blade`` or ``method`` out of range.
     """
     from .system import as_chain
@@ -799,9 +843,11 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     if hopf is not None and not isinstance(hopf, HopfPoint):
         raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: None, or one of "
                              "reut.cycles.hopf_points(structure, load)")
-    to = real("to", to, "N")
-    if step is not None:
-        step = real("step", step, "N", "positive")  # the first arclength step
+    from .column import MAGNITUDE
+
+    to = real("to", to, "N", "any", (0.0, MAGNITUDE[1]))
+    if step is not None:  # the first arclength step
+        step = real("step", step, "N", "positive", (0.0, MAGNITUDE[1]))
     if (isinstance(max_points, bool) or not isinstance(max_points, int | np.integer)
             or max_points < 2):
         raise ParameterError(f"max_points = {max_points!r}; allowed: an integer >= 2")
@@ -809,6 +855,7 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
         raise ParameterError(f"past_blade = {past_blade!r} is not a bool; allowed: True or "
                              "False")
     flows = _Flows(structure, load, method, rtol)
+    _check_start(flows, start)
     span = to - start.P
     if span == 0:
         return CycleBranch((start,), hopf, (), "the target load is the start's")

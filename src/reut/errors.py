@@ -14,6 +14,7 @@ __all__ = [
     "UnknownKeyError",
     "IntegrationError",
     "ConvergenceError",
+    "FitRejectedError",
     "LightDampingError",
     "WorkerError",
 ]
@@ -40,6 +41,13 @@ class IntegrationError(ReutError, RuntimeError):
 
 class ConvergenceError(ReutError, RuntimeError):
     """A root finder found no bracket or did not converge."""
+
+
+class FitRejectedError(ConvergenceError):
+    """An identification's fit converged but its acceptance criteria reject it: the data are
+    not what the method identifies (a record that is not a free decay, or too short to
+    judge). A verdict on the data, not a numerical failure; a ConvergenceError still, for the
+    callers that catch those."""
 
 
 class LightDampingError(ConvergenceError):

@@ -458,17 +458,17 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                                  f"{', '.join(str(k) for k in LINKS)} (2: the column)")
         return int(text)
 
-    def within(slider, name: str, unit: str) -> float:
+    def within(slider, name: str, unit: str, beyond: str) -> float:
         """A simulation slider's value (t_end, the start a) as a float within its range, else
-        a ParameterError naming it: the page's own slider cannot leave that range, a client
-        can."""
+        a ParameterError naming it and saying ``beyond`` (where to go for more): the page's
+        own slider cannot leave that range, a client can."""
         from ._checks import real
 
         x = real(name, slider.value, unit)
         if not slider.start <= x <= slider.end:
             raise ParameterError(f"{name} = {x:g} {unit} is out of range; allowed: "
                                  f"{slider.start:g} to {slider.end:g} {unit} (the slider's "
-                                 "range; a longer run: reut simulate)")
+                                 f"range; {beyond}: reut simulate)")
         return x
 
     def marked_load() -> float:
@@ -680,8 +680,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                                  "explore --preset bigoni2020, or --set v_p=... --set mu_d=...)")
             return
         try:
-            t1 = within(t_end, "t_end", "s")
-            a = within(alpha0, "a", "rad")
+            t1 = within(t_end, "t_end", "s", "a longer run")
+            a = within(alpha0, "a", "rad", "any start")
         except ParameterError as exc:
             status.text = _error(f"simulation: {exc}")
             return

@@ -49,7 +49,7 @@ import numpy as np
 
 from ._checks import _brief, real, worded
 from .column import MAGNITUDE
-from .errors import ConvergenceError, ParameterError
+from .errors import ConvergenceError, FitRejectedError, ParameterError
 from .loads import load_class
 
 __all__ = ["FreeDecayFit", "fit_free_decay", "stiffness_from_buckling", "second_bar_inertia"]
@@ -394,8 +394,8 @@ def _words(x: float) -> str:
     return names.get(float(x), f"{x:g}")
 
 
-def _not_free_decay(why: str) -> ConvergenceError:
-    return ConvergenceError(f"the record is not a free decay: {why}")
+def _not_free_decay(why: str) -> FitRejectedError:
+    return FitRejectedError(f"the record is not a free decay: {why}")
 
 
 def fit_free_decay(
@@ -459,10 +459,11 @@ def fit_free_decay(
         times and a duration of magnitude 1e-15 to 1e15 s, or the inertia or a threshold is out
         of range, or (with ``check``) the identified hinge is outside the parameters'
         magnitudes.
-    ConvergenceError
+    FitRejectedError
         If the record is not a free decay (a message starting "the record is not a free
         decay:", with the failed criterion and its numbers): fewer oscillations than required,
-        a poor fit, no decay or growth; or if the least-squares fit fails.
+        a poor fit, no decay or growth. A :class:`~reut.errors.ConvergenceError`, as is the
+        one raised if the least-squares fit fails.
     """
     tr, y = _record(t, angle)
     J = real("inertia", inertia, "kg m^2", "positive", MAGNITUDE)

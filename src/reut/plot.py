@@ -228,6 +228,9 @@ def loci_data(column, loads=LOAD_NAMES, P=None, n=801, critical=True) -> LociDat
 
     _structure(column)
     loads = _load_names(loads)
+    if not isinstance(critical, bool | np.bool_):
+        raise ParameterError(f"critical = {_brief(critical)} is not a bool; allowed: True or "
+                             "False")
     if P is None:
         n = _count(n, 2, 100_000, "loads")
         lo, hi = default_load_range(column)
@@ -939,6 +942,11 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
         from ._checks import real_array
 
         times = real_array("times", times, "s", "nonnegative")
+        # an instant after the run (which may stop early) would draw its last state again
+        late = times[(times < t[0]) | (times > t[-1])]
+        if late.size:
+            raise ParameterError(f"times: {late[0]:g} s is outside the run; allowed: instants "
+                                 f"from {t[0]:g} to {t[-1]:g} s ({traj.outcome})")
     times = snapshot_times(traj, n) if times is None else times
     pts = column_points(column, *alpha)
     hx, hy = pts["v"][:, 0], pts["v"][:, 1]
@@ -990,6 +998,9 @@ def plot_phase(traj, steady_from=None, title=None):
     """
     t = np.asarray(_trajectory(traj, needs=("t", "alpha", "omega", "links")).t)
     steady_from = _time("steady_from", steady_from, "any")
+    if steady_from is not None and not steady_from < t[-1]:  # else no steady curve at all
+        raise ParameterError(f"steady_from = {steady_from:g} s is not before the end of the "
+                             f"run; allowed: a time before t = {t[-1]:g} s ({traj.outcome})")
     ts = 0.5 * (t[0] + t[-1]) if steady_from is None else steady_from
     late = t >= ts
     fig, axes = _new_figure(1, 2, figsize=(7.0, 3.4))
@@ -1029,6 +1040,9 @@ def plot_friction(traj, column=None, t_max=None, title=None):
     matplotlib.figure.Figure
     """
     t = np.asarray(_trajectory(traj, needs=("t", "P", "v_rel", "slip", "load")).t)
+    if traj.load.get("load") != "friction":  # an ideal load has no friction force to draw
+        raise ParameterError(f"traj is a run under the {traj.load.get('load')} load; allowed: "
+                             "a run under the friction load (reut.FrictionReut)")
     t_max = _time("t_max", t_max)
     keep = t <= t_max if t_max is not None else np.ones(t.shape, bool)
     fig, axes = _new_figure(2, 1, figsize=(6.6, 4.4), sharex="col")
@@ -1866,6 +1880,11 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
         raise ParameterError(f"formats = {_brief(formats)}; allowed: one or more of 'png', "
                              "'svg', 'pdf'")
     formats = tuple(f.lower() for f in formats)
+    meta = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
+            "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
+    bad = [f for f in formats if f not in meta]
+    if bad:  # before anything is written: a refusal leaves every file as it was
+        raise ParameterError(f"figure format {bad[0]!r}; allowed: png, svg, pdf")
     path = Path(check_output(path, "figure output", probe=False))
     suffix = path.suffix.lower().lstrip(".")
     if suffix in _FIGURE_SUFFIXES and suffix not in formats:  # never x.jpg.png
@@ -1873,17 +1892,13 @@ def save(fig, path, formats=("png", "svg"), dpi=150) -> list[Path]:
                              f"allowed: {', '.join('.' + f for f in formats)}")
     dpi = real("dpi", dpi, "1/inch", "positive", (10.0, 2000.0))
     stem = path.with_suffix("") if suffix in formats else path
-    written = []
-    meta = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
-            "pdf": {"CreationDate": None, "Creator": None, "Producer": None}}
-    for fmt in formats:
-        if fmt not in meta:
-            raise ParameterError(f"figure format {fmt!r}; allowed: png, svg, pdf")
+    rendered = []
+    for fmt in formats:  # every format rendered before any file is replaced
         buf = io.BytesIO()
         with _rc():
             fig.savefig(buf, format=fmt, dpi=dpi, metadata=meta[fmt])
         same = path.suffix.lower().lstrip(".") == fmt  # keep the name as given (L.PNG)
-        out = path if same else stem.with_name(stem.name + "." + fmt)
+        rendered.append((path if same else stem.with_name(stem.name + "." + fmt), buf))
+    for out, buf in rendered:
         write_atomic(out, buf.getvalue())
-        written.append(out)
-    return written
+    return [out for out, _ in rendered]
