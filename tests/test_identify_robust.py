@@ -349,3 +349,23 @@ def test_long_quiet_tail_and_min_r2():
     fit = fit_free_decay(t, y, J_RIG, min_r2=0.5)
     assert fit.stiffness == pytest.approx(K_TRUE, rel=2e-3)
     assert fit.viscosity == pytest.approx(C_TRUE, rel=5e-2)
+
+
+def test_a_record_not_separated_by_commas_and_a_load_not_of_a_buckling_test_are_said_so(
+        tmp_path, capfd):
+    """A review's finds: a semicolon-separated record was refused as '--angle-col = 1 is out of
+    range; allowed: 0 to 0' without the cause; an unknown load listed the nonconservative
+    loads as allowed, then refused them."""
+    from reut.identify import stiffness_from_buckling
+
+    t = np.linspace(0.0, 1.5, 300)
+    f = tmp_path / "semi.csv"
+    f.write_text("t;alpha\n" + "".join(f"{a};{b}\n" for a, b in zip(t, decay(t), strict=True)))
+    code, _, err = run(capfd, "identify", "decay", f)
+    assert code == 2
+    assert "are its values separated by commas?" in one_line_error(err)
+    rig = Column.preset("bigoni2020")
+    for load, why in (("nope", "is not a load"), ("reut", "has no quasi-static bifurcation")):
+        with pytest.raises(ParameterError, match=f"load = '{load}' {why}; allowed: 'dead', "
+                                                 "'contact'"):
+            stiffness_from_buckling(rig, 1.0, load)

@@ -279,7 +279,7 @@ def test_cli_plot_writes_the_figure(tmp_path, capsys, args):
       "--out", "x.png"], ".gif"),
     (["plot", "loci", "--out", ""], "empty"),
     (["plot", "loci", "--out", "."], "is a folder"),
-    (["plot", "chart", "--grid", "100000", "100000"], "--grid = 100000; allowed: 2 to 4000"),
+    (["plot", "chart", "--grid", "100000", "100000"], "--grid = 100000; allowed: 2 to 4096"),
     (["plot", "loci", "--n", "1000000000"], "allowed: 2 to"),
     (["plot", "chart", "--c-max", "abc"], "--c-max 'abc' is not a number; allowed: a number > 0"),
     (["plot", "paradox", "--ratio", "-1"],
@@ -433,3 +433,24 @@ def test_what_a_review_found_accepted_is_refused_and_nothing_is_overwritten(rig,
         with pytest.raises(ParameterError, match=match):
             animate(rig, flutter_run, gif, **kw)
     assert not gif.exists()
+
+
+def test_the_command_line_chart_grid_is_the_api_s():
+    """A review found ``reut plot chart --grid`` allowing 2 to 4000 where chart_data allows
+    4096."""
+    from reut.cli_report import MAX_GRID
+
+    assert MAX_GRID == plot.MAX_CHART
+
+
+def test_a_load_range_and_a_count_are_refused_as_given(rig, flutter_run, tmp_path, capsys):
+    """A review's finds: ``--range 0 1e300`` was refused as a load of the grid made from it
+    (1.25e297 N); ``plot_snapshots(n=0)`` said 'allowed: n >= 1' where n=10**6 said '0 to
+    10000'."""
+    assert main(["plot", "loci", "--range", "0", "1e300", "--out", str(tmp_path / "l.png")]) == 2
+    err = capsys.readouterr().err
+    assert "--range 0.0 1e+300: 1e+300 is out of range; allowed: PMIN < PMAX" in err
+    for n in (0, 10**6):
+        with pytest.raises(ParameterError, match=f"n = {n}; allowed: an integer from 1 to "
+                                                 "10000"):
+            plot.plot_snapshots(rig, flutter_run, n=n)

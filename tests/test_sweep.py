@@ -187,9 +187,9 @@ def _group_gone(pgid: int, timeout: float = 20.0) -> bool:
     return False
 
 
-def _start_and_wait_for_a_point(out: Path, rnd) -> subprocess.Popen:
+def _start_and_wait_for_a_point(out: Path, rnd, delay: float = 0.4) -> subprocess.Popen:
     """Start the CLI sweep in its own process group; return once it stored a point of its
-    own, at a random moment within 0.4 s."""
+    own, at a random moment within ``delay`` seconds."""
     before = max(0, _done(out))
     proc = subprocess.Popen([str(BIN / "reut"), *SWEEP, "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
@@ -197,7 +197,7 @@ def _start_and_wait_for_a_point(out: Path, rnd) -> subprocess.Popen:
     end = time.monotonic() + 120
     while _done(out) <= before and proc.poll() is None and time.monotonic() < end:
         time.sleep(0.05)
-    time.sleep(rnd.uniform(0.0, 0.4))
+    time.sleep(rnd.uniform(0.0, delay))
     return proc
 
 
@@ -217,8 +217,11 @@ def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
         done_after.append(_done(out))
     # the kills fell while points were computed: some kept, some left to do
     assert 0 < done_after[0] < done_after[1] < 64, done_after
-    # Ctrl-C in a terminal: SIGINT to the whole foreground process group
-    proc = _start_and_wait_for_a_point(out, rnd)
+    # Ctrl-C in a terminal: SIGINT to the whole foreground process group, as soon as a point
+    # is stored, on a store with every point to do (on the killed one, the few points left
+    # could all finish before the signal: a run found the sweep done, exit 0)
+    interrupted = tmp_path / "interrupted.zarr"
+    proc = _start_and_wait_for_a_point(interrupted, rnd, delay=0.0)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -226,12 +229,12 @@ def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
     # nothing left for the resource tracker to clean up (a killed worker's semaphore was)
     assert "leaked" not in err, err
     assert _group_gone(proc.pid)
-    done_after.append(_done(out))
-    assert done_after[-1] >= done_after[1]
-    r = _reut(*SWEEP, "--out", str(out))
-    assert r.returncode == 0, r.stderr
-    _same(_open(ref), _open(out))
-    assert bool(_open(out)["done"].all())
+    assert 0 < _done(interrupted) < 64
+    for store in (out, interrupted):
+        r = _reut(*SWEEP, "--out", str(store))
+        assert r.returncode == 0, r.stderr
+        _same(_open(ref), _open(store))
+        assert bool(_open(store)["done"].all())
     print("points done after each kill:", done_after)
 
 

@@ -230,8 +230,10 @@ def _number(name: str, lineno: int, option: str, col: int, field: str) -> float:
 def _columns(name: str, first: list[str], tcol: int, acol: int) -> None:
     for option, col in (("--t-col", tcol), ("--angle-col", acol)):
         if col >= len(first):
+            hint = ("; a file of one column: are its values separated by commas?"
+                    if len(first) == 1 else "")
             raise ParameterError(f"{option} = {col} is out of range; allowed: 0 to "
-                                 f"{len(first) - 1} (the columns of {name})")  # fmt: skip
+                                 f"{len(first) - 1} (the columns of {name}{hint})")  # fmt: skip
 
 
 def _fast(text: str, tcol: int, acol: int):

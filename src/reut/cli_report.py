@@ -25,8 +25,8 @@ _FORMATS = ("png", "svg", "pdf")
 #: Unit of the hinge viscosities c1, c2 (torque per angular velocity), as in reut.column.
 _VISC = "N m s/rad"
 #: Upper bounds of the grid sizes: beyond them the arrays no longer fit a usual memory
-#: (``--grid 4000 4000`` takes about 2 GB and 16 s; ``100000 100000`` would take terabytes).
-MAX_GRID = 4000
+#: (``--grid 4096 4096`` takes about 2 GB and 16 s; ``100000 100000`` would take terabytes).
+MAX_GRID = 4096  # reut.plot.MAX_CHART, the API's (not imported here: plot is heavy)
 MAX_LOADS = 100_000
 MAX_DRAWINGS = 64
 
@@ -408,6 +408,23 @@ def _check_times(args, start_name: str, start, stop=None) -> None:
                                  f"= {args.t_end:g} s")
 
 
+def _load_range(args) -> tuple[float, float] | None:
+    """``--range PMIN PMAX`` [N] checked (each of magnitude up to 1e15 N, PMIN < PMAX), or
+    None when not given: named as given, not as a load of the grid made from it."""
+    if not args.range:
+        return None
+    from .column import MAGNITUDE
+
+    lo, hi = args.range
+    for x in (lo, hi):
+        if abs(x) > MAGNITUDE[1]:
+            raise ParameterError(f"--range {lo!r} {hi!r}: {x!r} is out of range; allowed: "
+                                 f"PMIN < PMAX, each of magnitude <= {MAGNITUDE[1]:g} [N]")
+    if not lo < hi:
+        raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
+    return lo, hi
+
+
 def _check_after_run(name: str, value, traj) -> None:
     """After simulating: ``value`` lies before the end of the run (which may stop early)."""
     import numpy as np
@@ -462,15 +479,11 @@ def run_plot(args: argparse.Namespace) -> int:
         _check_times(args, "--from", args.t_from)
     if kind == "loci":
         loads = list(dict.fromkeys(args.load or plot.LOAD_NAMES))
-        lo, hi = args.range if args.range else plot.default_load_range(column)
-        if not lo < hi:
-            raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
+        lo, hi = _load_range(args) or plot.default_load_range(column)
         fig = plot.plot_loci(column, loads, P=np.linspace(lo, hi, args.n))
     elif kind == "chart":
         c_max = _cmax(args, column)
-        lo, hi = args.range if args.range else (0.0, 6.0 * plot._first_hinge(column)[1])
-        if not lo < hi:
-            raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
+        lo, hi = _load_range(args) or (0.0, 6.0 * plot._first_hinge(column)[1])
         nP, nc = args.grid
         c = np.linspace(0.0, c_max, nc)
         data = plot.chart_data(column, args.load, c=c, P=np.linspace(lo, hi, nP), ratio=args.ratio)

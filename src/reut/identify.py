@@ -111,11 +111,14 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
     """
     from .linear import quasistatic_loads
 
-    cls = load_class(load)
-    if not cls.conservative:
-        raise ParameterError(
-            f"load = {cls.name!r} has no quasi-static bifurcation; allowed: 'dead', 'contact'"
-        )
+    try:
+        cls = load_class(load)
+    except ParameterError:  # its message lists every load, not those allowed here
+        cls = None
+    if cls is None or not cls.conservative:
+        why = ("is not a load" if cls is None else "has no quasi-static bifurcation")
+        raise ParameterError(f"load = {load if cls is None else cls.name!r} {why}; allowed: "
+                             "'dead', 'contact' (the load of a buckling test)")
     P = real("P_measured", P_measured, "N", "positive", MAGNITUDE)
     unit = _column(column).replace(k1=1.0, k2=1.0)
     first = [q for q in quasistatic_loads(unit, cls, (0.0, 1e6 / unit.l1)) if q > 0]
@@ -394,6 +397,14 @@ def _words(x: float) -> str:
     return names.get(float(x), f"{x:g}")
 
 
+def _outside(value: float) -> str:
+    """``value`` [SI] in 4 digits, or in full where 4 digits would round it into the magnitudes
+    it is refused for (``9.9999e-16`` is not "1e-15")."""
+    short = f"{value:.4g}"
+    inside = MAGNITUDE[0] <= abs(float(short)) <= MAGNITUDE[1] if math.isfinite(value) else False
+    return repr(float(value)) if inside else short
+
+
 def _not_free_decay(why: str) -> FitRejectedError:
     return FitRejectedError(f"the record is not a free decay: {why}")
 
@@ -623,7 +634,8 @@ def fit_free_decay(
                 ("viscosity c2", fit["viscosity"], "N m s/rad", per_c, "2 sigma")):
             if not (math.isfinite(value) and MAGNITUDE[0] <= value <= MAGNITUDE[1]):
                 raise ParameterError(
-                    f"inertia = {J:g} kg m^2 gives the identified {name} = {value:.4g} {unit} "
+                    f"inertia = {J:g} kg m^2 gives the identified {name} = "
+                    f"{_outside(value)} {unit} "
                     f"(from the record's {what} = {per:.4g}), outside the magnitudes "
                     f"{MAGNITUDE[0]:g} to {MAGNITUDE[1]:g}; allowed: an inertia from "
                     f"{MAGNITUDE[0] / min(per_k, per_c):.3g} to "

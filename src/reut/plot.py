@@ -947,12 +947,14 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
         if late.size:
             raise ParameterError(f"times: {late[0]:g} s is outside the run; allowed: instants "
                                  f"from {t[0]:g} to {t[-1]:g} s ({traj.outcome})")
-    times = snapshot_times(traj, n) if times is None else times
+    if times is None:
+        times = snapshot_times(traj, _count(n, 1, 10_000, "drawings"))
+    elif len(times) == 0:
+        raise ParameterError("times = []: no instant to draw; allowed: one or more instants "
+                             "of the run [s]")
     pts = column_points(column, *alpha)
     hx, hy = pts["v"][:, 0], pts["v"][:, 1]
     t0 = t[0] if track_from is None else track_from
-    if len(times) == 0:
-        raise ParameterError(f"n = {n!r}: no instant to draw; allowed: n >= 1, or times")
     nrows = int(np.ceil(len(times) / ncols))
     fig, axes = _new_figure(nrows, ncols, figsize=(2.1 * ncols, 2.1 * nrows + 0.5))
     xl, yl = _frame_limits(column)
