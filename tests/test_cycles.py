@@ -176,7 +176,13 @@ def test_cli_json():
     # undamped: the transition is a collision of imaginary roots, not a Hopf point
     (["--load", "reut", "--from-hopf", "--set", "c1=0", "--set", "c2=0"],
      "collision of imaginary roots"),
-    (["--load", "reut", "--from-hopf", "--sweep", "missing.nc"], "--sweep 'missing.nc'"),
+    (["--load", "reut", "--from-hopf", "--sweep", "missing.nc", "--out", "x.png"],
+     "--sweep 'missing.nc'"),
+    # options that the run would have ignored (a review's finds)
+    (["--load", "reut", "--from-hopf", "--sweep", "missing.nc"],
+     "--sweep 'missing.nc' is drawn over the branch's figure; allowed: with --out FIGURE"),
+    (["--load", "reut", "--from-simulation", "--P0", "6", "--alpha0", "0.1", "0.1", "--hopf",
+      "2"], "--hopf 2 picks the Hopf point to start from; allowed: with --from-hopf only"),
 ])
 def test_cli_bad_input(args, match):
     r = _reut("cycles", *args)

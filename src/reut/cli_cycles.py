@@ -55,8 +55,9 @@ def register(sub) -> None:
                      help="start on the small cycle next to the (first) Hopf point")
     how.add_argument("--from-simulation", action="store_true",
                      help="start on the cycle a simulation at --P0 from --alpha0 settles on")
-    g.add_argument("--hopf", type=integer("--hopf"), default=1, metavar="K",
-                   help="which Hopf point, counted from the lowest load (default 1)")
+    g.add_argument("--hopf", type=integer("--hopf"), default=None, metavar="K",
+                   help="--from-hopf: which Hopf point, counted from the lowest load "
+                        "(default 1)")
     g.add_argument("--P0", type=finite("--P0", "N"), default=None, metavar="NEWTONS",
                    help="--from-simulation: the load of the simulated cycle [N]")
     g.add_argument("--alpha0", nargs="+", type=finite("--alpha0", "rad"), default=None,
@@ -108,6 +109,12 @@ def run_cycles(args: argparse.Namespace) -> int:
         check_output(args.data, "--data", ("nc",))
     if args.max_points < 2:
         raise ParameterError(f"--max-points {args.max_points}; allowed: 2 or more")
+    if args.sweep is not None and args.out is None:  # else opened, checked, never drawn
+        raise ParameterError(f"--sweep {args.sweep!r} is drawn over the branch's figure; "
+                             "allowed: with --out FIGURE")
+    if args.hopf is not None and not args.from_hopf:
+        raise ParameterError(f"--hopf {args.hopf} picks the Hopf point to start from; allowed: "
+                             "with --from-hopf only")
     sweep = None
     if args.sweep is not None:
         sweep = _open_sweep(args.sweep)
@@ -133,10 +140,11 @@ def run_cycles(args: argparse.Namespace) -> int:
             raise ParameterError(f"the straight state has no stable -> flutter transition "
                                  f"under the {load.name} load; allowed: a load with flutter, "
                                  "e.g. --load reut")
-        if not 1 <= args.hopf <= len(hopfs):
-            raise ParameterError(f"--hopf {args.hopf}; allowed: 1 to {len(hopfs)} (the Hopf "
+        k = 1 if args.hopf is None else args.hopf
+        if not 1 <= k <= len(hopfs):
+            raise ParameterError(f"--hopf {k}; allowed: 1 to {len(hopfs)} (the Hopf "
                                  f"points at {', '.join(f'{h.P:.6g}' for h in hopfs)} N)")
-        hopf = hopfs[args.hopf - 1]
+        hopf = hopfs[k - 1]
         to = args.to if args.to is not None else 2 * hopf.P
         side = 1.0 if to > hopf.P else -1.0
         slope_ok = hopf.predicted_amplitudes(hopf.P + side * 1e-3 * max(1.0, abs(hopf.P)))
