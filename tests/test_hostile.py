@@ -441,7 +441,7 @@ def test_ctrl_c_while_the_command_line_loads(monkeypatch, capsys):
     assert capsys.readouterr().err == "reut: interrupted\n"
 
 
-def test_an_interrupt_while_a_kernel_loads_acts_when_the_load_ends():
+def test_an_interrupt_while_a_kernel_loads_acts_when_the_load_ends(foreground_sigint):
     """numba calls back into Python from C while it loads a kernel, where a KeyboardInterrupt
     is lost (ctypes prints it and the run went on to the end, exit 0): the interrupts are held
     back during the load (reut.integrate._loading) and raise once it ends."""
@@ -450,10 +450,7 @@ def test_an_interrupt_while_a_kernel_loads_acts_when_the_load_ends():
     done = []
 
     def load():
-        # to this (the main) thread: a signal to the process may be delivered to another of
-        # its threads (pytest-xdist's worker has one), whose C handler a loaded machine ran
-        # only after the load had ended (a run reported "DID NOT RAISE")
-        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+        os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.01)
         sum(range(1000))  # bytecodes and calls: an unheld handler would raise in here
         done.append(True)
@@ -466,9 +463,7 @@ def test_an_interrupt_while_a_kernel_loads_acts_when_the_load_ends():
     calls = []  # another handler gets its signal after the load, and the load's result stands
     old = signal.signal(signal.SIGTERM, lambda s, f: calls.append(s))
     try:
-        main = threading.main_thread().ident
-        assert _loading(lambda: signal.pthread_kill(main, signal.SIGTERM) or time.sleep(0.01)
-                        or 7) == 7
+        assert _loading(lambda: os.kill(os.getpid(), signal.SIGTERM) or time.sleep(0.01) or 7) == 7
     finally:
         signal.signal(signal.SIGTERM, old)
     assert calls == [signal.SIGTERM]

@@ -187,13 +187,20 @@ def _group_gone(pgid: int, timeout: float = 20.0) -> bool:
     return False
 
 
+def _default_sigint() -> None:
+    """Ctrl-C's default disposition in the sweep's process, as in a terminal: tests started
+    as a background job (nohup ... &) have SIGINT ignored, which a child inherits, and Python
+    then installs no KeyboardInterrupt handler (the sweep ran to its end, exit 0)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start_and_wait_for_a_point(out: Path, rnd, delay: float = 0.4) -> subprocess.Popen:
     """Start the CLI sweep in its own process group; return once it stored a point of its
     own, at a random moment within ``delay`` seconds."""
     before = max(0, _done(out))
     proc = subprocess.Popen([str(BIN / "reut"), *SWEEP, "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_default_sigint)
     end = time.monotonic() + 120
     while _done(out) <= before and proc.poll() is None and time.monotonic() < end:
         time.sleep(0.05)
@@ -219,7 +226,7 @@ def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
     assert 0 < done_after[0] < done_after[1] < 64, done_after
     # Ctrl-C in a terminal: SIGINT to the whole foreground process group, as soon as a point
     # is stored, on a store with every point to do (on the killed one, the few points left
-    # could all finish before the signal: a run found the sweep done, exit 0)
+    # might all finish before the signal)
     interrupted = tmp_path / "interrupted.zarr"
     proc = _start_and_wait_for_a_point(interrupted, rnd, delay=0.0)
     os.killpg(proc.pid, signal.SIGINT)
