@@ -94,6 +94,15 @@ class LinearViews:
     regime_at_P: str
 
 
+def _marked_load(P) -> float:
+    """The marked load ``P`` [N] as a float, by the one rule of the page's views (finite, of
+    magnitude up to 1e15 N), else a ParameterError naming it."""
+    from ._checks import real
+    from .column import MAGNITUDE
+
+    return real("P", P, "N", "any", (0.0, MAGNITUDE[1]))
+
+
 def linear_views(column, load: str, P: float, c_max: float | None = None) -> LinearViews:
     """Compute the explorer's linear views.
 
@@ -115,13 +124,12 @@ def linear_views(column, load: str, P: float, c_max: float | None = None) -> Lin
     """
     from ._checks import real
     from .chain import Chain
-    from .column import MAGNITUDE
     from .linear import critical_loads
     from .plot import _first_hinge, chart_data, default_load_range, loci_data
 
     if load not in _LOADS:
         raise ParameterError(f"load = {load!r}; allowed: {', '.join(_LOADS)}")
-    P = real("P", P, "N", "any", (0.0, MAGNITUDE[1]))
+    P = _marked_load(P)
     if c_max is not None:
         c_max = real("c_max", c_max, "N m s/rad", "positive", (1e-15, 1e15))
     lo, hi = default_load_range(column)
@@ -161,12 +169,10 @@ def regime_at(structure, load: str, P: float) -> str:
     str
         One of :data:`reut.REGIMES`.
     """
-    from ._checks import real
     from .chain import Chain
-    from .column import MAGNITUDE
     from .linear import REGIMES
 
-    P = real("P", P, "N", "any", (0.0, MAGNITUDE[1]))
+    P = _marked_load(P)
     if isinstance(structure, Chain):
         from .linear_chain import chain_regimes
 
@@ -471,13 +477,6 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                                  f"range; {beyond}: reut simulate)")
         return x
 
-    def marked_load() -> float:
-        """The marked load P [N] by the rule of :func:`linear_views`, else a ParameterError."""
-        from ._checks import real
-        from .column import MAGNITUDE
-
-        return real("P", P_slider.value, "N", "any", (0.0, MAGNITUDE[1]))
-
     def show_invalid(message: str) -> None:
         """The message in place of the numbers, and every linear view emptied: nothing stale
         is left on the page."""
@@ -660,7 +659,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         try:
             rig = current_rig()
             n = links()
-            P = marked_load()
+            P = _marked_load(P_slider.value)
             if n > 2 and state.get("views") is None:  # the chain of the sliders is invalid
                 raise ParameterError(f"{what} of a chain of {n} links: its parameters are "
                                      "invalid (the message above the plots)")
