@@ -369,3 +369,11 @@ def test_a_record_not_separated_by_commas_and_a_load_not_of_a_buckling_test_are_
         with pytest.raises(ParameterError, match=f"load = '{load}' {why}; allowed: 'dead', "
                                                  "'contact'"):
             stiffness_from_buckling(rig, 1.0, load)
+
+
+def test_a_tiny_first_bar_is_said_to_be_beyond_double_precision_not_a_load_range(capfd):
+    """``--set l1=1e-14`` (in range alone) was refused as 'load range Pmax = 1e+20', a range
+    the user never gave: the search is held to 1e15 N, and the column's scales are named."""
+    code, _, err = run(capfd, "identify", "buckling", "--P", "10", "--set", "l1=1e-14")
+    assert code == 1 and "Pmax" not in err
+    assert "span too many orders of magnitude" in one_line_error(err, "numerical failure")

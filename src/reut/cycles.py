@@ -532,7 +532,7 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
                              f"{longest:.4g} s (1000 slowest natural periods of the structure)")
     flows = _Flows(structure, load, method, rtol)
     ref, fref = x0.copy(), _field(_params(structure, load, P), x0)
-    res = np.inf
+    res = step = np.inf
     for _ in range(max_iterations):
         phi, M, _ = _monodromy(flows, x0, T, P, with_P=False)
         g = phi - x0
@@ -553,15 +553,18 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
                                    "simulation)") from None
         x0 = x0 + d[:m]
         T = T + d[m]
+        step = float(np.max(np.abs(d)))
         if not (T > 0 and np.all(np.isfinite(x0))):
             break
-        if np.max(np.abs(d)) < tol and res < 100 * tol:
+        if step < tol and res < 100 * tol:
             phi = flows.ends([x0], T, P)[0]
             M = _monodromy_exact(flows, x0, T, P)
             return _check_orbit(_orbit_figures(flows, x0, T, P, M, np.max(np.abs(phi - x0))))
     raise ConvergenceError(f"no periodic orbit found near the guess at P = {P:.6g} N: Newton "
-                           f"did not converge in {max_iterations} iterations (residual "
-                           f"{res:.3g}); start nearer the cycle (e.g. from a simulation)")
+                           f"did not converge in {max_iterations} iterations (last residual "
+                           f"{res:.3g}, last correction {step:.3g}: it stops at a correction below "
+                           f"tol = {tol:g} with a residual below 100 tol); start nearer the "
+                           "cycle (e.g. from a simulation)")
 
 
 def _check_state(structure, x0: np.ndarray) -> None:

@@ -121,9 +121,14 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
                              "'dead', 'contact' (the load of a buckling test)")
     P = real("P_measured", P_measured, "N", "positive", MAGNITUDE)
     unit = _column(column).replace(k1=1.0, k2=1.0)
-    first = [q for q in quasistatic_loads(unit, cls, (0.0, 1e6 / unit.l1)) if q > 0]
-    if not first:  # pragma: no cover - dead and contact always buckle under compression
-        raise ConvergenceError(f"no compressive bifurcation of the {cls.name} load found")
+    # up to 1e6 k/l1 for k = 1 N m/rad, within the 1e15 N every load is held to (a column of
+    # l1 = 1e-14 m asked for 1e20 N and was refused as "load range Pmax")
+    top = min(1e6 / unit.l1, MAGNITUDE[1])
+    first = [q for q in quasistatic_loads(unit, cls, (0.0, top)) if q > 0]
+    if not first:  # dead and contact buckle under compression, if not below 1e15 N
+        raise ConvergenceError(f"no compressive bifurcation of the {cls.name} load up to "
+                               f"{top:g} N for a unit hinge stiffness: the column is beyond "
+                               "what this identification handles")
     return real("the identified stiffness k", P / first[0], "N m/rad", "positive", MAGNITUDE)
 
 
