@@ -323,6 +323,11 @@ def test_api_examples_of_the_issue(tmp_path):
       "0.5", "--set", "eps=1e-15"], "eps |v_p| (eps = 1e-15, v_p = 0.02 m/s)"),
     (["plot", "paradox", "--c-max", "1e-20", "--out", "p.png"], "--c-max = 1e-20"),
     (["plot", "paradox", "--ratio", "1e-14", "--out", "p.png"], "--ratio = 1e-14 is too small"),
+    # heavy damping: no flutter in the searched loads, and --c-max (not a load range the
+    # command does not have) is what to change
+    (["plot", "paradox", "--c-max", "1e15", "--out", "p.png"],
+     "no flutter below P = 110.625 N, the top of the searched loads (heavy damping pushes it "
+     "beyond); allowed: --c-max < 5e+12"),
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",
       "--out", ""],
      "--out '' is an empty name"),

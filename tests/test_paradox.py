@@ -70,8 +70,14 @@ def test_bad_inputs(rig):
             ziegler_paradox(rig, load, c=[0.01])
         with pytest.raises(ParameterError, match="is conservative"):
             limit_flutter_load(rig, load)
-    with pytest.raises(ConvergenceError, match="widen"):
+    with pytest.raises(ConvergenceError, match="pass a wider P_range"):
         flutter_load(rig, "reut", P_range=(0.0, 3.0))
+    # heavy damping pushes the flutter load beyond the searched range: the sweep names the
+    # first viscosity without flutter and the last one with it (review: it said only
+    # "widen the load range", for viscosities it did not name)
+    with pytest.raises(ConvergenceError, match=r"at c1 = 5 N m s/rad: no flutter .*\(up to c1 "
+                                               r"= 0\.01 N m s/rad\): sweep smaller ones"):
+        ziegler_paradox(rig, "reut", c=[0.01, 5.0])
 
 
 def test_ratio_defaults_to_the_columns_own():

@@ -17,7 +17,7 @@ from ._io import check_output
 from .animate import MAX_FRAMES as MAX_ANIMATION_FRAMES
 from .cli import add_column_options, finite, rig_from_args, structure_from_args
 from .cli_simulate import add_simulation_options, make_load
-from .errors import ParameterError
+from .errors import NoFlutterError, ParameterError
 
 LINEAR_KINDS = ("loci", "chart", "paradox", "thresholds", "loop")
 SIM_KINDS = ("history", "snapshots", "phase", "friction")
@@ -494,8 +494,17 @@ def run_plot(args: argparse.Namespace) -> int:
         fig = plot.plot_chart(data=data, paradox=curve)
     elif kind == "paradox":
         c_max = _cmax(args, column)
-        curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 201)[1:],
-                                   args.ratio)
+        try:
+            curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 201)[1:],
+                                       args.ratio)
+        except NoFlutterError as exc:  # heavy damping: flutter beyond the searched loads
+            if exc.c is None:
+                raise
+            raise ParameterError(
+                f"--c-max = {c_max:g} [{_VISC}]: at c1 = {exc.c:.6g} {_VISC} the {args.load} "
+                f"load has no flutter below P = {exc.P_max:.6g} N, the top of the searched "
+                f"loads (heavy damping pushes it beyond); allowed: --c-max < {exc.c:.6g} "
+                f"[{_VISC}]") from None
         name = getattr(column, "preset_name", None) or ("chain" if args.chain else "column")
         fig = plot.plot_paradox([(curve, name)], column=column)  # the curve has its ratio
     elif kind == "thresholds":

@@ -50,6 +50,17 @@ class FitRejectedError(ConvergenceError):
     callers that catch those."""
 
 
+class NoFlutterError(ConvergenceError):
+    """No flutter of a nonconservative load in the searched range of loads: ``P_max`` [N], the
+    range's top, and ``c`` [N m s/rad], the viscosity ``c1`` of a sweep
+    (:func:`reut.ziegler_paradox`) at which none was found (None for a single column). Heavy
+    damping pushes the flutter load up; a verdict on the range, a ConvergenceError still."""
+
+    def __init__(self, message: str, P_max: float, c: float | None = None):
+        super().__init__(message)
+        self.P_max, self.c = P_max, c
+
+
 class LightDampingError(ConvergenceError):
     """The damping is too light for the regime rule: a complex pair grows, ``Re s > 0``
     resolved above rounding, yet below the rule's ``1e-9 |s|``, so the rule would call the

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ConvergenceError, ParameterError
+from .errors import ConvergenceError, NoFlutterError, ParameterError
 from .linear import _real_roots, _refine, _scaled_coefficients, critical_loads
 from .loads import load_class
 
@@ -126,7 +126,7 @@ def flutter_load(column, load="reut", P_range=None) -> float:
     ------
     ParameterError
         If the load is conservative (dead, contact: it never flutters).
-    ConvergenceError
+    NoFlutterError
         If no stable-to-flutter transition exists in the range.
     """
     _flutters(load)
@@ -135,9 +135,10 @@ def flutter_load(column, load="reut", P_range=None) -> float:
         if t.P > 0 and t.from_ == "stable" and t.to == "flutter":
             return t.P
     visc = getattr(column, "viscosities", None) or (column.c1, column.c2)
-    raise ConvergenceError(
+    raise NoFlutterError(
         f"no flutter of the {cl.load} load below P = {cl.P_range[1]:.6g} N with the hinges' "
-        f"viscosities {', '.join(f'{v:.6g}' for v in visc)} N m s/rad; widen the load range"
+        f"viscosities {', '.join(f'{v:.6g}' for v in visc)} N m s/rad; pass a wider P_range "
+        "[N] (heavy damping can push the flutter load beyond it)", cl.P_range[1]
     )
 
 
@@ -206,6 +207,21 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
     )
 
 
+def _swept(flutter, cs: np.ndarray) -> np.ndarray:
+    """``flutter(c)`` [N] at each viscosity of ``cs`` [N m s/rad]; a viscosity without flutter
+    in the range is named in the error, with the last one that had it."""
+    out = np.empty(len(cs))
+    for i, x in enumerate(cs):
+        try:
+            out[i] = flutter(x)
+        except NoFlutterError as exc:
+            before = (f"; the viscosities before it flutter (up to c1 = {cs[i - 1]:.6g} "
+                      "N m s/rad): sweep smaller ones" if i else "")
+            raise NoFlutterError(f"at c1 = {x:.6g} N m s/rad: {exc}{before}", exc.P_max,
+                                 float(x)) from None
+    return out
+
+
 def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_range=None, *,
                     damping=None) -> ParadoxCurve:
     """The flutter load as a function of viscosity ``c1 = c``, ``c2 = ratio c``.
@@ -253,7 +269,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
 
     if isinstance(column, Column) and damping is None:
         r = _check_ratio(ratio, column)
-        fl = np.array([flutter_load(column.replace(c1=x, c2=r * x), name, P_range) for x in cs])
+        fl = _swept(lambda x: flutter_load(column.replace(c1=x, c2=r * x), name, P_range), cs)
         undamped = flutter_load(column.replace(c1=0.0, c2=0.0), name, P_range)
         limit = limit_flutter_load(column, name, r)
         return ParadoxCurve(name, r, cs, fl, undamped, limit)
@@ -263,8 +279,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
     d = (np.array(ch.stiffnesses) / ch.stiffnesses[0] if damping is None
          else _damping(damping, ch.links))
     limit = limit_flutter_load(ch, name, damping=d)  # validates d
-    fl = np.array([flutter_load(ch.replace(viscosities=list(x * d)), name, P_range)
-                   for x in cs])
+    fl = _swept(lambda x: flutter_load(ch.replace(viscosities=list(x * d)), name, P_range), cs)
     undamped = flutter_load(ch.replace(viscosities=[0.0] * ch.links), name, P_range)
     r = (float(d[1] / d[0]) if d[0] > 0 else math.inf) if ch.links > 1 else 0.0
     return ParadoxCurve(name, r, cs, fl, undamped, limit)
