@@ -77,13 +77,23 @@ def test_what_hung_is_refused_at_once():
                                  max_iterations=2.5), "max_iterations = 2.5"),
     (lambda o: cy.orbit_from_hopf(RIG, "reut", None, 5.7), "hopf = None"),
     (lambda o: cy.orbit_from_hopf(RIG, "reut", o[0], float("nan")), "P = nan"),
-    (lambda o: cy.orbit_from_simulation(RIG, "reut", 5.7, (0.01, 0.0), bogus=1),
-     "unknown keyword 'bogus'"),
     (lambda o: o[0].predicted_amplitudes(float("nan")), "P = nan"),
 ])
 def test_cycles_refuse_bad_arguments(orbit, call, match):
     # a continuation took bad settings for orbits that do not converge ("cannot start")
     with pytest.raises(ParameterError, match=re.escape(match)):
+        call(orbit)
+
+
+@pytest.mark.parametrize("call", [
+    lambda o: cy.orbit_from_simulation(RIG, "reut", 5.7, (0.01, 0.0), bogus=1),
+    lambda o: cy.orbit_from_hopf(RIG, "reut", o[0], 5.7, bogus=1),
+])
+def test_cycles_refuse_an_unknown_keyword_as_python_does(orbit, call):
+    # a TypeError, as every other function of reut gives one (review: these two gave a
+    # ParameterError), with the keywords they pass on to periodic_orbit
+    with pytest.raises(TypeError, match=r"got an unexpected keyword argument 'bogus'; allowed: "
+                                        r"method, rtol, tol, max_iterations"):
         call(orbit)
 
 

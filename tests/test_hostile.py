@@ -323,6 +323,13 @@ def test_api_examples_of_the_issue(tmp_path):
       "0.5", "--set", "eps=1e-15"], "eps |v_p| (eps = 1e-15, v_p = 0.02 m/s)"),
     (["plot", "paradox", "--c-max", "1e-20", "--out", "p.png"], "--c-max = 1e-20"),
     (["plot", "paradox", "--ratio", "1e-14", "--out", "p.png"], "--ratio = 1e-14 is too small"),
+    # an initial speed whose centripetal terms overflow is bad input, as a rotation beyond
+    # alpha_max is, not a numerical failure of the integrator (review)
+    (["simulate", "--load", "reut", "--P0", "10", "--alpha0", "0.1", "0", "--omega0", "1e300",
+      "0", "--t-end", "1"], "omega0 = (1e+300, 0.0) rad/s: the accelerations at the start are "
+     "not finite"),
+    (["simulate", "--load", "friction", "--law", "coulomb", "--P0", "10", "--alpha0", "0.1",
+      "0", "--omega0", "-1e300", "0", "--t-end", "1"], "omega0 = (-1e+300, 0.0) rad/s"),
     # heavy damping: no flutter in the searched loads, and --c-max (not a load range the
     # command does not have) is what to change
     (["plot", "paradox", "--c-max", "1e15", "--out", "p.png"],

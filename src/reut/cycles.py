@@ -606,8 +606,9 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
     Raises
     ------
     ParameterError
-        If ``hopf`` is not a :class:`HopfPoint`, ``P`` not a finite number [N], or a keyword
-        not one of :func:`periodic_orbit`'s.
+        If ``hopf`` is not a :class:`HopfPoint` or ``P`` not a finite number [N].
+    TypeError
+        If a keyword is not one of :func:`periodic_orbit`'s.
     ConvergenceError
         When there is no small cycle on that side of the Hopf point (the normal form's
         amplitude is not real there) or Newton fails.
@@ -615,7 +616,7 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
     if not isinstance(hopf, HopfPoint):
         raise ParameterError(f"hopf = {hopf!r} is not a HopfPoint; allowed: one of "
                              "reut.cycles.hopf_points(structure, load)")
-    _periodic_keywords(kw)
+    _periodic_keywords("orbit_from_hopf", kw)
     P = real("P", P, "N")
     amps = hopf.predicted_amplitudes(P)
     if amps is None:
@@ -628,12 +629,14 @@ def orbit_from_hopf(structure, load, hopf: HopfPoint, P: float, **kw) -> Periodi
     return periodic_orbit(structure, load, P, x0, 2 * math.pi / hopf.omega, **kw)
 
 
-def _periodic_keywords(kw: dict) -> None:
-    """Refuse a keyword :func:`periodic_orbit` does not take, before any work."""
+def _periodic_keywords(caller: str, kw: dict) -> None:
+    """Refuse a keyword :func:`periodic_orbit` does not take, before any work: a TypeError, as
+    Python's own for any other function of ``reut``, with the keywords allowed."""
     bad = sorted(set(kw) - {"method", "rtol", "tol", "max_iterations"})
     if bad:
-        raise ParameterError(f"unknown keyword {bad[0]!r}; allowed: method, rtol, tol, "
-                             "max_iterations (those of reut.cycles.periodic_orbit)")
+        raise TypeError(f"{caller}() got an unexpected keyword argument {bad[0]!r}; allowed: "
+                        "method, rtol, tol, max_iterations (those of "
+                        "reut.cycles.periodic_orbit)")
 
 
 def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0,
@@ -646,12 +649,14 @@ def orbit_from_simulation(structure, load, P: float, alpha0, t_end: float = 60.0
     ParameterError
         When the simulation does not end on a limit cycle (no cycle to start from at this
         load and start: a verdict on the input, not a numerical failure).
+    TypeError
+        If a keyword is not one of :func:`periodic_orbit`'s.
     ConvergenceError
         When Newton fails.
     """
     from .simulate import simulate
 
-    _periodic_keywords(kw)
+    _periodic_keywords("orbit_from_simulation", kw)
     P = real("P", P, "N")
     tr = simulate(structure, _load_at(_as_load(load), P), alpha0, t_end=t_end)
     if tr.outcome != "limit_cycle":

@@ -303,7 +303,26 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     raw = run.integrator.integrate(run.problem, run.t_all, rtol=run.rtol, atol=run.atol,
                                    first_step=run.first_step, max_step=run.max_step,
                                    max_steps=run.max_steps)
+    if raw.status == "non_finite" and raw.n_steps == 0:
+        _check_start(run)
     return finish(run, raw)
+
+
+def _check_start(run: _Run) -> None:
+    """Refuse, as bad input, an initial state at which the equations of motion overflow (the
+    run failed on its first step: e.g. ``omega0 = 1e300`` rad/s, whose centripetal terms are
+    beyond double precision), rather than report a numerical failure of the integrator."""
+    p, y0, n = run.params, run.problem.y0, run.links
+    f = np.zeros(2 * n)
+    with np.errstate(all="ignore"):
+        _physics.rhs(p, y0.copy(), f, np.zeros(_physics.workspace_size(n)))
+    if not np.all(np.isfinite(f)):
+        raise ParameterError(
+            f"alpha0 = {tuple(float(x) for x in y0[:n])!r} rad, omega0 = "
+            f"{tuple(float(x) for x in y0[n:])!r} rad/s: the accelerations at the start are not "
+            "finite (the inertial or load terms overflow double precision); allowed: an "
+            "initial state at which the equations of motion are finite, e.g. |omega0| well "
+            "below 1e150 rad/s")
 
 
 @dataclass(frozen=True)
