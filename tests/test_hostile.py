@@ -605,6 +605,26 @@ def test_animate_checks_its_settings(tmp_path, kw, match):
     assert not (tmp_path / "a.gif").exists()
 
 
+def test_drawings_refuse_a_trajectory_of_another_column(tmp_path):
+    """plot_snapshots and animate drew a run on whatever column they were given: the link
+    lengths of another column silently misplaced the head, the blade and its contact."""
+    from reut.animate import animate
+    from reut.plot import plot_snapshots
+
+    col = Column.preset("bigoni2020")
+    tr = simulate(col, Reut(10.0), (0.05, 0.0), t_end=0.05)
+    other = col.replace(l1=2 * col.l1)
+    for draw in (lambda: plot_snapshots(other, tr, n=2),
+                 lambda: animate(other, tr, tmp_path / "a.gif", max_frames=2)):
+        with pytest.raises(ParameterError, match=r"column: links of \(0\.24, 0\.12\) m .* but "
+                           r"traj was simulated with links of \(0\.12, 0\.12\) m .*allowed: "
+                           r"the structure it was simulated with \(traj\.structure\)"):
+            draw()
+    assert not (tmp_path / "a.gif").exists()
+    assert tr.structure is col  # and the damping, not drawn, may differ
+    plot_snapshots(col.replace(c1=0.0), tr, n=2)
+
+
 def test_a_figure_name_of_another_format_is_refused(tmp_path):
     """plot.save(fig, 'x.jpg') wrote x.jpg.png and x.jpg.svg."""
     import matplotlib

@@ -185,7 +185,8 @@ def render_frames(column, traj, times, size=(4.4, 4.6), dpi=100, title=None, tra
     from .results import MODES
 
     size, dpi, track = _frame_settings(size, dpi, track)
-    t = np.asarray(_trajectory(traj, needs=("t", "alpha", "friction", "load")).t)
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha", "friction", "load"),
+                               column=column).t)
     if _items(times) == ():  # no frame: none to render
         return []
     times = real_array("times", times, "s", "any", (0.0, 1e15))

@@ -933,7 +933,7 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
     -------
     matplotlib.figure.Figure
     """
-    t = np.asarray(_trajectory(traj, needs=("t", "alpha")).t)
+    t = np.asarray(_trajectory(traj, needs=("t", "alpha"), column=column).t)
     alpha = np.asarray(traj.alpha).T
     track_from = _time("track_from", track_from, "any")
     if isinstance(ncols, bool) or not isinstance(ncols, int | np.integer) or not 1 <= ncols <= 32:
@@ -1156,14 +1156,32 @@ def _structure(value, what: str = "column"):
     return structure_given(value, what)
 
 
-def _trajectory(traj, what: str = "traj", needs: tuple[str, ...] = ("t", "alpha")):
+def _trajectory(traj, what: str = "traj", needs: tuple[str, ...] = ("t", "alpha"),
+                column=None):
     """``traj`` when it has the arrays ``needs`` (a :class:`~reut.Trajectory` has them all;
-    anything with those arrays is drawn too)."""
+    anything with those arrays is drawn too) and, where ``column`` is the structure to draw
+    it on, was simulated with that structure's geometry (links and blade)."""
     missing = [name for name in needs if not hasattr(traj, name)]
     if missing:
         raise ParameterError(f"{what} = {_brief(traj)} is not a Trajectory (it has no "
                              f"{', '.join(missing)}); allowed: the result of reut.simulate")
+    simulated = getattr(traj, "structure", None)
+    if column is not None and simulated is not None:
+        from .system import as_chain
+
+        given, own = as_chain(column), as_chain(simulated)
+        shape = (tuple(given.lengths), given.blade_length)
+        if shape != (tuple(own.lengths), own.blade_length):
+            raise ParameterError(
+                f"column: links of {_lengths(given.lengths)} m and a blade of "
+                f"{given.blade_length:g} m, but {what} was simulated with links of "
+                f"{_lengths(own.lengths)} m and a blade of {own.blade_length:g} m; allowed: "
+                f"the structure it was simulated with ({what}.structure)")
     return traj
+
+
+def _lengths(lengths) -> str:
+    return "(" + ", ".join(f"{x:g}" for x in lengths) + ")"
 
 
 def _time(what: str, value, rule: str = "nonnegative"):

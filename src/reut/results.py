@@ -587,6 +587,9 @@ class Trajectory:
         on the samples, :attr:`switches`).
     stick_time : float or None
         Exact Coulomb law: the time in stick measured by the integrator [s].
+    structure : Column or Chain or None
+        The structure simulated (:func:`reut.simulate` sets it; None for a trajectory made
+        otherwise): the drawings check that they are given the same one.
     """
 
     t: np.ndarray
@@ -620,6 +623,7 @@ class Trajectory:
     mode: np.ndarray | None = None
     n_switches: int | None = None
     stick_time: float | None = None
+    structure: Any = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.mode is None:  # from the slip flag and the direction of sliding

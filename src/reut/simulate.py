@@ -591,6 +591,6 @@ def finish(run: _Run, raw) -> Trajectory:
         final_state=tuple(float(x) for x in raw.y_final), n_steps=raw.n_steps,
         n_rejected=raw.n_rejected, n_rhs=raw.n_rhs, n_band=raw.n_band,
         solve_seconds=raw.seconds, method=integrator.name, load=load_info,
-        n_switches=raw.n_switches, stick_time=raw.stick_time,
+        n_switches=raw.n_switches, stick_time=raw.stick_time, structure=column,
         amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
     )
