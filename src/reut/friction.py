@@ -355,7 +355,7 @@ class FrictionReut(AnyLoad):
         r = self.rig(structure)
         R = self._normal_force(r)
         out = {"load": self.name, "law": self.law,
-               "P0": self.P0 if self.P0 is not None else self._straight(r),
+               "P0": self._straight(r),
                "R": R}
         out.update(r)
         if self.law == "coulomb":  # no regularisation band: eps is not a parameter of it
@@ -425,12 +425,12 @@ class FrictionReut(AnyLoad):
         r = self.rig(structure)
         if self.P0 is not None:
             self._normal_force(r)  # validates the sign and the rig
-            return self.P0
         return self._straight(r)
 
     def _straight(self, r: dict) -> float:
-        """``R mu(sign(v_p))`` [N] for a load given by ``R``, on the rig ``r``."""
-        return self.R * self._mu_forward(r)
+        """``P0`` [N]: as given, or ``R mu(sign(v_p))`` for a load given by ``R``, on the rig
+        ``r``."""
+        return self.P0 if self.P0 is not None else self.R * self._mu_forward(r)
 
     def _state(self, structure, state):
         from .system import pack, split_state
