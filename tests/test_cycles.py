@@ -137,6 +137,25 @@ def test_branch_agrees_with_long_simulations(hopf):
         len(branch.orbits)
 
 
+def test_the_reut_branch_ends_where_the_contact_reaches_the_blades_end(hopf):
+    # the branch used to end at its first orbit past the blade (7.24 N, |c| = 1.02 l3/2,
+    # reported as where it left); it now ends on the orbit whose contact just reaches the end
+    start = orbit_from_hopf(RIG, Reut(1.0), hopf, hopf.P + 0.05)
+    branch = continue_cycles(RIG, Reut(1.0), start, 8.0, hopf=hopf)
+    end = branch.orbits[-1]
+    assert end.contact_reach == pytest.approx(1.0, abs=1e-6)
+    assert branch.orbits[-2].contact_reach < 1.0
+    assert branch.stop_reason == (f"the orbit reaches the blade's end (|c| = l3/2) at P = "
+                                  f"{end.P:.6g} N: the branch ends there")
+    # simulations either side of it (60 s from (0.3, 0.1) rad): on a cycle just below,
+    # off the blade just above (the bracket of docs/cycles.md: 7.09 and 7.095 N)
+    assert 7.09 < end.P < 7.095
+    below = simulate(RIG, Reut(7.09), (0.3, 0.1), t_end=60.0)
+    above = simulate(RIG, Reut(7.095), (0.3, 0.1), t_end=60.0)
+    assert below.outcome == "limit_cycle" and above.outcome == "off_blade"
+    assert below.amplitude_alpha1 == pytest.approx(end.amplitudes[0], abs=2e-3)
+
+
 def test_friction_cycle_of_the_paper_at_15N():
     # the 15 N cycle of Sect. 3 (eps = 0.04): amplitude of alpha1 0.32967 rad
     orbit = orbit_from_simulation(RIG, FrictionReut(P0=1.0), 15.0, (-0.2, -0.2), t_end=10.0)

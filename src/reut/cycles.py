@@ -934,15 +934,27 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
             # equilibrium at a Hopf point. It ends at the smallest cycle, as below.
             reason = f"the cycle shrank onto the equilibrium at P = {prev.P:.6g} N"
             break
+        if np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0 and not past_blade:
+            # the branch ends where the contact reaches the blade's end, found between the
+            # last orbit on the blade and this first one past it
+            end = _blade_end(structure, load, prev, orbit, method, rtol)
+            if end is None:
+                reason = (f"the orbit leaves the blade between P = {prev.P:.6g} and {P:.6g} N "
+                          f"(|c| reaches {prev.contact_reach:.3g} and "
+                          f"{orbit.contact_reach:.3g} l3/2): the branch ends there")
+            else:
+                orbit, Y = end, _pack(end)
+                new_tau = (Y - X) / np.linalg.norm(Y - X)
+                reason = (f"the orbit reaches the blade's end (|c| = l3/2) at P = {end.P:.6g} "
+                          "N: the branch ends there")
+            _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs, orbits[-2])
+            orbits.append(orbit)
+            break
         _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs, orbits[-2])
         orbits.append(orbit)
         X, tau = Y, new_tau
         if max(orbit.amplitudes) < 1e-7:
             reason = f"the cycle shrank onto the equilibrium at P = {P:.6g} N"
-            break
-        if np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0 and not past_blade:
-            reason = (f"the orbit leaves the blade at P = {P:.6g} N (|c| reaches "
-                      f"{orbit.contact_reach:.3g} l3/2): the branch ends there")
             break
         if used <= 4:  # an easy step: a longer one next
             ds = min(ds * 1.5, ds_max)
@@ -953,6 +965,44 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     bifs = [b for b in bifs if not (b["type"] == "branch_point"
                                     and b["between"][0] + 1 in folds)]
     return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason)
+
+
+def _blade_end(structure, load, inside: PeriodicOrbit, outside: PeriodicOrbit, method,
+               rtol: float) -> PeriodicOrbit | None:
+    """The orbit whose contact just reaches the blade's end, ``contact_reach = 1`` to 1e-6,
+    between an orbit on the blade (``inside``) and one past it (``outside``): regula falsi
+    (Illinois) on ``contact_reach(P) - 1``, each orbit converged by :func:`periodic_orbit` at a
+    fixed load from the states interpolated between the two that bracket it. None where an
+    orbit does not converge or the bracket is not closed in 30 orbits (a fold of the branch
+    between the two, whose load is then not a function of the reach)."""
+    a, b = inside, outside
+    fa, fb = a.contact_reach - 1.0, b.contact_reach - 1.0
+    side = 0
+    for _ in range(30):
+        w = fa / (fa - fb)
+        P = a.P + w * (b.P - a.P)
+        state = (1.0 - w) * np.asarray(a.state) + w * np.asarray(b.state)
+        try:
+            o = periodic_orbit(structure, load, P, state, (1.0 - w) * a.period + w * b.period,
+                               method=method, rtol=rtol)
+        except (ConvergenceError, ParameterError):
+            return None
+        f = o.contact_reach - 1.0
+        if not np.isfinite(f):
+            return None
+        if abs(f) <= 1e-6:
+            return o
+        if f < 0.0:
+            a, fa = o, f
+            if side < 0:
+                fb /= 2.0  # Illinois: the end kept twice in a row has its value halved
+            side = -1
+        else:
+            b, fb = o, f
+            if side > 0:
+                fa /= 2.0
+            side = 1
+    return None
 
 
 def _turning_load(o0: PeriodicOrbit, o1: PeriodicOrbit, o2: PeriodicOrbit) -> float:
