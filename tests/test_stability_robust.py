@@ -507,3 +507,68 @@ def test_critical_loads_finds_a_collision_its_polynomial_lost():
         for (a, b), label in zip(zip(edges[:-1], edges[1:], strict=True), labels, strict=True):
             for f in (0.05, 0.5, 0.95):
                 assert eig(col, load(a + f * (b - a))).regime == label
+
+
+# -- long and wide: what the chain analysis used to answer wrongly without a word (review) ----
+_CH3 = dict(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[0.5] * 3)
+
+
+@pytest.mark.parametrize("viscosities", [[0.01] * 3, None])
+def test_a_wide_load_range_keeps_the_chains_flutter_window(viscosities):
+    # the 3-link chain's flutter window (damped: 4.85 to 98.6 N; undamped: 7.42 to 22.06 N)
+    # opened and closed inside one cell of the uniform scan of a range to 1e9 or 1e12 N, and
+    # was reported as stable -> divergence at its onset
+    ch = reut.Chain(**_CH3, **({"viscosities": viscosities} if viscosities else {}))
+    narrow = reut.critical_loads(ch, "reut", (0.0, 100.0)).transitions
+    assert [(t.from_, t.to) for t in narrow] == [("stable", "flutter"), ("flutter", "divergence")]
+    for hi in (1e9, 1e12, 1e15):
+        wide = reut.critical_loads(ch, "reut", (-hi, hi)).transitions
+        assert [(t.from_, t.to) for t in wide] == [(t.from_, t.to) for t in narrow]
+        for a, b in zip(wide, narrow, strict=True):
+            assert a.P == pytest.approx(b.P, rel=1e-9)
+    if viscosities:  # and the Hopf point that stands on it
+        from reut.cycles import hopf_points
+
+        assert len(hopf_points(ch, "reut", (0.0, 1e12))) == 1
+
+
+@pytest.mark.parametrize("links", [14, 16, 20])
+def test_lost_hurwitz_determinants_are_a_numerical_failure(links):
+    # a uniform rod of 16 links is stable at 5 N (half its Ziegler flutter load, ~10.9 N):
+    # the Hurwitz determinants of its degree-32 polynomial called it unstable
+    ch = reut.rod_chain(links, eta_I=1e-3)
+    assert reut.eig(ch, Ziegler(5.0)).regime == "stable"
+    with pytest.raises(ConvergenceError, match=f"Hurwitz determinants of this {links}-link "
+                                                "chain are lost in double precision: at P = 5 N "
+                                                "they call it unstable, its eigenvalues clearly "
+                                                "stable"):
+        reut.routh_hurwitz(ch, "ziegler", [5.0])
+    assert reut.routh_hurwitz(reut.rod_chain(10, eta_I=1e-3), "ziegler", [5.0]).stable[0]
+
+
+def test_a_lost_characteristic_polynomial_is_a_numerical_failure():
+    # 20 links: a root at 5 N with Re s = 5161 1/s (the chain is stable); 50: NaN coefficients
+    for links in (12, 20, 50):
+        with pytest.raises(ConvergenceError, match=f"characteristic polynomial of this "
+                                                    f"{links}-link chain is lost in double "
+                                                    "precision"):
+            reut.characteristic_polynomial(reut.rod_chain(links, eta_I=1e-3), "ziegler")
+    ch = reut.rod_chain(10, eta_I=1e-3)  # still represented: its roots are the eigenvalues
+    roots = np.sort_complex(reut.characteristic_polynomial(ch, "ziegler").roots(5.0))
+    values = np.sort_complex(eig(ch, Ziegler(5.0)).values)
+    assert np.max(np.abs(roots - values) / np.abs(values)) < 1e-6
+
+
+def test_roots_spread_beyond_double_precision_are_refused():
+    # c = 1e9 N m s/rad on unit links: the slow roots -k/c = -1e-9 1/s came back as
+    # +1.8e-7 (a growth rate of rounding), though the chain is stable
+    for c in (1e5, 1e9):
+        ch = reut.Chain(lengths=[1.0] * 3, densities=[1.0] * 3, stiffnesses=[1.0] * 3,
+                        viscosities=[c] * 3)
+        with pytest.raises(ConvergenceError, match=r"the unloaded chain's roots go from .* "
+                                                    r"> 1e\+10, beyond which the small roots' "
+                                                    r"growth rates are rounding"):
+            eig(ch, Ziegler(50.0))
+    ok = reut.Chain(lengths=[1.0] * 3, densities=[1.0] * 3, stiffnesses=[1.0] * 3,
+                    viscosities=[1e4] * 3)
+    assert np.max(eig(ok, Ziegler(50.0)).growth_rates) < 0

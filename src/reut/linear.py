@@ -227,7 +227,40 @@ def _analysed(structure):
                 f"cond({name}) = {cond:.3g} > {MAX_CONDITION:g}, beyond which critical loads, "
                 "eigenvalues and regimes are no longer reliable; bring the parameters closer "
                 "to each other's scale")
+    if chain is not None and chain.damped:
+        _check_root_spread(chain)
     return column, chain
+
+
+#: Largest ratio of the unloaded damped chain's largest root to its smallest, ``|s|``, for
+#: which the linear analysis answers: the small roots carry the rounding of the large ones,
+#: ``1e-16 max|s|``, so beyond 1e10 fewer than 6 digits are left of them (a 3-link chain with
+#: c = 1e9 N m s/rad, whose slow roots ``-k/c`` are 1e-18 of its fast ones ``-c/m``, grew at
+#: +1.8e-7 1/s where the exact root is -1e-9).
+MAX_ROOT_SPREAD = 1e10
+
+
+def _check_root_spread(chain) -> None:
+    """Refuse, as :func:`_analysed` refuses an ill-conditioned ``M`` or ``K``, a damped
+    chain whose roots at rest span more than :data:`MAX_ROOT_SPREAD` (viscosities far beyond
+    ``sqrt(k m)``: an overdamped hinge's roots are ``-c/m`` and ``-k/c``)."""
+    from .errors import ConvergenceError
+    from .linear_chain import _Pencil
+
+    size = np.abs(np.linalg.eigvals(_Pencil(chain, load_class("dead")).A0))
+    spread = float(size.max() / size.min()) if size.min() > 0 else math.inf
+    if not spread <= MAX_ROOT_SPREAD:
+        c = max(chain.viscosities)
+        # the small roots are themselves rounding beyond 1e15: no estimate from them
+        below = (f"below about {c * math.sqrt(MAX_ROOT_SPREAD / spread):.3g} N m s/rad"
+                 if spread < 1e15 else f"orders of magnitude below {c:.3g} N m s/rad")
+        raise ConvergenceError(
+            f"the hinges' viscosities, stiffnesses and inertia span too many orders of "
+            f"magnitude for double precision: the unloaded chain's roots go from |s| = "
+            f"{size.min():.3g} to {size.max():.3g} 1/s, a ratio of {spread:.3g} > "
+            f"{MAX_ROOT_SPREAD:g}, beyond which the small roots' growth rates are rounding; "
+            "bring the parameters closer to each other's scale (for an overdamped chain, "
+            f"whose ratio grows as c^2: viscosities {below})")
 
 
 def _lmat(column, cls) -> np.ndarray:
@@ -464,9 +497,14 @@ def characteristic_polynomial(column, load) -> CharacteristicPolynomial:
         Coefficients ``p0 .. p4`` as exact polynomials in ``P``; for a chain of N != 2 links
         ``p0 .. p2N`` (of ``s^2N .. s^0``), of degree <= N in ``P``, by interpolation
         (:func:`reut.linear_chain.chain_characteristic_polynomial`, accurate to about 1e-12
-        of each power's largest coefficient). The roots of an expanded polynomial of high
-        degree are ill-conditioned (for 16 links they are off by tens of percent): use
-        :func:`eig` for the roots of long chains.
+        of each power's largest coefficient).
+
+    Raises
+    ------
+    ConvergenceError
+        Where the expanded polynomial's roots at rest and at ``k1/l1`` are not the chain's
+        eigenvalues to 1e-6 (the roots of a polynomial of high degree are ill-conditioned:
+        beyond about ten links of a uniform rod); :func:`eig` needs no polynomial.
 
     Notes
     -----
@@ -806,6 +844,12 @@ def routh_hurwitz(column, load, P) -> RouthHurwitz:
         Coefficients and the four Hurwitz quantities (a column or a two-link chain); for a
         chain of N != 2 links a :class:`reut.linear_chain.HurwitzTest` with the ``2N``
         Hurwitz determinants.
+
+    Raises
+    ------
+    ConvergenceError
+        For a chain whose determinants' verdict the eigenvalues clearly contradict (their
+        digits lost: from about 14 links of a uniform rod).
     """
     column, chain = _analysed(column)
     if chain is not None:

@@ -66,6 +66,7 @@ rule's change they say stable.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,6 +91,13 @@ _TOL_MU = 1e-12
 #: Real parts below 1e-13 of the largest root are rounding.
 _TOL_FLOOR = 1e-13
 _SCAN = 101
+#: A load range more than this many load units (``Chain.load_unit``, ``k1/l1``) from 0 is
+#: scanned on log-spaced loads too, :data:`_PER_DECADE` a decade from 1e-3 units out to its
+#: ends: the uniform scan's cells (1/100 of the range) are then wider than the windows of
+#: flutter at the chain's own scale, and a window opening and closing within one of them was
+#: missed (a 3-link chain's flutter from 4.85 to 98.6 N, in a range to 1e12 N).
+_WIDE_UNITS = 100.0
+_PER_DECADE = 20
 #: Largest chain whose Hopf loads are found exactly (the bialternate sum has N(2N - 1) rows);
 #: longer damped chains find them by the scan, like collisions.
 MAX_HOPF_LINKS = 20
@@ -234,10 +242,19 @@ def chain_characteristic_polynomial(chain, load):
     cls = load_class(load)
     M, C, K, L = chain_matrices(chain, cls)
     n = chain.links
+    with np.errstate(all="ignore"):  # a long chain's overflow and NaN: refused below
+        out = _interpolated(M, C, K, L, n, chain.load_unit, Polynomial)
+    cp = CharacteristicPolynomial(cls.name, tuple(out))
+    _check_represented(cp, _Pencil(chain, cls), (0.0, chain.load_unit))
+    return cp
+
+
+def _interpolated(M, C, K, L, n: int, P0: float, Polynomial) -> list:
+    """The coefficients of :func:`chain_characteristic_polynomial` by the 2-D discrete Fourier
+    transform of the determinant's samples (``P0`` [N] the load scale): ``p0 .. p2N``."""
     ns, nP = 2 * n + 1, n + 1
     detM, detK = np.linalg.det(M), np.linalg.det(K)
     w0 = (abs(detK) / abs(detM)) ** (1.0 / (2 * n)) if detM != 0 and detK != 0 else 1.0
-    P0 = chain.load_unit
     z = np.exp(2j * np.pi * np.arange(ns) / ns)
     u = np.exp(2j * np.pi * np.arange(nP) / nP)
     s_ = w0 * z[:, None, None, None]
@@ -250,7 +267,42 @@ def chain_characteristic_polynomial(chain, load):
         big = np.max(np.abs(coef[j]))
         row[np.abs(coef[j]) <= 1e-10 * max(big, 1e-300)] = 0.0
         out.append(Polynomial(np.trim_zeros(row, "b") if np.any(row) else [0.0]))
-    return CharacteristicPolynomial(cls.name, tuple(out))
+    return out
+
+
+#: Largest error of a root of the expanded characteristic polynomial, relative to the root
+#: (or to 1e-6 of the largest where the root is smaller), that :func:`_check_represented`
+#: accepts: 3e-8 for 10 links of a uniform rod, 3e-5 for 12, 0.1 for 16.
+_ROOTS_RTOL = 1e-6
+
+
+def _check_represented(cp, pen: _Pencil, loads) -> None:
+    """Refuse, as a numerical failure, an expanded polynomial whose roots at ``loads`` [N] are
+    not the chain's eigenvalues to :data:`_ROOTS_RTOL`: beyond about ten links the roots of
+    a polynomial of degree 2N with these coefficients are lost in double precision (off by
+    tens of percent for 16 links, its coefficients NaN for 50), and they were returned."""
+    from .errors import ConvergenceError
+
+    n = pen.K.shape[0]
+    for P in loads:
+        with np.errstate(all="ignore"):
+            coef = cp.coefficients(P)
+        err = math.inf
+        if np.all(np.isfinite(coef)) and coef[0] > 0:
+            e = np.linalg.eigvals(pen.A0 + P * pen.A1)
+            r = np.roots(coef)
+            if r.size == e.size:
+                floor = 1e-6 * np.max(np.abs(e))
+                err = max(float(np.min(np.abs(r - x))) / max(abs(x), floor) for x in e)
+        if not err <= _ROOTS_RTOL:
+            what = ("its coefficients are not finite or its leading one not positive"
+                    if not math.isfinite(err) else
+                    f"its roots at P = {P:g} N are off by up to {err:.2g} of the eigenvalues")
+            raise ConvergenceError(
+                f"the characteristic polynomial of this {n}-link chain is lost in double "
+                f"precision: {what} (an expanded polynomial of degree {2 * n} is "
+                "ill-conditioned); allowed: fewer links, or reut.eig, reut.critical_loads "
+                "and reut.stability_map, which need no polynomial")
 
 
 def _finite_real(values, lo, hi) -> list[float]:
@@ -359,7 +411,8 @@ def chain_critical_loads(chain, load, P_range):
     # a point just either side of each exact boundary, so that no cell straddles one
     sides = [x for c in exact for x in (c - 1e-9 * max(abs(c), width), c + 1e-9 * max(abs(c),
                                                                                       width))]
-    base = np.unique(np.clip(np.concatenate([np.linspace(lo, hi, _SCAN), sides]), lo, hi))
+    base = np.unique(np.clip(np.concatenate([np.linspace(lo, hi, _SCAN), sides,
+                                             _log_loads(chain.load_unit, lo, hi)]), lo, hi))
     if cls.conservative:
         pts = np.unique(np.concatenate([[lo, hi], sides]))
         mids = 0.5 * (pts[:-1] + pts[1:])
@@ -414,6 +467,18 @@ def chain_critical_loads(chain, load, P_range):
 #: What to do about damping too light for the regime rule (the messages' last part).
 _LIGHT_ADVICE = ("allowed: heavier damping, another load range, or the vanishing-damping limit "
                  "(reut.limit_flutter_load, reut plot paradox)")
+
+
+def _log_loads(unit: float, lo: float, hi: float) -> np.ndarray:
+    """Log-spaced loads of either sign in ``(lo, hi)`` [N], from 1e-3 ``unit`` out to the
+    range's ends, for a range wider than :data:`_WIDE_UNITS` load units (none otherwise)."""
+    span = max(abs(lo), abs(hi))
+    if not span > _WIDE_UNITS * unit:
+        return np.empty(0)
+    decades = math.log10(span / (1e-3 * unit))
+    mags = np.geomspace(1e-3 * unit, span, int(math.ceil(decades * _PER_DECADE)) + 1)
+    both = np.concatenate([-mags[::-1], mags])
+    return both[(both > lo) & (both < hi)]
 
 
 def _snap_hidden(pen: _Pencil, lo: float, hi: float, hopf, transitions):
@@ -733,6 +798,30 @@ def chain_routh_hurwitz(chain, load, P) -> HurwitzTest:
     det_m = float(np.linalg.det(pen.M))
     roots = np.linalg.eigvals(pen.A0[None] + Ps[:, None, None] * pen.A1[None])
     coef = np.array([det_m * np.real(np.poly(r)) for r in roots])
-    dets = np.array([hurwitz_determinants(c) for c in coef])
+    with np.errstate(all="ignore"):
+        dets = np.array([hurwitz_determinants(c) for c in coef])
     stable = (coef[:, 0] > 0) & np.all(dets > 0, axis=1)
+    # the determinants of a long chain lose their digits (a 16-link rod, stable at half its
+    # flutter load, was called unstable): a verdict the eigenvalues clearly contradict is a
+    # numerical failure, not an answer
+    rel = roots.real / np.maximum(np.abs(roots), 1e-300)  # each root's own
+    worst = np.max(roots.real, axis=1)
+    clear = np.where(np.all(rel < -_HURWITZ_CLEAR, axis=1), 1,
+                     np.where(np.any(rel > _HURWITZ_CLEAR, axis=1), 0, -1))
+    wrong = np.flatnonzero((clear >= 0) & (stable != (clear == 1)))
+    if wrong.size:
+        from .errors import ConvergenceError
+
+        k = int(wrong[0])
+        raise ConvergenceError(
+            f"the Hurwitz determinants of this {pen.K.shape[0]}-link chain are lost in double "
+            f"precision: at P = {Ps[k]:g} N they call it {'stable' if stable[k] else 'unstable'}"
+            f", its eigenvalues clearly {'stable' if clear[k] == 1 else 'unstable'} (largest "
+            f"real part {worst[k]:.3g} 1/s); allowed: fewer links, or reut.eig, "
+            "reut.critical_loads and reut.stability_map for the verdict")
     return HurwitzTest(Ps, coef, dets, stable)
+
+
+#: The eigenvalues' verdict counts as clear when every root's real part is below minus this
+#: fraction of its modulus (stable), or some root's above it (unstable).
+_HURWITZ_CLEAR = 1e-6
