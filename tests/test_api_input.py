@@ -85,6 +85,27 @@ def test_cycles_refuse_bad_arguments(orbit, call, match):
         call(orbit)
 
 
+@pytest.mark.parametrize("call,match", [
+    # a loose tol took Newton's failure for an orbit (residual 1.8, a period 25 % off)
+    (lambda o: cy.periodic_orbit(RIG, "reut", o[1].P, 0.5 * np.array(o[1].state),
+                                 1.3 * o[1].period, tol=1e300), "tol = 1e+300 is out of range"),
+    (lambda o: cy.periodic_orbit(RIG, "reut", o[1].P, o[1].state, o[1].period, tol=1.0),
+     "of magnitude 1e-15 to 0.0001"),
+    # a complex part was dropped with a warning, bools were taken for 0 and 1
+    (lambda o: cy.periodic_orbit(RIG, "reut", o[1].P, np.array(o[1].state) + 0j,
+                                 o[1].period), "is not 4 finite numbers"),
+    (lambda o: cy.periodic_orbit(RIG, "reut", o[1].P, [True, False, True, False],
+                                 o[1].period), "is not 4 finite numbers"),
+    # a tension of 1e10 N took 224 s for two Newton iterations
+    (lambda o: cy.periodic_orbit(RIG, "reut", -1e10, o[1].state, o[1].period,
+                                 max_iterations=2),
+     "P = -1e+10 N is out of range for this structure: its fastest linear rate there"),
+])
+def test_shooting_refuses_what_gives_no_orbit(orbit, call, match):
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        call(orbit)
+
+
 @pytest.mark.parametrize("call", [
     lambda o: cy.orbit_from_simulation(RIG, "reut", 5.7, (0.01, 0.0), bogus=1),
     lambda o: cy.orbit_from_hopf(RIG, "reut", o[0], 5.7, bogus=1),

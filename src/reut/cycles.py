@@ -77,7 +77,7 @@ def _shooting(structure, method, rtol, tol, max_iterations) -> None:
     if method is not None:
         get_integrator(method)
     checked_rtol(rtol)
-    real("tol", tol, "rad, rad/s, s", "positive")
+    real("tol", tol, "rad, rad/s, s", "positive", (1e-15, 1e-4))
     if (isinstance(max_iterations, bool) or not isinstance(max_iterations, int | np.integer)
             or not 1 <= max_iterations <= 10_000):
         raise ParameterError(f"max_iterations = {max_iterations!r}; allowed: an integer from 1 "
@@ -487,7 +487,8 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
     rtol : float, optional
         Relative tolerance of the flows (default :data:`SHOOT_RTOL`).
     tol : float, optional
-        Newton stops when the correction and the residual are below ``tol`` [rad, rad/s, s].
+        Newton stops when the correction is below ``tol`` and the residual below ``100 tol``
+        [rad, rad/s, s]; 1e-15 to 1e-4.
     max_iterations : int, optional
         Newton iterations before giving up.
 
@@ -500,8 +501,9 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
     ------
     ParameterError
         On a bad argument: ``P``, ``state`` (2N finite numbers), ``period`` (> 0, at most 1000
-        slowest natural periods of the structure), ``rtol`` (in [2.2e-14, 1)), ``tol`` (> 0),
-        ``max_iterations`` (1 to 10000), ``method``.
+        slowest natural periods of the structure), ``rtol`` (in [2.2e-14, 1)), ``tol`` (1e-15
+        to 1e-4), ``max_iterations`` (1 to 10000), ``method``; a load ``P`` at which the
+        structure's fastest linear rate exceeds 1000 times its fastest at rest.
     ConvergenceError
         When Newton does not converge (or its matrix is singular), the orbit collapses onto
         the equilibrium, or a flow fails.
@@ -513,7 +515,9 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
     P = real("P", P, "N")
     m = 2 * as_chain(structure).links
     try:
-        x0 = np.asarray(state, dtype=float).ravel().copy()
+        x0 = np.asarray(state).ravel()
+        # numbers only: a complex part would be dropped, a bool taken for 0 or 1
+        x0 = x0.astype(float) if x0.dtype.kind in "iuf" else None
     except (TypeError, ValueError):
         x0 = None
     if x0 is None or x0.size != m or not np.all(np.isfinite(x0)):
@@ -521,6 +525,7 @@ def periodic_orbit(structure, load, P: float, state, period: float, *, method=No
                              f"rotations and angular velocities (alpha_1..alpha_{m // 2}, "
                              f"omega_1..omega_{m // 2}) [rad, rad/s]")
     _check_state(structure, x0)
+    _check_load_rate(structure, load, P)
     T = real("period", period, "s", "positive")
     from .results import natural_period
     from .system import derived
@@ -590,6 +595,32 @@ def _check_state(structure, x0: np.ndarray) -> None:
         raise ParameterError(f"state: omega_{i + 1} = {x0[n + i]:g} rad/s is out of range; "
                              f"allowed: |omega_i| <= {fastest:.4g} rad/s (1000 times the "
                              "structure's fastest natural rate)")
+
+
+def _check_load_rate(structure, load, P: float) -> None:
+    """Refuse a load at which the linearised structure's fastest rate is more than 1000 times
+    its fastest at rest (the rule of :func:`_check_state` for the speeds): the flows' steps
+    shrink with it, and a tension of 1e10 N on the rig took minutes a Newton iteration."""
+    from .friction import FrictionReut
+    from .linear_chain import chain_matrices
+    from .loads import Reut
+    from .simulate import _fastest_rate
+    from .system import as_chain, derived
+
+    chain = as_chain(structure)
+    rest = derived(chain, "fastest_rate", _fastest_rate)
+    if rest is None:
+        return
+    cls = Reut if isinstance(load, FrictionReut) else type(load)
+    M, _, K, L = chain_matrices(chain, cls)
+    with np.errstate(all="ignore"):
+        rate = math.sqrt(float(np.max(np.abs(np.linalg.eigvals(np.linalg.solve(M, K + P * L))))))
+    if not rate <= 1000.0 * rest:
+        top = abs(P) * (1000.0 * rest / rate) ** 2 if math.isfinite(rate) and rate > 0 else 0.0
+        raise ParameterError(f"P = {P:g} N is out of range for this structure: its fastest "
+                             f"linear rate there, {rate:.4g} rad/s, is more than 1000 times its "
+                             f"fastest at rest ({rest:.4g} rad/s), and the flows would crawl; "
+                             f"allowed: |P| up to about {top:.3g} N")
 
 
 def _check_orbit(orbit: PeriodicOrbit) -> PeriodicOrbit:
