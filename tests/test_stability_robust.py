@@ -572,3 +572,11 @@ def test_roots_spread_beyond_double_precision_are_refused():
     ok = reut.Chain(lengths=[1.0] * 3, densities=[1.0] * 3, stiffnesses=[1.0] * 3,
                     viscosities=[1e4] * 3)
     assert np.max(eig(ok, Ziegler(50.0)).growth_rates) < 0
+
+
+def test_a_map_of_no_point_is_refused():
+    # it was accepted, and its to_xarray and to_dict then failed inside numpy
+    col = Column.preset("bigoni2020")
+    for kw in (dict(P=np.array([])), dict(P=[1.0], c1=np.array([]))):
+        with pytest.raises(ParameterError, match="the grid has no point"):
+            stability_map(col, "reut", **kw)

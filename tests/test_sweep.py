@@ -45,7 +45,10 @@ def test_grid_forms():
 
 @pytest.mark.parametrize("spec", ["P0", "P0=", "=1:2:3", "P0=1:2", "P0=1:2:0", "P0=1:2:x",
                                   "P0=1:nan:3", "P0=1:1:3", "c=log:0:1:3", "c=log:-1:1:3",
-                                  "P0=1,1", "P0=1,,2", "P0=1:2:3:4:5", "P0=1:2:2.5"])
+                                  "P0=1,1", "P0=1,,2", "P0=1:2:3:4:5", "P0=1:2:2.5",
+                                  # NaN and inf from an overflowing span, a value twice
+                                  # (hostile review: both were swept)
+                                  "P0=-1e308:1e308:3", "P0=1:1.0000000000000002:3"])
 def test_grid_bad(spec):
     with pytest.raises(ParameterError, match="^grid '"):  # the keyword; reut sweep: --grid
         parse_grid(spec)
@@ -54,7 +57,9 @@ def test_grid_bad(spec):
 def test_sample_forms_and_draws():
     assert parse_sample("mu_d=normal:0.71:0.15")[:4] == ("mu_d", "normal", 0.71, 0.15)
     assert parse_sample("k1=uniform:0.5:0.7")[:4] == ("k1", "uniform", 0.5, 0.7)
-    for bad in ("mu_d=normal:0.7", "mu_d=normal:0.7:-1", "k1=uniform:1:1", "k1=beta:1:2"):
+    for bad in ("mu_d=normal:0.7", "mu_d=normal:0.7:-1", "k1=uniform:1:1", "k1=beta:1:2",
+                # numpy's bare OverflowError, and draws of inf
+                "k1=uniform:-1e308:1e308", "k1=normal:0:1e308"):
         with pytest.raises(ParameterError, match="^sample '"):
             parse_sample(bad)
     # the draws are numpy's default_rng(seed), in the order of the samples

@@ -280,6 +280,10 @@ def _assemble(column, cls, P, params) -> _Grid:
             f"the arrays do not broadcast to one grid: {shapes}; allowed: shapes that numpy "
             "broadcasts, e.g. P[:, None] with c1[None, :]"
         ) from None
+    if next(iter(arrays.values())).size == 0:  # a map of no point: its summaries have none
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in checked.items())
+        raise ParameterError(f"the grid has no point ({shapes}); allowed: arrays of at least "
+                             "one value each")
     # compute on the un-broadcast inputs: only the final combinations reach the full shape
     v = {n: checked.get(n, getattr(column, n)) for n in LINEAR_PARAMETERS}
     v["P"] = checked["P"]

@@ -384,9 +384,17 @@ def parse_grid(text: str) -> Axis:
             raise ParameterError(f"{what}: log spacing needs START and STOP of one sign, both "
                                  f"nonzero (here {lo:g} and {hi:g}); allowed: e.g. "
                                  f"{name}=log:1e-4:1e-1:20")
-        values = tuple(float(v) for v in np.sign(lo) * np.geomspace(abs(lo), abs(hi), count))
+        with np.errstate(all="ignore"):
+            values = tuple(float(v) for v in np.sign(lo) * np.geomspace(abs(lo), abs(hi),
+                                                                        count))
     else:
-        values = tuple(float(v) for v in np.linspace(lo, hi, count))
+        with np.errstate(all="ignore"):  # STOP - START beyond double precision: refused below
+            values = tuple(float(v) for v in np.linspace(lo, hi, count))
+    if not all(math.isfinite(v) for v in values) or len(set(values)) != len(values):
+        # -1e308:1e308:3 gave NaN and inf; 1:1.0000000000000002:3 a value twice
+        raise ParameterError(f"{what}: {count} points from {lo!r} to {hi!r} are not distinct "
+                             "finite numbers in double precision; allowed: ends whose "
+                             "difference is finite and spans COUNT distinct values")
     return Axis(name, values, "grid", f"{name}={spec}")
 
 
@@ -414,6 +422,13 @@ def parse_sample(text: str) -> tuple[str, str, float, float, str]:
         raise ParameterError(f"{what}: SD = {b:g} < 0; allowed: SD >= 0")
     if dist == "uniform" and not a < b:
         raise ParameterError(f"{what}: LO = {a:g} >= HI = {b:g}; allowed: LO < HI")
+    spread = (b - a,) if dist == "uniform" else (a + 8.0 * b, a - 8.0 * b)
+    if not all(math.isfinite(x) for x in spread):
+        # numpy's generator refused HI - LO beyond double precision with a bare OverflowError,
+        # and a normal of SD 1e308 draws inf
+        raise ParameterError(f"{what}: the draws would overflow double precision ("
+                             + ("HI - LO" if dist == "uniform" else "MEAN +- 8 SD")
+                             + " is not finite); allowed: a distribution of finite draws")
     return name, dist, a, b, f"{name}={dist}:{parts[1]}:{parts[2]}"
 
 
