@@ -574,9 +574,13 @@ def test_roots_spread_beyond_double_precision_are_refused():
     assert np.max(eig(ok, Ziegler(50.0)).growth_rates) < 0
 
 
-def test_a_map_of_no_point_is_refused():
-    # it was accepted, and its to_xarray and to_dict then failed inside numpy
+def test_a_map_of_no_point_has_its_dataset_and_summary():
+    # its to_xarray and to_dict failed inside numpy (hostile review); an empty map is one
+    # of no transitions' loads, as a caller may build it
     col = Column.preset("bigoni2020")
-    for kw in (dict(P=np.array([])), dict(P=[1.0], c1=np.array([]))):
-        with pytest.raises(ParameterError, match="the grid has no point"):
-            stability_map(col, "reut", **kw)
+    m = stability_map(col, "reut", P=np.array([]))
+    assert m.to_dict()["P_range"] is None and m.to_dict()["counts"]["stable"] == 0
+    ds = m.to_xarray()
+    assert ds.sizes["P"] == 0 and ds["regime"].shape == (0,)
+    m2 = stability_map(col, "reut", P=np.array([1.0, 2.0])[:, None], c1=np.array([])[None, :])
+    assert m2.to_xarray()["regime"].shape == (2, 0) and m2.to_dict()["params"]["c1"] is None

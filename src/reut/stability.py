@@ -136,7 +136,11 @@ class StabilityMap:
         coords: dict[str, Any] = {}
         along: dict[str, tuple[int, ...]] = {}
         for name, arr in inputs.items():
+            own = (1,) * (ndim - np.ndim(arr)) + np.shape(arr)
             arr = np.broadcast_to(arr, self.shape)
+            if arr.size == 0:  # a map of no point: an input spans the axes of its own shape
+                along[name] = tuple(k for k in range(ndim) if own[k] != 1)
+                continue
             axes = tuple(k for k in range(ndim)
                          if not np.all(arr == np.take(arr, [0], axis=k)))
             along[name] = axes
@@ -169,10 +173,16 @@ class StabilityMap:
         return {
             "load": self.load,
             "shape": list(self.shape),
-            "P_range": [float(self.P.min()), float(self.P.max())],
-            "params": {k: [float(v.min()), float(v.max())] for k, v in self.params.items()},
+            "P_range": _range(self.P),
+            "params": {k: _range(v) for k, v in self.params.items()},
             "counts": self.counts(),
         }
+
+
+def _range(values: np.ndarray) -> list[float] | None:
+    """``[min, max]`` of the values of an input; None for a map of no point."""
+    values = np.asarray(values)
+    return [float(values.min()), float(values.max())] if values.size else None
 
 
 def _check_array(name: str, values) -> np.ndarray:
@@ -280,10 +290,6 @@ def _assemble(column, cls, P, params) -> _Grid:
             f"the arrays do not broadcast to one grid: {shapes}; allowed: shapes that numpy "
             "broadcasts, e.g. P[:, None] with c1[None, :]"
         ) from None
-    if next(iter(arrays.values())).size == 0:  # a map of no point: its summaries have none
-        shapes = ", ".join(f"{n} {a.shape}" for n, a in checked.items())
-        raise ParameterError(f"the grid has no point ({shapes}); allowed: arrays of at least "
-                             "one value each")
     # compute on the un-broadcast inputs: only the final combinations reach the full shape
     v = {n: checked.get(n, getattr(column, n)) for n in LINEAR_PARAMETERS}
     v["P"] = checked["P"]
