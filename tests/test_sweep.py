@@ -305,7 +305,8 @@ def test_a_script_without_a_main_guard_is_told_how_to_fix_it(tmp_path):
     r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
                        timeout=300, cwd=tmp_path)
     assert r.returncode == 3, (r.stdout, r.stderr)
-    assert "caught: a worker process of the sweep ended abruptly" in r.stdout
+    # the cause is known (the worker's exit status), so it leads, not "killed"
+    assert "caught: the sweep's worker processes could not start" in r.stdout
     assert 'if __name__ == "__main__":' in r.stdout
     assert "Traceback" not in r.stderr, r.stderr
     assert r.stderr.count("reut: a sweep worker:") >= 1, r.stderr

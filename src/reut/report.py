@@ -1629,7 +1629,10 @@ def _sweep_figures(datasets, numbers, fig_out) -> None:
                     f"above the linear flutter load {fl:.4g} N, where the straight state is "
                     "unstable: swept up, the runs start from the nearly straight end of a run "
                     "that decayed and do not grow onto the cycle within the run, so this is "
-                    "slow growth, not hysteresis (no cycle is found below the flutter load)")
+                    "slow growth, not a second stable state; on this grid no cycle is found "
+                    "below the flutter load, but a window of coexisting states narrower than "
+                    "its step is not resolved by it (the branch of cycles below locates its "
+                    "folds)")
         else:
             hyst = "up and down agree at every load: no hysteresis"
         fig_out(plot_sweep(datasets[key], title=f"Amplitude of alpha1 against P0, {what}, "

@@ -1291,15 +1291,30 @@ def _refuse_in_bootstrap() -> None:
 
         sys.stderr.write(f"reut: a sweep worker: {_GUARD}\n")
         sys.stderr.flush()
-        os._exit(1)
+        os._exit(_GUARD_EXIT)
 
 
-def _worker_error(spec: SweepSpec, flat: dict, store) -> WorkerError:
+#: The exit status of a worker that :func:`_refuse_in_bootstrap` ends, by which the sweep
+#: tells that cause from a kill (:func:`_worker_error`).
+_GUARD_EXIT = 86
+
+
+def _guard_seen(runner) -> bool:
+    """Whether a worker of ``runner``'s pool ended for want of the ``__main__`` guard (the
+    exit statuses its pool kept when it broke, :meth:`_Pool.__exit__`)."""
+    return _GUARD_EXIT in getattr(runner, "exit_codes", ())
+
+
+def _worker_error(spec: SweepSpec, flat: dict, store, guard: bool = False) -> WorkerError:
     """The error of a sweep whose pool broke (a worker ended abruptly); ``store`` is the Zarr
-    store that holds the points finished (a NetCDF target's ``.partial.zarr``), or None."""
+    store that holds the points finished (a NetCDF target's ``.partial.zarr``), or None;
+    ``guard``: a worker ended for want of the ``__main__`` guard (:data:`_GUARD_EXIT`)."""
     done = int(np.count_nonzero(flat["done"]))
     kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: {_again()} "
             "resumes the sweep" if store is not None else "")
+    if guard:
+        return WorkerError(f"the sweep's worker processes could not start ({done} of "
+                           f"{spec.size} points finished): {_GUARD}{kept}")
     return WorkerError(f"a worker process of the sweep ended abruptly ({done} of {spec.size} "
                        "points finished); a worker ends so when it is killed (SIGKILL, the "
                        f"out-of-memory killer) or when {_GUARD}{kept}")
@@ -1815,6 +1830,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     tasks = [] if spec.followed else _tasks(pending, size, chunk, balance)
     count = len(spec.grid_axes[0].values) if spec.followed else len(tasks)
     finished = False
+    runner = None
     try:
         try:
             with _runner(spec, workers, client, count) as runner:
@@ -1827,7 +1843,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                         for f in done:
                             take(f.result())
         except BrokenProcessPool:
-            raise _worker_error(spec, flat, zpath) from None
+            raise _worker_error(spec, flat, zpath, _guard_seen(runner)) from None
         finished = True
     finally:
         if st is not None:
@@ -2015,8 +2031,11 @@ class _Pool(_Inline):
             # interrupted (Ctrl-C, SIGTERM) or failed: the tasks running are lost anyway (a
             # resumed sweep computes them again), and a worker stopped in the middle of
             # reading the task queue would leave its lock held and the others waiting on it
-            # for ever: end the workers instead of waiting for them
-            for proc in list(getattr(self.pool, "_processes", {}).values()):
+            # for ever: end the workers instead of waiting for them (their exit statuses
+            # kept first: one of _GUARD_EXIT says why the pool broke)
+            procs = list((getattr(self.pool, "_processes", None) or {}).values())
+            self.exit_codes = tuple(proc.exitcode for proc in procs)
+            for proc in procs:
                 proc.kill()
             self.pool.shutdown(wait=False, cancel_futures=True)
             return False
