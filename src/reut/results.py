@@ -114,6 +114,15 @@ class Outcome:
     amplitudes: tuple[float, ...] | None = None
 
 
+def _all_finite(*arrays: np.ndarray) -> bool:
+    """Whether every value of the ``arrays`` is finite: by each one's sum first (a NaN or an
+    infinity carries through it; one pass, no array of flags), value by value only where the
+    sum is not (it may overflow)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        return all(math.isfinite(float(np.sum(x))) or bool(np.all(np.isfinite(x)))
+                   for x in arrays)
+
+
 def _half_range(x: np.ndarray) -> float:
     return 0.5 * float(np.max(x) - np.min(x)) if x.size else 0.0
 
@@ -393,7 +402,7 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
     checks of the arrays cost a tenth of the classification.
     """
     a1, a2 = links[0], links[1]
-    if not (all(np.all(np.isfinite(x)) for x in links) and np.all(np.isfinite(hy))):
+    if not _all_finite(*links, hy):
         return Outcome("integration_failed", "the solution holds non-finite values")
     if t.size < 8:
         return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion")
