@@ -183,6 +183,32 @@ def test_cli_json():
     assert doc["units"]["P"] == "N"
 
 
+def test_cli_json_of_a_load_not_through_the_blade(tmp_path):
+    # Ziegler's follower (or a chain without a blade) has no contact reach: NaN, which the
+    # JSON writer refused ("internal error"); it is null now
+    r = _reut("cycles", "--load", "ziegler", "--from-hopf", "--max-points", "3", "--json")
+    assert r.returncode == 0, r.stderr
+    assert all(row["contact_reach"] is None for row in json.loads(r.stdout)["branch"])
+    # the Reut load acts through the blade: on a chain without one it is refused, as
+    # reut simulate refuses it (it printed orbits of a contact that is nowhere)
+    chain = tmp_path / "noblade.toml"
+    chain.write_text("[chain]\nlengths = [0.1, 0.1, 0.1]\ndensities = [0.3, 0.3, 0.3]\n"
+                     "stiffnesses = [0.5, 0.5, 0.5]\nviscosities = [0.01, 0.01, 0.01]\n")
+    r = _reut("cycles", "--chain", str(chain), "--load", "reut", "--from-hopf",
+              "--max-points", "3")
+    assert r.returncode == 2 and "acts through the blade, and this chain has none" in r.stderr
+
+
+def test_cli_data_never_replaces_the_sweep_it_draws(tmp_path):
+    # --data s.nc --sweep s.nc wrote the branch over the user's sweep (hostile review)
+    sweep = tmp_path / "s.nc"
+    sweep.write_bytes(b"the user's sweep")
+    r = _reut("cycles", "--load", "reut", "--from-hopf", "--max-points", "3", "--out",
+              str(tmp_path / "c.png"), "--sweep", str(sweep), "--data", str(sweep))
+    assert r.returncode == 2 and "is the --sweep input itself" in r.stderr, r.stderr
+    assert sweep.read_bytes() == b"the user's sweep"
+
+
 @pytest.mark.parametrize("args,match", [
     (["--load", "reut", "--from-hopf", "--P0", "6"], "--from-simulation"),
     (["--load", "reut", "--from-hopf", "--t-end", "5"], "--from-simulation only"),

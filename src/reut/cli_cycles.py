@@ -95,6 +95,16 @@ def _load(args, rig):
     return LOADS[args.load](1.0)
 
 
+def _same_file(a: str, b: str) -> bool:
+    """Whether two paths name one file (the same path, or one existing file twice)."""
+    import os
+
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.abspath(a) == os.path.abspath(b)
+
+
 def run_cycles(args: argparse.Namespace) -> int:
     """``reut cycles``: the Hopf point, the branch, the figure."""
     from ._io import check_output
@@ -112,6 +122,10 @@ def run_cycles(args: argparse.Namespace) -> int:
     if args.sweep is not None and args.out is None:  # else opened, checked, never drawn
         raise ParameterError(f"--sweep {args.sweep!r} is drawn over the branch's figure; "
                              "allowed: with --out FIGURE")
+    if args.sweep is not None and args.data is not None and _same_file(args.sweep, args.data):
+        # the branch's dataset would replace the sweep it is drawn with (hostile review)
+        raise ParameterError(f"--data {args.data!r} is the --sweep input itself, which it "
+                             "would replace; allowed: another file for --data")
     if args.hopf is not None and not args.from_hopf:
         raise ParameterError(f"--hopf {args.hopf} picks the Hopf point to start from; allowed: "
                              "with --from-hopf only")

@@ -326,7 +326,7 @@ class PeriodicOrbit:
         ``max |phi(x0, T) - x0|`` at convergence [rad, rad/s].
     contact_reach : float
         ``max |c| / (l3/2)`` over the orbit [-]: 1 or more leaves the blade (NaN without a
-        blade, or for a load that does not act through it).
+        blade, or for a load that does not act through it; None in :meth:`to_dict`).
     """
 
     P: float
@@ -351,7 +351,9 @@ class PeriodicOrbit:
                 **{f"amplitude_alpha{i + 1}": a for i, a in enumerate(self.amplitudes)},
                 "floquet": [[z.real, z.imag] for z in self.floquet], "stable": self.stable,
                 "trivial_error": self.trivial_error, "residual": self.residual,
-                "contact_reach": self.contact_reach, "state": list(self.state)}
+                # JSON has no NaN: no blade, or a load not through it, is null
+                "contact_reach": (self.contact_reach if math.isfinite(self.contact_reach)
+                                  else None), "state": list(self.state)}
 
 
 class _Flows:
@@ -360,7 +362,9 @@ class _Flows:
     def __init__(self, structure, load, method, rtol: float):
         from .integrate import get_integrator
         from .simulate import default_method
+        from .system import as_chain, check_blade
 
+        check_blade(as_chain(structure), load)  # no blade, no contact: no orbit to shoot
         self.structure, self.load = structure, load
         self.integrator = get_integrator(method if method is not None else default_method(load))
         self.rtol = rtol

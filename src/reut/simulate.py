@@ -40,7 +40,16 @@ from .results import (
     pencil_eigenvalues,
     stopped_outcome,
 )
-from .system import SAMPLE_NAMES, _check_load, as_chain, contact_mode, derived, observables, pack
+from .system import (
+    SAMPLE_NAMES,
+    _check_load,
+    as_chain,
+    check_blade,
+    contact_mode,
+    derived,
+    observables,
+    pack,
+)
 
 __all__ = ["simulate", "default_grid", "default_method", "LongRunWarning"]
 
@@ -420,11 +429,7 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
         raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
                              "allowed: |alpha| < alpha_max")
     c0 = float(_physics.contact_distance(params, a0))
-    if load.on_blade and not chain.blade_length > 0:
-        raise ParameterError(
-            f"the {load.name} load acts through the blade, and this chain has none (blade_length "
-            "= 0 m); allowed: a chain with blade_length > 0 [m], or the dead or ziegler load"
-        )
+    check_blade(chain, load)
     if load.on_blade and not abs(c0) < 0.5 * chain.blade_length:
         raise ParameterError(
             f"alpha0 = {a0!r} rad puts the contact point off the blade (|c| = {abs(c0):.4g} m "

@@ -92,6 +92,17 @@ def _check_load(load) -> None:
     )
 
 
+def check_blade(chain, load) -> None:
+    """Refuse a load that acts through the blade (contact, Reut, friction) on a chain that has
+    none: its contact point, Eq. (2), is not defined (the simulations and the cycles' flows
+    would run a blade of length 0, whose contact is off it from the start)."""
+    if load.on_blade and not chain.blade_length > 0:
+        raise ParameterError(
+            f"the {load.name} load acts through the blade, and this chain has none (blade_length "
+            "= 0 m); allowed: a chain with blade_length > 0 [m], or the dead or ziegler load"
+        )
+
+
 def pack(structure, load) -> np.ndarray:
     """The parameter vector of :mod:`reut._physics` for a structure under a load.
 
