@@ -784,6 +784,23 @@ def test_plot_sweep_refuses_what_it_cannot_draw():
         plot_sweep(only)
 
 
+def test_plot_sweep_refuses_a_damaged_or_edited_dataset():
+    # each of these reached matplotlib's or numpy's own error ("internal error" on the
+    # command line): an unknown outcome, a coordinate not finite, an infinite amplitude, a
+    # dimension without its coordinate (hostile review)
+    from reut.plot import plot_sweep
+
+    ds = sweep(RIG, Reut(5.0), (0.01, 0.0), grid=["P0=4,5,6"], t_end=0.5, workers=1)
+    bad = {"not an outcome of reut": ds.assign(outcome=("P0", ["decay", "cycle", "decay"])),
+           "not finite": ds.assign_coords(P0=[4.0, np.inf, 6.0]),
+           "an infinity": ds.assign(final_time=("P0", [0.5, np.inf, 0.5])),
+           "has no coordinate": ds.drop_vars("P0")}
+    for match, broken in bad.items():
+        with pytest.raises(ParameterError, match=match):
+            plot_sweep(broken)
+    assert plot_sweep(ds).axes
+
+
 def test_one_worker_stores_each_task_before_the_next(tmp_path, monkeypatch):
     import importlib
 

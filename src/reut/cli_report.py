@@ -567,6 +567,9 @@ def _open_sweep(source: str, option: str = "--in"):
     if "outcome" not in ds or "reut_sweep" not in ds.attrs:
         raise ParameterError(f"{option} {source!r} is not a reut sweep (no outcome variable); "
                              "allowed: the output of reut sweep --out")
+    from .plot import _check_sweep_dataset
+
+    _check_sweep_dataset(ds, f"{option} {source!r}")
     if "done" in ds and not bool(ds["done"].all()):
         print(f"reut: note: {source} is not complete ({int(ds['done'].sum())} of "
               f"{ds['done'].size} points): the others are drawn as not computed",

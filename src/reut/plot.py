@@ -1428,6 +1428,35 @@ def _check_sweep_dataset(ds, name: str) -> None:
         raise ParameterError(f"{name} = {_brief(ds)} is not a sweep's dataset (an "
                              "xarray.Dataset with an outcome variable); allowed: the result of "
                              "reut.sweep, or xarray.open_dataset of its store")
+    # a damaged or edited store: what the drawing would have failed on inside matplotlib
+    from .results import OUTCOMES
+    from .sweep import INVALID
+
+    allowed = {*OUTCOMES, INVALID, ""}  # "": a point not computed yet
+    bad = sorted(str(x) for x in set(np.asarray(ds["outcome"].values).astype(str).ravel())
+                 - allowed)
+    if bad:
+        raise ParameterError(f"{name}: its outcome holds {bad[0]!r}, not an outcome of reut; "
+                             f"allowed: {', '.join(OUTCOMES)}, {INVALID} (a damaged or edited "
+                             "store: run reut sweep again)")
+    for dim in ds["outcome"].dims:
+        if dim == "sample":
+            continue
+        if dim not in ds.coords:
+            raise ParameterError(f"{name}: the dimension {dim!r} has no coordinate; allowed: "
+                                 "a dataset of reut sweep, whose dimensions are the swept "
+                                 "parameters with their values")
+        values = np.asarray(ds[dim].values)
+        if values.dtype.kind in "iuf" and not np.all(np.isfinite(values)):
+            raise ParameterError(f"{name}: the coordinate {dim!r} holds a value that is not "
+                                 "finite; allowed: a dataset of reut sweep (a damaged or "
+                                 "edited store)")
+    for var in ds.data_vars:
+        values = np.asarray(ds[var].values)
+        if values.dtype.kind == "f" and np.any(np.isinf(values)):
+            raise ParameterError(f"{name}: the variable {var!r} holds an infinity, which reut "
+                                 "never writes (NaN marks a value that does not apply); "
+                                 "allowed: a dataset of reut sweep (a damaged or edited store)")
 
 
 def plot_sweep(ds, var: str | None = None, title: str | None = None):
