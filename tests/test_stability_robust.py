@@ -584,3 +584,21 @@ def test_a_map_of_no_point_has_its_dataset_and_summary():
     assert ds.sizes["P"] == 0 and ds["regime"].shape == (0,)
     m2 = stability_map(col, "reut", P=np.array([1.0, 2.0])[:, None], c1=np.array([])[None, :])
     assert m2.to_xarray()["regime"].shape == (2, 0) and m2.to_dict()["params"]["c1"] is None
+
+
+def test_a_scan_beyond_its_budget_says_so_instead_of_running_for_hours(monkeypatch):
+    # a 512-link chain's scan ran for hours (each spectrum costs like N^3, ~1 s there): the
+    # budget of spectra shrinks with N (20 000 up to 74 links) and the scan refuses to start
+    # beyond it; a 3-link chain given the budget of a 512-link one shows the refusal
+    import reut.linear_chain as lc
+
+    assert lc._max_spectra(74) > 19_000 and lc._max_spectra(512) < lc._SCAN
+    monkeypatch.setattr(lc, "_max_spectra", lambda links: 59)
+    ch = reut.Chain(**_CH3)
+    with pytest.raises(ConvergenceError, match=r"needs \d+ spectra to start, more than the 59"):
+        reut.critical_loads(ch, "reut")
+    # the spectra in pieces (a signal is handled between them) are those of one batch
+    pen = lc._Pencil(reut.rod_chain(64), load_class("reut"))
+    P = np.linspace(0.0, 30.0, 200)
+    whole = np.linalg.eigvals(pen.G0[None] + P[:, None, None] * pen.G1[None])
+    assert np.array_equal(pen.spectra(P), whole)

@@ -139,6 +139,12 @@ def load_matrix_of(code: int, lengths):
                              "1 Ziegler, 2 contact, 3 Reut")
     n = len(lengths)
     pats = _patterns(int(code), n)
+    if all(isinstance(x, float | np.floating) for x in lengths):  # one chain: in numpy, the
+        # same sums in the same order (arrays and double-double numbers take the loop below)
+        acc = np.zeros((n, n))  # (a pattern's zeros add +0.0, which changes no sum here)
+        for j, lam in enumerate(pats):
+            acc = acc + float(lengths[j]) * lam
+        return acc.tolist()
     out = [[0.0 * lengths[0] for _ in range(n)] for _ in range(n)]
     for j, lam in enumerate(pats):
         for r in range(n):

@@ -132,9 +132,15 @@ class _Pencil:
         """Damped: the roots ``s`` of the state matrix; undamped: the ``mu`` of
         ``M^-1 (K + P L)``; shape ``(len(P), m)``."""
         P = np.asarray(P, dtype=float)
-        if self.damped:
-            return np.linalg.eigvals(self.A0[None] + P[:, None, None] * self.A1[None])
-        return np.linalg.eigvals(self.G0[None] + P[:, None, None] * self.G1[None])
+        base, slope = (self.A0, self.A1) if self.damped else (self.G0, self.G1)
+        # in pieces of about 2^27 flops or one matrix: a signal (Ctrl-C, SIGTERM) is handled
+        # between numpy's calls, and a long chain's batch took minutes to answer it
+        piece = max(1, int(2**27 // base.shape[0] ** 3))
+        if P.size <= piece:
+            return np.linalg.eigvals(base[None] + P[:, None, None] * slope[None])
+        return np.concatenate([np.linalg.eigvals(base[None] + P[k:k + piece, None, None]
+                                                 * slope[None])
+                               for k in range(0, P.size, piece)])
 
     def classify(self, lam: np.ndarray) -> np.ndarray:
         """Regime codes of :meth:`spectra` (the module's rule).
@@ -686,8 +692,21 @@ def _narrow_the_range() -> str:
     return "narrow the range " + worded("(P_range)", "(--range)")
 
 
+def _max_spectra(links: int) -> int:
+    """Most loads at which a scan computes the chain's spectrum (:func:`_refined_grid`): 20 000
+    up to 74 links, fewer beyond as the cost of one spectrum grows like N^3 (15 ms for 100
+    links here, about 1 s for 512), so that no scan runs for more than about two minutes: a
+    512-link chain's scan ran for hours. Beyond it the scan says so (narrow the range)."""
+    return int(min(20_000, 8_000 * (100.0 / links) ** 3))
+
+
+def _scan_links() -> int:
+    """The most links whose scan may start from the uniform scan's :data:`_SCAN` loads."""
+    return max(n for n in range(1, 1000) if _max_spectra(n) >= 2 * _SCAN)
+
+
 def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
-                  max_points: int = 20_000):
+                  max_points: int | None = None):
     """Grid and spectra, refined where the eigenvalues cannot be followed from cell end to end.
 
     An unresolved cell (:func:`_unresolved`) is halved, up to ``levels`` times (down to
@@ -699,6 +718,15 @@ def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
     """
     from .errors import ConvergenceError
 
+    if max_points is None:
+        max_points = _max_spectra(pen.K.shape[0])
+    if grid.size > max_points:
+        raise ConvergenceError(
+            f"the scan of this {pen.K.shape[0]}-link chain over {grid[0]:.6g} to "
+            f"{grid[-1]:.6g} N needs {grid.size} spectra to start, more than the {max_points} "
+            f"its size allows (each costs like N^3, so that the scan would run for many "
+            f"minutes); allowed: fewer links (a scan starts from {_SCAN} loads at least: up "
+            f"to about {_scan_links()} links)")
     pts, specs = grid, pen.spectra(grid)
     check = np.arange(pts.size - 1)
     for _ in range(levels):
@@ -710,7 +738,10 @@ def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
                 f"the eigenvalues cannot be followed across the load range "
                 f"{grid[0]:.6g} to {grid[-1]:.6g} N ({bad.size} cells unresolved after "
                 f"{pts.size} loads, first near {pts[bad[0]]:.6g} N): a change of regime could "
-                f"be missed; {_narrow_the_range()}")
+                f"be missed; {_narrow_the_range()}"
+                + ("" if max_points >= 20_000 else f" (or fewer links: a chain of "
+                   f"{pen.K.shape[0]} allows {max_points} loads, each spectrum costing like "
+                   "N^3)"))
         new = 0.5 * (pts[bad] + pts[bad + 1])
         allp = np.concatenate([pts, new])
         order = np.argsort(allp, kind="stable")
