@@ -702,7 +702,7 @@ def _max_spectra(links: int) -> int:
 
 def _scan_links() -> int:
     """The most links whose scan may start from the uniform scan's :data:`_SCAN` loads."""
-    return max(n for n in range(1, 1000) if _max_spectra(n) >= 2 * _SCAN)
+    return max((n for n in range(1, 1000) if _max_spectra(n) >= 2 * _SCAN), default=1)
 
 
 def _refined_grid(pen: _Pencil, grid: np.ndarray, levels: int = 18,
