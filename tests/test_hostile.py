@@ -333,8 +333,17 @@ def test_api_examples_of_the_issue(tmp_path):
     # heavy damping: no flutter in the searched loads, and --c-max (not a load range the
     # command does not have) is what to change
     (["plot", "paradox", "--c-max", "1e15", "--out", "p.png"],
+     "already at the smallest viscosity drawn, c1 = 5e+12 N m s/rad (c2 = 5e+12), the reut "
+     "load has no flutter below P = 110.625 N"),
+    (["plot", "paradox", "--c-max", "30", "--out", "p.png"],
      "no flutter below P = 110.625 N, the top of the searched loads (heavy damping pushes it "
-     "beyond); allowed: --c-max < 5e+12"),
+     "beyond); allowed: --c-max < 0.3"),
+    # the ratio itself the cause: following the advice on --c-max went on for ever
+    (["plot", "paradox", "--ratio", "1e15", "--out", "p.png"],
+     "--ratio = 1e+15: already at the smallest viscosity drawn"),
+    (["identify", "buckling", "--P", "1e-15"], "--P = 1e-15 N gives a hinge stiffness"),
+    (["plot", "loop", "--set", "l3=1e15", "--P", "5", "--out", "l.png"],
+     "the column's masses span too many orders of magnitude"),
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",
       "--out", ""],
      "--out '' is an empty name"),

@@ -500,6 +500,14 @@ def run_plot(args: argparse.Namespace) -> int:
         except NoFlutterError as exc:  # heavy damping: flutter beyond the searched loads
             if exc.c is None:
                 raise
+            if exc.c <= c_max / 200 * (1 + 1e-12):  # already the first viscosity drawn
+                ratio = args.ratio if args.ratio is not None else 1.0
+                raise ParameterError(
+                    f"--c-max = {c_max:g}, --ratio = {ratio:g}: already at the smallest "
+                    f"viscosity drawn, c1 = {exc.c:.6g} {_VISC} (c2 = {ratio * exc.c:.6g}), "
+                    f"the {args.load} load has no flutter below P = {exc.P_max:.6g} N, the top "
+                    "of the searched loads (heavy damping of either hinge pushes it beyond); "
+                    "allowed: a smaller --ratio, or a much smaller --c-max") from None
             raise ParameterError(
                 f"--c-max = {c_max:g} [{_VISC}]: at c1 = {exc.c:.6g} {_VISC} the {args.load} "
                 f"load has no flutter below P = {exc.P_max:.6g} N, the top of the searched "

@@ -129,7 +129,17 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
         raise ConvergenceError(f"no compressive bifurcation of the {cls.name} load up to "
                                f"{top:g} N for a unit hinge stiffness: the column is beyond "
                                "what this identification handles")
-    return real("the identified stiffness k", P / first[0], "N m/rad", "positive", MAGNITUDE)
+    k = P / first[0]
+    if not MAGNITUDE[0] <= k <= MAGNITUDE[1]:  # the stiffness follows the measured load
+        from ._checks import worded
+
+        lo, hi = MAGNITUDE[0] * first[0], MAGNITUDE[1] * first[0]
+        raise ParameterError(
+            f"{worded('P_measured', '--P')} = {P:g} N gives a hinge stiffness k = {k:.4g} "
+            f"N m/rad, beyond the magnitudes of a column (1e-15 to 1e15 N m/rad); allowed: "
+            f"a measured load from {lo:.3g} to {min(hi, MAGNITUDE[1]):.3g} N for this column "
+            f"(the {cls.name} load buckles it at {first[0]:.6g} N per N m/rad of k)")
+    return k
 
 
 #: Fewest samples a record may have.

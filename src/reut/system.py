@@ -39,7 +39,17 @@ def as_chain(structure, what: str = "structure"):
         # both are frozen: the conversion is computed once per column and kept with it
         chain = structure.__dict__.get("_reut_chain")
         if chain is None:
-            chain = Chain.from_column(structure)
+            try:
+                chain = Chain.from_column(structure)
+            except ParameterError as exc:  # in the column's own terms, not its links'
+                if "no mass to move" not in str(exc):
+                    raise
+                raise ParameterError(
+                    "the column's masses span too many orders of magnitude for double "
+                    "precision, or leave a bar without mass to move (the mass matrix of Eq. "
+                    "(12) is singular to 1e-12); allowed: rho1, rho2, rho3 [kg/m], l1, l2, l3 "
+                    "[m], m_hinge and m_tip [kg] within a few orders of magnitude of each "
+                    "other's effect, e.g. the blade (rho3 l3) not 1e12 times the bars") from None
             object.__setattr__(structure, "_reut_chain", chain)
         return chain
     return structure_given(structure, what)
