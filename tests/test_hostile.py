@@ -667,3 +667,17 @@ def test_an_animation_whose_speed_is_raised_says_so(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert "(3 frames, 20 frames/s, 5 simulated seconds per second)" in out, out
     assert "note: --speed 0.01 raised to 5 " in err  # (a first compile adds its own note)
+
+
+def test_a_single_link_that_never_flutters_is_bad_input_alike(tmp_path, monkeypatch, capsys):
+    # plot paradox exited 1 ("numerical failure") and reut cycles 2 for the same fact; and
+    # cycles advised "--load reut" to a run under the Reut load
+    monkeypatch.chdir(tmp_path)
+    Path("one.toml").write_text("[chain]\nlengths = [0.1]\ndensities = [0.3]\n"
+                                "stiffnesses = [0.5]\nviscosities = [0.01]\n"
+                                "blade_length = 0.25\nblade_density = 0.439\n")
+    msg = one_line_error(capsys, ["plot", "paradox", "--chain", "one.toml", "--out", "p.png"])
+    assert "does not lose stability" in msg and "one link never does" in msg
+    msg = one_line_error(capsys, ["cycles", "--chain", "one.toml", "--load", "reut",
+                                  "--from-hopf"])
+    assert "allowed: a structure that flutters under it (one link never does)" in msg

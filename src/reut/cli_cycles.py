@@ -151,9 +151,11 @@ def run_cycles(args: argparse.Namespace) -> int:
                     f"{met[0].P:.6g} N is a collision of imaginary roots (undamped hinges), not "
                     "a Hopf point: no small cycle is born there; allowed: hinge viscosities > 0 "
                     "(e.g. --set c1=0.01 --set c2=0.01 [N m s/rad]), or --from-simulation")
+            allowed = ("a load with flutter, e.g. --load reut"
+                       if getattr(load, "conservative", False) else
+                       "a structure that flutters under it (one link never does)")
             raise ParameterError(f"the straight state has no stable -> flutter transition "
-                                 f"under the {load.name} load; allowed: a load with flutter, "
-                                 "e.g. --load reut")
+                                 f"under the {load.name} load; allowed: {allowed}")
         k = 1 if args.hopf is None else args.hopf
         if not 1 <= k <= len(hopfs):
             raise ParameterError(f"--hopf {k}; allowed: 1 to {len(hopfs)} (the Hopf "

@@ -332,8 +332,8 @@ def _limit_flutter_load_chain(chain, load, damping) -> float:
     cl = critical_loads(undamped, cls)
     onsets = [t.P for t in cl.transitions if t.P > 0 and t.from_ == "stable"]
     if not onsets:
-        raise ConvergenceError(f"the undamped chain does not lose stability under the "
-                               f"{cls.name} load below {cl.P_range[1]:.6g} N")
+        raise NoFlutterError(f"the undamped chain does not lose stability under the "
+                             f"{cls.name} load below {cl.P_range[1]:.6g} N", cl.P_range[1])
     top = min(onsets)
     M, K, L = chain.mass_matrix(), chain.stiffness_matrix(), chain.load_matrix(cls)
     C1 = np.array(hinge_matrix(list(d)), dtype=float)
