@@ -342,6 +342,9 @@ def test_api_examples_of_the_issue(tmp_path):
     (["plot", "paradox", "--ratio", "1e15", "--out", "p.png"],
      "--ratio = 1e+15: already at the smallest viscosity drawn"),
     (["identify", "buckling", "--P", "1e-15"], "--P = 1e-15 N gives a hinge stiffness"),
+    # a band of 1e-300 N was drawn as a sliver under an axis the overlays scaled to 10 N
+    (["plot", "chart", "--range", "0", "1e-300", "--out", "c.png"],
+     "a range of 1e-300 N is too narrow to draw"),
     (["plot", "loop", "--set", "l3=1e15", "--P", "5", "--out", "l.png"],
      "the column's masses span too many orders of magnitude"),
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",

@@ -422,6 +422,11 @@ def _load_range(args) -> tuple[float, float] | None:
                                  f"PMIN < PMAX, each of magnitude <= {MAGNITUDE[1]:g} [N]")
     if not lo < hi:
         raise ParameterError(f"--range {lo!r} {hi!r}: allowed PMIN < PMAX [N]")
+    if not hi - lo >= 1e-9 * max(abs(lo), abs(hi)) or not hi - lo >= 1e-12:
+        # a band of 1e-300 N was drawn as a sliver under an axis scaled by the overlays
+        raise ParameterError(f"--range {lo!r} {hi!r}: a range of {hi - lo:.3g} N is too narrow "
+                             "to draw; allowed: PMAX - PMIN >= 1e-12 N and >= 1e-9 of the "
+                             "loads' magnitude")
     return lo, hi
 
 

@@ -579,6 +579,10 @@ def plot_chart(column=None, load="reut", c=None, P=None, data: ChartData | None 
             ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load, color="#7a1f1f", lw=1.2,
                     label="flutter load (Routh-Hurwitz)")
             ax.legend(loc="lower right")
+        # the loads charted, not those of the overlays (a flutter curve above the range
+        # stretched the axis over loads no regime was computed at)
+        edges = _edges(data.P)
+        ax.set_ylim(float(edges[0]), float(edges[-1]))
         if chain:
             d = viscosity_pattern(data.column)
             shown = ", ".join(f"{x:.3g}" for x in d[:4]) + (", ..." if d.size > 4 else "")
