@@ -377,3 +377,14 @@ def test_a_tiny_first_bar_is_said_to_be_beyond_double_precision_not_a_load_range
     code, _, err = run(capfd, "identify", "buckling", "--P", "10", "--set", "l1=1e-14")
     assert code == 1 and "Pmax" not in err
     assert "span too many orders of magnitude" in one_line_error(err, "numerical failure")
+
+
+def test_a_record_of_subnormal_angles_is_refused():
+    # 0.1 e^(-0.5 t) cos(6 pi t) times 1e-320 was "accepted" with A = 1e-321 rad and a
+    # residual of both 0 rad and 0.0014 of A (hostile review): angles below 1e-15 rad are
+    # beyond what the fit resolves
+    t = np.arange(1000) * 0.01
+    y = 0.1 * np.exp(-0.5 * t) * np.cos(6 * np.pi * t)
+    with pytest.raises(ParameterError, match=r"the largest \|angle\| = .* of magnitude 1e-15"):
+        fit_free_decay(t, y * 1e-320, J_RIG)
+    assert fit_free_decay(t, y, J_RIG).stiffness > 0

@@ -306,8 +306,10 @@ def _record(t, angle) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(over="ignore"):
         span = float(t[-1] - t[0])
     real("the record's duration t[-1] - t[0]", span, "s", "positive", MAGNITUDE)
+    # and not below 1e-15 rad: a record of subnormal angles (1e-320) was "accepted" with an
+    # amplitude of 1e-321 and a residual of both 0 and 0.0014 of it
     real("the largest |angle|", float(np.max(np.abs(y))), "rad", "nonnegative",
-         (0.0, MAGNITUDE[1]))  # fmt: skip
+         (MAGNITUDE[0], MAGNITUDE[1]))  # fmt: skip
     return t, y
 
 
@@ -460,7 +462,8 @@ def fit_free_decay(
     t : array_like
         Times [s], strictly increasing, finite; any origin (e.g. absolute time stamps).
     angle : array_like
-        Rotation of the oscillating bar at those times [rad], finite, magnitude <= 1e15.
+        Rotation of the oscillating bar at those times [rad], finite, the largest of
+        magnitude 1e-15 to 1e15.
     inertia : float
         Moment of inertia about the hinge [kg m^2], e.g. :func:`second_bar_inertia`; > 0,
         magnitude 1e-15 to 1e15.
