@@ -334,7 +334,10 @@ def _text(ds, summary: dict) -> list[str]:
             row = []
             for c in (*coords, *cols):
                 v = flat[c].values[k] if flat[c].ndim else flat[c].values
-                row.append(f"{v:.6g}" if isinstance(v, float | np.floating) else str(v))
+                if isinstance(v, float | np.floating):  # NaN: does not apply (empty field)
+                    row.append(f"{v:.6g}" if np.isfinite(v) else "")
+                else:
+                    row.append(str(v))
             lines.append(",".join(row))
     else:
         lines.append(f"(more than {TABLE_POINTS} points: the table is in --out)")
