@@ -323,13 +323,6 @@ def test_api_examples_of_the_issue(tmp_path):
       "0.5", "--set", "eps=1e-15"], "eps |v_p| (eps = 1e-15, v_p = 0.02 m/s)"),
     (["plot", "paradox", "--c-max", "1e-20", "--out", "p.png"], "--c-max = 1e-20"),
     (["plot", "paradox", "--ratio", "1e-14", "--out", "p.png"], "--ratio = 1e-14 is too small"),
-    # an initial speed whose centripetal terms overflow is bad input, as a rotation beyond
-    # alpha_max is, not a numerical failure of the integrator (review)
-    (["simulate", "--load", "reut", "--P0", "10", "--alpha0", "0.1", "0", "--omega0", "1e300",
-      "0", "--t-end", "1"], "omega0 = (1e+300, 0.0) rad/s: the accelerations at the start are "
-     "not finite"),
-    (["simulate", "--load", "friction", "--law", "coulomb", "--P0", "10", "--alpha0", "0.1",
-      "0", "--omega0", "-1e300", "0", "--t-end", "1"], "omega0 = (-1e+300, 0.0) rad/s"),
     # heavy damping: no flutter in the searched loads, and --c-max (not a load range the
     # command does not have) is what to change
     (["plot", "paradox", "--c-max", "1e15", "--out", "p.png"],
@@ -684,3 +677,21 @@ def test_a_single_link_that_never_flutters_is_bad_input_alike(tmp_path, monkeypa
     msg = one_line_error(capsys, ["cycles", "--chain", "one.toml", "--load", "reut",
                                   "--from-hopf"])
     assert "allowed: a structure that flutters under it (one link never does)" in msg
+
+
+@pytest.mark.parametrize("load", [["--load", "reut"], ["--load", "friction", "--law",
+                                                          "coulomb"]])
+def test_an_overflowing_start_is_bad_input(capsys, load):
+    # an initial speed whose centripetal terms overflow is bad input, as a rotation beyond
+    # alpha_max is, not a numerical failure of the integrator (review). It is checked after
+    # the run's first step: the kernel is loaded first, so that a first compile's note does
+    # not come before the line tested
+    law = "coulomb" if "coulomb" in load else None
+    if law:
+        simulate(Column.preset("bigoni2020"), FrictionReut(P0=15.0, law=law), (0.01, 0.0),
+                 t_end=0.01)
+    else:
+        simulate(Column.preset("bigoni2020"), Reut(10.0), (0.01, 0.0), t_end=0.01)
+    msg = one_line_error(capsys, ["simulate", *load, "--P0", "10", "--alpha0", "0.1", "0",
+                                  "--omega0", "-1e300", "0", "--t-end", "1"])
+    assert "omega0 = (-1e+300, 0.0) rad/s: the accelerations at the start are not finite" in msg

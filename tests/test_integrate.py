@@ -171,20 +171,29 @@ def test_a_start_whose_vector_field_overflows_fails_instead_of_hanging():
     import subprocess
     import sys
 
+    # each driver, run as reut.simulate runs it, reports the failure (NON_FINITE); simulate
+    # and sweep then take such a start for bad input (the equations overflow at it)
     code = (
         "import numpy as np, reut\n"
-        "from reut import Column, FrictionReut, Dead, simulate\n"
+        "from reut import Column, FrictionReut, Dead, ParameterError, simulate\n"
+        "from reut.simulate import finish, prepare\n"
         "col = Column.preset('bigoni2020')\n"
         "runs = [(Dead(1.0), 'dopri5'), (FrictionReut(P0=15.0), 'rodas5p'),\n"
         "        (FrictionReut(P0=15.0), 'rodas4'), (FrictionReut(P0=15.0, law='coulomb'), None)]\n"
         "for load, method in runs:\n"
-        "    kw = {} if method is None else {'method': method}\n"
-        "    tr = simulate(col, load, (0.0, 0.0), (1e160, 0.0), t_end=1.0, **kw)\n"
+        "    run = prepare(col, load, (0.0, 0.0), (1e160, 0.0), t_end=1.0, method=method)\n"
+        "    raw = run.integrator.integrate(run.problem, run.t_all, rtol=run.rtol,\n"
+        "                                   atol=run.atol, max_steps=run.max_steps)\n"
+        "    tr = finish(run, raw)\n"
         "    print(tr.outcome, '|', tr.message)\n"
+        "    try:\n"
+        "        simulate(col, load, (0.0, 0.0), (1e160, 0.0), t_end=1.0, method=method)\n"
+        "    except ParameterError as exc:\n"
+        "        assert 'accelerations at the start are not finite' in str(exc), exc\n"
         "ds = reut.sweep(col, FrictionReut(P0=15.0), grid={'omega1_0': [0.0, 1e160]},\n"
         "                alpha0=(-0.2, -0.2), omega0=(None, 0.0), t_end=0.2, workers=1,\n"
         "                progress=False)\n"
-        "print(*ds['outcome'].values)\n")
+        "print(*ds['outcome'].values, '|', ds.attrs['invalid'])\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=600)
     assert out.returncode == 0, out.stderr
@@ -193,4 +202,4 @@ def test_a_start_whose_vector_field_overflows_fails_instead_of_hanging():
     for line in lines[:4]:
         assert line.startswith("integration_failed | integration failed at t = 0 s: the "
                                "right-hand side became non-finite"), line
-    assert lines[4].split()[1] == "integration_failed"
+    assert lines[4].split()[1] == "invalid" and "accelerations at the start" in lines[4]

@@ -696,7 +696,7 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
 def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
     """:func:`run_points` on one thread."""
     from .integrate import CompiledMethod
-    from .simulate import finish
+    from .simulate import _check_start, finish
 
     indices = np.asarray(indices, dtype=np.int64)
     runs, invalid = {}, []
@@ -728,6 +728,12 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
             raws = [runs[i][0].integrator.integrate(runs[i][0].problem, first.t_all, **kw)
                     for i in members]
         for i, raw in zip(members, raws, strict=True):
+            if raw.status == "non_finite" and raw.n_steps == 0:
+                try:  # a start whose equations overflow: bad input, as reut.simulate says
+                    _check_start(runs[i][0])
+                except ParameterError as exc:
+                    invalid.append((int(i), str(exc)))
+                    continue
             trajs[i] = finish(runs[i][0], raw)
     out: dict[str, Any] = {"index": indices, "invalid": invalid}
     kinds = outputs_for(_links(spec.structure))
@@ -1923,7 +1929,9 @@ def _invalid_note(spec: SweepSpec, outcome) -> str | None:
         try:
             st, ld, a0, w0 = apply(spec.structure, spec.load, spec.alpha0, spec.omega0,
                                    spec.point(i))
-            _prepare(spec, st, ld, a0, w0)
+            from .simulate import _check_start
+
+            _check_start(_prepare(spec, st, ld, a0, w0))  # refused after its first step
             why.append(f"point {spec.point(i)}: out of range")
         except ParameterError as exc:
             why.append(f"point {spec.point(i)}: {exc}")
