@@ -312,15 +312,17 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
     raw = run.integrator.integrate(run.problem, run.t_all, rtol=run.rtol, atol=run.atol,
                                    first_step=run.first_step, max_step=run.max_step,
                                    max_steps=run.max_steps)
-    if raw.status == "non_finite" and raw.n_steps == 0:
-        _check_start(run)
+    _check_start(run, raw)
     return finish(run, raw)
 
 
-def _check_start(run: _Run) -> None:
-    """Refuse, as bad input, an initial state at which the equations of motion overflow (the
-    run failed on its first step: e.g. ``omega0 = 1e300`` rad/s, whose centripetal terms are
-    beyond double precision), rather than report a numerical failure of the integrator."""
+def _check_start(run: _Run, raw=None) -> None:
+    """Refuse, as bad input, an initial state at which the equations of motion overflow (e.g.
+    ``omega0 = 1e300`` rad/s, whose centripetal terms are beyond double precision), rather
+    than report a numerical failure of the integrator. Given the run's ``raw`` solution, only
+    when it failed on its first step (so that no other run pays for the check)."""
+    if raw is not None and not (raw.status == "non_finite" and raw.n_steps == 0):
+        return
     p, y0, n = run.params, run.problem.y0, run.links
     f = np.zeros(2 * n)
     with np.errstate(all="ignore"):

@@ -728,12 +728,11 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
             raws = [runs[i][0].integrator.integrate(runs[i][0].problem, first.t_all, **kw)
                     for i in members]
         for i, raw in zip(members, raws, strict=True):
-            if raw.status == "non_finite" and raw.n_steps == 0:
-                try:  # a start whose equations overflow: bad input, as reut.simulate says
-                    _check_start(runs[i][0])
-                except ParameterError as exc:
-                    invalid.append((int(i), str(exc)))
-                    continue
+            try:  # a start whose equations overflow: bad input, as reut.simulate says
+                _check_start(runs[i][0], raw)
+            except ParameterError as exc:
+                invalid.append((int(i), str(exc)))
+                continue
             trajs[i] = finish(runs[i][0], raw)
     out: dict[str, Any] = {"index": indices, "invalid": invalid}
     kinds = outputs_for(_links(spec.structure))
