@@ -335,6 +335,10 @@ def test_api_examples_of_the_issue(tmp_path):
     (["plot", "paradox", "--ratio", "1e15", "--out", "p.png"],
      "--ratio = 1e+15: already at the smallest viscosity drawn"),
     (["identify", "buckling", "--P", "1e-15"], "--P = 1e-15 N gives a hinge stiffness"),
+    # named by its option (it blamed an internal rod_chain call and joint_masses[4])
+    (["rod", "pflueger", "--tip-mass-ratio", "1e-300"],
+     "--tip-mass-ratio = 1e-300 is out of range; allowed: a finite number >= 0, of magnitude "
+     "1e-15"),
     # a band of 1e-300 N was drawn as a sliver under an axis the overlays scaled to 10 N
     (["plot", "chart", "--range", "0", "1e-300", "--out", "c.png"],
      "a range of 1e-300 N is too narrow to draw"),

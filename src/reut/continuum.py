@@ -295,7 +295,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
                              "flutter load, and the euler column (a dead load) never flutters; "
                              "allowed: eta >= 0 for euler, or a beck, pflueger or reut column")
     # the tip mass is ratio m L = ratio kg of the unit rod: a nonzero one of 1e-15 kg at least
-    ratio = real("tip mass ratio", tip_mass_ratio, "-", "nonnegative", (1e-15, 1e6))
+    ratio = real("tip_mass_ratio", tip_mass_ratio, "-", "nonnegative", (1e-15, 1e6))
     vanishing = eta is None
     eta = 0.0 if vanishing else real("eta", eta, "-", "nonnegative", (0.0, 1e6))
     if 0.0 < eta < 1e-15:  # the chains' viscosities eta_I / h would be below their range
