@@ -499,15 +499,15 @@ def run_plot(args: argparse.Namespace) -> int:
         fig = plot.plot_chart(data=data, paradox=curve)
     elif kind == "paradox":
         c_max = _cmax(args, column)
+        cs = np.linspace(0.0, c_max, 201)[1:]
         try:
-            curve = plot.paradox_curve(column, args.load, np.linspace(0.0, c_max, 201)[1:],
-                                       args.ratio)
+            curve = plot.paradox_curve(column, args.load, cs, args.ratio)
         except NoFlutterError as exc:  # heavy damping: flutter beyond the searched loads
             if exc.c is None:  # the structure itself: no flutter at all (one link)
                 raise ParameterError(f"{exc}: no flutter to draw; allowed: a structure that "
                                      f"flutters under the {args.load} load (one link never "
                                      "does)") from None
-            if exc.c <= c_max / 200 * (1 + 1e-12):  # already the first viscosity drawn
+            if exc.c == cs[0]:  # already the first viscosity drawn
                 ratio = args.ratio if args.ratio is not None else 1.0
                 raise ParameterError(
                     f"--c-max = {c_max:g}, --ratio = {ratio:g}: already at the smallest "

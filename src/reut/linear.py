@@ -245,13 +245,10 @@ def _check_root_spread(chain) -> None:
     chain whose roots at rest span more than :data:`MAX_ROOT_SPREAD` (viscosities far beyond
     ``sqrt(k m)``: an overdamped hinge's roots are ``-c/m`` and ``-k/c``)."""
     from .errors import ConvergenceError
+    from .linear_chain import state_matrix
 
-    n = chain.links
-    Minv = np.linalg.inv(chain.mass_matrix())
-    A0 = np.zeros((2 * n, 2 * n))  # the unloaded state matrix (no load matrix needed)
-    A0[:n, n:] = np.eye(n)
-    A0[n:, :n] = -Minv @ chain.stiffness_matrix()
-    A0[n:, n:] = -Minv @ chain.damping_matrix()
+    A0 = state_matrix(np.linalg.inv(chain.mass_matrix()), chain.damping_matrix(),
+                      chain.stiffness_matrix())  # no load matrix needed
     size = np.abs(np.linalg.eigvals(A0))
     spread = float(size.max() / size.min()) if size.min() > 0 else math.inf
     if not spread <= MAX_ROOT_SPREAD:

@@ -110,6 +110,17 @@ def chain_matrices(chain, load):
             chain.load_matrix(load))
 
 
+def state_matrix(Minv: np.ndarray, C: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """The unloaded state matrix ``[[0, I], [-M^-1 K, -M^-1 C]]`` of ``y = (alpha, omega)``
+    [1/s], from ``M^-1`` [1/(kg m^2)], ``C`` [N m s/rad] and ``K`` [N m/rad]."""
+    n = K.shape[0]
+    A0 = np.zeros((2 * n, 2 * n))
+    A0[:n, n:] = np.eye(n)
+    A0[n:, :n] = -Minv @ K
+    A0[n:, n:] = -Minv @ C
+    return A0
+
+
 class _Pencil:
     """The linearised chain under one load type: matrices formed once, spectra at loads."""
 
@@ -120,10 +131,7 @@ class _Pencil:
         self.M, self.C, self.K, self.L = chain_matrices(chain, cls)
         n = chain.links
         Minv = np.linalg.inv(self.M)
-        self.A0 = np.zeros((2 * n, 2 * n))
-        self.A0[:n, n:] = np.eye(n)
-        self.A0[n:, :n] = -Minv @ self.K
-        self.A0[n:, n:] = -Minv @ self.C
+        self.A0 = state_matrix(Minv, self.C, self.K)
         self.A1 = np.zeros((2 * n, 2 * n))
         self.A1[n:, :n] = -Minv @ self.L
         self.G0, self.G1 = Minv @ self.K, Minv @ self.L
