@@ -6,7 +6,15 @@ import math
 
 import pytest
 
-from reut import PARAMETERS, Column, ParameterError, preset_citation, preset_names
+from reut import (
+    PARAMETERS,
+    Column,
+    ParameterError,
+    SingularMassError,
+    preset_citation,
+    preset_names,
+)
+from reut.system import as_chain
 
 RIG = dict(
     l1=0.120, l2=0.120, l3=0.250, rho1=0.322, rho2=0.322, rho3=0.439,
@@ -76,8 +84,12 @@ def test_bad_values_name_parameter_value_and_range(rig, name, value, fragment):
 def test_no_mass_at_all_is_rejected(rig):
     with pytest.raises(ParameterError, match="no mass"):
         rig.replace(rho1=0.0, rho2=0.0, rho3=0.0)
-    with pytest.raises(ParameterError, match="singular"):
+    with pytest.raises(SingularMassError, match="singular"):
         rig.replace(rho2=0.0, rho3=0.0)  # nothing moves alpha2
+    # a column whose 2x2 check passes but whose chain is singular to 1e-12 (the blade 1e15 m
+    # long outweighs the bars): told in the column's own parameters, typed the same
+    with pytest.raises(SingularMassError, match="the column's masses span"):
+        as_chain(rig.replace(l3=1e15))
 
 
 def test_unknown_name_is_rejected(rig):

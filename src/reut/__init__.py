@@ -26,7 +26,7 @@ _SOURCES: dict[str, str] = {
     "Geometry": "dynamics", "geometry": "dynamics",
     "ConvergenceError": "errors", "IntegrationError": "errors", "ParameterError": "errors",
     "LightDampingError": "errors", "FitRejectedError": "errors",
-    "NoFlutterError": "errors",
+    "NoFlutterError": "errors", "SingularMassError": "errors",
     "ReutError": "errors", "WorkerError": "errors", "UnknownKeyError": "errors",
     "MEASUREMENTS": "experiment", "IntervalCheck": "experiment", "Measurement": "experiment",
     "check_measurements": "experiment",

@@ -28,7 +28,7 @@ import numpy as np
 
 from . import _physics
 from ._checks import number_like, real
-from .errors import ParameterError
+from .errors import ParameterError, SingularMassError
 
 __all__ = ["Chain", "CHAIN_KEYS", "mass_coefficients", "hinge_matrix", "load_matrix_of"]
 
@@ -241,7 +241,7 @@ class Chain:
         except np.linalg.LinAlgError:  # pragma: no cover - non-finite entries
             lmin = 0.0
         if not lmin > 1e-12:
-            raise ParameterError(
+            raise SingularMassError(
                 "the links have no mass to move one of their degrees of freedom, or their masses "
                 "span too many orders of magnitude for double precision (the mass matrix is "
                 f"singular to 1e-12: its smallest eigenvalue is {lmin:.3g} of its largest diagonal "

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from ._checks import _brief, real
-from .errors import ParameterError
+from .errors import ParameterError, SingularMassError
 
 __all__ = ["Column", "PARAMETERS", "mass_coefficients", "preset_names", "preset_citation"]
 
@@ -156,7 +156,7 @@ class Column:
         m11, m12, m22 = self.mass_coefficients()
         det = m11 * m22 - m12 * m12
         if not det > 1e-12 * max(m11 * m22, 1e-300):
-            raise ParameterError(
+            raise SingularMassError(
                 "the column has no mass to move one of its degrees of freedom, or its masses "
                 "span too many orders of magnitude for double precision (mass matrix "
                 f"M = [[{m11:.3g}, {m12:.3g}], [{m12:.3g}, {m22:.3g}]] kg m^2 is singular to "

@@ -12,6 +12,7 @@ __all__ = [
     "ReutError",
     "ParameterError",
     "UnknownKeyError",
+    "SingularMassError",
     "IntegrationError",
     "ConvergenceError",
     "FitRejectedError",
@@ -26,6 +27,13 @@ class ReutError(Exception):
 
 class ParameterError(ReutError, ValueError):
     """An input (a parameter, a load, an option) is outside its allowed range."""
+
+
+class SingularMassError(ParameterError):
+    """A structure's mass matrix is singular to double precision: no mass moves one of its
+    degrees of freedom, or its masses span too many orders of magnitude. A ParameterError,
+    raised by :class:`reut.Chain` so that a caller (a Column converted to its chain) can name
+    the parameters in its own terms."""
 
 
 class UnknownKeyError(ParameterError, KeyError):

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _physics
 from ._checks import _brief
-from .errors import ParameterError
+from .errors import ParameterError, SingularMassError
 
 __all__ = ["as_chain", "pack", "split_state", "state_names", "contact_mode", "observables"]
 
@@ -41,10 +41,8 @@ def as_chain(structure, what: str = "structure"):
         if chain is None:
             try:
                 chain = Chain.from_column(structure)
-            except ParameterError as exc:  # in the column's own terms, not its links'
-                if "no mass to move" not in str(exc):
-                    raise
-                raise ParameterError(
+            except SingularMassError:  # in the column's own terms, not its links'
+                raise SingularMassError(
                     "the column's masses span too many orders of magnitude for double "
                     "precision, or leave a bar without mass to move (the mass matrix of Eq. "
                     "(12) is singular to 1e-12); allowed: rho1, rho2, rho3 [kg/m], l1, l2, l3 "
