@@ -686,7 +686,8 @@ def stability_map(column, load, P, **params) -> StabilityMap:
     column : Column
         Parameters not varied.
     load : str, Load subclass or Load
-        The load.
+        The load: its kind only (an instance's own ``P`` is not used; ``P`` below gives the
+        loads).
     P : array_like
         Loads [N].
     **params : array_like
