@@ -156,7 +156,12 @@ class HopfPoint:
 
     def predicted_amplitudes(self, P: float) -> tuple[float, ...] | None:
         """The normal form's amplitudes of ``alpha_1..alpha_N`` [rad] at the load ``P`` [N],
-        None on the side where no small cycle exists (or at a degenerate point)."""
+        None on the side where no small cycle exists (or at a degenerate point).
+
+        The leading term, ``sqrt(slope (P - P_H))``, is exact only as ``P -> P_H``: far from
+        the Hopf point it is a first guess (what :func:`orbit_from_hopf` starts Newton's
+        iteration from), not an amplitude; the orbit converged by :func:`periodic_orbit`
+        is the result."""
         d = real("P", P, "N") - self.P
         if self.criticality == "degenerate" or any(s * d < 0 for s in self.amplitude_slopes):
             return None
