@@ -203,3 +203,41 @@ def test_a_start_whose_vector_field_overflows_fails_instead_of_hanging():
         assert line.startswith("integration_failed | integration failed at t = 0 s: the "
                                "right-hand side became non-finite"), line
     assert lines[4].split()[1] == "invalid" and "accelerations at the start" in lines[4]
+
+
+def test_own_process_skips_numbas_blas_probe_and_changes_no_number():
+    """In a process of reut's own (the command line, the sweeps' fork server) the first
+    kernel loads without numba's BLAS probe, which imports scipy.linalg (reut._numba_start):
+    the same bits as a process where the probe runs, scipy.linalg not imported, and numba's
+    BLAS-backed functions still there for any later use (the probe is put back)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from reut import _numba_start\n"
+        "if sys.argv[1] == 'own':\n"
+        "    _numba_start.own_process()\n"
+        "import numpy as np\n"
+        "from reut import Column, FrictionReut, simulate\n"
+        "col = Column.preset('bigoni2020')\n"
+        "outs = [simulate(col, FrictionReut(P0=15.0, law=law), (-0.2, -0.2), t_end=0.5)\n"
+        "        for law in ('martins', 'coulomb')]\n"
+        "print('scipy.linalg' in sys.modules)\n"
+        "import hashlib\n"
+        "h = hashlib.sha256()\n"
+        "for o in outs:\n"
+        "    for a in (o.t, o.alpha, o.omega, o.P, o.energy):\n"
+        "        h.update(np.ascontiguousarray(a).tobytes())\n"
+        "print(h.hexdigest())\n"
+        "import numba.np.linalg as L, numba.np.arraymath as A\n"
+        "print(A.ensure_blas is L.ensure_blas and L.ensure_blas.__name__ == 'ensure_blas')\n")
+    res = {}
+    for mode in ("own", "library"):
+        out = subprocess.run([sys.executable, "-c", code, mode], capture_output=True,
+                             text=True, timeout=600)
+        assert out.returncode == 0, out.stderr
+        res[mode] = out.stdout.split()
+    assert res["own"][0] == "False" and res["library"][0] == "True"
+    assert res["own"][1] == res["library"][1]  # the same samples, bit for bit
+    assert res["own"][2] == res["library"][2] == "True"

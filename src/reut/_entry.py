@@ -13,8 +13,10 @@ import sys
 def main() -> int:
     """Run :func:`reut.cli.main`; exit status 130 on Ctrl-C while it is being imported."""
     try:
+        from ._numba_start import own_process
         from .cli import main as cli_main
     except KeyboardInterrupt:
         print("reut: interrupted", file=sys.stderr)
         return 130
+    own_process()
     return cli_main()

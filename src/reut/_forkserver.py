@@ -91,6 +91,9 @@ def _in_fork_server() -> bool:
 
 if _in_fork_server():
     die_with_parent()
+    from ._numba_start import own_process
+
+    own_process()  # the server and its workers are reut's alone (numba's BLAS probe skipped)
     # the server hands its handlers as they were before it started serving to every process
     # it forks: Ctrl-C ignored from the first instruction of a worker, not only from its
     # initialiser on (a worker forked as the user pressed Ctrl-C would print a traceback)

@@ -320,7 +320,13 @@ def _loading(kernel, *args):
     it and goes on: the run went on to the end) or leaves llvmlite's objects half-made. Their
     handlers are replaced by one that only notes the signal; once the load ends they are set
     back and each signal noted is raised again, for its own handler (a compile is not cut
-    short). A handler not set from Python is set back as the default."""
+    short). A handler not set from Python is set back as the default.
+
+    In a process of reut's own, numba's BLAS probe is skipped first
+    (:mod:`reut._numba_start`)."""
+    from ._numba_start import before_first_kernel
+
+    before_first_kernel()
     if threading.current_thread() is not threading.main_thread():
         return kernel(*args)
     held: list[int] = []
