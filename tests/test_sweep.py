@@ -951,3 +951,22 @@ def test_an_nc_name_ending_in_a_separator_and_mu_d_above_mu_s_are_refused_with_t
                                              "mu_s = mu_d together"):
         sweep(RIG, FrictionReut(P0=15.0), grid={"mu_d": [0.5, 0.8]}, alpha0=(-0.2, -0.2),
                    t_end=0.1)
+
+
+def test_a_failed_point_has_no_final_state_and_no_contact_statistics():
+    """A point whose integration failed (max_steps reached) kept the stick fraction, the
+    switches, the mean and median load and the final state of its partial run, which read
+    as the run's results (hostile review): they are NaN (-1 for the switches), as
+    reut.simulate's Trajectory gives None for them; where it stopped and what it cost stay."""
+    ds = sweep(RIG, FrictionReut(P0=15.0), A0, grid={"P0": [5.0, 10.0]}, t_end=10.0,
+               max_steps=2000, workers=1, progress=False)
+    assert list(ds["outcome"].values) == ["integration_failed"] * 2
+    for name in ("stick_fraction", "friction_load_mean", "friction_load_median",
+                 "final_alpha1", "final_omega2"):
+        assert np.isnan(ds[name].values).all(), name
+    assert (ds["switches"].values == -1).all()
+    assert (ds["n_steps"].values == 2000).all() and (ds["final_time"].values > 0).all()
+    tr = simulate(RIG, FrictionReut(P0=5.0), A0, t_end=10.0, max_steps=2000)
+    assert tr.outcome == "integration_failed"
+    assert tr.stick_fraction is tr.switches is tr.friction_load_mean is None
+    assert tr.to_dict()["final_state"] is None and tr.final_time == ds["final_time"].values[0]

@@ -680,14 +680,22 @@ class Trajectory:
         return self.load.get("load") == "friction"
 
     @property
+    def _run_statistics(self) -> bool:
+        """Whether the run's statistics of the contact exist: a friction run that was not
+        cut short by a numerical failure (the samples of a failed run stop where it failed,
+        and their fractions and means are not the run's)."""
+        return self.friction and self.outcome != "integration_failed"
+
+    @property
     def stick_fraction(self) -> float | None:
-        """Fraction of the run's time in stick [-] (friction load; None otherwise).
+        """Fraction of the run's time in stick [-] (friction load; None otherwise, and for a
+        run that failed).
 
         Exact Coulomb law: the integrator's stick time over the final time. Regularised laws:
         the time-weighted fraction of the output samples inside the band (each sample holds
         until the next).
         """
-        if not self.friction:
+        if not self._run_statistics:
             return None
         if self.stick_time is not None:
             return self.stick_time / self.final_time if self.final_time > 0 else 0.0
@@ -698,9 +706,10 @@ class Trajectory:
 
     @property
     def switches(self) -> int | None:
-        """Number of mode switches (stick/slip+/slip-) (friction load; None otherwise): the
+        """Number of mode switches (stick/slip+/slip-) (friction load; None otherwise, and for
+        a run that failed): the
         integrator's count for the exact Coulomb law, else the changes between samples."""
-        if not self.friction:
+        if not self._run_statistics:
             return None
         if self.n_switches is not None:
             return int(self.n_switches)
@@ -709,8 +718,8 @@ class Trajectory:
     @property
     def friction_load_mean(self) -> float | None:
         """Time average of the friction load ``P`` over the output samples [N] (trapezoid
-        rule; friction load only)."""
-        if not self.friction or self.t.size == 0:
+        rule; friction load only, None for a run that failed)."""
+        if not self._run_statistics or self.t.size == 0:
             return None
         if self.t.size == 1 or self.t[-1] == self.t[0]:
             return float(self.P[0])
@@ -720,15 +729,16 @@ class Trajectory:
     @property
     def friction_load_median(self) -> float | None:
         """Median of the friction load ``P`` over the output samples [N] (friction load
-        only)."""
-        if not self.friction or self.t.size == 0:
+        only, None for a run that failed)."""
+        if not self._run_statistics or self.t.size == 0:
             return None
         return float(np.median(self.P))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON summary (SI units): outcome, limit-cycle figures, final state, counters, and
         for the friction load the contact's statistics (stick fraction, switches, mean and
-        median load)."""
+        median load). A run that failed has no final state and no statistics (None): its
+        message says where it stopped, and ``final_time`` when."""
         return {
             "outcome": self.outcome,
             "message": self.message,
@@ -737,7 +747,8 @@ class Trajectory:
             "period": _num(self.period),
             "off_blade_time": _num(self.off_blade_time),
             "final_time": float(self.final_time),
-            "final_state": [float(x) for x in self.final_state],
+            "final_state": (None if self.outcome == "integration_failed"
+                            else [float(x) for x in self.final_state]),
             "n_steps": int(self.n_steps),
             "n_rejected": int(self.n_rejected),
             "n_rhs": int(self.n_rhs),

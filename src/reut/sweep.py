@@ -829,15 +829,16 @@ def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
               "final_time": tr.final_time, "n_steps": tr.n_steps,
               "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs}
     friction = tr.friction
+    failed = tr.outcome == "integration_failed"  # no final state: the run did not get there
     for name in outputs:
         if name in direct:
             v = direct[name]
         elif name.startswith("amplitude_alpha"):
             v = amps[int(name[len("amplitude_alpha"):]) - 1]
         elif name.startswith("final_alpha"):
-            v = tr.final_state[int(name[len("final_alpha"):]) - 1]
+            v = None if failed else tr.final_state[int(name[len("final_alpha"):]) - 1]
         elif name.startswith("final_omega"):
-            v = tr.final_state[n + int(name[len("final_omega"):]) - 1]
+            v = None if failed else tr.final_state[n + int(name[len("final_omega"):]) - 1]
         elif name in ("stick_fraction", "switches", "friction_load_mean",
                       "friction_load_median"):
             v = getattr(tr, name) if friction else None
