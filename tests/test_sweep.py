@@ -418,6 +418,11 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
                               env=env)]
     try:
         address = _scheduler_address(file, procs[0])
+        # no worker yet: said so (it was "internal error: TimeoutError: No valid workers")
+        r = _reut("sweep", "--load", "friction", "--grid", "P0=5:15:3", "--alpha0", "-0.2",
+                  "-0.2", "--t-end", "0.5", "--quiet", "--scheduler", address, cwd=tmp_path)
+        assert r.returncode == 2 and "the scheduler has no workers" in r.stderr, r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1, r.stderr
         for i in (1, 2):
             procs.append(subprocess.Popen(
                 [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny",
@@ -970,3 +975,46 @@ def test_a_failed_point_has_no_final_state_and_no_contact_statistics():
     assert tr.outcome == "integration_failed"
     assert tr.stick_fraction is tr.switches is tr.friction_load_mean is None
     assert tr.to_dict()["final_state"] is None and tr.final_time == ds["final_time"].values[0]
+
+
+@pytest.mark.parametrize("reply", [None, b"HTTP/1.1 400 Bad Request\r\n\r\n"])
+def test_scheduler_that_is_not_dask_is_refused_in_bounded_time(monkeypatch, capsys, reply):
+    """--scheduler at a server that accepts and never answers held distributed's Client for
+    ever (it bounds the connection, not the handshake); one that answers in another protocol
+    gave "internal error: MemoryError" (a length read from an HTTP reply). Both are asked
+    who they are first, within PROBE_SECONDS (1 s here): one line, exit 2."""
+    import socket
+
+    from reut import cli, cli_sweep
+
+    monkeypatch.setattr(cli_sweep, "PROBE_SECONDS", 1.0)
+    server = socket.create_server(("127.0.0.1", 0))
+    port = server.getsockname()[1]
+    held = []
+
+    def serve():
+        try:
+            conn, _ = server.accept()
+        except OSError:
+            return
+        held.append(conn)
+        if reply is not None:
+            conn.sendall(reply)
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        t0 = time.monotonic()
+        status = cli.main(["sweep", "--load", "friction", "--grid", "P0=5:15:3", "--alpha0",
+                           "-0.2", "-0.2", "--t-end", "0.5", "--quiet", "--scheduler",
+                           f"tcp://127.0.0.1:{port}"])
+        err = capsys.readouterr().err
+        assert status == 2 and time.monotonic() - t0 < 30
+        assert "no Dask scheduler answers there" in err and "Traceback" not in err, err
+        assert ("nothing answered within 1 s" if reply is None
+                else "does not speak Dask's protocol") in err
+        assert len(err.strip().splitlines()) == 1, err
+    finally:
+        server.close()
+        for c in held:
+            c.close()

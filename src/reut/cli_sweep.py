@@ -244,15 +244,63 @@ def _connect(address: str):
     allowed = ("allowed: the address a running `dask scheduler` prints, e.g. "
                "tcp://127.0.0.1:8786")
     try:  # checked first: a client made on a malformed address complains again at exit
-        parse_host_port(parse_address(address)[1])
+        _, port = parse_host_port(parse_address(address)[1])
+        if port is not None and not 0 < int(port) < 65536:
+            raise ValueError(f"port {port} is not in 1..65535")
     except (ValueError, TypeError) as exc:
         raise ParameterError(f"--scheduler {address!r} is not a scheduler's address ({exc}); "
                              f"{allowed}") from None
+    why, workers = _probe(address)
+    if why is not None:
+        raise ParameterError(f"--scheduler {address!r}: no Dask scheduler answers there "
+                             f"({why}); {allowed}")
+    if not workers:
+        raise ParameterError(f"--scheduler {address!r}: the scheduler has no workers, so no "
+                             "point could run; allowed: a scheduler with at least one `dask "
+                             "worker` connected to it")
     try:
         return Client(address, timeout=5, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise ParameterError(f"--scheduler {address!r}: no Dask scheduler answers there "
                              f"({type(exc).__name__}: {exc}); {allowed}") from None
+
+
+#: Longest wait [s] for a scheduler's answer (distributed's Client bounds the connection, not
+#: the handshake after it: a server that accepts and stays silent held it for ever).
+PROBE_SECONDS = 10.0
+
+
+def _probe(address: str) -> tuple[str | None, int]:
+    """Ask ``address`` who it is, within :data:`PROBE_SECONDS`: ``(None, workers)`` for a
+    Dask scheduler and its number of workers, else ``(why not, 0)``. What answers is asked
+    before a Client is made on it: a server that accepts and never answers held the Client
+    for ever, and one that answers in another protocol made it fail inside distributed (a
+    length read from an HTTP reply: a MemoryError)."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask():
+        comm = await connect(address, timeout=5)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    try:
+        info = asyncio.run(asyncio.wait_for(ask(), PROBE_SECONDS))
+    except TimeoutError:
+        return f"nothing answered within {PROBE_SECONDS:g} s", 0
+    except OSError as exc:  # refused, unreachable, closed on us
+        return f"{type(exc).__name__}: {str(exc)[:120]}", 0
+    except Exception as exc:  # noqa: BLE001 - whatever the other end is, it is not a scheduler
+        return f"what answers does not speak Dask's protocol: {type(exc).__name__}", 0
+    if not (isinstance(info, dict) and info.get("type") == "Scheduler"):
+        kind = info.get("type") if isinstance(info, dict) else None
+        return (f"a Dask {kind}, not its scheduler" if kind else
+                "what answers is not a Dask scheduler"), 0
+    return None, len(info.get("workers") or {})
 
 
 def _summary(ds, seconds: float, args, computed: int) -> dict:

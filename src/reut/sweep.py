@@ -2070,6 +2070,9 @@ class _Dask(_Inline):
     def __init__(self, spec, client):
         super().__init__(spec)
         self.client = client
+        if not client.nthreads():  # scatter would wait, then fail inside distributed
+            raise ParameterError(f"client = {client!r} has no workers, so no point could "
+                                 "run; allowed: a Client of a cluster with at least one worker")
         self.remote = client.scatter(spec, broadcast=True, hash=False)
         self.futures: set = set()
         self.queue = None
