@@ -890,6 +890,23 @@ def test_a_damaged_store_is_refused_and_overwrite_recomputes_it(tmp_path):
     assert r.returncode == 2 and "is not readable JSON" in r.stderr, r.stderr
     assert _reut(*base, "--overwrite").returncode == 0
     _same(ref, _open(out))
+    # its consolidated metadata deleted, the arrays whole: made again, the sweep resumed
+    # (hostile review: "internal error: ValueError: .zmetadata", with --overwrite too)
+    (out / ".zmetadata").unlink()
+    r = _reut(*base)
+    assert r.returncode == 0 and "internal error" not in r.stderr, r.stderr
+    assert (out / ".zmetadata").is_file()
+    _same(ref, _open(out))
+    # a store reached through a symbolic link: another command with --overwrite replaces the
+    # store the link names (rmtree refused the link: internal error), and the link stays
+    shutil.copytree(out, tmp_path / "real.zarr")
+    (tmp_path / "link.zarr").symlink_to("real.zarr")
+    other = [*base[:-3], "P0=5:16:3", "--out", str(tmp_path / "link.zarr")]
+    r = _reut(*other)
+    assert r.returncode == 2 and "holds a sweep of another command" in r.stderr, r.stderr
+    assert _reut(*other, "--overwrite").returncode == 0
+    assert (tmp_path / "link.zarr").is_symlink()
+    assert float(_open(tmp_path / "link.zarr")["P0"].values[-1]) == 16.0
 
 
 def test_a_full_disk_at_the_netcdf_write_keeps_the_points(tmp_path, monkeypatch):

@@ -1071,6 +1071,13 @@ class _Store:
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
             self._check(path)
+            if not (path / ".zmetadata").is_file():  # the same sweep, its arrays whole: the
+                try:                                 # consolidated metadata made again
+                    zarr.consolidate_metadata(str(path), zarr_format=2)
+                except OSError as exc:
+                    raise ParameterError(f"{_out(path)} cannot be written: "
+                                         f"{exc.strerror or exc}; allowed: a folder this "
+                                         "user can write") from None
         else:
             tmp = path.with_name(f".{path.name}.{os.getpid()}.creating")
             try:
@@ -1799,6 +1806,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     zpath = None if target is None else (
         target if target.suffix.lower() == ".zarr" else
         target.with_name(target.name + ".partial.zarr"))
+    if zpath is not None and zpath.is_symlink():  # the store the link names, which a link
+        zpath = Path(os.path.realpath(zpath))     # cannot be deleted or replaced as
     st = _Store(zpath, spec, command, overwrite) if zpath is not None else None
     tmpl = None
     if st is not None:
