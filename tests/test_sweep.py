@@ -781,6 +781,9 @@ def test_plot_sweep_refuses_what_it_cannot_draw():
     ds = sweep(RIG, FrictionReut(P0=6.0), A0, grid=["law=martins,coulomb"], t_end=2.0,
                workers=1)
     assert plot_sweep(ds).axes  # a categorical axis
+    # the same axis as NetCDF reads it back (Python strings, dtype object): it was
+    # "internal error: TypeError: unsupported operand type(s) for -: 'str' and 'str'"
+    assert plot_sweep(ds.assign_coords(law=np.array(["martins", "coulomb"], dtype=object))).axes
     with pytest.raises(ParameterError, match="numeric"):
         plot_sweep(ds, "outcome")
     only = sweep(RIG, FrictionReut(P0=6.0), A0, grid=["P0=6,7"], t_end=2.0, workers=1,

@@ -1497,6 +1497,10 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
     from ._checks import worded
 
     _check_sweep_dataset(ds, "ds")
+    # a categorical coordinate (law) read back from NetCDF holds Python strings (dtype
+    # object), from Zarr numpy's: the same axis either way
+    ds = ds.assign_coords({d: ds[d].astype(str) for d in ds["outcome"].dims
+                           if d in ds.coords and ds[d].dtype.kind == "O"})
     dims = list(ds["outcome"].dims)
     named = worded(f"var = {var!r}", f"--var {var!r}")
     if var is not None and var not in ds.data_vars:
