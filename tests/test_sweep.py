@@ -250,6 +250,28 @@ def test_resume_after_sigkill_twice_and_ctrl_c(tmp_path):
     print("points done after each kill:", done_after)
 
 
+@pytest.mark.parametrize("delay", [0.3, 0.7, 1.2])
+def test_ctrl_c_while_the_sweep_starts_is_quiet_and_leaves_nothing_half_made(tmp_path, delay):
+    """Ctrl-C (SIGINT to the whole process group) while the sweep starts: its fork server
+    importing its modules, the store being made, the workers being forked. That printed the
+    server's or a half-forked worker's traceback, or pages of zarr's asyncio tasks, and could
+    leave the store's temporary folder with a message naming a store that did not exist
+    (hostile review). Now: only reut's own lines, no temporary folder, and the store named
+    only when it exists."""
+    out = tmp_path / "g.zarr"
+    proc = subprocess.Popen([str(BIN / "reut"), *SWEEP, "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, preexec_fn=_default_sigint)
+    time.sleep(delay)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode in (0, 130), err
+    assert all(line.startswith("reut: ") for line in err.splitlines()), err
+    assert not list(tmp_path.glob(".g.zarr.*.creating"))
+    assert ("kept in" in err) == out.is_dir() or proc.returncode == 0, err
+    assert _group_gone(proc.pid)
+
+
 def _children(pid: int) -> list[int]:
     """The process ids whose parent is ``pid`` (Linux /proc)."""
     out = []

@@ -7,6 +7,7 @@ the command line's modules load (argparse, json, the subcommands) ends like one 
 
 from __future__ import annotations
 
+import signal
 import sys
 
 
@@ -19,4 +20,8 @@ def main() -> int:
         print("reut: interrupted", file=sys.stderr)
         return 130
     own_process()
-    return cli_main()
+    status = cli_main()
+    # done: a Ctrl-C now would only interrupt the interpreter's own clean-up, and print
+    # "Exception ignored ... KeyboardInterrupt" after the command's output
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return status

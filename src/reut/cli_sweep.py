@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 import textwrap
@@ -198,8 +199,9 @@ def run_sweep(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         if args.out is not None:
             kept = args.out + ".partial.zarr" if args.out.lower().endswith(".nc") else args.out
-            print(f"reut: the points done are kept in {kept}; run the same command again "
-                  "to resume", file=sys.stderr)
+            if os.path.isdir(kept):  # not before the store was made
+                print(f"reut: the points done are kept in {kept}; run the same command "
+                      "again to resume", file=sys.stderr)
         raise
     finally:
         if client is not None:

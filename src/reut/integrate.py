@@ -315,30 +315,36 @@ _INTERRUPTS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP")
 
 def _loading(kernel, *args):
     """``kernel(*args)`` (its first call: numba loads it from its cache or compiles it) with
-    the interrupts held back, in the main thread. numba and llvmlite call back into Python
-    from C while they load, and an interrupt's exception raised there is lost (ctypes prints
-    it and goes on: the run went on to the end) or leaves llvmlite's objects half-made. Their
-    handlers are replaced by one that only notes the signal; once the load ends they are set
-    back and each signal noted is raised again, for its own handler (a compile is not cut
-    short). A handler not set from Python is set back as the default.
+    the interrupts held back (:func:`held_interrupts`). numba and llvmlite call back into
+    Python from C while they load, and an interrupt's exception raised there is lost (ctypes
+    prints it and goes on: the run went on to the end) or leaves llvmlite's objects half-made.
 
     In a process of reut's own, numba's BLAS probe is skipped first
     (:mod:`reut._numba_start`)."""
     from ._numba_start import before_first_kernel
 
     before_first_kernel()
+    return held_interrupts(kernel, *args)
+
+
+def held_interrupts(fn, *args):
+    """``fn(*args)`` with the interrupts (SIGINT, SIGTERM, SIGHUP) held back, in the main
+    thread: their handlers are replaced by one that only notes the signal; once ``fn`` ends
+    they are set back and each signal noted is raised again, for its own handler (``fn`` is
+    not cut short: a kernel's load, a store's creation). A handler not set from Python is set
+    back as the default. In another thread, ``fn(*args)`` as it is."""
     if threading.current_thread() is not threading.main_thread():
-        return kernel(*args)
+        return fn(*args)
     held: list[int] = []
 
-    def hold(signum, frame):  # runs inside numba's callbacks: never raises
+    def hold(signum, frame):  # may run inside numba's callbacks: never raises
         held.append(signum)
 
     previous = {}
     try:
         for sig in _INTERRUPTS:
             previous[sig] = signal.signal(sig, hold)
-        return kernel(*args)
+        return fn(*args)
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, signal.SIG_DFL if handler is None else handler)

@@ -46,6 +46,7 @@ import math
 import os
 import re
 import shutil
+import signal
 import threading
 import time
 from concurrent.futures.process import BrokenProcessPool
@@ -1079,17 +1080,26 @@ class _Store:
                                          f"{exc.strerror or exc}; allowed: a folder this "
                                          "user can write") from None
         else:
+            from .integrate import held_interrupts
+
             tmp = path.with_name(f".{path.name}.{os.getpid()}.creating")
-            try:
+
+            def create() -> None:
                 ds = _template(spec, command, _empty_outputs(spec))
                 enc = {v: {"chunks": _chunks(spec.shape)} for v in ds.data_vars}
                 ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, encoding=enc)
                 os.replace(tmp, path)
+
+            try:  # whole or not at all: Ctrl-C waits for it (zarr's writing tasks, cut short,
+                held_interrupts(create)  # printed pages of asyncio's complaints at exit)
             except OSError as exc:
                 shutil.rmtree(tmp, ignore_errors=True)
                 raise ParameterError(f"{_out(path)} cannot be written: "
                                      f"{exc.strerror or exc}; allowed: a folder this user can "
                                      "write") from None
+            except BaseException:
+                shutil.rmtree(tmp, ignore_errors=True)
+                raise
         self.group = zarr.open_group(str(path), mode="r+", zarr_format=2)
 
     def _same(self, path: Path) -> bool:
@@ -1370,7 +1380,7 @@ def _start_fork_server(spec: SweepSpec) -> None:
         if warm is not None:  # seen by the server only: it is started with this environment
             os.environ[WARM_ENV] = warm
         try:
-            forkserver.ensure_running()
+            _born_deaf_to_ctrl_c(forkserver.ensure_running)
         finally:
             if old is None:
                 os.environ.pop(WARM_ENV, None)
@@ -1379,6 +1389,24 @@ def _start_fork_server(spec: SweepSpec) -> None:
 
 
 _FORK_SERVER_LOCK = threading.Lock()
+
+
+def _born_deaf_to_ctrl_c(start) -> None:
+    """``start()`` (which starts the fork server) with SIGINT blocked in this thread, so that
+    the server is born with it blocked (a process inherits the mask): Ctrl-C reaches every
+    process of the terminal's group, and one pressed while the server imported its modules
+    printed the server's own traceback (it ignores SIGINT from its preload on,
+    :mod:`reut._forkserver`; its workers ignore it too). A SIGINT meanwhile waits for this
+    thread, which gets it at the end."""
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:  # pragma: no cover - Windows
+        start()
+        return
+    old = mask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        start()
+    finally:
+        mask(signal.SIG_SETMASK, old)
 
 
 def _executor(workers: int):
@@ -2037,6 +2065,7 @@ class _Pool(_Inline):
         super().__init__(spec)
         self.pool = _executor(workers)
         self.futures: set = set()
+        self._starting = True
 
     def __exit__(self, kind, value, tb):
         # the pending futures are cancelled by the pool's own thread (shutdown's
@@ -2060,7 +2089,16 @@ class _Pool(_Inline):
         return False
 
     def submit(self, fn, *args):
-        fut = self.pool.submit(fn, self.spec, *args)
+        if self._starting:
+            # the first task starts the workers, forked by the fork server (a second or two):
+            # whole, Ctrl-C waiting for it, as a worker forked while this process ended on
+            # Ctrl-C printed its traceback (its semaphores were gone)
+            from .integrate import held_interrupts
+
+            self._starting = False
+            fut = held_interrupts(self.pool.submit, fn, self.spec, *args)
+        else:
+            fut = self.pool.submit(fn, self.spec, *args)
         self.futures.add(fut)
         return fut
 
