@@ -344,6 +344,11 @@ def test_api_examples_of_the_issue(tmp_path):
      "a range of 1e-300 N is too narrow to draw"),
     (["plot", "loop", "--set", "l3=1e15", "--P", "5", "--out", "l.png"],
      "the column's masses span too many orders of magnitude"),
+    # the allowed part names the option's range, not the digit limit of every integer, and
+    # every refusal says what is allowed (hostile review)
+    (["sweep", "--load", "friction", "--grid", "P0=4:8:3", "--alpha0", "0", "0", "--workers",
+      "1" * 20], "allowed: an integer from 1 to 256"),
+    (["critical", "--config", "nope.toml"], "is not a regular file; allowed: the path of a TOML"),
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",
       "--out", ""],
      "--out '' is an empty name"),
@@ -699,3 +704,21 @@ def test_an_overflowing_start_is_bad_input(capsys, load):
     msg = one_line_error(capsys, ["simulate", *load, "--P0", "10", "--alpha0", "0.1", "0",
                                   "--omega0", "-1e300", "0", "--t-end", "1"])
     assert "omega0 = (-1e+300, 0.0) rad/s: the accelerations at the start are not finite" in msg
+
+
+def test_a_toml_file_with_a_byte_order_mark_is_read(tmp_path, monkeypatch, capsys):
+    """A config file saved with a UTF-8 byte-order mark (as some Windows editors do) was "not
+    valid TOML: Invalid statement (at line 1, column 1)": the mark is not part of the text."""
+    import json
+
+    from reut.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbfk1 = 0.7\n")
+    assert main(["critical", "--config", "bom.toml", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["parameters"]["k1"] == 0.7
+    # and reproduce --out naming a file says what is allowed
+    (tmp_path / "afile").write_text("mine")
+    assert main(["reproduce", "--out", "afile"]) == 2
+    assert "is not a folder; allowed: a folder for the report" in capsys.readouterr().err
+    assert (tmp_path / "afile").read_text() == "mine"

@@ -160,11 +160,15 @@ def read_toml(path, what: str = "config file") -> dict:
     p = Path(text)
     try:
         if not p.is_file():
-            raise ParameterError(f"{what} {text!r} does not exist or is not a regular file")
+            raise ParameterError(f"{what} {text!r} does not exist or is not a regular file; "
+                                 "allowed: the path of a TOML file")
         with p.open("rb") as fh:
             raw = fh.read(MAX_TOML_BYTES + 1)
     except OSError as exc:
-        raise ParameterError(f"{what} {text!r} cannot be read: {exc.strerror}") from None
+        raise ParameterError(f"{what} {text!r} cannot be read: {exc.strerror}; allowed: a "
+                             "TOML file this user can read") from None
+    if raw.startswith(b"\xef\xbb\xbf"):  # a byte-order mark (Windows editors): not TOML's,
+        raw = raw[3:]                       # and nothing in the file's text
     if len(raw) > MAX_TOML_BYTES:
         raise ParameterError(f"{what} {text!r} is larger than {MAX_TOML_BYTES} bytes; allowed: "
                              "a small TOML file of parameters")

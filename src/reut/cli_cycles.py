@@ -55,7 +55,8 @@ def register(sub) -> None:
                      help="start on the small cycle next to the (first) Hopf point")
     how.add_argument("--from-simulation", action="store_true",
                      help="start on the cycle a simulation at --P0 from --alpha0 settles on")
-    g.add_argument("--hopf", type=integer("--hopf"), default=None, metavar="K",
+    g.add_argument("--hopf", type=integer("--hopf", "an integer >= 1 (a Hopf point's number)"),
+                   default=None, metavar="K",
                    help="--from-hopf: which Hopf point, counted from the lowest load "
                         "(default 1)")
     g.add_argument("--P0", type=finite("--P0", "N"), default=None, metavar="NEWTONS",
@@ -67,7 +68,8 @@ def register(sub) -> None:
     g.add_argument("--to", type=finite("--to", "N"), default=None, metavar="NEWTONS",
                    help="continue to this load [N] (default: twice the Hopf load, or twice "
                    "--P0)")
-    g.add_argument("--max-points", type=integer("--max-points"), default=200, metavar="N",
+    g.add_argument("--max-points", type=integer("--max-points", "an integer >= 2"),
+                   default=200, metavar="N",
                    help="largest number of orbits (default 200)")
     g.add_argument("--past-blade", action="store_true",
                    help="go on where an orbit's contact point passes the blade's end (the "

@@ -105,7 +105,8 @@ def register(sub) -> None:
                    "coefficient of the bending moment EI kappa + eta_I dkappa/dt (with --damping "
                    "kelvin-voigt; default: the limit of vanishing damping, computed exactly; "
                    "below about 3e-7 the damping is too light to locate the flutter load)")
-    r.add_argument("--links", type=integer("--links"), nargs="+", default=None, metavar="N",
+    r.add_argument("--links", nargs="+", default=None, metavar="N",
+                   type=integer("--links", "integers 1 to 256, each twice the one before"),
                    help="links of the chains, each twice the one before (default 4 8 16 32)")
     r.add_argument("--max-load", type=finite("--max-load", "EI/L^2"), default=100.0,
                    metavar="P", help="upper end of the searched range [EI/L^2] (default 100)")

@@ -286,7 +286,7 @@ def register(sub) -> None:
     )
     g.add_argument(
         "--speed",
-        type=_number("--speed", "-", "a number > 0", lambda v: v > 0),
+        type=_number("--speed", "-", "a number from 1e-6 to 1e6", lambda v: v > 0),
         default=1.0,
         help="simulated seconds per second of animation [-], 1e-6 to 1e6 (default 1: real "
         "time); raised, with a note, where the frames would exceed --max-frames",
@@ -664,7 +664,8 @@ def run_reproduce(args: argparse.Namespace) -> int:
     else:  # checks the name is not empty and the parent exists
         check_output(args.out, "--out")
         if out.exists():
-            raise ParameterError(f"--out {args.out!r} exists and is not a folder")
+            raise ParameterError(f"--out {args.out!r} exists and is not a folder; allowed: a "
+                                 "folder for the report (made if missing)")
 
     def progress(msg: str) -> None:
         print(msg, file=sys.stderr, flush=True)

@@ -78,9 +78,11 @@ def register(sub) -> None:
     a.add_argument("--sample", action="append", default=[], metavar="NAME=DIST",
                    help="a sampled parameter: normal:MEAN:SD or uniform:LO:HI [SI unit]; "
                    "repeatable (they share the dimension 'sample')")
-    a.add_argument("--samples", type=integer("--samples"), default=None, metavar="N",
+    a.add_argument("--samples", type=integer("--samples", "an integer from 1 to 1e7"),
+                   default=None, metavar="N",
                    help="number of draws of the sample, 1 to 1e7")
-    a.add_argument("--seed", type=integer("--seed"), default=None, metavar="S",
+    a.add_argument("--seed", type=integer("--seed", "an integer >= 0 of at most 18 digits"),
+                   default=None, metavar="S",
                    help="seed of the random draws (numpy.random.default_rng), an integer >= "
                    "0 of at most 18 digits")
     a.add_argument("--follow", choices=("up", "down", "both"), default=None,
@@ -90,11 +92,12 @@ def register(sub) -> None:
     o = p.add_argument_group("run and output")
     o.add_argument("--output", action="append", default=None, metavar="NAME",
                    help="an output to compute, repeatable (default: all but the critical loads)")
-    o.add_argument("--workers", type=integer("--workers"), default=None, metavar="N",
+    o.add_argument("--workers", type=integer("--workers", "an integer from 1 to 256"),
+                   default=None, metavar="N",
                    help="worker processes, 1 to 256 (default: every core)")
     o.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="run the tasks on this Dask scheduler's workers instead")
-    o.add_argument("--chunk", type=integer("--chunk"), default=None, metavar="N",
+    o.add_argument("--chunk", type=integer("--chunk", "an integer >= 1"), default=None, metavar="N",
                    help="points per task (default: automatic, at most 64)")
     o.add_argument("--out", metavar="NAME.zarr|NAME.nc",
                    help="write the dataset (Zarr: resumable; NetCDF at the end)")

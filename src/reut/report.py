@@ -1087,7 +1087,8 @@ def reproduce(out="out", quick=False, progress: Callable[[str], None] | None = N
     if not str(out).strip():
         raise ParameterError("output folder '' is empty; allowed: a folder name")
     if out.exists() and not out.is_dir():
-        raise ParameterError(f"output folder {str(out)!r} exists and is not a folder")
+        raise ParameterError(f"output folder {str(out)!r} exists and is not a folder; "
+                             "allowed: a folder for the report (made if missing)")
     try:
         out.mkdir(exist_ok=True)
         _clean_stale(out)
