@@ -579,6 +579,17 @@ def test_overwrite_resumes_the_same_sweep_and_replaces_another(tmp_path):
     other = sweep(RIG, FrictionReut(P0=1.0), A0, overwrite=True,
                   **{**kw, "grid": ["P0=2:20:4"]})
     assert other.sizes["P0"] == 4 and int(other["n_steps"][0]) != 12345
+    # a finished NetCDF file the same: the same sweep is its file, even with overwrite (it
+    # was computed again from nothing); another sweep with overwrite replaces it
+    nc = tmp_path / "o.nc"
+    first = sweep(RIG, FrictionReut(P0=1.0), A0, **{**kw, "store": nc})
+    stamp = nc.stat().st_mtime_ns
+    xr.testing.assert_identical(first, sweep(RIG, FrictionReut(P0=1.0), A0, overwrite=True,
+                                             **{**kw, "store": nc}))
+    assert nc.stat().st_mtime_ns == stamp
+    replaced = sweep(RIG, FrictionReut(P0=1.0), A0, overwrite=True,
+                     **{**kw, "store": nc, "grid": ["P0=2:20:4"]})
+    assert replaced.sizes["P0"] == 4 and nc.stat().st_mtime_ns != stamp
 
 
 def test_what_is_wrong_for_every_point_is_refused_up_front():

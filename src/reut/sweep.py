@@ -1824,8 +1824,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                                      "of a folder; allowed: a file name NAME.nc")
             if target.is_dir():
                 raise ParameterError(f"{_out(target)} is a folder; allowed: a file name")
-            if target.exists() and not overwrite:
-                done = _finished_netcdf(target, spec)
+            if target.exists():  # the same sweep finished: its file, even with overwrite, as
+                done = _finished_sweep_file(target, spec, overwrite)  # a store is resumed
                 if done is not None:
                     return done, 0
         elif target.exists() and not target.is_dir() and not overwrite:
@@ -1975,8 +1975,9 @@ def _invalid_note(spec: SweepSpec, outcome) -> str | None:
     return f"{bad.size} of {outcome.size} points out of range; " + "; ".join(why)
 
 
-def _finished_netcdf(target: Path, spec: SweepSpec):
-    """The dataset of a complete NetCDF sweep file of the same sweep; refuses another's."""
+def _finished_sweep_file(target: Path, spec: SweepSpec, overwrite: bool):
+    """The dataset of a complete NetCDF sweep file of the same sweep; another's is refused,
+    or with ``overwrite`` None (it is replaced)."""
     import xarray as xr
 
     try:
@@ -1985,6 +1986,8 @@ def _finished_netcdf(target: Path, spec: SweepSpec):
             loaded = ds.load()
     except Exception:  # noqa: BLE001 - any unreadable file is refused the same way
         theirs = None
+    if overwrite and theirs != spec.canonical():
+        return None
     if theirs is None:
         raise ParameterError(f"{_out(target)} exists and is not a reut sweep file; "
                              f"allowed: a new name, or {_overwrite()} to replace it")
