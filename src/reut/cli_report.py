@@ -632,6 +632,10 @@ def run_animate(args: argparse.Namespace) -> int:
         print(f"reut: note: --speed {args.speed:g} raised to {a.speed:.3g} so that the "
               f"animation fits in --max-frames {args.max_frames} frames; allowed: a larger "
               "--max-frames, or a shorter --t-start..--t-stop", file=sys.stderr)
+    elif a.n_frames == 2 and a.speed < args.speed * (1 - 1e-9):
+        print(f"reut: note: --speed {args.speed:g} lowered to {a.speed:.3g}: the interval "
+              f"shown lasts less than one frame at that speed, and an animation has at least "
+              f"2 frames (its first and last instants)", file=sys.stderr)
     if a.mp4 is not None:
         print(f"wrote {a.mp4}")
     elif a.mp4_skipped:

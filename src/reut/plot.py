@@ -869,7 +869,8 @@ def plot_history(traj, title=None, t_max=None):
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_xlabel("time t [s]")
         ax.set_ylabel("head transverse displacement [mm]")
-        ax.set_title(title or "Transverse displacement of the head")
+        # a long title (a run's description and outcome) on lines of the figure's width
+        ax.set_title(textwrap.fill(title or "Transverse displacement of the head", 80))
     return fig
 
 
@@ -974,7 +975,7 @@ def plot_snapshots(column, traj, times=None, n=8, track_from=None, ncols=4, titl
             ax.set_ylim(*yl)
             ax.set_aspect("equal")
             ax.grid(False)
-            ax.set_title(f"t = {t[i]:.3f} s", fontsize=8.5)
+            ax.set_title(f"t = {_instant(t[i], t[-1] - t[0])} s", fontsize=8.5)
             ax.tick_params(labelsize=6.5)
             if k % ncols == 0:
                 ax.set_ylabel("y [mm]", fontsize=7.5)
@@ -1016,7 +1017,8 @@ def plot_phase(traj, steady_from=None, title=None):
             ax = axes[0, j]
             a, w = np.asarray(traj.alpha[:, k]), np.asarray(traj.omega[:, k])
             ax.plot(a, w, color="#9aa7c7", lw=0.6, label="transient")
-            ax.plot(a[late], w[late], color="#7a1f1f", lw=1.2, label=f"t >= {ts:.1f} s")
+            ax.plot(a[late], w[late], color="#7a1f1f", lw=1.2,
+                    label=f"t >= {_instant(ts, t[-1] - t[0], 1)} s")
             ax.plot([a[0]], [w[0]], "o", color="k", ms=4, label="start")
             ax.set_xlabel(f"rotation alpha{k + 1} [rad]")
             ax.set_ylabel(f"angular velocity alpha{k + 1}' [rad/s]")
@@ -1422,6 +1424,14 @@ def _outcome_legend(ax, present, loc="best"):
     handles = [Patch(color=OUTCOME_COLORS[o], label=o or "not computed")
                for o in OUTCOME_COLORS if o in present]
     ax.legend(handles=handles, loc=loc, fontsize=7, framealpha=0.9)
+
+
+def _instant(x: float, span: float, decimals: int = 3) -> str:
+    """A time [s] written with ``decimals`` decimals, more for a run shorter than a second (a
+    run that leaves the blade at once: every panel read "t = 0.000 s")."""
+    if span > 0 and math.isfinite(span) and span < 1.0:
+        decimals = min(15, decimals + math.ceil(-math.log10(span)))
+    return f"{x:.{decimals}f}"
 
 
 def _check_sweep_dataset(ds, name: str) -> None:

@@ -1119,6 +1119,10 @@ class _Store:
             theirs = group.attrs.get("reut_sweep")
         except Exception:  # noqa: BLE001 - any unreadable store is refused the same way
             theirs = None
+        if theirs is None and _reut_made(path):
+            raise ParameterError(f"{_out(path)} is a damaged sweep store (its attributes are "
+                                 f"not readable); allowed: {_overwrite()} to compute it again, "
+                                 f"or {_another()}")
         if theirs is None:
             raise ParameterError(f"{_out(path)} exists and is not a reut sweep store; "
                                  f"allowed: a new name, or {_overwrite()} to replace it")
@@ -1203,6 +1207,12 @@ class _Store:
 
 
 # -- running ------------------------------------------------------------------------------------
+def _reut_made(path: Path) -> bool:
+    """Whether the folder ``path`` looks made by a sweep (a Zarr group holding its ``done``
+    array), whatever its attributes say."""
+    return (path / ".zgroup").is_file() and (path / "done" / ".zarray").is_file()
+
+
 def _lock(path: Path):
     """An exclusive lock on ``path`` (a file ``.NAME.lock`` beside it, held while the sweep
     runs and released by the system when it ends, however it ends; :func:`_unlock` removes
