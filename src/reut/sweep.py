@@ -1072,8 +1072,9 @@ class _Store:
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
             self._check(path)
-            if not (path / ".zmetadata").is_file():  # the same sweep, its arrays whole: the
-                try:                                 # consolidated metadata made again
+            if not (path / ".zmetadata").is_file():
+                # the same sweep, its arrays whole: its consolidated metadata made again
+                try:
                     zarr.consolidate_metadata(str(path), zarr_format=2)
                 except OSError as exc:
                     raise ParameterError(f"{_out(path)} cannot be written: "
@@ -1090,8 +1091,10 @@ class _Store:
                 ds.to_zarr(tmp, mode="w", consolidated=True, zarr_format=2, encoding=enc)
                 os.replace(tmp, path)
 
-            try:  # whole or not at all: Ctrl-C waits for it (zarr's writing tasks, cut short,
-                held_interrupts(create)  # printed pages of asyncio's complaints at exit)
+            # whole or not at all: Ctrl-C waits for it (zarr's writing tasks, cut short,
+            # printed pages of asyncio's complaints at exit)
+            try:
+                held_interrupts(create)
             except OSError as exc:
                 shutil.rmtree(tmp, ignore_errors=True)
                 raise ParameterError(f"{_out(path)} cannot be written: "
@@ -1834,8 +1837,10 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                                      "of a folder; allowed: a file name NAME.nc")
             if target.is_dir():
                 raise ParameterError(f"{_out(target)} is a folder; allowed: a file name")
-            if target.exists():  # the same sweep finished: its file, even with overwrite, as
-                done = _finished_sweep_file(target, spec, overwrite)  # a store is resumed
+            if target.exists():
+                # the same sweep finished: its file, even with overwrite (as a store of the
+                # same sweep is resumed)
+                done = _finished_sweep_file(target, spec, overwrite)
                 if done is not None:
                     return done, 0
         elif target.exists() and not target.is_dir() and not overwrite:
@@ -1844,8 +1849,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     zpath = None if target is None else (
         target if target.suffix.lower() == ".zarr" else
         target.with_name(target.name + ".partial.zarr"))
-    if zpath is not None and zpath.is_symlink():  # the store the link names, which a link
-        zpath = Path(os.path.realpath(zpath))     # cannot be deleted or replaced as
+    if zpath is not None and zpath.is_symlink():
+        # a link to a store: the store it names (a link cannot be replaced as a store is)
+        zpath = Path(os.path.realpath(zpath))
     st = _Store(zpath, spec, command, overwrite) if zpath is not None else None
     tmpl = None
     if st is not None:
