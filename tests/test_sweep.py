@@ -984,7 +984,7 @@ def test_messages_name_the_input_and_what_is_allowed(tmp_path):
             "--workers", "1"]
     for args, said in (
             (["--sample", "k=uniform:0.5:0.6", "--samples", "2", "--seed", "9" * 19],
-             "has more than 18 digits; allowed: an integer of at most 18 digits"),
+             "has more than 18 digits; allowed: an integer >= 0 of at most 18 digits"),
             (["--grid", "P0=1,2", "--out", str(tmp_path / "f.txt" / "x.zarr")],
              "is a file, not a folder"),
             (["--grid", "P0=1,2", "--output", "period", "--output", "period"],

@@ -1405,21 +1405,27 @@ _FORK_SERVER_LOCK = threading.Lock()
 
 
 def _born_deaf_to_ctrl_c(start) -> None:
-    """``start()`` (which starts the fork server) with SIGINT blocked in this thread, so that
-    the server is born with it blocked (a process inherits the mask): Ctrl-C reaches every
-    process of the terminal's group, and one pressed while the server imported its modules
-    printed the server's own traceback (it ignores SIGINT from its preload on,
-    :mod:`reut._forkserver`; its workers ignore it too). A SIGINT meanwhile waits for this
-    thread, which gets it at the end."""
+    """``start()`` (which starts the fork server and multiprocessing's resource tracker) with
+    SIGINT ignored, so that they are born ignoring it: Ctrl-C reaches every process of the
+    terminal's group, and one pressed while they imported their modules printed their own
+    tracebacks (an ignored signal stays ignored across exec; a blocked one does not stay
+    blocked, as multiprocessing's start resets the mask). SIGINT is blocked meanwhile too, so
+    that one pressed then waits, pending, for this process's own handler (Linux keeps a
+    blocked signal pending even while it is ignored). In the main thread only (where the
+    handler can be set)."""
     mask = getattr(signal, "pthread_sigmask", None)
-    if mask is None:  # pragma: no cover - Windows
-        start()
+    if mask is None or threading.current_thread() is not threading.main_thread():
+        start()  # pragma: no cover - Windows, or a sweep started from another thread
         return
-    old = mask(signal.SIG_BLOCK, {signal.SIGINT})
+    old_mask = mask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
-        start()
+        handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            start()
+        finally:
+            signal.signal(signal.SIGINT, signal.SIG_DFL if handler is None else handler)
     finally:
-        mask(signal.SIG_SETMASK, old)
+        mask(signal.SIG_SETMASK, old_mask)
 
 
 def _executor(workers: int):
