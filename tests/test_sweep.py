@@ -1071,3 +1071,22 @@ def test_scheduler_that_is_not_dask_is_refused_in_bounded_time(monkeypatch, caps
         server.close()
         for c in held:
             c.close()
+
+
+def test_a_sweep_too_long_to_finish_says_so_up_front(tmp_path):
+    """reut simulate notes up front that a t_end of 1e9 s is 1.1e9 natural periods and will
+    stop at max_steps; the sweep ran for minutes without a word (hostile review). It says it
+    once, first, as simulate does."""
+    import select
+
+    proc = subprocess.Popen([str(BIN / "reut"), "sweep", "--load", "friction", "--alpha0",
+                             "-0.2", "-0.2", "--quiet", "--grid", "P0=5,10", "--t-end", "1e9",
+                             "--workers", "1"], cwd=tmp_path, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        ready, _, _ = select.select([proc.stderr], [], [], 120)
+        line = proc.stderr.readline() if ready else ""
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert line.startswith("reut: note: t_end = 1e+09 s is 1.13e+09 natural periods"), line

@@ -256,21 +256,33 @@ def _summary(column, load, traj, out) -> list[str]:
 
 def simulate_with_notes(*args, **kwargs):
     """:func:`reut.simulate`, printing its up-front warnings (a long run, a first run that
-    compiles) as ``reut: note:`` lines on stderr at once (the command line otherwise silences
-    warnings)."""
+    compiles) as ``reut: note:`` lines on stderr at once (:func:`with_notes`)."""
+    from .simulate import simulate
+
+    return with_notes(simulate, *args, **kwargs)
+
+
+def with_notes(fn, *args, **kwargs):
+    """``fn(*args, **kwargs)``, printing the up-front warnings of the runs it makes (a long
+    run, a first run that compiles) as ``reut: note:`` lines on stderr at once, each kind
+    once (a sweep checks many points; the command line otherwise silences warnings)."""
     import warnings
 
     from .integrate import CompilingWarning
-    from .simulate import LongRunWarning, simulate
+    from .simulate import LongRunWarning
 
-    def show(message, *_args, **_kwargs):
-        print(f"reut: note: {message}", file=sys.stderr, flush=True)
+    said: set = set()
+
+    def show(message, category, *_args, **_kwargs):
+        if category not in said:
+            said.add(category)
+            print(f"reut: note: {message}", file=sys.stderr, flush=True)
 
     with warnings.catch_warnings():
         warnings.simplefilter("always", LongRunWarning)
         warnings.simplefilter("always", CompilingWarning)
         warnings.showwarning = show
-        return simulate(*args, **kwargs)
+        return fn(*args, **kwargs)
 
 
 def run_simulate(args: argparse.Namespace) -> int:

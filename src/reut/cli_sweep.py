@@ -10,7 +10,7 @@ import textwrap
 import time
 
 from .cli import add_column_options, dump_json, integer, rig_from_args, structure_from_args
-from .cli_simulate import add_simulation_options, note_unused
+from .cli_simulate import add_simulation_options, note_unused, with_notes
 from .errors import ParameterError
 
 _EPILOG = """\
@@ -192,13 +192,14 @@ def run_sweep(args: argparse.Namespace) -> int:
         client = _connect(args.scheduler)
     t0 = time.perf_counter()
     try:
-        ds, computed = run(structure, load, alpha0, omega0, grid=args.grid or None,
-                 sample=args.sample or None, samples=args.samples, seed=args.seed,
-                 outputs=args.output, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
-                 method=args.method, workers=args.workers, client=client, store=args.out,
-                 overwrite=args.overwrite, chunk=args.chunk, follow=args.follow,
-                 progress=False if args.quiet else None,
-                 command="reut " + shlex.join(getattr(args, "argv", [])))
+        ds, computed = with_notes(
+            run, structure, load, alpha0, omega0, grid=args.grid or None,
+            sample=args.sample or None, samples=args.samples, seed=args.seed,
+            outputs=args.output, t_end=args.t_end, rtol=args.rtol, atol=args.atol,
+            method=args.method, workers=args.workers, client=client, store=args.out,
+            overwrite=args.overwrite, chunk=args.chunk, follow=args.follow,
+            progress=False if args.quiet else None,
+            command="reut " + shlex.join(getattr(args, "argv", [])))
     except KeyboardInterrupt:
         if args.out is not None:
             kept = args.out + ".partial.zarr" if args.out.lower().endswith(".nc") else args.out
