@@ -680,11 +680,17 @@ class Trajectory:
         return self.load.get("load") == "friction"
 
     @property
+    def failed(self) -> bool:
+        """Whether the integration failed (``integration_failed``): the samples stop at the
+        last good state, and the run has no final state or statistics as results."""
+        return self.outcome == "integration_failed"
+
+    @property
     def _run_statistics(self) -> bool:
         """Whether the run's statistics of the contact exist: a friction run that was not
         cut short by a numerical failure (the samples of a failed run stop where it failed,
         and their fractions and means are not the run's)."""
-        return self.friction and self.outcome != "integration_failed"
+        return self.friction and not self.failed
 
     @property
     def stick_fraction(self) -> float | None:
@@ -747,8 +753,7 @@ class Trajectory:
             "period": _num(self.period),
             "off_blade_time": _num(self.off_blade_time),
             "final_time": float(self.final_time),
-            "final_state": (None if self.outcome == "integration_failed"
-                            else [float(x) for x in self.final_state]),
+            "final_state": None if self.failed else [float(x) for x in self.final_state],
             "n_steps": int(self.n_steps),
             "n_rejected": int(self.n_rejected),
             "n_rhs": int(self.n_rhs),

@@ -830,7 +830,7 @@ def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
               "final_time": tr.final_time, "n_steps": tr.n_steps,
               "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs}
     friction = tr.friction
-    failed = tr.outcome == "integration_failed"  # no final state: the run did not get there
+    failed = tr.failed  # no final state: the run did not get there
     for name in outputs:
         if name in direct:
             v = direct[name]
@@ -2008,12 +2008,12 @@ def _finished_sweep_file(target: Path, spec: SweepSpec, overwrite: bool):
             loaded = ds.load()
     except Exception:  # noqa: BLE001 - any unreadable file is refused the same way
         theirs = None
-    if overwrite and theirs != spec.canonical():
+    mine = spec.canonical()
+    if overwrite and theirs != mine:
         return None
     if theirs is None:
         raise ParameterError(f"{_out(target)} exists and is not a reut sweep file; "
                              f"allowed: a new name, or {_overwrite()} to replace it")
-    mine = spec.canonical()
     if theirs != mine:
         try:
             where = f" (it differs in {_differences(json.loads(theirs), json.loads(mine))})"
