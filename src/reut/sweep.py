@@ -2102,12 +2102,16 @@ class _Pool(_Inline):
             # interrupted (Ctrl-C, SIGTERM) or failed: the tasks running are lost anyway (a
             # resumed sweep computes them again), and a worker stopped in the middle of
             # reading the task queue would leave its lock held and the others waiting on it
-            # for ever: end the workers instead of waiting for them (their exit statuses
-            # kept first: one of _GUARD_EXIT says why the pool broke)
+            # for ever: end the workers instead of waiting for them. Their exit statuses are
+            # kept (one of _GUARD_EXIT says why the pool broke), read once each has ended:
+            # the fork server reports a worker's status when it has reaped it, and a status
+            # read before that was None (the guard's message then lost, now and then)
             procs = list((getattr(self.pool, "_processes", None) or {}).values())
-            self.exit_codes = tuple(proc.exitcode for proc in procs)
             for proc in procs:
                 proc.kill()
+            for proc in procs:
+                proc.join(timeout=5)
+            self.exit_codes = tuple(proc.exitcode for proc in procs)
             self.pool.shutdown(wait=False, cancel_futures=True)
             return False
         self.pool.shutdown(wait=True, cancel_futures=True)
