@@ -388,3 +388,28 @@ def test_a_record_of_subnormal_angles_is_refused():
     with pytest.raises(ParameterError, match=r"the largest \|angle\| = .* of magnitude 1e-15"):
         fit_free_decay(t, y * 1e-320, J_RIG)
     assert fit_free_decay(t, y, J_RIG).stiffness > 0
+
+
+def test_clipped_record_is_censored_not_fitted(tmp_path, capfd):
+    # a saturated sensor: the rig's decay (truth k = 0.531 N m/rad, c = 0.012 N m s/rad,
+    # Appendix B) clipped at half its first amplitude, both sides. Fitted to the rail values
+    # too it gave c2 = 0.0092 (23 % low) with R^2 = 0.967, accepted; censored, the truth.
+    t = np.linspace(0.0, 3.0, 3001)
+    y = np.clip(decay(t, theta0=0.3), -0.15, 0.15)
+    fit = fit_free_decay(t, y, J_RIG)
+    assert fit.accepted
+    assert fit.clipped_samples == np.count_nonzero(np.abs(y) == 0.15) > 100
+    assert fit.viscosity == pytest.approx(C_TRUE, rel=1e-6)
+    assert fit.stiffness == pytest.approx(K_TRUE, rel=1e-8)
+    # clipped on one side only, a lightly damped hinge (c = 0.0012 N m s/rad): it was 3.4x low
+    y1 = np.minimum(decay(t, c=0.1 * C_TRUE, theta0=0.3), 0.2)
+    fit1 = fit_free_decay(t, y1, J_RIG)
+    assert fit1.clipped_samples == np.count_nonzero(y1 == 0.2)
+    assert fit1.viscosity == pytest.approx(0.1 * C_TRUE, rel=1e-6)
+    # an unclipped record loses no sample, and the command line says what it left out
+    assert fit_free_decay(t, decay(t), J_RIG).clipped_samples == 0
+    f = write_csv(tmp_path / "clipped.csv", t, y)
+    code, out, err = run(capfd, "identify", "decay", f)
+    assert code == 0 and err == ""
+    assert (f"3001 samples, {fit.clipped_samples} of them at the record's largest or smallest "
+            "value left out of the fit (a saturated sensor)") in out

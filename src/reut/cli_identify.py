@@ -367,5 +367,7 @@ def run_decay(args: argparse.Namespace) -> int:
         f"phi = {fit.phase:.6g} [rad], theta_inf = {fit.offset:.6g} [rad]\n"
         f"  rms residual {fit.residual_rms:.3g} [rad] ({fit.relative_rms:.3g} of A), "
         f"{fit.samples} samples"
+        + (f", {fit.clipped_samples} of them at the record's largest or smallest value left out "
+           "of the fit (a saturated sensor)" if fit.clipped_samples else "")
     )
     return 0

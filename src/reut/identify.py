@@ -34,6 +34,16 @@ period and a decrement (the rig's ``zeta = 0.17`` shows four beyond 1 %; a hinge
 above about 0.3 shows fewer and is refused); three standard errors make a decay rate of zero
 unlikely.
 
+A saturated sensor (a record clipped at its range) holds its rail value exactly: where the
+record's largest or smallest value is held by more than one sample, those samples are left out
+of the fit (censored: the true angle was at least that far out), and their number is reported
+(``clipped_samples``). Fitted to the clipped samples too, the rig's decay clipped at half its
+first amplitude gave a viscosity 23 % low (c2 = 0.0092 instead of 0.012 N m s/rad), a lightly
+damped one 3.4x low, each with R^2 above 0.96; censored, both are recovered. A free decay
+reaches each extreme once, so that an unclipped record loses at most the few samples of one
+quantised peak. Noise added after the saturation, which no digital record has, is not
+recognised.
+
 Assumptions: linear viscous hinges (the model of the paper), small rotations in the decay test,
 no friction at the blade during it.
 """
@@ -206,6 +216,9 @@ class FreeDecayFit:
         Standard error of the decay rate ``sigma`` [1/s].
     samples : int
         Samples in the record.
+    clipped_samples : int
+        Samples left out of the fit as a saturated sensor's (the record's largest or smallest
+        value, where more than one sample holds it) [-].
     accepted : bool
         Whether the fit passed the goodness-of-fit verdict of :func:`fit_free_decay`.
     verdict : str
@@ -229,6 +242,7 @@ class FreeDecayFit:
     viscosity_std: float
     decay_rate_std: float
     samples: int
+    clipped_samples: int
     accepted: bool
     verdict: str
 
@@ -265,8 +279,9 @@ UNITS = {
     "natural_frequency": "rad/s", "damping_ratio": "-", "amplitude": "rad", "phase": "rad",
     "offset": "rad", "residual_rms": "rad", "time_origin": "s", "r_squared": "-",
     "relative_rms": "-", "oscillations": "-", "stiffness_std": "N m/rad",
-    "viscosity_std": "N m s/rad", "decay_rate_std": "1/s", "samples": "-", "accepted": "-",
-    "verdict": "-", "decay_rate": "1/s", "damped_frequency": "rad/s", "log_decrement": "-",
+    "viscosity_std": "N m s/rad", "decay_rate_std": "1/s", "samples": "-",
+    "clipped_samples": "-", "accepted": "-", "verdict": "-", "decay_rate": "1/s",
+    "damped_frequency": "rad/s", "log_decrement": "-",
 }  # fmt: skip
 
 
@@ -343,6 +358,18 @@ def _crossings(tau: np.ndarray, u: np.ndarray, band: float):
         return tc, np.empty(0), np.empty(0)
     peaks = np.maximum.reduceat(np.abs(u), j)[:-1]
     return tc, peaks, 0.5 * (tc[1:] + tc[:-1])
+
+
+def _unclipped(y: np.ndarray) -> np.ndarray:
+    """The samples to fit: all but those at the record's largest or smallest value where more
+    than one sample holds it (a saturated sensor's rail; a free decay reaches each extreme
+    once)."""
+    keep = np.ones(y.size, bool)
+    for rail in (y.max(), y.min()):
+        at = y == rail
+        if np.count_nonzero(at) > 1:
+            keep &= ~at
+    return keep
 
 
 def _basis(x, tau):
@@ -440,7 +467,9 @@ def fit_free_decay(
     The record is shifted to start at ``t = 0`` and scaled to unit duration and unit largest
     deviation before the fit (nonlinear least squares, Levenberg-Marquardt with the exact
     Jacobian, started from the zero crossings and from the spectrum's peak, the best kept),
-    so absolute time stamps and any units of the angle give the same hinge. Zero crossings are
+    so absolute time stamps and any units of the angle give the same hinge. Samples at the
+    record's largest or smallest value, where more than one sample holds it (a saturated
+    sensor), are left out of the fit (``clipped_samples``). Zero crossings are
     counted with a hysteresis band of :data:`CROSSING_BAND` of the largest deviation from the
     final value: signed zeros (``-0.000000``), samples exactly at zero and flat stretches make
     no crossing.
@@ -512,6 +541,10 @@ def fit_free_decay(
             raise _not_free_decay("the angle is constant")
         u = z / Y
         tc, peaks, tp = _crossings(tau, u, CROSSING_BAND)
+        keep = _unclipped(y)
+        tau_all, u_all = tau, u
+        tau, u = tau[keep], u[keep]
+        n_fit = tau.size
         if tc.size < max(2 * min_osc, 3):  # three: a period and a decrement to start from
             raise _not_free_decay(
                 f"fewer than {_words(min_osc)} oscillations about its final value ({tc.size} zero "
@@ -528,13 +561,13 @@ def fit_free_decay(
         else:
             s_peaks = 0.05 * w_cross
         ws = [w_cross]
-        w_fft = _fft_frequency(tau, u)
+        w_fft = _fft_frequency(tau_all, u_all)
         if w_fft > 0 and abs(w_fft - w_cross) > 0.05 * w_cross:
             ws.append(w_fft)
         # every start on at most ~20 000 samples (still >= 20 per period), the best one
         # polished on the whole record
-        per_period = 2 * np.pi / (w_cross * float(np.median(np.diff(tau))))
-        stride = int(max(1, min(n // 20000, per_period // 20)))
+        per_period = 2 * np.pi / (w_cross * float(np.median(np.diff(tau_all))))
+        stride = int(max(1, min(n_fit // 20000, per_period // 20)))
         sub = slice(None, None, stride)
         best = None
         for w0 in ws:
@@ -558,7 +591,7 @@ def fit_free_decay(
         du = u - u.mean()
         ss_tot = float(np.dot(du, du))
         r2 = 1.0 - ss_res / ss_tot
-        rms_u = float(np.sqrt(ss_res / n))
+        rms_u = float(np.sqrt(ss_res / n_fit))
         # standard errors from the Jacobian (rank-deficient directions: infinite)
         jac = _jacobian(best.x, tau, u)
         try:
@@ -567,7 +600,7 @@ def fit_free_decay(
             sv, vt = np.zeros(5), np.eye(5)
         keep = sv > sv[0] * 1e-12 if sv[0] > 0 else np.zeros(5, bool)
         inv = np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, np.inf)
-        var = ss_res / max(n - 5, 1)
+        var = ss_res / max(n_fit - 5, 1)
         if keep.all():
             cov = (vt.T * inv) @ vt * var
         else:
@@ -583,7 +616,7 @@ def fit_free_decay(
         k_lo = np.ceil((phi - np.pi / 2) / np.pi)
         k_hi = np.floor((w * tau_end + phi - np.pi / 2) / np.pi)
         oscillations = max(0.0, float(k_hi - k_lo + 1)) / 2
-        nyquist = np.pi / float(np.median(np.diff(tau)))
+        nyquist = np.pi / float(np.median(np.diff(tau_all)))
         # physical units
         sigma = s / T
         wd = w / T
@@ -659,4 +692,5 @@ def fit_free_decay(
                     f"{MAGNITUDE[0] / min(per_k, per_c):.3g} to "
                     f"{MAGNITUDE[1] / max(per_k, per_c):.3g} kg m^2 for this record "
                     "(both k2 and c2 in range)")
-    return FreeDecayFit(**fit, samples=int(n), accepted=accepted, verdict=verdict)
+    return FreeDecayFit(**fit, samples=int(n), clipped_samples=int(n - n_fit),
+                        accepted=accepted, verdict=verdict)
