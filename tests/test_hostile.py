@@ -446,6 +446,31 @@ def test_a_long_implicit_run_is_warned_up_front(capsys):
         simulate(col, FrictionReut(P0=15.0), (0.01, 0.0), t_end=10.0)
 
 
+def test_an_explicit_run_in_a_stiff_friction_band_is_warned_up_front(capsys):
+    """At eps = 1e-6 the band |v_rel| < eps v_p of Martins' law is a damper of rate 3.6e9 1/s
+    (the Jacobian's stiffest eigenvalue at a sticking state of the rig, alpha = -0.2 rad:
+    -3.618e9 1/s), so dopri5 ran 45 s to stop at max_steps at t = 0.11 s without a word.
+    It is warned before the run; rodas5p and the rig's own eps = 0.04 are not."""
+    import warnings
+
+    from reut.cli_simulate import simulate_with_notes
+    from reut.simulate import LongRunWarning
+
+    stiff = Column.preset("bigoni2020").replace(eps=1e-6)
+    with pytest.warns(LongRunWarning, match=r"friction band .* stiff \(3.62e\+09 1/s"):
+        tr = simulate(stiff, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0,
+                      method="dopri5", max_steps=2000)
+    assert tr.outcome == "integration_failed" and "max_steps" in tr.message
+    simulate_with_notes(stiff, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=10.0,
+                        method="dopri5", max_steps=2000)
+    assert capsys.readouterr().err.startswith("reut: note: the friction band")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        simulate(stiff, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.01, method="rodas5p")
+        simulate(Column.preset("bigoni2020"), FrictionReut(P0=15.0), (-0.2, -0.2),
+                 t_end=0.01, method="dopri5")
+
+
 def test_ctrl_c_while_the_command_line_loads(monkeypatch, capsys):
     """The console script's entry (reut._entry) ends an interrupt during the import of the
     command line like one during a run: 'reut: interrupted', exit status 130."""

@@ -193,6 +193,48 @@ def _warn_long(period, integrator, t_end: float, max_steps: int) -> None:
         "or a larger max_steps", LongRunWarning, stacklevel=3)
 
 
+def _warn_stiff_band(chain, integrator, params, alpha0, t_end: float, max_steps: int) -> None:
+    """Warn up front when an explicit method could not cross a sticking phase of a
+    regularised friction law in ``max_steps``.
+
+    In the band ``|v_rel| < eps |v_p|`` the friction force of Eq. (32) acts as a viscous
+    damper at the contact, of coefficient ``R dmu/dv`` (``2 mu_d R / (eps |v_p|)`` for
+    Martins' law): a decay rate ``lambda = R dmu/dv g^T M^-1 g`` [1/s], with ``g = d v_rel /
+    d omega`` (Eq. (33)) at ``alpha0`` and ``M`` the mass matrix at rest, which an explicit
+    step must resolve, ``h`` below about ``3 / lambda``. For the rig at eps = 0.04, ``lambda
+    = 9.1e4`` 1/s (the Jacobian's stiffest eigenvalue at a sticking state is -9.05e4 1/s),
+    and 99.7 % of the 341 000 steps of the 15 N run fall in the band. A run that sticks
+    throughout needs ``t_end lambda / 3`` steps; where that exceeds ``max_steps``, the run
+    may stop there after minutes (at eps = 1e-6, dopri5 took 45 s to stop at t = 0.11 s).
+    Nothing is refused: how long the contact sticks is known only from the run.
+    """
+    if method_name(integrator) not in _EXPLICIT or int(params[1]) != _physics.FRICTION:
+        return
+    if int(params[8]) == _physics.COULOMB:
+        return  # no band: the stick mode is a constraint
+    n = int(params[0])
+    a = np.asarray(alpha0, dtype=float)
+    g = np.array([_physics.sliding_speed(params, a, np.eye(n)[j], 0.0) for j in range(n)])
+    try:
+        lam = (float(params[3]) * abs(float(_physics.friction_dmu(params, 0.0)))
+               * float(g @ np.linalg.solve(chain.mass_matrix(), g)))
+    except np.linalg.LinAlgError:
+        return
+    needed = t_end * lam / 3.0
+    if not (math.isfinite(needed) and needed > max_steps):
+        return
+    import warnings
+
+    warnings.warn(
+        f"the friction band |v_rel| < eps |v_p| = {params[7] * abs(params[6]):.3g} m/s is "
+        f"stiff ({lam:.3g} 1/s at alpha0): an explicit {method_name(integrator)} step is "
+        f"bounded by about {3.0 / lam:.3g} s while the contact sticks, so that a run sticking "
+        f"throughout t_end = {t_end:g} s needs {needed:.3g} steps, more than max_steps = "
+        f"{max_steps:g}, and may stop there after minutes (Ctrl-C stops it at "
+        "once); method='rodas5p' (implicit, its cost does not grow as eps shrinks), a larger "
+        "eps, or a shorter t_end", LongRunWarning, stacklevel=3)
+
+
 def _check_resolved(params, atol: float) -> None:
     """Refuse a cylinder speed below what the tolerance resolves (the friction load).
 
@@ -452,6 +494,7 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
     _warn_long(period, integrator, t_end, int(max_steps))
     params = pack(column, load)  # validates the friction rig
     _check_resolved(params, atol)
+    _warn_stiff_band(chain, integrator, params, a0, t_end, int(max_steps))
     if max(abs(x) for x in a0) >= alpha_max:
         raise ParameterError(f"alpha0 = {a0!r} rad reaches alpha_max = {alpha_max:g} rad; "
                              "allowed: |alpha| < alpha_max")
