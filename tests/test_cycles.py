@@ -3,6 +3,7 @@ periodic orbits and their Floquet multipliers, the continued branch against simu
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
 import math
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reut import Column, FrictionReut, Reut, simulate
+from reut import Column, FrictionReut, Reut, Ziegler, simulate
 from reut.cycles import (
     continue_cycles,
     first_lyapunov,
@@ -416,6 +417,33 @@ def test_cli_sweep_of_another_problem_is_refused(tmp_path):
               "v_p=0.03", "--from-hopf", "--to", "5.7", "--out", str(tmp_path / "b.png"))
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "b.png").stat().st_size > 0
+
+
+def test_plot_cycles_refuses_a_sweep_of_another_problem(tmp_path, hopf):
+    """The Python API as the command line: plot_cycles drew an ideal-load sweep over a
+    branch of another structure without a word (a CycleBranch named no problem); it now
+    keeps its structure and load, and check_sweep refuses what does not match."""
+    from reut import sweep
+    from reut.cycles import CycleBranch, check_sweep
+    from reut.plot import plot_cycles
+
+    kw = dict(t_end=0.5, workers=1, progress=False)
+    ds = sweep(RIG, Reut(1.0), (0.01, 0.0), grid={"P0": [5.6, 5.8]}, **kw)
+    ds_c = sweep(RIG, Reut(5.7), (0.01, 0.0), grid={"c": [0.01, 0.012]}, **kw)
+    start = orbit_from_hopf(RIG, Reut(1.0), hopf, hopf.P + 0.05)
+    branch = continue_cycles(RIG, "reut", start, hopf.P + 0.15, hopf=hopf, max_points=3)
+    assert branch.structure is RIG and branch.load == Reut(1.0)
+    plot_cycles(branch, sweep=ds)  # the same problem is drawn
+    other = dataclasses.replace(branch, structure=RIG.replace(c1=0.02))
+    with pytest.raises(ParameterError, match="sweep is of another problem than this branch "
+                                             r"\(structure.c1: 0.012 in the sweep, 0.02 here"):
+        plot_cycles(other, sweep=ds)
+    with pytest.raises(ParameterError, match=r"sweep has no P0 axis \(its axes: c\)"):
+        plot_cycles(branch, sweep=ds_c)
+    with pytest.raises(ParameterError, match="names no structure and load"):
+        plot_cycles(CycleBranch(branch.orbits, hopf, (), "built by hand"), sweep=ds)
+    with pytest.raises(ParameterError, match='load.type: "Reut" in the sweep, "Ziegler"'):
+        check_sweep(ds, RIG, Ziegler(1.0))
 
 
 def test_a_guess_or_a_start_no_cycle_of_this_problem_passes_through_is_refused(hopf):

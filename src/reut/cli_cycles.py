@@ -237,36 +237,10 @@ def _open_sweep(source):
 
 
 def _check_sweep(ds, source: str, structure, load) -> None:
-    """Refuse a ``--sweep`` whose runs are not of this branch: no ``P0`` axis (nothing to
-    draw against the load), or another load or structure (its amplitudes drawn over the branch
-    would be those of another problem, silently)."""
-    import json
+    """:func:`reut.cycles.check_sweep` in the command line's terms."""
+    from .cycles import check_sweep
 
-    from .friction import unused_parameters
-    from .sweep import _describe_load, _describe_structure, _differences
-
-    if "P0" not in ds.dims:
-        raise ParameterError(f"--sweep {source!r} has no P0 axis (its axes: "
-                             f"{', '.join(map(str, ds.dims)) or 'none'}); allowed: a sweep "
-                             "over the load, reut sweep --grid P0=... --out NAME")
-    extra = [str(d) for d in ds.dims if d not in ("P0", "direction")]
-    if extra:
-        raise ParameterError(f"--sweep {source!r} has axes besides P0 ({', '.join(extra)}): "
-                             "its amplitudes are not one curve against the load; allowed: a "
-                             "sweep over P0 alone (--follow up|down|both too)")
-    doc = json.loads(ds.attrs["reut_sweep"])
-    mine = {"load": _describe_load(load, {"P0"}), "structure": _describe_structure(structure)}
-    theirs = {"load": doc.get("load"), "structure": doc.get("structure")}
-    # what the runs do not use (the rig under an ideal load, mu_s under martins, ...) may differ
-    unused = unused_parameters(load.name, (getattr(load, "law", None),))
-    for d in (mine["structure"], theirs["structure"] or {}, mine["load"], theirs["load"] or {}):
-        for k in unused:
-            d.pop(k, None)
-    if (theirs["load"] or {}).get("type") != mine["load"]["type"]:  # the type says it all
-        theirs["load"], mine["load"] = ({"type": (theirs["load"] or {}).get("type")},
-                                        {"type": mine["load"]["type"]})
-    diffs = _differences(theirs, mine, where="in the sweep")
-    if diffs:
-        raise ParameterError(f"--sweep {source!r} is of another problem than this branch "
-                             f"({diffs}); allowed: a sweep over P0 of the same load and "
-                             "structure (the same --load, --preset/--config/--chain and --set)")
+    check_sweep(ds, structure, load, what=f"--sweep {source!r}",
+                hint="reut sweep --grid P0=... --out NAME over P0 alone (--follow up|down|both "
+                     "too), of the same load and structure (the same --load, "
+                     "--preset/--config/--chain and --set)")

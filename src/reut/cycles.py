@@ -46,7 +46,8 @@ from ._checks import real, worded
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["HopfPoint", "PeriodicOrbit", "CycleBranch", "hopf_points", "first_lyapunov",
-           "periodic_orbit", "orbit_from_hopf", "orbit_from_simulation", "continue_cycles"]
+           "periodic_orbit", "orbit_from_hopf", "orbit_from_simulation", "continue_cycles",
+           "check_sweep"]
 
 #: |l1| below this fraction of the size of its terms counts as zero (a degenerate Hopf point).
 DEGENERATE = 1e-9
@@ -737,12 +738,19 @@ class CycleBranch:
     stop_reason : str
         Why the continuation ended (the target load reached, the orbit left the blade, the
         step size collapsed, ...).
+    structure : Column or Chain or None
+        The structure continued (:func:`continue_cycles` sets it; None where unknown).
+    load : Load or FrictionReut or None
+        The load, its magnitude the continuation parameter (None where unknown): with the
+        structure, what a sweep drawn over the branch must share (:func:`check_sweep`).
     """
 
     orbits: tuple[PeriodicOrbit, ...]
     hopf: HopfPoint | None
     bifurcations: tuple[dict, ...]
     stop_reason: str
+    structure: Any = field(default=None, repr=False, compare=False)
+    load: Any = field(default=None, repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready: the Hopf point, the rows, the bifurcations and why it stopped."""
@@ -837,6 +845,67 @@ def _pack(orbit: PeriodicOrbit) -> np.ndarray:
     return np.array([*orbit.state, orbit.period, orbit.P])
 
 
+def check_sweep(ds, structure, load, what: str = "sweep",
+                hint: str = "reut.sweep over P0 alone, of this structure and load") -> None:
+    """Refuse a sweep that cannot be drawn over a branch of ``structure`` under ``load``.
+
+    No ``P0`` axis (nothing to draw against the load), axes besides ``P0`` (and ``direction``)
+    that make its amplitudes several curves, or another load or structure (its amplitudes
+    drawn over the branch would be those of another problem, silently). What the runs do not
+    use (the rig under an ideal load, ``mu_s`` under Martins' law, ...) may differ.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The sweep (:func:`reut.sweep`).
+    structure : Column or Chain
+        The branch's structure.
+    load : Load or FrictionReut
+        The branch's load.
+    what : str, optional
+        How the messages name the sweep (``--sweep 'b.zarr'`` on the command line).
+    hint : str, optional
+        What is allowed instead, in the caller's terms.
+
+    Raises
+    ------
+    ParameterError
+        Naming what does not match.
+    """
+    import json
+
+    from .friction import unused_parameters
+    from .sweep import _describe_load, _describe_structure, _differences
+
+    if "P0" not in ds.dims:
+        raise ParameterError(f"{what} has no P0 axis (its axes: "
+                             f"{', '.join(map(str, ds.dims)) or 'none'}); allowed: a sweep "
+                             f"over the load: {hint}")
+    extra = [str(d) for d in ds.dims if d not in ("P0", "direction")]
+    if extra:
+        raise ParameterError(f"{what} has axes besides P0 ({', '.join(extra)}): its amplitudes "
+                             f"are not one curve against the load; allowed: {hint}")
+    try:
+        doc = json.loads(ds.attrs["reut_sweep"])
+    except (KeyError, TypeError, ValueError):
+        raise ParameterError(f"{what} has no readable reut_sweep attribute (the definition of "
+                             f"its runs), so it cannot be told to be of this branch; allowed: "
+                             f"{hint}") from None
+    mine = {"load": _describe_load(load, {"P0"}), "structure": _describe_structure(structure)}
+    theirs = {"load": doc.get("load"), "structure": doc.get("structure")}
+    unused = unused_parameters(load.name, (getattr(load, "law", None),))
+    for d in (mine["structure"], theirs["structure"] or {}, mine["load"], theirs["load"] or {}):
+        for k in unused:
+            d.pop(k, None)
+    if (theirs["load"] or {}).get("type") != mine["load"]["type"]:  # the type says it all
+        theirs["load"], mine["load"] = ({"type": (theirs["load"] or {}).get("type")},
+                                        {"type": mine["load"]["type"]})
+    diffs = _differences(theirs, mine, where="in the sweep")
+    if diffs:
+        raise ParameterError(f"{what} is of another problem than this branch ({diffs}); "
+                             f"allowed: {hint}")
+
+
 def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=None,
                     step: float | None = None, max_points: int = 200, method=None,
                     rtol: float = SHOOT_RTOL, tol: float = 1e-9,
@@ -911,7 +980,8 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     _check_start(flows, start)
     span = to - start.P
     if span == 0:
-        return CycleBranch((start,), hopf, (), "the target load is the start's")
+        return CycleBranch((start,), hopf, (), "the target load is the start's", structure,
+                           load)
     ds = abs(span) / 20 if step is None else float(step)
     if step is None and hopf is not None and start.P != hopf.P:
         ds = min(ds, 0.5 * abs(start.P - hopf.P))  # near the Hopf point the branch is steep
@@ -930,7 +1000,8 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
             ds /= 2
             if ds < ds_min:
                 return CycleBranch((start,), hopf, (), f"no second orbit near P = "
-                                   f"{start.P:.6g} N: the continuation cannot start")
+                                   f"{start.P:.6g} N: the continuation cannot start",
+                                   structure, load)
     Y = _pack(second)
     tau = (Y - X) / np.linalg.norm(Y - X)
     orbits.append(second)
@@ -1009,7 +1080,7 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     # fold's own interval is excluded in _detect)
     bifs = [b for b in bifs if not (b["type"] == "branch_point"
                                     and b["between"][0] + 1 in folds)]
-    return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason)
+    return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason, structure, load)
 
 
 def _blade_end(structure, load, inside: PeriodicOrbit, outside: PeriodicOrbit, method,

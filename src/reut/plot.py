@@ -1731,8 +1731,9 @@ def plot_cycles(branch, sweep=None, marks=(), title: str | None = None):
     branch : reut.cycles.CycleBranch
         The branch (:func:`reut.cycles.continue_cycles`).
     sweep : xarray.Dataset, optional
-        A sweep over ``P0`` (:func:`reut.sweep`) whose limit-cycle amplitudes are drawn over
-        the branch (open circles), swept up and down if it was followed.
+        A sweep over ``P0`` alone (:func:`reut.sweep`), of the branch's structure and load,
+        whose limit-cycle amplitudes are drawn over the branch (open circles), swept up and
+        down if it was followed (:func:`reut.cycles.check_sweep` refuses another).
     marks : sequence of (float, float, str), optional
         Points ``(P [N], amplitude [rad], label)`` to mark (e.g. the paper's 15 N cycle).
     title : str, optional
@@ -1748,7 +1749,15 @@ def plot_cycles(branch, sweep=None, marks=(), title: str | None = None):
     _given(branch, CycleBranch, "branch", "a CycleBranch; allowed: the result of "
            "reut.cycles.continue_cycles")
     if sweep is not None:
+        from .cycles import check_sweep
+
         _check_sweep_dataset(sweep, "sweep")
+        if branch.structure is None or branch.load is None:
+            raise ParameterError("sweep given with a branch that names no structure and load "
+                                 "(branch.structure, branch.load), so it cannot be told to be "
+                                 "of the branch; allowed: a branch of "
+                                 "reut.cycles.continue_cycles")
+        check_sweep(sweep, branch.structure, branch.load)
     try:
         marks = [(float(Pm), float(Am), str(label)) for Pm, Am, label in marks]
     except (TypeError, ValueError):
@@ -1781,7 +1790,7 @@ def plot_cycles(branch, sweep=None, marks=(), title: str | None = None):
         if branch.bifurcations:
             handles.append(Line2D([], [], marker="D", color="#D55E00", ls="", ms=5,
                                   label="fold / bifurcation"))
-        if sweep is not None and "amplitude_alpha1" in sweep and "P0" in sweep.dims:
+        if sweep is not None and "amplitude_alpha1" in sweep:
             dirs = list(sweep["direction"].values) if "direction" in sweep.dims else [None]
             for d in dirs:
                 sel = sweep if d is None else sweep.sel(direction=d)
