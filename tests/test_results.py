@@ -299,3 +299,22 @@ def test_a_run_stopped_at_max_steps_names_the_limit_it_was_given():
                       max_steps=10)
     assert tr.outcome == "integration_failed" and tr.n_steps == 10
     assert "the largest number of steps (max_steps = 10) was reached" in tr.message
+
+
+def test_a_failure_names_why_by_a_code():
+    """Outcome.failure (and Trajectory.failure, a sweep's output failure): one of FAILURES for
+    integration_failed, empty for every other outcome."""
+    from reut.results import FAILURES, classified_motion, stopped_outcome
+
+    for status in ("max_steps", "step_too_small", "non_finite", "interrupted"):
+        out = stopped_outcome(status, 1.0, 3.0)
+        assert out.outcome == "integration_failed" and out.failure == status
+        assert status in FAILURES
+    assert stopped_outcome("off_blade", 1.0, 3.0).failure == ""
+    assert stopped_outcome("angle_limit", 1.0, 3.0).failure == ""
+    t = np.linspace(0.0, 1.0, 5)
+    few = classified_motion(t, [t, t], t, 1.0, 3.0, 0.25, 0.05, 1e-6, None)
+    assert (few.outcome, few.failure) == ("integration_failed", "too_few_samples")
+    bad = np.array([0.0, np.nan, 0.0, 0.0, 0.0])
+    nan = classified_motion(t, [bad, t], t, 1.0, 3.0, 0.25, 0.05, 1e-6, None)
+    assert (nan.outcome, nan.failure) == ("integration_failed", "overflow")

@@ -1070,6 +1070,20 @@ def test_a_failed_point_has_no_final_state_and_no_contact_statistics():
     assert tr.outcome == "integration_failed"
     assert tr.stick_fraction is tr.switches is tr.friction_load_mean is None
     assert tr.to_dict()["final_state"] is None and tr.final_time == ds["final_time"].values[0]
+    # and why it failed, per point (a sweep's failed points kept no reason): the command
+    # line counts them
+    from types import SimpleNamespace
+
+    from reut.cli_sweep import _summary, _text
+
+    assert list(ds["failure"].values) == ["max_steps"] * 2
+    assert tr.failure == tr.to_dict()["failure"] == "max_steps"
+    summary = _summary(ds, 1.0, SimpleNamespace(out=None, json=False), 2) | {"asked": None}
+    assert "integration failures: max_steps 2" in _text(ds, summary)
+    ok = sweep(RIG, FrictionReut(P0=15.0), A0, grid={"P0": [5.0]}, t_end=0.5, workers=1,
+               progress=False)
+    assert list(ok["failure"].values) == [""] and ok["failure"].attrs["units"] == "-"
+    assert simulate(RIG, FrictionReut(P0=5.0), A0, t_end=0.5).to_dict()["failure"] is None
 
 
 @pytest.mark.parametrize("reply", [None, b"HTTP/1.1 400 Bad Request\r\n\r\n"])

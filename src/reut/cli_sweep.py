@@ -38,9 +38,11 @@ An axis overrides the option that gives the same quantity (--P0, --alpha0).
 
 Outputs (--output, repeatable; default all but the critical loads), named as
 `reut simulate --json` names them where it has them (its final_state split by component; the
-linear outputs are the sweep's own): outcome, regime (of the linearised load at the point's
-load), flutter_load [N], divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m],
-period [s], off_blade_time [s], stick_fraction [-], switches, friction_load_mean [N],
+linear outputs are the sweep's own): outcome, failure (why an integration failed:
+max_steps, step_too_small, non_finite, interrupted, overflow, too_few_samples; empty for the
+other outcomes), regime (of the linearised load at the point's load), flutter_load [N],
+divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m], period [s],
+off_blade_time [s], stick_fraction [-], switches, friction_load_mean [N],
 friction_load_median [N], final_time [s], final_alpha1.. [rad], final_omega1.. [rad/s],
 n_steps, n_rejected, n_rhs. A point out of range has the outcome 'invalid'; a point whose
 integration failed has no final state and no contact statistics (empty).
@@ -313,9 +315,14 @@ def _summary(ds, seconds: float, args, computed: int) -> dict:
     import numpy as np
 
     outcomes, counts = np.unique(ds["outcome"].values, return_counts=True)
+    failures = {}
+    if "failure" in ds:
+        kinds, many = np.unique(ds["failure"].values, return_counts=True)
+        failures = {str(k): int(c) for k, c in zip(kinds, many, strict=True) if str(k)}
     return {"points": int(ds["outcome"].size),
             "dims": {d: int(ds.sizes[d]) for d in ds["outcome"].dims},
             "outcomes": {str(o): int(c) for o, c in zip(outcomes, counts, strict=True)},
+            "failures": failures,
             "computed": computed, "resumed": int(ds["outcome"].size) - computed,
             "seconds": seconds,
             "points_per_second": computed / seconds if computed else None,
@@ -369,6 +376,9 @@ def _text(ds, summary: dict) -> list[str]:
         head += f", {summary['resumed']} already in {summary['out']} (resumed)"
     lines = [head,
              "outcomes: " + ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items())]
+    if summary["failures"]:
+        lines.append("integration failures: " + ", ".join(
+            f"{k} {v}" for k, v in summary["failures"].items()))
     if summary["invalid"]:
         lines.append(f"invalid: {summary['invalid']}")
     if summary["out"] is not None:

@@ -64,12 +64,20 @@ import numpy as np
 from ._checks import real
 from .errors import IntegrationError, ParameterError
 
-__all__ = ["OUTCOMES", "Outcome", "classify_outcome", "classification_settings", "Trajectory",
-           "CSV_COLUMNS", "csv_columns"]
+__all__ = ["OUTCOMES", "FAILURES", "Outcome", "classify_outcome", "classification_settings",
+           "Trajectory", "CSV_COLUMNS", "csv_columns"]
 
 #: The possible outcomes.
 OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "transient",
                              "integration_failed")
+
+#: Why an integration failed (``Outcome.failure``, ``Trajectory.failure``, a sweep's output
+#: ``failure``): the integrator stopped at ``max_steps``, its step fell below 10 ulp of t
+#: (``step_too_small``), the right-hand side became non-finite (``non_finite``), it was
+#: stopped (``interrupted``); after a completed integration, a derived quantity or the
+#: solution is not finite (``overflow``), or too few samples to classify (``too_few_samples``).
+FAILURES: tuple[str, ...] = ("max_steps", "step_too_small", "non_finite", "interrupted",
+                             "overflow", "too_few_samples")
 
 #: Why a run stopped at max_steps, with the limit ("max_steps = 10") in the braces.
 _MAX_STEPS = ("the largest number of steps ({}) was reached: a shorter run, or a method taking "
@@ -102,6 +110,8 @@ class Outcome:
     amplitudes : tuple of float or None
         Half peak-to-peak of every rotation passed (``alpha1``, ``alpha2``, then ``others``)
         over the steady part [rad] (limit cycle).
+    failure : str
+        For ``integration_failed``, why (one of :data:`FAILURES`); else ``""``.
     """
 
     outcome: str
@@ -112,6 +122,7 @@ class Outcome:
     period: float | None = None
     off_blade_time: float | None = None
     amplitudes: tuple[float, ...] | None = None
+    failure: str = ""
 
 
 def _all_finite(*arrays: np.ndarray) -> bool:
@@ -391,7 +402,7 @@ def stopped_outcome(status: str, t_final: float, alpha_max: float,
     if status == "max_steps" and max_steps is not None:
         reason = _MAX_STEPS.format(f"max_steps = {max_steps:g}")
     return Outcome("integration_failed", f"integration failed at t = {t_final:.6g} s: "
-                   f"{reason}")
+                   f"{reason}", failure=status)
 
 
 def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_final: float,
@@ -407,9 +418,11 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
     """
     a1, a2 = links[0], links[1]
     if not _all_finite(*links, hy):
-        return Outcome("integration_failed", "the solution holds non-finite values")
+        return Outcome("integration_failed", "the solution holds non-finite values",
+                       failure="overflow")
     if t.size < 8:
-        return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion")
+        return Outcome("integration_failed", f"too few samples ({t.size}) to classify the motion",
+                       failure="too_few_samples")
     duration = t[-1] - t[0]
     if natural_period is not None and duration < natural_period:
         return Outcome("transient", f"too short a run to classify: it lasts {duration:.4g} s, "
@@ -604,6 +617,10 @@ class Trajectory:
     structure : Column or Chain or None
         The structure simulated (:func:`reut.simulate` sets it; None for a trajectory made
         otherwise): the drawings check that they are given the same one.
+    failure : str
+        For ``integration_failed``, why (one of :data:`FAILURES`: ``max_steps``,
+        ``step_too_small``, ``non_finite``, ``interrupted``, ``overflow``,
+        ``too_few_samples``); ``""`` for the other outcomes.
     """
 
     t: np.ndarray
@@ -638,6 +655,7 @@ class Trajectory:
     n_switches: int | None = None
     stick_time: float | None = None
     structure: Any = field(default=None, repr=False, compare=False)
+    failure: str = ""
 
     def __post_init__(self) -> None:
         if self.mode is None:  # from the slip flag and the direction of sliding
@@ -749,10 +767,12 @@ class Trajectory:
         """JSON summary (SI units): outcome, limit-cycle figures, final state, counters, and
         for the friction load the contact's statistics (stick fraction, switches, mean and
         median load). A run that failed has no final state and no statistics (None): its
-        message says where it stopped, and ``final_time`` when."""
+        message says where it stopped, ``failure`` why (:data:`FAILURES`; None for a run
+        that did not fail), and ``final_time`` when."""
         return {
             "outcome": self.outcome,
             "message": self.message,
+            "failure": self.failure or None,
             **self._amplitudes(),
             "amplitude_head_y": _num(self.amplitude_head_y),
             "period": _num(self.period),

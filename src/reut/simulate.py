@@ -647,7 +647,7 @@ def finish(run: _Run, raw) -> Trajectory:
                 "integration_failed",
                 f"integration failed: the derived quantity {name} is not finite at t = "
                 f"{t[np.argmax(bad)]:.6g} s (overflow: the load or the state is beyond what "
-                "double precision represents)",
+                "double precision represents)", failure="overflow",
             )
             if strict:
                 raise IntegrationError(outcome.message)
@@ -668,4 +668,5 @@ def finish(run: _Run, raw) -> Trajectory:
         solve_seconds=raw.seconds, method=integrator.name, load=load_info,
         n_switches=raw.n_switches, stick_time=raw.stick_time, structure=column,
         amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
+        failure=outcome.failure,
     )

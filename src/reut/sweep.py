@@ -75,6 +75,8 @@ INVALID = "invalid"
 _FIXED_OUTPUTS: dict[str, tuple[str, str, str]] = {
     "outcome": ("-", "outcome of the run (decay, limit_cycle, off_blade, diverged, transient, "
                 "integration_failed, invalid)", "str"),
+    "failure": ("-", "why the integration failed (max_steps, step_too_small, non_finite, "
+                "interrupted, overflow, too_few_samples); empty for the other outcomes", "str"),
     "regime": ("-", "regime of the linearised structure at the point's load (stable, flutter, "
                "divergence, flutter-divergence)", "str"),
     "flutter_load": ("N", "smallest compressive load of flutter of the linearised load", "float"),
@@ -825,7 +827,8 @@ def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
     vals: dict[str, Any] = {}
     n = tr.links
     amps = list(tr.amplitudes) if tr.amplitudes is not None else [None] * n
-    direct = {"outcome": tr.outcome, "amplitude_head_y": tr.amplitude_head_y,
+    direct = {"outcome": tr.outcome, "failure": tr.failure,
+              "amplitude_head_y": tr.amplitude_head_y,
               "period": tr.period, "off_blade_time": tr.off_blade_time,
               "final_time": tr.final_time, "n_steps": tr.n_steps,
               "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs}
