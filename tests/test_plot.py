@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from reut import Column, ParameterError, plot
+from reut import Column, ParameterError, plot, ziegler_paradox
 from reut.cli import main
 
 
@@ -80,6 +80,15 @@ def test_chart_regions_and_rig_marker(rig):
     assert codes.size == data.P.size
     assert set(codes[data.P < 8.3]) == {0} and set(codes[(data.P > 8.4) & (data.P < 14.2)]) == {1}
     assert [t.get_text() for t in strip.get_xticklabels()] == ["c = 0"]
+    # the undamped thresholds (Eq. (34)) are said in the one legend, beside the Routh-Hurwitz
+    # curve: labels in the damped panel read as points at c > 0, and a second legend call
+    # had replaced the curve's legend (journal reader's review)
+    with_curve = plot.plot_chart(data=data, paradox=ziegler_paradox(rig, c=[0.004, 0.012]))
+    chart = with_curve.axes[1]
+    assert not [t for t in chart.texts if t.get_text().startswith("c = 0")]
+    labels = [t.get_text() for t in chart.get_legend().get_texts()]
+    assert labels[-3:] == ["c = 0: flutter at 8.34 N", "c = 0: divergence at 14.26 N",
+                           "flutter load (Routh-Hurwitz)"]
     csv = plot.figure_data(fig)  # the data drawn, both panels
     assert csv.startswith("# panel 0:") and "# panel 1: Regimes of the Reut column" in csv
 

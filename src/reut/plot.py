@@ -129,12 +129,15 @@ def _regime_spans(ax, x, codes, alpha=0.8):
             start = i
 
 
-def _regime_legend(ax, codes_present, loc="upper left"):
+def _regime_legend(ax, codes_present, loc="upper left", extra=()):
+    """One legend: the regimes present, then the ``extra`` handles (a second call of
+    ``ax.legend`` would replace the first)."""
     from matplotlib.patches import Patch
 
     from .linear import REGIMES
 
     handles = [Patch(color=REGIME_COLORS[i], label=REGIMES[i]) for i in sorted(codes_present)]
+    handles += list(extra)
     if handles:
         ax.legend(handles=handles, loc=loc, framealpha=0.9)
 
@@ -591,14 +594,17 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
 
         undamped = critical_loads(_undamped(data.column), data.load,
                                   (float(data.P[0]), float(data.P[-1])))
+        extra = []
         for t in undamped.transitions:
             strip.plot([1.0], [t.P], "o", color="k", ms=5, mfc="white", clip_on=False, zorder=5)
-            ax.annotate(f"c = 0: {t.to} at {t.P:.2f} N", (0.0, t.P), xytext=(6, 2),
-                        textcoords="offset points", fontsize=7.5)
+        from matplotlib.lines import Line2D
+
+        for t in undamped.transitions:  # in the legend: a label in the damped panel would
+            extra.append(Line2D([], [], marker="o", color="k", ms=5, mfc="white", ls="",  # read
+                                label=f"c = 0: {t.to} at {t.P:.2f} N"))  # as a point at c > 0
         if paradox is not None:
-            ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load, color="#7a1f1f", lw=1.2,
-                    label="flutter load (Routh-Hurwitz)")
-            ax.legend(loc="lower right")
+            extra += ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load,
+                             color="#7a1f1f", lw=1.2, label="flutter load (Routh-Hurwitz)")
         # the loads charted, not those of the overlays (a flutter curve above the range
         # stretched the axis over loads no regime was computed at)
         edges = _edges(data.P)
@@ -614,7 +620,7 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
         what = f"chain of {data.column.links} links" if chain else "column"
         ax.set_title(f"Regimes of the {_LOAD_TITLES.get(data.load, data.load)} {what} "
                      "in the (c, P) plane")
-        _regime_legend(ax, set(np.unique(data.regime).tolist()), loc="upper right")
+        _regime_legend(ax, set(np.unique(data.regime).tolist()), loc="upper right", extra=extra)
     return fig
 
 

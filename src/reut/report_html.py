@@ -338,7 +338,10 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
         "<code>reut reproduce</code>. Equations, figures, sections and appendices are cited "
         "with the article's numbering. All quantities SI; loads in newtons, P &gt; 0 "
         f"compressive; k/l = k<sub>1</sub>/l<sub>1</sub> = {params['k1'] / params['l1']:.4g} "
-        "N.</p>",
+        "N. Notation: &omega;<sub>1</sub>, &omega;<sub>2</sub> are the angular velocities "
+        "d&alpha;<sub>1</sub>/dt, d&alpha;<sub>2</sub>/dt of the simulations [rad/s]; the "
+        "article's &omega; of Eq. (24), its eigenvalue &omega; = &minus;i&Omega;, is written "
+        "s here (&alpha; &prop; e<sup>st</sup>).</p>",
         f"<p>Column: preset <code>{e(str(doc['column']['preset']))}</code>"
         f"{' (the rig of App. B)' if _is_the_rig(doc) else ', modified'}: {typeset(ptxt)}.</p>",
         _verdict_html(doc, entries),
