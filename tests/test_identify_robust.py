@@ -406,6 +406,16 @@ def test_clipped_record_is_censored_not_fitted(tmp_path, capfd):
     fit1 = fit_free_decay(t, y1, J_RIG)
     assert fit1.clipped_samples == np.count_nonzero(y1 == 0.2)
     assert fit1.viscosity == pytest.approx(0.1 * C_TRUE, rel=1e-6)
+    # a spike above the rail, or a rail that flickers by one count of a quantised record,
+    # hid it (c2 25 % and 20 % low; hostile review)
+    spiked = y.copy()
+    spiked[1200] = 0.2
+    assert fit_free_decay(t, spiked, J_RIG).viscosity == pytest.approx(C_TRUE, rel=2e-3)
+    q = 1e-4
+    flicker = np.round(y / q) * q
+    at = np.flatnonzero(flicker == flicker.max())
+    flicker[at[::2]] -= q
+    assert fit_free_decay(t, flicker, J_RIG).viscosity == pytest.approx(C_TRUE, rel=2e-3)
     # an unclipped record loses no sample, and the command line says what it left out
     assert fit_free_decay(t, decay(t), J_RIG).clipped_samples == 0
     f = write_csv(tmp_path / "clipped.csv", t, y)
@@ -413,3 +423,66 @@ def test_clipped_record_is_censored_not_fitted(tmp_path, capfd):
     assert code == 0 and err == ""
     assert (f"3001 samples, {fit.clipped_samples} of them at the record's largest or smallest "
             "value left out of the fit (a saturated sensor)") in out
+
+
+def test_header_units_other_than_si_are_refused(tmp_path, capfd):
+    # a time column in ms was read as seconds: k2 = 5.3e-7 instead of 0.531 N m/rad
+    # (Appendix B's hinge), accepted with R^2 = 1 (hostile review)
+    t = np.linspace(0.0, 1.5, 1500)
+    for header, match in (("t [ms],alpha2 [rad]", "the time column (--t-col 0) is headed "
+                                                  "'t [ms]', in 'ms'; allowed: the time in "
+                                                  "seconds"),
+                          ("time (s),angle (deg)", "the rotation column (--angle-col 1) is "
+                                                   "headed 'angle (deg)', in 'deg'")):
+        f = write_csv(tmp_path / "u.csv", t * (1e3 if "ms" in header else 1.0), decay(t),
+                      header=header)
+        code, out, err = run(capfd, "identify", "decay", f)
+        assert code == 2 and out == "" and match in one_line_error(err), err
+    for header in ("t [s],alpha2 [rad]", "time (sec),angle (rad)", "t,alpha2"):  # SI or none
+        code, out, err = run(capfd, "identify", "decay",
+                             write_csv(tmp_path / "s.csv", t, decay(t), header=header))
+        assert code == 0 and err == "", (header, err)
+    # a wrong unit without a header: the column's k2 (the preset's) is named beside it
+    code, out, err = run(capfd, "identify", "decay",
+                         write_csv(tmp_path / "n.csv", t * 1e3, decay(t), header=""))
+    assert code == 0 and "reut: note: the identified k2 = 5.31e-07 N m/rad is 1e-06 times " \
+                         "the column's k2 = 0.531 N m/rad: are the times in seconds" in err
+
+
+def test_residuals_that_are_not_white_widen_the_errors_and_say_so(tmp_path, capfd):
+    # the rig's decay (truth k = 0.531 N m/rad, c = 0.012 N m s/rad) with a second mode at
+    # 2.6 Hz of 10 % of its amplitude: c2 21 % low, accepted with R^2 = 0.991 and a standard
+    # error of 1/50 of the error (hostile review). Now the error is within 2 of them, and a
+    # note says why; white noise keeps d near 2, no note and the same errors
+    t = np.arange(0.0, 3.0, 0.002)
+    y = decay(t, theta0=0.1) + 0.01 * np.exp(-0.5 * t) * np.sin(2 * np.pi * 2.6 * t)
+    fit = fit_free_decay(t, y, J_RIG)
+    assert fit.accepted and fit.durbin_watson < 0.01
+    assert abs(fit.viscosity - C_TRUE) < 2 * fit.viscosity_std
+    assert fit.model_note.startswith("the residuals are correlated (Durbin-Watson d = ")
+    code, out, err = run(capfd, "identify", "decay", write_csv(tmp_path / "m.csv", t, y))
+    assert code == 0 and err.startswith("reut: note: the residuals are correlated")
+    rng = np.random.default_rng(3)
+    white = fit_free_decay(t, decay(t, theta0=0.1) + 1e-3 * rng.normal(size=t.size), J_RIG)
+    assert 1.8 < white.durbin_watson < 2.2 and white.model_note == ""
+    assert abs(white.viscosity - C_TRUE) < 3 * white.viscosity_std
+    exact = fit_free_decay(t, decay(t), J_RIG)  # rounding only: no note
+    assert exact.model_note == "" and exact.viscosity == pytest.approx(C_TRUE, rel=1e-8)
+
+
+def test_an_aliased_or_masked_record_is_refused():
+    # sampled at 4 Hz, the rig's 2.36 Hz decay fits a 1.64 Hz one with R^2 = 1: k2 51 % low
+    # (hostile review); 2.4 samples per fitted period are refused
+    ts = np.arange(0.0, 6.0, 0.25)
+    with pytest.raises(ConvergenceError, match=r"sampled 2.4\d* times a period \(at least 5 "
+                                               r"required\): an aliased record"):
+        fit_free_decay(ts, decay(ts, theta0=0.1), J_RIG)
+    t = np.linspace(0.0, 1.5, 1500)
+    with pytest.raises(ParameterError, match="angle is a masked array with masked samples"):
+        fit_free_decay(t, np.ma.masked_array(decay(t), t > 1.0), J_RIG)
+    # R^2 that rounds to the threshold is shown in full, not as "1 (at least 1 required)"
+    rng = np.random.default_rng(0)
+    noisy = decay(t) + 1e-7 * rng.normal(size=t.size)
+    with pytest.raises(ConvergenceError, match=r"explains only R\^2 = 0\.9999\d{5,} of its "
+                                               r"variance \(at least 1 required"):
+        fit_free_decay(t, noisy, J_RIG, min_r2=1.0)

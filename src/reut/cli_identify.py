@@ -49,9 +49,12 @@ def register(sub) -> None:
             "increasing finite times [s] (any origin). The fit is accepted only when it is a "
             f"decaying oscillation that explains the record: R^2 >= --min-r2 (default "
             f"{MIN_R2:g}), decay rate > 0 by more than {DECAY_SIGNIFICANCE:g} standard errors, "
-            f"at least {MIN_OSCILLATIONS:g} oscillations above the noise, below the Nyquist "
-            "frequency. Exit status 0: accepted; 1: the record is not a free decay (or the "
-            "fit failed); 2: bad input (the file, an option)."
+            f"at least {MIN_OSCILLATIONS:g} oscillations above the noise, at least 5 samples "
+            "per fitted period (an alias sampled below twice its frequency fits a slower "
+            "oscillation). Residuals that are not white (a second mode, a drift, dry "
+            "friction) widen the errors and print a note. Exit status 0: accepted; 1: the "
+            "record is not a free decay (or the fit failed); 2: bad input (the file, an "
+            "option)."
         ),
     )
     add_column_options(d, chain="refused")
@@ -280,6 +283,32 @@ def _first_line(text: str):
     return None, ""
 
 
+#: A unit in a header field: ``t [ms]``, ``angle (deg)``.
+_UNIT = re.compile(r"[\[(]\s*([^\])]*?)\s*[\])]")
+#: The units a header may give each column (the record is read in SI).
+_SI = {"--t-col": ("time", ("s", "sec"), "seconds, 't [s]'"),
+       "--angle-col": ("rotation", ("rad", "radian", "radians"), "radians, 'alpha2 [rad]'")}
+
+
+def _check_header_units(name: str, header: str, tcol: int, acol: int) -> None:
+    """Refuse a header that names a unit other than seconds for the time column or radians
+    for the rotation: a time in ms was read as seconds without a word (k2 a million times too
+    small, accepted with R^2 = 1; hostile review). A header without a unit is read as SI."""
+    fields = [f.strip() for f in header.split(",")]
+    if any(_DECIMAL.fullmatch(f) for f in fields):
+        return  # no header line
+    for option, col in (("--t-col", tcol), ("--angle-col", acol)):
+        if col >= len(fields):
+            continue
+        found = _UNIT.search(fields[col])
+        what, allowed, example = _SI[option]
+        if found is not None and found.group(1).lower() not in allowed:
+            raise ParameterError(
+                f"{name}: the {what} column ({option} {col}) is headed {fields[col]!r}, in "
+                f"{found.group(1)!r}; allowed: the {what} in {example} (convert the column; "
+                "a header without a unit is read as SI)")
+
+
 def _read_csv(path: str, tcol: int, acol: int):
     """Time [s] and rotation [rad] columns of a CSV record, every problem one ParameterError
     naming the file (and the line) and what is allowed."""
@@ -294,6 +323,9 @@ def _read_csv(path: str, tcol: int, acol: int):
                              "columns")  # fmt: skip
     text = _read_text(path)
     name = f"file {_shown_path(path)}"
+    header, _ = _first_line(text)
+    if header is not None:
+        _check_header_units(name, header, tcol, acol)
     fast = _fast(text, tcol, acol)
     if fast is not None:
         return fast
@@ -345,6 +377,13 @@ def run_decay(args: argparse.Namespace) -> int:
         fit = fit_free_decay(t, angle, J, min_r2=args.min_r2)
     except (ConvergenceError, ParameterError) as exc:  # name the file in the one line
         raise type(exc)(f"file {_shown_path(args.file)}: {exc}") from None
+    if fit.model_note:
+        print(f"reut: note: {fit.model_note}", file=sys.stderr)
+    k_col = column.k2
+    if k_col > 0 and not 1e-2 <= fit.stiffness / k_col <= 1e2:  # ms read as s: x1e-6
+        print(f"reut: note: the identified k2 = {fit.stiffness:.4g} N m/rad is "
+              f"{fit.stiffness / k_col:.3g} times the column's k2 = {k_col:.4g} N m/rad: are "
+              "the times in seconds and the inertia the bar's?", file=sys.stderr)
     thresholds = {"min_r_squared": args.min_r2, "min_oscillations": MIN_OSCILLATIONS,
                   "decay_significance": DECAY_SIGNIFICANCE}  # fmt: skip
     if args.json:

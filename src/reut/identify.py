@@ -22,10 +22,11 @@ goodness-of-fit verdict, thresholds below): ``R^2 >= 0.9`` (:data:`MIN_R2`), a d
 ``sigma > 0`` by more than three standard errors (:data:`DECAY_SIGNIFICANCE`), at least two
 oscillations (:data:`MIN_OSCILLATIONS`: four zero crossings of the record beyond a band of 1 %
 of its largest deviation, :data:`CROSSING_BAND`, and as many of the fitted oscillation while
-its envelope is above two rms residuals, :data:`NOISE_BAND`), a damped frequency below the
-sampling's Nyquist frequency. Otherwise :class:`~reut.errors.ConvergenceError` says "the record
-is not a free decay: ..." with the failed criterion and the numbers (``reut identify decay``:
-exit status 1); a malformed record is a :class:`~reut.errors.ParameterError` (exit status 2).
+its envelope is above two rms residuals, :data:`NOISE_BAND`), at least five samples per
+fitted period (:data:`MIN_SAMPLES_PER_PERIOD`). Otherwise
+:class:`~reut.errors.ConvergenceError` says "the record is not a free decay: ..." with the
+failed criterion and the numbers (``reut identify decay``: exit status 1); a malformed
+record is a :class:`~reut.errors.ParameterError` (exit status 2).
 Why these thresholds: ``R^2 = 0.9`` rejects noise (``R^2`` near 0), beats (0.55) and shapes
 far from a sinusoid (a decaying square wave: 0.81), yet passes a decay recorded over its own
 length with noise of a few per cent of its amplitude (a linear, Coulomb-like envelope passes
@@ -34,15 +35,17 @@ period and a decrement (the rig's ``zeta = 0.17`` shows four beyond 1 %; a hinge
 above about 0.3 shows fewer and is refused); three standard errors make a decay rate of zero
 unlikely.
 
-A saturated sensor (a record clipped at its range) holds its rail value exactly: where the
-record's largest or smallest value is held by more than one sample, those samples are left out
-of the fit (censored: the true angle was at least that far out), and their number is reported
+A saturated sensor (a record clipped at its range) holds its rail value: where the record's
+largest or smallest value is held by more than one sample (single-sample spikes beyond it
+left aside; in a quantised record, within one count of it), those samples are left out of the
+fit (censored: the true angle was at least that far out), and their number is reported
 (``clipped_samples``). Fitted to the clipped samples too, the rig's decay clipped at half its
 first amplitude gave a viscosity 23 % low (c2 = 0.0092 instead of 0.012 N m s/rad), a lightly
 damped one 3.4x low, each with R^2 above 0.96; censored, both are recovered. A free decay
 reaches each extreme once, so that an unclipped record loses at most the few samples of one
-quantised peak. Noise added after the saturation, which no digital record has, is not
-recognised.
+quantised peak. A rail blurred after the saturation (an amplifier saturating before a noisy
+converter, a filter after it) is not held at one value and is not recognised; its fit is
+then usually flagged by correlated residuals (``model_note``).
 
 Assumptions: linear viscous hinges (the model of the paper), small rotations in the decay test,
 no friction at the blade during it.
@@ -166,6 +169,18 @@ DECAY_SIGNIFICANCE = 3.0
 CROSSING_BAND = 0.01
 #: The fitted envelope counts oscillations while it exceeds this many rms residuals.
 NOISE_BAND = 2.0
+#: Fewest samples per fitted damped period (the Nyquist limit is 2; an aliased record's slower
+#: fitted oscillation has few).
+MIN_SAMPLES_PER_PERIOD = 5.0
+#: Below this Durbin-Watson statistic of the residuals (white noise gives 2, the rig's record
+#: quantised to 1 mrad 1.1) the fit says that the record is not one linearly damped mode
+#: (``model_note``): a second mode at 10 % of the amplitude gave 0.007 (c2 21 % low), a step
+#: of the zero 0.005, dry friction 0.018, five start-up samples at zero 0.24 (c2 14 % low),
+#: each accepted with R^2 above 0.9 and errors of 1/5 to 1/50 of the true error.
+WHITE_DW = 1.0
+#: Residuals below this rms (relative to the largest deviation) are rounding: no note, no
+#: inflation (an exact synthetic record).
+RESOLVED_RMS = 1e-9
 
 MODEL = "theta(t) = A exp(-sigma (t - t0)) cos(w_d (t - t0) + phi) + theta_inf"
 
@@ -214,6 +229,14 @@ class FreeDecayFit:
         Standard error of ``viscosity`` [N m s/rad].
     decay_rate_std : float
         Standard error of the decay rate ``sigma`` [1/s].
+    durbin_watson : float
+        Durbin-Watson statistic of the residuals [-]: 2 for white noise, near 0 where the
+        record holds what the model does not. The standard errors are those of residuals
+        with its lag-one correlation ``rho = 1 - d/2`` (AR(1): variances times ``(1 + rho) /
+        (1 - rho)``), so that they do not claim the precision of white noise.
+    model_note : str
+        Why the record may not be one linearly damped mode (``d`` below :data:`WHITE_DW`),
+        or ``""``; the fit is not refused for it (filtered noise is correlated too).
     samples : int
         Samples in the record.
     clipped_samples : int
@@ -241,6 +264,8 @@ class FreeDecayFit:
     stiffness_std: float
     viscosity_std: float
     decay_rate_std: float
+    durbin_watson: float
+    model_note: str
     samples: int
     clipped_samples: int
     accepted: bool
@@ -279,7 +304,8 @@ UNITS = {
     "natural_frequency": "rad/s", "damping_ratio": "-", "amplitude": "rad", "phase": "rad",
     "offset": "rad", "residual_rms": "rad", "time_origin": "s", "r_squared": "-",
     "relative_rms": "-", "oscillations": "-", "stiffness_std": "N m/rad",
-    "viscosity_std": "N m s/rad", "decay_rate_std": "1/s", "samples": "-",
+    "viscosity_std": "N m s/rad", "decay_rate_std": "1/s", "durbin_watson": "-",
+    "model_note": "-", "samples": "-",
     "clipped_samples": "-", "accepted": "-", "verdict": "-", "decay_rate": "1/s",
     "damped_frequency": "rad/s", "log_decrement": "-",
 }  # fmt: skip
@@ -289,6 +315,10 @@ def _record(t, angle) -> tuple[np.ndarray, np.ndarray]:
     """The record as two float arrays, or a ParameterError saying what is wrong."""
     arrays = []
     for name, unit, value in (("t", "s", t), ("angle", "rad", angle)):
+        if np.ma.isMaskedArray(value) and np.ma.is_masked(value):  # asarray drops the mask
+            raise ParameterError(f"{name} is a masked array with masked samples, which would "
+                                 "be fitted as numbers; allowed: the record without them (e.g. "
+                                 f"{name}[~mask] for both arrays) [{unit}]")
         try:
             a = np.asarray(value)
         except (TypeError, ValueError) as exc:
@@ -361,14 +391,34 @@ def _crossings(tau: np.ndarray, u: np.ndarray, band: float):
 
 
 def _unclipped(y: np.ndarray) -> np.ndarray:
-    """The samples to fit: all but those at the record's largest or smallest value where more
-    than one sample holds it (a saturated sensor's rail; a free decay reaches each extreme
-    once)."""
+    """The samples to fit: all but those of a saturated sensor's rail.
+
+    A rail is the record's largest (or smallest) value where more than one sample holds it
+    (a free decay reaches each extreme once), single-sample spikes beyond it left aside (a
+    spike above the rail hid it: c2 25 % low); in a quantised
+    record the samples within one quantum of it too (the smallest step between its values,
+    where it is below 1 % of their range: a rail that flickered by one count hid it, c2 20 %
+    low)."""
     keep = np.ones(y.size, bool)
-    for rail in (y.max(), y.min()):
-        at = y == rail
-        if np.count_nonzero(at) > 1:
-            keep &= ~at
+    if y.size < 3:
+        return keep
+    # spikes, left aside in finding the rail: a sample far from the mean of its neighbours
+    # (a hundred times the median such distance; the rail's own corners are kinks too)
+    bend = np.abs(y[1:-1] - 0.5 * (y[:-2] + y[2:]))
+    scale = float(np.median(bend))
+    spike = np.zeros(y.size, bool)
+    if scale > 0:
+        spike[1:-1] = bend > 100.0 * scale
+    values = np.unique(y)
+    span = float(values[-1] - values[0])
+    steps = np.diff(values)
+    steps = steps[steps > 1e-9 * span]  # not the rounding of a count times its quantum
+    step = float(np.min(steps)) if steps.size else 0.0
+    quantum = step * (1.0 + 1e-6) if step <= 0.01 * span else 0.0
+    rest = y[~spike]
+    for rail, side in ((rest.max(), 1.0), (rest.min(), -1.0)):
+        if np.count_nonzero(rest == rail) > 1:
+            keep &= ~(side * (rail - y) <= quantum)  # a spike beyond it with it
     return keep
 
 
@@ -482,7 +532,11 @@ def fit_free_decay(
     * at least ``min_oscillations`` (default :data:`MIN_OSCILLATIONS` = 2) oscillations, both
       as zero crossings of the record beyond the band (checked before the fit) and of the
       fitted oscillation while its envelope exceeds :data:`NOISE_BAND` (2) rms residuals;
-    * a damped frequency below the Nyquist frequency of the median sampling interval;
+    * at least :data:`MIN_SAMPLES_PER_PERIOD` (5) samples per fitted damped period, at the
+      median sampling interval (an aliased record, sampled below twice its frequency, fits a
+      slower oscillation with R^2 = 1: at 4 Hz the rig's 2.36 Hz decay gave k2 51 % low,
+      with 2.4 samples per fitted period; an alias with more samples per period cannot be
+      told from the record);
     * with ``check``, the identified ``k2`` and ``c2`` within the magnitudes of the column's
       parameters, 1e-15 to 1e15 (SI).
 
@@ -601,6 +655,14 @@ def fit_free_decay(
         keep = sv > sv[0] * 1e-12 if sv[0] > 0 else np.zeros(5, bool)
         inv = np.where(keep, 1.0 / np.where(keep, sv, 1.0) ** 2, np.inf)
         var = ss_res / max(n_fit - 5, 1)
+        # residuals that are not white (a second mode, a drift or step of the zero, dry
+        # friction, a start-up glitch, or filtered noise) make the white-noise errors far too
+        # small: Durbin-Watson d, and the errors inflated as for AR(1) residuals of lag-one
+        # correlation rho = 1 - d/2, by (1 + rho) / (1 - rho) in variance
+        dw = float(np.dot(np.diff(res), np.diff(res)) / ss_res) if ss_res > 0 else 2.0
+        rho = min(max(1.0 - 0.5 * dw, 0.0), 0.999) if rms_u > RESOLVED_RMS else 0.0
+        inflation = (1.0 + rho) / (1.0 - rho)
+        var *= inflation
         if keep.all():
             cov = (vt.T * inv) @ vt * var
         else:
@@ -616,7 +678,7 @@ def fit_free_decay(
         k_lo = np.ceil((phi - np.pi / 2) / np.pi)
         k_hi = np.floor((w * tau_end + phi - np.pi / 2) / np.pi)
         oscillations = max(0.0, float(k_hi - k_lo + 1)) / 2
-        nyquist = np.pi / float(np.median(np.diff(tau_all)))
+        per_fit = 2.0 * np.pi / (w * float(np.median(np.diff(tau_all))))  # samples/period
         # physical units
         sigma = s / T
         wd = w / T
@@ -644,6 +706,13 @@ def fit_free_decay(
             decay_rate_std=sigma_std,
         )
     fit = {k: float(v) for k, v in fit.items()}
+    fit["durbin_watson"] = dw
+    fit["model_note"] = "" if dw >= WHITE_DW or not rms_u > RESOLVED_RMS else (
+        f"the residuals are correlated (Durbin-Watson d = {dw:.2g}; white noise gives 2): the "
+        "record holds what one linearly damped mode does not (a second mode, a drift or step "
+        "of the zero, dry friction, a glitch at the start, or filtered noise), and its "
+        f"standard errors are inflated x{math.sqrt(inflation):.3g} for it; look at the "
+        "residuals before trusting k2 and c2")
     for key in ("stiffness", "viscosity", "natural_frequency", "damping_ratio", "amplitude",
                 "phase", "offset", "residual_rms", "r_squared"):  # fmt: skip
         if not np.isfinite(fit[key]):
@@ -655,7 +724,8 @@ def fit_free_decay(
         f"{oscillations:g} oscillations above the noise"
     )
     if r2 < min_r2:
-        verdict = (f"a damped oscillation explains only R^2 = {r2:.4g} of its variance (at "
+        shown = f"{r2:.4g}" if float(f"{r2:.4g}") < min_r2 else repr(r2)  # not "1 < 1"
+        verdict = (f"a damped oscillation explains only R^2 = {shown} of its variance (at "
                    f"least {min_r2:g} required; rms residual {fit['relative_rms']:.3g} of "
                    "the amplitude); a record cut to the decay, without a long quiet tail, "
                    f"or a lower {worded('min_r2', '--min-r2')} may pass")  # fmt: skip
@@ -670,14 +740,17 @@ def fit_free_decay(
     elif oscillations < min_osc:
         verdict = (f"fewer than {_words(min_osc)} oscillations above the noise in the fitted decay "
                    f"({oscillations:g}); record longer or with less damping or noise")
-    elif not w < nyquist:
-        verdict = (f"the fitted damped frequency {wd:.4g} rad/s is above the Nyquist "
-                   f"frequency {nyquist / T:.4g} rad/s of the sampling; sample faster")
+    elif not per_fit >= MIN_SAMPLES_PER_PERIOD:
+        verdict = (f"the fitted damped frequency {wd:.4g} rad/s is sampled {per_fit:.3g} times "
+                   f"a period (at least {MIN_SAMPLES_PER_PERIOD:g} required): an aliased "
+                   "record, sampled below twice its frequency, fits a slower oscillation; "
+                   "sample faster")
     else:
         verdict = "accepted"
     accepted = verdict == "accepted"
     if check and not accepted:
-        raise _not_free_decay(f"{verdict}; {summary}")
+        note = f"; {fit['model_note']}" if fit["model_note"] else ""
+        raise _not_free_decay(f"{verdict}; {summary}{note}")
     if check:  # k2 = J wn^2 and c2 = 2 J sigma: name the inertia that put them out of range
         per_k, per_c = wn * wn, 2.0 * sigma  # [1/s^2], [1/s]
         for name, value, unit, per, what in (
