@@ -1146,3 +1146,44 @@ def test_a_sweep_too_long_to_finish_says_so_up_front(tmp_path):
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     assert line.startswith("reut: note: t_end = 1e+09 s is 1.13e+09 natural periods"), line
+
+
+def test_a_rig_axis_sets_the_rig_where_the_load_carries_it():
+    """An axis over v_p or mu_d on a Column was written into the column, where the load's
+    own value (FrictionReut(v_p=0.02)) took precedence: every point was the same run, without
+    a word (hostile review). Each point equals reut.simulate with that value."""
+    loads = (FrictionReut(P0=15.0, v_p=0.02), FrictionReut(P0=15.0))  # on the load / column
+    for load in loads:
+        ds = sweep(RIG, load, A0, grid={"v_p": [0.005, 0.04]}, t_end=3.0, workers=1,
+                   progress=False)
+        by_hand = [simulate(RIG.replace(v_p=v), FrictionReut(P0=15.0), A0,
+                            t_end=3.0).amplitude_alpha1 for v in (0.005, 0.04)]
+        assert list(ds["amplitude_alpha1"].values) == by_hand
+    assert by_hand[0] < 0.2 < 0.4 < by_hand[1]  # v_p matters: 0.166 and 0.460 rad
+    strib = FrictionReut(P0=15.0, law="stribeck", mu_s=0.9, mu_d=0.71)
+    ds = sweep(RIG, strib, A0, grid={"mu_d": [0.4]}, t_end=3.0, workers=1, progress=False)
+    assert ds["amplitude_alpha1"].values[0] == simulate(
+        RIG, FrictionReut(P0=15.0, law="stribeck", mu_s=0.9, mu_d=0.4), A0,
+        t_end=3.0).amplitude_alpha1
+
+
+def test_critical_load_outputs_are_found_beyond_the_default_range():
+    """flutter_load was NaN where the load exists: the default range of critical_loads
+    scales with k1 (25 k1/l1 = 6.8 N for k1 = 0.0327 N m/rad), and the flutter load, set by
+    k2, is 8.41 N (hostile review). The sweep widens the range where it finds none; the
+    values are critical_loads' over a range that holds them."""
+    from reut import Dead, critical_loads
+
+    ks = [0.0327, 0.531]
+    ds = sweep(RIG, Reut(10.0), (0.01, 0.0), grid={"k1": ks},
+               outputs=["flutter_load", "divergence_load"], t_end=0.01, workers=1,
+               progress=False)
+    for k, fl, dl in zip(ks, ds["flutter_load"].values, ds["divergence_load"].values,
+                         strict=True):
+        cl = critical_loads(RIG.replace(k1=k), "reut", (-1000.0, 1000.0))
+        assert (fl, dl) == (cl.first("flutter"), cl.first("divergence"))
+    assert ds["flutter_load"].values[0] == pytest.approx(8.41006, abs=1e-5)
+    assert "1e4 times the default range" in ds["flutter_load"].attrs["long_name"]
+    dead = sweep(RIG, Dead(10.0), (0.01, 0.0), grid={"P0": [10.0]}, outputs=["flutter_load"],
+                 t_end=0.01, workers=1, progress=False)
+    assert np.isnan(dead["flutter_load"].values[0])  # a dead load never flutters

@@ -344,8 +344,8 @@ def _coordinates(ds) -> list[str]:
 
 
 def _records(ds) -> list[dict]:
-    """One record per point: its coordinates and every output (no value, NaN or an integer
-    output's -1, as null)."""
+    """One record per point: its coordinates and every output (no value, NaN, an integer
+    output's -1 or an empty failure, as null)."""
     import math
 
     order = list(ds["outcome"].dims)
@@ -358,7 +358,8 @@ def _records(ds) -> list[dict]:
             v = flat[c].values[k] if flat[c].ndim else flat[c].values
             v = v.item() if hasattr(v, "item") else v  # a NetCDF read back holds str
             missing = ((isinstance(v, float) and not math.isfinite(v)) or
-                       (v == -1 and "missing_value_meaning" in ds[c].attrs))
+                       (v == -1 and "missing_value_meaning" in ds[c].attrs) or
+                       (c == "failure" and v == ""))  # null, as reut simulate --json says
             row[c] = None if missing else v
         rows.append(row)
     return rows
@@ -401,6 +402,8 @@ def _text(ds, summary: dict) -> list[str]:
                 v = flat[c].values[k] if flat[c].ndim else flat[c].values
                 if isinstance(v, float | np.floating):  # NaN: does not apply (empty field)
                     row.append(f"{v:.6g}" if np.isfinite(v) else "")
+                elif v == -1 and "missing_value_meaning" in ds[c].attrs:  # a count: the same
+                    row.append("")
                 else:
                     row.append(str(v))
             lines.append(",".join(row))

@@ -79,8 +79,10 @@ _FIXED_OUTPUTS: dict[str, tuple[str, str, str]] = {
                 "interrupted, overflow, too_few_samples); empty for the other outcomes", "str"),
     "regime": ("-", "regime of the linearised structure at the point's load (stable, flutter, "
                "divergence, flutter-divergence)", "str"),
-    "flutter_load": ("N", "smallest compressive load of flutter of the linearised load", "float"),
-    "divergence_load": ("N", "smallest compressive load of divergence of the linearised load",
+    "flutter_load": ("N", "smallest compressive load of flutter of the linearised load (NaN: "
+                     "none up to 1e4 times the default range of reut.critical_loads)", "float"),
+    "divergence_load": ("N", "smallest compressive load of divergence of the linearised load "
+                        "(NaN: none up to 1e4 times the default range of reut.critical_loads)",
                         "float"),
     "amplitude_head_y": ("m", "limit cycle: amplitude of the head's transverse position",
                          "float"),
@@ -232,6 +234,15 @@ def apply(structure, load, alpha0, omega0, values: dict[str, Any]):
     ld: dict[str, Any] = {}
     is_chain = isinstance(structure, Chain)
     n = structure.links if is_chain else 2
+
+    def rig(field: str):
+        """Where a rig parameter goes: the load's, where it carries it (its own value is the
+        one its runs take, before the column's: an axis written into the column changed
+        nothing; hostile review), else the column's (a chain has none)."""
+        on_load = is_chain or (isinstance(load, FrictionReut)
+                               and getattr(load, field, None) is not None)
+        return ld if on_load else col
+
     for name, value in values.items():
         if name == "direction":  # a followed sweep's direction: no parameter
             continue
@@ -240,11 +251,10 @@ def apply(structure, load, alpha0, omega0, values: dict[str, Any]):
             (a0 if m.group(1) == "alpha" else w0)[int(m.group(2)) - 1] = float(value)
         elif name in ("P0", "R", "law"):
             ld[name] = value if name == "law" else float(value)
-        elif name in RIG_PARAMETERS and is_chain:
-            ld[name] = float(value)
+        elif name in RIG_PARAMETERS:
+            rig(name)[name] = float(value)
         elif name == "mu":
-            target = ld if is_chain else col
-            target["mu_s"] = target["mu_d"] = float(value)
+            rig("mu_s")["mu_s"] = rig("mu_d")["mu_d"] = float(value)
         elif name in ("k", "c"):
             if is_chain:
                 col[_CHAIN_FIELDS[name]] = (float(value),) * n
@@ -868,7 +878,7 @@ def _linear(structure, load, name: str, cache):
     """The linearised structure's regime at the point's load, or a critical load [N] (None
     when there is none): the friction load is linearised as the Reut load at ``P0``."""
     from .errors import ConvergenceError
-    from .linear import REGIMES, critical_loads
+    from .linear import REGIMES
 
     lin, P = _linearised(structure, load)
     try:
@@ -877,12 +887,36 @@ def _linear(structure, load, name: str, cache):
             if key not in cache:
                 cache[key] = REGIMES[int(_regime_codes(structure, lin, np.array([P]))[0])]
             return cache[key]
-        key = ("critical", structure, lin)
+        key = ("critical", structure, lin, name)
         if key not in cache:
-            cache[key] = critical_loads(structure, lin)
+            cache[key] = _first_critical(structure, lin, "flutter" if name == "flutter_load"
+                                         else "divergence")
     except ConvergenceError:  # beyond double precision: said so, never a silent "no load"
         return LINEAR_FAILED if name == "regime" else None
-    return cache[key].first("flutter" if name == "flutter_load" else "divergence")
+    return cache[key]
+
+
+#: The widenings of the default load range over which a sweep looks for its critical loads.
+CRITICAL_WIDENINGS = (1.0, 10.0, 100.0, 1e3, 1e4)
+
+
+def _first_critical(structure, lin: str, kind: str) -> float | None:
+    """The smallest compressive load of ``kind`` [N], searched over the default range of
+    :func:`reut.critical_loads` and, where it has none, over ranges 10, 100, 1e3 and 1e4
+    times as wide (compressive side): the default range scales with the first hinge (25 k1/l1
+    for the column), and a sweep over a softer k1 lost its flutter loads (k1 = 0.0327 N m/rad:
+    flutter at 8.41 N, beyond the default 6.8 N; hostile review). None where there is none up
+    to there."""
+    from .column import MAGNITUDE
+    from .linear import critical_loads, default_range
+
+    lo, hi = default_range(structure)
+    for widen in CRITICAL_WIDENINGS:
+        top = min(hi * widen, MAGNITUDE[1])
+        found = critical_loads(structure, lin, (lo, top)).first(kind)
+        if found is not None or top >= MAGNITUDE[1]:
+            return found
+    return None
 
 
 def _regimes_at_once(points, cache) -> None:
