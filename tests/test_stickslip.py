@@ -389,3 +389,20 @@ def test_stick_force_input():
 def test_atol_below_1e_100_is_refused():
     with pytest.raises(ParameterError, match="atol = 1e-160 is out of range"):
         simulate(RIG, FrictionReut(P0=15.0), A0, t_end=1.0, atol=1e-160)
+
+
+def test_a_slip_that_dips_through_v_rel_0_inside_one_step_is_not_missed():
+    """A slip phase whose v_rel dips to 0 and back within one step (0.3 to 1.4 ms inside 4.5
+    ms steps) had both ends positive and went unseen: the contact slid the wrong way with
+    P = +mu_d R for 945 samples, and a run that sticks and leaves the blade (off_blade at
+    27.28 s) was a limit cycle at the default rtol (review of the exact law). Now every
+    tolerance gives the same run, and no sample slides against its mode."""
+    rig = Column.preset("bigoni2020")
+    load = FrictionReut(P0=6.0, law="coulomb", v_p=0.19, mu_s=1.0)
+    runs = [simulate(rig, load, (-0.2, -0.2), t_end=30.0, **kw)
+            for kw in ({}, {"rtol": 1e-10, "atol": 1e-12})]
+    for tr in runs:
+        assert tr.outcome == "off_blade" and tr.switches == 11
+        assert not np.any((tr.mode != 0) & (tr.mode * tr.v_rel < 0))
+    assert abs(runs[0].final_time - runs[1].final_time) < 1e-8
+    assert runs[0].final_time == pytest.approx(27.2803586, abs=1e-6)

@@ -623,7 +623,7 @@ def _coulomb_source(p) -> str:
 
     n = int(p[0])
     kern = [inspect.getsource(getattr(_kernels, name).py_func) for name in
-            ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin",
+            ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin", "_slip_dip",
              "_mode_at_rest", "integrate_coulomb", "integrate_coulomb_batch")]
     src = _substituted("\n\n".join(kern), (
         ("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),

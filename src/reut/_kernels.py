@@ -713,6 +713,57 @@ def _mode_margin(p, mode, y, g, ws):
 
 
 @njit(cache=True, error_model="numpy")
+def _slip_dip(p, mode, skip, t, t_new, h, y, y_new, f, f_new, Q, y_ev, g, ws, n):
+    """Where a slip step's ``mode v_rel`` dips to 0 and back inside the step, unseen at its
+    ends: the time [s] of the dip's lowest point, from which the switch is bisected back;
+    ``t_new`` where there is none (or ``skip``: stick, a fresh slip, a switch already seen).
+
+    A dip has the margin falling at the step's start and rising at its end (``d v_rel / dt``
+    from the vector field at both ends, ``f`` and ``f_new``); its lowest point is found on
+    the dense output by golden section. A dip of 0.3 ms inside a 4.5 ms step went unseen:
+    the contact slid the wrong way with ``P = +mu_d R`` for 945 samples and a run that sticks
+    and leaves the blade was a limit cycle (review of the exact law). Two dips within one
+    step are taken as one, the first."""
+    if skip or mode == STICK_MODE:
+        return t_new
+    d0 = mode * _physics.sliding_acceleration(p, y, y, f, n, n)
+    d1 = mode * _physics.sliding_acceleration(p, y_new, y_new, f_new, n, n)
+    if not (d0 < 0.0 and d1 > 0.0):
+        return t_new
+    ratio = 0.6180339887498949  # golden section of [a, b] for the lowest margin
+    a = t
+    b = t_new
+    c = b - ratio * (b - a)
+    d = a + ratio * (b - a)
+    _dense(c, t, h, y, Q, y_ev)
+    fc = _mode_margin(p, mode, y_ev, g, ws)
+    _dense(d, t, h, y, Q, y_ev)
+    fd = _mode_margin(p, mode, y_ev, g, ws)
+    for _ in range(80):
+        if fc <= 0.0 or fd <= 0.0 or b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
+            break
+        if fc < fd:
+            b = d
+            d = c
+            fd = fc
+            c = b - ratio * (b - a)
+            _dense(c, t, h, y, Q, y_ev)
+            fc = _mode_margin(p, mode, y_ev, g, ws)
+        else:
+            a = c
+            c = d
+            fc = fd
+            d = a + ratio * (b - a)
+            _dense(d, t, h, y, Q, y_ev)
+            fd = _mode_margin(p, mode, y_ev, g, ws)
+    if fc <= 0.0:
+        return c
+    if fd <= 0.0:
+        return d
+    return t_new
+
+
+@njit(cache=True, error_model="numpy")
 def _mode_at_rest(p, y, g, ws):
     """The mode of a contact at ``v_rel = 0``: stick when the force that keeps it,
     ``|P_stick| < mu_s R``; else slip in the direction of ``P_stick``."""
@@ -856,12 +907,16 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
         hit2 = (not fresh) and g_old2 > 0.0 and not (g_new2 > 0.0)
         _dense_coefficients(K, P, Q)
+        end2 = _slip_dip(p, mode, fresh or hit2, t, t_new, h, y, y_new, f, K[ns], Q, y_ev, g,
+                         ws, n)
+        if end2 < t_new:
+            hit2 = True
         for which in range(3):
             if ((which == 0 and not hit0) or (which == 1 and not hit1)
                     or (which == 2 and not hit2)):
                 continue
             a = t
-            b = t_new
+            b = end2 if which == 2 else t_new
             for _ in range(200):
                 if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
                     break

@@ -33,7 +33,13 @@ Grazing switches. A slip phase that begins at ``v_rel = 0`` has no sign to lose 
 point; if ``v_rel`` has not taken the phase's sign by the end of its first step (a grazing
 stick -> slip switch, where ``|P|`` only touched ``mu_s R``), the phase ends there and the
 rules above choose the next mode. No phase is shorter than one accepted step, so the contact
-cannot chatter in place; every switch is counted (``Trajectory.switches``). In stick, each
+cannot chatter in place; every switch is counted (``Trajectory.switches``). A slip whose
+``v_rel`` dips to 0 and back inside one step (both ends of the step on the phase's side) is
+found where ``d v_rel/dt`` has turned from towards 0 at the step's start to away from it at
+its end: the lowest point is searched on the dense output and, where it reaches 0, the switch
+is bisected before it (a dip of 0.3 ms inside a 4.5 ms step went unseen, and the contact slid
+the wrong way). Two dips inside one step, or a stick force that touches ``mu_s R`` and falls
+back inside one step, are not looked for. In stick, each
 accepted step is projected back onto ``v_rel = 0``, so the constraint holds to round-off at
 the steps (and to the tolerance of the dense output between them), without drift.
 
