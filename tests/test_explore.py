@@ -455,3 +455,70 @@ def test_save_button_writes_the_files(page, server):
     assert "reut-explore-1.toml" in names and "reut-explore-1-history.svg" in names
     saved = reut.Column.from_toml(folder / "reut-explore-1.toml")
     assert saved.k1 == b.evaluate(f"{_MODEL % 'param_k1'}.value")
+
+
+def test_a_simulation_of_other_parameters_is_said_so_and_not_saved(tmp_path):
+    """A review of the explorer: the last simulation stayed on screen, and went into the
+    saved files, after the parameters changed (a limit cycle of P0 = 15 N saved beside a dead
+    load at 3 N with another k1). It is now named with its P0 and N, said to be of other
+    parameters once they change, and left out of a save."""
+    from bokeh.document import Document
+    from bokeh.events import ButtonClick
+
+    doc = Document()
+    pending = []
+    doc.add_next_tick_callback = pending.append  # the server's next ticks, run by hand
+    doc.add_periodic_callback = lambda *a, **k: None
+    reut.explore.make_document(doc, save_dir=tmp_path)
+    status = doc.get_model_by_name("status")
+
+    def click(name):
+        button = doc.get_model_by_name(name)
+        button._trigger_event(ButtonClick(button))
+        deadline = time.monotonic() + 240
+        while not pending and time.monotonic() < deadline:
+            time.sleep(0.05)
+        while pending:
+            pending.pop(0)()
+
+    doc.get_model_by_name("t_end").value = 1.0
+    click("simulate")
+    assert "sim-done" in status.text and "friction load P0 = 15 N, N = 2" in status.text
+    doc.get_model_by_name("param_k1").value = 1.2
+    assert "sim-stale" in status.text and "P0 = 15 N" in status.text
+    click("save")
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names and not [n for n in names if "history" in n], names
+    click("simulate")  # a new run is of the page's parameters again
+    assert "sim-done" in status.text
+    click("save")
+    assert [p for p in tmp_path.iterdir() if "history" in p.name]
+
+
+def test_a_column_off_its_chart_and_small_values_are_shown_as_they_are():
+    """c1 = 0 < c2: the chart is that of c1 = c2, and the point sat in the undamped column's
+    regimes (stable to 8.3 N) while the column flutters from 2.2 N; sliders showed c = 1e-5
+    as 0 beside the damped flutter load (review of the explorer). A chain's first divergent
+    mode (flutter-divergence) is named beside its divergence load."""
+    from bokeh.document import Document
+    from bokeh.models import PrintfTickFormatter
+
+    doc = Document()
+    reut.explore.make_document(doc)
+    doc.get_model_by_name("param_c1").value = 0.0
+    doc.get_model_by_name("param_c2").value = 0.012
+    assert len(doc.get_model_by_name("point").data["c"]) == 0
+    assert "the column (c1 = 0, c2 = 0.012 N m s/rad) is not on it" in \
+        doc.get_model_by_name("chart").title.text
+    doc.get_model_by_name("param_c1").value = 0.012
+    assert len(doc.get_model_by_name("point").data["c"]) == 1
+    fmt = doc.get_model_by_name("param_c1").format
+    assert isinstance(fmt, PrintfTickFormatter) and fmt.format == "%.4g"
+    from reut.plot import plot_chart  # and the saved chart says it, with no line at c = 0
+
+    fig = plot_chart(reut.Column.preset("bigoni2020").replace(c1=0.0), c=[0.0, 0.01, 0.02],
+                     P=[0.0, 5.0, 10.0])
+    assert "is not on it" in fig.axes[1].get_title() and not fig.axes[1].texts
+    v = reut.explore.linear_views(reut.explore.equal_chain(reut.Column.preset("bigoni2020"), 6),
+                                  "reut", 10.0)
+    assert v.divergent_mode_load < v.divergence_load  # 13.56 N against 15.47 N

@@ -61,7 +61,7 @@ class LinearViews:
     ----------
     P : ndarray
         Loads of the loci [N].
-    growth, frequency : ndarray, shape (len(P), 4)
+    growth, frequency : ndarray, shape (len(P), 2N)
         Re s [1/s] and Im s [rad/s] of the eigenvalues.
     regime : ndarray of int
         Regime codes along ``P`` (:data:`reut.REGIMES`).
@@ -76,6 +76,10 @@ class LinearViews:
         Quasi-static bifurcation loads [N].
     flutter_load, divergence_load : float or None
         The first compressive changes of regime to flutter and to divergence [N].
+    divergent_mode_load : float or None
+        The first compressive load where a mode diverges [N]: a change to divergence or to
+        flutter-divergence (a chain of 6 links under the Reut load: 13.56 N, before the
+        divergence load 15.47 N).
     regime_at_P : str
         The regime at the marked load.
     """
@@ -91,6 +95,7 @@ class LinearViews:
     quasistatic: list[float]
     flutter_load: float | None
     divergence_load: float | None
+    divergent_mode_load: float | None
     regime_at_P: str
 
 
@@ -149,6 +154,9 @@ def linear_views(column, load: str, P: float, c_max: float | None = None) -> Lin
         transitions=[t.to_dict() for t in crit.transitions],
         quasistatic=list(crit.quasistatic),
         flutter_load=crit.first("flutter"), divergence_load=crit.first("divergence"),
+        divergent_mode_load=min((x for x in (crit.first("divergence"),
+                                             crit.first("flutter-divergence"))
+                                 if x is not None), default=None),
         regime_at_P=regime_at(column, load, P))
 
 
@@ -333,6 +341,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         ColumnDataSource,
         Div,
         LinearColorMapper,
+        PrintfTickFormatter,
         Select,
         Slider,
         Span,
@@ -363,7 +372,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         lo, hi = spec.span
         lo, hi = min(lo, v), max(hi, v)
         sliders[name] = Slider(title=f"{name} [{spec.unit}]", start=lo, end=hi,
-                               value=v, step=(hi - lo) / 500, format="0[.]0000",
+                               value=v, step=(hi - lo) / 500,
+                               format=PrintfTickFormatter(format="%.4g"),
                                name=f"param_{name}", sizing_mode="stretch_width")
     load_select = Select(title="load", value="reut", options=list(_LOADS), name="load")
     links_select = Select(title="links N (2: the column; more: N equal links of l1, rho1, k1, "
@@ -511,11 +521,46 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                         f'<span id="flutter-load">{_fmt_load(views.flutter_load)}</span>, '
                         f"first divergence load "
                         f'<span id="divergence-load">{_fmt_load(views.divergence_load)}</span>'
+                        + (f" (a divergent mode beside flutter from "
+                           f"{_fmt_load(views.divergent_mode_load)})"
+                           if views.divergent_mode_load is not None
+                           and views.divergent_mode_load != views.divergence_load else "") +
                         f"; at P = {P_slider.value:.4g} N: <b>{regime_at_P}</b>"
                         f"<div style='margin-top:.4em'>{state['table']}</div>")
         summary.tags = [views.flutter_load if views.flutter_load is not None else "none",
                         views.divergence_load if views.divergence_load is not None
                         else "none"]
+
+    def on_chart(col) -> bool:
+        """Whether the column is a point of its chart, drawn for c2 = (c2/c1) c1: not a
+        column with c1 = 0 and c2 > 0, whose chart is that of c1 = c2 (its point sat in the
+        undamped column's regimes while it flutters from 2.2 N; review of the explorer)."""
+        return isinstance(col, Chain) or col.c1 > 0 or not col.c2 > 0
+
+    def place_point(col):
+        if on_chart(col):
+            point_src.data = {"c": [_first_hinge(col)[0]], "P": [P_slider.value]}
+            f_ch.title.text = "stability chart: regimes in the (c, P) plane"
+        else:
+            point_src.data = {"c": [], "P": []}
+            f_ch.title.text = (f"stability chart of c1 = c2 = c: the column (c1 = 0, c2 = "
+                               f"{col.c2:.4g} N m s/rad) is not on it")
+
+    def mark_stale():
+        """A simulation shown for other parameters than the page's is said to be so, and is
+        not saved with them (it stayed on screen, and went into the saved files, after the
+        parameters changed; review of the explorer)."""
+        if state["trajectory"] is None or state.get("sim_key") is None:
+            return
+        try:
+            now = sim_key(*rig_and_structure_quiet())
+        except (ParameterError, TypeError):
+            now = None
+        if now != state["sim_key"] and not state.get("stale"):
+            state["stale"] = True
+            status.text = ('<span id="sim-stale">the simulation shown below ('
+                           f"{state['sim_what']}) is of other parameters than these: simulate "
+                           "again (it is not saved with these)</span>")
 
     def move_P():
         """The marked load alone moved: the marks and the regime there, nothing recomputed."""
@@ -530,9 +575,10 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         except ParameterError as exc:  # e.g. a P of NaN sent by a client: no stale numbers
             show_invalid(f"{exc}")
             return
-        point_src.data = {"c": [_first_hinge(col)[0]], "P": [P_slider.value]}
+        place_point(col)
         mark_re.location = mark_im.location = P_slider.value
         show_summary(regime)
+        mark_stale()
 
     def redraw_linear():
         try:
@@ -564,7 +610,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         chart_src.data = {"image": [views.chart.astype(float)], "x": [c[0] - 0.5 * dc],
                           "y": [Pc[0] - 0.5 * dP], "dw": [c[-1] - c[0] + dc],
                           "dh": [Pc[-1] - Pc[0] + dP]}
-        point_src.data = {"c": [_first_hinge(col)[0]], "P": [P_slider.value]}
+        place_point(col)
         mark_re.location = mark_im.location = P_slider.value
         tr = views.transitions
         cells = "".join(f"<tr><td style='text-align:right'>{t['P']:.6g}</td><td>{t['from']}"
@@ -580,6 +626,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         show_summary(regime)
         if status.text.startswith(_ERROR):
             status.text = ""
+        mark_stale()
 
     def step_animation():
         fr = state["frames"]
@@ -598,10 +645,11 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         now.location = float(fr["t"][k])
         state["frame"] = k + 1
 
-    def show_simulation(traj, col, elapsed):
+    def show_simulation(traj, col, elapsed, key, what):
         from .plot import column_points
 
         state["trajectory"] = traj
+        state["sim_key"], state["sim_what"], state["stale"] = key, what, False
         t = np.asarray(traj.t)
         hist_src.data = {"t": t, "alpha1": np.asarray(traj.alpha1),
                          "alpha2": np.asarray(traj.alpha2)}
@@ -625,15 +673,16 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         amp = (f", amplitude of alpha1 {traj.amplitude_alpha1:.4g} rad, period "
                f"{traj.period:.4g} s" if traj.amplitude_alpha1 is not None
                and traj.period is not None else "")
-        status.text = (f'<span id="sim-done">simulated {t[-1]:.3g} s in {elapsed:.2f} s: '
-                       f"outcome <b>{traj.outcome}</b>{amp}</span>")
+        status.text = (f'<span id="sim-done">simulated {t[-1]:.3g} s ({what}) in '
+                       f"{elapsed:.2f} s: outcome <b>{traj.outcome}</b>{amp}</span>")
         sim_button.disabled = False
+        mark_stale()  # the page moved on while it ran
 
     def simulation_failed(message):
         status.text = _error(f"simulation: {message}")
         sim_button.disabled = False
 
-    def run_simulation(col, rig, P0, t1, a0):
+    def run_simulation(col, rig, P0, t1, a0, key, what):
         import time
 
         from .friction import FrictionReut
@@ -652,7 +701,18 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
             doc.add_next_tick_callback(partial(simulation_failed, str(exc)))
             return
         doc.add_next_tick_callback(partial(show_simulation, traj, col,
-                                           time.perf_counter() - t0))
+                                           time.perf_counter() - t0, key, what))
+
+    def rig_and_structure_quiet():
+        """The rig, the structure, N and P of the page, or a ParameterError."""
+        rig = current_rig()
+        n = links()
+        P = _marked_load(P_slider.value)
+        return rig, (rig if n == 2 else state["column"]), n, P
+
+    def sim_key(rig, col, n, P):
+        """What a simulation's result depends on (the page's t_end and start too)."""
+        return (repr(rig), repr(col), n, P, t_end.value, alpha0.value)
 
     def rig_and_structure(what):
         """The column with the rig's values and the structure to use, or None (the reason
@@ -686,10 +746,11 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
             status.text = _error(f"simulation: {exc}")
             return
         sim_button.disabled = True
-        status.text = (f"simulating {t1:g} s under the friction load P0 = "
-                       f"{P:.4g} N from alpha_i = {2 * a / n:.3g} rad "
-                       "at rest (the first run compiles the integrator) ...")
-        executor.submit(run_simulation, col, rig, P, t1, a)
+        what = (f"friction load P0 = {P:.4g} N, N = {n}, from alpha_i = {2 * a / n:.3g} rad "
+                "at rest")
+        status.text = (f"simulating {t1:g} s under the {what} (the first run compiles the "
+                       "integrator) ...")
+        executor.submit(run_simulation, col, rig, P, t1, a, sim_key(rig, col, n, P), what)
 
     def saved(files):
         status.text = ('<span id="saved">saved: ' + ", ".join(str(f) for f in files)
@@ -715,7 +776,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         rig, col, _, P = got
         save_button.disabled = True
         status.text = "saving ..."
-        executor.submit(run_save, col, rig, load_select.value, P, state["trajectory"])
+        traj = None if state.get("stale") else state["trajectory"]
+        executor.submit(run_save, col, rig, load_select.value, P, traj)
 
     def combined(update):
         def callback(attr, old, new):

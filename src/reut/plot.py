@@ -586,10 +586,14 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
         strip.set_ylabel("load P [N]")
         chain = isinstance(data.column, Chain)
         c_rig = _first_hinge(data.column)[0]
-        ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
-        ax.annotate(f"{'chain: c1' if chain else 'rig: c'} = {c_rig * 1e3:.3g} x 1e-3 N m s/rad",
-                    (c_rig * 1e3, data.P[-1]), xytext=(4, -12), textcoords="offset points",
-                    fontsize=8)
+        # a column with c1 = 0 < c2 is not on its chart, drawn for c2 = c1 (c2/c1 undefined):
+        # no line at c = 0, which would read as its place (review of the explorer)
+        off = not chain and not data.column.c1 > 0 and data.column.c2 > 0
+        if not off:
+            ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
+            ax.annotate(f"{'chain: c1' if chain else 'rig: c'} = {c_rig * 1e3:.3g} x 1e-3 N m "
+                        "s/rad", (c_rig * 1e3, data.P[-1]), xytext=(4, -12),
+                        textcoords="offset points", fontsize=8)
         from .linear import critical_loads
 
         undamped = critical_loads(_undamped(data.column), data.load,
@@ -619,7 +623,9 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
                           else f"hinge viscosity c1 [1e-3 N m s/rad], c2 = {data.ratio:g} c1")
         what = f"chain of {data.column.links} links" if chain else "column"
         ax.set_title(f"Regimes of the {_LOAD_TITLES.get(data.load, data.load)} {what} "
-                     "in the (c, P) plane")
+                     "in the (c, P) plane" + (f"\n(the column, c1 = 0 and c2 = "
+                                              f"{data.column.c2:.3g} N m s/rad, is not on it)"
+                                              if off else ""))
         _regime_legend(ax, set(np.unique(data.regime).tolist()), loc="upper right", extra=extra)
     return fig
 
