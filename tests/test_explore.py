@@ -493,6 +493,8 @@ def test_a_simulation_of_other_parameters_is_said_so_and_not_saved(tmp_path):
     assert "sim-done" in status.text
     click("save")
     assert [p for p in tmp_path.iterdir() if "history" in p.name]
+    doc.get_model_by_name("t_end").value = 2.0  # a run of another length is another run
+    assert "sim-stale" in status.text
 
 
 def test_a_column_off_its_chart_and_small_values_are_shown_as_they_are():

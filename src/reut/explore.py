@@ -793,6 +793,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
     load_select.on_change("value", combined(redraw_linear))
     links_select.on_change("value", combined(redraw_linear))
     P_slider.on_change("value", combined(move_P))
+    for s in (t_end, alpha0):  # a run of another length or start is of other parameters
+        s.on_change("value", lambda attr, old, new: mark_stale())
     sim_button.on_click(on_simulate)
     save_button.on_click(on_save)
     redraw_linear()
