@@ -56,6 +56,10 @@ def _belt_physics():
         return v_p - w[wo]
 
     @njit
+    def sliding_acceleration(p, a, w, acc, wo=0, ao=0):
+        return 0.0 - acc[ao]
+
+    @njit
     def workspace_size(n):
         return 4
 
@@ -67,8 +71,8 @@ def _belt_physics():
     def max_abs_angle(p, a):
         return abs(a[0])
 
-    for fn in (stick_force, stick_margin, rhs, project_stick, sliding_speed, workspace_size,
-               contact_distance, max_abs_angle):
+    for fn in (stick_force, stick_margin, rhs, project_stick, sliding_speed,
+               sliding_acceleration, workspace_size, contact_distance, max_abs_angle):
         setattr(mod, fn.__name__, fn)
     return mod
 
@@ -79,7 +83,7 @@ def _driver_for(physics):
 
     names = ("integrate_coulomb", "rk_step", "propose_step", "_first_step",
              "_dense_coefficients", "_dense", "margin", "_set_mode", "_mode_load",
-             "_mode_margin", "_mode_at_rest", "_band_speed")
+             "_mode_margin", "_mode_at_rest", "_band_speed", "_slip_dip")
     env = dict(vars(_kernels))
     env["_physics"] = physics
     for name in names:

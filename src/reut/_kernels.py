@@ -713,22 +713,38 @@ def _mode_margin(p, mode, y, g, ws):
 
 
 @njit(cache=True, error_model="numpy")
-def _slip_dip(p, mode, skip, t, t_new, h, y, y_new, f, f_new, Q, y_ev, g, ws, n):
+def _slip_dip(p, mode, t, t_new, h, y, y_new, d0, d1, Q, y_ev, g, ws, n):
     """Where a slip step's ``mode v_rel`` dips to 0 and back inside the step, unseen at its
-    ends: the time [s] of the dip's lowest point, from which the switch is bisected back;
-    ``t_new`` where there is none (or ``skip``: stick, a fresh slip, a switch already seen).
+    ends (its slope ``d0 < 0`` at the start, ``d1 > 0`` at the end, ``mode d v_rel/dt``
+    [m/s^2]): the time [s] of the dip's lowest point, from which the switch is bisected
+    back; ``t_new`` where it stays above 0.
 
-    A dip has the margin falling at the step's start and rising at its end (``d v_rel / dt``
-    from the vector field at both ends, ``f`` and ``f_new``); its lowest point is found on
-    the dense output by golden section. A dip of 0.3 ms inside a 4.5 ms step went unseen:
-    the contact slid the wrong way with ``P = +mu_d R`` for 945 samples and a run that sticks
-    and leaves the blade was a limit cycle (review of the exact law). Two dips within one
-    step are taken as one, the first."""
-    if skip or mode == STICK_MODE:
-        return t_new
-    d0 = mode * _physics.sliding_acceleration(p, y, y, f, n, n)
-    d1 = mode * _physics.sliding_acceleration(p, y_new, y_new, f_new, n, n)
-    if not (d0 < 0.0 and d1 > 0.0):
+    Its lowest point is found on the dense output by golden section. A dip of 0.3 ms inside
+    a 4.5 ms step went unseen: the contact slid the wrong way with ``P = +mu_d R`` for 945
+    samples and a run that sticks and leaves the blade was a limit cycle (review of the
+    exact law). Two dips within one step are taken as one, the first. Called only where the
+    slopes turn (the driver tests them, one slope a step: the end's is the next start's), so
+    that the common step pays no call."""
+    # the cubic through the ends' margins and slopes: where its lowest point stays above half
+    # the lower end's margin, the dip is far from 0 and is not searched (most are)
+    m0 = mode * _band_speed(p, y, n)
+    m1 = mode * _band_speed(p, y_new, n)
+    h0 = d0 * h
+    h1 = d1 * h
+    qa = 6.0 * (m0 - m1) + 3.0 * (h0 + h1)
+    qb = 6.0 * (m1 - m0) - 4.0 * h0 - 2.0 * h1
+    qc = h0
+    if abs(qa) > 1e-300:
+        disc = qb * qb - 4.0 * qa * qc
+        s_min = (-qb + math.sqrt(max(disc, 0.0))) / (2.0 * qa)
+    else:
+        s_min = -qc / qb if qb != 0.0 else 0.5
+    s_min = min(max(s_min, 0.0), 1.0)
+    s2 = s_min * s_min
+    s3 = s2 * s_min
+    cubic = ((2.0 * s3 - 3.0 * s2 + 1.0) * m0 + (s3 - 2.0 * s2 + s_min) * h0
+             + (-2.0 * s3 + 3.0 * s2) * m1 + (s3 - s2) * h1)
+    if cubic > 0.5 * min(m0, m1):
         return t_new
     ratio = 0.6180339887498949  # golden section of [a, b] for the lowest margin
     a = t
@@ -851,6 +867,7 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
     g_old0 = margin(y, p, 0, alpha_max)
     g_old1 = margin(y, p, 1, alpha_max)
     g_old2 = _mode_margin(p, mode, y, g, ws)
+    slope0 = np.nan  # mode d v_rel/dt at the step's start, where the last step gave it
     status = COMPLETED
     nan_seen = False
     while t < t_end:
@@ -907,8 +924,18 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
         hit2 = (not fresh) and g_old2 > 0.0 and not (g_new2 > 0.0)
         _dense_coefficients(K, P, Q)
-        end2 = _slip_dip(p, mode, fresh or hit2, t, t_new, h, y, y_new, f, K[ns], Q, y_ev, g,
-                         ws, n)
+        # a slip that dips to v_rel = 0 and back inside the step (_slip_dip): searched where
+        # mode d v_rel/dt turns from negative at the start to positive at the end
+        end2 = t_new
+        slope1 = np.nan
+        if mode != STICK_MODE and not (fresh or hit2):
+            if not (slope0 == slope0):
+                slope0 = mode * _physics.sliding_acceleration(p, y, y, f, n, n)
+            if slope0 < 0.0:
+                slope1 = mode * _physics.sliding_acceleration(p, y_new, y_new, K[ns], n, n)
+                if slope1 > 0.0:
+                    end2 = _slip_dip(p, mode, t, t_new, h, y, y_new, slope0, slope1, Q, y_ev,
+                                     g, ws, n)
         if end2 < t_new:
             hit2 = True
         for which in range(3):
@@ -995,10 +1022,12 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
             g_old0 = margin(y, p, 0, alpha_max)
             g_old1 = margin(y, p, 1, alpha_max)
             g_old2 = _mode_margin(p, mode, y, g, ws)
+            slope0 = np.nan
             continue
         g_old0 = g_new0
         g_old1 = g_new1
         g_old2 = g_new2
+        slope0 = slope1  # f at the new point is the step's last stage (FSAL)
         fresh = False
         t = t_new
         for i in range(m):
