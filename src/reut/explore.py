@@ -351,7 +351,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
     from .chain import Chain
     from .column import PARAMETERS, Column
     from .linear import REGIMES
-    from .plot import REGIME_COLORS, _first_hinge
+    from .plot import REGIME_COLORS, _first_hinge, on_its_chart
 
     if not isinstance(doc, Document):
         raise ParameterError(f"doc = {_brief(doc)} is not a bokeh Document; allowed: the "
@@ -531,14 +531,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                         views.divergence_load if views.divergence_load is not None
                         else "none"]
 
-    def on_chart(col) -> bool:
-        """Whether the column is a point of its chart, drawn for c2 = (c2/c1) c1: not a
-        column with c1 = 0 and c2 > 0, whose chart is that of c1 = c2 (its point sat in the
-        undamped column's regimes while it flutters from 2.2 N; review of the explorer)."""
-        return isinstance(col, Chain) or col.c1 > 0 or not col.c2 > 0
-
     def place_point(col):
-        if on_chart(col):
+        if on_its_chart(col):
             point_src.data = {"c": [_first_hinge(col)[0]], "P": [P_slider.value]}
             f_ch.title.text = "stability chart: regimes in the (c, P) plane"
         else:

@@ -586,9 +586,7 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
         strip.set_ylabel("load P [N]")
         chain = isinstance(data.column, Chain)
         c_rig = _first_hinge(data.column)[0]
-        # a column with c1 = 0 < c2 is not on its chart, drawn for c2 = c1 (c2/c1 undefined):
-        # no line at c = 0, which would read as its place (review of the explorer)
-        off = not chain and not data.column.c1 > 0 and data.column.c2 > 0
+        off = not on_its_chart(data.column)  # no line at c = 0, which would read as its place
         if not off:
             ax.axvline(c_rig * 1e3, color="k", ls="--", lw=1.0)
             ax.annotate(f"{'chain: c1' if chain else 'rig: c'} = {c_rig * 1e3:.3g} x 1e-3 N m "
@@ -628,6 +626,16 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
                                               if off else ""))
         _regime_legend(ax, set(np.unique(data.regime).tolist()), loc="upper right", extra=extra)
     return fig
+
+
+def on_its_chart(structure) -> bool:
+    """Whether a structure is a point of its stability chart (:func:`plot_chart`), drawn over
+    ``c1 = c`` with ``c2 = (c2/c1) c``: not a column with ``c1 = 0 < c2``, whose ratio is
+    undefined and whose chart is that of ``c1 = c2`` (review of the explorer: its point sat
+    in the undamped column's regimes while it flutters from 2.2 N)."""
+    from .chain import Chain
+
+    return isinstance(structure, Chain) or structure.c1 > 0 or not structure.c2 > 0
 
 
 def _edges(x) -> np.ndarray:

@@ -214,7 +214,8 @@ def _warn_stiff_band(chain, integrator, params, alpha0, t_end: float, max_steps:
         return  # no band: the stick mode is a constraint
     n = int(params[0])
     a = np.asarray(alpha0, dtype=float)
-    g = np.array([_physics.sliding_speed(params, a, np.eye(n)[j], 0.0) for j in range(n)])
+    unit = np.eye(n)
+    g = np.array([_physics.sliding_speed(params, a, unit[j], 0.0) for j in range(n)])
     try:
         lam = (float(params[3]) * abs(float(_physics.friction_dmu(params, 0.0)))
                * float(g @ np.linalg.solve(chain.mass_matrix(), g)))

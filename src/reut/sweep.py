@@ -887,33 +887,33 @@ def _linear(structure, load, name: str, cache):
             if key not in cache:
                 cache[key] = REGIMES[int(_regime_codes(structure, lin, np.array([P]))[0])]
             return cache[key]
-        key = ("critical", structure, lin, name)
-        if key not in cache:
-            cache[key] = _first_critical(structure, lin, "flutter" if name == "flutter_load"
-                                         else "divergence")
+        return _first_critical(structure, lin, "flutter" if name == "flutter_load"
+                               else "divergence", cache)
     except ConvergenceError:  # beyond double precision: said so, never a silent "no load"
         return LINEAR_FAILED if name == "regime" else None
-    return cache[key]
 
 
 #: The widenings of the default load range over which a sweep looks for its critical loads.
 CRITICAL_WIDENINGS = (1.0, 10.0, 100.0, 1e3, 1e4)
 
 
-def _first_critical(structure, lin: str, kind: str) -> float | None:
+def _first_critical(structure, lin: str, kind: str, cache: dict) -> float | None:
     """The smallest compressive load of ``kind`` [N], searched over the default range of
     :func:`reut.critical_loads` and, where it has none, over ranges 10, 100, 1e3 and 1e4
     times as wide (compressive side): the default range scales with the first hinge (25 k1/l1
     for the column), and a sweep over a softer k1 lost its flutter loads (k1 = 0.0327 N m/rad:
     flutter at 8.41 N, beyond the default 6.8 N; hostile review). None where there is none up
-    to there."""
+    to there. Each range's analysis is kept in ``cache``, for both kinds."""
     from .column import MAGNITUDE
     from .linear import critical_loads, default_range
 
     lo, hi = default_range(structure)
     for widen in CRITICAL_WIDENINGS:
         top = min(hi * widen, MAGNITUDE[1])
-        found = critical_loads(structure, lin, (lo, top)).first(kind)
+        key = ("critical", structure, lin, top)
+        if key not in cache:
+            cache[key] = critical_loads(structure, lin, (lo, top))
+        found = cache[key].first(kind)
         if found is not None or top >= MAGNITUDE[1]:
             return found
     return None
