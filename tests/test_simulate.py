@@ -414,3 +414,115 @@ def test_import_reut_does_not_import_numba():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+def _summaries_of(run):
+    """summarise() and the summary of finish()'s Trajectory of one prepared run."""
+    sim = sys.modules["reut.simulate"]
+    raw = run.integrator.integrate_batch([run.problem], run.t_all, rtol=run.rtol,
+                                         atol=run.atol, first_step=run.first_step,
+                                         max_step=run.max_step, max_steps=run.max_steps)[0]
+    return sim.summarise(run, raw), sim.summary_of(sim.finish(run, raw))
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or (math.isnan(a) and math.isnan(b))
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return a == b
+
+
+@pytest.mark.parametrize("load, a0, kw", [
+    (FrictionReut(P0=15.0, law="coulomb"), (-0.2, -0.2), {}),
+    (FrictionReut(P0=15.0, law="coulomb", mu_s=0.9), (-0.2, -0.2), {}),
+    (FrictionReut(P0=3.0, law="coulomb"), (-0.2, -0.2), {}),
+    (FrictionReut(P0=15.0), (-0.2, -0.2), {}),
+    (FrictionReut(P0=15.0, law="tanh"), (-0.2, -0.2), {}),
+    (FrictionReut(P0=15.0, law="stribeck", mu_s=0.9), (-0.2, -0.2), {}),
+    (FrictionReut(P0=60.0), (-0.2, -0.2), {}),
+    (FrictionReut(P0=15.0), (-0.2, -0.2), {"max_steps": 50}),  # stopped: integration_failed
+    (Reut(8.0), (0.05, 0.05), {}),  # leaves the blade
+    (Dead(8.0), (0.05, 0.05), {}),  # diverges
+    (Ziegler(3.0), (0.3, -0.2), {}), (Contact(3.0), (0.4, 0.0), {}),
+])
+def test_a_sweeps_summary_is_the_trajectorys(rig, load, a0, kw):
+    """reut.simulate.summarise (the sweeps' summary of a run, without its derived arrays)
+    gives every figure of finish()'s Trajectory, the same values: outcomes, amplitudes,
+    period, final state, counters, the contact's statistics."""
+    sim = sys.modules["reut.simulate"]
+    run = sim.prepare(rig, load, a0, t_end=4.0, **kw)
+    fast, ref = _summaries_of(run)
+    assert fast.keys() == ref.keys()
+    assert [k for k in fast if not _same(fast[k], ref[k])] == []
+    if "max_steps" in kw:
+        assert fast["outcome"] == "integration_failed" and fast["final_state"] is None
+
+
+def test_a_sweeps_summary_of_a_chain_and_of_own_times(rig):
+    """A three-link chain's summary; a run with its own output times (t_eval) is summarised
+    from its Trajectory, whose classification grid differs."""
+    from reut import Chain
+
+    sim = sys.modules["reut.simulate"]
+    chain = Chain(lengths=(0.1, 0.1, 0.05), densities=(0.3, 0.3, 0.3),
+                  stiffnesses=(0.5, 0.5, 0.5), viscosities=(1e-3, 1e-3, 1e-3),
+                  blade_length=0.1)
+    for run in (sim.prepare(chain, Ziegler(0.5), (0.05, 0.0, -0.05), t_end=3.0),
+                sim.prepare(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=2.0,
+                            t_eval=np.linspace(0.0, 2.0, 57))):
+        fast, ref = _summaries_of(run)
+        assert [k for k in fast if not _same(fast[k], ref[k])] == []
+
+
+def test_a_summary_with_values_beyond_its_bound_is_the_trajectorys(rig, monkeypatch):
+    """Beyond reut.simulate.SUMMARY_BOUND (here lowered below the run's own values) the
+    summary is finish()'s, whose derived quantities are all computed and checked."""
+    sim = sys.modules["reut.simulate"]
+    calls = []
+    finish = sim.finish
+    monkeypatch.setattr(sim, "finish", lambda run, raw: calls.append(1) or finish(run, raw))
+    run = sim.prepare(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=2.0)
+    _summaries_of(run)
+    assert len(calls) == 1  # the reference's own call: within the bound
+    monkeypatch.setattr(sim, "SUMMARY_BOUND", 0.1)
+    fast, ref = _summaries_of(run)
+    assert len(calls) == 3 and [k for k in fast if not _same(fast[k], ref[k])] == []
+
+
+@pytest.mark.parametrize("links", [1, 2, 3])
+def test_the_derived_quantities_are_finite_within_the_summary_bound(links):
+    """reut.simulate.summarise skips the derived quantities where every parameter, state and
+    load is within SUMMARY_BOUND, because they are finite there: each compiled loop of the
+    derived quantities (every load and law) evaluated with every parameter and state at the
+    bound, of either sign, and angles at pi/2 (the contact distance divides by a cosine)."""
+    from reut import Chain
+    from reut._codegen import specialised_kernels
+    from reut.system import pack
+
+    sim = sys.modules["reut.simulate"]
+    B = sim.SUMMARY_BOUND
+    chain = Chain(lengths=(0.1,) * links, densities=(0.3,) * links,
+                  stiffnesses=(0.5,) * links, blade_length=0.1)
+    rng = np.random.default_rng(1)
+    loads = [Dead(1.0), Ziegler(1.0), Contact(1.0), Reut(1.0)] + [
+        FrictionReut(R=1.0, v_p=0.1, mu_s=0.6, mu_d=0.5, eps=0.1, law=law)
+        for law in ("martins", "tanh", "stribeck", "coulomb")]
+    for load in loads:
+        p = pack(chain, load)
+        kern = specialised_kernels(p)
+        if kern is None:
+            pytest.skip("no compiled kernels (no cache folder)")
+        y = rng.choice([-B, B], size=(64, 2 * links))
+        y[:8, :links] = np.pi / 2
+        y[8:16, :links] = -np.pi / 2
+        P = rng.choice([-B, B], size=64)
+        out = np.empty((7, 64))
+        for trial in range(8):
+            q = p.copy()
+            body = np.r_[2:8, 9:q.size]  # all but N, the load's code and the law's
+            q[body] = rng.choice([-B, B, 1.0 / B], size=body.size)
+            kern.observe(q, y, 64, out)
+            assert np.all(np.isfinite(out[1:])), (load, trial)  # P is checked by summarise
+            kern.observe_given(q, y, 64, P, out)
+            assert np.all(np.isfinite(out)), (load, trial)

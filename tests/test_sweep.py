@@ -1187,3 +1187,21 @@ def test_critical_load_outputs_are_found_beyond_the_default_range():
     dead = sweep(RIG, Dead(10.0), (0.01, 0.0), grid={"P0": [10.0]}, outputs=["flutter_load"],
                  t_end=0.01, workers=1, progress=False)
     assert np.isnan(dead["flutter_load"].values[0])  # a dead load never flutters
+
+
+def test_a_long_axis_is_judged_at_its_extremes_and_refused_while_its_tasks_run():
+    """Of an axis of more than CHECKED_VALUES values, a spread, its ends and its extremes are
+    judged up front: a value out of range at an extreme that the spread misses is refused (on
+    worker processes too, where a sweep with no store judges them while its tasks run, and
+    nothing is returned). A range of one parameter is broken at an extreme first."""
+    S = sys.modules["reut.sweep"]
+    n = 3 * S.CHECKED_VALUES + 1
+    picked = set(np.linspace(0, n - 1, S.CHECKED_VALUES).astype(int).tolist())
+    hole = next(i for i in range(1, n - 1) if i not in picked)
+    for bad, match in ((-1.0, "grid value P0=-1"), (1e300, "grid value P0=1e\\+300")):
+        values = np.linspace(5.0, 6.0, n)
+        values[hole] = bad  # the axis's smallest or largest value, off the spread
+        for workers in (1, 2):
+            with pytest.raises(ParameterError, match=match):
+                sweep(RIG, FrictionReut(P0=1.0), A0, grid={"P0": values}, t_end=0.01,
+                      workers=workers, progress=False, outputs=["outcome"])

@@ -279,13 +279,18 @@ def trace_rhs_jacobian(p) -> str:
     return "\n".join(head + tape.lines + tail) + "\n"
 
 
-def trace_observables(p, given: bool) -> str:
+def trace_observables(p, given: bool, only: tuple[str, ...] | None = None,
+                      name: str = "observe_only") -> str:
     """Source of ``observe(p, y, count, out)`` (``given``: ``observe_given(p, y, count, P_in,
     out)``): :func:`reut.system.sample_values` traced for ``p``'s N, load and law, in a loop
     over the samples ``y[k]`` (the state at sample ``k``), writing the quantities of
     :data:`reut.system.SAMPLE_NAMES` to ``out[:, k]``; ``P_in[k]`` is the load's magnitude
     [N] where the integrator gives it (the exact Coulomb law), else it is
-    :func:`reut._physics.load_value`.
+    :func:`reut._physics.load_value`. With ``only`` (names of SAMPLE_NAMES), the loop
+    ``name(p, y, count, out)`` writes those alone, in that order, to ``out[:, k]``: the same
+    operations, of which the compiler drops what they do not need (``("P", "v_rel")`` takes
+    one sine a sample of the five, ``("head_y",)`` two: the sweeps' summaries,
+    :func:`reut.simulate.summarise`).
 
     What :func:`reut.system.observables` computes with numpy, with the same operations in the
     same order, in one pass over the samples: about half the numpy time for a two-link run,
@@ -299,6 +304,7 @@ def trace_observables(p, given: bool) -> str:
 
     n = int(p[0])
     m = 2 * n
+    given = given and only is None  # a loop of some quantities is on the state alone
     tape = _Tape()
     tape.calls = {}
     ys = [_V(tape, f"y{i}") for i in range(m)]
@@ -307,8 +313,13 @@ def trace_observables(p, given: bool) -> str:
     a, w = ys[:n], ys[n:]
     P = _V(tape, "P_k") if given else phys["load_value"](pp, a, w)
     values = system.sample_values(phys, pp, a, w, P, [None] * n)
-    name, args = ("observe_given", "p, y, count, P_in, out") if given else ("observe",
-                                                                           "p, y, count, out")
+    rows = list(enumerate(values))
+    if only is not None:
+        args = "p, y, count, out"
+        rows = list(enumerate(values[system.SAMPLE_NAMES.index(k)] for k in only))
+    else:
+        name, args = (("observe_given", "p, y, count, P_in, out") if given else
+                      ("observe", "p, y, count, out"))
     lines = [f"def {name}({args}):",
              f'    """reut.system.sample_values at each sample for N = {n}, load code '
              f'{int(p[1])}, law {int(p[8])} (see reut._codegen.trace_observables)."""',
@@ -317,7 +328,7 @@ def trace_observables(p, given: bool) -> str:
     if given:
         lines.append("        P_k = P_in[k]")
     lines += ["    " + line for line in tape.lines]
-    lines += [f"        out[{j}, k] = {_arg(v)}" for j, v in enumerate(values)]
+    lines += [f"        out[{j}, k] = {_arg(v)}" for j, v in rows]
     return "\n".join(lines) + "\n"
 
 
@@ -669,9 +680,16 @@ def _driver_source(n: int) -> str:
         ("    for i in range(Q.shape[0]):\n", f"    for i in range({2 * n}):\n")), "driver")
 
 
+#: The quantities of the loop ``observe_only`` of each kernel module: the load and the
+#: sliding speed at the samples (:func:`reut.simulate.summarise`, which has the head's
+#: transverse position from the loop ``observe_head``).
+LOAD_SAMPLES = ("P", "v_rel")
+
+
 def specialised_kernels(p):
     """The module with ``integrate`` and ``rhs_special`` for ``p``'s N, load and law (and
-    the loops ``observe``, ``observe_given`` of :func:`trace_observables`), or None.
+    the loops ``observe``, ``observe_given``, ``observe_only`` and ``observe_head`` of
+    :func:`trace_observables`), or None.
 
     None when N > :data:`MAX_LINKS` or no cache folder can be written.
 
@@ -701,6 +719,9 @@ def specialised_kernels(p):
                      + interleaved_step(step, tag))
     for given in (False, True):
         body += '\n\n@njit(cache=True, error_model="numpy")\n' + trace_observables(p, given)
+    for only, name in ((LOAD_SAMPLES, "observe_only"), (("head_y",), "observe_head")):
+        body += ('\n\n@njit(cache=True, error_model="numpy")\n'
+                 + trace_observables(p, False, only, name))
     if code == _physics.FRICTION and law == _physics.COULOMB:
         body += "\n\n" + _coulomb_source(p)
     driver = _driver_source(n)

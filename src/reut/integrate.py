@@ -634,17 +634,21 @@ class CompiledMethod(Integrator):
                              float(atol), t_eval, *tail, *method)
         share = (time.perf_counter() - t0) / len(problems)
         status, t_fin, y_fin, y_out, n_out, counts = out[:6]
+        # each run's samples are views of the batch's arrays, not copies (about 0.1 ms a run
+        # of 10 001 samples; the arrays are the batch's own, made by the kernel for it)
+        times = t_eval.copy()
         sols = []
         for k in range(len(problems)):
             no = int(n_out[k])
             extra = {}
             if coulomb:
                 mode_out, load_out, stick, mode_final, load_final = out[6:]
-                extra = dict(mode=mode_out[k, :no].copy(), load=load_out[k, :no].copy(),
+                extra = dict(mode=mode_out[k, :no], load=load_out[k, :no],
                              mode_final=int(mode_final[k]), load_final=float(load_final[k]),
                              n_switches=int(counts[k, 3]), stick_time=float(stick[k]))
             sols.append(RawSolution(
-                t=t_eval[:no].copy(), y=y_out[k, :no].copy(), status=STATUSES[int(status[k])],
+                t=times[:no], y=y_out[k, :no],
+                status=STATUSES[int(status[k])],
                 t_final=float(t_fin[k]), y_final=y_fin[k].copy(), n_steps=int(counts[k, 0]),
                 n_rejected=int(counts[k, 1]), n_rhs=int(counts[k, 2]),
                 n_band=0 if coulomb else int(counts[k, 3]), seconds=share, **extra))

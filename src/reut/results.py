@@ -414,10 +414,13 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
     and the settings as :func:`classification_settings` returns them (``rest`` [rad]).
 
     For :func:`reut.simulate` and the sweeps, whose samples come from the integrator: the
-    checks of the arrays cost a tenth of the classification.
+    checks of the arrays cost a tenth of the classification. ``hy`` may instead be a function
+    of a slice of the samples giving ``head_y`` there [m], for a caller that knows it to be
+    finite wherever ``links`` are (the sweeps, :func:`reut.simulate.summarise`: the head's
+    position is then computed over the last window alone).
     """
     a1, a2 = links[0], links[1]
-    if not _all_finite(*links, hy):
+    if not (_all_finite(*links) if callable(hy) else _all_finite(*links, hy)):
         return Outcome("integration_failed", "the solution holds non-finite values",
                        failure="overflow")
     if t.size < 8:
@@ -495,7 +498,7 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
         f"({lowest:.4g} to {highest:.4g} rad){note}",
         amplitude_alpha1=ranges[0][-1],
         amplitude_alpha2=ranges[1][-1],
-        amplitude_head_y=_half_range(hy[last]),
+        amplitude_head_y=_half_range(hy(last) if callable(hy) else hy[last]),
         period=period,
         amplitudes=tuple(r[-1] for r in ranges),
     )
@@ -726,12 +729,7 @@ class Trajectory:
         """
         if not self._run_statistics:
             return None
-        if self.stick_time is not None:
-            return self.stick_time / self.final_time if self.final_time > 0 else 0.0
-        if self.t.size < 2:
-            return float(self.mode[0] == 0) if self.t.size else 0.0
-        dt = np.diff(self.t)
-        return float(np.sum(dt[self.mode[:-1] == 0]) / (self.t[-1] - self.t[0]))
+        return stick_fraction_of(self.t, self.mode, self.final_time, self.stick_time)
 
     @property
     def switches(self) -> int | None:
@@ -740,28 +738,23 @@ class Trajectory:
         integrator's count for the exact Coulomb law, else the changes between samples."""
         if not self._run_statistics:
             return None
-        if self.n_switches is not None:
-            return int(self.n_switches)
-        return int(np.count_nonzero(np.diff(self.mode)))
+        return switches_of(self.mode, self.n_switches)
 
     @property
     def friction_load_mean(self) -> float | None:
         """Time average of the friction load ``P`` over the output samples [N] (trapezoid
         rule; friction load only, None for a run that failed)."""
-        if not self._run_statistics or self.t.size == 0:
+        if not self._run_statistics:
             return None
-        if self.t.size == 1 or self.t[-1] == self.t[0]:
-            return float(self.P[0])
-        trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 renamed it
-        return float(trapezoid(self.P, self.t) / (self.t[-1] - self.t[0]))
+        return load_mean_of(self.t, self.P)
 
     @property
     def friction_load_median(self) -> float | None:
         """Median of the friction load ``P`` over the output samples [N] (friction load
         only, None for a run that failed)."""
-        if not self._run_statistics or self.t.size == 0:
+        if not self._run_statistics:
             return None
-        return float(np.median(self.P))
+        return load_median_of(self.P)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON summary (SI units): outcome, limit-cycle figures, final state, counters, and
@@ -873,3 +866,43 @@ class Trajectory:
         from ._io import write_atomic
 
         write_atomic(path, self.to_csv())
+
+
+# -- the contact's statistics over a run's samples (Trajectory, and the sweeps' summaries) ------
+def stick_fraction_of(t: np.ndarray, mode: np.ndarray, final_time: float,
+                   stick_time: float | None = None) -> float:
+    """Fraction of a run's time in stick [-]: the exact Coulomb law's ``stick_time`` [s] over
+    ``final_time`` [s] where given, else the time-weighted fraction of the samples ``t`` [s]
+    whose ``mode`` is 0 (each sample holding until the next)."""
+    if stick_time is not None:
+        return stick_time / final_time if final_time > 0 else 0.0
+    if t.size < 2:
+        return float(mode[0] == 0) if t.size else 0.0
+    dt = np.diff(t)
+    return float(np.sum(dt[mode[:-1] == 0]) / (t[-1] - t[0]))
+
+
+def switches_of(mode: np.ndarray, n_switches: int | None = None) -> int:
+    """Number of mode switches: the integrator's count ``n_switches`` where given (the exact
+    Coulomb law), else the changes of ``mode`` between samples."""
+    if n_switches is not None:
+        return int(n_switches)
+    return int(np.count_nonzero(np.diff(mode)))
+
+
+def load_mean_of(t: np.ndarray, P: np.ndarray) -> float | None:
+    """Time average of the load ``P`` [N] over the samples ``t`` [s] (trapezoid rule); None
+    without samples."""
+    if t.size == 0:
+        return None
+    if t.size == 1 or t[-1] == t[0]:
+        return float(P[0])
+    trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 renamed it
+    return float(trapezoid(P, t) / (t[-1] - t[0]))
+
+
+def load_median_of(P: np.ndarray) -> float | None:
+    """Median of the load ``P`` over the samples [N]; None without samples."""
+    if P.size == 0:
+        return None
+    return float(np.median(P))

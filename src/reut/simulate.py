@@ -36,9 +36,13 @@ from .results import (
     _bounded,
     classification_settings,
     classified_motion,
+    load_mean_of,
+    load_median_of,
     natural_period,
     pencil_eigenvalues,
+    stick_fraction_of,
     stopped_outcome,
+    switches_of,
 )
 from .system import (
     SAMPLE_NAMES,
@@ -558,7 +562,6 @@ def compiled_observables(params: np.ndarray, y: np.ndarray,
         [W], energy [J]).
     """
     from . import _codegen
-    from .integrate import _loading
 
     kern = _codegen.specialised_kernels(params)
     if kern is None:
@@ -570,16 +573,62 @@ def compiled_observables(params: np.ndarray, y: np.ndarray,
     else:
         fn = kern.observe_given
         args = (params, y, y.shape[0], np.ascontiguousarray(force, dtype=float), out)
+    _run_loop(fn, *args)
+    return dict(zip(SAMPLE_NAMES, out, strict=True))
+
+
+def _run_loop(fn, *args) -> None:
+    """Call the compiled loop ``fn``; its first call loads (or compiles) it, interrupts held
+    back meanwhile."""
+    from .integrate import _loading
+
     if fn in _OBSERVE_LOADED:
         fn(*args)
-    else:  # its first call loads (or compiles) it: interrupts held back meanwhile
+    else:
         _loading(fn, *args)
         _OBSERVE_LOADED.add(fn)
-    return dict(zip(SAMPLE_NAMES, out, strict=True))
 
 
 #: The compiled loops of :func:`compiled_observables` already loaded in this process.
 _OBSERVE_LOADED: set = set()
+
+
+def _with_final(run: _Run, raw, times: np.ndarray):
+    """The samples of ``raw`` at ``times`` (and the stopping point of a run that ended early):
+    ``(t, y, mode, load)``, the last two None unless the integrator returned them."""
+    mode, force = raw.mode, raw.load
+    if run.own_grid:  # one grid for output and classification
+        t, y = raw.t, raw.y
+    else:
+        mask = np.isin(raw.t, times)
+        t, y = raw.t[mask], raw.y[mask]
+        if mode is not None:
+            mode, force = mode[mask], force[mask]
+    if raw.status != "completed" and (t.size == 0 or raw.t_final > t[-1]):
+        t = np.append(t, raw.t_final)
+        y = np.vstack([y, raw.y_final[None, :]])
+        if mode is not None:
+            mode = np.append(mode, raw.mode_final)
+            force = np.append(force, raw.load_final)
+    return t, y, mode, force
+
+
+def _outcome(run: _Run, raw, tc: np.ndarray, yc: np.ndarray, head) -> Outcome:
+    """The outcome of a run from its classification samples ``tc`` [s], ``yc`` (the state)
+    and the head's transverse position ``head`` [m] there (an array, or a function of a slice
+    of them: :func:`reut.results.classified_motion`); IntegrationError for a failed strict
+    run."""
+    n = run.links
+    second = yc[:, 1] if n > 1 else yc[:, 0]
+    if raw.status != "completed":  # classify_outcome, less the checks of its inputs
+        outcome = stopped_outcome(raw.status, raw.t_final, run.alpha_max, run.max_steps)
+    else:
+        outcome = classified_motion(tc, [yc[:, 0], second, *(yc[:, i] for i in range(2, n))],
+                                    head, raw.t_final, run.alpha_max, run.steady_fraction,
+                                    run.tolerance, REST_AMPLITUDE, run.period)
+    if run.strict and outcome.outcome == "integration_failed":
+        raise IntegrationError(outcome.message)
+    return outcome
 
 
 def finish(run: _Run, raw) -> Trajectory:
@@ -587,47 +636,17 @@ def finish(run: _Run, raw) -> Trajectory:
     (:class:`reut.integrate.RawSolution`): the samples, the derived quantities and the
     classified outcome; the second half of :func:`simulate`."""
     column, load, params, n = run.column, run.load, run.params, run.links
-    grid, user, strict, integrator = run.grid, run.user, run.strict, run.integrator
-    t_eval = None if run.own_grid else user
-    period, alpha_max = run.period, run.alpha_max
-    steady_fraction, tolerance = run.steady_fraction, run.tolerance
+    strict, integrator = run.strict, run.integrator
 
-    def with_final(times: np.ndarray):
-        """The samples at ``times`` (and the stopping point of a run that ended early):
-        ``(t, y, mode, load)``, the last two None unless the integrator returned them."""
-        mode, force = raw.mode, raw.load
-        if t_eval is None:  # one grid for output and classification
-            t, y = raw.t, raw.y
-        else:
-            mask = np.isin(raw.t, times)
-            t, y = raw.t[mask], raw.y[mask]
-            if mode is not None:
-                mode, force = mode[mask], force[mask]
-        if raw.status != "completed" and (t.size == 0 or raw.t_final > t[-1]):
-            t = np.append(t, raw.t_final)
-            y = np.vstack([y, raw.y_final[None, :]])
-            if mode is not None:
-                mode = np.append(mode, raw.mode_final)
-                force = np.append(force, raw.load_final)
-        return t, y, mode, force
-
-    t, y, mode, force = with_final(user)
+    t, y, mode, force = _with_final(run, raw, run.user)
     alpha, omega = y[:, :n], y[:, n:]
     obs = _observed(run, y, force)
-    if t_eval is None:  # the output grid is the classification grid
+    if run.own_grid:  # the output grid is the classification grid
         tc, yc, head_c = t, y, obs["head_y"]
     else:
-        tc, yc, _, _ = with_final(grid)
+        tc, yc, _, _ = _with_final(run, raw, run.grid)
         _, head_c = _physics.head_position(params, yc[:, :n].T)
-    second = yc[:, 1] if n > 1 else yc[:, 0]
-    if raw.status != "completed":  # classify_outcome, less the checks of its inputs
-        outcome = stopped_outcome(raw.status, raw.t_final, alpha_max, run.max_steps)
-    else:
-        outcome = classified_motion(tc, [yc[:, 0], second, *(yc[:, i] for i in range(2, n))],
-                                    head_c, raw.t_final, alpha_max, steady_fraction,
-                                    tolerance, REST_AMPLITUDE, period)
-    if strict and outcome.outcome == "integration_failed":
-        raise IntegrationError(outcome.message)
+    outcome = _outcome(run, raw, tc, yc, head_c)
 
     with np.errstate(over="ignore", invalid="ignore"):
         if mode is None:
@@ -671,3 +690,112 @@ def finish(run: _Run, raw) -> Trajectory:
         amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
         failure=outcome.failure,
     )
+
+
+#: Below this magnitude for every parameter of the packed vector, every value of the state
+#: [rad, rad/s] and of the load [N] at the samples, the derived quantities of a run
+#: (:data:`reut.system.SAMPLE_NAMES`) are finite: they are sums of products of at most a few
+#: of those values and of sines and cosines, the contact distance divided by the cosine of
+#: an angle (never 0 for a double), the friction coefficient clipped before its division, so
+#: that none comes near 1e308 (a test evaluates them all at this bound). :func:`summarise`
+#: then skips them; beyond it, or with a NaN, it computes them all, as :func:`finish` does.
+SUMMARY_BOUND = 1e15
+
+
+def _within(x: np.ndarray, bound: float) -> bool:
+    """Whether every value of ``x`` is at most ``bound`` in magnitude (False with a NaN)."""
+    return bool(x.size == 0 or (x.max() <= bound and -x.min() <= bound))
+
+
+def summarise(run: _Run, raw) -> dict:
+    """What a sweep keeps of a run (:func:`reut.sweep.run_points`): the figures of the
+    :class:`Trajectory` that :func:`finish` would make of it, the same values, without its
+    arrays.
+
+    The outcome, its figures and the contact's statistics come from the samples as in
+    :func:`finish`, but the derived quantities are not computed at every sample: the load and
+    the sliding speed only (one sine a sample of the five, by the compiled loop
+    ``observe_only``), and the head's position over the last window of the classification
+    alone. Where a value is beyond :data:`SUMMARY_BOUND` (the derived quantities might then
+    overflow, which makes the run ``integration_failed``), where the run has its own output
+    times, or where no compiled loop exists (N > 4, or no cache folder), the summary is that
+    of :func:`finish`'s Trajectory.
+
+    Parameters
+    ----------
+    run : _Run
+        The prepared run (:func:`prepare`).
+    raw : RawSolution
+        Its integrator's solution.
+
+    Returns
+    -------
+    dict
+        ``outcome``, ``failure``, ``amplitudes`` (every link's [rad], or None),
+        ``amplitude_head_y`` [m], ``period`` [s], ``off_blade_time`` [s], ``final_time`` [s],
+        ``final_state`` (None for a failed run), ``n_steps``, ``n_rejected``, ``n_rhs`` and,
+        for the friction load, ``stick_fraction`` [-], ``switches``,
+        ``friction_load_mean`` and ``friction_load_median`` [N] (None otherwise, and for a
+        failed run), as the Trajectory's attributes of those names.
+    """
+    from . import _codegen
+    from .integrate import CompiledMethod
+
+    params, n = run.params, run.links
+    kern = (_codegen.specialised_kernels(params)
+            if run.own_grid and isinstance(run.integrator, CompiledMethod) else None)
+    if kern is None:
+        return summary_of(finish(run, raw))
+    t, y, mode, force = _with_final(run, raw, run.user)
+    y = np.ascontiguousarray(y, dtype=float)
+    v_rel = None
+    if force is None:  # the load and the sliding speed: one compiled loop
+        out = np.empty((len(_codegen.LOAD_SAMPLES), y.shape[0]))
+        _run_loop(kern.observe_only, params, y, y.shape[0], out)
+        force, v_rel = out
+    if not (_within(params, SUMMARY_BOUND) and _within(y, SUMMARY_BOUND)
+            and _within(force, SUMMARY_BOUND)
+            and (v_rel is None or _within(v_rel, SUMMARY_BOUND))):
+        return summary_of(finish(run, raw))
+    if mode is None:
+        with np.errstate(over="ignore", invalid="ignore"):
+            mode = contact_mode(params, v_rel)
+
+    def head(window: slice) -> np.ndarray:
+        """The head's transverse position [m] over ``window``: the operations of
+        :func:`finish`'s loop, in a loop of their own."""
+        part = y[window]
+        out = np.empty((1, part.shape[0]))
+        _run_loop(kern.observe_head, params, part, part.shape[0], out)
+        return out[0]
+
+    outcome = _outcome(run, raw, t, y, head)
+    failed = outcome.outcome == "integration_failed"
+    stats = run.load.describe(run.column).get("load") == "friction" and not failed
+    return {
+        "outcome": outcome.outcome, "failure": outcome.failure,
+        "amplitudes": outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
+        "amplitude_head_y": outcome.amplitude_head_y, "period": outcome.period,
+        "off_blade_time": outcome.off_blade_time, "final_time": raw.t_final,
+        "final_state": None if failed else tuple(float(x) for x in raw.y_final),
+        "n_steps": raw.n_steps, "n_rejected": raw.n_rejected, "n_rhs": raw.n_rhs,
+        "stick_fraction": (stick_fraction_of(t, mode, raw.t_final, raw.stick_time)
+                           if stats else None),
+        "switches": switches_of(mode, raw.n_switches) if stats else None,
+        "friction_load_mean": load_mean_of(t, force) if stats else None,
+        "friction_load_median": load_median_of(force) if stats else None,
+    }
+
+
+def summary_of(tr: Trajectory) -> dict:
+    """The figures of :func:`summarise` from a Trajectory."""
+    return {
+        "outcome": tr.outcome, "failure": tr.failure, "amplitudes": tr.amplitudes,
+        "amplitude_head_y": tr.amplitude_head_y, "period": tr.period,
+        "off_blade_time": tr.off_blade_time, "final_time": tr.final_time,
+        "final_state": None if tr.failed else tr.final_state,
+        "n_steps": tr.n_steps, "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs,
+        "stick_fraction": tr.stick_fraction, "switches": tr.switches,
+        "friction_load_mean": tr.friction_load_mean,
+        "friction_load_median": tr.friction_load_median,
+    }

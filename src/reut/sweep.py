@@ -40,6 +40,7 @@ one on a cluster would not give the same dataset; the step and right-hand-side c
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -49,6 +50,7 @@ import shutil
 import signal
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -709,7 +711,7 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
 def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
     """:func:`run_points` on one thread."""
     from .integrate import CompiledMethod
-    from .simulate import _check_start, finish
+    from .simulate import _check_start, summarise
 
     indices = np.asarray(indices, dtype=np.int64)
     runs, invalid = {}, []
@@ -746,7 +748,7 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
             except ParameterError as exc:
                 invalid.append((int(i), str(exc)))
                 continue
-            trajs[i] = finish(runs[i][0], raw)
+            trajs[i] = summarise(runs[i][0], raw)
     out: dict[str, Any] = {"index": indices, "invalid": invalid}
     kinds = outputs_for(_links(spec.structure))
     for name in spec.outputs:
@@ -832,30 +834,22 @@ def _links(structure) -> int:
     return structure.links if hasattr(structure, "links") else 2
 
 
-def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
-    """The outputs of one run (its Trajectory) and its linearised structure."""
+def _point_outputs(summary: dict, structure, load, outputs, cache) -> dict[str, Any]:
+    """The outputs of one run (its summary, :func:`reut.simulate.summarise`) and its
+    linearised structure."""
     vals: dict[str, Any] = {}
-    n = tr.links
-    amps = list(tr.amplitudes) if tr.amplitudes is not None else [None] * n
-    direct = {"outcome": tr.outcome, "failure": tr.failure,
-              "amplitude_head_y": tr.amplitude_head_y,
-              "period": tr.period, "off_blade_time": tr.off_blade_time,
-              "final_time": tr.final_time, "n_steps": tr.n_steps,
-              "n_rejected": tr.n_rejected, "n_rhs": tr.n_rhs}
-    friction = tr.friction
-    failed = tr.failed  # no final state: the run did not get there
+    amps = summary["amplitudes"]
+    final = summary["final_state"]  # None for a failed run: it did not get there
+    n = len(final) // 2 if final is not None else 0
     for name in outputs:
-        if name in direct:
-            v = direct[name]
+        if name in _SUMMARY_OUTPUTS:
+            v = summary[name]
         elif name.startswith("amplitude_alpha"):
-            v = amps[int(name[len("amplitude_alpha"):]) - 1]
+            v = None if amps is None else amps[int(name[len("amplitude_alpha"):]) - 1]
         elif name.startswith("final_alpha"):
-            v = None if failed else tr.final_state[int(name[len("final_alpha"):]) - 1]
+            v = None if final is None else final[int(name[len("final_alpha"):]) - 1]
         elif name.startswith("final_omega"):
-            v = None if failed else tr.final_state[n + int(name[len("final_omega"):]) - 1]
-        elif name in ("stick_fraction", "switches", "friction_load_mean",
-                      "friction_load_median"):
-            v = getattr(tr, name) if friction else None
+            v = None if final is None else final[n + int(name[len("final_omega"):]) - 1]
         elif name in ("regime", "flutter_load", "divergence_load"):
             v = _linear(structure, load, name, cache)
         else:  # pragma: no cover - the names are checked up front
@@ -864,6 +858,13 @@ def _point_outputs(tr, structure, load, outputs, cache) -> dict[str, Any]:
             continue
         vals[name] = v
     return vals
+
+
+#: The outputs that are a run's summary's values of the same names.
+_SUMMARY_OUTPUTS = frozenset((
+    "outcome", "failure", "amplitude_head_y", "period", "off_blade_time", "final_time",
+    "n_steps", "n_rejected", "n_rhs", "stick_fraction", "switches", "friction_load_mean",
+    "friction_load_median"))
 
 
 def _linearised(structure, load) -> tuple[str, float]:
@@ -1759,9 +1760,13 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     if client is None and workers > 1 and spec.size > 1:
         _refuse_in_bootstrap()
         _start_fork_server(spec)  # its imports overlap with the checks of every point below
-    _check_axes(spec)
+    check_values = _check_axes(spec)
+    if store is not None:
+        check_values()
+        check_values = None
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
-                chunk=chunk, balance=balance, progress=progress, command=command)
+                chunk=chunk, balance=balance, progress=progress, command=command,
+                check_values=check_values)
 
 
 def run_laws(axes, load) -> tuple:
@@ -1794,23 +1799,30 @@ def _followed(axes: list[Axis], follow, outputs, links: int):
     return [direction, ordered], outputs
 
 
-#: Most grid values of one axis that are each checked up front (a longer axis: its ends and
-#: this many values spread over it).
-CHECKED_VALUES = 2000
+#: Most grid values of one axis that are each checked up front (a longer axis: this many
+#: values spread over it, its ends among them, and its smallest and largest; about 0.1 ms
+#: each). A value out of range among the others is an invalid point, with its reason.
+CHECKED_VALUES = 200
 #: Most points of one sweep.
 MAX_POINTS = 10_000_000
 #: Most worker processes of one sweep.
 MAX_WORKERS = 256
 
 
-def _check_axes(spec: SweepSpec) -> None:
+def _check_axes(spec: SweepSpec) -> Callable[[], None]:
     """Refuse up front what is wrong for every point: a setting (no friction rig for a chain,
     a method the law refuses, ...) on the sweep's first grid point, and each grid value of a
     parameter alone on it (a value out of its range). The initial state is the straight one
     there, so that only the parameters are judged: combinations, initial states and random
     draws are checked point by point, and a point out of range is ``invalid``; but a grid
     rotation at ``alpha_max`` alone, and a sample (with no grid axis) none of whose draws is
-    in range, are refused (no point could run)."""
+    in range, are refused (no point could run).
+
+    The settings, the first point and the fixed rotations are checked here; the grid values
+    one by one and the draws by the function returned (about 0.1 ms a value: a tenth of a
+    1000-point sweep of 10 s runs on two cores), which a sweep with no store calls once its
+    tasks are running (nothing is kept before it has passed, :func:`_run`), and a sweep with
+    one before it opens the store."""
 
     if spec.size > MAX_POINTS:
         raise ParameterError(f"the sweep has {spec.size:.3g} points; allowed: at most "
@@ -1838,6 +1850,13 @@ def _check_axes(spec: SweepSpec) -> None:
         if x is not None and f"alpha{i + 1}_0" not in swept and not abs(x) < alpha_max:
             raise ParameterError(f"alpha0[{i}] = {x!r} rad reaches alpha_max = {alpha_max:g} "
                                  "rad at every point of the sweep; allowed: |alpha| < alpha_max")
+    return functools.partial(_check_values, spec, base, check)
+
+
+def _check_values(spec: SweepSpec, base: dict, check) -> None:
+    """The grid values and the draws of :func:`_check_axes`."""
+    alpha_max = spec.settings["alpha_max"]
+
     def state_check(name, v, what):  # an initial rotation beyond alpha_max on its own
         if name.startswith("alpha") and not abs(v) < alpha_max:
             raise ParameterError(f"{what}: {name} = {v:g} rad reaches alpha_max = "
@@ -1845,8 +1864,13 @@ def _check_axes(spec: SweepSpec) -> None:
 
     def thinned(values):
         if len(values) > CHECKED_VALUES:
-            idx = np.unique(np.linspace(0, len(values) - 1, CHECKED_VALUES).astype(int))
-            values = [values[i] for i in idx]
+            idx = np.linspace(0, len(values) - 1, CHECKED_VALUES).astype(int)
+            try:  # and a numeric axis's extremes: a range is broken at one of them first
+                arr = np.asarray(values, dtype=float)
+                idx = np.append(idx, [np.argmin(arr), np.argmax(arr)])
+            except (TypeError, ValueError):
+                pass
+            values = [values[i] for i in np.unique(idx)]
         return values
 
     for a in spec.grid_axes:
@@ -1886,7 +1910,7 @@ def _check_axes(spec: SweepSpec) -> None:
 
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
-         command):
+         command, check_values=None):
     target = None
     if store is not None:
         if not os.fspath(store):
@@ -1965,9 +1989,13 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
         try:
             with _runner(spec, workers, client, count) as runner:
                 if spec.followed:
+                    if check_values is not None:
+                        check_values()
                     _follow(spec, flat, runner, take, chunk)
                 else:
                     futures = {runner.submit(run_points, t) for t in tasks}
+                    if check_values is not None:  # while the tasks run; none taken before
+                        check_values()
                     while futures:
                         done, futures = runner.wait(futures)
                         for f in done:
