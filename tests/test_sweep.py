@@ -892,8 +892,9 @@ def test_fork_server_warm_up_loads_the_kernel_and_never_fails():
                                          "off_blade": True, "alpha_max": 3.0}))
     kern = _codegen.specialised_kernels(p)
     assert (kern, "integrate_batch", Rodas5P) in CompiledMethod._loaded_kernels
-    # and the derived arrays' loop of each point's finish
-    assert kern.observe in sys.modules["reut.simulate"]._OBSERVE_LOADED
+    # and the loops of each point's summary (reut.simulate.summarise)
+    loaded = sys.modules["reut.simulate"]._OBSERVE_LOADED
+    assert kern.observe_only in loaded and kern.observe_head in loaded
     assert not any(t.name == "reut-warm" for t in threading.enumerate())  # it ended
 
 

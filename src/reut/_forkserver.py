@@ -37,8 +37,8 @@ def die_with_parent() -> None:
 
 def warm_kernels(text: str) -> None:
     """Load (or compile) the batch kernel of the run described by ``text`` (:data:`WARM_ENV`)
-    with a run of 1 ms from rest, and the compiled loop of its derived arrays
-    (:func:`reut.simulate.compiled_observables`) on one sample, in a thread of its own that
+    with a run of 1 ms from rest, and the compiled loops of its summaries
+    (:func:`reut.simulate.summarise`) on one sample, in a thread of its own that
     ends before the server forks anyone (a fork server keeps no thread); for a chain of more
     than two links, import ``scipy.linalg`` too (its linear analysis). Any failure leaves
     the loading to the workers."""
@@ -62,14 +62,17 @@ def warm_kernels(text: str) -> None:
             problem = Problem(params=p, y0=np.zeros(2 * int(p[0])), t_end=1e-3,
                               off_blade=bool(d["off_blade"]), alpha_max=float(d["alpha_max"]))
             integrator.integrate_batch([problem], np.array([0.0, 1e-3]), rtol=1e-6, atol=1e-9)
-            # and the derived arrays' loop of every point's finish (the exact law's takes
-            # the integrator's load)
-            from . import _physics
-            from .simulate import compiled_observables
+            # and the loops of every point's summary (reut.simulate.summarise): the load and
+            # the sliding speed (but for the exact law, whose integrator gives its load), the
+            # head's position
+            from . import _codegen, _physics
+            from .simulate import _run_loop
 
-            coulomb = int(p[1]) == _physics.FRICTION and int(p[8]) == _physics.COULOMB
-            compiled_observables(p, np.zeros((1, 2 * int(p[0]))),
-                                 np.zeros(1) if coulomb else None)
+            kern = _codegen.specialised_kernels(p)
+            y = np.zeros((1, 2 * int(p[0])))
+            if int(p[1]) != _physics.FRICTION or int(p[8]) != _physics.COULOMB:
+                _run_loop(kern.observe_only, p, y, 1, np.empty((2, 1)))
+            _run_loop(kern.observe_head, p, y, 1, np.empty((1, 1)))
         except Exception:  # a head start only: the workers load the kernel themselves
             pass
 
