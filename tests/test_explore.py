@@ -167,7 +167,12 @@ def test_the_load_slider_follows_the_column():
     soft = reut.Column.preset("bigoni2020").replace(k1=0.1)
     assert P.value == pytest.approx(6.0 * soft.load_unit)
     regime = reut.eig(soft, reut.Reut(P.value)).regime
-    assert f"at P = {P.value:.4g} N: <b>{regime}</b>" in doc.get_model_by_name("summary").text
+    text = doc.get_model_by_name("summary").text
+    moved = f'at P = {P.value:.4g} N <span id="P-moved">(moved from 15 N into the new range'
+    assert moved in text
+    assert f": <b>{regime}</b>" in text
+    P.value = 0.5 * P.value  # moved by hand: no note
+    assert "P-moved" not in doc.get_model_by_name("summary").text
 
 
 def test_a_chain_of_equal_links_is_the_chain_analysis():

@@ -515,6 +515,16 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                 sliders[name].disabled = n > 2
         return col if n == 2 else equal_chain(col, n)
 
+    def moved_note() -> str:
+        """Where the marked load was moved into a new range (the range follows the first
+        hinge, -1.5 to 6 k1/l1): said beside it until it is moved by hand (it had moved
+        without a word; review of the explorer)."""
+        moved = state.get("moved")
+        if moved is None or moved[1] != P_slider.value:
+            return ""
+        return (f' <span id="P-moved">(moved from {moved[0]:.4g} N into the new range of '
+                f"P, {P_slider.start:.4g} to {P_slider.end:.4g} N, which follows k1/l1)</span>")
+
     def show_summary(regime_at_P):
         views = state["views"]
         summary.text = (f"<b>{load_select.value} load</b>: first flutter load "
@@ -525,7 +535,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                            f"{_fmt_load(views.divergent_mode_load)})"
                            if views.divergent_mode_load is not None
                            and views.divergent_mode_load != views.divergence_load else "") +
-                        f"; at P = {P_slider.value:.4g} N: <b>{regime_at_P}</b>"
+                        f"; at P = {P_slider.value:.4g} N{moved_note()}: <b>{regime_at_P}</b>"
                         f"<div style='margin-top:.4em'>{state['table']}</div>")
         summary.tags = [views.flutter_load if views.flutter_load is not None else "none",
                         views.divergence_load if views.divergence_load is not None
@@ -591,6 +601,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                 clamped = min(max(P_slider.value, lo), hi)
                 if clamped != P_slider.value:
                     regime = regime_at(col, load_select.value, clamped)
+                    state["moved"] = (P_slider.value, clamped)
                 P_slider.update(start=lo, end=hi, step=(hi - lo) / 600, value=clamped)
             finally:
                 state["busy"] = False
