@@ -17,6 +17,49 @@ def test_stiffness_from_buckling_round_trip(rig):
     assert stiffness_from_buckling(rig, Pc, "contact") == pytest.approx(0.531, rel=1e-12)
 
 
+@pytest.mark.parametrize("k1, k2", [(0.3, 0.8), (2.0, 0.1), (0.531, 0.531), (0.01, 5.0)])
+def test_unequal_hinges_from_buckling_with_the_second_known(rig, k1, k2):
+    """With k2 known (from the free decay of App. B), the buckling load gives k1 back
+    exactly: the load computed for (k1, k2) by the linear analysis, identified. Taken as
+    equal, the hinges give a stiffness between the two (0.356 N m/rad for 0.3 and 0.8)."""
+    col = rig.replace(k1=k1, k2=k2)
+    for load in ("dead", "contact"):
+        first = [q for q in critical_loads(col, load, (0.0, 1e4)).quasistatic if q > 0]
+        if not first:  # no compressive bifurcation in range for this load
+            continue
+        assert stiffness_from_buckling(rig, first[0], load, k2=k2) == pytest.approx(
+            k1, rel=1e-9)
+        equal = stiffness_from_buckling(rig, first[0], load)
+        assert min(k1, k2) - 1e-12 <= equal <= max(k1, k2) + 1e-12
+
+
+def test_a_buckling_load_no_first_hinge_can_give_is_refused(rig):
+    """Above the second hinge's own buckling load (the limit as k1 grows) no k1 makes the
+    measured load the first: refused, naming the limit, on the command line too."""
+    from reut.cli import main
+
+    with pytest.raises(ParameterError, match=r"P_measured = 100 N with k2 = 0.531 N m/rad: "
+                                             r"no first-hinge stiffness.*below about 4.4"):
+        stiffness_from_buckling(rig, 100.0, "dead", k2=0.531)
+    with pytest.raises(ParameterError, match="k2 = -1"):
+        stiffness_from_buckling(rig, 1.0, "dead", k2=-1.0)
+    assert main(["identify", "buckling", "--P", "100", "--k2", "0.531"]) == 2
+
+
+def test_cli_buckling_with_k2(rig, capsys):
+    import json
+
+    from reut.cli import main
+
+    P = [q for q in critical_loads(rig.replace(k1=0.3, k2=0.8), "dead").quasistatic
+         if q > 0][0]
+    assert main(["identify", "buckling", "--P", repr(P), "--k2", "0.8", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["k1"] == pytest.approx(0.3, rel=1e-9) and doc["k2"] == 0.8 and doc["k2_given"]
+    assert main(["identify", "buckling", "--P", repr(P), "--k2", "0.8"]) == 0
+    assert "k2 = 0.8 N m/rad given: k1 = 0.3 N m/rad" in capsys.readouterr().out
+
+
 def test_stiffness_from_buckling_bad_input(rig):
     with pytest.raises(ParameterError, match="no quasi-static bifurcation"):
         stiffness_from_buckling(rig, 3.0, "reut")

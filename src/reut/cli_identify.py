@@ -27,14 +27,18 @@ def register(sub) -> None:
     tests.required = True
     b = tests.add_parser(
         "buckling",
-        help="k = k1 = k2 [N m/rad] from a measured buckling load [N]",
-        description="Stiffness k = k1 = k2 [N m/rad] matching a measured buckling load [N].",
+        help="k = k1 = k2 [N m/rad] from a measured buckling load [N] (k1, given k2)",
+        description="Stiffness k = k1 = k2 [N m/rad] matching a measured buckling load [N]; "
+                    "with --k2 (the second hinge known, e.g. from identify decay), k1 alone.",
     )
     add_column_options(b, chain="refused")
     b.add_argument("--P", required=True, type=finite("buckling load P", "N"), metavar="NEWTONS",
                    help="measured buckling load [N]")  # fmt: skip
     b.add_argument("--load", choices=("dead", "contact"), default="dead",
                    help="load of the buckling test (default: dead)")  # fmt: skip
+    b.add_argument("--k2", type=finite("--k2", "N m/rad"), metavar="NM_PER_RAD", default=None,
+                   help="the second hinge's stiffness [N m/rad] where known (e.g. from "
+                        "identify decay): then k1 alone is found; default k1 = k2")
     b.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     b.set_defaults(func=run_buckling)
     d = tests.add_parser(
@@ -131,12 +135,18 @@ def run_buckling(args: argparse.Namespace) -> int:
 
     _refuse_identified(args, ("k1", "k2"), "buckling")
     column = column_from_args(args)
-    k = stiffness_from_buckling(column, args.P, args.load)
+    k = stiffness_from_buckling(column, args.P, args.load, k2=args.k2)
+    k2 = k if args.k2 is None else args.k2
     if args.json:
-        sys.stdout.write(dump_json({"load": args.load, "P": args.P, "k": k,
-                                    "units": {"P": "N", "k": "N m/rad"}}))  # fmt: skip
-    else:
+        sys.stdout.write(dump_json({"load": args.load, "P": args.P, "k": k, "k1": k, "k2": k2,
+                                    "k2_given": args.k2 is not None,
+                                    "units": {"P": "N", "k": "N m/rad", "k1": "N m/rad",
+                                              "k2": "N m/rad"}}))  # fmt: skip
+    elif args.k2 is None:
         print(f"buckling load {args.P:.6g} N ({args.load}): k1 = k2 = {k:.6g} N m/rad")
+    else:
+        print(f"buckling load {args.P:.6g} N ({args.load}), k2 = {k2:.6g} N m/rad given: "
+              f"k1 = {k:.6g} N m/rad")
     return 0
 
 

@@ -99,8 +99,15 @@ def _column(column):
     return column
 
 
-def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
-    """Hinge stiffness ``k = k1 = k2`` [N m/rad] matching a measured buckling load.
+def stiffness_from_buckling(column, P_measured: float, load="dead", k2=None) -> float:
+    """Hinge stiffness ``k = k1 = k2`` [N m/rad] matching a measured buckling load; with
+    ``k2`` given (e.g. from :func:`fit_free_decay`), the first hinge's ``k1`` alone.
+
+    Unequal hinges taken as equal give a stiffness between the two, and a buckling test
+    alone cannot tell them apart: give ``k2`` where the second hinge is known. Then
+    ``det(K + P L) = 0`` at the measured load is affine in ``k1`` (the first hinge's
+    stiffness enters ``K`` in one entry), so ``k1`` is its root, exactly; it is accepted only
+    where the measured load is the column's first compressive bifurcation for that ``k1``.
 
     Parameters
     ----------
@@ -110,17 +117,20 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
         Measured buckling load [N], > 0.
     load : str
         ``"dead"`` or ``"contact"``: the load of the buckling test.
+    k2 : float, optional
+        The second hinge's stiffness [N m/rad], when known; default: ``k1 = k2``.
 
     Returns
     -------
     float
-        The stiffness [N m/rad].
+        The stiffness ``k`` [N m/rad] (``k1`` where ``k2`` is given).
 
     Raises
     ------
     ParameterError
         If ``column`` is not a :class:`~reut.Column`, the load is nonconservative (no
-        quasi-static bifurcation) or ``P_measured <= 0``.
+        quasi-static bifurcation), ``P_measured <= 0``, ``k2`` is not a positive stiffness,
+        or no ``k1`` makes the measured load the first buckling load with that ``k2``.
     """
     from .linear import quasistatic_loads
 
@@ -133,6 +143,9 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
         raise ParameterError(f"load = {load if cls is None else cls.name!r} {why}; allowed: "
                              "'dead', 'contact' (the load of a buckling test)")
     P = real("P_measured", P_measured, "N", "positive", MAGNITUDE)
+    if k2 is not None:
+        return _first_hinge(_column(column), P, cls,
+                            real("k2", k2, "N m/rad", "positive", MAGNITUDE))
     unit = _column(column).replace(k1=1.0, k2=1.0)
     # up to 1e6 k/l1 for k = 1 N m/rad, within the 1e15 N every load is held to (a column of
     # l1 = 1e-14 m asked for 1e20 N and was refused as "load range Pmax")
@@ -153,6 +166,41 @@ def stiffness_from_buckling(column, P_measured: float, load="dead") -> float:
             f"a measured load from {lo:.3g} to {min(hi, MAGNITUDE[1]):.3g} N for this column "
             f"(the {cls.name} load buckles it at {first[0]:.6g} N per N m/rad of k)")
     return k
+
+
+def _first_hinge(column, P: float, cls, k2: float) -> float:
+    """``k1`` [N m/rad] for which the first compressive bifurcation of ``column`` with the
+    second hinge ``k2`` [N m/rad] under the load ``cls`` is at ``P`` [N]
+    (:func:`stiffness_from_buckling`)."""
+    from .linear import hinge_entries, load_matrix, quasistatic_loads
+
+    L = load_matrix(column, cls)
+
+    def det(k1: float) -> float:  # det(K + P L) of Eq. (12), affine in k1
+        return float(np.linalg.det(np.array(hinge_entries(k1, k2), dtype=float) + P * L))
+
+    d0 = det(0.0)
+    slope = det(k2) - d0
+    k1 = -d0 * k2 / slope if slope != 0.0 else math.nan
+    first = None
+    if MAGNITUDE[0] <= k1 <= MAGNITUDE[1]:
+        col = column.replace(k1=k1, k2=k2)
+        top = min(1e3 * P, MAGNITUDE[1])
+        first = next((q for q in quasistatic_loads(col, cls, (0.0, top)) if q > 0), None)
+    if first is None or not math.isclose(first, P, rel_tol=1e-9):
+        # the load as the first hinge stiffens without end (1e6 k2: within the conditioning
+        # the linear analysis accepts), the second hinge's alone
+        stiff = min(1e6 * k2, MAGNITUDE[1])
+        rigid = next((q for q in quasistatic_loads(column.replace(k1=stiff, k2=k2), cls,
+                                                   (0.0, MAGNITUDE[1])) if q > 0), None)
+        limit = (f"below about {rigid:.6g} N for every k1 (its limit as k1 grows)"
+                 if rigid is not None else "never at it")
+        raise ParameterError(
+            f"{worded('P_measured', '--P')} = {P:g} N with {worded('k2', '--k2')} = {k2:g} "
+            f"N m/rad: no first-hinge stiffness k1 makes it the column's first buckling load "
+            f"under the {cls.name} load (with that k2 it is {limit}); allowed: a measured "
+            f"load below that limit, or a stiffer k2")
+    return k1
 
 
 #: Fewest samples a record may have.
