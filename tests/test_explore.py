@@ -529,3 +529,47 @@ def test_a_column_off_its_chart_and_small_values_are_shown_as_they_are():
     v = reut.explore.linear_views(reut.explore.equal_chain(reut.Column.preset("bigoni2020"), 6),
                                   "reut", 10.0)
     assert v.divergent_mode_load < v.divergence_load  # 13.56 N against 15.47 N
+
+
+def test_a_saved_page_reopens_as_it_was(tmp_path):
+    """save writes the command that reopens the page (the file cannot hold the load, P and
+    N): its --config, --load, --P and --links give the page back, for a column and for a
+    chain of equal links (whose column is written beside its [chain] table)."""
+    import shlex
+
+    from bokeh.document import Document
+
+    from reut.cli import build_parser
+
+    rig = reut.Column.preset("bigoni2020").replace(k1=0.7)
+    for structure, load, P in ((rig, "ziegler", 3.25), (reut.explore.equal_chain(rig, 4),
+                                                        "dead", 1.5)):
+        files = reut.explore.save_state(tmp_path, structure, load, P, rig=rig)
+        text = files[0].read_text()
+        line = next(ln for ln in text.splitlines() if ln.startswith("# reopen: "))
+        argv = shlex.split(line[len("# reopen: reut "):])
+        args = build_parser().parse_args(argv)
+        args.config = str(tmp_path / args.config)
+        from reut.cli import column_from_args
+
+        col = column_from_args(args)
+        assert col == rig
+        doc = Document()
+        reut.explore.make_document(doc, base=col, load=args.load, P=args.P, links=args.links)
+        assert doc.get_model_by_name("load").value == load
+        assert doc.get_model_by_name("P").value == P
+        links = getattr(structure, "links", 2)
+        assert doc.get_model_by_name("links").value == str(links)
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--load", "follower"], "invalid choice"), (["--links", "9"], "links = 9; allowed: 2"),
+    (["--P", "nan"], "--P"),
+])
+def test_explore_refuses_a_bad_start(argv, match, capsys, tmp_path):
+    from reut.cli import main
+
+    assert main(["explore", "--no-browser", "--save-dir", str(tmp_path / "new"), *argv]) == 2
+    err = capsys.readouterr().err
+    assert match in err and "Traceback" not in err
+    assert not (tmp_path / "new").exists()

@@ -7,7 +7,7 @@ import sys
 import tempfile
 import textwrap
 
-from .cli import add_column_options, column_from_args, integer
+from .cli import add_column_options, column_from_args, finite, integer
 from .errors import ParameterError
 
 _EPILOG = """\
@@ -15,12 +15,14 @@ examples:
   reut explore                      # the rig of App. B, opens the browser
   reut explore --port 0 --no-browser
   reut explore --set c1=0 --set c2=0 --save-dir runs/
+  reut explore --config reut-explore-1.toml --load reut --P 12  # a saved page, reopened
 
 The page is served on 127.0.0.1 only, until Ctrl-C. Every parameter of the column is a slider
 with its unit; the loci, the stability chart and the table of critical loads follow each move
 (the values `reut critical` prints for the same parameters). "simulate" runs the friction
 model at P0 = the marked load P [N] and plays it; "save" writes the parameters as a TOML file
-that --config reads, and the figures as PNG and SVG, into --save-dir.
+that --config reads, and the figures as PNG and SVG, into --save-dir; a comment in the file
+gives the command that reopens the page as it was (--load, --P, --links).
 """
 
 
@@ -38,6 +40,14 @@ def register(sub) -> None:
     p.add_argument("--port", type=integer("--port", "an integer from 0 to 65535 (0: any free "
                                                     "port)"), default=5006,
                    help="TCP port on 127.0.0.1, 0 to 65535 (0: any free port; default 5006)")
+    p.add_argument("--load", choices=("dead", "ziegler", "contact", "reut"), default="reut",
+                   help="the page's starting load (default: reut)")
+    p.add_argument("--P", type=finite("--P", "N"), default=None, metavar="NEWTONS",
+                   help="the starting marked load [N] (default 15 N; moved into the page's "
+                        "range, -1.5 to 6 k1/l1, with a note)")
+    p.add_argument("--links", type=integer("--links", "an integer from 2 to 6"), default=2,
+                   metavar="N", help="the starting number of links, 2 to 6 (more: N equal "
+                                     "links of the first's; default 2)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--save-dir", default=".", metavar="FOLDER",
                    help="where 'save' writes the parameters and figures, made if the "
@@ -80,6 +90,9 @@ def run_explore(args: argparse.Namespace) -> int:
                              "folder this user can write (made if the folder above it "
                              "exists)") from None
     column = column_from_args(args)
+    from .explore import page_options
+
+    page_options(args.load, args.P, args.links)  # before the folder is made
     if make:  # after every check of the input, so that a refusal leaves nothing behind
         folder.mkdir(exist_ok=True)
 
@@ -88,7 +101,7 @@ def run_explore(args: argparse.Namespace) -> int:
 
     try:
         serve(port=args.port, open_browser=not args.no_browser, base=column,
-              save_dir=args.save_dir, ready=ready)
+              save_dir=args.save_dir, ready=ready, load=args.load, P=args.P, links=args.links)
     except KeyboardInterrupt:
         print("reut explore: stopped", file=sys.stderr)
     except ParameterError:  # e.g. the port in use: the folder made above is taken back

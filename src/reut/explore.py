@@ -249,7 +249,10 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
     -------
     list of Path
         The files written: ``reut-explore-K.toml``, ``-loci``, ``-chart`` (and ``-history``)
-        as PNG and SVG, K the first number not used in the folder.
+        as PNG and SVG, K the first number not used in the folder; for a chain with its
+        ``rig``, ``reut-explore-K-column.toml`` too, the column the page makes the chain of.
+        A comment in the TOML file says how to reopen the page as it was: ``reut explore
+        --config FILE --load LOAD --P P`` (and ``--links N``).
     """
     from ._io import write_atomic
     from .column import PARAMETERS
@@ -264,9 +267,24 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
     stem = folder / f"reut-explore-{k}"
     from .chain import Chain
 
+    def column_lines(col) -> list[str]:
+        return ["[parameters]"] + [f"{name} = {value!r}  # {PARAMETERS[name].unit}"
+                                   for name, value in col.to_dict().items() if value is not None]
+
+    page = f"--load {load} --P {P!r}"  # the page's own options, which the file cannot hold
+    written = []
     if isinstance(column, Chain):
         lines = [f"# reut explore: a chain of {column.links} links (SI), read by --chain FILE",
                  f"# load = {load}, P = {P:.6g} N"]
+        if rig is not None:  # the column whose equal links these are: the page's own file
+            own = Path(f"{stem}-column.toml")
+            write_atomic(own, "\n".join(
+                ["# reut explore: the column of the chain's equal links (SI), read by "
+                 "--config FILE", f"# reopen: reut explore --config {own.name} --links "
+                 f"{column.links} {page}", *column_lines(rig)]) + "\n")
+            written.append(own)
+            lines.append(f"# reopen: reut explore --config {own.name} --links {column.links} "
+                         f"{page}")
         if rig is not None and rig.v_p is not None:
             lines.append("# friction rig: " + " ".join(
                 f"--set {k}={getattr(rig, k)!r}" for k in _RIG if getattr(rig, k) is not None))
@@ -275,13 +293,11 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
             lines.append(f"{name} = {value!r}")
     else:
         lines = ["# reut explore: the column's parameters (SI), read by --config FILE",
-                 f"# load = {load}, P = {P:.6g} N", "[parameters]"]
-        for name, value in column.to_dict().items():
-            if value is not None:
-                lines.append(f"{name} = {value!r}  # {PARAMETERS[name].unit}")
+                 f"# load = {load}, P = {P:.6g} N",
+                 f"# reopen: reut explore --config {stem.name}.toml {page}", *column_lines(column)]
     toml = Path(f"{stem}.toml")
     write_atomic(toml, "\n".join(lines) + "\n")
-    written = [toml]
+    written.insert(0, toml)
     written += save(plot_loci(column, loads=(load,)), f"{stem}-loci")
     written += save(plot_chart(data=chart_data(column, load)), f"{stem}-chart")
     if trajectory is not None:
@@ -317,7 +333,21 @@ def _fmt_load(x) -> str:
     return "none in range" if x is None else f"{x:.6g} N"
 
 
-def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
+def page_options(load, P, links) -> tuple[str, float | None, int]:
+    """The page's starting load, marked load P [N] and number of links, checked (one
+    message naming the value and what is allowed)."""
+    if load not in _LOADS:
+        raise ParameterError(f"load = {_brief(load)}; allowed: {', '.join(_LOADS)}")
+    if P is not None:
+        P = _marked_load(P)
+    if isinstance(links, bool) or not isinstance(links, int | np.integer) or links not in LINKS:
+        raise ParameterError(f"links = {_brief(links)}; allowed: "
+                             f"{', '.join(str(n) for n in LINKS)}")
+    return load, P, int(links)
+
+
+def make_document(doc, base=None, save_dir: Path | str = ".", load: str = "reut",
+                  P: float | None = None, links: int = 2) -> None:
     """Build the explorer's page in a Bokeh document.
 
     Parameters
@@ -328,6 +358,13 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
         The starting parameters (default the rig, preset ``bigoni2020``).
     save_dir : Path or str, optional
         Where "save" writes.
+    load : str, optional
+        The starting load: ``dead``, ``ziegler``, ``contact`` or ``reut`` (default).
+    P : float, optional
+        The starting marked load [N] (moved into the page's range of P, -1.5 to 6 k1/l1,
+        with a note, where outside it); default 15 N, or 2 k1/l1 for a softer column.
+    links : int, optional
+        The starting number of links N, 2 to 6 (more: N equal links of the first's).
     """
     import concurrent.futures
     from functools import partial
@@ -359,6 +396,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
     base = base if base is not None else Column.preset("bigoni2020")
     if not isinstance(base, Column):
         raise ParameterError(f"base = {_brief(base)} is not a Column; allowed: a reut.Column")
+    load, P, links = page_options(load, P, links)
     values = base.to_dict()
     state: dict[str, Any] = {"column": base, "trajectory": None, "frames": None, "frame": 0,
                              "callback": None, "views": None, "table": ""}
@@ -375,12 +413,14 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
                                value=v, step=(hi - lo) / 500,
                                format=PrintfTickFormatter(format="%.4g"),
                                name=f"param_{name}", sizing_mode="stretch_width")
-    load_select = Select(title="load", value="reut", options=list(_LOADS), name="load")
+    load_select = Select(title="load", value=load, options=list(_LOADS), name="load")
     links_select = Select(title="links N (2: the column; more: N equal links of l1, rho1, k1, "
-                                "c1)", value="2", options=[str(n) for n in LINKS], name="links")
+                                "c1)", value=str(links), options=[str(n) for n in LINKS],
+                          name="links")
     u = base.load_unit
-    P_slider = Slider(title="load P [N] (marked; the simulation's P0)", start=0.0,
-                      end=round(6.0 * u, 3), value=round(15.0 if 15.0 < 6 * u else 2 * u, 3),
+    P0 = round(15.0 if 15.0 < 6 * u else 2 * u, 3) if P is None else P
+    P_slider = Slider(title="load P [N] (marked; the simulation's P0)", start=min(0.0, P0),
+                      end=max(round(6.0 * u, 3), P0), value=P0,
                       step=round(6.0 * u, 3) / 600, name="P", sizing_mode="stretch_width")
     t_end = Slider(title="simulated time t_end [s]", start=1.0, end=20.0, value=6.0, step=0.5,
                    name="t_end", sizing_mode="stretch_width")
@@ -821,7 +861,7 @@ def make_document(doc, base=None, save_dir: Path | str = ".") -> None:
 
 
 def serve(port: int = 5006, open_browser: bool = True, base=None, save_dir: Path | str = ".",
-          ready=None) -> None:
+          ready=None, load: str = "reut", P: float | None = None, links: int = 2) -> None:
     """Serve the explorer on ``http://127.0.0.1:PORT/`` until interrupted.
 
     Parameters
@@ -836,6 +876,9 @@ def serve(port: int = 5006, open_browser: bool = True, base=None, save_dir: Path
         Where "save" writes (must exist).
     ready : callable, optional
         Called with the page's address once the server listens.
+    load, P, links : optional
+        The page's starting load, marked load [N] and number of links
+        (:func:`make_document`).
 
     Raises
     ------
@@ -853,6 +896,7 @@ def serve(port: int = 5006, open_browser: bool = True, base=None, save_dir: Path
                              "port)")
     if not Path(save_dir).is_dir():
         raise ParameterError(f"save folder {str(save_dir)!r} is not a folder")
+    load, P, links = page_options(load, P, links)
     sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     try:
         sock.bind(("127.0.0.1", int(port)))
@@ -864,7 +908,7 @@ def serve(port: int = 5006, open_browser: bool = True, base=None, save_dir: Path
         sock.close()
 
     def build(doc):
-        make_document(doc, base=base, save_dir=save_dir)
+        make_document(doc, base=base, save_dir=save_dir, load=load, P=P, links=links)
 
     server = Server({"/": Application(FunctionHandler(build))}, address="127.0.0.1",
                     port=port, allow_websocket_origin=[f"127.0.0.1:{port}", f"localhost:{port}"],
