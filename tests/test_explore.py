@@ -541,19 +541,24 @@ def test_a_saved_page_reopens_as_it_was(tmp_path):
 
     from reut.cli import build_parser
 
+    from reut.cli import column_from_args
+
+    folder = tmp_path / "saved pages"  # a space in the path: quoted in the command
+    folder.mkdir()
     rig = reut.Column.preset("bigoni2020").replace(k1=0.7)
-    for structure, load, P in ((rig, "ziegler", 3.25), (reut.explore.equal_chain(rig, 4),
-                                                        "dead", 1.5)):
-        files = reut.explore.save_state(tmp_path, structure, load, P, rig=rig)
+    # a column without a friction rig comes back without one (its file names a preset
+    # without one: --config had filled the rig from bigoni2020)
+    bare = reut.Column.preset("ziegler1952").replace(c1=0.01)
+    for structure, column, load, P in (
+            (rig, rig, "ziegler", 3.25), (reut.explore.equal_chain(rig, 4), rig, "dead", 1.5),
+            (bare, bare, "reut", np.float64(2.5))):
+        files = reut.explore.save_state(folder, structure, load, P, rig=column)
         text = files[0].read_text()
         line = next(ln for ln in text.splitlines() if ln.startswith("# reopen: "))
         argv = shlex.split(line[len("# reopen: reut "):])
         args = build_parser().parse_args(argv)
-        args.config = str(tmp_path / args.config)
-        from reut.cli import column_from_args
-
         col = column_from_args(args)
-        assert col == rig
+        assert col == column and col.to_dict() == column.to_dict()
         doc = Document()
         reut.explore.make_document(doc, base=col, load=args.load, P=args.P, links=args.links)
         assert doc.get_model_by_name("load").value == load
@@ -573,3 +578,12 @@ def test_explore_refuses_a_bad_start(argv, match, capsys, tmp_path):
     err = capsys.readouterr().err
     assert match in err and "Traceback" not in err
     assert not (tmp_path / "new").exists()
+
+
+def test_save_refuses_a_load_or_P_the_page_refuses_and_writes_nothing(tmp_path):
+    rig = reut.Column.preset("bigoni2020")
+    for load, P, match in (("bogus", 3.0, "load = 'bogus'"), ("Reut", 3.0, "load = 'Reut'"),
+                           ("reut", float("nan"), "P = nan"), ("reut", "3", "P = '3'")):
+        with pytest.raises(ParameterError, match=match):
+            reut.explore.save_state(tmp_path, rig, load, P)
+    assert list(tmp_path.iterdir()) == []

@@ -39,11 +39,22 @@ def test_a_buckling_load_no_first_hinge_can_give_is_refused(rig):
     from reut.cli import main
 
     with pytest.raises(ParameterError, match=r"P_measured = 100 N with k2 = 0.531 N m/rad: "
-                                             r"no first-hinge stiffness.*below about 4.4"):
+                                             r"no first-hinge stiffness.*and 4.425 N for k1"):
         stiffness_from_buckling(rig, 100.0, "dead", k2=0.531)
     with pytest.raises(ParameterError, match="k2 = -1"):
         stiffness_from_buckling(rig, 1.0, "dead", k2=-1.0)
     assert main(["identify", "buckling", "--P", "100", "--k2", "0.531"]) == 2
+    # the contact load's first bifurcation rises with k1, from about k2/l2: a load below it
+    # is refused with that range (the message had the limit the wrong way round; review)
+    with pytest.raises(ParameterError, match=r"contact load \(the first buckling load with "
+                                             r"that k2 is between about 4.16667 and 2.08"):
+        stiffness_from_buckling(rig, 3.0, "contact", k2=0.5)
+    # and a first hinge a million times the second is found (the determinant's k2^2 terms,
+    # cancelled on paper: a difference of determinants had lost it)
+    k1 = stiffness_from_buckling(rig, 3e6, "contact", k2=0.5)
+    col = rig.replace(k1=k1, k2=0.5)
+    assert [q for q in critical_loads(col, "contact").quasistatic if q > 0][0] == pytest.approx(
+        3e6, rel=1e-9)
 
 
 def test_cli_buckling_with_k2(rig, capsys):
@@ -56,6 +67,7 @@ def test_cli_buckling_with_k2(rig, capsys):
     assert main(["identify", "buckling", "--P", repr(P), "--k2", "0.8", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["k1"] == pytest.approx(0.3, rel=1e-9) and doc["k2"] == 0.8 and doc["k2_given"]
+    assert doc["k"] is None  # k is the one stiffness of equal hinges
     assert main(["identify", "buckling", "--P", repr(P), "--k2", "0.8"]) == 0
     assert "k2 = 0.8 N m/rad given: k1 = 0.3 N m/rad" in capsys.readouterr().out
 

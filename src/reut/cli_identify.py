@@ -114,7 +114,9 @@ def _refuse_identified(args, names, command: str) -> None:
     from .cli import _set_pairs
     from .column import _read_config
 
-    what = f"{' and '.join(names)} are what identify {command} finds"
+    what = (f"{' and '.join(names)} are what identify {command} finds"
+            if not command.endswith("--k2") else
+            f"identify {command} finds k1 and --k2 gives k2")
     given = [name for name in _set_pairs(args) if name in names]
     if given:
         raise ParameterError(f"--set {given[0]}=...: {what}; allowed: --set of the other "
@@ -133,12 +135,13 @@ def run_buckling(args: argparse.Namespace) -> int:
     """``reut identify buckling``."""
     from .identify import stiffness_from_buckling
 
-    _refuse_identified(args, ("k1", "k2"), "buckling")
+    _refuse_identified(args, ("k1", "k2"), "buckling" if args.k2 is None else "buckling --k2")
     column = column_from_args(args)
     k = stiffness_from_buckling(column, args.P, args.load, k2=args.k2)
     k2 = k if args.k2 is None else args.k2
-    if args.json:
-        sys.stdout.write(dump_json({"load": args.load, "P": args.P, "k": k, "k1": k, "k2": k2,
+    if args.json:  # k: the one stiffness of equal hinges, null where k2 is given
+        sys.stdout.write(dump_json({"load": args.load, "P": args.P,
+                                    "k": k if args.k2 is None else None, "k1": k, "k2": k2,
                                     "k2_given": args.k2 is not None,
                                     "units": {"P": "N", "k": "N m/rad", "k1": "N m/rad",
                                               "k2": "N m/rad"}}))  # fmt: skip

@@ -255,9 +255,10 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
         --config FILE --load LOAD --P P`` (and ``--links N``).
     """
     from ._io import write_atomic
-    from .column import PARAMETERS
+    from .column import PARAMETERS, Column, preset_names
     from .plot import chart_data, plot_chart, plot_history, plot_loci, save
 
+    load, P, _ = page_options(load, P, 2)  # nothing written of a load or P the page refuses
     folder = Path(folder)
     if not folder.is_dir():
         raise ParameterError(f"save folder {str(folder)!r} is not a folder")
@@ -268,10 +269,33 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
     from .chain import Chain
 
     def column_lines(col) -> list[str]:
-        return ["[parameters]"] + [f"{name} = {value!r}  # {PARAMETERS[name].unit}"
-                                   for name, value in col.to_dict().items() if value is not None]
+        """The column as a config file's lines: its values, and where it has no friction rig
+        (v_p, mu_s, mu_d, eps None, which a file cannot say) a preset that has none either,
+        so that --config does not fill them from the default preset (a page of the
+        ziegler1952 column reopened with the bigoni2020 rig; review of the explorer)."""
+        missing = {name for name, value in col.to_dict().items() if value is None}
+        head = []
+        if missing:
+            own = (col.preset_name or "").split(" (")[0]
+            names = [own] if own in preset_names() else []
+            names += [name for name in preset_names() if name != own]
+            base = next((name for name in names if missing <= {
+                k for k, v in Column.preset(name).to_dict().items() if v is None}), None)
+            if base is not None:
+                head = [f"preset = {base!r}  # its parameters without a value"]
+        return head + ["[parameters]"] + [f"{name} = {value!r}  # {PARAMETERS[name].unit}"
+                                          for name, value in col.to_dict().items()
+                                          if value is not None]
 
-    page = f"--load {load} --P {P!r}"  # the page's own options, which the file cannot hold
+    def reopen(file: Path, links: int) -> str:
+        """The command that opens the page as it was saved (the file cannot hold the load,
+        P or N)."""
+        import shlex
+
+        return (f"# reopen: reut explore --config {shlex.quote(str(file))}"
+                + (f" --links {links}" if links != 2 else "")
+                + f" --load {load} --P {P!r}")
+
     written = []
     if isinstance(column, Chain):
         lines = [f"# reut explore: a chain of {column.links} links (SI), read by --chain FILE",
@@ -280,11 +304,9 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
             own = Path(f"{stem}-column.toml")
             write_atomic(own, "\n".join(
                 ["# reut explore: the column of the chain's equal links (SI), read by "
-                 "--config FILE", f"# reopen: reut explore --config {own.name} --links "
-                 f"{column.links} {page}", *column_lines(rig)]) + "\n")
+                 "--config FILE", reopen(own, column.links), *column_lines(rig)]) + "\n")
             written.append(own)
-            lines.append(f"# reopen: reut explore --config {own.name} --links {column.links} "
-                         f"{page}")
+            lines.append(reopen(own, column.links))
         if rig is not None and rig.v_p is not None:
             lines.append("# friction rig: " + " ".join(
                 f"--set {k}={getattr(rig, k)!r}" for k in _RIG if getattr(rig, k) is not None))
@@ -294,7 +316,7 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
     else:
         lines = ["# reut explore: the column's parameters (SI), read by --config FILE",
                  f"# load = {load}, P = {P:.6g} N",
-                 f"# reopen: reut explore --config {stem.name}.toml {page}", *column_lines(column)]
+                 reopen(Path(f"{stem}.toml"), 2), *column_lines(column)]
     toml = Path(f"{stem}.toml")
     write_atomic(toml, "\n".join(lines) + "\n")
     written.insert(0, toml)
@@ -335,13 +357,17 @@ def _fmt_load(x) -> str:
 
 def page_options(load, P, links) -> tuple[str, float | None, int]:
     """The page's starting load, marked load P [N] and number of links, checked (one
-    message naming the value and what is allowed)."""
-    if load not in _LOADS:
-        raise ParameterError(f"load = {_brief(load)}; allowed: {', '.join(_LOADS)}")
+    message naming the value and what is allowed); P a float."""
+    from ._checks import real, worded
+    from .column import MAGNITUDE
+
+    if not isinstance(load, str) or load not in _LOADS:
+        raise ParameterError(f"{worded('load', '--load')} = {_brief(load)}; allowed: "
+                             f"{', '.join(_LOADS)}")
     if P is not None:
-        P = _marked_load(P)
+        P = real(worded("P", "--P"), P, "N", "any", (0.0, MAGNITUDE[1]))
     if isinstance(links, bool) or not isinstance(links, int | np.integer) or links not in LINKS:
-        raise ParameterError(f"links = {_brief(links)}; allowed: "
+        raise ParameterError(f"{worded('links', '--links')} = {_brief(links)}; allowed: "
                              f"{', '.join(str(n) for n in LINKS)}")
     return load, P, int(links)
 

@@ -145,7 +145,7 @@ def stiffness_from_buckling(column, P_measured: float, load="dead", k2=None) -> 
     P = real("P_measured", P_measured, "N", "positive", MAGNITUDE)
     if k2 is not None:
         return _first_hinge(_column(column), P, cls,
-                            real("k2", k2, "N m/rad", "positive", MAGNITUDE))
+                            real(worded("k2", "--k2"), k2, "N m/rad", "positive", MAGNITUDE))
     unit = _column(column).replace(k1=1.0, k2=1.0)
     # up to 1e6 k/l1 for k = 1 N m/rad, within the 1e15 N every load is held to (a column of
     # l1 = 1e-14 m asked for 1e20 N and was refused as "load range Pmax")
@@ -157,8 +157,6 @@ def stiffness_from_buckling(column, P_measured: float, load="dead", k2=None) -> 
                                "what this identification handles")
     k = P / first[0]
     if not MAGNITUDE[0] <= k <= MAGNITUDE[1]:  # the stiffness follows the measured load
-        from ._checks import worded
-
         lo, hi = MAGNITUDE[0] * first[0], MAGNITUDE[1] * first[0]
         raise ParameterError(
             f"{worded('P_measured', '--P')} = {P:g} N gives a hinge stiffness k = {k:.4g} "
@@ -171,36 +169,55 @@ def stiffness_from_buckling(column, P_measured: float, load="dead", k2=None) -> 
 def _first_hinge(column, P: float, cls, k2: float) -> float:
     """``k1`` [N m/rad] for which the first compressive bifurcation of ``column`` with the
     second hinge ``k2`` [N m/rad] under the load ``cls`` is at ``P`` [N]
-    (:func:`stiffness_from_buckling`)."""
-    from .linear import hinge_entries, load_matrix, quasistatic_loads
+    (:func:`stiffness_from_buckling`).
+
+    With ``K = [[k1 + k2, -k2], [-k2, k2]]`` (Eq. (12)), ``det(K + P L) = k1 (k2 + P L22) +
+    k2 P (L11 + L12 + L21 + L22) + P^2 det L``: its root in ``k1``, written so (the ``k2^2``
+    terms cancel on paper, not in floating point)."""
+    from .linear import load_matrix, quasistatic_loads
 
     L = load_matrix(column, cls)
+    slope = k2 + P * L[1, 1]
+    d0 = k2 * P * (L[0, 0] + L[0, 1] + L[1, 0] + L[1, 1]) + P * P * (
+        L[0, 0] * L[1, 1] - L[0, 1] * L[1, 0])
+    k1 = -d0 / slope if slope != 0.0 else math.nan
 
-    def det(k1: float) -> float:  # det(K + P L) of Eq. (12), affine in k1
-        return float(np.linalg.det(np.array(hinge_entries(k1, k2), dtype=float) + P * L))
-
-    d0 = det(0.0)
-    slope = det(k2) - d0
-    k1 = -d0 * k2 / slope if slope != 0.0 else math.nan
-    first = None
-    if MAGNITUDE[0] <= k1 <= MAGNITUDE[1]:
+    def first(k1: float) -> float | None:  # the column's first compressive bifurcation [N]
         col = column.replace(k1=k1, k2=k2)
-        top = min(1e3 * P, MAGNITUDE[1])
-        first = next((q for q in quasistatic_loads(col, cls, (0.0, top)) if q > 0), None)
-    if first is None or not math.isclose(first, P, rel_tol=1e-9):
-        # the load as the first hinge stiffens without end (1e6 k2: within the conditioning
-        # the linear analysis accepts), the second hinge's alone
-        stiff = min(1e6 * k2, MAGNITUDE[1])
-        rigid = next((q for q in quasistatic_loads(column.replace(k1=stiff, k2=k2), cls,
-                                                   (0.0, MAGNITUDE[1])) if q > 0), None)
-        limit = (f"below about {rigid:.6g} N for every k1 (its limit as k1 grows)"
-                 if rigid is not None else "never at it")
-        raise ParameterError(
-            f"{worded('P_measured', '--P')} = {P:g} N with {worded('k2', '--k2')} = {k2:g} "
-            f"N m/rad: no first-hinge stiffness k1 makes it the column's first buckling load "
-            f"under the {cls.name} load (with that k2 it is {limit}); allowed: a measured "
-            f"load below that limit, or a stiffer k2")
-    return k1
+        return next((q for q in quasistatic_loads(col, cls, (0.0, MAGNITUDE[1])) if q > 0),
+                    None)
+
+    if MAGNITUDE[0] <= k1 <= MAGNITUDE[1]:
+        found = first(k1)
+        if found is not None and math.isclose(found, P, rel_tol=1e-6):
+            return k1
+    # the first load's range over k1, from a first hinge 1e6 times softer than k2 to one 1e6
+    # times stiffer (within the conditioning the linear analysis accepts): the measured load
+    # is outside it
+    ends, failure = [], None
+    for r in (1e-6, 1e6):
+        try:
+            ends.append(first(min(max(r * k2, MAGNITUDE[0]), MAGNITUDE[1])))
+        except ConvergenceError as exc:  # beyond double precision at that end
+            failure = failure or exc
+    known = sorted(q for q in ends if q is not None)
+    if not known and failure is not None:
+        raise failure
+    if len(known) == 2:
+        where = f"between about {known[0]:.6g} and {known[1]:.6g} N for k1 from 1e-6 to 1e6 k2"
+        allowed = "a measured load in that range"
+    elif known:
+        where = (f"about {known[0]:.6g} N at one end of k1 from 1e-6 to 1e6 k2, and no "
+                 "compressive bifurcation at the other")
+        allowed = "a measured load the column reaches with that k2"
+    else:
+        where = "none for k1 from 1e-6 to 1e6 k2"
+        allowed = "a k2 of this column's scale"
+    raise ParameterError(
+        f"{worded('P_measured', '--P')} = {P:g} N with {worded('k2', '--k2')} = {k2:g} "
+        f"N m/rad: no first-hinge stiffness k1 makes it the column's first buckling load "
+        f"under the {cls.name} load (the first buckling load with that k2 is {where}); "
+        f"allowed: {allowed}, or another k2")
 
 
 #: Fewest samples a record may have.
