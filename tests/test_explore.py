@@ -539,9 +539,7 @@ def test_a_saved_page_reopens_as_it_was(tmp_path):
 
     from bokeh.document import Document
 
-    from reut.cli import build_parser
-
-    from reut.cli import column_from_args
+    from reut.cli import build_parser, column_from_args
 
     folder = tmp_path / "saved pages"  # a space in the path: quoted in the command
     folder.mkdir()

@@ -1190,11 +1190,12 @@ def test_critical_load_outputs_are_found_beyond_the_default_range():
     assert np.isnan(dead["flutter_load"].values[0])  # a dead load never flutters
 
 
-def test_a_long_axis_is_judged_at_its_extremes_and_refused_while_its_tasks_run():
-    """Of an axis of more than CHECKED_VALUES values, a spread, its ends and its extremes are
-    judged up front: a value out of range at an extreme that the spread misses is refused (on
-    worker processes too, where a sweep with no store judges them while its tasks run, and
-    nothing is returned). A range of one parameter is broken at an extreme first."""
+def test_a_long_axis_is_judged_at_its_extremes_and_its_smallest_magnitude():
+    """Of an axis of more than CHECKED_VALUES values, a spread, its ends, its extremes and
+    its smallest in magnitude are judged up front: a value out of range there that the
+    spread misses is refused, v_p = 0 in the middle of an axis across 0 too (review of the
+    sweeps: only the extremes had been judged); a sample of 1000 draws with a few in range
+    still runs (its draws are judged up to CHECKED_DRAWS)."""
     S = sys.modules["reut.sweep"]
     n = 3 * S.CHECKED_VALUES + 1
     picked = set(np.linspace(0, n - 1, S.CHECKED_VALUES).astype(int).tolist())
@@ -1206,3 +1207,34 @@ def test_a_long_axis_is_judged_at_its_extremes_and_refused_while_its_tasks_run()
             with pytest.raises(ParameterError, match=match):
                 sweep(RIG, FrictionReut(P0=1.0), A0, grid={"P0": values}, t_end=0.01,
                       workers=workers, progress=False, outputs=["outcome"])
+    v_p = np.linspace(-0.02, 0.02, n + 1)  # no 0 among them
+    spread = set(np.linspace(0, n, S.CHECKED_VALUES).astype(int).tolist())
+    middle = next(i for i in range(n // 2, n) if i not in spread)
+    v_p[middle] = 0.0  # neither an extreme nor on the spread: the smallest in magnitude
+    with pytest.raises(ParameterError, match="grid value v_p=0: parameter v_p = 0.0"):
+        sweep(RIG, FrictionReut(R=10.0, law="tanh"), A0, grid={"v_p": v_p}, t_end=0.01,
+              workers=1, progress=False, outputs=["outcome"])
+    # of 1000 draws of eps around -0.3 (sd 0.1), a few are positive: the sweep runs
+    ds = sweep(RIG, FrictionReut(P0=15.0), A0, sample={"eps": "normal:-0.3:0.1"},
+               samples=1000, seed=0, t_end=0.01, workers=1, progress=False,
+               outputs=["outcome"])
+    out = ds["outcome"].values.tolist()
+    assert 0 < len(out) - out.count("invalid") < 10
+
+
+def test_a_batchs_runs_share_no_writable_memory():
+    """integrate_batch hands each run views of the batch's arrays: read-only, so that a
+    change to one run's times or samples cannot reach another's (review of the sweeps)."""
+    from reut.integrate import Problem, get_integrator
+    from reut.system import pack
+
+    p = pack(RIG, FrictionReut(P0=15.0))
+    probs = [Problem(params=p, y0=np.array([a, a, 0.0, 0.0]), t_end=0.01, off_blade=True,
+                     alpha_max=np.pi) for a in (-0.2, 0.1)]
+    sols = get_integrator("rodas5p").integrate_batch(probs, np.linspace(0.0, 0.01, 11),
+                                                     rtol=1e-6, atol=1e-9)
+    for sol in sols:
+        for arr in (sol.t, sol.y):
+            with pytest.raises(ValueError, match="read-only"):
+                arr[0] = -1.0
+    assert sols[0].y[0, 0] == -0.2 and sols[1].y[0, 0] == 0.1

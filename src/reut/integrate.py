@@ -588,8 +588,9 @@ class CompiledMethod(Integrator):
         Returns
         -------
         list of RawSolution
-            One per problem, as :meth:`integrate` returns it; ``seconds`` is the batch's wall
-            time shared evenly among its runs.
+            One per problem, as :meth:`integrate` returns it, its sample arrays read-only
+            views of the batch's (the times one array for all); ``seconds`` is the batch's
+            wall time shared evenly among its runs.
 
         Raises
         ------
@@ -634,9 +635,13 @@ class CompiledMethod(Integrator):
                              float(atol), t_eval, *tail, *method)
         share = (time.perf_counter() - t0) / len(problems)
         status, t_fin, y_fin, y_out, n_out, counts = out[:6]
-        # each run's samples are views of the batch's arrays, not copies (about 0.1 ms a run
-        # of 10 001 samples; the arrays are the batch's own, made by the kernel for it)
+        # each run's samples are read-only views of the batch's arrays, not copies (about
+        # 0.1 ms a run of 10 001 samples; the arrays are the batch's own, made by the kernel
+        # for it, and the times one copy for all: read-only, so that no run's change reaches
+        # another's)
         times = t_eval.copy()
+        for arr in (times, *out[3:4], *(out[6:8] if coulomb else ())):
+            arr.flags.writeable = False
         sols = []
         for k in range(len(problems)):
             no = int(n_out[k])

@@ -40,7 +40,6 @@ one on a cluster would not give the same dataset; the step and right-hand-side c
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import math
@@ -50,7 +49,6 @@ import shutil
 import signal
 import threading
 import time
-from collections.abc import Callable
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -1760,13 +1758,9 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
     if client is None and workers > 1 and spec.size > 1:
         _refuse_in_bootstrap()
         _start_fork_server(spec)  # its imports overlap with the checks of every point below
-    check_values = _check_axes(spec)
-    if store is not None:
-        check_values()
-        check_values = None
+    _check_axes(spec)
     return _run(spec, workers=int(workers), client=client, store=store, overwrite=overwrite,
-                chunk=chunk, balance=balance, progress=progress, command=command,
-                check_values=check_values)
+                chunk=chunk, balance=balance, progress=progress, command=command)
 
 
 def run_laws(axes, load) -> tuple:
@@ -1800,29 +1794,28 @@ def _followed(axes: list[Axis], follow, outputs, links: int):
 
 
 #: Most grid values of one axis that are each checked up front (a longer axis: this many
-#: values spread over it, its ends among them, and its smallest and largest; about 0.1 ms
-#: each). A value out of range among the others is an invalid point, with its reason.
+#: values spread over it, its ends among them, and its smallest, largest and smallest in
+#: magnitude; about 0.1 ms each). A value out of range among the others is an invalid point,
+#: with its reason.
 CHECKED_VALUES = 200
+#: Most draws of a sample (without grid axes) judged up front, spread over it, until one is
+#: in range (the first usually is).
+CHECKED_DRAWS = 2000
 #: Most points of one sweep.
 MAX_POINTS = 10_000_000
 #: Most worker processes of one sweep.
 MAX_WORKERS = 256
 
 
-def _check_axes(spec: SweepSpec) -> Callable[[], None]:
+def _check_axes(spec: SweepSpec) -> None:
     """Refuse up front what is wrong for every point: a setting (no friction rig for a chain,
     a method the law refuses, ...) on the sweep's first grid point, and each grid value of a
     parameter alone on it (a value out of its range). The initial state is the straight one
     there, so that only the parameters are judged: combinations, initial states and random
     draws are checked point by point, and a point out of range is ``invalid``; but a grid
     rotation at ``alpha_max`` alone, and a sample (with no grid axis) none of whose draws is
-    in range, are refused (no point could run).
-
-    The settings, the first point and the fixed rotations are checked here; the grid values
-    one by one and the draws by the function returned (about 0.1 ms a value: a tenth of a
-    1000-point sweep of 10 s runs on two cores), which a sweep with no store calls once its
-    tasks are running (nothing is kept before it has passed, :func:`_run`), and a sweep with
-    one before it opens the store."""
+    in range, are refused (no point could run). About 0.1 ms a value judged.
+    """
 
     if spec.size > MAX_POINTS:
         raise ParameterError(f"the sweep has {spec.size:.3g} points; allowed: at most "
@@ -1850,34 +1843,37 @@ def _check_axes(spec: SweepSpec) -> Callable[[], None]:
         if x is not None and f"alpha{i + 1}_0" not in swept and not abs(x) < alpha_max:
             raise ParameterError(f"alpha0[{i}] = {x!r} rad reaches alpha_max = {alpha_max:g} "
                                  "rad at every point of the sweep; allowed: |alpha| < alpha_max")
-    return functools.partial(_check_values, spec, base, check)
-
-
-def _check_values(spec: SweepSpec, base: dict, check) -> None:
-    """The grid values and the draws of :func:`_check_axes`."""
-    alpha_max = spec.settings["alpha_max"]
-
     def state_check(name, v, what):  # an initial rotation beyond alpha_max on its own
         if name.startswith("alpha") and not abs(v) < alpha_max:
             raise ParameterError(f"{what}: {name} = {v:g} rad reaches alpha_max = "
                                  f"{alpha_max:g} rad; allowed: |alpha| < alpha_max")
 
-    def thinned(values):
-        if len(values) > CHECKED_VALUES:
-            idx = np.linspace(0, len(values) - 1, CHECKED_VALUES).astype(int)
-            try:  # and a numeric axis's extremes: a range is broken at one of them first
-                arr = np.asarray(values, dtype=float)
-                idx = np.append(idx, [np.argmin(arr), np.argmax(arr)])
-            except (TypeError, ValueError):
-                pass
+    def thinned(values, most=CHECKED_DRAWS):
+        if len(values) > most:
+            idx = np.linspace(0, len(values) - 1, most).astype(int)
             values = [values[i] for i in np.unique(idx)]
         return values
+
+    def judged(values):
+        """A long axis's values judged: a spread, its ends among them, and its smallest,
+        largest and smallest in magnitude: a parameter's range (a sign, a magnitude from
+        1e-15 to 1e15, a bound set by another parameter) is broken at one of those first
+        (v_p's "nonzero" in the middle of an axis across 0; review of the sweeps)."""
+        if len(values) <= CHECKED_VALUES:
+            return values
+        idx = np.linspace(0, len(values) - 1, CHECKED_VALUES).astype(int)
+        try:
+            arr = np.asarray(values, dtype=float)
+            idx = np.append(idx, [np.argmin(arr), np.argmax(arr), np.argmin(np.abs(arr))])
+        except (TypeError, ValueError):  # not numbers (a law axis): every value
+            return values
+        return [values[i] for i in np.unique(idx)]
 
     for a in spec.grid_axes:
         if a.kind == "direction":
             continue
         state = _STATE.match(a.name)
-        for v in (a.values if state else thinned(a.values)):
+        for v in (a.values if state else judged(a.values)):
             value = f"{a.name}={v if isinstance(v, str) else f'{v:g}'}"
             what = worded(f"grid value {value}", f"--grid {value}")
             if state:
@@ -1910,7 +1906,7 @@ def _check_values(spec: SweepSpec, base: dict, check) -> None:
 
 
 def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, progress,
-         command, check_values=None):
+         command):
     target = None
     if store is not None:
         if not os.fspath(store):
@@ -1989,13 +1985,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
         try:
             with _runner(spec, workers, client, count) as runner:
                 if spec.followed:
-                    if check_values is not None:
-                        check_values()
                     _follow(spec, flat, runner, take, chunk)
                 else:
                     futures = {runner.submit(run_points, t) for t in tasks}
-                    if check_values is not None:  # while the tasks run; none taken before
-                        check_values()
                     while futures:
                         done, futures = runner.wait(futures)
                         for f in done:
