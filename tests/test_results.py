@@ -318,3 +318,19 @@ def test_a_failure_names_why_by_a_code():
     bad = np.array([0.0, np.nan, 0.0, 0.0, 0.0])
     nan = classified_motion(t, [bad, t], t, 1.0, 3.0, 0.25, 0.05, 1e-6, None)
     assert (nan.outcome, nan.failure) == ("integration_failed", "overflow")
+
+
+def test_the_load_median_is_numpys():
+    """reut.results.load_median_of takes numpy.median's steps (a partition at the middle, the
+    mean of the two middle values of an even count): the same number on odd, even and tied
+    samples, NaN with a NaN, None without samples."""
+    from reut.results import load_median_of
+
+    rng = np.random.default_rng(0)
+    for n in [*range(1, 40), 10_000, 10_001]:
+        for scale in (1e-3, 1.0, 1e8):
+            x = rng.standard_normal(n) * scale
+            for sample in (x, np.round(x, 1)):  # ties
+                assert load_median_of(sample) == float(np.median(sample))
+    assert math.isnan(load_median_of(np.array([1.0, np.nan, 2.0])))
+    assert load_median_of(np.array([])) is None

@@ -415,12 +415,13 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
 
     For :func:`reut.simulate` and the sweeps, whose samples come from the integrator: the
     checks of the arrays cost a tenth of the classification. ``hy`` may instead be a function
-    of a slice of the samples giving ``head_y`` there [m], for a caller that knows it to be
-    finite wherever ``links`` are (the sweeps, :func:`reut.simulate.summarise`: the head's
-    position is then computed over the last window alone).
+    of a slice of the samples giving ``head_y`` there [m], for a caller that knows ``links``
+    and ``head_y`` to be finite (the sweeps, :func:`reut.simulate.summarise`, whose states
+    are within a bound: the head's position is then computed over the last window alone,
+    and nothing is checked).
     """
     a1, a2 = links[0], links[1]
-    if not (_all_finite(*links) if callable(hy) else _all_finite(*links, hy)):
+    if not callable(hy) and not _all_finite(*links, hy):
         return Outcome("integration_failed", "the solution holds non-finite values",
                        failure="overflow")
     if t.size < 8:
@@ -902,7 +903,18 @@ def load_mean_of(t: np.ndarray, P: np.ndarray) -> float | None:
 
 
 def load_median_of(P: np.ndarray) -> float | None:
-    """Median of the load ``P`` over the samples [N]; None without samples."""
-    if P.size == 0:
+    """Median of the load ``P`` over the samples [N]; None without samples (NaN with a NaN).
+
+    ``numpy.median``'s number by its own steps (a partition at the middle, the mean of the
+    two middle values of an even count), without its general machinery: half its time on a
+    run's 10 001 samples."""
+    n = P.size
+    if n == 0:
         return None
-    return float(np.median(P))
+    if np.isnan(P).any():
+        return math.nan
+    k = n // 2
+    if n % 2:
+        return float(np.partition(P, k)[k])
+    part = np.partition(P, (k - 1, k))
+    return float((part[k - 1] + part[k]) / 2)

@@ -771,7 +771,7 @@ def summarise(run: _Run, raw) -> dict:
 
     outcome = _outcome(run, raw, t, y, head)
     failed = outcome.outcome == "integration_failed"
-    stats = run.load.describe(run.column).get("load") == "friction" and not failed
+    stats = run.load.name == "friction" and not failed  # Trajectory.friction's rule
     return {
         "outcome": outcome.outcome, "failure": outcome.failure,
         "amplitudes": outcome.amplitudes[:n] if outcome.amplitudes is not None else None,

@@ -836,6 +836,7 @@ def _point_outputs(summary: dict, structure, load, outputs, cache) -> dict[str, 
     """The outputs of one run (its summary, :func:`reut.simulate.summarise`) and its
     linearised structure."""
     vals: dict[str, Any] = {}
+    linearised = None
     amps = summary["amplitudes"]
     final = summary["final_state"]  # None for a failed run: it did not get there
     n = len(final) // 2 if final is not None else 0
@@ -849,7 +850,9 @@ def _point_outputs(summary: dict, structure, load, outputs, cache) -> dict[str, 
         elif name.startswith("final_omega"):
             v = None if final is None else final[n + int(name[len("final_omega"):]) - 1]
         elif name in ("regime", "flutter_load", "divergence_load"):
-            v = _linear(structure, load, name, cache)
+            if linearised is None:  # once a point
+                linearised = _linearised(structure, load)
+            v = _linear(structure, load, name, cache, linearised)
         else:  # pragma: no cover - the names are checked up front
             raise ParameterError(f"unknown output {name!r}")
         if v is None:
@@ -873,13 +876,14 @@ def _linearised(structure, load) -> tuple[str, float]:
     return load.name, load.P
 
 
-def _linear(structure, load, name: str, cache):
+def _linear(structure, load, name: str, cache, linearised=None):
     """The linearised structure's regime at the point's load, or a critical load [N] (None
-    when there is none): the friction load is linearised as the Reut load at ``P0``."""
+    when there is none): the friction load is linearised as the Reut load at ``P0``
+    (``linearised``: :func:`_linearised` of the point, where the caller has it)."""
     from .errors import ConvergenceError
     from .linear import REGIMES
 
-    lin, P = _linearised(structure, load)
+    lin, P = linearised if linearised is not None else _linearised(structure, load)
     try:
         if name == "regime":
             key = ("regime", structure, lin, P)
