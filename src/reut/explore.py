@@ -99,13 +99,13 @@ class LinearViews:
     regime_at_P: str
 
 
-def _marked_load(P) -> float:
+def _marked_load(P, name: str = "P") -> float:
     """The marked load ``P`` [N] as a float, by the one rule of the page's views (finite, of
-    magnitude up to 1e15 N), else a ParameterError naming it."""
+    magnitude up to 1e15 N), else a ParameterError naming it (``name``)."""
     from ._checks import real
     from .column import MAGNITUDE
 
-    return real("P", P, "N", "any", (0.0, MAGNITUDE[1]))
+    return real(name, P, "N", "any", (0.0, MAGNITUDE[1]))
 
 
 def linear_views(column, load: str, P: float, c_max: float | None = None) -> LinearViews:
@@ -358,14 +358,13 @@ def _fmt_load(x) -> str:
 def page_options(load, P, links) -> tuple[str, float | None, int]:
     """The page's starting load, marked load P [N] and number of links, checked (one
     message naming the value and what is allowed); P a float."""
-    from ._checks import real, worded
-    from .column import MAGNITUDE
+    from ._checks import worded
 
     if not isinstance(load, str) or load not in _LOADS:
         raise ParameterError(f"{worded('load', '--load')} = {_brief(load)}; allowed: "
                              f"{', '.join(_LOADS)}")
     if P is not None:
-        P = real(worded("P", "--P"), P, "N", "any", (0.0, MAGNITUDE[1]))
+        P = _marked_load(P, worded("P", "--P"))
     if isinstance(links, bool) or not isinstance(links, int | np.integer) or links not in LINKS:
         raise ParameterError(f"{worded('links', '--links')} = {_brief(links)}; allowed: "
                              f"{', '.join(str(n) for n in LINKS)}")

@@ -1852,10 +1852,10 @@ def _check_axes(spec: SweepSpec) -> None:
             raise ParameterError(f"{what}: {name} = {v:g} rad reaches alpha_max = "
                                  f"{alpha_max:g} rad; allowed: |alpha| < alpha_max")
 
-    def thinned(values, most=CHECKED_DRAWS):
-        if len(values) > most:
-            idx = np.linspace(0, len(values) - 1, most).astype(int)
-            values = [values[i] for i in np.unique(idx)]
+    def thinned(values):
+        if len(values) > CHECKED_DRAWS:
+            idx = np.unique(np.linspace(0, len(values) - 1, CHECKED_DRAWS).astype(int))
+            values = [values[i] for i in idx]
         return values
 
     def judged(values):
