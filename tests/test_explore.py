@@ -168,7 +168,7 @@ def test_the_load_slider_follows_the_column():
     assert P.value == pytest.approx(6.0 * soft.load_unit)
     regime = reut.eig(soft, reut.Reut(P.value)).regime
     text = doc.get_model_by_name("summary").text
-    moved = f'at P = {P.value:.4g} N <span id="P-moved">(moved from 15 N into the new range'
+    moved = f'at P = {P.value:.4g} N <span id="P-moved">(moved from 15 N into the range'
     assert moved in text
     assert f": <b>{regime}</b>" in text
     P.value = 0.5 * P.value  # moved by hand: no note

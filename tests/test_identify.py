@@ -149,9 +149,12 @@ def test_cli_identify(tmp_path, capsys, rig):
     assert "k2 and c2 are what identify decay finds" in capsys.readouterr().err
 
 
-def test_cli_identify_refuses_a_config_of_what_it_identifies(tmp_path, capsys, rig):
-    """A --config file setting an identified parameter is refused as its --set is: the value
-    would be ignored (the result is the same with any k1, k2)."""
+def test_cli_identify_reads_a_config_of_what_it_identifies_with_a_note(tmp_path, capsys,
+                                                                        rig):
+    """A --config file setting an identified parameter is read, and a note says those values
+    are not used (the result is the same with any k1, k2): a file holds every parameter, as
+    the explorer's save does, and refusing it made a saved rig unidentifiable without editing
+    the file (new-user review). A --set of one is refused (test above)."""
     import json
 
     from reut.cli import main
@@ -161,18 +164,21 @@ def test_cli_identify_refuses_a_config_of_what_it_identifies(tmp_path, capsys, r
     top.write_text("k1 = 5.0\n")
     table = tmp_path / "table.toml"
     table.write_text('preset = "bigoni2020"\n[parameters]\nl1 = 0.13\nc2 = 0.1\n')
-    assert main(["identify", "buckling", "--P", str(P_cr), "--config", str(top)]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert f"--config {str(top)!r} sets k1 = 5.0: k1 and k2 are what identify buckling" in err
+    assert main(["identify", "buckling", "--P", str(P_cr), "--config", str(top),
+                 "--json"]) == 0
+    got = capsys.readouterr()
+    assert json.loads(got.out)["k"] == pytest.approx(0.531, rel=1e-9)
+    assert got.err.count("\n") == 1 and "Traceback" not in got.err
+    assert (f"note: --config {str(top)!r} sets k1 = 5.0, not used: k1 and k2 are what "
+            "identify buckling finds") in got.err
     t = np.linspace(0.0, 1.5, 1500)
     f = tmp_path / "decay.csv"
-    np.savetxt(f, np.column_stack([t, _decay(second_bar_inertia(rig), 0.531, 0.012, t)]),
-               delimiter=",")  # fmt: skip
-    assert main(["identify", "decay", str(f), "--config", str(table)]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1
-    assert f"--config {str(table)!r} sets c2 = 0.1: k2 and c2 are what identify decay" in err
+    np.savetxt(f, np.column_stack([t, _decay(second_bar_inertia(rig.replace(l1=0.13)), 0.531,
+                                             0.012, t)]), delimiter=",")  # fmt: skip
+    assert main(["identify", "decay", str(f), "--config", str(table), "--json"]) == 0
+    got = capsys.readouterr()
+    assert json.loads(got.out)["viscosity"] == pytest.approx(0.012, rel=1e-4)
+    assert f"--config {str(table)!r} sets c2 = 0.1, not used: k2 and c2 are what" in got.err
     # a file of the other parameters (and its preset) is still read: its lengths matter
     other = tmp_path / "other.toml"
     other.write_text('preset = "bigoni2020"\nl1 = 0.13\nc1 = 0.02\n')

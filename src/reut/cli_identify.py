@@ -107,9 +107,10 @@ def _checked(what: str, unit: str, rule: str, magnitude=None):
 
 
 def _refuse_identified(args, names, command: str) -> None:
-    """Refuse ``--set`` of a parameter the command identifies, and a ``--config`` file that
-    sets one: its value would be ignored. A ``--preset`` (the file's ``preset = ...`` too)
-    only starts the column and is not refused."""
+    """Refuse ``--set`` of a parameter the command identifies: its value would be ignored.
+    A ``--config`` file that sets one is read, with a note that those values are not used
+    (a file holds every parameter, as the explorer's save does; refusing it made a saved rig
+    unidentifiable without editing the file). A ``--preset`` only starts the column."""
     from ._checks import _brief
     from .cli import _set_pairs
     from .column import _read_config
@@ -126,9 +127,9 @@ def _refuse_identified(args, names, command: str) -> None:
     values, _ = _read_config(args.config)
     given = [name for name in names if name in values]
     if given:
-        raise ParameterError(f"--config {str(args.config)!r} sets {given[0]} = "
-                             f"{_brief(values[given[0]])}: {what}; allowed: a config file "
-                             f"without {' and '.join(names)}")  # fmt: skip
+        held = ", ".join(f"{name} = {_brief(values[name])}" for name in given)
+        print(f"reut: note: --config {str(args.config)!r} sets {held}, not used: {what}",
+              file=sys.stderr)
 
 
 def run_buckling(args: argparse.Namespace) -> int:

@@ -24,7 +24,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ._checks import _brief, real
+from ._checks import _brief, real, worded
 from .errors import ParameterError, SingularMassError
 
 __all__ = ["Column", "PARAMETERS", "mass_coefficients", "preset_names", "preset_citation"]
@@ -151,7 +151,9 @@ class Column:
         if self.mu_s is not None and self.mu_d is not None and self.mu_s < self.mu_d:
             raise ParameterError(
                 f"parameter mu_s = {self.mu_s!r} is below mu_d = {self.mu_d!r}; "
-                "allowed: mu_s >= mu_d (static friction is at least the dynamic one)"
+                "allowed: mu_s >= mu_d (static friction is at least the dynamic one; set "
+                "mu_s with mu_d: " + worded("replace(mu_s=..., mu_d=...))", "--set mu_s=... "
+                                            "--set mu_d=...)")
             )
         m11, m12, m22 = self.mass_coefficients()
         det = m11 * m22 - m12 * m12
@@ -379,8 +381,9 @@ def _read_config(path: str | Path) -> tuple[dict[str, Any], str | None]:
         raise ParameterError(
             f"config file {str(path)!r} has a table [{tables[0]}]; allowed: the column's "
             "parameters as top-level name = value pairs or in a [parameters] table"
-            + ("; a chain's [chain] table is read by --chain FILE (reut.Chain.from_toml)"
-               if tables[0] == "chain" else ""))
+            + ("; a chain's [chain] table is read by --chain FILE (reut.Chain.from_toml), "
+               "and a chain saved by reut explore reopens with the -column.toml file beside "
+               "it (the file's '# reopen:' line)" if tables[0] == "chain" else ""))
     values.update(data)
     if preset is not None and not isinstance(preset, str):
         raise ParameterError(f"config file {str(path)!r}: preset = {preset!r} is not a name")

@@ -587,8 +587,8 @@ def make_document(doc, base=None, save_dir: Path | str = ".", load: str = "reut"
         moved = state.get("moved")
         if moved is None or moved[1] != P_slider.value:
             return ""
-        return (f' <span id="P-moved">(moved from {moved[0]:.4g} N into the new range of '
-                f"P, {P_slider.start:.4g} to {P_slider.end:.4g} N, which follows k1/l1)</span>")
+        return (f' <span id="P-moved">(moved from {moved[0]:.4g} N into the range of P, '
+                f"{P_slider.start:.4g} to {P_slider.end:.4g} N, which follows k1/l1)</span>")
 
     def show_summary(regime_at_P):
         views = state["views"]

@@ -108,6 +108,9 @@ def stiffness_from_buckling(column, P_measured: float, load="dead", k2=None) -> 
     ``det(K + P L) = 0`` at the measured load is affine in ``k1`` (the first hinge's
     stiffness enters ``K`` in one entry), so ``k1`` is its root, exactly; it is accepted only
     where the measured load is the column's first compressive bifurcation for that ``k1``.
+    Near the load the second hinge alone would give (the limit as ``k1`` grows, for the dead
+    load) ``k1`` is poorly determined: 4.16 N gives 312 N m/rad and 4.1666 N 31 250 N m/rad
+    for the rig with k2 = 0.5 N m/rad, so a measurement's error there is no bound on k1's.
 
     Parameters
     ----------
@@ -188,7 +191,10 @@ def _first_hinge(column, P: float, cls, k2: float) -> float:
                     None)
 
     if MAGNITUDE[0] <= k1 <= MAGNITUDE[1]:
-        found = first(k1)
+        try:
+            found = first(k1)
+        except ConvergenceError:  # a k1 too far from k2 for the linear analysis: refused
+            found = None          # below, with the range the loads span
         if found is not None and math.isclose(found, P, rel_tol=1e-6):
             return k1
     # the first load's range over k1, from a first hinge 1e6 times softer than k2 to one 1e6

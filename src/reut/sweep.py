@@ -349,10 +349,10 @@ def _count(text: str, what: str) -> int:
     try:
         n = read_integer(text.strip())
     except ValueError as exc:
-        raise ParameterError(f"{what}: {exc}; allowed: a count of points from 1 to 1e7") \
-            from None
+        raise ParameterError(f"{what}: {exc}; allowed: a count of points from 1 to "
+                             "10000000, as digits") from None
     if not 1 <= n <= 10_000_000:
-        raise ParameterError(f"{what}: {n} points; allowed: 1 to 1e7")
+        raise ParameterError(f"{what}: {n} points; allowed: 1 to 10000000")
     return n
 
 
