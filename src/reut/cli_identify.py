@@ -106,11 +106,13 @@ def _checked(what: str, unit: str, rule: str, magnitude=None):
     return convert
 
 
-def _refuse_identified(args, names, command: str) -> None:
+def _refuse_identified(args, names, command: str) -> str | None:
     """Refuse ``--set`` of a parameter the command identifies: its value would be ignored.
-    A ``--config`` file that sets one is read, with a note that those values are not used
-    (a file holds every parameter, as the explorer's save does; refusing it made a saved rig
-    unidentifiable without editing the file). A ``--preset`` only starts the column."""
+    A ``--config`` file that sets one is read; the note returned says those values are not
+    used (a file holds every parameter, as the explorer's save does; refusing it made a
+    saved rig unidentifiable without editing the file), for the caller to print once the
+    identification has succeeded (a refused command says one line). A ``--preset`` only
+    starts the column."""
     from ._checks import _brief
     from .cli import _set_pairs
     from .column import _read_config
@@ -123,22 +125,25 @@ def _refuse_identified(args, names, command: str) -> None:
         raise ParameterError(f"--set {given[0]}=...: {what}; allowed: --set of the other "
                              "parameters")  # fmt: skip
     if args.config is None:
-        return
+        return None
     values, _ = _read_config(args.config)
     given = [name for name in names if name in values]
-    if given:
-        held = ", ".join(f"{name} = {_brief(values[name])}" for name in given)
-        print(f"reut: note: --config {str(args.config)!r} sets {held}, not used: {what}",
-              file=sys.stderr)
+    if not given:
+        return None
+    held = ", ".join(f"{name} = {_brief(values[name])}" for name in given)
+    return f"reut: note: --config {str(args.config)!r} sets {held}, not used: {what}"
 
 
 def run_buckling(args: argparse.Namespace) -> int:
     """``reut identify buckling``."""
     from .identify import stiffness_from_buckling
 
-    _refuse_identified(args, ("k1", "k2"), "buckling" if args.k2 is None else "buckling --k2")
+    note = _refuse_identified(args, ("k1", "k2"),
+                              "buckling" if args.k2 is None else "buckling --k2")
     column = column_from_args(args)
     k = stiffness_from_buckling(column, args.P, args.load, k2=args.k2)
+    if note is not None:
+        print(note, file=sys.stderr)
     k2 = k if args.k2 is None else args.k2
     if args.json:  # k: the one stiffness of equal hinges, null where k2 is given
         sys.stdout.write(dump_json({"load": args.load, "P": args.P,
@@ -380,7 +385,7 @@ def run_decay(args: argparse.Namespace) -> int:
     """``reut identify decay``."""
     from .identify import MODEL, UNITS, fit_free_decay, second_bar_inertia
 
-    _refuse_identified(args, ("k2", "c2"), "decay")
+    note = _refuse_identified(args, ("k2", "c2"), "decay")
     column = column_from_args(args)
     t, angle = _read_csv(args.file, args.t_col, args.angle_col)
     if args.inertia is not None:
@@ -393,6 +398,8 @@ def run_decay(args: argparse.Namespace) -> int:
         raise type(exc)(f"file {_shown_path(args.file)}: {exc}") from None
     if fit.model_note:
         print(f"reut: note: {fit.model_note}", file=sys.stderr)
+    if note is not None:
+        print(note, file=sys.stderr)
     k_col = column.k2
     if k_col > 0 and not 1e-2 <= fit.stiffness / k_col <= 1e2:  # ms read as s: x1e-6
         print(f"reut: note: the identified k2 = {fit.stiffness:.4g} N m/rad is "
