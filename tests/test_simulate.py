@@ -494,8 +494,9 @@ def test_a_summary_with_values_beyond_its_bound_is_the_trajectorys(rig, monkeypa
 def test_the_derived_quantities_are_finite_within_the_summary_bound(links):
     """reut.simulate.summarise skips the derived quantities where every parameter, state and
     load is within SUMMARY_BOUND, because they are finite there: each compiled loop of the
-    derived quantities (every load and law) evaluated with every parameter and state at the
-    bound, of either sign, and angles at pi/2 (the contact distance divides by a cosine)."""
+    derived quantities (every load and law of the column; the contact load and the stribeck
+    law of one and three links) evaluated with every parameter and state at the bound, of
+    either sign, and angles at pi/2 (the contact distance divides by a cosine)."""
     from reut import Chain
     from reut._codegen import specialised_kernels
     from reut.system import pack
@@ -508,6 +509,10 @@ def test_the_derived_quantities_are_finite_within_the_summary_bound(links):
     loads = [Dead(1.0), Ziegler(1.0), Contact(1.0), Reut(1.0)] + [
         FrictionReut(R=1.0, v_p=0.1, mu_s=0.6, mu_d=0.5, eps=0.1, law=law)
         for law in ("martins", "tanh", "stribeck", "coulomb")]
+    if links != 2:  # every kind for the column; for 1 and 3 links (the same formulas over
+        # other sums, about 1.5 s of compiling a kind) the contact load, whose force divides
+        # by a cosine, and the stribeck law, whose exponential is the only one
+        loads = [loads[2], loads[6]]
     for load in loads:
         p = pack(chain, load)
         kern = specialised_kernels(p)
