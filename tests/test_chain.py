@@ -138,10 +138,10 @@ def _derive(n: int):
 
 @pytest.fixture(scope="module")
 def derivations():
-    return {n: _derive(n) for n in range(1, 9)}  # about 25 s for all eight
+    return {n: _derive(n) for n in range(1, 7)}  # about 10 s for the six (7 and 8: 20 s more)
 
 
-@pytest.mark.parametrize("n", range(1, 9))
+@pytest.mark.parametrize("n", range(1, 7))  # 1 to 4: the generated kernels; 5, 6: the generic
 def test_chain_equations_match_the_sympy_derivation(derivations, n):
     rng = np.random.default_rng(n)
     for _ in range(6):

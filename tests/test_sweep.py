@@ -142,6 +142,9 @@ def test_invalid_points_of_a_basin_map():
     assert str(ds["outcome"].sel(alpha1_0=0.5, alpha2_0=0.5).values) == "invalid"
     assert "off the blade" in ds.attrs["invalid"] and ds.attrs["invalid"].startswith("1 of 4")
     assert str(ds["outcome"].sel(alpha1_0=0.1, alpha2_0=0.1).values) != "invalid"
+    # its regime is not computed either, and says so (not the empty string of a point to do)
+    assert str(ds["regime"].sel(alpha1_0=0.5, alpha2_0=0.5).values) == "invalid"
+    assert str(ds["regime"].sel(alpha1_0=0.1, alpha2_0=0.1).values) == "divergence"  # 60 N
 
 
 def test_stability_map_and_trajectory_to_xarray():
@@ -553,6 +556,10 @@ def test_plot_sweep_every_shape(tmp_path):
     assert len(fig.axes) == 2 and fig.axes[0].get_title() == "flutter_load over the sweep"
     with pytest.raises(ParameterError, match="a map draws the outcomes or a numeric"):
         plot_sweep(chart, "regime")
+    # without the critical loads, the regime's boundary is drawn, and named in the legend
+    fig = plot_sweep(chart.drop_vars(["flutter_load", "divergence_load"]))
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(t.startswith("linear regime boundary (stable, flutter") for t in labels), labels
     # flutter and divergence loads of the linearised (Reut) load, Sect. 2: one per c
     assert np.unique(chart["flutter_load"].values[:, 0]).size == 1
     out = tmp_path / "line.zarr"
@@ -702,6 +709,13 @@ def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_p
     assert list(again["dims"]) == ["P0", "k1"]
     text = _reut(*args, "--out", out).stdout.splitlines()
     assert "0 computed" in text[0] and "6 already in" in text[0]
+    # a NetCDF target resumes from its partial store, and says so; once whole, from the file
+    nc = str(tmp_path / "s.nc")
+    assert _reut(*args, "--out", nc + ".partial.zarr").returncode == 0  # as if interrupted
+    text = _reut(*args, "--out", nc).stdout.splitlines()
+    assert text[0].endswith(f"6 already in {nc}.partial.zarr (resumed)"), text[0]
+    whole = json.loads(_reut(*args, "--out", nc, "--json").stdout)
+    assert (whole["resumed"], whole["resumed_from"]) == (6, nc)
     assert text[3] == "P0 [N],k1 [N m/rad],outcome [-],n_steps [-],final_alpha1 [rad]"
     # --json without --out: the points are in the JSON (else they would be lost), as the
     # dataset holds them, "no value" as null

@@ -189,6 +189,12 @@ def run_sweep(args: argparse.Namespace) -> int:
             raise ParameterError(f"the sweep has {size} points and no --out: more than "
                                  f"{TABLE_POINTS} are not printed, so the results would be "
                                  "lost; allowed: --out NAME.zarr (or NAME.nc)")
+    # where the points already done are read from: a NetCDF target's partial store while it
+    # is being computed, the file itself once it is whole
+    args.resumed_from = args.out
+    if args.out is not None and args.out.lower().endswith(".nc") and os.path.isdir(
+            args.out + ".partial.zarr"):
+        args.resumed_from = args.out + ".partial.zarr"
     client = None
     if args.scheduler is not None:
         client = _connect(args.scheduler)
@@ -326,7 +332,8 @@ def _summary(ds, seconds: float, args, computed: int) -> dict:
             "computed": computed, "resumed": int(ds["outcome"].size) - computed,
             "seconds": seconds,
             "points_per_second": computed / seconds if computed else None,
-            "out": args.out, "invalid": ds.attrs.get("invalid"),
+            "out": args.out, "resumed_from": args.resumed_from if computed < int(
+                ds["outcome"].size) else None, "invalid": ds.attrs.get("invalid"),
             "outputs": [str(v) for v in ds.data_vars],
             "units": {str(c): ds[c].attrs.get("units", "-")
                       for c in (*_coordinates(ds), *ds.data_vars)},
@@ -374,7 +381,7 @@ def _text(ds, summary: dict) -> list[str]:
     head = (f"reut sweep -- {summary['points']} points over {dims}: {summary['computed']} "
             f"computed in {summary['seconds']:.3g} s{rate}")
     if summary["resumed"]:
-        head += f", {summary['resumed']} already in {summary['out']} (resumed)"
+        head += f", {summary['resumed']} already in {summary['resumed_from']} (resumed)"
     lines = [head,
              "outcomes: " + ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items())]
     if summary["failures"]:

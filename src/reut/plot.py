@@ -1700,6 +1700,10 @@ def _plot_map(ds, var, dims, outcome, title):
             if np.unique(codes).size > 1:
                 ax.contour(x, y, codes, levels=np.arange(len(REGIMES)) + 0.5, colors="k",
                            linewidths=1.0)
+                # a contour set has no legend entry of its own: a line in its style names it
+                ax.plot([], [], "-", color="k", lw=1.0,
+                        label="linear regime boundary (" + ", ".join(
+                            r for r in REGIMES if r in set(reg.ravel())) + ")")
                 drawn = True
         if drawn:
             handles, labels = ax.get_legend_handles_labels()

@@ -78,7 +78,8 @@ _FIXED_OUTPUTS: dict[str, tuple[str, str, str]] = {
     "failure": ("-", "why the integration failed (max_steps, step_too_small, non_finite, "
                 "interrupted, overflow, too_few_samples); empty for the other outcomes", "str"),
     "regime": ("-", "regime of the linearised structure at the point's load (stable, flutter, "
-               "divergence, flutter-divergence)", "str"),
+               "divergence, flutter-divergence; failed: its analysis failed; invalid: the "
+               "point's parameters are out of range)", "str"),
     "flutter_load": ("N", "smallest compressive load of flutter of the linearised load (NaN: "
                      "none up to 1e4 times the default range of reut.critical_loads)", "float"),
     "divergence_load": ("N", "smallest compressive load of divergence of the linearised load "
@@ -761,8 +762,9 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
     for k, i in enumerate(indices):
         i = int(i)
         if i not in trajs:
-            if "outcome" in out:
-                out["outcome"][k] = INVALID
+            for name in ("outcome", "regime"):  # out of range: no linear analysis either
+                if name in out:
+                    out[name][k] = INVALID
             continue
         tr = trajs[i]
         _, st, ld = runs[i]
