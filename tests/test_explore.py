@@ -7,6 +7,7 @@ import html
 import json
 import math
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -320,7 +321,10 @@ def server(tmp_path_factory):
             proc.kill()
             proc.wait()
             pytest.fail("reut explore did not stop on SIGTERM")
-    assert proc.returncode is not None
+    # stopped by a signal: said, and its status (Ctrl-C, the way to stop it, says 0)
+    err = proc.stderr.read()
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert err.strip().splitlines()[-1] == "reut explore: stopped (SIGTERM)", err
 
 
 @pytest.fixture(scope="module")

@@ -406,6 +406,46 @@ def test_ctrl_c_while_starting_is_one_line(delay):
     assert proc.returncode == 130 and err.strip().splitlines() == ["reut: interrupted"]
 
 
+@pytest.mark.parametrize("raised, status, said", [
+    # Python reports an interrupt in a class's __set_name__ (numpy loading) as a RuntimeError
+    (lambda: RuntimeError("Error calling __set_name__ on 'cached_property' instance"),
+     130, "reut: interrupted"),
+    (lambda: SystemError("numba"), 130, "reut: interrupted"),
+    (lambda: KeyError("x"), 143, "reut: interrupted (SIGTERM)"),
+])
+def test_an_interrupt_behind_another_error_is_an_interrupt(monkeypatch, capsys, raised, status,
+                                                           said):
+    """A Ctrl-C (or SIGTERM) that Python turns into another error as its cause or context:
+    "reut: interrupted", not an internal error (a delay scan of Ctrl-C at start-up found the
+    RuntimeError)."""
+    import reut.cli as cli
+
+    def parser():
+        try:
+            raise (cli.Terminated(signal.SIGTERM) if status == 143 else KeyboardInterrupt())
+        except KeyboardInterrupt as exc:
+            raise raised() from exc
+
+    monkeypatch.setattr(cli, "build_parser", parser)
+    assert main(["critical"]) == status
+    assert capsys.readouterr().err.strip().splitlines() == [said]
+
+
+def test_an_interrupt_outside_the_command_lines_handlers_is_one_line(monkeypatch, capsys):
+    """Ctrl-C in reut.cli.main before or after its own try (its first import, its handlers'
+    set-up): the console script's entry still says one line (found by the same scan)."""
+    import reut.cli as cli
+    from reut import _entry
+
+    def interrupted_main():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "main", interrupted_main)
+    monkeypatch.setattr(sys, "argv", ["reut", "critical"])
+    assert _entry.main() == 130
+    assert capsys.readouterr().err.strip().splitlines() == ["reut: interrupted"]
+
+
 def test_chart_with_heavy_damping_is_drawn(tmp_path, capsys):
     """`reut plot chart --c-max 500` (issue 12, item 1): the chart is written; the flutter-load
     overlay leaves out the viscosities without flutter in the searched range."""

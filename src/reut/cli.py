@@ -369,30 +369,34 @@ def _main(argv: list[str] | None) -> int:
         print(f"reut: error: the output could not be written to stdout: "
               f"{failed.error.strerror or failed.error}", file=sys.stderr)
         return 1
-    except Terminated as exc:
-        print(f"reut: interrupted ({signal.Signals(exc.signum).name})", file=sys.stderr)
-        return 128 + exc.signum
-    except KeyboardInterrupt:
-        print("reut: interrupted", file=sys.stderr)
-        return 130
-    except SystemError as exc:  # Ctrl-C in compiled (numba) code: its cause is the interrupt
-        cause = exc
-        while cause is not None and not isinstance(cause, KeyboardInterrupt):
-            cause = cause.__cause__ or cause.__context__
-        if cause is None:
-            print(f"reut: internal error: SystemError: {exc} (please report it)", file=sys.stderr)
-            return 1
-        print("reut: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM / SIGHUP (Terminated)
+        return interrupted(exc)
     except FloatingPointError as exc:
         print(f"reut: numerical failure: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     except Exception as exc:  # never a traceback: one line, and a non-zero status
+        from ._entry import interrupt_behind
+
+        interrupt = interrupt_behind(exc)
+        if interrupt is not None:
+            return interrupted(interrupt)
         print(f"reut: internal error: {type(exc).__name__}: {exc} (please report it)",
               file=sys.stderr)  # fmt: skip
         return 1
     finally:
         COMMAND_LINE.reset(wording)
+
+
+def interrupted(exc: KeyboardInterrupt) -> int:
+    """Say that the command was interrupted by ``exc``; its exit status (130 for Ctrl-C,
+    128 + the signal's number for :class:`Terminated`, told by its attribute: the module run
+    as ``python -m reut.cli`` and the one imported have a class each)."""
+    signum = getattr(exc, "signum", None)
+    if signum is not None:
+        print(f"reut: interrupted ({signal.Signals(signum).name})", file=sys.stderr)
+        return 128 + signum
+    print("reut: interrupted", file=sys.stderr)
+    return 130
 
 
 class _StdoutFailed(Exception):

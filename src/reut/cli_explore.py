@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 import tempfile
 import textwrap
@@ -102,7 +103,11 @@ def run_explore(args: argparse.Namespace) -> int:
     try:
         serve(port=args.port, open_browser=not args.no_browser, base=column,
               save_dir=args.save_dir, ready=ready, load=args.load, P=args.P, links=args.links)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:  # Ctrl-C, the way to stop it, says 0; a signal, 128 + it
+        signum = getattr(exc, "signum", None)  # reut.cli.Terminated (by its attribute: run as
+        if signum is not None:                 # `python -m reut.cli`, that is __main__'s class)
+            print(f"reut explore: stopped ({signal.Signals(signum).name})", file=sys.stderr)
+            return 128 + signum
         print("reut explore: stopped", file=sys.stderr)
     except ParameterError:  # e.g. the port in use: the folder made above is taken back
         if make and not any(folder.iterdir()):
