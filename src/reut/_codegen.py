@@ -634,7 +634,8 @@ def _coulomb_source(p) -> str:
 
     n = int(p[0])
     kern = [inspect.getsource(getattr(_kernels, name).py_func) for name in
-            ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin", "_slip_dip",
+            ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin", "_mode_end",
+             "_slip_dip",
              "_mode_at_rest", "integrate_coulomb", "integrate_coulomb_batch")]
     src = _substituted("\n\n".join(kern), (
         ("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),
@@ -667,7 +668,8 @@ def _driver_source(n: int) -> str:
     from . import _kernels
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
-             "_dense_coefficients", "_dense", "margin", "_first_step", "integrate",
+             "_dense_coefficients", "_dense", "margin", "_event_time", "_first_step",
+             "integrate",
              "_batch_outputs", "integrate_batch", "ros_step2", "_band_speed",
              "integrate_batch_lanes", "_variational_rhs", "variational_flow"]
     parts = [inspect.getsource(getattr(_kernels, name).py_func) for name in names]

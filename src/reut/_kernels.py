@@ -425,6 +425,24 @@ def _dense(tq, t_old, h, y_old, Q, out):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _event_time(p, which, alpha_max, a, b, t, h, y, Q, y_ev):
+    """Where the margin ``which`` (:func:`margin`) reaches 0 within the step from ``t`` [s]
+    (length ``h``, start ``y``, dense output ``Q``): bisected on the dense output between
+    ``a`` (margin > 0) and ``b`` (not) to 4 ulp, the first time found with margin <= 0 [s].
+    The drivers' one search of their events (``y_ev``: scratch of 2N floats)."""
+    for _ in range(200):
+        if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
+            break
+        mid = 0.5 * (a + b)
+        _dense(mid, t, h, y, Q, y_ev)
+        if margin(y_ev, p, which, alpha_max) > 0.0:
+            a = mid
+        else:
+            b = mid
+    return b
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _first_step(p, y, f, t_end, rtol, atol, first_step, order, y_tmp, g, ws):
     """The first step [s]: ``first_step`` if > 0, else scipy's heuristic
     (``scipy.integrate._ivp.common.select_initial_step``, one evaluation of the field)."""
@@ -619,17 +637,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
             for which in range(2):
                 if (which == 0 and not hit0) or (which == 1 and not hit1):
                     continue
-                a = t
-                b = t_new
-                for _ in range(200):
-                    if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
-                        break
-                    mid = 0.5 * (a + b)
-                    _dense(mid, t, h, y, Q, y_ev)
-                    if margin(y_ev, p, which, alpha_max) > 0.0:
-                        a = mid
-                    else:
-                        b = mid
+                b = _event_time(p, which, alpha_max, t, t_new, t, h, y, Q, y_ev)
                 if b < t_stop or ev < 0:
                     t_stop = b
                     ev = which
@@ -710,6 +718,22 @@ def _mode_margin(p, mode, y, g, ws):
     if mode == STICK_MODE:
         return _physics.stick_margin(p, y, g, ws)
     return mode * _band_speed(p, y, int(p[0]))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _mode_end(p, mode, a, b, t, h, y, Q, y_ev, g, ws):
+    """Where the contact's mode ends within the step [s]: :func:`_event_time`'s search on
+    the margin of ``mode`` (:func:`_mode_margin`)."""
+    for _ in range(200):
+        if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
+            break
+        mid = 0.5 * (a + b)
+        _dense(mid, t, h, y, Q, y_ev)
+        if _mode_margin(p, mode, y_ev, g, ws) > 0.0:
+            a = mid
+        else:
+            b = mid
+    return b
 
 
 @njit(cache=True, error_model="numpy")
@@ -942,21 +966,10 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
             if ((which == 0 and not hit0) or (which == 1 and not hit1)
                     or (which == 2 and not hit2)):
                 continue
-            a = t
-            b = end2 if which == 2 else t_new
-            for _ in range(200):
-                if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
-                    break
-                mid = 0.5 * (a + b)
-                _dense(mid, t, h, y, Q, y_ev)
-                if which == 2:
-                    inside = _mode_margin(p, mode, y_ev, g, ws) > 0.0
-                else:
-                    inside = margin(y_ev, p, which, alpha_max) > 0.0
-                if inside:
-                    a = mid
-                else:
-                    b = mid
+            if which == 2:
+                b = _mode_end(p, mode, t, end2, t, h, y, Q, y_ev, g, ws)
+            else:
+                b = _event_time(p, which, alpha_max, t, t_new, t, h, y, Q, y_ev)
             if b < t_stop or ev < 0:
                 t_stop = b
                 ev = which
@@ -1329,17 +1342,8 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
                     if hit0 or hit1:
                         for which in range(2):
                             if (which == 0 and hit0) or (which == 1 and hit1):
-                                lo = tt[L]
-                                hi = t_new[L]
-                                for _ in range(200):
-                                    if hi - lo <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(hi)):
-                                        break
-                                    mid = 0.5 * (lo + hi)
-                                    _dense(mid, tt[L], hh[L], Y[L], QQ[L], y_ev)
-                                    if margin(y_ev, PL[L], which, alpha_max) > 0.0:
-                                        lo = mid
-                                    else:
-                                        hi = mid
+                                hi = _event_time(PL[L], which, alpha_max, tt[L], t_new[L],
+                                                 tt[L], hh[L], Y[L], QQ[L], y_ev)
                                 if hi < t_stop or ev < 0:
                                     t_stop = hi
                                     ev = which
