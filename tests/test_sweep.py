@@ -556,6 +556,22 @@ def test_plot_sweep_every_shape(tmp_path):
     assert len(fig.axes) == 2 and fig.axes[0].get_title() == "flutter_load over the sweep"
     with pytest.raises(ParameterError, match="a map draws the outcomes or a numeric"):
         plot_sweep(chart, "regime")
+    # review: a law axis in a map (its names as ticks, no log test on strings), an axis of one
+    # value (drawn over the other: a map one cell high was blank), a sample at each grid value
+    law = sweep(RIG, FrictionReut(P0=10.0), A0, grid=["law=martins,coulomb", "c=0.01,0.02"],
+                t_end=0.3, workers=1, outputs=["outcome", "period"])
+    ax = plot_sweep(law).axes[0]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["martins", "coulomb"]
+    one = sweep(RIG, FrictionReut(P0=10.0), A0, grid=["P0=10", "c=0.01,0.02,0.03"], t_end=0.3,
+                workers=1, outputs=["outcome", "n_steps"])
+    ax = plot_sweep(one).axes[0]
+    assert ax.get_xlabel().startswith("c [") and len(ax.lines) == 1  # n_steps against c
+    both = sweep(RIG, FrictionReut(P0=10.0), A0, grid=["c=0.01,0.02"], samples=3, seed=1,
+                 sample=["k=normal:0.531:0.05"], t_end=0.3, workers=1,
+                 outputs=["outcome", "n_steps"])
+    ax = plot_sweep(both).axes[0]
+    assert ax.get_xlabel().startswith("c [") and ax.get_title().startswith("Outcomes of 3 draws")
+    assert len(plot_sweep(both, "n_steps").axes[0].lines) > 0  # box plots
     # without the critical loads, the regime's boundary is drawn, and named in the legend
     fig = plot_sweep(chart.drop_vars(["flutter_load", "divergence_load"]))
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]

@@ -1553,7 +1553,11 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
     * two parameters: a map of the outcomes (or of ``var``), with the linear flutter and
       divergence loads drawn over it when the dataset holds them (outputs ``flutter_load``,
       ``divergence_load``) against the other axis, else the edges of the linear ``regime``;
-    * ``sample``: the outcome counts and the histogram of ``var`` over the draws.
+    * ``sample``: the outcome counts and the histogram of ``var`` over the draws;
+    * one parameter and ``sample`` (a sample at each of its values): the outcomes' shares of
+      the draws at each value, or box plots of ``var``.
+
+    An axis of a single value is not a dimension of the figure (it is drawn over the others).
 
     Parameters
     ----------
@@ -1587,6 +1591,12 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
     if var is not None and var not in ds.data_vars:
         raise ParameterError(f"{named} is not in the sweep; allowed: "
                              f"{', '.join(ds.data_vars)}")
+    # an axis of one value is no dimension of the figure (a map one cell high is blank): the
+    # sweep is drawn over the others, that value in the title's place of the coordinates
+    single = [d for d in dims if ds.sizes[d] == 1 and d != "direction"]
+    if single and len(single) < len(dims):
+        ds = ds.isel({d: 0 for d in single})
+        dims = [d for d in dims if d not in single]
     outcome = ds["outcome"].values.astype(str)
     numeric = [v for v in ds.data_vars if ds[v].dtype.kind in "iuf" and ds[v].dims]
     lines = dims == ["sample"] or len(dims) == 1 or (len(dims) == 2 and dims[0] == "direction")
@@ -1603,6 +1613,11 @@ def plot_sweep(ds, var: str | None = None, title: str | None = None):
                 + " (the outcomes are the colours)")
     if dims == ["sample"]:
         return _plot_samples(ds, var, outcome, title)
+    if len(dims) == 2 and dims[1] == "sample":  # a sample at each value of a grid axis
+        if var not in (None, "outcome") and var not in numeric:
+            raise ParameterError(f"{named}: a sample at each grid value draws the outcomes or "
+                                 f"a numeric variable; allowed: outcome, {', '.join(numeric)}")
+        return _plot_grid_samples(ds, var, dims[0], outcome, title)
     if lines:
         return _plot_lines(ds, var, dims, outcome, title)
     if len(dims) == 2:
@@ -1674,6 +1689,11 @@ def _plot_map(ds, var, dims, outcome, title):
     ax = axes[0, 0]
     y_name, x_name = dims  # rows, columns
     x, y = ds[x_name].values, ds[y_name].values
+    ticks = {}  # a categorical axis (law): its values at 0, 1, ...
+    if x.dtype.kind in "US":
+        ticks["x"], x = [str(v) for v in x], np.arange(x.size, dtype=float)
+    if y.dtype.kind in "US":
+        ticks["y"], y = [str(v) for v in y], np.arange(y.size, dtype=float)
     with _rc():
         if var is None or var == "outcome":
             names = [o for o in OUTCOME_COLORS if o in set(outcome.ravel())]
@@ -1714,12 +1734,53 @@ def _plot_map(ds, var, dims, outcome, title):
                 ax.legend(handles, labels, loc="lower left", fontsize=7)
         ax.set_xlabel(_label(ds, x_name))
         ax.set_ylabel(_label(ds, y_name))
-        if x.size > 2 and np.all(x > 0) and x.max() / x.min() > 50:
+        if "x" in ticks:
+            ax.set_xticks(x, ticks["x"])
+        elif x.size > 2 and np.all(x > 0) and x.max() / x.min() > 50:
             ax.set_xscale("log")
-        if y.size > 2 and np.all(y > 0) and y.max() / y.min() > 50:
+        if "y" in ticks:
+            ax.set_yticks(y, ticks["y"])
+        elif y.size > 2 and np.all(y > 0) and y.max() / y.min() > 50:
             ax.set_yscale("log")
         ax.set_title(title or ("Outcomes over the sweep" if var in (None, "outcome") else
                                f"{var} over the sweep"))
+    return fig
+
+
+def _plot_grid_samples(ds, var, x_name, outcome, title):
+    """A sample drawn at each value of a grid axis: the outcomes' shares of the draws at each
+    value (stacked bars), or ``var``'s distribution over the draws there (box plots)."""
+    fig, axes = _new_figure(figsize=(6.4, 4.0))
+    ax = axes[0, 0]
+    x = ds[x_name].values
+    labels = [str(v) if x.dtype.kind in "US" else f"{v:.4g}" for v in x]
+    pos = np.arange(x.size, dtype=float)
+    draws = outcome.shape[1]
+    with _rc():
+        if var in (None, "outcome"):
+            bottom = np.zeros(x.size)
+            names = [o for o in OUTCOME_COLORS if o in set(outcome.ravel())]
+            for name in names:
+                share = np.count_nonzero(outcome == name, axis=1) / draws
+                ax.bar(pos, share, bottom=bottom, color=OUTCOME_COLORS[name], width=0.8,
+                       edgecolor="0.3", linewidth=0.4)
+                bottom += share
+            _outcome_legend(ax, set(outcome.ravel()), loc="upper right")
+            ax.set_ylabel(f"share of the {draws} draws")
+            ax.set_ylim(0.0, 1.0)
+        else:
+            vals = np.asarray(ds[var].values, dtype=float)
+            finite = [row[np.isfinite(row)] for row in vals]
+            shown = [k for k, row in enumerate(finite) if row.size]
+            if shown:
+                ax.boxplot([finite[k] for k in shown], positions=pos[shown], widths=0.6)
+            ax.set_ylabel(_label(ds, var))
+        ax.set_xticks(pos, labels, fontsize=7 if x.size > 8 else None)
+        ax.set_xlim(-0.6, x.size - 0.4)
+        ax.set_xlabel(_label(ds, x_name))
+        ax.set_title(title or (f"Outcomes of {draws} draws at each {x_name}"
+                               if var in (None, "outcome") else
+                               f"{var} over {draws} draws at each {x_name}"))
     return fig
 
 
