@@ -241,3 +241,40 @@ def test_own_process_skips_numbas_blas_probe_and_changes_no_number():
     assert res["own"][0] == "False" and res["library"][0] == "True"
     assert res["own"][1] == res["library"][1]  # the same samples, bit for bit
     assert res["own"][2] == res["library"][2] == "True"
+
+
+def _search(f, a, b):
+    """The loop of reut._kernels._event_time on a margin ``f`` of the time: (root, count)."""
+    from reut._kernels import _search_point, _search_update
+
+    fa, fb, count = f(a), f(b), 0
+    side, stalled, width = 0, 0, b - a
+    while b - a > 4.0 * np.finfo(float).eps * (1.0 + abs(b)):
+        x = _search_point.py_func(a, b, fa, fb, stalled, count)
+        fx = f(x)
+        count += 1
+        a, b, fa, fb, side, stalled, width = _search_update.py_func(a, b, fa, fb, x, fx, side,
+                                                                    stalled, width)
+        assert count < 200
+    return b, count
+
+
+@pytest.mark.parametrize("margin, root, most", [
+    (lambda t: 0.3 - t, 0.3, 3),                                   # linear
+    (lambda t: np.cos(2.0 * t), np.pi / 4.0, 8),                   # curved
+    (lambda t: np.sin(3.0 * (0.4 - t)), 0.4, 8),                   # inflected at its root
+    (lambda t: np.exp(-50.0 * t) - 0.5, np.log(2.0) / 50.0, 14),   # strongly convex
+    # the worst cases: bisection from the 16th point on (its own 50 for a step of 1 s)
+    (lambda t: (0.25 - t) ** 3, 0.25, 70),                         # flat at its root
+    (lambda t: 1.0 if t < 0.7 else -1.0, 0.7, 70),                 # a jump: no slope at all
+    (lambda t: 1.0 if t < 0.45 else np.nan, 0.45, 70),             # NaN beyond it
+])
+def test_event_search_finds_the_crossing_to_4_ulp(margin, root, most):
+    """The drivers' event search (Illinois with bisection where it stalls) ends at the first
+    time found with margin <= 0, 4 ulp from the last with margin > 0: the crossing, as the
+    bisection it replaced did (50 margins for a step of 1 s), in a few margins where the
+    margin is smooth and at most 16 more than bisection where it is not."""
+    t, count = _search(margin, 0.0, 1.0)
+    assert not margin(t) > 0.0 and margin(t - 8.0 * np.finfo(float).eps) > 0.0
+    assert abs(t - root) <= 8.0 * np.finfo(float).eps * (1.0 + root)
+    assert count <= most

@@ -82,7 +82,8 @@ def _driver_for(physics):
     from numba import njit
 
     names = ("integrate_coulomb", "rk_step", "propose_step", "_first_step",
-             "_dense_coefficients", "_dense", "margin", "_event_time", "_set_mode",
+             "_dense_coefficients", "_dense", "margin", "_search_point", "_search_update",
+             "_event_time", "_set_mode",
              "_mode_load", "_mode_margin", "_mode_end", "_mode_at_rest", "_band_speed",
              "_slip_dip")
     env = dict(vars(_kernels))

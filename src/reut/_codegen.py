@@ -668,7 +668,8 @@ def _driver_source(n: int) -> str:
     from . import _kernels
 
     names = ["rk_step", "_lu_factor", "_lu_solve", "_lu_solve_row", "ros_step", "propose_step",
-             "_dense_coefficients", "_dense", "margin", "_event_time", "_first_step",
+             "_dense_coefficients", "_dense", "margin", "_search_point", "_search_update",
+             "_event_time", "_first_step",
              "integrate",
              "_batch_outputs", "integrate_batch", "ros_step2", "_band_speed",
              "integrate_batch_lanes", "_variational_rhs", "variational_flow"]

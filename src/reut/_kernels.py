@@ -34,7 +34,7 @@ diffrax's ``AbstractSolver``:
 ``integrate``
     the driver: first step (scipy's heuristic), the loop of steps, events as *values* (the
     margins ``l_b/2 - |c|`` and ``alpha_max - max |alpha_i|``, positive inside) whose sign
-    changes are located by bisection on the dense output, output on a grid from the dense
+    changes are located on the dense output (:func:`_event_time`), output on a grid from the dense
     output, and one status vocabulary (module constants, named in :mod:`reut.integrate`).
 ``integrate_batch``, ``integrate_batch_lanes``
     many runs in one call (a sweep's task): one after the other, or for a Rosenbrock method
@@ -425,20 +425,71 @@ def _dense(tq, t_old, h, y_old, Q, out):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _event_time(p, which, alpha_max, a, b, t, h, y, Q, y_ev):
+def _search_point(a, b, fa, fb, stalled, k):
+    """The ``k``-th time [s] at which an event's search (:func:`_event_time`) evaluates its
+    margin, inside the bracket ``(a, b)`` (margin ``fa > 0`` at ``a``, ``fb <= 0`` at ``b``):
+    the false position of the Illinois method, kept 2 ulp from either end (so that a root
+    found to within them closes the bracket at the next point, as in Brent's method); the
+    midpoint after two points that did not halve the bracket (``stalled``), from the 16th
+    point on (a margin flat at its root, or with no slope: at most bisection's count after
+    them), or where the false position is not a number (a NaN margin)."""
+    mid = 0.5 * (a + b)
+    if stalled >= 2 or k >= 16:
+        return mid
+    x = (a * fb - b * fa) / (fb - fa)
+    tol = 2.0 * 2.220446049250313e-16 * (1.0 + abs(b))
+    lo = a + tol
+    hi = b - tol
+    if not (lo < hi) or not (x == x):
+        return mid
+    if x < lo:
+        return lo
+    if x > hi:
+        return hi
+    return x
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _search_update(a, b, fa, fb, x, fx, side, stalled, width):
+    """The bracket of :func:`_event_time` after its margin at ``x`` is ``fx``: ``(a, b, fa,
+    fb, side, stalled, width)``. The Illinois method halves the margin kept at an end that
+    has stayed twice in a row; ``stalled`` counts the points since the bracket last halved
+    (from ``width``): after two, the next point is the midpoint."""
+    if fx > 0.0:
+        a, fa = x, fx
+        if side == 1:
+            fb = 0.5 * fb
+        side = 1
+    else:
+        b, fb = x, fx
+        if side == -1:
+            fa = 0.5 * fa
+        side = -1
+    if b - a <= 0.5 * width:
+        width, stalled = b - a, 0
+    else:
+        stalled += 1
+    return a, b, fa, fb, side, stalled, width
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _event_time(p, which, alpha_max, a, b, fa, fb, t, h, y, Q, y_ev):
     """Where the margin ``which`` (:func:`margin`) reaches 0 within the step from ``t`` [s]
-    (length ``h``, start ``y``, dense output ``Q``): bisected on the dense output between
-    ``a`` (margin > 0) and ``b`` (not) to 4 ulp, the first time found with margin <= 0 [s].
-    The drivers' one search of their events (``y_ev``: scratch of 2N floats)."""
-    for _ in range(200):
+    (length ``h``, start ``y``, dense output ``Q``), searched on the dense output between
+    ``a`` (margin ``fa > 0``) and ``b`` (margin ``fb``, not > 0) until they are 4 ulp apart:
+    the first time found with margin <= 0 [s]. The Illinois method (:func:`_search_point`,
+    :func:`_search_update`), with bisection where it stalls: about 10 margins for a
+    bisection's 40. The drivers' one search of their events (``y_ev``: scratch of 2N
+    floats)."""
+    side, stalled, width = 0, 0, b - a
+    for k in range(200):
         if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
             break
-        mid = 0.5 * (a + b)
-        _dense(mid, t, h, y, Q, y_ev)
-        if margin(y_ev, p, which, alpha_max) > 0.0:
-            a = mid
-        else:
-            b = mid
+        x = _search_point(a, b, fa, fb, stalled, k)
+        _dense(x, t, h, y, Q, y_ev)
+        fx = margin(y_ev, p, which, alpha_max)
+        a, b, fa, fb, side, stalled, width = _search_update(a, b, fa, fb, x, fx, side,
+                                                             stalled, width)
     return b
 
 
@@ -637,7 +688,9 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
             for which in range(2):
                 if (which == 0 and not hit0) or (which == 1 and not hit1):
                     continue
-                b = _event_time(p, which, alpha_max, t, t_new, t, h, y, Q, y_ev)
+                b = _event_time(p, which, alpha_max, t, t_new,
+                                g_old0 if which == 0 else g_old1,
+                                g_new0 if which == 0 else g_new1, t, h, y, Q, y_ev)
                 if b < t_stop or ev < 0:
                     t_stop = b
                     ev = which
@@ -721,18 +774,18 @@ def _mode_margin(p, mode, y, g, ws):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _mode_end(p, mode, a, b, t, h, y, Q, y_ev, g, ws):
+def _mode_end(p, mode, a, b, fa, fb, t, h, y, Q, y_ev, g, ws):
     """Where the contact's mode ends within the step [s]: :func:`_event_time`'s search on
     the margin of ``mode`` (:func:`_mode_margin`)."""
-    for _ in range(200):
+    side, stalled, width = 0, 0, b - a
+    for k in range(200):
         if b - a <= 4.0 * 2.220446049250313e-16 * (1.0 + abs(b)):
             break
-        mid = 0.5 * (a + b)
-        _dense(mid, t, h, y, Q, y_ev)
-        if _mode_margin(p, mode, y_ev, g, ws) > 0.0:
-            a = mid
-        else:
-            b = mid
+        x = _search_point(a, b, fa, fb, stalled, k)
+        _dense(x, t, h, y, Q, y_ev)
+        fx = _mode_margin(p, mode, y_ev, g, ws)
+        a, b, fa, fb, side, stalled, width = _search_update(a, b, fa, fb, x, fx, side,
+                                                             stalled, width)
     return b
 
 
@@ -740,8 +793,8 @@ def _mode_end(p, mode, a, b, t, h, y, Q, y_ev, g, ws):
 def _slip_dip(p, mode, t, t_new, h, y, y_new, d0, d1, Q, y_ev, g, ws, n):
     """Where a slip step's ``mode v_rel`` dips to 0 and back inside the step, unseen at its
     ends (its slope ``d0 < 0`` at the start, ``d1 > 0`` at the end, ``mode d v_rel/dt``
-    [m/s^2]): the time [s] of the dip's lowest point, from which the switch is bisected
-    back; ``t_new`` where it stays above 0.
+    [m/s^2]): the time [s] of the dip's lowest point, before which the switch is searched
+    (:func:`_mode_end`); ``t_new`` where it stays above 0.
 
     Its lowest point is found on the dense output by golden section. A dip of 0.3 ms inside
     a 4.5 ms step went unseen: the contact slid the wrong way with ``P = +mu_d R`` for 945
@@ -819,8 +872,8 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
     """Integrate the friction load with exact Coulomb friction, switching modes at events.
 
     The explicit method of tableau (A, B, C, E, P) integrates the smooth vector field of the
-    current mode (see :mod:`reut.stickslip` for the model); a switch is an event located by
-    bisection on the dense output, as the driver's others (off the blade, ``alpha_max``):
+    current mode (see :mod:`reut.stickslip` for the model); a switch is an event located on
+    the dense output (:func:`_mode_end`), as the driver's others (off the blade, ``alpha_max``):
 
     * slip (``mode = +1 | -1``, ``P = mode mu_d R``) ends where ``mode v_rel`` reaches 0:
       stick if ``|P_stick| < mu_s R`` there (the state projected onto ``v_rel = 0``), else a
@@ -967,9 +1020,15 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
                     or (which == 2 and not hit2)):
                 continue
             if which == 2:
-                b = _mode_end(p, mode, t, end2, t, h, y, Q, y_ev, g, ws)
+                g_end = g_new2
+                if end2 < t_new:  # a dip's end: its margin on the dense output
+                    _dense(end2, t, h, y, Q, y_ev)
+                    g_end = _mode_margin(p, mode, y_ev, g, ws)
+                b = _mode_end(p, mode, t, end2, g_old2, g_end, t, h, y, Q, y_ev, g, ws)
             else:
-                b = _event_time(p, which, alpha_max, t, t_new, t, h, y, Q, y_ev)
+                b = _event_time(p, which, alpha_max, t, t_new,
+                                g_old0 if which == 0 else g_old1,
+                                g_new0 if which == 0 else g_new1, t, h, y, Q, y_ev)
             if b < t_stop or ev < 0:
                 t_stop = b
                 ev = which
@@ -1343,7 +1402,9 @@ def integrate_batch_lanes(Y0, t_end, Ps, rtol, atol, t_eval, first_step, max_ste
                         for which in range(2):
                             if (which == 0 and hit0) or (which == 1 and hit1):
                                 hi = _event_time(PL[L], which, alpha_max, tt[L], t_new[L],
-                                                 tt[L], hh[L], Y[L], QQ[L], y_ev)
+                                                 g_old0[L] if which == 0 else g_old1[L],
+                                                 g_new0 if which == 0 else g_new1, tt[L],
+                                                 hh[L], Y[L], QQ[L], y_ev)
                                 if hi < t_stop or ev < 0:
                                     t_stop = hi
                                     ev = which

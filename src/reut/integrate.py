@@ -11,8 +11,9 @@ Available:
 
 ``"dopri5"`` (:class:`DormandPrince45`)
     Explicit adaptive Dormand-Prince 5(4), compiled with numba; a clone of scipy's ``RK45``
-    (see :mod:`reut._kernels` for why it is hand-written). Events are located by bisection on
-    the 4th-order dense output to machine precision in time (far below the 1e-6 s asked for).
+    (see :mod:`reut._kernels` for why it is hand-written). Events are located on the
+    4th-order dense output to machine precision in time (far below the 1e-6 s asked for), by
+    Illinois' false position.
 ``"rk23"`` (:class:`BogackiShampine32`)
     Bogacki-Shampine 3(2), scipy's ``RK23``: the same compiled driver with another tableau.
 ``"rodas5p"`` (:class:`Rodas5P`), ``"rodas4"`` (:class:`Rodas4`)

@@ -37,7 +37,7 @@ cannot chatter in place; every switch is counted (``Trajectory.switches``). A sl
 ``v_rel`` dips to 0 and back inside one step (both ends of the step on the phase's side) is
 found where ``d v_rel/dt`` has turned from towards 0 at the step's start to away from it at
 its end: the lowest point is searched on the dense output and, where it reaches 0, the switch
-is bisected before it (a dip of 0.3 ms inside a 4.5 ms step went unseen, and the contact slid
+is searched before it (a dip of 0.3 ms inside a 4.5 ms step went unseen, and the contact slid
 the wrong way). Two dips inside one step, or a stick force that touches ``mu_s R`` and falls
 back inside one step, are not looked for. In stick, each
 accepted step is projected back onto ``v_rel = 0``, so the constraint holds to round-off at
