@@ -655,13 +655,26 @@ def test_api_misuse_is_a_parameter_error(kw, match):
         sweep(RIG, FrictionReut(P0=1.0), 0.1, grid=["P0=1:2:3"], t_end=1.0)
 
 
-def test_a_failed_linear_analysis_is_said_so():
+def test_a_failed_linear_analysis_is_said_so(tmp_path):
     ds = sweep(RIG, FrictionReut(P0=15.0), A0, grid={"k2": [1e-10, 0.5]}, t_end=1.0,
                outputs=["outcome", "regime", "flutter_load"], workers=1)
     assert str(ds["regime"].sel(k2=1e-10).values) == "failed"
     assert np.isnan(float(ds["flutter_load"].sel(k2=1e-10)))
-    assert "1 points" in ds.attrs["linear_failed"]
+    assert "1 of 2 points" in ds.attrs["linear_failed"]
     assert str(ds["regime"].sel(k2=0.5).values) in ("stable", "flutter", "divergence")
+    # review: a critical load asked without the regime: its NaN is a failure all the same,
+    # said by the regime (added to the outputs), in the store, and by the command
+    st = tmp_path / "lf.zarr"
+    ds = sweep(RIG, FrictionReut(P0=15.0), A0, grid={"k2": [1e-10, 0.5]}, t_end=0.5,
+               outputs=["divergence_load"], workers=1, store=st)
+    assert list(ds.data_vars)[:2] == ["outcome", "regime"]
+    assert str(ds["regime"].sel(k2=1e-10).values) == "failed"
+    assert np.isnan(float(ds["divergence_load"].sel(k2=1e-10)))
+    assert "1 of 2 points" in xr.open_zarr(st).attrs["linear_failed"]
+    r = _reut("sweep", "--load", "friction", "--P0", "15", "--grid", "k2=1e-10,0.5",
+              "--alpha0", "-0.2", "-0.2", "--t-end", "0.5", "--quiet", "--output",
+              "divergence_load")
+    assert r.returncode == 0 and "linear analysis failed: 1 of 2 points" in r.stdout, r.stdout
     # a two-link chain without a blade: its regime through the chain's own analysis
     chain = Chain(lengths=(0.1, 0.1), densities=(0.3, 0.3), stiffnesses=(0.5, 0.5),
                   viscosities=(0.01, 0.01))
@@ -674,7 +687,7 @@ def test_a_failed_linear_analysis_is_said_so():
     three = Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[0.5] * 3,
                   viscosities=[0.01] * 3, blade_length=0.25, blade_density=0.439)
     d = sweep(three, Reut(3.0), (0.01,) * 3, grid={"k2": [0.5, 1e-12]}, t_end=0.2, workers=1)
-    assert str(d["regime"].sel(k2=1e-12).values) == "failed" and "1 points" in \
+    assert str(d["regime"].sel(k2=1e-12).values) == "failed" and "1 of 2 points" in \
         d.attrs["linear_failed"]
     assert str(d["regime"].sel(k2=0.5).values) in ("stable", "flutter", "divergence")
 
@@ -1268,3 +1281,15 @@ def test_a_batchs_runs_share_no_writable_memory():
             with pytest.raises(ValueError, match="read-only"):
                 arr[0] = -1.0
     assert sols[0].y[0, 0] == -0.2 and sols[1].y[0, 0] == 0.1
+
+
+def test_the_outputs_keep_their_order_whatever_the_target(tmp_path):
+    """Review: a Zarr store lists its arrays by name, and the dataset read back from one had
+    them so (the JSON's outputs, units and table too): the outputs' order, in memory, in
+    Zarr, in NetCDF and read back from a finished file (scipy's NetCDF lists the strings
+    first)."""
+    kw = dict(grid=["P0=2,4"], t_end=0.2, workers=1, outputs=["period", "n_steps", "outcome"])
+    orders = [list(sweep(RIG, Reut(1.0), (0.01, 0.0), store=store, **kw).data_vars)
+              for store in (None, tmp_path / "o.zarr", tmp_path / "o.nc")]
+    again = sweep(RIG, Reut(1.0), (0.01, 0.0), store=tmp_path / "o.nc", **kw)  # the file's
+    assert orders + [list(again.data_vars)] == [["period", "n_steps", "outcome"]] * 4

@@ -334,6 +334,7 @@ def _summary(ds, seconds: float, args, computed: int) -> dict:
             "points_per_second": computed / seconds if computed else None,
             "out": args.out, "resumed_from": args.resumed_from if computed < int(
                 ds["outcome"].size) else None, "invalid": ds.attrs.get("invalid"),
+            "linear_failed": ds.attrs.get("linear_failed"),
             "outputs": [str(v) for v in ds.data_vars],
             "units": {str(c): ds[c].attrs.get("units", "-")
                       for c in (*_coordinates(ds), *ds.data_vars)},
@@ -389,6 +390,8 @@ def _text(ds, summary: dict) -> list[str]:
             f"{k} {v}" for k, v in summary["failures"].items()))
     if summary["invalid"]:
         lines.append(f"invalid: {summary['invalid']}")
+    if summary["linear_failed"]:
+        lines.append(f"linear analysis failed: {summary['linear_failed']}")
     if summary["out"] is not None:
         lines.append(f"wrote {summary['out']} (xarray.open_dataset({summary['out']!r}))")
     if summary["points"] <= TABLE_POINTS:

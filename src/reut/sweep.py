@@ -777,8 +777,9 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
 
 
 #: The ``regime`` of a point whose linear analysis failed (beyond double precision, e.g. too
-#: ill-conditioned stiffnesses): its critical loads are NaN, and the dataset's attribute
-#: ``linear_failed`` counts them.
+#: ill-conditioned stiffnesses), that of its regime or of its critical loads (a sweep that
+#: asks for those has the regime too): its critical loads are NaN, and the dataset's
+#: attribute ``linear_failed`` counts them.
 LINEAR_FAILED = "failed"
 
 #: Outcomes after which a followed sweep's next point starts from the sweep's initial state
@@ -855,9 +856,12 @@ def _point_outputs(summary: dict, structure, load, outputs, cache) -> dict[str, 
             if linearised is None:  # once a point
                 linearised = _linearised(structure, load)
             v = _linear(structure, load, name, cache, linearised)
+            if v is LINEAR_FAILED:  # the point's regime says it (asked with these loads)
+                vals["regime"] = v
+                continue
         else:  # pragma: no cover - the names are checked up front
             raise ParameterError(f"unknown output {name!r}")
-        if v is None:
+        if v is None or (name == "regime" and vals.get(name) is LINEAR_FAILED):
             continue
         vals[name] = v
     return vals
@@ -881,7 +885,8 @@ def _linearised(structure, load) -> tuple[str, float]:
 def _linear(structure, load, name: str, cache, linearised=None):
     """The linearised structure's regime at the point's load, or a critical load [N] (None
     when there is none): the friction load is linearised as the Reut load at ``P0``
-    (``linearised``: :func:`_linearised` of the point, where the caller has it)."""
+    (``linearised``: :func:`_linearised` of the point, where the caller has it).
+    :data:`LINEAR_FAILED` where its analysis failed."""
     from .errors import ConvergenceError
     from .linear import REGIMES
 
@@ -895,7 +900,7 @@ def _linear(structure, load, name: str, cache, linearised=None):
         return _first_critical(structure, lin, "flutter" if name == "flutter_load"
                                else "divergence", cache)
     except ConvergenceError:  # beyond double precision: said so, never a silent "no load"
-        return LINEAR_FAILED if name == "regime" else None
+        return LINEAR_FAILED
 
 
 #: The widenings of the default load range over which a sweep looks for its critical loads.
@@ -1738,6 +1743,10 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
             raise ParameterError(f"output {twice!r} is asked for twice; allowed: each once")
         if "outcome" not in outputs:
             outputs = ("outcome", *outputs)
+        if "regime" not in outputs and {"flutter_load", "divergence_load"} & set(outputs):
+            # the regime says where a critical load's analysis failed ("failed"): else its NaN
+            # would read as "none up to there"
+            outputs = (outputs[0], "regime", *outputs[1:])
     if workers is None:
         workers = os.cpu_count() or 1
     if (isinstance(workers, bool) or not isinstance(workers, int | np.integer)
@@ -2032,24 +2041,23 @@ def _finish(spec: SweepSpec, st, tmpl, zpath, target, flat):
         values = ds[name].variable.data
         if not np.shares_memory(values, flat[name]):
             values[...] = flat[name].reshape(spec.shape)
-    ds = ds.drop_vars("done")
+    # the outputs in their order (a Zarr store lists its arrays by name): whatever the target
+    ds = ds.drop_vars("done")[list(spec.outputs)]
     if st is not None:
         ds.attrs["command"] = st.group.attrs.get("command", ds.attrs.get("command"))
-    if "regime" in flat:
-        failed = int(np.count_nonzero(flat["regime"] == LINEAR_FAILED))
-        if failed:
-            ds.attrs["linear_failed"] = (
-                f"{failed} points: the linear analysis failed there (beyond double precision: "
-                "parameters too far apart in scale); their regime is 'failed' and their "
-                "critical loads NaN")
-    note = _invalid_note(spec, flat.get("outcome"))
-    if note:
-        ds.attrs["invalid"] = note
-        if st is not None and not st.readonly and st.group.attrs.get("invalid") != note:
-            import zarr
+    notes = {"linear_failed": _linear_note(flat.get("regime")),
+             "invalid": _invalid_note(spec, flat.get("outcome"))}
+    changed = False
+    for key, note in notes.items():  # on the dataset, and in the store that keeps it
+        if note:
+            ds.attrs[key] = note
+            if st is not None and not st.readonly and st.group.attrs.get(key) != note:
+                st.group.attrs[key] = note
+                changed = True
+    if changed:
+        import zarr
 
-            st.group.attrs["invalid"] = note
-            zarr.consolidate_metadata(str(zpath), zarr_format=2)
+        zarr.consolidate_metadata(str(zpath), zarr_format=2)
     if target is not None and target.suffix.lower() == ".nc":
         _write_netcdf(ds, target)
         shutil.rmtree(zpath, ignore_errors=True)
@@ -2066,6 +2074,18 @@ def _prepare(spec: SweepSpec, structure, load, alpha0, omega0):
                    max_step=math.inf if s["max_step"] is None else s["max_step"],
                    max_steps=s["max_steps"], alpha_max=s["alpha_max"],
                    steady_fraction=s["steady_fraction"], tolerance=s["tolerance"])
+
+
+def _linear_note(regime) -> str | None:
+    """How many points' linear analysis failed (their regime :data:`LINEAR_FAILED`)."""
+    if regime is None:
+        return None
+    failed = int(np.count_nonzero(regime == LINEAR_FAILED))
+    if not failed:
+        return None
+    return (f"{failed} of {regime.size} points: the linear analysis failed there (beyond double "
+            "precision: parameters too far apart in scale); their regime is 'failed' and "
+            "their critical loads NaN")
 
 
 def _invalid_note(spec: SweepSpec, outcome) -> str | None:
@@ -2115,7 +2135,8 @@ def _finished_sweep_file(target: Path, spec: SweepSpec, overwrite: bool):
         raise ParameterError(f"{_out(target)} holds a sweep of "
                              f"{worded('other arguments', 'another command')}{where}; allowed: "
                              f"{_another()}, or {_overwrite()} to replace it")
-    return loaded
+    # scipy's NetCDF lists the string variables first: the outputs in their order
+    return loaded[[v for v in spec.outputs if v in loaded.data_vars]]
 
 
 def _write_netcdf(ds, target: Path) -> None:
