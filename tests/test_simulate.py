@@ -57,7 +57,7 @@ def test_a_second_integrator_slots_in_behind_the_interface(rig, method):
     kw = {"rtol": 1e-10, "atol": 1e-12}
     ref = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.3, **kw)
     tr = simulate(rig, FrictionReut(P0=15.0), (-0.2, -0.2), t_end=0.3, method=method, **kw)
-    assert tr.method == "scipy" and tr.t.size == ref.t.size
+    assert tr.method == method and tr.t.size == ref.t.size  # its name as given (review)
     np.testing.assert_allclose(tr.alpha1, ref.alpha1, atol=1e-6)
     np.testing.assert_allclose(tr.final_state, ref.final_state, atol=1e-5)
     off = simulate(rig, Reut(30.0), (0.01, 0.0), t_end=2.0, method=method, **kw)

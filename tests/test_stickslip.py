@@ -412,3 +412,34 @@ def test_a_slip_that_dips_through_v_rel_0_inside_one_step_is_not_missed():
         assert not np.any((tr.mode != 0) & (tr.mode * tr.v_rel < 0))
     assert abs(runs[0].final_time - runs[1].final_time) < 1e-8
     assert runs[0].final_time == pytest.approx(27.2803586, abs=1e-6)
+
+
+def test_a_switch_jumped_over_fails_the_run_and_a_loose_rtol_is_refused():
+    """Review: at rtol 0.03 to 0.1 the driver's steps jumped over switches (a stick force 2
+    to 1e11 times mu_s R, a slip the wrong way, a false 'diverged', exit 0) and at 0.5 a step
+    shrank for minutes. An rtol above COULOMB_RTOL is refused; a run whose samples break the
+    law beyond their dense output's error fails (integration_failed, switch_missed), never
+    another law's motion."""
+    from reut.simulate import COULOMB_RTOL, _coulomb_kept, prepare
+
+    rig = Column.preset("bigoni2020")
+    load = FrictionReut(P0=15.0, law="coulomb")
+    with pytest.raises(ParameterError, match=r"rtol = 0.01 is too loose for the exact "
+                                                  r"Coulomb law.*allowed: rtol <= 0.001"):
+        simulate(rig, load, (-0.2, -0.2), t_end=1.0, rtol=0.01)
+    assert COULOMB_RTOL == 1e-3
+    tr = simulate(rig, load, (-0.2, -0.2), t_end=2.0)
+    run = prepare(rig, load, (-0.2, -0.2), t_end=2.0)
+    y = np.column_stack([tr.alpha, tr.omega])
+    mode, force = np.array(tr.mode), np.array(tr.P)
+    assert _coulomb_kept(run, tr.t, y, mode, force) is None  # the run keeps the law
+    k = np.flatnonzero(mode == 0)[5]
+    over = force.copy()
+    over[k] = 1.01 * run.params[4] * run.params[3]  # 1 % past mu_s R: far beyond rtol 1e-8
+    msg = _coulomb_kept(run, tr.t, y, mode, over)
+    assert f"at t = {tr.t[k]:.6g} s the stick force" in msg and "beyond mu_s R" in msg
+    j = np.flatnonzero(mode != 0)[len(np.flatnonzero(mode != 0)) // 2]
+    against = mode.copy()
+    against[j] = -against[j]
+    assert "slides against the direction of its slip" in _coulomb_kept(run, tr.t, y, against,
+                                                                       force)

@@ -1293,3 +1293,57 @@ def test_the_outputs_keep_their_order_whatever_the_target(tmp_path):
               for store in (None, tmp_path / "o.zarr", tmp_path / "o.nc")]
     again = sweep(RIG, Reut(1.0), (0.01, 0.0), store=tmp_path / "o.nc", **kw)  # the file's
     assert orders + [list(again.data_vars)] == [["period", "n_steps", "outcome"]] * 4
+
+
+def test_a_store_that_lost_results_or_is_not_ours_is_refused(tmp_path, monkeypatch):
+    """Review: a store whose chunk files of done points were lost (a partial copy) read back
+    as fill values and was taken as finished, every outcome ''; --overwrite deleted a Zarr
+    store of another program, while its advice to a folder of other files was --overwrite,
+    which refused it; a store removed while the sweep wrote into it ended in an internal
+    error, the folder then refused even with --overwrite."""
+    import shutil
+    import sys as _sys
+
+    kw = dict(grid=["P0=2,4,6"], t_end=0.2, workers=1)
+    good = tmp_path / "s.zarr"
+    sweep(RIG, Reut(1.0), (0.01, 0.0), store=good, **kw)
+    for array in ("outcome", "final_time"):
+        lost = tmp_path / f"lost_{array}.zarr"
+        shutil.copytree(good, lost)
+        (lost / array / "0").unlink()
+        with pytest.raises(ParameterError, match=r"is a damaged sweep store \(the results of "
+                                                 r"points are lost: .*overwrite=True to compute"):
+            sweep(RIG, Reut(1.0), (0.01, 0.0), store=lost, **kw)
+        again = sweep(RIG, Reut(1.0), (0.01, 0.0), store=lost, overwrite=True, **kw)
+        ref = xr.open_zarr(good).load().drop_vars("done")[list(again.data_vars)]
+        xr.testing.assert_identical(again.drop_attrs(), ref.drop_attrs())
+    other = tmp_path / "other.zarr"
+    xr.Dataset({"a": ("x", np.arange(3))}).to_zarr(other, zarr_format=2)
+    mine = tmp_path / "mine.zarr"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("mine")
+    for path, what in ((other, "a Zarr store that reut sweep did not make"),
+                       (mine, "a folder that is not a sweep store")):
+        with pytest.raises(ParameterError, match=f"exists and is {what}; allowed: a new name "
+                                                 r"\(overwrite=True replaces only"):
+            sweep(RIG, Reut(1.0), (0.01, 0.0), store=path, **kw)
+        with pytest.raises(ParameterError, match=f"is {what}, and overwrite=True replaces "):
+            sweep(RIG, Reut(1.0), (0.01, 0.0), store=path, overwrite=True, **kw)
+    assert (mine / "notes.txt").read_text() == "mine" and (other / "a").is_dir()
+    # removed while the sweep writes: said at its next write; its remains are replaceable
+    store_cls = _sys.modules["reut.sweep"]._Store
+    write = store_cls.write
+
+    def removed_first(self, results):
+        (self.path / ".zgroup").unlink(missing_ok=True)
+        return write(self, results)
+
+    monkeypatch.setattr(store_cls, "write", removed_first)
+    gone = tmp_path / "gone.zarr"
+    with pytest.raises(ParameterError, match="was removed while the sweep wrote into it"):
+        sweep(RIG, Reut(1.0), (0.01, 0.0), store=gone, **kw)
+    monkeypatch.setattr(store_cls, "write", write)
+    shutil.rmtree(gone)
+    (gone / "outcome").mkdir(parents=True)  # the remains of its arrays alone
+    (gone / "outcome" / "0").write_bytes(b"x")
+    assert sweep(RIG, Reut(1.0), (0.01, 0.0), store=gone, overwrite=True, **kw).sizes["P0"] == 3

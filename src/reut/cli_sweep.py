@@ -36,12 +36,12 @@ mu_s, mu_d, eps; k, c, mu as for the column), the load's P0 [N], R [N] or law, o
 initial state alpha1_0.. [rad], omega1_0.. [rad/s].
 An axis overrides the option that gives the same quantity (--P0, --alpha0).
 
-Outputs (--output, repeatable; default all but the critical loads), named as
-`reut simulate --json` names them where it has them (its final_state split by component; the
-linear outputs are the sweep's own): outcome, failure (why an integration failed:
-max_steps, step_too_small, non_finite, interrupted, overflow, too_few_samples; empty for the
-other outcomes), regime (of the linearised load at the point's load), flutter_load [N],
-divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m], period [s],
+Outputs (--output, repeatable; default all but the critical loads), named as `reut simulate
+--json` names them where it has them (its final_state split by component; the linear
+outputs are the sweep's own): outcome, failure (why an integration failed: max_steps,
+step_too_small, non_finite, interrupted, overflow, too_few_samples, switch_missed; empty
+for the other outcomes), regime (of the linearised load at the point's load), flutter_load
+[N], divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m], period [s],
 off_blade_time [s], stick_fraction [-], switches, friction_load_mean [N],
 friction_load_median [N], final_time [s], final_alpha1.. [rad], final_omega1.. [rad/s],
 n_steps, n_rejected, n_rhs. A point out of range has the outcome 'invalid'; a point whose

@@ -75,13 +75,15 @@ OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "t
 #: ``failure``): the integrator stopped at ``max_steps``, its step fell below 10 ulp of t
 #: (``step_too_small``), the right-hand side became non-finite (``non_finite``), it was
 #: stopped (``interrupted``); after a completed integration, a derived quantity or the
-#: solution is not finite (``overflow``), or too few samples to classify (``too_few_samples``).
+#: solution is not finite (``overflow``), too few samples to classify (``too_few_samples``),
+#: or the exact Coulomb law's samples break it (``switch_missed``: a switch jumped over inside a
+#: step, :func:`reut.simulate._coulomb_kept`).
 FAILURES: tuple[str, ...] = ("max_steps", "step_too_small", "non_finite", "interrupted",
-                             "overflow", "too_few_samples")
+                             "overflow", "too_few_samples", "switch_missed")
 
 #: Why a run stopped at max_steps, with the limit ("max_steps = 10") in the braces.
 _MAX_STEPS = ("the largest number of steps ({}) was reached: a shorter run, or a method taking "
-              "fewer steps (rodas5p for the friction load)")
+              "fewer steps (rodas5p for a regularised friction law)")
 _FAILURES = {
     "step_too_small": "the step size fell below 10 ulp of t (stiffness or a singularity)",
     "non_finite": "the right-hand side became non-finite (NaN or inf)",
@@ -608,7 +610,7 @@ class Trajectory:
     solve_seconds : float
         Wall time of the integration [s] (compilation excluded when the kernel is cached).
     method : str
-        The integrator.
+        The integrator, by the name a user gives it (``"rodas5p"``, ``"scipy-Radau"``).
     load : dict
         Description of the load.
     amplitudes : tuple of float or None
@@ -624,7 +626,7 @@ class Trajectory:
     failure : str
         For ``integration_failed``, why (one of :data:`FAILURES`: ``max_steps``,
         ``step_too_small``, ``non_finite``, ``interrupted``, ``overflow``,
-        ``too_few_samples``); ``""`` for the other outcomes.
+        ``too_few_samples``, ``switch_missed``); ``""`` for the other outcomes.
     """
 
     t: np.ndarray

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import _physics
 from ._checks import _brief, real
+from .column import MAGNITUDE
 from .errors import IntegrationError, ParameterError
 from .integrate import Integrator, Problem, check_coulomb_method, get_integrator, method_name
 from .results import (
@@ -240,6 +241,53 @@ def _warn_stiff_band(chain, integrator, params, alpha0, t_end: float, max_steps:
         "eps, or a shorter t_end", LongRunWarning, stacklevel=3)
 
 
+#: The loosest rtol of the exact Coulomb law: at rtol 1e-3 its samples keep the law (the
+#: stick force within mu_s R, a slip's v_rel of its sign but by 1.5 % of v_p, over a review's
+#: 45 runs); from 0.03 on, switches are jumped over (forces of 2 to 1e11 times mu_s R), and at
+#: 0.5 a step shrank for minutes.
+COULOMB_RTOL = 1e-3
+
+#: How far a sample of the exact law may stray from the law, in units of its dense output's
+#: error (``rtol + atol`` relatively for the stick force past ``mu_s R``, ``rtol |v_p| +
+#: 2 sum(l_i) atol`` [m/s] for a slip's ``v_rel`` of the wrong sign); beyond, a switch was
+#: jumped over (:func:`_coulomb_kept`), and the run fails rather than give another law's
+#: motion.
+COULOMB_STRAY = 30.0
+
+
+def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force) -> str | None:
+    """Where the samples of an exact Coulomb run break the law it integrates, why (else
+    None): a stick force beyond ``mu_s R``, or a slip whose ``v_rel`` has the other sign, by
+    more than :data:`COULOMB_STRAY` times the tolerance. A switch then fell between the
+    margins at the ends of a step (two inside one step, a graze): the run is not the law's."""
+    p = run.params
+    if mode is None or int(p[1]) != _physics.FRICTION or int(p[8]) != _physics.COULOMB:
+        return None
+    n = run.links
+    # the dense output's error: rtol relatively, atol on the angles and angular velocities,
+    # 2 sum(l_i) atol [m/s] on the sliding speed (as _check_resolved)
+    slack = COULOMB_STRAY * (run.rtol + run.atol)
+    v_slack = COULOMB_STRAY * (run.rtol * abs(p[6]) + 2.0 * float(
+        np.sum(p[_physics.HEADER:_physics.HEADER + n])) * run.atol)
+    with np.errstate(all="ignore"):
+        stick = mode == 0
+        limit = p[4] * p[3] * (1.0 + slack)
+        over = np.flatnonzero(stick & ~(np.abs(force) <= limit))
+        slip = np.flatnonzero(~stick)
+        v = _physics.sliding_speed(p, y[slip, :n].T, y[slip, n:].T, p[6]) * mode[slip]
+        wrong = slip[~(v >= -v_slack)]
+    first = min([int(i[0]) for i in (over, wrong) if i.size], default=None)
+    if first is None:
+        return None
+    if over.size and int(over[0]) == first:
+        what = (f"the stick force {float(force[first]):.4g} N is beyond mu_s R = "
+                f"{p[4] * p[3]:.4g} N")
+    else:
+        what = "the contact slides against the direction of its slip"
+    return (f"integration failed: at t = {float(t[first]):.6g} s {what} (a switch of the exact "
+            f"Coulomb law jumped over inside a step): a smaller rtol (this run's {run.rtol:g})")
+
+
 def _check_resolved(params, atol: float) -> None:
     """Refuse a cylinder speed below what the tolerance resolves (the friction load).
 
@@ -255,18 +303,23 @@ def _check_resolved(params, atol: float) -> None:
     coulomb = int(params[8]) == _physics.COULOMB
     if coulomb:
         if abs(params[6]) < 1000.0 * res:
+            # a bound beyond any v_p the column takes (1e15 m/s) is no choice: atol's alone
+            larger = (f"|v_p| >= {1000.0 * res:.3g} m/s, or " if 1000.0 * res <= MAGNITUDE[1]
+                      else "")
             raise ParameterError(
                 f"v_p = {params[6]:g} m/s is below what atol = {atol:g} resolves: the sliding "
                 f"speed (Eq. (33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: "
-                f"|v_p| >= {1000.0 * res:.3g} m/s, or a smaller atol (>= 1e-100)")
+                f"{larger}a smaller atol (>= 1e-100)")
         return
     band = params[7] * abs(params[6])
     if band < 100.0 * res:
+        larger = (f"eps |v_p| >= {100.0 * res:.3g} m/s (a larger eps or |v_p|), or "
+                  if 100.0 * res <= MAGNITUDE[1] else "")
         raise ParameterError(
             f"the friction band eps |v_p| (eps = {params[7]:g}, v_p = {params[6]:g} m/s) = "
             f"{band:.3g} m/s is below what atol = {atol:g} resolves: the sliding speed (Eq. "
-            f"(33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: eps |v_p| >= "
-            f"{100.0 * res:.3g} m/s (a larger eps or |v_p|), or a smaller atol (>= 1e-100)")
+            f"(33)) is known to about 2 sum(l_i) atol = {res:.3g} m/s; allowed: {larger}a "
+            "smaller atol (>= 1e-100)")
 
 
 def default_method(load) -> str:
@@ -467,6 +520,12 @@ def prepare(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None,
     integrator = get_integrator(method)
     if getattr(load, "law", None) == "coulomb":
         check_coulomb_method(integrator)
+        if rtol > COULOMB_RTOL:
+            raise ParameterError(
+                f"rtol = {rtol:g} is too loose for the exact Coulomb law: its switches are "
+                "located on the dense output of steps that this tolerance makes too long (a "
+                "stick force past mu_s R, a slip the wrong way, a step that shrinks forever); "
+                f"allowed: rtol <= {COULOMB_RTOL:g}")
 
     grid = default_grid(t_end)
     if t_eval is None:
@@ -613,14 +672,18 @@ def _with_final(run: _Run, raw, times: np.ndarray):
     return t, y, mode, force
 
 
-def _outcome(run: _Run, raw, tc: np.ndarray, yc: np.ndarray, head) -> Outcome:
+def _outcome(run: _Run, raw, tc: np.ndarray, yc: np.ndarray, head,
+             broken: str | None = None) -> Outcome:
     """The outcome of a run from its classification samples ``tc`` [s], ``yc`` (the state)
     and the head's transverse position ``head`` [m] there (an array, or a function of a slice
     of them: :func:`reut.results.classified_motion`); IntegrationError for a failed strict
-    run."""
+    run. ``broken``: why the samples break the exact Coulomb law (:func:`_coulomb_kept`), a
+    failure."""
     n = run.links
     second = yc[:, 1] if n > 1 else yc[:, 0]
-    if raw.status != "completed":  # classify_outcome, less the checks of its inputs
+    if broken is not None:
+        outcome = Outcome("integration_failed", broken, failure="switch_missed")
+    elif raw.status != "completed":  # classify_outcome, less the checks of its inputs
         outcome = stopped_outcome(raw.status, raw.t_final, run.alpha_max, run.max_steps)
     else:
         outcome = classified_motion(tc, [yc[:, 0], second, *(yc[:, i] for i in range(2, n))],
@@ -646,7 +709,7 @@ def finish(run: _Run, raw) -> Trajectory:
     else:
         tc, yc, _, _ = _with_final(run, raw, run.grid)
         _, head_c = _physics.head_position(params, yc[:, :n].T)
-    outcome = _outcome(run, raw, tc, yc, head_c)
+    outcome = _outcome(run, raw, tc, yc, head_c, _coulomb_kept(run, t, y, mode, force))
 
     with np.errstate(over="ignore", invalid="ignore"):
         if mode is None:
@@ -685,7 +748,7 @@ def finish(run: _Run, raw) -> Trajectory:
         off_blade_time=outcome.off_blade_time, final_time=raw.t_final,
         final_state=tuple(float(x) for x in raw.y_final), n_steps=raw.n_steps,
         n_rejected=raw.n_rejected, n_rhs=raw.n_rhs, n_band=raw.n_band,
-        solve_seconds=raw.seconds, method=integrator.name, load=load_info,
+        solve_seconds=raw.seconds, method=method_name(integrator), load=load_info,
         n_switches=raw.n_switches, stick_time=raw.stick_time, structure=column,
         amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
         failure=outcome.failure,
@@ -769,7 +832,7 @@ def summarise(run: _Run, raw) -> dict:
         _run_loop(kern.observe_head, params, part, part.shape[0], out)
         return out[0]
 
-    outcome = _outcome(run, raw, t, y, head)
+    outcome = _outcome(run, raw, t, y, head, _coulomb_kept(run, t, y, mode, force))
     failed = outcome.outcome == "integration_failed"
     stats = run.load.name == "friction" and not failed  # Trajectory.friction's rule
     return {

@@ -43,6 +43,12 @@ back inside one step, are not looked for. In stick, each
 accepted step is projected back onto ``v_rel = 0``, so the constraint holds to round-off at
 the steps (and to the tolerance of the dense output between them), without drift.
 
+Tolerance. The switches are found where a margin changes sign between the ends of a step;
+a step long enough to hold two (a loose ``rtol``) jumps over them. ``rtol`` above
+:data:`reut.simulate.COULOMB_RTOL` (1e-3) is refused, and a run whose samples break the law by
+more than their dense output's error (a stick force past ``mu_s R``, a slip the wrong way) is
+``integration_failed`` (``failure = "switch_missed"``), never another law's motion.
+
 Assumptions (stated as sympy's ``CoulombKineticFriction`` states its own)
 -------------------------------------------------------------------------
 * Coulomb's law with a static coefficient ``mu_s >= mu_d`` (``mu_s`` defaults to ``mu_d``,

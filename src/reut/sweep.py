@@ -76,7 +76,8 @@ _FIXED_OUTPUTS: dict[str, tuple[str, str, str]] = {
     "outcome": ("-", "outcome of the run (decay, limit_cycle, off_blade, diverged, transient, "
                 "integration_failed, invalid)", "str"),
     "failure": ("-", "why the integration failed (max_steps, step_too_small, non_finite, "
-                "interrupted, overflow, too_few_samples); empty for the other outcomes", "str"),
+                "interrupted, overflow, too_few_samples, switch_missed); empty for the other "
+                "outcomes", "str"),
     "regime": ("-", "regime of the linearised structure at the point's load (stable, flutter, "
                "divergence, flutter-divergence; failed: its analysis failed; invalid: the "
                "point's parameters are out of range)", "str"),
@@ -1135,11 +1136,12 @@ class _Store:
             shutil.rmtree(stale, ignore_errors=True)                 # (we hold the lock)
         if path.exists() and overwrite and (not self._same(path) or self._damaged(path)):
             # --overwrite replaces another sweep (or a file); the same sweep is resumed. A
-            # folder that is no Zarr group (and not empty) is the user's, never deleted.
-            if path.is_dir() and any(path.iterdir()) and not (path / ".zgroup").is_file():
-                raise ParameterError(f"{_out(path)} is a folder that is not a sweep store, and "
-                                     f"{_overwrite()} deletes only those; allowed: a new name, "
-                                     "or a sweep store")
+            # folder of other files, or a Zarr store of another program, is the user's,
+            # never deleted.
+            if not self._replaceable(path):
+                raise ParameterError(f"{_out(path)} is {_not_ours(path)}, and {_overwrite()} "
+                                     "replaces only reut's sweep stores and files; allowed: "
+                                     "a new name")
             shutil.rmtree(path) if path.is_dir() else path.unlink()
         if path.exists():
             self._check(path)
@@ -1176,6 +1178,26 @@ class _Store:
                 raise
         self.group = zarr.open_group(str(path), mode="r+", zarr_format=2)
 
+    def _replaceable(self, path: Path) -> bool:
+        """Whether ``--overwrite`` may delete ``path``: a file, an empty folder, a store a
+        sweep made (its definition or its ``done`` array there, however damaged), or the
+        remains of this sweep's store (its arrays' folders alone: the store removed while
+        the sweep wrote into it); never a folder of other files or another program's store."""
+        if not path.is_dir() or path.is_symlink():
+            return True
+        entries = list(path.iterdir())
+        if not entries or _reut_made(path):
+            return True
+        try:
+            attrs = json.loads((path / ".zattrs").read_text())
+            if isinstance(attrs, dict) and "reut_sweep" in attrs:
+                return True
+        except (OSError, ValueError):
+            pass
+        ours = {*self.spec.outputs, "done", *self.spec.dims, *(a.name for a in self.spec.axes),
+                ".zattrs", ".zgroup", ".zmetadata"}
+        return all(e.name in ours for e in entries)
+
     def _same(self, path: Path) -> bool:
         import zarr
 
@@ -1198,6 +1220,10 @@ class _Store:
                                  f"not readable); allowed: {_overwrite()} to compute it again, "
                                  f"or {_another()}")
         if theirs is None:
+            if not self._replaceable(path):
+                raise ParameterError(f"{_out(path)} exists and is {_not_ours(path)}; allowed: "
+                                     f"a new name ({_overwrite()} replaces only reut's sweep "
+                                     "stores and files)")
             raise ParameterError(f"{_out(path)} exists and is not a reut sweep store; "
                                  f"allowed: a new name, or {_overwrite()} to replace it")
         mine = self.spec.canonical()
@@ -1241,7 +1267,12 @@ class _Store:
             self._lock = None
 
     def _arrays(self) -> dict[str, np.ndarray]:
-        return {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+        arrays = {name: self.group[name][...] for name in (*self.spec.outputs, "done")}
+        lost = _lost_results(arrays)
+        if lost:  # read back as fill values: done points without their results
+            raise _LostResults(f"{lost} marked done (a chunk file missing: a partial copy "
+                               "of the store?)")
+        return arrays
 
     def read(self) -> dict[str, np.ndarray]:
         """The store's arrays; a damaged one (a chunk that does not decode) is refused, or,
@@ -1254,12 +1285,14 @@ class _Store:
                                  "read") from None
         except MemoryError:
             raise
+        except _LostResults as exc:
+            what = f"the results of points are lost: {exc}"
         except Exception as exc:  # noqa: BLE001 - a chunk that does not decode (blosc, ...)
-            what = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            what = "an array does not decode: " + f"{type(exc).__name__}: {exc}".splitlines()[0]
         if not self._overwrite:
             raise ParameterError(
-                f"{_out(self.path)} is a damaged sweep store (an array does not decode: "
-                f"{what}); allowed: {_overwrite()} to compute it again, or {_another()}")
+                f"{_out(self.path)} is a damaged sweep store ({what}); allowed: "
+                f"{_overwrite()} to compute it again, or {_another()}")
         shutil.rmtree(self.path)
         self._open(self.path, self._command, False)
         return self._arrays()
@@ -1267,6 +1300,11 @@ class _Store:
     def write(self, results: list[dict]) -> None:
         if not results:
             return
+        if not (self.path / ".zgroup").is_file():  # zarr would make its arrays' files again
+            raise ParameterError(
+                f"{_out(self.path)} was removed while the sweep wrote into it (its points are "
+                f"lost); allowed: {_again()} to compute them again (with {_overwrite()} if "
+                "the remains of its arrays are left there)")
         idx = np.concatenate([r["index"] for r in results])
         where = np.unravel_index(idx, self.spec.shape)
         try:
@@ -1280,7 +1318,38 @@ class _Store:
                                  f"free some space and {_rerun()} to resume") from None
 
 
+class _LostResults(Exception):
+    """A store's points marked done whose results read back as fill values."""
+
+
+def _lost_results(arrays: dict[str, np.ndarray]) -> str | None:
+    """Which array of a store lost the results of points marked done, if one did: zarr
+    reads a missing chunk file as fill values ("" for a string, -1 for a count, NaN), which
+    every computed point overwrites in its outcome (never "") and, but for an invalid point,
+    in its counts of steps and its final time; None if none."""
+    done = arrays["done"]
+    if not done.any():
+        return None
+    outcome = arrays["outcome"][done].astype(str)
+    if np.any(outcome == ""):
+        return "the outcome of a point is empty, the point"
+    ran = outcome != INVALID
+    for name in ("n_steps", "n_rhs", "final_time"):
+        if name in arrays:
+            values = arrays[name][done][ran]
+            if np.any(values < 0) or np.any(~np.isfinite(values.astype(float))):
+                return f"{name} of a point is not set, the point"
+    return None
+
+
 # -- running ------------------------------------------------------------------------------------
+def _not_ours(path: Path) -> str:
+    """What a folder that no sweep made is, for the messages that refuse it."""
+    if (path / ".zgroup").is_file():
+        return "a Zarr store that reut sweep did not make"
+    return "a folder that is not a sweep store"
+
+
 def _reut_made(path: Path) -> bool:
     """Whether the folder ``path`` looks made by a sweep (a Zarr group holding its ``done``
     array), whatever its attributes say."""
