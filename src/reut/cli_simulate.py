@@ -235,8 +235,9 @@ def _summary(column, load, traj, out) -> list[str]:
             f"last quarter) {amps}, head y {traj.amplitude_head_y:.6g} m"
         )
     lines += [
-        f"final state at t = {traj.final_time:.6g} s: alpha = ({alpha}) rad, "
-        f"omega = ({omega}) rad/s",
+        # a failed run has no final state (the JSON's is null): the state where it failed
+        f"{'state where it failed' if traj.failed else 'final state'} at t = "
+        f"{traj.final_time:.6g} s: alpha = ({alpha}) rad, omega = ({omega}) rad/s",
         f"{traj.method}: {traj.n_steps} steps ({traj.n_rejected} rejected), {traj.n_rhs} "
         + ("right-hand sides, event-driven stick-slip (exact Coulomb law), "
            if traj.n_switches is not None else

@@ -80,9 +80,10 @@ def register(sub) -> None:
     a.add_argument("--sample", action="append", default=[], metavar="NAME=DIST",
                    help="a sampled parameter: normal:MEAN:SD or uniform:LO:HI [SI unit]; "
                    "repeatable (they share the dimension 'sample')")
-    a.add_argument("--samples", type=integer("--samples", "an integer from 1 to 1e7"),
+    a.add_argument("--samples", type=integer("--samples",
+                                             "an integer from 1 to 10000000, as digits"),
                    default=None, metavar="N",
-                   help="number of draws of the sample, 1 to 1e7")
+                   help="number of draws of the sample, 1 to 10000000 (as digits)")
     a.add_argument("--seed", type=integer("--seed", "an integer >= 0 of at most 18 digits"),
                    default=None, metavar="S",
                    help="seed of the random draws (numpy.random.default_rng), an integer >= "

@@ -1108,7 +1108,9 @@ def plot_friction(traj, column=None, t_max=None, title=None):
         _shade_stick(ax, t[keep], ~slip[keep])
         ax.plot(t[keep], np.asarray(traj.P)[keep], color="#1f3b73", lw=1.0)
         ax.set_ylabel("friction force P [N]")
-        ax.set_title(title or "Friction force and stick/slip (shaded: stick)")
+        # a long title (the law, mu_s, the load) on two lines: one ran past the figure's edge
+        ax.set_title("\n".join(textwrap.wrap(title or "Friction force and stick/slip "
+                                              "(shaded: stick)", 78)))
         ax = axes[1, 0]
         _shade_stick(ax, t[keep], ~slip[keep])
         ax.plot(t[keep], np.asarray(traj.v_rel)[keep] * 1e3, color="#7a1f1f", lw=1.0)

@@ -1920,7 +1920,17 @@ def _check_axes(spec: SweepSpec) -> None:
                         "does not tell them apart, martins or tanh)")
             raise ParameterError(f"{what}: {exc}{hint}") from None
 
-    check(base, "at the sweep's first point")
+    try:
+        check(base, "at the sweep's first point")
+    except ParameterError:
+        # the axis whose first value alone is out of range, named as its other values would
+        # be (review: a bad first value lost the axis's name); else the combination's message
+        for a in spec.grid_axes:
+            if a.kind == "grid" and a.name in base and not _STATE.match(a.name):
+                v = a.values[0]
+                value = f"{a.name}={v if isinstance(v, str) else f'{v:g}'}"
+                check({a.name: v}, worded(f"grid value {value}", f"--grid {value}"))
+        raise
     alpha_max = spec.settings["alpha_max"]
     swept = {a.name for a in (*spec.grid_axes, *spec.sample_axes)}
     for i, x in enumerate(spec.alpha0):  # a fixed rotation out of range: every point is
