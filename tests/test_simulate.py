@@ -531,3 +531,18 @@ def test_the_derived_quantities_are_finite_within_the_summary_bound(links):
             assert np.all(np.isfinite(out[1:])), (load, trial)  # P is checked by summarise
             kern.observe_given(q, y, 64, P, out)
             assert np.all(np.isfinite(out)), (load, trial)
+
+
+@pytest.mark.parametrize("law", ["martins", "coulomb"])
+def test_the_contact_statistics_do_not_depend_on_the_output_times(rig, law):
+    """Review: with t_eval of 11 samples the stick fraction was 0.8 (0.89 on the default
+    grid), with [0, 10] s the mean load 10.25 N (4.14 N): like the outcome, the contact's
+    statistics are the classification grid's, whatever output times are asked for."""
+    load = FrictionReut(P0=15.0, law=law)
+    ref = simulate(rig, load, (-0.2, -0.2), t_end=4.0)
+    for t_eval in (np.linspace(0.0, 4.0, 11), np.array([0.0, 4.0]), np.linspace(2.0, 4.0, 5)):
+        tr = simulate(rig, load, (-0.2, -0.2), t_end=4.0, t_eval=t_eval)
+        assert tr.t.size == t_eval.size
+        for name in ("stick_fraction", "switches", "friction_load_mean",
+                     "friction_load_median"):
+            assert getattr(tr, name) == getattr(ref, name), name

@@ -627,6 +627,12 @@ class Trajectory:
         For ``integration_failed``, why (one of :data:`FAILURES`: ``max_steps``,
         ``step_too_small``, ``non_finite``, ``interrupted``, ``overflow``,
         ``too_few_samples``, ``switch_missed``); ``""`` for the other outcomes.
+    contact : dict or None
+        The contact's statistics (``stick_fraction``, ``switches``, ``friction_load_mean``,
+        ``friction_load_median``) over the classification samples, where the output times
+        were asked for (:func:`reut.simulate`'s ``t_eval``): as the outcome, they do not
+        depend on the output grid (eleven samples gave a stick fraction of 0.8 instead of
+        0.89). None: over the output samples, which are the classification's.
     """
 
     t: np.ndarray
@@ -662,6 +668,7 @@ class Trajectory:
     stick_time: float | None = None
     structure: Any = field(default=None, repr=False, compare=False)
     failure: str = ""
+    contact: dict[str, Any] | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.mode is None:  # from the slip flag and the direction of sliding
@@ -702,7 +709,7 @@ class Trajectory:
             return None
         return self.n_band / self.n_steps if self.n_steps else 0.0
 
-    # -- the contact, for the friction load (sample statistics on the output grid) ---------------
+    # -- the contact, for the friction load (sample statistics on the classification grid) -------
     @property
     def friction(self) -> bool:
         """Whether the load is the friction load."""
@@ -727,11 +734,13 @@ class Trajectory:
         run that failed).
 
         Exact Coulomb law: the integrator's stick time over the final time. Regularised laws:
-        the time-weighted fraction of the output samples inside the band (each sample holds
-        until the next).
+        the time-weighted fraction of the classification samples inside the band (each sample
+        holds until the next; :attr:`contact`).
         """
         if not self._run_statistics:
             return None
+        if self.contact is not None:
+            return self.contact["stick_fraction"]
         return stick_fraction_of(self.t, self.mode, self.final_time, self.stick_time)
 
     @property
@@ -741,22 +750,28 @@ class Trajectory:
         integrator's count for the exact Coulomb law, else the changes between samples."""
         if not self._run_statistics:
             return None
+        if self.contact is not None:
+            return self.contact["switches"]
         return switches_of(self.mode, self.n_switches)
 
     @property
     def friction_load_mean(self) -> float | None:
-        """Time average of the friction load ``P`` over the output samples [N] (trapezoid
-        rule; friction load only, None for a run that failed)."""
+        """Time average of the friction load ``P`` over the classification samples [N]
+        (trapezoid rule; :attr:`contact`; friction load only, None for a run that failed)."""
         if not self._run_statistics:
             return None
+        if self.contact is not None:
+            return self.contact["friction_load_mean"]
         return load_mean_of(self.t, self.P)
 
     @property
     def friction_load_median(self) -> float | None:
-        """Median of the friction load ``P`` over the output samples [N] (friction load
-        only, None for a run that failed)."""
+        """Median of the friction load ``P`` over the classification samples [N]
+        (:attr:`contact`; friction load only, None for a run that failed)."""
         if not self._run_statistics:
             return None
+        if self.contact is not None:
+            return self.contact["friction_load_median"]
         return load_median_of(self.P)
 
     def to_dict(self) -> dict[str, Any]:

@@ -704,11 +704,14 @@ def finish(run: _Run, raw) -> Trajectory:
     t, y, mode, force = _with_final(run, raw, run.user)
     alpha, omega = y[:, :n], y[:, n:]
     obs = _observed(run, y, force)
+    contact = None
     if run.own_grid:  # the output grid is the classification grid
         tc, yc, head_c = t, y, obs["head_y"]
     else:
-        tc, yc, _, _ = _with_final(run, raw, run.grid)
+        tc, yc, mode_c, force_c = _with_final(run, raw, run.grid)
         _, head_c = _physics.head_position(params, yc[:, :n].T)
+        if load.name == "friction":  # its statistics there too, as the outcome's
+            contact = _contact_on(run, raw, tc, yc, mode_c, force_c)
     outcome = _outcome(run, raw, tc, yc, head_c, _coulomb_kept(run, t, y, mode, force))
 
     with np.errstate(over="ignore", invalid="ignore"):
@@ -751,8 +754,22 @@ def finish(run: _Run, raw) -> Trajectory:
         solve_seconds=raw.seconds, method=method_name(integrator), load=load_info,
         n_switches=raw.n_switches, stick_time=raw.stick_time, structure=column,
         amplitudes=outcome.amplitudes[:n] if outcome.amplitudes is not None else None,
-        failure=outcome.failure,
+        failure=outcome.failure, contact=contact,
     )
+
+
+def _contact_on(run: _Run, raw, t: np.ndarray, y: np.ndarray, mode, force) -> dict:
+    """The contact's statistics over the samples ``t``, ``y`` (the classification grid) of a
+    friction run, ``mode`` and ``force`` where its integrator gave them (the exact law), as
+    :class:`reut.results.Trajectory` computes them over its own samples."""
+    if force is None:
+        with np.errstate(over="ignore", invalid="ignore"):
+            obs = _observed(run, y, None)
+            force, mode = obs["P"], contact_mode(run.params, obs["v_rel"])
+    return {"stick_fraction": stick_fraction_of(t, mode, raw.t_final, raw.stick_time),
+            "switches": switches_of(mode, raw.n_switches),
+            "friction_load_mean": load_mean_of(t, force),
+            "friction_load_median": load_median_of(force)}
 
 
 #: Below this magnitude for every parameter of the packed vector, every value of the state
