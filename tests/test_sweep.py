@@ -626,6 +626,10 @@ def test_what_is_wrong_for_every_point_is_refused_up_front():
               method="rodas5p", workers=1)
     with pytest.raises(ParameterError, match="grid value P0=-5"):
         sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=5,-5"], t_end=1.0, workers=1)
+    # a bad first value is named as the others are (review: 'at the sweep's first point')
+    with pytest.raises(ParameterError, match="grid value k=1e-20: parameter k1 = 1e-20"):
+        sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=5,6", "k=1e-20,1"], t_end=1.0,
+              workers=1)
     with pytest.raises(ParameterError, match="k and k1 are both swept"):
         sweep(RIG, FrictionReut(P0=1.0), A0, grid=["k=0.5,0.6", "k1=0.5,0.6"], t_end=1.0)
     with pytest.raises(ParameterError, match="mu and mu_s"):

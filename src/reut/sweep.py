@@ -1922,15 +1922,20 @@ def _check_axes(spec: SweepSpec) -> None:
 
     try:
         check(base, "at the sweep's first point")
-    except ParameterError:
+    except ParameterError as first:
         # the axis whose first value alone is out of range, named as its other values would
-        # be (review: a bad first value lost the axis's name); else the combination's message
+        # be (review: a bad first value lost the axis's name); else the message of the
+        # settings (wrong without any axis) or of the combination
+        try:
+            check({}, "")
+        except ParameterError:
+            raise first from None
         for a in spec.grid_axes:
             if a.kind == "grid" and a.name in base and not _STATE.match(a.name):
                 v = a.values[0]
                 value = f"{a.name}={v if isinstance(v, str) else f'{v:g}'}"
                 check({a.name: v}, worded(f"grid value {value}", f"--grid {value}"))
-        raise
+        raise first from None
     alpha_max = spec.settings["alpha_max"]
     swept = {a.name for a in (*spec.grid_axes, *spec.sample_axes)}
     for i, x in enumerate(spec.alpha0):  # a fixed rotation out of range: every point is
