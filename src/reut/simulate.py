@@ -255,11 +255,14 @@ COULOMB_RTOL = 1e-3
 COULOMB_STRAY = 30.0
 
 
-def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force) -> str | None:
+def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force,
+                  v_rel=None) -> str | None:
     """Where the samples of an exact Coulomb run break the law it integrates, why (else
     None): a stick force beyond ``mu_s R``, or a slip whose ``v_rel`` has the other sign, by
     more than :data:`COULOMB_STRAY` times the tolerance. A switch then fell between the
-    margins at the ends of a step (two inside one step, a graze): the run is not the law's."""
+    margins at the ends of a step (two inside one step, a graze): the run is not the law's.
+    ``v_rel``: the sliding speed at the samples [m/s], where the caller has it (else computed
+    at the slip samples, about 40 us of a run's 3 ms)."""
     p = run.params
     if mode is None or int(p[1]) != _physics.FRICTION or int(p[8]) != _physics.COULOMB:
         return None
@@ -269,13 +272,20 @@ def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force) -> str |
     slack = COULOMB_STRAY * (run.rtol + run.atol)
     v_slack = COULOMB_STRAY * (run.rtol * abs(p[6]) + 2.0 * float(
         np.sum(p[_physics.HEADER:_physics.HEADER + n])) * run.atol)
-    with np.errstate(all="ignore"):
-        stick = mode == 0
+    with np.errstate(all="ignore"):  # reductions first; the indices on a failure only
         limit = p[4] * p[3] * (1.0 + slack)
-        over = np.flatnonzero(stick & ~(np.abs(force) <= limit))
-        slip = np.flatnonzero(~stick)
-        v = _physics.sliding_speed(p, y[slip, :n].T, y[slip, n:].T, p[6]) * mode[slip]
-        wrong = slip[~(v >= -v_slack)]
+        over = wrong = np.empty(0, dtype=np.intp)
+        if force.size and not max(force.max(), -force.min()) <= limit:  # slip's is mu_d R
+            over = np.flatnonzero((mode == 0) & ~(np.abs(force) <= limit))
+        if v_rel is None:  # at the slip samples, column by column (no copy of the rows)
+            slip = mode != 0
+            cols = [y[:, j][slip] for j in range(2 * n)]
+            v = _physics.sliding_speed(p, cols[:n], cols[n:], p[6]) * mode[slip]
+        else:
+            v = v_rel * mode  # 0 in stick
+        if v.size and not v.min() >= -v_slack:
+            wrong = np.flatnonzero(~(v_rel * mode >= -v_slack)) if v_rel is not None else \
+                np.flatnonzero(slip)[~(v >= -v_slack)]
     first = min([int(i[0]) for i in (over, wrong) if i.size], default=None)
     if first is None:
         return None
@@ -712,7 +722,8 @@ def finish(run: _Run, raw) -> Trajectory:
         _, head_c = _physics.head_position(params, yc[:, :n].T)
         if load.name == "friction":  # its statistics there too, as the outcome's
             contact = _contact_on(run, raw, tc, yc, mode_c, force_c)
-    outcome = _outcome(run, raw, tc, yc, head_c, _coulomb_kept(run, t, y, mode, force))
+    outcome = _outcome(run, raw, tc, yc, head_c,
+                       _coulomb_kept(run, t, y, mode, force, obs["v_rel"]))
 
     with np.errstate(over="ignore", invalid="ignore"):
         if mode is None:
