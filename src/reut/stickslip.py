@@ -39,7 +39,9 @@ found where ``d v_rel/dt`` has turned from towards 0 at the step's start to away
 its end: the lowest point is searched on the dense output and, where it reaches 0, the switch
 is searched before it (a dip of 0.3 ms inside a 4.5 ms step went unseen, and the contact slid
 the wrong way). Two dips inside one step, or a stick force that touches ``mu_s R`` and falls
-back inside one step, are not looked for. In stick, each
+back inside one step, are not looked for by the driver; where one shows in the samples (a
+stick force past ``mu_s R``, a slip the wrong way, beyond the tolerance) the run fails
+(``switch_missed``, below). In stick, each
 accepted step is projected back onto ``v_rel = 0``, so the constraint holds to round-off at
 the steps (and to the tolerance of the dense output between them), without drift.
 
