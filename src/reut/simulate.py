@@ -262,7 +262,7 @@ def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force,
     more than :data:`COULOMB_STRAY` times the tolerance. A switch then fell between the
     margins at the ends of a step (two inside one step, a graze): the run is not the law's.
     ``v_rel``: the sliding speed at the samples [m/s], where the caller has it (else computed
-    at the slip samples, about 40 us of a run's 3 ms)."""
+    at the slip samples, about 60 us of a run's 3 ms)."""
     p = run.params
     if mode is None or int(p[1]) != _physics.FRICTION or int(p[8]) != _physics.COULOMB:
         return None
@@ -646,6 +646,25 @@ def compiled_observables(params: np.ndarray, y: np.ndarray,
     return dict(zip(SAMPLE_NAMES, out, strict=True))
 
 
+def _load_and_speed(run: _Run, y: np.ndarray, kern=None) -> tuple[np.ndarray, np.ndarray]:
+    """The load's magnitude [N] and the sliding speed [m/s] at the samples ``y`` (the state,
+    one row per sample): the compiled loop ``observe_only`` of the run's kernel module
+    (``kern``, where the caller has it; one sine a sample of the five of every derived
+    quantity), else with the other derived quantities (:func:`_observed`)."""
+    from . import _codegen
+    from .integrate import CompiledMethod
+
+    if kern is None and isinstance(run.integrator, CompiledMethod):
+        kern = _codegen.specialised_kernels(run.params)
+    if kern is None:
+        obs = _observed(run, y, None)
+        return obs["P"], obs["v_rel"]
+    y = np.ascontiguousarray(y, dtype=float)
+    out = np.empty((len(_codegen.LOAD_SAMPLES), y.shape[0]))
+    _run_loop(kern.observe_only, run.params, y, y.shape[0], out)
+    return out[0], out[1]
+
+
 def _run_loop(fn, *args) -> None:
     """Call the compiled loop ``fn``; its first call loads (or compiles) it, interrupts held
     back meanwhile."""
@@ -774,9 +793,9 @@ def _contact_on(run: _Run, raw, t: np.ndarray, y: np.ndarray, mode, force) -> di
     friction run, ``mode`` and ``force`` where its integrator gave them (the exact law), as
     :class:`reut.results.Trajectory` computes them over its own samples."""
     if force is None:
+        force, v_rel = _load_and_speed(run, y)
         with np.errstate(over="ignore", invalid="ignore"):
-            obs = _observed(run, y, None)
-            force, mode = obs["P"], contact_mode(run.params, obs["v_rel"])
+            mode = contact_mode(run.params, v_rel)
     return {"stick_fraction": stick_fraction_of(t, mode, raw.t_final, raw.stick_time),
             "switches": switches_of(mode, raw.n_switches),
             "friction_load_mean": load_mean_of(t, force),
@@ -841,9 +860,7 @@ def summarise(run: _Run, raw) -> dict:
     y = np.ascontiguousarray(y, dtype=float)
     v_rel = None
     if force is None:  # the load and the sliding speed: one compiled loop
-        out = np.empty((len(_codegen.LOAD_SAMPLES), y.shape[0]))
-        _run_loop(kern.observe_only, params, y, y.shape[0], out)
-        force, v_rel = out
+        force, v_rel = _load_and_speed(run, y, kern)
     if not (_within(params, SUMMARY_BOUND) and _within(y, SUMMARY_BOUND)
             and _within(force, SUMMARY_BOUND)
             and (v_rel is None or _within(v_rel, SUMMARY_BOUND))):
