@@ -70,9 +70,20 @@ def warm_kernels(text: str) -> None:
 
             kern = _codegen.specialised_kernels(p)
             y = np.zeros((1, 2 * int(p[0])))
-            if int(p[1]) != _physics.FRICTION or int(p[8]) != _physics.COULOMB:
+            coulomb = int(p[1]) == _physics.FRICTION and int(p[8]) == _physics.COULOMB
+            if not coulomb:
                 _run_loop(kern.observe_only, p, y, 1, np.empty((2, 1)))
             _run_loop(kern.observe_head, p, y, 1, np.empty((1, 1)))
+            # and the classification's loops (reut._sample_loops) on a column of samples, as
+            # the summaries pass them, and the exact law's check of its samples (whatever the
+            # law of this sweep: a later one of the process may have the other)
+            from ._sample_loops import coulomb_stray
+            from .results import _upward_crossings, _window_half_ranges
+
+            column = np.zeros((4, 2))[:, 0]
+            _window_half_ranges(column, [slice(0, 2), slice(2, 4)])
+            _upward_crossings(np.arange(4.0), column)
+            coulomb_stray(p, y, np.zeros(1, dtype=np.int64), np.zeros(1), 1.0, 1.0)
         except Exception:  # a head start only: the workers load the kernel themselves
             pass
 

@@ -1035,20 +1035,19 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
         if ev < 0 and fresh and not (g_new2 > 0.0):
             ev = 2  # a slip phase that did not develop (grazing): it ends with this step
 
-        # output on the grid
+        # output on the grid. A sample in stick is the dense output as it is, on v_rel = 0 to
+        # the tolerance (the steps' ends are projected, below), not projected itself: its
+        # force is then that of the state whose margin the switches were searched on, and the
+        # exact Coulomb run's kernel is 12 % faster (the projection took two of the four
+        # evaluations of the motion a stick sample made)
         while k_out < n_eval and t_eval[k_out] <= t_stop:
             if t_eval[k_out] == t_new:
                 for i in range(m):
                     y_ev[i] = y_new[i]
             else:
                 _dense(t_eval[k_out], t, h, y, Q, y_ev)
-            if mode == STICK_MODE:  # samples in stick lie on v_rel = 0, as the steps do
-                _physics.project_stick(p, y_ev, g, ws)
             # the force before the sample's stores into the other arrays: the compiler then
-            # reads y_ev once (a store elsewhere might have changed it, for all it knows) and
-            # takes the sines of its angles once for the projection and the force (in the
-            # generated kernels, where both are in line): the exact Coulomb run's kernel
-            # about 8 % faster, the same numbers
+            # reads y_ev once (a store elsewhere might have changed it, for all it knows)
             P_k = _mode_load(p, mode, y_ev, g, ws)
             for i in range(m):
                 y_out[k_out, i] = y_ev[i]

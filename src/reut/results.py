@@ -141,22 +141,34 @@ def _half_range(x: np.ndarray) -> float:
 
 
 def _window_half_ranges(x: np.ndarray, windows: list[slice]) -> list[float]:
-    """:func:`_half_range` of ``x`` over each of ``windows`` (slices of at least two samples in
-    increasing order, adjacent, apart or overlapping by a rounding: :func:`_windows`), the
-    same numbers by two reductions in all (``reduceat`` over the windows' bounds, of which the
-    reductions between two windows are dropped) instead of two per window."""
-    bounds = [b for w in windows for b in (w.start, w.stop)]
-    if bounds[-1] == x.size:  # reduceat's last reduction runs to the end by itself
-        bounds.pop()
-    hi = np.maximum.reduceat(x, bounds)[::2]
-    lo = np.minimum.reduceat(x, bounds)[::2]
-    return [0.5 * float(a - b) for a, b in zip(hi, lo, strict=True)]
+    """:func:`_half_range` of ``x`` (finite samples) over each of ``windows`` (slices of at
+    least two samples in increasing order, adjacent, apart or overlapping by a rounding:
+    :func:`_windows`), the same numbers in one compiled pass over the windows
+    (:func:`reut._sample_loops.window_half_ranges`) instead of two reductions per window."""
+    from ._sample_loops import window_half_ranges
+
+    bounds = np.array([b for w in windows for b in (w.start, w.stop)], dtype=np.int64)
+    out = np.empty(len(windows))
+    window_half_ranges(x, bounds, out)
+    return out.tolist()
 
 
-def _upward_crossings(t: np.ndarray, x: np.ndarray) -> np.ndarray:
-    z = x - np.mean(x)
-    i = np.nonzero((z[:-1] < 0) & (z[1:] >= 0))[0]
-    return t[i] - z[i] * (t[i + 1] - t[i]) / (z[i + 1] - z[i])
+def _upward_crossings(t: np.ndarray, x: np.ndarray) -> tuple[int, float, float]:
+    """The upward crossings of its mean by ``x`` (finite samples at the times ``t`` [s],
+    linearly interpolated): ``(count, first, last)``, the times [s] NaN when there are none
+    (:func:`reut._sample_loops.upward_crossings`, about numpy's mean of ``x``)."""
+    from ._sample_loops import upward_crossings
+
+    if not isinstance(t, np.ndarray) or t.dtype != np.float64:
+        t = np.asarray(t, dtype=float)
+    count, first, last = upward_crossings(t, x, float(np.mean(x)))
+    return int(count), float(first), float(last)
+
+
+def _crossing_spacing(crossings: tuple[int, float, float]) -> float:
+    """The mean spacing [s] of ``crossings`` (:func:`_upward_crossings`, at least two)."""
+    count, first, last = crossings
+    return (last - first) / (count - 1)
 
 
 def _cycle_length(t: np.ndarray, x: np.ndarray) -> float | None:
@@ -164,8 +176,8 @@ def _cycle_length(t: np.ndarray, x: np.ndarray) -> float | None:
     mean-crossings of ``x`` over the run; None with fewer than two (no cycle is measured: a
     creep or a monotone decay, whose windows' ranges do measure it)."""
     c = _upward_crossings(t, x)
-    if c.size >= 2:
-        return float((c[-1] - c[0]) / (c.size - 1))
+    if c[0] >= 2:
+        return _crossing_spacing(c)
     return None
 
 
@@ -189,19 +201,23 @@ def _windows(t: np.ndarray, length: float) -> list[slice]:
     ``lo <= t < hi`` (the last one ``t >= lo``): slices, not masks, so that no window is
     copied.
     """
-    windows = []
-    k = 0
+    # the bounds first (the same operations as window by window), then one search for all
     end = t.size
+    first, final = float(t[0]), float(t[-1])
+    his, los = [], []
+    k = 0
     while True:
-        hi = t[-1] - k * length
+        hi = final - k * length
         lo = hi - length
-        start = int(np.searchsorted(t, lo, side="left"))
-        stop = end if not k else int(np.searchsorted(t, hi, side="left"))
-        if stop - start >= 2:
-            windows.append(slice(start, stop))
-        if lo <= t[0]:
+        his.append(hi)
+        los.append(lo)
+        if lo <= first:
             break
         k += 1
+    starts = np.searchsorted(t, los, side="left").tolist()
+    stops = np.searchsorted(t, his, side="left").tolist()
+    stops[0] = end
+    windows = [slice(a, b) for a, b in zip(starts, stops, strict=True) if b - a >= 2]
     return windows[::-1]
 
 
@@ -479,21 +495,21 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
                        f"{a2[-1]:.6g}) rad (a rest state need not be the straight one)")
     examined = _union(windows[-2], windows[-1]) if len(windows) > 1 else windows[-1]
     crossings = _upward_crossings(t[examined], a1[examined])
-    if crossings.size < 2:
-        return Outcome("transient", f"neither at rest nor oscillating ({crossings.size} "
+    if crossings[0] < 2:
+        return Outcome("transient", f"neither at rest nor oscillating ({crossings[0]} "
                        f"upward mean-crossings of alpha1 in the last {2 * length:.4g} s); run "
                        f"longer to classify: {now} is within {pct} of its range {over} "
                        f"({lowest:.4g} to {highest:.4g} rad)")
     cross = _upward_crossings(t[last], a1[last])
     notes = []
-    if cross.size < 3:
+    if cross[0] < 3:
         cross = crossings
-        notes.append(f"only {cross.size} mean-crossings in the last {2 * length:.4g} s: a "
+        notes.append(f"only {cross[0]} mean-crossings in the last {2 * length:.4g} s: a "
                      "longer run would confirm it")
     if abs(amp / before - 1) > tol:
         notes.append(f"it changed x{amp / before:.3g} from the window before, within that "
                      "range: a modulated (beating) motion")
-    period = float((cross[-1] - cross[0]) / (cross.size - 1))
+    period = _crossing_spacing(cross)
     note = "".join("; " + n for n in notes)
     return Outcome(
         "limit_cycle",

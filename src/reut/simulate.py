@@ -272,24 +272,28 @@ def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force,
     slack = COULOMB_STRAY * (run.rtol + run.atol)
     v_slack = COULOMB_STRAY * (run.rtol * abs(p[6]) + 2.0 * float(
         np.sum(p[_physics.HEADER:_physics.HEADER + n])) * run.atol)
-    with np.errstate(all="ignore"):  # reductions first; the indices on a failure only
-        limit = p[4] * p[3] * (1.0 + slack)
-        over = wrong = np.empty(0, dtype=np.intp)
-        if force.size and not max(force.max(), -force.min()) <= limit:  # slip's is mu_d R
-            over = np.flatnonzero((mode == 0) & ~(np.abs(force) <= limit))
-        if v_rel is None:  # at the slip samples, column by column (no copy of the rows)
-            slip = mode != 0
-            cols = [y[:, j][slip] for j in range(2 * n)]
-            v = _physics.sliding_speed(p, cols[:n], cols[n:], p[6]) * mode[slip]
-        else:
+    limit = p[4] * p[3] * (1.0 + slack)
+    if v_rel is None:  # one compiled pass: the sliding speed at the slip samples alone
+        from ._sample_loops import coulomb_stray
+
+        first, kind = coulomb_stray(p, np.ascontiguousarray(y, dtype=float), mode, force,
+                                    limit, v_slack)
+        if first < 0:
+            return None
+        first, over_first = int(first), kind == 1
+    else:
+        with np.errstate(all="ignore"):  # reductions first; the indices on a failure only
+            over = wrong = np.empty(0, dtype=np.intp)
+            if force.size and not max(force.max(), -force.min()) <= limit:  # slip: mu_d R
+                over = np.flatnonzero((mode == 0) & ~(np.abs(force) <= limit))
             v = v_rel * mode  # 0 in stick
-        if v.size and not v.min() >= -v_slack:
-            wrong = np.flatnonzero(~(v_rel * mode >= -v_slack)) if v_rel is not None else \
-                np.flatnonzero(slip)[~(v >= -v_slack)]
-    first = min([int(i[0]) for i in (over, wrong) if i.size], default=None)
-    if first is None:
-        return None
-    if over.size and int(over[0]) == first:
+            if v.size and not v.min() >= -v_slack:
+                wrong = np.flatnonzero(~(v >= -v_slack))
+        first = min([int(i[0]) for i in (over, wrong) if i.size], default=None)
+        if first is None:
+            return None
+        over_first = bool(over.size) and int(over[0]) == first
+    if over_first:
         what = (f"the stick force {float(force[first]):.4g} N is beyond mu_s R = "
                 f"{p[4] * p[3]:.4g} N")
     else:

@@ -1595,7 +1595,8 @@ def _fork_context():
         # chain's linear analysis (reut._forkserver.warm_kernels)
         ctx.set_forkserver_preload(["reut._forkserver", "reut.sweep", "reut.simulate",
                                     "reut.integrate", "reut._kernels", "reut._codegen",
-                                    "reut.stability", "reut.linear_chain", "reut._quartic"])
+                                    "reut.stability", "reut.linear_chain", "reut._quartic",
+                                    "reut._sample_loops"])
     else:  # pragma: no cover - Windows
         ctx = multiprocessing.get_context("spawn")
     return ctx
