@@ -5,7 +5,7 @@ The problem is issue 9's yardstick: the bigoni2020 column under the friction loa
 rtol 1e-8, atol 1e-10, on every core of this machine (``--workers``, default all).
 
 First the sweeps' kernels are compiled, or loaded from numba's cache, in a process of their
-own (8-point sweeps of 10 ms runs, timed and printed): after an upgrade of reut the first sweep
+own (8-point sweeps of the same runs, timed and printed): after an upgrade of reut the first sweep
 compiles them (about 10 s for each kind of run), once, and that is not the speed of a sweep.
 The sweeps timed below run in this process, whose first sweep starts its fork server.
 
@@ -100,9 +100,9 @@ import sys, time
 import numpy as np
 from reut import Column, FrictionReut, sweep
 t0 = time.perf_counter()
-for law in ("martins", "coulomb"):
+for law in ("martins", "coulomb"):  # 10 s runs: every loop of their summaries runs too
     sweep(Column.preset("bigoni2020"), FrictionReut(P0=1.0, law=law), (-0.2, -0.2),
-          grid={"P0": np.linspace(1.0, 40.0, 8)}, t_end=0.01, workers=int(sys.argv[1]),
+          grid={"P0": np.linspace(1.0, 40.0, 8)}, t_end=10.0, workers=int(sys.argv[1]),
           progress=False)
 print(time.perf_counter() - t0)
 """
@@ -110,7 +110,9 @@ print(time.perf_counter() - t0)
 
 def compile_kernels(workers: int) -> float:
     """Compile (or load) the sweeps' kernels in a process of their own, on 8-point sweeps of
-    10 ms runs [s]: numba's cache then holds them, so that the first sweep timed here measures
+    the timed runs [s] (10 s each, so that the loops of their summaries, which a run too short
+    to classify does not reach, compile too): numba's cache then holds them, so that the
+    first sweep timed here measures
     a new process's start (its fork server, the kernels loaded from the cache), not a
     compilation that happens once per installed version."""
     import subprocess
