@@ -262,7 +262,8 @@ def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force,
     more than :data:`COULOMB_STRAY` times the tolerance. A switch then fell between the
     margins at the ends of a step (two inside one step, a graze): the run is not the law's.
     ``v_rel``: the sliding speed at the samples [m/s], where the caller has it (else computed
-    at the slip samples, about 60 us of a run's 3 ms)."""
+    at the slip samples by a compiled loop, :func:`reut._sample_loops.coulomb_stray`, about
+    35 us of a sweep point's 2.6 ms)."""
     p = run.params
     if mode is None or int(p[1]) != _physics.FRICTION or int(p[8]) != _physics.COULOMB:
         return None
