@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -89,6 +90,43 @@ def test_growing_oscillation_below_alpha_max_is_transient_not_diverged():
     out = _classify(1e-4 * np.exp(0.5 * T) * np.cos(8 * T))
     assert out.outcome == "transient" and out.period is None
     assert "still growing at t_end = 10 s" in out.message and "run longer" in out.message
+
+
+def test_a_steady_trend_slower_than_the_tolerance_is_growth_or_decay_not_a_cycle():
+    """An amplitude that changes by less than the 5 % tolerance a window, the same way in
+    every window (after the first, which holds the start) without levelling off, decays or
+    grows (review of the sweeps: near a Hopf point such runs were limit cycles). Here 4 % and
+    0.3 % a 2.5-s window, an exponential envelope exp(+-s t) with exp(2.5 s) = 0.96, 1.003."""
+    for rate, outcome in ((math.log(0.96) / 2.5, "decay"), (math.log(1.003) / 2.5, "transient")):
+        out = _classify(0.01 * np.exp(rate * T) * np.sin(2 * math.pi * T / 0.8))
+        assert out.outcome == outcome, out.message
+        assert "without levelling off" in out.message
+        said = re.search(r"by ([0-9.]+) % a window", out.message)
+        assert said and float(said[1]) == pytest.approx(100 * abs(math.expm1(2.5 * rate)),
+                                                        rel=0.1)
+    # settling on a cycle levels off: the changes a window fall to a quarter (a rate of
+    # ln 4 / 2.5 s)
+    env = 0.3 * (1.0 - 0.4 * np.exp(-math.log(4.0) / 2.5 * T))
+    assert _classify(env * np.sin(2 * math.pi * T / 0.8)).outcome == "limit_cycle"
+    # but settling too slowly to tell (the changes 0.9 times the last a window): transient
+    env = 0.3 * (1.0 - 0.2 * np.exp(-0.1 / 2.5 * T))
+    out = _classify(env * np.sin(2 * math.pi * T / 0.8))
+    assert out.outcome == "transient" and "without levelling off" in out.message
+
+
+def test_the_reut_column_below_its_hopf_point_decays_above_it_grows():
+    """The bigoni2020 column under the ideal Reut load, 10 s from alpha = (0.01, 0) rad: its
+    Hopf point is supercritical at 5.547 N (``reut cycles --load reut --from-hopf``; Eq. (14)'s
+    flutter load), so that no cycle exists below it. At 5.5 N the amplitude falls 4.3 % a
+    window, at 5.55 N it rises 0.28 %: neither is a limit cycle."""
+    from reut import Column, Reut, flutter_load
+
+    col = Column.preset("bigoni2020")
+    assert 5.5 < flutter_load(col, "reut") < 5.55
+    below = simulate(col, Reut(5.5), (0.01, 0.0), t_end=10.0)
+    above = simulate(col, Reut(5.55), (0.01, 0.0), t_end=10.0)
+    assert below.outcome == "decay" and "fell in each of the last 3" in below.message
+    assert above.outcome == "transient" and "rose in each of the last 3" in above.message
 
 
 def test_beats_longer_than_a_window_are_a_limit_cycle_not_growth_or_decay():

@@ -13,7 +13,8 @@ why the integration stopped; it knows nothing of the load):
     saturate (the nonlinear terms, the friction band, the blade's end), and is ``transient``.
 ``transient``
     not classifiable from this run: the amplitude over the steady part exceeds the largest of
-    every earlier window by more than ``tolerance`` (still growing at ``t_end``), or it fell
+    every earlier window by more than ``tolerance``, or it grows at a steady rate (below;
+    still growing at ``t_end``), or it fell
     below the smallest but a cycle of the motion (the mean spacing of the upward
     mean-crossings of ``alpha1`` over the run, when there are two or more) lasts longer than a
     window, so that the windows' ranges are parts of a cycle, or the motion
@@ -25,7 +26,8 @@ why the integration stopped; it knows nothing of the load):
     the message says which, and the arrays stop at the last good state.
 ``decay``
     back to rest: the amplitude over the steady part is at most ``rest_amplitude``, or it is
-    below the smallest of every earlier window by more than ``tolerance``. The rest state may
+    below the smallest of every earlier window by more than ``tolerance``, or it falls at a
+    steady rate (below). The rest state may
     be a buckled equilibrium (dead or contact load above the bifurcation load);
     ``final_state`` gives it.
 ``limit_cycle``
@@ -41,7 +43,12 @@ maximum (steady amplitude above ``(1 + tolerance)`` times the largest earlier wi
 new minimum (below ``(1 - tolerance)`` times the smallest), so that the beats of a
 quasi-periodic or modulated motion, whose window amplitudes rise and fall, are neither growth
 nor decay: they count as a limit cycle (bounded, sustained), and the message says so when the
-amplitude changed by more than ``tolerance`` from the window before. Amplitudes are half the
+amplitude changed by more than ``tolerance`` from the window before. A *steady* trend is growth
+or decay however slow (near a stability boundary, a Hopf point, the amplitude may change by
+less than ``tolerance`` a window for a long time): where, after the first window (which holds
+the start), every whole window's amplitude moves the same way as the one before by more than
+``tolerance / 50``, and the changes do not level off (they shrink by less than half a
+window; a motion settling on a cycle halves them faster). Amplitudes are half the
 peak-to-peak range of ``alpha1``, ``alpha2`` and of the head's transverse position ``head_y``
 over the steady part; the period is the mean spacing of the upward mean-crossings of
 ``alpha1`` (linearly interpolated) in the steady part (in the examined part, with a note in
@@ -423,6 +430,29 @@ def stopped_outcome(status: str, t_final: float, alpha_max: float,
                    f"{reason}", failure=status)
 
 
+def _steady_trend(amps: list[float], tol: float) -> float | None:
+    """The steady rate of change of the windows' amplitudes ``amps`` (whole windows after the
+    first, which holds the start, earliest first; at least three), as a fraction a window:
+    where every window's amplitude moves the same way as the one before by more than
+    ``tol / 50`` (0.1 % for the default 5 %: a sampled cycle's windows differ by about 1e-5,
+    a modulated one's rise and fall), and the changes do not level off (they shrink by less
+    than half a window, on average; a motion settling on a cycle halves them faster), the
+    geometric mean of the ratios less 1 (negative: a decay); else None."""
+    if len(amps) < 3 or not min(amps) > 0.0:
+        return None
+    ratios = [b / a for a, b in zip(amps[:-1], amps[1:], strict=False)]
+    step = 0.02 * tol
+    if not (all(r > 1.0 + step for r in ratios) or all(r < 1.0 - step for r in ratios)):
+        return None
+    # levelling off (a motion settling on a cycle): the changes at least halve a window. A
+    # slower settling is not told from a decay or a growth that slows down (the friction
+    # column at 2 N, c = 1e-4 N m s/rad: 1.3 % then 1.0 %, over 10 s; a decay over 60 s)
+    q = (abs(ratios[-1] - 1.0) / abs(ratios[0] - 1.0)) ** (1.0 / (len(ratios) - 1))
+    if q < 0.5:
+        return None
+    return (amps[-1] / amps[0]) ** (1.0 / len(ratios)) - 1.0
+
+
 def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_final: float,
                       alpha_max: float, fraction: float, tol: float, rest: float,
                       natural_period: float | None) -> Outcome:
@@ -468,31 +498,44 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
     pct = f"{100 * tol:g} %"
     now = f"the larger rotation's amplitude over the last {length:.4g} s, {amp:.4g} rad,"
     over = f"over the {len(earlier)} earlier {length:.4g}-s windows"
-    if amp > (1 + tol) * highest:
+    # a steady trend, however slow (near a stability boundary: a Hopf point), is growth or
+    # decay too, not a cycle: the amplitude moving the same way in every whole window without
+    # levelling off
+    whole = [a for w, a in zip(windows[1:], amps[1:], strict=True)  # the first holds the start
+             if w.stop - w.start >= 0.9 * (last.stop - last.start)]
+    trend = _steady_trend(whole, tol)
+    steady = ("" if trend is None else
+              f"{'rose' if trend > 0 else 'fell'} in each of the last {len(whole)} whole "
+              f"{length:.4g}-s windows, by {100 * abs(trend):.2g} % a window on average, "
+              f"without levelling off (a slow {'growth' if trend > 0 else 'decay'}, as near a "
+              "stability boundary)")
+    if amp > (1 + tol) * highest or (trend is not None and trend > 0):
+        why = (f"exceeds by more than {pct} its largest {over} ({highest:.4g} rad)"
+               if amp > (1 + tol) * highest else steady)
         return Outcome("transient", f"still growing at t_end = {t_final:.6g} s; run longer to "
-                       f"classify: {now} exceeds by more than {pct} its largest {over} "
-                       f"({highest:.4g} rad), but stays below alpha_max = {alpha_max:.4g} rad, "
-                       "so unbounded growth is not established")
-    if amp < (1 - tol) * lowest:
+                       f"classify: {now} {why}, but stays below alpha_max = "
+                       f"{alpha_max:.4g} rad, so unbounded growth is not established")
+    if amp < (1 - tol) * lowest or (trend is not None and trend < 0):
+        why = (f"is more than {pct} below its smallest {over} ({lowest:.4g} rad)"
+               if amp < (1 - tol) * lowest else steady)
         spacing = _cycle_length(t, a1)
         if spacing is not None and spacing > length:  # half-ranges of part of a cycle
-            return Outcome("transient", f"too short a run to classify: {now} is more than "
-                           f"{pct} below its smallest {over} ({lowest:.4g} rad), but a cycle "
-                           f"of the motion lasts about {spacing:.4g} s, longer than a window: "
-                           "the windows' ranges do not measure its amplitude; run longer")
+            return Outcome("transient", f"too short a run to classify: {now} {why}, but a "
+                           f"cycle of the motion lasts about {spacing:.4g} s, longer than a "
+                           "window: the windows' ranges do not measure its amplitude; run "
+                           "longer")
         if spacing is None:  # no cycle measured: a monotone decay, or part of a slow cycle
             span = _union(windows[-2], windows[-1])
             turning = next((k for k, x in enumerate(links) if _turns_back(x[span])), None)
             if turning is not None:
                 return Outcome(
-                    "transient", f"too short a run to classify: {now} is more than {pct} "
-                    f"below its smallest {over} ({lowest:.4g} rad), but no cycle of the "
-                    "motion is measured (fewer than two upward mean-crossings of alpha1) and "
-                    f"alpha{turning + 1} turns back in the last {2 * length:.4g} s: the "
+                    "transient", f"too short a run to classify: {now} {why}, but no cycle of "
+                    "the motion is measured (fewer than two upward mean-crossings of alpha1) "
+                    f"and alpha{turning + 1} turns back in the last {2 * length:.4g} s: the "
                     "windows may hold parts of one cycle longer than they are; run longer")
-        return Outcome("decay", f"decaying towards rest: {now} is more than {pct} below its "
-                       f"smallest {over} ({lowest:.4g} rad); final alpha = ({a1[-1]:.6g}, "
-                       f"{a2[-1]:.6g}) rad (a rest state need not be the straight one)")
+        return Outcome("decay", f"decaying towards rest: {now} {why}; final alpha = "
+                       f"({a1[-1]:.6g}, {a2[-1]:.6g}) rad (a rest state need not be the "
+                       "straight one)")
     examined = _union(windows[-2], windows[-1]) if len(windows) > 1 else windows[-1]
     crossings = _upward_crossings(t[examined], a1[examined])
     if crossings[0] < 2:
