@@ -390,6 +390,8 @@ def test_netcdf_output(tmp_path):
     (["--grid", "k1=1:2:3", "--alpha0", "-0.2"], "--alpha0"),
     (["--grid", "k1=0:2:3"], "k1"),
     (["--grid", "P0=1:2:3", "--scheduler", "tcp://127.0.0.1:9"], "scheduler"),
+    (["--grid", "P0=1:2:3", "--scheduler", "http://127.0.0.1:8786"],
+     "http:// is not a protocol of Dask's: inproc://, tcp://"),
 ])
 def test_cli_bad_input(tmp_path, args, match):
     full = ["sweep", "--load", "friction", "--t-end", "1", "--quiet", "--workers", "1"]
@@ -723,6 +725,29 @@ def test_the_regimes_of_a_task_come_from_one_analysis_per_structure(monkeypatch)
     assert set(ds["regime"].sel(k2=1e-10).values) == {"failed"}
 
 
+def test_an_unwritable_netcdf_target_is_named_as_given(tmp_path, monkeypatch):
+    """A NetCDF target is filled through a store beside it; where that cannot be written
+    (a read-only folder), the message names the target the user gave (review: it named
+    NAME.nc.partial.zarr alone)."""
+    from reut import Column, FrictionReut, sweep
+
+    mod = sys.modules["reut.sweep"]
+
+    def unwritable(path):
+        raise mod._Unwritable(f"{mod._out(path)} cannot be written: Permission denied; "
+                              "allowed: a folder this user can write")
+
+    monkeypatch.setattr(mod, "_lock", unwritable)
+    target = tmp_path / "new.nc"
+    with pytest.raises(ParameterError) as err:
+        sweep(Column.preset("bigoni2020"), FrictionReut(P0=15.0), (-0.2, -0.2),
+              grid={"P0": [10.0, 15.0]}, t_end=0.1, store=target, progress=False)
+    msg = str(err.value)
+    assert msg.startswith(f"store {str(target)!r} cannot be written (nor new.nc.partial.zarr")
+    assert msg.endswith("Permission denied; allowed: a folder this user can write")
+    assert not target.exists()
+
+
 def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_path):
     import json
 
@@ -742,6 +767,7 @@ def test_the_command_prints_the_outputs_asked_for_and_says_what_it_resumed(tmp_p
     assert list(again["dims"]) == ["P0", "k1"]
     text = _reut(*args, "--out", out).stdout.splitlines()
     assert "0 computed" in text[0] and "6 already in" in text[0]
+    assert f"read {out} (" in text[2], text  # nothing written (review: it said "wrote")
     # a NetCDF target resumes from its partial store, and says so; once whole, from the file
     nc = str(tmp_path / "s.nc")
     assert _reut(*args, "--out", nc + ".partial.zarr").returncode == 0  # as if interrupted

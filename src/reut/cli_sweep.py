@@ -254,12 +254,16 @@ def _connect(address: str):
     except ImportError:  # pragma: no cover - distributed is a dependency
         raise ParameterError("--scheduler needs the package distributed (pip install "
                              "distributed)") from None
-    from distributed.comm import parse_address, parse_host_port
+    from distributed.comm import parse_address, parse_host_port, registry
 
     allowed = ("allowed: the address a running `dask scheduler` prints, e.g. "
                "tcp://127.0.0.1:8786")
     try:  # checked first: a client made on a malformed address complains again at exit
-        _, port = parse_host_port(parse_address(address)[1])
+        scheme, location = parse_address(address)
+        if scheme not in registry.backends:  # e.g. http:// (review: "does not speak Dask's")
+            raise ValueError(f"{scheme}:// is not a protocol of Dask's: "
+                             f"{', '.join(s + '://' for s in sorted(registry.backends))}")
+        _, port = parse_host_port(location)
         if port is not None and not 0 < int(port) < 65536:
             raise ValueError(f"port {port} is not in 1..65535")
     except (ValueError, TypeError) as exc:
@@ -394,7 +398,10 @@ def _text(ds, summary: dict) -> list[str]:
     if summary["linear_failed"]:
         lines.append(f"linear analysis failed: {summary['linear_failed']}")
     if summary["out"] is not None:
-        lines.append(f"wrote {summary['out']} (xarray.open_dataset({summary['out']!r}))")
+        # a store finished before, run again: read back, nothing written (review)
+        verb = ("read" if not summary["computed"] and summary["resumed_from"] == summary["out"]
+                else "wrote")
+        lines.append(f"{verb} {summary['out']} (xarray.open_dataset({summary['out']!r}))")
     if summary["points"] <= TABLE_POINTS:
         # the outputs asked for (--output), else the main ones; the axes in the dataset's
         # order, whatever the order of the store's variables

@@ -2043,7 +2043,16 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
     if zpath is not None and zpath.is_symlink():
         # a link to a store: the store it names (a link cannot be replaced as a store is)
         zpath = Path(os.path.realpath(zpath))
-    st = _Store(zpath, spec, command, overwrite) if zpath is not None else None
+    try:
+        st = _Store(zpath, spec, command, overwrite) if zpath is not None else None
+    except _Unwritable as exc:
+        if zpath == target:
+            raise
+        # a NetCDF target is computed into a store beside it: the message names the target
+        # the user gave (review: it named NAME.nc.partial.zarr alone)
+        why = str(exc).split(" cannot be written: ", 1)[-1]
+        raise ParameterError(f"{_out(target)} cannot be written (nor {zpath.name}, the store "
+                             f"the sweep fills beside it first): {why}") from None
     tmpl = None
     if st is not None:
         values = st.read()
