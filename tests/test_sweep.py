@@ -353,9 +353,12 @@ def test_store_of_another_command_is_refused(tmp_path):
     assert r.returncode == 2 and "settings.t_end: 1.0 in the store, 0.5 here" in r.stderr
     r = _reut(*base, "--grid", "P0=1:20:4", "--overwrite")
     assert r.returncode == 0 and _open(out).sizes["P0"] == 4
-    # the same command over a finished store computes nothing and prints the same table
+    # the same command over a finished store computes nothing and prints the same table,
+    # having read the store (nothing written)
     again = _reut(*base, "--grid", "P0=1:20:4")
-    assert again.returncode == 0 and again.stdout.splitlines()[1:] == r.stdout.splitlines()[1:]
+    first, second = r.stdout.splitlines(), again.stdout.splitlines()
+    assert again.returncode == 0 and second[3:] == first[3:] and second[1] == first[1]
+    assert first[2].startswith("wrote ") and second[2] == "read " + first[2][len("wrote "):]
 
 
 def test_netcdf_output(tmp_path):
@@ -1228,12 +1231,14 @@ def test_a_rig_axis_sets_the_rig_where_the_load_carries_it():
     a word (hostile review). Each point equals reut.simulate with that value."""
     loads = (FrictionReut(P0=15.0, v_p=0.02), FrictionReut(P0=15.0))  # on the load / column
     for load in loads:
-        ds = sweep(RIG, load, A0, grid={"v_p": [0.005, 0.04]}, t_end=3.0, workers=1,
+        # 5 s: at v_p = 0.04 m/s a 3-s run still grows onto its cycle (its 0.75-s windows
+        # rise 4 % each), transient
+        ds = sweep(RIG, load, A0, grid={"v_p": [0.005, 0.04]}, t_end=5.0, workers=1,
                    progress=False)
         by_hand = [simulate(RIG.replace(v_p=v), FrictionReut(P0=15.0), A0,
-                            t_end=3.0).amplitude_alpha1 for v in (0.005, 0.04)]
+                            t_end=5.0).amplitude_alpha1 for v in (0.005, 0.04)]
         assert list(ds["amplitude_alpha1"].values) == by_hand
-    assert by_hand[0] < 0.2 < 0.4 < by_hand[1]  # v_p matters: 0.166 and 0.460 rad
+    assert by_hand[0] < 0.2 < 0.4 < by_hand[1]  # v_p matters: 0.165 and 0.467 rad
     strib = FrictionReut(P0=15.0, law="stribeck", mu_s=0.9, mu_d=0.71)
     ds = sweep(RIG, strib, A0, grid={"mu_d": [0.4]}, t_end=3.0, workers=1, progress=False)
     assert ds["amplitude_alpha1"].values[0] == simulate(

@@ -507,8 +507,9 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
     steady = ("" if trend is None else
               f"{'rose' if trend > 0 else 'fell'} in each of the last {len(whole)} whole "
               f"{length:.4g}-s windows, by {100 * abs(trend):.2g} % a window on average, "
-              f"without levelling off (a slow {'growth' if trend > 0 else 'decay'}, as near a "
-              "stability boundary)")
+              "without levelling off (" + ("not yet on a cycle, or a slow growth as near a "
+                                           "stability boundary" if trend > 0 else
+                                           "a slow decay, as near a stability boundary") + ")")
     if amp > (1 + tol) * highest or (trend is not None and trend > 0):
         why = (f"exceeds by more than {pct} its largest {over} ({highest:.4g} rad)"
                if amp > (1 + tol) * highest else steady)
