@@ -20,7 +20,9 @@ The sweeps timed below run in this process, whose first sweep starts its fork se
    is skipped with one line saying why;
 2. :func:`reut.sweep` with the default method (Rodas5P for the regularised law), the whole
    call: worker start, the runs, the classification of each run and the dataset;
-3. the same sweep with exact Coulomb stick-slip (``law="coulomb"``, ``mu_s = mu_d``);
+3. the same sweep with exact Coulomb stick-slip (``law="coulomb"``, ``mu_s = mu_d``), timed
+   :data:`COULOMB_REPEATS` times in a row and the median counted (a sweep of a second or two,
+   whose single timing one burst of the machine's load can move by half);
 4. load balancing: the default (interleaved tasks) against contiguous tasks of neighbouring
    points, same sweep, same workers, both after the first sweep of the process (the fork
    server then started, its kernel loaded), so that they differ in the balance alone;
@@ -45,6 +47,10 @@ import c_reference
 
 A0, T_END, RTOL, ATOL = (-0.2, -0.2), 10.0, 1e-8, 1e-10
 
+
+#: Timings of the exact-Coulomb sweep in a row, their median counted (a short sweep: one burst
+#: of the machine's load can take a single timing's whole length).
+COULOMB_REPEATS = 3
 
 #: The C reference's timed points are cut into this many blocks (every fifth point each), timed
 #: one before each of the four sweeps and one after the last: each sweep's ratio is also taken
@@ -175,7 +181,12 @@ def main(argv=None) -> int:
         c_block()
         ros = run_sweep(loads, args.workers, "martins")
         c_block()
-        cou = run_sweep(loads, args.workers, "coulomb")
+        # the exact-Coulomb sweep, a second or two, is timed COULOMB_REPEATS times in a row
+        # (each the same: the fork server kept, new workers), the median counted: one burst
+        # of this machine's load moved a single timing from 1.45 to 2.3 s
+        tries = [run_sweep(loads, args.workers, "coulomb") for _ in range(COULOMB_REPEATS)]
+        cou = sorted(tries, key=lambda r: r["seconds"])[len(tries) // 2]
+        cou["repeats"] = [r["seconds"] for r in tries]
         c_block()
         contiguous = run_sweep(loads, args.workers, "martins", "contiguous")
         c_block()
@@ -191,8 +202,8 @@ def main(argv=None) -> int:
         mine = np.array([[float(ds[f"final_{v}"].sel(P0=P)) for v in
                           ("alpha1", "alpha2", "omega1", "omega2")] for P in c["picked"]])
         agree = float(np.max(np.abs(mine - np.array(c["final_states"]))))
-    for r in (ros, cou, contiguous, warm):
-        r.pop("dataset")
+    for r in (ros, cou, contiguous, warm, *tries):
+        r.pop("dataset", None)
     fig = {"points": int(loads.size), "workers": args.workers, "c_reference": c,
            "c_reference_skipped": skipped, "rodas5p": ros, "coulomb": cou,
            "contiguous_tasks": contiguous, "rodas5p_second_sweep": warm, "linear_chart": lin,
@@ -229,6 +240,9 @@ def main(argv=None) -> int:
                      ("  ... interleaved, again", warm)):
         print(f"  {label:<27}{r['seconds']:8.2f} s  outcomes {r['outcomes']}, "
               f"{r['n_steps_total']} steps")
+        if r is cou:
+            print(f"    (the median of {len(cou['repeats'])} in a row: "
+                  f"{', '.join(f'{x:.2f}' for x in cou['repeats'])} s)")
     if c is not None:
         print(f"ratio C / sweep (rodas5p)    {fig['ratio_c_over_rodas5p']:6.1f}x  (target >= 25x)")
         print(f"ratio C / sweep (coulomb)    {fig['ratio_c_over_coulomb']:6.1f}x  "
