@@ -737,8 +737,7 @@ def test_an_unwritable_netcdf_target_is_named_as_given(tmp_path, monkeypatch):
     mod = sys.modules["reut.sweep"]
 
     def unwritable(path):
-        raise mod._Unwritable(f"{mod._out(path)} cannot be written: Permission denied; "
-                              "allowed: a folder this user can write")
+        raise mod._Unwritable(path, "Permission denied")
 
     monkeypatch.setattr(mod, "_lock", unwritable)
     target = tmp_path / "new.nc"

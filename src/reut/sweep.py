@@ -1368,9 +1368,7 @@ def _lock(path: Path):
         try:
             f = open(lock, "a+")  # noqa: SIM115 - held open for the sweep's lifetime
         except OSError as exc:
-            raise _Unwritable(f"{_out(path)} cannot be written: "
-                              f"{exc.strerror or exc}; allowed: a folder this user can "
-                              "write") from None
+            raise _Unwritable(path, str(exc.strerror or exc)) from None
         try:
             import fcntl
 
@@ -1393,7 +1391,13 @@ def _lock(path: Path):
 
 
 class _Unwritable(ParameterError):
-    """The lock file of a store cannot be made: its folder is not writable."""
+    """The lock file of the store ``path`` cannot be made: its folder is not writable
+    (``reason``, the system's words)."""
+
+    def __init__(self, path, reason: str):
+        self.reason = reason
+        super().__init__(f"{_out(path)} cannot be written: {reason}; allowed: a folder this "
+                         "user can write")
 
 
 def _unlock(f) -> None:
@@ -2050,9 +2054,9 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
             raise
         # a NetCDF target is computed into a store beside it: the message names the target
         # the user gave (review: it named NAME.nc.partial.zarr alone)
-        why = str(exc).split(" cannot be written: ", 1)[-1]
         raise ParameterError(f"{_out(target)} cannot be written (nor {zpath.name}, the store "
-                             f"the sweep fills beside it first): {why}") from None
+                             f"the sweep fills beside it first): {exc.reason}; allowed: a "
+                             "folder this user can write") from None
     tmpl = None
     if st is not None:
         values = st.read()
