@@ -358,6 +358,14 @@ def test_api_examples_of_the_issue(tmp_path):
     # a fixed rotation beyond alpha_max: every point would be invalid, so the sweep is refused
     (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "9", "9", "--t-end",
       "0.5"], "alpha0[0] = 9.0 rad reaches alpha_max"),
+    # a control character in a name to write (a slip of quoting; the name broke the lines
+    # that print it): refused before the run, for every kind of output (review of the sweeps)
+    (["sweep", "--load", "reut", "--grid", "P0=4:8:3", "--alpha0", "0.1", "0", "--t-end", "0.5",
+      "--out", "b\nc.nc"], "--out = 'b\\nc.nc' holds the control character '\\n'"),
+    (["simulate", "--load", "reut", "--P0", "5", "--alpha0", "0.1", "0", "--t-end", "0.5",
+      "--out", "x\ty.csv"], "--out = 'x\\ty.csv' holds the control character '\\t'"),
+    (["plot", "loci", "--out", "l\x1b.png"], "holds the control character '\\x1b'"),
+    (["reproduce", "--quick", "--out", "r\rs"], "holds the control character '\\r'"),
 ])
 def test_smaller_cli_cases(tmp_path, monkeypatch, capsys, argv, message):
     monkeypatch.chdir(tmp_path)

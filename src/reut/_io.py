@@ -12,10 +12,26 @@ from pathlib import Path
 
 from .errors import ParameterError
 
-__all__ = ["write_atomic", "check_output"]
+__all__ = ["write_atomic", "check_output", "check_printable"]
 
 #: Longest file name (one path component) the usual file systems take [bytes].
 NAME_MAX = 255
+
+
+def check_printable(text: str, what: str) -> None:
+    """Refuse a file name with a control character (a newline, a tab, an escape, ...): legal
+    on POSIX, but the name then breaks every line that prints it (the message that says what
+    was written, a shell's listing), and it is nearly always a slip of quoting, not meant.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``what``, the name as Python writes it, and the first such character.
+    """
+    bad = next((c for c in text if ord(c) < 32 or ord(c) == 127), None)
+    if bad is not None:
+        raise ParameterError(f"{what} = {text!r} holds the control character {bad!r}; "
+                             "allowed: a file name of printable characters")
 
 
 def _name(path, what: str, allowed: str) -> str:
@@ -54,10 +70,11 @@ def check_output(path: str | Path, what: str = "output", suffixes=None, *,
     Raises
     ------
     ParameterError
-        If the name is empty, the folder is missing or cannot be written, the path is a
-        folder, or the suffix is not allowed.
+        If the name is empty or holds a control character, the folder is missing or cannot
+        be written, the path is a folder, or the suffix is not allowed.
     """
     text = _name(path, what, "a file name")
+    check_printable(text, what)  # a name to write: one that reads back in a message
     if text.endswith(("/", os.sep)):
         raise ParameterError(f"{what} {text!r} ends in a path separator (a folder); allowed: "
                              "a file name")

@@ -13,7 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ._io import check_output
+from ._io import check_output, check_printable
 from .animate import MAX_FRAMES as MAX_ANIMATION_FRAMES
 from .cli import add_column_options, finite, rig_from_args, structure_from_args
 from .cli_simulate import add_simulation_options, make_load
@@ -661,6 +661,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
     if not args.out.strip():  # the empty name (Path("") would be ".")
         raise ParameterError(f"--out = {args.out!r} is empty; allowed: a folder name (created "
                              "if missing, in an existing folder)")
+    check_printable(args.out, "--out")
     out = Path(args.out)
     if out.is_dir():  # re-run: the files it replaces must be files (or missing)
         for name in ("report.html", "numbers.json"):

@@ -57,6 +57,7 @@ from typing import Any
 import numpy as np
 
 from ._checks import _brief, worded
+from ._io import check_printable
 from .errors import ParameterError, WorkerError
 from .friction import RIG_PARAMETERS
 
@@ -2016,6 +2017,7 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
         if not os.fspath(store):
             raise ParameterError(f"{_out('')} is an empty name; allowed: NAME.zarr (a "
                                  "resumable Zarr store) or NAME.nc (NetCDF, written at the end)")
+        check_printable(os.fspath(store), worded("store", "--out"))
         target = Path(os.fspath(store))
         suffix = target.suffix.lower()
         if suffix not in (".zarr", ".nc"):
