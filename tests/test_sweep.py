@@ -632,7 +632,8 @@ def test_what_is_wrong_for_every_point_is_refused_up_front():
     with pytest.raises(ParameterError, match="grid value P0=-5"):
         sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=5,-5"], t_end=1.0, workers=1)
     # a bad first value is named as the others are (review: 'at the sweep's first point')
-    with pytest.raises(ParameterError, match="grid value k=1e-20: parameter k1 = 1e-20"):
+    with pytest.raises(ParameterError,
+                       match=r"grid value k=1e-20 \(of 'k=1e-20,1'\): parameter k1 = 1e-20"):
         sweep(RIG, FrictionReut(P0=1.0), A0, grid=["P0=5,6", "k=1e-20,1"], t_end=1.0,
               workers=1)
     with pytest.raises(ParameterError, match="k and k1 are both swept"):
@@ -798,7 +799,8 @@ def test_what_no_point_can_run_is_refused_before_any_work():
     range runs, the others invalid point by point."""
     rig = Column.preset("bigoni2020")
     load = FrictionReut(P0=15.0, law="coulomb")
-    with pytest.raises(ParameterError, match=r"grid value alpha1_0=4: alpha1_0 = 4 rad "
+    with pytest.raises(ParameterError, match=r"grid value alpha1_0=4 \(of 'alpha1_0=0.0,4.0'\): "
+                                             "alpha1_0 = 4 rad "
                                              "reaches alpha_max"):
         sweep(rig, load, (None, 0.0), grid={"alpha1_0": [0.0, 4.0]}, t_end=0.2, workers=1)
     with pytest.raises(ParameterError, match=r"sample = \['k=uniform:-2:-1'\]: every draw is "

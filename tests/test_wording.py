@@ -92,7 +92,8 @@ def test_sweep_axes_follow_and_store(tmp_path, capsys):
     msg = _api_message(lambda: _sweep(grid=["P0=1:2:2", "k1=0.5,0.6"], follow="up"))
     assert msg.startswith("follow = 'up' follows one grid axis; allowed: exactly one grid axis "
                           "and no sample (given: ")
-    assert _api_message(lambda: _sweep(grid=["P0=5,-5"])).startswith("grid value P0=-5: ")
+    assert _api_message(lambda: _sweep(grid=["P0=5,-5"])).startswith(
+        "grid value P0=-5 (of 'P0=5,-5'): ")
     bad = str(tmp_path / "x.txt")
     assert _api_message(lambda: _sweep(grid=["P0=1:2:2"], store=bad)).startswith(
         f"store {bad!r}: allowed suffixes .zarr")
@@ -108,7 +109,7 @@ def test_sweep_axes_follow_and_store(tmp_path, capsys):
     err = _cli_error(capsys, SWEEP + ["--grid", "P0=1:2:2", "--grid", "k1=0.5,0.6", "--follow",
                                       "up"])
     assert "--follow up follows one grid axis; allowed: exactly one --grid and no --sample" in err
-    assert "--grid P0=-5: " in _cli_error(capsys, SWEEP + ["--grid", "P0=5,-5"])
+    assert "--grid P0=5,-5, its value P0=-5: " in _cli_error(capsys, SWEEP + ["--grid", "P0=5,-5"])
     err = _cli_error(capsys, SWEEP + ["--grid", "P0=1:2:2", "--out", store])
     assert f"--out {store!r} is a file, not a Zarr store; allowed: a new name, or --overwrite " \
            "to replace it" in err
@@ -197,3 +198,22 @@ def test_plot_sweep_names_var():
                      "period": ("P0", np.array([1.0, 2.0]))}, coords={"P0": [1.0, 2.0]})
     assert _api_message(lambda: plot_sweep(ds, "nope")).startswith(
         "var = 'nope' is not in the sweep; allowed: outcome, period")
+
+
+def test_an_option_an_axis_replaces_is_noted(capsys):
+    """An axis overrides the option of the same quantity (``reut sweep --help``); the
+    override is said on stderr once the sweep has run (review of the sweeps: ``--R 5`` with a
+    ``P0`` axis was dropped without a word), and a refused sweep still says one line."""
+    argv = ["sweep", "--load", "friction", "--R", "5", "--alpha0", "-0.2", "-0.2", "--t-end",
+            "0.02", "--workers", "1", "--quiet", "--grid", "P0=2,4", "--grid", "alpha2_0=0.1,0.2",
+            "--set", "c1=1e-3", "--grid", "c=1e-3,2e-3"]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "reut: note: --R 5 N is not used: the axis P0 gives it at every point" in err
+    assert ("reut: note: --alpha0's value -0.2 rad for link 2 is not used: the axis alpha2_0 "
+            "gives it at every point") in err
+    assert "reut: note: --set c1=... is not used: the axis c gives it at every point" in err
+    assert "link 1" not in err  # alpha1_0 is --alpha0's
+    # a value out of range named with its axis as typed
+    bad = [("P0=2,-1" if a == "P0=2,4" else a) for a in argv]
+    assert "--grid P0=2,-1, its value P0=-1: " in _cli_error(capsys, bad)

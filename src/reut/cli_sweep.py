@@ -16,7 +16,7 @@ from .errors import ParameterError
 _EPILOG = """\
 examples:
   reut sweep --load friction --grid P0=1:40:100 --alpha0 -0.2 -0.2 --t-end 10 --out p0.zarr
-  reut sweep --load friction --P0 15 --grid P0=5:30:26 --grid c=log:1e-4:1e-2:12 \\
+  reut sweep --load friction --grid P0=5:30:26 --grid c=log:1e-4:1e-2:12 \\
       --alpha0 -0.2 -0.2 --t-end 10 --out chart.nc
   reut sweep --load friction --P0 60 --grid alpha1_0=-0.3:0.3:31 --grid alpha2_0=-0.3:0.3:31 \\
       --t-end 5 --out basin.zarr
@@ -34,7 +34,8 @@ NAME is any parameter of the column (the --set names, plus k and c for both hing
 mu_s = mu_d), of a chain (l1.., rho1.., k1.., c1.., m1.., blade_length, blade_density, v_p,
 mu_s, mu_d, eps; k, c, mu as for the column), the load's P0 [N], R [N] or law, or the
 initial state alpha1_0.. [rad], omega1_0.. [rad/s].
-An axis overrides the option that gives the same quantity (--P0, --alpha0).
+An axis overrides the option that gives the same quantity (--P0 or --R, --alpha0, --set),
+with a note saying so.
 
 Outputs (--output, repeatable; default all but the critical loads), named as `reut simulate
 --json` names them where it has them (its final_state split by component; the linear
@@ -137,6 +138,38 @@ def _load(args, rig, axes: set[str]):
     return LOADS[args.load](args.P0 if args.P0 is not None else 0.0)
 
 
+def note_overridden(args, axes: set[str]) -> None:
+    """Say (``reut: note:`` on stderr) which options an axis replaces: ``--P0`` or ``--R`` by
+    a ``P0`` or ``R`` axis (the same load, ``P0 = mu_d R``), a value of ``--alpha0`` or
+    ``--omega0`` by the axis of that link, a ``--set`` parameter by its axis (``k``, ``c``,
+    ``mu`` set both hinges or both coefficients). Said, not refused: an axis overriding its
+    option is the documented rule, and the run is right; called once the sweep has run."""
+    import re
+
+    def note(option: str, axis: str) -> None:
+        print(f"reut: note: {option} is not used: the axis {axis} gives it at every point",
+              file=sys.stderr)
+
+    load_axis = next((a for a in ("P0", "R") if a in axes), None)
+    for option, unit in (("P0", "N"), ("R", "N")):
+        value = getattr(args, option, None)
+        if value is not None and load_axis is not None:
+            note(f"--{option} {value:g} {unit}", load_axis)
+    for option, unit in (("alpha", "rad"), ("omega", "rad/s")):
+        values = getattr(args, option + "0", None)
+        for i, value in enumerate(values or ()):
+            if f"{option}{i + 1}_0" in axes:
+                note(f"--{option}0's value {value:g} {unit} for link {i + 1}",
+                     f"{option}{i + 1}_0")
+    aliases = {"k": r"k\d+", "c": r"c\d+", "mu": r"mu_[sd]"}
+    for name in (args.set or []):
+        name = name.partition("=")[0].strip()
+        axis = name if name in axes else next(
+            (a for a, parts in aliases.items() if a in axes and re.fullmatch(parts, name)), None)
+        if axis is not None:
+            note(f"--set {name}=...", axis)
+
+
 def _unknown_axes(args, structure, rig, axes: set[str]) -> None:
     """Refuse an axis that names no parameter (as :func:`reut.sweep` would), judged with a
     placeholder load of the command's kind."""
@@ -221,6 +254,7 @@ def run_sweep(args: argparse.Namespace) -> int:
             client.close()
     seconds = time.perf_counter() - t0
     note_unused(args, run_laws(map(parse_grid, args.grid), load))
+    note_overridden(args, axes_given)
     summary = _summary(ds, seconds, args, computed)
     if args.json:
         sys.stdout.write(dump_json(summary))

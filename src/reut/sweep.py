@@ -1897,6 +1897,16 @@ MAX_POINTS = 10_000_000
 MAX_WORKERS = 256
 
 
+def _grid_value(axis: Axis, v) -> str:
+    """One value of a grid axis in a message: the axis as given, then the value, ``--grid
+    P0=-10:10:3, its value P0=-10`` (the axis alone where it was given as a long list)."""
+    value = f"{axis.name}={v if isinstance(v, str) else f'{v:g}'}"
+    given = axis.spec if len(axis.spec) <= 60 else None
+    if given is None or given == value:
+        return worded(f"grid value {value}", f"--grid {value}")
+    return worded(f"grid value {value} (of {given!r})", f"--grid {given}, its value {value}")
+
+
 def _check_axes(spec: SweepSpec) -> None:
     """Refuse up front what is wrong for every point: a setting (no friction rig for a chain,
     a method the law refuses, ...) on the sweep's first grid point, and each grid value of a
@@ -1938,9 +1948,7 @@ def _check_axes(spec: SweepSpec) -> None:
             raise first from None
         for a in spec.grid_axes:
             if a.kind == "grid" and a.name in base and not _STATE.match(a.name):
-                v = a.values[0]
-                value = f"{a.name}={v if isinstance(v, str) else f'{v:g}'}"
-                check({a.name: v}, worded(f"grid value {value}", f"--grid {value}"))
+                check({a.name: a.values[0]}, _grid_value(a, a.values[0]))
         raise first from None
     alpha_max = spec.settings["alpha_max"]
     swept = {a.name for a in (*spec.grid_axes, *spec.sample_axes)}
@@ -1979,8 +1987,7 @@ def _check_axes(spec: SweepSpec) -> None:
             continue
         state = _STATE.match(a.name)
         for v in (a.values if state else judged(a.values)):
-            value = f"{a.name}={v if isinstance(v, str) else f'{v:g}'}"
-            what = worded(f"grid value {value}", f"--grid {value}")
+            what = _grid_value(a, v)
             if state:
                 state_check(a.name, v, what)
             else:
