@@ -504,6 +504,83 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
             f.close()
 
 
+def test_dask_cluster_that_loses_every_worker_holding_the_sweep(tmp_path, monkeypatch):
+    """Every worker that held the sweep's scattered definition lost: distributed cancels the
+    tasks that need it ("already forgotten"; a test whose two workers were starved of CPU
+    failed so). The sweep scatters it again to the next worker and sends the tasks again, the
+    same numbers; with no worker within WORKER_WAIT it fails as a WorkerError that says the
+    points finished are kept."""
+    pytest.importorskip("distributed")
+    from distributed import Client
+
+    from reut.errors import WorkerError
+
+    S = sys.modules["reut.sweep"]
+    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
+    logs = [open(tmp_path / f"log{i}.txt", "w") for i in range(3)]  # noqa: SIM115
+    file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1",
+                               "--port", "0", "--scheduler-file", str(file),
+                               "--no-dashboard"], stdout=logs[0], stderr=subprocess.STDOUT,
+                              env=env)]
+
+    def worker(i):
+        procs.append(subprocess.Popen(
+            [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny",
+             "--no-dashboard", "--name", f"w{i}"], stdout=logs[i], stderr=subprocess.STDOUT,
+            env=env))
+        return procs[-1]
+
+    def kill_when_busy(proc, then=None):
+        """Kill the cluster's one worker ``proc`` while it runs a task, then call ``then``."""
+        watcher = Client(address, timeout=30, set_as_default=False)
+        try:
+            while proc.poll() is None:
+                if any(watcher.processing().values()):
+                    proc.kill()
+                    proc.wait()
+                    if then is not None:
+                        then()
+                    return
+                time.sleep(0.02)
+        finally:
+            watcher.close()
+
+    try:
+        address = _scheduler_address(file, procs[0])
+        w1 = worker(1)
+        client = _wait_for_workers(address, 1)
+        kw = dict(grid=["P0=1:40:24"], t_end=4.0, method="dopri5", chunk=1)
+        local = sweep(RIG, FrictionReut(P0=1.0), A0, workers=1, **kw)
+        killer = threading.Thread(target=kill_when_busy, args=(w1, lambda: worker(2)))
+        killer.start()
+        try:
+            remote = sweep(RIG, FrictionReut(P0=1.0), A0, client=client, **kw)
+        finally:
+            killer.join()
+        assert w1.returncode is not None  # killed while the sweep ran
+        xr.testing.assert_identical(local, remote)  # bit for bit
+        # the last worker lost and none comes: a WorkerError, the points finished kept
+        monkeypatch.setattr(S, "WORKER_WAIT", 2.0)
+        store = tmp_path / "lost.zarr"
+        killer = threading.Thread(target=kill_when_busy, args=(procs[-1],))
+        killer.start()
+        try:
+            with pytest.raises(WorkerError, match=r"the Dask cluster could not run the sweep "
+                               r"\(\d+ of 24 points finished\): the cluster has had no worker "
+                               r"for 2 s; the \d+ points finished are kept in "):
+                sweep(RIG, FrictionReut(P0=1.0), A0, client=client, store=store, **kw)
+        finally:
+            killer.join()
+        client.close()
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+        for f in logs:
+            f.close()
+
+
 def test_followed_sweep_runs_from_the_previous_final_state(tmp_path):
     from reut import Reut
 

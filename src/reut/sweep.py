@@ -1505,6 +1505,16 @@ def _worker_error(spec: SweepSpec, flat: dict, store, guard: bool = False) -> Wo
                        f"out-of-memory killer) or when {_GUARD}{kept}")
 
 
+def _cluster_error(spec: SweepSpec, flat: dict, store, reason: str) -> WorkerError:
+    """The error of a Dask sweep whose cluster could not run a task, for ``reason``;
+    ``store`` as :func:`_worker_error`'s."""
+    done = int(np.count_nonzero(flat["done"]))
+    kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: {_again()} "
+            "resumes the sweep" if store is not None else "")
+    return WorkerError(f"the Dask cluster could not run the sweep ({done} of {spec.size} "
+                       f"points finished): {reason}{kept}")
+
+
 def _start_fork_server(spec: SweepSpec) -> None:
     """Start the workers' fork server now (it starts on the first worker otherwise): its
     imports take about a second, which the sweep's checks of its points can run beside. A
@@ -2116,6 +2126,8 @@ def _run(spec: SweepSpec, *, workers, client, store, overwrite, chunk, balance, 
                             take(f.result())
         except BrokenProcessPool:
             raise _worker_error(spec, flat, zpath, _guard_seen(runner)) from None
+        except _ClusterLost as exc:
+            raise _cluster_error(spec, flat, zpath, exc.reason) from None
         finished = True
     finally:
         if st is not None:
@@ -2360,9 +2372,35 @@ class _Pool(_Inline):
         return done, rest
 
 
+#: Most times one task of a Dask sweep is sent again after the cluster cancelled it (every
+#: worker that held the sweep's definition lost; a worker lost while it ran the task is
+#: distributed's own ``retries``).
+RESUBMITS = 3
+#: Longest wait for a worker of a Dask cluster that has lost all of them [s].
+WORKER_WAIT = 30.0
+
+
+class _ClusterLost(Exception):
+    """A task of a Dask sweep that the cluster could not run, for ``reason``: turned into
+    a :class:`WorkerError` that says which points are kept (:func:`_cluster_error`)."""
+
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(reason)
+
+
 class _Dask(_Inline):
-    """Tasks on a Dask cluster; the sweep's definition scattered to every worker once, and a
-    task lost with its worker run again elsewhere (``retries``)."""
+    """Tasks on a Dask cluster; the sweep's definition scattered to every worker once, a task
+    lost with its worker run again elsewhere (``retries``), and the definition scattered
+    again where every worker that held it is lost.
+
+    Losing them cancels every task that needs the definition ("already forgotten", in
+    distributed's words): scattered data has no recipe to compute again. Such a task is sent
+    again, with the definition scattered anew, up to :data:`RESUBMITS` times (a sweep in a
+    test whose two workers were starved of CPU failed so, once). What the caller waits on is
+    a future of this runner's own, set from the task that finally ran; a task the cluster
+    could not run (killed its workers more often than distributed allows, cancelled again and
+    again, no worker left) raises :class:`_ClusterLost`."""
 
     def __init__(self, spec, client):
         super().__init__(spec)
@@ -2371,7 +2409,7 @@ class _Dask(_Inline):
             raise ParameterError(f"client = {client!r} has no workers, so no point could "
                                  "run; allowed: a Client of a cluster with at least one worker")
         self.remote = client.scatter(spec, broadcast=True, hash=False)
-        self.futures: set = set()
+        self.futures: dict = {}  # distributed's future -> (ours, fn, args, times sent again)
         self.queue = None
 
     def __exit__(self, *exc):
@@ -2380,20 +2418,57 @@ class _Dask(_Inline):
         return False
 
     def submit(self, fn, *args):
+        from concurrent.futures import Future
+
+        ours = Future()
+        self._send(ours, fn, args, 0)
+        return ours
+
+    def _send(self, ours, fn, args, again: int) -> None:
         from distributed import as_completed
 
         fut = self.client.submit(fn, self.remote, *args, pure=False, retries=3)
-        self.futures.add(fut)
+        self.futures[fut] = (ours, fn, args, again)
         if self.queue is None:  # one iterator over every task (distributed's own wait()
             self.queue = as_completed([fut], loop=self.client.loop)  # needs a default client)
         else:
             self.queue.add(fut)
-        return fut
+
+    def _scatter_again(self) -> None:
+        """The sweep's definition on the cluster again, once a worker is there to hold it."""
+        if self.remote.status == "finished":  # still held: the task was cancelled otherwise
+            return
+        try:
+            self.client.wait_for_workers(1, timeout=WORKER_WAIT)
+        except TimeoutError:
+            raise _ClusterLost(f"the cluster has had no worker for {WORKER_WAIT:g} s") from None
+        self.remote = self.client.scatter(self.spec, broadcast=True, hash=False)
 
     def wait(self, futures):
-        done = next(self.queue)
-        self.futures.discard(done)
-        return {done}, set(futures) - {done}
+        from distributed import KilledWorker
+
+        while True:
+            done = next(self.queue)
+            ours, fn, args, again = self.futures.pop(done)
+            if done.status == "cancelled" and again < RESUBMITS:
+                self._scatter_again()
+                self._send(ours, fn, args, again + 1)
+                continue
+            if done.status == "cancelled":
+                ours.set_exception(_ClusterLost(
+                    f"the cluster cancelled a task {RESUBMITS + 1} times (it lost every worker "
+                    "that held the sweep's definition)"))
+            else:
+                try:
+                    ours.set_result(done.result())
+                except KilledWorker:
+                    ours.set_exception(_ClusterLost(
+                        "a task was running on a worker each time one was lost, more often than "
+                        "the cluster allows (distributed's KilledWorker: a task that kills its "
+                        "worker, by memory say, or workers that keep leaving)"))
+                except Exception as exc:  # noqa: BLE001 - the task's own error, as it is
+                    ours.set_exception(exc)
+            return {ours}, set(futures) - {ours}
 
 
 def _runner(spec, workers: int, client, tasks: int):
