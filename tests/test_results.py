@@ -129,6 +129,29 @@ def test_the_reut_column_below_its_hopf_point_decays_above_it_grows():
     assert above.outcome == "transient" and "rose in each of the last 3" in above.message
 
 
+def test_a_growth_below_the_amplitude_at_rest_is_not_at_rest():
+    """Below REST_AMPLITUDE (1e-6 rad) a motion that grows is ``transient``, still growing,
+    not ``decay`` (review of the report: a swept-up run above the flutter load, starting from
+    the nearly straight end of one that decayed, grew fivefold to 1e-6 rad and was marked
+    decay). One that falls is at rest; round-off below REST_FLOOR times it is not judged."""
+    from reut.results import REST_AMPLITUDE, REST_FLOOR
+
+    wave = np.sin(2 * math.pi * T / 0.6)
+    out = _classify(1e-7 * np.exp(0.16 * T) * wave)  # x5 over 10 s: 1e-7 -> 5e-7 rad
+    assert out.outcome == "transient" and "still below the amplitude at rest" in out.message
+    assert _classify(5e-7 * np.exp(-0.16 * T) * wave).outcome == "decay"
+    tiny = 0.1 * REST_FLOOR * REST_AMPLITUDE
+    assert _classify(tiny * np.exp(0.16 * T) * wave).outcome == "decay"
+    # the column itself, 10 s under the Reut load from 1e-7 rad: 6 N (above the Hopf point
+    # at 5.547 N) grows, 5 N decays, whatever the small size
+    from reut import Column, Reut
+
+    col = Column.preset("bigoni2020")
+    above = simulate(col, Reut(6.0), (1e-7, 0.0), t_end=10.0)
+    assert above.outcome == "transient" and above.amplitude_alpha1 is None, above.message
+    assert simulate(col, Reut(5.0), (1e-7, 0.0), t_end=10.0).outcome == "decay"
+
+
 def test_beats_longer_than_a_window_are_a_limit_cycle_not_growth_or_decay():
     """Amplitude modulated with a 5-s beat: the 2.5-s windows alternate high and low."""
     for phase in (0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi):

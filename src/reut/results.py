@@ -301,8 +301,16 @@ def natural_period(chain) -> float | None:
     return 2 * math.pi / math.sqrt(w2) if w2 > 0 and math.isfinite(w2) else None
 
 
-#: Amplitude [rad] at or below which the column is at rest (:func:`classify_outcome`'s default).
+#: Amplitude [rad] at or below which the column is at rest (:func:`classify_outcome`'s default),
+#: unless it grows there: a run below it whose amplitude grows (as the classification's growth
+#: is judged, by more than the tolerance or in a steady trend) is ``transient``, still
+#: growing, not at rest (a swept-up run starting from the nearly straight end of one that
+#: decayed, above the flutter load, grew fivefold to 1e-6 rad and was called decay; review
+#: of the report).
 REST_AMPLITUDE = 1e-6
+#: Below ``REST_FLOOR`` times the amplitude at rest (1e-9 rad by default) a growth is not
+#: looked for: the numbers there are round-off, not a motion.
+REST_FLOOR = 1e-3
 
 
 def classification_settings(steady_fraction, tolerance, rest_amplitude=REST_AMPLITUDE):
@@ -350,7 +358,9 @@ def classify_outcome(t, alpha1, alpha2, head_y, status: str, t_final: float, *,
         Relative change of amplitude, in (0, 1), separating decay, steady and growth.
         Default 0.05.
     rest_amplitude : float, optional
-        Amplitude [rad], >= 0, at or below which the column is at rest. Default 1e-6.
+        Amplitude [rad], >= 0, at or below which the column is at rest, unless its
+        amplitude grows there (above :data:`REST_FLOOR` times it): then ``transient``, still
+        growing. Default 1e-6.
     others : sequence of array_like, optional
         Rotations of links 3..N of a chain at ``t`` [rad]; they enter the amplitudes as
         ``alpha1`` and ``alpha2`` do. For a one-link chain pass ``alpha2 = alpha1``.
@@ -488,9 +498,6 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
     ranges = [_window_half_ranges(x, windows) for x in links]  # [link][window] [rad]
     amps = [max(r[k] for r in ranges) for k in range(len(windows))]
     last, amp = windows[-1], amps[-1]
-    if amp <= rest:
-        return Outcome("decay", f"at rest: amplitude {amp:.3g} rad over the last "
-                       f"{length:.4g} s, final alpha = ({a1[-1]:.6g}, {a2[-1]:.6g}) rad")
     earlier = amps[:-1]
     if not earlier:  # pragma: no cover - a steady part of at most half the run leaves one
         return Outcome("transient", "too short a run to classify; run longer")
@@ -510,11 +517,17 @@ def classified_motion(t: np.ndarray, links: list[np.ndarray], hy: np.ndarray, t_
               "without levelling off (" + ("not yet on a cycle, or a slow growth as near a "
                                            "stability boundary" if trend > 0 else
                                            "a slow decay, as near a stability boundary") + ")")
-    if amp > (1 + tol) * highest or (trend is not None and trend > 0):
+    growing = amp > (1 + tol) * highest or (trend is not None and trend > 0)
+    if amp <= rest and not (growing and amp > REST_FLOOR * rest):
+        return Outcome("decay", f"at rest: amplitude {amp:.3g} rad over the last "
+                       f"{length:.4g} s, final alpha = ({a1[-1]:.6g}, {a2[-1]:.6g}) rad")
+    if growing:
         why = (f"exceeds by more than {pct} its largest {over} ({highest:.4g} rad)"
                if amp > (1 + tol) * highest else steady)
+        small = (f" (still below the amplitude at rest, {rest:.3g} rad: a growth from nearly "
+                 "straight, as of an unstable straight state)" if amp <= rest else "")
         return Outcome("transient", f"still growing at t_end = {t_final:.6g} s; run longer to "
-                       f"classify: {now} {why}, but stays below alpha_max = "
+                       f"classify: {now} {why}{small}, but stays below alpha_max = "
                        f"{alpha_max:.4g} rad, so unbounded growth is not established")
     if amp < (1 - tol) * lowest or (trend is not None and trend < 0):
         why = (f"is more than {pct} below its smallest {over} ({lowest:.4g} rad)"
