@@ -1694,7 +1694,8 @@ def _sweep_figures(datasets, numbers, fig_out) -> None:
 
 def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
     """The bifurcation diagram: the friction load's branch of cycles from the Hopf point,
-    the sweep's runs over it and the paper's 15 N cycle marked (the Reut load's in quick mode)."""
+    the sweep's runs over it and the simulated cycle of the paper's 15 N run marked (the Reut
+    load's in quick mode)."""
     from .plot import plot_cycles
 
     name = "friction" if "friction" in cyc["branches"] else "reut"
@@ -1704,7 +1705,8 @@ def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
     marks = []
     flu = summary.get("flutter_15N") or {}
     if name == "friction" and flu.get("amplitude_alpha1") is not None:
-        marks.append((flu["P0"], flu["amplitude_alpha1"], "the paper's 15 N cycle (Fig. 6)"))
+        marks.append((flu["P0"], flu["amplitude_alpha1"],
+                      "reut's cycle of the paper's 15 N run (Fig. 6)"))
     sweep = datasets.get("branch_friction" if name == "friction" else "branch_reut")
     folds = [b["P_N"] for b in nums[name]["bifurcations"] if b["type"] == "fold"]
     unstable = nums[name]["unstable_orbits"]
@@ -1720,7 +1722,8 @@ def _cycle_figure(cyc, datasets, summary, fig_out) -> None:
             "pseudo-arclength steps (reut cycles); solid "
             f"stable, dashed unstable (Floquet multipliers); {fold_text}; the open markers are "
             "the sweep's simulations swept up and down"
-            + ("; the star the paper's 15 N cycle. " if marks else ". ") +
+            + ("; the star the cycle of the paper's 15 N run (Fig. 6), as simulated here "
+               "(the paper gives no amplitude). " if marks else ". ") +
             f"{br.stop_reason[:1].upper() + br.stop_reason[1:]}. Not in the paper.",
             "supplementary, Sect. 3")
 
@@ -1842,7 +1845,7 @@ def _simulation_notes(doc) -> list[str]:
                 text += (" and the notes on the dynamics (docs/dynamics.html), where the "
                          "margin is studied for the rig (it "
                          "leaves the blade with halved hinge viscosity, without viscosity, or "
-                         "above about 70 N)")
+                         "at a larger load: at 70 N, not at 60 N)")
             cou = doc.get("exact_coulomb") or {}
             if cou.get("threshold_mu_s") is not None:
                 text += (f". Under exact Coulomb friction it leaves the blade once the static "

@@ -451,8 +451,8 @@ def render_html(doc, entries, figures, anims, out: Path, skipped) -> str:
         "does with it: <em>reproduced</em> (recomputed here: a figure redrawn, a number "
         "compared), <em>implemented</em> (in reut's code and its tests, shown by no figure "
         "of its own), <em>differs</em> (recomputed, with a different result: the reason is "
-        "given), <em>not reproducible</em> (photographs, sketches of the apparatus; the "
-        "measured record of Fig. 9 is simulated instead), <em>not covered</em> (reut does "
+        "given), <em>not reproducible</em> (photographs, sketches of the apparatus), "
+        "<em>not covered</em> (reut does "
         "not compute it: the reason is given).</p>",
         _scroll("<table><thead><tr><th>item</th><th>what</th><th>status</th><th>in this "
                 "report</th><th>in reut</th><th>reason or note</th></tr></thead><tbody>"
