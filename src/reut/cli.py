@@ -319,7 +319,8 @@ _OPTIONS = {"t_end": "--t-end", "rtol": "--rtol", "atol": "--atol", "P_measured"
             "eta": "--eta", "max_load": "--max-load", "method": "--method", "fps": "--fps",
             "speed": "--speed", "workers": "--workers", "chunk": "--chunk",
             "samples": "--samples", "seed": "--seed", "inertia": "--inertia",
-            "max_frames": "--max-frames", "tip_mass_ratio": "--tip-mass-ratio"}
+            "max_frames": "--max-frames", "tip_mass_ratio": "--tip-mass-ratio", "to": "--to",
+            "alpha0": "--alpha0", "omega0": "--omega0", "max_points": "--max-points"}
 
 
 def _as_option(message: str, argv: list[str] | None) -> str:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _physics
-from ._checks import _brief, real
+from ._checks import _brief, real, worded
 from .column import MAGNITUDE
 from .errors import IntegrationError, ParameterError
 from .integrate import Integrator, Problem, check_coulomb_method, get_integrator, method_name
@@ -124,14 +124,21 @@ def _check_reachable(chain, integrator, t_end: float, max_steps: int,
         return
     needed = t_end * rate / 8.0
     if needed > max_steps:
-        other = (", or method='rodas5p' (implicit, not bounded so)" if implicit_allowed else
-                 " (the exact Coulomb law's modes are integrated by an explicit method)")
+        bound = 8.0 * max_steps / rate
+        if implicit_allowed:
+            other = worded(f"t_end <= {bound:.3g} s, a larger max_steps, or method='rodas5p' "
+                           "(implicit, not bounded so)",
+                           f"--t-end <= {bound:.3g} s, or an implicit method (reut simulate "
+                           "--method rodas5p: not bounded so)")
+        else:
+            other = worded(f"t_end <= {bound:.3g} s, or a larger max_steps",
+                           f"--t-end <= {bound:.3g} s") + (
+                " (the exact Coulomb law's modes are integrated by an explicit method)")
         raise ParameterError(
             f"t_end = {t_end:g} s cannot be reached in max_steps = {max_steps:g} steps: the "
             f"{name} step is bounded by its stability limit at the fastest rate of the "
             f"unloaded structure ({rate:.4g} 1/s: its natural frequencies and the decay of "
             f"its damped modes), so the run needs at least {needed:.3g} steps; allowed: "
-            f"t_end <= {8.0 * max_steps / rate:.3g} s, a larger max_steps (Python API)"
             + other)
 
 
