@@ -7,6 +7,7 @@ import dataclasses
 import io
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -229,6 +230,19 @@ def test_cli_data_never_replaces_the_sweep_it_draws(tmp_path):
      "--sweep 'missing.nc' is drawn over the branch's figure; allowed: with --out FIGURE"),
     (["--load", "reut", "--from-simulation", "--P0", "6", "--alpha0", "0.1", "0.1", "--hopf",
       "2"], "--hopf 2 picks the Hopf point to start from; allowed: with --from-hopf only"),
+    # named as the user gave it, with the true reason (review of the continuation)
+    (["--load", "reut", "--from-hopf", "--set", "c2=0"],
+     "the default --to (twice the Hopf load, 15.8869 N): the subcritical Hopf point at "
+     "7.94345 N has no small cycle on that side (above it)"),
+    (["--load", "friction", "--from-hopf", "--set", "v_p=-0.02"],
+     "v_p = -0.02 m/s < 0 the load has the sign of v_p (P0 < 0: tension)"),
+    (["--load", "reut", "--from-hopf", "--set", "c1=5", "--set", "c2=5"],
+     "between -110.625 and 110.625 N (the range reut critical searches); allowed: a structure "
+     "that flutters under it within that range (heavy hinge damping"),
+    (["--load", "reut", "--from-hopf", "--to", "1e300"], "--to = 1e+300 is out of range"),
+    (["--load", "reut", "--from-simulation", "--P0", "6", "--alpha0", "0.1", "0.1", "--t-end",
+      "1e12"], "allowed: --t-end <= 1.25e+07 s, or an implicit method (reut simulate "
+               "--method rodas5p"),
 ])
 def test_cli_bad_input(args, match):
     r = _reut("cycles", *args)
@@ -470,3 +484,64 @@ def test_a_guess_or_a_start_no_cycle_of_this_problem_passes_through_is_refused(h
     # the start's own problem passes the check
     branch = continue_cycles(RIG, Reut(1.0), start=start, to=6.0, max_points=3)
     assert len(branch.orbits) == 3
+
+
+# -- a review of the continuation (hostile user) ---------------------------------------------------
+def test_the_fixed_load_steps_are_checked_against_the_blade(hopf):
+    """The first and last steps, at fixed loads, are checked against the blade's end as every
+    other step (review: the branch was said to reach its target 7.1 N with its last orbit at
+    |c| = 1.0015 l3/2, and a first step from 7.08 N landed off the blade at 7.126 N and made a
+    false fold): both end on the orbit at the blade's end, 7.0912 N (docs/cycles.md)."""
+    start = orbit_from_hopf(RIG, Reut(1.0), hopf, hopf.P + 0.05)
+    last = continue_cycles(RIG, Reut(1.0), start, 7.1, hopf=hopf)  # the target past the end
+    near = orbit_from_hopf(RIG, Reut(1.0), hopf, 7.0)
+    first = continue_cycles(RIG, Reut(1.0), near, 8.0, hopf=hopf, step=0.12)  # one step past
+    for branch in (last, first):
+        assert branch.stop_reason.startswith("the orbit reaches the blade's end"), \
+            branch.stop_reason
+        assert max(o.contact_reach for o in branch.orbits) == pytest.approx(1.0, abs=1e-6)
+        assert branch.orbits[-1].P == pytest.approx(7.0912, abs=1e-4)
+        assert not branch.bifurcations
+    assert len(first.orbits) == 2
+
+
+def test_the_friction_branch_followed_down_keeps_its_folds(hopf):
+    """From the paper's 15 N cycle down to 5 N: the steps turn with the branch (at most
+    TURN_ANGLE a step), so that they follow its two folds instead of jumping across them
+    (review: 1-N steps put the folds at 5.493 and 5.586 N, then collapsed), and the branch
+    ends where it shrinks onto the equilibrium at the Hopf point (5.547 N), without hopf=
+    (the orbit's phase jumped there: no mirror image to see). The folds agree with the
+    branch followed up (test_friction_branch_through_its_folds_has_accurate_multipliers:
+    5.5271, 5.5922 N) within 1e-3 N."""
+    load = FrictionReut(P0=15.0)
+    start = orbit_from_simulation(RIG, load, 15.0, (-0.2, -0.2), t_end=60.0)
+    branch = continue_cycles(RIG, load, start, 5.0)
+    assert "shrank onto the equilibrium" in branch.stop_reason, branch.stop_reason
+    assert branch.orbits[-1].P == pytest.approx(hopf.P, abs=2e-3)
+    folds = sorted(b["P"] for b in branch.bifurcations if b["type"] == "fold")
+    assert folds == pytest.approx([5.5271, 5.5922], abs=1e-3)
+
+
+def test_a_target_just_past_the_hopf_point_is_reached(tmp_path):
+    """--to within the start's usual distance (1e-3 P_H) of the Hopf point: the start is the
+    target's orbit itself (review: it started beyond the target and crept back by 1e-5 N an
+    orbit until max_points)."""
+    r = _reut("cycles", "--load", "reut", "--from-hopf", "--to", "5.55", "--json")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["stop_reason"] == "the target load is the start's"
+    assert [o["P"] for o in doc["branch"]] == [5.55]
+    assert _reut("cycles", "--load", "reut", "--from-hopf", "--to",
+                 f"{doc['hopf']['P']!r}").returncode == 2
+
+
+@pytest.mark.parametrize("args, match", [
+    (("x", None), "A = 'x' is not a matrix of numbers"),
+    (([[0.0, 1.0], [-1.0]], None), "is not a matrix of numbers"),
+    (([[0.0, 1.0, 2.0]], None), "A of shape (1, 3) is not a square matrix"),
+    (([[0.0, math.nan], [-1.0, 0.0]], None), "A holds a value that is not finite"),
+    (([[0.0, 1.0], [-1.0, 0.0]], 5), "taylor = 5 is not callable"),
+])
+def test_first_lyapunov_refuses_what_is_no_jacobian(args, match):
+    with pytest.raises(ParameterError, match=re.escape(match)):
+        first_lyapunov(*args)

@@ -153,25 +153,47 @@ def run_cycles(args: argparse.Namespace) -> int:
                     f"{met[0].P:.6g} N is a collision of imaginary roots (undamped hinges), not "
                     "a Hopf point: no small cycle is born there; allowed: hinge viscosities > 0 "
                     "(e.g. --set c1=0.01 --set c2=0.01 [N m s/rad]), or --from-simulation")
+            from .linear import default_range
+
+            lo, hi = default_range(structure)
+            v_p = load.rig(structure)["v_p"] if load.name == "friction" else None
+            if v_p is not None and v_p < 0 and any(
+                    t.from_ == "stable" and t.to == "flutter" and t.P > 0
+                    for t in critical_loads(structure, lin).transitions):
+                raise ParameterError(
+                    f"under the friction load with v_p = {v_p:g} m/s < 0 the load has the sign "
+                    "of v_p (P0 < 0: tension), and the straight state flutters only under "
+                    "compression; allowed: v_p > 0 (e.g. --set v_p=0.02 [m/s])")
             allowed = ("a load with flutter, e.g. --load reut"
                        if getattr(load, "conservative", False) else
-                       "a structure that flutters under it (one link never does)")
+                       "a structure that flutters under it (one link never does)" if links == 1
+                       else "a structure that flutters under it within that range (heavy "
+                       "hinge damping can raise the flutter load beyond it)")
             raise ParameterError(f"the straight state has no stable -> flutter transition "
-                                 f"under the {load.name} load; allowed: {allowed}")
+                                 f"under the {load.name} load between {lo:.6g} and {hi:.6g} N "
+                                 f"(the range reut critical searches); allowed: {allowed}")
         k = 1 if args.hopf is None else args.hopf
         if not 1 <= k <= len(hopfs):
             raise ParameterError(f"--hopf {k}; allowed: 1 to {len(hopfs)} (the Hopf "
                                  f"points at {', '.join(f'{h.P:.6g}' for h in hopfs)} N)")
         hopf = hopfs[k - 1]
         to = args.to if args.to is not None else 2 * hopf.P
+        if to == hopf.P:
+            raise ParameterError(f"--to {to:g} N is the Hopf point's load, where the cycle has "
+                                 "no amplitude; allowed: --to on either side of it")
         side = 1.0 if to > hopf.P else -1.0
         slope_ok = hopf.predicted_amplitudes(hopf.P + side * 1e-3 * max(1.0, abs(hopf.P)))
         if slope_ok is None:
-            raise ParameterError(f"--to {to:g} N: the {hopf.criticality} Hopf point at "
-                                 f"{hopf.P:.6g} N has no small cycle on that side; allowed: "
-                                 f"--to on the other side of {hopf.P:.6g} N")
-        # close enough that the small cycle stays out of the friction band, then continued
-        dP = side * 1e-3 * max(1.0, abs(hopf.P))
+            given = (f"--to {to:g} N" if args.to is not None else
+                     f"the default --to (twice the Hopf load, {to:g} N)")
+            raise ParameterError(f"{given}: the {hopf.criticality} Hopf point at "
+                                 f"{hopf.P:.6g} N has no small cycle on that side "
+                                 f"({'above' if side > 0 else 'below'} it); allowed: --to on "
+                                 f"the other side of {hopf.P:.6g} N")
+        # close enough that the small cycle stays out of the friction band, then continued;
+        # no further than the target (a target within that distance is the start itself:
+        # beyond it, the branch crept back by 1e-5 N an orbit and never reached it, review)
+        dP = side * min(1e-3 * max(1.0, abs(hopf.P)), abs(to - hopf.P))
         start = orbit_from_hopf(structure, load, hopf, hopf.P + dP)
     else:
         if args.P0 is None or args.alpha0 is None:

@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from ._checks import real, worded
+from ._checks import _brief, real, worded
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["HopfPoint", "PeriodicOrbit", "CycleBranch", "hopf_points", "first_lyapunov",
@@ -201,8 +201,32 @@ def first_lyapunov(A, taylor, omega: float | None = None):
     tuple
         ``(l1, omega, q, p, scale)``: ``scale`` the size of the terms of ``l1`` (for the
         degeneracy test).
+
+    Raises
+    ------
+    ParameterError
+        If ``A`` is not a square matrix of finite numbers, ``taylor`` not callable or
+        ``omega`` not a finite number.
+    ConvergenceError
+        If ``A`` has no pair of complex eigenvalues (not a Hopf point).
     """
-    A = np.asarray(A, dtype=float)
+    try:
+        A = np.asarray(A, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"A = {_brief(A)} is not a matrix of numbers; allowed: the "
+                             "Jacobian at the equilibrium, a square array") from None
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.size == 0:
+        raise ParameterError(f"A of shape {A.shape} is not a square matrix; allowed: the "
+                             "Jacobian at the equilibrium, shape (m, m)")
+    if not np.all(np.isfinite(A)):
+        raise ParameterError("A holds a value that is not finite (NaN or inf); allowed: the "
+                             "Jacobian at the equilibrium, finite numbers")
+    if not callable(taylor):
+        raise ParameterError(f"taylor = {_brief(taylor)} is not callable; allowed: a function "
+                             "of a complex direction u giving the rows t^0 .. t^3 of the "
+                             "Taylor coefficients of f(x0 + t u) (reut._jets.taylor)")
+    if omega is not None:
+        omega = real("omega", omega, "rad/s", "positive")
     lam, V = np.linalg.eig(A)
     if omega is None:
         up = [k for k in range(lam.size) if lam[k].imag > 0]
@@ -906,6 +930,14 @@ def check_sweep(ds, structure, load, what: str = "sweep",
                              f"allowed: {hint}")
 
 
+#: Largest turn of the branch's secant within one continuation step [rad] (a longer step is
+#: halved): where the branch turns sharply (a fold) the steps follow it.
+TURN_ANGLE = 0.25
+COS_TURN = math.cos(TURN_ANGLE)
+#: Most halvings of one step for its turn (:data:`TURN_ANGLE`).
+TURN_CUTS = 2
+
+
 def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=None,
                     step: float | None = None, max_points: int = 200, method=None,
                     rtol: float = SHOOT_RTOL, tol: float = 1e-9,
@@ -978,6 +1010,10 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
                              "False")
     flows = _Flows(structure, load, method, rtol)
     _check_start(flows, start)
+    if _past_blade(start, past_blade):
+        return CycleBranch((start,), hopf, (), f"the start orbit is past the blade's end (|c| "
+                           f"reaches {start.contact_reach:.3g} l3/2): no branch on the blade "
+                           "from it", structure, load)
     span = to - start.P
     if span == 0:
         return CycleBranch((start,), hopf, (), "the target load is the start's", structure,
@@ -1002,12 +1038,17 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
                 return CycleBranch((start,), hopf, (), f"no second orbit near P = "
                                    f"{start.P:.6g} N: the continuation cannot start",
                                    structure, load)
+    bifs: list[dict] = []
+    if _past_blade(second, past_blade):  # the first step, at a fixed load, checked alike
+        end, reason = _to_blade_end(structure, load, start, second, method, rtol)
+        _detect(start, end, np.ones(1), np.ones(1), 0, bifs)
+        return CycleBranch((start, end), hopf, tuple(bifs), reason, structure, load)
     Y = _pack(second)
     tau = (Y - X) / np.linalg.norm(Y - X)
     orbits.append(second)
     X = Y
-    bifs: list[dict] = []
     reason = f"{max_points} orbits computed (max_points)"
+    turns = 0  # the step's halvings for its turn
     while len(orbits) < max_points:
         Xp = X + ds * tau
         if (Xp[-1] - float(to)) * math.copysign(1.0, span) >= 0:
@@ -1021,9 +1062,11 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
                     reason = f"the step size collapsed near P = {X[-1]:.6g} N (Newton failed)"
                     break
                 continue
+            reason = f"the target load {float(to):.6g} N reached"
+            if _past_blade(last, past_blade):  # the last step, at a fixed load, checked alike
+                last, reason = _to_blade_end(structure, load, orbits[-1], last, method, rtol)
             _detect(orbits[-1], last, tau, tau, len(orbits) - 1, bifs, orbits[-2])
             orbits.append(last)
-            reason = f"the target load {float(to):.6g} N reached"
             break
         fref = _field(_params(structure, load, X[-1]), X[:m])
         ok, Y, used = _correct(flows, X, Xp, tau, fref, True, tol, ds)
@@ -1036,33 +1079,43 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
                 reason = f"the step size collapsed near P = {X[-1]:.6g} N (Newton failed)"
                 break
             continue
+        new_tau = (Y - X) / np.linalg.norm(Y - X)
+        if float(np.dot(tau, new_tau)) < COS_TURN and turns < TURN_CUTS and ds / 2 >= ds_min:
+            # the branch turned by more than TURN_ANGLE within the step: a shorter one, so
+            # that a step cannot cut across a fold (review: 1-N steps down the friction
+            # branch jumped over both its folds, 0.065 N apart, and put them at wrong loads);
+            # at most TURN_CUTS times a step, as at a corner of the branch (the friction
+            # law's kinks make some) the turn does not shrink with the step
+            ds /= 2
+            turns += 1
+            continue
+        turns = 0
         x0, T, P = Y[:m], Y[m], Y[m + 1]
         phi = flows.ends([x0], T, P)[0]
         M = _monodromy_exact(flows, x0, T, P)
         orbit = _orbit_figures(flows, x0, T, P, M, np.max(np.abs(phi - x0)))
-        new_tau = (Y - X) / np.linalg.norm(Y - X)
         prev = orbits[-1]
         if (tau[-1] * new_tau[-1] < 0 and len(orbits) >= 2
                 and max(orbits[-2].amplitudes) > max(prev.amplitudes) < max(orbit.amplitudes)
-                and float(np.dot(orbit.state, prev.state)) < 0.0):
-            # no fold: the load turns back where the amplitude has a minimum and the orbit
-            # flips to its mirror image (alpha -> -alpha): the branch has passed through the
-            # equilibrium at a Hopf point. It ends at the smallest cycle, as below.
+                and (float(np.dot(orbit.state, prev.state)) < 0.0
+                     or max(prev.amplitudes) < 0.1 * max(max(o.amplitudes) for o in orbits)
+                     or (hopf is not None and abs(prev.P - hopf.P)
+                         <= 2.0 * max(abs(P - prev.P), abs(prev.P - orbits[-2].P))))):
+            # no fold: the load turns back where the amplitude has a minimum, and the orbit
+            # flips to its mirror image (alpha -> -alpha), or that minimum is below a tenth
+            # of the branch's largest amplitude, or the turn is at the Hopf point's load
+            # (within two steps; the mirror test alone missed turns where the orbit's phase
+            # jumped, and the branch came back as a false fold, review): the branch has
+            # passed through the equilibrium at a Hopf point. It ends at the smallest cycle,
+            # as below.
             reason = f"the cycle shrank onto the equilibrium at P = {prev.P:.6g} N"
             break
-        if np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0 and not past_blade:
+        if _past_blade(orbit, past_blade):
             # the branch ends where the contact reaches the blade's end, found between the
             # last orbit on the blade and this first one past it
-            end = _blade_end(structure, load, prev, orbit, method, rtol)
-            if end is None:
-                reason = (f"the orbit leaves the blade between P = {prev.P:.6g} and {P:.6g} N "
-                          f"(|c| reaches {prev.contact_reach:.3g} and "
-                          f"{orbit.contact_reach:.3g} l3/2): the branch ends there")
-            else:
-                orbit, Y = end, _pack(end)
-                new_tau = (Y - X) / np.linalg.norm(Y - X)
-                reason = (f"the orbit reaches the blade's end (|c| = l3/2) at P = {end.P:.6g} "
-                          "N: the branch ends there")
+            orbit, reason = _to_blade_end(structure, load, prev, orbit, method, rtol)
+            Y = _pack(orbit)
+            new_tau = (Y - X) / np.linalg.norm(Y - X)
             _detect(prev, orbit, tau, new_tau, len(orbits) - 1, bifs, orbits[-2])
             orbits.append(orbit)
             break
@@ -1081,6 +1134,28 @@ def continue_cycles(structure, load, start: PeriodicOrbit, to: float, *, hopf=No
     bifs = [b for b in bifs if not (b["type"] == "branch_point"
                                     and b["between"][0] + 1 in folds)]
     return CycleBranch(tuple(orbits), hopf, tuple(bifs), reason, structure, load)
+
+
+def _past_blade(orbit: PeriodicOrbit, past_blade: bool) -> bool:
+    """Whether ``orbit``'s contact passes the blade's end where the branch is to end there."""
+    return bool(np.isfinite(orbit.contact_reach) and orbit.contact_reach >= 1.0
+                and not past_blade)
+
+
+def _to_blade_end(structure, load, inside: PeriodicOrbit, outside: PeriodicOrbit, method,
+                  rtol: float) -> tuple[PeriodicOrbit, str]:
+    """The branch's last orbit where it passes the blade's end between ``inside`` (on the
+    blade) and ``outside`` (past it), every step alike (the first and last, at fixed loads,
+    were not checked: a branch said to reach its target with its last orbit off the blade,
+    review): the orbit at the end (:func:`_blade_end`), else ``outside``; and why the
+    branch ends."""
+    end = _blade_end(structure, load, inside, outside, method, rtol)
+    if end is None:
+        return outside, (f"the orbit leaves the blade between P = {inside.P:.6g} and "
+                         f"{outside.P:.6g} N (|c| reaches {inside.contact_reach:.3g} and "
+                         f"{outside.contact_reach:.3g} l3/2): the branch ends there")
+    return end, (f"the orbit reaches the blade's end (|c| = l3/2) at P = {end.P:.6g} N: the "
+                 "branch ends there")
 
 
 def _blade_end(structure, load, inside: PeriodicOrbit, outside: PeriodicOrbit, method,
