@@ -589,3 +589,16 @@ def test_save_refuses_a_load_or_P_the_page_refuses_and_writes_nothing(tmp_path):
         with pytest.raises(ParameterError, match=match):
             reut.explore.save_state(tmp_path, rig, load, P)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_save_state_refuses_a_rig_that_is_not_the_chains_column(tmp_path):
+    """The chain's file reopens the page on equal_chain(rig): a rig of other links would
+    rebuild another chain than the one saved (review), so it is refused, nothing written."""
+    rig = reut.Column.preset("bigoni2020")
+    chain = reut.explore.equal_chain(rig, 3)
+    with pytest.raises(ParameterError, match=r"rig is not the column of this chain's links"):
+        reut.explore.save_state(tmp_path, chain, "reut", 4.0, rig=rig.replace(k1=0.7))
+    with pytest.raises(ParameterError, match=r"rig = 'bigoni2020' is not a Column"):
+        reut.explore.save_state(tmp_path, chain, "reut", 4.0, rig="bigoni2020")
+    assert not list(tmp_path.iterdir())
+    assert reut.explore.save_state(tmp_path, chain, "reut", 4.0, rig=rig)

@@ -296,6 +296,15 @@ def save_state(folder: Path, column, load: str, P: float, trajectory=None,
                 + (f" --links {links}" if links != 2 else "")
                 + f" --load {load} --P {P!r}")
 
+    if rig is not None and not isinstance(rig, Column):
+        raise ParameterError(f"rig = {_brief(rig)} is not a Column; allowed: None, or the "
+                             "column whose equal links the chain is (equal_chain)")
+    if isinstance(column, Chain) and rig is not None and \
+            equal_chain(rig, column.links).to_dict() != column.to_dict():
+        # its file reopens the page on equal_chain(rig): another chain than the one saved
+        raise ParameterError(f"rig is not the column of this chain's links: "
+                             f"equal_chain(rig, {column.links}) differs from the chain; allowed: "
+                             "None, or the column whose equal links the chain is")
     written = []
     if isinstance(column, Chain):
         lines = [f"# reut explore: a chain of {column.links} links (SI), read by --chain FILE",
