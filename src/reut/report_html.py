@@ -194,7 +194,10 @@ def write_notes(folder: Path) -> list[Path]:
 
 
 #: The report's figure that shows each number (by id prefix), for the anchors of the table.
-_NUMBER_FIGURE = (("eq23_", "ziegler_paradox"), ("eq29_", "ziegler_paradox"),
+#: The upper end of Eq. (23)'s interval (4.658 k/l, the massless blade's divergence) is drawn
+#: by no figure (review: its row linked to the paradox's, which shows the lower end).
+_NUMBER_FIGURE = (("eq23_flutter_lower", "ziegler_paradox"), ("eq23_", None),
+                  ("eq29_", "ziegler_paradox"),
                   ("eq22_", "loci_undamped"), ("eq28_", "loci_damped"),
                   ("eq34_", "fig8_thresholds"), ("quasistatic_", "loci_undamped"),
                   ("experiment_", "fig8_thresholds"), ("loop_work_", "fig2_loop_work"),
