@@ -518,7 +518,8 @@ def test_pflueger_tip_mass_lowers_the_flutter_load():
     assert pf < beck
 
 
-def _pflueger_continuum(gamma: float) -> tuple[float, float]:
+def _pflueger_continuum(gamma: float, flutter_near=(15.8, 16.3),
+                        divergence_near=(89.4, 88.5)) -> tuple[float, float]:
     """Pflueger's column (Pflueger 1955: the follower force, a uniform distributed mass and a
     point mass ``gamma m L`` at the tip) from its own equations, independently of the chains:
     ``W'''' + p W'' - Omega^2 W = 0`` (EI = m = L = 1), ``W = W' = 0`` at the clamp,
@@ -529,7 +530,9 @@ def _pflueger_continuum(gamma: float) -> tuple[float, float]:
     determinant. Flutter: the two lowest real roots in ``Omega^2 > 0`` merge; divergence
     (after it): two real roots in ``Omega^2 < 0`` appear (a real growth rate). Each is where
     the determinant's extremum between the two roots reaches zero. Returns ``(flutter,
-    divergence)`` [EI/L^2] near the values of tip mass ratio 0.5."""
+    divergence)`` [EI/L^2], each between the loads of ``flutter_near`` (the first with two
+    real roots, the second with none) and ``divergence_near`` (the first with two negative
+    roots, the second with none); by default those of tip mass ratio 0.5."""
     from scipy.optimize import brentq, minimize_scalar
 
     def det(w2, p):
@@ -558,8 +561,9 @@ def _pflueger_continuum(gamma: float) -> tuple[float, float]:
 
         return brentq(extremum, min(p_real, p_other), max(p_real, p_other), xtol=1e-11)
 
-    flutter = merge(15.8, 16.3, 1.0, 400.0)  # the lowest pair is real below the flutter load
-    divergence = merge(89.4, 88.5, -89.4**2 / 4.0 + 1e-6, -1e-6)  # real again, negative
+    flutter = merge(*flutter_near, 1.0, 400.0)  # the lowest pair is real below the flutter load
+    top = divergence_near[0]
+    divergence = merge(*divergence_near, -top**2 / 4.0 + 1e-6, -1e-6)  # real again, negative
     return flutter, divergence
 
 
@@ -573,6 +577,20 @@ def test_pflueger_limits_against_the_continuous_column():
     assert abs(r.limit_flutter - flutter) <= r.limit_flutter_error
     assert abs(r.limit_divergence - divergence) <= r.limit_divergence_error
     assert abs(r.limit_divergence - divergence) < 2e-3  # 89.2637 against 89.2647
+
+
+def test_a_divergence_beside_a_flutter_is_the_divergence_load():
+    """Pflueger's column at tip mass ratio 0.25, searched to 200 EI/L^2: the chains' real root
+    sets in while a mode already flutters (flutter -> flutter-divergence), at 109.6 and
+    113.2 EI/L^2 for 16 and 32 links; it is the divergence load (review: reported "none").
+    The limit against the continuous column's determinant, 114.47105 EI/L^2 (and the
+    flutter load 16.44281), within the estimated errors."""
+    flutter, divergence = _pflueger_continuum(0.25, (16.3, 16.6), (115.0, 114.0))
+    r = rod_critical_loads("pflueger", tip_mass_ratio=0.25, max_load=200.0)
+    assert [row.divergence for row in r.rows[2:]] == pytest.approx([109.625, 113.233],
+                                                                  abs=1e-3)
+    assert abs(r.limit_divergence - divergence) <= r.limit_divergence_error
+    assert abs(r.limit_flutter - flutter) <= r.limit_flutter_error
 
 
 def test_n_link_simulation_conserves_energy_under_a_dead_load():

@@ -371,8 +371,8 @@ def run_rod(args: argparse.Namespace) -> int:
                                         "curve": [r.to_dict() for r in results]}))
             return 0
         lines = [f"reut rod {args.kind} -- limit loads against the tip mass ratio M/(m L), "
-                 f"{damp}; loads in EI/L^2, extrapolated from {' '.join(map(str, links))} "
-                 "links, each with its estimated error",
+                 f"{damp}; loads in EI/L^2, searched 0 to {args.max_load:g}, extrapolated "
+                 f"from {' '.join(map(str, links))} links, each with its estimated error",
                  f"  {'M/(m L)':>8s} {'flutter':>12s} {'+-':>9s} {'divergence':>12s} "
                  f"{'+-':>9s}"]
 

@@ -146,6 +146,18 @@ def rod_chain(links: int, *, EI: float = 1.0, mass_per_length: float = 1.0,
             f"{exc}") from None
 
 
+def _onset(cl, kind: str) -> float | None:
+    """The smallest compressive load of ``cl`` (:class:`reut.linear.CriticalLoads`; EI/L^2 for
+    the rods' chains) where the ``kind`` of instability (``"flutter"``: a complex pair,
+    ``"divergence"``: a real root, in the right half-plane) sets in, alone or beside the
+    other: a change to ``flutter-divergence`` counts for the one that was not there before
+    (review: a Pflueger column's divergence, setting in while a mode already flutters, was
+    "none"); None where it never does."""
+    loads = [t.P for t in cl.transitions if t.P > 0 and kind in t.to.split("-")
+             and kind not in t.from_.split("-")]
+    return min(loads) if loads else None
+
+
 @dataclass(frozen=True)
 class RodRow:
     """Critical loads of one discretisation, in units of ``EI / L^2`` (None where none)."""
@@ -338,7 +350,7 @@ def rod_critical_loads(kind: str = "beck", *, tip_mass_ratio: float = 0.0,
                 .replace(_narrow_the_range(), worded("lower max_load or the damping eta",
                                                     "lower --max-load or the damping --eta"))
             ) from None
-        rows.append(RodRow(n, cl.first("flutter"), cl.first("divergence")))
+        rows.append(RodRow(n, _onset(cl, "flutter"), _onset(cl, "divergence")))
     lf, ef, hf = _extrapolate([r.flutter for r in rows])
     ld, ed, hd = _extrapolate([r.divergence for r in rows])
     return RodLoads(kind, ratio, None if vanishing else eta, tuple(rows), lf, ld, (0.0, top),
