@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -93,6 +95,14 @@ def test_ratio_defaults_to_the_columns_own():
     assert pc.ratio == 3.0 and pc.limit_flutter_load == own
     assert paradox_curve(col, "ziegler", [1e-5]).ratio == 3.0
     assert chart_data(col, "ziegler", c=[0.0, 1e-3], P=[1.0, 2.0]).ratio == 3.0
-    # c1 = 0: no ratio to take, c2 = c1 (the Ziegler pendulum's 41/28 k/l, Ziegler 1952)
+    # c1 = c2 = 0: no ratio to take, c2 = c1 (the Ziegler pendulum's 41/28 k/l, Ziegler 1952)
     assert limit_flutter_load(Column.preset("ziegler1952"), "ziegler") == pytest.approx(
         41 / 28, rel=1e-12)
+    # c1 = 0 < c2: its own proportions 0 : 1, as `reut critical` takes them (review: the API
+    # took c2/c1 = 1, another column, 5.26 N against the command's 2.2165 N)
+    rig0 = Column.preset("bigoni2020").replace(c1=0.0)
+    own = limit_flutter_load(rig0, "reut")
+    assert own == limit_flutter_load(rig0, "reut", damping=(0.0, 1.0))
+    assert own == pytest.approx(2.2165, abs=1e-4)
+    pc = ziegler_paradox(rig0, "reut", c=[1e-3])
+    assert pc.ratio == math.inf and pc.limit_flutter_load == own

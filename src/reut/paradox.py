@@ -162,8 +162,8 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
     load : str, Load subclass or Load
         ``"reut"`` or ``"ziegler"``.
     ratio : float, optional
-        ``c2 / c1`` [-], >= 0 (two links). Default the column's own (:func:`column_ratio`:
-        its ``c2 / c1``, 1 when its ``c1 = 0``).
+        ``c2 / c1`` [-], >= 0 (two links). Default the column's own: its ``c2 / c1``; where
+        ``c1 = 0 < c2`` the proportions ``damping = (0, 1)``; 1 when it has no viscosity.
     damping : sequence of float, optional
         For a chain: the distribution of the hinges' viscosities that vanishes, ``c_i = c d_i``
         (``d_i >= 0``, N values) [-]. Default for a chain: proportional to the stiffnesses
@@ -195,6 +195,7 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
 
     _flutters(load)
     _ratio_or_damping(column, ratio, damping)
+    damping = _own_damping(column, ratio, damping)
     if not isinstance(column, Column) or damping is not None:
         from .system import as_chain
 
@@ -244,8 +245,8 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
     c : array_like
         Viscosities ``c1`` [N m s/rad], each >= 0.
     ratio : float, optional
-        ``c2 / c1`` [-], >= 0 (two links). Default the column's own (:func:`column_ratio`:
-        its ``c2 / c1``, 1 when its ``c1 = 0``).
+        ``c2 / c1`` [-], >= 0 (two links). Default the column's own: its ``c2 / c1``; where
+        ``c1 = 0 < c2`` the proportions ``damping = (0, 1)``; 1 when it has no viscosity.
     P_range : tuple of float, optional
         Search range for the flutter load [N].
     damping : sequence of float, optional
@@ -273,6 +274,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
     cs = real_array("c", c, "N m s/rad", "nonnegative", MAGNITUDE)
     _flutters(load)
     _ratio_or_damping(column, ratio, damping)
+    damping = _own_damping(column, ratio, damping)
     name = load_class(load).name
     from .column import Column
 
@@ -292,6 +294,19 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
     undamped = flutter_load(ch.replace(viscosities=[0.0] * ch.links), name, P_range)
     r = (float(d[1] / d[0]) if d[0] > 0 else math.inf) if ch.links > 1 else 0.0
     return ParadoxCurve(name, r, cs, fl, undamped, limit)
+
+
+def _own_damping(column, ratio, damping):
+    """``damping`` as given, or, for a Column with ``c1 = 0 < c2`` and neither ``ratio`` nor
+    ``damping`` given, its own proportions ``(0, 1)`` (its c2/c1 is infinite: the ratio 1 of
+    :func:`column_ratio` would be another column; review: the API gave 5.26 N where
+    ``reut critical`` gave the column's own 2.2165 N)."""
+    from .column import Column
+
+    if (isinstance(column, Column) and ratio is None and damping is None
+            and not column.c1 > 0 and column.c2 > 0):
+        return (0.0, 1.0)
+    return damping
 
 
 def _ratio_or_damping(structure, ratio, damping) -> None:
