@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -433,12 +434,17 @@ def test_header_units_other_than_si_are_refused(tmp_path, capfd):
                                                   "'t [ms]', in 'ms'; allowed: the time in "
                                                   "seconds"),
                           ("time (s),angle (deg)", "the rotation column (--angle-col 1) is "
-                                                   "headed 'angle (deg)', in 'deg'")):
+                                                   "headed 'angle (deg)', in 'deg'"),
+                          # ISO 80000's quantity/unit and a unit after an underscore, read
+                          # as seconds before (hostile review of the experiment side)
+                          ("t/ms,alpha2/rad", "headed 't/ms', in 'ms'"),
+                          ("time_ms,alpha_2", "headed 'time_ms', in 'ms'")):
         f = write_csv(tmp_path / "u.csv", t * (1e3 if "ms" in header else 1.0), decay(t),
                       header=header)
         code, out, err = run(capfd, "identify", "decay", f)
         assert code == 2 and out == "" and match in one_line_error(err), err
-    for header in ("t [s],alpha2 [rad]", "time (sec),angle (rad)", "t,alpha2"):  # SI or none
+    for header in ("t [s],alpha2 [rad]", "time (sec),angle (rad)", "t,alpha2",  # SI or none
+                   "t [seconds],alpha2 [radians]", "t/s,alpha2/rad", "t_s,alpha_2"):
         code, out, err = run(capfd, "identify", "decay",
                              write_csv(tmp_path / "s.csv", t, decay(t), header=header))
         assert code == 0 and err == "", (header, err)
@@ -486,3 +492,14 @@ def test_an_aliased_or_masked_record_is_refused():
     with pytest.raises(ConvergenceError, match=r"explains only R\^2 = 0\.9999\d{5,} of its "
                                                r"variance \(at least 1 required"):
         fit_free_decay(t, noisy, J_RIG, min_r2=1.0)
+
+
+def test_a_record_with_old_mac_line_endings_is_read(tmp_path, capfd):
+    """Lone CR line endings (old Mac OS) read as lines, as CR LF are (hostile review: the
+    file was one line, "'0.1\\r0.002' is not a number")."""
+    t = np.linspace(0.0, 1.5, 1500)
+    f = write_csv(tmp_path / "lf.csv", t, decay(t), header="t,alpha2")
+    cr = tmp_path / "cr.csv"
+    cr.write_bytes(Path(f).read_bytes().replace(b"\n", b"\r"))
+    results = [run(capfd, "identify", "decay", name) for name in (f, str(cr))]
+    assert results[0][0] == 0 and results[0][1] == results[1][1].replace("cr.csv", "lf.csv")

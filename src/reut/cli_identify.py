@@ -228,7 +228,9 @@ def _read_text(path: str) -> str:
     if b"\0" in raw:
         raise ParameterError(f"{name} is binary (it contains NUL bytes), not text; {_ALLOWED}")
     try:
-        return raw.decode("utf-8-sig")
+        # every line ending read as one: CR LF (Windows) and a lone CR (old Mac OS; its file
+        # was one line, "'0.1\r0.002' is not a number", hostile review) as LF
+        return raw.decode("utf-8-sig").replace("\r\n", "\n").replace("\r", "\n")
     except UnicodeDecodeError as exc:
         raise ParameterError(f"{name} is not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
                              f"{exc.start}); {_ALLOWED}") from None  # fmt: skip
@@ -304,9 +306,27 @@ def _first_line(text: str):
 
 #: A unit in a header field: ``t [ms]``, ``angle (deg)``.
 _UNIT = re.compile(r"[\[(]\s*([^\])]*?)\s*[\])]")
+#: A unit after a solidus (ISO 80000's ``t/ms``) or an underscore (``time_ms``): a known unit
+#: of time or angle only, so that ``alpha_2`` is a name, not a unit.
+_SUFFIX = re.compile(r"[/_]\s*([A-Za-z\u00b5]+)\s*$")
+_KNOWN_UNITS = {"s", "sec", "secs", "second", "seconds", "ms", "us", "\u00b5s", "ns", "min",
+                "h", "hr", "rad", "radian", "radians", "mrad", "urad", "deg", "degree",
+                "degrees"}
 #: The units a header may give each column (the record is read in SI).
-_SI = {"--t-col": ("time", ("s", "sec"), "seconds, 't [s]'"),
+_SI = {"--t-col": ("time", ("s", "sec", "secs", "second", "seconds"), "seconds, 't [s]'"),
        "--angle-col": ("rotation", ("rad", "radian", "radians"), "radians, 'alpha2 [rad]'")}
+
+
+def _header_unit(field: str) -> str | None:
+    """The unit a header field names (``t [ms]``, ``t (ms)``, ``t/ms``, ``time_ms``), or
+    None."""
+    found = _UNIT.search(field)
+    if found is not None:
+        return found.group(1)
+    found = _SUFFIX.search(field)
+    if found is not None and found.group(1).lower() in _KNOWN_UNITS:
+        return found.group(1)
+    return None
 
 
 def _check_header_units(name: str, header: str, tcol: int, acol: int) -> None:
@@ -319,12 +339,12 @@ def _check_header_units(name: str, header: str, tcol: int, acol: int) -> None:
     for option, col in (("--t-col", tcol), ("--angle-col", acol)):
         if col >= len(fields):
             continue
-        found = _UNIT.search(fields[col])
+        unit = _header_unit(fields[col])
         what, allowed, example = _SI[option]
-        if found is not None and found.group(1).lower() not in allowed:
+        if unit is not None and unit.lower() not in allowed:
             raise ParameterError(
                 f"{name}: the {what} column ({option} {col}) is headed {fields[col]!r}, in "
-                f"{found.group(1)!r}; allowed: the {what} in {example} (convert the column; "
+                f"{unit!r}; allowed: the {what} in {example} (convert the column; "
                 "a header without a unit is read as SI)")
 
 

@@ -673,8 +673,9 @@ def fit_free_decay(
         if tc.size < max(2 * min_osc, 3):  # three: a period and a decrement to start from
             raise _not_free_decay(
                 f"fewer than {_words(min_osc)} oscillations about its final value ({tc.size} zero "
-                f"crossings beyond +-{CROSSING_BAND:g} of the largest deviation, at least "
-                f"{max(int(np.ceil(2 * min_osc)), 3)} needed); record longer or with less damping"
+                f"crossing{'' if tc.size == 1 else 's'} beyond +-{CROSSING_BAND:g} of the largest "
+                f"deviation, at least {max(int(np.ceil(2 * min_osc)), 3)} needed); record longer "
+                "or with less damping"
             )
         # starting points: frequency from the crossings and from the spectrum, decay rate
         # from the half-cycle peaks (both finite: crossings are distinct, peaks > band > 0)
@@ -792,7 +793,7 @@ def fit_free_decay(
             )
     summary = (
         f"fit: R^2 = {r2:.4g}, decay rate sigma = {sigma:.4g} +- {sigma_std:.2g} [1/s], "
-        f"{oscillations:g} oscillations above the noise"
+        f"{oscillations:g} oscillation{'' if oscillations == 1 else 's'} above the noise"
     )
     if r2 < min_r2:
         shown = f"{r2:.4g}" if float(f"{r2:.4g}") < min_r2 else repr(r2)  # not "1 < 1"
