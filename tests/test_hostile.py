@@ -802,3 +802,28 @@ def test_a_toml_file_with_a_byte_order_mark_is_read(tmp_path, monkeypatch, capsy
     assert main(["reproduce", "--out", "afile"]) == 2
     assert "is not a folder; allowed: a folder for the report" in capsys.readouterr().err
     assert (tmp_path / "afile").read_text() == "mine"
+
+
+def test_an_output_through_a_link_or_with_its_own_mode_is_kept_so(tmp_path, monkeypatch, capsys):
+    """A symbolic link named as the output stays a link, its target written; an existing file
+    keeps its permissions; a read-only one is refused before the run (review: the link was
+    replaced by a file, the mode by 644)."""
+    import os
+    import stat
+
+    from reut._io import write_atomic
+
+    monkeypatch.chdir(tmp_path)
+    target = tmp_path / "real.svg"
+    target.write_text("old")
+    os.symlink(target, tmp_path / "link.svg")
+    write_atomic(tmp_path / "link.svg", "new")
+    assert (tmp_path / "link.svg").is_symlink() and target.read_text() == "new"
+    target.chmod(0o640)
+    write_atomic(target, "newer")
+    assert stat.S_IMODE(target.stat().st_mode) == 0o640 and target.read_text() == "newer"
+    assert not list(tmp_path.glob(".*.tmp"))
+    target.chmod(0o444)
+    msg = one_line_error(capsys, ["plot", "loci", "--out", "link.svg"])
+    assert "--out 'link.svg' exists and is read-only; allowed: a writable file" in msg
+    assert target.read_text() == "newer"

@@ -71,7 +71,7 @@ def check_output(path: str | Path, what: str = "output", suffixes=None, *,
     ------
     ParameterError
         If the name is empty or holds a control character, the folder is missing or cannot
-        be written, the path is a folder, or the suffix is not allowed.
+        be written, the path is a folder or a read-only file, or the suffix is not allowed.
     """
     text = _name(path, what, "a file name")
     check_printable(text, what)  # a name to write: one that reads back in a message
@@ -88,6 +88,13 @@ def check_output(path: str | Path, what: str = "output", suffixes=None, *,
         raise ParameterError(f"{what} {text!r}: folder {str(folder)!r} {why}")
     if p.is_dir():
         raise ParameterError(f"{what} {text!r} is a folder; allowed: a file name")
+    try:
+        st = p.stat()
+    except OSError:  # a new file (or a dangling link, written as its target)
+        st = None
+    if st is not None and not st.st_mode & 0o222:  # no write bit for anyone, as root too
+        raise ParameterError(f"{what} {text!r} exists and is read-only; allowed: a writable "
+                             "file (its write permission restored), or a new name")
     if suffixes is not None and p.suffix.lower().lstrip(".") not in suffixes:
         raise ParameterError(
             f"{what} {text!r}: the suffix must be one of {', '.join('.' + s for s in suffixes)}"
@@ -114,12 +121,21 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     text : str or bytes
         Its whole content.
 
+    A symbolic link is kept: its target is written (the temporary file beside the target).
+    An existing file keeps its permissions; a read-only one is refused (:func:`check_output`).
+
     Raises
     ------
     ParameterError
-        If the folder does not exist or is not writable.
+        If the folder does not exist or is not writable, or the file is read-only.
     """
     path = check_output(path, probe=False)  # the temporary file below is the probe
+    if path.is_symlink():  # the link's target is written, and the link kept (review)
+        path = Path(os.path.realpath(path))
+    try:
+        keep = path.stat().st_mode & 0o7777  # an existing file keeps its permissions
+    except OSError:
+        keep = None
     folder = path.parent if str(path.parent) else Path(".")
     mode = "wb" if isinstance(text, bytes) else "w"
     try:
@@ -129,9 +145,11 @@ def write_atomic(path: str | Path, text: str | bytes) -> None:
     try:
         with os.fdopen(fd, mode) as fh:
             fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode of a new file
+        if keep is None:
+            umask = os.umask(0)
+            os.umask(umask)
+            keep = 0o666 & ~umask  # mkstemp makes 0600; give the usual mode of a new file
+        os.chmod(tmp, keep)
         os.replace(tmp, path)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
