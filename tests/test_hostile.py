@@ -366,6 +366,11 @@ def test_api_examples_of_the_issue(tmp_path):
       "--out", "x\ty.csv"], "--out = 'x\\ty.csv' holds the control character '\\t'"),
     (["plot", "loci", "--out", "l\x1b.png"], "holds the control character '\\x1b'"),
     (["reproduce", "--quick", "--out", "r\rs"], "holds the control character '\\r'"),
+    # a column with c1 = 0 < c2 is on no family c2 = ratio c1: the c1 = c2 family was drawn
+    # in its place, without a word (review)
+    (["plot", "paradox", "--set", "c1=0", "--out", "p.png"],
+     "the column's c1 = 0 < c2 = 0.012 N m s/rad is on no family c2 = ratio c1"),
+    (["plot", "chart", "--set", "c1=0", "--out", "c.png"], "allowed: --ratio R"),
 ])
 def test_smaller_cli_cases(tmp_path, monkeypatch, capsys, argv, message):
     monkeypatch.chdir(tmp_path)

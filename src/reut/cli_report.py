@@ -358,6 +358,14 @@ def _cmax(args, column) -> float:
                              "chain file's pattern (c_i = c1 d_i); allowed: --chain without "
                              "--ratio")
     given, ratio = "--ratio", args.ratio
+    if (ratio is None and not isinstance(column, Chain) and not column.c1 > 0
+            and column.c2 > 0):
+        # its viscosities (0, c2) are on no family c2 = ratio c1 drawn against c1: the c1 = c2
+        # chart was drawn instead, without a word (review of the paradox's c1 = 0 column)
+        raise ParameterError(f"the column's c1 = 0 < c2 = {column.c2:g} N m s/rad is on no "
+                             "family c2 = ratio c1 that the figure draws against c1; allowed: "
+                             "--ratio R (the family c2 = R c1, e.g. --ratio 1), or c1 > 0 "
+                             "(reut critical gives its own vanishing-damping limit)")
     if ratio is None:  # the family of viscosities through the column given
         from .paradox import column_ratio
 
