@@ -2445,29 +2445,36 @@ class _Dask(_Inline):
         self.remote = self.client.scatter(self.spec, broadcast=True, hash=False)
 
     def wait(self, futures):
+        from concurrent.futures import CancelledError
+
         from distributed import KilledWorker
 
         while True:
             done = next(self.queue)
             ours, fn, args, again = self.futures.pop(done)
-            if done.status == "cancelled" and again < RESUBMITS:
-                self._scatter_again()
-                self._send(ours, fn, args, again + 1)
-                continue
-            if done.status == "cancelled":
-                ours.set_exception(_ClusterLost(
-                    f"the cluster cancelled a task {RESUBMITS + 1} times (it lost every worker "
-                    "that held the sweep's definition)"))
-            else:
+            if done.status != "cancelled":
                 try:
                     ours.set_result(done.result())
+                except CancelledError:  # finished, then lost with its worker before the
+                    pass                # result came (a test's race): as cancelled, below
                 except KilledWorker:
                     ours.set_exception(_ClusterLost(
                         "a task was running on a worker each time one was lost, more often than "
                         "the cluster allows (distributed's KilledWorker: a task that kills its "
                         "worker, by memory say, or workers that keep leaving)"))
+                    return {ours}, set(futures) - {ours}
                 except Exception as exc:  # noqa: BLE001 - the task's own error, as it is
                     ours.set_exception(exc)
+                    return {ours}, set(futures) - {ours}
+                else:
+                    return {ours}, set(futures) - {ours}
+            if again < RESUBMITS:
+                self._scatter_again()
+                self._send(ours, fn, args, again + 1)
+                continue
+            ours.set_exception(_ClusterLost(
+                f"the cluster cancelled a task {RESUBMITS + 1} times (it lost every worker "
+                "that held the sweep's definition)"))
             return {ours}, set(futures) - {ours}
 
 
