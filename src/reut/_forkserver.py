@@ -77,13 +77,14 @@ def warm_kernels(text: str) -> None:
             # and the classification's loops (reut._sample_loops) on a column of samples, as
             # the summaries pass them, and the exact law's check of its samples (whatever the
             # law of this sweep: a later one of the process may have the other)
-            from ._sample_loops import coulomb_stray
+            from ._sample_loops import coulomb_stray, event_bounds
             from .results import _upward_crossings, _window_half_ranges
 
             column = np.zeros((4, 2))[:, 0]
             _window_half_ranges(column, [slice(0, 2), slice(2, 4)])
             _upward_crossings(np.arange(4.0), column)
             coulomb_stray(p, y, np.zeros(1, dtype=np.int64), np.zeros(1), 1.0, 1.0)
+            event_bounds(p, y)
         except Exception:  # a head start only: the workers load the kernel themselves
             pass
 

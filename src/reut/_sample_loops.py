@@ -1,6 +1,7 @@
 """Compiled loops over a run's samples for its summary: the windows' half-ranges and the upward
-mean-crossings of the outcome's classification (:func:`reut.results.classified_motion`), and the
-check that an exact Coulomb run keeps its law (:func:`reut.simulate._coulomb_kept`).
+mean-crossings of the outcome's classification (:func:`reut.results.classified_motion`), the
+check that an exact Coulomb run keeps its law (:func:`reut.simulate._coulomb_kept`), and the
+bounds of the check that no event was jumped over (:func:`reut.simulate._events_kept`).
 
 Written by hand (numba) because numpy takes each of them in several passes over the 10^4
 samples of a run, with a temporary array each (``x - mean``, two comparisons, their
@@ -77,3 +78,27 @@ def coulomb_stray(p, y, mode, force, limit, v_slack):
         elif not mode[k] * _physics.sliding_speed(p, y[k], y[k], p[6], n) >= -v_slack:
             return k, 2
     return -1, 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def event_bounds(p, y):
+    """One pass over the samples ``y`` (the state, one row each) for the check that no event
+    was jumped over (:func:`reut.simulate._events_kept`): ``(max |alpha_i|, max |alpha_N|,
+    max sum_j l_j |alpha_j|)`` [rad, rad, m]; NaN where a sample is not finite."""
+    n = int(p[0])
+    top = 0.0
+    top_n = 0.0
+    reach = 0.0
+    for k in range(y.shape[0]):
+        s = 0.0
+        for j in range(n):
+            a = abs(y[k, j])
+            if not a <= top:  # a NaN too: it stays
+                top = a
+            s += p[_physics.HEADER + j] * a
+        a = abs(y[k, n - 1])
+        if not a <= top_n:
+            top_n = a
+        if not s <= reach:
+            reach = s
+    return top, top_n, reach

@@ -40,13 +40,14 @@ with a note saying so.
 Outputs (--output, repeatable; default all but the critical loads), named as `reut simulate
 --json` names them where it has them (its final_state split by component; the linear
 outputs are the sweep's own): outcome, failure (why an integration failed: max_steps,
-step_too_small, non_finite, interrupted, overflow, too_few_samples, switch_missed; empty
-for the other outcomes), regime (of the linearised load at the point's load), flutter_load
-[N], divergence_load [N], amplitude_alpha1.. [rad], amplitude_head_y [m], period [s],
-off_blade_time [s], stick_fraction [-], switches, friction_load_mean [N],
-friction_load_median [N], final_time [s], final_alpha1.. [rad], final_omega1.. [rad/s],
-n_steps, n_rejected, n_rhs. A point out of range has the outcome 'invalid'; a point whose
-integration failed has no final state and no contact statistics (empty).
+step_too_small, non_finite, interrupted, overflow, too_few_samples, switch_missed,
+event_missed; empty for the other outcomes), regime (of the linearised load at the
+point's load), flutter_load [N], divergence_load [N], amplitude_alpha1.. [rad],
+amplitude_head_y [m], period [s], off_blade_time [s], stick_fraction [-], switches,
+friction_load_mean [N], friction_load_median [N], final_time [s], final_alpha1.. [rad],
+final_omega1.. [rad/s], n_steps, n_rejected, n_rhs. A point out of range has the outcome
+'invalid'; a point whose integration failed has no final state and no contact statistics
+(empty).
 
 --out NAME.zarr is a Zarr store written as points finish: a sweep stopped at any moment
 (Ctrl-C, SIGKILL) and started again with the same command computes only the points not yet

@@ -84,9 +84,11 @@ OUTCOMES: tuple[str, ...] = ("decay", "limit_cycle", "off_blade", "diverged", "t
 #: stopped (``interrupted``); after a completed integration, a derived quantity or the
 #: solution is not finite (``overflow``), too few samples to classify (``too_few_samples``),
 #: or the exact Coulomb law's samples break it (``switch_missed``: a switch jumped over inside a
-#: step, :func:`reut.simulate._coulomb_kept`).
+#: step, :func:`reut.simulate._coulomb_kept`), or a sample is past an event the run did not
+#: stop at (``event_missed``: the blade's end or ``alpha_max`` crossed and recrossed inside a
+#: step, :func:`reut.simulate._events_kept`).
 FAILURES: tuple[str, ...] = ("max_steps", "step_too_small", "non_finite", "interrupted",
-                             "overflow", "too_few_samples", "switch_missed")
+                             "overflow", "too_few_samples", "switch_missed", "event_missed")
 
 #: Why a run stopped at max_steps, with the limit ("max_steps = 10") in the braces.
 _MAX_STEPS = ("the largest number of steps ({}) was reached: a shorter run, or a method taking "
@@ -699,7 +701,8 @@ class Trajectory:
     failure : str
         For ``integration_failed``, why (one of :data:`FAILURES`: ``max_steps``,
         ``step_too_small``, ``non_finite``, ``interrupted``, ``overflow``,
-        ``too_few_samples``, ``switch_missed``); ``""`` for the other outcomes.
+        ``too_few_samples``, ``switch_missed``, ``event_missed``); ``""`` for the other
+        outcomes.
     contact : dict or None
         The contact's statistics (``stick_fraction``, ``switches``, ``friction_load_mean``,
         ``friction_load_median``) over the classification samples, where the output times

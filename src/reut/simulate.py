@@ -310,6 +310,57 @@ def _coulomb_kept(run: _Run, t: np.ndarray, y: np.ndarray, mode, force,
             f"Coulomb law jumped over inside a step): a smaller rtol (this run's {run.rtol:g})")
 
 
+#: A sample past an event's surface by more than this, relatively to it (the blade's
+#: half-length, ``alpha_max``), is a crossing the run did not stop at (:func:`_events_kept`);
+#: the samples at a located event lie on it to rounding.
+EVENT_STRAY = 1e-9
+
+
+def _events_kept(run: _Run, t: np.ndarray, y: np.ndarray, c=None) -> str | None:
+    """Where a sample is past an event the run did not stop at, why (else None): the contact
+    past the blade's end (``|c| > l3/2``, a load through the blade) or a rotation beyond
+    ``alpha_max``, by more than :data:`EVENT_STRAY` relatively.
+
+    The driver finds an event where its margin changes sign between the ends of a step; a
+    margin that changes sign and back inside one step (a graze) is not seen (review: a
+    Coulomb run at rtol 1e-4 went 3.8 mm past the blade's end, over 61 samples, and was a
+    limit cycle; at rtol 1e-8, 5.7 um past it, a transient). The force left the blade there
+    (or the column passed ``alpha_max``): the samples after it are not the model's motion, so
+    the run fails rather than goes on as if the event had not happened. ``c``: the contact
+    distance at the samples [m] where the caller has it; else it is computed only where a
+    bound, ``sum_j l_j |alpha_j| / cos(max |alpha_N|)``, does not clear the samples."""
+    from ._sample_loops import event_bounds
+
+    p, n = run.params, run.links
+    if not y.size:
+        return None
+    alpha = y[:, :n]
+    top, top_n, reach = event_bounds(p, np.ascontiguousarray(y, dtype=float))
+    with np.errstate(all="ignore"):
+        if run.problem.off_blade:
+            half = 0.5 * float(p[9])
+            lengths = p[_physics.HEADER:_physics.HEADER + n]
+            if c is None and not (top_n < 1.5 and reach / math.cos(top_n) <= half):
+                c = (np.sin(alpha) @ lengths) / np.cos(alpha[:, n - 1])
+            if c is not None and not np.abs(c).max() <= half * (1.0 + EVENT_STRAY):
+                k = int(np.argmax(~(np.abs(c) <= half * (1.0 + EVENT_STRAY))))
+                return (f"integration failed: at t = {float(t[k]):.6g} s the contact is past "
+                        f"the blade's end (|c| = {abs(float(c[k])):.9g} m, "
+                        f"{abs(float(c[k])) - half:.3g} m past l3/2 = {half:.6g} m) where no "
+                        "event was located: it left the blade and came back within "
+                        "one step (a graze the step jumped over); allowed: a smaller rtol "
+                        f"(this run's {run.rtol:g}) or a max_step")
+        amax = run.alpha_max
+        if math.isfinite(amax) and not top <= amax * (1.0 + EVENT_STRAY):
+            big = np.abs(alpha).max(axis=1)
+            k = int(np.argmax(~(big <= amax * (1.0 + EVENT_STRAY))))
+            return (f"integration failed: at t = {float(t[k]):.6g} s a rotation is "
+                    f"{float(big[k]):.6g} rad, beyond alpha_max = {amax:g} rad, where no event "
+                    "was located (crossed and recrossed within one step); allowed: a smaller "
+                    f"rtol (this run's {run.rtol:g}) or a max_step")
+    return None
+
+
 def _check_resolved(params, atol: float) -> None:
     """Refuse a cylinder speed below what the tolerance resolves (the friction load).
 
@@ -713,17 +764,28 @@ def _with_final(run: _Run, raw, times: np.ndarray):
     return t, y, mode, force
 
 
+def _broken(run: _Run, t: np.ndarray, y: np.ndarray, mode, force, v_rel=None, c=None):
+    """Why the samples are not the model's motion, ``(message, failure)``, else None: an
+    event the run did not stop at (:func:`_events_kept`, ``event_missed``), then the exact
+    Coulomb law broken (:func:`_coulomb_kept`, ``switch_missed``)."""
+    why = _events_kept(run, t, y, c)
+    if why is not None:
+        return why, "event_missed"
+    why = _coulomb_kept(run, t, y, mode, force, v_rel)
+    return None if why is None else (why, "switch_missed")
+
+
 def _outcome(run: _Run, raw, tc: np.ndarray, yc: np.ndarray, head,
-             broken: str | None = None) -> Outcome:
+             broken: tuple[str, str] | None = None) -> Outcome:
     """The outcome of a run from its classification samples ``tc`` [s], ``yc`` (the state)
     and the head's transverse position ``head`` [m] there (an array, or a function of a slice
     of them: :func:`reut.results.classified_motion`); IntegrationError for a failed strict
-    run. ``broken``: why the samples break the exact Coulomb law (:func:`_coulomb_kept`), a
-    failure."""
+    run. ``broken``: why the samples are not the model's motion and the failure's kind
+    (:func:`_broken`), a failure."""
     n = run.links
     second = yc[:, 1] if n > 1 else yc[:, 0]
     if broken is not None:
-        outcome = Outcome("integration_failed", broken, failure="switch_missed")
+        outcome = Outcome("integration_failed", broken[0], failure=broken[1])
     elif raw.status != "completed":  # classify_outcome, less the checks of its inputs
         outcome = stopped_outcome(raw.status, raw.t_final, run.alpha_max, run.max_steps)
     else:
@@ -754,7 +816,7 @@ def finish(run: _Run, raw) -> Trajectory:
         if load.name == "friction":  # its statistics there too, as the outcome's
             contact = _contact_on(run, raw, tc, yc, mode_c, force_c)
     outcome = _outcome(run, raw, tc, yc, head_c,
-                       _coulomb_kept(run, t, y, mode, force, obs["v_rel"]))
+                       _broken(run, t, y, mode, force, obs["v_rel"], obs["c"]))
 
     with np.errstate(over="ignore", invalid="ignore"):
         if mode is None:
@@ -889,7 +951,7 @@ def summarise(run: _Run, raw) -> dict:
         _run_loop(kern.observe_head, params, part, part.shape[0], out)
         return out[0]
 
-    outcome = _outcome(run, raw, t, y, head, _coulomb_kept(run, t, y, mode, force))
+    outcome = _outcome(run, raw, t, y, head, _broken(run, t, y, mode, force))
     failed = outcome.outcome == "integration_failed"
     stats = run.load.name == "friction" and not failed  # Trajectory.friction's rule
     return {

@@ -77,8 +77,8 @@ _FIXED_OUTPUTS: dict[str, tuple[str, str, str]] = {
     "outcome": ("-", "outcome of the run (decay, limit_cycle, off_blade, diverged, transient, "
                 "integration_failed, invalid)", "str"),
     "failure": ("-", "why the integration failed (max_steps, step_too_small, non_finite, "
-                "interrupted, overflow, too_few_samples, switch_missed); empty for the other "
-                "outcomes", "str"),
+                "interrupted, overflow, too_few_samples, switch_missed, event_missed); empty "
+                "for the other outcomes", "str"),
     "regime": ("-", "regime of the linearised structure at the point's load (stable, flutter, "
                "divergence, flutter-divergence; failed: its analysis failed; invalid: the "
                "point's parameters are out of range)", "str"),
