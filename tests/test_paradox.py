@@ -106,3 +106,22 @@ def test_ratio_defaults_to_the_columns_own():
     assert own == pytest.approx(2.2165, abs=1e-4)
     pc = ziegler_paradox(rig0, "reut", c=[1e-3])
     assert pc.ratio == math.inf and pc.limit_flutter_load == own
+
+
+def test_a_chain_that_flutters_beyond_the_default_range_has_its_limit_in_the_range_given():
+    """A chain whose undamped flutter load, 66.62 N, lies above the default range (+-8.33 N
+    here): the vanishing-damping limit is searched below it in the range the caller gives
+    (review: `reut critical --range -1 1000` found the flutter and printed no limit). The
+    limit against the flutter load at c = 1e-6 of the same pattern (Eq. (26)'s condition as
+    c -> 0), within 1e-4 N."""
+    from reut import Chain
+    from reut.errors import NoFlutterError
+
+    soft = Chain(lengths=[0.1] * 3, densities=[0.3] * 3, stiffnesses=[50.0, 50.0, 0.05],
+                 viscosities=[0.01] * 3, joint_masses=[0.0, 0.0, 0.05], blade_length=0.25,
+                 blade_density=0.439)
+    with pytest.raises(NoFlutterError):
+        limit_flutter_load(soft, "reut", damping=(1.0, 1.0, 1.0))
+    limit = limit_flutter_load(soft, "reut", damping=(1.0, 1.0, 1.0), P_range=(-1.0, 1000.0))
+    light = flutter_load(soft.replace(viscosities=[1e-6] * 3), "reut", (-1.0, 1000.0))
+    assert limit == pytest.approx(light, abs=1e-4) and limit < 66.62

@@ -156,7 +156,7 @@ def run_critical(args: argparse.Namespace) -> int:
     column = structure_from_args(args, rig=False)
     P_range = tuple(args.range) if args.range else None
     results = {name: critical_loads(column, name, P_range) for name in _loads(args)}
-    limits = {name: _vanishing_damping(column, name) for name in results}
+    limits = {name: _vanishing_damping(column, name, P_range) for name in results}
     if args.json:
         doc = {"parameters": column.to_dict(),
                "units": {"P": "N", "parameters": parameter_units(column)}}
@@ -219,7 +219,7 @@ def run_critical(args: argparse.Namespace) -> int:
     return 0
 
 
-def _vanishing_damping(structure, name: str):
+def _vanishing_damping(structure, name: str, P_range=None):
     """``(P, d)``: the flutter load [N] of the ``name`` load as the structure's hinge
     viscosities vanish in their own pattern ``d = c / max(c)`` (:func:`reut.limit_flutter_load`;
     P None where there is no flutter then), or None for a load that is conservative or a
@@ -244,7 +244,7 @@ def _vanishing_damping(structure, name: str):
                 return limit_flutter_load(structure, name, structure.c2 / structure.c1), d
         except ParameterError:  # c2/c1 beyond its range: the first-order form below
             pass
-        return limit_flutter_load(structure, name, damping=d), d
+        return limit_flutter_load(structure, name, damping=d, P_range=P_range), d
     except ConvergenceError:
         return None, d
     except ParameterError:  # proportions too extreme for the limit: the table still stands

@@ -152,7 +152,7 @@ def flutter_load(column, load="reut", P_range=None) -> float:
 
 
 def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
-                       damping=None) -> float:
+                       damping=None, P_range=None) -> float:
     """Flutter load in the limit of vanishing viscosity ``c1 = c -> 0``, ``c2 = ratio c`` [N].
 
     Parameters
@@ -168,6 +168,10 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
         For a chain: the distribution of the hinges' viscosities that vanishes, ``c_i = c d_i``
         (``d_i >= 0``, N values) [-]. Default for a chain: proportional to the stiffnesses
         (``d_i = k_i / k_1``, the discrete Kelvin-Voigt damping).
+    P_range : tuple of float, optional
+        ``(Pmin, Pmax)`` [N] where a chain's undamped flutter load is searched (the limit lies
+        below it); default :func:`reut.linear.default_range`. The two-link column's exact
+        polynomial needs none.
 
     Returns
     -------
@@ -199,7 +203,7 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
     if not isinstance(column, Column) or damping is not None:
         from .system import as_chain
 
-        return _limit_flutter_load_chain(as_chain(column), load, damping)
+        return _limit_flutter_load_chain(as_chain(column), load, damping, P_range)
     r = _check_ratio(ratio, column)
     unit = column.replace(c1=1.0, c2=r)
     a1, P0 = _scaled_coefficients(unit, load)
@@ -289,7 +293,7 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
     ch = as_chain(column)
     d = (np.array(ch.stiffnesses) / ch.stiffnesses[0] if damping is None
          else _damping(damping, ch.links))
-    limit = limit_flutter_load(ch, name, damping=d)  # validates d
+    limit = limit_flutter_load(ch, name, damping=d, P_range=P_range)  # validates d
     fl = _swept(lambda x: flutter_load(ch.replace(viscosities=list(x * d)), name, P_range), cs)
     undamped = flutter_load(ch.replace(viscosities=[0.0] * ch.links), name, P_range)
     r = (float(d[1] / d[0]) if d[0] > 0 else math.inf) if ch.links > 1 else 0.0
@@ -339,8 +343,10 @@ def _damping(damping, n: int) -> np.ndarray:
     return d
 
 
-def _limit_flutter_load_chain(chain, load, damping) -> float:
-    """The vanishing-damping flutter load of an N-link chain (see :func:`limit_flutter_load`)."""
+def _limit_flutter_load_chain(chain, load, damping, P_range=None) -> float:
+    """The vanishing-damping flutter load of an N-link chain (see :func:`limit_flutter_load`),
+    below its undamped flutter load searched in ``P_range`` [N] (review: a chain that
+    flutters above the default range had no limit, whatever range the caller gave)."""
     import scipy.linalg as sla
     from scipy.optimize import brentq
 
@@ -353,7 +359,7 @@ def _limit_flutter_load_chain(chain, load, damping) -> float:
         d = _damping(damping, n)
     cls = load_class(load)
     undamped = chain.replace(viscosities=[0.0] * n)
-    cl = critical_loads(undamped, cls)
+    cl = critical_loads(undamped, cls, P_range)
     onsets = [t.P for t in cl.transitions if t.P > 0 and t.from_ == "stable"]
     if not onsets:
         raise NoFlutterError(f"the undamped chain does not lose stability under the "
