@@ -759,3 +759,26 @@ def test_the_report_refuses_a_column_it_cannot_report(tmp_path):
     with pytest.raises(ParameterError, match="two-link column"):
         reproduce(tmp_path / "out", column=chain)
     assert not (tmp_path / "out").exists()
+
+
+def test_closed_forms_are_shown_only_for_the_columns_they_hold_for():
+    """The paper's closed forms hold for its symmetric column (equal bars and hinges, no
+    point masses; the damped ones equal viscosities): for another column they are not shown
+    (review: with l2 = 0.2 m, k2 = 0.8 N m/rad the report showed the rig's 8.34 N as the
+    column's Eq. (22) value, beside its own 11.49 N). Every closed form shown agrees with the
+    general solver, on the rig and on columns outside the family."""
+    from reut import Column
+    from reut.report import linear_numbers
+
+    rig = Column.preset("bigoni2020")
+    for col in (rig.replace(l2=0.2, k2=0.8), rig.replace(m_tip=0.05), rig.replace(c2=0.02),
+                rig.replace(rho2=0.5)):
+        entries = linear_numbers(col)
+        shown = [e for e in entries if e.closed_form is not None]
+        for e in shown:
+            assert e.closed_form == pytest.approx(e.computed, rel=1e-8), (col, e.id)
+        ids = {e.id for e in entries}
+        assert "eq28_rig_flutter" not in ids
+        assert ("eq22_rig_flutter" in ids) == (col.l1 == col.l2 and col.k1 == col.k2
+                                               and col.rho1 == col.rho2 and col.m_tip == 0)
+    assert len([e for e in linear_numbers(rig) if e.closed_form is not None]) >= 12

@@ -187,6 +187,13 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
     def first(col, to):
         return critical_loads(col, "reut").first(to, compressive=True)
 
+    # The closed forms hold for the paper's symmetric column (equal bars and hinges, no point
+    # masses; the damped ones equal viscosities too): for another one they are not shown
+    # (review: a column with l2 = 0.2 m showed the rig's 8.34 N as its own "closed form")
+    symmetric = (rig.l1 == rig.l2 and rig.k1 == rig.k2 and rig.rho1 == rig.rho2
+                 and rig.m_hinge == 0.0 and rig.m_tip == 0.0)
+    damped_symmetric = symmetric and rig.c1 == rig.c2
+
     # Eq. (23): massless blade, undamped
     fl = formulas.undamped_flutter_interval_massless_blade()
     for j, (to, txt, word) in enumerate((("flutter", "2.542", "lower"),
@@ -195,7 +202,8 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
             f"eq23_flutter_{word}", "Eq. (23)",
             f"undamped flutter interval, {word} end, massless blade (rho3 = 0)", "k/l",
             float(txt), txt, first(blade00, to) / unit,
-            "critical_loads(massless blade, c = 0, reut) / (k/l)", fl[j]))
+            "critical_loads(massless blade, c = 0, reut) / (k/l)",
+            fl[j] if symmetric else None))
 
     # Eq. (29): massless blade, damped; limit c -> 0 and the c^2 coefficient
     pc = ziegler_paradox(blade0, "reut", c=np.array([c]))
@@ -204,7 +212,8 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
         "flutter load as c -> 0, massless blade (74/45 k/l)", "k/l", 1.644, "1.644",
         pc.limit_flutter_load / unit,
         "ziegler_paradox(massless blade).limit_flutter_load / (k/l)",
-        formulas.damped_flutter_load_massless_blade(k, l, 0.0, rho) / unit))
+        formulas.damped_flutter_load_massless_blade(k, l, 0.0, rho) / unit
+        if damped_symmetric else None))
     coef = (float(pc.flutter_load[0]) - pc.limit_flutter_load) * rho * l**4 / c**2
     massless = formulas.damped_flutter_load_massless_blade
     out.append(Entry(
@@ -212,24 +221,28 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
         "coefficient of c^2/(rho l^4) in the damped flutter load, massless blade, at the "
         "rig's c", "-", 1.2, "1.2", coef,
         "(flutter load at c - limit c -> 0) rho l^4 / c^2, ziegler_paradox",
-        (massless(k, l, c, rho) - massless(k, l, 0.0, rho)) * rho * l**4 / c**2))
+        (massless(k, l, c, rho) - massless(k, l, 0.0, rho)) * rho * l**4 / c**2
+        if damped_symmetric else None))
 
     # Eq. (22), Eq. (28) at the rig: the printed values are those of Eq. (34)
     rb, lb = rig.rho3 / rho, rig.l3 / l
-    fz = formulas.undamped_flutter_interval_heavy(rb, lb)
+    fz = formulas.undamped_flutter_interval_heavy(rb, lb) if symmetric else (None, None)
+    heavy = (formulas.damped_flutter_load_heavy(k, l, c, rho, rb, lb) if damped_symmetric
+             else None)
     how = "formulas.undamped_flutter_interval_heavy(rho3/rho, l3/l) k/l"
     at_34 = "; the paper prints its value in Eq. (34), not with the formula)"
-    out.append(Entry("eq22_rig_flutter", "Eq. (22)",
-                     "undamped flutter load at the rig (closed form" + at_34, "N", 8.34, "8.34",
-                     fz[0] * unit, how, fz[0] * unit))
-    out.append(Entry("eq22_rig_divergence", "Eq. (22)",
-                     "undamped divergence load at the rig (closed form" + at_34, "N", 14.26,
-                     "14.26",
-                     fz[1] * unit, how, fz[1] * unit))
-    heavy = formulas.damped_flutter_load_heavy(k, l, c, rho, rb, lb)
-    out.append(Entry("eq28_rig_flutter", "Eq. (28)",
-                     "damped flutter load at the rig (closed form" + at_34, "N", 5.55, "5.55",
-                     heavy, "formulas.damped_flutter_load_heavy(k, l, c, rho, ...)", heavy))
+    if symmetric:
+        out.append(Entry("eq22_rig_flutter", "Eq. (22)",
+                         "undamped flutter load at the rig (closed form" + at_34, "N", 8.34,
+                         "8.34", fz[0] * unit, how, fz[0] * unit))
+        out.append(Entry("eq22_rig_divergence", "Eq. (22)",
+                         "undamped divergence load at the rig (closed form" + at_34, "N",
+                         14.26, "14.26", fz[1] * unit, how, fz[1] * unit))
+    if damped_symmetric:
+        out.append(Entry("eq28_rig_flutter", "Eq. (28)",
+                         "damped flutter load at the rig (closed form" + at_34, "N", 5.55,
+                         "5.55", heavy, "formulas.damped_flutter_load_heavy(k, l, c, rho, ...)",
+                         heavy))
 
     # Eq. (34): the general solver on the rig
     for key, col, to, txt, what in (
@@ -241,10 +254,10 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
     ):
         cf = None
         if key == "flutter_viscoelastic":
-            cf = formulas.damped_flutter_load_heavy(k, l, c, rho, rb, lb)
-        elif key == "flutter_elastic":
+            cf = heavy
+        elif key == "flutter_elastic" and symmetric:
             cf = fz[0] * unit
-        elif key == "divergence_elastic":
+        elif key == "divergence_elastic" and symmetric:
             cf = fz[1] * unit
         out.append(Entry(f"eq34_{key}", "Eq. (34)", f"{what} of the rig", "N",
                          float(txt), txt, first(col, to), "critical_loads(rig, reut)", cf))
@@ -262,7 +275,8 @@ def linear_numbers(column=None, checks=None) -> list[Entry]:
     ):
         eq = "Eq. (48)" if key.startswith("dead") else "Eq. (49)"  # unlabelled in the source
         out.append(Entry(f"quasistatic_{key}", f"App. A, {eq}", what, "k/l", float(txt), txt,
-                         val / unit, "quasistatic_loads(rig) / (k/l): det(K + P L) = 0", cf))
+                         val / unit, "quasistatic_loads(rig) / (k/l): det(K + P L) = 0",
+                         cf if rig.l1 == rig.l2 and rig.k1 == rig.k2 else None))  # K, L only
 
     # Fig. 8: the measurements and whether each lies in the predicted interval
     from .experiment import IntervalCheck
