@@ -778,8 +778,9 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
     return out
 
 
-#: The ``regime`` of a point whose linear analysis failed (beyond double precision, e.g. too
-#: ill-conditioned stiffnesses), that of its regime or of its critical loads (a sweep that
+#: The ``regime`` of a point whose linear analysis failed (damping too light for the regime
+#: rule, or beyond double precision, e.g. too ill-conditioned stiffnesses), that of its
+#: regime or of its critical loads (a sweep that
 #: asks for those has the regime too): its critical loads are NaN, and the dataset's
 #: attribute ``linear_failed`` counts them.
 LINEAR_FAILED = "failed"
@@ -901,8 +902,8 @@ def _linear(structure, load, name: str, cache, linearised=None):
             return cache[key]
         return _first_critical(structure, lin, "flutter" if name == "flutter_load"
                                else "divergence", cache)
-    except ConvergenceError:  # beyond double precision: said so, never a silent "no load"
-        return LINEAR_FAILED
+    except ConvergenceError:  # too light a damping for the regime rule, beyond double
+        return LINEAR_FAILED    # precision: said so, never a silent "no load"
 
 
 #: The widenings of the default load range over which a sweep looks for its critical loads.
@@ -2202,9 +2203,10 @@ def _linear_note(regime) -> str | None:
     failed = int(np.count_nonzero(regime == LINEAR_FAILED))
     if not failed:
         return None
-    return (f"{failed} of {regime.size} points: the linear analysis failed there (beyond double "
-            "precision: parameters too far apart in scale); their regime is 'failed' and "
-            "their critical loads NaN")
+    return (f"{failed} of {regime.size} points: the linear analysis failed there (damping too "
+            "light for the regime rule, or beyond double precision: parameters too far apart "
+            "in scale; reut critical says which for such a point); their regime is 'failed' "
+            "and their critical loads NaN")
 
 
 def _invalid_note(spec: SweepSpec, outcome) -> str | None:
