@@ -3,6 +3,7 @@ resumption after SIGKILL, NetCDF, worker processes and a real Dask cluster."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import random
@@ -436,28 +437,47 @@ def _wait_for_workers(address: str, count: int, timeout: float = 60.0):
     return client
 
 
+@contextlib.contextmanager
+def _dask_cluster(tmp_path: Path):
+    """A ``dask scheduler`` on 127.0.0.1 (on a free port of its own choosing) and a function
+    that starts a named ``dask worker`` on it (one thread, no nanny) and returns its process:
+    ``(address, worker)``. Every process is killed at the end, its log closed."""
+    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
+    procs, logs = [], []
+
+    def start(name: str, *args: str) -> subprocess.Popen:
+        logs.append(open(tmp_path / f"log-{name}.txt", "w"))  # noqa: SIM115
+        procs.append(subprocess.Popen([str(BIN / "dask"), *args], stdout=logs[-1],
+                                      stderr=subprocess.STDOUT, env=env))
+        return procs[-1]
+
+    file = tmp_path / "scheduler.json"
+    try:
+        scheduler = start("scheduler", "scheduler", "--host", "127.0.0.1", "--port", "0",
+                          "--scheduler-file", str(file), "--no-dashboard")
+        address = _scheduler_address(file, scheduler)
+        yield address, lambda name: start(name, "worker", address, "--nthreads", "1",
+                                          "--no-nanny", "--no-dashboard", "--name", name)
+    finally:
+        for proc in procs:
+            proc.kill()
+            proc.wait()
+        for f in logs:
+            f.close()
+
+
 def test_dask_cluster_with_a_worker_killed(tmp_path):
     pytest.importorskip("distributed")
     from distributed import Client
-    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
-    logs = [open(tmp_path / f"log{i}.txt", "w") for i in range(3)]  # noqa: SIM115
-    file = tmp_path / "scheduler.json"
-    procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1",
-                               "--port", "0", "--scheduler-file", str(file),
-                               "--no-dashboard"], stdout=logs[0], stderr=subprocess.STDOUT,
-                              env=env)]
-    try:
-        address = _scheduler_address(file, procs[0])
+
+    with _dask_cluster(tmp_path) as (address, worker):
         # no worker yet: said so (it was "internal error: TimeoutError: No valid workers")
         r = _reut("sweep", "--load", "friction", "--grid", "P0=5:15:3", "--alpha0", "-0.2",
                   "-0.2", "--t-end", "0.5", "--quiet", "--scheduler", address, cwd=tmp_path)
         assert r.returncode == 2 and "the scheduler has no workers" in r.stderr, r.stderr
         assert len(r.stderr.strip().splitlines()) == 1, r.stderr
-        for i in (1, 2):
-            procs.append(subprocess.Popen(
-                [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny",
-                 "--no-dashboard", "--name", f"w{i}"], stdout=logs[i],
-                stderr=subprocess.STDOUT, env=env))
+        worker("w1")
+        second = worker("w2")
         client = _wait_for_workers(address, 2)
         w2 = next(a for a, w in client.scheduler_info()["workers"].items()
                   if w.get("name") == "w2")
@@ -472,7 +492,7 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
             try:
                 while not ended.is_set():
                     if watcher.processing(workers=[w2]).get(w2):
-                        procs[2].kill()
+                        second.kill()
                         killed.set()
                         return
                     time.sleep(0.02)
@@ -488,7 +508,7 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
             ended.set()
             killer.join()
         assert not ended_before_kill, "the sweep ended before the worker was killed"
-        assert procs[2].wait(timeout=30) is not None
+        assert second.wait(timeout=30) is not None
         xr.testing.assert_identical(local, remote)  # bit for bit
         # a followed sweep: chains of tasks, each from the last state of the one before
         fkw = dict(grid=["P0=6:7:3"], follow="both", t_end=3.0, chunk=1)
@@ -496,12 +516,6 @@ def test_dask_cluster_with_a_worker_killed(tmp_path):
             sweep(RIG, Reut(1.0), (0.01, 0.0), workers=1, **fkw),
             sweep(RIG, Reut(1.0), (0.01, 0.0), client=client, **fkw))
         client.close()
-    finally:
-        for p in procs:
-            p.kill()
-            p.wait()
-        for f in logs:
-            f.close()
 
 
 def test_dask_cluster_that_loses_every_worker_holding_the_sweep(tmp_path, monkeypatch):
@@ -516,20 +530,6 @@ def test_dask_cluster_that_loses_every_worker_holding_the_sweep(tmp_path, monkey
     from reut.errors import WorkerError
 
     S = sys.modules["reut.sweep"]
-    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
-    logs = [open(tmp_path / f"log{i}.txt", "w") for i in range(3)]  # noqa: SIM115
-    file = tmp_path / "scheduler.json"
-    procs = [subprocess.Popen([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1",
-                               "--port", "0", "--scheduler-file", str(file),
-                               "--no-dashboard"], stdout=logs[0], stderr=subprocess.STDOUT,
-                              env=env)]
-
-    def worker(i):
-        procs.append(subprocess.Popen(
-            [str(BIN / "dask"), "worker", address, "--nthreads", "1", "--no-nanny",
-             "--no-dashboard", "--name", f"w{i}"], stdout=logs[i], stderr=subprocess.STDOUT,
-            env=env))
-        return procs[-1]
 
     def kill_when_busy(proc, then=None):
         """Kill the cluster's one worker ``proc`` while it runs a task, then call ``then``."""
@@ -546,13 +546,14 @@ def test_dask_cluster_that_loses_every_worker_holding_the_sweep(tmp_path, monkey
         finally:
             watcher.close()
 
-    try:
-        address = _scheduler_address(file, procs[0])
-        w1 = worker(1)
+    with _dask_cluster(tmp_path) as (address, worker):
+        w1 = worker("w1")
         client = _wait_for_workers(address, 1)
         kw = dict(grid=["P0=1:40:24"], t_end=4.0, method="dopri5", chunk=1)
         local = sweep(RIG, FrictionReut(P0=1.0), A0, workers=1, **kw)
-        killer = threading.Thread(target=kill_when_busy, args=(w1, lambda: worker(2)))
+        started = []
+        killer = threading.Thread(target=kill_when_busy,
+                                  args=(w1, lambda: started.append(worker("w2"))))
         killer.start()
         try:
             remote = sweep(RIG, FrictionReut(P0=1.0), A0, client=client, **kw)
@@ -563,7 +564,7 @@ def test_dask_cluster_that_loses_every_worker_holding_the_sweep(tmp_path, monkey
         # the last worker lost and none comes: a WorkerError, the points finished kept
         monkeypatch.setattr(S, "WORKER_WAIT", 2.0)
         store = tmp_path / "lost.zarr"
-        killer = threading.Thread(target=kill_when_busy, args=(procs[-1],))
+        killer = threading.Thread(target=kill_when_busy, args=(started[0],))
         killer.start()
         try:
             with pytest.raises(WorkerError, match=r"the Dask cluster could not run the sweep "
@@ -573,12 +574,6 @@ def test_dask_cluster_that_loses_every_worker_holding_the_sweep(tmp_path, monkey
         finally:
             killer.join()
         client.close()
-    finally:
-        for p in procs:
-            p.kill()
-            p.wait()
-        for f in logs:
-            f.close()
 
 
 def test_followed_sweep_runs_from_the_previous_final_state(tmp_path):
