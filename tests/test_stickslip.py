@@ -479,3 +479,5 @@ def test_an_event_jumped_over_inside_a_step_fails_the_run():
     y[4, 1] = 0.5 * (1.0 + 2.0 * sim.EVENT_STRAY)
     assert "at t = 0.4 s a rotation is 0.5 rad, beyond alpha_max = 0.5 rad" in \
         _events_kept(run, t, y)
+    y[4, 1] = math.nan  # a non-finite state is said by the other checks, not as an event
+    assert _events_kept(run, t, y) is None

@@ -336,6 +336,8 @@ def _events_kept(run: _Run, t: np.ndarray, y: np.ndarray, c=None) -> str | None:
         return None
     alpha = y[:, :n]
     top, top_n, reach = event_bounds(p, np.ascontiguousarray(y, dtype=float))
+    if not (math.isfinite(top) and math.isfinite(reach)):
+        return None  # a non-finite state is the other checks' (non_finite, overflow)
     with np.errstate(all="ignore"):
         if run.problem.off_blade:
             half = 0.5 * float(p[9])
