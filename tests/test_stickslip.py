@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from reut import Column, FrictionReut, _kernels, _physics, simulate
-from reut.errors import ParameterError
+from reut.errors import IntegrationError, ParameterError
 from reut.stickslip import stick_force
 from reut.system import pack
 
@@ -445,33 +445,42 @@ def test_a_switch_jumped_over_fails_the_run_and_a_loose_rtol_is_refused():
                                                                        force)
 
 
-def test_an_event_jumped_over_inside_a_step_fails_the_run():
+def test_an_event_jumped_over_inside_a_step_is_integrated_again_or_fails_the_run(
+        monkeypatch):
     """The contact leaving the blade's end and coming back within one step is not seen at the
     step's ends (review of the dynamics: at rtol 1e-4, 3.8 mm past the end over 61 samples,
-    and a limit cycle; at the default rtol, 0.3 um past it, a transient). A sample past an
-    event the run did not stop at fails it (integration_failed, event_missed), in simulate and
-    in a sweep's summary alike; a tighter rtol locates the event (off_blade at 0.2818 s, the
-    reviewer's own event-driven integration at rtol 1e-10: 0.2817972 s)."""
+    and a limit cycle). A sample past an event the run did not stop at integrates the run
+    again with steps no longer than the samples' spacing (finer_run), in simulate and in a
+    sweep alike: off_blade at 0.2818 s (the reviewer's own event-driven integration at rtol
+    1e-10: 0.2817972 s); where that is not possible the run fails (integration_failed,
+    event_missed), never a motion past the event."""
     import importlib
 
     from reut import Reut, sweep
     from reut.simulate import _events_kept, prepare
 
+    sim = importlib.import_module("reut.simulate")
     rig = Column.preset("bigoni2020")
     load = FrictionReut(P0=15.0, law="coulomb", mu_s=1.5)
+    again = simulate(rig, load, (0.3, -0.3), t_end=1.0, rtol=1e-4)
+    assert again.outcome == "off_blade", again.message
+    assert again.off_blade_time == pytest.approx(0.2817972, abs=1e-6)
+    ds = sweep(rig, load, (0.3, -0.3), grid={"P0": [15.0]}, t_end=1.0, rtol=1e-4, workers=1,
+               progress=False, outputs=["outcome", "off_blade_time"])
+    assert ds["outcome"].values.tolist() == ["off_blade"]
+    assert float(ds["off_blade_time"][0]) == again.off_blade_time
+    monkeypatch.setattr(sim, "finer_run", lambda run: None)  # its steps short already
     loose = simulate(rig, load, (0.3, -0.3), t_end=1.0, rtol=1e-4)
     assert loose.outcome == "integration_failed" and loose.failure == "event_missed"
     assert "the contact is past the blade's end" in loose.message and "a smaller rtol" in \
         loose.message
     assert np.max(np.abs(loose.c)) > 0.5 * rig.l3  # what the samples show
-    tight = simulate(rig, load, (0.3, -0.3), t_end=1.0, rtol=1e-10, atol=1e-12)
-    assert tight.outcome == "off_blade"
-    assert tight.off_blade_time == pytest.approx(0.2817972, abs=1e-6)
+    with pytest.raises(IntegrationError, match="the contact is past the blade's end"):
+        simulate(rig, load, (0.3, -0.3), t_end=1.0, rtol=1e-4, strict=True)
     ds = sweep(rig, load, (0.3, -0.3), grid={"P0": [15.0]}, t_end=1.0, rtol=1e-4, workers=1,
                progress=False, outputs=["outcome", "failure"])
     assert ds["failure"].values.tolist() == ["event_missed"]
     # alpha_max alike, on samples past it; a run within both is kept
-    sim = importlib.import_module("reut.simulate")
     run = prepare(rig, Reut(5.0), (0.1, 0.0), t_end=1.0, alpha_max=0.5)
     t = np.linspace(0.0, 1.0, 11)
     y = np.zeros((11, 4))

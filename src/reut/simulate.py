@@ -18,6 +18,7 @@ so that the classification does not depend on the grid asked for.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import numbers
@@ -507,11 +508,42 @@ def simulate(column, load, alpha0, omega0=None, t_end: float = 10.0, t_eval=None
                   alpha_max=alpha_max, steady_fraction=steady_fraction, tolerance=tolerance,
                   strict=strict)
     _warn_unused(run.load)
-    raw = run.integrator.integrate(run.problem, run.t_all, rtol=run.rtol, atol=run.atol,
-                                   first_step=run.first_step, max_step=run.max_step,
-                                   max_steps=run.max_steps)
+    raw = integrated(run)
     _check_start(run, raw)
-    return finish(run, raw)
+    lenient = dataclasses.replace(run, strict=False)  # a missed event is integrated again
+    tr = finish(lenient, raw)
+    if tr.failure == "event_missed":
+        finer = finer_run(run)
+        if finer is not None:
+            raw = integrated(finer)
+            _check_start(finer, raw)
+            return finish(finer, raw)
+    if run.strict and tr.outcome == "integration_failed":
+        raise IntegrationError(tr.message)
+    return tr
+
+
+def integrated(run: _Run):
+    """The integrator's raw solution of a prepared run (:func:`prepare`)."""
+    return run.integrator.integrate(run.problem, run.t_all, rtol=run.rtol, atol=run.atol,
+                                    first_step=run.first_step, max_step=run.max_step,
+                                    max_steps=run.max_steps)
+
+
+def finer_run(run: _Run) -> _Run | None:
+    """The run again with steps no longer than the classification grid's spacing (1 ms up to
+    200 s), where its samples show an event that its steps jumped over (``event_missed``,
+    :func:`_events_kept`); None where its steps are that short already (the failure stands).
+
+    An event crossed and recrossed inside one step is not seen at the step's ends; with the
+    steps as short as the samples, a crossing the samples show falls across a step's end.
+    The rig under the Reut load at 7.095 N, 60 s from (0.3, 0.1) rad: its contact passed the
+    blade's end by 9.6 um inside a step at 5.94 s, unseen (the dopri5 run went on and left
+    the blade later); with 1-ms steps it leaves at 5.939322 s, as at rtol 1e-10."""
+    spacing = float(run.grid[1] - run.grid[0]) if run.grid.size > 1 else math.inf
+    if not run.max_step > spacing:
+        return None
+    return dataclasses.replace(run, max_step=spacing)
 
 
 def _check_start(run: _Run, raw=None) -> None:

@@ -712,7 +712,7 @@ def run_points(spec: SweepSpec, indices, states: dict | None = None) -> dict[str
 def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
     """:func:`run_points` on one thread."""
     from .integrate import CompiledMethod
-    from .simulate import _check_start, summarise
+    from .simulate import _check_start, finer_run, integrated, summarise
 
     indices = np.asarray(indices, dtype=np.int64)
     runs, invalid = {}, []
@@ -750,6 +750,12 @@ def _run_points(spec: SweepSpec, indices, states) -> dict[str, np.ndarray]:
                 invalid.append((int(i), str(exc)))
                 continue
             trajs[i] = summarise(runs[i][0], raw)
+            finer = (finer_run(runs[i][0]) if trajs[i]["failure"] == "event_missed"
+                     else None)
+            if finer is not None:  # an event its steps jumped over: again, as simulate does
+                raw = integrated(finer)
+                _check_start(finer, raw)
+                trajs[i] = summarise(finer, raw)
     out: dict[str, Any] = {"index": indices, "invalid": invalid}
     kinds = outputs_for(_links(spec.structure))
     for name in spec.outputs:
