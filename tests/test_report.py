@@ -782,3 +782,20 @@ def test_closed_forms_are_shown_only_for_the_columns_they_hold_for():
         assert ("eq22_rig_flutter" in ids) == (col.l1 == col.l2 and col.k1 == col.k2
                                                and col.rho1 == col.rho2 and col.m_tip == 0)
     assert len([e for e in linear_numbers(rig) if e.closed_form is not None]) >= 12
+
+
+def test_the_verdict_says_when_the_column_is_not_the_papers():
+    """A report of another column compares its numbers with the paper's rig: the verdict says
+    the column is not the paper's and which parameters changed, so that "differs" does not
+    read as a failure to reproduce the paper (review of a user's own column)."""
+    from reut import Column
+    from reut.report_html import _verdict_html
+
+    verdict = {"printed_numbers_within": 0, "printed_numbers": 12, "comparisons": 20,
+               "qualitative_agree": 3, "qualitative": 7, "differ": []}
+    rig = Column.preset("bigoni2020").to_dict()
+    own = {**rig, "l2": 0.2, "k2": 0.8}
+    text = _verdict_html({"verdict": verdict, "column": {"parameters": own}}, [])
+    assert "This column is not the paper's</b> (changed: l2, k2)" in text
+    assert "not the paper's" not in _verdict_html(
+        {"verdict": verdict, "column": {"parameters": rig}}, [])
