@@ -147,6 +147,8 @@ def note_overridden(args, axes: set[str]) -> None:
     option is the documented rule, and the run is right; called once the sweep has run."""
     import re
 
+    from .sweep import AXIS_ALIASES
+
     def note(option: str, axis: str) -> None:
         print(f"reut: note: {option} is not used: the axis {axis} gives it at every point",
               file=sys.stderr)
@@ -162,11 +164,11 @@ def note_overridden(args, axes: set[str]) -> None:
             if f"{option}{i + 1}_0" in axes:
                 note(f"--{option}0's value {value:g} {unit} for link {i + 1}",
                      f"{option}{i + 1}_0")
-    aliases = {"k": r"k\d+", "c": r"c\d+", "mu": r"mu_[sd]"}
     for name in (args.set or []):
         name = name.partition("=")[0].strip()
         axis = name if name in axes else next(
-            (a for a, parts in aliases.items() if a in axes and re.fullmatch(parts, name)), None)
+            (a for a, parts in AXIS_ALIASES.items() if a in axes and re.fullmatch(parts, name)),
+            None)
         if axis is not None:
             note(f"--set {name}=...", axis)
 

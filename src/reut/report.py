@@ -1832,13 +1832,23 @@ def _cycle_text(rec) -> str:
 
 
 # -- the page's notes ----------------------------------------------------------------------------
-def _is_the_rig(doc) -> bool:
-    """Whether the column of ``doc`` is the preset ``bigoni2020`` unchanged."""
+def _changed_parameters(doc) -> list[str]:
+    """The parameters of the column of ``doc`` that are not those of the preset
+    ``bigoni2020`` (the paper's rig, as ``doc`` rounds them), by name, in the column's
+    order."""
     from .column import Column
 
-    ref = Column.preset("bigoni2020").to_dict()
-    return doc["column"]["parameters"] == {k: (None if v is None else _round(v))
-                                           for k, v in ref.items()}
+    ref = {k: (None if v is None else _round(v))
+           for k, v in Column.preset("bigoni2020").to_dict().items()}
+    own = doc["column"]["parameters"]
+    names = list(own) + [name for name in ref if name not in own]
+    missing = object()
+    return [name for name in names if own.get(name, missing) != ref.get(name, missing)]
+
+
+def _is_the_rig(doc) -> bool:
+    """Whether the column of ``doc`` is the preset ``bigoni2020`` unchanged."""
+    return not _changed_parameters(doc)
 
 
 def _simulation_notes(doc) -> list[str]:

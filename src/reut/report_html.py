@@ -244,10 +244,10 @@ def _verdict_html(doc, entries) -> str:
         text += " Differs: " + "; ".join(
             f'<a href="#n-{html.escape(e.id)}">{typeset(e.label)}, {typeset(e.quantity)}</a>'
             for e in differ) + " (explained in the notes)."
-    from .report import _is_the_rig
+    from .report import _changed_parameters
 
     changed = _changed_parameters(doc)
-    if changed and not _is_the_rig(doc):
+    if changed:
         # another column's numbers against the paper's: "differs" then says it is another
         # column, not that the paper is not reproduced (review of a user's own column)
         text += (" <b>This column is not the paper's</b> (changed: "
@@ -255,22 +255,6 @@ def _verdict_html(doc, entries) -> str:
                  "its own rig (App. B), shown for reference; where this column's differ, it is "
                  "by its parameters, not a failure to reproduce the paper.")
     return f'<p class="{cls}" id="verdict">{text}</p>'
-
-
-def _changed_parameters(doc) -> list[str]:
-    """The parameters of the report's column that are not those of the paper's rig
-    (``bigoni2020``), by name."""
-    from .column import Column
-
-    ref = Column.preset("bigoni2020").to_dict()
-    own = doc.get("column", {}).get("parameters", {})
-    out = []
-    for name, value in own.items():
-        rv = ref.get(name)
-        if (value is None) != (rv is None) or (
-                value is not None and not abs(value - rv) <= 1e-9 * max(abs(rv), 1e-300)):
-            out.append(name)
-    return out
 
 
 def _assumptions(doc) -> list[tuple[str, str, str]]:

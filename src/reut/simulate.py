@@ -345,8 +345,10 @@ def _events_kept(run: _Run, t: np.ndarray, y: np.ndarray, c=None) -> str | None:
             lengths = p[_physics.HEADER:_physics.HEADER + n]
             if c is None and not (top_n < 1.5 and reach / math.cos(top_n) <= half):
                 c = (np.sin(alpha) @ lengths) / np.cos(alpha[:, n - 1])
-            if c is not None and not np.abs(c).max() <= half * (1.0 + EVENT_STRAY):
-                k = int(np.argmax(~(np.abs(c) <= half * (1.0 + EVENT_STRAY))))
+            bound = half * (1.0 + EVENT_STRAY)
+            reach_c = None if c is None else np.abs(c)
+            if reach_c is not None and not reach_c.max() <= bound:
+                k = int(np.argmax(~(reach_c <= bound)))
                 return (f"integration failed: at t = {float(t[k]):.6g} s the contact is past "
                         f"the blade's end (|c| = {abs(float(c[k])):.9g} m, "
                         f"{abs(float(c[k])) - half:.3g} m past l3/2 = {half:.6g} m) where no "

@@ -1497,13 +1497,19 @@ def _guard_seen(runner) -> bool:
     return _GUARD_EXIT in getattr(runner, "exit_codes", ())
 
 
+def _kept(flat: dict, store) -> tuple[int, str]:
+    """The points finished, and where they are kept (the store's words of a failed sweep's
+    message, empty without a store)."""
+    done = int(np.count_nonzero(flat["done"]))
+    return done, (f"; the {done} points finished are kept in {os.fspath(store)!r}: "
+                  f"{_again()} resumes the sweep" if store is not None else "")
+
+
 def _worker_error(spec: SweepSpec, flat: dict, store, guard: bool = False) -> WorkerError:
     """The error of a sweep whose pool broke (a worker ended abruptly); ``store`` is the Zarr
     store that holds the points finished (a NetCDF target's ``.partial.zarr``), or None;
     ``guard``: a worker ended for want of the ``__main__`` guard (:data:`_GUARD_EXIT`)."""
-    done = int(np.count_nonzero(flat["done"]))
-    kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: {_again()} "
-            "resumes the sweep" if store is not None else "")
+    done, kept = _kept(flat, store)
     if guard:
         return WorkerError(f"the sweep's worker processes could not start ({done} of "
                            f"{spec.size} points finished): {_GUARD}{kept}")
@@ -1515,9 +1521,7 @@ def _worker_error(spec: SweepSpec, flat: dict, store, guard: bool = False) -> Wo
 def _cluster_error(spec: SweepSpec, flat: dict, store, reason: str) -> WorkerError:
     """The error of a Dask sweep whose cluster could not run a task, for ``reason``;
     ``store`` as :func:`_worker_error`'s."""
-    done = int(np.count_nonzero(flat["done"]))
-    kept = (f"; the {done} points finished are kept in {os.fspath(store)!r}: {_again()} "
-            "resumes the sweep" if store is not None else "")
+    done, kept = _kept(flat, store)
     return WorkerError(f"the Dask cluster could not run the sweep ({done} of {spec.size} "
                        f"points finished): {reason}{kept}")
 
@@ -1770,7 +1774,7 @@ def _sweep(structure, load, alpha0=None, omega0=None, *, grid=None, sample=None,
         seen.add(a.name)
     if {"P0", "R"} <= seen:
         raise ParameterError("P0 and R are both swept; allowed: one of them (P0 = mu_d R)")
-    for alias, parts in (("k", r"k\d+"), ("c", r"c\d+"), ("mu", r"mu_[sd]")):
+    for alias, parts in AXIS_ALIASES.items():
         both = sorted(n for n in seen if re.fullmatch(parts, n))
         if alias in seen and both:
             raise ParameterError(f"{alias} and {both[0]} are both swept, and {alias} sets "
@@ -2379,6 +2383,11 @@ class _Pool(_Inline):
         self.futures -= done
         return done, rest
 
+
+#: The axes that set several parameters at once, and the names (a pattern) of those they
+#: set: ``k`` both hinges' stiffnesses (every hinge's of a chain), ``c`` their viscosities,
+#: ``mu`` both friction coefficients.
+AXIS_ALIASES = {"k": r"k\d+", "c": r"c\d+", "mu": r"mu_[sd]"}
 
 #: Most times one task of a Dask sweep is sent again after the cluster cancelled it (every
 #: worker that held the sweep's definition lost; a worker lost while it ran the task is
