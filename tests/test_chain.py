@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reut
-from reut import _kernels, dynamics
+from reut import _kernels, _physics, dynamics
 from reut.chain import Chain
 from reut.cli import main
 from reut.continuum import rod_critical_loads
@@ -688,6 +688,17 @@ def test_generated_kernels_are_bit_identical_to_the_generic_one(n, load):
     np.testing.assert_array_equal(f2, f)
     np.testing.assert_array_equal(jac2, jac)
     np.testing.assert_array_equal(jac, _kernels.jacobian_array(y0 + 0.1, p).ravel())
+    # the step's end: the contact distance and the sliding speed traced with them (a Rosenbrock
+    # step) or alone (an explicit one), the numbers of reut._physics
+    y = y0 + 0.1
+    c, v = _kernels.contact_and_speed(p, y)  # the generic kernel's
+    assert (c, v) == pytest.approx((_physics.contact_distance(p, y),
+                                    _physics.sliding_speed(p, y, y, p[6], n)), rel=1e-15)
+    f3, jac3 = np.empty(2 * n), np.empty(4 * n * n)
+    assert special.rhs_jacobian_contact(p, y, f3, jac3, np.empty(0)) == (c, v)
+    np.testing.assert_array_equal(f3, f)
+    np.testing.assert_array_equal(jac3, jac)
+    assert special.contact_and_speed(p, y) == (c, v)
 
 
 def test_routh_hurwitz_for_chains(rig):

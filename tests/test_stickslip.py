@@ -85,7 +85,7 @@ def _driver_for(physics):
              "_dense_coefficients", "_dense", "margin", "_search_point", "_search_update",
              "_event_time", "_set_mode",
              "_mode_load", "_mode_margin", "_mode_end", "_mode_at_rest", "_band_speed",
-             "_slip_dip")
+             "_stick_slope", "_mode_dip")
     env = dict(vars(_kernels))
     env["_physics"] = physics
     for name in names:
@@ -412,6 +412,41 @@ def test_a_slip_that_dips_through_v_rel_0_inside_one_step_is_not_missed():
         assert not np.any((tr.mode != 0) & (tr.mode * tr.v_rel < 0))
     assert abs(runs[0].final_time - runs[1].final_time) < 1e-8
     assert runs[0].final_time == pytest.approx(27.2803586, abs=1e-6)
+
+
+def test_a_stick_force_that_touches_mu_s_r_inside_one_step_is_not_missed():
+    """A stick phase whose force reaches mu_s R and falls back within one step (a slip of
+    less than a millisecond, near 1.397 s, at v_p = 1e-6 m/s) had both ends of the step in
+    stick and went unseen: 20 switches in 3 s where steps of at most 0.1 ms find 22, and on
+    a 10-us grid the run failed (switch_missed, a stick force of 18.18 N past mu_s R = 18.17
+    N). The stick margin's dip inside a step is now searched as a slip's is: every step
+    size gives the same switches and the same motion."""
+    load = FrictionReut(P0=15.0, law="coulomb", mu_s=0.86, v_p=1e-6)
+    runs = [simulate(RIG, load, A0, t_end=3.0, **kw)
+            for kw in ({}, {"max_step": 1e-4}, {"t_eval": np.arange(0.0, 3.0, 1e-5)})]
+    for tr in runs:
+        assert not tr.failed and tr.switches == 22
+        stuck = np.asarray(tr.mode) == 0
+        assert np.all(np.abs(np.asarray(tr.P)[stuck]) <= 0.86 * tr.load["R"] * (1 + 1e-6))
+    for tr in runs[1:]:
+        assert np.max(np.abs(np.subtract(tr.final_state, runs[0].final_state))) < 1e-6
+
+
+def test_a_start_at_v_rel_0_but_for_rounding_is_decided_by_the_stick_test():
+    """omega0 chosen so that the contact moves with the cylinder gives v_rel = 3.5e-18 m/s
+    by rounding, not 0: the run began in slip+ (the rounding's sign) instead of the mode the
+    stick test gives at v_rel = 0. A start within 64 roundings of v_p is at v_rel = 0: it
+    sticks here (|P_stick| = 3.7 N < mu_s R), as the same start with v_rel exactly 0."""
+    load = FrictionReut(P0=15.0, law="coulomb")
+    p = pack(RIG, load)
+    a1, w1 = -0.1021609701005447, 0.5768574068568086
+    w2 = w1 - p[6] / (p[_physics.HEADER] * math.sin(a1))
+    y = np.array([a1, a1, w1, w2])
+    v0 = _physics.sliding_speed(p, y, y, p[6], 2)
+    assert v0 != 0.0 and abs(v0) < 1e-16  # a rounding, the case in point
+    tr = simulate(RIG, load, (a1, a1), (w1, w2), t_end=0.5)
+    assert tr.mode[0] == 0 and abs(tr.v_rel[0]) < 1e-16
+    assert abs(tr.P[0]) < 0.9 * p[4] * p[3]
 
 
 def test_a_switch_jumped_over_fails_the_run_and_a_loose_rtol_is_refused():

@@ -279,6 +279,35 @@ def trace_rhs_jacobian(p) -> str:
     return "\n".join(head + tape.lines + tail) + "\n"
 
 
+def trace_contact(p, jacobian: bool) -> str:
+    """Source of the driver's functions of an accepted step's end (:mod:`reut._kernels`):
+    ``contact_and_speed(p, y)`` (``jacobian`` False) or ``rhs_jacobian_contact(p, y, f, jac,
+    ws)`` (True: :func:`reut._physics.rhs_jacobian` first), each returning the contact
+    distance and the sliding speed, :func:`reut._physics.contact_distance` and
+    :func:`reut._physics.sliding_speed` traced on the same tape, so that the compiler
+    computes each sine of the state once for all of them (the same operations as the generic
+    driver's, in its order: the same numbers)."""
+    n = int(p[0])
+    tape = _Tape()
+    ys = [_V(tape, f"y{i}") for i in range(2 * n)]
+    phys = _traced_physics()
+    pp = _Params(tape, p)
+    f, jac = [None] * (2 * n), [None] * (4 * n * n)
+    if jacobian:
+        phys["rhs_jacobian"](pp, ys, f, jac, [None] * _physics.workspace_size(n))
+    c = phys["contact_distance"](pp, ys)
+    speed = phys["sliding_speed"](pp, ys, ys, pp[6], n)
+    name, args = (("rhs_jacobian_contact", "p, y, f, jac, ws") if jacobian else
+                  ("contact_and_speed", "p, y"))
+    head = [f"def {name}({args}):",
+            f'    """reut._kernels.{name} for N = {n}, load code {int(p[1])}, law '
+            f'{int(p[8])}, traced."""']
+    head += [f"    y{i} = y[{i}]" for i in range(2 * n)]
+    tail = ([f"    f[{i}] = {_arg(v)}" for i, v in enumerate(f)]
+            + [f"    jac[{i}] = {_arg(v)}" for i, v in enumerate(jac)] if jacobian else [])
+    return "\n".join(head + tape.lines + tail + [f"    return {_arg(c)}, {_arg(speed)}"]) + "\n"
+
+
 def trace_observables(p, given: bool, only: tuple[str, ...] | None = None,
                       name: str = "observe_only") -> str:
     """Source of ``observe(p, y, count, out)`` (``given``: ``observe_given(p, y, count, P_in,
@@ -635,7 +664,7 @@ def _coulomb_source(p) -> str:
     n = int(p[0])
     kern = [inspect.getsource(getattr(_kernels, name).py_func) for name in
             ("rk_step", "_first_step", "_set_mode", "_mode_load", "_mode_margin", "_mode_end",
-             "_slip_dip",
+             "_stick_slope", "_mode_dip",
              "_mode_at_rest", "integrate_coulomb", "integrate_coulomb_batch")]
     src = _substituted("\n\n".join(kern), (
         ("_physics.rhs(", "rhs_c("), ("_physics.stick_force(", "stick_force_c("),
@@ -644,8 +673,8 @@ def _coulomb_source(p) -> str:
         ("rk_step(", "rk_step_c("), ("_first_step(", "_first_step_c("),
         ("    n = int(p[0])\n", f"    n = {n}\n"),
         ("    m = y.shape[0]\n", f"    m = {2 * n}\n")), "Coulomb driver")
-    imports = ("from reut._kernels import SLIP_MINUS, SLIP_PLUS, STICK_MODE, _GRAZE  # noqa: "
-               "F401\n")
+    imports = ("from reut._kernels import SLIP_MINUS, SLIP_PLUS, STICK_MODE, _GRAZE, "
+               "_REST_SPEED  # noqa: F401\n")
     return imports + "\n\n" + _trace_coulomb(p) + "\n\n" + src
 
 
@@ -713,7 +742,10 @@ def specialised_kernels(p):
         return module
     body = (trace_rhs(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
             + trace_jacobian(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
-            + trace_rhs_jacobian(p))
+            + trace_rhs_jacobian(p) + "\n\n" + '@njit(cache=True, error_model="numpy")\n'
+            + trace_contact(p, True) + "\n\n"
+            + '@njit(cache=True, inline="always", error_model="numpy")\n'
+            + trace_contact(p, False))
     if n <= 2:
         for tag, tableau in _ros_tableaus():
             step = _ros_step_lines(p, tag, tableau)

@@ -118,6 +118,24 @@ def margin(y, p, which, alpha_max):
     return alpha_max - _physics.max_abs_angle(p, y)
 
 
+@njit(cache=True, error_model="numpy")
+def contact_and_speed(p, y):
+    """``(c, v_rel)`` at the state ``y``: the contact distance [m] and the sliding speed [m/s]
+    (:func:`reut._physics.contact_distance`, :func:`reut._physics.sliding_speed`), the driver's
+    two functions of an accepted step's end (the kernel modules trace them on one tape, so that
+    they share their sines; here not in line: the loop of the sliding speed in line sets off
+    numba's pedantic ``NumbaIRAssumptionWarning``, as in :func:`_band_speed`)."""
+    return _physics.contact_distance(p, y), _physics.sliding_speed(p, y, y, p[6], int(p[0]))
+
+
+@njit(cache=True, error_model="numpy")
+def rhs_jacobian_contact(p, y, f, jac, ws):
+    """:func:`reut._physics.rhs_jacobian` into ``f`` and ``jac``, and :func:`contact_and_speed`
+    at ``y``: a Rosenbrock step's end, the next step's start (one tape in the kernel modules)."""
+    _physics.rhs_jacobian(p, y, f, jac, ws)
+    return contact_and_speed(p, y)
+
+
 # -- Dormand-Prince 5(4) tableau, as scipy.integrate.RK45 --------------------------------------
 _C = np.array([0.0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1.0])
 _A = np.array([
@@ -668,15 +686,20 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
             break
         n_acc += 1
         nan_seen = False
-        if is_friction:
-            vr = _physics.sliding_speed(p, y_new, y_new, p[6], n)
-            if abs(vr) < band:
-                n_band += 1
+        # the contact at the new point (its distance, the blade's margin; its sliding speed, the
+        # band's count) and, for a Rosenbrock method, the next step's field and Jacobian there:
+        # one function of the state, whose sines the compiler computes once for all three
+        if R is not None:
+            c_new, vr = rhs_jacobian_contact(p, y_new, f, jac, ws)
+        else:
+            c_new, vr = contact_and_speed(p, y_new)
+        if is_friction and abs(vr) < band:
+            n_band += 1
 
         # events: a sign change of a margin within the step, root on the dense output
         t_stop = t_new
         ev = -1
-        g_new0 = margin(y_new, p, 0, alpha_max)
+        g_new0 = 0.5 * p[9] - abs(c_new)  # margin(y_new, p, 0, alpha_max)
         g_new1 = margin(y_new, p, 1, alpha_max)
         hit0 = off_blade and g_old0 > 0.0 and not (g_new0 > 0.0)
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
@@ -722,8 +745,7 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
         t = t_new
         for i in range(m):
             y[i] = y_new[i]
-        if R is not None:  # no FSAL: f at the new point, and the next step's Jacobian
-            _physics.rhs_jacobian(p, y, f, jac, ws)
+        if R is not None:  # no FSAL: f at the new point (and the Jacobian), computed above
             n_rhs += 1
         else:
             for i in range(m):
@@ -737,6 +759,9 @@ SLIP_MINUS, STICK_MODE, SLIP_PLUS = -1, 0, 1
 #: Shortest first step of a slip phase that starts at ``v_rel = 0``, relative to ``1 + |t|``
 #: [-]: below it a slip that has not taken its sign is a grazing switch.
 _GRAZE = 1e-12
+#: A start whose sliding speed is at most this fraction of ``|v_p|`` [-] (64 roundings of
+#: ``v_p``) is at ``v_rel = 0``: the stick test decides its mode, not the rounding's sign.
+_REST_SPEED = 64 * 2.220446049250313e-16
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -789,40 +814,37 @@ def _mode_end(p, mode, a, b, fa, fb, t, h, y, Q, y_ev, g, ws):
     return b
 
 
-@njit(cache=True, error_model="numpy")
-def _slip_dip(p, mode, t, t_new, h, y, y_new, d0, d1, Q, y_ev, g, ws, n):
-    """Where a slip step's ``mode v_rel`` dips to 0 and back inside the step, unseen at its
-    ends (its slope ``d0 < 0`` at the start, ``d1 > 0`` at the end, ``mode d v_rel/dt``
-    [m/s^2]): the time [s] of the dip's lowest point, before which the switch is searched
-    (:func:`_mode_end`); ``t_new`` where it stays above 0.
+@njit(cache=True, inline="always", error_model="numpy")
+def _stick_slope(p, y, f, m0, h, y_ev, g, ws):
+    """The rate of change of the stick margin (:func:`reut._physics.stick_margin`) along the
+    stick field ``f`` at ``y`` [m/s^3], whose margin is ``m0``: a forward difference over
+    ``1e-4 h`` (``y_ev`` is scratch). Only its sign is used (:func:`_mode_dip`), where it is
+    clear; the cubic test there sets a slope at rounding level aside."""
+    m = y.shape[0]
+    dt = 1e-4 * h
+    for i in range(m):
+        y_ev[i] = y[i] + dt * f[i]
+    return (_physics.stick_margin(p, y_ev, g, ws) - m0) / dt
 
-    Its lowest point is found on the dense output by golden section. A dip of 0.3 ms inside
-    a 4.5 ms step went unseen: the contact slid the wrong way with ``P = +mu_d R`` for 945
-    samples and a run that sticks and leaves the blade was a limit cycle (review of the
-    exact law). Two dips within one step are taken as one, the first. Called only where the
+
+@njit(cache=True, error_model="numpy")
+def _mode_dip(p, mode, t, t_new, h, y, m0, m1, d0, d1, Q, y_ev, g, ws):
+    """Where the margin of ``mode`` (:func:`_mode_margin`: a slip's ``mode v_rel``, the stick
+    margin) dips to 0 and back inside the step, unseen at its ends (``m0``, ``m1`` > 0; its
+    slope ``d0 < 0`` at the start, ``d1 > 0`` at the end, per second): the time [s] of the
+    dip's lowest point, before which the switch is searched (:func:`_mode_end`); ``t_new``
+    where it stays above 0.
+
+    Its lowest point is found on the dense output by golden section. A slip's dip of 0.3 ms
+    inside a 4.5 ms step went unseen: the contact slid the wrong way with ``P = +mu_d R`` for
+    945 samples and a run that sticks and leaves the blade was a limit cycle (review of the
+    exact law). A stick force that reached ``mu_s R`` and fell back inside a step (a slip of
+    less than a millisecond at ``v_p = 1e-6`` m/s) went unseen too: 20 switches in 3 s where
+    there are 22. Two dips within one step are taken as one, the first. Called only where the
     slopes turn (the driver tests them, one slope a step: the end's is the next start's), so
     that the common step pays no call."""
     # the cubic through the ends' margins and slopes: where its lowest point stays above half
     # the lower end's margin, the dip is far from 0 and is not searched (most are)
-    m0 = mode * _band_speed(p, y, n)
-    m1 = mode * _band_speed(p, y_new, n)
-    h0 = d0 * h
-    h1 = d1 * h
-    qa = 6.0 * (m0 - m1) + 3.0 * (h0 + h1)
-    qb = 6.0 * (m1 - m0) - 4.0 * h0 - 2.0 * h1
-    qc = h0
-    if abs(qa) > 1e-300:
-        disc = qb * qb - 4.0 * qa * qc
-        s_min = (-qb + math.sqrt(max(disc, 0.0))) / (2.0 * qa)
-    else:
-        s_min = -qc / qb if qb != 0.0 else 0.5
-    s_min = min(max(s_min, 0.0), 1.0)
-    s2 = s_min * s_min
-    s3 = s2 * s_min
-    cubic = ((2.0 * s3 - 3.0 * s2 + 1.0) * m0 + (s3 - 2.0 * s2 + s_min) * h0
-             + (-2.0 * s3 + 3.0 * s2) * m1 + (s3 - s2) * h1)
-    if cubic > 0.5 * min(m0, m1):
-        return t_new
     ratio = 0.6180339887498949  # golden section of [a, b] for the lowest margin
     a = t
     b = t_new
@@ -915,13 +937,16 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
     ws = np.empty(_physics.workspace_size(n))
     pm = p.copy()
     v0 = _physics.sliding_speed(p, y, y, p[6], n)
-    if v0 > 0.0:
-        mode = SLIP_PLUS
-    elif v0 < 0.0:
-        mode = SLIP_MINUS
-    else:
+    at_rest = abs(v0) <= _REST_SPEED * abs(p[6])  # v_rel = 0 but for the rounding of v_p
+    if at_rest:
         mode = _mode_at_rest(p, y, g, ws)
-    fresh = v0 == 0.0 and mode != STICK_MODE
+        if mode == STICK_MODE:
+            _physics.project_stick(p, y, g, ws)
+    elif v0 > 0.0:
+        mode = SLIP_PLUS
+    else:
+        mode = SLIP_MINUS
+    fresh = at_rest and mode != STICK_MODE
     _set_mode(p, pm, mode)
     n_rhs = 0
     n_acc = 0
@@ -1001,8 +1026,8 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
         hit1 = g_old1 > 0.0 and not (g_new1 > 0.0)
         hit2 = (not fresh) and g_old2 > 0.0 and not (g_new2 > 0.0)
         _dense_coefficients(K, P, Q)
-        # a slip that dips to v_rel = 0 and back inside the step (_slip_dip): searched where
-        # mode d v_rel/dt turns from negative at the start to positive at the end
+        # a margin that dips to 0 and back inside the step (_mode_dip): searched where its
+        # slope turns from negative at the start to positive at the end
         end2 = t_new
         slope1 = np.nan
         if mode != STICK_MODE and not (fresh or hit2):
@@ -1011,8 +1036,18 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
             if slope0 < 0.0:
                 slope1 = mode * _physics.sliding_acceleration(p, y_new, y_new, K[ns], n, n)
                 if slope1 > 0.0:
-                    end2 = _slip_dip(p, mode, t, t_new, h, y, y_new, slope0, slope1, Q, y_ev,
-                                     g, ws, n)
+                    end2 = _mode_dip(p, mode, t, t_new, h, y, g_old2, g_new2, slope0, slope1,
+                                     Q, y_ev, g, ws)
+        elif mode == STICK_MODE and not hit2:
+            # a stick force that reaches mu_s R and falls back inside the step: its margin's
+            # slope along the stick field turns from negative to positive
+            if not (slope0 == slope0):
+                slope0 = _stick_slope(p, y, f, g_old2, h, y_ev, g, ws)
+            if slope0 < 0.0:
+                slope1 = _stick_slope(p, y_new, K[ns], g_new2, h, y_ev, g, ws)
+                if slope1 > 0.0:
+                    end2 = _mode_dip(p, mode, t, t_new, h, y, g_old2, g_new2, slope0, slope1,
+                                     Q, y_ev, g, ws)
         if end2 < t_new:
             hit2 = True
         for which in range(3):

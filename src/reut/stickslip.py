@@ -38,10 +38,14 @@ cannot chatter in place; every switch is counted (``Trajectory.switches``). A sl
 found where ``d v_rel/dt`` has turned from towards 0 at the step's start to away from it at
 its end: the lowest point is searched on the dense output and, where it reaches 0, the switch
 is searched before it (a dip of 0.3 ms inside a 4.5 ms step went unseen, and the contact slid
-the wrong way). Two dips inside one step, or a stick force that touches ``mu_s R`` and falls
-back inside one step, are not looked for by the driver; where one shows in the samples (a
-stick force past ``mu_s R``, a slip the wrong way, beyond the tolerance) the run fails
-(``switch_missed``, below). In stick, each
+the wrong way). A stick force that reaches ``mu_s R`` and falls back inside one step is found
+the same way, on the stick margin, whose slope along the stick field is a forward difference
+at each end of the step (a slip of less than a millisecond at ``v_p = 1e-6`` m/s went
+unseen). Two dips inside one step are taken as one, the first; where a missed switch shows in
+the samples (a stick force past ``mu_s R``, a slip the wrong way, beyond the tolerance) the
+run fails (``switch_missed``, below). A run that starts with ``|v_rel|`` within 64 roundings
+of ``|v_p|`` starts at ``v_rel = 0``: the stick test chooses its mode (and a stick start is
+projected onto ``v_rel = 0``), not the rounding's sign. In stick, each
 accepted step is projected back onto ``v_rel = 0``, so the constraint holds to round-off at
 the steps (and to the tolerance of the dense output between them), without drift.
 
