@@ -215,3 +215,15 @@ def test_a_rig_parameter_under_an_ideal_load_is_noted_for_a_chain_as_for_a_colum
         assert code == 0, err
         assert ("note: --set v_p=... changes nothing in this run: v_p is a parameter of the "
                 "friction rig, which the reut load does not use") in err
+
+
+def test_the_contact_line_says_band_for_a_regularised_law_and_stick_for_coulomb(capsys):
+    """The regularised law has no true stick (docs/dynamics.md: its time in the band is a
+    creep): its summary line said "stick 89.0 % of the time" (review as a new user)."""
+    assert main(BASE + ["--P0", "15"]) == 0
+    out = capsys.readouterr().out
+    assert "contact: in the friction band " in out and "no true stick" in out
+    assert "crossings of its edges" in out
+    assert main(BASE + ["--P0", "15", "--law", "coulomb"]) == 0
+    out = capsys.readouterr().out
+    assert "contact: stick " in out and "stick/slip switches" in out

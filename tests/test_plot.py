@@ -114,6 +114,24 @@ def test_figure_data_holds_what_is_drawn():
     assert '0,"bars",10,2.5,' in lines
 
 
+def test_figure_data_names_a_shared_axis_on_every_panel():
+    """Stacked panels label their shared axis once: the CSV's comment lines said ``x: -`` for
+    the others (the report's loci, snapshots, friction figures; review as a new user). Each
+    panel now names the axis its sibling labels, or the figure's own label."""
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    top.plot([0.0, 1.0], [1.0, 2.0])
+    bottom.plot([0.0, 1.0], [3.0, 4.0])
+    bottom.set_xlabel("P [N]")
+    top.set_ylabel("Re s [1/s]")
+    fig.supylabel("s")
+    lines = plot.figure_data(fig).splitlines()
+    assert lines[0] == "# panel 0: (untitled); x: P [N]; y: Re s [1/s]"
+    assert lines[1] == "# panel 1: (untitled); x: P [N]; y: s"
+
+
 def test_contact_figure_marks_the_blade_ends(rig):
     from types import SimpleNamespace
 

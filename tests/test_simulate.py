@@ -12,6 +12,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from reut import (
+    Column,
     Contact,
     Dead,
     FrictionReut,
@@ -546,3 +547,26 @@ def test_the_contact_statistics_do_not_depend_on_the_output_times(rig, law):
         for name in ("stick_fraction", "switches", "friction_load_mean",
                      "friction_load_median"):
             assert getattr(tr, name) == getattr(ref, name), name
+
+
+def test_no_decay_towards_a_straight_state_that_is_unstable_at_the_load():
+    """A decay towards the straight state where the straight state's linearisation flutters is
+    no decay (review as a new user): the Reut load at 5.6 N (above the Hopf point 5.547 N of
+    Sect. 2.2) from the 5.7 N cycle falls 0.31, 0.27, 0.25, 0.23 rad over four 5-s windows
+    and settles on its small cycle (0.190 rad in a 120-s run), and was "decaying towards
+    rest"; at 5.8 N from alpha = 1e-10 rad the motion grows fivefold below the amplitude at
+    rest and was "at rest". Both are transient now. A decay towards a buckled rest state
+    (the dead load at 3.5 N, past its divergence) stays decay, and so does a decay below the
+    Hopf point."""
+    rig = Column.preset("bigoni2020")
+    cycle = simulate(rig, Reut(5.7), (0.01, 0.0), t_end=120.0)
+    assert cycle.outcome == "limit_cycle"
+    s = cycle.final_state
+    settling = simulate(rig, Reut(5.6), s[:2], s[2:], t_end=20.0)
+    assert settling.outcome == "transient"
+    assert settling.message.startswith("not decaying to rest") and "flutter" in settling.message
+    tiny = simulate(rig, Reut(5.8), (1e-10, 0.0), t_end=20.0)
+    assert tiny.outcome == "transient" and tiny.message.startswith("near the straight state")
+    assert simulate(rig, Reut(5.4), s[:2], s[2:], t_end=20.0).outcome == "decay"
+    buckled = simulate(rig, Dead(3.5), (0.05, 0.05), t_end=30.0)
+    assert buckled.outcome == "decay" and abs(buckled.final_state[0]) > 1.0

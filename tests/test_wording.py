@@ -129,6 +129,9 @@ def test_other_modules_name_keywords_in_python_and_options_on_the_command_line(c
                               "--P0", "1", "--alpha0", "0.1", "0.1", "--t-end", "0.01"])
     assert ("parameters v_p = mu_d = eps = None" in err
             and "set them (e.g. --set v_p=... --set mu_d=... --set eps=...) or start" in err)
+    # a chain has no preset to start from: the rig's parameters are set, nothing else
+    msg = _api_message(lambda: require_rig(RIG.to_chain()))
+    assert "set them (e.g. FrictionReut(..., v_p=...))" in msg and "preset" not in msg
     # a stiff method for the exact Coulomb law
     msg = _api_message(lambda: simulate(RIG, FrictionReut(P0=15.0, law="coulomb"), A0,
                                         t_end=0.01, method="rodas5p"))

@@ -18,12 +18,12 @@ examples:
 
 The Hopf point is the stable -> flutter transition of the linearised structure (the friction
 load linearised as the Reut load at P0), with the first Lyapunov coefficient of the nonlinear
-equations: supercritical (l1 < 0: a small stable cycle grows from it) or subcritical. The
+equations: supercritical (L1 < 0: a small stable cycle grows from it) or subcritical. The
 branch is continued by shooting (Newton, the monodromy matrix by differences of compiled flows)
 and pseudo-arclength steps; each row gives P [N], period [s], amplitude_alpha1.. [rad] (half
-peak-to-peak), the Floquet multipliers as [re, im] pairs from the variational equations (the
-trivial one first: its distance from 1, about 1e-9 or less, measures the accuracy), and
-stable. Folds of cycles, period doubling and Neimark-Sacker
+peak-to-peak), the largest |Floquet multiplier| and |trivial - 1| (the trivial multiplier's
+distance from 1, about 1e-9 or less, measures the accuracy; every multiplier as [re, im] pairs
+in --json and --data), and stable. Folds of cycles, period doubling and Neimark-Sacker
 points are reported between rows. The branch ends at --to, where an orbit leaves the blade
 (|c| = l3/2), or where the steps collapse. Exit status: 0, 1 when no orbit converges, 2 on bad
 input.

@@ -83,7 +83,8 @@ def register(sub) -> None:
 
     r = sub.add_parser(
         "rod",
-        help="continuous columns (Beck, Pflueger, Reut) as the limit of chains [EI/L^2]",
+        help="continuous columns (Beck, Pflueger, Reut, Euler) as the limit of chains "
+        "[EI/L^2]",
         description=(
             "First flutter and divergence loads of a uniform cantilever discretised as chains "
             "of N rigid links, in units of EI/L^2, and their extrapolation to the continuum, "

@@ -78,7 +78,8 @@ def _viscosity_options(k) -> None:
         "--ratio",
         type=_number("--ratio", "-", "a number >= 0", lambda v: v >= 0),
         default=None,
-        help="c2 / c1 (default the column's own, 1 when its c1 = 0; with --chain the file's "
+        help="c2 / c1 (default the column's own, 1 when c1 = c2 = 0, refused without --ratio "
+        "when c1 = 0 < c2; with --chain the file's "
         "pattern of viscosities is used, or the stiffnesses' when the chain is undamped)",
     )
 

@@ -247,8 +247,11 @@ def _summary(column, load, traj, out) -> list[str]:
     ]
     if traj.stick_fraction is not None:
         lines.insert(-1, (
-            f"contact: stick {100 * traj.stick_fraction:.1f} % of the time, {traj.switches} "
-            f"stick/slip switches; friction load mean {traj.friction_load_mean:.6g} N, median "
+            (f"contact: stick {100 * traj.stick_fraction:.1f} % of the time, {traj.switches} "
+             "stick/slip switches" if traj.n_switches is not None else
+             f"contact: in the friction band {100 * traj.stick_fraction:.1f} % of the time (the "
+             f"regularised law has no true stick), {traj.switches} crossings of its edges")
+            + f"; friction load mean {traj.friction_load_mean:.6g} N, median "
             f"{traj.friction_load_median:.6g} N"))
     if out is not None:
         lines.append(f"wrote {traj.t.size} rows to {out}")

@@ -53,8 +53,10 @@ final_omega1.. [rad/s], n_steps, n_rejected, n_rhs. A point out of range has the
 (Ctrl-C, SIGKILL) and started again with the same command computes only the points not yet
 done; another command over the store is refused unless --overwrite. --out NAME.nc writes
 NetCDF at the end (resumable meanwhile through NAME.nc.partial.zarr). Open either with
-xarray.open_dataset. Exit status: 0 when every point is computed, 2 on bad input, 130 when
-interrupted by Ctrl-C, 143 by SIGTERM, 129 by SIGHUP (the points done are kept).
+xarray.open_dataset. Exit status: 0 when every point is computed, 1 when the workers fail (a
+lost worker or cluster, a script without its __main__ guard: the points done are kept), 2 on
+bad input, 130 when interrupted by Ctrl-C, 143 by SIGTERM, 129 by SIGHUP (the points done are
+kept).
 """
 
 

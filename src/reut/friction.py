@@ -237,8 +237,15 @@ def require_rig(structure, law: str = "martins", load=None) -> None:
             + ("it" if len(missing) == 1 else "them") + " (e.g. "
             + worded(f"FrictionReut(..., {name}=...)",
                      " ".join(f"--set {m}=..." for m in missing))
-            + ") or start from the bigoni2020 preset"
+            + ")" + ("" if _is_chain(structure) else " or start from the bigoni2020 preset")
         )
+
+
+def _is_chain(structure) -> bool:
+    """Whether ``structure`` is an N-link chain (which no preset gives a rig)."""
+    from .chain import Chain
+
+    return isinstance(structure, Chain)
 
 
 def _check_law(law) -> None:

@@ -605,8 +605,9 @@ def plot_chart(column=None, load=None, c=None, P=None, data: ChartData | None = 
             extra.append(Line2D([], [], marker="o", color="k", ms=5, mfc="white", ls="",  # read
                                 label=f"c = 0: {t.to} at {t.P:.2f} N"))  # as a point at c > 0
         if paradox is not None:
+            how = "linear analysis" if chain else "Routh-Hurwitz"  # a chain's: its pencil
             extra += ax.plot(np.asarray(paradox.c) * 1e3, paradox.flutter_load,
-                             color="#7a1f1f", lw=1.2, label="flutter load (Routh-Hurwitz)")
+                             color="#7a1f1f", lw=1.2, label=f"flutter load ({how})")
         # the loads charted, not those of the overlays (a flutter curve above the range
         # stretched the axis over loads no regime was computed at)
         edges = _edges(data.P)
@@ -1990,14 +1991,30 @@ def figure_data(fig) -> str:
         v = float(v)
         return f"{v:.9g}" if math.isfinite(v) else ""
 
+    def one_line(text: str) -> str:
+        return " ".join(text.split())
+
+    def axis_label(ax, which: str) -> str:
+        """The panel's axis label; where it has none, that of a panel it shares the axis
+        with (stacked panels label the shared axis once), else the figure's own (``supxlabel``,
+        ``supylabel``), else ``-``."""
+        get = "get_xlabel" if which == "x" else "get_ylabel"
+        own = one_line(getattr(ax, get)())
+        if own:
+            return own
+        shared = ax.get_shared_x_axes() if which == "x" else ax.get_shared_y_axes()
+        for other in shared.get_siblings(ax):
+            label = one_line(getattr(other, get)())
+            if label:
+                return label
+        sup = fig.get_supxlabel() if which == "x" else fig.get_supylabel()
+        return one_line(sup) or "-"
+
     for k, ax in enumerate(fig.axes):
         if not ax.get_visible():
             continue
-        def one_line(text: str) -> str:
-            return " ".join(text.split())
-
         head.append(f"# panel {k}: {one_line(ax.get_title()) or '(untitled)'}; x: "
-                    f"{one_line(ax.get_xlabel()) or '-'}; y: {one_line(ax.get_ylabel()) or '-'}")
+                    f"{axis_label(ax, 'x')}; y: {axis_label(ax, 'y')}")
         for j, art in enumerate(ax.get_children()):
             if not isinstance(art, Line2D | QuadMesh | PathCollection | AxesImage):
                 continue

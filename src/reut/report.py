@@ -615,7 +615,8 @@ def run_sweep_studies(column=None, quick=False, workers=None) -> dict[str, Any]:
       divergence loads of the Reut load (Sect. 2) at each c;
     * ``branch_friction`` and ``branch_reut``: the amplitude of alpha1 against P0 swept up and
       down, each run from the previous final state (the friction load; the ideal Reut load,
-      which shows hysteresis above its Hopf point);
+      whose up and down runs differ just above its Hopf point: slow growth and slow
+      settling within the runs, not hysteresis);
     * ``basin``: the 60 N column from initial rotations (alpha1_0, alpha2_0) at rest;
     * ``montecarlo``: the 15 N and 60 N cases (fixed normal force R = P0 / mu_d) with mu
       uniform over the measured 0.71 +- 0.15 (App. B; mu_s = mu_d) and k, c normal with the

@@ -828,9 +828,55 @@ def _outcome(run: _Run, raw, tc: np.ndarray, yc: np.ndarray, head,
         outcome = classified_motion(tc, [yc[:, 0], second, *(yc[:, i] for i in range(2, n))],
                                     head, raw.t_final, run.alpha_max, run.steady_fraction,
                                     run.tolerance, REST_AMPLITUDE, run.period)
+        if outcome.outcome == "decay":
+            outcome = _decay_checked(run, tc, yc, outcome)
     if run.strict and outcome.outcome == "integration_failed":
         raise IntegrationError(outcome.message)
     return outcome
+
+
+def _decay_checked(run: _Run, tc: np.ndarray, yc: np.ndarray, outcome: Outcome) -> Outcome:
+    """A ``decay`` towards the straight state where the straight state is unstable at the
+    run's load (its linearisation flutters or diverges: :func:`reut.stability.straight_regime`)
+    is no decay: the motion cannot come to rest there, and the run is ``transient``.
+
+    Two cases the amplitude's windows alone cannot tell from a decay (review as a new user):
+    a run that settles slowly onto a smaller cycle (the rig under the Reut load at 5.6 N,
+    above its Hopf point 5.547 N, from the 5.7 N cycle: 0.31, 0.27, 0.25, 0.23 rad over four
+    5-s windows, "decaying towards rest", on a cycle of 0.19 rad after 120 s); and a motion
+    below the amplitude at rest that grows from the unstable straight state (5.8 N from 1e-10
+    rad: "at rest" at 5.8e-10 rad, grown fivefold). The decay is towards the straight state
+    where the range of every rotation over the last window reaches to within the amplitude at
+    rest (1e-6 rad) of 0; a decay towards another rest state (a buckled one) is kept. Where
+    the damping is too light for the regime rule, the decay is kept."""
+    from .errors import ConvergenceError
+    from .stability import linearised, straight_regime
+
+    n = run.links
+    k0 = int(np.searchsorted(tc, tc[-1] - run.steady_fraction * (tc[-1] - tc[0])))
+    last = yc[k0:, :n]
+    lo, hi = last.min(axis=0), last.max(axis=0)
+    if not np.all((lo <= REST_AMPLITUDE) & (hi >= -REST_AMPLITUDE)):
+        return outcome  # towards another rest state
+    lin, P = linearised(run.column, run.load)
+    try:
+        regime = straight_regime(run.column, lin, float(P))
+    except ConvergenceError:
+        return outcome
+    if regime == "stable":
+        return outcome
+    amp = 0.5 * float(np.max(hi - lo))
+    span = tc[-1] - tc[k0]
+    name = {"reut": "Reut", "ziegler": "Ziegler"}.get(lin, lin)
+    why = (f"the straight state is unstable at this load ({regime} of the linearised {name} "
+           f"load at {P:.6g} N)")
+    if amp <= REST_AMPLITUDE:
+        return Outcome("transient", f"near the straight state (amplitude {amp:.3g} rad over "
+                       f"the last {span:.4g} s), but {why}: a motion this small grows from it, "
+                       "slowly at first; start from a larger alpha0 or run longer to classify")
+    return Outcome("transient", f"not decaying to rest: the amplitude fell (to {amp:.4g} rad "
+                   f"over the last {span:.4g} s), but {why}: the motion is settling on another "
+                   "state (a smaller cycle, most likely); run longer to classify")
 
 
 def finish(run: _Run, raw) -> Trajectory:

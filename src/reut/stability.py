@@ -31,6 +31,7 @@ roots where magnitudes are far apart (``tests/test_stability_robust.py`` checks 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -762,3 +763,36 @@ def stability_map(column, load, P, **params) -> StabilityMap:
         regime=codes.reshape(shape),
         spectral_abscissa=absc.reshape(shape),
     )
+
+
+# -- the straight state under a simulation's load -------------------------------------------------
+def linearised(structure, load) -> tuple[str, float]:
+    """The load of the straight state's linear analysis and its magnitude [N], for a load of
+    the simulations (:func:`reut.simulate`, :func:`reut.sweep`): the friction load, whichever
+    its law, is linearised as the Reut load at its straight state's magnitude ``P0`` (the
+    straight state slides at ``v_rel = v_p``, outside the band); an ideal load is itself."""
+    if load.name == "friction":
+        return "reut", load.straight_load(structure)
+    return load.name, load.P
+
+
+def regime_codes(structure, lin: str, P) -> np.ndarray:
+    """Regime codes (indices of :data:`reut.linear.REGIMES`) of the linearised structure (a
+    Column, by :func:`stability_map`; a Chain, by :func:`reut.linear_chain.chain_regimes`)
+    under the load ``lin`` at the loads ``P`` [N] (1-D)."""
+    from .chain import Chain
+
+    if isinstance(structure, Chain):
+        from .linear_chain import chain_regimes
+
+        return np.asarray(chain_regimes(structure, lin, P))
+    return np.asarray(stability_map(structure, lin, np.asarray(P, dtype=float)).regime)
+
+
+@functools.lru_cache(maxsize=256)
+def straight_regime(structure, lin: str, P: float) -> str:
+    """The regime (:data:`reut.linear.REGIMES`) of the straight state of ``structure`` under
+    the load ``lin`` at ``P`` [N] (:func:`regime_codes`), kept for the next call with the same
+    arguments (a sweep's decaying points share their loads); a ConvergenceError where the
+    damping is too light for the regime rule in double precision."""
+    return REGIMES[int(regime_codes(structure, lin, np.array([float(P)]))[0])]

@@ -60,6 +60,8 @@ from ._checks import _brief, worded
 from ._io import check_printable
 from .errors import ParameterError, WorkerError
 from .friction import RIG_PARAMETERS
+from .stability import linearised as _linearised
+from .stability import regime_codes as _regime_codes
 
 __all__ = ["sweep", "Axis", "parse_grid", "parse_sample", "OUTPUTS", "DEFAULT_OUTPUTS",
            "parameter_names"]
@@ -883,14 +885,6 @@ _SUMMARY_OUTPUTS = frozenset((
     "friction_load_median"))
 
 
-def _linearised(structure, load) -> tuple[str, float]:
-    """The load of the linear analysis and its magnitude [N]: the friction load is linearised
-    as the Reut load at ``P0``."""
-    if load.name == "friction":
-        return "reut", load.straight_load(structure)
-    return load.name, load.P
-
-
 def _linear(structure, load, name: str, cache, linearised=None):
     """The linearised structure's regime at the point's load, or a critical load [N] (None
     when there is none): the friction load is linearised as the Reut load at ``P0``
@@ -959,19 +953,6 @@ def _regimes_at_once(points, cache) -> None:
             continue
         for value, code in zip(loads, codes, strict=True):
             cache[("regime", structure, lin, value)] = REGIMES[int(code)]
-
-
-def _regime_codes(structure, lin: str, P: np.ndarray) -> np.ndarray:
-    """Regime codes of the linearised structure at the loads ``P`` [N] (1-D)."""
-    from .chain import Chain
-
-    if isinstance(structure, Chain):
-        from .linear_chain import chain_regimes
-
-        return np.asarray(chain_regimes(structure, lin, P))
-    from .stability import stability_map
-
-    return np.asarray(stability_map(structure, lin, P).regime)
 
 
 # -- the dataset and its store ------------------------------------------------------------------
