@@ -832,3 +832,28 @@ def test_an_output_through_a_link_or_with_its_own_mode_is_kept_so(tmp_path, monk
     msg = one_line_error(capsys, ["plot", "loci", "--out", "link.svg"])
     assert "--out 'link.svg' exists and is read-only; allowed: a writable file" in msg
     assert target.read_text() == "newer"
+
+
+def test_a_negative_zero_is_zero_and_messages_of_the_hostile_review(tmp_path, capsys):
+    """Hostile review: ``--set c1=-0`` was echoed as "-0" and the paradox line read "vanish as
+    -0 : 1"; a missing record said only that it does not exist; a one-link chain was a "chain
+    of 1 links"."""
+    import math
+
+    from reut._checks import real
+    from reut.cli import main
+
+    assert math.copysign(1.0, real("c1", -0.0, "N m s/rad", "nonnegative")) == 1.0
+    assert math.copysign(1.0, reut.Column.preset("bigoni2020").replace(c1=-0.0).c1) == 1.0
+    assert main(["critical", "--load", "reut", "--set", "c1=-0"]) == 0
+    out = capsys.readouterr().out
+    assert "-0" not in out and "vanish as 0 : 1" in out
+    assert main(["identify", "decay", str(tmp_path / "missing.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "does not exist; allowed: a regular file" in err
+    (tmp_path / "one.toml").write_text(
+        "[chain]\nlengths = [0.2]\ndensities = [0.3]\nstiffnesses = [0.5]\n"
+        "viscosities = [0.01]\nblade_length = 0.25\nblade_density = 0.4\n")
+    assert main(["critical", "--chain", str(tmp_path / "one.toml"), "--load", "reut"]) == 0
+    out = capsys.readouterr().out
+    assert "chain of 1 link" in out and "1 links" not in out

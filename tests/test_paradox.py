@@ -106,6 +106,15 @@ def test_ratio_defaults_to_the_columns_own():
     assert own == pytest.approx(2.2165, abs=1e-4)
     pc = ziegler_paradox(rig0, "reut", c=[1e-3])
     assert pc.ratio == math.inf and pc.limit_flutter_load == own
+    # a damped chain: its own pattern too (hostile review: the chain of that column gave
+    # 5.26 N, the stiffnesses' pattern, where `reut critical --chain` gives 2.2165 N)
+    chain = rig0.to_chain()
+    assert limit_flutter_load(chain, "reut") == pytest.approx(own, rel=1e-9)
+    assert ziegler_paradox(chain, "reut", c=[1e-3]).limit_flutter_load == pytest.approx(
+        own, rel=1e-9)
+    d = np.array(chain.stiffnesses) / chain.stiffnesses[0]  # an undamped chain: the stiffnesses'
+    undamped = chain.replace(viscosities=[0.0, 0.0])
+    assert limit_flutter_load(undamped, "reut") == limit_flutter_load(chain, "reut", damping=d)
 
 
 def test_a_chain_that_flutters_beyond_the_default_range_has_its_limit_in_the_range_given():

@@ -495,3 +495,18 @@ def test_a_load_range_and_a_count_are_refused_as_given(rig, flutter_run, tmp_pat
         with pytest.raises(ParameterError, match=f"n = {n}; allowed: an integer from 1 to "
                                                  "10000"):
             plot.plot_snapshots(rig, flutter_run, n=n)
+
+
+def test_thresholds_figure_says_another_column_and_keeps_labels_apart():
+    """Hostile review: for ziegler1952 the figure marked the rig's measurements OUTSIDE the
+    intervals of a column that is not the rig, without a word; with c = 0 the viscoelastic
+    and elastic predictions (equal) had their labels drawn over each other."""
+    rig = Column.preset("bigoni2020")
+    assert "rig's measurements" in plot.plot_thresholds().axes[0].get_title()
+    other = plot.plot_thresholds(column=Column.preset("ziegler1952")).axes[0].get_title()
+    assert other.startswith("Fig. 8 for another column than the rig")
+    texts = [t.get_text() for t in
+             plot.plot_thresholds(column=rig.replace(c1=0.0, c2=0.0)).axes[0].texts]
+    assert "8.34 N viscoelastic\n8.34 N elastic" in texts
+    assert not any(t.endswith("\nelastic") and not t.startswith("8.34 N visc") and
+                   t.startswith("8.34") for t in texts)

@@ -602,3 +602,45 @@ def test_a_scan_beyond_its_budget_says_so_instead_of_running_for_hours(monkeypat
     P = np.linspace(0.0, 30.0, 200)
     whole = np.linalg.eigvals(pen.G0[None] + P[:, None, None] * pen.G1[None])
     assert np.array_equal(pen.spectra(P), whole)
+
+
+def test_a_slow_stable_root_near_a_flutter_pair_is_not_counted_unstable():
+    """Just above the Hopf load of a heavily damped column (c1 = c2 = 1000 N m s/rad, massless
+    blade), the pair 3.0e-4 +- 25.2i 1/s grows and a real root -2.7e-4 1/s decays, beside
+    -2.8e7 1/s. No real part passes the tolerance 1e-9 max|s| = 0.028 1/s while Hurwitz is
+    clearly negative, and the band a - 0.028 about the rightmost root took the stable real
+    root too: "flutter-divergence" (hostile review). Routh's count, two, takes the pair alone:
+    flutter, as the roots to 50 digits say."""
+    col = Column.preset("bigoni2020").replace(rho3=0.0, c1=1000.0, c2=1000.0)
+    P = 17972164736.5
+    e = eig(col, Reut(P))
+    assert e.regime == "flutter"
+    assert stability_map(col, "reut", P=np.array([P])).regime[0] == REGIMES.index("flutter")
+    coef = [mp.mpf(float(x)) for x in _coefficients_at(col, Reut, P)]
+    with mp.workdps(50):
+        roots = mp.polyroots(coef, maxsteps=200, extraprec=200)
+        unstable = [z for z in roots if mp.re(z) > 0]
+    assert len(unstable) == 2 and all(abs(mp.im(z)) > 1 for z in unstable)
+
+
+def test_a_flutter_window_narrower_than_the_samples_is_found():
+    """A heavily damped column (c1 = c2 = 30 N m s/rad, massless blade) flutters from its Hopf
+    load, Eq. (29)'s 16 174 955.5 N, to a collision 0.28 % above it. The collision's root was
+    lost to rounding and the check's samples (240 kN apart over (0, 2e7) N) stepped over the
+    window: "stable -> divergence (hopf)" at the Hopf load, and flutter_load found none up
+    to 1e15 N (hostile review). The changes are now followed through the window, and each
+    agrees with the eigenvalues on its two sides."""
+    from reut.formulas import damped_flutter_load_massless_blade
+
+    col = Column.preset("bigoni2020").replace(rho3=0.0, c1=30.0, c2=30.0)
+    Pc = damped_flutter_load_massless_blade(col.k1, col.l1, 30.0, col.rho1)
+    for P_range in ((0.0, 2e7), (0.0, 1e15)):
+        tr = reut.critical_loads(col, "reut", P_range).transitions
+        assert [(t.from_, t.to, t.mechanism) for t in tr] == [
+            ("stable", "flutter", "hopf"), ("flutter", "divergence", "collision")]
+        assert tr[0].P == pytest.approx(Pc, rel=1e-12)
+        assert 1.002 * Pc < tr[1].P < 1.003 * Pc
+        for t in tr:
+            assert eig(col, Reut(t.P * (1 - 1e-7))).regime == t.from_
+            assert eig(col, Reut(t.P * (1 + 1e-7))).regime == t.to
+    assert reut.flutter_load(col, "reut", (0.0, 1e15)) == pytest.approx(Pc, rel=1e-12)

@@ -71,7 +71,8 @@ def real(
     """
     if isinstance(value, float) and math.isfinite(value) and _ok(rule, value) and (
             magnitude is None or value == 0 or magnitude[0] <= abs(value) <= magnitude[1]):
-        return float(value)  # the common case, without composing the message
+        return float(value) + 0.0  # the common case, without composing the message (+ 0.0:
+        # a negative zero is 0, never shown as "-0" nor carried into a ratio)
     if getattr(value, "ndim", None) == 0 and not isinstance(value, numbers.Number):
         try:  # a 0-d array (numpy, xarray): its one value, checked as a number
             item = value.item()
@@ -98,7 +99,7 @@ def real(
         raise ParameterError(
             f"{what} = {_show(value)} is out of range; allowed: {allowed} [{unit}]"
         )
-    return x
+    return x + 0.0
 
 
 def _is_numpy_bool(value) -> bool:

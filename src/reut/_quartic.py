@@ -65,9 +65,11 @@ import numba as nb
 import numpy as np
 from numba.extending import register_jitable
 
-from ._regime import quartic_regime
+from ._regime import _rightmost_regime, _routh_count, quartic_regime
 
 register_jitable(quartic_regime)  # the regime rule, compiled here, plain Python in reut.linear
+register_jitable(_routh_count)
+register_jitable(_rightmost_regime)
 
 #: Relative radius within which every root is proven, else the point is flagged.
 TOL_ROOT = 1e-10

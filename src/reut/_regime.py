@@ -55,6 +55,9 @@ def quartic_regime(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
         if neg and a <= cut:
             hidden = True  # Hurwitz clearly unstable, no root past the tolerance: the rightmost
             cut = a - tol_re * r
+            count = _routh_count(p0, p1, h2, h3, p4)
+            if count > 0:
+                return _rightmost_regime(roots, count, tol_im * r), a
     fl = 0
     dv = 0
     for j in range(4):
@@ -65,3 +68,45 @@ def quartic_regime(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
             else:
                 fl = 1
     return fl + dv, a
+
+
+def _routh_count(p0, p1, h2, h3, p4):
+    """The number of roots in the right half-plane by Routh's rule: the sign changes along the
+    first column of the Routh array, ``p0, p1, h2 / p1, h3 / h2, p4`` (Eq. (26)'s quantities);
+    0 where an entry is zero or not finite (the rule does not count then)."""
+    if p1 == 0.0 or h2 == 0.0:
+        return 0
+    col = (p0, p1, h2 / p1, h3 / h2, p4)
+    count = 0
+    for j in range(4):
+        u = col[j]
+        v = col[j + 1]
+        if not (math.isfinite(u) and math.isfinite(v)) or u == 0.0 or v == 0.0:
+            return 0
+        if (u > 0.0) != (v > 0.0):
+            count += 1
+    return count
+
+
+def _rightmost_regime(roots, count, tol_im):
+    """The regime code of the ``count`` rightmost of the four ``roots`` taken as the unstable
+    ones (a complex root's conjugate with it): where Hurwitz's quantities are clearly unstable
+    but no root's real part passes the tolerance, Routh's count says how many are. With a
+    tolerance band about the rightmost instead (``Re s >= a - tol_re max|s|``), a stable real
+    root -2.7e-4 1/s within 0.028 of a flutter pair's +3e-4 was counted too (``max|s|`` =
+    2.8e7 1/s, c = 1000 N m s/rad): "flutter-divergence" where only the pair grows (hostile
+    review)."""
+    order = [0, 1, 2, 3]
+    for i in range(4):  # by real part, rightmost first (four entries: a simple sort)
+        for j in range(3 - i):
+            if roots[order[j]].real < roots[order[j + 1]].real:
+                order[j], order[j + 1] = order[j + 1], order[j]
+    fl = 0
+    dv = 0
+    for k in range(min(count, 4)):
+        z = roots[order[k]]
+        if abs(z.imag) <= tol_im:
+            dv = 2
+        else:
+            fl = 1
+    return fl + dv

@@ -47,8 +47,8 @@ def register(sub) -> None:
                    help="the starting marked load [N] (default 15 N; moved into the page's "
                         "range, -1.5 to 6 k1/l1, with a note)")
     p.add_argument("--links", type=integer("--links", "an integer from 2 to 6"), default=2,
-                   metavar="N", help="the starting number of links, 2 to 6 (more: N equal "
-                                     "links of the first's; default 2)")
+                   metavar="N", help="the starting number of links, 2 to 6 (the page's chain: "
+                                     "N equal links of the first's; default 2)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser")
     p.add_argument("--save-dir", default=".", metavar="FOLDER",
                    help="where 'save' writes the parameters and figures, made if the "

@@ -54,8 +54,10 @@ def register(sub) -> None:
             f"decaying oscillation that explains the record: R^2 >= --min-r2 (default "
             f"{MIN_R2:g}), decay rate > 0 by more than {DECAY_SIGNIFICANCE:g} standard errors, "
             f"at least {MIN_OSCILLATIONS:g} oscillations above the noise, at least 5 samples "
-            "per fitted period (an alias sampled below twice its frequency fits a slower "
-            "oscillation). Residuals that are not white (a second mode, a drift, dry "
+            "per fitted period (this catches some aliases, not all: a record sampled below "
+            "twice its frequency is exactly a slower damped oscillation, which no fit can tell "
+            "from the true one; sample at 10 or more points per expected period). Residuals "
+            "that are not white (a second mode, a drift, dry "
             "friction) widen the errors and print a note. Exit status 0: accepted; 1: the "
             "record is not a free decay (or the fit failed); 2: bad input (the file, an "
             "option)."
@@ -199,7 +201,7 @@ def _read_text(path: str) -> str:
     try:
         st = os.stat(path)
     except (FileNotFoundError, NotADirectoryError):
-        raise ParameterError(f"{name} does not exist") from None
+        raise ParameterError(f"{name} does not exist; {_ALLOWED}") from None
     except ValueError:  # a NUL character in the name
         raise ParameterError(f"{name}: the name contains a NUL character; {_ALLOWED}") from None
     except OSError as exc:
@@ -216,7 +218,7 @@ def _read_text(path: str) -> str:
             regular = stat.S_ISREG(os.fstat(fh.fileno()).st_mode)
             raw = fh.read(MAX_RECORD_BYTES + 1) if regular else b""
     except FileNotFoundError:
-        raise ParameterError(f"{name} does not exist") from None
+        raise ParameterError(f"{name} does not exist; {_ALLOWED}") from None
     except OSError as exc:
         raise ParameterError(f"{name} cannot be read: {exc.strerror}") from None
     if not regular:

@@ -128,7 +128,7 @@ def _parameter_lines(column) -> list[str]:
     from .column import PARAMETERS
 
     if isinstance(column, Chain):
-        out = [f"  {column.links} links"]
+        out = [f"  {column.links} link{'s' if column.links != 1 else ''}"]
         for key, (unit, _, _, doc) in CHAIN_KEYS.items():
             value = getattr(column, key)
             shown = (", ".join(f"{v:.6g}" for v in value) if isinstance(value, tuple)
@@ -146,7 +146,8 @@ def _parameter_lines(column) -> list[str]:
 def _title(structure) -> str:
     name = getattr(structure, "preset_name", None)
     if hasattr(structure, "links"):
-        return f"chain of {structure.links} links"
+        n = structure.links
+        return f"chain of {n} link{'s' if n != 1 else ''}"
     return f"column {name or 'custom'}"
 
 
@@ -210,7 +211,9 @@ def run_critical(args: argparse.Namespace) -> int:
             lines.append("  quasi-static bifurcations det(K + P L) = 0: none in range")
         if limits[name] is not None:
             P, d = limits[name]
-            pattern = " : ".join(f"{x:.4g}" for x in d)
+            pattern = " : ".join(f"{x + 0.0:.4g}" for x in d)  # + 0.0: no "-0"
+            if len(d) > 8 and len(set(d)) == 1:  # a uniform chain: not N terms on one line
+                pattern = f"1 : 1 : ... : 1 (all {len(d)} hinges alike)"
             value = "none (no flutter)" if P is None else (
                 f"{_load(P)} N" + (f" ({P / unit:.5f} k/l)" if unit is not None else "")
                 + ("" if r.P_range[0] <= P <= r.P_range[1] else " (outside the load range)"))
@@ -280,7 +283,7 @@ def run_eig(args: argparse.Namespace) -> int:
         lines.append(f"{name} load: {r.regime}")
         lines.append(f"  {'Re s [1/s]':>14s} {'Im s [rad/s]':>14s} {'f [Hz]':>10s}")
         for v, f in zip(r.values, r.frequencies_hz, strict=True):
-            lines.append(f"  {v.real:14.6g} {v.imag:14.6g} {f:10.4g}")
+            lines.append(f"  {v.real + 0.0:14.6g} {v.imag + 0.0:14.6g} {f + 0.0:10.4g}")  # no -0
     sys.stdout.write("\n".join(lines) + "\n")
     return 0
 

@@ -1155,11 +1155,8 @@ def critical_loads(column, load, P_range=None) -> CriticalLoads:
     transitions = []
     for i in range(len(qs) - 1):
         if rs[i] != rs[i + 1]:
-            q, mech = _locate(column, cls, P0, funcs, qs[i], qs[i + 1], rs[i], rs[i + 1],
-                              hints[i])
-            transitions.append(
-                Transition(float(q * P0), REGIMES[rs[i]], REGIMES[rs[i + 1]], mech)
-            )
+            transitions += _changes_between(column, cls, P0, funcs, qs[i], qs[i + 1],
+                                            int(rs[i]), int(rs[i + 1]), hints[i])
     quasi = _quasistatic(a[4], P0, qlo, qhi)
     unit = column.load_unit if column.symmetric else None
     return CriticalLoads(
@@ -1249,6 +1246,75 @@ def _indicators(a, damped):
     if damped:
         out["hopf"] = hopf
     return out
+
+
+def _consistent(mechanism: str, ra: int, rb: int) -> bool:
+    """Whether a change of regime code ``ra`` -> ``rb`` can happen by ``mechanism``: a Hopf
+    crossing (a complex pair through the imaginary axis) turns flutter on or off alone, a
+    static one (a real root through 0) divergence alone; a collision may do either."""
+    if mechanism == "hopf":
+        return (ra ^ rb) == 1
+    if mechanism == "static":
+        return (ra ^ rb) == 2
+    return True
+
+
+def _changes_between(column, cls, P0, funcs, qa, qb, ra, rb, hint) -> list:
+    """The transitions between the neighbouring samples ``qa`` (regime code ``ra``) and ``qb``
+    (``rb``) of :func:`critical_loads`, as :class:`Transition` s.
+
+    One, where the change located (:func:`_locate`) is consistent with its mechanism
+    (:func:`_consistent`); else windows of other regimes, narrower than the samples, lie
+    between them: the changes are then followed upwards from ``qa``, each one's bracket
+    found by steps that double from 1e-9 relative (:func:`_next_change`) and located in it.
+    A heavily damped column (c1 = c2 = 30 N m s/rad, massless blade) flutters from its Hopf
+    load 16 174 955.5 N to a collision at 16 220 374.8 N, a window of 0.28 %: the collision's
+    root was lost to rounding and the samples, 240 kN apart, stepped over it, so that the
+    range (0, 2e7) N gave "stable -> divergence (hopf)" at the Hopf load, and no flutter
+    (hostile review)."""
+    q, mech = _locate(column, cls, P0, funcs, qa, qb, ra, rb, hint)
+    if _consistent(mech, ra, rb):
+        return [Transition(float(q * P0), REGIMES[ra], REGIMES[rb], mech)]
+    out = []
+    lo, r_lo = qa, ra
+    for _ in range(8):  # at most eight changes between two samples
+        found = _next_change(column, cls, P0, lo, qb, r_lo)
+        if found is None:
+            break
+        a, b, r_b = found
+        q, mech = _locate(column, cls, P0, funcs, a, b, r_lo, r_b, 0.5 * (a + b))
+        out.append(Transition(float(q * P0), REGIMES[r_lo], REGIMES[r_b], mech))
+        lo, r_lo = b, r_b
+    if not out or out[-1].to != REGIMES[rb]:  # pragma: no cover - the march lost its way
+        q, mech = _locate(column, cls, P0, funcs, lo, qb, r_lo, rb, 0.5 * (lo + qb))
+        out.append(Transition(float(q * P0), REGIMES[r_lo], REGIMES[rb], mech))
+    return out
+
+
+def _next_change(column, cls, P0, lo: float, qb: float, r_lo: int):
+    """The first change of regime above ``lo`` (regime code ``r_lo``) up to ``qb``, bracketed:
+    ``(a, b, code at b)`` with the regime ``r_lo`` at ``a``; steps from ``lo`` that double from
+    1e-9 relative, then a bisection on the regime to 1e-6 of the bracket's start. None when
+    the regime at ``qb`` and at every step is ``r_lo``."""
+    width = 1e-9 * max(1.0, abs(lo))
+    a = lo
+    while True:
+        b = min(lo + width, qb)
+        r_b = int(_regimes_at(column, cls, np.array([b * P0]))[0])
+        if r_b != r_lo:
+            break
+        if b >= qb:
+            return None
+        a = b
+        width *= 2.0
+    while b - a > 1e-6 * max(1.0, abs(a)):
+        mid = 0.5 * (a + b)
+        r_mid = int(_regimes_at(column, cls, np.array([mid * P0]))[0])
+        if r_mid == r_lo:
+            a = mid
+        else:
+            b, r_b = mid, r_mid
+    return a, b, r_b
 
 
 def _locate(column, cls, P0, funcs, qa, qb, ra, rb, hint):

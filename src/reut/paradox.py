@@ -158,7 +158,7 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
     Parameters
     ----------
     column : Column or Chain
-        The structure (its viscosities are ignored).
+        The structure (its viscosities give only the default proportions).
     load : str, Load subclass or Load
         ``"reut"`` or ``"ziegler"``.
     ratio : float, optional
@@ -166,8 +166,10 @@ def limit_flutter_load(column, load="reut", ratio: float | None = None, *,
         ``c1 = 0 < c2`` the proportions ``damping = (0, 1)``; 1 when it has no viscosity.
     damping : sequence of float, optional
         For a chain: the distribution of the hinges' viscosities that vanishes, ``c_i = c d_i``
-        (``d_i >= 0``, N values) [-]. Default for a chain: proportional to the stiffnesses
-        (``d_i = k_i / k_1``, the discrete Kelvin-Voigt damping).
+        (``d_i >= 0``, N values) [-]. Default for a chain: its own, ``d_i = c_i / c_1`` (over
+        the largest where ``c_1 = 0``), as ``reut critical --chain``; for an undamped chain
+        proportional to the stiffnesses (``d_i = k_i / k_1``, the discrete Kelvin-Voigt
+        damping).
     P_range : tuple of float, optional
         ``(Pmin, Pmax)`` [N] where a chain's undamped flutter load is searched (the limit lies
         below it); default :func:`reut.linear.default_range`. The two-link column's exact
@@ -255,7 +257,8 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
         Search range for the flutter load [N].
     damping : sequence of float, optional
         For a chain of N links: the relative viscosities ``d_i`` of the hinges, ``c_i = c d_i``
-        (default proportional to the stiffnesses); ``ratio`` is then ``d_2 / d_1``.
+        (default the chain's own, ``d_i = c_i / c_1``, over the largest where ``c_1 = 0``; for
+        an undamped chain proportional to the stiffnesses); ``ratio`` is then ``d_2 / d_1``.
 
     Returns
     -------
@@ -301,16 +304,27 @@ def ziegler_paradox(column, load="reut", c=None, ratio: float | None = None, P_r
 
 
 def _own_damping(column, ratio, damping):
-    """``damping`` as given, or, for a Column with ``c1 = 0 < c2`` and neither ``ratio`` nor
-    ``damping`` given, its own proportions ``(0, 1)`` (its c2/c1 is infinite: the ratio 1 of
-    :func:`column_ratio` would be another column; review: the API gave 5.26 N where
-    ``reut critical`` gave the column's own 2.2165 N)."""
+    """``damping`` as given; where neither ``ratio`` nor ``damping`` is given, the structure's
+    own proportions where :func:`column_ratio` cannot give them: for a Column with ``c1 = 0 <
+    c2``, ``(0, 1)`` (its c2/c1 is infinite: the ratio 1 would be another column; review: the
+    API gave 5.26 N where ``reut critical`` gave the column's own 2.2165 N); for a damped
+    Chain, its viscosities over the first's, ``d_i = c_i / c_1`` (over the largest where the
+    first hinge is undamped), as ``reut critical --chain`` takes them (the hostile review's
+    chain with viscosities (0, 0.012) N m s/rad: 5.26 N by the stiffnesses' pattern, 2.2165 N
+    by its own and on the command line). None otherwise: the ratio, or for an undamped chain
+    the stiffnesses' pattern."""
     from .column import Column
 
-    if (isinstance(column, Column) and ratio is None and damping is None
-            and not column.c1 > 0 and column.c2 > 0):
-        return (0.0, 1.0)
-    return damping
+    if ratio is not None or damping is not None:
+        return damping
+    if isinstance(column, Column):
+        return (0.0, 1.0) if not column.c1 > 0 and column.c2 > 0 else None
+    from .system import as_chain
+
+    v = np.asarray(as_chain(column).viscosities, dtype=float)
+    if not np.any(v > 0):
+        return None
+    return tuple(float(x) for x in v / (v[0] if v[0] > 0 else v.max()))
 
 
 def _ratio_or_damping(structure, ratio, damping) -> None:

@@ -770,10 +770,19 @@ def plot_thresholds(checks=None, column=None):
                     gid=f"{ch.kind}: elastic prediction")
             ax.plot([ch.measured], [y], "o", color="#c0143c", ms=9, zorder=5,
                     gid=f"{ch.kind}: measured")
-            ax.annotate(f"{ch.viscoelastic:.2f} N\nviscoelastic", (ch.viscoelastic, y),
-                        xytext=(0, -26), textcoords="offset points", ha="center", fontsize=7.5)
-            ax.annotate(f"{ch.elastic:.2f} N\nelastic", (ch.elastic, y), xytext=(0, -26),
-                        textcoords="offset points", ha="center", fontsize=7.5)
+            span = max(max(c.upper, c.measured) for c in checks) - min(
+                min(c.lower, c.measured) for c in checks)
+            if abs(ch.viscoelastic - ch.elastic) < 0.06 * max(span, 1e-300):
+                # one label: two at (nearly) one place are drawn over each other (c = 0)
+                ax.annotate(f"{ch.viscoelastic:.2f} N viscoelastic\n{ch.elastic:.2f} N elastic",
+                            (0.5 * (ch.viscoelastic + ch.elastic), y), xytext=(0, -26),
+                            textcoords="offset points", ha="center", fontsize=7.5)
+            else:
+                ax.annotate(f"{ch.viscoelastic:.2f} N\nviscoelastic", (ch.viscoelastic, y),
+                            xytext=(0, -26), textcoords="offset points", ha="center",
+                            fontsize=7.5)
+                ax.annotate(f"{ch.elastic:.2f} N\nelastic", (ch.elastic, y), xytext=(0, -26),
+                            textcoords="offset points", ha="center", fontsize=7.5)
             ax.annotate(f"measured {ch.measured:.2f} N" + (" (inside)" if ch.inside
                                                             else " (OUTSIDE)"),
                         (ch.measured, y), xytext=(0, 9), textcoords="offset points",
@@ -785,8 +794,14 @@ def plot_thresholds(checks=None, column=None):
         hi = max(max(ch.upper, ch.measured) for ch in checks)
         ax.set_xlim(lo - 0.08 * (hi - lo) - 0.5, hi + 0.08 * (hi - lo) + 0.5)
         ax.set_xlabel("threshold load P [N]")
-        ax.set_title("Fig. 8 recomputed: predicted intervals Eq. (34) and the "
-                     "rig's measurements")
+        from .column import Column
+
+        if column is None or column == Column.preset("bigoni2020"):
+            ax.set_title("Fig. 8 recomputed: predicted intervals Eq. (34) and the "
+                         "rig's measurements")
+        else:  # the rig's measurements against another column's predictions: said so
+            ax.set_title("Fig. 8 for another column than the rig: its predicted intervals "
+                         "Eq. (34) against the rig's measurements", fontsize=9)
         ax.grid(axis="y", visible=False)
     return fig
 
