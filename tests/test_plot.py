@@ -116,8 +116,9 @@ def test_figure_data_holds_what_is_drawn():
 
 def test_figure_data_names_a_shared_axis_on_every_panel():
     """Stacked panels label their shared axis once: the CSV's comment lines said ``x: -`` for
-    the others (the report's loci, snapshots, friction figures; review as a new user). Each
-    panel now names the axis its sibling labels, or the figure's own label."""
+    the others (the report's loci and friction figures; review as a new user). Each panel now
+    names the axis its sibling labels, or the figure's own label. (The snapshots' drawings
+    share no axis and have none labelled: they keep ``-``.)"""
     from matplotlib.figure import Figure
 
     fig = Figure()

@@ -556,8 +556,9 @@ def test_no_decay_towards_a_straight_state_that_is_unstable_at_the_load():
     and settles on its small cycle (0.190 rad in a 120-s run), and was "decaying towards
     rest"; at 5.8 N from alpha = 1e-10 rad the motion grows fivefold below the amplitude at
     rest and was "at rest". Both are transient now. A decay towards a buckled rest state
-    (the dead load at 3.5 N, past its divergence) stays decay, and so does a decay below the
-    Hopf point."""
+    (the dead load at 3.5 N, past its divergence; at 1.7 N, lightly damped, swinging across
+    the straight state between the wells) stays decay, and so does a decay below the Hopf
+    point and a run that starts exactly straight."""
     rig = Column.preset("bigoni2020")
     cycle = simulate(rig, Reut(5.7), (0.01, 0.0), t_end=120.0)
     assert cycle.outcome == "limit_cycle"
@@ -570,3 +571,9 @@ def test_no_decay_towards_a_straight_state_that_is_unstable_at_the_load():
     assert simulate(rig, Reut(5.4), s[:2], s[2:], t_end=20.0).outcome == "decay"
     buckled = simulate(rig, Dead(3.5), (0.05, 0.05), t_end=30.0)
     assert buckled.outcome == "decay" and abs(buckled.final_state[0]) > 1.0
+    # divergence: a lightly damped column swinging across the straight state between its two
+    # buckled wells decays into one of them (review of the change: it had become transient)
+    swing = simulate(rig.replace(c1=3e-4, c2=3e-4), Dead(1.7), (0.8, 0.8), t_end=20.0)
+    assert swing.outcome == "decay"
+    # exactly on the straight state, which no run leaves: at rest, not "run longer"
+    assert simulate(rig, Reut(5.8), (0.0, 0.0), t_end=20.0).outcome == "decay"

@@ -633,8 +633,9 @@ def integrate(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, max_steps,
 
     if R is None:
         _physics.rhs(p, y, f, ws)
-    else:  # and the Jacobian of the first step (each next one's at the accepted point)
-        _physics.rhs_jacobian(p, y, f, jac, ws)
+    else:  # and the Jacobian of the first step (each next one's at the accepted point), by
+        # the function of the steps' ends, its contact unused: one traced function to compile
+        rhs_jacobian_contact(p, y, f, jac, ws)
     n_rhs += 1
 
     h_abs = _first_step(p, y, f, t_end, rtol, atol, first_step, order, y_tmp, g, ws)
@@ -845,6 +846,23 @@ def _mode_dip(p, mode, t, t_new, h, y, m0, m1, d0, d1, Q, y_ev, g, ws):
     that the common step pays no call."""
     # the cubic through the ends' margins and slopes: where its lowest point stays above half
     # the lower end's margin, the dip is far from 0 and is not searched (most are)
+    h0 = d0 * h
+    h1 = d1 * h
+    qa = 6.0 * (m0 - m1) + 3.0 * (h0 + h1)
+    qb = 6.0 * (m1 - m0) - 4.0 * h0 - 2.0 * h1
+    qc = h0
+    if abs(qa) > 1e-300:
+        disc = qb * qb - 4.0 * qa * qc
+        s_min = (-qb + math.sqrt(max(disc, 0.0))) / (2.0 * qa)
+    else:
+        s_min = -qc / qb if qb != 0.0 else 0.5
+    s_min = min(max(s_min, 0.0), 1.0)
+    s2 = s_min * s_min
+    s3 = s2 * s_min
+    cubic = ((2.0 * s3 - 3.0 * s2 + 1.0) * m0 + (s3 - 2.0 * s2 + s_min) * h0
+             + (-2.0 * s3 + 3.0 * s2) * m1 + (s3 - s2) * h1)
+    if cubic > 0.5 * min(m0, m1):
+        return t_new
     ratio = 0.6180339887498949  # golden section of [a, b] for the lowest margin
     a = t
     b = t_new
@@ -1038,7 +1056,7 @@ def integrate_coulomb(y0, t_end, p, rtol, atol, t_eval, first_step, max_step, ma
                 if slope1 > 0.0:
                     end2 = _mode_dip(p, mode, t, t_new, h, y, g_old2, g_new2, slope0, slope1,
                                      Q, y_ev, g, ws)
-        elif mode == STICK_MODE and not hit2:
+        elif mode == STICK_MODE and not hit2 and g_old2 > 0.0:
             # a stick force that reaches mu_s R and falls back inside the step: its margin's
             # slope along the stick field turns from negative to positive
             if not (slope0 == slope0):

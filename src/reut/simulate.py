@@ -836,9 +836,12 @@ def _outcome(run: _Run, raw, tc: np.ndarray, yc: np.ndarray, head,
 
 
 def _decay_checked(run: _Run, tc: np.ndarray, yc: np.ndarray, outcome: Outcome) -> Outcome:
-    """A ``decay`` towards the straight state where the straight state is unstable at the
-    run's load (its linearisation flutters or diverges: :func:`reut.stability.straight_regime`)
-    is no decay: the motion cannot come to rest there, and the run is ``transient``.
+    """A ``decay`` towards the straight state where the straight state flutters at the run's
+    load (its linearisation: :func:`reut.stability.straight_regime`) is no decay: the motion
+    cannot come to rest there, and the run is ``transient``. Where it diverges, a buckled rest
+    state may end the decay (a lightly damped column under a dead load swings across the
+    straight state between its two wells before it settles in one: review of the change), and
+    a run that starts exactly on the straight state stays there: both are kept.
 
     Two cases the amplitude's windows alone cannot tell from a decay (review as a new user):
     a run that settles slowly onto a smaller cycle (the rig under the Reut load at 5.6 N,
@@ -847,8 +850,8 @@ def _decay_checked(run: _Run, tc: np.ndarray, yc: np.ndarray, outcome: Outcome) 
     below the amplitude at rest that grows from the unstable straight state (5.8 N from 1e-10
     rad: "at rest" at 5.8e-10 rad, grown fivefold). The decay is towards the straight state
     where the range of every rotation over the last window reaches to within the amplitude at
-    rest (1e-6 rad) of 0; a decay towards another rest state (a buckled one) is kept. Where
-    the damping is too light for the regime rule, the decay is kept."""
+    rest (1e-6 rad) of 0; a decay towards another rest state (a buckled one: the range does not
+    reach 0) is kept. Where the damping is too light for the regime rule, the decay is kept."""
     from .errors import ConvergenceError
     from .stability import linearised, straight_regime
 
@@ -863,7 +866,10 @@ def _decay_checked(run: _Run, tc: np.ndarray, yc: np.ndarray, outcome: Outcome) 
         regime = straight_regime(run.column, lin, float(P))
     except ConvergenceError:
         return outcome
-    if regime == "stable":
+    if regime != "flutter" or not (np.any(lo != 0.0) or np.any(hi != 0.0)):
+        # stable; or divergence: a buckled rest state may end the decay (a dead load's light
+        # damping swings across the straight state between two wells before it settles in
+        # one); or exactly on the straight state, which no run leaves
         return outcome
     amp = 0.5 * float(np.max(hi - lo))
     span = tc[-1] - tc[k0]
