@@ -65,11 +65,18 @@ import numba as nb
 import numpy as np
 from numba.extending import register_jitable
 
-from ._regime import _rightmost_regime, _routh_count, hurwitz_positive, quartic_regime
+from ._regime import (
+    _rightmost_regime,
+    _routh_count,
+    hurwitz_positive,
+    hurwitz_terms,
+    quartic_regime,
+)
 
 register_jitable(quartic_regime)  # the regime rule, compiled here, plain Python in reut.linear
 register_jitable(_routh_count)
 register_jitable(hurwitz_positive)
+register_jitable(hurwitz_terms)
 register_jitable(_rightmost_regime)
 
 #: Relative radius within which every root is proven, else the point is flagged.

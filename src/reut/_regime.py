@@ -41,12 +41,7 @@ def quartic_regime(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
     cut = 0.0
     hidden = False
     if damped:
-        h2 = p1 * p2 - p0 * p3
-        h3 = h2 * p3 - p1 * p1 * p4
-        s1 = abs(p1)
-        s2 = abs(p1 * p2) + abs(p0 * p3)
-        s3 = abs(p1 * p2 * p3) + abs(p0 * p3 * p3) + abs(p1 * p1 * p4)
-        s4 = abs(p0) * r * r * r * r
+        h2, h3, s1, s2, s3, s4 = hurwitz_terms(p0, p1, p2, p3, p4, r)
         if hurwitz_positive(p0, p1, p2, p3, p4, r, tol_rh):
             return 0, a
         neg = p1 < -tol_rh * s1 or h2 < -tol_rh * s2 or h3 < -tol_rh * s3 or p4 < -tol_rh * s4
@@ -69,16 +64,25 @@ def quartic_regime(roots, p0, p1, p2, p3, p4, tol_re, tol_im, tol_rh):
     return fl + dv, a
 
 
-def hurwitz_positive(p0, p1, p2, p3, p4, r, tol_rh):
-    """Whether the four Hurwitz quantities of Eq. (26) exceed ``tol_rh`` times the size of
-    their terms, ``r`` bounding the roots' magnitude (``max|s|``, or any larger bound: the test
-    is then stricter): the damped point is stable (:func:`quartic_regime`'s first test)."""
+def hurwitz_terms(p0, p1, p2, p3, p4, r):
+    """``(h2, h3, s1, s2, s3, s4)``: the Hurwitz quantities ``p1 p2 - p0 p3`` and ``h2 p3 -
+    p1^2 p4`` of Eq. (26), and the sizes of the terms of ``p1``, ``h2``, ``h3`` and ``p4`` (the
+    last as ``|p0| r^4``, ``r`` the roots' largest magnitude or a bound on it)."""
     h2 = p1 * p2 - p0 * p3
     h3 = h2 * p3 - p1 * p1 * p4
     s1 = abs(p1)
     s2 = abs(p1 * p2) + abs(p0 * p3)
     s3 = abs(p1 * p2 * p3) + abs(p0 * p3 * p3) + abs(p1 * p1 * p4)
     s4 = abs(p0) * r * r * r * r
+    return h2, h3, s1, s2, s3, s4
+
+
+def hurwitz_positive(p0, p1, p2, p3, p4, r, tol_rh):
+    """Whether the four Hurwitz quantities of Eq. (26) exceed ``tol_rh`` times the size of
+    their terms (:func:`hurwitz_terms`), ``r`` bounding the roots' magnitude (``max|s|``, or
+    any larger bound: the test is then stricter): the damped point is stable
+    (:func:`quartic_regime`'s first test)."""
+    h2, h3, s1, s2, s3, s4 = hurwitz_terms(p0, p1, p2, p3, p4, r)
     return p1 > tol_rh * s1 and h2 > tol_rh * s2 and h3 > tol_rh * s3 and p4 > tol_rh * s4
 
 
