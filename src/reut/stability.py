@@ -797,7 +797,7 @@ def straight_regime(structure, lin: str, P: float) -> str:
     arguments; a ConvergenceError where the damping is too light for the regime rule in double
     precision. A damped Column whose Hurwitz quantities pass the rule's test with a bound on
     its roots (Fujiwara's, ``2 max |p_k / p0|^(1/k)``, for the exact largest root: a stricter
-    test) is stable without its roots: 0.15 against 0.5 ms (a sweep of decaying points spent
+    test) is stable without its roots: 0.28 against 0.47 ms (a sweep of decaying points spent
     40 % of its time in the check; review of the change)."""
     from ._regime import hurwitz_positive
     from .column import Column
